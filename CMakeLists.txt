@@ -1,0 +1,106 @@
+cmake_minimum_required(VERSION 3.20)
+project(mcbf VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# Under scikit-build-core (`pip install .`) only the Python module is built.
+if(DEFINED SKBUILD)
+  set(_mcbf_default_cpp OFF)
+  set(_mcbf_default_python ON)
+else()
+  set(_mcbf_default_cpp ON)
+  set(_mcbf_default_python OFF)
+endif()
+option(MCBF_BUILD_TESTS "Build the GoogleTest tests" ${_mcbf_default_cpp})
+option(MCBF_BUILD_APPS "Build the LCM apps (mcbf-controller, mcbf-plant)" ${_mcbf_default_cpp})
+option(MCBF_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ${_mcbf_default_cpp})
+option(MCBF_BUILD_PYTHON "Build the pybind11 module mcbf._core" ${_mcbf_default_python})
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# ---- the library: header-first, with the non-template parts in cpp/src ----
+file(GLOB MCBF_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
+add_library(mcbf STATIC ${MCBF_SOURCES})
+add_library(mcbf::mcbf ALIAS mcbf)
+target_include_directories(mcbf PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(mcbf PUBLIC Eigen3::Eigen)
+target_compile_features(mcbf PUBLIC cxx_std_17)
+target_compile_options(mcbf PRIVATE -Wall -Wextra)
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS mcbf EXPORT mcbfTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY cpp/include/mcbf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT mcbfTargets NAMESPACE mcbf:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcbf)
+configure_package_config_file(cmake/mcbfConfig.cmake.in ${PROJECT_BINARY_DIR}/mcbfConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcbf)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/mcbfConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/mcbfConfig.cmake ${PROJECT_BINARY_DIR}/mcbfConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcbf)
+
+# ---- LCM message types (generated at build time, never committed) ----
+if(MCBF_BUILD_APPS OR MCBF_BUILD_TESTS)
+  include(cmake/lcm_messages.cmake OPTIONAL)
+endif()
+
+# ---- apps ----
+if(MCBF_BUILD_APPS AND EXISTS ${PROJECT_SOURCE_DIR}/cpp/apps/CMakeLists.txt)
+  add_subdirectory(cpp/apps)
+endif()
+
+# ---- tests: every tests/cpp/test_*.cpp is one GoogleTest executable ----
+if(MCBF_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  file(GLOB MCBF_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/cpp/test_*.cpp)
+  foreach(src ${MCBF_TEST_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)
+    target_link_libraries(${name} PRIVATE mcbf::mcbf GTest::gtest GTest::gtest_main)
+    if(TARGET mcbf_lcm_messages)
+      target_link_libraries(${name} PRIVATE mcbf_lcm_messages)
+    endif()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endforeach()
+endif()
+
+# ---- benchmarks: every tools/bench/*.cpp is one Google Benchmark executable ----
+if(MCBF_BUILD_BENCHMARKS)
+  find_package(benchmark QUIET)
+  if(benchmark_FOUND)
+    file(GLOB MCBF_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/bench/*.cpp)
+    foreach(src ${MCBF_BENCH_SOURCES})
+      get_filename_component(name ${src} NAME_WE)
+      add_executable(${name} ${src})
+      target_link_libraries(${name} PRIVATE mcbf::mcbf benchmark::benchmark)
+    endforeach()
+  endif()
+endif()
+
+# ---- Python module ----
+if(MCBF_BUILD_PYTHON)
+  find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
+  execute_process(COMMAND "${Python_EXECUTABLE}" -m pybind11 --cmakedir
+    OUTPUT_VARIABLE pybind11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
+  find_package(pybind11 2.12 CONFIG REQUIRED)
+  file(GLOB MCBF_BINDING_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/bindings/*.cpp)
+  pybind11_add_module(_core ${MCBF_BINDING_SOURCES})
+  target_link_libraries(_core PRIVATE mcbf::mcbf)
+  target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR}/cpp/bindings)
+  install(TARGETS _core DESTINATION mcbf)
+  # The shipped scenarios travel inside the wheel, so `mcbf run turn90` works from anywhere.
+  install(DIRECTORY scenarios/ DESTINATION mcbf/scenarios FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
+endif()
