@@ -50,9 +50,7 @@ install(FILES ${PROJECT_BINARY_DIR}/mcbfConfig.cmake ${PROJECT_BINARY_DIR}/mcbfC
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcbf)
 
 # ---- LCM message types (generated at build time, never committed) ----
-if(MCBF_BUILD_APPS OR MCBF_BUILD_TESTS)
-  include(cmake/lcm_messages.cmake OPTIONAL)
-endif()
+include(cmake/lcm_messages.cmake)
 
 # ---- apps ----
 if(MCBF_BUILD_APPS AND EXISTS ${PROJECT_SOURCE_DIR}/cpp/apps/CMakeLists.txt)

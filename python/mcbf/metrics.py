@@ -1,0 +1,127 @@
+"""The numbers a run is judged by: collisions, clearances, barrier minima, tracking, bounds, timing.
+
+Clearance is the exact signed distance between each body's rectangle and each obstacle disc on the
+plant's sub-step grid (not only at control instants), so a collision between samples of the
+controller is still seen.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from mcbf.run import BODIES, Run
+
+#: A sample within this of a bound is not a violation (the QP's own tolerance is far tighter).
+BOUND_TOLERANCE = 1e-6
+#: The tracking window starts this long after the vehicle last came near an obstacle [s].
+SETTLE_S = 5.0
+#: "Near": closer than this to an obstacle's edge, from either body [m].
+NEAR_M = 4.0
+#: Without obstacles, tracking is scored over the last this many seconds [s].
+OBSTACLE_FREE_WINDOW_S = 10.0
+
+
+def tracking_window(run: Run) -> tuple[float, float]:
+    """[t0, t1]: from SETTLE_S after the last time either body was within NEAR_M of an obstacle to the
+    end; the last OBSTACLE_FREE_WINDOW_S when no obstacle ever came near. Explicit in meta wins."""
+    if "tracking_window" in run.meta:
+        t0, t1 = run.meta["tracking_window"]
+        return float(t0), float(t1)
+    t_end = float(run.t[-1])
+    near = np.zeros(len(run.t), dtype=bool)
+    if run.clearance.size:
+        near = np.any(run.clearance < NEAR_M, axis=1)
+    if near.any():
+        t0 = float(run.t[np.flatnonzero(near)[-1]]) + SETTLE_S
+    else:
+        t0 = t_end - OBSTACLE_FREE_WINDOW_S
+    t0 = min(max(t0, 0.0), t_end)
+    return t0, t_end
+
+
+def tracking_rmse(run: Run, window: tuple[float, float]) -> dict[str, float]:
+    mask = (run.t >= window[0]) & (run.t <= window[1])
+    out = {}
+    for body, pose, ref in (("tractor", run.tractor_pose, run.ref_tractor_pose),
+                            ("trailer", run.trailer_pose, run.ref_trailer_pose)):
+        if not mask.any():
+            out[body] = float("nan")
+            continue
+        err = pose[mask, :2] - ref[mask, :2]
+        out[body] = float(np.sqrt(np.mean(np.sum(err * err, axis=1))))
+    return out
+
+
+def bound_violations(values: np.ndarray, bounds: np.ndarray) -> int:
+    """Number of samples (rows) where any |value_i| exceeds its bound by more than BOUND_TOLERANCE."""
+    finite = np.isfinite(bounds)
+    if not finite.any() or values.size == 0:
+        return 0
+    excess = np.abs(values[:, finite]) - bounds[finite] > BOUND_TOLERANCE
+    return int(np.count_nonzero(excess.any(axis=1)))
+
+
+def percentiles(samples: np.ndarray) -> dict[str, float]:
+    samples = np.asarray(samples, dtype=float)
+    if samples.size == 0:
+        return {"p50": float("nan"), "p99": float("nan"), "max": float("nan")}
+    return {"p50": float(np.percentile(samples, 50)), "p99": float(np.percentile(samples, 99)),
+            "max": float(samples.max())}
+
+
+def summarize(run: Run) -> dict:
+    """One entry of summary.json's "runs" list."""
+    collided_mask = np.any(run.clearance < 0.0, axis=1) if run.clearance.size else np.zeros(0, bool)
+    collided = bool(collided_mask.any())
+    first = float(run.t[np.flatnonzero(collided_mask)[0]]) if collided else None
+    min_clearance = {}
+    for i, body in enumerate(BODIES):
+        col = run.clearance[:, i] if run.clearance.size else np.array([math.inf])
+        min_clearance[body] = float(np.min(col))
+    min_barrier = {name: float(np.nanmin(run.barrier[:, j])) for j, name in enumerate(run.barrier_names)
+                   if np.isfinite(run.barrier[:, j]).any()}
+    window = tracking_window(run)
+    rmse = tracking_rmse(run, window)
+    return {
+        "scheme": run.scheme,
+        "model": run.model,
+        "collided": collided,
+        "first_collision_t": first,
+        "min_clearance_m": min_clearance,
+        "min_barrier": min_barrier,
+        "tracking_rmse_m": {**rmse, "window_s": [window[0], window[1]]},
+        "input_bound_violations": bound_violations(run.u_safe, run.input_max),
+        "state_bound_violations": bound_violations(run.x, run.state_max),
+        "relaxed_steps": int(np.count_nonzero(run.relaxed)),
+        "control_steps": int(len(run.control_t)),
+        "step_time_us": percentiles(run.step_time_us),
+    }
+
+
+def summary(scenario: str, runs: list[Run]) -> dict:
+    """The whole summary.json."""
+    return {"scenario": scenario, "runs": [summarize(r) for r in runs]}
+
+
+def table(summary_doc: dict) -> str:
+    """A Markdown table of a summary, for the terminal and report.md."""
+    head = ("| run | collided | min clearance tractor / trailer [m] | min barrier | tracking RMSE tractor / "
+            "trailer [m] (window [s]) | bound violations in / state | relaxed steps | step p50 / p99 / max [µs] |")
+    rule = "|" + "---|" * 8
+    lines = [head, rule]
+    for r in summary_doc["runs"]:
+        mb = r["min_barrier"]
+        worst = min(mb.items(), key=lambda kv: kv[1]) if mb else ("-", float("nan"))
+        trk = r["tracking_rmse_m"]
+        st = r["step_time_us"]
+        collided = f"yes (t = {r['first_collision_t']:.2f} s)" if r["collided"] else "no"
+        lines.append(
+            f"| {r['model'].upper()} {r['scheme']} | {collided} | "
+            f"{r['min_clearance_m']['tractor']:.3f} / {r['min_clearance_m']['trailer']:.3f} | "
+            f"{worst[1]:.3f} ({worst[0]}) | {trk['tractor']:.3f} / {trk['trailer']:.3f} "
+            f"([{trk['window_s'][0]:.1f}, {trk['window_s'][1]:.1f}]) | "
+            f"{r['input_bound_violations']} / {r['state_bound_violations']} | {r['relaxed_steps']} | "
+            f"{st['p50']:.1f} / {st['p99']:.1f} / {st['max']:.1f} |")
+    return "\n".join(lines)

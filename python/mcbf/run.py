@@ -1,0 +1,106 @@
+"""A finished closed-loop run as numpy arrays in one object, saved to and loaded from a directory.
+
+Every signal lives on the plant's sub-step grid `t` (K samples); the per-control-step signals
+(statuses, solve times) live on `control_t` (M samples). A run from the in-process simulator and a run
+rebuilt from an LCM log have the same layout, so metrics, plots and reports take either.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+import numpy as np
+
+BODIES = ("tractor", "trailer")
+
+_ARRAYS = (
+    "t", "x", "x_ref", "tractor_pose", "trailer_pose", "ref_tractor_pose", "ref_trailer_pose",
+    "u_nom", "u_safe", "barrier", "clearance", "clearance_per_obstacle", "obstacles",
+    "control_t", "status", "relaxed", "step_time_us", "filter_time_us", "mpc_time_us", "qp_iterations",
+    "state_max", "input_max", "reference_path",
+)
+
+
+@dataclass
+class Run:
+    """One run of one scheme on one model. Shapes: K sub-steps, M control steps, nx states, nu inputs,
+    nb barriers, no obstacles."""
+
+    scenario: str
+    scheme: str
+    model: str
+    state_names: list[str]
+    input_names: list[str]
+    barrier_names: list[str]
+    status_names: list[str]
+    footprints: dict[str, tuple[float, float, float]]  # body -> (ahead, behind, width) [m]
+    t: np.ndarray                    # (K,) [s]
+    x: np.ndarray                    # (K, nx)
+    x_ref: np.ndarray                # (K, nx)
+    tractor_pose: np.ndarray         # (K, 3) x, y, heading
+    trailer_pose: np.ndarray         # (K, 3)
+    ref_tractor_pose: np.ndarray     # (K, 3)
+    ref_trailer_pose: np.ndarray     # (K, 3)
+    u_nom: np.ndarray                # (K, nu) physical input the nominal controller asked for (held)
+    u_safe: np.ndarray               # (K, nu) physical input applied (held)
+    barrier: np.ndarray              # (K, nb) barrier values h_i [m²] (or [rad] for state limits)
+    clearance: np.ndarray            # (K, 2) exact rectangle-to-disc signed distance, min over obstacles [m]
+    clearance_per_obstacle: np.ndarray  # (K, 2, no)
+    obstacles: np.ndarray            # (K, no, 3) x, y, radius over time
+    control_t: np.ndarray            # (M,) [s]
+    status: np.ndarray               # (M,) int, index into status_names
+    relaxed: np.ndarray              # (M,) bool: the safety QP needed its slack: no guarantee at that step
+    step_time_us: np.ndarray         # (M,) whole controller step [µs]
+    filter_time_us: np.ndarray       # (M,)
+    mpc_time_us: np.ndarray          # (M,)
+    qp_iterations: np.ndarray        # (M, 2) MPC QP, safety QP
+    state_max: np.ndarray            # (nx,) |x_i| bounds (inf = none)
+    input_max: np.ndarray            # (nu,) |u_i| bounds
+    reference_path: np.ndarray       # (P, 2) the reference tractor path, densely sampled
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def label(self) -> str:
+        return f"{self.model.upper()} {self.scheme}"
+
+    @property
+    def slug(self) -> str:
+        return f"{self.model}_{self.scheme}".replace("-", "")
+
+    def save(self, directory: str | Path) -> Path:
+        """Writes run_<slug>.npz and run_<slug>.json into `directory`; returns the npz path."""
+        directory = Path(directory)
+        directory.mkdir(parents=True, exist_ok=True)
+        arrays = {name: np.asarray(getattr(self, name)) for name in _ARRAYS}
+        npz = directory / f"run_{self.slug}.npz"
+        np.savez_compressed(npz, **arrays)
+        header = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in _ARRAYS}
+        (directory / f"run_{self.slug}.json").write_text(json.dumps(header, indent=1, default=_jsonable))
+        return npz
+
+    @staticmethod
+    def load(npz_path: str | Path) -> "Run":
+        npz_path = Path(npz_path)
+        header = json.loads(npz_path.with_suffix(".json").read_text())
+        header["footprints"] = {k: tuple(v) for k, v in header["footprints"].items()}
+        with np.load(npz_path) as data:
+            arrays = {name: data[name] for name in _ARRAYS}
+        return Run(**header, **arrays)
+
+
+def load_runs(directory: str | Path) -> list[Run]:
+    """All runs saved in a directory, in a stable order."""
+    paths = sorted(Path(directory).glob("run_*.npz"))
+    if not paths:
+        raise FileNotFoundError(f"{directory}: no run_*.npz files (is this the output directory of `mcbf run`?)")
+    return [Run.load(p) for p in paths]
+
+
+def _jsonable(value):
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    raise TypeError(f"cannot write {type(value).__name__} to JSON")
