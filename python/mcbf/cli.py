@@ -1,23 +1,192 @@
-"""The `mcbf` command line."""
+"""The `mcbf` command line: run the paper's experiments, compare schemes, redraw figures.
+
+  mcbf run SCENARIO [--scheme S] [--model M] [--out DIR]
+  mcbf compare SCENARIO [--out DIR]
+  mcbf plot DIR
+  mcbf main [--out DIR]            the README's main job: compare turn90, run cluttered
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
 import sys
+import time
+from pathlib import Path
+
+SCHEMES = ("multi-cbf", "ecbf", "none")
+MODELS = ("msttr", "ssttr")
+#: `mcbf compare`: the paper's comparison (Fig. 2-5) plus the SSTTR protected at both bodies.
+COMPARE_RUNS = (("msttr", "multi-cbf"), ("ssttr", "ecbf"), ("ssttr", "multi-cbf"))
+
+
+class CliError(Exception):
+    """A user error: printed without a traceback, exit status 2."""
+
+
+def _simulate_all(scenario_name: str, pairs, out: Path, animate: bool = True, quiet: bool = False) -> dict:
+    from mcbf import animation, metrics, plots, report
+    from mcbf.progress import progress
+    from mcbf.simulation import simulate
+
+    out.mkdir(parents=True, exist_ok=True)
+    runs = []
+    started = time.perf_counter()
+    for model, scheme in progress(list(pairs), desc=f"simulating {scenario_name}", disable=quiet,
+                                  label=lambda p: f"{p[0]} {p[1]}"):
+        run = simulate(scenario_name, scheme=scheme, model=model)
+        run.save(out)
+        runs.append(run)
+    sim_seconds = time.perf_counter() - started
+    doc = metrics.summary(runs[0].scenario, runs)
+    doc["simulation_wall_s"] = sim_seconds
+    (out / "summary.json").write_text(json.dumps(doc, indent=1))
+    figures = plots.all_figures(runs, out)
+    animations = []
+    if animate:
+        for run in progress(runs, desc="animating", disable=quiet, label=lambda r: r.label):
+            animations += animation.animate(run, out)
+    report.write_report(out, doc, figures, animations)
+    return doc
+
+
+def _resolve_scenario(name: str) -> str:
+    from mcbf import scenario
+
+    try:
+        scenario.load(name)
+    except FileNotFoundError as e:
+        raise CliError(str(e)) from None
+    return name
+
+
+def cmd_run(args) -> int:
+    name = _resolve_scenario(args.scenario)
+    out = Path(args.out or f"out/{Path(name).stem}")
+    from mcbf import metrics, scenario
+
+    sc = scenario.load(name)
+    model = args.model or scenario.model_name(sc)
+    scheme = args.scheme or scenario.scheme_name(sc)
+    doc = _simulate_all(name, [(model, scheme)], out, animate=not args.no_animation, quiet=args.quiet)
+    print(metrics.table(doc))
+    print(f"\nwrote {out}/summary.json, figures and report.md")
+    return 0
+
+
+def cmd_compare(args) -> int:
+    name = _resolve_scenario(args.scenario)
+    out = Path(args.out or f"out/{Path(name).stem}_compare")
+    from mcbf import metrics
+
+    doc = _simulate_all(name, COMPARE_RUNS, out, animate=not args.no_animation, quiet=args.quiet)
+    print(metrics.table(doc))
+    print(f"\nwrote {out}/summary.json, figures and report.md")
+    return 0
+
+
+def cmd_plot(args) -> int:
+    from mcbf import metrics, plots, report
+    from mcbf.run import load_runs
+
+    directory = Path(args.dir)
+    try:
+        runs = load_runs(directory)
+    except FileNotFoundError as e:
+        raise CliError(str(e)) from None
+    doc = metrics.summary(runs[0].scenario, runs)
+    figures = plots.all_figures(runs, directory)
+    animations = sorted(directory.glob("anim_*.gif")) + sorted(directory.glob("anim_*.mp4"))
+    report.write_report(directory, doc, figures, animations)
+    print(f"redrew {len(figures)} figures in {directory}")
+    return 0
+
+
+def cmd_main(args) -> int:
+    from mcbf import metrics
+
+    out = Path(args.out)
+    started = time.perf_counter()
+    print("== mcbf compare turn90 (Fig. 2-5: MSTTR multi-CBF vs SSTTR ECBF vs SSTTR multi-CBF)")
+    turn = _simulate_all("turn90", COMPARE_RUNS, out / "turn90", animate=not args.no_animation, quiet=args.quiet)
+    print(metrics.table(turn))
+    print("\n== mcbf run cluttered (Fig. 6-7: MSTTR multi-CBF among eight obstacles)")
+    clut = _simulate_all("cluttered", [("msttr", "multi-cbf")], out / "cluttered", animate=not args.no_animation,
+                         quiet=args.quiet)
+    print(metrics.table(clut))
+    print(f"\nwrote {out}/turn90 and {out}/cluttered (summary.json, figures, animations, report.md) "
+          f"in {time.perf_counter() - started:.1f} s")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="mcbf", description="mcbf: multiple control barrier functions for "
+                                     "tractor-trailers. Run `mcbf COMMAND --help` for each command.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    def common(p):
+        p.add_argument("--no-animation", action="store_true", help="skip the GIF/MP4 animations")
+        p.add_argument("--quiet", action="store_true", help="no progress bars")
+
+    p = sub.add_parser("run", help="simulate one scenario with one scheme and model",
+                       description="Simulate SCENARIO (a shipped name such as turn90, or a path to a TOML file) "
+                       "and write summary.json, figures, an animation and report.md into DIR.")
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument("--scheme", choices=SCHEMES, help="safety scheme (default: the scenario's)")
+    p.add_argument("--model", choices=MODELS, help="vehicle model (default: the scenario's)")
+    p.add_argument("--out", metavar="DIR", help="output directory (default: out/<scenario>)")
+    common(p)
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser("compare", help="MSTTR multi-cbf, SSTTR ecbf and SSTTR multi-cbf side by side",
+                       description="Simulate SCENARIO three times — MSTTR with multiple CBFs, SSTTR with the "
+                       "tractor-only ECBF (the paper's baseline) and SSTTR with multiple CBFs — into DIR.")
+    p.add_argument("scenario", metavar="SCENARIO")
+    p.add_argument("--out", metavar="DIR", help="output directory (default: out/<scenario>_compare)")
+    common(p)
+    p.set_defaults(func=cmd_compare)
+
+    p = sub.add_parser("plot", help="redraw the figures and report of a finished run directory",
+                       description="Redraw the figures, summary and report.md of DIR from its run_*.npz files.")
+    p.add_argument("dir", metavar="DIR")
+    p.set_defaults(func=cmd_plot)
+
+    p = sub.add_parser("main", help="the README's main job: compare turn90 and run cluttered",
+                       description="Run `mcbf compare turn90` and `mcbf run cluttered` into DIR/turn90 and "
+                       "DIR/cluttered and print their summary tables.")
+    p.add_argument("--out", metavar="DIR", default="out", help="output directory (default: out)")
+    common(p)
+    p.set_defaults(func=cmd_main)
+
+    for register in _extra_commands():
+        register(sub)
+    return parser
+
+
+def _extra_commands():
+    """Commands defined in their own modules (bench, log, monitor, campaign...), when present."""
+    found = []
+    for module in ("mcbf.bench", "mcbf.lcm_tools", "mcbf.campaign"):
+        try:
+            mod = __import__(module, fromlist=["register_cli"])
+        except ImportError:
+            continue
+        if hasattr(mod, "register_cli"):
+            found.append(mod.register_cli)
+    return found
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="mcbf", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True)
-    p_main = sub.add_parser("main", help="run the main job (the paper's experiments) into a directory")
-    p_main.add_argument("--out", default="out", help="output directory (default: out)")
+    parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command == "main":
-        from mcbf import _core
-
-        print(f"mcbf {_core.__version__}")
-        return 0
-    return 2
+    try:
+        return int(args.func(args) or 0)
+    except CliError as e:
+        print(f"mcbf {args.command}: {e}", file=sys.stderr)
+        return 2
+    except ValueError as e:  # scenario errors and refused inputs: the message names the problem
+        print(f"mcbf {args.command}: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":
