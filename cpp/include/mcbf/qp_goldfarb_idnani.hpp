@@ -537,8 +537,11 @@ class QpSolver {
     for (int k = 0; k < q_; ++k) {
       const int id = act_id_[k];
       const double scale = id < n_ ? 1.0 : row_scale_[id - n_];
+      // An inequality multiplier is >= 0 by construction; the final re-solve on the active set
+      // can leave -1e-17 where the true value is 0, which would flip the reported side.
+      const double uk = k < meq_ ? u_[k] : std::fmax(u_[k], 0.0);
       // Hx + g = Σ u_k sign_k n_k, n_k = c_k·scale  ⇒  y = −sign·u·scale.
-      const double y = -act_sign_[k] * u_[k] * scale;
+      const double y = -act_sign_[k] * uk * scale;
       if (id < n_)
         y_bounds_[id] = y;
       else
