@@ -24,6 +24,8 @@ option(MCBF_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ${_mc
 option(MCBF_BUILD_PYTHON "Build the pybind11 module mcbf._core" ${_mcbf_default_python})
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Scenario files (TOML): Debian's libtomlplusplus-dev. PUBLIC: mcbf/toml_text.hpp includes it.
+find_package(tomlplusplus REQUIRED)
 
 # ---- the library: header-first, with the non-template parts in cpp/src ----
 file(GLOB MCBF_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
@@ -32,7 +34,7 @@ add_library(mcbf::mcbf ALIAS mcbf)
 target_include_directories(mcbf PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
   $<INSTALL_INTERFACE:include>)
-target_link_libraries(mcbf PUBLIC Eigen3::Eigen)
+target_link_libraries(mcbf PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus)
 target_compile_features(mcbf PUBLIC cxx_std_17)
 target_compile_options(mcbf PRIVATE -Wall -Wextra)
 

@@ -9,11 +9,13 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "mcbf/body.hpp"
 #include "mcbf/msttr.hpp"
 #include "mcbf/obstacle.hpp"
+#include "mcbf/ssttr.hpp"
 
 namespace mcbf {
 
@@ -28,9 +30,15 @@ enum class ModelKind : int { kMsttr = 0, kSsttr = 1 };
 enum class SafetyScheme : int { kMultiCbf = 0, kEcbf = 1, kNone = 2 };
 enum class GainForm : int { kNested = 0, kCoefficients = 1 };
 
+/// The names used in scenario files and on the command line: "msttr", "ssttr"; "multi-cbf", "ecbf",
+/// "none"; "nested", "coefficients".
 const char* to_string(ModelKind);
 const char* to_string(SafetyScheme);
 const char* to_string(GainForm);
+/// The inverse of to_string; false (and `out` untouched) for an unknown name.
+bool from_string(std::string_view name, ModelKind& out);
+bool from_string(std::string_view name, SafetyScheme& out);
+bool from_string(std::string_view name, GainForm& out);
 
 /// One segment of the reference path: a straight line (turn_deg == 0, arc_radius unused) or a circular
 /// arc of the given radius turning by turn_deg (positive = left).
@@ -126,9 +134,29 @@ struct Scenario {
   std::vector<CampaignRange> campaign;
 };
 
-/// Reads and validates a scenario file. Throws ScenarioError naming the file, key and problem.
+/// The SSTTR's parameters: the matching subset of the scenario's vehicle (δ2 and its limits unused).
+inline SsttrParams ssttr_params(const MsttrParams& v) {
+  SsttrParams p;
+  p.l1 = v.l1;
+  p.l2 = v.l2;
+  p.limits.v_max = v.limits.v_max;
+  p.limits.a_max = v.limits.a_max;
+  p.limits.psi_max = v.limits.psi_max;
+  p.limits.delta1_max = v.limits.delta1_max;
+  p.limits.omega1_max = v.limits.omega1_max;
+  p.tractor = v.tractor;
+  p.trailer = v.trailer;
+  return p;
+}
+
+/// Reads and validates a scenario file. Throws ScenarioError naming the file, key and problem
+/// (also when the file cannot be read). `path` is used as the file's name in messages.
 Scenario load_scenario(const std::string& path);
 /// Parses scenario text; `source` names it in error messages.
 Scenario parse_scenario(const std::string& text, const std::string& source = "<string>");
+/// The scenario as TOML text with every key written out (defaults included). Numbers are written
+/// in their shortest exact form, so parse_scenario(to_toml(s)) reproduces s exactly: a campaign can
+/// write out the exact case it ran.
+std::string to_toml(const Scenario& scenario);
 
 }  // namespace mcbf

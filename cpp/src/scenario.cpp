@@ -1,0 +1,729 @@
+// The scenario parser: toml++ reads the text; this file checks every key and value against the format
+// of scenarios/README.md and names the file, the key and the problem when something is wrong. Checks
+// that involve two keys (a speed against v_max, a period against ts) come after all keys are read, so
+// the order of tables in a file does not matter.
+
+#include "mcbf/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <initializer_list>
+#include <limits>
+#include <utility>
+
+#include "mcbf/toml_text.hpp"
+
+namespace mcbf {
+
+const char* to_string(ModelKind m) { return m == ModelKind::kMsttr ? "msttr" : "ssttr"; }
+
+const char* to_string(SafetyScheme s) {
+  switch (s) {
+    case SafetyScheme::kMultiCbf: return "multi-cbf";
+    case SafetyScheme::kEcbf: return "ecbf";
+    case SafetyScheme::kNone: return "none";
+  }
+  return "?";
+}
+
+const char* to_string(GainForm g) { return g == GainForm::kNested ? "nested" : "coefficients"; }
+
+namespace {
+
+template <class E>
+bool lookup(std::string_view name, E& out, std::initializer_list<E> all) {
+  for (E e : all)
+    if (name == to_string(e)) {
+      out = e;
+      return true;
+    }
+  return false;
+}
+
+}  // namespace
+
+bool from_string(std::string_view name, ModelKind& out) {
+  return lookup(name, out, {ModelKind::kMsttr, ModelKind::kSsttr});
+}
+bool from_string(std::string_view name, SafetyScheme& out) {
+  return lookup(name, out, {SafetyScheme::kMultiCbf, SafetyScheme::kEcbf, SafetyScheme::kNone});
+}
+bool from_string(std::string_view name, GainForm& out) {
+  return lookup(name, out, {GainForm::kNested, GainForm::kCoefficients});
+}
+
+namespace {
+
+using toml_text::format_double;
+using toml_text::show;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kHalfPi = 1.57079632679489661923;
+
+// Relative degrees of the position barriers (paper/NOTES.md): the length of each gain list.
+constexpr size_t kMsttrTractorDegree = 3, kMsttrTrailerDegree = 2;
+constexpr size_t kSsttrTractorDegree = 2, kSsttrTrailerDegree = 2;
+// The MSTTR's articulation ψ has relative degree 2 (ψ̇ depends on δ1, δ2; ω enters ψ̈), the deepest of
+// the state-limit barriers, so that many nested gains are needed.
+constexpr size_t kStateLimitLevels = 2;
+// Only this MPC horizon is compiled in (the MPC's sizes are template parameters).
+constexpr int kCompiledHorizon = 5;
+
+std::string child(const std::string& path, std::string_view key) {
+  return path.empty() ? std::string(key) : path + "." + std::string(key);
+}
+std::string item(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
+
+size_t edit_distance(std::string_view a, std::string_view b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diagonal = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+/// The known name closest to `key`, when it is close enough to be a plausible typo; else "".
+std::string closest(std::string_view key, const std::vector<std::string_view>& known) {
+  std::string_view best;
+  size_t best_d = std::numeric_limits<size_t>::max();
+  for (std::string_view k : known) {
+    const size_t d = edit_distance(key, k);
+    if (d < best_d) best_d = d, best = k;
+  }
+  const size_t tolerance = std::max<size_t>(2, key.size() / 3);
+  return best_d <= tolerance ? std::string(best) : std::string();
+}
+
+std::string join(const std::vector<std::string_view>& names, const char* quote = "") {
+  std::string out;
+  for (size_t i = 0; i < names.size(); ++i) out += (i ? ", " : "") + std::string(quote) + std::string(names[i]) + quote;
+  return out;
+}
+
+/// A bound as people write it: "0", "1.5", "pi/2" read better than "0.0" in a message.
+std::string bound_text(double v) {
+  if (v == std::round(v) && std::abs(v) < 1e15) return std::to_string(static_cast<long long>(v));
+  return format_double(v);
+}
+
+/// An allowed interval of a number. Every number must also be finite.
+struct Range {
+  double lo = -kInf, hi = kInf;
+  bool lo_closed = true, hi_closed = true;
+  const char* text = nullptr;  ///< how to say it, when the interval alone would read badly
+
+  bool contains(double v) const {
+    return std::isfinite(v) && (lo_closed ? v >= lo : v > lo) && (hi_closed ? v <= hi : v < hi);
+  }
+  std::string describe() const {
+    if (text) return text;
+    if (lo == -kInf && hi == kInf) return "a finite number";
+    if (hi == kInf) return std::string("a finite number ") + (lo_closed ? ">= " : "> ") + bound_text(lo);
+    if (lo == -kInf) return std::string("a number ") + (hi_closed ? "<= " : "< ") + bound_text(hi);
+    return std::string("a number in ") + (lo_closed ? "[" : "(") + bound_text(lo) + ", " + bound_text(hi) +
+           (hi_closed ? "]" : ")");
+  }
+};
+
+constexpr Range kFinite{};
+constexpr Range kPositive{0.0, kInf, false, true};
+constexpr Range kNonNegative{0.0, kInf, true, true};
+constexpr Range kAngleLimit{0.0, kHalfPi, false, false, "a number > 0 and < pi/2 [rad]"};  // steering/articulation limits: tan must stay finite
+
+/// Reads values out of toml++ nodes and reports problems in one format:
+/// "SOURCE: KEY = VALUE: expected WHAT" or "SOURCE: KEY: PROBLEM".
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& key, const std::string& problem) const {
+    throw ScenarioError(source_ + ": " + key + ": " + problem);
+  }
+  [[noreturn]] void fail_value(const std::string& key, const std::string& value, const std::string& expected) const {
+    throw ScenarioError(source_ + ": " + key + " = " + value + ": expected " + expected);
+  }
+  [[noreturn]] void fail_value(const std::string& key, const toml::node& value, const std::string& expected) const {
+    fail_value(key, show(value), expected);
+  }
+
+  /// Every key of `t` must be one of `known`; `what` names the table in the message ("[vehicle]").
+  void known_keys(const toml::table& t, const std::string& path, std::initializer_list<std::string_view> known,
+                  const std::string& what) const {
+    const std::vector<std::string_view> names(known);
+    for (const auto& [k, v] : t) {
+      if (std::find(names.begin(), names.end(), k.str()) != names.end()) continue;
+      const std::string guess = closest(k.str(), names);
+      fail(child(path, k.str()), "unknown key" + (guess.empty() ? std::string() : " (did you mean \"" + guess + "\"?)") +
+                                     "; the keys of " + what + " are: " + join(names));
+    }
+  }
+
+  /// The sub-table `key` of `t`, or nullptr when absent; an error when it is something else.
+  const toml::table* table(const toml::table& t, const std::string& path, std::string_view key) const {
+    const toml::node* n = t.get(key);
+    if (!n) return nullptr;
+    if (!n->is_table()) fail_value(child(path, key), *n, "a table");
+    return n->as_table();
+  }
+
+  double to_number(const toml::node& n, const std::string& key, const Range& range) const {
+    double v;
+    if (const auto* i = n.as_integer())
+      v = static_cast<double>(i->get());  // TOML tells 3 from 3.0; a physical quantity should not care
+    else if (const auto* f = n.as_floating_point())
+      v = f->get();
+    else
+      fail_value(key, n, range.describe());
+    if (!range.contains(v)) fail_value(key, n, range.describe());
+    return v;
+  }
+
+  /// Reads `key` into `out` when present (else `out` keeps its default).
+  bool number(const toml::table& t, const std::string& path, std::string_view key, double& out,
+              const Range& range) const {
+    const toml::node* n = t.get(key);
+    if (!n) return false;
+    out = to_number(*n, child(path, key), range);
+    return true;
+  }
+
+  void optional_number(const toml::table& t, const std::string& path, std::string_view key,
+                       std::optional<double>& out, const Range& range) const {
+    double v = 0.0;
+    if (number(t, path, key, v, range)) out = v;
+  }
+
+  void required_number(const toml::table& t, const std::string& path, std::string_view key, double& out,
+                       const Range& range, const std::string& why) const {
+    if (!number(t, path, key, out, range)) fail(child(path, key), "missing; " + why);
+  }
+
+  /// A list of numbers; `length` > 0 demands exactly that many (`why` says why), else at least `min_length`.
+  void numbers(const toml::table& t, const std::string& path, std::string_view key, std::vector<double>& out,
+               size_t length, size_t min_length, const Range& range, const std::string& why) const {
+    const toml::node* n = t.get(key);
+    if (!n) return;
+    const std::string k = child(path, key);
+    const toml::array* a = n->as_array();
+    if (!a) {
+      if (length)
+        fail_value(k, *n, "a list of " + std::to_string(length) + " numbers (" + why + ")");
+      fail_value(k, *n, "a list of numbers");
+    }
+    if (length && a->size() != length)
+      fail_value(k, *n, "a list of " + std::to_string(length) + " numbers, got " + std::to_string(a->size()) + " (" +
+                            why + ")");
+    if (!length && a->size() < min_length)
+      fail_value(k, *n, "a list of at least " + std::to_string(min_length) + " numbers (" + why + ")");
+    out.clear();
+    for (size_t i = 0; i < a->size(); ++i) out.push_back(to_number((*a)[i], item(k, i), range));
+  }
+
+  template <size_t N>
+  void fixed_numbers(const toml::table& t, const std::string& path, std::string_view key, std::array<double, N>& out,
+                     const Range& range, const std::string& why) const {
+    std::vector<double> v;
+    numbers(t, path, key, v, N, N, range, why);
+    if (!v.empty()) std::copy(v.begin(), v.end(), out.begin());
+  }
+
+  void boolean(const toml::table& t, const std::string& path, std::string_view key, bool& out) const {
+    const toml::node* n = t.get(key);
+    if (!n) return;
+    if (!n->is_boolean()) fail_value(child(path, key), *n, "true or false");
+    out = n->as_boolean()->get();
+  }
+
+  bool string(const toml::table& t, const std::string& path, std::string_view key, std::string& out) const {
+    const toml::node* n = t.get(key);
+    if (!n) return false;
+    if (!n->is_string()) fail_value(child(path, key), *n, "a string");
+    out = n->as_string()->get();
+    return true;
+  }
+
+  /// An enumeration given by name; the message lists the allowed names.
+  template <class E>
+  void choice(const toml::table& t, const std::string& path, std::string_view key, E& out,
+              std::initializer_list<E> all) const {
+    const toml::node* n = t.get(key);
+    if (!n) return;
+    std::vector<std::string_view> names;
+    for (E e : all) names.push_back(to_string(e));
+    const std::string expected = "one of " + join(names, "\"");
+    if (!n->is_string()) fail_value(child(path, key), *n, expected);
+    if (!from_string(n->as_string()->get(), out)) fail_value(child(path, key), *n, expected);
+  }
+
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+};
+
+/// n when a / b is a whole number n >= 1 (to rounding), else 0.
+long whole_ratio(double a, double b) {
+  const double ratio = a / b;
+  const double n = std::round(ratio);
+  return (n >= 1.0 && std::abs(ratio - n) <= 1e-9 * n) ? static_cast<long>(n) : 0;
+}
+
+void read_footprint(const Reader& r, const toml::table& t, const std::string& path, Footprint& f) {
+  r.known_keys(t, path, {"ahead", "behind", "width"}, "[" + path + "]");
+  r.number(t, path, "ahead", f.ahead, kFinite);
+  r.number(t, path, "behind", f.behind, kFinite);
+  r.number(t, path, "width", f.width, kPositive);
+  if (!(f.ahead + f.behind > 0))
+    r.fail_value(child(path, "ahead"), format_double(f.ahead),
+                 "ahead + behind > 0 (behind = " + format_double(f.behind) + "): the rectangle has no length");
+}
+
+void read_vehicle(const Reader& r, const toml::table& root, MsttrParams& v) {
+  if (const toml::table* t = r.table(root, "", "vehicle")) {
+    r.known_keys(*t, "vehicle", {"l1", "l2", "tractor", "trailer"}, "[vehicle]");
+    r.number(*t, "vehicle", "l1", v.l1, kPositive);
+    r.number(*t, "vehicle", "l2", v.l2, kPositive);
+    if (const toml::table* f = r.table(*t, "vehicle", "tractor")) read_footprint(r, *f, "vehicle.tractor", v.tractor);
+    if (const toml::table* f = r.table(*t, "vehicle", "trailer")) read_footprint(r, *f, "vehicle.trailer", v.trailer);
+  }
+  if (const toml::table* t = r.table(root, "", "limits")) {
+    MsttrLimits& l = v.limits;
+    r.known_keys(*t, "limits",
+                 {"v_max", "a_max", "psi_max", "delta1_max", "delta2_max", "jerk_max", "omega1_max", "omega2_max"},
+                 "[limits]");
+    r.number(*t, "limits", "v_max", l.v_max, kPositive);
+    r.number(*t, "limits", "a_max", l.a_max, kPositive);
+    r.number(*t, "limits", "psi_max", l.psi_max, kAngleLimit);
+    r.number(*t, "limits", "delta1_max", l.delta1_max, kAngleLimit);
+    r.number(*t, "limits", "delta2_max", l.delta2_max, kAngleLimit);
+    r.number(*t, "limits", "jerk_max", l.jerk_max, kPositive);
+    r.number(*t, "limits", "omega1_max", l.omega1_max, kPositive);
+    r.number(*t, "limits", "omega2_max", l.omega2_max, kPositive);
+  }
+}
+
+void read_initial(const Reader& r, const toml::table& root, InitialSpec& in) {
+  const toml::table* t = r.table(root, "", "initial");
+  if (!t) return;
+  r.known_keys(*t, "initial", {"lateral_offset", "heading_offset", "longitudinal_offset", "speed", "psi"},
+               "[initial]");
+  r.number(*t, "initial", "lateral_offset", in.lateral_offset, kFinite);
+  r.number(*t, "initial", "heading_offset", in.heading_offset, kFinite);
+  r.number(*t, "initial", "longitudinal_offset", in.longitudinal_offset, kFinite);
+  r.optional_number(*t, "initial", "speed", in.speed, kNonNegative);
+  r.optional_number(*t, "initial", "psi", in.psi, kFinite);
+}
+
+void read_segment(const Reader& r, const toml::node& n, const std::string& path, PathSegmentSpec& seg) {
+  const std::string forms = "{ line = LENGTH } or { arc_radius = RADIUS, turn_deg = ANGLE }";
+  if (!n.is_table()) r.fail_value(path, n, "a segment " + forms);
+  const toml::table& t = *n.as_table();
+  r.known_keys(t, path, {"line", "arc_radius", "turn_deg"}, "a segment");
+  const bool line = t.contains("line"), radius = t.contains("arc_radius"), turn = t.contains("turn_deg");
+  if (line && (radius || turn))
+    r.fail(path, std::string("both line and ") + (radius ? "arc_radius" : "turn_deg") +
+                     " given; a segment is either " + forms);
+  if (!line && !radius && !turn) r.fail(path, "empty segment; expected " + forms);
+  if (line) {
+    r.number(t, path, "line", seg.line, kPositive);
+    return;
+  }
+  r.required_number(t, path, "arc_radius", seg.arc_radius, kPositive, "an arc needs arc_radius and turn_deg");
+  r.required_number(t, path, "turn_deg", seg.turn_deg, kFinite, "an arc needs arc_radius and turn_deg");
+  if (seg.turn_deg == 0.0 || std::abs(seg.turn_deg) > 360.0)
+    r.fail_value(child(path, "turn_deg"), *t.get("turn_deg"),
+                 "a number in [-360, 360] other than 0 (degrees, positive = left; use a line for no turn)");
+}
+
+void read_reference(const Reader& r, const toml::table& root, ReferenceSpec& ref) {
+  const std::string example = "e.g. [reference] segments = [{ line = 30.0 }]";
+  const toml::table* t = r.table(root, "", "reference");
+  if (!t) r.fail("reference.segments", "missing; a scenario needs a reference path, " + example);
+  r.known_keys(*t, "reference", {"start", "speed", "initial_speed", "transition_length", "stop_at_end", "segments"},
+               "[reference]");
+  r.fixed_numbers(*t, "reference", "start", ref.start, kFinite, "x [m], y [m], heading [rad]");
+  r.number(*t, "reference", "speed", ref.speed, kPositive);
+  r.number(*t, "reference", "initial_speed", ref.initial_speed, kNonNegative);
+  r.number(*t, "reference", "transition_length", ref.transition_length, kNonNegative);
+  r.boolean(*t, "reference", "stop_at_end", ref.stop_at_end);
+  const toml::node* n = t->get("segments");
+  if (!n) r.fail("reference.segments", "missing; a scenario needs a reference path, " + example);
+  const toml::array* a = n->as_array();
+  if (!a) r.fail_value("reference.segments", *n, "a list of segments, " + example);
+  if (a->empty()) r.fail_value("reference.segments", *n, "at least one segment, " + example);
+  ref.segments.assign(a->size(), PathSegmentSpec{});
+  for (size_t i = 0; i < a->size(); ++i) read_segment(r, (*a)[i], item("reference.segments", i), ref.segments[i]);
+}
+
+void read_weights(const Reader& r, const toml::table& mpc, std::string_view model, size_t nx, size_t nu,
+                  MpcWeights& w) {
+  const std::string path = child("mpc", model);
+  const toml::table* t = r.table(mpc, "mpc", model);
+  if (!t) return;
+  r.known_keys(*t, path, {"q", "p", "r"}, "[" + path + "]");
+  const std::string states = "one weight per state of the " + std::string(model) + " model";
+  const std::string inputs = "one weight per input of the " + std::string(model) + " model";
+  r.numbers(*t, path, "q", w.q, nx, nx, kNonNegative, states);
+  r.numbers(*t, path, "p", w.p, nx, nx, kNonNegative, states);
+  r.numbers(*t, path, "r", w.r, nu, nu, kPositive, inputs);
+}
+
+void read_mpc(const Reader& r, const toml::table& root, MpcSpec& mpc) {
+  const toml::table* t = r.table(root, "", "mpc");
+  if (!t) return;
+  r.known_keys(*t, "mpc", {"horizon", "ts", "msttr", "ssttr"}, "[mpc]");
+  if (const toml::node* n = t->get("horizon")) {
+    const auto* i = n->as_integer();
+    if (!i || i->get() != kCompiledHorizon)
+      r.fail_value("mpc.horizon", *n,
+                   std::to_string(kCompiledHorizon) + ": only a horizon of " + std::to_string(kCompiledHorizon) +
+                       " steps is compiled in (the MPC's sizes are template parameters)");
+    mpc.horizon = static_cast<int>(i->get());
+  }
+  r.number(*t, "mpc", "ts", mpc.ts, kPositive);
+  read_weights(r, *t, "msttr", Msttr::kNx, Msttr::kNu, mpc.msttr);
+  read_weights(r, *t, "ssttr", Ssttr::kNx, Ssttr::kNu, mpc.ssttr);
+}
+
+void read_gains(const Reader& r, const toml::table& gains, std::string_view model, size_t tractor_degree,
+                size_t trailer_degree, BodyGains& g) {
+  const std::string path = child("safety.gains", model);
+  const toml::table* t = r.table(gains, "safety.gains", model);
+  if (!t) return;
+  r.known_keys(*t, path, {"tractor", "trailer"}, "[" + path + "]");
+  auto why = [&](const char* body, size_t degree) {
+    return "one gain per derivative: the relative degree of the " + std::string(model) + "'s " + body +
+           " barrier is " + std::to_string(degree);
+  };
+  r.numbers(*t, path, "tractor", g.tractor, tractor_degree, tractor_degree, kPositive, why("tractor", tractor_degree));
+  r.numbers(*t, path, "trailer", g.trailer, trailer_degree, trailer_degree, kPositive, why("trailer", trailer_degree));
+}
+
+void read_point(const Reader& r, const toml::node& n, const std::string& path, BarrierPointSpec& p) {
+  if (!n.is_table()) r.fail_value(path, n, "a table { body = \"tractor\" | \"trailer\", offset = M, clearance = M }");
+  const toml::table& t = *n.as_table();
+  r.known_keys(t, path, {"body", "offset", "clearance"}, "[[safety.points]]");
+  const toml::node* body = t.get("body");
+  if (!body) r.fail(child(path, "body"), "missing; a barrier point needs body = \"tractor\" or \"trailer\"");
+  const auto* name = body->as_string();
+  if (name && name->get() == "tractor")
+    p.body = Body::kTractor;
+  else if (name && name->get() == "trailer")
+    p.body = Body::kTrailer;
+  else
+    r.fail_value(child(path, "body"), *body, "one of \"tractor\", \"trailer\"");
+  const BarrierPointSpec paper = SafetySpec{}.points[p.body == Body::kTractor ? 0 : 1];
+  p.offset = 0.0;
+  p.clearance = paper.clearance;  // the paper's ρ of that body unless given
+  r.number(t, path, "offset", p.offset, kFinite);
+  r.number(t, path, "clearance", p.clearance, kPositive);
+}
+
+void read_safety(const Reader& r, const toml::table& root, SafetySpec& s) {
+  const toml::table* t = r.table(root, "", "safety");
+  if (!t) return;
+  r.known_keys(*t, "safety",
+               {"scheme", "period", "gain_form", "state_limits", "state_limit_gains", "slack_weight", "points",
+                "gains", "ecbf_gains"},
+               "[safety]");
+  r.choice(*t, "safety", "scheme", s.scheme, {SafetyScheme::kMultiCbf, SafetyScheme::kEcbf, SafetyScheme::kNone});
+  r.number(*t, "safety", "period", s.period, kNonNegative);
+  r.choice(*t, "safety", "gain_form", s.gain_form, {GainForm::kNested, GainForm::kCoefficients});
+  r.boolean(*t, "safety", "state_limits", s.state_limits);
+  r.numbers(*t, "safety", "state_limit_gains", s.state_limit_gains, 0, kStateLimitLevels, kPositive,
+            "one per level of the deepest state-limit barrier: |psi| has relative degree 2");
+  r.number(*t, "safety", "slack_weight", s.slack_weight, kPositive);
+  r.numbers(*t, "safety", "ecbf_gains", s.ecbf_gains, 2, 2, kPositive,
+            "[k0, k1] of h'' + k1 h' + k0 h >= 0: the ECBF barrier has relative degree 2");
+  if (const toml::node* n = t->get("points")) {
+    const toml::array* a = n->as_array();
+    if (!a) r.fail_value("safety.points", *n, "an array of tables [[safety.points]]");
+    if (a->empty())
+      r.fail_value("safety.points", *n, "at least one barrier point (scheme = \"none\" runs without a filter)");
+    s.points.assign(a->size(), BarrierPointSpec{});
+    for (size_t i = 0; i < a->size(); ++i) read_point(r, (*a)[i], item("safety.points", i), s.points[i]);
+  }
+  if (const toml::table* g = r.table(*t, "safety", "gains")) {
+    r.known_keys(*g, "safety.gains", {"msttr", "ssttr"}, "[safety.gains]");
+    read_gains(r, *g, "msttr", kMsttrTractorDegree, kMsttrTrailerDegree, s.msttr_gains);
+    read_gains(r, *g, "ssttr", kSsttrTractorDegree, kSsttrTrailerDegree, s.ssttr_gains);
+  }
+}
+
+void read_simulation(const Reader& r, const toml::table& root, SimulationSpec& sim) {
+  const toml::table* t = r.table(root, "", "simulation");
+  if (!t) return;
+  r.known_keys(*t, "simulation", {"duration", "substep"}, "[simulation]");
+  r.number(*t, "simulation", "duration", sim.duration, kPositive);
+  r.number(*t, "simulation", "substep", sim.substep, kPositive);
+}
+
+void read_obstacles(const Reader& r, const toml::table& root, std::vector<Obstacle>& obstacles) {
+  const toml::node* n = root.get("obstacles");
+  if (!n) return;
+  const toml::array* a = n->as_array();
+  if (!a) r.fail_value("obstacles", *n, "an array of tables [[obstacles]] with x, y, radius (and optional vx, vy)");
+  obstacles.assign(a->size(), Obstacle{});
+  for (size_t i = 0; i < a->size(); ++i) {
+    const std::string path = item("obstacles", i);
+    if (!(*a)[i].is_table()) r.fail_value(path, (*a)[i], "a table { x = M, y = M, radius = M }");
+    const toml::table& t = *(*a)[i].as_table();
+    r.known_keys(t, path, {"x", "y", "radius", "vx", "vy"}, "[[obstacles]]");
+    const std::string why = "an obstacle needs x, y and radius";
+    Obstacle& o = obstacles[i];
+    r.required_number(t, path, "x", o.x, kFinite, why);
+    r.required_number(t, path, "y", o.y, kFinite, why);
+    r.required_number(t, path, "radius", o.radius, kPositive, why);
+    r.number(t, path, "vx", o.vx, kFinite);
+    r.number(t, path, "vy", o.vy, kFinite);
+  }
+}
+
+// The numeric keys a campaign may vary, without their indices ("obstacles[2].x" → "obstacles.x").
+const std::vector<std::string_view>& numeric_keys() {
+  static const std::vector<std::string_view> keys = {
+      "vehicle.l1", "vehicle.l2", "vehicle.tractor.ahead", "vehicle.tractor.behind", "vehicle.tractor.width",
+      "vehicle.trailer.ahead", "vehicle.trailer.behind", "vehicle.trailer.width", "limits.v_max", "limits.a_max",
+      "limits.psi_max", "limits.delta1_max", "limits.delta2_max", "limits.jerk_max", "limits.omega1_max",
+      "limits.omega2_max", "initial.lateral_offset", "initial.heading_offset", "initial.longitudinal_offset",
+      "initial.speed", "initial.psi", "reference.start", "reference.speed", "reference.initial_speed",
+      "reference.transition_length", "reference.segments.line", "reference.segments.arc_radius",
+      "reference.segments.turn_deg", "mpc.ts", "mpc.msttr.q", "mpc.msttr.p", "mpc.msttr.r", "mpc.ssttr.q",
+      "mpc.ssttr.p", "mpc.ssttr.r", "safety.period", "safety.state_limit_gains", "safety.slack_weight",
+      "safety.ecbf_gains", "safety.points.offset", "safety.points.clearance", "safety.gains.msttr.tractor",
+      "safety.gains.msttr.trailer", "safety.gains.ssttr.tractor", "safety.gains.ssttr.trailer",
+      "simulation.duration", "simulation.substep", "obstacles.x", "obstacles.y", "obstacles.radius", "obstacles.vx",
+      "obstacles.vy"};
+  return keys;
+}
+
+/// "obstacles[2].x" → "obstacles.x"; false when the brackets are not [digits].
+bool strip_indices(std::string_view key, std::string& out) {
+  out.clear();
+  for (size_t i = 0; i < key.size(); ++i) {
+    if (key[i] != '[') {
+      out += key[i];
+      continue;
+    }
+    const size_t close = key.find(']', i);
+    if (close == std::string_view::npos || close == i + 1) return false;
+    for (size_t j = i + 1; j < close; ++j)
+      if (key[j] < '0' || key[j] > '9') return false;
+    i = close;
+  }
+  return true;
+}
+
+void read_campaign_table(const Reader& r, const toml::table& t, const std::string& prefix,
+                         std::vector<CampaignRange>& out) {
+  for (const auto& [k, v] : t) {
+    const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+    if (v.is_table()) {  // campaign.obstacles.radius written without quotes is a nested table
+      read_campaign_table(r, *v.as_table(), key, out);
+      continue;
+    }
+    const std::string where = "campaign.\"" + key + "\"";
+    std::string plain;
+    const auto& known = numeric_keys();
+    if (!strip_indices(key, plain) || std::find(known.begin(), known.end(), plain) == known.end()) {
+      const std::string guess = closest(plain.empty() ? key : plain, known);
+      r.fail(where, "not a numeric key of the scenario format" +
+                        (guess.empty() ? std::string() : " (did you mean \"" + guess + "\"?)") +
+                        "; a campaign varies keys such as \"obstacles.radius\", \"obstacles[0].x\", "
+                        "\"initial.lateral_offset\"");
+    }
+    const toml::array* a = v.as_array();
+    if (!a || a->size() != 2) r.fail_value(where, v, "[low, high]");
+    CampaignRange c;
+    c.key = key;
+    c.low = r.to_number((*a)[0], where + "[0]", kFinite);
+    c.high = r.to_number((*a)[1], where + "[1]", kFinite);
+    if (!(c.low <= c.high)) r.fail_value(where, v, "[low, high] with low <= high");
+    out.push_back(c);
+  }
+}
+
+/// Checks that involve more than one key; run after every key is read.
+void cross_check(const Reader& r, const Scenario& s) {
+  const MsttrLimits& l = s.vehicle.limits;
+  const std::string v_max = "limits.v_max = " + format_double(l.v_max);
+  if (s.reference.speed > l.v_max)
+    r.fail_value("reference.speed", format_double(s.reference.speed), "a speed <= " + v_max);
+  if (s.reference.initial_speed > l.v_max)
+    r.fail_value("reference.initial_speed", format_double(s.reference.initial_speed), "a speed <= " + v_max);
+  if (s.initial.speed && *s.initial.speed > l.v_max)
+    r.fail_value("initial.speed", format_double(*s.initial.speed), "a speed <= " + v_max);
+  if (s.initial.psi && !(std::abs(*s.initial.psi) <= l.psi_max))
+    r.fail_value("initial.psi", format_double(*s.initial.psi),
+                 "|psi| <= limits.psi_max = " + format_double(l.psi_max) + " (the articulation limit)");
+
+  // A tighter arc than the tractor can drive is a path no controller can follow.
+  const double min_radius = s.vehicle.l1 / std::tan(l.delta1_max);
+  for (size_t i = 0; i < s.reference.segments.size(); ++i) {
+    const PathSegmentSpec& seg = s.reference.segments[i];
+    if (seg.is_arc() && seg.arc_radius < min_radius)
+      r.fail_value(item("reference.segments", i) + ".arc_radius", format_double(seg.arc_radius),
+                   "a radius >= " + format_double(min_radius) +
+                       " m, the tractor's minimum turning radius vehicle.l1 / tan(limits.delta1_max)");
+  }
+
+  const double ts = s.mpc.ts, dt = s.simulation.substep;
+  if (!whole_ratio(ts, dt))
+    r.fail_value("simulation.substep", format_double(dt),
+                 "a divisor of mpc.ts = " + format_double(ts) + " (the plant steps a whole number of times per period)");
+  if (s.safety.period > 0.0) {
+    const double p = s.safety.period;
+    if (!whole_ratio(ts, p))
+      r.fail_value("safety.period", format_double(p),
+                   "0 (= mpc.ts) or a divisor of mpc.ts = " + format_double(ts) + " (the filter runs a whole number of "
+                   "times per MPC period)");
+    if (p < dt * (1 - 1e-9) || !whole_ratio(p, dt))
+      r.fail_value("safety.period", format_double(p),
+                   "a whole multiple of simulation.substep = " + format_double(dt) +
+                       " (the input changes only between sub-steps)");
+  }
+  if (s.safety.scheme == SafetyScheme::kEcbf && s.model != ModelKind::kSsttr)
+    r.fail_value("safety.scheme", "\"ecbf\"",
+                 "\"multi-cbf\" or \"none\" with model = \"" + std::string(to_string(s.model)) +
+                     "\": the ECBF baseline is the paper's SSTTR scheme (tractor barrier of relative degree 2); "
+                     "set model = \"ssttr\" to use it");
+}
+
+Scenario parse_table(const toml::table& root, const std::string& source) {
+  const Reader r(source);
+  r.known_keys(root, "",
+               {"name", "description", "model", "vehicle", "limits", "initial", "reference", "mpc", "safety",
+                "simulation", "obstacles", "campaign"},
+               "a scenario (top level)");
+  Scenario s;
+  s.source = source;
+  if (!r.string(root, "", "name", s.name)) r.fail("name", "missing; every scenario needs name = \"...\"");
+  if (s.name.empty()) r.fail_value("name", "\"\"", "a non-empty string");
+  r.string(root, "", "description", s.description);
+  r.choice(root, "", "model", s.model, {ModelKind::kMsttr, ModelKind::kSsttr});
+  read_vehicle(r, root, s.vehicle);
+  read_initial(r, root, s.initial);
+  read_reference(r, root, s.reference);
+  read_mpc(r, root, s.mpc);
+  read_safety(r, root, s.safety);
+  read_simulation(r, root, s.simulation);
+  read_obstacles(r, root, s.obstacles);
+  if (const toml::table* c = r.table(root, "", "campaign")) read_campaign_table(r, *c, "", s.campaign);
+  cross_check(r, s);
+  return s;
+}
+
+// ---- writing ----
+
+toml::array numbers_array(const double* v, size_t n) {
+  toml::array a;
+  for (size_t i = 0; i < n; ++i) a.push_back(v[i]);
+  return a;
+}
+toml::array numbers_array(const std::vector<double>& v) { return numbers_array(v.data(), v.size()); }
+
+toml::table footprint_table(const Footprint& f) {
+  return toml::table{{"ahead", f.ahead}, {"behind", f.behind}, {"width", f.width}};
+}
+
+toml::table weights_table(const MpcWeights& w) {
+  return toml::table{{"q", numbers_array(w.q)}, {"p", numbers_array(w.p)}, {"r", numbers_array(w.r)}};
+}
+
+toml::table gains_table(const BodyGains& g) {
+  return toml::table{{"tractor", numbers_array(g.tractor)}, {"trailer", numbers_array(g.trailer)}};
+}
+
+}  // namespace
+
+Scenario parse_scenario(const std::string& text, const std::string& source) {
+  return parse_table(toml_text::parse(text, source), source);
+}
+
+Scenario load_scenario(const std::string& path) { return parse_scenario(toml_text::read_file(path), path); }
+
+std::string to_toml(const Scenario& s) {
+  toml::table root;
+  root.insert("name", s.name);
+  root.insert("description", s.description);
+  root.insert("model", to_string(s.model));
+
+  const MsttrParams& v = s.vehicle;
+  root.insert("vehicle", toml::table{{"l1", v.l1},
+                                     {"l2", v.l2},
+                                     {"tractor", footprint_table(v.tractor)},
+                                     {"trailer", footprint_table(v.trailer)}});
+  const MsttrLimits& l = v.limits;
+  root.insert("limits", toml::table{{"v_max", l.v_max},
+                                    {"a_max", l.a_max},
+                                    {"psi_max", l.psi_max},
+                                    {"delta1_max", l.delta1_max},
+                                    {"delta2_max", l.delta2_max},
+                                    {"jerk_max", l.jerk_max},
+                                    {"omega1_max", l.omega1_max},
+                                    {"omega2_max", l.omega2_max}});
+
+  toml::table initial{{"lateral_offset", s.initial.lateral_offset},
+                      {"heading_offset", s.initial.heading_offset},
+                      {"longitudinal_offset", s.initial.longitudinal_offset}};
+  if (s.initial.speed) initial.insert("speed", *s.initial.speed);
+  if (s.initial.psi) initial.insert("psi", *s.initial.psi);
+  root.insert("initial", std::move(initial));
+
+  toml::array segments;
+  for (const PathSegmentSpec& seg : s.reference.segments) {
+    if (seg.is_arc())
+      segments.push_back(toml::table{{"arc_radius", seg.arc_radius}, {"turn_deg", seg.turn_deg}});
+    else
+      segments.push_back(toml::table{{"line", seg.line}});
+  }
+  root.insert("reference", toml::table{{"start", numbers_array(s.reference.start.data(), 3)},
+                                       {"speed", s.reference.speed},
+                                       {"initial_speed", s.reference.initial_speed},
+                                       {"transition_length", s.reference.transition_length},
+                                       {"stop_at_end", s.reference.stop_at_end},
+                                       {"segments", std::move(segments)}});
+
+  root.insert("mpc", toml::table{{"horizon", static_cast<int64_t>(s.mpc.horizon)},
+                                 {"ts", s.mpc.ts},
+                                 {"msttr", weights_table(s.mpc.msttr)},
+                                 {"ssttr", weights_table(s.mpc.ssttr)}});
+
+  const SafetySpec& sf = s.safety;
+  toml::array points;
+  for (const BarrierPointSpec& p : sf.points)
+    points.push_back(toml::table{{"body", body_name(p.body)}, {"offset", p.offset}, {"clearance", p.clearance}});
+  root.insert("safety", toml::table{{"scheme", to_string(sf.scheme)},
+                                    {"period", sf.period},
+                                    {"gain_form", to_string(sf.gain_form)},
+                                    {"state_limits", sf.state_limits},
+                                    {"state_limit_gains", numbers_array(sf.state_limit_gains)},
+                                    {"slack_weight", sf.slack_weight},
+                                    {"ecbf_gains", numbers_array(sf.ecbf_gains)},
+                                    {"points", std::move(points)},
+                                    {"gains", toml::table{{"msttr", gains_table(sf.msttr_gains)},
+                                                          {"ssttr", gains_table(sf.ssttr_gains)}}}});
+
+  root.insert("simulation", toml::table{{"duration", s.simulation.duration}, {"substep", s.simulation.substep}});
+
+  toml::array obstacles;
+  for (const Obstacle& o : s.obstacles)
+    obstacles.push_back(toml::table{{"x", o.x}, {"y", o.y}, {"radius", o.radius}, {"vx", o.vx}, {"vy", o.vy}});
+  root.insert("obstacles", std::move(obstacles));
+
+  if (!s.campaign.empty()) {
+    toml::table campaign;
+    for (const CampaignRange& c : s.campaign) campaign.insert(c.key, toml::array{c.low, c.high});
+    root.insert("campaign", std::move(campaign));
+  }
+  return toml_text::emit(root);
+}
+
+}  // namespace mcbf
