@@ -1,0 +1,62 @@
+"""Shared pytest fixtures: the two models and random states/inputs within their limits.
+
+Keep this small and generic; concept-specific helpers belong in the test file that needs them.
+"""
+
+import numpy as np
+import pytest
+
+from mcbf import _core
+
+# Where a state has no limit (positions, heading) random states are drawn from these ranges.
+POSITION_RANGE = 100.0  # m
+HEADING_RANGE = np.pi  # rad
+
+
+def random_states(model, rng, n):
+    """n states uniformly within the model's limits, shape (n, nx); unbounded positions in
+    +-POSITION_RANGE, the heading in +-pi."""
+    bound = np.array(model.state_max(), dtype=float)
+    bound[~np.isfinite(bound)] = POSITION_RANGE
+    bound[type(model).THETA] = HEADING_RANGE
+    return rng.uniform(-bound, bound, size=(n, model.nx))
+
+
+def random_inputs(model, rng, n):
+    """n physical inputs uniformly within the model's input limits, shape (n, nu)."""
+    bound = np.array(model.input_max(), dtype=float)
+    return rng.uniform(-bound, bound, size=(n, model.nu))
+
+
+@pytest.fixture
+def rng():
+    """A seeded generator, so that a failure reproduces."""
+    return np.random.default_rng(20240611)
+
+
+@pytest.fixture
+def msttr():
+    return _core.Msttr()
+
+
+@pytest.fixture
+def ssttr():
+    return _core.Ssttr()
+
+
+@pytest.fixture(params=["msttr", "ssttr"])
+def model(request):
+    """Each model with its default (paper) parameters."""
+    return _core.Msttr() if request.param == "msttr" else _core.Ssttr()
+
+
+@pytest.fixture
+def make_states(rng):
+    """make_states(model, n): n random states within the model's limits, shape (n, nx)."""
+    return lambda model, n: random_states(model, rng, n)
+
+
+@pytest.fixture
+def make_inputs(rng):
+    """make_inputs(model, n): n random physical inputs within the limits, shape (n, nu)."""
+    return lambda model, n: random_inputs(model, rng, n)
