@@ -140,6 +140,9 @@ class QpSolver {
   static constexpr double kDependentTolerance = 1e-10;
 
   static constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Internal row storage is at least one column: Eigen's zero-sized blocks do not all compile.
+  static constexpr int kRowStorage = MaxRows > 0 ? MaxRows : 1;
+  using RowWork = Eigen::Matrix<double, kRowStorage, 1>;
 
   // ---- problem access in normalised form: constraint id with sign s means s·nᵀz >= s·bound ----
   double lower_of(int id) const { return id < n_ ? lb_[id] : lo_[id - n_]; }
@@ -568,8 +571,8 @@ class QpSolver {
 
   // Problem in normalised form.
   int n_ = 0, m_ = 0;
-  Eigen::Matrix<double, MaxVars, MaxRows> Ct_ = Eigen::Matrix<double, MaxVars, MaxRows>::Zero();  // unit rows as columns
-  RowVector lo_ = RowVector::Zero(), hi_ = RowVector::Zero(), row_scale_ = RowVector::Zero();
+  Eigen::Matrix<double, MaxVars, kRowStorage> Ct_ = Eigen::Matrix<double, MaxVars, kRowStorage>::Zero();  // unit rows as columns
+  RowWork lo_ = RowWork::Zero(), hi_ = RowWork::Zero(), row_scale_ = RowWork::Zero();
   VarVector lb_ = VarVector::Zero(), ub_ = VarVector::Zero(), g_ = VarVector::Zero();
   std::array<std::int8_t, kMaxConstraints> state_{};
 
