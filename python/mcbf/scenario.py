@@ -91,13 +91,21 @@ def load(name_or_path: str | os.PathLike, overrides: Mapping[str, Any] | None = 
     if not overrides:
         return _core.load_scenario(str(path))
     source = f"{path} (with overrides)"
-    doc = _core.toml_loads(_read_text(path), str(path))
-    doc = apply_overrides(doc, overrides, source)
+    text = _read_text(path)
+    doc = _core.toml_loads(text, str(path))
+    try:  # every key written out, so that an override can index into a default ("...tractor[2]")
+        defaults = to_document(_core.parse_scenario(text, str(path)))
+    except ScenarioError:  # a file that only its overrides make valid
+        defaults = None
+    doc = apply_overrides(doc, overrides, source, defaults)
     return _core.parse_scenario(_core.toml_dumps(doc), source)
 
 
-def apply_overrides(doc: Mapping[str, Any], overrides: Mapping[str, Any], source: str = "<overrides>") -> dict:
-    """A copy of the document with the overrides applied (see load for the key syntax)."""
+def apply_overrides(doc: Mapping[str, Any], overrides: Mapping[str, Any], source: str = "<overrides>",
+                    defaults: Mapping[str, Any] | None = None) -> dict:
+    """A copy of the document with the overrides applied (see load for the key syntax). `defaults`, the
+    same scenario with every key written out (to_document), supplies an array that an indexed override
+    reaches into but the document leaves at its default."""
     out = copy.deepcopy(dict(doc))
     for key, value in overrides.items():
         if not isinstance(key, str):
@@ -110,7 +118,7 @@ def apply_overrides(doc: Mapping[str, Any], overrides: Mapping[str, Any], source
                     f"{source}: override {key}: cannot read {part!r}: expected NAME or NAME[INDEX] between dots"
                 )
             parts.append((m.group(1), [int(i) for i in re.findall(r"\d+", m.group(2))]))
-        _set(out, parts, _plain(value, key, source), key, "", source)
+        _set(out, parts, _plain(value, key, source), key, "", source, defaults)
     return out
 
 
@@ -172,11 +180,13 @@ def _plain(value: Any, key: str, source: str) -> Any:
     )
 
 
-def _set(node: Any, parts: list, value: Any, key: str, where: str, source: str) -> None:
-    """Sets parts (a list of (name, indices)) below node; `where` is the path walked so far."""
+def _set(node: Any, parts: list, value: Any, key: str, where: str, source: str, default: Any) -> None:
+    """Sets parts (a list of (name, indices)) below node; `where` is the path walked so far; `default`
+    is the node at the same place in the fully written-out document, or None."""
     if isinstance(node, list):  # an array of tables crossed without an index: every element
         for i, element in enumerate(node):
-            _set(element, parts, value, key, f"{where}[{i}]", source)
+            d = default[i] if isinstance(default, list) and i < len(default) else None
+            _set(element, parts, value, key, f"{where}[{i}]", source, d)
         return
     if not isinstance(node, dict):
         raise ScenarioError(
@@ -188,10 +198,11 @@ def _set(node: Any, parts: list, value: Any, key: str, where: str, source: str) 
     if last:
         node[name] = value
         return
+    default = default.get(name) if isinstance(default, dict) else None
     if name not in node:
-        if indices:
+        if indices and default is None:
             raise ScenarioError(f"{source}: override {key}: {here} does not exist, so {here}[{indices[0]}] cannot be set")
-        node[name] = {}
+        node[name] = copy.deepcopy(default) if default is not None else {}
     container = node[name]
     for n, index in enumerate(indices):
         if not isinstance(container, list):
@@ -212,7 +223,8 @@ def _set(node: Any, parts: list, value: Any, key: str, where: str, source: str) 
             container.append({})
         here = f"{here}[{index}]"
         container = container[index]
-    _set(container, rest, value, key, here, source)
+        default = default[index] if isinstance(default, list) and index < len(default) else None
+    _set(container, rest, value, key, here, source, default)
 
 
 def _describe(value: Any) -> str:
