@@ -124,7 +124,7 @@ double reintegration_error(const Reference<Model>& ref, int refine) {
   double worst = 0.0;
   const double h = ref.grid_step() / refine;
   for (int i = 0; i < ref.num_cells(); ++i) {
-    for (int k = 0; k < refine; ++k) x = detail::rk4(ref.model(), x, ref.grid_inputs()[i], h);
+    for (int k = 0; k < refine; ++k) x = rk4_step(ref.model(), x, ref.grid_inputs()[i], h);
     worst = std::max(worst, (x - ref.grid_states()[i + 1]).template lpNorm<Eigen::Infinity>());
   }
   return worst;
@@ -174,7 +174,7 @@ TEST(Reference, SamplesBetweenGridInstantsAndHoldsTheEnd) {
     const double tau = 0.37 * ref.grid_step();
     ref.sample(i * ref.grid_step() + tau, x, u);
     Msttr::State y = ref.grid_states()[i];
-    for (int k = 0; k < 64; ++k) y = detail::rk4(model, y, ref.grid_inputs()[i], tau / 64);
+    for (int k = 0; k < 64; ++k) y = rk4_step(model, y, ref.grid_inputs()[i], tau / 64);
     worst = std::max(worst, (x - y).lpNorm<Eigen::Infinity>());
     EXPECT_EQ(u, ref.grid_inputs()[i]);
   }

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "mcbf/body.hpp"
+#include "mcbf/integrate.hpp"
 #include "mcbf/msttr.hpp"
 #include "mcbf/path.hpp"
 #include "mcbf/speed_profile.hpp"
@@ -54,16 +55,6 @@ struct ReferenceConfig {
 };
 
 namespace detail {
-
-template <class Model>
-typename Model::State rk4(const Model& model, const typename Model::State& x, const typename Model::Input& u,
-                          double h) {
-  const typename Model::State k1 = model.dynamics(x, u);
-  const typename Model::State k2 = model.dynamics(typename Model::State(x + 0.5 * h * k1), u);
-  const typename Model::State k3 = model.dynamics(typename Model::State(x + 0.5 * h * k2), u);
-  const typename Model::State k4 = model.dynamics(typename Model::State(x + h * k3), u);
-  return x + (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-}
 
 /// Per-model choices of the planner: limits, the steady initial state and the input of a cell.
 template <class Model>
@@ -163,7 +154,7 @@ class Reference {
       Input u = Traits::cell_input(model, x, j, mean_accel, path_.curvature(s_next), path_.heading(s_next), ds, dt_,
                                    previous);
       inputs_[i] = u;
-      for (int k = 0; k < config.substeps; ++k) x = detail::rk4(model, x, u, h_);
+      for (int k = 0; k < config.substeps; ++k) x = rk4_step(model, x, u, h_);
       s = s_next;
       states_[i + 1] = x;
       distance_[i + 1] = s;
@@ -197,7 +188,7 @@ class Reference {
     if (m < 1) m = 1;
     if (m > config_.substeps) m = config_.substeps;
     const double h = tau / m;
-    for (int k = 0; k < m; ++k) x = detail::rk4(model_, x, u, h);
+    for (int k = 0; k < m; ++k) x = rk4_step(model_, x, u, h);
   }
   State state(double t) const {
     State x;
