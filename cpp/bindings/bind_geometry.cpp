@@ -4,6 +4,7 @@
 
 #include <pybind11/eigen.h>
 #include <pybind11/pybind11.h>
+#include <pybind11/stl.h>  // std::vector<Obstacle> from a Python sequence
 
 #include <string>
 #include <vector>
@@ -79,8 +80,6 @@ void bind_model_geometry(py::module_& m) {
 }
 
 }  // namespace
-
-#include <pybind11/stl.h>  // std::vector<Obstacle> from a Python sequence
 
 MCBF_BINDING(11, geometry) {
   const Obstacle od{};
