@@ -1,0 +1,65 @@
+"""Closed-loop simulation of a scenario: the C++ simulator's log as a Run."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mcbf import _core
+from mcbf import scenario as scenario_module
+from mcbf.run import Run
+
+_MODELS = {"msttr": _core.ModelKind.MSTTR, "ssttr": _core.ModelKind.SSTTR}
+_SCHEMES = {"multi-cbf": _core.SafetyScheme.MULTI_CBF, "ecbf": _core.SafetyScheme.ECBF,
+            "none": _core.SafetyScheme.NONE}
+
+
+def simulate(scenario, scheme: str | None = None, model: str | None = None, overrides: dict | None = None) -> Run:
+    """Runs `scenario` (a shipped name, a path, or a loaded mcbf._core.Scenario) with the given scheme
+    ("multi-cbf", "ecbf", "none") and model ("msttr", "ssttr"); the scenario's own when None."""
+    sc = scenario if isinstance(scenario, _core.Scenario) else scenario_module.load(scenario, overrides)
+    model = model or scenario_module.model_name(sc)
+    scheme = scheme or scenario_module.scheme_name(sc)
+    if model not in _MODELS:
+        raise ValueError(f"model = {model!r}: expected one of {sorted(_MODELS)}")
+    if scheme not in _SCHEMES:
+        raise ValueError(f"scheme = {scheme!r}: expected one of {sorted(_SCHEMES)}")
+    log = _core.simulate(sc, _MODELS[model], _SCHEMES[scheme])
+    return run_from_log(log, sc)
+
+
+def run_from_log(log: dict, sc) -> Run:
+    """A Run from the C++ simulator's log dict."""
+    K = len(log["t"])
+    no = int(log["num_obstacles"])
+    vehicle = sc.vehicle
+    footprints = {"tractor": (vehicle.tractor.ahead, vehicle.tractor.behind, vehicle.tractor.width),
+                  "trailer": (vehicle.trailer.ahead, vehicle.trailer.behind, vehicle.trailer.width)}
+    cpo = np.asarray(log["clearance_per_obstacle"]).reshape(K, 2, no) if no else np.zeros((K, 2, 0))
+    obstacles = np.asarray(log["obstacles"]).reshape(K, no, 3) if no else np.zeros((K, 0, 3))
+    meta = {
+        "gain_warnings": list(log["gain_warnings"]),
+        "initial_inside_safety_distance": bool(log["initial_inside_safety_distance"]),
+        "initial_in_level_sets": bool(log["initial_in_level_sets"]),
+        "mpc_status": np.asarray(log["mpc_status"]).tolist(),
+        "filter_status": np.asarray(log["filter_status"]).tolist(),
+        "guarantee_steps": int(np.sum(log["guarantee"])),
+        "source": sc.source,
+    }
+    return Run(
+        scenario=log["scenario"], scheme=log["scheme"], model=log["model"],
+        state_names=list(log["state_names"]), input_names=list(log["input_names"]),
+        barrier_names=list(log["barrier_names"]), status_names=list(_core.controller_status_names()),
+        footprints=footprints,
+        t=np.asarray(log["t"]), x=np.asarray(log["x"]), x_ref=np.asarray(log["x_ref"]),
+        tractor_pose=np.asarray(log["tractor_pose"]), trailer_pose=np.asarray(log["trailer_pose"]),
+        ref_tractor_pose=np.asarray(log["ref_tractor_pose"]), ref_trailer_pose=np.asarray(log["ref_trailer_pose"]),
+        u_nom=np.asarray(log["u_nom"]), u_safe=np.asarray(log["u_safe"]),
+        barrier=np.asarray(log["barrier"]).reshape(K, -1), clearance=np.asarray(log["clearance"]),
+        clearance_per_obstacle=cpo, obstacles=obstacles,
+        control_t=np.asarray(log["control_t"]), status=np.asarray(log["status"]),
+        relaxed=np.asarray(log["relaxed"]).astype(bool), step_time_us=np.asarray(log["step_time_us"]),
+        filter_time_us=np.asarray(log["filter_time_us"]), mpc_time_us=np.asarray(log["mpc_time_us"]),
+        qp_iterations=np.asarray(log["qp_iterations"]), state_max=np.asarray(log["state_max"]),
+        input_max=np.asarray(log["input_max"]), reference_path=np.asarray(log["reference_path"]),
+        meta=meta,
+    )
