@@ -16,7 +16,7 @@ from mcbf.run import BODIES, Run
 #: A sample within this of a bound is not a violation (the QP's own tolerance is far tighter).
 BOUND_TOLERANCE = 1e-6
 #: The tracking window starts this long after the vehicle last came near an obstacle [s].
-SETTLE_S = 5.0
+SETTLE_S = 10.0
 #: "Near": closer than this to an obstacle's edge, from either body [m].
 NEAR_M = 4.0
 #: Without obstacles, tracking is scored over the last this many seconds [s].

@@ -100,7 +100,11 @@ struct SafetySpec {
   GainForm gain_form = GainForm::kNested;
   std::vector<BarrierPointSpec> points{{Body::kTractor, 0.0, 3.6}, {Body::kTrailer, 0.0, 2.0}};
   BodyGains msttr_gains{{1.0, 2.0, 2.0}, {4.0, 4.0}};
-  BodyGains ssttr_gains{{1.0, 2.0}, {1.0, 2.0}};
+  /// SSTTR: the tractor keeps the first two levels of the MSTTR's chain; the trailer has no steering
+  /// of its own, so its barrier acts only through the tractor's |a| <= 1 m/s² and steering across the
+  /// hitch: slow levels [0.5, 0.5] keep that QP feasible where [1, 2] or [4, 4] leave it infeasible
+  /// (relaxed) and collide in turn90 (measured; see the closing note of issue 6).
+  BodyGains ssttr_gains{{1.0, 2.0}, {0.5, 0.5}};
   std::vector<double> ecbf_gains{1.0, 2.0};  ///< the paper's K'1, as polynomial coefficients [k0, k1]
   bool state_limits = true;                  ///< barriers on |δ1|, |δ2|, |ψ|
   std::vector<double> state_limit_gains{2.0, 2.0};  ///< nested gains per level (as many as needed)
