@@ -58,7 +58,8 @@ class CvxpyMpc:
             q, r = [1, 1, 0.5, 0, 0.05, 0.1, 0, 0], [0.01, 0.05, 0.05]
         else:
             q, r = [1, 1, 0.5, 0.5, 0.5], [0.01, 0.05]
-        Q, R = np.diag(q), np.diag(r)
+        # sum_squares(√Q (x − x_r)) keeps the problem DPP (quad_form of a parametrised argument is not).
+        sq, sr = np.diag(np.sqrt(q)), np.diag(np.sqrt(r))
         self.A = [cp.Parameter((nx, nx)) for _ in range(N)]
         self.B = [cp.Parameter((nx, nu)) for _ in range(N)]
         self.c = [cp.Parameter(nx) for _ in range(N)]
@@ -69,10 +70,10 @@ class CvxpyMpc:
         self.u = cp.Variable((N, nu))
         xmax, umax = model.state_max(), model.input_max()
         bounded = np.flatnonzero(np.isfinite(xmax))
-        cost = cp.quad_form(self.x[N] - self.xr[N], Q)
+        cost = cp.sum_squares(sq @ (self.x[N] - self.xr[N]))
         cons = [self.x[0] == self.x0]
         for k in range(N):
-            cost += cp.quad_form(self.x[k] - self.xr[k], Q) + cp.quad_form(self.u[k] - self.ur[k], R)
+            cost += cp.sum_squares(sq @ (self.x[k] - self.xr[k])) + cp.sum_squares(sr @ (self.u[k] - self.ur[k]))
             cons += [self.x[k + 1] == self.A[k] @ self.x[k] + self.B[k] @ self.u[k] + self.c[k],
                      cp.abs(self.u[k]) <= umax,
                      cp.abs(self.x[k + 1][bounded]) <= xmax[bounded]]
