@@ -11,9 +11,9 @@
 
 namespace mcbf {
 
-/// H = L Lᵀ of the symmetric part ½(H + Hᵀ) of the top-left n×n block of an H, plus
-/// J0 = L⁻ᵀ (upper triangular), the starting basis of the Goldfarb–Idnani method.
-/// compute() is allocation-free.
+/// H = Uᵀ U (U = Lᵀ upper triangular, the Cholesky factor) of the symmetric part ½(H + Hᵀ)
+/// of the top-left n×n block of an H, plus J0 = U⁻¹ = L⁻ᵀ (upper triangular), the starting
+/// basis of the Goldfarb–Idnani method. compute() is allocation-free, O(n³/3).
 template <int MaxVars>
 class QpFactorization {
  public:
@@ -28,37 +28,49 @@ class QpFactorization {
     valid_ = false;
     n_ = 0;
     if (n < 1 || n > MaxVars) return false;
-    double max_diag = 0.0;
-    for (int j = 0; j < n; ++j)
-      for (int i = 0; i < n; ++i)
-        if (!std::isfinite(H(i, j))) return false;
-    for (int i = 0; i < n; ++i) max_diag = std::fmax(max_diag, std::fabs(H(i, i)));
-    const double pivot_floor = n * std::numeric_limits<double>::epsilon() * max_diag;
+    const auto Hn = H.topLeftCorner(n, n);
+    if (!std::isfinite(Hn.sum())) return false;  // any inf or NaN (or an absurd 1e308 overflow)
+    const double max_diag = Hn.diagonal().cwiseAbs().maxCoeff();
     if (!(max_diag > 0.0)) return false;
-    // Cholesky–Banachiewicz on the symmetric part; a skew part does not change zᵀHz.
+    const double pivot_floor = n * std::numeric_limits<double>::epsilon() * max_diag;
+    // Right-looking Cholesky on the lower triangle, every update an axpy down a contiguous
+    // column (auto-vectorised, no reductions); a skew part of H does not change zᵀHz, so only
+    // ½(H + Hᵀ) is used.
     for (int j = 0; j < n; ++j) {
-      double diag = H(j, j);
-      for (int k = 0; k < j; ++k) diag -= L_(j, k) * L_(j, k);
+      L_(j, j) = H(j, j);
+      for (int i = j + 1; i < n; ++i) L_(i, j) = 0.5 * (H(i, j) + H(j, i));
+    }
+    for (int k = 0; k < n; ++k) {
+      const double diag = L_(k, k);
       if (!(diag > pivot_floor)) return false;
-      const double ljj = std::sqrt(diag);
-      L_(j, j) = ljj;
-      for (int i = j + 1; i < n; ++i) {
-        double s = 0.5 * (H(i, j) + H(j, i));
-        for (int k = 0; k < j; ++k) s -= L_(i, k) * L_(j, k);
-        L_(i, j) = s / ljj;
-      }
-      for (int i = 0; i < j; ++i) L_(i, j) = 0.0;
-    }
-    // J0 = L⁻ᵀ: column j of L⁻¹ by forward substitution, stored as row j of J0.
-    for (int j = 0; j < n; ++j) {
-      for (int i = 0; i < j; ++i) J0_(j, i) = 0.0;
-      J0_(j, j) = 1.0 / L_(j, j);
-      for (int i = j + 1; i < n; ++i) {
-        double s = 0.0;
-        for (int k = j; k < i; ++k) s -= L_(i, k) * J0_(j, k);
-        J0_(j, i) = s / L_(i, i);
+      const double lkk = std::sqrt(diag);
+      const double inv = 1.0 / lkk;
+      double* ck = &L_(0, k);
+      ck[k] = lkk;
+      for (int i = k + 1; i < n; ++i) ck[i] *= inv;
+      for (int j = k + 1; j < n; ++j) {
+        double* cj = &L_(0, j);
+        const double ljk = ck[j];
+        for (int i = j; i < n; ++i) cj[i] -= ljk * ck[i];
       }
     }
+    // J0 = L⁻ᵀ: column i of L⁻¹ by forward substitution in axpy form, stored as row i of J0.
+    for (int i = 0; i < n; ++i) {
+      double* x = &tmp_[0];
+      for (int r = 0; r < n; ++r) x[r] = 0.0;
+      x[i] = 1.0;
+      for (int r = i; r < n; ++r) {
+        const double* cr = &L_(0, r);
+        const double xr = x[r] / cr[r];
+        x[r] = xr;
+        for (int t = r + 1; t < n; ++t) x[t] -= xr * cr[t];
+      }
+      for (int r = 0; r < i; ++r) J0_(i, r) = 0.0;
+      for (int r = i; r < n; ++r) J0_(i, r) = x[r];
+    }
+    // U = Lᵀ, for the objective ½|Ux|².
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) U_(i, j) = i <= j ? L_(j, i) : 0.0;
     n_ = n;
     valid_ = true;
     return true;
@@ -67,13 +79,15 @@ class QpFactorization {
   bool valid() const { return valid_; }
   /// The factorised size n (0 when not valid).
   int size() const { return n_; }
-  /// Lower-triangular L with H = L Lᵀ (top-left n×n block meaningful).
-  const Matrix& L() const { return L_; }
-  /// Upper-triangular L⁻ᵀ (top-left n×n block meaningful).
+  /// Upper-triangular U = Lᵀ with H = Uᵀ U (top-left n×n block meaningful).
+  const Matrix& U() const { return U_; }
+  /// Upper-triangular U⁻¹ = L⁻ᵀ (top-left n×n block meaningful).
   const Matrix& J0() const { return J0_; }
 
  private:
   Matrix L_ = Matrix::Zero();
+  Matrix U_ = Matrix::Zero();
+  Eigen::Matrix<double, MaxVars, 1> tmp_ = Eigen::Matrix<double, MaxVars, 1>::Zero();
   Matrix J0_ = Matrix::Zero();
   int n_ = 0;
   bool valid_ = false;

@@ -147,15 +147,27 @@ class QpSolver {
   // ---- problem access in normalised form: constraint id with sign s means s·nᵀz >= s·bound ----
   double lower_of(int id) const { return id < n_ ? lb_[id] : lo_[id - n_]; }
   double upper_of(int id) const { return id < n_ ? ub_[id] : hi_[id - n_]; }
-  double value_of(int id) const { return id < n_ ? x_[id] : Ct_.col(id - n_).head(n_).dot(x_.head(n_)); }
+  // Rows are normalised on the fly (C itself is read in place, never copied): row j's unit
+  // normal is C_j·row_scale_j, its bounds lo_j, hi_j.
+  double value_of(int id) const {
+    if constexpr (MaxRows > 0) {
+      if (id >= n_) {
+        const int j = id - n_;
+        return row_scale_[j] * problem_->C.row(j).head(n_).dot(x_.head(n_));
+      }
+    }
+    return x_[id];
+  }
 
   // d = Jᵀ (sign·n_id): a bound's normal is a unit vector, so d is a row of J.
   void transformed_normal(int id, int sign) {
     if (id < n_) {
       for (int j = 0; j < n_; ++j) d_[j] = sign * J_(id, j);
-    } else {
-      const auto c = Ct_.col(id - n_).head(n_);
-      for (int j = 0; j < n_; ++j) d_[j] = sign * J_.col(j).head(n_).dot(c);
+    } else if constexpr (MaxRows > 0) {
+      const int row = id - n_;
+      const double scale = sign * row_scale_[row];
+      for (int i = 0; i < n_; ++i) c_[i] = scale * problem_->C(row, i);  // contiguous copy of the row
+      for (int j = 0; j < n_; ++j) d_[j] = J_.col(j).head(n_).dot(c_.head(n_));
     }
   }
 
@@ -203,18 +215,16 @@ class QpSolver {
     }
     bool zero_row_infeasible = false;
     int zero_row = -1;
+    if constexpr (MaxRows > 0) {
+      // Row norms for all rows at once (vectorised); a non-finite entry of C makes its row's
+      // squared norm non-finite, which is how C is validated.
+      s_.head(m_) = p.C.topLeftCorner(m_, n_).rowwise().squaredNorm();
+      row_scale_.head(m_) = s_.head(m_).cwiseSqrt().cwiseInverse();
+    }
     for (int j = 0; j < m_; ++j) {
-      if (bad_bounds(p.l[j], p.u[j])) return QpStatus::kInvalidInput;
-      double norm2 = 0.0;
-      for (int i = 0; i < n_; ++i) {
-        const double c = p.C(j, i);
-        if (!std::isfinite(c)) return QpStatus::kInvalidInput;
-        norm2 += c * c;
-      }
-      const double norm = std::sqrt(norm2);
+      if (bad_bounds(p.l[j], p.u[j]) || !std::isfinite(s_[j])) return QpStatus::kInvalidInput;
       const int id = n_ + j;
-      if (!(norm > 0.0) || !std::isfinite(norm)) {
-        if (!std::isfinite(norm)) return QpStatus::kInvalidInput;  // overflow of |c|²
+      if (!(s_[j] > 0.0)) {
         // 0 ∈ [l, u] (to the tolerance) makes an all-zero row void; otherwise no z satisfies it.
         if (p.l[j] > tol || p.u[j] < -tol) {
           zero_row_infeasible = true;
@@ -224,11 +234,8 @@ class QpSolver {
         row_scale_[j] = 0.0;
         continue;
       }
-      const double inv = 1.0 / norm;
-      row_scale_[j] = inv;
-      for (int i = 0; i < n_; ++i) Ct_(i, j) = p.C(j, i) * inv;
-      lo_[j] = p.l[j] * inv;
-      hi_[j] = p.u[j] * inv;
+      lo_[j] = p.l[j] * row_scale_[j];
+      hi_[j] = p.u[j] * row_scale_[j];
       state_[id] = is_equality(lo_[j], hi_[j], tol) ? kEqualityPending : kFree;
     }
     if (zero_row_infeasible) {
@@ -250,30 +257,40 @@ class QpSolver {
     return std::isfinite(lo) && std::isfinite(hi) && hi - lo <= tol * (1.0 + std::fmax(std::fabs(lo), std::fabs(hi)));
   }
 
-  // Adds d (= Jᵀ n of the entering constraint) to the factorisation: Givens rotations zero
-  // d[q+1..n) into d[q] and rotate the matching columns of J; R gains column q = d[0..q].
-  void add_to_factorization() {
-    for (int j = n_ - 1; j > q_; --j) {
-      const double a = d_[j - 1];
-      const double b = d_[j];
-      if (b == 0.0) continue;
-      const double h = std::hypot(a, b);
-      const double c = a / h;
-      const double s = b / h;
-      d_[j - 1] = h;
-      d_[j] = 0.0;
-      for (int i = 0; i < n_; ++i) {
-        const double p = J_(i, j - 1);
-        const double r = J_(i, j);
-        J_(i, j - 1) = c * p + s * r;
-        J_(i, j) = -s * p + c * r;
+  // Adds d (= Jᵀ n of the entering constraint) to the factorisation: one Householder
+  // reflection P on J's null-space columns J2 = J(:, q..n) maps d2 = d[q..n) onto α·e_0, so
+  // J2 ← J2 P and R gains column q = [d[0..q); α]. One reflection costs 2·n·(n−q) flops and
+  // a single square root, against n−q dependent rotations. z = J2 d2, when the caller has it,
+  // gives J2 v without another product.
+  void add_to_factorization(const VarVector* z) {
+    const int len = n_ - q_;
+    if (len > 1) {
+      double tail2 = 0.0;
+      for (int j = q_ + 1; j < n_; ++j) tail2 += d_[j] * d_[j];
+      if (tail2 > 0.0) {
+        const double d0 = d_[q_];
+        const double norm = std::sqrt(d0 * d0 + tail2);
+        const double alpha = d0 >= 0.0 ? -norm : norm;  // reflect away from d0: no cancellation
+        const double v0 = d0 - alpha;                    // v = d2 − α e_0
+        const double tau = 1.0 / (norm * std::fabs(v0));  // 2 / vᵀv, vᵀv = 2·norm·|v0|
+        // w = J2 v
+        if (z != nullptr) {
+          w_.head(n_) = z->head(n_) - alpha * J_.col(q_).head(n_);
+        } else {
+          w_.head(n_) = v0 * J_.col(q_).head(n_);
+          for (int j = q_ + 1; j < n_; ++j) w_.head(n_) += d_[j] * J_.col(j).head(n_);
+        }
+        J_.col(q_).head(n_) -= (tau * v0) * w_.head(n_);
+        for (int j = q_ + 1; j < n_; ++j) J_.col(j).head(n_) -= (tau * d_[j]) * w_.head(n_);
+        d_[q_] = alpha;
+        for (int j = q_ + 1; j < n_; ++j) d_[j] = 0.0;
       }
     }
     for (int i = 0; i <= q_; ++i) R_(i, q_) = d_[i];
   }
 
-  void push_active(int id, int sign, double b, double multiplier) {
-    add_to_factorization();
+  void push_active(int id, int sign, double b, double multiplier, const VarVector* z = nullptr) {
+    add_to_factorization(z);
     act_id_[q_] = id;
     act_sign_[q_] = static_cast<std::int8_t>(sign);
     act_b_[q_] = b;
@@ -298,7 +315,7 @@ class QpSolver {
       const double a = R_(c, c);
       const double b = R_(c + 1, c);
       if (b == 0.0) continue;
-      const double h = std::hypot(a, b);
+      const double h = std::sqrt(a * a + b * b);  // entries are O(1): no overflow guard needed
       const double cs = a / h;
       const double sn = b / h;
       R_(c, c) = h;
@@ -378,28 +395,34 @@ class QpSolver {
     const double tol = settings_.tolerance;
     double worst = 0.0;
     best_id = -1;
-    for (int id = 0; id < n_ + m_; ++id) {
-      if (state_[id] != kFree) continue;
-      const double v = value_of(id);
-      const double lo = lower_of(id);
-      const double hi = upper_of(id);
+    // Row values for all rows at once (one matrix-vector product), then one pass of compares.
+    if constexpr (MaxRows > 0) {
+      s_.head(m_).noalias() = problem_->C.topLeftCorner(m_, n_) * x_.head(n_);
+      s_.head(m_).array() *= row_scale_.head(m_).array();
+    }
+    auto check = [&](int id, double v, double lo, double hi) {
       const double below = lo - v;  // > 0: lower side violated
       const double above = v - hi;  // > 0: upper side violated
-      if (below > tol * (1.0 + std::fabs(lo)) && below > worst) {
+      if (below > worst && below > tol * (1.0 + std::fabs(lo))) {
         worst = below;
         best_id = id;
         best_sign = +1;
-      } else if (above > tol * (1.0 + std::fabs(hi)) && above > worst) {
+      } else if (above > worst && above > tol * (1.0 + std::fabs(hi))) {
         worst = above;
         best_id = id;
         best_sign = -1;
       }
-    }
+    };
+    for (int i = 0; i < n_; ++i)
+      if (state_[i] == kFree) check(i, x_[i], lb_[i], ub_[i]);
+    for (int j = 0; j < m_; ++j)
+      if (state_[n_ + j] == kFree) check(n_ + j, s_[j], lo_[j], hi_[j]);
     best_residual = -worst;
     return best_id >= 0;
   }
 
   QpStatus run(const Problem& p, const Factorization& f) {
+    problem_ = &p;
     QpStatus st = prepare(p, f);
     if (st != QpStatus::kOptimal) return finish_failed(st);
     add_equalities();
@@ -482,7 +505,7 @@ class QpSolver {
         for (int k = 0; k < q_; ++k) u_[k] -= t * r_[k];
         u_new += t;
         if (t2 <= t1) {  // full step: the constraint is satisfied and joins the active set
-          push_active(id, sign, b, u_new);
+          push_active(id, sign, b, u_new, &z_);
           break;
         }
         // Partial step: a multiplier reached zero; drop that constraint and try again.
@@ -526,15 +549,12 @@ class QpSolver {
   }
 
   void write_outputs(const Problem& p, const Factorization& f) {
-    // Objective with the factor: ½|Lᵀx|² + gᵀx (problem.H may not be what was factorised... it
-    // must be, but this way H is never read when a factorisation is reused).
-    const auto L = f.L().topLeftCorner(n_, n_);
-    double quad = 0.0;
-    for (int j = 0; j < n_; ++j) {
-      const double v = L.col(j).tail(n_ - j).dot(x_.segment(j, n_ - j));
-      quad += v * v;
-    }
-    objective_ = 0.5 * quad + p.g.head(n_).dot(x_.head(n_));
+    // Objective with the factor, ½|Ux|² + gᵀx, so that H is never read when a factorisation
+    // is reused.
+    const auto& U = f.U();
+    w_.head(n_).setZero();
+    for (int k = 0; k < n_; ++k) w_.head(k + 1) += x_[k] * U.col(k).head(k + 1);
+    objective_ = 0.5 * w_.head(n_).squaredNorm() + p.g.head(n_).dot(x_.head(n_));
     for (int id = 0; id < n_ + m_; ++id)
       if (state_[id] == kEqualityPending) side_[slot(id)] = QpSide::kEquality;
     for (int k = 0; k < q_; ++k) {
@@ -571,8 +591,8 @@ class QpSolver {
 
   // Problem in normalised form.
   int n_ = 0, m_ = 0;
-  Eigen::Matrix<double, MaxVars, kRowStorage> Ct_ = Eigen::Matrix<double, MaxVars, kRowStorage>::Zero();  // unit rows as columns
-  RowWork lo_ = RowWork::Zero(), hi_ = RowWork::Zero(), row_scale_ = RowWork::Zero();
+  const Problem* problem_ = nullptr;  // the problem being solved (valid during run() only)
+  RowWork lo_ = RowWork::Zero(), hi_ = RowWork::Zero(), row_scale_ = RowWork::Zero(), s_ = RowWork::Zero();
   VarVector lb_ = VarVector::Zero(), ub_ = VarVector::Zero(), g_ = VarVector::Zero();
   std::array<std::int8_t, kMaxConstraints> state_{};
 
@@ -580,7 +600,7 @@ class QpSolver {
   Eigen::Matrix<double, MaxVars, MaxVars> J_ = Eigen::Matrix<double, MaxVars, MaxVars>::Zero();
   Eigen::Matrix<double, MaxVars, MaxVars> R_ = Eigen::Matrix<double, MaxVars, MaxVars>::Zero();
   VarVector x_ = VarVector::Zero(), d_ = VarVector::Zero(), z_ = VarVector::Zero(), r_ = VarVector::Zero(),
-            u_ = VarVector::Zero(), w_ = VarVector::Zero(), act_b_ = VarVector::Zero();
+            u_ = VarVector::Zero(), w_ = VarVector::Zero(), c_ = VarVector::Zero(), act_b_ = VarVector::Zero();
   std::array<int, MaxVars> act_id_{};
   std::array<std::int8_t, MaxVars> act_sign_{};
   int q_ = 0, meq_ = 0;
