@@ -1,0 +1,111 @@
+"""h^(j) from the filter's AD against derivatives of h measured along simulated trajectories.
+
+For random states, obstacles (half of them moving) and held affine inputs w, the test integrates
+its own copy of the model equations (RK4 with steps <= 0.5 ms, forward and backward in time from
+t = 0), evaluates h of both reference points on the trajectory at Chebyshev nodes of [-0.1, 0.1] s
+and differentiates a least-squares Chebyshev fit of h(t) at t = 0 (a fit averages the rounding
+noise that difference stencils amplify at third order). Orders below the relative degree must not
+depend on w; the top order must equal L_f^r h + L_g L_f^(r−1) h · w = derivatives[r] − a · w.
+"""
+
+import numpy as np
+import pytest
+
+import mcbf._core as core
+
+L1, L2 = 2.5, 5.5
+HALF_WIDTH = 0.1  # [s]
+NODES = 41
+DEGREE = 14
+TIMES = [0.0] + list(HALF_WIDTH * np.cos(np.pi * (np.arange(NODES) + 0.5) / NODES))
+TOLERANCE = 1e-6  # relative, |measured - predicted| / (1 + |measured|)
+
+
+def msttr_flow(X, W):
+    x1, y1, v, a, th, psi, d1, d2 = X.T
+    J, w1, w2 = W.T
+    return np.column_stack([v * np.cos(th), v * np.sin(th), a, J, v / L1 * np.tan(d1),
+                            v / L1 * np.tan(d1) - v / L2 * (np.tan(d2) * np.cos(psi) + np.sin(psi)), w1, w2])
+
+
+def ssttr_flow(X, W):
+    x1, y1, v, th, psi = X.T
+    acc, tan_d1 = W.T
+    return np.column_stack([v * np.cos(th), v * np.sin(th), acc, v / L1 * tan_d1, v / L1 * tan_d1 - v / L2 * np.sin(psi)])
+
+
+def points(X, theta, psi):
+    p1 = X[:, :2]
+    h = X[:, theta] - X[:, psi]
+    p2 = p1 - L2 * np.column_stack([np.cos(h), np.sin(h)])
+    return p1, p2
+
+
+def trajectory(flow, X, W, times, max_step=5e-4):
+    """States at `times` (both signs), by RK4 from t = 0 with steps <= max_step."""
+    out = {0.0: X}
+    for direction in (1, -1):
+        t_prev, Xt = 0.0, X
+        for t in sorted((t for t in times if t * direction > 0), key=abs):
+            steps = int(np.ceil(abs(t - t_prev) / max_step))
+            dt = (t - t_prev) / steps
+            for _ in range(steps):
+                k1 = flow(Xt, W)
+                k2 = flow(Xt + 0.5 * dt * k1, W)
+                k3 = flow(Xt + 0.5 * dt * k2, W)
+                k4 = flow(Xt + dt * k3, W)
+                Xt = Xt + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            out[t], t_prev = Xt, t
+    return [out[t] for t in times]
+
+
+def fitted_derivatives(values, max_order=3):
+    fit = np.polynomial.Chebyshev.fit(TIMES, values, DEGREE, domain=[-HALF_WIDTH, HALF_WIDTH])
+    return [fit.deriv(j)(0.0) if j else fit(0.0) for j in range(max_order + 1)]
+
+
+@pytest.mark.parametrize("name", ["msttr", "ssttr"])
+def test_derivatives_match_trajectories(name):
+    rng = np.random.default_rng(11 if name == "msttr" else 12)
+    n = 150
+    if name == "msttr":
+        model, flow, theta, psi = core.Msttr(), msttr_flow, 4, 5
+        X = np.column_stack([rng.uniform(-20, 20, n), rng.uniform(-20, 20, n), rng.uniform(1, 10, n), rng.uniform(-1, 1, n),
+                             rng.uniform(-np.pi, np.pi, n), rng.uniform(-0.7, 0.7, n), rng.uniform(-0.7, 0.7, n),
+                             rng.uniform(-0.7, 0.7, n)])
+        W = np.column_stack([rng.uniform(-2.5, 2.5, n), rng.uniform(-1.5, 1.5, n), rng.uniform(-0.5, 0.5, n)])
+    else:
+        model, flow, theta, psi = core.Ssttr(), ssttr_flow, 3, 4
+        X = np.column_stack([rng.uniform(-20, 20, n), rng.uniform(-20, 20, n), rng.uniform(1, 10, n),
+                             rng.uniform(-np.pi, np.pi, n), rng.uniform(-0.7, 0.7, n)])
+        W = np.column_stack([rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)])
+    filt = core.SafetyFilter(model, core.default_safety_config(model))
+    clearances = [p.clearance for p in filt.config.points]
+    O = np.column_stack([X[:, 0] + rng.uniform(-15, 15, n), X[:, 1] + rng.uniform(-15, 15, n), rng.uniform(0.5, 2, n),
+                         rng.uniform(-2, 2, n) * (rng.random(n) < 0.5), rng.uniform(-2, 2, n) * (rng.random(n) < 0.5)])
+
+    states = trajectory(flow, X, W, TIMES)
+    samples = {0: [], 1: []}
+    for t, Xt in zip(TIMES, states):
+        p1, p2 = points(Xt, theta, psi)
+        ox = O[:, 0] + O[:, 3] * t
+        oy = O[:, 1] + O[:, 4] * t
+        for body, p in ((0, p1), (1, p2)):
+            d = clearances[body] + O[:, 2]
+            samples[body].append((p[:, 0] - ox) ** 2 + (p[:, 1] - oy) ** 2 - d**2)
+    measured = {body: np.array([fitted_derivatives(np.array(samples[body])[:, i]) for i in range(n)]) for body in (0, 1)}
+
+    worst = 0.0
+    for i in range(n):
+        res = filt.evaluate(X[i], O[i:i + 1])
+        for body in (0, 1):
+            r = res.degrees[body]
+            derivs = res.derivatives[body]
+            assert np.all(np.isnan(derivs[r + 1:]))
+            for j in range(r + 1):
+                predicted = derivs[j] if j < r else derivs[r] - res.A[body] @ W[i]
+                err = abs(predicted - measured[body][i, j]) / (1 + abs(measured[body][i, j]))
+                worst = max(worst, err)
+                assert err < TOLERANCE, (name, i, body, j, predicted, measured[body][i, j])
+    print(f"{name}: worst relative error {worst:.2e}")
+    assert 0 < worst

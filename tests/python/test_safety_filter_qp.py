@@ -1,0 +1,144 @@
+"""The filter's QP solutions against quadprog on the filter's own problems, and its claims of
+infeasibility against an LP. Also the Python-side input checks.
+
+For each random scene the problem is rebuilt here from the result's raw rows (A, b) exactly as the
+filter documents it: min ½ (w − w_nom)ᵀ W (w − w_nom) s.t. A w <= b (rows normalised to unit norm,
+zero rows dropped when they hold) and |w| <= model.affine_input_max(); when the filter says
+RELAXED, the relaxed problem with one slack s >= 0 on every row and ½ penalty s².
+"""
+
+import numpy as np
+import pytest
+import quadprog
+from scipy.optimize import linprog
+
+import mcbf._core as core
+
+TOL = 1e-8
+
+
+def _scene(rng, name):
+    if name == "msttr":
+        x = np.array([0, 0, rng.uniform(0, 10), rng.uniform(-1, 1), rng.uniform(-np.pi, np.pi), rng.uniform(-0.7, 0.7),
+                      rng.uniform(-0.7, 0.7), rng.uniform(-0.7, 0.7)])
+        theta = x[4]
+    else:
+        x = np.array([0, 0, rng.uniform(0, 10), rng.uniform(-np.pi, np.pi), rng.uniform(-0.7, 0.7)])
+        theta = x[3]
+    n = rng.integers(1, 9)
+    dist = rng.uniform(4, 30, n)
+    bearing = theta + rng.uniform(-1.2, 1.2, n)
+    obstacles = np.column_stack([dist * np.cos(bearing), dist * np.sin(bearing), rng.uniform(0.3, 2, n),
+                                 rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)])
+    return x, obstacles
+
+
+def _hard_problem(res, w_max):
+    A, b = res.A, res.b
+    norms = np.linalg.norm(A, axis=1)
+    keep = norms > 0
+    return A[keep] / norms[keep, None], b[keep] / norms[keep], np.all(b[~keep] >= 0)
+
+
+def _solve_hard(W, w_nom, An, bn, w_max):
+    nu = len(w_nom)
+    C = np.vstack([-An, np.eye(nu), -np.eye(nu)]).T
+    lo = np.concatenate([-bn, -w_max, -w_max])
+    return quadprog.solve_qp(np.diag(W), W * w_nom, C, lo)[0]
+
+
+def _solve_relaxed(W, w_nom, A, b, w_max, penalty):
+    nu = len(w_nom)
+    norms = np.linalg.norm(A, axis=1)
+    keep = (norms > 0) | (b < 0)
+    scale = np.where(norms > 0, norms, 1.0)[keep]
+    An, bn = A[keep] / scale[:, None], b[keep] / scale
+    # variables z = [w, s]: rows -a_i.w + s >= -b_i, s >= 0, |w| <= w_max
+    rows = np.hstack([-An, np.ones((len(bn), 1))])
+    bounds = np.hstack([np.vstack([np.eye(nu), -np.eye(nu)]), np.zeros((2 * nu, 1))])
+    slack = np.zeros((1, nu + 1))
+    slack[0, nu] = 1
+    C = np.vstack([rows, bounds, slack]).T
+    lo = np.concatenate([-bn, -w_max, -w_max, [0.0]])
+    G = np.diag(np.concatenate([W, [penalty]]))
+    return quadprog.solve_qp(G, np.concatenate([W * w_nom, [0.0]]), C, lo)[0]
+
+
+def _hard_is_infeasible(An, bn, w_max):
+    lp = linprog(np.zeros(len(w_max)), A_ub=An, b_ub=bn, bounds=list(zip(-w_max, w_max)), method="highs")
+    return lp.status == 2
+
+
+@pytest.mark.parametrize("name,weights", [("msttr", None), ("msttr", [1.0, 4.0, 9.0]), ("ssttr", None), ("ssttr", [2.0, 0.5])])
+def test_solutions_equal_quadprog(name, weights):
+    model = core.Msttr() if name == "msttr" else core.Ssttr()
+    cfg = core.default_safety_config(model)
+    if weights:
+        cfg.weights = weights
+    filt = core.SafetyFilter(model, cfg)
+    W = np.asarray(weights if weights else np.ones(model.nu))
+    w_max = model.affine_input_max()
+    u_max = model.input_max()
+    rng = np.random.default_rng(hash((name, bool(weights))) % 2**32)
+    counts = {"ok": 0, "active": 0, "relaxed": 0}
+    for _ in range(600):
+        x, obstacles = _scene(rng, name)
+        u_nom = rng.uniform(-1.5, 1.5, model.nu) * u_max
+        res = filt.filter(x, obstacles, u_nom)
+        w_nom = model.affine_input(u_nom)
+        np.testing.assert_allclose(res.w_nom, w_nom, rtol=1e-15)
+        assert np.all(np.abs(res.w_safe) <= w_max * (1 + 1e-12)), "input bounds are hard"
+        An, bn, zero_rows_hold = _hard_problem(res, w_max)
+        if res.status == core.SafetyStatus.OK:
+            counts["ok"] += 1
+            counts["active"] += res.num_active_rows > 0
+            ref = _solve_hard(W, w_nom, An, bn, w_max)
+            np.testing.assert_allclose(res.w_safe, ref, rtol=0, atol=TOL * (1 + np.abs(ref).max()))
+            assert np.all(res.margins >= -1e-9 * (1 + np.abs(res.b)))
+            assert res.slack == 0 and not res.relaxed
+        else:
+            assert res.status == core.SafetyStatus.RELAXED, res.status_name
+            counts["relaxed"] += 1
+            assert (not zero_rows_hold) or _hard_is_infeasible(An, bn, w_max), "relaxed although the hard QP is feasible"
+            ref = _solve_relaxed(W, w_nom, res.A, res.b, w_max, filt.slack_penalty)
+            np.testing.assert_allclose(res.w_safe, ref[:-1], rtol=0, atol=TOL * (1 + np.abs(ref).max()))
+            np.testing.assert_allclose(res.slack, ref[-1], rtol=0, atol=TOL * (1 + abs(ref[-1])))
+        np.testing.assert_allclose(res.u_safe, model.physical_input(res.w_safe), rtol=1e-15)
+    print(name, weights, counts)
+    assert counts["active"] >= 100 and counts["relaxed"] >= 20, counts  # the test exercises both paths
+
+
+def test_python_input_errors_are_clear():
+    model = core.Msttr()
+    filt = core.SafetyFilter(model)
+    x = np.zeros(8)
+    x[2] = 4
+    with pytest.raises(ValueError, match=r"capacity is 32"):
+        filt.filter(x, np.tile([50.0, 0.0, 1.0], (33, 1)), np.zeros(3))
+    with pytest.raises(ValueError, match=r"obstacles\[1\].radius = 0.0"):
+        filt.filter(x, np.array([[10, 0, 1], [10, 0, 0]]), np.zeros(3))
+    with pytest.raises(ValueError, match=r"obstacles\[0\].y = nan"):
+        filt.filter(x, np.array([[10, np.nan, 1]]), np.zeros(3))
+    with pytest.raises(ValueError, match=r"shape \(n, 3\)"):
+        filt.filter(x, np.zeros((2, 4)), np.zeros(3))
+    with pytest.raises(ValueError, match=r"x\[2\] = nan"):
+        filt.filter(np.array([0, 0, np.nan, 0, 0, 0, 0, 0]), None, np.zeros(3))
+    with pytest.raises(ValueError, match=r"u_nom: expected shape \(3,\)"):
+        filt.filter(x, None, np.zeros(2))
+    cfg = core.default_safety_config(model)
+    points = cfg.points
+    points[0].gains = core.Gains.nested([1.0, 2.0])
+    cfg.points = points
+    with pytest.raises(ValueError, match=r"points\[0\] \(tractor\[0\]\).gains: 2 gains given .* relative degree 3"):
+        core.SafetyFilter(model, cfg)
+    with pytest.raises(ValueError, match=r"nested\[1\]"):
+        core.Gains.nested([1.0, 0.0])
+    # Exactly the capacity is fine, and a list of Obstacle works like the array.
+    res = filt.filter(x, np.tile([50.0, 0.0, 1.0], (32, 1)), np.zeros(3))
+    assert res.num_obstacles_used == 32 and res.num_barriers == 2 * 32 + 6
+    a = filt.filter(x, [core.Obstacle(12, 1, 1, 0.5, 0)], np.zeros(3))
+    b = filt.filter(x, np.array([[12, 1, 1, 0.5, 0]]), np.zeros(3))
+    np.testing.assert_array_equal(a.w_safe, b.w_safe)
+    assert a.names[:2] == ["tractor[0]:obstacle[0]", "trailer[0]:obstacle[0]"]
+    assert a.names[2:] == ["delta1_max:upper", "delta1_max:lower", "delta2_max:upper", "delta2_max:lower",
+                           "psi_max:upper", "psi_max:lower"]
