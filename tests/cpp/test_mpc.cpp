@@ -125,7 +125,7 @@ void run_closed_loop(const char* name, double rms_limit, bool consistent_offsets
     u_prev = r.u;
     ASSERT_EQ(integrate(model, x, r.u, ts, 0.01, x), IntegrateStatus::kOk);
     EXPECT_TRUE((x.cwiseAbs().array() <= xmax.array()).all()) << t;
-    if (std::getenv("MPC_TRACE") && n % 5 == 0) {
+    if (std::getenv("MPC_TRACE") && n % 5 == 0) {  // MPC_TRACE=1: print the tracking error every 1 s
       const auto xr = ref.state(t + ts);
       std::printf("%s t=%.1f ex=%.4f ey=%.4f v=%.3f vr=%.3f\n", name, t + ts, x[0] - xr[0], x[1] - xr[1], x[2], xr[2]);
     }
