@@ -152,6 +152,21 @@ def family_many_active(rng):
     return p, None
 
 
+def family_nearly_parallel(rng):
+    """Rows that differ from another row by a relative 1e-14 .. 1e-5 (nearly dependent)."""
+    n, m = rng.integers(3, 21), rng.integers(5, 60)
+    p, x0 = _base(rng, n, m)
+    k = rng.integers(1, 6)
+    idx = rng.integers(0, m, k)
+    eps = 10.0 ** rng.uniform(-14, -5, (k, 1))
+    C2 = p["C"][idx] * (1.0 + eps * rng.standard_normal((k, n)))
+    s = C2 @ x0
+    p["C"] = np.vstack([p["C"], C2])
+    p["l"] = np.concatenate([p["l"], s - rng.uniform(0.0, 0.5, k)])
+    p["u"] = np.concatenate([p["u"], s + rng.uniform(0.0, 0.5, k)])
+    return p, None
+
+
 FAMILIES = [
     (family_generic, 3000),
     (family_duplicated, 1200),
@@ -160,6 +175,7 @@ FAMILIES = [
     (family_badly_scaled, 1200),
     (family_degenerate_vertex, 1200),
     (family_many_active, 1200),
+    (family_nearly_parallel, 600),
 ]
 
 

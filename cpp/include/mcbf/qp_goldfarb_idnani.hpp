@@ -315,7 +315,7 @@ class QpSolver {
       const double a = R_(c, c);
       const double b = R_(c + 1, c);
       if (b == 0.0) continue;
-      const double h = std::sqrt(a * a + b * b);  // entries are O(1): no overflow guard needed
+      const double h = std::sqrt(a * a + b * b);  // R ~ H^-1/2 · unit normals: far from overflow
       const double cs = a / h;
       const double sn = b / h;
       R_(c, c) = h;
