@@ -1,0 +1,105 @@
+"""The paper's experiments as regression tests, asserted from the summary.json that `mcbf` writes.
+
+turn90 (Fig. 2-5): the SSTTR protected by a tractor-only ECBF collides with its trailer; the MSTTR
+with multiple CBFs does not, keeps every barrier >= 0 and tracks the reference once past the
+obstacles. cluttered (Fig. 6-7): the MSTTR with multiple CBFs passes all eight obstacles and then
+tracks the reference within 0.1 m. Clearances are exact rectangle-to-disc distances on the plant's
+0.01 s grid, computed independently of the barriers the filter enforces.
+"""
+
+import json
+
+import pytest
+
+from mcbf import cli
+
+
+def _runs(summary):
+    return {(r["model"], r["scheme"]): r for r in summary["runs"]}
+
+
+@pytest.fixture(scope="module")
+def turn90(tmp_path_factory):
+    out = tmp_path_factory.mktemp("turn90")
+    assert cli.main(["compare", "turn90", "--out", str(out), "--no-animation", "--quiet"]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
+@pytest.fixture(scope="module")
+def cluttered(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cluttered")
+    assert cli.main(["run", "cluttered", "--out", str(out), "--no-animation", "--quiet"]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
+def test_summary_has_the_documented_keys(turn90):
+    _, summary = turn90
+    assert summary["scenario"] == "turn90"
+    keys = {"scheme", "model", "collided", "first_collision_t", "min_clearance_m", "min_barrier", "tracking_rmse_m",
+            "input_bound_violations", "state_bound_violations", "relaxed_steps", "step_time_us"}
+    for run in summary["runs"]:
+        assert keys <= set(run)
+        assert set(run["min_clearance_m"]) == {"tractor", "trailer"}
+        assert {"tractor", "trailer", "window_s"} <= set(run["tracking_rmse_m"])
+        assert {"p50", "p99", "max"} <= set(run["step_time_us"])
+
+
+def test_turn90_ssttr_ecbf_collides_with_its_trailer(turn90):
+    run = _runs(turn90[1])[("ssttr", "ecbf")]
+    assert run["collided"]
+    assert run["min_clearance_m"]["trailer"] < 0.0     # the trailer hits ...
+    assert run["min_clearance_m"]["tractor"] > 0.0     # ... while the protected tractor does not
+    assert run["first_collision_t"] is not None
+
+
+def test_turn90_msttr_multi_cbf_is_safe_and_tracks(turn90):
+    run = _runs(turn90[1])[("msttr", "multi-cbf")]
+    assert not run["collided"]
+    assert run["first_collision_t"] is None
+    assert min(run["min_clearance_m"].values()) > 0.0
+    assert run["min_barrier"], "the barrier values were recorded"
+    assert min(run["min_barrier"].values()) >= -1e-6   # every barrier, on the 0.01 s grid
+    assert run["relaxed_steps"] == 0
+    assert run["input_bound_violations"] == 0
+    assert run["state_bound_violations"] == 0
+    assert run["tracking_rmse_m"]["tractor"] <= 0.1
+    t0, t1 = run["tracking_rmse_m"]["window_s"]
+    assert t1 - t0 >= 5.0
+
+
+def test_cluttered_msttr_multi_cbf_passes_all_eight_and_tracks(cluttered):
+    out, summary = cluttered
+    (run,) = summary["runs"]
+    assert (run["model"], run["scheme"]) == ("msttr", "multi-cbf")
+    assert not run["collided"]
+    assert min(run["min_clearance_m"].values()) > 0.0
+    assert min(run["min_barrier"].values()) >= -1e-6
+    assert run["relaxed_steps"] == 0
+    assert run["tracking_rmse_m"]["tractor"] <= 0.1
+    assert len({name.split(":")[1] for name in run["min_barrier"] if "obstacle" in name}) == 8
+
+
+def test_outputs_are_written_and_plot_redraws_them(turn90):
+    out, _ = turn90
+    for name in ("summary.json", "report.md", "map_compare.png", "clearances.png", "map_msttr_multicbf.png",
+                 "footprint_msttr_multicbf.png", "inputs_ssttr_ecbf.png", "barriers_msttr_multicbf.png"):
+        assert (out / name).stat().st_size > 0, name
+    (out / "map_compare.png").unlink()
+    assert cli.main(["plot", str(out)]) == 0
+    assert (out / "map_compare.png").stat().st_size > 0
+    report = (out / "report.md").read_text()
+    assert "| MSTTR multi-cbf |" in report and "![map_compare](map_compare.png)" in report
+
+
+@pytest.mark.parametrize("command", [[], ["run"], ["compare"], ["plot"], ["main"]])
+def test_every_command_has_help(command, capsys):
+    with pytest.raises(SystemExit) as e:
+        cli.main([*command, "--help"])
+    assert e.value.code == 0
+    assert "usage: mcbf" in capsys.readouterr().out
+
+
+def test_unknown_scenario_is_a_clear_error(capsys):
+    assert cli.main(["run", "no-such-scenario", "--no-animation", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "no-such-scenario" in err and "turn90" in err  # names the shipped ones
