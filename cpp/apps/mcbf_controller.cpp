@@ -1,0 +1,133 @@
+// mcbf-controller: the safety layer as an LCM daemon. Subscribes to the vehicle's state and the
+// obstacles, answers each state with a command (MCBF_COMMAND) and a diagnostics message
+// (MCBF_DIAGNOSTICS); watchdog, validation and time base in controller_daemon.hpp. Exits 0 on
+// SIGINT/SIGTERM, 2 on a bad command line or scenario, 1 if LCM cannot be used.
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "app_args.hpp"
+#include "controller_daemon.hpp"
+#include "mcbf/scenario.hpp"
+#include "mcbf/version.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+double monotonic_s() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+int64_t wall_utime() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+template <class Model>
+int run(lcm::LCM& lcm, const mcbf::Scenario& scenario, mcbf::SafetyScheme scheme, const mcbf::DaemonOptions& options) {
+  mcbf::ControllerDaemon<Model> daemon(lcm, scenario, scheme, options, monotonic_s, wall_utime);
+  if (!options.quiet)
+    std::fprintf(stderr,
+                 "mcbf-controller: %s, %s %s, period %.3f s, watchdog %.3f s; %s -> %s, %s; obstacles on %s\n",
+                 scenario.name.c_str(), Model::kName, mcbf::to_string(scheme), daemon.controller().period(),
+                 options.timeout, options.state_channel.c_str(), options.command_channel.c_str(),
+                 options.diagnostics_channel.c_str(), options.obstacles_channel.c_str());
+  while (!g_stop) {
+    if (!daemon.spin_once(0.1)) {
+      std::fprintf(stderr, "mcbf-controller: LCM error while handling messages\n");
+      return 1;
+    }
+  }
+  const mcbf::DaemonCounters& c = daemon.counters();
+  if (!options.quiet)
+    std::fprintf(stderr,
+                 "mcbf-controller: stopped: %d states answered, %d resent, %d fail-safe (watchdog), %d stale-obstacle, "
+                 "%d rejected, %d restarts\n",
+                 c.states, c.duplicates, c.fail_safe_commands, c.stale_obstacle_commands, c.rejected, c.restarts);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  mcbf::apps::Args args("mcbf-controller",
+                        "The mcbf safety layer (reference + LTV-MPC + multi-CBF safety filter) as an LCM daemon.\n"
+                        "Answers every state message with a command and a diagnostics message. Watchdog: with no\n"
+                        "state for longer than --timeout, the fail-safe command (brake to a stop, steering held;\n"
+                        "status stale_state, state_seq = -1) is sent at every control period until state returns.\n"
+                        "Malformed or out-of-range messages are rejected, counted (diagnostics) and logged.");
+  args.option("scenario", "PATH", "scenario TOML file (required)");
+  args.option("model", "msttr|ssttr", "vehicle model (default: the scenario's)");
+  args.option("scheme", "multi-cbf|ecbf|none", "safety scheme (default: the scenario's)");
+  args.option("lcm-url", "URL", "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)");
+  args.option("state-channel", "NAME", "state_t input", mcbf::lcm_io::kStateChannel);
+  args.option("obstacles-channel", "NAME", "obstacles_t input", mcbf::lcm_io::kObstaclesChannel);
+  args.option("command-channel", "NAME", "command_t output", mcbf::lcm_io::kCommandChannel);
+  args.option("diagnostics-channel", "NAME", "diagnostics_t output", mcbf::lcm_io::kDiagnosticsChannel);
+  args.option("timeout", "S", "watchdog: no state for longer than this -> fail-safe command [s]", "0.5");
+  args.option("obstacle-timeout", "S",
+              "answer with the fail-safe command when the obstacles are older than this at the state's time, or "
+              "none were received; 0 = never [s]",
+              "1.0");
+  args.option("t0-utime", "US", "time base: t = (utime - US) / 1e6 (default: the first state's utime)");
+  args.option("quiet", "", "no log lines on stderr", "", true);
+  args.option("version", "", "print the version and exit", "", true);
+
+  mcbf::Scenario scenario;
+  mcbf::SafetyScheme scheme{};
+  mcbf::DaemonOptions options;
+  std::string url;
+  try {
+    if (!args.parse(argc, argv)) return 0;
+    if (args.flag("version")) {
+      std::printf("mcbf-controller %s\n", mcbf::version());
+      return 0;
+    }
+    if (!args.has("scenario")) throw std::invalid_argument("--scenario PATH is required (see --help)");
+    scenario = mcbf::load_scenario(args.str("scenario"));
+    if (args.has("model") && !mcbf::from_string(args.str("model"), scenario.model))
+      throw std::invalid_argument("--model = '" + args.str("model") + "': expected msttr or ssttr");
+    scheme = scenario.safety.scheme;
+    if (args.has("scheme") && !mcbf::from_string(args.str("scheme"), scheme))
+      throw std::invalid_argument("--scheme = '" + args.str("scheme") + "': expected multi-cbf, ecbf or none");
+    options.state_channel = args.str("state-channel");
+    options.obstacles_channel = args.str("obstacles-channel");
+    options.command_channel = args.str("command-channel");
+    options.diagnostics_channel = args.str("diagnostics-channel");
+    options.timeout = args.number("timeout");
+    options.obstacle_timeout = args.number("obstacle-timeout");
+    if (args.has("t0-utime")) {
+      options.fixed_t0 = true;
+      options.t0_utime = args.integer("t0-utime");
+    }
+    options.quiet = args.flag("quiet");
+    url = args.str("lcm-url");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mcbf-controller: %s\n", e.what());
+    return 2;
+  }
+
+  lcm::LCM lcm(url);  // "" = LCM_DEFAULT_URL, else LCM's default
+  if (!lcm.good()) {
+    std::fprintf(stderr, "mcbf-controller: cannot open LCM (%s)\n", url.empty() ? "default URL" : url.c_str());
+    return 1;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  try {
+    if (scenario.model == mcbf::ModelKind::kMsttr) return run<mcbf::Msttr>(lcm, scenario, scheme, options);
+    return run<mcbf::Ssttr>(lcm, scenario, scheme, options);
+  } catch (const std::invalid_argument& e) {  // the scenario does not fit the controller
+    std::fprintf(stderr, "mcbf-controller: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,308 @@
+// mcbf-plant: the vehicle of a scenario as an LCM process, doing exactly what the in-process
+// simulator (mcbf/simulator.hpp) does to its plant:
+//   the scenario's initial state (mcbf::initial_state with the controller's reference), RK4 at
+//   simulation.substep with the command held, obstacle discs advanced at constant velocity;
+//   at every control period: obstacles on MCBF_OBSTACLES, then the state on MCBF_STATE;
+//   every sub-step's true state on MCBF_PLANT_TRAJECTORY (trajectory_t, one message per control
+//   period, sent before the next state), so a log is judged on the same fine grid as a simulation.
+// Modes:
+//   lockstep  utime = simulated time [µs]; after each state it waits for the command that answers
+//             it (state_seq), resending the state every --resend s, so the run is deterministic and
+//             as fast as the controller (or at most one period per --pace wall seconds, so that a
+//             logger on a loaded machine keeps up); it gives up after --answer-timeout s without
+//             an answer.
+//   realtime  utime = wall clock [µs]; sub-steps paced by the wall clock (× --speed); the latest
+//             valid command is applied whatever it answers (watchdog fail-safe commands included).
+// Ends at simulation.duration and exits 0; 2 on a bad command line or scenario, 3 when a lock-step
+// answer never came, 1 on an LCM error or a signal before the end.
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app_args.hpp"
+#include "lcm_io.hpp"
+#include "mcbf/integrate.hpp"
+#include "mcbf/reference.hpp"
+#include "mcbf/scenario.hpp"
+#include "mcbf/scenario_config.hpp"
+#include "mcbf/trajectory_t.hpp"
+#include "mcbf/version.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+using Clock = std::chrono::steady_clock;
+
+int64_t wall_utime() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+struct PlantOptions {
+  std::string state_channel, obstacles_channel, command_channel, trajectory_channel;
+  bool lockstep = true;
+  double speed = 1.0;           ///< realtime: simulated seconds per wall second
+  double resend = 0.2;          ///< lockstep: resend an unanswered state after this [s]
+  double answer_timeout = 30.0; ///< lockstep: give up after this without an answer [s]
+  double start_delay = 0.0;     ///< wait before the first message [s]
+  double pace = 0.0;            ///< lockstep: minimum wall time per control period [s]
+  bool quiet = false;
+};
+
+template <class Model>
+class Plant {
+ public:
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+
+  Plant(lcm::LCM& lcm, const mcbf::Scenario& s, PlantOptions o)
+      : lcm_(lcm), s_(s), o_(std::move(o)), model_(mcbf::ScenarioModel<Model>::make(s)),
+        reference_(model_, mcbf::reference_config(s), s.source + ": reference") {
+    dt_ = s.simulation.substep;
+    period_ = s.safety.period > 0.0 ? s.safety.period : s.mpc.ts;  // the controller's period()
+    per_control_ = static_cast<int>(std::lround(period_ / dt_));
+    if (per_control_ < 1 || std::abs(per_control_ * dt_ - period_) > 1e-9 * period_)
+      throw std::invalid_argument(s.source + ": simulation.substep = " + std::to_string(dt_) +
+                                  ": must divide the control period " + std::to_string(period_) + " s");
+    steps_ = static_cast<int>(std::floor(s.simulation.duration / dt_ + 1e-9)) + 1;
+    sub_ = lcm_.subscribe(o_.command_channel, &Plant::on_command, this);
+  }
+  ~Plant() { lcm_.unsubscribe(sub_); }
+
+  /// Runs the scenario to its end. Returns the exit status.
+  int run() {
+    const int no = static_cast<int>(s_.obstacles.size());
+    std::vector<mcbf::Obstacle> now(s_.obstacles);
+    State x = mcbf::initial_state(s_, model_, reference_);
+    if (o_.start_delay > 0) std::this_thread::sleep_for(std::chrono::duration<double>(o_.start_delay));
+    const Clock::time_point start = Clock::now();
+    int64_t seq = 0;
+    for (int k = 0; k < steps_ && !g_stop; ++k) {
+      const double t = k * dt_;
+      if (!o_.lockstep) {
+        const Clock::time_point due = start + std::chrono::duration_cast<Clock::duration>(
+                                                  std::chrono::duration<double>(t / o_.speed));
+        while (!g_stop && Clock::now() < due) {
+          const double left = std::chrono::duration<double>(due - Clock::now()).count();
+          lcm_.handleTimeout(std::max(0, static_cast<int>(std::ceil(left * 1e3))));
+        }
+        while (lcm_.handleTimeout(0) > 0) {
+        }
+      }
+      const int64_t utime = o_.lockstep ? std::llround(t * 1e6) : wall_utime();
+      for (int j = 0; j < no; ++j) now[j] = s_.obstacles[j].advanced(t);
+      if (k % per_control_ == 0) {
+        flush_trajectory();
+        if (o_.lockstep && o_.pace > 0.0 && k > 0) {
+          const Clock::time_point due = last_period_ + std::chrono::duration_cast<Clock::duration>(
+                                                           std::chrono::duration<double>(o_.pace));
+          std::this_thread::sleep_until(due);
+        }
+        last_period_ = Clock::now();
+        mcbf::lcm_io::write_obstacles(utime, now.data(), no, obstacles_msg_);
+        lcm_.publish(o_.obstacles_channel, &obstacles_msg_);
+        mcbf::lcm_io::write_state<Model>(utime, seq, x, state_msg_);
+        lcm_.publish(o_.state_channel, &state_msg_);
+        if (o_.lockstep) {
+          const int r = await_answer(seq, utime);
+          if (r != 0) return r;
+        }
+        ++seq;
+      }
+      add_sample(utime, k, x);
+      if (k + 1 < steps_) {
+        State next;
+        if (mcbf::rk4_step(model_, x, u_, dt_, next) == mcbf::IntegrateStatus::kOk) x = next;
+      }
+    }
+    flush_trajectory();
+    if (g_stop) {
+      if (!o_.quiet) std::fprintf(stderr, "mcbf-plant: stopped by a signal before the end\n");
+      return 1;
+    }
+    if (!o_.quiet)
+      std::fprintf(stderr, "mcbf-plant: %s done: %d sub-steps, %lld states, %d commands applied, %d rejected, %.2f s wall\n",
+                   s_.name.c_str(), steps_, static_cast<long long>(seq), applied_, rejected_,
+                   std::chrono::duration<double>(Clock::now() - start).count());
+    return 0;
+  }
+
+ private:
+  void add_sample(int64_t utime, int k, const State& x) {
+    if (trajectory_.num_samples == 0) {
+      trajectory_.utime = utime;
+      trajectory_.first_index = k;
+      trajectory_.model = mcbf::lcm_io::model_code<Model>();
+      trajectory_.nx = Model::kNx;
+      trajectory_.sample_utime.clear();
+      trajectory_.x.clear();
+    }
+    trajectory_.sample_utime.push_back(utime);
+    trajectory_.x.emplace_back(x.data(), x.data() + Model::kNx);
+    ++trajectory_.num_samples;
+  }
+
+  void flush_trajectory() {
+    if (trajectory_.num_samples == 0) return;
+    if (!o_.trajectory_channel.empty()) lcm_.publish(o_.trajectory_channel, &trajectory_);
+    trajectory_.num_samples = 0;
+  }
+
+  /// Lock-step: handles messages until the command answering `seq` has been applied.
+  int await_answer(int64_t seq, int64_t utime) {
+    awaited_ = seq;
+    answered_ = false;
+    const Clock::time_point first = Clock::now();
+    Clock::time_point sent = first;
+    while (!answered_ && !g_stop) {
+      const double since = std::chrono::duration<double>(Clock::now() - sent).count();
+      if (since >= o_.resend) {
+        if (std::chrono::duration<double>(Clock::now() - first).count() > o_.answer_timeout) {
+          std::fprintf(stderr, "mcbf-plant: no command answered state %lld (t = %.3f s) within %.1f s: giving up\n",
+                       static_cast<long long>(seq), utime * 1e-6, o_.answer_timeout);
+          return 3;
+        }
+        lcm_.publish(o_.obstacles_channel, &obstacles_msg_);  // the same messages again
+        lcm_.publish(o_.state_channel, &state_msg_);
+        sent = Clock::now();
+        continue;
+      }
+      lcm_.handleTimeout(std::max(1, static_cast<int>(std::ceil((o_.resend - since) * 1e3))));
+    }
+    return g_stop ? 1 : 0;
+  }
+
+  void on_command(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    if (!mcbf::lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), command_msg_)) {
+      reject("decode_failure");
+      return;
+    }
+    if (o_.lockstep && (answered_ || command_msg_.state_seq != awaited_)) return;  // not the answer we wait for
+    Input u;
+    const mcbf::lcm_io::Rejection why = mcbf::lcm_io::read_command<Model>(command_msg_, u);
+    if (why != mcbf::lcm_io::Rejection::kNone) {
+      reject(mcbf::lcm_io::to_string(why));
+      if (o_.lockstep) answered_ = true;  // answered, but unusable: the previous input stays applied
+      return;
+    }
+    u_ = u;
+    ++applied_;
+    answered_ = true;
+  }
+
+  void reject(const char* why) {
+    ++rejected_;
+    if (!o_.quiet) std::fprintf(stderr, "mcbf-plant: rejected a command (%s); the previous input stays applied\n", why);
+  }
+
+  lcm::LCM& lcm_;
+  const mcbf::Scenario& s_;
+  PlantOptions o_;
+  Model model_;
+  mcbf::Reference<Model> reference_;
+  lcm::Subscription* sub_ = nullptr;
+  double dt_ = 0.01, period_ = 0.2;
+  int per_control_ = 1, steps_ = 1;
+  Input u_ = Input::Zero();  // before the first command: zero input (the simulator's too)
+  mcbf::state_t state_msg_{};
+  mcbf::trajectory_t trajectory_{};
+  Clock::time_point last_period_{};
+  mcbf::obstacles_t obstacles_msg_{};
+  mcbf::command_t command_msg_{};
+  int64_t awaited_ = -1;
+  bool answered_ = false;
+  int applied_ = 0, rejected_ = 0;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace io = mcbf::lcm_io;
+  mcbf::apps::Args args("mcbf-plant",
+                        "The vehicle of a scenario, simulated exactly as the in-process simulator does, over LCM.\n"
+                        "Publishes obstacles and state every control period, every sub-step's true state on the\n"
+                        "plant channel, and applies the commands it receives. Ends at simulation.duration.");
+  args.option("scenario", "PATH", "scenario TOML file (required)");
+  args.option("model", "msttr|ssttr", "vehicle model (default: the scenario's)");
+  args.option("lcm-url", "URL", "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)");
+  args.option("mode", "lockstep|realtime", "lockstep: wait for each answer; realtime: paced by the wall clock",
+              "realtime");
+  args.option("speed", "X", "realtime: simulated seconds per wall-clock second", "1");
+  args.option("resend", "S", "lockstep: resend an unanswered state after S seconds", "0.2");
+  args.option("answer-timeout", "S", "lockstep: give up (exit 3) after S seconds without an answer", "30");
+  args.option("start-delay", "S", "wait S seconds before the first message (let subscribers start)", "0");
+  args.option("pace", "S", "lockstep: at most one control period per S wall-clock seconds", "0");
+  args.option("state-channel", "NAME", "state_t output (every control period)", io::kStateChannel);
+  args.option("obstacles-channel", "NAME", "obstacles_t output (every control period)", io::kObstaclesChannel);
+  args.option("command-channel", "NAME", "command_t input", io::kCommandChannel);
+  args.option("trajectory-channel", "NAME", "trajectory_t output: every sub-step's true state ('' = none)",
+              io::kTrajectoryChannel);
+  args.option("quiet", "", "no log lines on stderr", "", true);
+  args.option("version", "", "print the version and exit", "", true);
+
+  mcbf::Scenario scenario;
+  PlantOptions o;
+  std::string url;
+  try {
+    if (!args.parse(argc, argv)) return 0;
+    if (args.flag("version")) {
+      std::printf("mcbf-plant %s\n", mcbf::version());
+      return 0;
+    }
+    if (!args.has("scenario")) throw std::invalid_argument("--scenario PATH is required (see --help)");
+    scenario = mcbf::load_scenario(args.str("scenario"));
+    if (args.has("model") && !mcbf::from_string(args.str("model"), scenario.model))
+      throw std::invalid_argument("--model = '" + args.str("model") + "': expected msttr or ssttr");
+    const std::string mode = args.str("mode");
+    if (mode != "lockstep" && mode != "realtime")
+      throw std::invalid_argument("--mode = '" + mode + "': expected lockstep or realtime");
+    o.lockstep = mode == "lockstep";
+    o.speed = args.number("speed");
+    o.resend = args.number("resend");
+    o.answer_timeout = args.number("answer-timeout");
+    o.start_delay = args.number("start-delay");
+    if (!(o.speed > 0)) throw std::invalid_argument("--speed: expected a number > 0");
+    if (!(o.resend > 0)) throw std::invalid_argument("--resend: expected a number > 0");
+    o.state_channel = args.str("state-channel");
+    o.obstacles_channel = args.str("obstacles-channel");
+    o.command_channel = args.str("command-channel");
+    o.trajectory_channel = args.str("trajectory-channel");
+    o.pace = args.number("pace");
+    o.quiet = args.flag("quiet");
+    url = args.str("lcm-url");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "mcbf-plant: %s\n", e.what());
+    return 2;
+  }
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "mcbf-plant: cannot open LCM (%s)\n", url.empty() ? "default URL" : url.c_str());
+    return 1;
+  }
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  try {
+    if (scenario.model == mcbf::ModelKind::kMsttr) {
+      Plant<mcbf::Msttr> plant(lcm, scenario, o);
+      return plant.run();
+    }
+    Plant<mcbf::Ssttr> plant(lcm, scenario, o);
+    return plant.run();
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "mcbf-plant: %s\n", e.what());
+    return 2;
+  }
+}
