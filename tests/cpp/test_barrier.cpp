@@ -149,6 +149,33 @@ TEST(Barrier, RelativeDegreesFoundByTheAd) {
   EXPECT_EQ(d.lg_lf.norm(), 0.0);
 }
 
+// The per-point factorisation used by the filter equals the direct obstacle barrier, also far
+// from the origin (where |p|² − 2 p·o + |o|² would cancel catastrophically).
+TEST(Barrier, PointSeriesEqualsDirectBarrier) {
+  const Msttr m;
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(-1, 1);
+  using FS = mcbf::FlowSeries<Msttr, 3>;
+  for (int trial = 0; trial < 100; ++trial) {
+    Msttr::State x = random_msttr_state(rng);
+    x[Msttr::kX1] += 4e5 * (trial % 2);  // UTM-like coordinates for half of the cases
+    FS::State xs;
+    mcbf::propagate_flow<3>(m, x, xs);
+    for (Body body : {Body::kTractor, Body::kTrailer}) {
+      const auto p = m.body_point<FS::Series>(xs, body, 0.7 * u(rng));
+      const mcbf::PointSeries<FS::Series> ps(p);
+      const Obstacle o{x[0] + 20 * u(rng), x[1] + 20 * u(rng), 1.0 + u(rng) * 0.5, u(rng), u(rng)};
+      const auto a = mcbf::obstacle_barrier(p, o, 2.0);
+      const auto b = ps.obstacle_barrier(o, 2.0);
+      for (int j = 0; j <= 3; ++j) {
+        const double scale = 1 + std::fabs(a.c[j].v);
+        EXPECT_NEAR(a.c[j].v, b.c[j].v, 1e-12 * scale * (trial % 2 ? 1e6 : 1)) << j;
+        for (int l = 0; l < 3; ++l) EXPECT_NEAR(a.c[j].d[l], b.c[j].d[l], 1e-12 * (1 + std::fabs(a.c[j].d[l])) * (trial % 2 ? 1e6 : 1));
+      }
+    }
+  }
+}
+
 // A barrier written once as a generic lambda (an ellipse around a point, time-varying), without
 // any derivation, against finite differences of the same expression along the flow.
 TEST(Barrier, GenericBarrierNeedsNoDerivation) {

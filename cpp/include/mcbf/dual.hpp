@@ -71,7 +71,10 @@ struct Dual {
   /// Largest |d_k|: how strongly the value depends on the directions.
   double max_abs_derivative() const {
     double m = 0.0;
-    for (int k = 0; k < N; ++k) m = std::fmax(m, std::fabs(d[k]));
+    for (int k = 0; k < N; ++k) {
+      const double a = std::fabs(d[k]);
+      m = a > m ? a : m;  // not std::fmax: that is a libm call in the hot path
+    }
     return m;
   }
 };
@@ -120,6 +123,17 @@ inline Dual<N> chain(const Dual<N>& a, double value, double slope) {
 }
 }  // namespace detail
 
+/// sin and cos together (one evaluation of each for both results and their derivatives).
+template <int N>
+inline void sincos(const Dual<N>& a, Dual<N>& s, Dual<N>& c) {
+  const double sv = std::sin(a.v), cv = std::cos(a.v);
+  s = detail::chain(a, sv, cv);
+  c = detail::chain(a, cv, -sv);
+}
+inline void sincos(double a, double& s, double& c) {
+  s = std::sin(a);
+  c = std::cos(a);
+}
 template <int N> inline Dual<N> sin(const Dual<N>& a) { return detail::chain(a, std::sin(a.v), std::cos(a.v)); }
 template <int N> inline Dual<N> cos(const Dual<N>& a) { return detail::chain(a, std::cos(a.v), -std::sin(a.v)); }
 template <int N>

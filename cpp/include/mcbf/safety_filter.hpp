@@ -113,10 +113,10 @@ class SafetyFilter {
     int nb = 0;
     for (int p = 0; p < num_points_; ++p) {
       const PointData& pd = points_[p];
-      const Point2<Series> ps = model_.template body_point<Series>(xs, pd.body, pd.offset);
+      const PointSeries<Series> ps(model_.template body_point<Series>(xs, pd.body, pd.offset));
       for (int k = 0; k < num_used_; ++k) {
         const int index = used_[k];
-        const Series hs = obstacle_barrier(ps, obstacles[index], pd.clearance);
+        const Series hs = ps.obstacle_barrier(obstacles[index], pd.clearance);
         Barrier& bd = out.barriers[nb++];
         bd.id = BarrierId{BarrierKind::kObstacle, p, index, true};
         fill(hs, pd.chain, bd);

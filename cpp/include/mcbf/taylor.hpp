@@ -170,10 +170,8 @@ inline Taylor<T, N>& Taylor<T, N>::operator/=(const Taylor<T, N>& b) {
 ///   k s_k = Σ_{i=1..k} i a_i c_(k−i),  k c_k = −Σ_{i=1..k} i a_i s_(k−i).
 template <class T, int N>
 inline void sincos(const Taylor<T, N>& a, Taylor<T, N>& s, Taylor<T, N>& c) {
-  using std::cos;
-  using std::sin;
-  s.c[0] = sin(a.c[0]);
-  c.c[0] = cos(a.c[0]);
+  using mcbf::sincos;
+  sincos(a.c[0], s.c[0], c.c[0]);
   for (int k = 1; k <= N; ++k) {
     T ss = a.c[1] * c.c[k - 1];
     T cc = a.c[1] * s.c[k - 1];
