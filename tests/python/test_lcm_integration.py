@@ -1,0 +1,220 @@
+"""mcbf-plant + mcbf-controller + Debian's lcm-logger over UDP multicast, inside a private network
+namespace made by each test (`unshare -n`, loopback up, 239.0.0.0/8 routed to it): no packet can leave
+this machine. Skipped, with the reason, where unshare is not permitted or the apps are not built.
+
+- turn90 in lock-step through `mcbf lcm-demo`: the report rebuilt from the log matches the in-process run
+  (mcbf.simulation.simulate): the same collision outcome, barrier minima equal to 1e-6, the same number of
+  control steps and sub-step samples.
+- faults against the real mcbf-controller binary, with a Python stand-in for the plant: the state stream
+  stops → fail-safe commands within the timeout, repeated at the period; a malformed message → counted,
+  the controller still answers; obstacles with NaN → rejected; the plant restarts → control resumes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shlex
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("lcm")
+pytest.importorskip("mcbf.lcmtypes")
+
+from mcbf import scenario as scenario_module  # noqa: E402
+from mcbf.lcm_demo import DEBIAN_LCM_LOGGER, find_app  # noqa: E402
+
+URL = "udpm://239.255.76.67:7667?ttl=0"
+NETNS_SETUP = "ip link set lo up && ip route add 239.0.0.0/8 dev lo"
+
+
+def _unshare_prefix() -> list[str]:
+    for prefix in (["unshare", "-n"], ["unshare", "-rn"]):
+        try:
+            r = subprocess.run(prefix + ["sh", "-c", NETNS_SETUP], capture_output=True, timeout=10)
+        except (FileNotFoundError, subprocess.TimeoutExpired):
+            continue
+        if r.returncode == 0:
+            return prefix
+    pytest.skip("cannot make a private network namespace here (unshare -n and unshare -rn refused): the UDP "
+                "multicast tests never run on the machine's own network")
+
+
+def _apps() -> dict[str, Path]:
+    try:
+        apps = {name: find_app(name) for name in ("mcbf-plant", "mcbf-controller")}
+    except FileNotFoundError as e:
+        pytest.skip(str(e))
+    if not Path(DEBIAN_LCM_LOGGER).is_file():
+        pytest.skip(f"{DEBIAN_LCM_LOGGER} not installed (liblcm-bin)")
+    return apps
+
+
+def run_in_netns(argv: list[str], timeout: float, **kw) -> subprocess.CompletedProcess:
+    """Runs argv inside a fresh private network namespace with multicast on loopback."""
+    prefix = _unshare_prefix()
+    env = {**os.environ, "LCM_DEFAULT_URL": URL, **kw.pop("env", {})}
+    return subprocess.run(prefix + ["sh", "-c", f"{NETNS_SETUP} && exec {shlex.join(argv)}"], env=env,
+                          capture_output=True, text=True, timeout=timeout, **kw)
+
+
+def test_turn90_lockstep_over_udp_matches_the_in_process_run(tmp_path):
+    _apps()
+    out = tmp_path / "demo"
+    r = run_in_netns([sys.executable, "-c", "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
+                      "lcm-demo", "turn90", "--out", str(out)], timeout=300)
+    assert r.returncode == 0, f"lcm-demo failed:\n{r.stdout}\n{r.stderr}"
+    assert (out / "lcm.log").stat().st_size > 0
+    assert (out / "report.md").is_file()
+    doc = json.loads((out / "summary.json").read_text())
+    got = doc["runs"][0]
+
+    from mcbf.run import load_runs
+    from mcbf.simulation import simulate
+
+    want_run = simulate("turn90")
+    from mcbf import metrics
+
+    want = metrics.summarize(want_run)
+    log_run = load_runs(out)[0]
+
+    assert got["collided"] == want["collided"]
+    assert got["control_steps"] == want["control_steps"]
+    assert len(log_run.t) == len(want_run.t), "every sub-step sample must be in the log"
+    assert set(got["min_barrier"]) == set(want["min_barrier"])
+    for name, value in want["min_barrier"].items():
+        assert got["min_barrier"][name] == pytest.approx(value, abs=1e-6), name
+    for body in ("tractor", "trailer"):
+        assert got["min_clearance_m"][body] == pytest.approx(want["min_clearance_m"][body], abs=1e-6)
+    np.testing.assert_allclose(log_run.t, want_run.t, atol=1e-9)
+    np.testing.assert_allclose(log_run.x, want_run.x, atol=1e-6)
+    np.testing.assert_allclose(log_run.u_safe, want_run.u_safe, atol=1e-6)
+    np.testing.assert_array_equal(log_run.status, want_run.status)
+    assert doc["lcm"]["latency_us"]["count"] == want["control_steps"]
+    assert doc["lcm"]["rejected_messages"] == 0
+
+
+FAULT_SCRIPT = r'''
+import json, subprocess, sys, time
+import lcm
+from mcbf import scenario as S
+from mcbf.lcmtypes import state_t, obstacles_t, command_t, diagnostics_t
+from mcbf import _core
+
+controller_bin, scenario_path = sys.argv[1], sys.argv[2]
+TIMEOUT = 0.3
+sc = S.load(scenario_path)
+period = sc.mpc.ts if sc.safety.period <= 0 else sc.safety.period
+proc = subprocess.Popen([controller_bin, "--scenario", scenario_path, "--timeout", str(TIMEOUT)],
+                        stderr=subprocess.PIPE, text=True)
+lc = lcm.LCM()
+got = []  # (arrival, kind, msg)
+lc.subscribe("MCBF_COMMAND", lambda ch, d: got.append((time.monotonic(), "c", command_t.decode(d))))
+lc.subscribe("MCBF_DIAGNOSTICS", lambda ch, d: got.append((time.monotonic(), "d", diagnostics_t.decode(d))))
+
+def spin(seconds):
+    end = time.monotonic() + seconds
+    while (left := end - time.monotonic()) > 0:
+        lc.handle_timeout(max(1, int(left * 1000)))
+
+def obstacles(utime, nan=False):
+    m = obstacles_t(); m.utime = utime; m.count = len(sc.obstacles)
+    m.x = [float("nan") if nan and j == 0 else o.x for j, o in enumerate(sc.obstacles)]
+    m.y = [o.y for o in sc.obstacles]; m.radius = [o.radius for o in sc.obstacles]
+    m.vx = [o.vx for o in sc.obstacles]; m.vy = [o.vy for o in sc.obstacles]
+    lc.publish("MCBF_OBSTACLES", m.encode())
+
+x0 = list(_core.simulate(sc, _core.ModelKind.MSTTR, _core.SafetyScheme.MULTI_CBF)["x"][0])
+def state(seq, utime):
+    m = state_t(); m.utime = utime; m.seq = seq; m.model = 0; m.nx = 8; m.x = x0
+    lc.publish("MCBF_STATE", m.encode())
+
+def answers(since, seq=None):
+    return [m for (t, k, m) in got if t >= since and k == "c" and (seq is None or m.state_seq == seq)]
+
+def last_diag():
+    return [m for (t, k, m) in got if k == "d"][-1]
+
+res = {}
+# The daemon comes up: wait for its first (watchdog) command, so it is subscribed.
+t_start = time.monotonic()
+while not got and time.monotonic() - t_start < 10:
+    spin(0.05)
+res["up"] = bool(got)
+# 1. normal control, 10 states.
+t = time.monotonic()
+for k in range(10):
+    obstacles(k * 200000); state(k, k * 200000); t_last = time.monotonic(); spin(0.03)
+# 2. the state stream stops (t_last: the last state was published).
+spin(1.0)
+res["answered"] = sorted({m.state_seq for m in answers(t) if m.state_seq >= 0})
+res["normal_status"] = sorted({m.status_text for m in answers(t) if m.state_seq >= 0})
+stale = [(a, m) for (a, k, m) in got if a >= t_last and k == "c" and m.state_seq == -1]
+res["stale_count"] = len(stale)
+res["first_stale_after"] = (stale[0][0] - t_last) if stale else None
+res["stale_intervals"] = [stale[i][0] - stale[i - 1][0] for i in range(1, len(stale))]
+res["stale_status"] = sorted({m.status_text for _, m in stale})
+# 3. a malformed message, then a valid state: counted, still answered.
+rej0 = last_diag().rejected_messages
+lc.publish("MCBF_STATE", b"\x01\x02\x03 not an lcm message")
+t = time.monotonic()
+obstacles(2200000); state(11, 2200000); spin(0.2)
+res["after_malformed_answered"] = [m.state_seq for m in answers(t, 11)]
+res["rejected_after_malformed"] = last_diag().rejected_messages - rej0
+res["alive_after_malformed"] = proc.poll() is None
+# 4. obstacles with a NaN: rejected.
+rej1 = last_diag().rejected_messages
+obstacles(2400000, nan=True); state(12, 2400000); spin(0.2)
+res["rejected_after_nan"] = last_diag().rejected_messages - rej1
+res["nan_reason"] = last_diag().last_rejection
+res["nan_state_answered"] = [m.status_text for m in answers(0, 12)]
+# 5. the plant restarts (seq, utime from 0) after a silence: control resumes.
+spin(0.6)
+t = time.monotonic()
+obstacles(0); state(0, 0); spin(0.2)
+obstacles(200000); state(1, 200000); spin(0.2)
+res["after_restart"] = [(m.state_seq, m.status_text) for m in answers(t) if m.state_seq >= 0]
+res["alive_at_end"] = proc.poll() is None
+proc.terminate()
+try:
+    res["exit_status"] = proc.wait(5)
+except subprocess.TimeoutExpired:
+    proc.kill(); res["exit_status"] = None
+res["stderr"] = proc.stderr.read()[-2000:]
+print(json.dumps(res))
+'''
+
+
+def test_controller_faults_over_udp(tmp_path):
+    apps = _apps()
+    script = tmp_path / "faults.py"
+    script.write_text(FAULT_SCRIPT)
+    path = scenario_module.path_of("turn90")
+    r = run_in_netns([sys.executable, str(script), str(apps["mcbf-controller"]), str(path)], timeout=120)
+    assert r.returncode == 0, r.stderr
+    res = json.loads(r.stdout.strip().splitlines()[-1])
+    assert res["up"]
+    assert res["answered"] == list(range(10))
+    assert "stale_state" not in res["normal_status"]
+    # Watchdog: fail-safe within the timeout (0.3 s; + the daemon's wake-up and delivery), then at the period.
+    assert res["stale_count"] >= 3
+    assert 0.3 <= res["first_stale_after"] <= 0.3 + 0.1, res["first_stale_after"]
+    assert res["stale_status"] == ["stale_state"]
+    assert np.median(res["stale_intervals"]) == pytest.approx(0.2, abs=0.03)
+    # Malformed message: counted, the controller alive and answering.
+    assert res["rejected_after_malformed"] == 1
+    assert res["alive_after_malformed"]
+    assert res["after_malformed_answered"] == [11]
+    # NaN obstacles: rejected (the state is still answered, with the previous obstacles).
+    assert res["rejected_after_nan"] == 1
+    assert res["nan_reason"] == "obstacles: non_finite"
+    assert res["nan_state_answered"] and "stale_state" not in res["nan_state_answered"]
+    # Restart: both states answered normally again.
+    assert [s for s, _ in res["after_restart"]] == [0, 1]
+    assert all(status != "stale_state" for _, status in res["after_restart"])
+    assert "restarted" in res["stderr"] or "resumed" in res["stderr"]
+    assert res["alive_at_end"] and res["exit_status"] == 0

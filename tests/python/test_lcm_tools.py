@@ -1,0 +1,108 @@
+"""The Python LCM tools without a network: the monitor over memq:// (counts, last status, minimum barrier,
+latency matched by state_seq), and the log reader on a log written with the PyPI lcm EventLog (commands
+held between states, control steps counted once per answered state)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+lcm = pytest.importorskip("lcm")
+pytest.importorskip("mcbf.lcmtypes")
+from mcbf.lcmtypes import command_t, diagnostics_t, obstacles_t, state_t, trajectory_t  # noqa: E402
+
+
+def _state(seq, utime, x):
+    m = state_t()
+    m.utime, m.seq, m.model, m.nx, m.x = utime, seq, 0, len(x), list(map(float, x))
+    return m
+
+
+def _command(seq, utime, u, status="ok", code=0):
+    m = command_t()
+    m.utime, m.state_seq, m.state_utime, m.nu = utime + 50, seq, utime, len(u)
+    m.u_safe, m.u_nom, m.status, m.status_text = list(u), list(u), code, status
+    return m
+
+
+def _diag(seq, utime, values, names):
+    m = diagnostics_t()
+    m.utime, m.state_seq, m.state_utime = utime + 50, seq, utime
+    m.scenario, m.model, m.scheme = "turn90", "msttr", "multi-cbf"
+    m.num_barriers, m.barrier_names, m.barrier_values = len(values), names, list(values)
+    m.barrier_margins = [1.0] * len(values)
+    m.controller_status_text, m.last_rejection = "ok", ""
+    m.obstacle_age_s = 0.0
+    m.step_time_us = 42.0
+    return m
+
+
+def test_monitor_over_memq():
+    from mcbf.lcm_monitor import Monitor
+
+    lc = lcm.LCM("memq://")
+    mon = Monitor(lc)
+    for k in range(5):
+        lc.publish("MCBF_STATE", _state(k, k * 200000, np.zeros(8)).encode())
+        lc.publish("MCBF_COMMAND", _command(k, k * 200000, [0.0, 0.1, 0.0]).encode())
+        lc.publish("MCBF_DIAGNOSTICS", _diag(k, k * 200000, [5.0 - k, 3.0, 7.0], ["a", "b", "c"]).encode())
+    lc.publish("MCBF_COMMAND", _command(-1, -1, [-1.0, 0, 0], "stale_state", 7).encode())
+    mon.spin(0.3)
+    s = mon.snapshot()
+    assert s["totals"] == {"MCBF_STATE": 5, "MCBF_COMMAND": 6, "MCBF_DIAGNOSTICS": 5}
+    assert s["last_status"] == "stale_state" and s["last_state_seq"] == -1
+    assert s["min_barrier"] == 1.0 and s["min_barrier_name"] == "a"  # last diagnostics: min(1, 3, 7)
+    assert s["latency_p50_us"] is not None and s["latency_p50_us"] >= 0
+    assert "MCBF_STATE" in mon.render()
+
+
+def test_log_reader_holds_commands_and_counts_steps(tmp_path):
+    """A hand-made log of 3 control steps (period 0.2 s, sub-step 0.1 s) of turn90: the Run holds each
+    command from its state's time, has one control step per answered state (a resent state once), and the
+    sub-step grid from the trajectory channel."""
+    from mcbf import scenario as S
+    from mcbf.lcm_log import read_log, run_from_lcm_log
+
+    sc = S.load("turn90", {"simulation.substep": 0.1})
+    path = tmp_path / "hand.lcm"
+    log = lcm.EventLog(str(path), "w", overwrite=True)
+    x = np.zeros(8)
+    x[2] = 4.0
+    ts = 1
+    def write(channel, msg):
+        nonlocal ts
+        log.write_event(ts, channel, msg.encode())
+        ts += 10
+    names = ["n"]
+    for k in range(3):
+        utime = k * 200000
+        o = obstacles_t()
+        o.utime, o.count = utime, len(sc.obstacles)
+        o.x = [ob.x for ob in sc.obstacles]; o.y = [ob.y for ob in sc.obstacles]
+        o.radius = [ob.radius for ob in sc.obstacles]; o.vx = [0.0] * o.count; o.vy = [0.0] * o.count
+        write("MCBF_OBSTACLES", o)
+        xs = x.copy(); xs[0] = k
+        write("MCBF_STATE", _state(k, utime, xs))
+        if k == 1:
+            write("MCBF_STATE", _state(k, utime, xs))  # a resend
+        for _ in range(2 if k == 1 else 1):
+            write("MCBF_COMMAND", _command(k, utime, [float(k), 0.0, 0.0]))
+            write("MCBF_DIAGNOSTICS", _diag(k, utime, [1.0], names))
+        tr = trajectory_t()
+        tr.utime, tr.first_index, tr.model, tr.nx, tr.num_samples = utime, 2 * k, 0, 8, 2
+        tr.sample_utime = [utime, utime + 100000]
+        a, b = xs.copy(), xs.copy(); b[0] += 0.5
+        tr.x = [list(a), list(b)]
+        write("MCBF_PLANT_TRAJECTORY", tr)
+    log.close()
+
+    run = run_from_lcm_log(read_log(path), sc)
+    np.testing.assert_allclose(run.t, [0.0, 0.1, 0.2, 0.3, 0.4, 0.5])
+    np.testing.assert_allclose(run.x[:, 0], [0, 0.5, 1, 1.5, 2, 2.5])
+    np.testing.assert_allclose(run.u_safe[:, 0], [0, 0, 1, 1, 2, 2])  # held from each state's time
+    assert len(run.control_t) == 3
+    np.testing.assert_allclose(run.control_t, [0.0, 0.2, 0.4])
+    assert run.barrier.shape[0] == 6 and np.isfinite(run.barrier).all()
+    assert run.meta["grid_channel"] == "MCBF_PLANT_TRAJECTORY"
+    assert run.meta["latency_us"]["count"] == 3
+    assert run.scheme == "multi-cbf"
