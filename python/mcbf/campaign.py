@@ -23,7 +23,8 @@ from pathlib import Path
 from typing import Iterable, Sequence
 
 from mcbf.campaign_execution import CampaignSpec, Results, execute, scenario_document
-from mcbf.campaign_report import (document, strip_timing, table, write_histograms, write_worst_cases)
+from mcbf.campaign_report import (document, strip_timing, table, write_histograms, write_markdown,
+                                  write_worst_cases)
 from mcbf.campaign_sampling import Range, check_ranges, file_ranges, merge_ranges, parse_vary
 
 __all__ = ["run_campaign", "prepare", "parse_scheme", "register_cli", "DEFAULT_PAIRS", "strip_timing", "table"]
@@ -100,6 +101,8 @@ def run_campaign(scenario: str, n: int, seed: int = 0, schemes: Sequence[str | t
     if json_path is not None:
         Path(json_path).parent.mkdir(parents=True, exist_ok=True)
         Path(json_path).write_text(json.dumps(doc, indent=1, allow_nan=False), encoding="utf-8")
+    if out is not None:
+        write_markdown(doc, out)
     return doc
 
 
@@ -126,8 +129,8 @@ def cmd_campaign(args) -> int:
           f"{t['variations_per_s']:.2f} variations/s")
     if doc["errors"]:
         print(f"{len(doc['errors'])} variation(s) failed; see \"errors\" in the JSON")
-    print(f"wrote {args.json or out / 'campaign.json'}, {len(doc['outputs']['histograms'])} histograms and "
-          f"{len(doc['outputs']['worst_cases'])} worst cases in {out}")
+    print(f"wrote {args.json or out / 'campaign.json'}, campaign.md, {len(doc['outputs']['histograms'])} "
+          f"histograms and {len(doc['outputs']['worst_cases'])} worst cases in {out}")
     return 0
 
 

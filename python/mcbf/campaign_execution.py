@@ -243,7 +243,9 @@ def _run_dask(spec: CampaignSpec, n: int, workers: int | None, cluster: str | No
         try:
             client = Client(cluster, timeout="20s")
         except OSError as e:
-            raise RuntimeError(f"--cluster {cluster}: cannot reach a dask scheduler there: {e}") from None
+            raise RuntimeError(f"--cluster {cluster}: cannot reach a dask scheduler there ({e}); start one with "
+                               "`dask scheduler` and workers with `dask worker ADDRESS` (each with mcbf "
+                               "installed)") from None
         executor = f"dask cluster {cluster}"
     try:
         slots = sum(client.nthreads().values()) or 1

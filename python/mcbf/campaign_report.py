@@ -16,7 +16,8 @@ import numpy as np
 
 from mcbf.campaign_execution import FIELDS, TIMING_FIELDS, CampaignSpec, Results
 
-__all__ = ["scheme_statistics", "document", "write_worst_cases", "write_histograms", "table", "strip_timing"]
+__all__ = ["scheme_statistics", "document", "write_worst_cases", "write_histograms", "table", "strip_timing",
+           "write_markdown"]
 
 _C = {name: j for j, name in enumerate(FIELDS)}
 _T = {name: j for j, name in enumerate(TIMING_FIELDS)}
@@ -250,3 +251,26 @@ def table(doc: dict) -> str:
             f"{_f(tr['tractor']['p50'])} ({_f(tr['tractor']['p95'])}) / "
             f"{_f(tr['trailer']['p50'])} ({_f(tr['trailer']['p95'])}) |")
     return "\n".join(lines)
+
+
+def write_markdown(doc: dict, out: Path) -> Path:
+    """out/campaign.md: the ranges, the table, the time it took, the figures and the worst cases."""
+    t = doc["timing"]
+    lines = [f"# Campaign: {doc['scenario']}, {doc['n']} variations, seed {doc['seed']}", "",
+             "Varied (uniform, independent per variation):", ""]
+    lines += [f"- `{r['key']}` in [{r['low']:g}, {r['high']:g}] ({r['from']})" for r in doc["ranges"]]
+    lines += ["", table(doc), "",
+              f"{t['simulations']} simulations in {t['wall_s']:.1f} s on {t['executor']}: "
+              f"{t['simulations_per_s']:.2f} simulations/s, {t['variations_per_s']:.2f} variations/s.", ""]
+    if doc["errors"]:
+        lines += [f"{len(doc['errors'])} variation(s) failed (see campaign.json).", ""]
+    lines += [f"![{name}]({name})" for name in doc["outputs"]["histograms"]]
+    lines += ["", "Worst cases (lowest minimum clearance; each file reproduces its run: `mcbf run FILE`):", ""]
+    for label, s in doc["schemes"].items():
+        for w in s["worst"]:
+            mc = "–" if w["min_clearance_m"] is None else f"{w['min_clearance_m']:.3f} m"
+            lines.append(f"- {label}: variation {w['variation']}, min clearance {mc}"
+                         f"{' (collided)' if w['collided'] else ''}: [{w['file']}]({w['file']})")
+    path = out / "campaign.md"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path

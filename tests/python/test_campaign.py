@@ -191,5 +191,6 @@ def test_cli_writes_json_histograms_and_worst_cases(tmp_path, capsys):
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert len(doc["outputs"]["worst_cases"]) == 2 and all((out / f).is_file() for f in doc["outputs"]["worst_cases"])
     assert "| ssttr/ecbf | 3 |" in printed and "simulations/s" in printed
+    assert "| ssttr/ecbf | 3 |" in (out / "campaign.md").read_text()
     r = [w["values"]["obstacles[0].radius"] for w in doc["schemes"]["ssttr/ecbf"]["worst"]]
     assert all(1.9 <= v <= 2.1 for v in r) and not any(math.isnan(v) for v in r)
