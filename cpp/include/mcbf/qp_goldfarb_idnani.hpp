@@ -6,10 +6,17 @@
 // one violated constraint at a time while keeping the iterate optimal for the constraints added
 // so far (dual feasible), so the objective rises monotonically and infeasibility shows up as an
 // unbounded dual step. Bounds and two-sided rows are handled as pairs of one-sided constraints
-// nᵀz >= b with n = ±c, without doubling storage. The factorisation is updated by Givens
-// rotations when a constraint enters or leaves the active set (O(n²) per step), never
-// recomputed: with H = L Lᵀ, the method keeps J = L⁻ᵀ Q and an upper-triangular R with
-// Jᵀ N_A = [R; 0], N_A the active normals.
+// nᵀz >= b with n = ±c, without doubling storage. The factorisation is updated, never
+// recomputed, when a constraint enters (one Householder reflection) or leaves (Givens
+// rotations restoring the triangle) the active set, O(n²) per step: with H = L Lᵀ, the method
+// keeps J = L⁻ᵀ Q and an upper-triangular R with Jᵀ N_A = [R; 0], N_A the active normals.
+// C is read in place (never copied); its rows are scaled to unit norm on the fly.
+//
+// Warm start, and what it buys: the previous active set is re-added (factorisation only, no
+// iterate updates), x and the multipliers are solved for on that set, the members with a
+// negative multiplier are dropped, and the dual method continues. It saves the violation scans
+// and step computations of the constraints that stay active; with few active constraints (the
+// MPC's usual case) it is neutral, see tools/bench_qp.py.
 //
 // Robustness: rows are normalised internally (|c_j| = 1) so that violations and tolerances mean
 // the same for every row; all-zero rows are ignored when 0 ∈ [l, u] and reported infeasible
