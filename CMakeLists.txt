@@ -97,7 +97,9 @@ if(MCBF_BUILD_PYTHON)
     OUTPUT_VARIABLE pybind11_DIR OUTPUT_STRIP_TRAILING_WHITESPACE)
   find_package(pybind11 2.12 CONFIG REQUIRED)
   file(GLOB MCBF_BINDING_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/bindings/*.cpp)
-  pybind11_add_module(_core ${MCBF_BINDING_SOURCES})
+  # NO_EXTRAS: no link-time optimisation of the whole module (minutes of linking on 2 cores for
+  # nothing measurable: the control-step code is templates compiled inside each binding TU).
+  pybind11_add_module(_core NO_EXTRAS ${MCBF_BINDING_SOURCES})
   target_link_libraries(_core PRIVATE mcbf::mcbf)
   target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR}/cpp/bindings)
   install(TARGETS _core DESTINATION mcbf)
