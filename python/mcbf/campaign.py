@@ -24,7 +24,7 @@ from typing import Iterable, Sequence
 
 from mcbf.campaign_execution import CampaignSpec, Results, execute, scenario_document
 from mcbf.campaign_report import (document, strip_timing, table, write_histograms, write_markdown,
-                                  write_worst_cases)
+                                  write_variations, write_worst_cases)
 from mcbf.campaign_sampling import Range, check_ranges, file_ranges, merge_ranges, parse_vary
 
 __all__ = ["run_campaign", "prepare", "parse_scheme", "register_cli", "DEFAULT_PAIRS", "strip_timing", "table"]
@@ -80,7 +80,8 @@ def run_campaign(scenario: str, n: int, seed: int = 0, schemes: Sequence[str | t
                  json_path: str | Path | None = None, worst: int = 5, histograms: bool = True,
                  show_progress: bool = True) -> dict:
     """Runs a campaign and returns its document; with `out`, writes the histograms, the `worst` lowest-
-    clearance cases per scheme (out/worst/*.toml) and the JSON (json_path, default out/campaign.json).
+    clearance cases per scheme (out/worst/*.toml), every variation's numbers (out/variations.npz),
+    campaign.md and the JSON (json_path, default out/campaign.json).
     workers: local processes (default every core; 1 = this process); cluster: a dask scheduler's address."""
     spec = prepare(scenario, seed, schemes, vary, use_file_ranges)
     results: Results = execute(spec, n, workers=workers, cluster=cluster, batch=batch,
@@ -88,13 +89,15 @@ def run_campaign(scenario: str, n: int, seed: int = 0, schemes: Sequence[str | t
     started = time.perf_counter()
     worst_cases: dict = {}
     figures: list[str] = []
+    variations = None
     if out is not None:
         out = Path(out)
         out.mkdir(parents=True, exist_ok=True)
         worst_cases = write_worst_cases(spec, results, out, worst)
+        variations = write_variations(spec, results, out)
         if histograms:
             figures = write_histograms(spec, results, out)
-    doc = document(spec, results, n, worst_cases, figures)
+    doc = document(spec, results, n, worst_cases, figures, variations)
     doc["timing"]["report_s"] = time.perf_counter() - started
     if json_path is None and out is not None:
         json_path = out / "campaign.json"

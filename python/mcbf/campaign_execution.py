@@ -37,11 +37,13 @@ FIELDS = (
     "min_barrier", "min_barrier_tractor", "min_barrier_trailer", "min_state_limit_barrier",
     "relaxed_steps", "control_steps", "mpc_fallback_steps", "fail_safe_steps",
     "input_bound_violations", "state_bound_violations", "tracking_rmse_tractor_m", "tracking_rmse_trailer_m",
+    "final_lag_m",
 )
+#: final_lag_m: how far the tractor ends from where its reference ends (at rest at the path's end when
+#: there is time): metres when it kept up, tens of metres when it stalled in front of an obstacle.
 #: Numbers that depend on the machine, kept apart so that the results proper are reproducible.
 TIMING_FIELDS = ("simulation_s", "step_time_p99_us", "step_time_max_us")
 
-_COL = {name: j for j, name in enumerate(FIELDS)}
 
 
 @dataclass(frozen=True)
@@ -132,6 +134,7 @@ def measure(run) -> tuple[list[float], list[float]]:
         "state_bound_violations": s["state_bound_violations"],
         "tracking_rmse_tractor_m": s["tracking_rmse_m"]["tractor"],
         "tracking_rmse_trailer_m": s["tracking_rmse_m"]["trailer"],
+        "final_lag_m": float(np.hypot(*(run.tractor_pose[-1, :2] - run.ref_tractor_pose[-1, :2]))),
     }
     timing = [math.nan, s["step_time_us"]["p99"], s["step_time_us"]["max"]]
     return [float(row[f]) for f in FIELDS], timing

@@ -17,7 +17,11 @@ import numpy as np
 from mcbf.campaign_execution import FIELDS, TIMING_FIELDS, CampaignSpec, Results
 
 __all__ = ["scheme_statistics", "document", "write_worst_cases", "write_histograms", "table", "strip_timing",
-           "write_markdown"]
+           "write_markdown", "write_variations"]
+
+#: A run "did not finish" when its tractor ends farther than this from where its reference ends [m]
+#: (stalled in front of an obstacle, or still manoeuvring): the barriers kept it safe by not driving.
+NOT_FINISHED_M = 1.0
 
 _C = {name: j for j, name in enumerate(FIELDS)}
 _T = {name: j for j, name in enumerate(TIMING_FIELDS)}
@@ -66,6 +70,8 @@ def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
         "fail_safe_rate": _rate(col["fail_safe_steps"].sum(), steps),
         "state_bound_violation_runs_rate": _rate(np.count_nonzero(col["state_bound_violations"] > 0), runs),
         "input_bound_violation_runs_rate": _rate(np.count_nonzero(col["input_bound_violations"] > 0), runs),
+        "not_finished_rate": _rate(np.count_nonzero(col["final_lag_m"] > NOT_FINISHED_M), runs),
+        "final_lag_m": _quantiles(col["final_lag_m"], ("p50", "p95", "max")),
         "min_clearance_m": _quantiles(col["min_clearance_m"], ("p0", "p1", "p5", "p50", "mean")),
         "min_clearance_tractor_m": _quantiles(col["min_clearance_tractor_m"], ("p0", "p1", "p50")),
         "min_clearance_trailer_m": _quantiles(col["min_clearance_trailer_m"], ("p0", "p1", "p50")),
@@ -126,6 +132,23 @@ def _values(spec: CampaignSpec, index: int) -> list[float]:
     from mcbf.campaign_sampling import draw
 
     return draw(spec.seed, index, spec.ranges)
+
+
+def write_variations(spec: CampaignSpec, results: Results, out: Path) -> str:
+    """out/variations.npz, every variation's numbers for analysis and tuning: "keys" (k,) and "drawn" (n, k),
+    the values each variation drew; "fields" (F,) and, per pair, "values_<model>_<scheme>" (n, F) (NaN
+    rows: failed); "timing_fields" and "timing_<model>_<scheme>" (machine-dependent)."""
+    from mcbf.campaign_sampling import draw
+
+    n = len(next(iter(results.values.values())))
+    arrays = {"keys": np.array([r.key for r in spec.ranges]),
+              "drawn": np.array([draw(spec.seed, i, spec.ranges) for i in range(n)]).reshape(n, len(spec.ranges)),
+              "fields": np.array(FIELDS), "timing_fields": np.array(TIMING_FIELDS)}
+    for (model, scheme), label in zip(spec.pairs, spec.labels):
+        arrays[f"values_{model}_{scheme}"] = results.values[label]
+        arrays[f"timing_{model}_{scheme}"] = results.timing[label]
+    np.savez_compressed(out / "variations.npz", **arrays)
+    return "variations.npz"
 
 
 def write_histograms(spec: CampaignSpec, results: Results, out: Path) -> list[str]:
@@ -212,7 +235,7 @@ def timing(spec: CampaignSpec, results: Results, n: int) -> dict[str, Any]:
 
 
 def document(spec: CampaignSpec, results: Results, n: int, worst: dict[str, list[dict]],
-             figures: Sequence[str]) -> dict[str, Any]:
+             figures: Sequence[str], variations: str | None = None) -> dict[str, Any]:
     """The campaign's JSON document (see the module's note on "timing")."""
     return {
         "scenario": spec.scenario,
@@ -222,7 +245,7 @@ def document(spec: CampaignSpec, results: Results, n: int, worst: dict[str, list
         "schemes": {lb: {**scheme_statistics(results.values[lb]), "worst": worst.get(lb, [])}
                     for lb in spec.labels},
         "errors": [{"variation": i, "scheme": lb, "message": msg} for i, lb, msg in results.errors],
-        "outputs": {"histograms": list(figures), "worst_cases": sorted(e["file"] for w in worst.values()
+        "outputs": {"variations": variations, "histograms": list(figures), "worst_cases": sorted(e["file"] for w in worst.values()
                                                                         for e in w)},
         "timing": timing(spec, results, n),
     }
@@ -240,8 +263,9 @@ def _f(v: float | None, fmt: str = ".3f") -> str:
 def table(doc: dict) -> str:
     """A Markdown table of a campaign document."""
     head = ("| scheme | runs | collision rate | relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
-            "min barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] |")
-    lines = [head, "|" + "---|" * 7]
+            "min barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | not finished | "
+            "state-bound violation runs |")
+    lines = [head, "|" + "---|" * 9]
     for label, s in doc["schemes"].items():
         mc, mb, tr = s["min_clearance_m"], s["min_barrier"], s["tracking_rmse_m"]
         lines.append(
@@ -249,7 +273,8 @@ def table(doc: dict) -> str:
             f"{_f(s['relaxed_rate'], '.4f')} | {_f(mc['p0'])} / {_f(mc['p1'])} / {_f(mc['p50'])} | "
             f"{_f(mb['p0'], '.2f')} / {_f(mb['p50'], '.2f')} | "
             f"{_f(tr['tractor']['p50'])} ({_f(tr['tractor']['p95'])}) / "
-            f"{_f(tr['trailer']['p50'])} ({_f(tr['trailer']['p95'])}) |")
+            f"{_f(tr['trailer']['p50'])} ({_f(tr['trailer']['p95'])}) | {_f(s['not_finished_rate'])} | "
+            f"{_f(s['state_bound_violation_runs_rate'])} |")
     return "\n".join(lines)
 
 

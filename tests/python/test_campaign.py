@@ -60,6 +60,9 @@ def test_same_seed_same_document_on_one_worker_two_workers_and_a_cluster(serial,
         got["outputs"]["histograms"] = want["outputs"]["histograms"]  # not drawn here
         assert got == want
     assert _worst_files(tmp_path / "two") == _worst_files(out1) == _worst_files(tmp_path / "cluster")
+    with np.load(out1 / "variations.npz") as a, np.load(tmp_path / "cluster" / "variations.npz") as b:
+        for key in ("drawn", "values_msttr_multi-cbf", "values_ssttr_ecbf", "values_ssttr_multi-cbf"):
+            assert a[key].shape[0] == N and np.array_equal(a[key], b[key], equal_nan=True)
 
 
 def test_document_has_the_issue_keys_and_a_different_seed_differs(serial):
@@ -90,7 +93,7 @@ def test_statistics_equal_an_independent_recomputation(serial):
     _, doc = serial
     sc = scenario_module.load("turn90")
     ranges = [parse_vary(f"{c.key}={c.low!r}:{c.high!r}") for c in sc.campaign]
-    mins, collided, relaxed, steps, barrier = [], [], 0, 0, []
+    mins, collided, relaxed, steps, barrier, lags = [], [], 0, 0, [], []
     for i in range(N):
         run = simulate("turn90", scheme="ecbf", model="ssttr", overrides=overrides_of(SEED, i, ranges))
         mins.append(_min_clearance(run))
@@ -99,6 +102,7 @@ def test_statistics_equal_an_independent_recomputation(serial):
         steps += len(run.control_t)
         cols = [j for j, name in enumerate(run.barrier_names) if ":obstacle[" in name]
         barrier.append(float(np.min(run.barrier[:, cols])))
+        lags.append(float(np.linalg.norm(run.tractor_pose[-1, :2] - run.ref_tractor_pose[-1, :2])))
     s = doc["schemes"]["ssttr/ecbf"]
     assert s["collision_rate"] == sum(collided) / N
     assert s["relaxed_rate"] == relaxed / steps
@@ -106,6 +110,8 @@ def test_statistics_equal_an_independent_recomputation(serial):
     assert s["min_clearance_m"]["p1"] == np.percentile(mins, 1)
     assert s["min_clearance_m"]["p50"] == np.percentile(mins, 50)
     assert s["min_barrier"]["p0"] == min(barrier)
+    assert s["final_lag_m"]["max"] == pytest.approx(max(lags), rel=1e-12)  # hypot vs norm: last-bit
+    assert s["not_finished_rate"] == sum(lag > 1.0 for lag in lags) / N
     worst = s["worst"]
     assert [w["variation"] for w in worst] == list(np.argsort(mins, kind="stable")[:3])
     assert [w["min_clearance_m"] for w in worst] == sorted(mins)[:3]
