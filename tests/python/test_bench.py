@@ -1,0 +1,106 @@
+"""Smoke tests of `mcbf bench` (python/mcbf/bench.py). No timing assertions: figures are for the table.
+
+1. The comparison harness itself, on random QPs whose reference solution is computed here by a
+   route independent of the solvers compared (CVXPY + Clarabel at tight tolerances): every
+   solver's solution must agree with it, so a sign or layout mistake in how bench.py hands a QP
+   to DAQP, OSQP, proxsuite or quadprog fails here.
+2. A reduced `mcbf bench` run through the CLI (a few hundred steps) when the bench_step
+   executable is available ($MCBF_BENCH_STEP, or build/bench/bench_step from an earlier
+   `mcbf bench`); it checks the JSON keys the issue asks for and that no step allocated.
+"""
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mcbf import bench
+
+
+def random_qps(count, n, m, seed):
+    """Strictly convex QPs with box bounds and one-sided and two-sided rows, feasible by construction
+    (the rows hold at a random point z0 inside the box)."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(count):
+        M = rng.standard_normal((n, n))
+        H = M @ M.T + n * np.eye(n)
+        C = rng.standard_normal((m, n))
+        z0 = rng.uniform(-0.5, 0.5, n)
+        slack = rng.uniform(0.0, 1.0, m)
+        u = C @ z0 + slack
+        l = np.where(rng.random(m) < 0.5, -np.inf, C @ z0 - slack - 0.1)
+        g = rng.standard_normal(n) * 5.0  # pushes the optimum onto some constraints
+        out.append({"H": H, "g": g, "lb": -np.ones(n), "ub": np.ones(n), "C": C, "l": l, "u": u})
+    return out
+
+
+def kkt_solution(p):
+    """The reference solution: CVXPY + Clarabel (an interior-point method, not one of the solvers compared)."""
+    import cvxpy as cp
+    n = len(p["g"])
+    z = cp.Variable(n)
+    cons = [z >= p["lb"], z <= p["ub"], p["C"] @ z <= p["u"]]
+    fin = np.isfinite(p["l"])
+    if fin.any():
+        cons.append(p["C"][fin] @ z >= p["l"][fin])
+    prob = cp.Problem(cp.Minimize(0.5 * cp.quad_form(z, cp.psd_wrap(p["H"])) + p["g"] @ z), cons)
+    prob.solve(solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
+    return np.array(z.value)
+
+
+@pytest.mark.parametrize("n,m", [(3, 12), (15, 25)])
+def test_solvers_agree_with_an_independent_solution(n, m):
+    qps = random_qps(12, n, m, seed=n)
+    for p in qps:
+        p["x_mcbf"] = kkt_solution(p)  # the harness compares every solver with this field
+    table = bench.compare_solvers(qps, mcbf_us=None, with_mcbf_wall=False)
+    for name in ("daqp", "quadprog", "osqp", "proxsuite"):
+        e = table[name]
+        assert "error" not in e, e
+        assert e["failed"] == 0, (name, e)
+        assert e["agreement_max"] < 1e-5, (name, e["agreement_max"])
+        assert e["wall"]["n"] == len(qps)
+
+
+def test_percentiles_and_rel_diff():
+    t = np.arange(1, 1001, dtype=float)
+    p = bench.pct(t)
+    assert p["p50"] == pytest.approx(500.5) and p["max"] == 1000 and 990 <= p["p99"] <= 991
+    assert bench.rel_diff([1.0, 2.0], np.array([1.0, 2.5])) == pytest.approx(0.5 / 2.5)
+    assert bench.rel_diff([0.0], np.array([1e-3])) == pytest.approx(1e-3)  # absolute below 1
+
+
+def _executable():
+    exe = os.environ.get("MCBF_BENCH_STEP")
+    if exe and Path(exe).is_file():
+        return exe
+    root = bench.source_root()
+    if root is not None and (root / "build" / "bench" / "bench_step").is_file():
+        return str(root / "build" / "bench" / "bench_step")
+    return None
+
+
+def test_reduced_bench_run_produces_the_json(tmp_path):
+    exe = _executable()
+    if exe is None:
+        pytest.skip("no bench_step executable (set MCBF_BENCH_STEP or run `mcbf bench` once to build build/bench)")
+    from mcbf import cli
+    out, md = tmp_path / "bench.json", tmp_path / "bench.md"
+    rc = cli.main(["bench", "--exe", exe, "--steps", "300", "--cvxpy-steps", "4", "--qp-instances", "30",
+                   "--json", str(out), "--md", str(md)])
+    assert rc == 0
+    r = json.loads(out.read_text())
+    for key in ("machine", "date", "full_step_us", "allocations_per_step", "mpc_qp_us", "safety_qp_us",
+                "cvxpy_step_ms", "ratios", "sim_s"):
+        assert key in r, key
+    assert set(r["full_step_us"]) >= {"p50", "p99", "p999", "max"}
+    assert r["allocations_per_step"] == 0
+    for kind in ("mpc_qp_us", "safety_qp_us"):
+        assert {"mcbf", "daqp", "quadprog", "osqp", "proxsuite"} <= set(r[kind])
+        assert r[kind]["daqp"]["agreement_max"] < 1e-6  # same instances, same answer
+    assert set(r["cvxpy_step_ms"]) >= {"dpp", "rebuilt"} and r["cvxpy_step_ms"]["dpp"]["p50"] > 0
+    assert set(r["sim_s"]) == {"turn90", "cluttered"}
+    assert "full controller step" in md.read_text()
