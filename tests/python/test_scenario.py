@@ -97,16 +97,18 @@ def path_points(s, step=0.25):
 def test_turn90_is_the_described_manoeuvre():
     s = sc.load("turn90")
     segs = s.reference.segments
-    assert [(g.line, g.arc_radius, g.turn_deg) for g in segs] == [(30.0, 0.0, 0.0), (0.0, 15.0, 90.0), (40.0, 0.0, 0.0)]
+    assert [(g.line, g.arc_radius, g.turn_deg) for g in segs] == [(30.0, 0.0, 0.0), (0.0, 8.0, 90.0), (40.0, 0.0, 0.0)]
     assert s.reference.speed == 4.0
     assert (s.initial.lateral_offset, s.initial.heading_offset) == (1.0, 0.2)
-    assert len(s.obstacles) == 2 and all(o.radius == 1.0 for o in s.obstacles)
+    assert len(s.obstacles) == 2
+    assert s.vehicle.trailer.width == 4.4  # the wide implement the file's comment explains
     pts = path_points(s)
-    assert np.allclose(pts[-1], [45.0, 55.0], atol=1e-6)  # 30 m east, R 15 left, 40 m north
-    for o in s.obstacles:  # near the path: inside the tractor's clearance, not on it
+    assert np.allclose(pts[-1], [38.0, 48.0], atol=1e-6)  # 30 m east, R 8 left, 40 m north
+    for o in s.obstacles:  # near the path: inside the tractor's clearance (ρ1 = 3.6 m + radius), not on it
         d = np.min(np.hypot(pts[:, 0] - o.x, pts[:, 1] - o.y))
-        assert 1.0 < d < 4.6
-        assert o.x < 45.0  # on the inside (left) of the turn and of the straight after it
+        assert o.radius < d < 3.6 + o.radius
+    inner = s.obstacles[0]  # on the inside (left) of the turn: closer to the arc's centre (30, 8) than R
+    assert np.hypot(inner.x - 30.0, inner.y - 8.0) < 8.0
 
 
 def test_cluttered_has_eight_obstacles_then_a_free_straight():
@@ -451,7 +453,7 @@ def test_overrides_change_the_scenario():
                            "safety.gains.ssttr.tractor": np.array([3.0, 4.0]), "limits.v_max": np.float64(10.0),
                            "initial.speed": 2})
     assert (str(s.model), str(s.safety.scheme)) == ("ssttr", "ecbf")
-    assert s.obstacles[0].x == 12.0 and s.obstacles[1].x == 42.5
+    assert s.obstacles[0].x == 12.0 and s.obstacles[1].x == 15.0
     assert s.safety.ssttr_gains.tractor == [3.0, 4.0]
     assert s.vehicle.limits.v_max == 10.0 and s.initial.speed == 2.0
     plain = sc.load("turn90")
