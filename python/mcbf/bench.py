@@ -66,10 +66,12 @@ def find_or_build(exe: str | None = None, build: bool = True, log=sys.stderr) ->
     tree = root / "build" / "bench"
     path = tree / "bench_step"
     if build:
-        cmake = shutil.which("cmake")
+        here = str(Path(sys.executable).parent)  # a venv's cmake/ninja (pip packages) when PATH lacks it
+        cmake = shutil.which("cmake") or shutil.which("cmake", path=here)
         if cmake is None:
             raise FileNotFoundError("cmake not found: cannot build bench_step (pass --exe)")
-        gen = ["-G", "Ninja"] if shutil.which("ninja") and not (tree / "Makefile").exists() else []
+        ninja = shutil.which("ninja") or shutil.which("ninja", path=here)
+        gen = ["-G", "Ninja", f"-DCMAKE_MAKE_PROGRAM={ninja}"] if ninja and not (tree / "Makefile").exists() else []
         print(f"mcbf bench: building {path} (cmake, Release, benchmarks only)", file=log)
         subprocess.run([cmake, "-S", str(root), "-B", str(tree), *gen, *_BUILD_FLAGS, "--no-warn-unused-cli"],
                        check=True, stdout=subprocess.DEVNULL)
@@ -316,20 +318,29 @@ def mcbf_wall(problems: list[dict]) -> list[float]:
 SOLVERS = {"daqp": solve_daqp, "quadprog": solve_quadprog, "osqp": solve_osqp, "proxsuite": solve_proxsuite}
 
 
-def compare_solvers(problems: list[dict], mcbf_us: dict | None = None, solvers=SOLVERS, with_mcbf_wall: bool = True) -> dict:
+def compare_solvers(problems: list[dict], mcbf_us: dict | None = None, solvers=SOLVERS, with_mcbf_wall: bool = True,
+                    headline: str = "warm") -> dict:
     """Every solver on the same instances: times (solver-reported and wall, µs) and agreement with
-    mcbf's solution (x_mcbf of each instance). `mcbf_us`: mcbf's C++ timing from bench_step."""
+    mcbf's solution (x_mcbf of each instance). `mcbf_us`: mcbf's C++ timing from bench_step;
+    `headline`: the mode the controller uses ("warm": the MPC factorises its new H in every solve;
+    "warm_prefactorised": the safety filter's H is constant and factorised once)."""
     out = {}
     if mcbf_us is not None or with_mcbf_wall:
         entry = {}
         if mcbf_us is not None:
-            warm = mcbf_us.get("warm_factorised", mcbf_us["warm"])
-            entry.update({"p50": warm["p50"], "p99": warm["p99"], "max": warm["max"], "reported": warm,
-                          "cold": mcbf_us["cold"], "warm": mcbf_us["warm"]})
+            h = mcbf_us[headline]
+            entry.update({"p50": h["p50"], "p99": h["p99"], "max": h["max"], "reported": h, "mode": headline,
+                          "cold": mcbf_us["cold"], "warm": mcbf_us["warm"], "warm_prefactorised": mcbf_us["warm_prefactorised"]})
         if with_mcbf_wall:
             entry["wall"] = pct(mcbf_wall(problems))
-        entry["note"] = "C++ steady clock around QpSolver::solve, warm-started in sequence (+ H factorisation reused for the safety QP)"
+        entry["note"] = ("C++ steady clock around QpSolver::solve, warm-started in sequence"
+                         + ("; includes factorising H" if headline == "warm" else "; H factorised once (constant)"))
         out["mcbf"] = entry
+        if mcbf_us is not None and headline == "warm":
+            pf = mcbf_us["warm_prefactorised"]
+            out["mcbf_prefactorised"] = {"p50": pf["p50"], "p99": pf["p99"], "max": pf["max"], "reported": pf,
+                                         "wall": entry.get("wall", pct([])), "agreement_max": 0.0, "failed": 0,
+                                         "note": "warm, H factorised outside the timer: the like-for-like of DAQP's solve_time"}
     for name, fn in solvers.items():
         try:
             r = fn(problems)
@@ -466,7 +477,7 @@ def run_suite(quick: bool = False, exe: str | None = None, steps: int | None = N
     safety = [as_arrays(p) | {"step": p["step"]} for p in qps["safety"]]
     print(f"mcbf bench: {len(mpc)} MPC and {len(safety)} safety QPs on DAQP, quadprog, OSQP, proxsuite", file=log)
     mpc_qp = compare_solvers(mpc, step["qp"]["mpc"]["us"])
-    safety_qp = compare_solvers(safety, step["qp"]["safety"]["us"])
+    safety_qp = compare_solvers(safety, step["qp"]["safety"]["us"], headline="warm_prefactorised")
     print(f"mcbf bench: CVXPY pipeline, {cvxpy_steps} steps, DPP and rebuilt", file=log)
     cvx = time_cvxpy(mpc, safety, cvxpy_steps) if mpc and safety else {}
     load_after = os.getloadavg()
@@ -521,12 +532,13 @@ def markdown(r: dict) -> str:
     L = [f"mcbf bench — {r['date']} — {r['machine']}",
          f"load average {la['before'][0]:.2f} before, {la['after'][0]:.2f} after; timed process pinned to cpu {r['pinned_cpu']}"
          + ("; --quick" if r["quick"] else ""), ""]
-    L += ["| full controller step (µs) | obstacles | steps | p50 | p99 | p99.9 | max | MPC p50 | filter p50 | allocations |",
-          "|---|---|---|---|---|---|---|---|---|---|"]
+    L += ["| full controller step (µs) | obstacles | steps | p50 | p99 | p99.9 | max | MPC p50 | filter p50 | allocations | steps > 1 ms / preemptions |",
+          "|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, v in r["full_step_by_load"].items():
         u = v["us"]
         L.append(f"| {name} | {v['obstacles']} | {v['steps']} x {len(v['repeats_us'])} | {_f(u['p50'])} | {_f(u['p99'])} | "
-                 f"{_f(u['p999'])} | {_f(u['max'])} | {_f(v['mpc_us']['p50'])} | {_f(v['filter_us']['p50'])} | {v['allocations']} |")
+                 f"{_f(u['p999'])} | {_f(u['max'])} | {_f(v['mpc_us']['p50'])} | {_f(v['filter_us']['p50'])} | {v['allocations']} | "
+                 f"{v.get('steps_over_1ms', '—')} / {v.get('involuntary_switches', '—')} |")
     n = r["full_step_noise"]
     L += ["", f"noise: p50 of the {r['full_step_load']}-obstacle step in each repeat: "
           + ", ".join(_f(x) for x in n["repeat_p50_us"]) + f" µs (spread {n['spread_pct']:.1f} %)", ""]
@@ -540,7 +552,7 @@ def markdown(r: dict) -> str:
                 L.append(f"| {name} | {e['error']} | | | | | |")
                 continue
             ratio = "1" if name == "mcbf" else f"{e['p50'] / m['p50']:.1f}x"
-            agree = "ref." if name == "mcbf" else f"{e['agreement_max']:.1e}" + (f" ({e['failed']} failed)" if e["failed"] else "")
+            agree = "ref." if name.startswith("mcbf") else f"{e['agreement_max']:.1e}" + (f" ({e['failed']} failed)" if e["failed"] else "")
             label = name + (" (wall only)" if name != "mcbf" and e.get("reported") is None else "")
             L.append(f"| {label} | {_f(e['p50'])} | {_f(e['p99'])} | {_f(e['max'])} | {_f(e['wall']['p50'])} | {ratio} | {agree} |")
         L.append("")
@@ -578,7 +590,10 @@ def targets(r: dict) -> list[str]:
     for kind in ("mpc_qp_us", "safety_qp_us"):
         m, d = r[kind]["mcbf"]["p50"], r[kind].get("daqp", {}).get("p50")
         if d is not None:
-            check(f"{kind[:-3]} mcbf p50 / DAQP p50", m / d, 1.0, "x")
+            check(f"{kind[:-3]} mcbf p50 / DAQP (setup + solve) p50", m / d, 1.0, "x")
+        pf, ds = r[kind].get("mcbf_prefactorised", r[kind]["mcbf"])["p50"], r[kind].get("daqp_solve_only", {}).get("p50")
+        if ds is not None:
+            check(f"{kind[:-3]} mcbf (H factorised) p50 / DAQP solve_time p50", pf / ds, 1.0, "x")
     if "cvxpy_dpp_over_full_step" in r["ratios"]:
         v = r["ratios"]["cvxpy_dpp_over_full_step"]
         out.append(("met    " if v >= 300 else "MISSED ") + f"vs parametrised CVXPY: {v:.0f}x (target >= 300x)")
@@ -586,8 +601,12 @@ def targets(r: dict) -> list[str]:
 
 
 def cmd_bench(args) -> int:
-    r = run_suite(quick=args.quick, exe=args.exe, steps=args.steps, cvxpy_steps=args.cvxpy_steps,
-                  qp_instances=args.qp_instances, build=not args.no_build)
+    try:
+        r = run_suite(quick=args.quick, exe=args.exe, steps=args.steps, cvxpy_steps=args.cvxpy_steps,
+                      qp_instances=args.qp_instances, build=not args.no_build)
+    except (FileNotFoundError, subprocess.CalledProcessError) as e:
+        print(f"mcbf bench: {e}", file=sys.stderr)
+        return 2
     text = markdown(r)
     print(text)
     print("\n".join(targets(r)))

@@ -27,6 +27,8 @@
 #include <string>
 #include <vector>
 
+#include <sys/resource.h>
+
 #include "../../tests/cpp/allocation_counter.hpp"
 #include "mcbf/controller.hpp"
 #include "mcbf/msttr.hpp"
@@ -189,6 +191,8 @@ struct Replay {
   Percentiles pooled{}, mpc{}, filter{};
   std::size_t allocations = 0;
   long long steps = 0;
+  long involuntary_switches = 0;  ///< the kernel took the core away during the timed loops
+  long steps_over_1ms = 0;        ///< steps that took > 1 ms (a preemption, not the controller)
   int status_counts[mcbf::kNumControllerStatuses] = {};
 };
 
@@ -208,6 +212,8 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
     filter_us.clear();
     int m = 0;
     std::size_t allocations = 0;
+    rusage before{}, after{};
+    getrusage(RUSAGE_THREAD, &before);
     {
       mcbf::test::AllocationCounter counter;
       for (long long i = 0; i < steps; ++i) {
@@ -227,6 +233,9 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
       }
       allocations = counter.count();
     }
+    getrusage(RUSAGE_THREAD, &after);
+    out.involuntary_switches += after.ru_nivcsw - before.ru_nivcsw;
+    for (double d : times) out.steps_over_1ms += d > 1000.0;
     out.allocations += allocations;
     out.repeats.push_back(percentiles(times));
     all.insert(all.end(), times.begin(), times.end());
@@ -241,6 +250,8 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
 struct QpRecord {
   std::vector<MpcProblem> mpc;
   std::vector<SafetyProblem> safety;
+  std::vector<int> mpc_step, safety_step;  // which replayed step each came from (pairs them up)
+  int steps = 0;
 };
 
 /// The QPs of the first `limit` steps of each recorded run, as the controller built them.
@@ -250,8 +261,15 @@ void record_qps(const Recorded& r, const mcbf::Scenario& s, int limit, QpRecord&
   for (int m = 0; m < M; ++m) {
     const mcbf::ObstacleView view{r.obstacles[m].data(), static_cast<int>(r.obstacles[m].size())};
     const auto& cmd = c.step(r.t[m], r.x[m], view);
-    if (cmd.mpc_ran && cmd.mpc_status == mcbf::MpcStatus::kOk) q.mpc.push_back(c.mpc().problem());
-    if (cmd.filtered && cmd.filter_status == mcbf::SafetyStatus::kOk) q.safety.push_back(safety_problem(c));
+    if (cmd.mpc_ran && cmd.mpc_status == mcbf::MpcStatus::kOk) {
+      q.mpc.push_back(c.mpc().problem());
+      q.mpc_step.push_back(q.steps);
+    }
+    if (cmd.filtered && cmd.filter_status == mcbf::SafetyStatus::kOk) {
+      q.safety.push_back(safety_problem(c));
+      q.safety_step.push_back(q.steps);
+    }
+    ++q.steps;
   }
 }
 
@@ -263,12 +281,13 @@ struct QpTiming {
   int failures = 0;
 };
 
-/// Times mcbf's solver alone on the instances, `passes` times over, in three modes.
+/// Times mcbf's solver alone on the instances, `passes` times over: cold, warm-started (both
+/// factorise H inside the solve) and warm with H factorised beforehand (outside the timer — what the
+/// safety filter does with its constant H, and the like-for-like of DAQP's solve_time).
 template <int NV, int NR>
-QpTiming time_qps(const std::vector<mcbf::QpProblem<NV, NR>>& qps, const mcbf::QpSettings& base, int passes,
-                  bool with_factorisation) {
+QpTiming time_qps(const std::vector<mcbf::QpProblem<NV, NR>>& qps, const mcbf::QpSettings& base, int passes) {
   QpTiming out;
-  for (int mode = 0; mode < (with_factorisation ? 3 : 2); ++mode) {
+  for (int mode = 0; mode < 3; ++mode) {
     mcbf::QpSettings st = base;
     st.warm_start = mode > 0;
     mcbf::QpSolver<NV, NR> solver(st);
@@ -278,9 +297,9 @@ QpTiming time_qps(const std::vector<mcbf::QpProblem<NV, NR>>& qps, const mcbf::Q
       solver.reset_warm_start();
       for (const auto& p : qps) {
         mcbf::QpStatus status;
+        if (mode == 2) f.compute(p.H, p.num_vars);  // outside the timer: like a solver whose setup holds it
         const auto t0 = Clock::now();
         if (mode == 2) {
-          if (pass == 0 && &p == &qps.front()) f.compute(p.H, p.num_vars);  // H is constant: factorised once
           status = solver.solve(p, f);
         } else {
           status = solver.solve(p);
@@ -297,7 +316,7 @@ QpTiming time_qps(const std::vector<mcbf::QpProblem<NV, NR>>& qps, const mcbf::Q
       }
     }
     out.by_mode.push_back(percentiles(t));
-    out.modes.push_back(mode == 0 ? "cold" : mode == 1 ? "warm" : "warm_factorised");
+    out.modes.push_back(mode == 0 ? "cold" : mode == 1 ? "warm" : "warm_prefactorised");
   }
   return out;
 }
@@ -309,11 +328,13 @@ std::string timing_json(const QpTiming& q) {
 }
 
 template <class P>
-void write_instances(std::FILE* f, const char* key, const std::vector<P>& qps, const QpTiming& t, bool last) {
+void write_instances(std::FILE* f, const char* key, const std::vector<P>& qps, const std::vector<int>& steps,
+                     const QpTiming& t, bool last) {
   std::fprintf(f, "\"%s\": [\n", key);
   for (std::size_t i = 0; i < qps.size(); ++i) {
     const std::string s = problem_json(qps[i]) + ", \"x_mcbf\": " + vec(t.solutions[i], qps[i].num_vars) +
-                          ", \"iterations\": " + std::to_string(t.iterations[i]) + "}";
+                          ", \"iterations\": " + std::to_string(t.iterations[i]) +
+                          ", \"step\": " + std::to_string(steps[i]) + "}";
     std::fprintf(f, "%s%s\n", s.c_str(), i + 1 < qps.size() ? "," : "");
   }
   std::fprintf(f, "]%s\n", last ? "" : ",");
@@ -357,8 +378,8 @@ int main(int argc, char** argv) {
     record_qps(r_turn, turn90, qp_limit / 2, qps);
     record_qps(r_clut, cluttered, qp_limit - qp_limit / 2, qps);
     Ctrl probe(cluttered, cluttered.safety.scheme);
-    const QpTiming t_mpc = time_qps(qps.mpc, probe.mpc().settings().qp, qp_passes, false);
-    const QpTiming t_safety = time_qps(qps.safety, probe.filter().config().qp, qp_passes, true);
+    const QpTiming t_mpc = time_qps(qps.mpc, probe.mpc().settings().qp, qp_passes);
+    const QpTiming t_safety = time_qps(qps.safety, probe.filter().config().qp, qp_passes);
 
     std::string j = "{\n\"steps_per_repeat\": " + std::to_string(steps) + ", \"repeats\": " + std::to_string(repeats) +
                     ",\n\"sim\": {";
@@ -375,6 +396,8 @@ int main(int argc, char** argv) {
       const Replay& rp = replays[i];
       j += (i ? ",\n  \"" : "\n  \"") + rp.name + "\": {\"obstacles\": " + std::to_string(rp.obstacles) +
            ", \"steps\": " + std::to_string(rp.steps) + ", \"allocations\": " + std::to_string(rp.allocations) +
+           ", \"involuntary_switches\": " + std::to_string(rp.involuntary_switches) +
+           ", \"steps_over_1ms\": " + std::to_string(rp.steps_over_1ms) +
            ", \"us\": " + json(rp.pooled) + ", \"mpc_us\": " + json(rp.mpc) + ", \"filter_us\": " + json(rp.filter) +
            ", \"repeats_us\": [";
       for (std::size_t k = 0; k < rp.repeats.size(); ++k) j += (k ? ", " : "") + json(rp.repeats[k]);
@@ -406,8 +429,8 @@ int main(int argc, char** argv) {
         return 2;
       }
       std::fprintf(f, "{\n");
-      write_instances(f, "mpc", qps.mpc, t_mpc, false);
-      write_instances(f, "safety", qps.safety, t_safety, true);
+      write_instances(f, "mpc", qps.mpc, qps.mpc_step, t_mpc, false);
+      write_instances(f, "safety", qps.safety, qps.safety_step, t_safety, true);
       std::fprintf(f, "}\n");
       std::fclose(f);
     }
