@@ -539,6 +539,11 @@ def markdown(r: dict) -> str:
         L.append(f"| {name} | {v['obstacles']} | {v['steps']} x {len(v['repeats_us'])} | {_f(u['p50'])} | {_f(u['p99'])} | "
                  f"{_f(u['p999'])} | {_f(u['max'])} | {_f(v['mpc_us']['p50'])} | {_f(v['filter_us']['p50'])} | {v['allocations']} | "
                  f"{v.get('steps_over_1ms', '—')} / {v.get('involuntary_switches', '—')} |")
+    below = [f"{name} {_f(v['us_below_1ms']['p99'])} / {_f(v['us_below_1ms']['p999'])} / {_f(v['us_below_1ms']['max'])}"
+             for name, v in r["full_step_by_load"].items() if "us_below_1ms" in v]
+    if below:
+        L += ["", "the steps <= 1 ms only (a longer one is a time slice the kernel gave another process; counted in "
+              "the last column), p99 / p99.9 / max µs: " + "; ".join(below)]
     n = r["full_step_noise"]
     L += ["", f"noise: p50 of the {r['full_step_load']}-obstacle step in each repeat: "
           + ", ".join(_f(x) for x in n["repeat_p50_us"]) + f" µs (spread {n['spread_pct']:.1f} %)", ""]
@@ -586,6 +591,9 @@ def targets(r: dict) -> list[str]:
 
     check("full step p50, 8 obstacles", fs["p50"], 10, "µs")
     check("full step p99.9, 8 obstacles", fs["p999"], 30, "µs")
+    b = r["full_step_by_load"].get("cluttered", {}).get("us_below_1ms")
+    if b is not None:
+        check("full step p99.9, 8 obstacles, steps <= 1 ms only", b["p999"], 30, "µs")
     out.append(("met    " if r["allocations_per_step"] == 0 else "MISSED ") + f"allocations: {r['allocations_per_step']}")
     for kind in ("mpc_qp_us", "safety_qp_us"):
         m, d = r[kind]["mcbf"]["p50"], r[kind].get("daqp", {}).get("p50")

@@ -189,6 +189,7 @@ struct Replay {
   int obstacles = 0;
   std::vector<Percentiles> repeats;
   Percentiles pooled{}, mpc{}, filter{};
+  Percentiles unpreempted{};  ///< the steps <= 1 ms: what is left once the kernel's time slices are out
   std::size_t allocations = 0;
   long long steps = 0;
   long involuntary_switches = 0;  ///< the kernel took the core away during the timed loops
@@ -242,6 +243,11 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
   }
   out.steps = steps;
   out.pooled = percentiles(all);
+  std::vector<double> kept;
+  kept.reserve(all.size());
+  for (double d : all)
+    if (d <= 1000.0) kept.push_back(d);
+  out.unpreempted = percentiles(kept);
   out.mpc = percentiles(mpc_us);
   out.filter = percentiles(filter_us);
   return out;
@@ -398,7 +404,7 @@ int main(int argc, char** argv) {
            ", \"steps\": " + std::to_string(rp.steps) + ", \"allocations\": " + std::to_string(rp.allocations) +
            ", \"involuntary_switches\": " + std::to_string(rp.involuntary_switches) +
            ", \"steps_over_1ms\": " + std::to_string(rp.steps_over_1ms) +
-           ", \"us\": " + json(rp.pooled) + ", \"mpc_us\": " + json(rp.mpc) + ", \"filter_us\": " + json(rp.filter) +
+           ", \"us\": " + json(rp.pooled) + ", \"us_below_1ms\": " + json(rp.unpreempted) + ", \"mpc_us\": " + json(rp.mpc) + ", \"filter_us\": " + json(rp.filter) +
            ", \"repeats_us\": [";
       for (std::size_t k = 0; k < rp.repeats.size(); ++k) j += (k ? ", " : "") + json(rp.repeats[k]);
       j += "], \"status_counts\": {";
