@@ -73,7 +73,7 @@ def find_or_build(exe: str | None = None, build: bool = True, log=sys.stderr) ->
         ninja = shutil.which("ninja") or shutil.which("ninja", path=here)
         gen = ["-G", "Ninja", f"-DCMAKE_MAKE_PROGRAM={ninja}"] if ninja and not (tree / "Makefile").exists() else []
         print(f"mcbf bench: building {path} (cmake, Release, benchmarks only)", file=log)
-        subprocess.run([cmake, "-S", str(root), "-B", str(tree), *gen, *_BUILD_FLAGS, "--no-warn-unused-cli"],
+        subprocess.run([cmake, "-S", str(root), "-B", str(tree), *gen, *_BUILD_FLAGS],
                        check=True, stdout=subprocess.DEVNULL)
         subprocess.run([cmake, "--build", str(tree), "--target", "bench_step", "-j", os.environ.get("MCBF_JOBS", "2")],
                        check=True, stdout=subprocess.DEVNULL)
