@@ -172,13 +172,13 @@ class ControllerDaemon {
     double age = -1.0;
     int n = 0;
     if (has_obstacles_) {
-      age = static_cast<double>(utime - obstacles_utime_) * 1e-6;
+      age = static_cast<double>(utime - obstacles_utime_) / 1e6;
       n = num_obstacles_;
       for (int j = 0; j < n; ++j) advanced_[j] = obstacles_[j].advanced(age);
     }
     const bool obstacles_stale =
         options_.obstacle_timeout > 0.0 && (!has_obstacles_ || std::abs(age) > options_.obstacle_timeout);
-    const double t = static_cast<double>(utime - t0_) * 1e-6;
+    const double t = static_cast<double>(utime - t0_) / 1e6;  // as mcbf::simulate's clock
     if (obstacles_stale) {
       ++counters_.stale_obstacle_commands;
       if (!has_obstacles_)
@@ -215,7 +215,7 @@ class ControllerDaemon {
     ++counters_.rejected;
     ++counters_.rejected_by_reason[static_cast<int>(why)];
     last_rejection_ = std::string(what) + ": " + lcm_io::to_string(why);
-    log_line(kLogReject + static_cast<int>(why), "rejected a %s message (%s); %d rejected so far", what,
+    log_line(kLogReject + static_cast<int>(why), "rejected a message on the %s channel (%s); %d rejected so far", what,
              lcm_io::to_string(why), counters_.rejected);
   }
 

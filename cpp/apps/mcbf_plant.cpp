@@ -11,7 +11,8 @@
 //             as fast as the controller (or at most one period per --pace wall seconds, so that a
 //             logger on a loaded machine keeps up); it gives up after --answer-timeout s without
 //             an answer.
-//   realtime  utime = wall clock [µs]; sub-steps paced by the wall clock (× --speed); the latest
+//   realtime  utime = wall clock at the start + simulated time [µs] (the wall clock at --speed 1);
+//             sub-steps paced by the wall clock (× --speed); the latest
 //             valid command is applied whatever it answers (watchdog fail-safe commands included).
 // Ends at simulation.duration and exits 0; 2 on a bad command line or scenario, 3 when a lock-step
 // answer never came, 1 on an LCM error or a signal before the end.
@@ -86,9 +87,11 @@ class Plant {
     State x = mcbf::initial_state(s_, model_, reference_);
     if (o_.start_delay > 0) std::this_thread::sleep_for(std::chrono::duration<double>(o_.start_delay));
     const Clock::time_point start = Clock::now();
+    const int64_t start_utime = wall_utime();
     int64_t seq = 0;
     for (int k = 0; k < steps_ && !g_stop; ++k) {
-      const double t = k * dt_;
+      const int64_t sim_utime = std::llround(k * dt_ * 1e6);
+      const double t = static_cast<double>(sim_utime) / 1e6;  // mcbf::simulate's clock, bit for bit
       if (!o_.lockstep) {
         const Clock::time_point due = start + std::chrono::duration_cast<Clock::duration>(
                                                   std::chrono::duration<double>(t / o_.speed));
@@ -99,7 +102,9 @@ class Plant {
         while (lcm_.handleTimeout(0) > 0) {
         }
       }
-      const int64_t utime = o_.lockstep ? std::llround(t * 1e6) : wall_utime();
+      // Realtime: the wall clock at the start plus the simulated time, so that with --speed != 1 the
+      // controller's time base still runs with the simulation (at --speed 1 it is the wall clock).
+      const int64_t utime = (o_.lockstep ? 0 : start_utime) + sim_utime;
       for (int j = 0; j < no; ++j) now[j] = s_.obstacles[j].advanced(t);
       if (k % per_control_ == 0) {
         flush_trajectory();

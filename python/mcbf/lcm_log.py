@@ -167,7 +167,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         x = np.array([list(m.x) for m in grid], dtype=float)
         grid_source = CHANNELS["state"]
         notes.append(f"no {CHANNELS['trajectory']} channel: states are judged at the control period only")
-    t = (utime - t0) * 1e-6
+    t = (utime - t0) / 1e6  # correctly rounded, as the daemon's and the simulator's clocks
     nx = x.shape[1]
 
     # Commands answering states, first copy of each (a resent state is answered again, identically).
@@ -225,9 +225,9 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         if m.state_seq >= 0 and m.state_utime >= t0:
             diags.setdefault((m.state_seq, m.state_utime), m)
     steps = [diags[k] for k in sorted(diags, key=lambda k: k[1])]
-    status_names = list(_core.controller_status_names())
+    status_names = _status_names()
     relaxed_code = status_names.index("relaxed")
-    control_t = np.array([(m.state_utime - t0) * 1e-6 for m in steps])
+    control_t = np.array([(m.state_utime - t0) / 1e6 for m in steps])
     status = np.array([m.controller_status for m in steps], dtype=int)
     scheme = scheme or (steps[0].scheme if steps and steps[0].scheme else None) or _scheme_name(sc)
 
@@ -272,6 +272,14 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         state_max=np.asarray(judged["state_max"]), input_max=np.asarray(judged["input_max"]),
         reference_path=np.asarray(judged["reference_path"]), meta=meta,
     )
+
+
+def _status_names() -> list[str]:
+    """ControllerStatus names by value ("ok", "mpc_fallback", ..., "stale_state")."""
+    if hasattr(_core, "controller_status_names"):
+        return list(_core.controller_status_names())
+    members = sorted(_core.ControllerStatus.__members__.values(), key=int)
+    return [m.name.lower() for m in members]
 
 
 def _scheme_name(sc) -> str:

@@ -105,7 +105,7 @@ TEST_F(DaemonTest, AnswersEachStateLikeTheControllerItself) {
     const command_t& c = rx_.commands.back();
     EXPECT_EQ(c.state_seq, k);
     EXPECT_EQ(c.state_utime, utime);
-    const double t = static_cast<double>(utime - 5'000'000) * 1e-6;  // the daemon's documented time base
+    const double t = static_cast<double>(utime - 5'000'000) / 1e6;  // the daemon's documented time base
     const Command<Msttr>& want = reference.step(t, xk,
                                                 ObstacleView{scenario_.obstacles.data(), static_cast<int>(scenario_.obstacles.size())});
     EXPECT_EQ(c.status, static_cast<int>(want.status));

@@ -97,6 +97,14 @@ def test_turn90_lockstep_over_udp_matches_the_in_process_run(tmp_path):
     assert doc["lcm"]["latency_us"]["count"] == want["control_steps"]
     assert doc["lcm"]["rejected_messages"] == 0
 
+    # `mcbf log` on the same file (no network needed to read a log) writes the same summary.
+    from mcbf.cli import main
+
+    assert main(["log", str(out / "lcm.log"), "--out", str(tmp_path / "again")]) == 0
+    again = json.loads((tmp_path / "again" / "summary.json").read_text())["runs"][0]
+    assert again["min_barrier"] == got["min_barrier"] and again["control_steps"] == got["control_steps"]
+    assert (tmp_path / "again" / "report.md").is_file()
+
 
 FAULT_SCRIPT = r'''
 import json, subprocess, sys, time

@@ -125,7 +125,9 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
   Input u_safe = Input::Zero(), u_nom = Input::Zero();
   int m = 0;
   for (int k = 0; k < K; ++k) {
-    const double t = k * dt;
+    // Time on a whole-microsecond grid, as LCM's utime carries it: a lock-step run through
+    // mcbf-plant and mcbf-controller (t = utime / 1e6) then sees bit-identical times (issue 7).
+    const double t = static_cast<double>(std::llround(k * dt * 1e6)) / 1e6;
     for (int j = 0; j < no; ++j) now[j] = scenario.obstacles[j].advanced(t);
     const ObstacleView view{now.data(), no};
     if (k % per_control == 0 && m < M) {
