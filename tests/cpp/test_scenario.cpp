@@ -33,7 +33,7 @@ TEST(Scenario, ShippedTurn90Loads) {
   ASSERT_EQ(s.reference.segments.size(), 3u);
   EXPECT_EQ(s.reference.segments[0].line, 30.0);
   EXPECT_TRUE(s.reference.segments[1].is_arc());
-  EXPECT_EQ(s.reference.segments[1].arc_radius, 15.0);
+  EXPECT_EQ(s.reference.segments[1].arc_radius, 8.0);
   EXPECT_EQ(s.reference.segments[1].turn_deg, 90.0);
   EXPECT_EQ(s.reference.segments[2].line, 40.0);
   EXPECT_EQ(s.obstacles.size(), 2u);
