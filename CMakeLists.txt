@@ -70,6 +70,8 @@ if(MCBF_BUILD_TESTS)
     add_executable(${name} ${src})
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)
     target_link_libraries(${name} PRIVATE mcbf::mcbf GTest::gtest GTest::gtest_main)
+    # Tests check correctness, not speed: -O1 cuts their compile time (CI budget on 2 cores).
+    target_compile_options(${name} PRIVATE -O1)
     if(TARGET mcbf_lcm_messages)
       target_link_libraries(${name} PRIVATE mcbf_lcm_messages)
     endif()

@@ -30,47 +30,6 @@ constexpr int kCapacity = 32;
 
 std::string num(double v) { return py::repr(py::float_(v)).cast<std::string>(); }
 
-/// Obstacles from None, a sequence of mcbf.Obstacle, or an array of shape (n, 3) [x, y, radius] or
-/// (n, 5) [x, y, radius, vx, vy]. Every value checked; more than the capacity is refused.
-std::vector<Obstacle> obstacles_arg(const py::handle& obj) {
-  std::vector<Obstacle> out;
-  if (obj.is_none()) return out;
-  auto check = [&](const Obstacle& o, std::size_t k) {
-    const std::string where = "obstacles[" + std::to_string(k) + "]";
-    const double v[5] = {o.x, o.y, o.radius, o.vx, o.vy};
-    const char* names[5] = {"x", "y", "radius", "vx", "vy"};
-    for (int i = 0; i < 5; ++i)
-      if (!std::isfinite(v[i])) throw py::value_error(where + "." + names[i] + " = " + num(v[i]) + ": expected a finite number");
-    if (!(o.radius > 0)) throw py::value_error(where + ".radius = " + num(o.radius) + ": expected a number > 0");
-  };
-  if (py::isinstance<py::array>(obj)) {
-    auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
-    if (!a || !(a.ndim() == 2 && (a.shape(1) == 3 || a.shape(1) == 5)) && !(a.ndim() == 2 && a.shape(0) == 0))
-      throw py::value_error("obstacles: expected an array of shape (n, 3) [x, y, radius] or (n, 5) [x, y, radius, vx, vy], got " +
-                            mcbf::bindings::shape_of(a));
-    for (py::ssize_t k = 0; k < a.shape(0); ++k) {
-      Obstacle o{a.at(k, 0), a.at(k, 1), a.at(k, 2), 0.0, 0.0};
-      if (a.shape(1) == 5) {
-        o.vx = a.at(k, 3);
-        o.vy = a.at(k, 4);
-      }
-      out.push_back(o);
-    }
-  } else {
-    for (const py::handle item : obj) {
-      if (!py::isinstance<Obstacle>(item))
-        throw py::value_error("obstacles[" + std::to_string(out.size()) +
-                              "]: expected an mcbf.Obstacle (or pass an array of shape (n, 3) or (n, 5))");
-      out.push_back(item.cast<Obstacle>());
-    }
-  }
-  for (std::size_t k = 0; k < out.size(); ++k) check(out[k], k);
-  if (out.size() > static_cast<std::size_t>(kCapacity))
-    throw py::value_error("obstacles: " + std::to_string(out.size()) + " given, the filter's capacity is " +
-                          std::to_string(kCapacity) + " (none are dropped silently: thin the list, e.g. by distance)");
-  return out;
-}
-
 template <class Filter>
 struct PyResult {
   typename Filter::Result r;
@@ -186,7 +145,7 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
 
   auto run = [](Filter& f, py::handle x, py::handle obstacles, py::handle u_nom, bool solve) {
     const typename Model::State xv = mcbf::bindings::vector_arg<nx>(x, "x");
-    const std::vector<Obstacle> obs = obstacles_arg(obstacles);
+    const std::vector<Obstacle> obs = mcbf::bindings::obstacles_arg(obstacles, kCapacity, "the filter");
     Res res;
     const mcbf::ObstacleView view{obs.data(), static_cast<int>(obs.size())};
     if (solve) {

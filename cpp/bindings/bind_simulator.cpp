@@ -11,21 +11,6 @@ namespace py = pybind11;
 
 MCBF_BINDING(60, simulator) {
   using namespace mcbf;
-  py::enum_<ControllerStatus>(m, "ControllerStatus", "Status of one controller step (most severe wins).")
-      .value("OK", ControllerStatus::kOk)
-      .value("MPC_FALLBACK", ControllerStatus::kMpcFallback)
-      .value("RELAXED", ControllerStatus::kRelaxed)
-      .value("INVALID_OBSTACLE", ControllerStatus::kInvalidObstacle)
-      .value("TOO_MANY_OBSTACLES", ControllerStatus::kTooManyObstacles)
-      .value("FILTER_FAILURE", ControllerStatus::kFilterFailure)
-      .value("INVALID_STATE", ControllerStatus::kInvalidState)
-      .value("STALE_STATE", ControllerStatus::kStaleState);
-  m.def("controller_status_names", [] {
-    std::vector<std::string> names;
-    for (int i = 0; i < kNumControllerStatuses; ++i) names.push_back(to_string(static_cast<ControllerStatus>(i)));
-    return names;
-  });
-
   m.def(
       "simulate",
       [](const Scenario& scenario, ModelKind model, SafetyScheme scheme) {

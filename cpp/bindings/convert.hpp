@@ -10,6 +10,9 @@
 #include <cmath>
 #include <sstream>
 #include <string>
+#include <vector>
+
+#include "mcbf/obstacle.hpp"
 
 namespace mcbf::bindings {
 
@@ -68,6 +71,50 @@ inline Eigen::MatrixXd matrix_arg(const py::handle& obj, const char* name, int r
       }
     }
   return m;
+}
+
+
+/// Obstacles from None, a sequence of mcbf.Obstacle, or an array of shape (n, 3) [x, y, radius] or
+/// (n, 5) [x, y, radius, vx, vy]. Every value checked; more than `capacity` is refused (never dropped
+/// silently), naming `owner` ("the filter", "the controller") in the message.
+inline std::vector<Obstacle> obstacles_arg(const py::handle& obj, int capacity, const char* owner) {
+  auto num = [](double v) { return py::repr(py::float_(v)).cast<std::string>(); };
+  std::vector<Obstacle> out;
+  if (obj.is_none()) return out;
+  auto check = [&](const Obstacle& o, std::size_t k) {
+    const std::string where = "obstacles[" + std::to_string(k) + "]";
+    const double v[5] = {o.x, o.y, o.radius, o.vx, o.vy};
+    const char* names[5] = {"x", "y", "radius", "vx", "vy"};
+    for (int i = 0; i < 5; ++i)
+      if (!std::isfinite(v[i])) throw py::value_error(where + "." + names[i] + " = " + num(v[i]) + ": expected a finite number");
+    if (!(o.radius > 0)) throw py::value_error(where + ".radius = " + num(o.radius) + ": expected a number > 0");
+  };
+  if (py::isinstance<py::array>(obj)) {
+    auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
+    if (!a || !(a.ndim() == 2 && (a.shape(1) == 3 || a.shape(1) == 5)) && !(a.ndim() == 2 && a.shape(0) == 0))
+      throw py::value_error("obstacles: expected an array of shape (n, 3) [x, y, radius] or (n, 5) [x, y, radius, vx, vy], got " +
+                            shape_of(a));
+    for (py::ssize_t k = 0; k < a.shape(0); ++k) {
+      Obstacle o{a.at(k, 0), a.at(k, 1), a.at(k, 2), 0.0, 0.0};
+      if (a.shape(1) == 5) {
+        o.vx = a.at(k, 3);
+        o.vy = a.at(k, 4);
+      }
+      out.push_back(o);
+    }
+  } else {
+    for (const py::handle item : obj) {
+      if (!py::isinstance<Obstacle>(item))
+        throw py::value_error("obstacles[" + std::to_string(out.size()) +
+                              "]: expected an mcbf.Obstacle (or pass an array of shape (n, 3) or (n, 5))");
+      out.push_back(item.cast<Obstacle>());
+    }
+  }
+  for (std::size_t k = 0; k < out.size(); ++k) check(out[k], k);
+  if (out.size() > static_cast<std::size_t>(capacity))
+    throw py::value_error("obstacles: " + std::to_string(out.size()) + " given, " + owner + "'s capacity is " +
+                          std::to_string(capacity) + " (none are dropped silently: thin the list, e.g. by distance)");
+  return out;
 }
 
 }  // namespace mcbf::bindings

@@ -1,0 +1,121 @@
+// The controller in Python: Controller(scenario, model=None, scheme=None).step(t, x, obstacles) -> Command.
+// The same C++ object a vehicle would run; Python only converts arguments and results.
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include "convert.hpp"
+#include "mcbf/controller.hpp"
+#include "registry.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+using namespace mcbf;
+
+template <class Model>
+py::dict command_dict(const Controller<Model>& c, const Command<Model>& cmd) {
+  py::dict d;
+  d["u_safe"] = Eigen::VectorXd(cmd.u_safe);
+  d["u_nom"] = Eigen::VectorXd(cmd.u_nom);
+  d["status"] = cmd.status;
+  d["status_name"] = to_string(cmd.status);
+  d["fail_safe"] = is_fail_safe(cmd.status);
+  d["mpc_status"] = to_string(cmd.mpc_status);
+  d["filter_status"] = to_string(cmd.filter_status);
+  d["mpc_ran"] = cmd.mpc_ran;
+  d["filtered"] = cmd.filtered;
+  d["guarantee_holds"] = cmd.guarantee_holds;
+  d["mpc_iterations"] = cmd.mpc_iterations;
+  d["filter_iterations"] = cmd.filter_iterations;
+  d["mpc_time_us"] = cmd.mpc_time_us;
+  d["filter_time_us"] = cmd.filter_time_us;
+  d["step_time_us"] = cmd.step_time_us;
+  if (cmd.filtered) {
+    const auto& r = c.filter_result();
+    std::vector<std::string> names;
+    Eigen::VectorXd h(r.num_barriers), margin(r.num_barriers);
+    for (int i = 0; i < r.num_barriers; ++i) {
+      names.push_back(c.filter().barrier_name(r.barriers[i].id));
+      h[i] = r.barriers[i].h;
+      margin[i] = r.barriers[i].margin;
+    }
+    d["barrier_names"] = names;
+    d["barrier_values"] = h;
+    d["barrier_margins"] = margin;
+    d["slack"] = r.slack;
+  }
+  return d;
+}
+
+template <class Model>
+void bind_controller(py::module_& m, const char* name) {
+  using C = Controller<Model>;
+  py::class_<C>(m, name, "Reference + LTV-MPC + multi-CBF safety filter for one model (see mcbf.Controller).")
+      .def(py::init([](const Scenario& s, SafetyScheme scheme) {
+             try {
+               return new C(s, scheme);
+             } catch (const std::invalid_argument& e) {
+               throw py::value_error(e.what());
+             }
+           }),
+           py::arg("scenario"), py::arg("scheme"))
+      .def(
+          "step",
+          [](C& c, double t, py::handle x, py::handle obstacles, bool strict) {
+            const auto xs = mcbf::bindings::vector_arg<Model::kNx>(x, "x", !strict);
+            if (strict && !std::isfinite(t)) throw py::value_error("t = " + std::to_string(t) + ": expected a finite time");
+            const std::vector<Obstacle> obs = mcbf::bindings::obstacles_arg(obstacles, C::kCapacity, "the controller");
+            const Command<Model>& cmd = c.step(t, xs, ObstacleView{obs.data(), static_cast<int>(obs.size())});
+            return command_dict(c, cmd);
+          },
+          py::arg("t"), py::arg("x"), py::arg("obstacles") = py::none(), py::arg("strict") = true,
+          "One control step at time t [s] with state x and obstacles (a list of Obstacle or an (n, 3) / (n, 5)\n"
+          "array). Returns the command as a dict (u_safe, u_nom, status, statuses, iterations, times, barrier\n"
+          "values and margins). strict=True refuses a non-finite t or x with ValueError; strict=False hands it\n"
+          "to the controller, which answers with its fail-safe command (status INVALID_STATE), as on a vehicle.")
+      .def("fail_safe_command",
+           [](C& c) { return command_dict(c, c.fail_safe_command(ControllerStatus::kStaleState)); },
+           "The fail-safe command a watchdog sends when the state stream is stale (brake to a stop, steering held).")
+      .def("reset", &C::reset, "Forget warm starts, the held nominal input and the last applied input.")
+      .def("reference_state", [](const C& c, double t) { return Eigen::VectorXd(c.reference().state(t)); }, py::arg("t"))
+      .def("reference_input", [](const C& c, double t) { return Eigen::VectorXd(c.reference().input(t)); }, py::arg("t"))
+      .def_property_readonly("period", &C::period, "the period step() should be called at [s]")
+      .def_property_readonly("mpc_period", &C::mpc_period, "the MPC's T_s [s]")
+      .def_property_readonly("reference_duration", [](const C& c) { return c.reference().duration(); })
+      .def_property_readonly_static("capacity", [](py::object) { return C::kCapacity; });
+}
+
+}  // namespace
+
+MCBF_BINDING(55, controller) {
+  py::enum_<ControllerStatus>(m, "ControllerStatus", "Status of one controller step (most severe wins).")
+      .value("OK", ControllerStatus::kOk)
+      .value("MPC_FALLBACK", ControllerStatus::kMpcFallback)
+      .value("RELAXED", ControllerStatus::kRelaxed)
+      .value("INVALID_OBSTACLE", ControllerStatus::kInvalidObstacle)
+      .value("TOO_MANY_OBSTACLES", ControllerStatus::kTooManyObstacles)
+      .value("FILTER_FAILURE", ControllerStatus::kFilterFailure)
+      .value("INVALID_STATE", ControllerStatus::kInvalidState)
+      .value("STALE_STATE", ControllerStatus::kStaleState);
+  m.def("controller_status_names", [] {
+    std::vector<std::string> names;
+    for (int i = 0; i < kNumControllerStatuses; ++i) names.push_back(to_string(static_cast<ControllerStatus>(i)));
+    return names;
+  });
+
+  bind_controller<Msttr>(m, "ControllerMsttr");
+  bind_controller<Ssttr>(m, "ControllerSsttr");
+  m.def(
+      "Controller",
+      [](const Scenario& s, py::object model, py::object scheme) -> py::object {
+        const ModelKind mk = model.is_none() ? s.model : model.cast<ModelKind>();
+        const SafetyScheme sk = scheme.is_none() ? s.safety.scheme : scheme.cast<SafetyScheme>();
+        py::object cls = py::module_::import("mcbf._core").attr(mk == ModelKind::kMsttr ? "ControllerMsttr" : "ControllerSsttr");
+        return cls(s, sk);
+      },
+      py::arg("scenario"), py::arg("model") = py::none(), py::arg("scheme") = py::none(),
+      "The controller of a scenario (mcbf._core.Scenario) for its model and scheme, or the ones given\n"
+      "(ModelKind, SafetyScheme). Call .step(t, x, obstacles) every .period seconds.");
+}
