@@ -164,8 +164,10 @@ TEST(Integrate, AllocatesNothing) {
 // malloc is counted) is seen.
 TEST(Integrate, AllocationCounterSeesAllocations) {
   mcbf::test::AllocationCounter counter;
-  int* p = new int(3);
-  delete p;
+  // Through a volatile pointer: the compiler may elide a new/delete pair it can see through (C++14).
+  static int* volatile sink = nullptr;
+  sink = new int(3);
+  delete sink;
   EXPECT_GE(counter.count(), 1u);
   if (mcbf::test::counts_malloc()) {
     counter.reset();
