@@ -49,33 +49,35 @@ def source_root() -> Path | None:
     return None
 
 
-def find_or_build(exe: str | None = None, build: bool = True, log=sys.stderr) -> Path:
-    """The bench_step executable: `exe`, $MCBF_BENCH_STEP, or built (incrementally) in <root>/build/bench.
+def find_or_build(exe: str | None = None, build: bool = True, log=sys.stderr, target: str = "bench_step",
+                  env: str = "MCBF_BENCH_STEP") -> Path:
+    """The `target` executable of tools/bench (bench_step, soak...): `exe`, $`env`, or built
+    (incrementally) in <root>/build/bench.
 
     Its own build tree, configured with only the benchmarks on, so that neither build/cpp (CI,
     configured with MCBF_BUILD_BENCHMARKS=OFF) nor anybody's dev tree is touched."""
-    exe = exe or os.environ.get("MCBF_BENCH_STEP")
+    exe = exe or os.environ.get(env)
     if exe:
         path = Path(exe)
         if not path.is_file():
-            raise FileNotFoundError(f"bench_step executable {exe!r} does not exist")
+            raise FileNotFoundError(f"{target} executable {exe!r} does not exist")
         return path
     root = source_root()
     if root is None:
         raise FileNotFoundError("mcbf bench needs the mcbf source tree (run it from there) or --exe / $MCBF_BENCH_STEP")
     tree = root / "build" / "bench"
-    path = tree / "bench_step"
+    path = tree / target
     if build:
         here = str(Path(sys.executable).parent)  # a venv's cmake/ninja (pip packages) when PATH lacks it
         cmake = shutil.which("cmake") or shutil.which("cmake", path=here)
         if cmake is None:
-            raise FileNotFoundError("cmake not found: cannot build bench_step (pass --exe)")
+            raise FileNotFoundError(f"cmake not found: cannot build {target} (pass --exe)")
         ninja = shutil.which("ninja") or shutil.which("ninja", path=here)
         gen = ["-G", "Ninja", f"-DCMAKE_MAKE_PROGRAM={ninja}"] if ninja and not (tree / "Makefile").exists() else []
         print(f"mcbf bench: building {path} (cmake, Release, benchmarks only)", file=log)
         subprocess.run([cmake, "-S", str(root), "-B", str(tree), *gen, *_BUILD_FLAGS],
                        check=True, stdout=subprocess.DEVNULL)
-        subprocess.run([cmake, "--build", str(tree), "--target", "bench_step", "-j", os.environ.get("MCBF_JOBS", "2")],
+        subprocess.run([cmake, "--build", str(tree), "--target", target, "-j", os.environ.get("MCBF_JOBS", "2")],
                        check=True, stdout=subprocess.DEVNULL)
     if not path.is_file():
         raise FileNotFoundError(f"{path} was not built (is Google Benchmark installed? CMake skips tools/bench without it)")

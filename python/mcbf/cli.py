@@ -166,7 +166,7 @@ def build_parser() -> argparse.ArgumentParser:
 def _extra_commands():
     """Commands defined in their own modules (bench, log, monitor, campaign...), when present."""
     found = []
-    for module in ("mcbf.bench", "mcbf.lcm_tools", "mcbf.campaign"):
+    for module in ("mcbf.bench", "mcbf.soak", "mcbf.lcm_tools", "mcbf.campaign"):
         try:
             mod = __import__(module, fromlist=["register_cli"])
         except ImportError:
