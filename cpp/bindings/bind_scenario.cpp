@@ -155,6 +155,7 @@ MCBF_BINDING(15, scenario) {
   py::class_<MpcSpec>(m, "MpcSpec", "The LTV-MPC's settings ([mpc]).")
       .def_readonly("horizon", &MpcSpec::horizon)
       .def_readonly("ts", &MpcSpec::ts, "sampling time [s]")
+      .def_readonly("qp_max_iterations", &MpcSpec::qp_max_iterations)
       .def_readonly("msttr", &MpcSpec::msttr)
       .def_readonly("ssttr", &MpcSpec::ssttr)
       .def("weights", &MpcSpec::weights, py::arg("model"), py::return_value_policy::reference_internal);
@@ -179,6 +180,7 @@ MCBF_BINDING(15, scenario) {
       .def_readonly("state_limits", &SafetySpec::state_limits)
       .def_readonly("state_limit_gains", &SafetySpec::state_limit_gains)
       .def_readonly("slack_weight", &SafetySpec::slack_weight)
+      .def_readonly("qp_max_iterations", &SafetySpec::qp_max_iterations)
       .def("gains", &SafetySpec::gains, py::arg("model"), py::return_value_policy::reference_internal);
 
   py::class_<SimulationSpec>(m, "SimulationSpec", "The closed-loop simulation's settings ([simulation]).")

@@ -68,6 +68,8 @@ constexpr size_t kSsttrTractorDegree = 2, kSsttrTrailerDegree = 2;
 constexpr size_t kStateLimitLevels = 2;
 // Only this MPC horizon is compiled in (the MPC's sizes are template parameters).
 constexpr int kCompiledHorizon = 5;
+/// Upper end of the qp_max_iterations keys: beyond this a "cap" no longer bounds a real-time step.
+constexpr int64_t kMaxQpIterations = 10000;
 
 std::string child(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);
@@ -234,6 +236,17 @@ class Reader {
     if (!v.empty()) std::copy(v.begin(), v.end(), out.begin());
   }
 
+  /// An integer in [low, high] (a TOML integer: 3.0 is refused, a count is not a measurement).
+  void integer(const toml::table& t, const std::string& path, std::string_view key, int& out, int64_t low,
+               int64_t high) const {
+    const toml::node* n = t.get(key);
+    if (!n) return;
+    const auto* i = n->as_integer();
+    const std::string expected = "an integer in [" + std::to_string(low) + ", " + std::to_string(high) + "]";
+    if (!i || i->get() < low || i->get() > high) fail_value(child(path, key), *n, expected);
+    out = static_cast<int>(i->get());
+  }
+
   void boolean(const toml::table& t, const std::string& path, std::string_view key, bool& out) const {
     const toml::node* n = t.get(key);
     if (!n) return;
@@ -378,7 +391,7 @@ void read_weights(const Reader& r, const toml::table& mpc, std::string_view mode
 void read_mpc(const Reader& r, const toml::table& root, MpcSpec& mpc) {
   const toml::table* t = r.table(root, "", "mpc");
   if (!t) return;
-  r.known_keys(*t, "mpc", {"horizon", "ts", "msttr", "ssttr"}, "[mpc]");
+  r.known_keys(*t, "mpc", {"horizon", "ts", "qp_max_iterations", "msttr", "ssttr"}, "[mpc]");
   if (const toml::node* n = t->get("horizon")) {
     const auto* i = n->as_integer();
     if (!i || i->get() != kCompiledHorizon)
@@ -388,6 +401,7 @@ void read_mpc(const Reader& r, const toml::table& root, MpcSpec& mpc) {
     mpc.horizon = static_cast<int>(i->get());
   }
   r.number(*t, "mpc", "ts", mpc.ts, kPositive);
+  r.integer(*t, "mpc", "qp_max_iterations", mpc.qp_max_iterations, 1, kMaxQpIterations);
   read_weights(r, *t, "msttr", Msttr::kNx, Msttr::kNu, mpc.msttr);
   read_weights(r, *t, "ssttr", Ssttr::kNx, Ssttr::kNu, mpc.ssttr);
 }
@@ -430,8 +444,8 @@ void read_safety(const Reader& r, const toml::table& root, SafetySpec& s) {
   const toml::table* t = r.table(root, "", "safety");
   if (!t) return;
   r.known_keys(*t, "safety",
-               {"scheme", "period", "gain_form", "state_limits", "state_limit_gains", "slack_weight", "points",
-                "gains", "ecbf_gains"},
+               {"scheme", "period", "gain_form", "state_limits", "state_limit_gains", "slack_weight",
+                "qp_max_iterations", "points", "gains", "ecbf_gains"},
                "[safety]");
   r.choice(*t, "safety", "scheme", s.scheme, {SafetyScheme::kMultiCbf, SafetyScheme::kEcbf, SafetyScheme::kNone});
   r.number(*t, "safety", "period", s.period, kNonNegative);
@@ -440,6 +454,7 @@ void read_safety(const Reader& r, const toml::table& root, SafetySpec& s) {
   r.numbers(*t, "safety", "state_limit_gains", s.state_limit_gains, 0, kStateLimitLevels, kPositive,
             "one per level of the deepest state-limit barrier: |psi| has relative degree 2");
   r.number(*t, "safety", "slack_weight", s.slack_weight, kPositive);
+  r.integer(*t, "safety", "qp_max_iterations", s.qp_max_iterations, 1, kMaxQpIterations);
   r.numbers(*t, "safety", "ecbf_gains", s.ecbf_gains, 2, 2, kPositive,
             "[k0, k1] of h'' + k1 h' + k0 h >= 0: the ECBF barrier has relative degree 2");
   if (const toml::node* n = t->get("points")) {
@@ -693,6 +708,7 @@ std::string to_toml(const Scenario& s) {
 
   root.insert("mpc", toml::table{{"horizon", static_cast<int64_t>(s.mpc.horizon)},
                                  {"ts", s.mpc.ts},
+                                 {"qp_max_iterations", static_cast<int64_t>(s.mpc.qp_max_iterations)},
                                  {"msttr", weights_table(s.mpc.msttr)},
                                  {"ssttr", weights_table(s.mpc.ssttr)}});
 
@@ -706,6 +722,7 @@ std::string to_toml(const Scenario& s) {
                                     {"state_limits", sf.state_limits},
                                     {"state_limit_gains", numbers_array(sf.state_limit_gains)},
                                     {"slack_weight", sf.slack_weight},
+                                    {"qp_max_iterations", static_cast<int64_t>(sf.qp_max_iterations)},
                                     {"ecbf_gains", numbers_array(sf.ecbf_gains)},
                                     {"points", std::move(points)},
                                     {"gains", toml::table{{"msttr", gains_table(sf.msttr_gains)},

@@ -76,6 +76,7 @@ struct MpcWeights {
 struct MpcSpec {
   int horizon = 5;
   double ts = 0.2;  ///< sampling time [s]
+  int qp_max_iterations = 200;  ///< cap on the MPC QP's active-set steps per solve (bounds the step's work)
   MpcWeights msttr{{1, 1, 0.5, 0, 0.05, 0.1, 0, 0}, {1, 1, 0.5, 0, 0.05, 0.1, 0, 0}, {0.01, 0.05, 0.05}};
   MpcWeights ssttr{{1, 1, 0.5, 0.5, 0.5}, {1, 1, 0.5, 0.5, 0.5}, {0.01, 0.05}};
   const MpcWeights& weights(ModelKind m) const { return m == ModelKind::kMsttr ? msttr : ssttr; }
@@ -109,6 +110,7 @@ struct SafetySpec {
   bool state_limits = true;                  ///< barriers on |δ1|, |δ2|, |ψ|
   std::vector<double> state_limit_gains{2.0, 2.0};  ///< nested gains per level (as many as needed)
   double slack_weight = 1e6;
+  int qp_max_iterations = 200;  ///< cap on the safety QP's active-set steps per solve (bounds the step's work)
   const BodyGains& gains(ModelKind m) const { return m == ModelKind::kMsttr ? msttr_gains : ssttr_gains; }
 };
 

@@ -72,6 +72,7 @@ LtvMpcSettings<Model> mpc_settings(const Scenario& s) {
   m.q = diag(w.q, Model::kNx, "q").asDiagonal();
   m.p = diag(w.p, Model::kNx, "p").asDiagonal();
   m.r = diag(w.r, Model::kNu, "r").asDiagonal();
+  m.qp.max_iterations = s.mpc.qp_max_iterations;
   return m;
 }
 
@@ -85,6 +86,7 @@ SafetyFilterConfig filter_config(const Scenario& s, const Model& model, SafetySc
   SafetyFilterConfig c;
   if (scheme == SafetyScheme::kNone) return c;
   c.slack_penalty = s.safety.slack_weight;
+  c.qp.max_iterations = s.safety.qp_max_iterations;
   const std::string where = s.source + ": safety";
   if (scheme == SafetyScheme::kEcbf) {
     for (const BarrierPointSpec& p : s.safety.points)
