@@ -66,15 +66,17 @@ void bind_controller(py::module_& m, const char* name) {
           [](C& c, double t, py::handle x, py::handle obstacles, bool strict) {
             const auto xs = mcbf::bindings::vector_arg<Model::kNx>(x, "x", !strict);
             if (strict && !std::isfinite(t)) throw py::value_error("t = " + std::to_string(t) + ": expected a finite time");
-            const std::vector<Obstacle> obs = mcbf::bindings::obstacles_arg(obstacles, C::kCapacity, "the controller");
+            const std::vector<Obstacle> obs = mcbf::bindings::obstacles_arg(obstacles, C::kCapacity, "the controller", strict);
             const Command<Model>& cmd = c.step(t, xs, ObstacleView{obs.data(), static_cast<int>(obs.size())});
             return command_dict(c, cmd);
           },
           py::arg("t"), py::arg("x"), py::arg("obstacles") = py::none(), py::arg("strict") = true,
           "One control step at time t [s] with state x and obstacles (a list of Obstacle or an (n, 3) / (n, 5)\n"
           "array). Returns the command as a dict (u_safe, u_nom, status, statuses, iterations, times, barrier\n"
-          "values and margins). strict=True refuses a non-finite t or x with ValueError; strict=False hands it\n"
-          "to the controller, which answers with its fail-safe command (status INVALID_STATE), as on a vehicle.")
+          "values and margins). strict=True refuses a non-finite t or x, and an obstacle that is not finite, has\n"
+          "radius <= 0 or is beyond the capacity, with ValueError; strict=False hands them to the controller as a\n"
+          "vehicle would: a bad state gets the fail-safe command (INVALID_STATE), bad obstacles are ignored\n"
+          "(INVALID_OBSTACLE), too many are filtered against the nearest (TOO_MANY_OBSTACLES).")
       .def("fail_safe_command",
            [](C& c) { return command_dict(c, c.fail_safe_command(ControllerStatus::kStaleState)); },
            "The fail-safe command a watchdog sends when the state stream is stale (brake to a stop, steering held).")

@@ -77,7 +77,9 @@ inline Eigen::MatrixXd matrix_arg(const py::handle& obj, const char* name, int r
 /// Obstacles from None, a sequence of mcbf.Obstacle, or an array of shape (n, 3) [x, y, radius] or
 /// (n, 5) [x, y, radius, vx, vy]. Every value checked; more than `capacity` is refused (never dropped
 /// silently), naming `owner` ("the filter", "the controller") in the message.
-inline std::vector<Obstacle> obstacles_arg(const py::handle& obj, int capacity, const char* owner) {
+/// validate = false converts without the finiteness, radius and capacity checks: the list goes to the
+/// C++ object as a vehicle's perception would hand it over, to be judged there (statuses).
+inline std::vector<Obstacle> obstacles_arg(const py::handle& obj, int capacity, const char* owner, bool validate = true) {
   auto num = [](double v) { return py::repr(py::float_(v)).cast<std::string>(); };
   std::vector<Obstacle> out;
   if (obj.is_none()) return out;
@@ -110,6 +112,7 @@ inline std::vector<Obstacle> obstacles_arg(const py::handle& obj, int capacity, 
       out.push_back(item.cast<Obstacle>());
     }
   }
+  if (!validate) return out;
   for (std::size_t k = 0; k < out.size(); ++k) check(out[k], k);
   if (out.size() > static_cast<std::size_t>(capacity))
     throw py::value_error("obstacles: " + std::to_string(out.size()) + " given, " + owner + "'s capacity is " +

@@ -15,6 +15,10 @@
 //   an invalid obstacle      → ignored, the others filtered (kInvalidObstacle)
 //   a non-finite state, or the safety QP fails → the fail-safe command (fail_safe.hpp):
 //                               brake to a stop, steering held (kInvalidState, kFilterFailure)
+//   last line of defence: a command that is not finite or not within the input bounds, whatever
+//                               produced it, is replaced by the fail-safe command (kFilterFailure)
+//   time going backwards (a restarted clock) → the MPC runs again at once instead of holding its
+//                               input until the old schedule comes round
 // The next step recovers by itself: nothing is latched.
 
 #include <chrono>
@@ -118,6 +122,7 @@ class Controller {
     filter_.reset();
     has_nominal_ = false;
     has_state_ = false;
+    has_time_ = false;
     next_mpc_t_ = -INFINITY;
     u_nom_.setZero();
     u_last_.setZero();
@@ -143,7 +148,11 @@ class Controller {
     has_state_ = true;
     ControllerStatus status = ControllerStatus::kOk;
 
-    if (!has_nominal_ || t >= next_mpc_t_ - 1e-9 * ts_) {
+    const bool clock_went_back = has_time_ && t < last_t_;
+    last_t_ = t;
+    has_time_ = true;
+    if (!has_nominal_ || clock_went_back || t >= next_mpc_t_ - 1e-9 * ts_) {
+      if (clock_went_back) next_mpc_t_ = -INFINITY;
       const Input* u_prev = (Model::kNu == 2) ? &u_last_ : nullptr;  // the SSTTR's steering-rate rows
       const auto& r = mpc_.step(t, x, reference_, u_prev);
       c.mpc_ran = true;
@@ -173,6 +182,10 @@ class Controller {
       }
       c.u_safe = result_.u_safe;
       status = worst(status, from_filter(fs));
+    }
+    if (!within_input_bounds(c.u_safe)) {
+      fail_safe(ControllerStatus::kFilterFailure, start);
+      return c;
     }
     u_last_ = c.u_safe;
     c.status = status;
@@ -216,6 +229,14 @@ class Controller {
     return ControllerStatus::kFilterFailure;
   }
 
+  /// Finite and within the physical input bounds (to a relative 1e-9: the QP's own tolerance).
+  bool within_input_bounds(const Input& u) const {
+    const Input u_max = model_.input_max();
+    for (int i = 0; i < Model::kNu; ++i)
+      if (!std::isfinite(u[i]) || std::abs(u[i]) > u_max[i] * (1.0 + 1e-9)) return false;
+    return true;
+  }
+
   static double elapsed_us(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   }
@@ -240,6 +261,8 @@ class Controller {
   double period_;
   bool has_nominal_ = false;
   bool has_state_ = false;
+  bool has_time_ = false;
+  double last_t_ = 0.0;
   double next_mpc_t_ = -INFINITY;
   Input u_nom_ = Input::Zero();
   Input u_last_ = Input::Zero();
