@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from mcbf import _core
@@ -11,6 +13,11 @@ from mcbf.run import Run
 _MODELS = {"msttr": _core.ModelKind.MSTTR, "ssttr": _core.ModelKind.SSTTR}
 _SCHEMES = {"multi-cbf": _core.SafetyScheme.MULTI_CBF, "ecbf": _core.SafetyScheme.ECBF,
             "none": _core.SafetyScheme.NONE}
+
+
+class SafetyWarning(UserWarning):
+    """The run starts where the safety guarantee does not hold (a barrier is already negative: an
+    obstacle inside the safety distance, a state past its limit). The filter still acts."""
 
 
 def simulate(scenario, scheme: str | None = None, model: str | None = None, overrides: dict | None = None) -> Run:
@@ -24,7 +31,14 @@ def simulate(scenario, scheme: str | None = None, model: str | None = None, over
     if scheme not in _SCHEMES:
         raise ValueError(f"scheme = {scheme!r}: expected one of {sorted(_SCHEMES)}")
     log = _core.simulate(sc, _MODELS[model], _SCHEMES[scheme])
-    return run_from_log(log, sc)
+    run = run_from_log(log, sc)
+    if run.meta["initial_violations"]:
+        worst = ", ".join(f"{name} = {h:.3g}" for name, h in run.meta["initial_violations"][:4])
+        more = len(run.meta["initial_violations"]) - 4
+        warnings.warn(f"{sc.source}: at t = 0 {worst}{f' (and {more} more)' if more > 0 else ''} < 0: the start is "
+                      "inside the safety distance, so the guarantee (Theorem 2) does not hold for this run; the "
+                      "filter still acts", SafetyWarning, stacklevel=2)
+    return run
 
 
 def run_from_log(log: dict, sc) -> Run:
@@ -36,8 +50,12 @@ def run_from_log(log: dict, sc) -> Run:
                   "trailer": (vehicle.trailer.ahead, vehicle.trailer.behind, vehicle.trailer.width)}
     cpo = np.asarray(log["clearance_per_obstacle"]).reshape(K, 2, no) if no else np.zeros((K, 2, 0))
     obstacles = np.asarray(log["obstacles"]).reshape(K, no, 3) if no else np.zeros((K, 0, 3))
+    barrier = np.asarray(log["barrier"]).reshape(K, -1)
+    names = list(log["barrier_names"])
     meta = {
         "gain_warnings": list(log["gain_warnings"]),
+        # (name, value) of every barrier of the judged multi-CBF set that is negative at t = 0
+        "initial_violations": [(names[i], float(barrier[0, i])) for i in np.flatnonzero(barrier[0] < 0)] if K else [],
         "initial_inside_safety_distance": bool(log["initial_inside_safety_distance"]),
         "initial_in_level_sets": bool(log["initial_in_level_sets"]),
         "mpc_status": np.asarray(log["mpc_status"]).tolist(),
