@@ -91,6 +91,8 @@ def markdown(r: dict) -> str:
          f"| inputs beyond their bounds (> 1e-9 rel.) / any excess (max) | {r['bound_violations']} / "
          f"{r['bound_excess_any']} ({r['max_bound_excess']:.2g}) |",
          "| statuses | " + ", ".join(f"{k} {sc.get(k, 0):,}" for k in STATUSES) + " |",
+         f"| fail-safes by the final guard (the filter answered, the command was replaced) | "
+         f"{r.get('fail_safes_by_final_guard', 'n/a')} |",
          f"| injected | non-finite state {inj['bad_state_steps']:,}, NaN time {inj['bad_time_steps']:,}, invalid obstacle "
          f"{inj['invalid_obstacle_steps']:,}, > 32 obstacles {inj['overflow_steps']:,} (up to {r['obstacles_handed']['max_valid']}), "
          f"time jitter {inj['jittered_steps']:,}; random discs {inj['random_discs_spawned']:,} ({inj['moving_spawned']:,} moving) |",
@@ -103,8 +105,9 @@ def markdown(r: dict) -> str:
          f"| contacts (clearance < 0; scenario / random static / moving disc) | {con['steps']:,} steps in {con['episodes']:,} "
          f"episodes ({con['with_scenario_disc']} / {con['with_static_random']} / {con['with_moving_random']}), "
          f"min {con['min_clearance_m']:.2f} m |",
-         f"| resident memory start → end (kB; peak) | {r['rss_kb']['now_start']:,} → {r['rss_kb']['now_end']:,} "
-         f"({r['rss_kb']['max_start']:,} → {r['rss_kb']['max_end']:,}) |",
+         f"| resident memory (kB): end of window 1 → end of the last; whole run (peak) | "
+         f"{r['rss_kb'].get('after_first_window', -1):,} → {r['rss_kb'].get('after_last_window', -1):,}; "
+         f"{r['rss_kb']['now_start']:,} → {r['rss_kb']['now_end']:,} ({r['rss_kb']['max_start']:,} → {r['rss_kb']['max_end']:,}) |",
          "",
          ("every invariant held" if r["ok"] else "INVARIANT BROKEN") +
          (f" (exception at step {r['exception_step']}: {r['exception']})" if r.get("exception") else ""),

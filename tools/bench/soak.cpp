@@ -302,6 +302,9 @@ struct Results {
   long long non_finite = 0, bound_violations = 0, bound_excess_any = 0;
   double max_bound_excess = 0.0;
   long long status_counts[mcbf::kNumControllerStatuses] = {};
+  static_assert(mcbf::kNumControllerStatuses == 8, "first_step_by_status: one -1 per status");
+  long long first_step_by_status[mcbf::kNumControllerStatuses] = {-1, -1, -1, -1, -1, -1, -1, -1};
+  long long guard_fail_safes = 0, first_guard_fail_safe_step = -1;
   long long episodes = 0, completed = 0, stalled = 0, diverged = 0, plant_failures = 0;
   long long inj_bad_state = 0, inj_bad_time = 0, inj_bad_obstacle = 0, inj_overflow = 0, inj_jitter = 0;
   long long spawned = 0, spawned_moving = 0, spawn_rejected = 0, toggles_off = 0, toggles_on = 0, toggle_waits = 0;
@@ -325,6 +328,7 @@ struct Results {
   std::vector<Percentiles> window_stats;
   std::vector<long long> window_first;
   std::vector<long> window_invol;
+  std::vector<long> window_rss;  // resident set [kB] at the end of each window
 };
 
 template <class Model>
@@ -579,7 +583,17 @@ Results soak(const Options& opt, std::vector<std::unique_ptr<Track<Model>>>& tra
 
           // ---- the command's invariants
           const int st = static_cast<int>(cmd.status);
-          if (st >= 0 && st < mcbf::kNumControllerStatuses) ++R.status_counts[st];
+          if (st >= 0 && st < mcbf::kNumControllerStatuses) {
+            ++R.status_counts[st];
+            if (R.first_step_by_status[st] < 0) R.first_step_by_status[st] = i;
+          }
+          // A fail-safe for a filter failure although the safety QP itself answered (ok or relaxed):
+          // the controller's final guard replaced the filter's answer.
+          if (cmd.status == mcbf::ControllerStatus::kFilterFailure && cmd.filtered &&
+              cmd.filter_status != mcbf::SafetyStatus::kQpFailure && cmd.filter_status != mcbf::SafetyStatus::kInvalidState) {
+            ++R.guard_fail_safes;
+            if (R.first_guard_fail_safe_step < 0) R.first_guard_fail_safe_step = i;
+          }
           if (!cmd.u_safe.allFinite() || !cmd.u_nom.allFinite()) {
             ++R.non_finite;
             if (R.first_non_finite_step < 0) R.first_non_finite_step = i;
@@ -687,6 +701,7 @@ Results soak(const Options& opt, std::vector<std::unique_ptr<Track<Model>>>& tra
       }
       getrusage(RUSAGE_THREAD, &wr1);
       R.window_invol.push_back(wr1.ru_nivcsw - wr0.ru_nivcsw);
+      R.window_rss.push_back(rss_now_kb());  // before this window's statistics allocate anything
       const std::vector<double> wv(R.step_us.begin() + R.window_first.back(), R.step_us.begin() + i);
       R.window_stats.push_back(percentiles(wv));
       const Percentiles& p = R.window_stats.back();
@@ -769,8 +784,8 @@ int report(const Options& opt, const Results& R, const std::vector<std::string>&
   j += buf;
   j += "\"windows\": [";
   for (std::size_t w = 0; w < R.window_stats.size(); ++w) {
-    std::snprintf(buf, sizeof buf, "%s\n  {\"first_step\": %lld, \"involuntary_context_switches\": %ld, \"us\": %s}", w ? "," : "",
-                  R.window_first[w], R.window_invol[w], json(R.window_stats[w]).c_str());
+    std::snprintf(buf, sizeof buf, "%s\n  {\"first_step\": %lld, \"involuntary_context_switches\": %ld, \"rss_kb\": %ld, \"us\": %s}",
+                  w ? "," : "", R.window_first[w], R.window_invol[w], R.window_rss[w], json(R.window_stats[w]).c_str());
     j += buf;
   }
   j += "],\n";
@@ -789,7 +804,13 @@ int report(const Options& opt, const Results& R, const std::vector<std::string>&
   for (int s = 0; s < mcbf::kNumControllerStatuses; ++s)
     j += std::string(s ? ", \"" : "\"") + mcbf::to_string(static_cast<mcbf::ControllerStatus>(s)) + "\": " +
          std::to_string(R.status_counts[s]);
-  j += "},\n";
+  j += "},\n\"first_step_by_status\": {";
+  for (int s = 0; s < mcbf::kNumControllerStatuses; ++s)
+    j += std::string(s ? ", \"" : "\"") + mcbf::to_string(static_cast<mcbf::ControllerStatus>(s)) + "\": " +
+         std::to_string(R.first_step_by_status[s]);
+  std::snprintf(buf, sizeof buf, "},\n\"fail_safes_by_final_guard\": %lld, \"first_fail_safe_by_final_guard_step\": %lld,\n",
+                R.guard_fail_safes, R.first_guard_fail_safe_step);
+  j += buf;
   std::snprintf(buf, sizeof buf,
                 "\"checks\": {\"bad_state_not_flagged\": %lld, \"first_missed_flag_step\": %lld, "
                 "\"good_state_flagged_invalid\": %lld, \"recovery_steps_checked\": %lld, \"recovery_failures\": %lld, "
@@ -802,7 +823,8 @@ int report(const Options& opt, const Results& R, const std::vector<std::string>&
                 "\"episodes\": {\"started\": %lld, \"completed\": %lld, \"stalled\": %lld, \"diverged\": %lld, \"plant_failures\": %lld},\n"
                 "\"contacts\": {\"steps\": %lld, \"episodes\": %lld, \"with_scenario_disc\": %lld, \"with_static_random\": %lld, "
                 "\"with_moving_random\": %lld, \"min_clearance_m\": %.4f},\n"
-                "\"rss_kb\": {\"max_start\": %ld, \"max_end\": %ld, \"now_start\": %ld, \"now_end\": %ld},\n",
+                "\"rss_kb\": {\"max_start\": %ld, \"max_end\": %ld, \"now_start\": %ld, \"now_end\": %ld, "
+                "\"after_first_window\": %ld, \"after_last_window\": %ld},\n",
                 R.bad_state_not_flagged, R.first_missed_flag_step, R.good_state_flagged_invalid, R.recovery_steps_checked,
                 R.recovery_failures, R.first_recovery_failure_step, R.bad_obstacle_not_flagged, R.overflow_not_flagged,
                 R.inj_bad_state, R.inj_bad_time, R.inj_bad_obstacle, R.inj_overflow, R.inj_jitter, R.spawned,
@@ -810,7 +832,7 @@ int report(const Options& opt, const Results& R, const std::vector<std::string>&
                 R.steps ? R.handed_sum / R.steps : 0.0, R.episodes, R.completed, R.stalled, R.diverged, R.plant_failures,
                 R.contact_steps, R.episodes_with_contact, R.contact_scenario, R.contact_static, R.contact_moving,
                 std::isfinite(R.min_clearance) ? R.min_clearance : -1.0, R.rss_max_start, R.rss_max_end, R.rss_now_start,
-                R.rss_now_end);
+                R.rss_now_end, R.window_rss.empty() ? -1L : R.window_rss.front(), R.window_rss.empty() ? -1L : R.window_rss.back());
   j += buf;
   std::snprintf(buf, sizeof buf,
                 "\"options\": {\"p_bad_state\": %g, \"p_bad_time\": %g, \"p_invalid_obstacle\": %g, \"p_overflow\": %g, "
@@ -862,6 +884,8 @@ int report(const Options& opt, const Results& R, const std::vector<std::string>&
   std::fprintf(stderr, "statuses         ");
   for (int s = 0; s < mcbf::kNumControllerStatuses; ++s)
     std::fprintf(stderr, " %s %lld", mcbf::to_string(static_cast<mcbf::ControllerStatus>(s)), R.status_counts[s]);
+  std::fprintf(stderr, "\nfail-safes        by the final guard (filter answered, command replaced) %lld, first at step %lld",
+               R.guard_fail_safes, R.first_guard_fail_safe_step);
   std::fprintf(stderr, "\ninjected          bad state %lld, bad time %lld, invalid obstacle %lld, overflow %lld, jitter %lld, "
                        "random discs %lld (%lld moving, %lld too close), obstacles handed max %lld\n",
                R.inj_bad_state, R.inj_bad_time, R.inj_bad_obstacle, R.inj_overflow, R.inj_jitter, R.spawned, R.spawned_moving,
@@ -875,8 +899,9 @@ int report(const Options& opt, const Results& R, const std::vector<std::string>&
   std::fprintf(stderr, "contacts          %lld steps in %lld episodes (scenario %lld, random static %lld, moving %lld), min clearance %.3f m\n",
                R.contact_steps, R.episodes_with_contact, R.contact_scenario, R.contact_static, R.contact_moving,
                R.min_clearance);
-  std::fprintf(stderr, "RSS (kB)          max %ld -> %ld, now %ld -> %ld\n", R.rss_max_start, R.rss_max_end, R.rss_now_start,
-               R.rss_now_end);
+  std::fprintf(stderr, "RSS (kB)          max %ld -> %ld, now %ld -> %ld, end of window 1 -> end of the last %ld -> %ld\n",
+               R.rss_max_start, R.rss_max_end, R.rss_now_start, R.rss_now_end, R.window_rss.empty() ? -1L : R.window_rss.front(),
+               R.window_rss.empty() ? -1L : R.window_rss.back());
   if (!R.exception.empty()) std::fprintf(stderr, "EXCEPTION at step %lld: %s\n", R.exception_step, R.exception.c_str());
   std::fprintf(stderr, "%s\n", ok ? "soak: every invariant held" : "soak: INVARIANT BROKEN (see above)");
   return ok ? 0 : 1;
