@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "mcbf/obstacles_t.hpp"
 #include "mcbf/scenario.hpp"
 #include "mcbf/state_t.hpp"
+#include "mcbf/trajectory_t.hpp"
 
 namespace mcbf::lcm_io {
 
@@ -53,10 +55,142 @@ inline const char* to_string(Rejection r) {
   return "unknown";
 }
 
-/// Decodes raw bytes into `msg`; false unless the bytes are exactly one message of this type.
+/// The LCM wire layout of each message, walked before lcm-gen's decode runs. lcm-gen's C++ decode
+/// trusts the counts it reads: it resizes each vector to the count before checking that the bytes
+/// are there (a count of 2^31 - 1 allocates 16 GB; a negative count throws std::length_error), its
+/// size check `int total = 8 * count` wraps for counts >= 2^28 (and then reads past the buffer), and a
+/// string length of 0 or less throws std::length_error. The walk checks every count and string length
+/// against the bytes that remain, so that decode only runs on a message whose every field is inside
+/// the buffer. The layouts mirror msgs/*.lcm field by field (tests/cpp/test_lcm_messages.cpp checks
+/// them against lcm-gen's encoder for each type): a new field needs a line here.
+namespace wire {
+
+class Cursor {
+ public:
+  Cursor(const void* data, int size) : p_(static_cast<const uint8_t*>(data)), left_(size) {}
+
+  /// Skips `bytes` bytes (false, and stays false, when fewer remain).
+  bool skip(int64_t bytes) {
+    if (!ok_ || bytes < 0 || bytes > left_) return ok_ = false;
+    p_ += bytes;
+    left_ -= bytes;
+    return true;
+  }
+  bool i32(int32_t& v) {
+    if (!ok_ || left_ < 4) return ok_ = false;
+    v = static_cast<int32_t>((uint32_t{p_[0]} << 24) | (uint32_t{p_[1]} << 16) | (uint32_t{p_[2]} << 8) | p_[3]);
+    return skip(4);
+  }
+  bool i64(int64_t& v) {
+    int32_t hi = 0, lo = 0;
+    if (!(i32(hi) && i32(lo))) return false;
+    v = static_cast<int64_t>((static_cast<uint64_t>(static_cast<uint32_t>(hi)) << 32) | static_cast<uint32_t>(lo));
+    return true;
+  }
+  /// The 8-byte fingerprint at the start of a message.
+  bool hash(int64_t expected) {
+    int64_t h = 0;
+    return i64(h) && (h == expected || (ok_ = false));
+  }
+  /// A count field (int32, >= 0).
+  bool count(int32_t& n) { return i32(n) && (n >= 0 || (ok_ = false)); }
+  /// `n` elements of `bytes` bytes each (n >= 0, checked by count()).
+  bool array(int32_t n, int bytes) { return skip(static_cast<int64_t>(n) * bytes); }
+  /// An n × m array of `bytes`-byte elements, without overflowing the product.
+  bool array2(int32_t n, int32_t m, int bytes) {
+    if (n == 0 || m == 0) return ok_;
+    if (static_cast<int64_t>(n) > left_ / (static_cast<int64_t>(m) * bytes)) return ok_ = false;
+    return array(n, m * bytes);
+  }
+  /// A string: int32 length including the terminating NUL (>= 1), then that many bytes. The text
+  /// must end with its NUL and hold no other: lcm-gen's C++ decode keeps everything up to the last
+  /// byte, its encoder writes up to the first NUL, the C and Python decoders differ again; a string
+  /// that means different things to different readers is refused.
+  bool string() {
+    int32_t len = 0;
+    if (!i32(len)) return false;
+    if (len < 1 || len > left_) return ok_ = false;
+    if (p_[len - 1] != 0 || std::memchr(p_, 0, static_cast<size_t>(len - 1)) != nullptr) return ok_ = false;
+    return skip(len);
+  }
+  /// Every byte consumed, every field in bounds.
+  bool done() const { return ok_ && left_ == 0; }
+
+ private:
+  const uint8_t* p_;
+  int64_t left_;
+  bool ok_ = true;
+};
+
+inline bool well_formed(Cursor& c, const state_t*) {
+  int32_t nx = 0;
+  return c.hash(state_t::getHash()) && c.skip(8 + 8 + 1) && c.count(nx) && c.array(nx, 8) && c.done();
+}
+
+inline bool well_formed(Cursor& c, const obstacles_t*) {
+  int32_t n = 0;
+  return c.hash(obstacles_t::getHash()) && c.skip(8) && c.count(n) && c.array(n, 5 * 8) && c.done();
+}
+
+inline bool well_formed(Cursor& c, const command_t*) {
+  int32_t nu = 0;
+  return c.hash(command_t::getHash()) && c.skip(3 * 8) && c.count(nu) && c.array(nu, 2 * 8) && c.skip(4) &&
+         c.string() && c.done();
+}
+
+inline bool well_formed(Cursor& c, const diagnostics_t*) {
+  int32_t nb = 0;
+  if (!(c.hash(diagnostics_t::getHash()) && c.skip(3 * 8) && c.string() && c.string() && c.string() && c.count(nb)))
+    return false;
+  for (int32_t i = 0; i < nb; ++i)  // each name takes >= 5 bytes: a huge count fails within the buffer
+    if (!c.string()) return false;
+  return c.array(nb, 2 * 8) && c.skip(8 + 4) && c.string() && c.skip(4 + 4 + 1 + 1 + 4 + 4 + 8 + 8 + 8 + 4 + 8 + 4) &&
+         c.string() && c.skip(4) && c.done();
+}
+
+inline bool well_formed(Cursor& c, const trajectory_t*) {
+  int32_t nx = 0, n = 0;
+  return c.hash(trajectory_t::getHash()) && c.skip(8 + 8 + 1) && c.count(nx) && c.count(n) && c.array(n, 8) &&
+         c.array2(n, nx, 8) && c.done();
+}
+
+// lcm-gen's decode leaves a vector untouched when its count is 0: a reused message would keep the
+// previous message's elements (an empty obstacles_t after one with 3 discs would still hold 3 and be
+// refused as a size mismatch). clear() keeps the capacity, so a reused message does not reallocate.
+inline void clear_arrays(state_t& m) { m.x.clear(); }
+inline void clear_arrays(obstacles_t& m) {
+  m.x.clear();
+  m.y.clear();
+  m.radius.clear();
+  m.vx.clear();
+  m.vy.clear();
+}
+inline void clear_arrays(command_t& m) {
+  m.u_safe.clear();
+  m.u_nom.clear();
+}
+inline void clear_arrays(diagnostics_t& m) {
+  m.barrier_names.clear();
+  m.barrier_values.clear();
+  m.barrier_margins.clear();
+}
+inline void clear_arrays(trajectory_t& m) {
+  m.sample_utime.clear();
+  m.x.clear();
+}
+
+}  // namespace wire
+
+/// Decodes raw bytes into `msg`; false unless the bytes are exactly one well-formed message of this
+/// type (fingerprint, every count >= 0 and within the bytes, strings NUL-terminated). Never throws,
+/// never reads outside [data, data + size), and allocates at most what the message's own arrays
+/// need. On false, `msg` may hold part of the bytes: do not use it.
 template <class Msg>
 bool decode(const void* data, int size, Msg& msg) {
   if (data == nullptr || size <= 0) return false;
+  wire::Cursor cursor(data, size);
+  if (!wire::well_formed(cursor, &msg)) return false;
+  wire::clear_arrays(msg);
   return msg.decode(data, 0, size) == size;
 }
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "../../cpp/apps/lcm_io.hpp"
+#include "mcbf/trajectory_t.hpp"
 
 namespace {
 
@@ -244,6 +245,169 @@ TEST(LcmIo, CommandWriteRead) {
   EXPECT_EQ(io::read_command<Msttr>(m, v), io::Rejection::kSize);
   m.u_safe[1] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(io::read_command<Ssttr>(m, u), io::Rejection::kNonFinite);
+}
+
+// ---- malformed payloads (found by tests/fuzz/fuzz_lcm_messages.cpp) ----
+// lcm-gen's decode resizes each vector to the count it reads before checking the buffer: a negative
+// count threw std::length_error out of the receive callback, 2^31 - 1 asked for 16 GB, and a count
+// >= 2^28 wrapped its `int total = 8 * count` size check and read past the buffer. A string length
+// <= 0 threw std::length_error. A count of 0 left a reused message's old elements in place.
+
+template <class Msg>
+std::vector<uint8_t> bytes_of(const Msg& m) {
+  std::vector<uint8_t> b(static_cast<size_t>(m.getEncodedSize()));
+  EXPECT_EQ(m.encode(b.data(), 0, static_cast<int>(b.size())), static_cast<int>(b.size()));
+  return b;
+}
+
+void put_i32(std::vector<uint8_t>& b, size_t at, int32_t v) {
+  const auto u = static_cast<uint32_t>(v);
+  b[at] = static_cast<uint8_t>(u >> 24);
+  b[at + 1] = static_cast<uint8_t>(u >> 16);
+  b[at + 2] = static_cast<uint8_t>(u >> 8);
+  b[at + 3] = static_cast<uint8_t>(u);
+}
+
+/// decode must return false without throwing.
+template <class Msg>
+void expect_refused(const std::vector<uint8_t>& b, const char* what) {
+  Msg m;
+  bool ok = true;
+  EXPECT_NO_THROW(ok = io::decode(b.data(), static_cast<int>(b.size()), m)) << what;
+  EXPECT_FALSE(ok) << what;
+}
+
+TEST(LcmMessages, DecodeRefusesLyingCounts) {
+  const Obstacle in[1] = {{1, 2, 0.5, 0.1, -0.2}};
+  obstacles_t o;
+  io::write_obstacles(10, in, 1, o);
+  const std::vector<uint8_t> good = bytes_of(o);  // hash 8, utime 8, count 4 at byte 16, 5 doubles
+  for (const int32_t count : {-1, std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::max(),
+                              0x20000001 /* 8 * count wraps to 8 */, 2 /* one more than there is */}) {
+    std::vector<uint8_t> b = good;
+    put_i32(b, 16, count);
+    expect_refused<obstacles_t>(b, ("obstacles_t count " + std::to_string(count)).c_str());
+  }
+  state_t s;
+  io::write_state<Ssttr>(1, 2, Ssttr::State::Zero(), s);
+  const std::vector<uint8_t> sb = bytes_of(s);  // hash 8, utime 8, seq 8, model 1, nx at byte 25
+  for (const int32_t nx : {-5, 0x20000001, std::numeric_limits<int32_t>::max()}) {
+    std::vector<uint8_t> b = sb;
+    put_i32(b, 25, nx);
+    expect_refused<state_t>(b, ("state_t nx " + std::to_string(nx)).c_str());
+  }
+  trajectory_t t{};
+  t.model = 1;
+  t.nx = 5;
+  t.num_samples = 1;
+  t.sample_utime = {1};
+  t.x = {std::vector<double>(5, 0.0)};
+  const std::vector<uint8_t> tb = bytes_of(t);  // hash 8, utime 8, first_index 8, model 1, nx 25, n 29
+  std::vector<uint8_t> b = tb;
+  put_i32(b, 29, -1);
+  expect_refused<trajectory_t>(b, "trajectory_t num_samples -1");
+  b = tb;
+  put_i32(b, 25, -1);
+  expect_refused<trajectory_t>(b, "trajectory_t nx -1");
+  b = tb;
+  put_i32(b, 25, 0x40000000);  // nx * num_samples * 8 overflows 32 bits
+  put_i32(b, 29, 4);
+  expect_refused<trajectory_t>(b, "trajectory_t nx 2^30");
+}
+
+TEST(LcmMessages, DecodeRefusesBadStrings) {
+  command_t c;
+  io::write_command(Command<Ssttr>{}, 1, 2, 3, c);
+  const std::vector<uint8_t> good = bytes_of(c);
+  const size_t len_at = good.size() - 4 - (c.status_text.size() + 1);  // the string is last
+  for (const int32_t len : {0, -1, std::numeric_limits<int32_t>::min()}) {
+    std::vector<uint8_t> b = good;
+    put_i32(b, len_at, len);
+    expect_refused<command_t>(b, ("command_t status_text length " + std::to_string(len)).c_str());
+  }
+  std::vector<uint8_t> b = good;
+  b.back() = 'x';  // no terminating NUL
+  expect_refused<command_t>(b, "command_t status_text without its NUL");
+  b = good;
+  b[len_at + 4] = 0;  // a NUL inside the text
+  expect_refused<command_t>(b, "command_t status_text with an inner NUL");
+  command_t back;
+  EXPECT_TRUE(io::decode(good.data(), static_cast<int>(good.size()), back));
+  EXPECT_EQ(back.status_text, c.status_text);
+}
+
+TEST(LcmMessages, DecodeIntoReusedMessageClearsOldElements) {
+  const Obstacle in[3] = {{1, 2, 0.5, 0, 0}, {3, 4, 0.5, 0, 0}, {5, 6, 0.5, 0, 0}};
+  obstacles_t three, none;
+  io::write_obstacles(10, in, 3, three);
+  io::write_obstacles(20, in, 0, none);
+  const std::vector<uint8_t> b3 = bytes_of(three), b0 = bytes_of(none);
+  obstacles_t reused;  // as the daemon keeps it
+  ASSERT_TRUE(io::decode(b3.data(), static_cast<int>(b3.size()), reused));
+  ASSERT_TRUE(io::decode(b0.data(), static_cast<int>(b0.size()), reused));
+  Obstacle out[4];
+  int n = -1;
+  EXPECT_EQ(io::read_obstacles(reused, out, 4, n), io::Rejection::kNone);  // "no obstacles" is accepted
+  EXPECT_EQ(n, 0);
+}
+
+/// The wire walk in lcm_io.hpp mirrors msgs/*.lcm by hand: every message lcm-gen encodes (random
+/// sizes) is accepted, and every proper prefix and one extra byte are refused.
+template <class Msg>
+void expect_exact_layout(const Msg& m) {
+  const std::vector<uint8_t> b = bytes_of(m);
+  Msg back;
+  ASSERT_TRUE(io::decode(b.data(), static_cast<int>(b.size()), back)) << Msg::getTypeName();
+  EXPECT_EQ(bytes_of(back), b) << Msg::getTypeName();
+  for (size_t n = 1; n < b.size(); ++n)
+    EXPECT_FALSE(io::decode(b.data(), static_cast<int>(n), back)) << Msg::getTypeName() << " prefix " << n;
+  std::vector<uint8_t> longer = b;
+  longer.push_back(0);
+  EXPECT_FALSE(io::decode(longer.data(), static_cast<int>(longer.size()), back)) << Msg::getTypeName();
+}
+
+TEST(LcmMessages, WireLayoutMatchesEncoder) {
+  std::uniform_int_distribution<int> size(0, 6);
+  for (int trial = 0; trial < 5; ++trial) {
+    const int n = size(rng), k = size(rng);
+    state_t s;
+    s.utime = 1;
+    s.seq = 2;
+    s.model = 0;
+    s.nx = n;
+    s.x.assign(n, rnd());
+    expect_exact_layout(s);
+    std::vector<Obstacle> obs(n, Obstacle{rnd(), rnd(), 1.0, rnd(), rnd()});
+    obstacles_t o;
+    io::write_obstacles(3, obs.data(), n, o);
+    expect_exact_layout(o);
+    command_t c;
+    c.utime = c.state_seq = c.state_utime = 4;
+    c.nu = n;
+    c.u_safe.assign(n, rnd());
+    c.u_nom.assign(n, rnd());
+    c.status = 1;
+    c.status_text = std::string(static_cast<size_t>(k), 's');
+    expect_exact_layout(c);
+    diagnostics_t d{};
+    d.scenario = std::string(static_cast<size_t>(k), 'a');
+    d.model = "msttr";
+    d.scheme = "";
+    d.num_barriers = n;
+    for (int i = 0; i < n; ++i) d.barrier_names.push_back("b" + std::string(static_cast<size_t>(i), 'x'));
+    d.barrier_values.assign(n, rnd());
+    d.barrier_margins.assign(n, rnd());
+    d.controller_status_text = "ok";
+    d.last_rejection = std::string(static_cast<size_t>(n), 'r');
+    expect_exact_layout(d);
+    trajectory_t t{};
+    t.model = 0;
+    t.nx = k;
+    t.num_samples = n;
+    t.sample_utime.assign(n, 7);
+    t.x.assign(n, std::vector<double>(static_cast<size_t>(k), rnd()));
+    expect_exact_layout(t);
+  }
 }
 
 }  // namespace
