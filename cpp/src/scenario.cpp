@@ -284,6 +284,7 @@ class Reader {
 /// n when a / b is a whole number n >= 1 (to rounding), else 0.
 long whole_ratio(double a, double b) {
   const double ratio = a / b;
+  if (!(ratio <= 1e9)) return 0;  // no sane ratio of periods is larger, and the cast below stays defined
   const double n = std::round(ratio);
   return (n >= 1.0 && std::abs(ratio - n) <= 1e-9 * n) ? static_cast<long>(n) : 0;
 }
