@@ -591,6 +591,12 @@ void cross_check(const Reader& r, const Scenario& s) {
   }
 
   const double ts = s.mpc.ts, dt = s.simulation.substep;
+  // The simulator records every sub-step (and counts them in an int): bounded memory and work.
+  constexpr double kMaxSubsteps = 1e6;
+  if (!(s.simulation.duration / dt <= kMaxSubsteps))
+    r.fail_value("simulation.duration", format_double(s.simulation.duration),
+                 "at most " + bound_text(kMaxSubsteps) + " sub-steps of simulation.substep = " + format_double(dt) +
+                     " s (the simulator records every sub-step)");
   if (!whole_ratio(ts, dt))
     r.fail_value("simulation.substep", format_double(dt),
                  "a divisor of mpc.ts = " + format_double(ts) + " (the plant steps a whole number of times per period)");
