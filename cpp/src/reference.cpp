@@ -161,6 +161,19 @@ Change plan_change(double dv, double accel_max, double jerk_max, double dt) {
   return c;
 }
 
+/// Duration of that change before rounding to cells [s] (finite for finite, positive limits).
+double change_time(double dv, double accel_max, double jerk_max) {
+  dv = std::abs(dv);
+  if (dv == 0.0) return 0.0;
+  const double tj = std::min(accel_max / jerk_max, std::sqrt(dv / jerk_max));
+  return 2.0 * tj + std::max(0.0, dv / accel_max - tj);
+}
+
+/// Most cells a profile may have: the reference keeps a state per cell, so its memory and build time
+/// grow with the path's duration (10^6 cells: 2.8 h at the default 0.01 s, ~150 MB for the MSTTR).
+/// Beyond it, the cell counts would also overflow int (a 10^9 m line; found by tests/fuzz).
+constexpr double kMaxCells = 1e6;
+
 }  // namespace
 
 SpeedProfile::SpeedProfile(const SpeedProfileConfig& c, const std::string& where) : dt_(c.dt) {
@@ -171,6 +184,12 @@ SpeedProfile::SpeedProfile(const SpeedProfileConfig& c, const std::string& where
   if (!(std::isfinite(c.jerk_max) && c.jerk_max > 0.0)) fail(where, "jerk_max", c.jerk_max, "expected a number > 0");
   if (!(std::isfinite(c.distance) && c.distance > 0.0)) fail(where, "distance", c.distance, "expected a number > 0");
   if (!(std::isfinite(c.dt) && c.dt > 0.0)) fail(where, "grid_step", c.dt, "expected a number > 0");
+  const double duration = change_time(c.cruise_speed - c.initial_speed, c.accel_max, c.jerk_max) +
+                          c.distance / c.cruise_speed + change_time(c.cruise_speed, c.accel_max, c.jerk_max);
+  if (!(duration / c.dt <= kMaxCells))
+    throw std::invalid_argument(where + ": the reference takes " + num(duration) + " s (" + num(duration / c.dt) +
+                                " cells of " + num(c.dt) + " s), more than the " + num(kMaxCells) +
+                                " cells a reference may have; shorten the path or raise the speed and its limits");
   v_.push_back(c.initial_speed);
   a_.push_back(0.0);
   s_.push_back(0.0);
