@@ -3,7 +3,8 @@ infeasibility against an LP. Also the Python-side input checks.
 
 For each random scene the problem is rebuilt here from the result's raw rows (A, b) exactly as the
 filter documents it: min ½ (w − w_nom)ᵀ W (w − w_nom) s.t. A w <= b (rows normalised to unit norm,
-zero rows dropped when they hold) and |w| <= model.affine_input_max(); when the filter says
+zero rows dropped when they hold, right sides clamped to what the bounds can reach) and
+|w| <= model.affine_input_max(); when the filter says
 RELAXED, the relaxed problem with one slack s >= 0 on every row and ½ penalty s².
 """
 
@@ -33,11 +34,20 @@ def _scene(rng, name):
     return x, obstacles
 
 
+def _clamped(An, bn, w_max):
+    """The filter's documented clamp of a normalised right side to [-reach - 1, reach + 1], reach =
+    sum |a_l| w_max,l: the hard problem is unchanged (beyond reach a row holds for every bounded w,
+    below -reach for none), the relaxed one is kept well scaled."""
+    reach = np.abs(An) @ w_max
+    return np.clip(bn, -reach - 1, reach + 1)
+
+
 def _hard_problem(res, w_max):
     A, b = res.A, res.b
     norms = np.linalg.norm(A, axis=1)
     keep = norms > 0
-    return A[keep] / norms[keep, None], b[keep] / norms[keep], np.all(b[~keep] >= 0)
+    An = A[keep] / norms[keep, None]
+    return An, _clamped(An, b[keep] / norms[keep], w_max), np.all(b[~keep] >= 0)
 
 
 def _solve_hard(W, w_nom, An, bn, w_max):
@@ -53,6 +63,7 @@ def _solve_relaxed(W, w_nom, A, b, w_max, penalty):
     keep = (norms > 0) | (b < 0)
     scale = np.where(norms > 0, norms, 1.0)[keep]
     An, bn = A[keep] / scale[:, None], b[keep] / scale
+    bn = np.where(norms[keep] > 0, _clamped(An, bn, w_max), bn)
     # variables z = [w, s]: rows -a_i.w + s >= -b_i, s >= 0, |w| <= w_max
     rows = np.hstack([-An, np.ones((len(bn), 1))])
     bounds = np.hstack([np.vstack([np.eye(nu), -np.eye(nu)]), np.zeros((2 * nu, 1))])

@@ -415,7 +415,8 @@ class LtvMpc {
       cost += du.dot(settings_.r * du);
     }
     result_.inputs = plan_;
-    result_.u = plan_.col(0);
+    // The QP meets the input bounds to its tolerance; the command meets them exactly.
+    result_.u = clamp_input(plan_.col(0), nullptr);
     result_.cost = cost;
     result_.status = status;
     result_.duration_us = elapsed_us(start);

@@ -438,6 +438,11 @@ class SafetyFilter {
     // Rows normalised to unit norm: the same feasible set, a scale-free slack, and rows of h in
     // m² next to rows of ψ in rad stay comparable for the solver. A zero row is dropped when it
     // holds (0 <= b) and makes the hard problem infeasible when it does not.
+    // The normalised right side is then clamped to [−reach − 1, reach + 1], reach = Σ|â_l| w_max,l
+    // (the most â·w can be within the input bounds). That leaves the hard problem as it was (beyond
+    // +reach a row holds for every bounded w, below −reach it holds for none), and keeps a row with
+    // almost no authority (â from |a| ≈ 1e-80, b̂ ≈ −1e80: a state past its limit at v ≈ 0) from
+    // handing the relaxed problem a slack so large that the solver's tolerances lose the bounds.
     int nr = 0;
     bool zero_row_violated = false;
     for (int i = 0; i < nb; ++i) {
@@ -452,8 +457,12 @@ class SafetyFilter {
       row_of_[i] = nr;
       barrier_of_[nr] = i;
       const double inv = 1.0 / n;
-      for (int l = 0; l < kNu; ++l) hard_problem_.C(nr, l) = bd.a[l] * inv;
-      hard_problem_.u[nr] = bd.b * inv;
+      double reach = 0.0;
+      for (int l = 0; l < kNu; ++l) {
+        hard_problem_.C(nr, l) = bd.a[l] * inv;
+        reach += std::abs(hard_problem_.C(nr, l)) * w_max_[l];
+      }
+      hard_problem_.u[nr] = std::clamp(bd.b * inv, -reach - 1.0, reach + 1.0);
       hard_problem_.l[nr] = -std::numeric_limits<double>::infinity();
       ++nr;
     }
@@ -477,9 +486,13 @@ class SafetyFilter {
         const double n = row_scale_[i];
         if (n == 0.0 && bd.b >= 0.0) continue;
         const double inv = n == 0.0 ? 1.0 : 1.0 / n;
-        for (int l = 0; l < kNu; ++l) relaxed_problem_.C(rr, l) = bd.a[l] * inv;
+        double reach = 0.0;
+        for (int l = 0; l < kNu; ++l) {
+          relaxed_problem_.C(rr, l) = bd.a[l] * inv;
+          reach += std::abs(relaxed_problem_.C(rr, l)) * w_max_[l];
+        }
         relaxed_problem_.C(rr, kNu) = -1.0;
-        relaxed_problem_.u[rr] = bd.b * inv;
+        relaxed_problem_.u[rr] = std::clamp(bd.b * inv, -reach - 1.0, reach + 1.0);
         relaxed_problem_.l[rr] = -std::numeric_limits<double>::infinity();
         row_of_[i] = rr;
         barrier_of_[rr] = i;
@@ -498,6 +511,13 @@ class SafetyFilter {
       } else {
         status = SafetyStatus::kQpFailure;
       }
+    }
+    // The solver meets the bounds to its tolerance (seen: 2e-9 past them after a relaxed solve); the
+    // command must meet them exactly, so a solution within 1e-6 (relative) is projected onto them.
+    // Further out, or not finite, it is a numerical failure, not an answer.
+    if (status != SafetyStatus::kQpFailure && !project_into_bounds(out.w_safe)) {
+      qs = QpStatus::kNumericalFailure;
+      status = SafetyStatus::kQpFailure;
     }
     out.qp_status = qs;
     out.qp_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -519,6 +539,14 @@ class SafetyFilter {
     out.num_active_rows = active;
     for (int l = 0; l < kNu; ++l) out.bound_side[l] = used->bound_side(l);
     return status;
+  }
+
+  bool project_into_bounds(Input& w) const {
+    for (int l = 0; l < kNu; ++l) {
+      if (!(std::abs(w[l]) <= w_max_[l] * (1.0 + 1e-6))) return false;  // also false for NaN
+      w[l] = std::clamp(w[l], -w_max_[l], w_max_[l]);
+    }
+    return true;
   }
 
   /// Output when nothing could be solved: the nominal clipped to the hard bounds. NOT filtered.
