@@ -17,6 +17,7 @@ When the state stream restarts within the log (seq going back), the last run is 
 
 from __future__ import annotations
 
+import struct
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -61,11 +62,148 @@ class LcmLog:
     path: Path
     events: dict[str, list[Event]]
     channel_counts: dict[str, int]     # every channel in the log, decoded or not
-    undecodable: dict[str, int] = field(default_factory=dict)
+    undecodable: dict[str, int] = field(default_factory=dict)  # per channel: malformed events skipped
+    problems: dict[str, dict[str, int]] = field(default_factory=dict)  # per channel: why, and how often
+
+
+# ---- checked decoding ----
+#
+# lcm-gen's Python decode raises struct.error on a truncated message or a negative count, ignores bytes
+# after the end, and replaces invalid UTF-8 in strings; a message of the right type can still carry
+# sizes that do not fit its model (a trajectory of 3-element states for the MSTTR made the Run's grid
+# ragged and run_from_lcm_log raise). The layouts below are walked first, as the C++ apps do
+# (cpp/apps/lcm_io.hpp): every count and string length is checked against the bytes that remain, and a
+# message must use every byte; message_problem then checks the sizes against the model. The layouts
+# mirror msgs/*.lcm field by field (tests/python/test_fuzz.py checks them against lcm-gen's encoder).
+
+
+class _Cursor:
+    def __init__(self, data: bytes, type_name: str):
+        self.data, self.pos, self.type_name = data, 0, type_name
+
+    def fail(self, what: str) -> None:
+        raise ValueError(f"{self.type_name}: {what} (byte {self.pos} of {len(self.data)})")
+
+    def skip(self, n: int, what: str) -> None:
+        left = len(self.data) - self.pos
+        if n > left:
+            self.fail(f"{what} needs {n} bytes, {left} left")
+        self.pos += n
+
+    def count(self, what: str) -> int:
+        self.skip(4, what)
+        (n,) = struct.unpack_from(">i", self.data, self.pos - 4)
+        if n < 0:
+            self.fail(f"{what} = {n} < 0")
+        return n
+
+    def array(self, n: int, size: int, what: str) -> None:
+        self.skip(n * size, f"{what} ({n} × {size} bytes)")
+
+    def string(self, what: str) -> None:
+        self.skip(4, what)
+        (n,) = struct.unpack_from(">i", self.data, self.pos - 4)
+        if n < 1:
+            self.fail(f"{what}: string length {n} < 1 (it counts the terminating NUL)")
+        self.skip(n, what)
+        text = self.data[self.pos - n:self.pos]
+        if text[-1] != 0 or 0 in text[:-1]:
+            self.fail(f"{what}: a string must end with its NUL and hold no other")
+        try:  # lcm-gen's decode would replace invalid bytes: the message would not be what was sent
+            text[:-1].decode("utf-8")
+        except UnicodeDecodeError as e:
+            self.fail(f"{what}: not UTF-8 ({e.reason} at byte {e.start} of the string)")
+
+
+def _state_layout(c: _Cursor) -> None:
+    c.skip(8 + 8 + 1, "utime, seq, model")
+    c.array(c.count("nx"), 8, "x")
+
+
+def _obstacles_layout(c: _Cursor) -> None:
+    c.skip(8, "utime")
+    c.array(c.count("count"), 5 * 8, "x, y, radius, vx, vy")
+
+
+def _command_layout(c: _Cursor) -> None:
+    c.skip(3 * 8, "utime, state_seq, state_utime")
+    c.array(c.count("nu"), 2 * 8, "u_safe, u_nom")
+    c.skip(4, "status")
+    c.string("status_text")
+
+
+def _diagnostics_layout(c: _Cursor) -> None:
+    c.skip(3 * 8, "utime, state_seq, state_utime")
+    for name in ("scenario", "model", "scheme"):
+        c.string(name)
+    n = c.count("num_barriers")
+    for i in range(n):  # each name takes >= 5 bytes: a huge count fails within the buffer
+        c.string(f"barrier_names[{i}]")
+    c.array(n, 2 * 8, "barrier_values, barrier_margins")
+    c.skip(8 + 4, "slack, controller_status")
+    c.string("controller_status_text")
+    c.skip(4 + 4 + 1 + 1 + 4 + 4 + 8 + 8 + 8 + 4 + 8 + 4, "mpc_status ... rejected_messages")
+    c.string("last_rejection")
+    c.skip(4, "fail_safe_commands")
+
+
+def _trajectory_layout(c: _Cursor) -> None:
+    c.skip(8 + 8 + 1, "utime, first_index, model")
+    nx = c.count("nx")
+    n = c.count("num_samples")
+    c.array(n, 8, "sample_utime")
+    c.array(n, nx * 8, "x")
+
+
+_LAYOUTS = {"state_t": _state_layout, "obstacles_t": _obstacles_layout, "command_t": _command_layout,
+            "diagnostics_t": _diagnostics_layout, "trajectory_t": _trajectory_layout}
+
+
+def decode_message(cls, data: bytes):
+    """Decodes one message of type `cls` (a class of mcbf.lcmtypes) from `data`, the payload as LCM
+    delivers it. Raises ValueError naming the type, the field and the problem unless `data` is exactly
+    one well-formed message (fingerprint, counts >= 0 and within the bytes, strings NUL-terminated UTF-8,
+    nothing left over)."""
+    name = cls.__name__
+    layout = _LAYOUTS.get(name)
+    if layout is None:
+        raise TypeError(f"decode_message: {name} is not an mcbf message type")
+    data = bytes(data)
+    c = _Cursor(data, name)
+    c.skip(8, "fingerprint")
+    if data[:8] != cls._get_packed_fingerprint():
+        raise ValueError(f"{name}: fingerprint {data[:8].hex()} is not that of {name}")
+    layout(c)
+    if c.pos != len(data):
+        c.fail(f"{len(data) - c.pos} bytes after the end of the message")
+    try:
+        return cls.decode(data)
+    except (ValueError, struct.error) as e:  # pragma: no cover - the walk above rules these out
+        raise ValueError(f"{name}: {e}") from None
+
+
+_NX = {0: 8, 1: 5}
+_NU = {0: 3, 1: 2}
+
+
+def message_problem(role: str, msg) -> str | None:
+    """Why a decoded message cannot be used by the analysis (None if it can): a model code other than
+    0 (msttr) or 1 (ssttr), or a state or input size that does not match it."""
+    if role in ("state", "trajectory"):
+        model = int(msg.model)
+        if model not in _NX:
+            return f"model = {model}: expected 0 (msttr) or 1 (ssttr)"
+        if msg.nx != _NX[model]:
+            return f"nx = {msg.nx}: expected {_NX[model]} for model {model}"
+    if role == "command" and msg.nu not in (2, 3):
+        return f"nu = {msg.nu}: expected 3 (msttr) or 2 (ssttr)"
+    return None
 
 
 def read_log(path: str | Path, channels: dict[str, str] | None = None) -> LcmLog:
-    """Reads and decodes every mcbf message of an lcm-logger file."""
+    """Reads and decodes every mcbf message of an lcm-logger file. A malformed event (see
+    decode_message and message_problem) is skipped and counted per channel in `undecodable`, with its
+    reason in `problems`; it never stops the reading."""
     import lcm
 
     path = Path(path)
@@ -79,20 +217,26 @@ def read_log(path: str | Path, channels: dict[str, str] | None = None) -> LcmLog
     events = {role: [] for role in channels}
     counts: dict[str, int] = {}
     bad: dict[str, int] = {}
+    problems: dict[str, dict[str, int]] = {}
     log = lcm.EventLog(str(path), "r")
     try:
         for ev in log:
             counts[ev.channel] = counts.get(ev.channel, 0) + 1
             for role in role_of.get(ev.channel, ()):
                 try:
-                    msg = types[role].decode(ev.data)
-                except (ValueError, Exception):  # a malformed message: counted, skipped
+                    msg = decode_message(types[role], ev.data)
+                    why = message_problem(role, msg)
+                except ValueError as e:
+                    why = str(e)
+                if why is not None:  # a malformed message: counted, skipped
                     bad[ev.channel] = bad.get(ev.channel, 0) + 1
+                    reasons = problems.setdefault(ev.channel, {})
+                    reasons[why] = reasons.get(why, 0) + 1
                     continue
                 events[role].append(Event(ev.timestamp, msg))
     finally:
         log.close()
-    return LcmLog(path=path, events=events, channel_counts=counts, undecodable=bad)
+    return LcmLog(path=path, events=events, channel_counts=counts, undecodable=bad, problems=problems)
 
 
 def _last_run(events: list[Event], key) -> tuple[list[Event], int]:
