@@ -86,6 +86,7 @@ class ControllerDaemon {
     obstacles_.resize(kObstacleBuffer);
     advanced_.resize(kObstacleBuffer);
     buffer_.reserve(1 << 16);
+    last_rejection_.reserve(256);
     last_log_.fill(-INFINITY);
     state_sub_ = lcm_.subscribe(options_.state_channel, &ControllerDaemon::on_state, this);
     obstacles_sub_ = lcm_.subscribe(options_.obstacles_channel, &ControllerDaemon::on_obstacles, this);
@@ -137,9 +138,10 @@ class ControllerDaemon {
   enum LogKind { kLogReject = 0, kLogStale = 8, kLogRestart, kLogResume, kLogObstacles, kNumLogKinds };
 
   void on_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    if (!lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), state_msg_)) return reject(lcm_io::Rejection::kDecode, "state");
+    if (!lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), state_msg_))
+      return reject_undecodable("state", "state_t", rbuf->data_size);
     typename Model::State x;
-    const lcm_io::Rejection why = lcm_io::read_state<Model>(state_msg_, x);
+    const lcm_io::Rejection why = lcm_io::read_state<Model>(state_msg_, x, &detail_);
     if (why != lcm_io::Rejection::kNone) return reject(why, "state");
     const int64_t seq = state_msg_.seq, utime = state_msg_.utime;
     const double now = clock_();
@@ -202,21 +204,28 @@ class ControllerDaemon {
 
   void on_obstacles(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     if (!lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), obstacles_msg_))
-      return reject(lcm_io::Rejection::kDecode, "obstacles");
+      return reject_undecodable("obstacles", "obstacles_t", rbuf->data_size);
     int n = 0;
-    const lcm_io::Rejection why = lcm_io::read_obstacles(obstacles_msg_, obstacles_.data(), kObstacleBuffer, n);
+    const lcm_io::Rejection why = lcm_io::read_obstacles(obstacles_msg_, obstacles_.data(), kObstacleBuffer, n, &detail_);
     if (why != lcm_io::Rejection::kNone) return reject(why, "obstacles");
     num_obstacles_ = n;
     obstacles_utime_ = obstacles_msg_.utime;
     has_obstacles_ = true;
   }
 
+  void reject_undecodable(const char* what, const char* type, uint32_t size) {
+    detail_.set("%u bytes that are not one %s (wrong type fingerprint, truncated or trailing bytes)", size, type);
+    reject(lcm_io::Rejection::kDecode, what);
+  }
+
+  /// Counts and logs a refused message; detail_ says which field, what value, what was expected.
+  /// last_rejection_ keeps its reserved capacity: a flood of bad messages does not allocate.
   void reject(lcm_io::Rejection why, const char* what) {
     ++counters_.rejected;
     ++counters_.rejected_by_reason[static_cast<int>(why)];
-    last_rejection_ = std::string(what) + ": " + lcm_io::to_string(why);
-    log_line(kLogReject + static_cast<int>(why), "rejected a message on the %s channel (%s); %d rejected so far", what,
-             lcm_io::to_string(why), counters_.rejected);
+    last_rejection_.assign(what).append(": ").append(lcm_io::to_string(why)).append(": ").append(detail_.text);
+    log_line(kLogReject + static_cast<int>(why), "rejected a message on the %s channel (%s: %s); %d rejected so far",
+             what, lcm_io::to_string(why), detail_.text, counters_.rejected);
   }
 
   void publish(const Command<Model>& c, bool barriers, int64_t seq, int64_t state_utime) {
@@ -282,6 +291,7 @@ class ControllerDaemon {
   int64_t last_seq_ = 0, last_utime_ = 0, t0_ = 0;
   bool announced_stale_ = false;
   std::string last_rejection_;
+  lcm_io::RejectionDetail detail_;
   DaemonCounters counters_{};
   std::array<double, kNumLogKinds> last_log_{};
 };

@@ -5,9 +5,10 @@
 // so the daemon can count it, log it and stay up. Writing fills a message the caller keeps across
 // calls: once the vectors and strings have grown to their size, encoding does not allocate.
 
+#include <cinttypes>
 #include <cmath>
 #include <cstdint>
-#include <cstring>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,16 @@ inline const char* to_string(Rejection r) {
   }
   return "unknown";
 }
+
+/// The field, value and expectation of a rejection in words ("x[3] = nan: expected a finite number"),
+/// in fixed storage so that the receive callback formats it without allocating.
+struct RejectionDetail {
+  char text[160] = "";
+  template <class... A>
+  void set(const char* fmt, A... args) {
+    std::snprintf(text, sizeof text, fmt, args...);
+  }
+};
 
 /// The LCM wire layout of each message, walked before lcm-gen's decode runs. lcm-gen's C++ decode
 /// trusts the counts it reads: it resizes each vector to the count before checking that the bytes
@@ -202,12 +213,17 @@ constexpr int8_t model_code() {
 
 /// Reads a state for `Model`; x is written only when the message is accepted.
 template <class Model>
-Rejection read_state(const state_t& msg, typename Model::State& x) {
-  if (msg.utime < 0) return Rejection::kTime;
-  if (msg.model != model_code<Model>()) return Rejection::kModel;
-  if (msg.nx != Model::kNx || static_cast<int>(msg.x.size()) != Model::kNx) return Rejection::kSize;
+Rejection read_state(const state_t& msg, typename Model::State& x, RejectionDetail* detail = nullptr) {
+  RejectionDetail scratch;
+  RejectionDetail& d = detail ? *detail : scratch;
+  if (msg.utime < 0) return d.set("utime = %" PRId64 ": expected >= 0", msg.utime), Rejection::kTime;
+  if (msg.model != model_code<Model>())
+    return d.set("model = %d: expected %d (%s)", int{msg.model}, int{model_code<Model>()}, Model::kName), Rejection::kModel;
+  if (msg.nx != Model::kNx || static_cast<int>(msg.x.size()) != Model::kNx)
+    return d.set("nx = %d: expected %d (%s)", int{msg.nx}, Model::kNx, Model::kName), Rejection::kSize;
   for (int i = 0; i < Model::kNx; ++i)
-    if (!std::isfinite(msg.x[i])) return Rejection::kNonFinite;
+    if (!std::isfinite(msg.x[i]))
+      return d.set("x[%d] (%s) = %g: expected a finite number", i, Model::state_name(i), msg.x[i]), Rejection::kNonFinite;
   for (int i = 0; i < Model::kNx; ++i) x[i] = msg.x[i];
   return Rejection::kNone;
 }
@@ -215,17 +231,24 @@ Rejection read_state(const state_t& msg, typename Model::State& x) {
 /// Reads obstacles into out[0, count); at most `capacity` of them. The whole message is refused
 /// when any disc is not finite or has radius <= 0: a perception message with a NaN is not trusted
 /// in part. out and count are written only when the message is accepted.
-inline Rejection read_obstacles(const obstacles_t& msg, Obstacle* out, int capacity, int& count) {
-  if (msg.utime < 0) return Rejection::kTime;
-  if (msg.count < 0 || msg.count > capacity) return Rejection::kCount;
+inline Rejection read_obstacles(const obstacles_t& msg, Obstacle* out, int capacity, int& count,
+                                RejectionDetail* detail = nullptr) {
+  RejectionDetail scratch;
+  RejectionDetail& d = detail ? *detail : scratch;
+  if (msg.utime < 0) return d.set("utime = %" PRId64 ": expected >= 0", msg.utime), Rejection::kTime;
+  if (msg.count < 0 || msg.count > capacity)
+    return d.set("count = %d: expected 0 to %d", int{msg.count}, capacity), Rejection::kCount;
   const std::size_t n = static_cast<std::size_t>(msg.count);
   if (msg.x.size() != n || msg.y.size() != n || msg.radius.size() != n || msg.vx.size() != n || msg.vy.size() != n)
-    return Rejection::kSize;
+    return d.set("array lengths differ from count = %d", int{msg.count}), Rejection::kSize;
   for (std::size_t j = 0; j < n; ++j) {
-    if (!(std::isfinite(msg.x[j]) && std::isfinite(msg.y[j]) && std::isfinite(msg.radius[j]) &&
-          std::isfinite(msg.vx[j]) && std::isfinite(msg.vy[j])))
-      return Rejection::kNonFinite;
-    if (!(msg.radius[j] > 0.0)) return Rejection::kRadius;
+    const double v[5] = {msg.x[j], msg.y[j], msg.radius[j], msg.vx[j], msg.vy[j]};
+    const char* names[5] = {"x", "y", "radius", "vx", "vy"};
+    for (int i = 0; i < 5; ++i)
+      if (!std::isfinite(v[i]))
+        return d.set("%s[%d] = %g: expected a finite number", names[i], static_cast<int>(j), v[i]), Rejection::kNonFinite;
+    if (!(msg.radius[j] > 0.0))
+      return d.set("radius[%d] = %g: expected > 0", static_cast<int>(j), msg.radius[j]), Rejection::kRadius;
   }
   for (std::size_t j = 0; j < n; ++j) out[j] = Obstacle{msg.x[j], msg.y[j], msg.radius[j], msg.vx[j], msg.vy[j]};
   count = msg.count;
@@ -234,12 +257,15 @@ inline Rejection read_obstacles(const obstacles_t& msg, Obstacle* out, int capac
 
 /// Reads a command's applied input for `Model` (the plant's side).
 template <class Model>
-Rejection read_command(const command_t& msg, typename Model::Input& u) {
+Rejection read_command(const command_t& msg, typename Model::Input& u, RejectionDetail* detail = nullptr) {
+  RejectionDetail scratch;
+  RejectionDetail& d = detail ? *detail : scratch;
   if (msg.nu != Model::kNu || static_cast<int>(msg.u_safe.size()) != Model::kNu ||
       static_cast<int>(msg.u_nom.size()) != Model::kNu)
-    return Rejection::kSize;
+    return d.set("nu = %d: expected %d (%s)", int{msg.nu}, Model::kNu, Model::kName), Rejection::kSize;
   for (int i = 0; i < Model::kNu; ++i)
-    if (!std::isfinite(msg.u_safe[i])) return Rejection::kNonFinite;
+    if (!std::isfinite(msg.u_safe[i]))
+      return d.set("u_safe[%d] = %g: expected a finite number", i, msg.u_safe[i]), Rejection::kNonFinite;
   for (int i = 0; i < Model::kNu; ++i) u[i] = msg.u_safe[i];
   return Rejection::kNone;
 }

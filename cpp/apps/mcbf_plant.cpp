@@ -189,14 +189,15 @@ class Plant {
 
   void on_command(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     if (!mcbf::lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), command_msg_)) {
-      reject("decode_failure");
+      reject("decode_failure", "not one command_t (wrong type fingerprint, truncated or trailing bytes)");
       return;
     }
     if (o_.lockstep && (answered_ || command_msg_.state_seq != awaited_)) return;  // not the answer we wait for
     Input u;
-    const mcbf::lcm_io::Rejection why = mcbf::lcm_io::read_command<Model>(command_msg_, u);
+    mcbf::lcm_io::RejectionDetail detail;
+    const mcbf::lcm_io::Rejection why = mcbf::lcm_io::read_command<Model>(command_msg_, u, &detail);
     if (why != mcbf::lcm_io::Rejection::kNone) {
-      reject(mcbf::lcm_io::to_string(why));
+      reject(mcbf::lcm_io::to_string(why), detail.text);
       if (o_.lockstep) answered_ = true;  // answered, but unusable: the previous input stays applied
       return;
     }
@@ -205,9 +206,10 @@ class Plant {
     answered_ = true;
   }
 
-  void reject(const char* why) {
+  void reject(const char* why, const char* detail) {
     ++rejected_;
-    if (!o_.quiet) std::fprintf(stderr, "mcbf-plant: rejected a command (%s); the previous input stays applied\n", why);
+    if (!o_.quiet)
+      std::fprintf(stderr, "mcbf-plant: rejected a command (%s: %s); the previous input stays applied\n", why, detail);
   }
 
   lcm::LCM& lcm_;

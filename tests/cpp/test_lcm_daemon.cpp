@@ -216,7 +216,8 @@ TEST_F(DaemonTest, MalformedMessagesAreCountedAndTheDaemonKeepsAnswering) {
   ASSERT_EQ(rx_.commands.size(), 1u);
   EXPECT_EQ(rx_.commands[0].state_seq, 0);
   EXPECT_EQ(rx_.diagnostics[0].rejected_messages, 5);
-  EXPECT_EQ(rx_.diagnostics[0].last_rejection, "state: non_finite");
+  // The field, the value and what was expected, not just the reason code.
+  EXPECT_EQ(rx_.diagnostics[0].last_rejection, "state: non_finite: x[2] (v) = nan: expected a finite number");
 }
 
 TEST_F(DaemonTest, ObstaclesWithNanAreRejectedAndThePreviousOnesKept) {
@@ -232,7 +233,7 @@ TEST_F(DaemonTest, ObstaclesWithNanAreRejectedAndThePreviousOnesKept) {
   pump();
   ASSERT_EQ(rx_.commands.size(), 1u);
   EXPECT_EQ(daemon_->counters().rejected, 2);
-  EXPECT_EQ(rx_.diagnostics[0].last_rejection, "obstacles: radius_not_positive");
+  EXPECT_EQ(rx_.diagnostics[0].last_rejection, "obstacles: radius_not_positive: radius[1] = -1: expected > 0");
   EXPECT_EQ(rx_.diagnostics[0].num_obstacles, static_cast<int>(scenario_.obstacles.size()));
   Controller<Msttr> direct(scenario_);
   const Command<Msttr>& want =

@@ -219,7 +219,7 @@ def test_controller_faults_over_udp(tmp_path):
     assert res["after_malformed_answered"] == [11]
     # NaN obstacles: rejected (the state is still answered, with the previous obstacles).
     assert res["rejected_after_nan"] == 1
-    assert res["nan_reason"] == "obstacles: non_finite"
+    assert res["nan_reason"] == "obstacles: non_finite: x[0] = nan: expected a finite number"
     assert res["nan_state_answered"] and "stale_state" not in res["nan_state_answered"]
     # Restart: both states answered normally again.
     assert [s for s, _ in res["after_restart"]] == [0, 1]
