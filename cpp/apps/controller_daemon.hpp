@@ -80,7 +80,9 @@ class ControllerDaemon {
         wall_utime_(std::move(wall_utime)),
         watchdog_(options_.timeout, controller_.period(), clock_()),
         diag_writer_(Ctrl::Filter::kMaxBarriers) {
-    if (!(options_.timeout > 0.0)) throw std::invalid_argument("--timeout = " + std::to_string(options_.timeout) + ": expected > 0");
+    // A finite watchdog: an infinite timeout would switch off the one guard against a dead state stream.
+    if (!(options_.timeout > 0.0 && std::isfinite(options_.timeout)))
+      throw std::invalid_argument("--timeout = " + std::to_string(options_.timeout) + ": expected a finite number > 0");
     if (!(options_.obstacle_timeout >= 0.0))
       throw std::invalid_argument("--obstacle-timeout = " + std::to_string(options_.obstacle_timeout) + ": expected >= 0");
     obstacles_.resize(kObstacleBuffer);

@@ -244,7 +244,9 @@ T90 = str(scenario.path_of("turn90"))
 APP_CASES = [
     Case("mcbf-controller", "no `--scenario`", app("mcbf-controller"), ["--scenario", "required"]),
     Case("mcbf-controller", "`--timeout -1`", app("mcbf-controller", "--scenario", T90, "--timeout", "-1"),
-         ["--timeout", "-1", "> 0"]),
+         ["--timeout", "-1", "finite number > 0"]),
+    Case("mcbf-controller", "`--timeout inf` (no watchdog)", app("mcbf-controller", "--scenario", T90, "--timeout", "inf"),
+         ["--timeout", "inf", "finite number > 0"]),
     Case("mcbf-controller", "`--timeout abc`", app("mcbf-controller", "--scenario", T90, "--timeout", "abc"),
          ["--timeout", "abc", "number"]),
     Case("mcbf-controller", "`--model truck`", app("mcbf-controller", "--scenario", T90, "--model", "truck"),
