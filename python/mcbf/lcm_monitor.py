@@ -11,7 +11,7 @@ import sys
 import time
 from collections import defaultdict, deque
 
-from mcbf.lcm_log import CHANNELS, lcmtypes
+from mcbf.lcm_log import CHANNELS, decode_message, lcmtypes
 
 
 class Monitor:
@@ -39,23 +39,23 @@ class Monitor:
         self.totals[channel] += 1
         try:
             if channel == self.channels["state"]:
-                m = self.types["state"].decode(data)
+                m = decode_message(self.types["state"], data)
                 self.state_arrival.setdefault((m.seq, m.utime), now)
                 if len(self.state_arrival) > 1000:
                     self.state_arrival.pop(next(iter(self.state_arrival)))
             elif channel == self.channels["command"]:
-                m = self.types["command"].decode(data)
+                m = decode_message(self.types["command"], data)
                 self.last_status = (m.status_text, m.state_seq)
                 sent = self.state_arrival.pop((m.state_seq, m.state_utime), None)
                 if sent is not None:
                     self.latencies_us.append((now - sent) * 1e6)
             elif channel == self.channels["diagnostics"]:
-                m = self.types["diagnostics"].decode(data)
+                m = decode_message(self.types["diagnostics"], data)
                 self.last_diag = m
                 if m.num_barriers:
                     i = min(range(m.num_barriers), key=lambda k: m.barrier_values[k])
                     self.last_min_barrier = (m.barrier_values[i], m.barrier_names[i])
-        except ValueError:
+        except ValueError:  # decode_message: any malformed payload (a truncated one too) is a ValueError
             self.undecodable += 1
 
     def spin(self, seconds: float) -> None:

@@ -106,3 +106,23 @@ def test_log_reader_holds_commands_and_counts_steps(tmp_path):
     assert run.meta["grid_channel"] == "MCBF_PLANT_TRAJECTORY"
     assert run.meta["latency_us"]["count"] == 3
     assert run.scheme == "multi-cbf"
+
+
+def test_monitor_counts_malformed_messages_and_keeps_running():
+    """A truncated message (struct.error inside lcm-gen's Python decode) or bytes of another type are
+    counted as undecodable; the monitor goes on with the good ones."""
+    from mcbf.lcm_monitor import Monitor
+
+    lc = lcm.LCM("memq://")
+    mon = Monitor(lc)
+    good = _state(0, 0, np.zeros(8)).encode()
+    lc.publish("MCBF_STATE", good[:-5])                                # truncated
+    lc.publish("MCBF_STATE", good + b"\x00")                           # trailing byte
+    lc.publish("MCBF_COMMAND", good)                                   # a state_t on the command channel
+    lc.publish("MCBF_DIAGNOSTICS", b"\x00" * 3)
+    lc.publish("MCBF_STATE", good)
+    lc.publish("MCBF_COMMAND", _command(0, 0, [0.0, 0.1, 0.0]).encode())
+    mon.spin(0.3)
+    s = mon.snapshot()
+    assert mon.undecodable == 4
+    assert s["last_status"] == "ok" and s["last_state_seq"] == 0
