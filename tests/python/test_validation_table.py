@@ -126,6 +126,10 @@ SCENARIO_CASES = [
     Case("scenario file", "iteration cap 0 `safety.qp_max_iterations = 0`",
          load_error("cap", with_section("safety", "qp_max_iterations = 0")),
          [F, "safety.qp_max_iterations", "0", "integer in [1, 10000]"]),
+    Case("scenario file", "tractor barrier point 0.5 m ahead of the axle (relative degree 2) with 3 gains",
+         lambda: error_of(lambda: Controller(scenario.load(scenario_file("degree", TURN90.replace(
+             "body = \"tractor\"\noffset = 0.0", "body = \"tractor\"\noffset = 0.5", 1)))), ValueError),
+         [F, "degree.toml", "points[0]", "declared_degree = 3", "order 2"]),
     Case("scenario file", "file that does not exist", lambda: error_of(lambda: scenario.load(_TMP / "missing.toml")),
          ["missing.toml"]),
     Case("scenario name", "unknown shipped name `turn91`", lambda: error_of(lambda: scenario.load("turn91"), scenario.ScenarioError),

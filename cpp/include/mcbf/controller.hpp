@@ -100,8 +100,9 @@ class Controller {
   static constexpr int kHorizon = N;
 
   /// Builds every component from the scenario; `scheme` overrides the scenario's. Throws
-  /// std::invalid_argument (naming the key) when the scenario does not fit this model.
-  Controller(const Scenario& scenario, SafetyScheme scheme)
+  /// std::invalid_argument (naming the scenario's source and the key) when the scenario does not fit
+  /// this model.
+  Controller(const Scenario& scenario, SafetyScheme scheme) try
       : model_(ScenarioModel<Model>::make(scenario)),
         reference_(model_, reference_config(scenario), scenario.source + ": reference"),
         mpc_(model_, mpc_settings<Model>(scenario)),
@@ -113,6 +114,11 @@ class Controller {
       throw std::invalid_argument(scenario.source + ": mpc.horizon = " + std::to_string(scenario.mpc.horizon) +
                                   ": this controller is compiled for N = " + std::to_string(N));
     reset();
+  } catch (const std::invalid_argument& e) {
+    // The components name the key ("safety_filter.points[0]..."); the user needs the file too.
+    const std::string what = e.what();
+    if (what.rfind(scenario.source, 0) == 0) throw;
+    throw std::invalid_argument(scenario.source + ": " + what);
   }
   explicit Controller(const Scenario& scenario) : Controller(scenario, scenario.safety.scheme) {}
 
