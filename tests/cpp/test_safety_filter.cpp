@@ -2,6 +2,7 @@
 // the relaxed path, capacity handling and zero heap allocations in filter().
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -180,11 +181,19 @@ TEST(SafetyFilter, RelaxedWhenInfeasibleAndBoundsStayHard) {
   EXPECT_NEAR(r.u_safe[Msttr::kJerk], -Msttr{}.input_max()[Msttr::kJerk], 1e-12);
   const Msttr::Input umax = Msttr{}.input_max();
   for (int l = 0; l < Msttr::kNu; ++l) EXPECT_LE(std::fabs(r.u_safe[l]), umax[l] * (1 + 1e-12));
-  // Every row holds up to the slack (rows normalised: a·w − |a| s <= b).
+  // Every row holds up to the slack, rows normalised and their right sides clamped to what the bounds
+  // can reach: â·w − s <= clamp(b/|a|, −reach − 1, reach + 1), reach = Σ|â_l| w_max,l.
   for (int i = 0; i < r.num_barriers; ++i) {
     const auto& b = r.barriers[i];
-    EXPECT_GE(b.margin + b.a.norm() * r.slack, -1e-7 * (1 + std::fabs(b.b)));
+    const double n = b.a.norm();
+    if (n == 0.0) continue;
+    const double reach = (b.a.cwiseAbs() / n).dot(umax);
+    const double rhs = std::clamp(b.b / n, -reach - 1.0, reach + 1.0);
+    EXPECT_LE(b.a.dot(r.w_safe) / n - r.slack, rhs + 1e-9 * (1 + std::fabs(rhs)));
   }
+  // Here the row asks J <= −14.6 and the bound allows −2.5: clamped to J <= −3.5, so with J at its bound
+  // the slack is the 1 m/s³ beyond what the bounds can reach (penalty 1e6: to 1e-5).
+  EXPECT_NEAR(r.slack, 1.0, 1e-5);
 }
 
 TEST(SafetyFilter, SsttrWorksInTheAffineInput) {
