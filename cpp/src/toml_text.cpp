@@ -175,17 +175,40 @@ void emit_table(std::string& out, const toml::table& t, const std::string& path,
   }
 }
 
+/// True when `node` holds tables or arrays nested more than `levels` deep (a scalar: 0 levels).
+/// Recursion stops at the limit, so a pathological document cannot exhaust the stack here. toml++
+/// limits nested values to 256 but not dotted keys (a.b.c... = 1), so a document can parse that
+/// emit() would write back as inline tables too deep to read again.
+bool nested_deeper_than(const toml::node& node, int levels) {
+  if (!node.is_table() && !node.is_array()) return false;
+  if (levels == 0) return true;
+  if (const toml::table* t = node.as_table()) {
+    for (const auto& [k, v] : *t)
+      if (nested_deeper_than(v, levels - 1)) return true;
+  } else {
+    for (const toml::node& e : *node.as_array())
+      if (nested_deeper_than(e, levels - 1)) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 toml::table parse(std::string_view text, const std::string& source) {
+  toml::table doc;
   try {
-    return toml::parse(text, std::string_view(source));
+    doc = toml::parse(text, std::string_view(source));
   } catch (const toml::parse_error& e) {
     std::ostringstream s;
     s << source << ":" << e.source().begin.line << ":" << e.source().begin.column
       << ": TOML syntax error: " << e.description();
     throw ScenarioError(s.str());
   }
+  // A scenario is a few levels deep; far deeper is no scenario (and could not be written back).
+  if (nested_deeper_than(doc, kMaxDepth))
+    throw ScenarioError(source + ": tables and arrays nested deeper than " + std::to_string(kMaxDepth) +
+                        " levels (a scenario has at most 4)");
+  return doc;
 }
 
 std::string read_file(const std::string& path) {

@@ -97,6 +97,9 @@ F = str(_TMP)  # every scenario-file message must name the file
 SCENARIO_CASES = [
     Case("scenario file", "TOML syntax error (`[vehicle` unclosed)", load_error("syntax", "name = 'x'\n[vehicle\nl1 = 1\n"),
          [F, "syntax.toml:2:", "syntax error"]),
+    Case("scenario file", "TOML nested 70 levels deep (a dotted key `a.a.a…`; found by fuzz_scenario)",
+         load_error("deep", TURN90 + "\n[extra]\n" + ".".join(["a"] * 70) + " = 1\n"),
+         [F, "deep.toml", "nested deeper than 64"]),
     Case("scenario file", "unknown key `vehicle.l3`", load_error("unknown", with_section("vehicle", "l3 = 2.0")),
          [F, "vehicle.l3", "unknown key", "l1", "l2"]),
     Case("scenario file", "misspelt key `vehicle.tractor.widht`",

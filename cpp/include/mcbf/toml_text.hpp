@@ -15,7 +15,12 @@
 
 namespace mcbf::toml_text {
 
-/// Parses TOML text. A syntax error throws ScenarioError "SOURCE:LINE:COLUMN: TOML syntax error: ...".
+/// Deepest nesting of tables and arrays parse() accepts (toml++ itself allows 256 nested values, but
+/// dotted keys nest without limit).
+constexpr int kMaxDepth = 64;
+
+/// Parses TOML text. A syntax error throws ScenarioError "SOURCE:LINE:COLUMN: TOML syntax error: ...";
+/// a document nested deeper than kMaxDepth throws ScenarioError "SOURCE: ... nested deeper than ...".
 toml::table parse(std::string_view text, const std::string& source);
 
 /// The whole content of a file; ScenarioError "PATH: cannot read the scenario file: REASON" otherwise.
