@@ -10,7 +10,10 @@
 //             it (state_seq), resending the state every --resend s, so the run is deterministic and
 //             as fast as the controller (or at most one period per --pace wall seconds, so that a
 //             logger on a loaded machine keeps up); it gives up after --answer-timeout s without
-//             an answer.
+//             an answer. Before the first state it waits (--wait-for-controller) until the
+//             controller is heard on the command channel (its watchdog speaks while no state
+//             comes): a controller still starting could otherwise join the multicast group between
+//             the first obstacles and the first state, and answer that state with the fail-safe.
 //   realtime  utime = wall clock at the start + simulated time [µs] (the wall clock at --speed 1);
 //             sub-steps paced by the wall clock (× --speed); the latest
 //             valid command is applied whatever it answers (watchdog fail-safe commands included).
@@ -57,6 +60,7 @@ struct PlantOptions {
   double answer_timeout = 30.0; ///< lockstep: give up after this without an answer [s]
   double start_delay = 0.0;     ///< wait before the first message [s]
   double pace = 0.0;            ///< lockstep: minimum wall time per control period [s]
+  double wait_for_controller = 30.0;  ///< lockstep: wait this long for a first command; 0 = don't [s]
   bool quiet = false;
 };
 
@@ -86,6 +90,10 @@ class Plant {
     std::vector<mcbf::Obstacle> now(s_.obstacles);
     State x = mcbf::initial_state(s_, model_, reference_);
     if (o_.start_delay > 0) std::this_thread::sleep_for(std::chrono::duration<double>(o_.start_delay));
+    if (o_.lockstep && o_.wait_for_controller > 0.0) {
+      const int r = await_controller();
+      if (r != 0) return r;
+    }
     const Clock::time_point start = Clock::now();
     const int64_t start_utime = wall_utime();
     int64_t seq = 0;
@@ -163,6 +171,22 @@ class Plant {
     trajectory_.num_samples = 0;
   }
 
+  /// Lock-step, before the first state: handles messages until any command arrives (the controller
+  /// has joined the group, so it will see the obstacles and the state that follow), or gives up.
+  int await_controller() {
+    const Clock::time_point first = Clock::now();
+    while (!heard_controller_ && !g_stop) {
+      const double left = o_.wait_for_controller - std::chrono::duration<double>(Clock::now() - first).count();
+      if (left <= 0.0) {
+        std::fprintf(stderr, "mcbf-plant: no command on %s within %.1f s (--wait-for-controller): is mcbf-controller "
+                     "running on this LCM URL?\n", o_.command_channel.c_str(), o_.wait_for_controller);
+        return 3;
+      }
+      lcm_.handleTimeout(std::max(1, static_cast<int>(std::ceil(std::min(left, 0.1) * 1e3))));
+    }
+    return g_stop ? 1 : 0;
+  }
+
   /// Lock-step: handles messages until the command answering `seq` has been applied.
   int await_answer(int64_t seq, int64_t utime) {
     awaited_ = seq;
@@ -192,7 +216,8 @@ class Plant {
       reject("decode_failure", "not one command_t (wrong type fingerprint, truncated or trailing bytes)");
       return;
     }
-    if (o_.lockstep && (answered_ || command_msg_.state_seq != awaited_)) return;  // not the answer we wait for
+    heard_controller_ = true;
+    if (o_.lockstep && (awaited_ < 0 || answered_ || command_msg_.state_seq != awaited_)) return;  // not the answer we wait for
     Input u;
     mcbf::lcm_io::RejectionDetail detail;
     const mcbf::lcm_io::Rejection why = mcbf::lcm_io::read_command<Model>(command_msg_, u, &detail);
@@ -228,6 +253,7 @@ class Plant {
   mcbf::command_t command_msg_{};
   int64_t awaited_ = -1;
   bool answered_ = false;
+  bool heard_controller_ = false;
   int applied_ = 0, rejected_ = 0;
 };
 
@@ -249,6 +275,9 @@ int main(int argc, char** argv) {
   args.option("answer-timeout", "S", "lockstep: give up (exit 3) after S seconds without an answer", "30");
   args.option("start-delay", "S", "wait S seconds before the first message (let subscribers start)", "0");
   args.option("pace", "S", "lockstep: at most one control period per S wall-clock seconds", "0");
+  args.option("wait-for-controller", "S",
+              "lockstep: before the first state, wait up to S s for a command from mcbf-controller "
+              "(exit 3 if none; 0 = do not wait)", "30");
   args.option("state-channel", "NAME", "state_t output (every control period)", io::kStateChannel);
   args.option("obstacles-channel", "NAME", "obstacles_t output (every control period)", io::kObstaclesChannel);
   args.option("command-channel", "NAME", "command_t input", io::kCommandChannel);
@@ -285,6 +314,10 @@ int main(int argc, char** argv) {
     o.command_channel = args.str("command-channel");
     o.trajectory_channel = args.str("trajectory-channel");
     o.pace = args.number("pace");
+    o.wait_for_controller = args.number("wait-for-controller");
+    if (!(o.wait_for_controller >= 0 && std::isfinite(o.wait_for_controller)))
+      throw std::invalid_argument("--wait-for-controller = " + args.str("wait-for-controller") +
+                                  ": expected a finite number >= 0");
     o.quiet = args.flag("quiet");
     url = args.str("lcm-url");
   } catch (const std::exception& e) {

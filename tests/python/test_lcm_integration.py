@@ -82,9 +82,15 @@ def test_turn90_lockstep_over_udp_matches_the_in_process_run(tmp_path):
     want = metrics.summarize(want_run)
     log_run = load_runs(out)[0]
 
+    # The apps' own account first: a fail-safe answer to a state explains any difference below. (The
+    # watchdog's fail-safe commands before the first state are the plant's --wait-for-controller.)
+    stderr = {name: (out / f"{name}.stderr").read_text() for name in ("mcbf-controller", "mcbf-plant")}
+    context = "\n".join(f"{name}: {text.strip()}" for name, text in stderr.items())
+    assert " 0 stale-obstacle, 0 rejected, 0 restarts" in stderr["mcbf-controller"], context
     assert got["collided"] == want["collided"]
     assert got["control_steps"] == want["control_steps"]
     assert len(log_run.t) == len(want_run.t), "every sub-step sample must be in the log"
+    np.testing.assert_array_equal(log_run.status, want_run.status, err_msg=context)
     assert set(got["min_barrier"]) == set(want["min_barrier"])
     for name, value in want["min_barrier"].items():
         assert got["min_barrier"][name] == pytest.approx(value, abs=1e-6), name
@@ -93,7 +99,6 @@ def test_turn90_lockstep_over_udp_matches_the_in_process_run(tmp_path):
     np.testing.assert_allclose(log_run.t, want_run.t, atol=1e-9)
     np.testing.assert_allclose(log_run.x, want_run.x, atol=1e-6)
     np.testing.assert_allclose(log_run.u_safe, want_run.u_safe, atol=1e-6)
-    np.testing.assert_array_equal(log_run.status, want_run.status)
     assert doc["lcm"]["latency_us"]["count"] == want["control_steps"]
     assert doc["lcm"]["rejected_messages"] == 0
 
@@ -104,6 +109,25 @@ def test_turn90_lockstep_over_udp_matches_the_in_process_run(tmp_path):
     again = json.loads((tmp_path / "again" / "summary.json").read_text())["runs"][0]
     assert again["min_barrier"] == got["min_barrier"] and again["control_steps"] == got["control_steps"]
     assert (tmp_path / "again" / "report.md").is_file()
+
+
+def test_lockstep_plant_waits_for_the_controller_then_gives_up(tmp_path):
+    """Without a controller the lock-step plant sends no state (the first one would meet a controller
+    still joining the group: once in CI it saw the state but not the obstacles before it, and answered
+    with the fail-safe), and says after --wait-for-controller what it waited for."""
+    apps = _apps()
+    log = tmp_path / "alone.log"
+    script = (f"{shlex.quote(DEBIAN_LCM_LOGGER)} -f -q {shlex.quote(str(log))} & sleep 0.3; "
+              f"{shlex.quote(str(apps['mcbf-plant']))} --scenario {shlex.quote(str(scenario_module.path_of('turn90')))} "
+              "--mode lockstep --wait-for-controller 0.4; status=$?; sleep 0.2; kill -INT $!; wait $!; exit $status")
+    r = run_in_netns(["sh", "-c", script], timeout=60)
+    assert r.returncode == 3, r.stderr
+    assert "no command on MCBF_COMMAND within 0.4 s (--wait-for-controller)" in r.stderr, r.stderr
+    from mcbf.lcm_log import read_log
+
+    assert log.is_file(), "the logger never started"
+    channels = set(read_log(log).channel_counts) if log.stat().st_size else set()
+    assert "MCBF_STATE" not in channels and "MCBF_OBSTACLES" not in channels, channels
 
 
 FAULT_SCRIPT = r'''

@@ -264,6 +264,9 @@ APP_CASES = [
          ["app_key.toml", "mpc.tss", "unknown key", "did you mean \"ts\""]),
     Case("mcbf-plant", "`--scenario` that does not exist", app("mcbf-plant", "--scenario", str(_TMP / "gone.toml")),
          ["gone.toml"]),
+    Case("mcbf-plant", "`--wait-for-controller -1`",
+         app("mcbf-plant", "--scenario", T90, "--mode", "lockstep", "--wait-for-controller", "-1"),
+         ["--wait-for-controller", "-1", "finite number >= 0"]),
 ]
 
 ALL_CASES = SCENARIO_CASES + API_CASES + CLI_CASES + APP_CASES
