@@ -140,8 +140,8 @@ class ControllerDaemon {
   enum LogKind { kLogReject = 0, kLogStale = 8, kLogRestart, kLogResume, kLogObstacles, kNumLogKinds };
 
   void on_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    if (!lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), state_msg_))
-      return reject_undecodable("state", "state_t", rbuf->data_size);
+    if (!lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), state_msg_, &detail_))
+      return reject(lcm_io::Rejection::kDecode, "state");
     typename Model::State x;
     const lcm_io::Rejection why = lcm_io::read_state<Model>(state_msg_, x, &detail_);
     if (why != lcm_io::Rejection::kNone) return reject(why, "state");
@@ -205,19 +205,14 @@ class ControllerDaemon {
   }
 
   void on_obstacles(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    if (!lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), obstacles_msg_))
-      return reject_undecodable("obstacles", "obstacles_t", rbuf->data_size);
+    if (!lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), obstacles_msg_, &detail_))
+      return reject(lcm_io::Rejection::kDecode, "obstacles");
     int n = 0;
     const lcm_io::Rejection why = lcm_io::read_obstacles(obstacles_msg_, obstacles_.data(), kObstacleBuffer, n, &detail_);
     if (why != lcm_io::Rejection::kNone) return reject(why, "obstacles");
     num_obstacles_ = n;
     obstacles_utime_ = obstacles_msg_.utime;
     has_obstacles_ = true;
-  }
-
-  void reject_undecodable(const char* what, const char* type, uint32_t size) {
-    detail_.set("%u bytes that are not one %s (wrong type fingerprint, truncated or trailing bytes)", size, type);
-    reject(lcm_io::Rejection::kDecode, what);
   }
 
   /// Counts and logs a refused message; detail_ says which field, what value, what was expected.

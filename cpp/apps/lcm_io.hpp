@@ -5,10 +5,12 @@
 // so the daemon can count it, log it and stay up. Writing fills a message the caller keeps across
 // calls: once the vectors and strings have grown to their size, encoding does not allocate.
 
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -72,97 +74,174 @@ struct RejectionDetail {
 /// size check `int total = 8 * count` wraps for counts >= 2^28 (and then reads past the buffer), and a
 /// string length of 0 or less throws std::length_error. The walk checks every count and string length
 /// against the bytes that remain, so that decode only runs on a message whose every field is inside
-/// the buffer. The layouts mirror msgs/*.lcm field by field (tests/cpp/test_lcm_messages.cpp checks
-/// them against lcm-gen's encoder for each type): a new field needs a line here.
+/// the buffer, and says which field broke the message in the words of python/mcbf/lcm_log.py's walk
+/// ("obstacles_t: count = -1 < 0 (byte 20 of 20)"). The layouts mirror msgs/*.lcm field by field
+/// (tests/cpp/test_lcm_messages.cpp checks them against lcm-gen's encoder for each type): a new field
+/// needs a line here.
 namespace wire {
 
 class Cursor {
  public:
-  Cursor(const void* data, int size) : p_(static_cast<const uint8_t*>(data)), left_(size) {}
+  /// `why`, when given, receives the first problem found.
+  Cursor(const void* data, int size, const char* type_name, RejectionDetail* why)
+      : begin_(static_cast<const uint8_t*>(data)), p_(begin_), size_(size), left_(size), type_(type_name), why_(why) {}
 
-  /// Skips `bytes` bytes (false, and stays false, when fewer remain).
-  bool skip(int64_t bytes) {
-    if (!ok_ || bytes < 0 || bytes > left_) return ok_ = false;
+  /// Skips `bytes` bytes of field(s) `what` (false, and stays false, when fewer remain).
+  bool skip(int64_t bytes, const char* what) {
+    if (!ok_) return false;
+    if (bytes > left_) return fail("%s needs %lld bytes, %lld left", what, static_cast<long long>(bytes),
+                                   static_cast<long long>(left_));
     p_ += bytes;
     left_ -= bytes;
-    return true;
-  }
-  bool i32(int32_t& v) {
-    if (!ok_ || left_ < 4) return ok_ = false;
-    v = static_cast<int32_t>((uint32_t{p_[0]} << 24) | (uint32_t{p_[1]} << 16) | (uint32_t{p_[2]} << 8) | p_[3]);
-    return skip(4);
-  }
-  bool i64(int64_t& v) {
-    int32_t hi = 0, lo = 0;
-    if (!(i32(hi) && i32(lo))) return false;
-    v = static_cast<int64_t>((static_cast<uint64_t>(static_cast<uint32_t>(hi)) << 32) | static_cast<uint32_t>(lo));
     return true;
   }
   /// The 8-byte fingerprint at the start of a message.
   bool hash(int64_t expected) {
     int64_t h = 0;
-    return i64(h) && (h == expected || (ok_ = false));
+    if (!i64(h, "fingerprint")) return false;
+    if (h != expected) {
+      pos_back(8);
+      return fail("fingerprint %016llx is not that of %s", static_cast<unsigned long long>(h), type_);
+    }
+    return true;
   }
-  /// A count field (int32, >= 0).
-  bool count(int32_t& n) { return i32(n) && (n >= 0 || (ok_ = false)); }
-  /// `n` elements of `bytes` bytes each (n >= 0, checked by count()).
-  bool array(int32_t n, int bytes) { return skip(static_cast<int64_t>(n) * bytes); }
-  /// An n × m array of `bytes`-byte elements, without overflowing the product.
-  bool array2(int32_t n, int32_t m, int bytes) {
-    if (n == 0 || m == 0) return ok_;
-    if (static_cast<int64_t>(n) > left_ / (static_cast<int64_t>(m) * bytes)) return ok_ = false;
-    return array(n, m * bytes);
+  /// A count field `what` (int32, >= 0).
+  bool count(int32_t& n, const char* what) {
+    if (!i32(n, what)) return false;
+    return n >= 0 || fail("%s = %d < 0", what, n);
+  }
+  /// `n` elements of `bytes` bytes each of field(s) `what` (n >= 0, checked by count()).
+  bool array(int32_t n, int bytes, const char* what) {
+    if (!ok_) return false;
+    const int64_t need = static_cast<int64_t>(n) * bytes;
+    if (need > left_) return fail("%s (%d × %d bytes) needs %lld bytes, %lld left", what, n, bytes,
+                                  static_cast<long long>(need), static_cast<long long>(left_));
+    return skip(need, what);
+  }
+  /// An n × m array of `bytes`-byte elements of field `what`, without overflowing the product.
+  bool array2(int32_t n, int32_t m, int bytes, const char* what) {
+    if (!ok_) return false;
+    const int64_t row = static_cast<int64_t>(m) * bytes;
+    const unsigned __int128 need = static_cast<unsigned __int128>(n) * static_cast<unsigned __int128>(row);
+    if (need > static_cast<unsigned __int128>(left_)) {
+      char digits[48];
+      return fail("%s (%d × %lld bytes) needs %s bytes, %lld left", what, n, static_cast<long long>(row),
+                  decimal(need, digits), static_cast<long long>(left_));
+    }
+    return skip(static_cast<int64_t>(need), what);
   }
   /// A string: int32 length including the terminating NUL (>= 1), then that many bytes. The text
   /// must end with its NUL and hold no other: lcm-gen's C++ decode keeps everything up to the last
   /// byte, its encoder writes up to the first NUL, the C and Python decoders differ again; a string
   /// that means different things to different readers is refused.
-  bool string() {
+  bool string(const char* what) {
     int32_t len = 0;
-    if (!i32(len)) return false;
-    if (len < 1 || len > left_) return ok_ = false;
-    if (p_[len - 1] != 0 || std::memchr(p_, 0, static_cast<size_t>(len - 1)) != nullptr) return ok_ = false;
-    return skip(len);
+    if (!i32(len, what)) return false;
+    if (len < 1) return fail("%s: string length %d < 1 (it counts the terminating NUL)", what, len);
+    const uint8_t* text = p_;
+    if (!skip(len, what)) return false;
+    if (text[len - 1] != 0 || std::memchr(text, 0, static_cast<size_t>(len - 1)) != nullptr)
+      return fail("%s: a string must end with its NUL and hold no other", what);
+    return true;
   }
   /// Every byte consumed, every field in bounds.
-  bool done() const { return ok_ && left_ == 0; }
+  bool done() {
+    if (!ok_) return false;
+    return left_ == 0 || fail("%lld bytes after the end of the message", static_cast<long long>(left_));
+  }
 
  private:
+  bool i32(int32_t& v, const char* what) {
+    if (!skip(4, what)) return false;
+    const uint8_t* b = p_ - 4;
+    v = static_cast<int32_t>((uint32_t{b[0]} << 24) | (uint32_t{b[1]} << 16) | (uint32_t{b[2]} << 8) | b[3]);
+    return true;
+  }
+  bool i64(int64_t& v, const char* what) {
+    int32_t hi = 0, lo = 0;
+    if (!skip(8, what)) return false;
+    pos_back(8);
+    i32(hi, what);
+    i32(lo, what);
+    v = static_cast<int64_t>((static_cast<uint64_t>(static_cast<uint32_t>(hi)) << 32) | static_cast<uint32_t>(lo));
+    return true;
+  }
+  static const char* decimal(unsigned __int128 v, char (&out)[48]) {
+    char* p = out + sizeof out;
+    *--p = 0;
+    do *--p = static_cast<char>('0' + static_cast<int>(v % 10)); while ((v /= 10) != 0);
+    return p;
+  }
+  void pos_back(int bytes) {
+    p_ -= bytes;
+    left_ += bytes;
+  }
+  /// Records the first problem, with the byte it was found at (as lcm_log.py: "(byte 12 of 20)").
+  template <class... A>
+  bool fail(const char* fmt, A... args) {
+    ok_ = false;
+    if (why_ == nullptr) return false;
+    // "<type>: <problem> (byte <at> of <size>)", written piece by piece into the fixed text.
+    char* out = why_->text;
+    std::size_t room = sizeof why_->text;
+    const auto advance = [&](int n) {
+      const std::size_t used = n < 0 ? 0 : std::min(static_cast<std::size_t>(n), room - 1);
+      out += used;
+      room -= used;
+    };
+    advance(std::snprintf(out, room, "%s: ", type_));
+    advance(std::snprintf(out, room, fmt, args...));
+    std::snprintf(out, room, " (byte %lld of %d)", static_cast<long long>(p_ - begin_), size_);
+    return false;
+  }
+
+  const uint8_t* begin_;
   const uint8_t* p_;
+  int size_;
   int64_t left_;
+  const char* type_;
+  RejectionDetail* why_;
   bool ok_ = true;
 };
 
 inline bool well_formed(Cursor& c, const state_t*) {
   int32_t nx = 0;
-  return c.hash(state_t::getHash()) && c.skip(8 + 8 + 1) && c.count(nx) && c.array(nx, 8) && c.done();
+  return c.hash(state_t::getHash()) && c.skip(8 + 8 + 1, "utime, seq, model") && c.count(nx, "nx") &&
+         c.array(nx, 8, "x") && c.done();
 }
 
 inline bool well_formed(Cursor& c, const obstacles_t*) {
   int32_t n = 0;
-  return c.hash(obstacles_t::getHash()) && c.skip(8) && c.count(n) && c.array(n, 5 * 8) && c.done();
+  return c.hash(obstacles_t::getHash()) && c.skip(8, "utime") && c.count(n, "count") &&
+         c.array(n, 5 * 8, "x, y, radius, vx, vy") && c.done();
 }
 
 inline bool well_formed(Cursor& c, const command_t*) {
   int32_t nu = 0;
-  return c.hash(command_t::getHash()) && c.skip(3 * 8) && c.count(nu) && c.array(nu, 2 * 8) && c.skip(4) &&
-         c.string() && c.done();
+  return c.hash(command_t::getHash()) && c.skip(3 * 8, "utime, state_seq, state_utime") && c.count(nu, "nu") &&
+         c.array(nu, 2 * 8, "u_safe, u_nom") && c.skip(4, "status") && c.string("status_text") && c.done();
 }
 
 inline bool well_formed(Cursor& c, const diagnostics_t*) {
   int32_t nb = 0;
-  if (!(c.hash(diagnostics_t::getHash()) && c.skip(3 * 8) && c.string() && c.string() && c.string() && c.count(nb)))
+  if (!(c.hash(diagnostics_t::getHash()) && c.skip(3 * 8, "utime, state_seq, state_utime") && c.string("scenario") &&
+        c.string("model") && c.string("scheme") && c.count(nb, "num_barriers")))
     return false;
-  for (int32_t i = 0; i < nb; ++i)  // each name takes >= 5 bytes: a huge count fails within the buffer
-    if (!c.string()) return false;
-  return c.array(nb, 2 * 8) && c.skip(8 + 4) && c.string() && c.skip(4 + 4 + 1 + 1 + 4 + 4 + 8 + 8 + 8 + 4 + 8 + 4) &&
-         c.string() && c.skip(4) && c.done();
+  char name[32];
+  for (int32_t i = 0; i < nb; ++i) {  // each name takes >= 5 bytes: a huge count fails within the buffer
+    std::snprintf(name, sizeof name, "barrier_names[%d]", static_cast<int>(i));
+    if (!c.string(name)) return false;
+  }
+  return c.array(nb, 2 * 8, "barrier_values, barrier_margins") && c.skip(8 + 4, "slack, controller_status") &&
+         c.string("controller_status_text") &&
+         c.skip(4 + 4 + 1 + 1 + 4 + 4 + 8 + 8 + 8 + 4 + 8 + 4, "mpc_status ... rejected_messages") &&
+         c.string("last_rejection") && c.skip(4, "fail_safe_commands") && c.done();
 }
 
 inline bool well_formed(Cursor& c, const trajectory_t*) {
   int32_t nx = 0, n = 0;
-  return c.hash(trajectory_t::getHash()) && c.skip(8 + 8 + 1) && c.count(nx) && c.count(n) && c.array(n, 8) &&
-         c.array2(n, nx, 8) && c.done();
+  return c.hash(trajectory_t::getHash()) && c.skip(8 + 8 + 1, "utime, first_index, model") && c.count(nx, "nx") &&
+         c.count(n, "num_samples") && c.array(n, 8, "sample_utime") && c.array2(n, nx, 8, "x") && c.done();
 }
 
 // lcm-gen's decode leaves a vector untouched when its count is 0: a reused message would keep the
@@ -195,14 +274,20 @@ inline void clear_arrays(trajectory_t& m) {
 /// Decodes raw bytes into `msg`; false unless the bytes are exactly one well-formed message of this
 /// type (fingerprint, every count >= 0 and within the bytes, strings NUL-terminated). Never throws,
 /// never reads outside [data, data + size), and allocates at most what the message's own arrays
-/// need. On false, `msg` may hold part of the bytes: do not use it.
+/// need. On false, `msg` may hold part of the bytes: do not use it; `why`, when given, names the
+/// field that broke it.
 template <class Msg>
-bool decode(const void* data, int size, Msg& msg) {
-  if (data == nullptr || size <= 0) return false;
-  wire::Cursor cursor(data, size);
+bool decode(const void* data, int size, Msg& msg, RejectionDetail* why = nullptr) {
+  if (size < 0 || (data == nullptr && size != 0)) {
+    if (why != nullptr) why->set("%s: no bytes (size %d)", Msg::getTypeName(), size);
+    return false;
+  }
+  wire::Cursor cursor(data, size, Msg::getTypeName(), why);
   if (!wire::well_formed(cursor, &msg)) return false;
   wire::clear_arrays(msg);
-  return msg.decode(data, 0, size) == size;
+  if (msg.decode(data, 0, size) == size) return true;
+  if (why != nullptr) why->set("%s: lcm-gen's decode refused it", Msg::getTypeName());  // the walk rules this out
+  return false;
 }
 
 /// The state_t model code of a model: ModelKind's value (0 MSTTR, 1 SSTTR).

@@ -212,14 +212,14 @@ class Plant {
   }
 
   void on_command(const lcm::ReceiveBuffer* rbuf, const std::string&) {
-    if (!mcbf::lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), command_msg_)) {
-      reject("decode_failure", "not one command_t (wrong type fingerprint, truncated or trailing bytes)");
+    mcbf::lcm_io::RejectionDetail detail;
+    if (!mcbf::lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), command_msg_, &detail)) {
+      reject("decode_failure", detail.text);
       return;
     }
     heard_controller_ = true;
     if (o_.lockstep && (awaited_ < 0 || answered_ || command_msg_.state_seq != awaited_)) return;  // not the answer we wait for
     Input u;
-    mcbf::lcm_io::RejectionDetail detail;
     const mcbf::lcm_io::Rejection why = mcbf::lcm_io::read_command<Model>(command_msg_, u, &detail);
     if (why != mcbf::lcm_io::Rejection::kNone) {
       reject(mcbf::lcm_io::to_string(why), detail.text);

@@ -170,9 +170,9 @@ def decode_message(cls, data: bytes):
         raise TypeError(f"decode_message: {name} is not an mcbf message type")
     data = bytes(data)
     c = _Cursor(data, name)
+    if len(data) >= 8 and data[:8] != cls._get_packed_fingerprint():
+        c.fail(f"fingerprint {data[:8].hex()} is not that of {name}")
     c.skip(8, "fingerprint")
-    if data[:8] != cls._get_packed_fingerprint():
-        raise ValueError(f"{name}: fingerprint {data[:8].hex()} is not that of {name}")
     layout(c)
     if c.pos != len(data):
         c.fail(f"{len(data) - c.pos} bytes after the end of the message")

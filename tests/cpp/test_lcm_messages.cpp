@@ -5,6 +5,7 @@
 #include <lcm/lcm-cpp.hpp>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
@@ -334,6 +335,77 @@ TEST(LcmMessages, DecodeRefusesBadStrings) {
   command_t back;
   EXPECT_TRUE(io::decode(good.data(), static_cast<int>(good.size()), back));
   EXPECT_EQ(back.status_text, c.status_text);
+}
+
+/// decode says which field broke a message, its value and the byte it was found at. The expected
+/// texts are worked out by hand from msgs/*.lcm (the same words as python/mcbf/lcm_log.py's walk).
+template <class Msg>
+std::string refusal(const std::vector<uint8_t>& b) {
+  Msg m;
+  io::RejectionDetail why;
+  EXPECT_FALSE(io::decode(b.data(), static_cast<int>(b.size()), m, &why));
+  return why.text;
+}
+
+TEST(LcmMessages, DecodeNamesTheFieldThatBrokeTheMessage) {
+  const Obstacle in[1] = {{1, 2, 0.5, 0.1, -0.2}};
+  obstacles_t o;
+  io::write_obstacles(10, in, 1, o);
+  const std::vector<uint8_t> good = bytes_of(o);  // hash 8, utime 8, count 4 at byte 16, 5 doubles: 60
+  ASSERT_EQ(good.size(), 60u);
+  std::vector<uint8_t> b = good;
+  put_i32(b, 16, -1);
+  EXPECT_EQ(refusal<obstacles_t>(b), "obstacles_t: count = -1 < 0 (byte 20 of 60)");
+  put_i32(b, 16, std::numeric_limits<int32_t>::max());  // 40 bytes per disc: 85899345880 bytes
+  EXPECT_EQ(refusal<obstacles_t>(b),
+            "obstacles_t: x, y, radius, vx, vy (2147483647 × 40 bytes) needs 85899345880 bytes, 40 left (byte 20 of 60)");
+  b = good;
+  b.push_back(7);
+  EXPECT_EQ(refusal<obstacles_t>(b), "obstacles_t: 1 bytes after the end of the message (byte 60 of 61)");
+  b.assign(good.begin(), good.begin() + 18);  // cut inside the count
+  EXPECT_EQ(refusal<obstacles_t>(b), "obstacles_t: count needs 4 bytes, 2 left (byte 16 of 18)");
+  b.assign(good.begin(), good.begin() + 3);
+  EXPECT_EQ(refusal<obstacles_t>(b), "obstacles_t: fingerprint needs 8 bytes, 3 left (byte 0 of 3)");
+  EXPECT_EQ(refusal<obstacles_t>({}), "obstacles_t: fingerprint needs 8 bytes, 0 left (byte 0 of 0)");
+
+  state_t s;
+  io::write_state<Msttr>(1, 2, Msttr::State::Zero(), s);
+  const std::vector<uint8_t> sb = bytes_of(s);  // hash 8, utime 8, seq 8, model 1, nx at 25, 8 doubles: 93
+  b.assign(sb.begin(), sb.end() - 4);
+  EXPECT_EQ(refusal<state_t>(b), "state_t: x (8 × 8 bytes) needs 64 bytes, 60 left (byte 29 of 89)");
+  EXPECT_EQ(refusal<obstacles_t>(sb).rfind("obstacles_t: fingerprint ", 0), 0u);
+  char hash[17];
+  std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(state_t::getHash()));
+  EXPECT_EQ(refusal<obstacles_t>(sb), std::string("obstacles_t: fingerprint ") + hash +
+                                          " is not that of obstacles_t (byte 0 of 93)");
+
+  command_t c;
+  io::write_command(Command<Ssttr>{}, 1, 2, 3, c);
+  const std::vector<uint8_t> cb = bytes_of(c);  // hash 8, 3 int64, nu 4, 2 × nu doubles, status 4, string
+  const size_t len_at = cb.size() - 4 - (c.status_text.size() + 1);
+  b = cb;
+  put_i32(b, len_at, 0);
+  EXPECT_EQ(refusal<command_t>(b), "command_t: status_text: string length 0 < 1 (it counts the terminating NUL) "
+                                   "(byte " + std::to_string(len_at + 4) + " of " + std::to_string(cb.size()) + ")");
+  b = cb;
+  b.back() = 'x';
+  EXPECT_EQ(refusal<command_t>(b), "command_t: status_text: a string must end with its NUL and hold no other (byte " +
+                                       std::to_string(cb.size()) + " of " + std::to_string(cb.size()) + ")");
+
+  trajectory_t t{};
+  t.model = 1;
+  t.nx = 5;
+  t.num_samples = 1;
+  t.sample_utime = {1};
+  t.x = {std::vector<double>(5, 0.0)};
+  b = bytes_of(t);  // hash 8, utime 8, first_index 8, model 1, nx 25, n 29, sample_utime 33, x 41: 81
+  put_i32(b, 25, 0x40000000);  // nx * 8 * num_samples overflows 32 bits (and 64 with a big count)
+  put_i32(b, 29, 0x7fffffff);
+  EXPECT_EQ(refusal<trajectory_t>(b), "trajectory_t: sample_utime (2147483647 × 8 bytes) needs 17179869176 bytes, "
+                                      "48 left (byte 33 of 81)");
+  put_i32(b, 29, 4);  // 4 samples: sample_utime takes 32 of the 48 bytes, x needs 4 × 2^33 bytes
+  EXPECT_EQ(refusal<trajectory_t>(b), "trajectory_t: x (4 × 8589934592 bytes) needs 34359738368 bytes, 16 left "
+                                      "(byte 65 of 81)");
 }
 
 TEST(LcmMessages, DecodeIntoReusedMessageClearsOldElements) {

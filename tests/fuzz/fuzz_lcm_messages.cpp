@@ -100,8 +100,11 @@ bool decode_both(const uint8_t* data, size_t size, const Msg& previous, Msg& fre
   allocated = 0;
   const bool a = io::decode(data, static_cast<int>(size), fresh);
   const size_t allocated_fresh = allocated;
-  const bool b = io::decode(data, static_cast<int>(size), reused);
+  io::RejectionDetail why;  // the reason is written without allocating, and always says something
+  const bool b = io::decode(data, static_cast<int>(size), reused, &why);
   counting = false;
+  if (!b && (why.text[0] == 0 || std::memchr(why.text, 0, sizeof why.text) == nullptr))
+    bug(Msg::getTypeName(), "a refused message got no reason, or an unterminated one");
   if (allocated_fresh > 8 * size + 4096)
     bug(Msg::getTypeName(), ("decode allocated " + std::to_string(allocated_fresh) + " bytes for a message of " +
                              std::to_string(size))

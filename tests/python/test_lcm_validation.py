@@ -26,8 +26,12 @@ from mcbf import scenario as scenario_module  # noqa: E402
 
 # (case, channel, how the bad message is built, words last_rejection must contain)
 CASES = [
-    ("bytes that are no LCM message", "state", "garbage", ["state", "decode_failure", "not one state_t"]),
-    ("state_t cut short by 4 bytes", "state", "truncated", ["state", "decode_failure", "bytes"]),
+    # A message that does not decode names the field, from the layout in msgs/*.lcm: state_t is hash 8,
+    # utime 8, seq 8, model 1, nx 4 (at byte 25), x 8 × nx; obstacles_t is hash 8, utime 8, count 4.
+    ("bytes that are no LCM message", "state", "garbage",
+     ["state: decode_failure", "fingerprint 010203206e6f7420 is not that of state_t (byte 0 of 22)"]),
+    ("state_t cut short by 4 bytes", "state", "truncated",
+     ["state: decode_failure", "x (8 × 8 bytes) needs 64 bytes, 60 left (byte 29 of 89)"]),
     ("an SSTTR state (model = 1) to the MSTTR controller", "state", "model", ["model_mismatch", "model = 1", "expected 0 (msttr)"]),
     ("nx = 7 with 7 values", "state", "nx", ["size_mismatch", "nx = 7", "expected 8"]),
     ("x[5] = inf", "state", "inf", ["non_finite", "x[5] (psi) = inf", "finite"]),
@@ -35,8 +39,10 @@ CASES = [
     ("an obstacle with radius 0", "obstacles", "radius", ["obstacles", "radius_not_positive", "radius[0] = 0", "> 0"]),
     ("an obstacle with vx = nan", "obstacles", "nan", ["obstacles", "non_finite", "vx[1] = nan"]),
     ("count = 300 (the daemon holds 256)", "obstacles", "count", ["count_out_of_range", "count = 300", "0 to 256"]),
-    ("count = -1 (hand-encoded)", "obstacles", "negative_count", ["obstacles", "decode_failure"]),
-    ("count = 2^31 - 1 with no arrays (hand-encoded)", "obstacles", "huge_count", ["obstacles", "decode_failure"]),
+    ("count = -1 (hand-encoded)", "obstacles", "negative_count",
+     ["obstacles: decode_failure", "count = -1 < 0 (byte 20 of 20)"]),
+    ("count = 2^31 - 1 with no arrays (hand-encoded)", "obstacles", "huge_count",
+     ["obstacles: decode_failure", "x, y, radius, vx, vy (2147483647 × 40 bytes) needs 85899345880 bytes, 0 left"]),
 ]
 
 SCRIPT = r'''
@@ -44,6 +50,7 @@ import json, struct, subprocess, sys, time
 import lcm
 from mcbf import scenario as S, _core
 from mcbf.lcmtypes import state_t, obstacles_t, command_t, diagnostics_t
+from mcbf.lcm_log import decode_message
 
 controller_bin, scenario_path, cases = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
 sc = S.load(scenario_path)
@@ -93,11 +100,15 @@ def bad_message(kind, seq):
 t0 = time.monotonic()
 while not diags and time.monotonic() - t0 < 10:  # up and subscribed (the watchdog's first command)
     lc.publish("MCBF_OBSTACLES", obstacles(0)); spin(0.1)
-res = {"rejections": {}, "answered": {}}
+res = {"rejections": {}, "answered": {}, "python_says": {}}
 seq = 0
 for kind in cases:
     before = diags[-1].rejected_messages if diags else 0
     channel, data = bad_message(kind, seq + 1)
+    try:  # what the Python log reader says of the same bytes (its own walk of the layout)
+        decode_message(state_t if channel == "MCBF_STATE" else obstacles_t, data)
+    except ValueError as e:
+        res["python_says"][kind] = str(e)
     lc.publish(channel, data)
     spin(0.05)
     seq += 1
@@ -131,6 +142,7 @@ def run_cases(tmp_path: Path) -> dict:
 
 def test_malformed_messages_are_refused_named_counted_and_survived(tmp_path):
     res = run_cases(tmp_path)
+    channel_of = {kind: channel for _, channel, kind, _ in CASES}
     assert res["alive"] and res["exit_status"] == 0, res["stderr"]
     for name, _, kind, words in CASES:
         got = res["rejections"][kind]
@@ -140,6 +152,9 @@ def test_malformed_messages_are_refused_named_counted_and_survived(tmp_path):
         missing = [w for w in words if w not in text]
         assert not missing, f"{name}: {text!r} does not name {missing}"
         assert res["answered"][kind], f"{name}: the next good state was not answered normally"
+        if kind in res["python_says"]:  # the C++ daemon and the Python log reader walk the layout apart
+            assert text == f"{channel_of[kind]}: decode_failure: {res['python_says'][kind]}", name
+    assert set(res["python_says"]) == {"garbage", "truncated", "negative_count", "huge_count"}
     assert "rejected a message on the state channel (decode_failure" in res["stderr"]
 
 
