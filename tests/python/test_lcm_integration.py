@@ -1,6 +1,6 @@
 """mcbf-plant + mcbf-controller + Debian's lcm-logger over UDP multicast, inside a private network
-namespace made by each test (`unshare -n`, loopback up, 239.0.0.0/8 routed to it): no packet can leave
-this machine. Skipped, with the reason, where unshare is not permitted or the apps are not built.
+namespace made by each test (lcm_netns.py): no packet can leave this machine. Skipped, with the
+reason, where unshare is not permitted or the apps are not built.
 
 - turn90 in lock-step through `mcbf lcm-demo`: the report rebuilt from the log matches the in-process run
   (mcbf.simulation.simulate): the same collision outcome, barrier minima equal to 1e-6, the same number of
@@ -13,9 +13,7 @@ this machine. Skipped, with the reason, where unshare is not permitted or the ap
 from __future__ import annotations
 
 import json
-import os
 import shlex
-import subprocess
 import sys
 from pathlib import Path
 
@@ -25,41 +23,11 @@ import pytest
 pytest.importorskip("lcm")
 pytest.importorskip("mcbf.lcmtypes")
 
+sys.path.insert(0, str(Path(__file__).parent))
+from lcm_netns import apps as _apps, run_controller_script, run_in_netns  # noqa: E402
+
 from mcbf import scenario as scenario_module  # noqa: E402
-from mcbf.lcm_demo import DEBIAN_LCM_LOGGER, find_app  # noqa: E402
-
-URL = "udpm://239.255.76.67:7667?ttl=0"
-NETNS_SETUP = "ip link set lo up && ip route add 239.0.0.0/8 dev lo"
-
-
-def _unshare_prefix() -> list[str]:
-    for prefix in (["unshare", "-n"], ["unshare", "-rn"]):
-        try:
-            r = subprocess.run(prefix + ["sh", "-c", NETNS_SETUP], capture_output=True, timeout=10)
-        except (FileNotFoundError, subprocess.TimeoutExpired):
-            continue
-        if r.returncode == 0:
-            return prefix
-    pytest.skip("cannot make a private network namespace here (unshare -n and unshare -rn refused): the UDP "
-                "multicast tests never run on the machine's own network")
-
-
-def _apps() -> dict[str, Path]:
-    try:
-        apps = {name: find_app(name) for name in ("mcbf-plant", "mcbf-controller")}
-    except FileNotFoundError as e:
-        pytest.skip(str(e))
-    if not Path(DEBIAN_LCM_LOGGER).is_file():
-        pytest.skip(f"{DEBIAN_LCM_LOGGER} not installed (liblcm-bin)")
-    return apps
-
-
-def run_in_netns(argv: list[str], timeout: float, **kw) -> subprocess.CompletedProcess:
-    """Runs argv inside a fresh private network namespace with multicast on loopback."""
-    prefix = _unshare_prefix()
-    env = {**os.environ, "LCM_DEFAULT_URL": URL, **kw.pop("env", {})}
-    return subprocess.run(prefix + ["sh", "-c", f"{NETNS_SETUP} && exec {shlex.join(argv)}"], env=env,
-                          capture_output=True, text=True, timeout=timeout, **kw)
+from mcbf.lcm_demo import DEBIAN_LCM_LOGGER  # noqa: E402
 
 
 def test_turn90_lockstep_over_udp_matches_the_in_process_run(tmp_path):
@@ -131,39 +99,17 @@ def test_lockstep_plant_waits_for_the_controller_then_gives_up(tmp_path):
 
 
 FAULT_SCRIPT = r'''
-import json, subprocess, sys, time
-import lcm
-from mcbf import scenario as S
-from mcbf.lcmtypes import state_t, obstacles_t, command_t, diagnostics_t
-from mcbf import _core
-
-controller_bin, scenario_path = sys.argv[1], sys.argv[2]
 TIMEOUT = 0.3
-sc = S.load(scenario_path)
-period = sc.mpc.ts if sc.safety.period <= 0 else sc.safety.period
-proc = subprocess.Popen([controller_bin, "--scenario", scenario_path, "--timeout", str(TIMEOUT)],
-                        stderr=subprocess.PIPE, text=True)
-lc = lcm.LCM()
 got = []  # (arrival, kind, msg)
 lc.subscribe("MCBF_COMMAND", lambda ch, d: got.append((time.monotonic(), "c", command_t.decode(d))))
 lc.subscribe("MCBF_DIAGNOSTICS", lambda ch, d: got.append((time.monotonic(), "d", diagnostics_t.decode(d))))
-
-def spin(seconds):
-    end = time.monotonic() + seconds
-    while (left := end - time.monotonic()) > 0:
-        lc.handle_timeout(max(1, int(left * 1000)))
+proc = start_controller("--timeout", str(TIMEOUT))
 
 def obstacles(utime, nan=False):
-    m = obstacles_t(); m.utime = utime; m.count = len(sc.obstacles)
-    m.x = [float("nan") if nan and j == 0 else o.x for j, o in enumerate(sc.obstacles)]
-    m.y = [o.y for o in sc.obstacles]; m.radius = [o.radius for o in sc.obstacles]
-    m.vx = [o.vx for o in sc.obstacles]; m.vy = [o.vy for o in sc.obstacles]
-    lc.publish("MCBF_OBSTACLES", m.encode())
+    lc.publish("MCBF_OBSTACLES", obstacles_bytes(utime, (lambda m: m.x.__setitem__(0, float("nan"))) if nan else None))
 
-x0 = list(_core.simulate(sc, _core.ModelKind.MSTTR, _core.SafetyScheme.MULTI_CBF)["x"][0])
 def state(seq, utime):
-    m = state_t(); m.utime = utime; m.seq = seq; m.model = 0; m.nx = 8; m.x = x0
-    lc.publish("MCBF_STATE", m.encode())
+    lc.publish("MCBF_STATE", state_bytes(seq, utime))
 
 def answers(since, seq=None):
     return [m for (t, k, m) in got if t >= since and k == "c" and (seq is None or m.state_seq == seq)]
@@ -211,24 +157,12 @@ obstacles(0); state(0, 0); spin(0.2)
 obstacles(200000); state(1, 200000); spin(0.2)
 res["after_restart"] = [(m.state_seq, m.status_text) for m in answers(t) if m.state_seq >= 0]
 res["alive_at_end"] = proc.poll() is None
-proc.terminate()
-try:
-    res["exit_status"] = proc.wait(5)
-except subprocess.TimeoutExpired:
-    proc.kill(); res["exit_status"] = None
-res["stderr"] = proc.stderr.read()[-2000:]
-print(json.dumps(res))
+finish(proc, res)
 '''
 
 
 def test_controller_faults_over_udp(tmp_path):
-    apps = _apps()
-    script = tmp_path / "faults.py"
-    script.write_text(FAULT_SCRIPT)
-    path = scenario_module.path_of("turn90")
-    r = run_in_netns([sys.executable, str(script), str(apps["mcbf-controller"]), str(path)], timeout=120)
-    assert r.returncode == 0, r.stderr
-    res = json.loads(r.stdout.strip().splitlines()[-1])
+    res = run_controller_script(FAULT_SCRIPT, tmp_path, scenario_module.path_of("turn90"))
     assert res["up"]
     assert res["answered"] == list(range(10))
     assert "stale_state" not in res["normal_status"]

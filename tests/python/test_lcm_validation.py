@@ -1,5 +1,5 @@
 """Malformed LCM messages to the real mcbf-controller, inside a private network namespace (see
-test_lcm_integration.py): each is refused as a whole, counted, and named in
+lcm_netns.py): each is refused as a whole, counted, and named in
 diagnostics_t.last_rejection by channel, reason, field, value and expectation; the daemon stays up
 and answers the next good state normally.
 
@@ -20,7 +20,7 @@ pytest.importorskip("lcm")
 pytest.importorskip("mcbf.lcmtypes")
 
 sys.path.insert(0, str(Path(__file__).parent))
-from test_lcm_integration import _apps, run_in_netns  # noqa: E402
+from lcm_netns import run_controller_script  # noqa: E402
 
 from mcbf import scenario as scenario_module  # noqa: E402
 
@@ -46,34 +46,13 @@ CASES = [
 ]
 
 SCRIPT = r'''
-import json, struct, subprocess, sys, time
-import lcm
-from mcbf import scenario as S, _core
-from mcbf.lcmtypes import state_t, obstacles_t, command_t, diagnostics_t
 from mcbf.lcm_log import decode_message
 
-controller_bin, scenario_path, cases = sys.argv[1], sys.argv[2], json.loads(sys.argv[3])
-sc = S.load(scenario_path)
-proc = subprocess.Popen([controller_bin, "--scenario", scenario_path, "--timeout", "5"], stderr=subprocess.PIPE, text=True)
-lc = lcm.LCM()
+cases = json.loads(sys.argv[3])
 diags = []
 lc.subscribe("MCBF_DIAGNOSTICS", lambda ch, d: diags.append(diagnostics_t.decode(d)))
+proc = start_controller("--timeout", "5")
 
-def spin(seconds):
-    end = time.monotonic() + seconds
-    while (left := end - time.monotonic()) > 0:
-        lc.handle_timeout(max(1, int(left * 1000)))
-
-x0 = list(_core.simulate(sc, _core.ModelKind.MSTTR, _core.SafetyScheme.MULTI_CBF)["x"][0])
-def state(seq, utime, model=0, x=None):
-    m = state_t(); m.utime = utime; m.seq = seq; m.model = model; m.x = list(x0 if x is None else x); m.nx = len(m.x)
-    return m.encode()
-def obstacles(utime, edit=None):
-    m = obstacles_t(); m.utime = utime; m.count = len(sc.obstacles)
-    m.x = [o.x for o in sc.obstacles]; m.y = [o.y for o in sc.obstacles]; m.radius = [o.radius for o in sc.obstacles]
-    m.vx = [o.vx for o in sc.obstacles]; m.vy = [o.vy for o in sc.obstacles]
-    if edit: edit(m)
-    return m.encode()
 def many(m):
     n = 300
     m.count = n; m.x = [100.0 + i for i in range(n)]; m.y = [50.0] * n; m.radius = [1.0] * n; m.vx = [0.0] * n; m.vy = [0.0] * n
@@ -85,21 +64,21 @@ def bad_message(kind, seq):
     bad_x = list(x0); bad_x[5] = float("inf")
     return {
         "garbage": ("MCBF_STATE", b"\x01\x02\x03 not an lcm message"),
-        "truncated": ("MCBF_STATE", state(seq, u)[:-4]),
-        "model": ("MCBF_STATE", state(seq, u, model=1, x=x0[:5])),
-        "nx": ("MCBF_STATE", state(seq, u, x=x0[:7])),
-        "inf": ("MCBF_STATE", state(seq, u, x=bad_x)),
-        "utime": ("MCBF_STATE", state(seq, -1)),
-        "radius": ("MCBF_OBSTACLES", obstacles(u, lambda m: m.radius.__setitem__(0, 0.0))),
-        "nan": ("MCBF_OBSTACLES", obstacles(u, lambda m: m.vx.__setitem__(1, float("nan")))),
-        "count": ("MCBF_OBSTACLES", obstacles(u, many)),
+        "truncated": ("MCBF_STATE", state_bytes(seq, u)[:-4]),
+        "model": ("MCBF_STATE", state_bytes(seq, u, model=1, x=x0[:5])),
+        "nx": ("MCBF_STATE", state_bytes(seq, u, x=x0[:7])),
+        "inf": ("MCBF_STATE", state_bytes(seq, u, x=bad_x)),
+        "utime": ("MCBF_STATE", state_bytes(seq, -1)),
+        "radius": ("MCBF_OBSTACLES", obstacles_bytes(u, lambda m: m.radius.__setitem__(0, 0.0))),
+        "nan": ("MCBF_OBSTACLES", obstacles_bytes(u, lambda m: m.vx.__setitem__(1, float("nan")))),
+        "count": ("MCBF_OBSTACLES", obstacles_bytes(u, many)),
         "negative_count": ("MCBF_OBSTACLES", hand_encoded(-1)),
         "huge_count": ("MCBF_OBSTACLES", hand_encoded(2**31 - 1)),
     }[kind]
 
 t0 = time.monotonic()
 while not diags and time.monotonic() - t0 < 10:  # up and subscribed (the watchdog's first command)
-    lc.publish("MCBF_OBSTACLES", obstacles(0)); spin(0.1)
+    lc.publish("MCBF_OBSTACLES", obstacles_bytes(0)); spin(0.1)
 res = {"rejections": {}, "answered": {}, "python_says": {}}
 seq = 0
 for kind in cases:
@@ -112,32 +91,20 @@ for kind in cases:
     lc.publish(channel, data)
     spin(0.05)
     seq += 1
-    lc.publish("MCBF_OBSTACLES", obstacles(seq * 200000))
-    lc.publish("MCBF_STATE", state(seq, seq * 200000))  # a good state: answered, with the diagnostics
+    lc.publish("MCBF_OBSTACLES", obstacles_bytes(seq * 200000))
+    lc.publish("MCBF_STATE", state_bytes(seq, seq * 200000))  # a good state: answered, with the diagnostics
     spin(0.15)
     d = [m for m in diags if m.state_seq == seq]
     res["answered"][kind] = bool(d) and d[-1].controller_status_text != "stale_state"
     res["rejections"][kind] = [d[-1].last_rejection, d[-1].rejected_messages - before] if d else None
 res["alive"] = proc.poll() is None
-proc.terminate()
-try:
-    res["exit_status"] = proc.wait(5)
-except subprocess.TimeoutExpired:
-    proc.kill(); res["exit_status"] = None
-res["stderr"] = proc.stderr.read()[-4000:]
-print(json.dumps(res))
+finish(proc, res)
 '''
 
 
 def run_cases(tmp_path: Path) -> dict:
-    apps = _apps()
-    script = tmp_path / "bad_messages.py"
-    script.write_text(SCRIPT)
     kinds = json.dumps([kind for _, _, kind, _ in CASES])
-    path = scenario_module.path_of("turn90")
-    r = run_in_netns([sys.executable, str(script), str(apps["mcbf-controller"]), str(path), kinds], timeout=120)
-    assert r.returncode == 0, r.stderr
-    return json.loads(r.stdout.strip().splitlines()[-1])
+    return run_controller_script(SCRIPT, tmp_path, scenario_module.path_of("turn90"), kinds)
 
 
 def test_malformed_messages_are_refused_named_counted_and_survived(tmp_path):
