@@ -269,6 +269,18 @@ void put_i32(std::vector<uint8_t>& b, size_t at, int32_t v) {
   b[at + 3] = static_cast<uint8_t>(u);
 }
 
+/// An SSTTR trajectory_t with one sample: hash 8, utime 8, first_index 8, model 1, nx at byte 25,
+/// num_samples at 29, sample_utime at 33, x at 41; 81 bytes.
+trajectory_t one_sample_trajectory() {
+  trajectory_t t{};
+  t.model = 1;
+  t.nx = 5;
+  t.num_samples = 1;
+  t.sample_utime = {1};
+  t.x = {std::vector<double>(5, 0.0)};
+  return t;
+}
+
 /// decode must return false without throwing.
 template <class Msg>
 void expect_refused(const std::vector<uint8_t>& b, const char* what) {
@@ -297,13 +309,7 @@ TEST(LcmMessages, DecodeRefusesLyingCounts) {
     put_i32(b, 25, nx);
     expect_refused<state_t>(b, ("state_t nx " + std::to_string(nx)).c_str());
   }
-  trajectory_t t{};
-  t.model = 1;
-  t.nx = 5;
-  t.num_samples = 1;
-  t.sample_utime = {1};
-  t.x = {std::vector<double>(5, 0.0)};
-  const std::vector<uint8_t> tb = bytes_of(t);  // hash 8, utime 8, first_index 8, model 1, nx 25, n 29
+  const std::vector<uint8_t> tb = bytes_of(one_sample_trajectory());
   std::vector<uint8_t> b = tb;
   put_i32(b, 29, -1);
   expect_refused<trajectory_t>(b, "trajectory_t num_samples -1");
@@ -392,13 +398,7 @@ TEST(LcmMessages, DecodeNamesTheFieldThatBrokeTheMessage) {
   EXPECT_EQ(refusal<command_t>(b), "command_t: status_text: a string must end with its NUL and hold no other (byte " +
                                        std::to_string(cb.size()) + " of " + std::to_string(cb.size()) + ")");
 
-  trajectory_t t{};
-  t.model = 1;
-  t.nx = 5;
-  t.num_samples = 1;
-  t.sample_utime = {1};
-  t.x = {std::vector<double>(5, 0.0)};
-  b = bytes_of(t);  // hash 8, utime 8, first_index 8, model 1, nx 25, n 29, sample_utime 33, x 41: 81
+  b = bytes_of(one_sample_trajectory());
   put_i32(b, 25, 0x40000000);  // nx * 8 * num_samples overflows 32 bits (and 64 with a big count)
   put_i32(b, 29, 0x7fffffff);
   EXPECT_EQ(refusal<trajectory_t>(b), "trajectory_t: sample_utime (2147483647 × 8 bytes) needs 17179869176 bytes, "
