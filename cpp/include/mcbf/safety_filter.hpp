@@ -431,6 +431,19 @@ class SafetyFilter {
     bd.active = false;
   }
 
+  /// Writes barrier row a·w <= b as row `r` of `problem`'s input columns, scaled by `inv` (1/|a|),
+  /// with its right side clamped to [−reach − 1, reach + 1] (see solve()) and no lower side.
+  template <class Problem>
+  void write_row(const Barrier& bd, double inv, int r, Problem& problem) const {
+    double reach = 0.0;
+    for (int l = 0; l < kNu; ++l) {
+      problem.C(r, l) = bd.a[l] * inv;
+      reach += std::abs(problem.C(r, l)) * w_max_[l];
+    }
+    problem.u[r] = std::clamp(bd.b * inv, -reach - 1.0, reach + 1.0);
+    problem.l[r] = -std::numeric_limits<double>::infinity();
+  }
+
   /// Solves the hard QP, and the relaxed one if the hard one is infeasible.
   SafetyStatus solve(Result& out) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -456,14 +469,7 @@ class SafetyFilter {
       }
       row_of_[i] = nr;
       barrier_of_[nr] = i;
-      const double inv = 1.0 / n;
-      double reach = 0.0;
-      for (int l = 0; l < kNu; ++l) {
-        hard_problem_.C(nr, l) = bd.a[l] * inv;
-        reach += std::abs(hard_problem_.C(nr, l)) * w_max_[l];
-      }
-      hard_problem_.u[nr] = std::clamp(bd.b * inv, -reach - 1.0, reach + 1.0);
-      hard_problem_.l[nr] = -std::numeric_limits<double>::infinity();
+      write_row(bd, 1.0 / n, nr, hard_problem_);
       ++nr;
     }
     hard_problem_.num_rows = nr;
@@ -485,15 +491,8 @@ class SafetyFilter {
         const Barrier& bd = out.barriers[i];
         const double n = row_scale_[i];
         if (n == 0.0 && bd.b >= 0.0) continue;
-        const double inv = n == 0.0 ? 1.0 : 1.0 / n;
-        double reach = 0.0;
-        for (int l = 0; l < kNu; ++l) {
-          relaxed_problem_.C(rr, l) = bd.a[l] * inv;
-          reach += std::abs(relaxed_problem_.C(rr, l)) * w_max_[l];
-        }
-        relaxed_problem_.C(rr, kNu) = -1.0;
-        relaxed_problem_.u[rr] = std::clamp(bd.b * inv, -reach - 1.0, reach + 1.0);
-        relaxed_problem_.l[rr] = -std::numeric_limits<double>::infinity();
+        write_row(bd, n == 0.0 ? 1.0 : 1.0 / n, rr, relaxed_problem_);
+        relaxed_problem_.C(rr, kNu) = -1.0;  // the slack
         row_of_[i] = rr;
         barrier_of_[rr] = i;
         ++rr;
