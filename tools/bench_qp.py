@@ -20,13 +20,11 @@ Every solution is checked against DAQP's (relative 1e-7) before timing is report
 """
 
 import argparse
-import time
 
 import numpy as np
 
-import daqp
-import quadprog
 from mcbf import _core
+from mcbf.bench import solve_daqp, solve_quadprog
 
 INF = np.inf
 
@@ -107,37 +105,6 @@ def filter_instances(count, rng, rows=16):
     return out
 
 
-# ---------------------------------------------------------------- reference solvers
-def daqp_run(p):
-    bu = np.concatenate([p["ub"], p["u"]])
-    bl = np.concatenate([p["lb"], p["l"]])
-    bu = np.where(np.isfinite(bu), bu, 1e30)
-    bl = np.where(np.isfinite(bl), bl, -1e30)
-    sense = np.zeros(len(bu), dtype=np.int32)
-    x, f, flag, info = daqp.solve(p["H"], p["g"], p["C"], bu, bl, sense)
-    assert flag == 1, flag
-    return x, info["solve_time"] * 1e6, info["setup_time"] * 1e6
-
-
-def quadprog_run(p):
-    n = len(p["g"])
-    rows, rhs = [], []
-    for a, lo, hi in [(np.eye(n)[i], p["lb"][i], p["ub"][i]) for i in range(n)] + list(zip(p["C"], p["l"], p["u"])):
-        if np.isfinite(lo):
-            rows.append(a)
-            rhs.append(lo)
-        if np.isfinite(hi):
-            rows.append(-a)
-            rhs.append(-hi)
-    A = np.array(rows).T.copy()
-    b = np.array(rhs)
-    G = p["H"].copy()
-    a = -p["g"]
-    start = time.perf_counter()
-    x = quadprog.solve_qp(G, a, A, b, 0)[0]
-    return x, (time.perf_counter() - start) * 1e6
-
-
 def feasible_only(problems):
     keep = [p for p in problems if _core.solve_qp(**p).status == _core.QpStatus.OPTIMAL]
     return keep, len(problems) - len(keep)
@@ -150,8 +117,8 @@ def stats(t):
 
 def run_shape(name, problems, passes):
     # Correctness first: every mcbf solution agrees with DAQP's.
-    ref = [daqp_run(p) for p in problems]
-    for p, (xd, _, _) in zip(problems, ref):
+    for p, xd in zip(problems, solve_daqp(problems)["x"]):
+        assert xd is not None, "DAQP found no solution"
         r = _core.solve_qp(**p)
         assert r.status == _core.QpStatus.OPTIMAL, r
         assert np.linalg.norm(r.x - xd) <= 1e-7 * max(1.0, np.linalg.norm(xd)), (r.x, xd)
@@ -161,16 +128,11 @@ def run_shape(name, problems, passes):
         res = _core.benchmark_qp(problems, repeats=passes, warm_start=warm, reuse_factorization=fact)
         assert np.all(res["status"] == 0)
         rows.append((label, *stats(res["times_us"]), np.mean(res["iterations"])))
-    ds, dsu = [], []
-    for _ in range(passes):
-        for p in problems:
-            _, s, su = daqp_run(p)
-            ds.append(s)
-            dsu.append(s + su)
-    rows.append(("daqp solve", *stats(ds), float("nan")))
-    rows.append(("daqp setup+solve", *stats(dsu), float("nan")))
-    qt = [quadprog_run(p)[1] for _ in range(passes) for p in problems]
-    rows.append(("quadprog (wall)", *stats(qt), float("nan")))
+    daqp_runs = [solve_daqp(problems) for _ in range(passes)]
+    rows.append(("daqp solve", *stats([t for d in daqp_runs for t in d["solve_only_us"]]), float("nan")))
+    rows.append(("daqp setup+solve", *stats([t for d in daqp_runs for t in d["reported_us"]]), float("nan")))
+    quadprog_wall = [t for _ in range(passes) for t in solve_quadprog(problems)["wall_us"]]
+    rows.append(("quadprog (wall)", *stats(quadprog_wall), float("nan")))
     p0 = problems[0]
     print(f"\n{name}: {len(p0['g'])} variables, {len(p0['l'])} rows + {len(p0['g'])} bounds, "
           f"{len(problems)} instances x {passes} passes")
