@@ -7,9 +7,11 @@ A test skips, with the reason, where unshare is not permitted or the apps are no
 
 from __future__ import annotations
 
+import json
 import os
 import shlex
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -54,9 +56,6 @@ def run_in_netns(argv: list[str], timeout: float, **kw) -> subprocess.CompletedP
 def run_controller_script(body: str, tmp_path: Path, scenario_path, *args: str, timeout: float = 120) -> dict:
     """Runs SCRIPT_PRELUDE + body in a private netns against the real mcbf-controller; returns the JSON
     object the script printed last (see finish())."""
-    import json
-    import sys
-
     script = tmp_path / "controller_script.py"
     script.write_text(SCRIPT_PRELUDE + body)
     r = run_in_netns([sys.executable, str(script), str(apps()["mcbf-controller"]), str(scenario_path), *args],
