@@ -97,13 +97,12 @@ class Cursor {
   }
   /// The 8-byte fingerprint at the start of a message.
   bool hash(int64_t expected) {
-    int64_t h = 0;
-    if (!i64(h, "fingerprint")) return false;
-    if (h != expected) {
-      pos_back(8);
-      return fail("fingerprint %016llx is not that of %s", static_cast<unsigned long long>(h), type_);
-    }
-    return true;
+    uint64_t h = 0;
+    if (!big_endian(8, h, "fingerprint")) return false;
+    if (h == static_cast<uint64_t>(expected)) return true;
+    p_ -= 8;  // the problem is at the fingerprint's own byte
+    left_ += 8;
+    return fail("fingerprint %016llx is not that of %s", static_cast<unsigned long long>(h), type_);
   }
   /// A count field `what` (int32, >= 0).
   bool count(int32_t& n, const char* what) {
@@ -151,19 +150,17 @@ class Cursor {
   }
 
  private:
-  bool i32(int32_t& v, const char* what) {
-    if (!skip(4, what)) return false;
-    const uint8_t* b = p_ - 4;
-    v = static_cast<int32_t>((uint32_t{b[0]} << 24) | (uint32_t{b[1]} << 16) | (uint32_t{b[2]} << 8) | b[3]);
+  /// Reads `bytes` bytes of field(s) `what` as a big-endian unsigned number (LCM's byte order).
+  bool big_endian(int bytes, uint64_t& v, const char* what) {
+    if (!skip(bytes, what)) return false;
+    v = 0;
+    for (const uint8_t* b = p_ - bytes; b < p_; ++b) v = (v << 8) | *b;
     return true;
   }
-  bool i64(int64_t& v, const char* what) {
-    int32_t hi = 0, lo = 0;
-    if (!skip(8, what)) return false;
-    pos_back(8);
-    i32(hi, what);
-    i32(lo, what);
-    v = static_cast<int64_t>((static_cast<uint64_t>(static_cast<uint32_t>(hi)) << 32) | static_cast<uint32_t>(lo));
+  bool i32(int32_t& v, const char* what) {
+    uint64_t u = 0;
+    if (!big_endian(4, u, what)) return false;
+    v = static_cast<int32_t>(static_cast<uint32_t>(u));
     return true;
   }
   static const char* decimal(unsigned __int128 v, char (&out)[48]) {
@@ -171,10 +168,6 @@ class Cursor {
     *--p = 0;
     do *--p = static_cast<char>('0' + static_cast<int>(v % 10)); while ((v /= 10) != 0);
     return p;
-  }
-  void pos_back(int bytes) {
-    p_ -= bytes;
-    left_ += bytes;
   }
   /// Records the first problem, with the byte it was found at (as lcm_log.py: "(byte 12 of 20)").
   template <class... A>
