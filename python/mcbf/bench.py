@@ -35,6 +35,8 @@ from pathlib import Path
 
 import numpy as np
 
+from mcbf import oracles
+
 # ---------------------------------------------------------------- the C++ executable
 
 _BUILD_FLAGS = ["-DCMAKE_BUILD_TYPE=Release", "-DMCBF_BUILD_PYTHON=OFF", "-DMCBF_BUILD_TESTS=OFF",
@@ -178,7 +180,7 @@ def solve_daqp(problems: list[dict]) -> dict:
         t0 = time.perf_counter()
         x, _, flag, info = daqp.solve(p["H"], p["g"], p["C"], bu, bl, sense)
         wall.append((time.perf_counter() - t0) * 1e6)
-        xs.append(x if flag == 1 else None)
+        xs.append(x if oracles.daqp_solved(flag) else None)
         rep.append((info["solve_time"] + info["setup_time"]) * 1e6)
         solve.append(info["solve_time"] * 1e6)
     return {"x": xs, "reported_us": rep, "wall_us": wall, "solve_only_us": solve,
@@ -257,7 +259,7 @@ def _osqp_one(solver, p, C, lo, hi, P_data, A_full, xs, rep, wall):
         except TypeError:  # OSQP < 1.0
             r = solver.solve()
         wall.append((time.perf_counter() - t0) * 1e6)
-        ok = str(r.info.status).lower().startswith("solved")
+        ok = oracles.osqp_solved(r.info.status)
         xs.append(np.array(r.x) if ok else None)
         rep.append((r.info.solve_time + getattr(r.info, "update_time", 0.0)) * 1e6)
 

@@ -231,7 +231,7 @@ def _run_dask(spec: CampaignSpec, n: int, workers: int | None, cluster: str | No
               show_progress: bool, collect: Callable[[dict], None]):
     try:
         from dask.distributed import Client, LocalCluster, as_completed
-    except ImportError as e:  # a dependency (tools/requirements.txt), but say what is missing
+    except ImportError as e:  # a dependency (tools/requirements.lock), but say what is missing
         raise RuntimeError(f"mcbf campaign needs dask.distributed for parallel runs ({e}); "
                            "pip install dask distributed, or use --workers 1") from None
     local = None

@@ -60,3 +60,14 @@ def make_states(rng):
 def make_inputs(rng):
     """make_inputs(model, n): n random physical inputs within the limits, shape (n, nu)."""
     return lambda model, n: random_inputs(model, rng, n)
+
+
+def pytest_terminal_summary(terminalreporter):
+    """What the QP oracles did that did not fail a test (oracle_judge.py): a status that contradicts
+    the oracle's own answer, or an oracle that was off where another agreed with mcbf."""
+    from oracle_judge import NOTES
+    if not NOTES:
+        return
+    terminalreporter.section("QP oracles: recorded, not failed")
+    for (test, oracle, what), count in sorted(NOTES.items()):
+        terminalreporter.write_line(f"{test}: {oracle}: {what} ({count}x)")

@@ -61,7 +61,7 @@ def test_cpp_fuzzers_replay_corpus_then_fuzz():
 
 
 def test_python_fuzzers_replay_corpus_then_fuzz():
-    pytest.importorskip("atheris", reason="atheris is not installed (tools/requirements.txt)")
+    pytest.importorskip("atheris", reason="atheris is not installed (tools/requirements.lock)")
     pytest.importorskip("lcm", reason="the lcm Python package is not installed")
     pytest.importorskip("mcbf.lcmtypes", reason="mcbf was built without lcm-gen")
     _check(_run_tool("--no-cpp", "--replay"))

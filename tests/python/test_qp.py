@@ -8,7 +8,8 @@ cold answer. The large randomised cross-check is in test_qp_random.py.
 import numpy as np
 import pytest
 
-from mcbf import _core
+from mcbf import _core, oracles
+from oracle_judge import NOTES
 
 daqp = pytest.importorskip("daqp")
 
@@ -62,7 +63,8 @@ def test_multipliers_match_daqp_convention():
         n = len(p["g"])
         x, f, flag, info = daqp.solve(p["H"], p["g"], p["C"], np.concatenate([p["ub"], p["u"]]),
                                       np.concatenate([p["lb"], p["l"]]), primal_tol=1e-12)
-        assert flag == 1
+        if not oracles.daqp_solved(flag):  # judged by its answer below, not by its status
+            NOTES[("test_multipliers_match_daqp_convention", "daqp", f"status '{oracles.daqp_status(flag)}'")] += 1
         np.testing.assert_allclose(r.x, x, atol=1e-9)
         lam = info["lam"]
         np.testing.assert_allclose(r.y_bounds, lam[:n], atol=1e-7)

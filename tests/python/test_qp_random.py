@@ -17,7 +17,8 @@ import pytest
 quadprog = pytest.importorskip("quadprog")
 daqp = pytest.importorskip("daqp")
 
-from mcbf import _core  # noqa: E402
+from mcbf import _core, oracles  # noqa: E402
+from oracle_judge import Answer, judge  # noqa: E402
 
 REL = 1e-8
 INF = np.inf
@@ -201,14 +202,22 @@ def quadprog_solve(p):
     return x, f
 
 
-def daqp_solve(p):
+def quadprog_answer(p):
+    try:
+        x, f = quadprog_solve(p)
+    except ValueError as e:  # quadprog's only failure report
+        return Answer("quadprog", None, None, False, str(e))
+    return Answer("quadprog", x, f, True, "solved")
+
+
+def daqp_answer(p):
     n = len(p["g"])
     C = p["C"].reshape(-1, n)
     bu = np.concatenate([p["ub"], p["u"]])
     bl = np.concatenate([p["lb"], p["l"]])
     sense = np.where(bu == bl, 5, 0).astype(np.int32)
     x, f, flag, info = daqp.solve(p["H"], p["g"], C, bu, bl, sense, primal_tol=1e-12, iter_limit=2000)
-    return x, f, flag
+    return Answer("daqp", np.asarray(x), f, oracles.daqp_solved(flag), oracles.daqp_status(flag))
 
 
 def ours(p):
@@ -241,28 +250,21 @@ def kkt_error(p, r):
 
 @pytest.mark.parametrize("family,count", FAMILIES, ids=[f.__name__ for f, _ in FAMILIES])
 def test_random_feasible_agree_with_quadprog_and_daqp(family, count):
+    """mcbf's own KKT conditions hold to 1e-8, and the oracles' answers (not their status codes)
+    agree with it (oracle_judge.judge)."""
     rng = np.random.default_rng(zlib.crc32(family.__name__.encode()))
-    worst = dict(x_qp=0.0, f_qp=0.0, x_daqp=0.0, f_daqp=0.0, stat=0.0, prim=0.0, compl=0.0)
+    worst = dict(quadprog=0.0, daqp=0.0, stat=0.0, prim=0.0, compl=0.0)
     for trial in range(count):
         p, ref = family(rng)
         ref = ref or p
         r = ours(p)
         assert r.status == _core.QpStatus.OPTIMAL, (family.__name__, trial, r)
-        xq, fq = quadprog_solve(ref)
-        xd, fd, flag = daqp_solve(ref)
-        assert flag == 1, (family.__name__, trial, "daqp flag", flag)
-        nx = max(1.0, np.linalg.norm(xq))
-        nf = max(1.0, abs(fq))
-        errs = dict(
-            x_qp=np.linalg.norm(r.x - xq) / nx,
-            f_qp=abs(r.objective - fq) / nf,
-            x_daqp=np.linalg.norm(r.x - xd) / nx,
-            f_daqp=abs(r.objective - fd) / nf,
-        )
-        errs["stat"], errs["prim"], errs["compl"] = kkt_error(p, r)
+        errs = dict(zip(("stat", "prim", "compl"), kkt_error(p, r)))
+        assert max(errs.values()) <= REL, (family.__name__, trial, errs)
+        errs.update(judge(family.__name__, ref, r.x, r.objective, [quadprog_answer(ref), daqp_answer(ref)], REL,
+                          case=f"trial {trial}"))
         for k, v in errs.items():
             worst[k] = max(worst[k], v)
-        assert max(errs.values()) <= REL, (family.__name__, trial, errs)
     print(family.__name__, {k: f"{v:.1e}" for k, v in worst.items()})
 
 

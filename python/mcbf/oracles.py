@@ -1,0 +1,39 @@
+"""The independent QP solvers that mcbf's own is checked and benchmarked against (DAQP, quadprog,
+OSQP, ProxQP), and what each of them documents as "an answer".
+
+A status code is the solver's opinion of its answer, not the answer: releases add codes (DAQP 0.11
+returns 4, "optimal, inexact", where older releases returned 1 for the same solution), so callers
+judge an oracle by its solution and use these only to say what the oracle claimed.
+"""
+
+from __future__ import annotations
+
+#: DAQP exit flags that carry a solution (DAQP's constants.h): 1 optimal, 2 optimal with a soft
+#: constraint violated, 4 optimal but found at the noise floor (a row violated by more than
+#: primal_tol). 3 (feasible / no freedom left, hierarchical QPs) is no optimum; negative flags are
+#: failures (-1 infeasible, -2 cycling, -3 unbounded, -4 iteration limit, ...).
+DAQP_SOLVED = {1: "optimal", 2: "soft optimal", 4: "optimal, inexact"}
+DAQP_FAILED = {-1: "infeasible", -2: "cycling", -3: "unbounded", -4: "iteration limit", -5: "non-convex",
+               -6: "overdetermined initial active set", -7: "time limit", -8: "unsupported", 3: "feasible, not optimal"}
+
+#: OSQP status strings that carry a solution: "solved" (and "solved inaccurate": the conditions hold
+#: with ten times the tolerances).
+OSQP_SOLVED = ("solved", "solved inaccurate")
+
+
+def daqp_solved(flag: int) -> bool:
+    return int(flag) in DAQP_SOLVED
+
+
+def daqp_status(flag: int) -> str:
+    flag = int(flag)
+    return DAQP_SOLVED.get(flag) or DAQP_FAILED.get(flag) or f"exit flag {flag}"
+
+
+def osqp_solved(status) -> bool:
+    return str(status).lower() in OSQP_SOLVED
+
+
+def proxsuite_solved(status) -> bool:
+    import proxsuite
+    return status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
