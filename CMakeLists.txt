@@ -20,7 +20,8 @@ else()
 endif()
 option(MCBF_BUILD_TESTS "Build the GoogleTest tests" ${_mcbf_default_cpp})
 option(MCBF_BUILD_APPS "Build the LCM apps (mcbf-controller, mcbf-plant)" ${_mcbf_default_cpp})
-option(MCBF_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" ${_mcbf_default_cpp})
+option(MCBF_BUILD_BENCHMARKS "Build bench_step and soak, the executables of `mcbf bench` and `mcbf soak`" ${_mcbf_default_cpp})
+option(MCBF_BUILD_MICROBENCHMARKS "Build the Google Benchmark micro-benchmarks of tools/bench (libbenchmark-dev)" OFF)
 option(MCBF_BUILD_PYTHON "Build the pybind11 module mcbf._core" ${_mcbf_default_python})
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -40,6 +41,17 @@ target_compile_options(mcbf PRIVATE -Wall -Wextra)
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
+# Where mcbf::find_scenario looks for shipped scenarios besides $MCBF_SCENARIO_PATH and the running
+# executable's ../share/mcbf/scenarios: this source tree (binaries of a build tree) and, for a plain
+# `cmake --install`, the prefix's share/mcbf/scenarios (a wheel's prefix is a staging folder: unused).
+set_property(SOURCE ${PROJECT_SOURCE_DIR}/cpp/src/scenario_search.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+  MCBF_SOURCE_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+if(NOT DEFINED SKBUILD)
+  set_property(SOURCE ${PROJECT_SOURCE_DIR}/cpp/src/scenario_search.cpp APPEND PROPERTY COMPILE_DEFINITIONS
+    MCBF_INSTALL_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/mcbf/scenarios")
+  install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mcbf/scenarios
+    FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
+endif()
 install(TARGETS mcbf EXPORT mcbfTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -79,17 +91,21 @@ if(MCBF_BUILD_TESTS)
   endforeach()
 endif()
 
-# ---- benchmarks: every tools/bench/*.cpp is one Google Benchmark executable ----
+# ---- benchmarks: bench_step and soak (plain executables, timed loops with their own allocation
+# counter), and the Google Benchmark micro-benchmarks for finding hot spots ----
 if(MCBF_BUILD_BENCHMARKS)
-  find_package(benchmark QUIET)
-  if(benchmark_FOUND)
-    file(GLOB MCBF_BENCH_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tools/bench/*.cpp)
-    foreach(src ${MCBF_BENCH_SOURCES})
-      get_filename_component(name ${src} NAME_WE)
-      add_executable(${name} ${src})
-      target_link_libraries(${name} PRIVATE mcbf::mcbf benchmark::benchmark)
-    endforeach()
-  endif()
+  foreach(name bench_step soak)
+    add_executable(${name} tools/bench/${name}.cpp)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)
+    target_link_libraries(${name} PRIVATE mcbf::mcbf)
+  endforeach()
+endif()
+if(MCBF_BUILD_MICROBENCHMARKS)
+  find_package(benchmark REQUIRED)
+  foreach(name bench_models bench_safety_filter)
+    add_executable(${name} tools/bench/${name}.cpp)
+    target_link_libraries(${name} PRIVATE mcbf::mcbf benchmark::benchmark)
+  endforeach()
 endif()
 
 # ---- Python module ----
@@ -107,4 +123,7 @@ if(MCBF_BUILD_PYTHON)
   install(TARGETS _core DESTINATION mcbf)
   # The shipped scenarios travel inside the wheel, so `mcbf run turn90` works from anywhere.
   install(DIRECTORY scenarios/ DESTINATION mcbf/scenarios FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
+  # ... and into the environment's share/mcbf/scenarios, where the apps in its bin find them by name.
+  install(DIRECTORY scenarios/ DESTINATION ${SKBUILD_DATA_DIR}/share/mcbf/scenarios
+    FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
 endif()

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
                         "state for longer than --timeout, the fail-safe command (brake to a stop, steering held;\n"
                         "status stale_state, state_seq = -1) is sent at every control period until state returns.\n"
                         "Malformed or out-of-range messages are rejected, counted (diagnostics) and logged.");
-  args.option("scenario", "PATH", "scenario TOML file (required)");
+  args.option("scenario", "NAME|PATH", "a shipped scenario (e.g. turn90) or a scenario TOML file (required)");
   args.option("model", "msttr|ssttr", "vehicle model (default: the scenario's)");
   args.option("scheme", "multi-cbf|ecbf|none", "safety scheme (default: the scenario's)");
   args.option("lcm-url", "URL", "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)");

@@ -265,7 +265,7 @@ int main(int argc, char** argv) {
                         "The vehicle of a scenario, simulated exactly as the in-process simulator does, over LCM.\n"
                         "Publishes obstacles and state every control period, every sub-step's true state on the\n"
                         "plant channel, and applies the commands it receives. Ends at simulation.duration.");
-  args.option("scenario", "PATH", "scenario TOML file (required)");
+  args.option("scenario", "NAME|PATH", "a shipped scenario (e.g. turn90) or a scenario TOML file (required)");
   args.option("model", "msttr|ssttr", "vehicle model (default: the scenario's)");
   args.option("lcm-url", "URL", "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)");
   args.option("mode", "lockstep|realtime", "lockstep: wait for each answer; realtime: paced by the wall clock",

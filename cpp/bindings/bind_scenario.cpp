@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "mcbf/scenario.hpp"
+#include "mcbf/scenario_search.hpp"
 #include "mcbf/toml_text.hpp"
 #include "registry.hpp"
 
@@ -229,7 +230,14 @@ MCBF_BINDING(15, scenario) {
                       }));
 
   m.def("load_scenario", &load_scenario, py::arg("path"),
-        "Reads and validates a scenario file; raises ScenarioError naming the file, key and problem.");
+        "Reads and validates a scenario file (or a shipped name); raises ScenarioError naming the file, key and problem.");
+  m.def("find_scenario", &find_scenario, py::arg("name_or_path"), py::arg("extra_dirs") = std::vector<std::string>{},
+        "The file a scenario argument means (a file, or a shipped name looked up in extra_dirs first, then "
+        "scenario_dirs()); raises ScenarioError listing the shipped names for an unknown one.");
+  m.def("shipped_scenarios", &shipped_scenarios, py::arg("extra_dirs") = std::vector<std::string>{},
+        "Names of the shipped scenarios in extra_dirs and scenario_dirs(), sorted.");
+  m.def("scenario_dirs", &scenario_dirs, py::arg("extra_dirs") = std::vector<std::string>{},
+        "The folders searched for shipped scenarios, in order (those that exist).");
   m.def("parse_scenario", &parse_scenario, py::arg("text"), py::arg("source") = "<string>",
         "Parses scenario TOML text; `source` names it in error messages.");
   m.def("scenario_to_toml", [](const Scenario& s) { return to_toml(s); }, py::arg("scenario"),

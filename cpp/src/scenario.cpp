@@ -11,6 +11,7 @@
 #include <limits>
 #include <utility>
 
+#include "mcbf/scenario_search.hpp"
 #include "mcbf/toml_text.hpp"
 
 namespace mcbf {
@@ -669,7 +670,10 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
   return parse_table(toml_text::parse(text, source), source);
 }
 
-Scenario load_scenario(const std::string& path) { return parse_scenario(toml_text::read_file(path), path); }
+Scenario load_scenario(const std::string& name_or_path) {
+  const std::string path = find_scenario(name_or_path);
+  return parse_scenario(toml_text::read_file(path), path);
+}
 
 std::string to_toml(const Scenario& s) {
   toml::table root;

@@ -15,7 +15,6 @@ the standard library on any Python the project supports.
 from __future__ import annotations
 
 import copy
-import difflib
 import os
 import re
 from pathlib import Path
@@ -48,28 +47,16 @@ _PART = re.compile(r"^([A-Za-z0-9_-]+)((?:\[\d+\])*)$")
 
 
 def shipped() -> list[str]:
-    """Names of the shipped scenarios (e.g. ["cluttered", "turn90"])."""
-    return sorted(p.stem for p in SCENARIO_DIR.glob("*.toml"))
+    """Names of the shipped scenarios (e.g. ["cluttered", "turn90"]): the package's own, and any in the
+    folders the C++ library searches too (mcbf::scenario_dirs: $MCBF_SCENARIO_PATH, ...)."""
+    return list(_core.shipped_scenarios([str(SCENARIO_DIR)]))
 
 
 def path_of(name_or_path: str | os.PathLike) -> Path:
-    """The file of a shipped name or an existing path. An unknown name raises ScenarioError listing the
-    shipped ones; a path that does not exist is returned as is (reading it reports the problem)."""
-    p = Path(name_or_path)
-    if p.is_file():
-        return p
-    text = str(name_or_path)
-    if text in shipped():
-        return SCENARIO_DIR / f"{text}.toml"
-    looks_like_path = p.suffix == ".toml" or os.sep in text or (os.altsep and os.altsep in text)
-    if looks_like_path:
-        return p
-    guess = difflib.get_close_matches(text, shipped(), n=1)
-    hint = f" (did you mean {guess[0]!r}?)" if guess else ""
-    raise ScenarioError(
-        f"{text}: no such scenario{hint}: not a file, and not a shipped scenario "
-        f"(shipped: {', '.join(shipped()) or 'none'})"
-    )
+    """The file of a shipped name or an existing path (mcbf::find_scenario, so that a name means the
+    same file to `mcbf` as to the C++ apps). An unknown name raises ScenarioError listing the shipped
+    ones; a path that does not exist is returned as is (reading it reports the problem)."""
+    return Path(_core.find_scenario(os.fspath(name_or_path), [str(SCENARIO_DIR)]))
 
 
 def read_document(name_or_path: str | os.PathLike) -> dict:

@@ -3,10 +3,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "mcbf/scenario.hpp"
+#include "mcbf/scenario_search.hpp"
 #include "mcbf/toml_text.hpp"
 
 namespace mcbf {
@@ -103,6 +108,33 @@ TEST(Scenario, FileNotFoundNamesTheFile) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/dir/x.toml: cannot read the scenario file"), std::string::npos)
         << e.what();
   }
+}
+
+TEST(Scenario, ShippedNamesAreFoundLikeFiles) {
+  // The source tree's scenarios/ is searched by a build tree's binaries: the name loads the file.
+  EXPECT_EQ(load_scenario("turn90").name, "turn90");
+  const auto names = shipped_scenarios();
+  EXPECT_NE(std::find(names.begin(), names.end(), "cluttered"), names.end());
+  // $MCBF_SCENARIO_PATH comes before the shipped folders; an unknown name lists what there is.
+  const std::string dir = testing::TempDir() + "mcbf_scenario_path";
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/mine.toml") << "name = \"mine\"\n" << kRef;
+  setenv("MCBF_SCENARIO_PATH", ("/nonexistent:" + dir).c_str(), 1);
+  EXPECT_EQ(find_scenario("mine"), std::filesystem::canonical(dir).string() + "/mine.toml");
+  EXPECT_EQ(load_scenario("mine").name, "mine");
+  try {
+    find_scenario("turn91");
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_NE(std::string(e.what()).find("turn91: no such scenario (did you mean 'turn90'?): not a file, and not a "
+                                         "shipped scenario (shipped: cluttered, mine, turn90)"),
+              std::string::npos)
+        << e.what();
+  }
+  unsetenv("MCBF_SCENARIO_PATH");
+  // Something that looks like a path is a path: reading it reports the problem.
+  EXPECT_EQ(find_scenario("nowhere/turn90"), "nowhere/turn90");
+  EXPECT_EQ(find_scenario("turn90x.toml"), "turn90x.toml");
 }
 
 TEST(Scenario, ErrorIsAnInvalidArgument) {

@@ -259,6 +259,8 @@ APP_CASES = [
     Case("mcbf-controller", "`--model truck`", app("mcbf-controller", "--scenario", T90, "--model", "truck"),
          ["--model", "truck", "msttr"]),
     Case("mcbf-controller", "`--bogus`", app("mcbf-controller", "--bogus"), ["--bogus", "unknown option"]),
+    Case("mcbf-controller", "`--scenario turn91` (no such shipped name)", app("mcbf-controller", "--scenario", "turn91"),
+         ["turn91", "did you mean 'turn90'", "shipped: cluttered, turn90"]),
     Case("mcbf-controller", "`--scenario` file with an unknown key",
          app("mcbf-controller", "--scenario", str(scenario_file("app_key", with_section("mpc", "tss = 0.1")))),
          ["app_key.toml", "mpc.tss", "unknown key", "did you mean \"ts\""]),

@@ -155,9 +155,10 @@ inline SsttrParams ssttr_params(const MsttrParams& v) {
   return p;
 }
 
-/// Reads and validates a scenario file. Throws ScenarioError naming the file, key and problem
-/// (also when the file cannot be read). `path` is used as the file's name in messages.
-Scenario load_scenario(const std::string& path);
+/// Reads and validates a scenario: a file, or a shipped name such as "turn90" (find_scenario in
+/// scenario_search.hpp). Throws ScenarioError naming the file, key and problem (also when the file
+/// cannot be read, or the name is no shipped scenario).
+Scenario load_scenario(const std::string& name_or_path);
 /// Parses scenario text; `source` names it in error messages.
 Scenario parse_scenario(const std::string& text, const std::string& source = "<string>");
 /// The scenario as TOML text with every key written out (defaults included). Numbers are written
