@@ -11,7 +11,7 @@ figures are an upper bound on what a C++ client sees.
 
   .venv/bin/python tools/bench_lcm.py [--scenario turn90] [--repeat 3] [--bin-dir DIR]
 
-The apps are found as mcbf lcm-demo finds them ($MCBF_BUILD_DIR/cpp/apps, else PATH).
+The apps are found as mcbf lcm-demo finds them (mcbf.lcm_demo.find_app).
 """
 
 from __future__ import annotations

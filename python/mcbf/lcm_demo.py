@@ -2,17 +2,20 @@
 the log's report — the three processes an engineer runs by hand on a vehicle (README, "Running on a
 vehicle over LCM"), started and stopped for them.
 
-The apps are found in --bin-dir, else $MCBF_BUILD_DIR/cpp/apps (a C++ build tree), else on PATH (`pip
-install .` puts them next to `mcbf`). The logger is /usr/bin/lcm-logger (liblcm-bin) by path: the PyPI
+The apps are found in --bin-dir, else $MCBF_BUILD_DIR/cpp/apps (a C++ build tree), else beside the
+Python interpreter (`pip install .` puts them next to `mcbf`), else on PATH. The logger is /usr/bin/lcm-logger (liblcm-bin) by path: the PyPI
 lcm wheel's lcm-logger may come first on PATH and ignores SIGINT when backgrounded.
 """
 
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
+import socket
 import subprocess
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,19 +30,24 @@ PACE_S = 0.005
 
 
 def find_app(name: str, bin_dir: str | os.PathLike | None = None) -> Path:
-    """The path of mcbf-plant or mcbf-controller; FileNotFoundError saying where it looked."""
+    """The path of mcbf-plant or mcbf-controller; FileNotFoundError saying where it looked.
+
+    In order: `bin_dir`; $MCBF_BUILD_DIR/cpp/apps (a C++ build tree); the folder of this interpreter
+    (`pip install .` puts the apps beside the environment's python, which may not be on PATH, e.g.
+    `.venv/bin/mcbf` run by its path); PATH."""
     places = []
     if bin_dir:
         places.append(Path(bin_dir) / name)
     if os.environ.get("MCBF_BUILD_DIR"):
         places.append(Path(os.environ["MCBF_BUILD_DIR"]) / "cpp" / "apps" / name)
+    places.append(Path(sys.executable).parent / name)  # not resolve(): a venv's python is a link out of it
     for p in places:
         if p.is_file() and os.access(p, os.X_OK):
             return p
     found = shutil.which(name)
     if found:
         return Path(found)
-    looked = ", ".join(str(p) for p in places) + (", " if places else "") + "PATH"
+    looked = ", ".join(str(p) for p in places) + ", PATH"
     raise FileNotFoundError(f"{name} not found (looked in {looked}): build the C++ tree (tools/build) or "
                             "`pip install .` with liblcm-dev installed")
 
@@ -49,6 +57,30 @@ def find_logger() -> Path:
     if not p.is_file():
         raise FileNotFoundError(f"{p} not found: install Debian's liblcm-bin (tools/install-deps)")
     return p
+
+
+#: LCM's own default when neither --lcm-url nor $LCM_DEFAULT_URL is given.
+LCM_DEFAULT = "udpm://239.255.76.67:7667?ttl=0"
+
+
+def multicast_problem(lcm_url: str | None) -> str | None:
+    """Why LCM cannot use this URL's multicast group here, or None. A UDP connect() sends nothing; it
+    only asks the kernel for a route, which is what LCM's udpm provider needs (without one lcm-logger
+    only says "Couldn't initialize LCM!")."""
+    url = lcm_url or os.environ.get("LCM_DEFAULT_URL") or LCM_DEFAULT
+    m = re.match(r"^udpm://([0-9.]+)(?::(\d+))?", url)
+    if not m:
+        return None  # memq://, file://, a provider we do not know: LCM reports its own errors
+    group, port = m[1], int(m[2] or 7667)
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        try:
+            sock.connect((group, port))
+        except OSError as e:
+            return (f"the LCM URL {url} needs a route for its multicast group {group}, and this machine has none "
+                    f"({e.strerror}). Add one on loopback, so that the traffic stays on this host (as root): "
+                    f"`ip link set lo multicast on && ip route add 239.0.0.0/8 dev lo`; or give --lcm-url / "
+                    f"$LCM_DEFAULT_URL a group on an interface that has a multicast route")
+    return None
 
 
 @dataclass
@@ -77,6 +109,9 @@ def run_lockstep(scenario_path: str | os.PathLike, out: str | os.PathLike, lcm_u
     """Runs the three processes for one scenario in lock-step; the log is DIR/lcm.log. Stops the controller
     (SIGTERM) and the logger (SIGINT) when the plant ends. Raises RuntimeError when a process fails.
     pace_s: minimum wall time per control period (mcbf-plant --pace), so that the logger keeps up."""
+    problem = multicast_problem(lcm_url)
+    if problem:
+        raise RuntimeError(problem)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     log = out / "lcm.log"
@@ -94,7 +129,9 @@ def run_lockstep(scenario_path: str | os.PathLike, out: str | os.PathLike, lcm_u
         while not log.exists() and time.monotonic() < deadline and logger.poll() is None:
             time.sleep(0.02)
         if logger.poll() is not None:
-            raise RuntimeError(f"lcm-logger exited with status {logger.returncode}: see {out}/lcm-logger.stderr")
+            errs["lcm-logger"].flush()
+            raise RuntimeError(f"lcm-logger exited with status {logger.returncode}: "
+                               f"{_tail(out / 'lcm-logger.stderr')} (all of it: {out}/lcm-logger.stderr)")
         time.sleep(0.2)  # its subscription is made right after the file is opened
         controller = subprocess.Popen([str(controller_bin), *common, *url_args,
                                        *(["--scheme", scheme] if scheme else []), *controller_args],

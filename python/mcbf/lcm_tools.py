@@ -118,7 +118,7 @@ def register_cli(sub) -> None:
     p.add_argument("--model", choices=("msttr", "ssttr"))
     p.add_argument("--scheme", choices=("multi-cbf", "ecbf", "none"))
     p.add_argument("--bin-dir", metavar="DIR", help="where mcbf-plant and mcbf-controller are (default: "
-                   "$MCBF_BUILD_DIR/cpp/apps, else PATH)")
+                   "$MCBF_BUILD_DIR/cpp/apps, else beside the Python interpreter, else PATH)")
     p.add_argument("--timeout", metavar="S", type=float, default=600.0, help="give up after S seconds")
     p.add_argument("--animation", action="store_true", help="also write the animation")
     p.set_defaults(func=cmd_lcm_demo)

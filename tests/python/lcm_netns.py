@@ -45,11 +45,13 @@ def apps() -> dict[str, Path]:
     return found
 
 
-def run_in_netns(argv: list[str], timeout: float, **kw) -> subprocess.CompletedProcess:
-    """Runs argv inside a fresh private network namespace with multicast on loopback."""
+def run_in_netns(argv: list[str], timeout: float, multicast_route: bool = True, **kw) -> subprocess.CompletedProcess:
+    """Runs argv inside a fresh private network namespace with multicast on loopback (or, with
+    multicast_route=False, loopback up and no route for 239.0.0.0/8: a machine LCM cannot use)."""
     prefix = _unshare_prefix()
     env = {**os.environ, "LCM_DEFAULT_URL": URL, **kw.pop("env", {})}
-    return subprocess.run(prefix + ["sh", "-c", f"{NETNS_SETUP} && exec {shlex.join(argv)}"], env=env,
+    setup = NETNS_SETUP if multicast_route else "ip link set lo up"
+    return subprocess.run(prefix + ["sh", "-c", f"{setup} && exec {shlex.join(argv)}"], env=env,
                           capture_output=True, text=True, timeout=timeout, **kw)
 
 

@@ -184,3 +184,18 @@ def test_controller_faults_over_udp(tmp_path):
     assert all(status != "stale_state" for _, status in res["after_restart"])
     assert "restarted" in res["stderr"] or "resumed" in res["stderr"]
     assert res["alive_at_end"] and res["exit_status"] == 0
+
+
+def test_lcm_demo_without_a_multicast_route_says_what_to_do(tmp_path):
+    """On a machine without a route for 239.0.0.0/8, lcm-logger only prints "Couldn't initialize LCM!":
+    `mcbf lcm-demo` must say which route is missing and how to add one, before starting anything."""
+    _apps()
+    mcbf = Path(sys.executable).parent / "mcbf"
+    r = run_in_netns([str(mcbf), "lcm-demo", "turn90", "--out", str(tmp_path / "demo")], timeout=60,
+                     multicast_route=False)
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    message = r.stderr.strip().splitlines()[-1]
+    for words in ("mcbf lcm-demo:", "udpm://239.255.76.67:7667?ttl=0", "route", "239.255.76.67",
+                  "ip route add 239.0.0.0/8 dev lo"):
+        assert words in message, (words, message)
+    assert not (tmp_path / "demo" / "lcm.log").exists()  # nothing was started

@@ -126,3 +126,41 @@ def test_monitor_counts_malformed_messages_and_keeps_running():
     s = mon.snapshot()
     assert mon.undecodable == 4
     assert s["last_status"] == "ok" and s["last_state_seq"] == 0
+
+
+def test_apps_are_found_beside_the_interpreter_without_path():
+    """`.venv/bin/mcbf lcm-demo` run by its path, with neither the venv on PATH nor a build tree set:
+    the apps that `pip install .` put beside the interpreter are found there."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+    here = Path(sys.executable).parent
+    if not (here / "mcbf-plant").is_file():
+        pytest.skip(f"no mcbf-plant beside {sys.executable} (the package was not installed with the apps)")
+    env = {k: v for k, v in os.environ.items() if k != "MCBF_BUILD_DIR"}
+    env["PATH"] = "/usr/bin:/bin"
+    out = subprocess.run([sys.executable, "-c", "from mcbf.lcm_demo import find_app; print(find_app('mcbf-plant'))"],
+                         env=env, capture_output=True, text=True, cwd="/")
+    assert out.returncode == 0, out.stderr
+    assert Path(out.stdout.strip()).resolve() == (here / "mcbf-plant").resolve()
+
+
+def test_the_controller_takes_a_shipped_scenario_name(tmp_path):
+    """`mcbf-controller --scenario turn90` from a folder without such a file: the shipped scenario, as
+    `mcbf run turn90` takes it (memq://: nothing leaves the process)."""
+    import signal
+    import subprocess
+    import time
+    from mcbf.lcm_demo import find_app
+    try:
+        exe = find_app("mcbf-controller")
+    except FileNotFoundError as e:
+        pytest.skip(str(e))
+    proc = subprocess.Popen([str(exe), "--scenario", "turn90", "--lcm-url", "memq://"], cwd=tmp_path,
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=10)
+    assert proc.returncode == 0, err
+    assert "mcbf-controller: turn90, msttr multi-cbf" in err
