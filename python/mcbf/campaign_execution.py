@@ -112,6 +112,7 @@ def measure(run) -> tuple[list[float], list[float]]:
         values = list(values)
         return float(min(values)) if values else math.inf
 
+    clearance = {body: math.inf if c is None else c for body, c in s["min_clearance_m"].items()}  # None: no obstacles
     statuses = np.asarray(run.status, dtype=int)
     names = run.status_names
     fallback = names.index("mpc_fallback") if "mpc_fallback" in names else -1
@@ -119,9 +120,9 @@ def measure(run) -> tuple[list[float], list[float]]:
     row = {
         "collided": float(s["collided"]),
         "first_collision_t": math.nan if s["first_collision_t"] is None else s["first_collision_t"],
-        "min_clearance_m": min(s["min_clearance_m"].values()),
-        "min_clearance_tractor_m": s["min_clearance_m"]["tractor"],
-        "min_clearance_trailer_m": s["min_clearance_m"]["trailer"],
+        "min_clearance_m": lowest(clearance.values()),
+        "min_clearance_tractor_m": clearance["tractor"],
+        "min_clearance_trailer_m": clearance["trailer"],
         "min_barrier": lowest(obstacle.values()),
         "min_barrier_tractor": lowest(v for k, v in obstacle.items() if k.startswith("tractor")),
         "min_barrier_trailer": lowest(v for k, v in obstacle.items() if k.startswith("trailer")),

@@ -76,10 +76,12 @@ def summarize(run: Run) -> dict:
     collided_mask = np.any(run.clearance < 0.0, axis=1) if run.clearance.size else np.zeros(0, bool)
     collided = bool(collided_mask.any())
     first = float(run.t[np.flatnonzero(collided_mask)[0]]) if collided else None
+    # None when the body had nothing to clear (no obstacles): JSON has no infinity.
     min_clearance = {}
     for i, body in enumerate(BODIES):
         col = run.clearance[:, i] if run.clearance.size else np.array([math.inf])
-        min_clearance[body] = float(np.min(col))
+        lowest = float(np.min(col))
+        min_clearance[body] = lowest if math.isfinite(lowest) else None
     min_barrier = {name: float(np.nanmin(run.barrier[:, j])) for j, name in enumerate(run.barrier_names)
                    if np.isfinite(run.barrier[:, j]).any()}
     window = tracking_window(run)
@@ -105,6 +107,10 @@ def summary(scenario: str, runs: list[Run]) -> dict:
     return {"scenario": scenario, "runs": [summarize(r) for r in runs]}
 
 
+def _metres(value: float | None) -> str:
+    return "– (no obstacles)" if value is None else f"{value:.3f}"
+
+
 def table(summary_doc: dict) -> str:
     """A Markdown table of a summary, for the terminal and report.md."""
     head = ("| run | collided | min clearance tractor / trailer [m] | min barrier | tracking RMSE tractor / "
@@ -119,7 +125,7 @@ def table(summary_doc: dict) -> str:
         collided = f"yes (t = {r['first_collision_t']:.2f} s)" if r["collided"] else "no"
         lines.append(
             f"| {r['model'].upper()} {r['scheme']} | {collided} | "
-            f"{r['min_clearance_m']['tractor']:.3f} / {r['min_clearance_m']['trailer']:.3f} | "
+            f"{_metres(r['min_clearance_m']['tractor'])} / {_metres(r['min_clearance_m']['trailer'])} | "
             f"{worst[1]:.3f} ({worst[0]}) | {trk['tractor']:.3f} / {trk['trailer']:.3f} "
             f"([{trk['window_s'][0]:.1f}, {trk['window_s'][1]:.1f}]) | "
             f"{r['input_bound_violations']} / {r['state_bound_violations']} | {r['relaxed_steps']} | "

@@ -175,20 +175,28 @@ def figure_barriers(run: Run, path: Path) -> Path:
 
 
 def figure_clearances(runs: list[Run], path: Path) -> Path:
+    """Each body's exact clearance over time. A run without obstacles has none (its clearances are
+    +inf): the panel says so instead of drawing nothing on limits it cannot compute."""
     fig, axes = plt.subplots(2, 1, figsize=(8, 5), sharex=True)
     for i, body in enumerate(BODIES):
         ax = axes[i]
+        finite = [r.clearance[:, i][np.isfinite(r.clearance[:, i])] for r in runs if r.clearance.size]
+        finite = [c for c in finite if c.size]
         for run in runs:
-            if run.clearance.size:
+            if run.clearance.size and np.isfinite(run.clearance[:, i]).any():
                 ax.plot(run.t, run.clearance[:, i], lw=1.2, label=run.label)
         ax.axhline(0.0, color="k", lw=1)
         ax.set_ylabel(f"{body} clearance [m]")
         ax.grid(True, alpha=0.3)
-        top = max((float(np.percentile(r.clearance[:, i], 60)) for r in runs if r.clearance.size), default=10.0)
-        ax.set_ylim(bottom=min(-0.5, min((float(r.clearance[:, i].min()) for r in runs if r.clearance.size),
-                                         default=0.0) - 0.2), top=max(top, 2.0))
+        if not finite:
+            ax.text(0.5, 0.5, "no obstacles: nothing to clear", transform=ax.transAxes, ha="center", va="center")
+            ax.set_ylim(-0.5, 2.0)
+            continue
+        top = max(float(np.percentile(c, 60)) for c in finite)
+        ax.set_ylim(bottom=min(-0.5, min(float(c.min()) for c in finite) - 0.2), top=max(top, 2.0))
     axes[0].set_title("exact clearance between body rectangles and obstacle discs (< 0: collision)")
-    axes[0].legend(loc="upper right", fontsize=7)
+    if axes[0].get_legend_handles_labels()[0]:
+        axes[0].legend(loc="upper right", fontsize=7)
     axes[1].set_xlabel("t [s]")
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)

@@ -103,3 +103,26 @@ def test_unknown_scenario_is_a_clear_error(capsys):
     assert cli.main(["run", "no-such-scenario", "--no-animation", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "no-such-scenario" in err and "turn90" in err  # names the shipped ones
+
+
+def _strict_json(text):
+    def refuse(constant):
+        raise ValueError(f"{constant} is not JSON")
+    return json.loads(text, parse_constant=refuse)
+
+
+def test_an_obstacle_free_run_writes_everything(tmp_path):
+    """The first thing a user tunes is tracking without obstacles: the run, its figures and its summary
+    must not depend on having something to clear (its clearances are +inf)."""
+    from mcbf import scenario
+    text = scenario.path_of("turn90").read_text()
+    free = tmp_path / "free.toml"
+    free.write_text(text[: text.index("[[obstacles]]")])
+    out = tmp_path / "out"
+    assert cli.main(["run", str(free), "--out", str(out), "--quiet"]) == 0
+    for name in ("summary.json", "report.md", "clearances.png", "map_msttr_multicbf.png", "barriers_msttr_multicbf.png",
+                 "footprint_msttr_multicbf.png", "inputs_msttr_multicbf.png", "anim_msttr_multicbf.gif"):
+        assert (out / name).is_file(), name
+    run = _strict_json((out / "summary.json").read_text())["runs"][0]
+    assert run["min_clearance_m"] == {"tractor": None, "trailer": None} and not run["collided"]
+    assert "no obstacles" in (out / "report.md").read_text()
