@@ -53,11 +53,11 @@ def source_root() -> Path | None:
 
 def find_or_build(exe: str | None = None, build: bool = True, log=sys.stderr, target: str = "bench_step",
                   env: str = "MCBF_BENCH_STEP") -> Path:
-    """The `target` executable of tools/bench (bench_step, soak...): `exe`, $`env`, or built
-    (incrementally) in <root>/build/bench.
-
-    Its own build tree, configured with only the benchmarks on, so that neither build/cpp (CI,
-    configured with MCBF_BUILD_BENCHMARKS=OFF) nor anybody's dev tree is touched."""
+    """The `target` executable of tools/bench (bench_step, soak): `exe`, else $`env`, else built
+    (incrementally) and found in a build tree of the source tree: build/cpp when tools/build made it,
+    else build/bench, a tree of its own configured with only the benchmarks on (nobody's dev tree is
+    touched). With build=False nothing is built; $MCBF_BUILD_DIR, build/cpp and build/bench are
+    searched in that order. FileNotFoundError says where it looked."""
     exe = exe or os.environ.get(env)
     if exe:
         path = Path(exe)
@@ -65,25 +65,34 @@ def find_or_build(exe: str | None = None, build: bool = True, log=sys.stderr, ta
             raise FileNotFoundError(f"{target} executable {exe!r} does not exist")
         return path
     root = source_root()
-    if root is None:
-        raise FileNotFoundError("mcbf bench needs the mcbf source tree (run it from there) or --exe / $MCBF_BENCH_STEP")
-    tree = root / "build" / "bench"
-    path = tree / target
+    trees = [Path(os.environ["MCBF_BUILD_DIR"])] if os.environ.get("MCBF_BUILD_DIR") else []
+    if root is not None:
+        trees += [root / "build" / "cpp", root / "build" / "bench"]
     if build:
-        here = str(Path(sys.executable).parent)  # a venv's cmake/ninja (pip packages) when PATH lacks it
-        cmake = shutil.which("cmake") or shutil.which("cmake", path=here)
-        if cmake is None:
-            raise FileNotFoundError(f"cmake not found: cannot build {target} (pass --exe)")
+        if root is None:
+            raise FileNotFoundError(f"building {target} needs the mcbf source tree (run from there), or pass "
+                                    f"--exe / ${env}")
+        _build(root, target, log)
+    for tree in trees:
+        if (tree / target).is_file():
+            return tree / target
+    raise FileNotFoundError(f"{target} not found (looked in {', '.join(str(t) for t in trees) or 'no build tree'})")
+
+
+def _build(root: Path, target: str, log) -> None:
+    here = str(Path(sys.executable).parent)  # a venv's cmake/ninja (pip packages) when PATH lacks it
+    cmake = shutil.which("cmake") or shutil.which("cmake", path=here)
+    if cmake is None:
+        raise FileNotFoundError(f"cmake not found: cannot build {target} (pass --exe)")
+    tree = root / "build" / "cpp"
+    if not (tree / "CMakeCache.txt").is_file() or "MCBF_BUILD_BENCHMARKS:BOOL=ON" not in (tree / "CMakeCache.txt").read_text():
+        tree = root / "build" / "bench"
         ninja = shutil.which("ninja") or shutil.which("ninja", path=here)
         gen = ["-G", "Ninja", f"-DCMAKE_MAKE_PROGRAM={ninja}"] if ninja and not (tree / "Makefile").exists() else []
-        print(f"mcbf bench: building {path} (cmake, Release, benchmarks only)", file=log)
-        subprocess.run([cmake, "-S", str(root), "-B", str(tree), *gen, *_BUILD_FLAGS],
-                       check=True, stdout=subprocess.DEVNULL)
-        subprocess.run([cmake, "--build", str(tree), "--target", target, "-j", os.environ.get("MCBF_JOBS", "2")],
-                       check=True, stdout=subprocess.DEVNULL)
-    if not path.is_file():
-        raise FileNotFoundError(f"{path} was not built (is Google Benchmark installed? CMake skips tools/bench without it)")
-    return path
+        subprocess.run([cmake, "-S", str(root), "-B", str(tree), *gen, *_BUILD_FLAGS], check=True, stdout=subprocess.DEVNULL)
+    print(f"mcbf bench: building {tree / target} (cmake --build, incremental)", file=log)
+    subprocess.run([cmake, "--build", str(tree), "--target", target, "-j", os.environ.get("MCBF_JOBS", "2")],
+                   check=True, stdout=subprocess.DEVNULL)
 
 
 def scenario_dir() -> Path:
@@ -636,7 +645,7 @@ def register_cli(sub) -> None:
     p.add_argument("--json", metavar="FILE", help="write the results as JSON")
     p.add_argument("--md", metavar="FILE", help="write the table as Markdown")
     p.add_argument("--exe", metavar="PATH", help="bench_step executable (default: $MCBF_BENCH_STEP or build it)")
-    p.add_argument("--no-build", action="store_true", help="do not (re)build bench_step, use build/bench/bench_step")
+    p.add_argument("--no-build", action="store_true", help="do not (re)build bench_step: use the one in build/cpp or build/bench")
     p.add_argument("--steps", type=int, help="timed control steps per load and repeat (default 100,000)")
     p.add_argument("--cvxpy-steps", type=int, help="steps of the CVXPY pipeline (default 300, 50 with --quick)")
     p.add_argument("--qp-instances", type=int, help="recorded steps whose QPs are compared (default: every step)")

@@ -34,7 +34,7 @@ STATUSES = ("ok", "mpc_fallback", "relaxed", "invalid_obstacle", "too_many_obsta
 
 
 def find_or_build(exe: str | None = None, build: bool = True, log=sys.stderr) -> Path:
-    """The soak executable: `exe`, $MCBF_SOAK, or built (incrementally) in <root>/build/bench."""
+    """The soak executable: `exe`, $MCBF_SOAK, or built and found as bench.find_or_build does."""
     return bench.find_or_build(exe, build=build, log=log, target="soak", env="MCBF_SOAK")
 
 

@@ -4,14 +4,13 @@
    route independent of the solvers compared (CVXPY + Clarabel at tight tolerances): every
    solver's solution must agree with it, so a sign or layout mistake in how bench.py hands a QP
    to DAQP, OSQP, proxsuite or quadprog fails here.
-2. A reduced `mcbf bench` run through the CLI (a few hundred steps) when the bench_step
-   executable is available ($MCBF_BENCH_STEP, or build/bench/bench_step from an earlier
-   `mcbf bench`); it checks the JSON keys the issue asks for and that no step allocated.
+2. A reduced `mcbf bench` run through the CLI (a few hundred steps) with the bench_step executable
+   that tools/build makes (or $MCBF_BENCH_STEP); it checks the JSON keys of the report and that no
+   step allocated.
 """
 
 import json
 import os
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -74,19 +73,18 @@ def test_percentiles_and_rel_diff():
 
 
 def _executable():
-    exe = os.environ.get("MCBF_BENCH_STEP")
-    if exe and Path(exe).is_file():
-        return exe
-    root = bench.source_root()
-    if root is not None and (root / "build" / "bench" / "bench_step").is_file():
-        return str(root / "build" / "bench" / "bench_step")
-    return None
+    """The bench_step executable tools/build made (build/cpp), or $MCBF_BENCH_STEP; under tools/test (which sets
+    $MCBF_BUILD_DIR after building it) a missing one fails instead of skipping: CI must run this."""
+    try:
+        return str(bench.find_or_build(build=False, target="bench_step", env="MCBF_BENCH_STEP"))
+    except FileNotFoundError as e:
+        if os.environ.get("MCBF_BUILD_DIR"):
+            pytest.fail(f"tools/build should have built bench_step: {e}")
+        pytest.skip(f"no bench_step executable ({e}): run tools/build, or set $MCBF_BENCH_STEP")
 
 
 def test_reduced_bench_run_produces_the_json(tmp_path):
     exe = _executable()
-    if exe is None:
-        pytest.skip("no bench_step executable (set MCBF_BENCH_STEP or run `mcbf bench` once to build build/bench)")
     from mcbf import cli
     out, md = tmp_path / "bench.json", tmp_path / "bench.md"
     rc = cli.main(["bench", "--exe", exe, "--steps", "300", "--cvxpy-steps", "4", "--qp-instances", "30",

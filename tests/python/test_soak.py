@@ -5,9 +5,8 @@ or time got invalid_state, the good step after an invalid_state step is not inva
 invalid obstacles and more than 32 obstacles got their statuses (or a more severe one), the status
 histogram matches the JSON's. No timing assertion: figures are for the README.
 
-Needs the soak executable: $MCBF_SOAK, or build/bench/soak (built by a first `mcbf soak`), or a
-build/cpp configured with the benchmarks on; skipped otherwise (CI's build/cpp has
-MCBF_BUILD_BENCHMARKS=OFF, and building it here would cost minutes).
+Needs the soak executable: $MCBF_SOAK, or the one tools/build makes in build/cpp (or a first
+`mcbf soak` in build/bench); without one it skips, except under tools/test, where it fails.
 """
 
 import csv
@@ -15,7 +14,6 @@ import json
 import os
 import subprocess
 from collections import Counter
-from pathlib import Path
 
 import pytest
 
@@ -28,23 +26,19 @@ RAISED = ["--p-bad-state", "0.01", "--p-bad-time", "0.002", "--p-invalid-obstacl
 
 
 def _executable():
-    exe = os.environ.get("MCBF_SOAK")
-    if exe and Path(exe).is_file():
-        return exe
-    root = bench.source_root()
-    if root is not None:
-        for tree in ("bench", "cpp"):
-            if (root / "build" / tree / "soak").is_file():
-                return str(root / "build" / tree / "soak")
-    return None
+    """The soak executable tools/build made (build/cpp), or $MCBF_SOAK; under tools/test (which sets
+    $MCBF_BUILD_DIR after building it) a missing one fails instead of skipping: CI must run this."""
+    try:
+        return str(bench.find_or_build(build=False, target="soak", env="MCBF_SOAK"))
+    except FileNotFoundError as e:
+        if os.environ.get("MCBF_BUILD_DIR"):
+            pytest.fail(f"tools/build should have built soak: {e}")
+        pytest.skip(f"no soak executable ({e}): run tools/build, or set $MCBF_SOAK")
 
 
 @pytest.fixture(scope="module")
 def exe():
-    e = _executable()
-    if e is None:
-        pytest.skip("no soak executable (set MCBF_SOAK or run `mcbf soak` once to build build/bench/soak)")
-    return e
+    return _executable()
 
 
 def _run(exe, tmp_path, steps, seed, extra=()):
