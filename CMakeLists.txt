@@ -20,27 +20,26 @@ else()
 endif()
 option(MCBF_BUILD_TESTS "Build the GoogleTest tests" ${_mcbf_default_cpp})
 option(MCBF_BUILD_APPS "Build the LCM apps (mcbf-controller, mcbf-plant)" ${_mcbf_default_cpp})
-option(MCBF_BUILD_BENCHMARKS "Build bench_step and soak, the executables of `mcbf bench` and `mcbf soak`" ${_mcbf_default_cpp})
+option(MCBF_BUILD_BENCHMARKS "Build mcbf-bench-step and mcbf-soak, the timed loops of `mcbf bench` and `mcbf soak`" ${_mcbf_default_cpp})
 option(MCBF_BUILD_MICROBENCHMARKS "Build the Google Benchmark micro-benchmarks of tools/bench (libbenchmark-dev)" OFF)
 option(MCBF_BUILD_PYTHON "Build the pybind11 module mcbf._core" ${_mcbf_default_python})
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-# Scenario files (TOML): Debian's libtomlplusplus-dev. PUBLIC: mcbf/toml_text.hpp includes it.
+# Scenario files (TOML): Debian's libtomlplusplus-dev, private to cpp/src (no installed header needs it).
 find_package(tomlplusplus REQUIRED)
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
 
-# ---- the library: header-first, with the non-template parts in cpp/src ----
+# ---- mcbf::mcbf: header-first, with the non-template parts in cpp/src ----
 file(GLOB MCBF_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/cpp/src/*.cpp)
 add_library(mcbf STATIC ${MCBF_SOURCES})
 add_library(mcbf::mcbf ALIAS mcbf)
 target_include_directories(mcbf PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/cpp/include>
-  $<INSTALL_INTERFACE:include>)
-target_link_libraries(mcbf PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus)
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(mcbf PUBLIC Eigen3::Eigen PRIVATE tomlplusplus::tomlplusplus)
 target_compile_features(mcbf PUBLIC cxx_std_17)
 target_compile_options(mcbf PRIVATE -Wall -Wextra)
-
-include(GNUInstallDirs)
-include(CMakePackageConfigHelpers)
 # Where mcbf::find_scenario looks for shipped scenarios besides $MCBF_SCENARIO_PATH and the running
 # executable's ../share/mcbf/scenarios: this source tree (binaries of a build tree) and, for a plain
 # `cmake --install`, the prefix's share/mcbf/scenarios (a wheel's prefix is a staging folder: unused).
@@ -49,55 +48,86 @@ set_property(SOURCE ${PROJECT_SOURCE_DIR}/cpp/src/scenario_search.cpp APPEND PRO
 if(NOT DEFINED SKBUILD)
   set_property(SOURCE ${PROJECT_SOURCE_DIR}/cpp/src/scenario_search.cpp APPEND PROPERTY COMPILE_DEFINITIONS
     MCBF_INSTALL_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/mcbf/scenarios")
-  install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mcbf/scenarios
-    FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
 endif()
-install(TARGETS mcbf EXPORT mcbfTargets
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY cpp/include/mcbf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT mcbfTargets NAMESPACE mcbf:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcbf)
-configure_package_config_file(cmake/mcbfConfig.cmake.in ${PROJECT_BINARY_DIR}/mcbfConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcbf)
-write_basic_package_version_file(${PROJECT_BINARY_DIR}/mcbfConfigVersion.cmake COMPATIBILITY SameMajorVersion)
-install(FILES ${PROJECT_BINARY_DIR}/mcbfConfig.cmake ${PROJECT_BINARY_DIR}/mcbfConfigVersion.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcbf)
 
-# ---- LCM message types (generated at build time, never committed) ----
+# In-tree users of what cpp/src keeps private (the TOML reader/writer: bindings, tests, fuzzers).
+add_library(mcbf_internal INTERFACE)
+target_include_directories(mcbf_internal INTERFACE ${PROJECT_SOURCE_DIR}/cpp/src)
+target_link_libraries(mcbf_internal INTERFACE mcbf::mcbf tomlplusplus::tomlplusplus)
+# The heap-allocation counter of the tests and benchmarks (it replaces the process's allocator).
+add_library(mcbf_testing INTERFACE)
+target_include_directories(mcbf_testing INTERFACE ${PROJECT_SOURCE_DIR}/cpp/testing)
+
+# ---- mcbf::lcm: the LCM layer (mcbf/lcm/: wire checks, daemon, watchdog) and the message types
+# generated from msgs/*.lcm (never committed); needs liblcm-dev ----
 include(cmake/lcm_messages.cmake)
 
-# ---- apps ----
-if(MCBF_BUILD_APPS AND EXISTS ${PROJECT_SOURCE_DIR}/cpp/apps/CMakeLists.txt)
+# ---- install: the library, its headers, the LCM layer and messages when built, the shipped
+# scenarios. Each rule installs what was built: `cmake --build --target mcbf` then `cmake --install`
+# works (the apps' and the LCM rules are OPTIONAL or absent). ----
+if(NOT DEFINED SKBUILD)
+  install(TARGETS mcbf EXPORT mcbfTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT library)
+  install(DIRECTORY cpp/include/mcbf DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT library)
+  install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mcbf/scenarios COMPONENT library
+    FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
+  if(TARGET mcbf_lcm)
+    install(TARGETS mcbf_lcm EXPORT mcbfTargets COMPONENT library)
+    install(DIRECTORY ${MCBF_LCM_CPP_DIR}/mcbf/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mcbf COMPONENT library
+      OPTIONAL FILES_MATCHING PATTERN "*_t.hpp")
+  endif()
+  install(EXPORT mcbfTargets NAMESPACE mcbf:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcbf COMPONENT library)
+  if(TARGET mcbf_lcm)
+    set(MCBF_CONFIG_WITH_LCM ON)
+  else()
+    set(MCBF_CONFIG_WITH_LCM OFF)
+  endif()
+  configure_package_config_file(cmake/mcbfConfig.cmake.in ${PROJECT_BINARY_DIR}/mcbfConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcbf)
+  write_basic_package_version_file(${PROJECT_BINARY_DIR}/mcbfConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+  install(FILES ${PROJECT_BINARY_DIR}/mcbfConfig.cmake ${PROJECT_BINARY_DIR}/mcbfConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mcbf COMPONENT library)
+endif()
+
+# ---- apps: mcbf-controller (the LCM daemon), mcbf-plant (the LCM plant simulator) ----
+if(MCBF_BUILD_APPS)
   add_subdirectory(cpp/apps)
 endif()
 
-# ---- tests: every tests/cpp/test_*.cpp is one GoogleTest executable ----
+# ---- tests: every tests/cpp/<folder>/test_*.cpp is one GoogleTest executable ----
 if(MCBF_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  file(GLOB MCBF_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/cpp/test_*.cpp)
+  file(GLOB_RECURSE MCBF_TEST_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/tests/cpp/test_*.cpp)
   foreach(src ${MCBF_TEST_SOURCES})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)
-    target_link_libraries(${name} PRIVATE mcbf::mcbf GTest::gtest GTest::gtest_main)
+    target_link_libraries(${name} PRIVATE mcbf_internal mcbf_testing GTest::gtest GTest::gtest_main)
     # Tests check correctness, not speed: -O1 cuts their compile time (CI budget on 2 cores).
     target_compile_options(${name} PRIVATE -O1)
-    if(TARGET mcbf_lcm_messages)
-      target_link_libraries(${name} PRIVATE mcbf_lcm_messages)
+    if(src MATCHES "/tests/cpp/lcm/")
+      if(NOT TARGET mcbf_lcm)
+        message(FATAL_ERROR "${name} needs the LCM layer: install liblcm-dev (tools/install-deps)")
+      endif()
+      target_link_libraries(${name} PRIVATE mcbf::lcm)
     endif()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endforeach()
 endif()
 
-# ---- benchmarks: bench_step and soak (plain executables, timed loops with their own allocation
-# counter), and the Google Benchmark micro-benchmarks for finding hot spots ----
+# ---- benchmarks: mcbf-bench-step and mcbf-soak (the timed loops of `mcbf bench` and `mcbf soak`,
+# with their own allocation counter; installed like the apps, so that the commands work from an
+# installed package), and the Google Benchmark micro-benchmarks for finding hot spots ----
 if(MCBF_BUILD_BENCHMARKS)
-  foreach(name bench_step soak)
-    add_executable(${name} tools/bench/${name}.cpp)
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests/cpp)
-    target_link_libraries(${name} PRIVATE mcbf::mcbf)
+  foreach(source bench_step soak)
+    string(REPLACE "_" "-" name "mcbf-${source}")
+    add_executable(${name} tools/bench/${source}.cpp)
+    target_link_libraries(${name} PRIVATE mcbf::mcbf mcbf_testing)
+    if(DEFINED SKBUILD)
+      install(TARGETS ${name} DESTINATION ${SKBUILD_SCRIPTS_DIR})
+    else()
+      install(TARGETS ${name} DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT benchmarks OPTIONAL)
+    endif()
   endforeach()
 endif()
 if(MCBF_BUILD_MICROBENCHMARKS)
@@ -118,7 +148,14 @@ if(MCBF_BUILD_PYTHON)
   # NO_EXTRAS: no link-time optimisation of the whole module (minutes of linking on 2 cores for
   # nothing measurable: the control-step code is templates compiled inside each binding TU).
   pybind11_add_module(_core NO_EXTRAS ${MCBF_BINDING_SOURCES})
-  target_link_libraries(_core PRIVATE mcbf::mcbf)
+  target_link_libraries(_core PRIVATE mcbf_internal)
+  if(TARGET mcbf_lcm)
+    # The LCM wire checks for the log reader (bind_lcm_wire.cpp): the generated headers and
+    # lcm_coretypes.h only; the module does not link liblcm.
+    add_dependencies(_core mcbf_lcm_generate)
+    target_include_directories(_core PRIVATE ${MCBF_LCM_CPP_DIR} ${LCM_INCLUDE_DIRS})
+    target_compile_definitions(_core PRIVATE MCBF_WITH_LCM)
+  endif()
   target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR}/cpp/bindings)
   install(TARGETS _core DESTINATION mcbf)
   # The shipped scenarios travel inside the wheel, so `mcbf run turn90` works from anywhere.

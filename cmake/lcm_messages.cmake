@@ -1,7 +1,8 @@
 # LCM message types in msgs/*.lcm: C++ headers and Python modules generated at build time with
 # Debian's lcm-gen (by path: the PyPI lcm wheel ships another lcm-gen that may come first on PATH).
-#   target mcbf_lcm_messages   C++ headers <mcbf/state_t.hpp> ... linked with liblcm
-#   ${MCBF_LCM_PYTHON_DIR}     the generated Python package (installed as mcbf.lcmtypes)
+#   target mcbf_lcm (mcbf::lcm)  the LCM layer: mcbf/lcm/*.hpp with the generated <mcbf/state_t.hpp> ...,
+#                                linked with liblcm (pkg-config)
+#   ${MCBF_LCM_PYTHON_DIR}       the generated Python package (installed as mcbf.lcmtypes)
 find_program(MCBF_LCM_GEN NAMES lcm-gen PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT MCBF_LCM_GEN)
   find_program(MCBF_LCM_GEN NAMES lcm-gen)
@@ -41,10 +42,12 @@ if(NOT DEFINED SKBUILD OR MCBF_BUILD_APPS)
     pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)
   endif()
   if(LCM_FOUND)
-    add_library(mcbf_lcm_messages INTERFACE)
-    add_dependencies(mcbf_lcm_messages mcbf_lcm_generate)
-    target_include_directories(mcbf_lcm_messages INTERFACE ${MCBF_LCM_CPP_DIR})
-    target_link_libraries(mcbf_lcm_messages INTERFACE PkgConfig::LCM)
+    add_library(mcbf_lcm INTERFACE)
+    add_library(mcbf::lcm ALIAS mcbf_lcm)
+    set_target_properties(mcbf_lcm PROPERTIES EXPORT_NAME lcm)
+    add_dependencies(mcbf_lcm mcbf_lcm_generate)
+    target_include_directories(mcbf_lcm INTERFACE $<BUILD_INTERFACE:${MCBF_LCM_CPP_DIR}>)
+    target_link_libraries(mcbf_lcm INTERFACE mcbf::mcbf PkgConfig::LCM)
   endif()
 endif()
 if(MCBF_BUILD_PYTHON)

@@ -11,7 +11,7 @@ figures are an upper bound on what a C++ client sees.
 
   .venv/bin/python tools/bench_lcm.py [--scenario turn90] [--repeat 3] [--bin-dir DIR]
 
-The apps are found as mcbf lcm-demo finds them (mcbf.lcm_demo.find_app).
+The apps are found as mcbf lcm-demo finds them (mcbf.lcm.demo.find_app).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ def in_namespace(args) -> dict:
     import numpy as np
 
     from mcbf import scenario as S
-    from mcbf.lcm_demo import find_app
+    from mcbf.lcm.demo import find_app
     from mcbf.lcmtypes import command_t, diagnostics_t, obstacles_t, state_t
     from mcbf.simulation import simulate
 

@@ -1,8 +1,10 @@
 #pragma once
-// A small command-line reader for the two apps: `--name value` and `--flag` options, each declared
-// with its help text, so `--help` lists exactly what is parsed. Errors name the option and value.
+// The command line of the two apps: a small reader of `--name value` and `--flag` options, each
+// declared with its help text (so `--help` lists exactly what is parsed; errors name the option and
+// value), and the options both apps share: the scenario, the model, the LCM URL, quiet and version.
 
 #include <cerrno>
+#include <csignal>
 #include <cstdio>
 #include <cstdint>
 #include <cstdlib>
@@ -10,6 +12,9 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/version.hpp"
 
 namespace mcbf::apps {
 
@@ -109,5 +114,51 @@ class Args {
   std::vector<Spec> specs_;
   std::map<std::string, std::string> values_;
 };
+
+/// Declares the options both apps take: --scenario, --model and --lcm-url (call first, so that they
+/// lead the help), --quiet and --version (declare_trailing_options, last).
+inline void declare_leading_options(Args& args) {
+  args.option("scenario", "NAME|PATH", "a shipped scenario (e.g. turn90) or a scenario TOML file (required)");
+  args.option("model", "msttr|ssttr", "vehicle model (default: the scenario's)");
+  args.option("lcm-url", "URL", "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)");
+}
+inline void declare_trailing_options(Args& args) {
+  args.option("quiet", "", "no log lines on stderr", "", true);
+  args.option("version", "", "print the version and exit", "", true);
+}
+
+/// What the shared options say.
+struct CommonOptions {
+  Scenario scenario;  ///< loaded, with --model applied
+  std::string url;    ///< "" = $LCM_DEFAULT_URL, else LCM's default
+  bool quiet = false;
+};
+
+/// Parses argv and reads the shared options; false when there is nothing to run (--help or
+/// --version, printed). Throws std::invalid_argument naming the option (a ScenarioError naming the
+/// file and key) for a bad value.
+inline bool parse_common(Args& args, int argc, char** argv, const char* program, CommonOptions& out) {
+  if (!args.parse(argc, argv)) return false;
+  if (args.flag("version")) {
+    std::printf("%s %s\n", program, version());
+    return false;
+  }
+  if (!args.has("scenario")) throw std::invalid_argument("--scenario PATH is required (see --help)");
+  out.scenario = load_scenario(args.str("scenario"));
+  if (args.has("model") && !from_string(args.str("model"), out.scenario.model))
+    throw std::invalid_argument("--model = '" + args.str("model") + "': expected msttr or ssttr");
+  out.url = args.str("lcm-url");
+  out.quiet = args.flag("quiet");
+  return true;
+}
+
+/// SIGINT and SIGTERM call `handler` (which sets the flag the app's loop watches).
+inline void on_stop_signals(void (*handler)(int)) {
+  struct sigaction sa {};
+  sa.sa_handler = handler;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
 
 }  // namespace mcbf::apps

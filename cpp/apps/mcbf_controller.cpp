@@ -1,6 +1,6 @@
 // mcbf-controller: the safety layer as an LCM daemon. Subscribes to the vehicle's state and the
 // obstacles, answers each state with a command (MCBF_COMMAND) and a diagnostics message
-// (MCBF_DIAGNOSTICS); watchdog, validation and time base in controller_daemon.hpp. Exits 0 on
+// (MCBF_DIAGNOSTICS); watchdog, validation and time base in mcbf/lcm/daemon.hpp. Exits 0 on
 // SIGINT/SIGTERM, 2 on a bad command line or scenario, 1 if LCM cannot be used.
 
 #include <lcm/lcm-cpp.hpp>
@@ -12,8 +12,8 @@
 #include <string>
 
 #include "app_args.hpp"
-#include "controller_daemon.hpp"
-#include "mcbf/scenario.hpp"
+#include "mcbf/lcm/daemon.hpp"
+#include "mcbf/scenario/scenario.hpp"
 #include "mcbf/version.hpp"
 
 namespace {
@@ -62,10 +62,8 @@ int main(int argc, char** argv) {
                         "state for longer than --timeout, the fail-safe command (brake to a stop, steering held;\n"
                         "status stale_state, state_seq = -1) is sent at every control period until state returns.\n"
                         "Malformed or out-of-range messages are rejected, counted (diagnostics) and logged.");
-  args.option("scenario", "NAME|PATH", "a shipped scenario (e.g. turn90) or a scenario TOML file (required)");
-  args.option("model", "msttr|ssttr", "vehicle model (default: the scenario's)");
+  mcbf::apps::declare_leading_options(args);
   args.option("scheme", "multi-cbf|ecbf|none", "safety scheme (default: the scenario's)");
-  args.option("lcm-url", "URL", "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)");
   args.option("state-channel", "NAME", "state_t input", mcbf::lcm_io::kStateChannel);
   args.option("obstacles-channel", "NAME", "obstacles_t input", mcbf::lcm_io::kObstaclesChannel);
   args.option("command-channel", "NAME", "command_t output", mcbf::lcm_io::kCommandChannel);
@@ -76,23 +74,14 @@ int main(int argc, char** argv) {
               "none were received; 0 = never [s]",
               "1.0");
   args.option("t0-utime", "US", "time base: t = (utime - US) / 1e6 (default: the first state's utime)");
-  args.option("quiet", "", "no log lines on stderr", "", true);
-  args.option("version", "", "print the version and exit", "", true);
+  mcbf::apps::declare_trailing_options(args);
 
-  mcbf::Scenario scenario;
+  mcbf::apps::CommonOptions common;
+  mcbf::Scenario& scenario = common.scenario;
   mcbf::SafetyScheme scheme{};
   mcbf::DaemonOptions options;
-  std::string url;
   try {
-    if (!args.parse(argc, argv)) return 0;
-    if (args.flag("version")) {
-      std::printf("mcbf-controller %s\n", mcbf::version());
-      return 0;
-    }
-    if (!args.has("scenario")) throw std::invalid_argument("--scenario PATH is required (see --help)");
-    scenario = mcbf::load_scenario(args.str("scenario"));
-    if (args.has("model") && !mcbf::from_string(args.str("model"), scenario.model))
-      throw std::invalid_argument("--model = '" + args.str("model") + "': expected msttr or ssttr");
+    if (!mcbf::apps::parse_common(args, argc, argv, "mcbf-controller", common)) return 0;
     scheme = scenario.safety.scheme;
     if (args.has("scheme") && !mcbf::from_string(args.str("scheme"), scheme))
       throw std::invalid_argument("--scheme = '" + args.str("scheme") + "': expected multi-cbf, ecbf or none");
@@ -106,23 +95,18 @@ int main(int argc, char** argv) {
       options.fixed_t0 = true;
       options.t0_utime = args.integer("t0-utime");
     }
-    options.quiet = args.flag("quiet");
-    url = args.str("lcm-url");
+    options.quiet = common.quiet;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mcbf-controller: %s\n", e.what());
     return 2;
   }
 
-  lcm::LCM lcm(url);  // "" = LCM_DEFAULT_URL, else LCM's default
+  lcm::LCM lcm(common.url);  // "" = LCM_DEFAULT_URL, else LCM's default
   if (!lcm.good()) {
-    std::fprintf(stderr, "mcbf-controller: cannot open LCM (%s)\n", url.empty() ? "default URL" : url.c_str());
+    std::fprintf(stderr, "mcbf-controller: cannot open LCM (%s)\n", common.url.empty() ? "default URL" : common.url.c_str());
     return 1;
   }
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  mcbf::apps::on_stop_signals(on_signal);
   try {
     if (scenario.model == mcbf::ModelKind::kMsttr) return run<mcbf::Msttr>(lcm, scenario, scheme, options);
     return run<mcbf::Ssttr>(lcm, scenario, scheme, options);

@@ -32,11 +32,11 @@
 #include <vector>
 
 #include "app_args.hpp"
-#include "lcm_io.hpp"
-#include "mcbf/integrate.hpp"
-#include "mcbf/reference.hpp"
-#include "mcbf/scenario.hpp"
-#include "mcbf/scenario_config.hpp"
+#include "mcbf/lcm/wire.hpp"
+#include "mcbf/scenario/config.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/sim/plant.hpp"
+#include "mcbf/tracking/reference.hpp"
 #include "mcbf/trajectory_t.hpp"
 #include "mcbf/version.hpp"
 
@@ -64,31 +64,28 @@ struct PlantOptions {
   bool quiet = false;
 };
 
+/// The scenario's vehicle (mcbf::Plant on mcbf::PlantClock, as the in-process simulator runs it),
+/// talking over LCM.
 template <class Model>
-class Plant {
+class LcmPlant {
  public:
   using State = typename Model::State;
   using Input = typename Model::Input;
 
-  Plant(lcm::LCM& lcm, const mcbf::Scenario& s, PlantOptions o)
+  LcmPlant(lcm::LCM& lcm, const mcbf::Scenario& s, PlantOptions o)
       : lcm_(lcm), s_(s), o_(std::move(o)), model_(mcbf::ScenarioModel<Model>::make(s)),
-        reference_(model_, mcbf::reference_config(s), s.source + ": reference") {
-    dt_ = s.simulation.substep;
-    period_ = s.safety.period > 0.0 ? s.safety.period : s.mpc.ts;  // the controller's period()
-    per_control_ = static_cast<int>(std::lround(period_ / dt_));
-    if (per_control_ < 1 || std::abs(per_control_ * dt_ - period_) > 1e-9 * period_)
-      throw std::invalid_argument(s.source + ": simulation.substep = " + std::to_string(dt_) +
-                                  ": must divide the control period " + std::to_string(period_) + " s");
-    steps_ = static_cast<int>(std::floor(s.simulation.duration / dt_ + 1e-9)) + 1;
-    sub_ = lcm_.subscribe(o_.command_channel, &Plant::on_command, this);
+        reference_(model_, mcbf::reference_config(s), s.source + ": reference"),
+        clock_(s, s.safety.period > 0.0 ? s.safety.period : s.mpc.ts),  // the controller's period()
+        plant_(model_, mcbf::initial_state(s, model_, reference_), s.simulation.substep) {
+    steps_ = clock_.num_samples();
+    sub_ = lcm_.subscribe(o_.command_channel, &LcmPlant::on_command, this);
   }
-  ~Plant() { lcm_.unsubscribe(sub_); }
+  ~LcmPlant() { lcm_.unsubscribe(sub_); }
 
   /// Runs the scenario to its end. Returns the exit status.
   int run() {
     const int no = static_cast<int>(s_.obstacles.size());
     std::vector<mcbf::Obstacle> now(s_.obstacles);
-    State x = mcbf::initial_state(s_, model_, reference_);
     if (o_.start_delay > 0) std::this_thread::sleep_for(std::chrono::duration<double>(o_.start_delay));
     if (o_.lockstep && o_.wait_for_controller > 0.0) {
       const int r = await_controller();
@@ -98,8 +95,8 @@ class Plant {
     const int64_t start_utime = wall_utime();
     int64_t seq = 0;
     for (int k = 0; k < steps_ && !g_stop; ++k) {
-      const int64_t sim_utime = std::llround(k * dt_ * 1e6);
-      const double t = static_cast<double>(sim_utime) / 1e6;  // mcbf::simulate's clock, bit for bit
+      const int64_t sim_utime = clock_.utime(k);
+      const double t = clock_.time(k);  // mcbf::simulate's clock, bit for bit
       if (!o_.lockstep) {
         const Clock::time_point due = start + std::chrono::duration_cast<Clock::duration>(
                                                   std::chrono::duration<double>(t / o_.speed));
@@ -114,7 +111,7 @@ class Plant {
       // controller's time base still runs with the simulation (at --speed 1 it is the wall clock).
       const int64_t utime = (o_.lockstep ? 0 : start_utime) + sim_utime;
       for (int j = 0; j < no; ++j) now[j] = s_.obstacles[j].advanced(t);
-      if (k % per_control_ == 0) {
+      if (clock_.is_control_instant(k)) {
         flush_trajectory();
         if (o_.lockstep && o_.pace > 0.0 && k > 0) {
           const Clock::time_point due = last_period_ + std::chrono::duration_cast<Clock::duration>(
@@ -124,7 +121,7 @@ class Plant {
         last_period_ = Clock::now();
         mcbf::lcm_io::write_obstacles(utime, now.data(), no, obstacles_msg_);
         lcm_.publish(o_.obstacles_channel, &obstacles_msg_);
-        mcbf::lcm_io::write_state<Model>(utime, seq, x, state_msg_);
+        mcbf::lcm_io::write_state<Model>(utime, seq, plant_.state(), state_msg_);
         lcm_.publish(o_.state_channel, &state_msg_);
         if (o_.lockstep) {
           const int r = await_answer(seq, utime);
@@ -132,11 +129,8 @@ class Plant {
         }
         ++seq;
       }
-      add_sample(utime, k, x);
-      if (k + 1 < steps_) {
-        State next;
-        if (mcbf::rk4_step(model_, x, u_, dt_, next) == mcbf::IntegrateStatus::kOk) x = next;
-      }
+      add_sample(utime, k, plant_.state());
+      if (k + 1 < steps_) plant_.advance();
     }
     flush_trajectory();
     if (g_stop) {
@@ -226,7 +220,7 @@ class Plant {
       if (o_.lockstep) answered_ = true;  // answered, but unusable: the previous input stays applied
       return;
     }
-    u_ = u;
+    plant_.apply(u);
     ++applied_;
     answered_ = true;
   }
@@ -242,10 +236,10 @@ class Plant {
   PlantOptions o_;
   Model model_;
   mcbf::Reference<Model> reference_;
+  mcbf::PlantClock clock_;
+  mcbf::Plant<Model> plant_;  // before the first command: zero input (the simulator's too)
   lcm::Subscription* sub_ = nullptr;
-  double dt_ = 0.01, period_ = 0.2;
-  int per_control_ = 1, steps_ = 1;
-  Input u_ = Input::Zero();  // before the first command: zero input (the simulator's too)
+  int steps_ = 1;
   mcbf::state_t state_msg_{};
   mcbf::trajectory_t trajectory_{};
   Clock::time_point last_period_{};
@@ -265,9 +259,7 @@ int main(int argc, char** argv) {
                         "The vehicle of a scenario, simulated exactly as the in-process simulator does, over LCM.\n"
                         "Publishes obstacles and state every control period, every sub-step's true state on the\n"
                         "plant channel, and applies the commands it receives. Ends at simulation.duration.");
-  args.option("scenario", "NAME|PATH", "a shipped scenario (e.g. turn90) or a scenario TOML file (required)");
-  args.option("model", "msttr|ssttr", "vehicle model (default: the scenario's)");
-  args.option("lcm-url", "URL", "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)");
+  mcbf::apps::declare_leading_options(args);
   args.option("mode", "lockstep|realtime", "lockstep: wait for each answer; realtime: paced by the wall clock",
               "realtime");
   args.option("speed", "X", "realtime: simulated seconds per wall-clock second", "1");
@@ -283,22 +275,13 @@ int main(int argc, char** argv) {
   args.option("command-channel", "NAME", "command_t input", io::kCommandChannel);
   args.option("trajectory-channel", "NAME", "trajectory_t output: every sub-step's true state ('' = none)",
               io::kTrajectoryChannel);
-  args.option("quiet", "", "no log lines on stderr", "", true);
-  args.option("version", "", "print the version and exit", "", true);
+  mcbf::apps::declare_trailing_options(args);
 
-  mcbf::Scenario scenario;
+  mcbf::apps::CommonOptions common;
+  const mcbf::Scenario& scenario = common.scenario;
   PlantOptions o;
-  std::string url;
   try {
-    if (!args.parse(argc, argv)) return 0;
-    if (args.flag("version")) {
-      std::printf("mcbf-plant %s\n", mcbf::version());
-      return 0;
-    }
-    if (!args.has("scenario")) throw std::invalid_argument("--scenario PATH is required (see --help)");
-    scenario = mcbf::load_scenario(args.str("scenario"));
-    if (args.has("model") && !mcbf::from_string(args.str("model"), scenario.model))
-      throw std::invalid_argument("--model = '" + args.str("model") + "': expected msttr or ssttr");
+    if (!mcbf::apps::parse_common(args, argc, argv, "mcbf-plant", common)) return 0;
     const std::string mode = args.str("mode");
     if (mode != "lockstep" && mode != "realtime")
       throw std::invalid_argument("--mode = '" + mode + "': expected lockstep or realtime");
@@ -318,28 +301,23 @@ int main(int argc, char** argv) {
     if (!(o.wait_for_controller >= 0 && std::isfinite(o.wait_for_controller)))
       throw std::invalid_argument("--wait-for-controller = " + args.str("wait-for-controller") +
                                   ": expected a finite number >= 0");
-    o.quiet = args.flag("quiet");
-    url = args.str("lcm-url");
+    o.quiet = common.quiet;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mcbf-plant: %s\n", e.what());
     return 2;
   }
-  lcm::LCM lcm(url);
+  lcm::LCM lcm(common.url);
   if (!lcm.good()) {
-    std::fprintf(stderr, "mcbf-plant: cannot open LCM (%s)\n", url.empty() ? "default URL" : url.c_str());
+    std::fprintf(stderr, "mcbf-plant: cannot open LCM (%s)\n", common.url.empty() ? "default URL" : common.url.c_str());
     return 1;
   }
-  struct sigaction sa {};
-  sa.sa_handler = on_signal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  mcbf::apps::on_stop_signals(on_signal);
   try {
     if (scenario.model == mcbf::ModelKind::kMsttr) {
-      Plant<mcbf::Msttr> plant(lcm, scenario, o);
+      LcmPlant<mcbf::Msttr> plant(lcm, scenario, o);
       return plant.run();
     }
-    Plant<mcbf::Ssttr> plant(lcm, scenario, o);
+    LcmPlant<mcbf::Ssttr> plant(lcm, scenario, o);
     return plant.run();
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "mcbf-plant: %s\n", e.what());

@@ -11,11 +11,11 @@
 #include <vector>
 
 #include "convert.hpp"
-#include "mcbf/barrier.hpp"
-#include "mcbf/gains.hpp"
-#include "mcbf/msttr.hpp"
-#include "mcbf/safety_filter_config.hpp"
-#include "mcbf/ssttr.hpp"
+#include "mcbf/cbf/barrier.hpp"
+#include "mcbf/cbf/gains.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/cbf/config.hpp"
+#include "mcbf/model/ssttr.hpp"
 #include "registry.hpp"
 
 namespace py = pybind11;

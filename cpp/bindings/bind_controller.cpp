@@ -81,6 +81,8 @@ void bind_controller(py::module_& m, const char* name) {
            [](C& c) { return command_dict(c, c.fail_safe_command(ControllerStatus::kStaleState)); },
            "The fail-safe command a watchdog sends when the state stream is stale (brake to a stop, steering held).")
       .def("reset", &C::reset, "Forget warm starts, the held nominal input and the last applied input.")
+      .def("initial_state", [](const C& c) { return Eigen::VectorXd(c.initial_state()); },
+           "The scenario's initial state (the reference at t = 0 moved by its [initial] offsets).")
       .def("reference_state", [](const C& c, double t) { return Eigen::VectorXd(c.reference().state(t)); }, py::arg("t"))
       .def("reference_input", [](const C& c, double t) { return Eigen::VectorXd(c.reference().input(t)); }, py::arg("t"))
       .def_property_readonly("period", &C::period, "the period step() should be called at [s]")

@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "convert.hpp"
-#include "mcbf/geometry.hpp"
-#include "mcbf/msttr.hpp"
-#include "mcbf/obstacle.hpp"
-#include "mcbf/ssttr.hpp"
+#include "mcbf/model/geometry.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/model/obstacle.hpp"
+#include "mcbf/model/ssttr.hpp"
 #include "registry.hpp"
 
 namespace py = pybind11;

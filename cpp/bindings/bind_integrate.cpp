@@ -8,9 +8,9 @@
 #include <string>
 
 #include "convert.hpp"
-#include "mcbf/integrate.hpp"
-#include "mcbf/msttr.hpp"
-#include "mcbf/ssttr.hpp"
+#include "mcbf/model/integrate.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/model/ssttr.hpp"
 #include "registry.hpp"
 
 namespace py = pybind11;

@@ -6,9 +6,9 @@
 #include <string>
 
 #include "convert.hpp"
-#include "mcbf/linearize.hpp"
-#include "mcbf/msttr.hpp"
-#include "mcbf/ssttr.hpp"
+#include "mcbf/model/linearize.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/model/ssttr.hpp"
 #include "registry.hpp"
 
 namespace py = pybind11;

@@ -9,9 +9,9 @@
 #include <string>
 
 #include "convert.hpp"
-#include "mcbf/body.hpp"
-#include "mcbf/msttr.hpp"
-#include "mcbf/ssttr.hpp"
+#include "mcbf/model/body.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/model/ssttr.hpp"
 #include "registry.hpp"
 
 namespace py = pybind11;

@@ -13,7 +13,7 @@
 #include <string>
 
 #include "convert.hpp"
-#include "mcbf/mpc.hpp"
+#include "mcbf/tracking/mpc.hpp"
 #include "registry.hpp"
 
 namespace py = pybind11;

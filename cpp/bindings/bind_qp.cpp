@@ -18,7 +18,7 @@
 #include <tuple>
 #include <vector>
 
-#include "mcbf/qp.hpp"
+#include "mcbf/qp/solver.hpp"
 #include "registry.hpp"
 
 namespace py = pybind11;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "convert.hpp"
-#include "mcbf/reference.hpp"
+#include "mcbf/tracking/reference.hpp"
 #include "registry.hpp"
 
 namespace py = pybind11;

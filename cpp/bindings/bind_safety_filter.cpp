@@ -13,9 +13,9 @@
 #include <vector>
 
 #include "convert.hpp"
-#include "mcbf/msttr.hpp"
-#include "mcbf/safety_filter.hpp"
-#include "mcbf/ssttr.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/cbf/safety_filter.hpp"
+#include "mcbf/model/ssttr.hpp"
 #include "registry.hpp"
 
 namespace py = pybind11;
@@ -26,7 +26,7 @@ using mcbf::Obstacle;
 using mcbf::SafetyFilterConfig;
 using mcbf::SafetyStatus;
 
-constexpr int kCapacity = 32;
+constexpr int kCapacity = mcbf::kObstacleCapacity;
 
 std::string num(double v) { return py::repr(py::float_(v)).cast<std::string>(); }
 

@@ -7,9 +7,9 @@
 #include <functional>
 #include <sstream>
 
-#include "mcbf/scenario.hpp"
-#include "mcbf/scenario_search.hpp"
-#include "mcbf/toml_text.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/scenario/search.hpp"
+#include "toml_text.hpp"
 #include "registry.hpp"
 
 namespace py = pybind11;

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "mcbf/obstacle.hpp"
+#include "mcbf/model/obstacle.hpp"
 
 namespace mcbf::bindings {
 

@@ -4,8 +4,8 @@
 #include <cmath>
 #include <sstream>
 
-#include "mcbf/path.hpp"
-#include "mcbf/speed_profile.hpp"
+#include "mcbf/tracking/path.hpp"
+#include "mcbf/tracking/speed_profile.hpp"
 
 namespace mcbf {
 

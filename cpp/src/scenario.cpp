@@ -3,7 +3,7 @@
 // that involve two keys (a speed against v_max, a period against ts) come after all keys are read, so
 // the order of tables in a file does not matter.
 
-#include "mcbf/scenario.hpp"
+#include "mcbf/scenario/scenario.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,8 +11,9 @@
 #include <limits>
 #include <utility>
 
-#include "mcbf/scenario_search.hpp"
-#include "mcbf/toml_text.hpp"
+#include "did_you_mean.hpp"
+#include "mcbf/scenario/search.hpp"
+#include "toml_text.hpp"
 
 namespace mcbf {
 
@@ -77,32 +78,7 @@ std::string child(const std::string& path, std::string_view key) {
 }
 std::string item(const std::string& path, size_t i) { return path + "[" + std::to_string(i) + "]"; }
 
-size_t edit_distance(std::string_view a, std::string_view b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diagonal = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
-    }
-  }
-  return row[b.size()];
-}
-
-/// The known name closest to `key`, when it is close enough to be a plausible typo; else "".
-std::string closest(std::string_view key, const std::vector<std::string_view>& known) {
-  std::string_view best;
-  size_t best_d = std::numeric_limits<size_t>::max();
-  for (std::string_view k : known) {
-    const size_t d = edit_distance(key, k);
-    if (d < best_d) best_d = d, best = k;
-  }
-  const size_t tolerance = std::max<size_t>(2, key.size() / 3);
-  return best_d <= tolerance ? std::string(best) : std::string();
-}
+using detail::closest;
 
 std::string join(const std::vector<std::string_view>& names, const char* quote = "") {
   std::string out;

@@ -1,11 +1,12 @@
-#include "mcbf/scenario_search.hpp"
+#include "mcbf/scenario/search.hpp"
 
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <system_error>
 
-#include "mcbf/scenario.hpp"
+#include "did_you_mean.hpp"
+#include "mcbf/scenario/scenario.hpp"
 
 namespace fs = std::filesystem;
 
@@ -20,32 +21,6 @@ bool is_dir(const fs::path& p) {
 bool is_file(const fs::path& p) {
   std::error_code ec;
   return fs::is_regular_file(p, ec);
-}
-
-// Levenshtein distance, for "did you mean": names are a few characters long.
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diagonal = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = up;
-    }
-  }
-  return row[b.size()];
-}
-
-std::string closest(const std::string& name, const std::vector<std::string>& names) {
-  std::string best;
-  size_t best_distance = std::max<size_t>(2, name.size() / 3) + 1;  // at most a third of it wrong
-  for (const auto& n : names) {
-    const size_t d = edit_distance(name, n);
-    if (d < best_distance) best = n, best_distance = d;
-  }
-  return best;
 }
 
 }  // namespace
@@ -105,7 +80,7 @@ std::string find_scenario(const std::string& name_or_path, const std::vector<std
   const auto names = shipped_scenarios(extra);
   std::string list;
   for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-  const std::string guess = closest(name_or_path, names);
+  const std::string guess = detail::closest(name_or_path, names);
   throw ScenarioError(name_or_path + ": no such scenario" + (guess.empty() ? "" : " (did you mean '" + guess + "'?)") +
                       ": not a file, and not a shipped scenario (shipped: " + (list.empty() ? "none" : list) + ")");
 }

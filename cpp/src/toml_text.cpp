@@ -1,4 +1,4 @@
-#include "mcbf/toml_text.hpp"
+#include "toml_text.hpp"
 
 #include <algorithm>
 #include <cerrno>

@@ -14,10 +14,12 @@ import sys
 import time
 from pathlib import Path
 
-SCHEMES = ("multi-cbf", "ecbf", "none")
-MODELS = ("msttr", "ssttr")
+from mcbf import names
+
+SCHEMES = tuple(names.SCHEMES)
+MODELS = tuple(names.MODELS)
 #: `mcbf compare`: the paper's comparison (Fig. 2-5) plus the SSTTR protected at both bodies.
-COMPARE_RUNS = (("msttr", "multi-cbf"), ("ssttr", "ecbf"), ("ssttr", "multi-cbf"))
+COMPARE_RUNS = names.COMPARE_RUNS
 
 
 class CliError(Exception):
@@ -25,7 +27,8 @@ class CliError(Exception):
 
 
 def _simulate_all(scenario_name: str, pairs, out: Path, animate: bool = True, quiet: bool = False) -> dict:
-    from mcbf import animation, metrics, plots, report
+    from mcbf.viz import animation, plots
+    from mcbf import metrics, report
     from mcbf.progress import progress
     from mcbf.simulation import simulate
 
@@ -86,7 +89,8 @@ def cmd_compare(args) -> int:
 
 
 def cmd_plot(args) -> int:
-    from mcbf import metrics, plots, report
+    from mcbf import metrics, report
+    from mcbf.viz import plots
     from mcbf.run import load_runs
 
     directory = Path(args.dir)
@@ -163,17 +167,38 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Commands defined in their own modules, and the names they register (for the message when the
+#: module cannot be imported: its commands must say why, not vanish from `mcbf --help`).
+COMMAND_MODULES = {"mcbf.bench": ("bench",), "mcbf.bench.soak": ("soak",), "mcbf.lcm.cli": ("log", "monitor", "lcm-demo"),
+                   "mcbf.campaign": ("campaign",)}
+
+
 def _extra_commands():
-    """Commands defined in their own modules (bench, log, monitor, campaign...), when present."""
+    """The register_cli of each module of COMMAND_MODULES; one that fails to import registers its
+    commands as unavailable, each failing with the import error."""
+    import importlib
+
     found = []
-    for module in ("mcbf.bench", "mcbf.soak", "mcbf.lcm_tools", "mcbf.campaign"):
+    for module, commands in COMMAND_MODULES.items():
         try:
-            mod = __import__(module, fromlist=["register_cli"])
-        except ImportError:
-            continue
-        if hasattr(mod, "register_cli"):
-            found.append(mod.register_cli)
+            found.append(importlib.import_module(module).register_cli)
+        except ImportError as e:
+            found.append(_unavailable(module, commands, e))
     return found
+
+
+def _unavailable(module: str, commands: tuple[str, ...], error: ImportError):
+    reason = f"unavailable: {module} cannot be imported ({type(error).__name__}: {error})"
+
+    def fail(args):
+        raise CliError(reason)
+
+    def register(sub):
+        for name in commands:
+            p = sub.add_parser(name, help=reason, description=reason, add_help=False)
+            p.add_argument("rest", nargs=argparse.REMAINDER)
+            p.set_defaults(func=fail)
+    return register
 
 
 def main(argv: list[str] | None = None) -> int:

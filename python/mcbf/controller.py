@@ -2,22 +2,73 @@
 
 from __future__ import annotations
 
-from mcbf import _core
+from typing import Any
+
+import numpy as np
+
+from mcbf import _core, names
 from mcbf import scenario as scenario_module
 
-_MODELS = {"msttr": _core.ModelKind.MSTTR, "ssttr": _core.ModelKind.SSTTR}
-_SCHEMES = {"multi-cbf": _core.SafetyScheme.MULTI_CBF, "ecbf": _core.SafetyScheme.ECBF,
-            "none": _core.SafetyScheme.NONE}
 
+class Controller:
+    """Reference + LTV-MPC + safety filter of a scenario, for one vehicle model.
 
-def Controller(scenario, model: str | None = None, scheme: str | None = None, overrides: dict | None = None):
-    """A controller for `scenario` (a shipped name, a path, or a loaded mcbf._core.Scenario), for the model
-    ("msttr", "ssttr") and scheme ("multi-cbf", "ecbf", "none") given, else the scenario's.
+    `scenario` is a shipped name ("turn90"), a path, or a loaded Scenario; `model` ("msttr", "ssttr")
+    and `scheme` ("multi-cbf", "ecbf", "none") default to the scenario's; `overrides` are dotted keys
+    of the scenario format (see mcbf.load). Call `step(t, x, obstacles)` every `period` seconds.
+    """
 
-    Call `.step(t, x, obstacles)` every `.period` seconds; it returns the command as a dict."""
-    sc = scenario if isinstance(scenario, _core.Scenario) else scenario_module.load(scenario, overrides)
-    if model is not None and model not in _MODELS:
-        raise ValueError(f"model = {model!r}: expected one of {sorted(_MODELS)}")
-    if scheme is not None and scheme not in _SCHEMES:
-        raise ValueError(f"scheme = {scheme!r}: expected one of {sorted(_SCHEMES)}")
-    return _core.Controller(sc, None if model is None else _MODELS[model], None if scheme is None else _SCHEMES[scheme])
+    def __init__(self, scenario: str | _core.Scenario, model: str | None = None, scheme: str | None = None,
+                 overrides: dict[str, Any] | None = None):
+        sc = scenario if isinstance(scenario, _core.Scenario) else scenario_module.load(scenario, overrides)
+        self.scenario: _core.Scenario = sc
+        self.model: str = model or scenario_module.model_name(sc)
+        self.scheme: str = scheme or scenario_module.scheme_name(sc)
+        self._impl = _core.Controller(sc, names.model_kind(self.model), names.safety_scheme(self.scheme))
+
+    def step(self, t: float, x, obstacles=None, strict: bool = True) -> dict[str, Any]:
+        """One control step at time t [s], state x, obstacles (a list of Obstacle, or an (n, 3) array of
+        [x, y, radius] or (n, 5) of [x, y, radius, vx, vy]). Returns the command: u_safe (apply it),
+        u_nom, status and status_name, the MPC's and the filter's statuses, iterations and times, and
+        every barrier's value and margin. strict=True refuses non-finite input with ValueError;
+        strict=False hands it to the controller as a vehicle would (see the status)."""
+        return self._impl.step(t, x, obstacles, strict)
+
+    def fail_safe_command(self) -> dict[str, Any]:
+        """What a watchdog sends when the state stream is stale: brake to a stop, steering held."""
+        return self._impl.fail_safe_command()
+
+    def reset(self) -> None:
+        """Forgets warm starts, the held nominal input and the last applied input."""
+        self._impl.reset()
+
+    def initial_state(self) -> np.ndarray:
+        """The scenario's initial state (its reference's start with the scenario's initial offsets)."""
+        return self._impl.initial_state()
+
+    def reference_state(self, t: float) -> np.ndarray:
+        return self._impl.reference_state(t)
+
+    def reference_input(self, t: float) -> np.ndarray:
+        return self._impl.reference_input(t)
+
+    @property
+    def period(self) -> float:
+        """The period step() should be called at [s]."""
+        return self._impl.period
+
+    @property
+    def mpc_period(self) -> float:
+        return self._impl.mpc_period
+
+    @property
+    def reference_duration(self) -> float:
+        return self._impl.reference_duration
+
+    @property
+    def capacity(self) -> int:
+        """The most obstacles one step takes."""
+        return self._impl.capacity
+
+    def __repr__(self) -> str:
+        return f"Controller({self.scenario.name!r}, model={self.model!r}, scheme={self.scheme!r})"

@@ -37,3 +37,29 @@ def osqp_solved(status) -> bool:
 def proxsuite_solved(status) -> bool:
     import proxsuite
     return status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+
+
+def quadprog_form(p: dict):
+    """A QP in mcbf's form (H, g, lb ≤ x ≤ ub, l ≤ C x ≤ u; ±inf for no bound) as quadprog.solve_qp's
+    arguments (G, a, C, b, meq): min ½xᵀGx − aᵀx subject to Cᵀx ≥ b, the first meq rows equalities
+    (a two-sided constraint with l = u, or a fixed variable, is one equality row)."""
+    import numpy as np
+
+    n = len(p["g"])
+    eye = np.eye(n)
+    C = np.asarray(p["C"], dtype=float).reshape(-1, n)
+    rows, rhs, eq_rows, eq_rhs = [], [], [], []
+    for a, lo, hi in [(eye[i], p["lb"][i], p["ub"][i]) for i in range(n)] + list(zip(C, p["l"], p["u"])):
+        if lo == hi:
+            eq_rows.append(a)
+            eq_rhs.append(lo)
+            continue
+        if np.isfinite(lo):
+            rows.append(a)
+            rhs.append(lo)
+        if np.isfinite(hi):
+            rows.append(-a)
+            rhs.append(-hi)
+    A = np.array(eq_rows + rows, dtype=float).reshape(-1, n)
+    b = np.array(eq_rhs + rhs, dtype=float)
+    return np.array(p["H"], dtype=float), -np.asarray(p["g"], dtype=float), A.T.copy(), b, len(eq_rows)

@@ -6,13 +6,9 @@ import warnings
 
 import numpy as np
 
-from mcbf import _core
+from mcbf import _core, names
 from mcbf import scenario as scenario_module
 from mcbf.run import Run
-
-_MODELS = {"msttr": _core.ModelKind.MSTTR, "ssttr": _core.ModelKind.SSTTR}
-_SCHEMES = {"multi-cbf": _core.SafetyScheme.MULTI_CBF, "ecbf": _core.SafetyScheme.ECBF,
-            "none": _core.SafetyScheme.NONE}
 
 
 class SafetyWarning(UserWarning):
@@ -26,11 +22,7 @@ def simulate(scenario, scheme: str | None = None, model: str | None = None, over
     sc = scenario if isinstance(scenario, _core.Scenario) else scenario_module.load(scenario, overrides)
     model = model or scenario_module.model_name(sc)
     scheme = scheme or scenario_module.scheme_name(sc)
-    if model not in _MODELS:
-        raise ValueError(f"model = {model!r}: expected one of {sorted(_MODELS)}")
-    if scheme not in _SCHEMES:
-        raise ValueError(f"scheme = {scheme!r}: expected one of {sorted(_SCHEMES)}")
-    log = _core.simulate(sc, _MODELS[model], _SCHEMES[scheme])
+    log = _core.simulate(sc, names.model_kind(model), names.safety_scheme(scheme))
     run = run_from_log(log, sc)
     if run.meta["initial_violations"]:
         worst = ", ".join(f"{name} = {h:.3g}" for name, h in run.meta["initial_violations"][:4])

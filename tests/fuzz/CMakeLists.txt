@@ -42,7 +42,7 @@ add_custom_target(fuzz_lcm_generate DEPENDS ${_headers})
 
 add_library(mcbf_fuzz_lib STATIC ${MCBF_ROOT}/cpp/src/scenario.cpp ${MCBF_ROOT}/cpp/src/scenario_search.cpp
   ${MCBF_ROOT}/cpp/src/toml_text.cpp)
-target_include_directories(mcbf_fuzz_lib PUBLIC ${MCBF_ROOT}/cpp/include)
+target_include_directories(mcbf_fuzz_lib PUBLIC ${MCBF_ROOT}/cpp/include ${MCBF_ROOT}/cpp/src)
 target_link_libraries(mcbf_fuzz_lib PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus)
 
 foreach(name fuzz_scenario fuzz_lcm_messages)
@@ -57,5 +57,5 @@ add_executable(fuzz_scenario_controller EXCLUDE_FROM_ALL ${PROJECT_SOURCE_DIR}/f
 target_compile_definitions(fuzz_scenario_controller PRIVATE MCBF_FUZZ_CONTROLLER)
 target_link_libraries(fuzz_scenario_controller PRIVATE mcbf_fuzz_lib)
 target_link_options(fuzz_scenario_controller PRIVATE -fsanitize=fuzzer)
-target_include_directories(fuzz_lcm_messages PRIVATE ${MCBF_LCM_CPP_DIR} ${MCBF_ROOT}/cpp/apps)
+target_include_directories(fuzz_lcm_messages PRIVATE ${MCBF_LCM_CPP_DIR})
 add_dependencies(fuzz_lcm_messages fuzz_lcm_generate)

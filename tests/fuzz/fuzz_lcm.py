@@ -1,4 +1,4 @@
-"""atheris harness of LCM message decoding in Python (mcbf.lcm_log over the generated mcbf.lcmtypes).
+"""atheris harness of LCM message decoding in Python (mcbf.lcm.log over the generated mcbf.lcmtypes).
 
 The input is the payload of one LCM message, as a subscriber or a log delivers it. The contract checked:
   - lcm_log.decode_message(cls, data) returns a message or raises ValueError, for every type (and
@@ -22,7 +22,7 @@ import lcm  # noqa: E402  (not instrumented: only mcbf's code is, atheris's star
 import numpy  # noqa: F401
 
 with atheris.instrument_imports(include=["mcbf"]):
-    from mcbf import lcm_log
+    from mcbf.lcm import log as lcm_log
     from mcbf.lcmtypes import state_t
 
 _TYPES = lcm_log.lcmtypes()

@@ -1,4 +1,4 @@
-// libFuzzer harness of the LCM message decoding of the apps (cpp/apps/lcm_io.hpp): the input is the
+// libFuzzer harness of the LCM message decoding of the apps (cpp/include/mcbf/lcm/wire.hpp): the input is the
 // payload of one LCM message (fingerprint first), exactly as a subscriber receives it; it is decoded
 // as each of the five types (the fingerprint makes at most one of them accept it). The contract:
 //  - lcm_io::decode never throws, never reads outside the buffer, and allocates no more than the
@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "lcm_io.hpp"
+#include "mcbf/lcm/wire.hpp"
 #include "mcbf/trajectory_t.hpp"
 
 namespace {

@@ -23,11 +23,11 @@
 #include <string>
 #include <typeinfo>
 
-#include "mcbf/scenario.hpp"
-#include "mcbf/toml_text.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "toml_text.hpp"
 #ifdef MCBF_FUZZ_CONTROLLER
 #include "mcbf/controller.hpp"
-#include "mcbf/scenario_config.hpp"
+#include "mcbf/scenario/config.hpp"
 #endif
 
 namespace {

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from mcbf.lcm_demo import DEBIAN_LCM_LOGGER, find_app
+from mcbf.lcm.demo import DEBIAN_LCM_LOGGER, find_app
 
 URL = "udpm://239.255.76.67:7667?ttl=0"
 NETNS_SETUP = "ip link set lo up && ip route add 239.0.0.0/8 dev lo"

@@ -4,13 +4,12 @@
    route independent of the solvers compared (CVXPY + Clarabel at tight tolerances): every
    solver's solution must agree with it, so a sign or layout mistake in how bench.py hands a QP
    to DAQP, OSQP, proxsuite or quadprog fails here.
-2. A reduced `mcbf bench` run through the CLI (a few hundred steps) with the bench_step executable
-   that tools/build makes (or $MCBF_BENCH_STEP); it checks the JSON keys of the report and that no
-   step allocated.
+2. A reduced `mcbf bench` run through the CLI (a few hundred steps) with the mcbf-bench-step
+   executable installed with the package (or $MCBF_BENCH_STEP); it checks the JSON keys of the
+   report and that no step allocated.
 """
 
 import json
-import os
 
 import numpy as np
 import pytest
@@ -73,14 +72,12 @@ def test_percentiles_and_rel_diff():
 
 
 def _executable():
-    """The bench_step executable tools/build made (build/cpp), or $MCBF_BENCH_STEP; under tools/test (which sets
-    $MCBF_BUILD_DIR after building it) a missing one fails instead of skipping: CI must run this."""
+    """The mcbf-bench-step executable `pip install .` put beside the interpreter (or $MCBF_BENCH_STEP). It is part of the
+    package, so a missing one is a failure, not a reason to skip."""
     try:
-        return str(bench.find_or_build(build=False, target="bench_step", env="MCBF_BENCH_STEP"))
+        return str(bench.find_executable())
     except FileNotFoundError as e:
-        if os.environ.get("MCBF_BUILD_DIR"):
-            pytest.fail(f"tools/build should have built bench_step: {e}")
-        pytest.skip(f"no bench_step executable ({e}): run tools/build, or set $MCBF_BENCH_STEP")
+        pytest.fail(f"{e}")
 
 
 def test_reduced_bench_run_produces_the_json(tmp_path):

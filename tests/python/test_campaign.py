@@ -14,7 +14,7 @@ import pytest
 
 from mcbf import campaign, cli
 from mcbf import scenario as scenario_module
-from mcbf.campaign_sampling import draw, overrides_of, parse_vary, variation_rng
+from mcbf.campaign.sampling import draw, overrides_of, parse_vary, variation_rng
 from mcbf.simulation import simulate
 
 N = 12

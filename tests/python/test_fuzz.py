@@ -5,7 +5,7 @@
   seconds (default 60 s for all four together) on a copy of its corpus. C++ (libFuzzer under ASan and
   UBSan, built with clang in build/fuzz) skips when clang or its fuzzer runtime is missing; Python
   (atheris) skips without atheris.
-- Plain tests of what the fuzzers found: the checked LCM decoding of mcbf.lcm_log against lcm-gen's
+- Plain tests of what the fuzzers found: the checked LCM decoding of mcbf.lcm.log against lcm-gen's
   encoder, a log with malformed events, and the scenario bounds that keep the work finite.
 """
 
@@ -68,7 +68,7 @@ def test_python_fuzzers_replay_corpus_then_fuzz():
     _check(_run_tool("--no-cpp", "--seconds", str(_seconds_each())))
 
 
-# ---- the checked LCM decoding (mcbf.lcm_log.decode_message) ----
+# ---- the checked LCM decoding (mcbf.lcm.log.decode_message) ----
 
 
 def _random_messages(rng: random.Random):
@@ -107,7 +107,7 @@ def test_decode_message_layout_matches_lcm_gen_encoder():
     """The layouts in lcm_log mirror msgs/*.lcm by hand: every message lcm-gen encodes is accepted and
     decodes to the same bytes; every proper prefix, one byte more and another type's class are refused."""
     pytest.importorskip("mcbf.lcmtypes", reason="mcbf was built without lcm-gen")
-    from mcbf import lcm_log
+    from mcbf.lcm import log as lcm_log
 
     rng = random.Random(3)
     classes = list(lcm_log.lcmtypes().values())
@@ -128,7 +128,7 @@ def test_decode_message_layout_matches_lcm_gen_encoder():
 
 def test_decode_message_refuses_lying_counts_and_bad_strings():
     pytest.importorskip("mcbf.lcmtypes", reason="mcbf was built without lcm-gen")
-    from mcbf import lcm_log
+    from mcbf.lcm import log as lcm_log
     from mcbf.lcmtypes import command_t, obstacles_t
 
     o = obstacles_t()
@@ -158,7 +158,7 @@ def test_read_log_counts_malformed_events_and_the_analysis_runs(tmp_path):
     lcm = pytest.importorskip("lcm")
     pytest.importorskip("mcbf.lcmtypes", reason="mcbf was built without lcm-gen")
     from mcbf import scenario as S
-    from mcbf.lcm_log import read_log, run_from_lcm_log
+    from mcbf.lcm.log import read_log, run_from_lcm_log
     from mcbf.lcmtypes import command_t, diagnostics_t, obstacles_t, state_t, trajectory_t
 
     sc = S.load("turn90", {"simulation.substep": 0.1})

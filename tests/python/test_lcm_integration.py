@@ -27,7 +27,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from lcm_netns import apps as _apps, run_controller_script, run_in_netns  # noqa: E402
 
 from mcbf import scenario as scenario_module  # noqa: E402
-from mcbf.lcm_demo import DEBIAN_LCM_LOGGER  # noqa: E402
+from mcbf.lcm.demo import DEBIAN_LCM_LOGGER  # noqa: E402
 
 
 def test_turn90_lockstep_over_udp_matches_the_in_process_run(tmp_path):
@@ -91,7 +91,7 @@ def test_lockstep_plant_waits_for_the_controller_then_gives_up(tmp_path):
     r = run_in_netns(["sh", "-c", script], timeout=60)
     assert r.returncode == 3, r.stderr
     assert "no command on MCBF_COMMAND within 0.4 s (--wait-for-controller)" in r.stderr, r.stderr
-    from mcbf.lcm_log import read_log
+    from mcbf.lcm.log import read_log
 
     assert log.is_file(), "the logger never started"
     channels = set(read_log(log).channel_counts) if log.stat().st_size else set()

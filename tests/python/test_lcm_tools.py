@@ -38,7 +38,7 @@ def _diag(seq, utime, values, names):
 
 
 def test_monitor_over_memq():
-    from mcbf.lcm_monitor import Monitor
+    from mcbf.lcm.monitor import Monitor
 
     lc = lcm.LCM("memq://")
     mon = Monitor(lc)
@@ -61,7 +61,7 @@ def test_log_reader_holds_commands_and_counts_steps(tmp_path):
     command from its state's time, has one control step per answered state (a resent state once), and the
     sub-step grid from the trajectory channel."""
     from mcbf import scenario as S
-    from mcbf.lcm_log import read_log, run_from_lcm_log
+    from mcbf.lcm.log import read_log, run_from_lcm_log
 
     sc = S.load("turn90", {"simulation.substep": 0.1})
     path = tmp_path / "hand.lcm"
@@ -111,7 +111,7 @@ def test_log_reader_holds_commands_and_counts_steps(tmp_path):
 def test_monitor_counts_malformed_messages_and_keeps_running():
     """A truncated message (struct.error inside lcm-gen's Python decode) or bytes of another type are
     counted as undecodable; the monitor goes on with the good ones."""
-    from mcbf.lcm_monitor import Monitor
+    from mcbf.lcm.monitor import Monitor
 
     lc = lcm.LCM("memq://")
     mon = Monitor(lc)
@@ -140,7 +140,7 @@ def test_apps_are_found_beside_the_interpreter_without_path():
         pytest.skip(f"no mcbf-plant beside {sys.executable} (the package was not installed with the apps)")
     env = {k: v for k, v in os.environ.items() if k != "MCBF_BUILD_DIR"}
     env["PATH"] = "/usr/bin:/bin"
-    out = subprocess.run([sys.executable, "-c", "from mcbf.lcm_demo import find_app; print(find_app('mcbf-plant'))"],
+    out = subprocess.run([sys.executable, "-c", "from mcbf.lcm.demo import find_app; print(find_app('mcbf-plant'))"],
                          env=env, capture_output=True, text=True, cwd="/")
     assert out.returncode == 0, out.stderr
     assert Path(out.stdout.strip()).resolve() == (here / "mcbf-plant").resolve()
@@ -152,7 +152,7 @@ def test_the_controller_takes_a_shipped_scenario_name(tmp_path):
     import signal
     import subprocess
     import time
-    from mcbf.lcm_demo import find_app
+    from mcbf.lcm.demo import find_app
     try:
         exe = find_app("mcbf-controller")
     except FileNotFoundError as e:

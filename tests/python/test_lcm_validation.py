@@ -46,7 +46,7 @@ CASES = [
 ]
 
 SCRIPT = r'''
-from mcbf.lcm_log import decode_message
+from mcbf.lcm.log import decode_message
 
 cases = json.loads(sys.argv[3])
 diags = []

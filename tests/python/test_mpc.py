@@ -148,15 +148,8 @@ def stacked_mpc(name, model, x0, xr, ur, ts, u_prev, consistent=False, state_bou
 
 
 def quadprog_condensed(d):
-    """The condensed QP of mcbf (bounds and two-sided rows as Cᵀz >= b) with quadprog."""
-    n = d["H"].shape[0]
-    A = [np.eye(n), -np.eye(n)]
-    b = [d["lb"], -d["ub"]]
-    if d["C"].shape[0]:
-        finite_l, finite_u = np.isfinite(d["l"]), np.isfinite(d["u"])
-        A += [d["C"][finite_l], -d["C"][finite_u]]
-        b += [d["l"][finite_l], -d["u"][finite_u]]
-    return quadprog.solve_qp(d["H"], -d["g"], np.vstack(A).T, np.concatenate(b))[0]
+    """The condensed QP of mcbf with quadprog."""
+    return quadprog.solve_qp(*oracles.quadprog_form(d))[0]
 
 
 def closed_loop(name, steps, lateral=1.0, heading=0.2, horizon=5, consistent=False):

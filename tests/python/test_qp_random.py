@@ -181,24 +181,7 @@ FAMILIES = [
 
 
 def quadprog_solve(p):
-    n = len(p["g"])
-    rows, rhs, eq_rows, eq_rhs = [], [], [], []
-    eye = np.eye(n)
-    C = p["C"].reshape(-1, n)
-    for a, lo, hi in [(eye[i], p["lb"][i], p["ub"][i]) for i in range(n)] + list(zip(C, p["l"], p["u"])):
-        if lo == hi:
-            eq_rows.append(a)
-            eq_rhs.append(lo)
-            continue
-        if np.isfinite(lo):
-            rows.append(a)
-            rhs.append(lo)
-        if np.isfinite(hi):
-            rows.append(-a)
-            rhs.append(-hi)
-    A = np.array(eq_rows + rows, dtype=float).reshape(-1, n)
-    b = np.array(eq_rhs + rhs, dtype=float)
-    x, f = quadprog.solve_qp(p["H"], -p["g"], A.T, b, len(eq_rows))[:2]
+    x, f = quadprog.solve_qp(*oracles.quadprog_form(p))[:2]
     return x, f
 
 

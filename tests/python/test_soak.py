@@ -5,19 +5,18 @@ or time got invalid_state, the good step after an invalid_state step is not inva
 invalid obstacles and more than 32 obstacles got their statuses (or a more severe one), the status
 histogram matches the JSON's. No timing assertion: figures are for the README.
 
-Needs the soak executable: $MCBF_SOAK, or the one tools/build makes in build/cpp (or a first
-`mcbf soak` in build/bench); without one it skips, except under tools/test, where it fails.
+Runs the mcbf-soak executable installed with the package (or $MCBF_SOAK).
 """
 
 import csv
 import json
-import os
 import subprocess
 from collections import Counter
 
 import pytest
 
 from mcbf import bench
+from mcbf.bench import soak
 
 STATUS = {"ok": 0, "mpc_fallback": 1, "relaxed": 2, "invalid_obstacle": 3, "too_many_obstacles": 4,
           "filter_failure": 5, "invalid_state": 6, "stale_state": 7}
@@ -26,14 +25,12 @@ RAISED = ["--p-bad-state", "0.01", "--p-bad-time", "0.002", "--p-invalid-obstacl
 
 
 def _executable():
-    """The soak executable tools/build made (build/cpp), or $MCBF_SOAK; under tools/test (which sets
-    $MCBF_BUILD_DIR after building it) a missing one fails instead of skipping: CI must run this."""
+    """The mcbf-soak executable `pip install .` put beside the interpreter (or $MCBF_SOAK). It is part of the
+    package, so a missing one is a failure, not a reason to skip."""
     try:
-        return str(bench.find_or_build(build=False, target="soak", env="MCBF_SOAK"))
+        return str(soak.find_executable())
     except FileNotFoundError as e:
-        if os.environ.get("MCBF_BUILD_DIR"):
-            pytest.fail(f"tools/build should have built soak: {e}")
-        pytest.skip(f"no soak executable ({e}): run tools/build, or set $MCBF_SOAK")
+        pytest.fail(f"{e}")
 
 
 @pytest.fixture(scope="module")

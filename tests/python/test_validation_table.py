@@ -235,7 +235,7 @@ def app(name: str, *argv: str) -> Callable[[], str]:
     """stderr of the C++ app; it must exit with status 2 before opening LCM (memq:// in any case:
     nothing leaves the process)."""
     def run():
-        from mcbf.lcm_demo import find_app
+        from mcbf.lcm.demo import find_app
 
         try:
             exe = find_app(name)

@@ -3,11 +3,11 @@
 
 #include <benchmark/benchmark.h>
 
-#include "mcbf/geometry.hpp"
-#include "mcbf/integrate.hpp"
-#include "mcbf/linearize.hpp"
-#include "mcbf/msttr.hpp"
-#include "mcbf/ssttr.hpp"
+#include "mcbf/model/geometry.hpp"
+#include "mcbf/model/integrate.hpp"
+#include "mcbf/model/linearize.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/model/ssttr.hpp"
 
 namespace {
 

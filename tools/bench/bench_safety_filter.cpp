@@ -14,9 +14,9 @@
 #include <random>
 #include <vector>
 
-#include "mcbf/msttr.hpp"
-#include "mcbf/safety_filter.hpp"
-#include "mcbf/ssttr.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/cbf/safety_filter.hpp"
+#include "mcbf/model/ssttr.hpp"
 
 namespace {
 
@@ -58,8 +58,8 @@ Scenes<Model> make_scenes(const Model& model, int num_obstacles) {
 template <class Model>
 void BM_Filter(benchmark::State& state) {
   const Model model;
-  mcbf::SafetyFilter<Model, 32> filter(model, mcbf::default_config(model));
-  typename mcbf::SafetyFilter<Model, 32>::Result result;
+  mcbf::SafetyFilter<Model, mcbf::kObstacleCapacity> filter(model, mcbf::default_config(model));
+  typename mcbf::SafetyFilter<Model, mcbf::kObstacleCapacity>::Result result;
   const int n = static_cast<int>(state.range(0));
   const Scenes<Model> s = make_scenes(model, n);
   int k = 0, relaxed = 0, active = 0, iterations = 0;
@@ -84,8 +84,8 @@ void BM_Filter(benchmark::State& state) {
 template <class Model>
 void BM_Evaluate(benchmark::State& state) {
   const Model model;
-  mcbf::SafetyFilter<Model, 32> filter(model, mcbf::default_config(model));
-  typename mcbf::SafetyFilter<Model, 32>::Result result;
+  mcbf::SafetyFilter<Model, mcbf::kObstacleCapacity> filter(model, mcbf::default_config(model));
+  typename mcbf::SafetyFilter<Model, mcbf::kObstacleCapacity>::Result result;
   const int n = static_cast<int>(state.range(0));
   const Scenes<Model> s = make_scenes(model, n);
   int k = 0;
@@ -108,8 +108,8 @@ void BM_FlowSeries(benchmark::State& state) {
   }
 }
 
-BENCHMARK_TEMPLATE(BM_Filter, mcbf::Msttr)->Arg(1)->Arg(8)->Arg(32);
-BENCHMARK_TEMPLATE(BM_Filter, mcbf::Ssttr)->Arg(1)->Arg(8)->Arg(32);
+BENCHMARK_TEMPLATE(BM_Filter, mcbf::Msttr)->Arg(1)->Arg(8)->Arg(mcbf::kObstacleCapacity);
+BENCHMARK_TEMPLATE(BM_Filter, mcbf::Ssttr)->Arg(1)->Arg(8)->Arg(mcbf::kObstacleCapacity);
 BENCHMARK_TEMPLATE(BM_Evaluate, mcbf::Msttr)->Arg(8);
 BENCHMARK_TEMPLATE(BM_Evaluate, mcbf::Ssttr)->Arg(8);
 BENCHMARK_TEMPLATE(BM_FlowSeries, mcbf::Msttr);
@@ -118,8 +118,8 @@ BENCHMARK_TEMPLATE(BM_FlowSeries, mcbf::Ssttr);
 template <class Model>
 void latency_table(const char* name) {
   const Model model;
-  mcbf::SafetyFilter<Model, 32> filter(model, mcbf::default_config(model));
-  typename mcbf::SafetyFilter<Model, 32>::Result result;
+  mcbf::SafetyFilter<Model, mcbf::kObstacleCapacity> filter(model, mcbf::default_config(model));
+  typename mcbf::SafetyFilter<Model, mcbf::kObstacleCapacity>::Result result;
   const Scenes<Model> s = make_scenes(model, kObstacles);
   std::vector<double> total, qp;
   for (int rep = 0; rep < 40; ++rep)

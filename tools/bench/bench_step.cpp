@@ -10,7 +10,7 @@
 //    safety QP) until --steps steps have been timed, --repeats times. Three loads: turn90
 //    (2 obstacles), cluttered (8) and a synthetic 16 (cluttered's 8 plus 8 discs beside its path).
 //    Each step is timed with the steady clock around step() and heap allocations are counted
-//    over the timed loop with tests/cpp/allocation_counter.hpp (global operator new + glibc
+//    over the timed loop with cpp/testing/allocation_counter.hpp (global operator new + glibc
 //    malloc interposed). That counter replaces the process's allocator, which is why this is a
 //    separate executable and not part of the Python module.
 // 3. Records the MPC QP and the (hard) safety QP of each replayed step — the very data the
@@ -29,16 +29,16 @@
 
 #include <sys/resource.h>
 
-#include "../../tests/cpp/allocation_counter.hpp"
+#include "allocation_counter.hpp"
 #include "mcbf/controller.hpp"
-#include "mcbf/msttr.hpp"
-#include "mcbf/scenario.hpp"
-#include "mcbf/simulator.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/sim/simulator.hpp"
 
 namespace {
 
 using Model = mcbf::Msttr;
-constexpr int kCapacity = 32;
+constexpr int kCapacity = mcbf::kObstacleCapacity;
 constexpr int kHorizon = 5;
 using Ctrl = mcbf::Controller<Model, kCapacity, kHorizon>;
 using Clock = std::chrono::steady_clock;

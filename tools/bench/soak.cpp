@@ -66,19 +66,19 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
-#include "../../tests/cpp/allocation_counter.hpp"
+#include "allocation_counter.hpp"
 #include "mcbf/controller.hpp"
-#include "mcbf/geometry.hpp"
-#include "mcbf/integrate.hpp"
-#include "mcbf/msttr.hpp"
-#include "mcbf/scenario.hpp"
-#include "mcbf/scenario_config.hpp"
-#include "mcbf/ssttr.hpp"
+#include "mcbf/model/geometry.hpp"
+#include "mcbf/sim/plant.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/scenario/config.hpp"
+#include "mcbf/model/ssttr.hpp"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-constexpr int kCapacity = 32;
+constexpr int kCapacity = mcbf::kObstacleCapacity;
 constexpr int kHorizon = 5;
 constexpr int kMaxRandom = 12;         // random discs alive at once
 constexpr int kMaxFiller = 44;         // far discs of an overflow burst
@@ -278,20 +278,20 @@ struct RandomDisc {
   double t_spawn = 0.0, t_death = 0.0;
 };
 
-/// One scenario's closed loop: its controller, reference and obstacles.
+/// One scenario's closed loop: its controller, its plant on the simulator's clock, its obstacles.
 template <class Model>
 struct Track {
   mcbf::Scenario scenario;
   mcbf::Controller<Model, kCapacity, kHorizon> controller;
+  mcbf::PlantClock clock;
   typename Model::State x0;
-  int per_control = 1;
-  double dt = 0.01;
-  explicit Track(const mcbf::Scenario& s) : scenario(s), controller(s, s.safety.scheme) {
-    x0 = mcbf::initial_state(scenario, controller.model(), controller.reference());
-    dt = s.simulation.substep;
-    per_control = static_cast<int>(std::lround(controller.period() / dt));
-    if (per_control < 1 || std::abs(per_control * dt - controller.period()) > 1e-9 * controller.period())
-      throw std::invalid_argument(s.source + ": simulation.substep must divide the control period");
+  mcbf::Plant<Model> plant;
+  explicit Track(const mcbf::Scenario& s)
+      : scenario(s),
+        controller(s, s.safety.scheme),
+        clock(s, controller.period()),
+        x0(controller.initial_state()),
+        plant(controller.model(), x0, clock.substep()) {
     if (s.obstacles.size() > 8) throw std::invalid_argument(s.source + ": the soak takes at most 8 scenario obstacles");
   }
 };
@@ -388,6 +388,7 @@ Results soak(const Options& opt, std::vector<std::unique_ptr<Track<Model>>>& tra
     const std::size_t a0 = mcbf::test::detail::g_allocations.load();
     tr->controller.reset();
     R.allocations_in_reset += mcbf::test::detail::g_allocations.load() - a0;
+    tr->plant.reset(tr->x0);
     x = tr->x0;
     k_episode = 0;
     still_since = -1.0;
@@ -665,8 +666,9 @@ Results soak(const Options& opt, std::vector<std::unique_ptr<Track<Model>>>& tra
 
           // ---- the plant: RK4 at the substep with the applied input held
           bool plant_ok = true;
-          for (int s = 0; s < tr->per_control && plant_ok; ++s)
-            plant_ok = mcbf::rk4_step(model, x, cmd.u_safe, tr->dt, x) == mcbf::IntegrateStatus::kOk;
+          tr->plant.apply(cmd.u_safe);
+          for (int s = 0; s < tr->clock.samples_per_control() && plant_ok; ++s) plant_ok = tr->plant.advance();
+          x = tr->plant.state();
           ++k_episode;
           R.simulated_s += period;
           const double t_next = static_cast<double>(k_episode) * period;

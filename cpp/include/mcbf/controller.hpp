@@ -26,13 +26,13 @@
 #include <string>
 #include <vector>
 
-#include "mcbf/fail_safe.hpp"
-#include "mcbf/mpc.hpp"
-#include "mcbf/obstacle.hpp"
-#include "mcbf/reference.hpp"
-#include "mcbf/safety_filter.hpp"
-#include "mcbf/scenario.hpp"
-#include "mcbf/scenario_config.hpp"
+#include "mcbf/cbf/fail_safe.hpp"
+#include "mcbf/tracking/mpc.hpp"
+#include "mcbf/model/obstacle.hpp"
+#include "mcbf/tracking/reference.hpp"
+#include "mcbf/cbf/safety_filter.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/scenario/config.hpp"
 
 namespace mcbf {
 
@@ -88,7 +88,7 @@ struct Command {
 };
 
 /// The controller for `Model` with room for `MaxObstacles` obstacles and horizon `N`.
-template <class Model, int MaxObstacles = 32, int N = 5>
+template <class Model, int MaxObstacles = kObstacleCapacity, int N = 5>
 class Controller {
  public:
   using State = typename Model::State;
@@ -108,6 +108,7 @@ class Controller {
         mpc_(model_, mpc_settings<Model>(scenario)),
         scheme_(scheme),
         filter_(model_, filter_config(scenario, model_, scheme)),
+        initial_(scenario.initial),
         ts_(scenario.mpc.ts),
         period_(scenario.safety.period > 0.0 ? scenario.safety.period : scenario.mpc.ts) {
     if (scenario.mpc.horizon != N)
@@ -205,6 +206,8 @@ class Controller {
     return command_;
   }
 
+  /// The scenario's initial state: the reference at t = 0 moved by the scenario's [initial] offsets.
+  State initial_state() const { return mcbf::initial_state(initial_, reference_); }
   const Model& model() const { return model_; }
   const Reference<Model>& reference() const { return reference_; }
   const Mpc& mpc() const { return mpc_; }
@@ -263,6 +266,7 @@ class Controller {
   Filter filter_;
   FilterResult result_{};
   Command<Model> command_{};
+  InitialSpec initial_;
   double ts_;
   double period_;
   bool has_nominal_ = false;

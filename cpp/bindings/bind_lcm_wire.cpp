@@ -1,0 +1,45 @@
+// The LCM wire checks (mcbf/lcm/wire.hpp) for Python's log reader: the same walk of the layout the
+// C++ apps make before decoding, so that a message means the same thing to mcbf-controller and to
+// `mcbf log`. Built when the package is built with LCM (liblcm-dev; MCBF_WITH_LCM).
+
+#include <pybind11/pybind11.h>
+
+#include <string>
+
+#include "registry.hpp"
+
+#ifdef MCBF_WITH_LCM
+#include "mcbf/lcm/wire.hpp"
+
+namespace py = pybind11;
+
+namespace {
+
+template <class Msg>
+py::object problem_of(const std::string& bytes) {
+  Msg msg;
+  mcbf::lcm_io::RejectionDetail why;
+  if (mcbf::lcm_io::decode(bytes.data(), static_cast<int>(bytes.size()), msg, &why)) return py::none();
+  return py::str(why.text);
+}
+
+}  // namespace
+
+MCBF_BINDING(70, lcm_wire) {
+  m.def(
+      "lcm_wire_problem",
+      [](const std::string& type_name, py::bytes data) -> py::object {
+        const std::string bytes = data;
+        if (type_name == "state_t") return problem_of<mcbf::state_t>(bytes);
+        if (type_name == "obstacles_t") return problem_of<mcbf::obstacles_t>(bytes);
+        if (type_name == "command_t") return problem_of<mcbf::command_t>(bytes);
+        if (type_name == "diagnostics_t") return problem_of<mcbf::diagnostics_t>(bytes);
+        if (type_name == "trajectory_t") return problem_of<mcbf::trajectory_t>(bytes);
+        throw py::type_error("lcm_wire_problem: " + type_name + " is not an mcbf message type");
+      },
+      py::arg("type_name"), py::arg("data"),
+      "None when `data` is exactly one well-formed message of the type (fingerprint, every count >= 0 and\n"
+      "within the bytes, strings NUL-terminated UTF-8, nothing left over), else why not, naming the field\n"
+      "and the byte: the check mcbf-controller and mcbf-plant make (mcbf::lcm_io::decode).");
+}
+#endif

@@ -1,0 +1,581 @@
+#pragma once
+// The multi-CBF safety filter (paper Section III, QP (21)), for any input-affine model and any
+// relative degree, with hard input bounds and a slack only when the hard problem is infeasible.
+//
+// One step:
+//   1. the flow series of x(t) under ẋ = f(x) + G(x)·w is propagated once (barrier.hpp);
+//   2. each configured body point's series is formed once; each obstacle adds one barrier per
+//      point, h = |p − o|² − (ρ + r)², and each state limit two one-sided barriers;
+//   3. each barrier of relative degree r gives the row  −L_g L_f^(r−1) h · w <= L_f^r h + Σ c_j h^(j)
+//      (c from its gains, nested by default);
+//   4. QP: min ½ (w − w_nom)ᵀ W (w − w_nom) s.t. the rows and |w| <= model.affine_input_max();
+//      if infeasible, the same with one slack s >= 0 on every (unit-normalised) barrier row and
+//      cost + ½ penalty·s², the input bounds staying hard;
+//   5. u_safe = model.physical_input(w_safe), plus diagnostics.
+// Work in the affine input w = model.affine_input(u) is exact for both models (identity for the
+// MSTTR, [a, tanδ1] for the SSTTR). filter() allocates nothing, its work is bounded by the
+// capacity (linear in the number of obstacles offered when over capacity), and every failure is a
+// SafetyStatus. The constructor validates the configuration and throws std::invalid_argument
+// naming the offending key and value.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mcbf/cbf/barrier.hpp"
+#include "mcbf/model/body.hpp"
+#include "mcbf/cbf/gains.hpp"
+#include "mcbf/model/obstacle.hpp"
+#include "mcbf/qp/solver.hpp"
+#include "mcbf/cbf/config.hpp"
+#include "mcbf/cbf/result.hpp"
+
+namespace mcbf {
+
+/// Safety filter for `Model` with room for `MaxObstacles` obstacles, barriers of relative degree up
+/// to `MaxDegree` (the order of the flow series) and up to `MaxPoints` body points.
+template <class Model, int MaxObstacles, int MaxDegree = 3, int MaxPoints = 4>
+class SafetyFilter {
+ public:
+  static constexpr int kNx = Model::kNx;
+  static constexpr int kNu = Model::kNu;
+  static constexpr int kMaxObstacles = MaxObstacles;
+  static constexpr int kMaxDegree = MaxDegree;
+  static constexpr int kMaxPoints = MaxPoints;
+  static constexpr int kMaxStateLimits = kNx;  ///< specs; each gives two one-sided barriers
+  static constexpr int kMaxBarriers = MaxObstacles * MaxPoints + 2 * kMaxStateLimits;
+  static_assert(MaxObstacles >= 1 && MaxDegree >= 1 && MaxPoints >= 1, "capacities must be positive");
+
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+  using Result = SafetyResult<kNu, kMaxBarriers, MaxDegree>;
+  using Flow = FlowSeries<Model, MaxDegree>;
+  using Series = typename Flow::Series;
+  using Problem = QpProblem<kNu + 1, kMaxBarriers>;
+
+  /// Validates the configuration against the model, finds (or verifies) each barrier's relative
+  /// degree with the same AD at pseudo-random states, and prepares the QPs. Throws
+  /// std::invalid_argument naming the key ("safety_filter.points[1].gains", ...) on bad values.
+  SafetyFilter(const Model& model, const SafetyFilterConfig& config)
+      : model_(model), config_(config), hard_(config.qp), relaxed_(config.qp) {
+    configure();
+  }
+
+  const Model& model() const { return model_; }
+  const SafetyFilterConfig& config() const { return config_; }
+  int num_points() const { return num_points_; }
+  int num_state_limits() const { return num_limits_; }
+  /// Relative degree of config.points[i] / config.state_limits[i] (found by AD or verified).
+  int point_degree(int i) const { return points_[i].chain.degree; }
+  int state_limit_degree(int i) const { return limits_[i].chain.degree; }
+  /// The limit actually used for config.state_limits[i].
+  double state_limit_value(int i) const { return limits_[i].limit; }
+  /// Every gain polynomial has real negative roots (else: see gain_warnings()).
+  bool gains_theorem_backed() const { return theorem_backed_; }
+  /// One message per barrier kind whose gains are outside Theorem 2 (empty when all are fine).
+  const std::vector<std::string>& gain_warnings() const { return warnings_; }
+  /// Forgets the QP warm start (e.g. after a jump in the scene).
+  void reset() {
+    hard_.reset_warm_start();
+    relaxed_.reset_warm_start();
+  }
+
+  /// Stable name of a barrier: "tractor[0]:obstacle[3]" (the first point on the tractor against
+  /// obstacle 3 of the caller's list), "psi_max:upper". Not for the control step (allocates).
+  std::string barrier_name(const BarrierId& id) const {
+    if (id.kind == BarrierKind::kObstacle)
+      return point_name(id.spec) + ":obstacle[" + std::to_string(id.obstacle) + "]";
+    return std::string(Model::state_name(limits_[id.spec].index)) + "_max:" + (id.upper ? "upper" : "lower");
+  }
+  /// Name of config.points[i] alone, e.g. "trailer[0]".
+  std::string point_name(int i) const {
+    return std::string(body_name(points_[i].body)) + "[" + std::to_string(points_[i].body_rank) + "]";
+  }
+
+  /// Evaluates every barrier (values, derivatives, level sets, rows) without solving the QP.
+  /// The status covers the inputs only (state, obstacles, capacity, relative degree).
+  SafetyStatus evaluate(const State& x, ObstacleView obstacles, Result& out) {
+    out.status = SafetyStatus::kOk;
+    reset_flags(out);
+    if (!x.allFinite()) {
+      out.status = SafetyStatus::kInvalidState;
+      return out.status;
+    }
+    out.status = worst(out.status, select_obstacles(x, obstacles, out));
+    typename Flow::State xs;
+    propagate_flow<MaxDegree>(model_, x, xs);
+    int nb = 0;
+    for (int p = 0; p < num_points_; ++p) {
+      const PointData& pd = points_[p];
+      const PointSeries<Series> ps(model_.template body_point<Series>(xs, pd.body, pd.offset));
+      for (int k = 0; k < num_used_; ++k) {
+        const int index = used_[k];
+        const Series hs = ps.obstacle_barrier(obstacles[index], pd.clearance);
+        Barrier& bd = out.barriers[nb++];
+        bd.id = BarrierId{BarrierKind::kObstacle, p, index, true};
+        fill(hs, pd.chain, bd);
+      }
+    }
+    for (int s = 0; s < num_limits_; ++s) {
+      const LimitData& ld = limits_[s];
+      for (int side = 0; side < 2; ++side) {
+        const bool upper = side == 0;
+        const Series hs = state_limit_barrier(xs[ld.index], ld.limit, upper);
+        Barrier& bd = out.barriers[nb++];
+        bd.id = BarrierId{BarrierKind::kStateLimit, s, -1, upper};
+        fill(hs, ld.chain, bd);
+      }
+    }
+    out.num_barriers = nb;
+    out.gains_theorem_backed = theorem_backed_;
+    for (int i = 0; i < nb; ++i) {
+      const Barrier& bd = out.barriers[i];
+      out.inside_safety_distance |= bd.inside;
+      out.authority_lost |= bd.authority_lost;
+      out.in_level_sets &= bd.in_level_sets;
+      out.degree_ok &= bd.degree_ok;
+    }
+    if (!out.degree_ok) out.status = worst(out.status, SafetyStatus::kRelativeDegreeMismatch);
+    return out.status;
+  }
+
+  /// The safety filter step: the safe input closest to u_nom, and diagnostics. Allocation-free.
+  SafetyStatus filter(const State& x, ObstacleView obstacles, const Input& u_nom, Result& out) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Input w_nom_given = model_.affine_input(u_nom);
+    const bool nominal_ok = w_nom_given.allFinite();
+    out.w_nom = nominal_ok ? w_nom_given : Input::Zero();
+    SafetyStatus status = evaluate(x, obstacles, out);
+    out.nominal_invalid = !nominal_ok;
+    if (!nominal_ok) status = worst(status, SafetyStatus::kInvalidNominal);
+    if (status == SafetyStatus::kInvalidState) {
+      fallback(out);
+    } else {
+      const SafetyStatus qp = solve(out);
+      status = worst(status, qp);
+      if (qp == SafetyStatus::kQpFailure) fallback(out);
+    }
+    out.u_safe = model_.physical_input(out.w_safe);
+    out.status = status;
+    out.total_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return status;
+  }
+
+ private:
+  using Barrier = typename Result::Barrier;
+
+  /// Gains in fixed storage: row coefficients c_0..c_(r−1) and the level-set expansions.
+  struct Chain {
+    int degree = 0;
+    double coeff[MaxDegree] = {};
+    double level[MaxDegree][MaxDegree] = {};  ///< m^j = Σ_{i<=j} level[j][i] h^(i)
+    bool levels_defined = false;
+  };
+  struct PointData {
+    Body body = Body::kTractor;
+    int body_rank = 0;  ///< index among the points on the same body (for names)
+    double offset = 0.0;
+    double clearance = 0.0;
+    Chain chain;
+  };
+  struct LimitData {
+    int index = 0;
+    double limit = 0.0;
+    Chain chain;
+  };
+
+  static SafetyStatus worst(SafetyStatus a, SafetyStatus b) { return static_cast<int>(a) >= static_cast<int>(b) ? a : b; }
+
+  static void reset_flags(Result& out) {
+    out.num_barriers = 0;
+    out.relaxed = false;
+    out.slack = 0.0;
+    out.qp_iterations = 0;
+    out.num_active_rows = 0;
+    out.qp_status = QpStatus::kInvalidInput;
+    out.qp_time = 0.0;
+    for (int i = 0; i < kNu; ++i) out.bound_side[i] = QpSide::kInactive;
+    out.inside_safety_distance = false;
+    out.authority_lost = false;
+    out.in_level_sets = true;
+    out.degree_ok = true;
+    out.nominal_invalid = false;
+    out.num_obstacles_used = 0;
+    out.num_obstacles_ignored = 0;
+    out.num_obstacles_invalid = 0;
+  }
+
+  // ---------------------------------------------------------------- configuration
+  void configure() {
+    const std::string key = "safety_filter";
+    if (config_.points.size() > static_cast<std::size_t>(MaxPoints))
+      throw std::invalid_argument(key + ".points: " + std::to_string(config_.points.size()) +
+                                  " points given, this filter holds at most " + std::to_string(MaxPoints));
+    if (config_.state_limits.size() > static_cast<std::size_t>(kMaxStateLimits))
+      throw std::invalid_argument(key + ".state_limits: " + std::to_string(config_.state_limits.size()) +
+                                  " limits given, at most " + std::to_string(kMaxStateLimits));
+    auto positive = [&](const std::string& k, double v) {
+      if (!(std::isfinite(v) && v > 0))
+        throw std::invalid_argument(k + " = " + std::to_string(v) + ": expected a finite number > 0");
+    };
+    positive(key + ".slack_penalty", config_.slack_penalty);
+    if (!(std::isfinite(config_.authority_threshold) && config_.authority_threshold >= 0))
+      throw std::invalid_argument(key + ".authority_threshold = " + std::to_string(config_.authority_threshold) +
+                                  ": expected a finite number >= 0");
+    positive(key + ".degree_tolerance", config_.degree_tolerance);
+    if (!config_.weights.empty() && config_.weights.size() != static_cast<std::size_t>(kNu))
+      throw std::invalid_argument(key + ".weights: " + std::to_string(config_.weights.size()) + " weights given, expected " +
+                                  std::to_string(kNu) + " (one per input)");
+    for (int i = 0; i < kNu; ++i) {
+      weights_[i] = config_.weights.empty() ? 1.0 : config_.weights[i];
+      positive(key + ".weights[" + std::to_string(i) + "]", weights_[i]);
+    }
+    w_max_ = model_.affine_input_max();
+
+    int rank[kNumBodies] = {0, 0};
+    num_points_ = static_cast<int>(config_.points.size());
+    for (int p = 0; p < num_points_; ++p) {
+      const PointBarrierSpec& s = config_.points[p];
+      const std::string k = key + ".points[" + std::to_string(p) + "]";
+      if (s.body != Body::kTractor && s.body != Body::kTrailer)
+        throw std::invalid_argument(k + ".body = " + std::to_string(static_cast<int>(s.body)) + ": unknown body");
+      if (!std::isfinite(s.offset)) throw std::invalid_argument(k + ".offset = " + std::to_string(s.offset) + ": expected a finite number");
+      if (!(std::isfinite(s.clearance) && s.clearance >= 0))
+        throw std::invalid_argument(k + ".clearance = " + std::to_string(s.clearance) + ": expected a finite number >= 0");
+      PointData& d = points_[p];
+      d.body = s.body;
+      d.body_rank = rank[static_cast<int>(s.body)]++;
+      d.offset = s.offset;
+      d.clearance = s.clearance;
+      const int found = probe_degree([&](const typename Flow::State& xs, const Obstacle& o) {
+        return obstacle_barrier(model_.template body_point<Series>(xs, s.body, s.offset), o, s.clearance);
+      });
+      d.chain = make_chain(k + " (" + point_name(p) + ")", s.gains, s.declared_degree, found);
+    }
+    num_limits_ = static_cast<int>(config_.state_limits.size());
+    const State smax = model_.state_max();
+    for (int i = 0; i < num_limits_; ++i) {
+      const StateLimitSpec& s = config_.state_limits[i];
+      const std::string k = key + ".state_limits[" + std::to_string(i) + "]";
+      if (s.index < 0 || s.index >= kNx)
+        throw std::invalid_argument(k + ".index = " + std::to_string(s.index) + ": expected a state index in [0, " +
+                                    std::to_string(kNx) + ")");
+      LimitData& d = limits_[i];
+      d.index = s.index;
+      d.limit = std::isnan(s.limit) ? smax[s.index] : s.limit;
+      positive(k + ".limit (" + Model::state_name(s.index) + ")", d.limit);
+      const int index = s.index;
+      const int found = probe_degree([&](const typename Flow::State& xs, const Obstacle&) {
+        return state_limit_barrier(xs[index], 1.0, true);
+      });
+      d.chain = make_chain(k + " (" + Model::state_name(s.index) + "_max)", s.gains, s.declared_degree, found);
+    }
+
+    // The QPs' Hessians are constant: factorise once. Hard: W; relaxed: diag(W, penalty).
+    hard_problem_.num_vars = kNu;
+    relaxed_problem_.num_vars = kNu + 1;
+    hard_problem_.H.setZero();
+    relaxed_problem_.H.setZero();
+    for (int i = 0; i < kNu; ++i) {
+      hard_problem_.H(i, i) = weights_[i];
+      relaxed_problem_.H(i, i) = weights_[i];
+      hard_problem_.lb[i] = relaxed_problem_.lb[i] = -w_max_[i];
+      hard_problem_.ub[i] = relaxed_problem_.ub[i] = w_max_[i];
+    }
+    relaxed_problem_.H(kNu, kNu) = config_.slack_penalty;
+    relaxed_problem_.lb[kNu] = 0.0;
+    relaxed_problem_.ub[kNu] = std::numeric_limits<double>::infinity();
+    relaxed_problem_.g[kNu] = 0.0;
+    if (!hard_factor_.compute(hard_problem_.H, kNu) || !relaxed_factor_.compute(relaxed_problem_.H, kNu + 1))
+      throw std::invalid_argument(key + ": the QP Hessian (weights, slack_penalty) is not positive definite");
+  }
+
+  /// Lowest order at which an input appears, over pseudo-random states and obstacles (the generic
+  /// relative degree: a state where it is higher is a loss of authority, reported per step).
+  template <class H>
+  int probe_degree(H&& h) const {
+    const State smax = model_.state_max();
+    std::uint64_t seed = 0x9E3779B97F4A7C15ull;
+    auto uniform = [&](double lo, double hi) {
+      seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+      return lo + (hi - lo) * (static_cast<double>(seed >> 11) * (1.0 / 9007199254740992.0));
+    };
+    int best = -1;
+    for (int trial = 0; trial < 8; ++trial) {
+      State x;
+      for (int i = 0; i < kNx; ++i) {
+        const double m = std::isfinite(smax[i]) ? 0.9 * smax[i] : 5.0;
+        x[i] = uniform(-m, m);
+      }
+      const Obstacle o{uniform(-20, 20), uniform(-20, 20), uniform(0.5, 2.0), uniform(-1, 1), uniform(-1, 1)};
+      typename Flow::State xs;
+      propagate_flow<MaxDegree>(model_, x, xs);
+      const int j = input_order(h(xs, o));
+      if (j > 0 && (best < 0 || j < best)) best = j;
+      if (j == 0) best = 0;
+    }
+    return best;
+  }
+
+  Chain make_chain(const std::string& where, const Gains& gains, int declared, int found) {
+    if (found == 0) throw std::invalid_argument(where + ": the barrier depends on the input directly (relative degree 0)");
+    if (found < 0)
+      throw std::invalid_argument(where + ": no input appears in the first " + std::to_string(MaxDegree) +
+                                  " derivatives (relative degree > " + std::to_string(MaxDegree) +
+                                  ", the filter's MaxDegree, or the barrier is uncontrollable)");
+    if (declared != 0 && declared != found)
+      throw std::invalid_argument(where + ".declared_degree = " + std::to_string(declared) +
+                                  ": the AD finds the input first at order " + std::to_string(found));
+    if (gains.degree() != found)
+      throw std::invalid_argument(where + ".gains: " + std::to_string(gains.degree()) + " gains given (" +
+                                  gains.describe() + ") for relative degree " + std::to_string(found) +
+                                  ": expected one gain per level");
+    Chain c;
+    c.degree = found;
+    const std::vector<double> coeff = gains.coefficients();
+    for (int j = 0; j < found; ++j) c.coeff[j] = coeff[j];
+    const auto levels = gains.level_coefficients();
+    c.levels_defined = !levels.empty();
+    for (std::size_t j = 0; j < levels.size(); ++j)
+      for (std::size_t i = 0; i < levels[j].size(); ++i) c.level[j][i] = levels[j][i];
+    if (!gains.theorem_backed()) {
+      theorem_backed_ = false;
+      warnings_.push_back(where + ": gains " + gains.describe() +
+                          ". The coefficient form is not a nested class-K chain; prefer nested gains.");
+    }
+    return c;
+  }
+
+  // ---------------------------------------------------------------- the step
+  /// Fills used_ with the obstacles to filter against: the valid ones, and when there are more
+  /// than the capacity, the MaxObstacles with the least clearance to any configured point.
+  SafetyStatus select_obstacles(const State& x, ObstacleView obstacles, Result& out) {
+    SafetyStatus status = SafetyStatus::kOk;
+    num_used_ = 0;
+    const int n = obstacles.data ? std::max(obstacles.count, 0) : 0;
+    int num_valid = 0;
+    for (int k = 0; k < n; ++k) {
+      if (!obstacles[k].is_valid()) {
+        ++out.num_obstacles_invalid;
+        continue;
+      }
+      ++num_valid;
+    }
+    if (out.num_obstacles_invalid > 0) status = SafetyStatus::kInvalidObstacle;
+    if (num_valid <= MaxObstacles) {
+      for (int k = 0; k < n; ++k)
+        if (obstacles[k].is_valid()) used_[num_used_++] = k;
+    } else {
+      status = worst(status, SafetyStatus::kTooManyObstacles);
+      Point2<double> pts[MaxPoints];
+      for (int p = 0; p < num_points_; ++p) pts[p] = model_.template body_point<double>(x, points_[p].body, points_[p].offset);
+      double key[MaxObstacles];
+      for (int k = 0; k < n; ++k) {
+        const Obstacle& o = obstacles[k];
+        if (!o.is_valid()) continue;
+        double c = std::numeric_limits<double>::infinity();
+        for (int p = 0; p < num_points_; ++p)
+          c = std::fmin(c, std::hypot(pts[p].x - o.x, pts[p].y - o.y) - points_[p].clearance - o.radius);
+        // Insertion into the sorted (by clearance) list of the best MaxObstacles so far.
+        if (num_used_ == MaxObstacles && !(c < key[num_used_ - 1])) continue;
+        int pos = num_used_ < MaxObstacles ? num_used_++ : MaxObstacles - 1;
+        while (pos > 0 && key[pos - 1] > c) {
+          key[pos] = key[pos - 1];
+          used_[pos] = used_[pos - 1];
+          --pos;
+        }
+        key[pos] = c;
+        used_[pos] = k;
+      }
+      std::sort(used_, used_ + num_used_);  // rows in the caller's order, whatever the clearance
+      out.num_obstacles_ignored = num_valid - num_used_;
+    }
+    out.num_obstacles_used = num_used_;
+    return status;
+  }
+
+  void fill(const Series& hs, const Chain& chain, Barrier& bd) const {
+    const int r = chain.degree;
+    const BarrierDerivatives<kNu, MaxDegree> d = barrier_derivatives<MaxDegree>(hs, r);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    bd.degree = r;
+    bd.h = d.h[0];
+    for (int j = 0; j <= MaxDegree; ++j) bd.derivatives[j] = j <= r ? d.h[j] : nan;
+    double b = d.h[r];
+    for (int j = 0; j < r; ++j) b += chain.coeff[j] * d.h[j];
+    bd.a = -d.lg_lf;
+    bd.b = b;
+    bd.authority = d.lg_lf.norm();
+    bd.authority_lost = bd.authority < config_.authority_threshold;
+    bd.degree_ok = d.leak <= config_.degree_tolerance * (1.0 + d.lg_lf.template lpNorm<Eigen::Infinity>());
+    bd.inside = bd.h < 0.0;
+    bool in = chain.levels_defined;
+    for (int j = 0; j <= MaxDegree; ++j) bd.m[j] = nan;
+    if (chain.levels_defined) {
+      for (int j = 0; j < r; ++j) {
+        double m = 0.0;
+        for (int i = 0; i <= j; ++i) m += chain.level[j][i] * d.h[i];
+        bd.m[j] = m;
+        in = in && m >= 0.0;
+      }
+    }
+    bd.in_level_sets = in;
+    bd.margin = b;
+    bd.multiplier = 0.0;
+    bd.active = false;
+  }
+
+  /// Writes barrier row a·w <= b as row `r` of `problem`'s input columns, scaled by `inv` (1/|a|),
+  /// with its right side clamped to [−reach − 1, reach + 1] (see solve()) and no lower side.
+  template <class Problem>
+  void write_row(const Barrier& bd, double inv, int r, Problem& problem) const {
+    double reach = 0.0;
+    for (int l = 0; l < kNu; ++l) {
+      problem.C(r, l) = bd.a[l] * inv;
+      reach += std::abs(problem.C(r, l)) * w_max_[l];
+    }
+    problem.u[r] = std::clamp(bd.b * inv, -reach - 1.0, reach + 1.0);
+    problem.l[r] = -std::numeric_limits<double>::infinity();
+  }
+
+  /// Solves the hard QP, and the relaxed one if the hard one is infeasible.
+  SafetyStatus solve(Result& out) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const int nb = out.num_barriers;
+    // Rows normalised to unit norm: the same feasible set, a scale-free slack, and rows of h in
+    // m² next to rows of ψ in rad stay comparable for the solver. A zero row is dropped when it
+    // holds (0 <= b) and makes the hard problem infeasible when it does not.
+    // The normalised right side is then clamped to [−reach − 1, reach + 1], reach = Σ|â_l| w_max,l
+    // (the most â·w can be within the input bounds). That leaves the hard problem as it was (beyond
+    // +reach a row holds for every bounded w, below −reach it holds for none), and keeps a row with
+    // almost no authority (â from |a| ≈ 1e-80, b̂ ≈ −1e80: a state past its limit at v ≈ 0) from
+    // handing the relaxed problem a slack so large that the solver's tolerances lose the bounds.
+    int nr = 0;
+    bool zero_row_violated = false;
+    for (int i = 0; i < nb; ++i) {
+      const Barrier& bd = out.barriers[i];
+      const double n = bd.a.norm();
+      row_scale_[i] = n;
+      if (n == 0.0) {
+        row_of_[i] = -1;
+        zero_row_violated |= bd.b < 0.0;
+        continue;
+      }
+      row_of_[i] = nr;
+      barrier_of_[nr] = i;
+      write_row(bd, 1.0 / n, nr, hard_problem_);
+      ++nr;
+    }
+    hard_problem_.num_rows = nr;
+    for (int l = 0; l < kNu; ++l) hard_problem_.g[l] = -weights_[l] * out.w_nom[l];
+
+    SafetyStatus status = SafetyStatus::kOk;
+    QpStatus qs = QpStatus::kInfeasible;
+    if (!zero_row_violated) {
+      qs = hard_.solve(hard_problem_, hard_factor_);
+      out.qp_iterations += hard_.iterations();
+    }
+    const QpSolver<kNu + 1, kMaxBarriers>* used = &hard_;
+    if (qs == QpStatus::kOptimal) {
+      out.w_safe = hard_.solution().template head<kNu>();
+    } else {
+      // Relaxed: every barrier row gets the same slack s >= 0; bounds stay hard. Always feasible.
+      int rr = 0;
+      for (int i = 0; i < nb; ++i) {
+        const Barrier& bd = out.barriers[i];
+        const double n = row_scale_[i];
+        if (n == 0.0 && bd.b >= 0.0) continue;
+        write_row(bd, n == 0.0 ? 1.0 : 1.0 / n, rr, relaxed_problem_);
+        relaxed_problem_.C(rr, kNu) = -1.0;  // the slack
+        row_of_[i] = rr;
+        barrier_of_[rr] = i;
+        ++rr;
+      }
+      relaxed_problem_.num_rows = rr;
+      for (int l = 0; l < kNu; ++l) relaxed_problem_.g[l] = -weights_[l] * out.w_nom[l];
+      qs = relaxed_.solve(relaxed_problem_, relaxed_factor_);
+      out.qp_iterations += relaxed_.iterations();
+      used = &relaxed_;
+      if (qs == QpStatus::kOptimal) {
+        out.w_safe = relaxed_.solution().template head<kNu>();
+        out.slack = relaxed_.solution()[kNu];
+        out.relaxed = true;
+        status = SafetyStatus::kRelaxed;
+      } else {
+        status = SafetyStatus::kQpFailure;
+      }
+    }
+    // The solver meets the bounds to its tolerance (seen: 2e-9 past them after a relaxed solve); the
+    // command must meet them exactly, so a solution within 1e-6 (relative) is projected onto them.
+    // Further out, or not finite, it is a numerical failure, not an answer.
+    if (status != SafetyStatus::kQpFailure && !project_into_bounds(out.w_safe)) {
+      qs = QpStatus::kNumericalFailure;
+      status = SafetyStatus::kQpFailure;
+    }
+    out.qp_status = qs;
+    out.qp_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (status == SafetyStatus::kQpFailure) return status;
+
+    int active = 0;
+    for (int i = 0; i < nb; ++i) {
+      Barrier& bd = out.barriers[i];
+      bd.margin = bd.b - bd.a.dot(out.w_safe);
+      bd.m[bd.degree] = bd.margin;
+      const int row = row_of_[i];
+      if (row >= 0 && used->row_side(row) != QpSide::kInactive) {
+        bd.active = true;
+        const double n = row_scale_[i] == 0.0 ? 1.0 : row_scale_[i];
+        bd.multiplier = used->row_multipliers()[row] / n;
+        ++active;
+      }
+    }
+    out.num_active_rows = active;
+    for (int l = 0; l < kNu; ++l) out.bound_side[l] = used->bound_side(l);
+    return status;
+  }
+
+  bool project_into_bounds(Input& w) const {
+    for (int l = 0; l < kNu; ++l) {
+      if (!(std::abs(w[l]) <= w_max_[l] * (1.0 + 1e-6))) return false;  // also false for NaN
+      w[l] = std::clamp(w[l], -w_max_[l], w_max_[l]);
+    }
+    return true;
+  }
+
+  /// Output when nothing could be solved: the nominal clipped to the hard bounds. NOT filtered.
+  void fallback(Result& out) const {
+    for (int l = 0; l < kNu; ++l) out.w_safe[l] = std::clamp(out.w_nom[l], -w_max_[l], w_max_[l]);
+    for (int i = 0; i < out.num_barriers; ++i) out.barriers[i].margin = out.barriers[i].b - out.barriers[i].a.dot(out.w_safe);
+  }
+
+  Model model_;
+  SafetyFilterConfig config_;
+  Input weights_ = Input::Ones();
+  Input w_max_ = Input::Zero();
+  PointData points_[MaxPoints];
+  LimitData limits_[kMaxStateLimits];
+  int num_points_ = 0;
+  int num_limits_ = 0;
+  bool theorem_backed_ = true;
+  std::vector<std::string> warnings_;
+
+  int used_[MaxObstacles] = {};
+  int num_used_ = 0;
+  int row_of_[kMaxBarriers] = {};
+  int barrier_of_[kMaxBarriers] = {};
+  double row_scale_[kMaxBarriers] = {};
+  Problem hard_problem_;
+  Problem relaxed_problem_;
+  QpFactorization<kNu + 1> hard_factor_;
+  QpFactorization<kNu + 1> relaxed_factor_;
+  QpSolver<kNu + 1, kMaxBarriers> hard_;
+  QpSolver<kNu + 1, kMaxBarriers> relaxed_;
+};
+
+}  // namespace mcbf

@@ -1,0 +1,472 @@
+#pragma once
+// Validated conversion between the LCM messages (msgs/*.lcm) and the library's types, shared by
+// mcbf-controller, mcbf-plant and the tests. Reading never throws and never trusts a field: every
+// message is checked (model, sizes, counts, finiteness, radius) and a rejection is a reason code,
+// so the daemon can count it, log it and stay up. Writing fills a message the caller keeps across
+// calls: once the vectors and strings have grown to their size, encoding does not allocate.
+
+#include <algorithm>
+#include <cinttypes>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "mcbf/command_t.hpp"
+#include "mcbf/controller.hpp"
+#include "mcbf/diagnostics_t.hpp"
+#include "mcbf/model/obstacle.hpp"
+#include "mcbf/obstacles_t.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/state_t.hpp"
+#include "mcbf/trajectory_t.hpp"
+
+namespace mcbf::lcm_io {
+
+/// Default channel names (UPPER_SNAKE, as in Drake's lcmtypes).
+constexpr const char* kStateChannel = "MCBF_STATE";
+constexpr const char* kObstaclesChannel = "MCBF_OBSTACLES";
+constexpr const char* kCommandChannel = "MCBF_COMMAND";
+constexpr const char* kDiagnosticsChannel = "MCBF_DIAGNOSTICS";
+constexpr const char* kTrajectoryChannel = "MCBF_PLANT_TRAJECTORY";
+
+/// Why a message was refused (kNone: accepted).
+enum class Rejection : int {
+  kNone = 0,
+  kDecode,       ///< not a message of the channel's type (bad fingerprint, truncated)
+  kModel,        ///< model field is not the model the receiver runs
+  kSize,         ///< nx / nu does not match the model, or an array length disagrees with its count
+  kNonFinite,    ///< a NaN or an infinity in a value
+  kRadius,       ///< an obstacle radius <= 0
+  kCount,        ///< count < 0, or more obstacles than the receiver's buffer holds
+  kTime,         ///< utime < 0
+};
+
+inline const char* to_string(Rejection r) {
+  switch (r) {
+    case Rejection::kNone: return "none";
+    case Rejection::kDecode: return "decode_failure";
+    case Rejection::kModel: return "model_mismatch";
+    case Rejection::kSize: return "size_mismatch";
+    case Rejection::kNonFinite: return "non_finite";
+    case Rejection::kRadius: return "radius_not_positive";
+    case Rejection::kCount: return "count_out_of_range";
+    case Rejection::kTime: return "negative_utime";
+  }
+  return "unknown";
+}
+
+/// The field, value and expectation of a rejection in words ("x[3] = nan: expected a finite number"),
+/// in fixed storage so that the receive callback formats it without allocating.
+struct RejectionDetail {
+  char text[160] = "";
+  template <class... A>
+  void set(const char* fmt, A... args) {
+    std::snprintf(text, sizeof text, fmt, args...);
+  }
+};
+
+/// The LCM wire layout of each message, walked before lcm-gen's decode runs. lcm-gen's C++ decode
+/// trusts the counts it reads: it resizes each vector to the count before checking that the bytes
+/// are there (a count of 2^31 - 1 allocates 16 GB; a negative count throws std::length_error), its
+/// size check `int total = 8 * count` wraps for counts >= 2^28 (and then reads past the buffer), and a
+/// string length of 0 or less throws std::length_error. The walk checks every count and string length
+/// against the bytes that remain, so that decode only runs on a message whose every field is inside
+/// the buffer, and says which field broke the message in the words of python/mcbf/lcm_log.py's walk
+/// ("obstacles_t: count = -1 < 0 (byte 20 of 20)"). The layouts mirror msgs/*.lcm field by field
+/// (tests/cpp/test_lcm_messages.cpp checks them against lcm-gen's encoder for each type): a new field
+/// needs a line here.
+namespace wire {
+
+class Cursor {
+ public:
+  /// `why`, when given, receives the first problem found.
+  Cursor(const void* data, int size, const char* type_name, RejectionDetail* why)
+      : begin_(static_cast<const uint8_t*>(data)), p_(begin_), size_(size), left_(size), type_(type_name), why_(why) {}
+
+  /// Skips `bytes` bytes of field(s) `what` (false, and stays false, when fewer remain).
+  bool skip(int64_t bytes, const char* what) {
+    if (!ok_) return false;
+    if (bytes > left_) return fail("%s needs %lld bytes, %lld left", what, static_cast<long long>(bytes),
+                                   static_cast<long long>(left_));
+    p_ += bytes;
+    left_ -= bytes;
+    return true;
+  }
+  /// The 8-byte fingerprint at the start of a message.
+  bool hash(int64_t expected) {
+    uint64_t h = 0;
+    if (!big_endian(8, h, "fingerprint")) return false;
+    if (h == static_cast<uint64_t>(expected)) return true;
+    p_ -= 8;  // the problem is at the fingerprint's own byte
+    left_ += 8;
+    return fail("fingerprint %016llx is not that of %s", static_cast<unsigned long long>(h), type_);
+  }
+  /// A count field `what` (int32, >= 0).
+  bool count(int32_t& n, const char* what) {
+    if (!i32(n, what)) return false;
+    return n >= 0 || fail("%s = %d < 0", what, n);
+  }
+  /// `n` elements of `bytes` bytes each of field(s) `what` (n >= 0, checked by count()).
+  bool array(int32_t n, int bytes, const char* what) {
+    if (!ok_) return false;
+    const int64_t need = static_cast<int64_t>(n) * bytes;
+    if (need > left_) return fail("%s (%d × %d bytes) needs %lld bytes, %lld left", what, n, bytes,
+                                  static_cast<long long>(need), static_cast<long long>(left_));
+    return skip(need, what);
+  }
+  /// An n × m array of `bytes`-byte elements of field `what`, without overflowing the product.
+  bool array2(int32_t n, int32_t m, int bytes, const char* what) {
+    if (!ok_) return false;
+    const int64_t row = static_cast<int64_t>(m) * bytes;
+    const unsigned __int128 need = static_cast<unsigned __int128>(n) * static_cast<unsigned __int128>(row);
+    if (need > static_cast<unsigned __int128>(left_)) {
+      char digits[48];
+      return fail("%s (%d × %lld bytes) needs %s bytes, %lld left", what, n, static_cast<long long>(row),
+                  decimal(need, digits), static_cast<long long>(left_));
+    }
+    return skip(static_cast<int64_t>(need), what);
+  }
+  /// A string: int32 length including the terminating NUL (>= 1), then that many bytes. The text
+  /// must end with its NUL, hold no other and be UTF-8: lcm-gen's C++ decode keeps everything up to
+  /// the last byte, its encoder writes up to the first NUL, the C and Python decoders differ again
+  /// (Python's replaces invalid UTF-8); a string that means different things to different readers
+  /// is refused.
+  bool string(const char* what) {
+    int32_t len = 0;
+    if (!i32(len, what)) return false;
+    if (len < 1) return fail("%s: string length %d < 1 (it counts the terminating NUL)", what, len);
+    const uint8_t* text = p_;
+    if (!skip(len, what)) return false;
+    if (text[len - 1] != 0 || std::memchr(text, 0, static_cast<size_t>(len - 1)) != nullptr)
+      return fail("%s: a string must end with its NUL and hold no other", what);
+    const int bad = first_invalid_utf8(text, len - 1);
+    if (bad >= 0) return fail("%s: not UTF-8 (byte 0x%02x at byte %d of the string)", what, text[bad], bad);
+    return true;
+  }
+  /// The index of the first byte of `text` that is not part of well-formed UTF-8 (no overlong forms,
+  /// no surrogates, nothing above U+10FFFF), or -1.
+  static int first_invalid_utf8(const uint8_t* text, int n) {
+    for (int i = 0; i < n;) {
+      const uint8_t b = text[i];
+      int extra = 0;
+      uint8_t lo = 0x80, hi = 0xbf;  // the allowed range of the first continuation byte
+      if (b < 0x80) extra = 0;
+      else if (b >= 0xc2 && b <= 0xdf) extra = 1;
+      else if (b >= 0xe0 && b <= 0xef) extra = 2, lo = (b == 0xe0 ? 0xa0 : 0x80), hi = (b == 0xed ? 0x9f : 0xbf);
+      else if (b >= 0xf0 && b <= 0xf4) extra = 3, lo = (b == 0xf0 ? 0x90 : 0x80), hi = (b == 0xf4 ? 0x8f : 0xbf);
+      else return i;
+      if (extra > 0 && i + extra >= n) return i;  // cut short
+      for (int k = 1; k <= extra; ++k) {
+        const uint8_t c = text[i + k];
+        if (k == 1 ? (c < lo || c > hi) : (c < 0x80 || c > 0xbf)) return i;
+      }
+      i += extra + 1;
+    }
+    return -1;
+  }
+  /// Every byte consumed, every field in bounds.
+  bool done() {
+    if (!ok_) return false;
+    return left_ == 0 || fail("%lld bytes after the end of the message", static_cast<long long>(left_));
+  }
+
+ private:
+  /// Reads `bytes` bytes of field(s) `what` as a big-endian unsigned number (LCM's byte order).
+  bool big_endian(int bytes, uint64_t& v, const char* what) {
+    if (!skip(bytes, what)) return false;
+    v = 0;
+    for (const uint8_t* b = p_ - bytes; b < p_; ++b) v = (v << 8) | *b;
+    return true;
+  }
+  bool i32(int32_t& v, const char* what) {
+    uint64_t u = 0;
+    if (!big_endian(4, u, what)) return false;
+    v = static_cast<int32_t>(static_cast<uint32_t>(u));
+    return true;
+  }
+  static const char* decimal(unsigned __int128 v, char (&out)[48]) {
+    char* p = out + sizeof out;
+    *--p = 0;
+    do *--p = static_cast<char>('0' + static_cast<int>(v % 10)); while ((v /= 10) != 0);
+    return p;
+  }
+  /// Records the first problem, with the byte it was found at (as lcm_log.py: "(byte 12 of 20)").
+  template <class... A>
+  bool fail(const char* fmt, A... args) {
+    ok_ = false;
+    if (why_ == nullptr) return false;
+    // "<type>: <problem> (byte <at> of <size>)", written piece by piece into the fixed text.
+    char* out = why_->text;
+    std::size_t room = sizeof why_->text;
+    const auto advance = [&](int n) {
+      const std::size_t used = n < 0 ? 0 : std::min(static_cast<std::size_t>(n), room - 1);
+      out += used;
+      room -= used;
+    };
+    advance(std::snprintf(out, room, "%s: ", type_));
+    advance(std::snprintf(out, room, fmt, args...));
+    std::snprintf(out, room, " (byte %lld of %d)", static_cast<long long>(p_ - begin_), size_);
+    return false;
+  }
+
+  const uint8_t* begin_;
+  const uint8_t* p_;
+  int size_;
+  int64_t left_;
+  const char* type_;
+  RejectionDetail* why_;
+  bool ok_ = true;
+};
+
+inline bool well_formed(Cursor& c, const state_t*) {
+  int32_t nx = 0;
+  return c.hash(state_t::getHash()) && c.skip(8 + 8 + 1, "utime, seq, model") && c.count(nx, "nx") &&
+         c.array(nx, 8, "x") && c.done();
+}
+
+inline bool well_formed(Cursor& c, const obstacles_t*) {
+  int32_t n = 0;
+  return c.hash(obstacles_t::getHash()) && c.skip(8, "utime") && c.count(n, "count") &&
+         c.array(n, 5 * 8, "x, y, radius, vx, vy") && c.done();
+}
+
+inline bool well_formed(Cursor& c, const command_t*) {
+  int32_t nu = 0;
+  return c.hash(command_t::getHash()) && c.skip(3 * 8, "utime, state_seq, state_utime") && c.count(nu, "nu") &&
+         c.array(nu, 2 * 8, "u_safe, u_nom") && c.skip(4, "status") && c.string("status_text") && c.done();
+}
+
+inline bool well_formed(Cursor& c, const diagnostics_t*) {
+  int32_t nb = 0;
+  if (!(c.hash(diagnostics_t::getHash()) && c.skip(3 * 8, "utime, state_seq, state_utime") && c.string("scenario") &&
+        c.string("model") && c.string("scheme") && c.count(nb, "num_barriers")))
+    return false;
+  char name[32];
+  for (int32_t i = 0; i < nb; ++i) {  // each name takes >= 5 bytes: a huge count fails within the buffer
+    std::snprintf(name, sizeof name, "barrier_names[%d]", static_cast<int>(i));
+    if (!c.string(name)) return false;
+  }
+  return c.array(nb, 2 * 8, "barrier_values, barrier_margins") && c.skip(8 + 4, "slack, controller_status") &&
+         c.string("controller_status_text") &&
+         c.skip(4 + 4 + 1 + 1 + 4 + 4 + 8 + 8 + 8 + 4 + 8 + 4, "mpc_status ... rejected_messages") &&
+         c.string("last_rejection") && c.skip(4, "fail_safe_commands") && c.done();
+}
+
+inline bool well_formed(Cursor& c, const trajectory_t*) {
+  int32_t nx = 0, n = 0;
+  return c.hash(trajectory_t::getHash()) && c.skip(8 + 8 + 1, "utime, first_index, model") && c.count(nx, "nx") &&
+         c.count(n, "num_samples") && c.array(n, 8, "sample_utime") && c.array2(n, nx, 8, "x") && c.done();
+}
+
+// lcm-gen's decode leaves a vector untouched when its count is 0: a reused message would keep the
+// previous message's elements (an empty obstacles_t after one with 3 discs would still hold 3 and be
+// refused as a size mismatch). clear() keeps the capacity, so a reused message does not reallocate.
+inline void clear_arrays(state_t& m) { m.x.clear(); }
+inline void clear_arrays(obstacles_t& m) {
+  m.x.clear();
+  m.y.clear();
+  m.radius.clear();
+  m.vx.clear();
+  m.vy.clear();
+}
+inline void clear_arrays(command_t& m) {
+  m.u_safe.clear();
+  m.u_nom.clear();
+}
+inline void clear_arrays(diagnostics_t& m) {
+  m.barrier_names.clear();
+  m.barrier_values.clear();
+  m.barrier_margins.clear();
+}
+inline void clear_arrays(trajectory_t& m) {
+  m.sample_utime.clear();
+  m.x.clear();
+}
+
+}  // namespace wire
+
+/// Decodes raw bytes into `msg`; false unless the bytes are exactly one well-formed message of this
+/// type (fingerprint, every count >= 0 and within the bytes, strings NUL-terminated). Never throws,
+/// never reads outside [data, data + size), and allocates at most what the message's own arrays
+/// need. On false, `msg` may hold part of the bytes: do not use it; `why`, when given, names the
+/// field that broke it.
+template <class Msg>
+bool decode(const void* data, int size, Msg& msg, RejectionDetail* why = nullptr) {
+  if (size < 0 || (data == nullptr && size != 0)) {
+    if (why != nullptr) why->set("%s: no bytes (size %d)", Msg::getTypeName(), size);
+    return false;
+  }
+  wire::Cursor cursor(data, size, Msg::getTypeName(), why);
+  if (!wire::well_formed(cursor, &msg)) return false;
+  wire::clear_arrays(msg);
+  if (msg.decode(data, 0, size) == size) return true;
+  if (why != nullptr) why->set("%s: lcm-gen's decode refused it", Msg::getTypeName());  // the walk rules this out
+  return false;
+}
+
+/// The state_t model code of a model: ModelKind's value (0 MSTTR, 1 SSTTR).
+template <class Model>
+constexpr int8_t model_code() {
+  return static_cast<int8_t>(ScenarioModel<Model>::kKind);
+}
+
+/// Reads a state for `Model`; x is written only when the message is accepted.
+template <class Model>
+Rejection read_state(const state_t& msg, typename Model::State& x, RejectionDetail* detail = nullptr) {
+  RejectionDetail scratch;
+  RejectionDetail& d = detail ? *detail : scratch;
+  if (msg.utime < 0) return d.set("utime = %" PRId64 ": expected >= 0", msg.utime), Rejection::kTime;
+  if (msg.model != model_code<Model>())
+    return d.set("model = %d: expected %d (%s)", int{msg.model}, int{model_code<Model>()}, Model::kName), Rejection::kModel;
+  if (msg.nx != Model::kNx || static_cast<int>(msg.x.size()) != Model::kNx)
+    return d.set("nx = %d: expected %d (%s)", int{msg.nx}, Model::kNx, Model::kName), Rejection::kSize;
+  for (int i = 0; i < Model::kNx; ++i)
+    if (!std::isfinite(msg.x[i]))
+      return d.set("x[%d] (%s) = %g: expected a finite number", i, Model::state_name(i), msg.x[i]), Rejection::kNonFinite;
+  for (int i = 0; i < Model::kNx; ++i) x[i] = msg.x[i];
+  return Rejection::kNone;
+}
+
+/// Reads obstacles into out[0, count); at most `capacity` of them. The whole message is refused
+/// when any disc is not finite or has radius <= 0: a perception message with a NaN is not trusted
+/// in part. out and count are written only when the message is accepted.
+inline Rejection read_obstacles(const obstacles_t& msg, Obstacle* out, int capacity, int& count,
+                                RejectionDetail* detail = nullptr) {
+  RejectionDetail scratch;
+  RejectionDetail& d = detail ? *detail : scratch;
+  if (msg.utime < 0) return d.set("utime = %" PRId64 ": expected >= 0", msg.utime), Rejection::kTime;
+  if (msg.count < 0 || msg.count > capacity)
+    return d.set("count = %d: expected 0 to %d", int{msg.count}, capacity), Rejection::kCount;
+  const std::size_t n = static_cast<std::size_t>(msg.count);
+  if (msg.x.size() != n || msg.y.size() != n || msg.radius.size() != n || msg.vx.size() != n || msg.vy.size() != n)
+    return d.set("array lengths differ from count = %d", int{msg.count}), Rejection::kSize;
+  for (std::size_t j = 0; j < n; ++j) {
+    const double v[5] = {msg.x[j], msg.y[j], msg.radius[j], msg.vx[j], msg.vy[j]};
+    const char* names[5] = {"x", "y", "radius", "vx", "vy"};
+    for (int i = 0; i < 5; ++i)
+      if (!std::isfinite(v[i]))
+        return d.set("%s[%d] = %g: expected a finite number", names[i], static_cast<int>(j), v[i]), Rejection::kNonFinite;
+    if (!(msg.radius[j] > 0.0))
+      return d.set("radius[%d] = %g: expected > 0", static_cast<int>(j), msg.radius[j]), Rejection::kRadius;
+  }
+  for (std::size_t j = 0; j < n; ++j) out[j] = Obstacle{msg.x[j], msg.y[j], msg.radius[j], msg.vx[j], msg.vy[j]};
+  count = msg.count;
+  return Rejection::kNone;
+}
+
+/// Reads a command's applied input for `Model` (the plant's side).
+template <class Model>
+Rejection read_command(const command_t& msg, typename Model::Input& u, RejectionDetail* detail = nullptr) {
+  RejectionDetail scratch;
+  RejectionDetail& d = detail ? *detail : scratch;
+  if (msg.nu != Model::kNu || static_cast<int>(msg.u_safe.size()) != Model::kNu ||
+      static_cast<int>(msg.u_nom.size()) != Model::kNu)
+    return d.set("nu = %d: expected %d (%s)", int{msg.nu}, Model::kNu, Model::kName), Rejection::kSize;
+  for (int i = 0; i < Model::kNu; ++i)
+    if (!std::isfinite(msg.u_safe[i]))
+      return d.set("u_safe[%d] = %g: expected a finite number", i, msg.u_safe[i]), Rejection::kNonFinite;
+  for (int i = 0; i < Model::kNu; ++i) u[i] = msg.u_safe[i];
+  return Rejection::kNone;
+}
+
+template <class Model>
+void write_state(int64_t utime, int64_t seq, const typename Model::State& x, state_t& msg) {
+  msg.utime = utime;
+  msg.seq = seq;
+  msg.model = model_code<Model>();
+  msg.nx = Model::kNx;
+  msg.x.resize(Model::kNx);
+  for (int i = 0; i < Model::kNx; ++i) msg.x[i] = x[i];
+}
+
+/// Obstacles at time utime (positions as given: the caller advances them).
+inline void write_obstacles(int64_t utime, const Obstacle* obstacles, int count, obstacles_t& msg) {
+  msg.utime = utime;
+  msg.count = count;
+  msg.x.resize(count);
+  msg.y.resize(count);
+  msg.radius.resize(count);
+  msg.vx.resize(count);
+  msg.vy.resize(count);
+  for (int j = 0; j < count; ++j) {
+    msg.x[j] = obstacles[j].x;
+    msg.y[j] = obstacles[j].y;
+    msg.radius[j] = obstacles[j].radius;
+    msg.vx[j] = obstacles[j].vx;
+    msg.vy[j] = obstacles[j].vy;
+  }
+}
+
+template <class Model>
+void write_command(const Command<Model>& c, int64_t utime, int64_t state_seq, int64_t state_utime, command_t& msg) {
+  msg.utime = utime;
+  msg.state_seq = state_seq;
+  msg.state_utime = state_utime;
+  msg.nu = Model::kNu;
+  msg.u_safe.resize(Model::kNu);
+  msg.u_nom.resize(Model::kNu);
+  for (int i = 0; i < Model::kNu; ++i) {
+    msg.u_safe[i] = c.u_safe[i];
+    msg.u_nom[i] = c.u_nom[i];
+  }
+  msg.status = static_cast<int32_t>(c.status);
+  msg.status_text = to_string(c.status);
+}
+
+/// Fills diagnostics messages. Barrier names come from the filter as strings; they are rebuilt only
+/// when the set of barriers changes (an obstacle appears or leaves), not at every step.
+class DiagnosticsWriter {
+ public:
+  explicit DiagnosticsWriter(int max_barriers = 0) { ids_.reserve(max_barriers); }
+
+  /// The controller-step part of a diagnostics message. `barriers` false (a watchdog command, no
+  /// state): no barrier entries.
+  template <class Model, class Filter>
+  void write(const Command<Model>& c, const Filter& filter, const typename Filter::Result& r, bool barriers,
+             int64_t utime, int64_t state_seq, int64_t state_utime, diagnostics_t& msg) {
+    msg.utime = utime;
+    msg.state_seq = state_seq;
+    msg.state_utime = state_utime;
+    const int nb = (barriers && c.filtered) ? r.num_barriers : 0;
+    bool same = static_cast<int>(ids_.size()) == nb && static_cast<int>(msg.barrier_names.size()) == nb;
+    for (int i = 0; i < nb && same; ++i) same = equal(ids_[i], r.barriers[i].id);
+    msg.num_barriers = nb;
+    msg.barrier_values.resize(nb);
+    msg.barrier_margins.resize(nb);
+    if (!same) {
+      ids_.resize(nb);
+      msg.barrier_names.resize(nb);
+      for (int i = 0; i < nb; ++i) {
+        ids_[i] = r.barriers[i].id;
+        msg.barrier_names[i] = filter.barrier_name(r.barriers[i].id);
+      }
+    }
+    for (int i = 0; i < nb; ++i) {
+      msg.barrier_values[i] = r.barriers[i].h;
+      msg.barrier_margins[i] = r.barriers[i].margin;
+    }
+    msg.slack = nb > 0 ? r.slack : 0.0;
+    msg.controller_status = static_cast<int32_t>(c.status);
+    msg.controller_status_text = to_string(c.status);
+    msg.mpc_status = static_cast<int32_t>(c.mpc_status);
+    msg.filter_status = static_cast<int32_t>(c.filter_status);
+    msg.mpc_ran = c.mpc_ran ? 1 : 0;
+    msg.guarantee_holds = c.guarantee_holds ? 1 : 0;
+    msg.mpc_iterations = c.mpc_iterations;
+    msg.filter_iterations = c.filter_iterations;
+    msg.mpc_time_us = c.mpc_time_us;
+    msg.filter_time_us = c.filter_time_us;
+    msg.step_time_us = c.step_time_us;
+  }
+
+ private:
+  static bool equal(const BarrierId& a, const BarrierId& b) {
+    return a.kind == b.kind && a.spec == b.spec && a.obstacle == b.obstacle && a.upper == b.upper;
+  }
+  std::vector<BarrierId> ids_;
+};
+
+}  // namespace mcbf::lcm_io

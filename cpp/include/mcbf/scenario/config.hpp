@@ -1,0 +1,150 @@
+#pragma once
+// From a scenario (plain data read from TOML) to the configurations of the components: the model,
+// the reference planner, the LTV-MPC and the safety filter for a chosen scheme. Configuration time
+// only: allocates and throws std::invalid_argument naming the scenario key on bad combinations.
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mcbf/cbf/gains.hpp"
+#include "mcbf/tracking/mpc.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/tracking/reference.hpp"
+#include "mcbf/cbf/config.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/model/ssttr.hpp"
+
+namespace mcbf {
+
+/// Per-model facts the mapping needs.
+template <class Model>
+struct ScenarioModel;
+
+template <>
+struct ScenarioModel<Msttr> {
+  static constexpr ModelKind kKind = ModelKind::kMsttr;
+  static Msttr make(const Scenario& s) { return Msttr(s.vehicle); }
+  static const BodyGains& gains(const Scenario& s) { return s.safety.msttr_gains; }
+  static const MpcWeights& weights(const Scenario& s) { return s.mpc.msttr; }
+  /// The states whose limits become barriers: |δ1|, |δ2|, |ψ|.
+  static std::vector<int> limited_states() { return {Msttr::kDelta1, Msttr::kDelta2, Msttr::kPsi}; }
+};
+
+template <>
+struct ScenarioModel<Ssttr> {
+  static constexpr ModelKind kKind = ModelKind::kSsttr;
+  static Ssttr make(const Scenario& s) { return Ssttr(ssttr_params(s.vehicle)); }
+  static const BodyGains& gains(const Scenario& s) { return s.safety.ssttr_gains; }
+  static const MpcWeights& weights(const Scenario& s) { return s.mpc.ssttr; }
+  /// δ1 is an input of the SSTTR (a hard bound of the QP); only |ψ| is a state limit.
+  static std::vector<int> limited_states() { return {Ssttr::kPsi}; }
+};
+
+inline ReferenceConfig reference_config(const Scenario& s) {
+  ReferenceConfig c;
+  c.start = Pose2<double>{s.reference.start[0], s.reference.start[1], s.reference.start[2]};
+  for (const PathSegmentSpec& seg : s.reference.segments)
+    c.segments.push_back(seg.is_arc() ? PathSegment::make_arc(seg.arc_radius, seg.turn_deg * M_PI / 180.0)
+                                      : PathSegment::make_line(seg.line));
+  c.speed = s.reference.speed;
+  c.initial_speed = s.reference.initial_speed;
+  c.transition_length = s.reference.transition_length;
+  c.stop_at_end = s.reference.stop_at_end;
+  return c;
+}
+
+template <class Model>
+LtvMpcSettings<Model> mpc_settings(const Scenario& s) {
+  const MpcWeights& w = ScenarioModel<Model>::weights(s);
+  auto diag = [&](const std::vector<double>& v, int n, const char* key) {
+    if (static_cast<int>(v.size()) != n)
+      throw std::invalid_argument(s.source + ": mpc." + Model::kName + "." + key + ": expected " + std::to_string(n) +
+                                  " numbers, got " + std::to_string(v.size()));
+    Eigen::VectorXd d(n);
+    for (int i = 0; i < n; ++i) d[i] = v[i];
+    return d;
+  };
+  LtvMpcSettings<Model> m;
+  m.ts = s.mpc.ts;
+  m.q = diag(w.q, Model::kNx, "q").asDiagonal();
+  m.p = diag(w.p, Model::kNx, "p").asDiagonal();
+  m.r = diag(w.r, Model::kNu, "r").asDiagonal();
+  m.qp.max_iterations = s.mpc.qp_max_iterations;
+  return m;
+}
+
+/// The safety filter's configuration for `scheme` (kNone gives an empty configuration).
+///  multi-cbf: every [[safety.points]] entry with its body's gains in the scenario's gain form, and
+///            (state_limits = true) the state-limit barriers of the model;
+///  ecbf:      the paper's SSTTR baseline: the tractor points only, declared relative degree 2, the
+///            coefficients ecbf_gains (K'1), no trailer barrier and no state limits.
+template <class Model>
+SafetyFilterConfig filter_config(const Scenario& s, const Model& model, SafetyScheme scheme) {
+  SafetyFilterConfig c;
+  if (scheme == SafetyScheme::kNone) return c;
+  c.slack_penalty = s.safety.slack_weight;
+  c.qp.max_iterations = s.safety.qp_max_iterations;
+  const std::string where = s.source + ": safety";
+  if (scheme == SafetyScheme::kEcbf) {
+    for (const BarrierPointSpec& p : s.safety.points)
+      if (p.body == Body::kTractor)
+        c.points.push_back({p.body, p.offset, p.clearance,
+                            Gains::coefficients(s.safety.ecbf_gains, where + ".ecbf_gains"), 2});
+    if (c.points.empty()) throw std::invalid_argument(where + ".points: the ecbf scheme needs a tractor point");
+    return c;
+  }
+  const BodyGains& gains = ScenarioModel<Model>::gains(s);
+  const std::string gains_key = where + ".gains." + Model::kName + ".";
+  for (const BarrierPointSpec& p : s.safety.points) {
+    const std::vector<double>& g = gains.of(p.body);
+    const std::string key = gains_key + body_name(p.body);
+    c.points.push_back({p.body, p.offset, p.clearance,
+                        s.safety.gain_form == GainForm::kNested ? Gains::nested(g, key) : Gains::coefficients(g, key),
+                        static_cast<int>(g.size())});
+  }
+  if (s.safety.state_limits) {
+    const SafetyFilterConfig defaults = default_config(model);
+    for (int index : ScenarioModel<Model>::limited_states()) {
+      StateLimitSpec spec;
+      spec.index = index;
+      for (const StateLimitSpec& d : defaults.state_limits)
+        if (d.index == index) spec = d;
+      if (!s.safety.state_limit_gains.empty()) {
+        // One nested gain per level, shared by every state limit: a limit of relative degree r
+        // (that of the default configuration, verified again by the filter's AD) uses the first r.
+        const int r = spec.gains.degree();
+        const std::vector<double>& g = s.safety.state_limit_gains;
+        if (static_cast<int>(g.size()) < r)
+          throw std::invalid_argument(where + ".state_limit_gains: " + std::string(Model::state_name(index)) +
+                                      " has relative degree " + std::to_string(r) + ", expected at least " +
+                                      std::to_string(r) + " gains, got " + std::to_string(g.size()));
+        spec.gains = Gains::nested(std::vector<double>(g.begin(), g.begin() + r), where + ".state_limit_gains");
+        spec.declared_degree = r;
+      }
+      c.state_limits.push_back(spec);
+    }
+  }
+  return c;
+}
+
+/// The initial state of a scenario: the reference's state at t = 0, moved by the [initial] offsets.
+template <class Model>
+typename Model::State initial_state(const InitialSpec& i, const Reference<Model>& reference) {
+  typename Model::State x = reference.state(0.0);
+  const double h = x[Model::kTheta];
+  x[Model::kX1] += i.longitudinal_offset * std::cos(h) - i.lateral_offset * std::sin(h);
+  x[Model::kY1] += i.longitudinal_offset * std::sin(h) + i.lateral_offset * std::cos(h);
+  x[Model::kTheta] += i.heading_offset;
+  if (i.speed) x[Model::kV] = *i.speed;
+  if (i.psi) x[Model::kPsi] = *i.psi;
+  return x;
+}
+template <class Model>
+typename Model::State initial_state(const Scenario& s, const Model& /*model*/, const Reference<Model>& reference) {
+  return initial_state(s.initial, reference);
+}
+
+}  // namespace mcbf

@@ -1,0 +1,169 @@
+#pragma once
+// A scenario: everything one closed-loop experiment needs, as read from a TOML file (scenarios/*.toml,
+// format in scenarios/README.md). Plain data: the controller and the simulator turn it into the
+// configurations of the model, reference, MPC and safety filter. The paper's values are the defaults.
+// Both the C++ apps and Python (through the bindings) read scenarios with this one parser, so a file
+// means the same thing everywhere and is validated in one place.
+
+#include <array>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "mcbf/model/body.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/model/obstacle.hpp"
+#include "mcbf/model/ssttr.hpp"
+
+namespace mcbf {
+
+/// A scenario file that cannot be used. what() names the file, the key and the problem, e.g.
+/// "scenarios/turn90.toml: obstacles[2].radius = -1: expected a number > 0".
+class ScenarioError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+enum class ModelKind : int { kMsttr = 0, kSsttr = 1 };
+enum class SafetyScheme : int { kMultiCbf = 0, kEcbf = 1, kNone = 2 };
+enum class GainForm : int { kNested = 0, kCoefficients = 1 };
+
+/// The names used in scenario files and on the command line: "msttr", "ssttr"; "multi-cbf", "ecbf",
+/// "none"; "nested", "coefficients".
+const char* to_string(ModelKind);
+const char* to_string(SafetyScheme);
+const char* to_string(GainForm);
+/// The inverse of to_string; false (and `out` untouched) for an unknown name.
+bool from_string(std::string_view name, ModelKind& out);
+bool from_string(std::string_view name, SafetyScheme& out);
+bool from_string(std::string_view name, GainForm& out);
+
+/// One segment of the reference path: a straight line (turn_deg == 0, arc_radius unused) or a circular
+/// arc of the given radius turning by turn_deg (positive = left).
+struct PathSegmentSpec {
+  double line = 0.0;        ///< length of a straight segment [m] (> 0 for a line)
+  double arc_radius = 0.0;  ///< radius of an arc [m] (> 0 for an arc)
+  double turn_deg = 0.0;    ///< signed turn of an arc [deg]
+  bool is_arc() const { return arc_radius > 0.0; }
+};
+
+struct ReferenceSpec {
+  std::array<double, 3> start{0.0, 0.0, 0.0};  ///< x [m], y [m], heading [rad]
+  double speed = 4.0;                         ///< cruise speed [m/s]
+  double initial_speed = 4.0;                 ///< speed at t = 0 [m/s]
+  double transition_length = 0.0;             ///< clothoid length [m]; 0 = the shortest the ω1 limit allows
+  bool stop_at_end = true;                    ///< brake to a stop at the end of the path
+  std::vector<PathSegmentSpec> segments;
+};
+
+/// The initial state relative to the reference's start: offsets to the left of the path and in heading,
+/// and optionally absolute values of individual states (by name) that override the rest.
+struct InitialSpec {
+  double lateral_offset = 0.0;  ///< [m], positive to the left of the start heading
+  double heading_offset = 0.0;  ///< [rad]
+  double longitudinal_offset = 0.0;  ///< [m], along the start heading
+  std::optional<double> speed;  ///< [m/s]; default: the reference's initial speed
+  std::optional<double> psi;    ///< [rad]; default 0
+};
+
+/// MPC weights for one model (diagonals of Q, P, R).
+struct MpcWeights {
+  std::vector<double> q, p, r;
+};
+
+struct MpcSpec {
+  int horizon = 5;
+  double ts = 0.2;  ///< sampling time [s]
+  int qp_max_iterations = 200;  ///< cap on the MPC QP's active-set steps per solve (bounds the step's work)
+  MpcWeights msttr{{1, 1, 0.5, 0, 0.05, 0.1, 0, 0}, {1, 1, 0.5, 0, 0.05, 0.1, 0, 0}, {0.01, 0.05, 0.05}};
+  MpcWeights ssttr{{1, 1, 0.5, 0.5, 0.5}, {1, 1, 0.5, 0.5, 0.5}, {0.01, 0.05}};
+  const MpcWeights& weights(ModelKind m) const { return m == ModelKind::kMsttr ? msttr : ssttr; }
+};
+
+/// A point fixed on a body that gets one barrier per obstacle: h = |p − o|² − (clearance + radius)².
+struct BarrierPointSpec {
+  Body body = Body::kTractor;
+  double offset = 0.0;     ///< ahead of the body's reference point [m]
+  double clearance = 3.6;  ///< ρ [m]
+};
+
+/// Barrier gains of one model, one list per body; the list's length is that body's relative degree.
+struct BodyGains {
+  std::vector<double> tractor, trailer;
+  const std::vector<double>& of(Body b) const { return b == Body::kTractor ? tractor : trailer; }
+};
+
+struct SafetySpec {
+  SafetyScheme scheme = SafetyScheme::kMultiCbf;
+  double period = 0.0;  ///< period of the safety filter [s]; 0 = the MPC's ts
+  GainForm gain_form = GainForm::kNested;
+  std::vector<BarrierPointSpec> points{{Body::kTractor, 0.0, 3.6}, {Body::kTrailer, 0.0, 2.0}};
+  BodyGains msttr_gains{{1.0, 2.0, 2.0}, {4.0, 4.0}};
+  /// SSTTR: the tractor keeps the first two levels of the MSTTR's chain; the trailer has no steering
+  /// of its own, so its barrier acts only through the tractor's |a| <= 1 m/s² and steering across the
+  /// hitch: slow levels [0.5, 0.5] keep that QP feasible where [1, 2] or [4, 4] leave it infeasible
+  /// (relaxed) and collide in turn90 (measured; see the closing note of issue 6).
+  BodyGains ssttr_gains{{1.0, 2.0}, {0.5, 0.5}};
+  std::vector<double> ecbf_gains{1.0, 2.0};  ///< the paper's K'1, as polynomial coefficients [k0, k1]
+  bool state_limits = true;                  ///< barriers on |δ1|, |δ2|, |ψ|
+  std::vector<double> state_limit_gains{2.0, 2.0};  ///< nested gains per level (as many as needed)
+  double slack_weight = 1e6;
+  int qp_max_iterations = 200;  ///< cap on the safety QP's active-set steps per solve (bounds the step's work)
+  const BodyGains& gains(ModelKind m) const { return m == ModelKind::kMsttr ? msttr_gains : ssttr_gains; }
+};
+
+struct SimulationSpec {
+  double duration = 40.0;  ///< [s]
+  double substep = 0.01;   ///< plant integration step and recording grid [s]
+};
+
+/// Ranges for randomised campaigns, "key" = [low, high] (issue 10); kept as written.
+struct CampaignRange {
+  std::string key;
+  double low = 0.0, high = 0.0;
+};
+
+struct Scenario {
+  std::string name;
+  std::string description;
+  std::string source;  ///< the file it came from (or "<string>")
+  ModelKind model = ModelKind::kMsttr;
+  MsttrParams vehicle{};  ///< l1, l2, limits (the SSTTR uses the matching subset), footprints
+  InitialSpec initial{};
+  ReferenceSpec reference{};
+  MpcSpec mpc{};
+  SafetySpec safety{};
+  SimulationSpec simulation{};
+  std::vector<Obstacle> obstacles;
+  std::vector<CampaignRange> campaign;
+};
+
+/// The SSTTR's parameters: the matching subset of the scenario's vehicle (δ2 and its limits unused).
+inline SsttrParams ssttr_params(const MsttrParams& v) {
+  SsttrParams p;
+  p.l1 = v.l1;
+  p.l2 = v.l2;
+  p.limits.v_max = v.limits.v_max;
+  p.limits.a_max = v.limits.a_max;
+  p.limits.psi_max = v.limits.psi_max;
+  p.limits.delta1_max = v.limits.delta1_max;
+  p.limits.omega1_max = v.limits.omega1_max;
+  p.tractor = v.tractor;
+  p.trailer = v.trailer;
+  return p;
+}
+
+/// Reads and validates a scenario: a file, or a shipped name such as "turn90" (find_scenario in
+/// scenario_search.hpp). Throws ScenarioError naming the file, key and problem (also when the file
+/// cannot be read, or the name is no shipped scenario).
+Scenario load_scenario(const std::string& name_or_path);
+/// Parses scenario text; `source` names it in error messages.
+Scenario parse_scenario(const std::string& text, const std::string& source = "<string>");
+/// The scenario as TOML text with every key written out (defaults included). Numbers are written
+/// in their shortest exact form, so parse_scenario(to_toml(s)) reproduces s exactly: a campaign can
+/// write out the exact case it ran.
+std::string to_toml(const Scenario& scenario);
+
+}  // namespace mcbf

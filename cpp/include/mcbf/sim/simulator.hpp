@@ -1,0 +1,93 @@
+#pragma once
+// The closed-loop simulator: the controller at its period, the plant (plant.hpp) integrated with RK4
+// at a fine sub-step with the input held, static and constant-velocity obstacle discs. It records on
+// the sub-step grid everything a run is judged by (judge.hpp), the nominal and applied inputs, and
+// per control step the statuses, QP iterations and solve times. The log is allocated once before the
+// loop; the loop itself only calls allocation-free steps.
+
+#include <Eigen/Dense>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "mcbf/controller.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/sim/judge.hpp"
+#include "mcbf/sim/plant.hpp"
+
+namespace mcbf {
+
+/// Everything one simulated run recorded: the judged trajectory (K samples on the sub-step grid)
+/// and the controller's side (M control steps).
+struct SimulationLog : JudgedTrajectory {
+  std::string scenario, scheme;
+  RowMatrix u_nom, u_safe;                  ///< (K, nu), held over each control period
+  Eigen::VectorXd control_t;                ///< (M)
+  Eigen::VectorXi status, mpc_status, filter_status;  ///< (M)
+  Eigen::VectorXi relaxed, guarantee;       ///< (M) 0/1
+  Eigen::VectorXd step_time_us, filter_time_us, mpc_time_us;  ///< (M)
+  Eigen::MatrixXi qp_iterations;            ///< (M, 2): MPC, safety filter
+};
+
+/// Simulates `scenario` with `Model` under `scheme`. Throws std::invalid_argument on a scenario that
+/// does not fit (naming the key); the run itself never throws.
+template <class Model, int Capacity = kObstacleCapacity>
+SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
+  using Input = typename Model::Input;
+  Controller<Model, Capacity> controller(scenario, scheme);
+  const Model& model = controller.model();
+  const PlantClock clock(scenario, controller.period());
+  const int K = clock.num_samples(), M = clock.num_control_steps();
+  const int no = static_cast<int>(scenario.obstacles.size());
+
+  SimulationLog log;
+  TrajectoryJudge<Model, Capacity> judge(scenario, model, controller.reference(), K, no, log);
+  log.scenario = scenario.name;
+  log.scheme = to_string(scheme);
+  log.u_nom.resize(K, Model::kNu);
+  log.u_safe.resize(K, Model::kNu);
+  log.control_t.resize(M);
+  for (Eigen::VectorXi* v : {&log.status, &log.mpc_status, &log.filter_status, &log.relaxed, &log.guarantee}) v->resize(M);
+  for (Eigen::VectorXd* v : {&log.step_time_us, &log.filter_time_us, &log.mpc_time_us}) v->resize(M);
+  log.qp_iterations.resize(M, 2);
+
+  Plant<Model> plant(model, controller.initial_state(), clock.substep());
+  std::vector<Obstacle> now(scenario.obstacles);
+  Input u_nom = Input::Zero();
+  int m = 0;
+  for (int k = 0; k < K; ++k) {
+    const double t = clock.time(k);
+    for (int j = 0; j < no; ++j) now[j] = scenario.obstacles[j].advanced(t);
+    const ObstacleView view{now.data(), no};
+    if (clock.is_control_instant(k) && m < M) {
+      const Command<Model>& c = controller.step(t, plant.state(), view);
+      plant.apply(c.u_safe);
+      u_nom = c.u_nom;
+      log.control_t[m] = t;
+      log.status[m] = static_cast<int>(c.status);
+      log.mpc_status[m] = static_cast<int>(c.mpc_status);
+      log.filter_status[m] = static_cast<int>(c.filter_status);
+      log.relaxed[m] = c.status == ControllerStatus::kRelaxed ? 1 : 0;
+      log.guarantee[m] = c.guarantee_holds ? 1 : 0;
+      log.step_time_us[m] = c.step_time_us;
+      log.filter_time_us[m] = c.filter_time_us;
+      log.mpc_time_us[m] = c.mpc_time_us;
+      log.qp_iterations(m, 0) = c.mpc_iterations;
+      log.qp_iterations(m, 1) = c.filter_iterations;
+      ++m;
+    }
+    judge.record(k, t, plant.state(), view);
+    log.u_nom.row(k) = u_nom.transpose();
+    log.u_safe.row(k) = plant.input().transpose();
+    if (k + 1 < K) plant.advance();
+  }
+  return log;
+}
+
+/// Simulates `scenario` with the model and scheme given.
+inline SimulationLog simulate(const Scenario& scenario, ModelKind model, SafetyScheme scheme) {
+  if (model == ModelKind::kMsttr) return simulate<Msttr>(scenario, scheme);
+  return simulate<Ssttr>(scenario, scheme);
+}
+
+}  // namespace mcbf

@@ -1,0 +1,301 @@
+"""A campaign's statistics, JSON document, histograms, worst cases and table.
+
+Everything under a document's "timing" key depends on the machine and on how the campaign ran
+(workers, batches); everything else depends only on the scenario, the ranges, the seed, n and the
+schemes, and is the same bit for bit however it ran. Non-finite numbers (a run with no obstacle has
+an infinite clearance) are written as null, so the file is strict JSON.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+
+from mcbf.campaign.execution import FIELDS, TIMING_FIELDS, CampaignSpec, Results
+
+__all__ = ["scheme_statistics", "document", "write_worst_cases", "write_histograms", "table", "strip_timing",
+           "write_markdown", "write_variations"]
+
+#: A run "did not finish" when its tractor ends farther than this from where its reference ends [m]
+#: (stalled in front of an obstacle, or still manoeuvring): the barriers kept it safe by not driving.
+NOT_FINISHED_M = 1.0
+
+_C = {name: j for j, name in enumerate(FIELDS)}
+_T = {name: j for j, name in enumerate(TIMING_FIELDS)}
+
+
+def _quantiles(x: np.ndarray, which: Sequence[str]) -> dict[str, float | None]:
+    """{"p0": min, "p1": 1st percentile, ...} of the finite-or-infinite (not NaN) samples."""
+    x = x[~np.isnan(x)]
+    out: dict[str, float | None] = {}
+    for q in which:
+        if x.size == 0:
+            out[q] = None
+        elif q == "mean":
+            out[q] = _num(float(np.mean(x)))
+        elif q == "max":
+            out[q] = _num(float(np.max(x)))
+        else:
+            out[q] = _num(float(np.percentile(x, float(q[1:]))))
+    return out
+
+
+def _num(v: float) -> float | None:
+    return v if math.isfinite(v) else None
+
+
+def _rate(count: float, total: float) -> float | None:
+    return float(count) / float(total) if total else None
+
+
+def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
+    """The statistics of one scheme over the campaign, from its (n, FIELDS) rows (NaN rows: failed)."""
+    ok = ~np.isnan(values[:, _C["control_steps"]])
+    v = values[ok]
+    col = {name: v[:, j] for name, j in _C.items()}
+    runs = int(ok.sum())
+    relaxed, steps = float(col["relaxed_steps"].sum()), float(col["control_steps"].sum())
+    return {
+        "runs": runs,
+        "failed_runs": int((~ok).sum()),
+        "collisions": int(col["collided"].sum()),
+        "collision_rate": _rate(col["collided"].sum(), runs),
+        # fraction of all control steps at which the safety QP needed its slack (no guarantee there)
+        "relaxed_rate": _rate(relaxed, steps),
+        "runs_with_relaxed_steps_rate": _rate(np.count_nonzero(col["relaxed_steps"] > 0), runs),
+        "mpc_fallback_rate": _rate(col["mpc_fallback_steps"].sum(), steps),
+        "fail_safe_rate": _rate(col["fail_safe_steps"].sum(), steps),
+        "state_bound_violation_runs_rate": _rate(np.count_nonzero(col["state_bound_violations"] > 0), runs),
+        "input_bound_violation_runs_rate": _rate(np.count_nonzero(col["input_bound_violations"] > 0), runs),
+        "not_finished_rate": _rate(np.count_nonzero(col["final_lag_m"] > NOT_FINISHED_M), runs),
+        "final_lag_m": _quantiles(col["final_lag_m"], ("p50", "p95", "max")),
+        "min_clearance_m": _quantiles(col["min_clearance_m"], ("p0", "p1", "p5", "p50", "mean")),
+        "min_clearance_tractor_m": _quantiles(col["min_clearance_tractor_m"], ("p0", "p1", "p50")),
+        "min_clearance_trailer_m": _quantiles(col["min_clearance_trailer_m"], ("p0", "p1", "p50")),
+        # h = |p - o|^2 - (rho + r)^2 [m^2], every point-obstacle barrier evaluated on the trajectory
+        # (the ECBF enforces only the tractor's: its trailer's values show what it leaves unprotected)
+        "min_barrier": _quantiles(col["min_barrier"], ("p0", "p1", "p50")),
+        "min_barrier_tractor": _quantiles(col["min_barrier_tractor"], ("p0", "p50")),
+        "min_barrier_trailer": _quantiles(col["min_barrier_trailer"], ("p0", "p50")),
+        "min_state_limit_barrier_rad": _quantiles(col["min_state_limit_barrier"], ("p0", "p50")),
+        "tracking_rmse_m": {
+            "tractor": _quantiles(col["tracking_rmse_tractor_m"], ("p50", "p95", "max")),
+            "trailer": _quantiles(col["tracking_rmse_trailer_m"], ("p50", "p95", "max")),
+        },
+    }
+
+
+def worst_indices(values: np.ndarray, k: int) -> list[int]:
+    """The k variations with the lowest minimum clearance (ties: the lower index first)."""
+    mc = values[:, _C["min_clearance_m"]]
+    idx = np.flatnonzero(~np.isnan(mc))
+    order = idx[np.lexsort((idx, mc[idx]))]
+    return [int(i) for i in order[:k]]
+
+
+def write_worst_cases(spec: CampaignSpec, results: Results, out: Path, k: int) -> dict[str, list[dict]]:
+    """For each pair, its k lowest-clearance variations as complete scenario files out/worst/*.toml:
+    the exact document the variation ran, with model and safety.scheme set to the pair's, so that
+    `mcbf run FILE` (or mcbf.simulation.simulate(FILE)) reproduces the run bit for bit."""
+    from mcbf import scenario as scenario_module
+
+    worst: dict[str, list[dict]] = {}
+    directory = out / "worst"
+    if k > 0:
+        directory.mkdir(parents=True, exist_ok=True)
+    for label, (model, scheme) in zip(spec.labels, spec.pairs):
+        entries = []
+        for rank, index in enumerate(worst_indices(results.values[label], k), start=1):
+            row = results.values[label][index]
+            doc = scenario_module.apply_overrides(spec.variation_document(index),
+                                                  {"model": model, "safety.scheme": scheme})
+            name = f"{model}-{scheme}_{rank}_variation{index}.toml"
+            mc = float(row[_C["min_clearance_m"]])
+            header = (f"# Worst case {rank} of {label} in `mcbf campaign {spec.scenario} --seed {spec.seed}`: "
+                      f"variation {index}, min clearance {mc:.4f} m"
+                      f"{' (collided)' if row[_C['collided']] else ''}.\n"
+                      f"# The scenario exactly as that variation ran it: mcbf run {name}\n")
+            (directory / name).write_text(header + scenario_module.to_toml(doc), encoding="utf-8")
+            entries.append({"variation": index, "file": f"worst/{name}", "min_clearance_m": _num(mc),
+                            "collided": bool(row[_C["collided"]]),
+                            "min_barrier": _num(float(row[_C["min_barrier"]])),
+                            "values": {r.key: v for r, v in
+                                       zip(spec.ranges, _values(spec, index))}})
+        worst[label] = entries
+    return worst
+
+
+def _values(spec: CampaignSpec, index: int) -> list[float]:
+    from mcbf.campaign.sampling import draw
+
+    return draw(spec.seed, index, spec.ranges)
+
+
+def write_variations(spec: CampaignSpec, results: Results, out: Path) -> str:
+    """out/variations.npz, every variation's numbers for analysis and tuning: "keys" (k,) and "drawn" (n, k),
+    the values each variation drew; "fields" (F,) and, per pair, "values_<model>_<scheme>" (n, F) (NaN
+    rows: failed); "timing_fields" and "timing_<model>_<scheme>" (machine-dependent)."""
+    from mcbf.campaign.sampling import draw
+
+    n = len(next(iter(results.values.values())))
+    arrays = {"keys": np.array([r.key for r in spec.ranges]),
+              "drawn": np.array([draw(spec.seed, i, spec.ranges) for i in range(n)]).reshape(n, len(spec.ranges)),
+              "fields": np.array(FIELDS), "timing_fields": np.array(TIMING_FIELDS)}
+    for (model, scheme), label in zip(spec.pairs, spec.labels):
+        arrays[f"values_{model}_{scheme}"] = results.values[label]
+        arrays[f"timing_{model}_{scheme}"] = results.timing[label]
+    np.savez_compressed(out / "variations.npz", **arrays)
+    return "variations.npz"
+
+
+def write_histograms(spec: CampaignSpec, results: Results, out: Path) -> list[str]:
+    """hist_min_clearance.png, hist_min_barrier.png, hist_tracking_rmse.png in out; their names."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    n = len(next(iter(results.values.values()))) if results.values else 0
+    figures = []
+
+    def one(name: str, field_of: dict[str, str], xlabel: str, title: str, zero_line: bool, log: bool = False,
+            symlog: bool = False):
+        fig, axes = plt.subplots(1, len(field_of), figsize=(5.2 * len(field_of), 3.6), squeeze=False)
+        for ax, (subtitle, field) in zip(axes[0], field_of.items()):
+            series = {lb: results.values[lb][:, _C[field]] for lb in spec.labels}
+            finite = np.concatenate([s[np.isfinite(s)] for s in series.values()]) if series else np.zeros(0)
+            if finite.size == 0:
+                ax.text(0.5, 0.5, "no finite values", ha="center", transform=ax.transAxes)
+                continue
+            lo, hi = float(finite.min()), float(finite.max())
+            if log:
+                lo = max(lo, 1e-6)
+                bins = np.geomspace(lo, max(hi, lo * 1.01), 41)
+                ax.set_xscale("log")
+            elif symlog:  # evenly spaced in asinh, which is linear near 0 and logarithmic far out
+                bins = np.sinh(np.linspace(np.arcsinh(lo), np.arcsinh(hi if hi > lo else lo + 1.0), 41))
+            else:
+                bins = np.linspace(lo, hi if hi > lo else lo + 1.0, 41)
+            for lb, s in series.items():
+                s = s[np.isfinite(s)]
+                ax.hist(np.clip(s, bins[0], bins[-1]), bins=bins, histtype="step", lw=1.5, label=lb)
+            if symlog:
+                ax.set_xscale("symlog", linthresh=1.0)
+            if zero_line:
+                ax.axvline(0.0, color="k", lw=0.8, ls="--")
+            ax.set_xlabel(xlabel)
+            ax.set_ylabel("variations")
+            ax.set_title(subtitle, fontsize=9)
+            ax.legend(fontsize=8)
+        fig.suptitle(f"{title} — {spec.scenario}, {n} variations, seed {spec.seed}", fontsize=10)
+        fig.tight_layout()
+        fig.savefig(out / name, dpi=110)
+        plt.close(fig)
+        figures.append(name)
+
+    one("hist_min_clearance.png",
+        {"both bodies": "min_clearance_m", "tractor": "min_clearance_tractor_m",
+         "trailer": "min_clearance_trailer_m"},
+        "minimum clearance over the run [m] (< 0: collision)", "Minimum clearance", zero_line=True)
+    one("hist_min_barrier.png",
+        {"every point-obstacle barrier": "min_barrier", "tractor's": "min_barrier_tractor",
+         "trailer's": "min_barrier_trailer"},
+        "minimum barrier value h [m²] (symlog)", "Minimum barrier", zero_line=True, symlog=True)
+    one("hist_tracking_rmse.png",
+        {"tractor": "tracking_rmse_tractor_m", "trailer": "tracking_rmse_trailer_m"},
+        "tracking RMSE after the obstacles [m] (log)", "Tracking error", zero_line=False, log=True)
+    return figures
+
+
+def timing(spec: CampaignSpec, results: Results, n: int) -> dict[str, Any]:
+    """Wall time, throughput and how the campaign ran."""
+    sims = n * len(spec.pairs)
+    per = {}
+    for lb in spec.labels:
+        t = results.timing[lb]
+        per[lb] = {"simulation_s": _quantiles(t[:, _T["simulation_s"]], ("mean", "p50", "max")),
+                   "step_time_p99_us": _quantiles(t[:, _T["step_time_p99_us"]], ("p50", "max")),
+                   "step_time_max_us": _quantiles(t[:, _T["step_time_max_us"]], ("p50", "max"))}
+    wall = results.wall_s
+    return {
+        "wall_s": wall,
+        "simulations": sims,
+        "simulations_per_s": sims / wall if wall > 0 else None,
+        "variations_per_s": n / wall if wall > 0 else None,
+        "executor": results.executor,
+        "workers": results.workers,
+        "batch": results.batch,
+        "tasks": results.tasks,
+        "schemes": per,
+    }
+
+
+def document(spec: CampaignSpec, results: Results, n: int, worst: dict[str, list[dict]],
+             figures: Sequence[str], variations: str | None = None) -> dict[str, Any]:
+    """The campaign's JSON document (see the module's note on "timing")."""
+    return {
+        "scenario": spec.scenario,
+        "n": n,
+        "seed": spec.seed,
+        "ranges": [r.as_dict() for r in spec.ranges],
+        "schemes": {lb: {**scheme_statistics(results.values[lb]), "worst": worst.get(lb, [])}
+                    for lb in spec.labels},
+        "errors": [{"variation": i, "scheme": lb, "message": msg} for i, lb, msg in results.errors],
+        "outputs": {"variations": variations, "histograms": list(figures), "worst_cases": sorted(e["file"] for w in worst.values()
+                                                                        for e in w)},
+        "timing": timing(spec, results, n),
+    }
+
+
+def strip_timing(doc: dict) -> dict:
+    """The document without its machine-dependent "timing" key."""
+    return {k: v for k, v in doc.items() if k != "timing"}
+
+
+def _f(v: float | None, fmt: str = ".3f") -> str:
+    return "–" if v is None else format(v, fmt)
+
+
+def table(doc: dict) -> str:
+    """A Markdown table of a campaign document."""
+    head = ("| scheme | runs | collision rate | relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
+            "min barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | not finished | "
+            "state-bound violation runs |")
+    lines = [head, "|" + "---|" * 9]
+    for label, s in doc["schemes"].items():
+        mc, mb, tr = s["min_clearance_m"], s["min_barrier"], s["tracking_rmse_m"]
+        lines.append(
+            f"| {label} | {s['runs']} | {_f(s['collision_rate'])} ({s['collisions']}) | "
+            f"{_f(s['relaxed_rate'], '.4f')} | {_f(mc['p0'])} / {_f(mc['p1'])} / {_f(mc['p50'])} | "
+            f"{_f(mb['p0'], '.2f')} / {_f(mb['p50'], '.2f')} | "
+            f"{_f(tr['tractor']['p50'])} ({_f(tr['tractor']['p95'])}) / "
+            f"{_f(tr['trailer']['p50'])} ({_f(tr['trailer']['p95'])}) | {_f(s['not_finished_rate'])} | "
+            f"{_f(s['state_bound_violation_runs_rate'])} |")
+    return "\n".join(lines)
+
+
+def write_markdown(doc: dict, out: Path) -> Path:
+    """out/campaign.md: the ranges, the table, the time it took, the figures and the worst cases."""
+    t = doc["timing"]
+    lines = [f"# Campaign: {doc['scenario']}, {doc['n']} variations, seed {doc['seed']}", "",
+             "Varied (uniform, independent per variation):", ""]
+    lines += [f"- `{r['key']}` in [{r['low']:g}, {r['high']:g}] ({r['from']})" for r in doc["ranges"]]
+    lines += ["", table(doc), "",
+              f"{t['simulations']} simulations in {t['wall_s']:.1f} s on {t['executor']}: "
+              f"{t['simulations_per_s']:.2f} simulations/s, {t['variations_per_s']:.2f} variations/s.", ""]
+    if doc["errors"]:
+        lines += [f"{len(doc['errors'])} variation(s) failed (see campaign.json).", ""]
+    lines += [f"![{name}]({name})" for name in doc["outputs"]["histograms"]]
+    lines += ["", "Worst cases (lowest minimum clearance; each file reproduces its run: `mcbf run FILE`):", ""]
+    for label, s in doc["schemes"].items():
+        for w in s["worst"]:
+            mc = "–" if w["min_clearance_m"] is None else f"{w['min_clearance_m']:.3f} m"
+            lines.append(f"- {label}: variation {w['variation']}, min clearance {mc}"
+                         f"{' (collided)' if w['collided'] else ''}: [{w['file']}]({w['file']})")
+    path = out / "campaign.md"
+    path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return path

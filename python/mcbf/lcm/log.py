@@ -1,0 +1,383 @@
+"""LCM logs (recorded by lcm-logger) of mcbf-plant + mcbf-controller, rebuilt into a Run.
+
+The Run has the same layout as an in-process simulation (mcbf.simulation.simulate), so metrics, plots and
+report.md are computed from a log exactly as from a simulation:
+
+- the fine grid: every sub-step's true state from MCBF_PLANT_TRAJECTORY (mcbf-plant publishes the sub-steps
+  of each control period in one trajectory_t); a log of a vehicle without that channel falls back to
+  MCBF_STATE (one sample per control period, noted in meta);
+- inputs: the command answering the latest state at or before each sample (by the state's utime), held;
+- control steps: one per answered state (diagnostics with state_seq >= 0; resent states counted once);
+- judged quantities (barriers of the full multi-CBF set, clearances, reference, poses): the simulator's
+  judge in C++ (mcbf._core.judge_trajectory) on the obstacles of the latest obstacles message, each disc
+  moved at its constant velocity to the sample's time.
+Time: t = (utime - utime of the first state) / 1e6, the controller daemon's own time base.
+When the state stream restarts within the log (seq going back), the last run is used and noted in meta.
+"""
+
+from __future__ import annotations
+
+import struct
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from mcbf import _core, names
+from mcbf.run import Run
+
+#: Default channel names (the apps' defaults).
+CHANNELS = {
+    "state": "MCBF_STATE",
+    "obstacles": "MCBF_OBSTACLES",
+    "command": "MCBF_COMMAND",
+    "diagnostics": "MCBF_DIAGNOSTICS",
+    "trajectory": "MCBF_PLANT_TRAJECTORY",
+}
+
+_MODEL_CODES = {0: "msttr", 1: "ssttr"}
+
+
+def lcmtypes():
+    """The generated message classes (mcbf.lcmtypes), with a clear error when they were not built."""
+    try:
+        from mcbf.lcmtypes import command_t, diagnostics_t, obstacles_t, state_t, trajectory_t
+    except ImportError as e:  # pragma: no cover - a build without lcm-gen
+        raise RuntimeError("mcbf.lcmtypes is missing: the package was built without lcm-gen (install liblcm-bin)") from e
+    return {"state": state_t, "obstacles": obstacles_t, "command": command_t, "diagnostics": diagnostics_t,
+            "trajectory": trajectory_t}
+
+
+@dataclass
+class Event:
+    timestamp: int  # receipt time at the logger [µs]
+    msg: object
+
+
+@dataclass
+class LcmLog:
+    """The decoded messages of a log, per role (state, obstacles, command, diagnostics, trajectory)."""
+
+    path: Path
+    events: dict[str, list[Event]]
+    channel_counts: dict[str, int]     # every channel in the log, decoded or not
+    undecodable: dict[str, int] = field(default_factory=dict)  # per channel: malformed events skipped
+    problems: dict[str, dict[str, int]] = field(default_factory=dict)  # per channel: why, and how often
+
+
+# ---- checked decoding ----
+#
+# lcm-gen's Python decode raises struct.error on a truncated message or a negative count, ignores bytes
+# after the end, and replaces invalid UTF-8 in strings; a message of the right type can still carry
+# sizes that do not fit its model (a trajectory of 3-element states for the MSTTR made the Run's grid
+# ragged and run_from_lcm_log raise). So every message is first walked by the C++ apps' own check
+# (mcbf::lcm_io::decode through _core.lcm_wire_problem): every count and string length against the
+# bytes that remain, strings NUL-terminated UTF-8, every byte used. message_problem then checks the
+# sizes against the model.
+
+
+def decode_message(cls, data: bytes):
+    """Decodes one message of type `cls` (a class of mcbf.lcmtypes) from `data`, the payload as LCM
+    delivers it. Raises ValueError naming the type, the field and the problem unless `data` is exactly
+    one well-formed message (the check of mcbf-controller and mcbf-plant)."""
+    name = cls.__name__
+    if not hasattr(_core, "lcm_wire_problem"):  # pragma: no cover - a package built without liblcm-dev
+        raise RuntimeError("mcbf._core was built without LCM (liblcm-dev): cannot check LCM messages")
+    data = bytes(data)
+    problem = _core.lcm_wire_problem(name, data)
+    if problem is not None:
+        raise ValueError(problem)
+    try:
+        return cls.decode(data)
+    except (ValueError, struct.error) as e:  # pragma: no cover - the check above rules these out
+        raise ValueError(f"{name}: {e}") from None
+
+
+_NX = {0: 8, 1: 5}
+_NU = {0: 3, 1: 2}
+
+
+def message_problem(role: str, msg) -> str | None:
+    """Why a decoded message cannot be used by the analysis (None if it can): a model code other than
+    0 (msttr) or 1 (ssttr), or a state or input size that does not match it."""
+    if role in ("state", "trajectory"):
+        model = int(msg.model)
+        if model not in _NX:
+            return f"model = {model}: expected 0 (msttr) or 1 (ssttr)"
+        if msg.nx != _NX[model]:
+            return f"nx = {msg.nx}: expected {_NX[model]} for model {model}"
+    if role == "command" and msg.nu not in (2, 3):
+        return f"nu = {msg.nu}: expected 3 (msttr) or 2 (ssttr)"
+    return None
+
+
+def read_log(path: str | Path, channels: dict[str, str] | None = None) -> LcmLog:
+    """Reads and decodes every mcbf message of an lcm-logger file. A malformed event (see
+    decode_message and message_problem) is skipped and counted per channel in `undecodable`, with its
+    reason in `problems`; it never stops the reading."""
+    import lcm
+
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{path}: no such log file")
+    channels = {**CHANNELS, **(channels or {})}
+    types = lcmtypes()
+    role_of = {}
+    for role, channel in channels.items():
+        role_of.setdefault(channel, []).append(role)
+    events = {role: [] for role in channels}
+    counts: dict[str, int] = {}
+    bad: dict[str, int] = {}
+    problems: dict[str, dict[str, int]] = {}
+    log = lcm.EventLog(str(path), "r")
+    try:
+        for ev in log:
+            counts[ev.channel] = counts.get(ev.channel, 0) + 1
+            for role in role_of.get(ev.channel, ()):
+                try:
+                    msg = decode_message(types[role], ev.data)
+                    why = message_problem(role, msg)
+                except ValueError as e:
+                    why = str(e)
+                if why is not None:  # a malformed message: counted, skipped
+                    bad[ev.channel] = bad.get(ev.channel, 0) + 1
+                    reasons = problems.setdefault(ev.channel, {})
+                    reasons[why] = reasons.get(why, 0) + 1
+                    continue
+                events[role].append(Event(ev.timestamp, msg))
+    finally:
+        log.close()
+    return LcmLog(path=path, events=events, channel_counts=counts, undecodable=bad, problems=problems)
+
+
+def _last_run(events: list[Event], key) -> tuple[list[Event], int]:
+    """The events after the last point where key(msg) went back (a restart); and how many restarts."""
+    start, restarts = 0, 0
+    for i in range(1, len(events)):
+        if key(events[i].msg) < key(events[i - 1].msg):
+            start, restarts = i, restarts + 1
+    return events[start:], restarts
+
+
+def latencies_us(log: LcmLog) -> np.ndarray:
+    """State published → command received, as the logger saw them: receipt time of each command minus
+    that of the state it answers (first copy of each), [µs]."""
+    first_state = {}
+    for e in log.events["state"]:
+        first_state.setdefault((e.msg.seq, e.msg.utime), e.timestamp)
+    out, seen = [], set()
+    for e in log.events["command"]:
+        key = (e.msg.state_seq, e.msg.state_utime)
+        if e.msg.state_seq < 0 or key in seen or key not in first_state:
+            continue
+        seen.add(key)
+        out.append(e.timestamp - first_state[key])
+    return np.asarray(out, dtype=float)
+
+
+def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = None) -> Run:
+    """Rebuilds a Run from a log. `scenario`: a loaded mcbf._core.Scenario, a shipped name or a path (the
+    scenario the controller ran: the log does not carry it). Raises ValueError when the log has no usable
+    run (no states, no commands)."""
+    from mcbf import scenario as scenario_module
+
+    if not isinstance(log, LcmLog):
+        log = read_log(log)
+    sc = scenario if isinstance(scenario, _core.Scenario) else scenario_module.load(scenario)
+    notes: list[str] = []
+
+    states, state_restarts = _last_run(log.events["state"], lambda m: (m.seq, m.utime))
+    if not states:
+        raise ValueError(f"{log.path}: no state messages on {CHANNELS['state']}: not a log of an mcbf run")
+    model = _MODEL_CODES.get(int(states[0].msg.model))
+    if model is None:
+        raise ValueError(f"{log.path}: state model code {states[0].msg.model}: expected 0 (msttr) or 1 (ssttr)")
+    t0 = states[0].msg.utime
+    if state_restarts:
+        notes.append(f"the state stream restarted {state_restarts} time(s) in the log: the last run is analysed")
+
+    # The fine grid.
+    plant, _ = _last_run(log.events["trajectory"], lambda m: m.first_index)
+    samples = {}  # sub-step index -> (utime, x)
+    for e in plant:
+        m = e.msg
+        for i in range(m.num_samples):
+            if m.sample_utime[i] >= t0:
+                samples.setdefault(m.first_index + i, (m.sample_utime[i], list(m.x[i])))
+    if samples:
+        index = np.array(sorted(samples))
+        missing = int(index[-1] - index[0] + 1 - len(index))
+        if missing:
+            notes.append(f"{missing} sub-step samples are missing from {CHANNELS['trajectory']} (dropped messages)")
+            warnings.warn(f"{log.path}: {missing} plant sub-step samples missing", RuntimeWarning, stacklevel=2)
+        utime = np.array([samples[i][0] for i in index], dtype=np.int64)
+        x = np.array([samples[i][1] for i in index], dtype=float)
+        grid_source = CHANNELS["trajectory"]
+    else:
+        by_seq = {}
+        for e in states:
+            by_seq.setdefault(e.msg.seq, e.msg)
+        grid = [by_seq[s] for s in sorted(by_seq)]
+        utime = np.array([m.utime for m in grid], dtype=np.int64)
+        x = np.array([list(m.x) for m in grid], dtype=float)
+        grid_source = CHANNELS["state"]
+        notes.append(f"no {CHANNELS['trajectory']} channel: states are judged at the control period only")
+    t = (utime - t0) / 1e6  # correctly rounded, as the daemon's and the simulator's clocks
+    nx = x.shape[1]
+
+    # Commands answering states, first copy of each (a resent state is answered again, identically).
+    answers = {}
+    for e in log.events["command"]:
+        m = e.msg
+        if m.state_seq >= 0 and m.state_utime >= t0:
+            answers.setdefault((m.state_seq, m.state_utime), m)
+    if not answers:
+        raise ValueError(f"{log.path}: no command answers a state on {CHANNELS['command']}")
+    cmd_utime = np.array(sorted(k[1] for k in answers), dtype=np.int64)
+    by_utime = {k[1]: v for k, v in answers.items()}
+    nu = int(next(iter(answers.values())).nu)
+    idx = np.searchsorted(cmd_utime, utime, side="right") - 1
+    u_safe = np.zeros((len(t), nu))
+    u_nom = np.zeros((len(t), nu))
+    for k, i in enumerate(idx):
+        if i >= 0:
+            c = by_utime[int(cmd_utime[i])]
+            u_safe[k] = c.u_safe
+            u_nom[k] = c.u_nom
+    before_first = int(np.count_nonzero(idx < 0))
+    if before_first:
+        notes.append(f"{before_first} samples precede the first command (zero input shown)")
+    watchdog = sum(1 for e in log.events["command"] if e.msg.state_seq < 0)
+    if watchdog:
+        notes.append(f"{watchdog} watchdog fail-safe commands (state_seq = -1) in the log")
+
+    # Obstacles on the grid: the latest message at or before each sample, advanced at constant velocity.
+    obs_events = sorted((e.msg for e in log.events["obstacles"]), key=lambda m: m.utime)
+    counts = {int(m.count) for m in obs_events}
+    if len(counts) > 1:
+        raise ValueError(f"{log.path}: the number of obstacles changes in the log ({sorted(counts)}): the Run "
+                         "layout needs a fixed number")
+    no = counts.pop() if counts else 0
+    obstacles = np.zeros((len(t), no, 5))
+    if no:
+        o_utime = np.array([m.utime for m in obs_events], dtype=np.int64)
+        table = np.array([[m.x, m.y, m.radius, m.vx, m.vy] for m in obs_events], dtype=float)  # (n, 5, no)
+        j = np.searchsorted(o_utime, utime, side="right") - 1
+        j = np.clip(j, 0, len(o_utime) - 1)
+        dt = (utime - o_utime[j]) * 1e-6
+        cur = table[j].transpose(0, 2, 1).copy()  # (K, no, 5)
+        cur[:, :, 0] += cur[:, :, 3] * dt[:, None]
+        cur[:, :, 1] += cur[:, :, 4] * dt[:, None]
+        obstacles = cur
+
+    judged = _core.judge_trajectory(sc, names.model_kind(model), t, x, obstacles)
+
+    # Control steps.
+    diags = {}
+    for e in log.events["diagnostics"]:
+        m = e.msg
+        if m.state_seq >= 0 and m.state_utime >= t0:
+            diags.setdefault((m.state_seq, m.state_utime), m)
+    steps = [diags[k] for k in sorted(diags, key=lambda k: k[1])]
+    status_names = _status_names()
+    relaxed_code = status_names.index("relaxed")
+    control_t = np.array([(m.state_utime - t0) / 1e6 for m in steps])
+    status = np.array([m.controller_status for m in steps], dtype=int)
+    scheme = scheme or (steps[0].scheme if steps and steps[0].scheme else None) or _scheme_name(sc)
+
+    K = len(t)
+    vehicle = sc.vehicle
+    footprints = {"tractor": (vehicle.tractor.ahead, vehicle.tractor.behind, vehicle.tractor.width),
+                  "trailer": (vehicle.trailer.ahead, vehicle.trailer.behind, vehicle.trailer.width)}
+    lat = latencies_us(log)
+    meta = {
+        "gain_warnings": list(judged["gain_warnings"]),
+        "initial_inside_safety_distance": bool(judged["initial_inside_safety_distance"]),
+        "initial_in_level_sets": bool(judged["initial_in_level_sets"]),
+        "mpc_status": [int(m.mpc_status) for m in steps],
+        "filter_status": [int(m.filter_status) for m in steps],
+        "guarantee_steps": int(sum(int(m.guarantee_holds) for m in steps)),
+        "source": sc.source,
+        "lcm_log": str(log.path),
+        "grid_channel": grid_source,
+        "channel_counts": dict(log.channel_counts),
+        "undecodable": dict(log.undecodable),
+        "rejected_messages": int(max((m.rejected_messages for m in steps), default=0)),
+        "watchdog_commands": watchdog,
+        "latency_us": _percentiles(lat),
+        "notes": notes,
+    }
+    return Run(
+        scenario=sc.name, scheme=scheme, model=model,
+        state_names=list(judged["state_names"]), input_names=list(judged["input_names"]),
+        barrier_names=list(judged["barrier_names"]), status_names=status_names, footprints=footprints,
+        t=t, x=x.reshape(K, nx), x_ref=np.asarray(judged["x_ref"]),
+        tractor_pose=np.asarray(judged["tractor_pose"]), trailer_pose=np.asarray(judged["trailer_pose"]),
+        ref_tractor_pose=np.asarray(judged["ref_tractor_pose"]), ref_trailer_pose=np.asarray(judged["ref_trailer_pose"]),
+        u_nom=u_nom, u_safe=u_safe, barrier=np.asarray(judged["barrier"]).reshape(K, -1),
+        clearance=np.asarray(judged["clearance"]),
+        clearance_per_obstacle=np.asarray(judged["clearance_per_obstacle"]).reshape(K, 2, no),
+        obstacles=np.asarray(judged["obstacles"]).reshape(K, no, 3),
+        control_t=control_t, status=status, relaxed=status == relaxed_code,
+        step_time_us=np.array([m.step_time_us for m in steps]),
+        filter_time_us=np.array([m.filter_time_us for m in steps]),
+        mpc_time_us=np.array([m.mpc_time_us for m in steps]),
+        qp_iterations=np.array([[m.mpc_iterations, m.filter_iterations] for m in steps], dtype=int).reshape(-1, 2),
+        state_max=np.asarray(judged["state_max"]), input_max=np.asarray(judged["input_max"]),
+        reference_path=np.asarray(judged["reference_path"]), meta=meta,
+    )
+
+
+def _status_names() -> list[str]:
+    """ControllerStatus names by value ("ok", "mpc_fallback", ..., "stale_state")."""
+    if hasattr(_core, "controller_status_names"):
+        return list(_core.controller_status_names())
+    members = sorted(_core.ControllerStatus.__members__.values(), key=int)
+    return [m.name.lower() for m in members]
+
+
+def _scheme_name(sc) -> str:
+    from mcbf import scenario as scenario_module
+
+    return scenario_module.scheme_name(sc)
+
+
+def _percentiles(samples: np.ndarray) -> dict:
+    if samples.size == 0:
+        return {"count": 0, "p50": None, "p99": None, "max": None}
+    return {"count": int(samples.size), "p50": float(np.percentile(samples, 50)),
+            "p99": float(np.percentile(samples, 99)), "max": float(samples.max())}
+
+
+def write_log_report(run: Run, out: str | Path, animate: bool = False) -> dict:
+    """summary.json, figures, (animation) and report.md of a Run rebuilt from a log, as `mcbf run` writes them."""
+    import json
+
+    from mcbf import metrics, report
+    from mcbf.viz import plots
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    run.save(out)
+    doc = metrics.summary(run.scenario, [run])
+    doc["source"] = run.meta.get("lcm_log")
+    doc["lcm"] = {k: run.meta[k] for k in ("lcm_log", "grid_channel", "channel_counts", "undecodable",
+                                          "rejected_messages", "watchdog_commands", "latency_us", "notes")}
+    (out / "summary.json").write_text(json.dumps(doc, indent=1))
+    figures = plots.all_figures([run], out)
+    animations = []
+    if animate:
+        from mcbf.viz import animation
+
+        animations = animation.animate(run, out)
+    lat = run.meta["latency_us"]
+    notes = [f"Rebuilt from the LCM log `{run.meta['lcm_log']}`; fine grid from {run.meta['grid_channel']}."]
+    if lat["count"]:
+        notes.append(f"Latency state -> command at the logger: p50 {lat['p50']:.0f} µs, p99 {lat['p99']:.0f} µs, "
+                     f"max {lat['max']:.0f} µs over {lat['count']} commands.")
+    notes.append(f"Messages rejected by the controller: {run.meta['rejected_messages']}; watchdog fail-safe "
+                 f"commands: {run.meta['watchdog_commands']}.")
+    notes += run.meta["notes"]
+    report.write_report(out, doc, figures, animations, notes=notes)
+    return doc

@@ -1,0 +1,129 @@
+"""`mcbf monitor`: a live text view of the mcbf LCM channels — message rate per channel, the last command's
+status, the minimum barrier value and which barrier it is, rejected messages, watchdog commands, and the
+latency from a state's arrival to the arrival of the command answering it (both seen by this process).
+"""
+
+from __future__ import annotations
+
+import math
+import select
+import sys
+import time
+from collections import defaultdict, deque
+
+from mcbf.lcm.log import CHANNELS, decode_message, lcmtypes
+
+
+class Monitor:
+    """Collects statistics of the channels on one LCM instance (any URL, memq:// included)."""
+
+    def __init__(self, lc, channels: dict[str, str] | None = None, window_s: float = 2.0):
+        self.lc = lc
+        self.channels = {**CHANNELS, **(channels or {})}
+        self.types = lcmtypes()
+        self.window_s = window_s
+        self.arrivals: dict[str, deque] = defaultdict(deque)
+        self.totals: dict[str, int] = defaultdict(int)
+        self.state_arrival: dict[tuple[int, int], float] = {}
+        self.latencies_us: deque = deque(maxlen=2000)
+        self.last_status = None
+        self.last_min_barrier = (math.nan, "")
+        self.last_diag = None
+        self.undecodable = 0
+        self.started = time.monotonic()
+        self.sub = lc.subscribe(".*", self._on_message)
+
+    def _on_message(self, channel: str, data: bytes) -> None:
+        now = time.monotonic()
+        self.arrivals[channel].append(now)
+        self.totals[channel] += 1
+        try:
+            if channel == self.channels["state"]:
+                m = decode_message(self.types["state"], data)
+                self.state_arrival.setdefault((m.seq, m.utime), now)
+                if len(self.state_arrival) > 1000:
+                    self.state_arrival.pop(next(iter(self.state_arrival)))
+            elif channel == self.channels["command"]:
+                m = decode_message(self.types["command"], data)
+                self.last_status = (m.status_text, m.state_seq)
+                sent = self.state_arrival.pop((m.state_seq, m.state_utime), None)
+                if sent is not None:
+                    self.latencies_us.append((now - sent) * 1e6)
+            elif channel == self.channels["diagnostics"]:
+                m = decode_message(self.types["diagnostics"], data)
+                self.last_diag = m
+                if m.num_barriers:
+                    i = min(range(m.num_barriers), key=lambda k: m.barrier_values[k])
+                    self.last_min_barrier = (m.barrier_values[i], m.barrier_names[i])
+        except ValueError:  # decode_message: any malformed payload (a truncated one too) is a ValueError
+            self.undecodable += 1
+
+    def spin(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        fd = self.lc.fileno()
+        while (left := end - time.monotonic()) > 0:
+            ready, _, _ = select.select([fd], [], [], min(left, 0.05))
+            if ready:
+                self.lc.handle()
+
+    def rates(self) -> dict[str, float]:
+        now = time.monotonic()
+        out = {}
+        for ch, q in self.arrivals.items():
+            while q and now - q[0] > self.window_s:
+                q.popleft()
+            out[ch] = len(q) / min(self.window_s, max(now - self.started, 1e-3))
+        return out
+
+    def snapshot(self) -> dict:
+        lat = sorted(self.latencies_us)
+        d = self.last_diag
+        return {
+            "rates_hz": self.rates(),
+            "totals": dict(self.totals),
+            "last_status": self.last_status[0] if self.last_status else None,
+            "last_state_seq": self.last_status[1] if self.last_status else None,
+            "min_barrier": self.last_min_barrier[0],
+            "min_barrier_name": self.last_min_barrier[1],
+            "latency_p50_us": lat[len(lat) // 2] if lat else None,
+            "latency_p99_us": lat[min(len(lat) - 1, int(0.99 * len(lat)))] if lat else None,
+            "rejected_messages": d.rejected_messages if d else None,
+            "fail_safe_commands": d.fail_safe_commands if d else None,
+            "step_time_us": d.step_time_us if d else None,
+            "undecodable": self.undecodable,
+        }
+
+    def render(self) -> str:
+        s = self.snapshot()
+        lines = [f"mcbf monitor  {time.strftime('%H:%M:%S')}  (rates over the last {self.window_s:.0f} s)"]
+        for ch in sorted(set(s["totals"]) | set(self.channels.values())):
+            lines.append(f"  {ch:<22} {s['rates_hz'].get(ch, 0.0):8.1f} Hz  {s['totals'].get(ch, 0):8d} total")
+        fmt = lambda v, f: "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, f)  # noqa: E731
+        lines.append(f"  last status: {s['last_status'] or '-'} (state_seq {fmt(s['last_state_seq'], 'd')})")
+        lines.append(f"  min barrier: {fmt(s['min_barrier'], '.4g')} {s['min_barrier_name']}")
+        lines.append(f"  latency state->command: p50 {fmt(s['latency_p50_us'], '.0f')} µs, "
+                     f"p99 {fmt(s['latency_p99_us'], '.0f')} µs; step {fmt(s['step_time_us'], '.0f')} µs")
+        lines.append(f"  rejected messages: {fmt(s['rejected_messages'], 'd')}; watchdog fail-safe commands: "
+                     f"{fmt(s['fail_safe_commands'], 'd')}; undecodable here: {s['undecodable']}")
+        return "\n".join(lines)
+
+
+def monitor(url: str | None = None, duration: float | None = None, interval: float = 1.0,
+            out=sys.stdout) -> dict:
+    """Prints the view every `interval` seconds until `duration` (None: until Ctrl-C); returns the last
+    snapshot."""
+    import lcm
+
+    lc = lcm.LCM(url) if url else lcm.LCM()
+    mon = Monitor(lc)
+    tty = hasattr(out, "isatty") and out.isatty()
+    end = None if duration is None else time.monotonic() + duration
+    try:
+        while end is None or time.monotonic() < end:
+            mon.spin(interval if end is None else max(0.0, min(interval, end - time.monotonic())))
+            text = mon.render()
+            out.write(("\x1b[H\x1b[J" if tty else "") + text + "\n")
+            out.flush()
+    except KeyboardInterrupt:
+        pass
+    return mon.snapshot()

@@ -1,0 +1,1 @@
+"""Figures (plots) and animations (animation) of a Run."""
