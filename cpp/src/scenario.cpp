@@ -62,7 +62,7 @@ using toml_text::show;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kHalfPi = 1.57079632679489661923;
 
-// Relative degrees of the position barriers (paper/NOTES.md): the length of each gain list.
+// Relative degrees of the position barriers (docs/paper-notes.md): the length of each gain list.
 constexpr size_t kMsttrTractorDegree = 3, kMsttrTrailerDegree = 2;
 constexpr size_t kSsttrTractorDegree = 2, kSsttrTrailerDegree = 2;
 // The MSTTR's articulation ψ has relative degree 2 (ψ̇ depends on δ1, δ2; ω enters ψ̈), the deepest of

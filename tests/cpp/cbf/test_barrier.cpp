@@ -1,5 +1,5 @@
 // Barrier derivatives from the Taylor/dual AD against independent computations: the hand-derived
-// decoupling rows of paper/NOTES.md, finite differences of h along RK4 trajectories, and the
+// decoupling rows of docs/paper-notes.md, finite differences of h along RK4 trajectories, and the
 // relative degrees the AD finds.
 #include <gtest/gtest.h>
 
@@ -142,7 +142,7 @@ TEST(Barrier, RelativeDegreesFoundByTheAd) {
   typename mcbf::FlowSeries<Ssttr, 4>::State sflow;
   mcbf::propagate_flow<4>(s, xs, sflow);
   EXPECT_EQ(mcbf::input_order(mcbf::state_limit_barrier(sflow[Ssttr::kPsi], 0.784, true)), 1);
-  // At v = 0 the trailer's row vanishes (NOTES.md): the input appears only later.
+  // At v = 0 the trailer's row vanishes (docs/paper-notes.md): the input appears only later.
   Msttr::State x0 = x;
   x0[Msttr::kV] = 0.0;
   const auto d = mcbf::barrier_derivatives<4>(point_series<Msttr, 4>(m, x0, Body::kTrailer, 0.0, o, 2.0), 2);

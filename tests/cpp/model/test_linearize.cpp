@@ -72,7 +72,7 @@ TEST(Linearize, MatchesTheDefinitionSsttr) {
   expect_definition(model, xr, Ssttr::Input(0.4, 0.35), 0.2);
 }
 
-// The appendix's A_k and B_k (printed correctly) and C_k with the corrections of paper/NOTES.md.
+// The appendix's A_k and B_k (printed correctly) and C_k with the corrections of docs/paper-notes.md.
 TEST(Linearize, MatchesThePaperAppendixMsttr) {
   const Msttr model;
   const double l1 = model.params().l1, l2 = model.params().l2, T = 0.2;

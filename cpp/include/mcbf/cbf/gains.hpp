@@ -9,7 +9,7 @@
 // Coefficients (eq. 27/28): h^(r) + Σ_{j<r} c_j h^(j) >= 0 with c given directly. Equivalent to
 // nested gains only when s^r + Σ c_j s^j has real negative roots; the paper's K1 = [1, 2, 2] read
 // this way is s³ + 2s² + 2s + 1 = (s + 1)(s² + s + 1), complex roots, outside Theorem 2 (and in
-// closed loop it lets the tractor into the 4.6 m safety disc, paper/NOTES.md).
+// closed loop it lets the tractor into the 4.6 m safety disc, docs/paper-notes.md).
 //
 // Configuration-time only (std::vector, exceptions); the filter copies the expanded coefficients
 // into fixed-size storage at construction.

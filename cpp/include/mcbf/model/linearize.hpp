@@ -4,7 +4,7 @@
 //   A_k = I + ∂F/∂x T_s,  B_k = ∂F/∂u T_s,  c_k = (F − ∂F/∂x x_r − ∂F/∂u u_r) T_s,
 // all evaluated at (x_r, u_r): the first-order Taylor expansion of F followed by a forward-Euler
 // step of T_s. Built from the model's analytic jacobians(), never from the paper's appendix (which
-// has typos, see paper/NOTES.md). u is the model's physical input (for the SSTTR, [a, δ1]).
+// has typos, see docs/paper-notes.md). u is the model's physical input (for the SSTTR, [a, δ1]).
 //
 // Works with any model providing State, Input, StateMatrix, InputMatrix, dynamics<double>() and
 // jacobians(). Fixed-size and allocation-free.

@@ -1,5 +1,5 @@
 #pragma once
-// Single-steering tractor-trailer (SSTTR): the MSTTR with δ2 = 0, read as in paper/NOTES.md.
+// Single-steering tractor-trailer (SSTTR): the MSTTR with δ2 = 0, read as in docs/paper-notes.md.
 //   state x = [x1, y1, v, θ, ψ], physical input u = [a, δ1]
 //   ẋ1 = v cosθ, ẏ1 = v sinθ, v̇ = a, θ̇ = v/l1 tanδ1, ψ̇ = v/l1 tanδ1 − v/l2 sinψ.
 // The steering angle enters through tanδ1 only, so with the affine input w = [a, tanδ1] the model

@@ -104,7 +104,7 @@ struct SafetySpec {
   /// SSTTR: the tractor keeps the first two levels of the MSTTR's chain; the trailer has no steering
   /// of its own, so its barrier acts only through the tractor's |a| <= 1 m/s² and steering across the
   /// hitch: slow levels [0.5, 0.5] keep that QP feasible where [1, 2] or [4, 4] leave it infeasible
-  /// (relaxed) and collide in turn90 (measured; see the closing note of issue 6).
+  /// (relaxed) and collide in turn90 (measured in closed loop).
   BodyGains ssttr_gains{{1.0, 2.0}, {0.5, 0.5}};
   std::vector<double> ecbf_gains{1.0, 2.0};  ///< the paper's K'1, as polynomial coefficients [k0, k1]
   bool state_limits = true;                  ///< barriers on |δ1|, |δ2|, |ψ|
@@ -119,7 +119,7 @@ struct SimulationSpec {
   double substep = 0.01;   ///< plant integration step and recording grid [s]
 };
 
-/// Ranges for randomised campaigns, "key" = [low, high] (issue 10); kept as written.
+/// Ranges for randomised campaigns, "key" = [low, high] (`mcbf campaign`); kept as written.
 struct CampaignRange {
   std::string key;
   double low = 0.0, high = 0.0;
