@@ -1,6 +1,6 @@
 """Scenario files: load a shipped scenario by name or any file by path, optionally with overrides.
 
-The format is documented in scenarios/README.md. There is one parser, in C++ (mcbf._core.parse_scenario,
+The format is documented in docs/scenario-format.md. There is one parser, in C++ (mcbf._core.parse_scenario,
 also used by the C++ apps); this module finds files, edits documents and writes them out. Overrides are
 applied to the TOML document before parsing, so an override is validated exactly like a value in a file:
 

@@ -9,7 +9,7 @@ so a variation's values depend on (seed, i) and on nothing else: not on the numb
 batching, or the order in which results come back.
 
 Ranges are checked before anything runs, by the same C++ parser that reads scenario files: the key
-must be a numeric key of the format ([campaign] rules, scenarios/README.md), low <= high, both
+must be a numeric key of the format ([campaign] rules, docs/scenario-format.md), low <= high, both
 finite, and the scenario must load with every key at its low end and at its high end (so a radius
 range reaching below zero, or an index past the last obstacle, is refused up front, naming the key).
 """
