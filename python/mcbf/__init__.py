@@ -1,12 +1,13 @@
 """mcbf: multiple control barrier functions, a real-time safety layer for articulated vehicles.
 
     import mcbf
+    import numpy as np
     run = mcbf.simulate("turn90", scheme="multi-cbf", model="msttr")   # a Run of numpy arrays
     print(mcbf.summarize(run)["min_clearance_m"])
 
     controller = mcbf.Controller("turn90")                              # the C++ controller a vehicle runs
     x = controller.initial_state()
-    command = controller.step(0.0, x, [[34.29, 6.66, 2.0]])              # obstacles: [x, y, radius]
+    command = controller.step(0.0, x, np.array([[34.29, 6.66, 2.0]]))    # obstacles: [x, y, radius]
     command["u_safe"], command["status_name"]
 
 What is here: Controller, simulate, load / shipped (scenarios), Run, summarize / summary (metrics),

@@ -78,7 +78,7 @@ def pinned_cpu() -> int | None:
 
 
 def run_step_bench(exe: Path, steps: int, repeats: int, qp_instances: int, qp_passes: int, workdir: Path) -> tuple[dict, dict]:
-    """Runs bench_step pinned to one core; returns (its summary JSON, the recorded QP instances)."""
+    """Runs mcbf-bench-step pinned to one core; returns (its summary JSON, the recorded QP instances)."""
     out, qps = workdir / "step.json", workdir / "qps.json"
     cpu = pinned_cpu()
     pre = (lambda: os.sched_setaffinity(0, {cpu})) if cpu is not None else None
@@ -293,7 +293,7 @@ SOLVERS = {"daqp": solve_daqp, "quadprog": solve_quadprog, "osqp": solve_osqp, "
 def compare_solvers(problems: list[dict], mcbf_us: dict | None = None, solvers=SOLVERS, with_mcbf_wall: bool = True,
                     headline: str = "warm") -> dict:
     """Every solver on the same instances: times (solver-reported and wall, µs) and agreement with
-    mcbf's solution (x_mcbf of each instance). `mcbf_us`: mcbf's C++ timing from bench_step;
+    mcbf's solution (x_mcbf of each instance). `mcbf_us`: mcbf's C++ timing from mcbf-bench-step;
     `headline`: the mode the controller uses ("warm": the MPC factorises its new H in every solve;
     "warm_prefactorised": the safety filter's H is constant and factorised once)."""
     out = {}
@@ -552,7 +552,7 @@ def markdown(r: dict) -> str:
 
 
 def targets(r: dict) -> list[str]:
-    """The issue's targets, met or missed by how much."""
+    """The performance targets (docs/benchmarks.md), met or missed by how much."""
     out = []
     fs = r["full_step_us"]
 

@@ -68,7 +68,7 @@ def _p(d: dict) -> str:
 
 
 def markdown(r: dict) -> str:
-    """The soak's figures as a Markdown table (what the README's soak section shows)."""
+    """The soak's figures as a Markdown table (what the soak section of docs/benchmarks.md shows)."""
     la, lb = r["load_average_before"], r["load_average_after"]
     g, inj, chk, ep, con = r["growth"], r["injected"], r["checks"], r["episodes"], r["contacts"]
     sc = r["status_counts"]

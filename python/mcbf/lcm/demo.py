@@ -1,10 +1,11 @@
 """`mcbf lcm-demo`: mcbf-plant + mcbf-controller + Debian's lcm-logger for one scenario in lock-step, then
-the log's report — the three processes an engineer runs by hand on a vehicle (README, "Running on a
-vehicle over LCM"), started and stopped for them.
+the log's report — the three processes an engineer runs by hand on a vehicle (docs/lcm.md), started
+and stopped for them.
 
 The apps are found in --bin-dir, else $MCBF_BUILD_DIR/cpp/apps (a C++ build tree), else beside the
-Python interpreter (`pip install .` puts them next to `mcbf`), else on PATH. The logger is /usr/bin/lcm-logger (liblcm-bin) by path: the PyPI
-lcm wheel's lcm-logger may come first on PATH and ignores SIGINT when backgrounded.
+Python interpreter (`pip install .` puts them next to `mcbf`), else on PATH. The logger is
+/usr/bin/lcm-logger (liblcm-bin) by path: the PyPI lcm wheel's lcm-logger may come first on PATH and
+ignores SIGINT when backgrounded.
 """
 
 from __future__ import annotations
