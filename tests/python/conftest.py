@@ -1,12 +1,24 @@
-"""Shared pytest fixtures: the two models and random states/inputs within their limits.
+"""Shared pytest fixtures: the two models and random states/inputs within their limits; and the summary
+of what the QP oracles did (oracle_judge.py).
+
+The tests live in folders by kind (tests/README.md); the helper modules they share (oracle_judge.py,
+oracle_model.py, lcm_netns.py) live here, beside this file, and are imported by their plain names from
+every folder. This directory is put on sys.path below, so that works whatever pytest's import mode.
 
 Keep this small and generic; concept-specific helpers belong in the test file that needs them.
 """
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
-from mcbf import _core
+HERE = Path(__file__).resolve().parent
+if str(HERE) not in sys.path:
+    sys.path.insert(0, str(HERE))
+
+from mcbf import _core  # noqa: E402
 
 # Where a state has no limit (positions, heading) random states are drawn from these ranges.
 POSITION_RANGE = 100.0  # m

@@ -1,7 +1,7 @@
 // Tests of mcbf::QpSolver (Goldfarb–Idnani): KKT conditions on every solve of a randomised
 // test set (with degenerate families), statuses for infeasible and invalid input, warm start and
 // factorisation reuse giving the same answers, and zero heap allocations in solve().
-// The cross-check against quadprog and DAQP is in tests/python/test_qp_random.py.
+// The cross-check against quadprog and DAQP is in tests/python/oracle/test_qp_random.py.
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // The scenario parser from C++: a good file, each class of error (file, key and problem named), and an
-// exact round trip through to_toml. The exhaustive list of errors is in tests/python/test_scenario.py.
+// exact round trip through to_toml. The exhaustive list of errors is in tests/python/unit/test_scenario.py.
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 """The generated Python message types (mcbf.lcmtypes) over memq:// with the PyPI lcm package: every type
 round-trips field by field, bit-exact; foreign or truncated bytes are refused; the C++ wire format is the
-same (a message encoded by the C++ apps is decoded here in tests/python/test_lcm_integration.py)."""
+same (a message encoded by the C++ apps is decoded in tests/python/messaging/test_lcm_integration.py)."""
 
 from __future__ import annotations
 

@@ -91,20 +91,6 @@ def test_outputs_are_written_and_plot_redraws_them(turn90):
     assert "| MSTTR multi-cbf |" in report and "![map_compare](map_compare.png)" in report
 
 
-@pytest.mark.parametrize("command", [[], ["run"], ["compare"], ["plot"], ["main"]])
-def test_every_command_has_help(command, capsys):
-    with pytest.raises(SystemExit) as e:
-        cli.main([*command, "--help"])
-    assert e.value.code == 0
-    assert "usage: mcbf" in capsys.readouterr().out
-
-
-def test_unknown_scenario_is_a_clear_error(capsys):
-    assert cli.main(["run", "no-such-scenario", "--no-animation", "--quiet"]) == 2
-    err = capsys.readouterr().err
-    assert "no-such-scenario" in err and "turn90" in err  # names the shipped ones
-
-
 def _strict_json(text):
     def refuse(constant):
         raise ValueError(f"{constant} is not JSON")

@@ -2,7 +2,7 @@
 
 Shapes and sizes are checked with ValueErrors; data errors come back as a status; the multiplier
 convention is DAQP's (checked against DAQP's own multipliers); a warm-started QpSolver gives the
-cold answer. The large randomised cross-check is in test_qp_random.py.
+cold answer. The large randomised cross-check is in oracle/test_qp_random.py.
 """
 
 import numpy as np

@@ -23,7 +23,6 @@ import pytest
 pytest.importorskip("lcm")
 pytest.importorskip("mcbf.lcmtypes")
 
-sys.path.insert(0, str(Path(__file__).parent))
 from lcm_netns import apps as _apps, run_controller_script, run_in_netns  # noqa: E402
 
 from mcbf import scenario as scenario_module  # noqa: E402

@@ -5,7 +5,7 @@ and answers the next good state normally.
 
 Run as a script, this file prints the LCM rows of the bad-input table:
 
-    .venv/bin/python tests/python/test_lcm_validation.py
+    .venv/bin/python tests/python/messaging/test_lcm_validation.py
 """
 
 from __future__ import annotations
@@ -19,7 +19,8 @@ import pytest
 pytest.importorskip("lcm")
 pytest.importorskip("mcbf.lcmtypes")
 
-sys.path.insert(0, str(Path(__file__).parent))
+if __name__ == "__main__":  # run as a script: conftest.py has not put tests/python on sys.path
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from lcm_netns import run_controller_script  # noqa: E402
 
 from mcbf import scenario as scenario_module  # noqa: E402

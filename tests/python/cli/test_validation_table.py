@@ -1,13 +1,13 @@
 """Every boundary refuses bad input with a message that names it: where (file, argument, channel),
 which key or field, the value given, and what was expected. One case per kind of bad input, at each
 boundary: the Python API, scenario TOML files, the `mcbf` command line, the C++ apps' command line.
-(LCM messages: tests/python/test_lcm_validation.py.)
+(LCM messages: tests/python/messaging/test_lcm_validation.py.)
 
 Each case lists the words its message must contain — what a user needs to find and fix the input —
 written from the input, not copied from the output. Run as a script, this file prints the table of
 cases and the messages they get (the table in the README's "Bad input" section):
 
-    .venv/bin/python tests/python/test_validation_table.py
+    .venv/bin/python tests/python/cli/test_validation_table.py
 """
 
 from __future__ import annotations

@@ -24,7 +24,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]  # tests/python/tools/test_fuzz.py
 TOOL = ROOT / "tools" / "fuzz"
 
 
