@@ -2,9 +2,9 @@
 
 The nominal input drives straight at an obstacle at 4 m/s (proportional speed hold on the
 longitudinal input, zero steering input). Over 200 randomised scenes per case (obstacle distance,
-lateral offset, radius, heading of the vehicle) the plant is integrated by the test's own RK4 at a
-0.01 s step with the filter's input held over its period, and h of both reference points,
-h_i = |p_i − o|² − (ρ_i + r)², is measured on that 0.01 s grid. Every run must keep h >= 0 for both
+lateral offset, radius, heading of the vehicle) the plant (oracle_model.py's equations) is integrated
+by the test's own RK4 at a 0.01 s step with the filter's input held over its period, and h of both
+reference points, h_i = |p_i − o|² − (ρ_i + r)², is measured on that 0.01 s grid. Every run must keep h >= 0 for both
 bodies, unless the filter reported RELAXED (the hard QP infeasible with the input bounds) at some
 step before the violation. Counts and the worst minimum of h are printed (pytest -s).
 """
@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import mcbf._core as core
+import oracle_model
 
-L1, L2 = 2.5, 5.5
 DT = 0.01
 DURATION = 12.0
 RUNS = 200
@@ -22,44 +22,18 @@ SPEED = 4.0
 DISTANCE = (12.0, 35.0)  # [m] initial distance of the obstacle ahead
 
 
-def msttr_flow(X, U):
-    x1, y1, v, a, th, psi, d1, d2 = X.T
-    J, w1, w2 = U.T
-    return np.column_stack([v * np.cos(th), v * np.sin(th), a, J, v / L1 * np.tan(d1),
-                            v / L1 * np.tan(d1) - v / L2 * (np.tan(d2) * np.cos(psi) + np.sin(psi)), w1, w2])
-
-
-def ssttr_flow(X, U):  # physical input [a, delta1]
-    x1, y1, v, th, psi = X.T
-    acc, d1 = U.T
-    return np.column_stack([v * np.cos(th), v * np.sin(th), acc, v / L1 * np.tan(d1), v / L1 * np.tan(d1) - v / L2 * np.sin(psi)])
-
-
-def rk4(flow, X, U, dt):
-    k1 = flow(X, U)
-    k2 = flow(X + 0.5 * dt * k1, U)
-    k3 = flow(X + 0.5 * dt * k2, U)
-    k4 = flow(X + dt * k3, U)
-    return X + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-
-
-def barrier_values(X, obstacles, theta, psi, clearances):
-    heading = X[:, theta] - X[:, psi]
-    p1 = X[:, :2]
-    p2 = p1 - L2 * np.column_stack([np.cos(heading), np.sin(heading)])
-    out = []
-    for p, rho in zip((p1, p2), clearances):
-        d = rho + obstacles[:, 2]
-        out.append(np.sum((p - obstacles[:, :2]) ** 2, axis=1) - d**2)  # obstacles: positions now
-    return np.column_stack(out)  # (runs, 2)
+def barrier_values(name, X, obstacles, clearances):
+    """h of both reference points (oracle_model.py) for each run's obstacle at its position now, (runs, 2)."""
+    points = oracle_model.body_points(name, X)
+    return np.column_stack([oracle_model.disc_barrier(p, obstacles[:, :2], rho, obstacles[:, 2])
+                            for p, rho in zip(points, clearances)])
 
 
 def campaign(name, period, seed, gains=None):
     rng = np.random.default_rng(seed)
-    if name == "msttr":
-        model, flow, theta, psi, iv = core.Msttr(), msttr_flow, 4, 5, 2
-    else:
-        model, flow, theta, psi, iv = core.Ssttr(), ssttr_flow, 3, 4, 2
+    model = core.Msttr() if name == "msttr" else core.Ssttr()
+    flow = oracle_model.flow(name)  # the physical input [a, delta1] for the SSTTR
+    theta, iv = oracle_model.index(name, "theta"), oracle_model.index(name, "v")
     cfg = core.default_safety_config(model)
     if gains is not None:
         points = cfg.points
@@ -85,7 +59,7 @@ def campaign(name, period, seed, gains=None):
     substeps = int(round(period / DT))
     relaxed_at = np.full(RUNS, np.inf)
     violated_at = np.full(RUNS, np.inf)
-    h_min = barrier_values(X, obstacles, theta, psi, clearances)
+    h_min = barrier_values(name, X, obstacles, clearances)
     start_in_level_sets = np.zeros(RUNS, bool)
     statuses = {}
     U = np.zeros((RUNS, model.nu))
@@ -106,9 +80,9 @@ def campaign(name, period, seed, gains=None):
                 start_in_level_sets[i] = res.in_level_sets
             U[i] = res.u_safe
         for k in range(substeps):
-            X = rk4(flow, X, U, DT)
+            X = oracle_model.rk4_step(flow, X, U, DT)
             obstacles[:, :2] += DT * obstacles[:, 3:5]
-            h = barrier_values(X, obstacles, theta, psi, clearances)
+            h = barrier_values(name, X, obstacles, clearances)
             h_min = np.minimum(h_min, h)
             newly = (h.min(axis=1) < 0) & ~np.isfinite(violated_at)
             violated_at[newly] = t + (k + 1) * DT
@@ -137,8 +111,8 @@ def test_forward_invariance(name, period):
 
 def test_paper_literal_gains_violate_the_barrier():
     """The same campaign with the paper's K1 = [1, 2, 2] read as coefficients (complex roots): the
-    tractor enters its safety disc without any infeasible step, as paper/NOTES.md found in the 90°
-    turn. This is what the default nested reading prevents, and shows the campaign can fail."""
+    tractor enters its safety disc without any infeasible step, as docs/paper-notes.md reports for the
+    90° turn. This is what the default nested reading prevents, and shows the campaign can fail."""
     with pytest.warns(core.GainWarning):
         r = campaign("msttr", 0.2, seed=23, gains=core.Gains.coefficients([1.0, 2.0, 2.0]))
     print(summary("msttr literal K1", 0.2, r))

@@ -1,8 +1,8 @@
 """Closed-loop tracking without obstacles along the 90° turn, for both models.
 
 Start 1 m to the left of the path with a 0.2 rad heading error; cruise 4 m/s; the plant is RK4 at a
-0.01 s sub-step with the MPC's input held over T_s = 0.2 s (written here in NumPy, independently of
-the C++ integrator). Must hold: tractor RMS position error over the last 10 s <= 0.05 m, and every
+0.01 s sub-step with the MPC's input held over T_s = 0.2 s (oracle_model.py's equations in NumPy,
+independently of the C++ model and integrator). Must hold: tractor RMS position error over the last 10 s <= 0.05 m, and every
 input and every state within its bounds at every step and sub-step. Run with -s for the table.
 """
 
@@ -11,31 +11,18 @@ import math
 import numpy as np
 import pytest
 
+import oracle_model
 from mcbf import _core as core
 
-L1, L2 = 2.5, 5.5
 TURN90 = [{"line": 30.0}, {"arc_radius": 15.0, "turn_deg": 90.0}, {"line": 40.0}]
 DURATION = 40.0
 TS = 0.2
 H = 0.01
 
 
-def f_msttr(x, u):
-    _, _, v, a, th, psi, d1, d2 = x
-    yaw = v * math.tan(d1) / L1
-    return np.array([v * math.cos(th), v * math.sin(th), a, u[0], yaw,
-                     yaw - v * (math.tan(d2) * math.cos(psi) + math.sin(psi)) / L2, u[1], u[2]])
-
-
-def f_ssttr(x, u):
-    _, _, v, th, psi = x
-    yaw = v * math.tan(u[1]) / L1
-    return np.array([v * math.cos(th), v * math.sin(th), u[0], yaw, yaw - v * math.sin(psi) / L2])
-
-
 def run(name, consistent=False, horizon=5):
     model = core.Msttr() if name == "msttr" else core.Ssttr()
-    f = f_msttr if name == "msttr" else f_ssttr
+    f = oracle_model.flow(name)
     ref = core.Reference(model, [0.0, 0.0, 0.0], TURN90, speed=4.0, initial_speed=4.0)
     mpc = core.LtvMpc(model, horizon=horizon, consistent_offsets=consistent)
     x = ref.state(0.0)
@@ -55,11 +42,7 @@ def run(name, consistent=False, horizon=5):
             log["rate_ratio"] = max(log["rate_ratio"], abs(r.u[1] - u_prev[1]) / rate)
         u_prev = r.u.copy()
         for k in range(int(round(TS / H))):
-            k1 = f(x, r.u)
-            k2 = f(x + H / 2 * k1, r.u)
-            k3 = f(x + H / 2 * k2, r.u)
-            k4 = f(x + H * k3, r.u)
-            x = x + H / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            x = oracle_model.rk4_step(f, x, r.u, H)
             bounded = np.isfinite(xmax)
             log["state_ratio"] = max(log["state_ratio"], np.max(np.abs(x[bounded]) / xmax[bounded]))
             tk = t + (k + 1) * H

@@ -1,7 +1,7 @@
 """The safety filter's constraint rows against an independent SymPy derivation.
 
-The models are typed here from the paper's equations (23) (MSTTR) and its δ2 = 0 reading with the
-affine input w = [a, tan δ1] (SSTTR, paper/NOTES.md); Lie derivatives, including the time
+The models are oracle_model.py's SymPy model of the paper's equations (23) (MSTTR) and its δ2 = 0
+reading with the affine input w = [a, tan δ1] (SSTTR, docs/paper-notes.md); Lie derivatives, including the time
 derivative of a moving obstacle, are taken symbolically; the rows
     a = −L_g L_f^(r−1) h,   b = L_f^r h + Σ_j c_j L_f^j h
 are lambdified once and evaluated vectorised at >= 1,000 random states and obstacles, then compared
@@ -16,8 +16,9 @@ import pytest
 import sympy as sp
 
 import mcbf._core as core
+import oracle_model
 
-L1, L2 = 2.5, 5.5
+L1, L2 = oracle_model.L1, oracle_model.L2
 N_STATES = 1000
 N_OBSTACLES = 3
 RTOL = 1e-9
@@ -32,35 +33,17 @@ def _poly(nested):
 
 
 class SymModel:
-    """f(x), G(x), points and limits of a model, symbolically."""
+    """The drift f(x), G(x) and points of oracle_model.py's SymPy model (affine input), with the
+    obstacle's symbols, Lie derivatives and barriers."""
 
     def __init__(self, name):
         self.t = sp.Symbol("t")
         self.ox, self.oy, self.orad, self.ovx, self.ovy, self.rho = sp.symbols("ox oy orad ovx ovy rho")
-        if name == "msttr":
-            x1, y1, v, a, th, psi, d1, d2 = sp.symbols("x1 y1 v a theta psi delta1 delta2")
-            self.x = [x1, y1, v, a, th, psi, d1, d2]
-            self.f = [v * sp.cos(th), v * sp.sin(th), a, 0, v / L1 * sp.tan(d1),
-                      v / L1 * sp.tan(d1) - v / L2 * (sp.tan(d2) * sp.cos(psi) + sp.sin(psi)), 0, 0]
-            self.G = sp.zeros(8, 3)
-            self.G[3, 0] = 1  # J
-            self.G[6, 1] = 1  # omega1
-            self.G[7, 2] = 1  # omega2
-        else:
-            x1, y1, v, th, psi = sp.symbols("x1 y1 v theta psi")
-            self.x = [x1, y1, v, th, psi]
-            self.f = [v * sp.cos(th), v * sp.sin(th), 0, 0, -v / L2 * sp.sin(psi)]
-            self.G = sp.zeros(5, 2)
-            self.G[2, 0] = 1  # a
-            self.G[3, 1] = v / L1  # tan(delta1)
-            self.G[4, 1] = v / L1
-        th, psi = self.x[self._i("theta")], self.x[self._i("psi")]
-        p1 = (self.x[0], self.x[1])
-        p2 = (self.x[0] - L2 * sp.cos(th - psi), self.x[1] - L2 * sp.sin(th - psi))
-        self.points = {"tractor": p1, "trailer": p2}
-
-    def _i(self, name):
-        return [str(s) for s in self.x].index(name)
+        m = oracle_model.symbolic(name, L1, L2)
+        self.x = list(m.state)
+        self.f = list(m.f)
+        self.G = m.G
+        self.points = m.points
 
     def lie(self, h):
         """d/dt of h(x, t) along the drift (obstacle motion through t)."""
@@ -194,7 +177,7 @@ def test_rows_match_sympy(name):
 
 
 def test_paper_degrees_and_rows_from_notes():
-    """The hand-derived decoupling rows of NOTES.md, re-derived here symbolically (a second opinion)."""
+    """The hand-derived decoupling rows of docs/paper-notes.md, re-derived here symbolically (a second opinion)."""
     sm = SymModel("msttr")
     x1, y1, v, a, th, psi, d1, d2 = sm.x
     _, r1, lg1 = sm.derivatives(sm.obstacle_h("tractor").subs({sm.ovx: 0, sm.ovy: 0}))

@@ -1,7 +1,7 @@
 """h^(j) from the filter's AD against derivatives of h measured along simulated trajectories.
 
 For random states, obstacles (half of them moving) and held affine inputs w, the test integrates
-its own copy of the model equations (RK4 with steps <= 0.5 ms, forward and backward in time from
+the model equations of oracle_model.py (RK4 with steps <= 0.5 ms, forward and backward in time from
 t = 0), evaluates h of both reference points on the trajectory at Chebyshev nodes of [-0.1, 0.1] s
 and differentiates a least-squares Chebyshev fit of h(t) at t = 0 (a fit averages the rounding
 noise that difference stencils amplify at third order). Orders below the relative degree must not
@@ -12,33 +12,13 @@ import numpy as np
 import pytest
 
 import mcbf._core as core
+import oracle_model
 
-L1, L2 = 2.5, 5.5
 HALF_WIDTH = 0.1  # [s]
 NODES = 41
 DEGREE = 14
 TIMES = [0.0] + list(HALF_WIDTH * np.cos(np.pi * (np.arange(NODES) + 0.5) / NODES))
 TOLERANCE = 1e-6  # relative, |measured - predicted| / (1 + |measured|)
-
-
-def msttr_flow(X, W):
-    x1, y1, v, a, th, psi, d1, d2 = X.T
-    J, w1, w2 = W.T
-    return np.column_stack([v * np.cos(th), v * np.sin(th), a, J, v / L1 * np.tan(d1),
-                            v / L1 * np.tan(d1) - v / L2 * (np.tan(d2) * np.cos(psi) + np.sin(psi)), w1, w2])
-
-
-def ssttr_flow(X, W):
-    x1, y1, v, th, psi = X.T
-    acc, tan_d1 = W.T
-    return np.column_stack([v * np.cos(th), v * np.sin(th), acc, v / L1 * tan_d1, v / L1 * tan_d1 - v / L2 * np.sin(psi)])
-
-
-def points(X, theta, psi):
-    p1 = X[:, :2]
-    h = X[:, theta] - X[:, psi]
-    p2 = p1 - L2 * np.column_stack([np.cos(h), np.sin(h)])
-    return p1, p2
 
 
 def trajectory(flow, X, W, times, max_step=5e-4):
@@ -50,11 +30,7 @@ def trajectory(flow, X, W, times, max_step=5e-4):
             steps = int(np.ceil(abs(t - t_prev) / max_step))
             dt = (t - t_prev) / steps
             for _ in range(steps):
-                k1 = flow(Xt, W)
-                k2 = flow(Xt + 0.5 * dt * k1, W)
-                k3 = flow(Xt + 0.5 * dt * k2, W)
-                k4 = flow(Xt + dt * k3, W)
-                Xt = Xt + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+                Xt = oracle_model.rk4_step(flow, Xt, W, dt)
             out[t], t_prev = Xt, t
     return [out[t] for t in times]
 
@@ -69,16 +45,17 @@ def test_derivatives_match_trajectories(name):
     rng = np.random.default_rng(11 if name == "msttr" else 12)
     n = 150
     if name == "msttr":
-        model, flow, theta, psi = core.Msttr(), msttr_flow, 4, 5
+        model = core.Msttr()
         X = np.column_stack([rng.uniform(-20, 20, n), rng.uniform(-20, 20, n), rng.uniform(1, 10, n), rng.uniform(-1, 1, n),
                              rng.uniform(-np.pi, np.pi, n), rng.uniform(-0.7, 0.7, n), rng.uniform(-0.7, 0.7, n),
                              rng.uniform(-0.7, 0.7, n)])
         W = np.column_stack([rng.uniform(-2.5, 2.5, n), rng.uniform(-1.5, 1.5, n), rng.uniform(-0.5, 0.5, n)])
     else:
-        model, flow, theta, psi = core.Ssttr(), ssttr_flow, 3, 4
+        model = core.Ssttr()
         X = np.column_stack([rng.uniform(-20, 20, n), rng.uniform(-20, 20, n), rng.uniform(1, 10, n),
                              rng.uniform(-np.pi, np.pi, n), rng.uniform(-0.7, 0.7, n)])
         W = np.column_stack([rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)])
+    flow = oracle_model.flow(name, affine=True)  # held affine inputs: [a, tan delta1] for the SSTTR
     filt = core.SafetyFilter(model, core.default_safety_config(model))
     clearances = [p.clearance for p in filt.config.points]
     O = np.column_stack([X[:, 0] + rng.uniform(-15, 15, n), X[:, 1] + rng.uniform(-15, 15, n), rng.uniform(0.5, 2, n),
@@ -87,12 +64,9 @@ def test_derivatives_match_trajectories(name):
     states = trajectory(flow, X, W, TIMES)
     samples = {0: [], 1: []}
     for t, Xt in zip(TIMES, states):
-        p1, p2 = points(Xt, theta, psi)
-        ox = O[:, 0] + O[:, 3] * t
-        oy = O[:, 1] + O[:, 4] * t
-        for body, p in ((0, p1), (1, p2)):
-            d = clearances[body] + O[:, 2]
-            samples[body].append((p[:, 0] - ox) ** 2 + (p[:, 1] - oy) ** 2 - d**2)
+        centre = O[:, :2] + O[:, 3:5] * t
+        for body, p in enumerate(oracle_model.body_points(name, Xt)):
+            samples[body].append(oracle_model.disc_barrier(p, centre, clearances[body], O[:, 2]))
     measured = {body: np.array([fitted_derivatives(np.array(samples[body])[:, i]) for i in range(n)]) for body in (0, 1)}
 
     worst = 0.0

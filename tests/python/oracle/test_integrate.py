@@ -1,34 +1,22 @@
 """RK4 with a held input: fourth-order convergence, agreement with scipy's solve_ivp over 10 s of a
-curving manoeuvre (right-hand side re-typed here from the paper's eq. (23)), and the last partial
+curving manoeuvre (right-hand side from oracle_model.py, the paper's eq. (23)), and the last partial
 step."""
 
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+import oracle_model
 from mcbf import _core
 
 PERIOD = 0.2  # s, the paper's T_s
 DURATION = 10.0  # s
 
 
-def msttr_rhs(l1, l2):
-    def f(_t, x, u):
-        _, _, v, a, th, psi, d1, d2 = x
-        jerk, w1, w2 = u
-        yaw = v / l1 * np.tan(d1)
-        return [v * np.cos(th), v * np.sin(th), a, jerk, yaw,
-                yaw - v / l2 * (np.tan(d2) * np.cos(psi) + np.sin(psi)), w1, w2]
-    return f
-
-
-def ssttr_rhs(l1, l2):
-    def f(_t, x, u):
-        _, _, v, th, psi = x
-        a, d1 = u
-        yaw = v / l1 * np.tan(d1)
-        return [v * np.cos(th), v * np.sin(th), a, yaw, yaw - v / l2 * np.sin(psi)]
-    return f
+def rhs(name, l1, l2):
+    """The right-hand side of oracle_model.py in solve_ivp's form f(t, x, u)."""
+    f = oracle_model.flow(name, l1, l2)
+    return lambda _t, x, u: f(x, u)
 
 
 def manoeuvre(model):
@@ -38,10 +26,10 @@ def manoeuvre(model):
     if isinstance(model, _core.Msttr):
         x0 = np.array([0.0, 0.0, 3.0, 0.0, 0.3, 0.05, 0.1, 0.0])
         u = np.column_stack([0.3 * np.cos(0.5 * t), 0.15 * np.cos(0.6 * t), 0.08 * np.cos(0.8 * t)])
-        return x0, u, msttr_rhs(model.params.l1, model.params.l2)
+        return x0, u, rhs("msttr", model.params.l1, model.params.l2)
     x0 = np.array([0.0, 0.0, 3.0, 0.3, 0.05])
     u = np.column_stack([0.3 * np.cos(0.5 * t), 0.25 * np.sin(0.6 * t) + 0.1])
-    return x0, u, ssttr_rhs(model.params.l1, model.params.l2)
+    return x0, u, rhs("ssttr", model.params.l1, model.params.l2)
 
 
 def run(model, x0, inputs, substep):

@@ -1,71 +1,22 @@
-"""The MSTTR and SSTTR models against an independent SymPy derivation of the paper's equations
-(23)-(24), and against central finite differences; the input-affine form; indices, limits,
+"""The MSTTR and SSTTR models against the independent SymPy derivation of the paper's equations
+(23)-(24) in oracle_model.py, and against central finite differences; the input-affine form; indices, limits,
 poses and parameters."""
 
-import functools
 import pickle
 
 import numpy as np
 import pytest
-import sympy as sp
 
+import oracle_model
 from mcbf import _core
 
 N_STATES = 1000
 
 
-# ---- the paper's model, derived here symbolically (shares nothing with the C++) ----
-
-@functools.lru_cache(maxsize=None)
-def sympy_model(name):
-    """Lambdified F, dF/dx, dF/du, f, G (affine input) for 'msttr' or 'ssttr'; each takes
-    (x, u_or_w, l1, l2)."""
-    x1, y1, v, a, th, psi, d1, d2 = sp.symbols("x1 y1 v a theta psi delta1 delta2", real=True)
-    jerk, w1, w2, l1, l2 = sp.symbols("J omega1 omega2 l1 l2", real=True)
-    # Eq. (23).
-    rhs = {
-        x1: v * sp.cos(th),
-        y1: v * sp.sin(th),
-        v: a,
-        a: jerk,
-        th: v / l1 * sp.tan(d1),
-        psi: v / l1 * sp.tan(d1) - v / l2 * (sp.tan(d2) * sp.cos(psi) + sp.sin(psi)),
-        d1: w1,
-        d2: w2,
-    }
-    if name == "msttr":
-        state = [x1, y1, v, a, th, psi, d1, d2]
-        inputs = [jerk, w1, w2]
-        F = sp.Matrix([rhs[s] for s in state])
-        affine = inputs
-        F_affine = F
-    else:
-        # "An SSTTR model can be obtained by substituting delta2 = 0": a and delta1 become inputs.
-        state = [x1, y1, v, th, psi]
-        inputs = [a, d1]
-        F = sp.Matrix([rhs[s].subs(d2, 0) for s in state])
-        t1 = sp.symbols("t1", real=True)  # the affine input tan(delta1)
-        affine = [a, t1]
-        F_affine = F.subs(sp.tan(d1), t1)
-    X, U, W = sp.Matrix(state), sp.Matrix(inputs), sp.Matrix(affine)
-    assert not F_affine.has(sp.tan(d1)) or name == "msttr"
-    f = F_affine.subs({w: 0 for w in affine})
-    G = F_affine.jacobian(W)
-    assert sp.simplify(f + G * W - F_affine) == sp.zeros(len(state), 1)  # affine in W indeed
-    args = (list(state), list(inputs), l1, l2)
-    args_w = (list(state), list(affine), l1, l2)
-    lam = lambda expr, a_: sp.lambdify(a_, expr, "numpy")  # noqa: E731
-    return {
-        "F": lam(F, args),
-        "dFdx": lam(F.jacobian(X), args),
-        "dFdu": lam(F.jacobian(U), args),
-        "f": lam(f, args_w),
-        "G": lam(G, args_w),
-    }
-
-
-def evaluate(fn, x, u, params):
-    return np.array(fn(list(x), list(u), params.l1, params.l2), dtype=float)
+def evaluate(what, model, x, u):
+    """The oracle model's (oracle_model.py, SymPy) F, dF/dx, dF/du, f or G of `model`'s kind and lengths."""
+    p = model.params
+    return oracle_model.evaluate(model.name, what, x, u, p.l1, p.l2)
 
 
 def non_default(model):
@@ -83,27 +34,22 @@ def any_model(model, request):
 # ---- against SymPy ----
 
 def test_dynamics_and_jacobians_match_sympy(any_model, make_states, make_inputs):
-    ref = sympy_model(any_model.name)
-    p = any_model.params
     xs, us = make_states(any_model, N_STATES), make_inputs(any_model, N_STATES)
     ours = [(any_model.dynamics(x, u),) + tuple(any_model.jacobians(x, u)) for x, u in zip(xs, us)]
-    theirs = [(evaluate(ref["F"], x, u, p).ravel(), evaluate(ref["dFdx"], x, u, p), evaluate(ref["dFdu"], x, u, p))
-              for x, u in zip(xs, us)]
+    theirs = [tuple(evaluate(what, any_model, x, u) for what in ("F", "dFdx", "dFdu")) for x, u in zip(xs, us)]
     for k, what in enumerate(["F", "dF/dx", "dF/du"]):
         np.testing.assert_allclose(np.array([o[k] for o in ours]), np.array([t[k] for t in theirs]),
                                    rtol=1e-12, atol=1e-12, err_msg=what)
 
 
 def test_affine_form_matches_sympy_and_dynamics(any_model, make_states, make_inputs):
-    ref = sympy_model(any_model.name)
-    p = any_model.params
     xs, us = make_states(any_model, N_STATES), make_inputs(any_model, N_STATES)
     ws = np.array([any_model.affine_input(u) for u in us])
     f = np.array([any_model.drift(x) for x in xs])
     G = np.array([any_model.input_matrix(x) for x in xs])
     F = np.array([any_model.dynamics(x, u) for x, u in zip(xs, us)])
-    np.testing.assert_allclose(f, [evaluate(ref["f"], x, w, p).ravel() for x, w in zip(xs, ws)], rtol=1e-12, atol=1e-12)
-    np.testing.assert_allclose(G, [evaluate(ref["G"], x, w, p) for x, w in zip(xs, ws)], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(f, [evaluate("f", any_model, x, w) for x, w in zip(xs, ws)], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(G, [evaluate("G", any_model, x, w) for x, w in zip(xs, ws)], rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose(f + np.einsum("nij,nj->ni", G, ws), F, rtol=1e-12, atol=1e-12)
     np.testing.assert_allclose([any_model.physical_input(w) for w in ws], us, rtol=1e-14, atol=1e-15)
 
@@ -188,10 +134,7 @@ def test_poses_follow_eq_24(any_model, make_states):
         tractor = any_model.pose(x, _core.Body.TRACTOR)
         assert (tractor.x, tractor.y, tractor.heading) == (x[cls.X1], x[cls.Y1], x[cls.THETA])
         trailer = any_model.pose(x, _core.Body.TRAILER)
-        heading = x[cls.THETA] - x[cls.PSI]
-        np.testing.assert_allclose(trailer.to_array(),
-                                   [x[cls.X1] - l2 * np.cos(heading), x[cls.Y1] - l2 * np.sin(heading), heading],
-                                   rtol=0, atol=1e-12)
+        np.testing.assert_allclose(trailer.to_array(), oracle_model.poses(any_model.name, x, l2)[1], rtol=0, atol=1e-12)
         for body, pose in [(_core.Body.TRACTOR, tractor), (_core.Body.TRAILER, trailer)]:
             np.testing.assert_allclose(any_model.body_point(x, body), [pose.x, pose.y], atol=1e-12)
             np.testing.assert_allclose(any_model.body_point(x, body, offset=2.0),

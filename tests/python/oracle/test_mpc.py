@@ -1,68 +1,31 @@
 """LTV-MPC: the condensed QP solves the same problem as eq. (31) posed directly.
 
 At states recorded along closed-loop runs, the MPC is posed again in its uncondensed form -- states
-and inputs stacked, the dynamics as equality constraints, A_k, B_k, c_k from a SymPy derivation of
-the model (independent of the C++ Jacobians) -- and solved with ProxQP at 1e-12; its inputs must
-equal mcbf's to 1e-7. The condensed matrices mcbf exposes are also solved with quadprog.
+and inputs stacked, the dynamics as equality constraints, A_k, B_k, c_k from the SymPy model of
+oracle_model.py (independent of the C++ Jacobians) -- and solved with ProxQP at 1e-12; its inputs
+must equal mcbf's to 1e-7. The condensed matrices mcbf exposes are also solved with quadprog.
 """
-
-import math
 
 import numpy as np
 import proxsuite
 import pytest
 import quadprog
-import sympy as sp
 from scipy.optimize import linprog
 
+import oracle_model
 from mcbf import _core as core
 from mcbf import oracles
 from oracle_judge import NOTES
 
-L1, L2 = 2.5, 5.5
+L1, L2 = oracle_model.L1, oracle_model.L2
 TURN90 = [{"line": 30.0}, {"arc_radius": 15.0, "turn_deg": 90.0}, {"line": 40.0}]
 
 
-def symbolic_model(name):
-    """F(x, u) and its Jacobians, derived by SymPy from the paper's equations."""
-    if name == "msttr":
-        x1, y1, v, a, th, psi, d1, d2, j, w1, w2 = sp.symbols("x1 y1 v a th psi d1 d2 j w1 w2")
-        xs, us = [x1, y1, v, a, th, psi, d1, d2], [j, w1, w2]
-        yaw = v * sp.tan(d1) / L1
-        F = [v * sp.cos(th), v * sp.sin(th), a, j, yaw, yaw - v * (sp.tan(d2) * sp.cos(psi) + sp.sin(psi)) / L2, w1, w2]
-    else:
-        x1, y1, v, th, psi, acc, d1 = sp.symbols("x1 y1 v th psi acc d1")
-        xs, us = [x1, y1, v, th, psi], [acc, d1]
-        yaw = v * sp.tan(d1) / L1
-        F = [v * sp.cos(th), v * sp.sin(th), acc, yaw, yaw - v * sp.sin(psi) / L2]
-    Fm = sp.Matrix(F)
-    args = xs + us
-    f = sp.lambdify(args, Fm, "numpy")
-    fx = sp.lambdify(args, Fm.jacobian(xs), "numpy")
-    fu = sp.lambdify(args, Fm.jacobian(us), "numpy")
-    return (lambda x, u: np.array(f(*x, *u), float).ravel(),
-            lambda x, u: np.array(fx(*x, *u), float),
-            lambda x, u: np.array(fu(*x, *u), float))
-
-
-SYM = {}
-
-
 def sym(name):
-    if name not in SYM:
-        SYM[name] = symbolic_model(name)
-    return SYM[name]
-
-
-def rk4_hold(f, x, u, duration, h=0.01):
-    n = int(round(duration / h))
-    for _ in range(n):
-        k1 = f(x, u)
-        k2 = f(x + h / 2 * k1, u)
-        k3 = f(x + h / 2 * k2, u)
-        k4 = f(x + h * k3, u)
-        x = x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-    return x
+    """F(x, u) and its Jacobians from the SymPy model of oracle_model.py, at the paper's lengths."""
+    def at(what):
+        return lambda x, u: oracle_model.evaluate(name, what, x, u, L1, L2)
+    return at("F"), at("dFdx"), at("dFdu")
 
 
 PAPER = {
@@ -169,7 +132,7 @@ def closed_loop(name, steps, lateral=1.0, heading=0.2, horizon=5, consistent=Fal
         res = mpc.step(t, x, ref, u_prev)
         yield t, x.copy(), u_prev, res, mpc, model, ref
         u_prev = res.u.copy()
-        x = rk4_hold(f, x, res.u, 0.2)
+        x = oracle_model.rk4_hold(f, x, res.u, 0.2, 0.01)
 
 
 @pytest.mark.parametrize("name", ["msttr", "ssttr"])

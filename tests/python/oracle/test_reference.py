@@ -1,6 +1,6 @@
 """The reference planner: its states are a trajectory of the model, within the vehicle's limits.
 
-The model is written out again here in NumPy (paper eq. (23), and the SSTTR with δ2 = 0) and
+The model is oracle_model.py's NumPy one (paper eq. (23), and the SSTTR with δ2 = 0),
 integrated with SciPy's DOP853 at a tight tolerance, independently of the C++ integrator.
 """
 
@@ -10,28 +10,13 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
+import oracle_model
 from mcbf import _core as core
 
-L1, L2 = 2.5, 5.5
 TURN90 = [{"line": 30.0}, {"arc_radius": 15.0, "turn_deg": 90.0}, {"line": 40.0}]
 
 
-def f_msttr(x, u):
-    _, _, v, a, th, psi, d1, d2 = x
-    j, w1, w2 = u
-    yaw = v * math.tan(d1) / L1
-    return np.array([v * math.cos(th), v * math.sin(th), a, j, yaw,
-                     yaw - v * (math.tan(d2) * math.cos(psi) + math.sin(psi)) / L2, w1, w2])
-
-
-def f_ssttr(x, u):
-    _, _, v, th, psi = x
-    a, d1 = u
-    yaw = v * math.tan(d1) / L1
-    return np.array([v * math.cos(th), v * math.sin(th), a, yaw, yaw - v * math.sin(psi) / L2])
-
-
-MODELS = {"msttr": (core.Msttr, f_msttr), "ssttr": (core.Ssttr, f_ssttr)}
+MODELS = {"msttr": (core.Msttr, oracle_model.flow("msttr")), "ssttr": (core.Ssttr, oracle_model.flow("ssttr"))}
 
 
 @pytest.fixture(scope="module", params=["msttr", "ssttr"])
