@@ -1,12 +1,12 @@
-"""Smoke tests of `mcbf bench` (python/mcbf/bench.py). No timing assertions: figures are for the table.
+"""Smoke tests of `mcbf bench` (python/mcbf/bench/). No timing assertions: figures are for the table.
 
 1. The comparison harness itself, on random QPs whose reference solution is computed here by a
    route independent of the solvers compared (CVXPY + Clarabel at tight tolerances): every
-   solver's solution must agree with it, so a sign or layout mistake in how bench.py hands a QP
+   solver's solution must agree with it, so a sign or layout mistake in how mcbf.bench hands a QP
    to DAQP, OSQP, proxsuite or quadprog fails here.
 2. A reduced `mcbf bench` run through the CLI (a few hundred steps) with the mcbf-bench-step
-   executable installed with the package (or $MCBF_BENCH_STEP); it checks the JSON keys of the
-   report and that no step allocated.
+   executable installed with the package (or $MCBF_BENCH_STEP; conftest.py); it checks the JSON
+   keys of the report and that no step allocated.
 """
 
 import json
@@ -71,17 +71,8 @@ def test_percentiles_and_rel_diff():
     assert bench.rel_diff([0.0], np.array([1e-3])) == pytest.approx(1e-3)  # absolute below 1
 
 
-def _executable():
-    """The mcbf-bench-step executable `pip install .` put beside the interpreter (or $MCBF_BENCH_STEP). It is part of the
-    package, so a missing one is a failure, not a reason to skip."""
-    try:
-        return str(bench.find_executable())
-    except FileNotFoundError as e:
-        pytest.fail(f"{e}")
-
-
-def test_reduced_bench_run_produces_the_json(tmp_path):
-    exe = _executable()
+def test_reduced_bench_run_produces_the_json(tmp_path, bench_step_exe):
+    exe = bench_step_exe  # installed with the package (conftest.py beside this file): missing is a failure
     from mcbf import cli
     out, md = tmp_path / "bench.json", tmp_path / "bench.md"
     rc = cli.main(["bench", "--exe", exe, "--steps", "300", "--cvxpy-steps", "4", "--qp-instances", "30",

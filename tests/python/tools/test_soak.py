@@ -5,7 +5,7 @@ or time got invalid_state, the good step after an invalid_state step is not inva
 invalid obstacles and more than 32 obstacles got their statuses (or a more severe one), the status
 histogram matches the JSON's. No timing assertion: figures are for the README.
 
-Runs the mcbf-soak executable installed with the package (or $MCBF_SOAK).
+Runs the mcbf-soak executable installed with the package (or $MCBF_SOAK; conftest.py).
 """
 
 import csv
@@ -16,7 +16,6 @@ from collections import Counter
 import pytest
 
 from mcbf import bench
-from mcbf.bench import soak
 
 STATUS = {"ok": 0, "mpc_fallback": 1, "relaxed": 2, "invalid_obstacle": 3, "too_many_obstacles": 4,
           "filter_failure": 5, "invalid_state": 6, "stale_state": 7}
@@ -24,18 +23,10 @@ BAD_STATE, BAD_TIME, BAD_OBSTACLE, OVERFLOW, JITTER, EPISODE_START = 1, 2, 4, 8,
 RAISED = ["--p-bad-state", "0.01", "--p-bad-time", "0.002", "--p-invalid-obstacle", "0.01", "--p-overflow", "0.003"]
 
 
-def _executable():
-    """The mcbf-soak executable `pip install .` put beside the interpreter (or $MCBF_SOAK). It is part of the
-    package, so a missing one is a failure, not a reason to skip."""
-    try:
-        return str(soak.find_executable())
-    except FileNotFoundError as e:
-        pytest.fail(f"{e}")
-
-
 @pytest.fixture(scope="module")
-def exe():
-    return _executable()
+def exe(soak_exe):
+    """mcbf-soak, installed with the package (conftest.py beside this file): missing is a failure."""
+    return soak_exe
 
 
 def _run(exe, tmp_path, steps, seed, extra=()):
