@@ -1,4 +1,4 @@
-"""Safety campaigns (issue 10): reproducible whatever executes them, statistics equal to an independent
+"""Safety campaigns: reproducible whatever executes them, statistics equal to an independent
 recomputation, worst cases that reproduce, bad ranges refused naming the key.
 
 The campaigns here are small (12 variations of turn90, three schemes) so the file runs in seconds;
@@ -65,7 +65,7 @@ def test_same_seed_same_document_on_one_worker_two_workers_and_a_cluster(serial,
             assert a[key].shape[0] == N and np.array_equal(a[key], b[key], equal_nan=True)
 
 
-def test_document_has_the_issue_keys_and_a_different_seed_differs(serial):
+def test_document_has_the_documented_keys_and_a_different_seed_differs(serial):
     _, doc = serial
     assert doc["scenario"] == "turn90" and doc["n"] == N and doc["seed"] == SEED
     assert list(doc["schemes"]) == ["msttr/multi-cbf", "ssttr/ecbf", "ssttr/multi-cbf"]

@@ -150,7 +150,7 @@ def test_nominal_inside_the_safe_set_is_returned_unchanged(name, data):
 @given(data=st.data(), bad=st.sampled_from([np.nan, np.inf, -np.inf]))
 def test_non_finite_nominal_is_refused_at_the_python_boundary(name, data, bad):
     """From Python a non-finite nominal is an error naming it (in C++ the filter flags it INVALID_NOMINAL
-    and filters from w_nom = 0: tests/cpp/test_safety_filter.cpp)."""
+    and filters from w_nom = 0: tests/cpp/cbf/test_safety_filter.cpp)."""
     x, obs, u_nom = data.draw(scenes(name))
     i = data.draw(st.integers(0, len(u_nom) - 1))
     u_nom[i] = bad
