@@ -8,6 +8,8 @@ zero rows dropped when they hold, right sides clamped to what the bounds can rea
 RELAXED, the relaxed problem with one slack s >= 0 on every row and ½ penalty s².
 """
 
+import zlib
+
 import numpy as np
 import pytest
 import quadprog
@@ -90,7 +92,8 @@ def test_solutions_equal_quadprog(name, weights):
     W = np.asarray(weights if weights else np.ones(model.nu))
     w_max = model.affine_input_max()
     u_max = model.input_max()
-    rng = np.random.default_rng(hash((name, bool(weights))) % 2**32)
+    # A seed of the case alone (hash() of a str changes with every interpreter: PYTHONHASHSEED).
+    rng = np.random.default_rng(zlib.crc32(f"{name} {bool(weights)}".encode()))
     counts = {"ok": 0, "active": 0, "relaxed": 0}
     for _ in range(600):
         x, obstacles = _scene(rng, name)
