@@ -1,5 +1,5 @@
-"""Shared pytest fixtures: the two models and random states/inputs within their limits; and the summary
-of what the QP oracles did (oracle_judge.py).
+"""Shared pytest fixtures: the two models and random states/inputs within their limits; each test's
+markers by its folder; and the summary of what the QP oracles did (oracle_judge.py).
 
 The tests live in folders by kind (tests/README.md); the helper modules they share (oracle_judge.py,
 oracle_model.py, lcm_netns.py) live here, beside this file, and are imported by their plain names from
@@ -72,6 +72,27 @@ def make_states(rng):
 def make_inputs(rng):
     """make_inputs(model, n): n random physical inputs within the limits, shape (n, nu)."""
     return lambda model, n: random_inputs(model, rng, n)
+
+
+#: The folders of tests/python, by kind (tests/README.md); each is also the marker of its tests.
+FOLDERS = ("unit", "oracle", "property", "closed_loop", "messaging", "cli", "tools")
+
+
+def pytest_collection_modifyitems(config, items):
+    """Marks each test with its folder (`-m oracle`), and every hypothesis test with `property`
+    wherever it lives. A test file directly in tests/python or in another folder is refused: each
+    file belongs to exactly one kind."""
+    for item in items:
+        try:
+            folder = item.path.resolve().relative_to(HERE).parts[0]
+        except ValueError:
+            continue  # a test outside tests/python, named on the command line
+        if folder not in FOLDERS:
+            raise pytest.UsageError(f"{item.nodeid}: not in one of the folders of tests/python ({', '.join(FOLDERS)}): "
+                                    "move the file into the one of its kind (tests/README.md)")
+        item.add_marker(getattr(pytest.mark, folder))
+        if getattr(getattr(item, "obj", None), "is_hypothesis_test", False):
+            item.add_marker(pytest.mark.property)
 
 
 def pytest_terminal_summary(terminalreporter):

@@ -97,6 +97,7 @@ def _strict_json(text):
     return json.loads(text, parse_constant=refuse)
 
 
+@pytest.mark.slow  # a whole run with its animation (about 25 s)
 def test_an_obstacle_free_run_writes_everything(tmp_path):
     """The first thing a user tunes is tracking without obstacles: the run, its figures and its summary
     must not depend on having something to clear (its clearances are +inf)."""

@@ -28,6 +28,8 @@ from lcm_netns import apps as _apps, run_controller_script, run_in_netns  # noqa
 from mcbf import scenario as scenario_module  # noqa: E402
 from mcbf.lcm.demo import DEBIAN_LCM_LOGGER  # noqa: E402
 
+pytestmark = pytest.mark.netns  # every test here makes a private network namespace (lcm_netns.py)
+
 
 def test_turn90_lockstep_over_udp_matches_the_in_process_run(tmp_path):
     _apps()

@@ -25,6 +25,8 @@ from lcm_netns import run_controller_script  # noqa: E402
 
 from mcbf import scenario as scenario_module  # noqa: E402
 
+pytestmark = pytest.mark.netns  # every test here makes a private network namespace (lcm_netns.py)
+
 # (case, channel, how the bad message is built, words last_rejection must contain)
 CASES = [
     # A message that does not decode names the field, from the layout in msgs/*.lcm: state_t is hash 8,

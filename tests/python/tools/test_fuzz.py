@@ -51,6 +51,7 @@ def _check(p: subprocess.CompletedProcess) -> None:
     assert p.returncode == 0, f"tools/fuzz failed (exit {p.returncode}):\n{p.stdout}\n{p.stderr[-6000:]}"
 
 
+@pytest.mark.slow  # MCBF_FUZZ_SECONDS / 4 of fuzzing per harness, after the replay (and the first clang build)
 def test_cpp_fuzzers_replay_corpus_then_fuzz():
     why = _tool_module().missing_toolchain()
     if why:
@@ -60,6 +61,7 @@ def test_cpp_fuzzers_replay_corpus_then_fuzz():
     _check(_run_tool("--only", cpp, "--seconds", str(_seconds_each())))
 
 
+@pytest.mark.slow  # MCBF_FUZZ_SECONDS / 4 of fuzzing per harness, after the replay
 def test_python_fuzzers_replay_corpus_then_fuzz():
     pytest.importorskip("atheris", reason="atheris is not installed (tools/requirements.lock)")
     pytest.importorskip("lcm", reason="the lcm Python package is not installed")
