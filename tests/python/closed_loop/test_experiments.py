@@ -18,18 +18,21 @@ def _runs(summary):
     return {(r["model"], r["scheme"]): r for r in summary["runs"]}
 
 
+def _mcbf(tmp_path_factory, command, scenario):
+    """`mcbf COMMAND SCENARIO` into a fresh folder: (the folder, its summary.json)."""
+    out = tmp_path_factory.mktemp(scenario)
+    assert cli.main([command, scenario, "--out", str(out), "--no-animation", "--quiet"]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
 @pytest.fixture(scope="module")
 def turn90(tmp_path_factory):
-    out = tmp_path_factory.mktemp("turn90")
-    assert cli.main(["compare", "turn90", "--out", str(out), "--no-animation", "--quiet"]) == 0
-    return out, json.loads((out / "summary.json").read_text())
+    return _mcbf(tmp_path_factory, "compare", "turn90")
 
 
 @pytest.fixture(scope="module")
 def cluttered(tmp_path_factory):
-    out = tmp_path_factory.mktemp("cluttered")
-    assert cli.main(["run", "cluttered", "--out", str(out), "--no-animation", "--quiet"]) == 0
-    return out, json.loads((out / "summary.json").read_text())
+    return _mcbf(tmp_path_factory, "run", "cluttered")
 
 
 def test_summary_has_the_documented_keys(turn90):
