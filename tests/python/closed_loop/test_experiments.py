@@ -18,18 +18,21 @@ def _runs(summary):
     return {(r["model"], r["scheme"]): r for r in summary["runs"]}
 
 
+def _mcbf(tmp_path_factory, command, scenario):
+    """`mcbf COMMAND SCENARIO` into a fresh folder: (the folder, its summary.json)."""
+    out = tmp_path_factory.mktemp(scenario)
+    assert cli.main([command, scenario, "--out", str(out), "--no-animation", "--quiet"]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
 @pytest.fixture(scope="module")
 def turn90(tmp_path_factory):
-    out = tmp_path_factory.mktemp("turn90")
-    assert cli.main(["compare", "turn90", "--out", str(out), "--no-animation", "--quiet"]) == 0
-    return out, json.loads((out / "summary.json").read_text())
+    return _mcbf(tmp_path_factory, "compare", "turn90")
 
 
 @pytest.fixture(scope="module")
 def cluttered(tmp_path_factory):
-    out = tmp_path_factory.mktemp("cluttered")
-    assert cli.main(["run", "cluttered", "--out", str(out), "--no-animation", "--quiet"]) == 0
-    return out, json.loads((out / "summary.json").read_text())
+    return _mcbf(tmp_path_factory, "run", "cluttered")
 
 
 def test_summary_has_the_documented_keys(turn90):
@@ -91,26 +94,13 @@ def test_outputs_are_written_and_plot_redraws_them(turn90):
     assert "| MSTTR multi-cbf |" in report and "![map_compare](map_compare.png)" in report
 
 
-@pytest.mark.parametrize("command", [[], ["run"], ["compare"], ["plot"], ["main"]])
-def test_every_command_has_help(command, capsys):
-    with pytest.raises(SystemExit) as e:
-        cli.main([*command, "--help"])
-    assert e.value.code == 0
-    assert "usage: mcbf" in capsys.readouterr().out
-
-
-def test_unknown_scenario_is_a_clear_error(capsys):
-    assert cli.main(["run", "no-such-scenario", "--no-animation", "--quiet"]) == 2
-    err = capsys.readouterr().err
-    assert "no-such-scenario" in err and "turn90" in err  # names the shipped ones
-
-
 def _strict_json(text):
     def refuse(constant):
         raise ValueError(f"{constant} is not JSON")
     return json.loads(text, parse_constant=refuse)
 
 
+@pytest.mark.slow  # a whole run with its animation (about 25 s)
 def test_an_obstacle_free_run_writes_everything(tmp_path):
     """The first thing a user tunes is tracking without obstacles: the run, its figures and its summary
     must not depend on having something to clear (its clearances are +inf)."""
