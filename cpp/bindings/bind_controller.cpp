@@ -32,6 +32,15 @@ py::dict command_dict(const Controller<Model>& c, const Command<Model>& cmd) {
   d["mpc_time_us"] = cmd.mpc_time_us;
   d["filter_time_us"] = cmd.filter_time_us;
   d["step_time_us"] = cmd.step_time_us;
+  d["reference_time"] = cmd.reference_time;
+  d["progress"] = cmd.progress;
+  d["path_distance"] = cmd.path_distance;
+  d["finished"] = cmd.finished;
+  d["blocked"] = cmd.blocked;
+  d["stalled_for"] = cmd.stalled_for;
+  std::vector<std::string> blocking;
+  for (int i = 0; i < cmd.num_blocking; ++i) blocking.push_back(c.filter().barrier_name(cmd.blocking[i]));
+  d["blocking"] = blocking;
   if (cmd.filtered) {
     const auto& r = c.filter_result();
     std::vector<std::string> names;
@@ -102,7 +111,8 @@ MCBF_BINDING(55, controller) {
       .value("TOO_MANY_OBSTACLES", ControllerStatus::kTooManyObstacles)
       .value("FILTER_FAILURE", ControllerStatus::kFilterFailure)
       .value("INVALID_STATE", ControllerStatus::kInvalidState)
-      .value("STALE_STATE", ControllerStatus::kStaleState);
+      .value("STALE_STATE", ControllerStatus::kStaleState)
+      .value("BLOCKED", ControllerStatus::kBlocked);
   m.def("controller_status_names", [] {
     std::vector<std::string> names;
     for (int i = 0; i < kNumControllerStatuses; ++i) names.push_back(to_string(static_cast<ControllerStatus>(i)));

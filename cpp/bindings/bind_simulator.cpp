@@ -35,6 +35,12 @@ MCBF_BINDING(60, simulator) {
         d["filter_time_us"] = log.filter_time_us;
         d["mpc_time_us"] = log.mpc_time_us;
         d["qp_iterations"] = log.qp_iterations;
+        d["reference_time"] = log.reference_time;
+        d["progress"] = log.progress;
+        d["stalled_for"] = log.stalled_for;
+        d["blocked"] = log.blocked;
+        d["finished"] = log.finished;
+        d["blocking"] = log.blocking;
         return d;
       },
       py::arg("scenario"), py::arg("model"), py::arg("scheme"),

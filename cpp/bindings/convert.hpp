@@ -74,8 +74,8 @@ inline Eigen::MatrixXd matrix_arg(const py::handle& obj, const char* name, int r
 }
 
 
-/// Obstacles from None, a sequence of mcbf.Obstacle, or an array of shape (n, 3) [x, y, radius] or
-/// (n, 5) [x, y, radius, vx, vy]. Every value checked; more than `capacity` is refused (never dropped
+/// Obstacles from None, a sequence of mcbf.Obstacle or of rows [x, y, radius] / [x, y, radius, vx, vy],
+/// or an array of shape (n, 3) [x, y, radius] or (n, 5) [x, y, radius, vx, vy]. Every value checked; more than `capacity` is refused (never dropped
 /// silently), naming `owner` ("the filter", "the controller") in the message.
 /// validate = false converts without the finiteness, radius and capacity checks: the list goes to the
 /// C++ object as a vehicle's perception would hand it over, to be judged there (statuses).
@@ -106,10 +106,28 @@ inline std::vector<Obstacle> obstacles_arg(const py::handle& obj, int capacity, 
     }
   } else {
     for (const py::handle item : obj) {
-      if (!py::isinstance<Obstacle>(item))
-        throw py::value_error("obstacles[" + std::to_string(out.size()) +
-                              "]: expected an mcbf.Obstacle (or pass an array of shape (n, 3) or (n, 5))");
-      out.push_back(item.cast<Obstacle>());
+      if (py::isinstance<Obstacle>(item)) {
+        out.push_back(item.cast<Obstacle>());
+        continue;
+      }
+      // A row [x, y, radius] or [x, y, radius, vx, vy], as a list, tuple or 1-D array.
+      const std::string where = "obstacles[" + std::to_string(out.size()) + "]";
+      const bool sequence = py::isinstance<py::sequence>(item) && !py::isinstance<py::str>(item);
+      const py::ssize_t n = sequence ? py::len(item) : -1;
+      if (n != 3 && n != 5)
+        throw py::value_error(where + ": expected an mcbf.Obstacle or [x, y, radius] / [x, y, radius, vx, vy] (or pass "
+                              "an array of shape (n, 3) or (n, 5))");
+      double v[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
+      const py::sequence row = py::reinterpret_borrow<py::sequence>(item);
+      for (py::ssize_t i = 0; i < n; ++i) {
+        try {
+          v[i] = row[i].cast<double>();
+        } catch (const py::cast_error&) {
+          throw py::value_error(where + "[" + std::to_string(i) + "] = " + py::repr(row[i]).cast<std::string>() +
+                                ": expected a number");
+        }
+      }
+      out.push_back(Obstacle{v[0], v[1], v[2], v[3], v[4]});
     }
   }
   if (!validate) return out;

@@ -20,6 +20,12 @@ inline pybind11::dict judged_dict(const JudgedTrajectory& j) {
   d["t"] = j.t;
   d["x"] = j.x;
   d["x_ref"] = j.x_ref;
+  d["path_progress"] = j.path_progress;
+  d["path_distance"] = j.path_distance;
+  d["path_length"] = j.path_length;
+  d["path_end"] = std::vector<double>{j.path_end[0], j.path_end[1]};
+  d["reference_speed"] = j.reference_speed;
+  d["finish_distance"] = j.finish_distance;
   d["tractor_pose"] = j.tractor_pose;
   d["trailer_pose"] = j.trailer_pose;
   d["ref_tractor_pose"] = j.ref_tractor_pose;

@@ -29,6 +29,7 @@ const char* to_string(SafetyScheme s) {
 }
 
 const char* to_string(GainForm g) { return g == GainForm::kNested ? "nested" : "coefficients"; }
+const char* to_string(ReferenceMode m) { return m == ReferenceMode::kProgress ? "progress" : "time"; }
 
 namespace {
 
@@ -52,6 +53,9 @@ bool from_string(std::string_view name, SafetyScheme& out) {
 }
 bool from_string(std::string_view name, GainForm& out) {
   return lookup(name, out, {GainForm::kNested, GainForm::kCoefficients});
+}
+bool from_string(std::string_view name, ReferenceMode& out) {
+  return lookup(name, out, {ReferenceMode::kProgress, ReferenceMode::kTime});
 }
 
 namespace {
@@ -337,13 +341,14 @@ void read_reference(const Reader& r, const toml::table& root, ReferenceSpec& ref
   const std::string example = "e.g. [reference] segments = [{ line = 30.0 }]";
   const toml::table* t = r.table(root, "", "reference");
   if (!t) r.fail("reference.segments", "missing; a scenario needs a reference path, " + example);
-  r.known_keys(*t, "reference", {"start", "speed", "initial_speed", "transition_length", "stop_at_end", "segments"},
+  r.known_keys(*t, "reference", {"start", "speed", "initial_speed", "transition_length", "stop_at_end", "mode", "segments"},
                "[reference]");
   r.fixed_numbers(*t, "reference", "start", ref.start, kFinite, "x [m], y [m], heading [rad]");
   r.number(*t, "reference", "speed", ref.speed, kPositive);
   r.number(*t, "reference", "initial_speed", ref.initial_speed, kNonNegative);
   r.number(*t, "reference", "transition_length", ref.transition_length, kNonNegative);
   r.boolean(*t, "reference", "stop_at_end", ref.stop_at_end);
+  r.choice(*t, "reference", "mode", ref.mode, {ReferenceMode::kProgress, ReferenceMode::kTime});
   const toml::node* n = t->get("segments");
   if (!n) r.fail("reference.segments", "missing; a scenario needs a reference path, " + example);
   const toml::array* a = n->as_array();
@@ -364,6 +369,15 @@ void read_weights(const Reader& r, const toml::table& mpc, std::string_view mode
   r.numbers(*t, path, "q", w.q, nx, nx, kNonNegative, states);
   r.numbers(*t, path, "p", w.p, nx, nx, kNonNegative, states);
   r.numbers(*t, path, "r", w.r, nu, nu, kPositive, inputs);
+}
+
+void read_progress(const Reader& r, const toml::table& root, ProgressSpec& p) {
+  const toml::table* t = r.table(root, "", "progress");
+  if (!t) return;
+  r.known_keys(*t, "progress", {"blocked_after", "min_progress", "finish_distance"}, "[progress]");
+  r.number(*t, "progress", "blocked_after", p.blocked_after, kPositive);
+  r.number(*t, "progress", "min_progress", p.min_progress, kPositive);
+  r.number(*t, "progress", "finish_distance", p.finish_distance, kPositive);
 }
 
 void read_mpc(const Reader& r, const toml::table& root, MpcSpec& mpc) {
@@ -488,7 +502,8 @@ const std::vector<std::string_view>& numeric_keys() {
       "limits.omega2_max", "initial.lateral_offset", "initial.heading_offset", "initial.longitudinal_offset",
       "initial.speed", "initial.psi", "reference.start", "reference.speed", "reference.initial_speed",
       "reference.transition_length", "reference.segments.line", "reference.segments.arc_radius",
-      "reference.segments.turn_deg", "mpc.ts", "mpc.msttr.q", "mpc.msttr.p", "mpc.msttr.r", "mpc.ssttr.q",
+      "reference.segments.turn_deg", "progress.blocked_after", "progress.min_progress", "progress.finish_distance",
+      "mpc.ts", "mpc.msttr.q", "mpc.msttr.p", "mpc.msttr.r", "mpc.ssttr.q",
       "mpc.ssttr.p", "mpc.ssttr.r", "safety.period", "safety.state_limit_gains", "safety.slack_weight",
       "safety.ecbf_gains", "safety.points.offset", "safety.points.clearance", "safety.gains.msttr.tractor",
       "safety.gains.msttr.trailer", "safety.gains.ssttr.tractor", "safety.gains.ssttr.trailer",
@@ -598,8 +613,8 @@ void cross_check(const Reader& r, const Scenario& s) {
 Scenario parse_table(const toml::table& root, const std::string& source) {
   const Reader r(source);
   r.known_keys(root, "",
-               {"name", "description", "model", "vehicle", "limits", "initial", "reference", "mpc", "safety",
-                "simulation", "obstacles", "campaign"},
+               {"name", "description", "model", "vehicle", "limits", "initial", "reference", "progress", "mpc",
+                "safety", "simulation", "obstacles", "campaign"},
                "a scenario (top level)");
   Scenario s;
   s.source = source;
@@ -610,6 +625,7 @@ Scenario parse_table(const toml::table& root, const std::string& source) {
   read_vehicle(r, root, s.vehicle);
   read_initial(r, root, s.initial);
   read_reference(r, root, s.reference);
+  read_progress(r, root, s.progress);
   read_mpc(r, root, s.mpc);
   read_safety(r, root, s.safety);
   read_simulation(r, root, s.simulation);
@@ -691,7 +707,11 @@ std::string to_toml(const Scenario& s) {
                                        {"initial_speed", s.reference.initial_speed},
                                        {"transition_length", s.reference.transition_length},
                                        {"stop_at_end", s.reference.stop_at_end},
+                                       {"mode", to_string(s.reference.mode)},
                                        {"segments", std::move(segments)}});
+  root.insert("progress", toml::table{{"blocked_after", s.progress.blocked_after},
+                                      {"min_progress", s.progress.min_progress},
+                                      {"finish_distance", s.progress.finish_distance}});
 
   root.insert("mpc", toml::table{{"horizon", static_cast<int64_t>(s.mpc.horizon)},
                                  {"ts", s.mpc.ts},

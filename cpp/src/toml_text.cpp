@@ -16,7 +16,7 @@ namespace {
 // The order in which keys are written: that of scenarios/README.md, so a written-out scenario reads
 // like a hand-written one. A name's rank applies wherever it appears; unknown names go last.
 constexpr std::string_view kKeyOrder[] = {
-    "name", "description", "model", "vehicle", "limits", "initial", "reference", "mpc", "safety",
+    "name", "description", "model", "vehicle", "limits", "initial", "reference", "progress", "mpc", "safety",
     "simulation", "obstacles", "campaign",
     // [vehicle]
     "l1", "l2", "tractor", "trailer", "ahead", "behind", "width",
@@ -24,7 +24,9 @@ constexpr std::string_view kKeyOrder[] = {
     "v_max", "a_max", "psi_max", "delta1_max", "delta2_max", "jerk_max", "omega1_max", "omega2_max",
     // [initial], [reference]
     "start", "lateral_offset", "heading_offset", "longitudinal_offset", "speed", "psi",
-    "initial_speed", "transition_length", "stop_at_end", "segments", "line", "arc_radius", "turn_deg",
+    "initial_speed", "transition_length", "stop_at_end", "mode", "segments", "line", "arc_radius", "turn_deg",
+    // [progress]
+    "blocked_after", "min_progress", "finish_distance",
     // [mpc]
     "horizon", "ts", "msttr", "ssttr", "q", "p", "r",
     // [safety]

@@ -1,4 +1,5 @@
-"""The numbers a run is judged by: collisions, clearances, barrier minima, tracking, bounds, timing.
+"""The numbers a run is judged by: collisions, clearances, barrier minima, tracking, bounds, timing,
+and progress (did it get where it was going, at a sane speed, on a sane path, and say so when not).
 
 Clearance is the exact signed distance between each body's rectangle and each obstacle disc on the
 plant's sub-step grid (not only at control instants), so a collision between samples of the
@@ -71,6 +72,37 @@ def percentiles(samples: np.ndarray) -> dict[str, float]:
             "max": float(samples.max())}
 
 
+def progress(run: Run) -> dict:
+    """Whether and how the vehicle got to the end of its path:
+      finished               the tractor came within run.finish_distance of the path's end
+      time_to_finish_s       when it first did (None if never)
+      time_blocked_s         control periods the controller reported blocked, in seconds
+      final_status           the status of the last control step
+      max_speed_over_reference   max |v| over the reference's cruise speed
+      max_path_distance_m    the largest distance of the tractor point from the path
+      driven_over_path_length    length the tractor point drove over the path's length
+    Runs without a path length (saved before these fields existed) give NaN and None."""
+    p = run.tractor_pose[:, :2]
+    end = np.asarray(run.path_end, dtype=float)
+    finished_at = None
+    if p.size and np.all(np.isfinite(end)) and math.isfinite(run.finish_distance):
+        within = np.flatnonzero(np.hypot(p[:, 0] - end[0], p[:, 1] - end[1]) <= run.finish_distance)
+        finished_at = float(run.t[within[0]]) if within.size else None
+    period = float(np.median(np.diff(run.control_t))) if len(run.control_t) > 1 else 0.0
+    v = np.abs(run.x[:, run.state_names.index("v")]) if "v" in run.state_names and run.x.size else np.zeros(0)
+    driven = float(np.sum(np.hypot(*np.diff(p, axis=0).T))) if len(p) > 1 else 0.0
+    status = run.status_names[int(run.status[-1])] if len(run.status) else None
+    return {
+        "finished": finished_at is not None,
+        "time_to_finish_s": finished_at,
+        "time_blocked_s": float(np.count_nonzero(run.blocked)) * period,
+        "final_status": status,
+        "max_speed_over_reference": float(v.max() / run.reference_speed) if v.size and run.reference_speed > 0 else float("nan"),
+        "max_path_distance_m": float(np.max(run.path_distance)) if run.path_distance.size else float("nan"),
+        "driven_over_path_length": driven / run.path_length if run.path_length > 0 else float("nan"),
+    }
+
+
 def summarize(run: Run) -> dict:
     """One entry of summary.json's "runs" list."""
     collided_mask = np.any(run.clearance < 0.0, axis=1) if run.clearance.size else np.zeros(0, bool)
@@ -99,6 +131,7 @@ def summarize(run: Run) -> dict:
         "relaxed_steps": int(np.count_nonzero(run.relaxed)),
         "control_steps": int(len(run.control_t)),
         "step_time_us": percentiles(run.step_time_us),
+        "progress": progress(run),
     }
 
 
@@ -111,17 +144,25 @@ def _metres(value: float | None) -> str:
     return "– (no obstacles)" if value is None else f"{value:.3f}"
 
 
+def _finish(p: dict) -> str:
+    if p["finished"]:
+        return f"yes ({p['time_to_finish_s']:.1f} s)"
+    return f"no ({p['final_status']})"
+
+
 def table(summary_doc: dict) -> str:
     """A Markdown table of a summary, for the terminal and report.md."""
     head = ("| run | collided | min clearance tractor / trailer [m] | min barrier | tracking RMSE tractor / "
-            "trailer [m] (window [s]) | bound violations in / state | relaxed steps | step p50 / p99 / max [µs] |")
-    rule = "|" + "---|" * 8
+            "trailer [m] (window [s]) | bound violations in / state | relaxed steps | finished | blocked [s] | "
+            "max speed / ref. | max from path [m] | driven / path length | step p50 / p99 / max [µs] |")
+    rule = "|" + "---|" * 13
     lines = [head, rule]
     for r in summary_doc["runs"]:
         mb = r["min_barrier"]
         worst = min(mb.items(), key=lambda kv: kv[1]) if mb else ("-", float("nan"))
         trk = r["tracking_rmse_m"]
         st = r["step_time_us"]
+        p = r["progress"]
         collided = f"yes (t = {r['first_collision_t']:.2f} s)" if r["collided"] else "no"
         lines.append(
             f"| {r['model'].upper()} {r['scheme']} | {collided} | "
@@ -129,5 +170,7 @@ def table(summary_doc: dict) -> str:
             f"{worst[1]:.3f} ({worst[0]}) | {trk['tractor']:.3f} / {trk['trailer']:.3f} "
             f"([{trk['window_s'][0]:.1f}, {trk['window_s'][1]:.1f}]) | "
             f"{r['input_bound_violations']} / {r['state_bound_violations']} | {r['relaxed_steps']} | "
+            f"{_finish(p)} | {p['time_blocked_s']:.1f} | {p['max_speed_over_reference']:.2f} | "
+            f"{p['max_path_distance_m']:.2f} | {p['driven_over_path_length']:.2f} | "
             f"{st['p50']:.1f} / {st['p99']:.1f} / {st['max']:.1f} |")
     return "\n".join(lines)

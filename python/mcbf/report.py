@@ -17,7 +17,12 @@ def write_report(directory: Path, summary_doc: dict, figures: list[Path], animat
     lines += ["## Summary", "", metrics.table(summary_doc), ""]
     lines += ["Clearance: exact signed distance between each body's rectangle and each obstacle disc on the "
               "plant's sub-step grid (negative = overlap). Relaxed steps: the safety QP was infeasible with the "
-              "hard input bounds and used its slack; the barrier guarantee does not hold at those steps.", ""]
+              "hard input bounds and used its slack; the barrier guarantee does not hold at those steps. "
+              "Finished: the tractor came within the scenario's progress.finish_distance of the path's end; a "
+              "run that did not finish names its last status (blocked: held back by the filter without "
+              "progress). Blocked: control periods the controller reported blocked. Max speed over the "
+              "reference's cruise speed, the tractor's largest distance from the path, and the length it "
+              "drove over the path's length say whether it raced or wandered to get there.", ""]
     for note in notes or []:
         lines += [f"- {note}"]
     if notes:

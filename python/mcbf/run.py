@@ -19,7 +19,7 @@ _ARRAYS = (
     "t", "x", "x_ref", "tractor_pose", "trailer_pose", "ref_tractor_pose", "ref_trailer_pose",
     "u_nom", "u_safe", "barrier", "clearance", "clearance_per_obstacle", "obstacles",
     "control_t", "status", "relaxed", "step_time_us", "filter_time_us", "mpc_time_us", "qp_iterations",
-    "state_max", "input_max", "reference_path",
+    "state_max", "input_max", "reference_path", "path_progress", "path_distance", "blocked", "progress",
 )
 
 
@@ -59,6 +59,17 @@ class Run:
     state_max: np.ndarray            # (nx,) |x_i| bounds (inf = none)
     input_max: np.ndarray            # (nu,) |u_i| bounds
     reference_path: np.ndarray       # (P, 2) the reference tractor path, densely sampled
+    # Progress along the path: the judge's own projection of the true state on every sample, and the
+    # controller's view on every control step.
+    path_progress: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (K,) arc length of the closest point [m]
+    path_distance: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (K,) tractor point to the path [m]
+    blocked: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (M,) the controller said blocked
+    progress: np.ndarray = field(default_factory=lambda: np.zeros(0))       # (M,) the controller's progress [m]
+    blocking: list[str] = field(default_factory=list)  # (M,) when blocked: the barriers holding it
+    path_length: float = float("nan")                # [m]
+    path_end: tuple[float, float] = (float("nan"), float("nan"))  # the path's end (tractor point) [m]
+    reference_speed: float = float("nan")            # the reference's cruise speed [m/s]
+    finish_distance: float = float("nan")            # the path's end is reached within this [m]
     meta: dict = field(default_factory=dict)
 
     @property
@@ -85,8 +96,9 @@ class Run:
         npz_path = Path(npz_path)
         header = json.loads(npz_path.with_suffix(".json").read_text())
         header["footprints"] = {k: tuple(v) for k, v in header["footprints"].items()}
-        with np.load(npz_path) as data:
-            arrays = {name: data[name] for name in _ARRAYS}
+        header["path_end"] = tuple(header.get("path_end", (float("nan"), float("nan"))))
+        with np.load(npz_path) as data:  # runs saved before a field existed lack it: its default
+            arrays = {name: data[name] for name in _ARRAYS if name in data.files}
         return Run(**header, **arrays)
 
 

@@ -71,5 +71,10 @@ def run_from_log(log: dict, sc) -> Run:
         filter_time_us=np.asarray(log["filter_time_us"]), mpc_time_us=np.asarray(log["mpc_time_us"]),
         qp_iterations=np.asarray(log["qp_iterations"]), state_max=np.asarray(log["state_max"]),
         input_max=np.asarray(log["input_max"]), reference_path=np.asarray(log["reference_path"]),
+        path_progress=np.asarray(log["path_progress"]), path_distance=np.asarray(log["path_distance"]),
+        blocked=np.asarray(log["blocked"]).astype(bool), progress=np.asarray(log["progress"]),
+        blocking=list(log["blocking"]), path_length=float(log["path_length"]),
+        path_end=tuple(float(v) for v in log["path_end"]), reference_speed=float(log["reference_speed"]),
+        finish_distance=float(log["finish_distance"]),
         meta=meta,
     )

@@ -302,8 +302,8 @@ struct Results {
   long long non_finite = 0, bound_violations = 0, bound_excess_any = 0;
   double max_bound_excess = 0.0;
   long long status_counts[mcbf::kNumControllerStatuses] = {};
-  static_assert(mcbf::kNumControllerStatuses == 8, "first_step_by_status: one -1 per status");
-  long long first_step_by_status[mcbf::kNumControllerStatuses] = {-1, -1, -1, -1, -1, -1, -1, -1};
+  long long first_step_by_status[mcbf::kNumControllerStatuses];  // -1: never (set in the constructor)
+  Results() { std::fill(std::begin(first_step_by_status), std::end(first_step_by_status), -1LL); }
   long long guard_fail_safes = 0, first_guard_fail_safe_step = -1;
   long long episodes = 0, completed = 0, stalled = 0, diverged = 0, plant_failures = 0;
   long long inj_bad_state = 0, inj_bad_time = 0, inj_bad_obstacle = 0, inj_overflow = 0, inj_jitter = 0;
@@ -633,9 +633,11 @@ Results soak(const Options& opt, std::vector<std::unique_ptr<Track<Model>>>& tra
             if (is_invalid_state) ++R.recovery_failures;
           }
           prev_invalid_state = is_invalid_state;
-          if (!input_bad && (injected & kBadObstacle) && st < static_cast<int>(mcbf::ControllerStatus::kInvalidObstacle))
+          // By severity, not by code (codes are wire values: "blocked" came last but ranks low).
+          const int rank = mcbf::severity(cmd.status);
+          if (!input_bad && (injected & kBadObstacle) && rank < mcbf::severity(mcbf::ControllerStatus::kInvalidObstacle))
             ++R.bad_obstacle_not_flagged;
-          if (!input_bad && (injected & kOverflow) && st < static_cast<int>(mcbf::ControllerStatus::kTooManyObstacles))
+          if (!input_bad && (injected & kOverflow) && rank < mcbf::severity(mcbf::ControllerStatus::kTooManyObstacles))
             ++R.overflow_not_flagged;
 
           // ---- contact at this control instant (the true state and the valid obstacles), informational

@@ -3,6 +3,14 @@
 // per control period. Built from a scenario; step() does not allocate, does not throw, and always
 // returns a finite command with a status.
 //
+// What the MPC tracks (reference.mode): by default the reference at the vehicle's own progress along
+// the path (tracking/progress.hpp): the horizon starts at the reference time τ of the vehicle's
+// closest point on the path, so the speed profile is the most the vehicle drives from where it is,
+// and a vehicle the filter holds back is neither chased by a reference that runs on nor raced
+// forward when released. "time" tracks x_r(t), the paper's eq. (31) read literally. Either way the
+// command reports the progress, the distance from the path, whether the path's end is reached, and
+// `blocked` (blockage.hpp) when the filter holds the vehicle back without progress.
+//
 // Rates: step() is called at the safety filter's period (scenario safety.period, default the MPC's
 // T_s). The MPC runs when a T_s has passed since it last ran; in between its input is held and only
 // the filter runs — a faster filter rectifies the same nominal input against a fresher state.
@@ -21,18 +29,21 @@
 //                               input until the old schedule comes round
 // The next step recovers by itself: nothing is latched.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <string>
 #include <vector>
 
+#include "mcbf/blockage.hpp"
 #include "mcbf/cbf/fail_safe.hpp"
-#include "mcbf/tracking/mpc.hpp"
-#include "mcbf/model/obstacle.hpp"
-#include "mcbf/tracking/reference.hpp"
 #include "mcbf/cbf/safety_filter.hpp"
-#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/model/obstacle.hpp"
 #include "mcbf/scenario/config.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/tracking/mpc.hpp"
+#include "mcbf/tracking/progress.hpp"
+#include "mcbf/tracking/reference.hpp"
 
 namespace mcbf {
 
@@ -45,6 +56,8 @@ enum class ControllerStatus : int {
   kFilterFailure,     ///< the safety QP failed: fail-safe command
   kInvalidState,      ///< the state was not finite: fail-safe command
   kStaleState,        ///< (LCM daemon) no state within the watchdog timeout: fail-safe command
+  kBlocked,           ///< no progress for progress.blocked_after s while the filter holds the vehicle:
+                      ///< the command is still the filter's (safe) answer; Command::blocking names why
 };
 
 inline const char* to_string(ControllerStatus s) {
@@ -57,11 +70,30 @@ inline const char* to_string(ControllerStatus s) {
     case ControllerStatus::kFilterFailure: return "filter_failure";
     case ControllerStatus::kInvalidState: return "invalid_state";
     case ControllerStatus::kStaleState: return "stale_state";
+    case ControllerStatus::kBlocked: return "blocked";
   }
   return "unknown";
 }
 
-constexpr int kNumControllerStatuses = 8;
+constexpr int kNumControllerStatuses = 9;
+
+/// How severe a status is (the values are wire codes, kept when a status is added): the most severe
+/// condition of a step is its status. Blocked is the least severe after ok: the command is safe, the
+/// vehicle only does not get anywhere.
+inline int severity(ControllerStatus s) {
+  switch (s) {
+    case ControllerStatus::kOk: return 0;
+    case ControllerStatus::kBlocked: return 1;
+    case ControllerStatus::kMpcFallback: return 2;
+    case ControllerStatus::kRelaxed: return 3;
+    case ControllerStatus::kInvalidObstacle: return 4;
+    case ControllerStatus::kTooManyObstacles: return 5;
+    case ControllerStatus::kFilterFailure: return 6;
+    case ControllerStatus::kInvalidState: return 7;
+    case ControllerStatus::kStaleState: return 8;
+  }
+  return 9;
+}
 
 /// The command is the fail-safe command (not the filter's answer).
 inline bool is_fail_safe(ControllerStatus s) {
@@ -85,6 +117,15 @@ struct Command {
   double mpc_time_us = 0.0;
   double filter_time_us = 0.0;
   double step_time_us = 0.0;     ///< the whole step, steady clock
+  // Progress along the path (whatever reference.mode; see the top of this file).
+  double reference_time = 0.0;   ///< τ the MPC's horizon started at when it last ran [s] (t in time mode)
+  double progress = 0.0;         ///< arc length of the vehicle's closest point on the path [m]
+  double path_distance = 0.0;    ///< from the tractor's reference point to the path [m]
+  bool finished = false;         ///< the tractor is within progress.finish_distance of the path's end
+  bool blocked = false;          ///< held back without progress (also the status, unless worse)
+  double stalled_for = 0.0;      ///< time since the progress last grew by progress.min_progress [s]
+  int num_blocking = 0;          ///< when blocked: the barriers holding the vehicle (active QP rows)
+  BarrierId blocking[kMaxBlockingBarriers] = {};
 };
 
 /// The controller for `Model` with room for `MaxObstacles` obstacles and horizon `N`.
@@ -108,12 +149,23 @@ class Controller {
         mpc_(model_, mpc_settings<Model>(scenario)),
         scheme_(scheme),
         filter_(model_, filter_config(scenario, model_, scheme)),
+        progress_(reference_),
+        blockage_(scenario.progress),
         initial_(scenario.initial),
+        reference_mode_(scenario.reference.mode),
+        finish_distance_(scenario.progress.finish_distance),
         ts_(scenario.mpc.ts),
         period_(scenario.safety.period > 0.0 ? scenario.safety.period : scenario.mpc.ts) {
     if (scenario.mpc.horizon != N)
       throw std::invalid_argument(scenario.source + ": mpc.horizon = " + std::to_string(scenario.mpc.horizon) +
                                   ": this controller is compiled for N = " + std::to_string(N));
+    // The path's end: the reference's tractor point where it has covered the path's length.
+    const auto& distance = reference_.grid_distance();
+    const std::size_t end = std::lower_bound(distance.begin(), distance.end(), reference_.path().length() - 1e-9) -
+                            distance.begin();
+    const State& x_end = reference_.grid_states()[std::min(end, distance.size() - 1)];
+    end_x_ = x_end[Model::kX1];
+    end_y_ = x_end[Model::kY1];
     reset();
   } catch (const std::invalid_argument& e) {
     // The components name the key ("safety_filter.points[0]..."); the user needs the file too.
@@ -122,11 +174,17 @@ class Controller {
     throw std::invalid_argument(scenario.source + ": " + what);
   }
   explicit Controller(const Scenario& scenario) : Controller(scenario, scenario.safety.scheme) {}
+  // Not copyable: the progress tracker refers to this controller's own reference.
+  Controller(const Controller&) = delete;
+  Controller& operator=(const Controller&) = delete;
 
-  /// Forgets the warm starts, the held nominal input and the last applied input.
+  /// Forgets the warm starts, the held nominal input, the last applied input and the progress.
   void reset() {
     mpc_.reset();
     filter_.reset();
+    progress_.reset();
+    blockage_.reset();
+    reference_time_ = 0.0;
     has_nominal_ = false;
     has_state_ = false;
     has_time_ = false;
@@ -158,10 +216,21 @@ class Controller {
     const bool clock_went_back = has_time_ && t < last_t_;
     last_t_ = t;
     has_time_ = true;
+    if (clock_went_back) {
+      progress_.reset();
+      blockage_.reset();
+    }
+    const PathLocation& place = progress_.locate(x);
+    c.progress = place.arc_length;
+    c.path_distance = place.distance;
+    c.finished = std::hypot(x[Model::kX1] - end_x_, x[Model::kY1] - end_y_) <= finish_distance_;
+    c.blocked = false;
+    c.num_blocking = 0;
     if (!has_nominal_ || clock_went_back || t >= next_mpc_t_ - 1e-9 * ts_) {
       if (clock_went_back) next_mpc_t_ = -INFINITY;
       const Input* u_prev = (Model::kNu == 2) ? &u_last_ : nullptr;  // the SSTTR's steering-rate rows
-      const auto& r = mpc_.step(t, x, reference_, u_prev);
+      reference_time_ = reference_mode_ == ReferenceMode::kProgress ? place.time : t;
+      const auto& r = mpc_.step(reference_time_, x, reference_, u_prev);
       c.mpc_ran = true;
       c.mpc_status = r.status;
       c.mpc_iterations = r.qp_iterations;
@@ -172,6 +241,7 @@ class Controller {
       if (r.status != MpcStatus::kOk && r.status != MpcStatus::kStateBoundsRelaxed) status = ControllerStatus::kMpcFallback;
     }
     c.u_nom = u_nom_;
+    c.reference_time = reference_time_;
 
     if (scheme_ == SafetyScheme::kNone) {
       c.u_safe = u_nom_;
@@ -195,6 +265,13 @@ class Controller {
       return c;
     }
     u_last_ = c.u_safe;
+    const BlockageState& b = blockage_.update(t, place.arc_length, c.finished, c.filtered && intervened(c),
+                                              c.filtered ? &result_ : nullptr);
+    c.blocked = b.blocked;
+    c.stalled_for = b.stalled_for;
+    c.num_blocking = b.num_blocking;
+    for (int i = 0; i < b.num_blocking; ++i) c.blocking[i] = b.blocking[i];
+    if (b.blocked) status = worst(status, ControllerStatus::kBlocked);
     c.status = status;
     c.step_time_us = elapsed_us(start);
     return c;
@@ -222,7 +299,16 @@ class Controller {
   double period() const { return period_; }
 
  private:
-  static ControllerStatus worst(ControllerStatus a, ControllerStatus b) { return static_cast<int>(a) >= static_cast<int>(b) ? a : b; }
+  static ControllerStatus worst(ControllerStatus a, ControllerStatus b) { return severity(a) >= severity(b) ? a : b; }
+
+  /// The filter changed the nominal input at this step (beyond the QP's tolerance), or relaxed.
+  bool intervened(const Command<Model>& c) const {
+    if (c.filter_status == SafetyStatus::kRelaxed) return true;
+    const Input u_max = model_.input_max();
+    for (int i = 0; i < Model::kNu; ++i)
+      if (std::abs(c.u_safe[i] - c.u_nom[i]) > 1e-6 * std::max(1.0, u_max[i])) return true;
+    return false;
+  }
 
   static ControllerStatus from_filter(SafetyStatus s) {
     switch (s) {
@@ -266,7 +352,13 @@ class Controller {
   Filter filter_;
   FilterResult result_{};
   Command<Model> command_{};
+  PathProgress<Model> progress_;
+  BlockageMonitor blockage_;
   InitialSpec initial_;
+  ReferenceMode reference_mode_;
+  double finish_distance_;
+  double end_x_ = 0.0, end_y_ = 0.0;  // the path's end (tractor point)
+  double reference_time_ = 0.0;
   double ts_;
   double period_;
   bool has_nominal_ = false;

@@ -37,10 +37,11 @@ FIELDS = (
     "min_barrier", "min_barrier_tractor", "min_barrier_trailer", "min_state_limit_barrier",
     "relaxed_steps", "control_steps", "mpc_fallback_steps", "fail_safe_steps",
     "input_bound_violations", "state_bound_violations", "tracking_rmse_tractor_m", "tracking_rmse_trailer_m",
-    "final_lag_m",
+    "final_lag_m", "finished", "time_to_finish_s", "time_blocked_s", "ended_blocked", "max_speed_over_reference",
+    "max_path_distance_m", "driven_over_path_length",
 )
-#: final_lag_m: how far the tractor ends from where its reference ends (at rest at the path's end when
-#: there is time): metres when it kept up, tens of metres when it stalled in front of an obstacle.
+#: final_lag_m: how far the tractor ends from the reference state it is compared with (mcbf.metrics).
+#: The progress fields are mcbf.metrics.progress's; ended_blocked: the last control step said blocked.
 #: Numbers that depend on the machine, kept apart so that the results proper are reproducible.
 TIMING_FIELDS = ("simulation_s", "step_time_p99_us", "step_time_max_us")
 
@@ -116,7 +117,8 @@ def measure(run) -> tuple[list[float], list[float]]:
     statuses = np.asarray(run.status, dtype=int)
     names = run.status_names
     fallback = names.index("mpc_fallback") if "mpc_fallback" in names else -1
-    benign = {names.index(k) for k in ("ok", "mpc_fallback", "relaxed") if k in names}
+    benign = {names.index(k) for k in ("ok", "mpc_fallback", "relaxed", "blocked") if k in names}
+    p = s["progress"]
     row = {
         "collided": float(s["collided"]),
         "first_collision_t": math.nan if s["first_collision_t"] is None else s["first_collision_t"],
@@ -136,6 +138,13 @@ def measure(run) -> tuple[list[float], list[float]]:
         "tracking_rmse_tractor_m": s["tracking_rmse_m"]["tractor"],
         "tracking_rmse_trailer_m": s["tracking_rmse_m"]["trailer"],
         "final_lag_m": float(np.hypot(*(run.tractor_pose[-1, :2] - run.ref_tractor_pose[-1, :2]))),
+        "finished": float(p["finished"]),
+        "time_to_finish_s": math.nan if p["time_to_finish_s"] is None else p["time_to_finish_s"],
+        "time_blocked_s": p["time_blocked_s"],
+        "ended_blocked": float(p["final_status"] == "blocked"),
+        "max_speed_over_reference": p["max_speed_over_reference"],
+        "max_path_distance_m": p["max_path_distance_m"],
+        "driven_over_path_length": p["driven_over_path_length"],
     }
     timing = [math.nan, s["step_time_us"]["p99"], s["step_time_us"]["max"]]
     return [float(row[f]) for f in FIELDS], timing

@@ -19,10 +19,6 @@ from mcbf.campaign.execution import FIELDS, TIMING_FIELDS, CampaignSpec, Results
 __all__ = ["scheme_statistics", "document", "write_worst_cases", "write_histograms", "table", "strip_timing",
            "write_markdown", "write_variations"]
 
-#: A run "did not finish" when its tractor ends farther than this from where its reference ends [m]
-#: (stalled in front of an obstacle, or still manoeuvring): the barriers kept it safe by not driving.
-NOT_FINISHED_M = 1.0
-
 _C = {name: j for j, name in enumerate(FIELDS)}
 _T = {name: j for j, name in enumerate(TIMING_FIELDS)}
 
@@ -70,7 +66,18 @@ def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
         "fail_safe_rate": _rate(col["fail_safe_steps"].sum(), steps),
         "state_bound_violation_runs_rate": _rate(np.count_nonzero(col["state_bound_violations"] > 0), runs),
         "input_bound_violation_runs_rate": _rate(np.count_nonzero(col["input_bound_violations"] > 0), runs),
-        "not_finished_rate": _rate(np.count_nonzero(col["final_lag_m"] > NOT_FINISHED_M), runs),
+        # Progress (mcbf.metrics.progress): a run that does not finish must say so (blocked), not
+        # stand still with status ok; speed and path length over the reference's say it did not race
+        # or wander to get there.
+        "finished_rate": _rate(col["finished"].sum(), runs),
+        "not_finished_rate": _rate(runs - col["finished"].sum(), runs),
+        "unfinished_blocked": int(np.count_nonzero((col["finished"] == 0) & (col["ended_blocked"] == 1))),
+        "unfinished_not_blocked": int(np.count_nonzero((col["finished"] == 0) & (col["ended_blocked"] == 0))),
+        "time_to_finish_s": _quantiles(col["time_to_finish_s"], ("p50", "p95", "max")),
+        "time_blocked_s": _quantiles(col["time_blocked_s"], ("p50", "p95", "max")),
+        "max_speed_over_reference": _quantiles(col["max_speed_over_reference"], ("p50", "p95", "max")),
+        "max_path_distance_m": _quantiles(col["max_path_distance_m"], ("p50", "p95", "max")),
+        "driven_over_path_length": _quantiles(col["driven_over_path_length"], ("p50", "p95", "max")),
         "final_lag_m": _quantiles(col["final_lag_m"], ("p50", "p95", "max")),
         "min_clearance_m": _quantiles(col["min_clearance_m"], ("p0", "p1", "p5", "p50", "mean")),
         "min_clearance_tractor_m": _quantiles(col["min_clearance_tractor_m"], ("p0", "p1", "p50")),
@@ -208,6 +215,12 @@ def write_histograms(spec: CampaignSpec, results: Results, out: Path) -> list[st
     one("hist_tracking_rmse.png",
         {"tractor": "tracking_rmse_tractor_m", "trailer": "tracking_rmse_trailer_m"},
         "tracking RMSE after the obstacles [m] (log)", "Tracking error", zero_line=False, log=True)
+    one("hist_progress.png",
+        {"time to finish [s]": "time_to_finish_s", "time blocked [s]": "time_blocked_s",
+         "max speed / reference speed": "max_speed_over_reference",
+         "max distance from the path [m]": "max_path_distance_m",
+         "driven length / path length": "driven_over_path_length"},
+        "per variation", "Progress", zero_line=False)
     return figures
 
 
@@ -263,9 +276,8 @@ def _f(v: float | None, fmt: str = ".3f") -> str:
 def table(doc: dict) -> str:
     """A Markdown table of a campaign document."""
     head = ("| scheme | runs | collision rate | relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
-            "min barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | not finished | "
-            "state-bound violation runs |")
-    lines = [head, "|" + "---|" * 9]
+            "min barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | state-bound violation runs |")
+    lines = [head, "|" + "---|" * 8]
     for label, s in doc["schemes"].items():
         mc, mb, tr = s["min_clearance_m"], s["min_barrier"], s["tracking_rmse_m"]
         lines.append(
@@ -273,8 +285,21 @@ def table(doc: dict) -> str:
             f"{_f(s['relaxed_rate'], '.4f')} | {_f(mc['p0'])} / {_f(mc['p1'])} / {_f(mc['p50'])} | "
             f"{_f(mb['p0'], '.2f')} / {_f(mb['p50'], '.2f')} | "
             f"{_f(tr['tractor']['p50'])} ({_f(tr['tractor']['p95'])}) / "
-            f"{_f(tr['trailer']['p50'])} ({_f(tr['trailer']['p95'])}) | {_f(s['not_finished_rate'])} | "
+            f"{_f(tr['trailer']['p50'])} ({_f(tr['trailer']['p95'])}) | "
             f"{_f(s['state_bound_violation_runs_rate'])} |")
+    lines += ["", "| scheme | finished | unfinished: blocked / not blocked | time to finish p50 (max) [s] | "
+              "time blocked p95 (max) [s] | max speed / reference p50 (max) | max from path p50 (max) [m] | "
+              "driven / path length p50 (max) |", "|" + "---|" * 8]
+    for label, s in doc["schemes"].items():
+        q = {k: s[k] for k in ("time_to_finish_s", "time_blocked_s", "max_speed_over_reference",
+                               "max_path_distance_m", "driven_over_path_length")}
+        lines.append(
+            f"| {label} | {_f(s['finished_rate'])} | {s['unfinished_blocked']} / {s['unfinished_not_blocked']} | "
+            f"{_f(q['time_to_finish_s']['p50'], '.1f')} ({_f(q['time_to_finish_s']['max'], '.1f')}) | "
+            f"{_f(q['time_blocked_s']['p95'], '.1f')} ({_f(q['time_blocked_s']['max'], '.1f')}) | "
+            f"{_f(q['max_speed_over_reference']['p50'], '.2f')} ({_f(q['max_speed_over_reference']['max'], '.2f')}) | "
+            f"{_f(q['max_path_distance_m']['p50'], '.2f')} ({_f(q['max_path_distance_m']['max'], '.2f')}) | "
+            f"{_f(q['driven_over_path_length']['p50'], '.2f')} ({_f(q['driven_over_path_length']['max'], '.2f')}) |")
     return "\n".join(lines)
 
 

@@ -325,7 +325,14 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         mpc_time_us=np.array([m.mpc_time_us for m in steps]),
         qp_iterations=np.array([[m.mpc_iterations, m.filter_iterations] for m in steps], dtype=int).reshape(-1, 2),
         state_max=np.asarray(judged["state_max"]), input_max=np.asarray(judged["input_max"]),
-        reference_path=np.asarray(judged["reference_path"]), meta=meta,
+        reference_path=np.asarray(judged["reference_path"]),
+        path_progress=np.asarray(judged["path_progress"]), path_distance=np.asarray(judged["path_distance"]),
+        blocked=np.array([bool(m.blocked) for m in steps], dtype=bool),
+        progress=np.array([m.progress_m for m in steps]),
+        blocking=[", ".join(m.barrier_names[i] for i in m.blocking if 0 <= i < m.num_barriers) for m in steps],
+        path_length=float(judged["path_length"]), path_end=tuple(float(v) for v in judged["path_end"]),
+        reference_speed=float(judged["reference_speed"]), finish_distance=float(judged["finish_distance"]),
+        meta=meta,
     )
 
 

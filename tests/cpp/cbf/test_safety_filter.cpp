@@ -77,7 +77,7 @@ TEST(SafetyFilter, ConfigurationErrorsNameTheKey) {
   EXPECT_NE(message(c).find("slack_penalty"), std::string::npos);
   c = mcbf::default_config(Msttr{});
   c.state_limits.push_back({Msttr::kX1, std::numeric_limits<double>::quiet_NaN(), Gains::nested({1.0}), 0});
-  EXPECT_NE(message(c).find("state_limits[3].limit (x1)"), std::string::npos) << message(c);  // state_max = inf
+  EXPECT_NE(message(c).find("state_limits[5].limit (x1)"), std::string::npos) << message(c);  // state_max = inf
   EXPECT_THROW(Gains::nested({1.0, -2.0}), std::invalid_argument);
   EXPECT_THROW(Gains::coefficients({}), std::invalid_argument);
 }
@@ -117,7 +117,7 @@ TEST(SafetyFilter, NominalPassesWhenSafeAndRowsHoldOtherwise) {
   EXPECT_GT(r.num_active_rows, 0);
   const Msttr::Input umax = Msttr{}.input_max();
   for (int l = 0; l < Msttr::kNu; ++l) EXPECT_LE(std::fabs(r.u_safe[l]), umax[l] * (1 + 1e-12));
-  ASSERT_EQ(r.num_barriers, 2 + 6);
+  ASSERT_EQ(r.num_barriers, 2 + 10);  // two obstacle barriers, two per limit of |δ1|, |δ2|, |ψ|, |v|, |a|
   for (int i = 0; i < r.num_barriers; ++i) {
     EXPECT_GE(r.barriers[i].margin, -1e-8 * (1 + std::fabs(r.barriers[i].b))) << f.barrier_name(r.barriers[i].id);
     if (r.barriers[i].active) EXPECT_GE(r.barriers[i].multiplier, 0.0);

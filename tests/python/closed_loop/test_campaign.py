@@ -80,7 +80,7 @@ def test_document_has_the_documented_keys_and_a_different_seed_differs(serial):
     t = doc["timing"]
     assert t["simulations"] == 3 * N and t["wall_s"] > 0 and t["simulations_per_s"] > 0
     assert doc["outputs"]["histograms"] == ["hist_min_clearance.png", "hist_min_barrier.png",
-                                            "hist_tracking_rmse.png"]
+                                            "hist_tracking_rmse.png", "hist_progress.png"]
     other = campaign.run_campaign("turn90", n=2, seed=SEED + 1, schemes=["ssttr/ecbf"], workers=1,
                                   show_progress=False)
     first = campaign.run_campaign("turn90", n=2, seed=SEED, schemes=["ssttr/ecbf"], workers=1, show_progress=False)
@@ -93,7 +93,7 @@ def test_statistics_equal_an_independent_recomputation(serial):
     _, doc = serial
     sc = scenario_module.load("turn90")
     ranges = [parse_vary(f"{c.key}={c.low!r}:{c.high!r}") for c in sc.campaign]
-    mins, collided, relaxed, steps, barrier, lags = [], [], 0, 0, [], []
+    mins, collided, relaxed, steps, barrier, lags, finished = [], [], 0, 0, [], [], []
     for i in range(N):
         run = simulate("turn90", scheme="ecbf", model="ssttr", overrides=overrides_of(SEED, i, ranges))
         mins.append(_min_clearance(run))
@@ -103,6 +103,9 @@ def test_statistics_equal_an_independent_recomputation(serial):
         cols = [j for j, name in enumerate(run.barrier_names) if ":obstacle[" in name]
         barrier.append(float(np.min(run.barrier[:, cols])))
         lags.append(float(np.linalg.norm(run.tractor_pose[-1, :2] - run.ref_tractor_pose[-1, :2])))
+        # Finished: the tractor within 2 m (progress.finish_distance) of where the reference comes to rest.
+        end = run.reference_path[-1]
+        finished.append(bool(np.any(np.linalg.norm(run.tractor_pose[:, :2] - end, axis=1) <= 2.0)))
     s = doc["schemes"]["ssttr/ecbf"]
     assert s["collision_rate"] == sum(collided) / N
     assert s["relaxed_rate"] == relaxed / steps
@@ -111,7 +114,7 @@ def test_statistics_equal_an_independent_recomputation(serial):
     assert s["min_clearance_m"]["p50"] == np.percentile(mins, 50)
     assert s["min_barrier"]["p0"] == min(barrier)
     assert s["final_lag_m"]["max"] == pytest.approx(max(lags), rel=1e-12)  # hypot vs norm: last-bit
-    assert s["not_finished_rate"] == sum(lag > 1.0 for lag in lags) / N
+    assert s["not_finished_rate"] == (N - sum(finished)) / N
     worst = s["worst"]
     assert [w["variation"] for w in worst] == list(np.argsort(mins, kind="stable")[:3])
     assert [w["min_clearance_m"] for w in worst] == sorted(mins)[:3]

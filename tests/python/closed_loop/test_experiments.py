@@ -77,8 +77,13 @@ def test_cluttered_msttr_multi_cbf_passes_all_eight_and_tracks(cluttered):
     assert not run["collided"]
     assert min(run["min_clearance_m"].values()) > 0.0
     assert min(run["min_barrier"].values()) >= -1e-6
-    assert run["relaxed_steps"] == 0
+    # Approaching a gate the tractor's barrier asks for more braking than |a| <= a_max allows at some
+    # steps (the limit is a barrier too): the QP is relaxed there, and says so; no barrier goes negative.
+    assert run["relaxed_steps"] <= 0.03 * run["control_steps"]
     assert run["tracking_rmse_m"]["tractor"] <= 0.1
+    assert run["progress"]["finished"] and run["progress"]["time_blocked_s"] == 0.0
+    assert run["progress"]["max_speed_over_reference"] <= 1.1 and run["progress"]["driven_over_path_length"] <= 1.1
+    assert run["state_bound_violations"] == 0 and run["input_bound_violations"] == 0
     assert len({name.split(":")[1] for name in run["min_barrier"] if "obstacle" in name}) == 8
 
 

@@ -123,9 +123,9 @@ def _random_obstacles(rng, X, n_obs):
 CASES = {
     # model: (constructor, random states, points [(body, rho, nested gains)], state limits [(index, nested gains)])
     "msttr": (core.Msttr, _random_msttr, [("tractor", 3.6, (1.0, 2.0, 2.0)), ("trailer", 2.0, (4.0, 4.0))],
-              [(6, (5.0,)), (7, (5.0,)), (5, (2.0, 5.0))]),
+              [(6, (5.0,)), (7, (5.0,)), (5, (2.0, 5.0)), (2, (2.0, 5.0)), (3, (5.0,))]),  # δ1, δ2, ψ, v, a
     "ssttr": (core.Ssttr, _random_ssttr, [("tractor", 3.6, (1.0, 2.0)), ("trailer", 2.0, (4.0, 4.0))],
-              [(4, (5.0,))]),
+              [(4, (5.0,)), (2, (5.0,))]),  # ψ, v
 }
 
 

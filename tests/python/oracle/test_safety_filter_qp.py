@@ -149,10 +149,10 @@ def test_python_input_errors_are_clear():
         core.Gains.nested([1.0, 0.0])
     # Exactly the capacity is fine, and a list of Obstacle works like the array.
     res = filt.filter(x, np.tile([50.0, 0.0, 1.0], (32, 1)), np.zeros(3))
-    assert res.num_obstacles_used == 32 and res.num_barriers == 2 * 32 + 6
+    assert res.num_obstacles_used == 32 and res.num_barriers == 2 * 32 + 10
     a = filt.filter(x, [core.Obstacle(12, 1, 1, 0.5, 0)], np.zeros(3))
     b = filt.filter(x, np.array([[12, 1, 1, 0.5, 0]]), np.zeros(3))
     np.testing.assert_array_equal(a.w_safe, b.w_safe)
     assert a.names[:2] == ["tractor[0]:obstacle[0]", "trailer[0]:obstacle[0]"]
     assert a.names[2:] == ["delta1_max:upper", "delta1_max:lower", "delta2_max:upper", "delta2_max:lower",
-                           "psi_max:upper", "psi_max:lower"]
+                           "psi_max:upper", "psi_max:lower", "v_max:upper", "v_max:lower", "a_max:upper", "a_max:lower"]

@@ -18,7 +18,11 @@ import pytest
 from mcbf import bench
 
 STATUS = {"ok": 0, "mpc_fallback": 1, "relaxed": 2, "invalid_obstacle": 3, "too_many_obstacles": 4,
-          "filter_failure": 5, "invalid_state": 6, "stale_state": 7}
+          "filter_failure": 5, "invalid_state": 6, "stale_state": 7, "blocked": 8}
+#: Least to most severe (mcbf::severity): the codes are wire values, not an order.
+SEVERITY = ["ok", "blocked", "mpc_fallback", "relaxed", "invalid_obstacle", "too_many_obstacles", "filter_failure",
+            "invalid_state", "stale_state"]
+RANK = {STATUS[name]: rank for rank, name in enumerate(SEVERITY)}
 BAD_STATE, BAD_TIME, BAD_OBSTACLE, OVERFLOW, JITTER, EPISODE_START = 1, 2, 4, 8, 16, 32
 RAISED = ["--p-bad-state", "0.01", "--p-bad-time", "0.002", "--p-invalid-obstacle", "0.01", "--p-overflow", "0.003"]
 
@@ -78,8 +82,8 @@ def test_trace_shows_every_fault_flagged_and_recovered(soak_run):
     obstacle = [i for i, f in enumerate(inj) if f & BAD_OBSTACLE and not bad[i]]
     overflow = [i for i, f in enumerate(inj) if f & OVERFLOW and not bad[i]]
     assert len(obstacle) >= 50 and len(overflow) >= 20
-    assert all(status[i] >= STATUS["invalid_obstacle"] for i in obstacle)
-    assert all(status[i] >= STATUS["too_many_obstacles"] for i in overflow)
+    assert all(RANK[status[i]] >= RANK[STATUS["invalid_obstacle"]] for i in obstacle)
+    assert all(RANK[status[i]] >= RANK[STATUS["too_many_obstacles"]] for i in overflow)
     # The overflow flag is what the handed list held: more than 32 valid obstacles.
     assert all((int(x["valid"]) > 32) == bool(int(x["injected"]) & OVERFLOW) for x in rows)
     # Episodes: numbered in order, each starts with the flag, from the reset controller.

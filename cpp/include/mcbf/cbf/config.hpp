@@ -64,6 +64,9 @@ struct SafetyFilterConfig {
 ///   |ψ| <= ψmax (relative degree 2): nested [2, 5]: the inner level keeps k = 1/T as above, the
 ///     outer level allows ψ̇ <= 2(ψmax − ψ), a 0.5 s time constant, slower than the inner level
 ///     so the two do not fight.
+///   |v| <= vmax (relative degree 2: v̇ = a, ȧ = J) as |ψ|, and |a| <= amax (relative degree 1) as
+///     |δ1|: the limits of Table 1 the MPC's state bounds alone do not hold (they are dropped when
+///     its QP is infeasible, and the filter's rectified input is not the MPC's).
 inline SafetyFilterConfig default_config(const Msttr& /*model*/) {
   SafetyFilterConfig c;
   c.points.push_back({Body::kTractor, 0.0, 3.6, Gains::nested({1.0, 2.0, 2.0}), 0});
@@ -72,6 +75,8 @@ inline SafetyFilterConfig default_config(const Msttr& /*model*/) {
   c.state_limits.push_back({Msttr::kDelta1, nan, Gains::nested({5.0}), 0});
   c.state_limits.push_back({Msttr::kDelta2, nan, Gains::nested({5.0}), 0});
   c.state_limits.push_back({Msttr::kPsi, nan, Gains::nested({2.0, 5.0}), 0});
+  c.state_limits.push_back({Msttr::kV, nan, Gains::nested({2.0, 5.0}), 0});
+  c.state_limits.push_back({Msttr::kA, nan, Gains::nested({5.0}), 0});
   return c;
 }
 
@@ -79,13 +84,14 @@ inline SafetyFilterConfig default_config(const Msttr& /*model*/) {
 /// have relative degree 2 here. Tractor: nested [1, 2], i.e. the first two levels of the MSTTR
 /// tractor chain [1, 2, 2], so both vehicles keep the same level sets m^0, m^1 and compare
 /// fairly; trailer: [4, 4] as for the MSTTR. |ψ| <= ψmax has relative degree 1 (tanδ1 enters ψ̇):
-/// k = 5 s⁻¹ for the sampled-data reason given for the MSTTR steering limits. δ1 is an input
-/// here, bounded by the QP's hard input bounds.
+/// k = 5 s⁻¹ for the sampled-data reason given for the MSTTR steering limits; so has |v| <= vmax
+/// (v̇ = a). δ1 and a are inputs here, bounded by the QP's hard input bounds.
 inline SafetyFilterConfig default_config(const Ssttr& /*model*/) {
   SafetyFilterConfig c;
   c.points.push_back({Body::kTractor, 0.0, 3.6, Gains::nested({1.0, 2.0}), 0});
   c.points.push_back({Body::kTrailer, 0.0, 2.0, Gains::nested({4.0, 4.0}), 0});
   c.state_limits.push_back({Ssttr::kPsi, std::numeric_limits<double>::quiet_NaN(), Gains::nested({5.0}), 0});
+  c.state_limits.push_back({Ssttr::kV, std::numeric_limits<double>::quiet_NaN(), Gains::nested({5.0}), 0});
   return c;
 }
 

@@ -240,7 +240,7 @@ inline bool well_formed(Cursor& c, const command_t*) {
 }
 
 inline bool well_formed(Cursor& c, const diagnostics_t*) {
-  int32_t nb = 0;
+  int32_t nb = 0, nblk = 0;
   if (!(c.hash(diagnostics_t::getHash()) && c.skip(3 * 8, "utime, state_seq, state_utime") && c.string("scenario") &&
         c.string("model") && c.string("scheme") && c.count(nb, "num_barriers")))
     return false;
@@ -252,7 +252,9 @@ inline bool well_formed(Cursor& c, const diagnostics_t*) {
   return c.array(nb, 2 * 8, "barrier_values, barrier_margins") && c.skip(8 + 4, "slack, controller_status") &&
          c.string("controller_status_text") &&
          c.skip(4 + 4 + 1 + 1 + 4 + 4 + 8 + 8 + 8 + 4 + 8 + 4, "mpc_status ... rejected_messages") &&
-         c.string("last_rejection") && c.skip(4, "fail_safe_commands") && c.done();
+         c.string("last_rejection") && c.skip(4, "fail_safe_commands") &&
+         c.skip(3 * 8 + 1 + 1 + 8, "reference_time_s ... stalled_for_s") && c.count(nblk, "num_blocking") &&
+         c.array(nblk, 4, "blocking") && c.done();
 }
 
 inline bool well_formed(Cursor& c, const trajectory_t*) {
@@ -280,6 +282,7 @@ inline void clear_arrays(diagnostics_t& m) {
   m.barrier_names.clear();
   m.barrier_values.clear();
   m.barrier_margins.clear();
+  m.blocking.clear();
 }
 inline void clear_arrays(trajectory_t& m) {
   m.sample_utime.clear();
@@ -460,6 +463,23 @@ class DiagnosticsWriter {
     msg.mpc_time_us = c.mpc_time_us;
     msg.filter_time_us = c.filter_time_us;
     msg.step_time_us = c.step_time_us;
+    msg.reference_time_s = c.reference_time;
+    msg.progress_m = c.progress;
+    msg.path_distance_m = c.path_distance;
+    msg.finished = c.finished ? 1 : 0;
+    msg.blocked = c.blocked ? 1 : 0;
+    msg.stalled_for_s = c.stalled_for;
+    // Blocking barriers as indices into this message's barrier_names (no strings: no allocation).
+    msg.blocking.resize(kMaxBlockingBarriers);
+    int n = 0;
+    for (int k = 0; k < c.num_blocking; ++k)
+      for (int i = 0; i < nb; ++i)
+        if (equal(r.barriers[i].id, c.blocking[k])) {
+          msg.blocking[n++] = i;
+          break;
+        }
+    msg.blocking.resize(n);
+    msg.num_blocking = n;
   }
 
  private:

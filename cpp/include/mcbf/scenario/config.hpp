@@ -29,8 +29,8 @@ struct ScenarioModel<Msttr> {
   static Msttr make(const Scenario& s) { return Msttr(s.vehicle); }
   static const BodyGains& gains(const Scenario& s) { return s.safety.msttr_gains; }
   static const MpcWeights& weights(const Scenario& s) { return s.mpc.msttr; }
-  /// The states whose limits become barriers: |δ1|, |δ2|, |ψ|.
-  static std::vector<int> limited_states() { return {Msttr::kDelta1, Msttr::kDelta2, Msttr::kPsi}; }
+  /// The states whose limits become barriers: every limited state of Table 1, |δ1|, |δ2|, |ψ|, |v|, |a|.
+  static std::vector<int> limited_states() { return {Msttr::kDelta1, Msttr::kDelta2, Msttr::kPsi, Msttr::kV, Msttr::kA}; }
 };
 
 template <>
@@ -39,8 +39,8 @@ struct ScenarioModel<Ssttr> {
   static Ssttr make(const Scenario& s) { return Ssttr(ssttr_params(s.vehicle)); }
   static const BodyGains& gains(const Scenario& s) { return s.safety.ssttr_gains; }
   static const MpcWeights& weights(const Scenario& s) { return s.mpc.ssttr; }
-  /// δ1 is an input of the SSTTR (a hard bound of the QP); only |ψ| is a state limit.
-  static std::vector<int> limited_states() { return {Ssttr::kPsi}; }
+  /// δ1 and a are inputs of the SSTTR (hard bounds of the QP); |ψ| and |v| are state limits.
+  static std::vector<int> limited_states() { return {Ssttr::kPsi, Ssttr::kV}; }
 };
 
 inline ReferenceConfig reference_config(const Scenario& s) {

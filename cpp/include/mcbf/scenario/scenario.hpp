@@ -29,16 +29,21 @@ class ScenarioError : public std::invalid_argument {
 enum class ModelKind : int { kMsttr = 0, kSsttr = 1 };
 enum class SafetyScheme : int { kMultiCbf = 0, kEcbf = 1, kNone = 2 };
 enum class GainForm : int { kNested = 0, kCoefficients = 1 };
+/// What the MPC tracks: the reference at the vehicle's progress along the path (the default), or at
+/// the clock time since the start (the paper's eq. 31 read literally).
+enum class ReferenceMode : int { kProgress = 0, kTime = 1 };
 
 /// The names used in scenario files and on the command line: "msttr", "ssttr"; "multi-cbf", "ecbf",
-/// "none"; "nested", "coefficients".
+/// "none"; "nested", "coefficients"; "progress", "time".
 const char* to_string(ModelKind);
 const char* to_string(SafetyScheme);
 const char* to_string(GainForm);
+const char* to_string(ReferenceMode);
 /// The inverse of to_string; false (and `out` untouched) for an unknown name.
 bool from_string(std::string_view name, ModelKind& out);
 bool from_string(std::string_view name, SafetyScheme& out);
 bool from_string(std::string_view name, GainForm& out);
+bool from_string(std::string_view name, ReferenceMode& out);
 
 /// One segment of the reference path: a straight line (turn_deg == 0, arc_radius unused) or a circular
 /// arc of the given radius turning by turn_deg (positive = left).
@@ -55,7 +60,15 @@ struct ReferenceSpec {
   double initial_speed = 4.0;                 ///< speed at t = 0 [m/s]
   double transition_length = 0.0;             ///< clothoid length [m]; 0 = the shortest the ω1 limit allows
   bool stop_at_end = true;                    ///< brake to a stop at the end of the path
+  ReferenceMode mode = ReferenceMode::kProgress;  ///< what the MPC's horizon is indexed by
   std::vector<PathSegmentSpec> segments;
+};
+
+/// How the controller judges its own progress along the path (the [progress] table).
+struct ProgressSpec {
+  double blocked_after = 3.0;    ///< [s] without progress while the filter holds the vehicle: blocked
+  double min_progress = 0.5;     ///< [m] along the path that counts as progress within blocked_after
+  double finish_distance = 2.0;  ///< [m] the tractor within this of the path's end: finished
 };
 
 /// The initial state relative to the reference's start: offsets to the left of the path and in heading,
@@ -133,6 +146,7 @@ struct Scenario {
   MsttrParams vehicle{};  ///< l1, l2, limits (the SSTTR uses the matching subset), footprints
   InitialSpec initial{};
   ReferenceSpec reference{};
+  ProgressSpec progress{};
   MpcSpec mpc{};
   SafetySpec safety{};
   SimulationSpec simulation{};

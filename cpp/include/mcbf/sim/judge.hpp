@@ -2,12 +2,16 @@
 // The judge of a run: what a trajectory is measured by, sample by sample, whoever produced it — the
 // in-process simulator, or an LCM log of mcbf-plant or of a vehicle (judged through the bindings).
 // For each sample it records the reference's state, both bodies' poses and the reference's, the
-// exact rectangle-to-disc clearances, and the value of every barrier of the model's full multi-CBF
+// vehicle's progress along the path and its distance from it (its own projection, independent of
+// the controller's), the exact rectangle-to-disc clearances, and the value of every barrier of the model's full multi-CBF
 // barrier set (every body point of the scenario and the state limits), whatever scheme ran: runs of
 // different schemes are judged by the same functions, and an ECBF run shows what happens to the
-// trailer barriers it does not enforce. Storage is sized once; record() does not allocate.
+// trailer barriers it does not enforce. The reference state a sample is compared with is the one the
+// scenario's reference.mode makes the MPC track: the reference at the vehicle's closest point on the
+// path (progress), or at the sample's time (time). Storage is sized once; record() does not allocate.
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -17,6 +21,7 @@
 #include "mcbf/model/geometry.hpp"
 #include "mcbf/model/obstacle.hpp"
 #include "mcbf/scenario/config.hpp"
+#include "mcbf/tracking/progress.hpp"
 #include "mcbf/tracking/reference.hpp"
 
 namespace mcbf {
@@ -29,7 +34,13 @@ struct JudgedTrajectory {
   std::vector<std::string> state_names, input_names, barrier_names;
   int num_obstacles = 0;
   Eigen::VectorXd t;                        ///< (K) [s]
-  RowMatrix x, x_ref;                       ///< (K, nx)
+  RowMatrix x, x_ref;                       ///< (K, nx); x_ref: what the MPC tracks (see above)
+  Eigen::VectorXd path_progress;            ///< (K): arc length of the closest point on the path [m]
+  Eigen::VectorXd path_distance;            ///< (K): from the tractor point to the path [m]
+  double path_length = 0.0;                 ///< [m]
+  double path_end[2] = {0.0, 0.0};          ///< the path's end (tractor point) [m]
+  double reference_speed = 0.0;             ///< the reference's cruise speed [m/s]
+  double finish_distance = 0.0;             ///< the path's end is reached within this [m]
   RowMatrix tractor_pose, trailer_pose;     ///< (K, 3): x, y, heading
   RowMatrix ref_tractor_pose, ref_trailer_pose;
   RowMatrix barrier;                        ///< (K, nb)
@@ -54,6 +65,8 @@ class TrajectoryJudge {
                   int num_obstacles, JudgedTrajectory& out)
       : model_(model),
         reference_(reference),
+        progress_(reference),
+        mode_(scenario.reference.mode),
         filter_(model, filter_config(scenario, model, SafetyScheme::kMultiCbf)),
         out_(out),
         no_(num_obstacles) {
@@ -71,6 +84,16 @@ class TrajectoryJudge {
     out.t.resize(K);
     out.x.resize(K, nx);
     out.x_ref.resize(K, nx);
+    out.path_progress.resize(K);
+    out.path_distance.resize(K);
+    out.path_length = reference.path().length();
+    out.reference_speed = reference.config().speed;
+    out.finish_distance = scenario.progress.finish_distance;
+    const auto& distance = reference.grid_distance();
+    const std::size_t end = std::lower_bound(distance.begin(), distance.end(), out.path_length - 1e-9) - distance.begin();
+    const State& x_end = reference.grid_states()[std::min(end, distance.size() - 1)];
+    out.path_end[0] = x_end[Model::kX1];
+    out.path_end[1] = x_end[Model::kY1];
     for (RowMatrix* p : {&out.tractor_pose, &out.trailer_pose, &out.ref_tractor_pose, &out.ref_trailer_pose})
       p->resize(K, 3);
     out.clearance.resize(K, 2);
@@ -96,7 +119,10 @@ class TrajectoryJudge {
     JudgedTrajectory& o = out_;
     o.t[k] = t;
     o.x.row(k) = x.transpose();
-    const State xr = reference_.state(t);
+    const PathLocation& place = progress_.locate(x);
+    o.path_progress[k] = place.arc_length;
+    o.path_distance[k] = place.distance;
+    const State xr = reference_.state(mode_ == ReferenceMode::kProgress ? place.time : t);
     o.x_ref.row(k) = xr.transpose();
     const Body bodies[2] = {Body::kTractor, Body::kTrailer};
     RowMatrix* poses[2] = {&o.tractor_pose, &o.trailer_pose};
@@ -131,6 +157,8 @@ class TrajectoryJudge {
  private:
   const Model& model_;
   const Reference<Model>& reference_;
+  PathProgress<Model> progress_;
+  ReferenceMode mode_;
   SafetyFilter<Model, Capacity> filter_;
   typename SafetyFilter<Model, Capacity>::Result judged_{};
   JudgedTrajectory& out_;

@@ -6,6 +6,7 @@
 // loop; the loop itself only calls allocation-free steps.
 
 #include <Eigen/Dense>
+#include <array>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -27,6 +28,10 @@ struct SimulationLog : JudgedTrajectory {
   Eigen::VectorXi relaxed, guarantee;       ///< (M) 0/1
   Eigen::VectorXd step_time_us, filter_time_us, mpc_time_us;  ///< (M)
   Eigen::MatrixXi qp_iterations;            ///< (M, 2): MPC, safety filter
+  // The controller's own view of its progress (Command), per control step (M).
+  Eigen::VectorXd reference_time, progress, stalled_for;
+  Eigen::VectorXi blocked, finished;        ///< (M) 0/1
+  std::vector<std::string> blocking;        ///< (M): when blocked, the barriers holding it ("a, b")
 };
 
 /// Simulates `scenario` with `Model` under `scheme`. Throws std::invalid_argument on a scenario that
@@ -48,8 +53,15 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
   log.u_safe.resize(K, Model::kNu);
   log.control_t.resize(M);
   for (Eigen::VectorXi* v : {&log.status, &log.mpc_status, &log.filter_status, &log.relaxed, &log.guarantee}) v->resize(M);
-  for (Eigen::VectorXd* v : {&log.step_time_us, &log.filter_time_us, &log.mpc_time_us}) v->resize(M);
+  for (Eigen::VectorXd* v : {&log.step_time_us, &log.filter_time_us, &log.mpc_time_us, &log.reference_time,
+                             &log.progress, &log.stalled_for})
+    v->resize(M);
+  log.blocked.resize(M);
+  log.finished.resize(M);
   log.qp_iterations.resize(M, 2);
+  // The blocking barriers' ids, named after the loop (names are strings: no allocation in the loop).
+  std::vector<std::array<BarrierId, kMaxBlockingBarriers>> blocking(M);
+  std::vector<int> num_blocking(M, 0);
 
   Plant<Model> plant(model, controller.initial_state(), clock.substep());
   std::vector<Obstacle> now(scenario.obstacles);
@@ -74,6 +86,13 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
       log.mpc_time_us[m] = c.mpc_time_us;
       log.qp_iterations(m, 0) = c.mpc_iterations;
       log.qp_iterations(m, 1) = c.filter_iterations;
+      log.reference_time[m] = c.reference_time;
+      log.progress[m] = c.progress;
+      log.stalled_for[m] = c.stalled_for;
+      log.blocked[m] = c.blocked ? 1 : 0;
+      log.finished[m] = c.finished ? 1 : 0;
+      num_blocking[m] = c.num_blocking;
+      for (int i = 0; i < c.num_blocking; ++i) blocking[m][i] = c.blocking[i];
       ++m;
     }
     judge.record(k, t, plant.state(), view);
@@ -81,6 +100,10 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
     log.u_safe.row(k) = plant.input().transpose();
     if (k + 1 < K) plant.advance();
   }
+  log.blocking.resize(M);
+  for (int j = 0; j < M; ++j)
+    for (int i = 0; i < num_blocking[j]; ++i)
+      log.blocking[j] += (i ? ", " : "") + controller.filter().barrier_name(blocking[j][i]);
   return log;
 }
 

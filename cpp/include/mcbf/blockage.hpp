@@ -1,0 +1,99 @@
+#pragma once
+// Blockage: the vehicle makes no progress along its path while the safety filter holds it back.
+// A safety layer must say so rather than stand still with status ok: the controller reports
+// `blocked`, with the barriers that hold the vehicle (the active rows of the safety QP).
+//
+// Progress is the arc length of the vehicle's place on the path (tracking/progress.hpp). The monitor
+// keeps the furthest progress so far and when it was reached; the vehicle is blocked when that
+// mark is `blocked_after` seconds old, the filter has changed the nominal input within the last
+// kInterventionMemory seconds (a vehicle standing still at the end of its path, or waiting for a
+// reference that has not started, is not held by anything), and the path's end is not reached.
+
+#include <algorithm>
+#include <cmath>
+
+#include "mcbf/cbf/result.hpp"
+#include "mcbf/scenario/scenario.hpp"
+
+namespace mcbf {
+
+/// Barriers named as holding a blocked vehicle, at most this many.
+constexpr int kMaxBlockingBarriers = 4;
+
+struct BlockageState {
+  bool blocked = false;
+  double stalled_for = 0.0;  ///< time since the furthest progress was last improved [s]
+  int num_blocking = 0;
+  BarrierId blocking[kMaxBlockingBarriers] = {};
+};
+
+class BlockageMonitor {
+ public:
+  /// How long after the filter last changed the input it still counts as holding the vehicle [s].
+  static constexpr double kInterventionMemory = 1.0;
+
+  explicit BlockageMonitor(const ProgressSpec& spec) : spec_(spec) {}
+
+  void reset() {
+    has_mark_ = false;
+    last_intervention_t_ = -INFINITY;
+    state_ = BlockageState{};
+  }
+
+  /// One step at time t: the progress [m], whether the path's end is reached, whether the filter
+  /// changed the nominal input at this step, and the filter's result (for the barriers that hold).
+  template <class FilterResult>
+  const BlockageState& update(double t, double progress, bool finished, bool intervened, const FilterResult* filter) {
+    if (has_mark_ && t < mark_t_) has_mark_ = false;  // a clock that went back: start over
+    if (!has_mark_ || progress > mark_s_ + spec_.min_progress) {
+      mark_s_ = progress;
+      mark_t_ = t;
+      has_mark_ = true;
+    }
+    if (intervened) last_intervention_t_ = t;
+    state_.stalled_for = t - mark_t_;
+    state_.blocked = !finished && state_.stalled_for >= spec_.blocked_after &&
+                     t - last_intervention_t_ <= kInterventionMemory;
+    state_.num_blocking = 0;
+    if (state_.blocked && filter != nullptr) name_blocking(*filter);
+    return state_;
+  }
+
+  const BlockageState& state() const { return state_; }
+
+ private:
+  /// The active rows of the safety QP, largest multiplier first; without any (a relaxed QP, a
+  /// nominal input the filter only clipped), the barrier with the smallest value.
+  template <class FilterResult>
+  void name_blocking(const FilterResult& r) {
+    int order[kMaxBlockingBarriers];
+    int n = 0;
+    for (int i = 0; i < r.num_barriers; ++i) {
+      if (!r.barriers[i].active) continue;
+      int k = std::min(n, kMaxBlockingBarriers - 1);
+      if (n == kMaxBlockingBarriers && r.barriers[i].multiplier <= r.barriers[order[k]].multiplier) continue;
+      while (k > 0 && r.barriers[order[k - 1]].multiplier < r.barriers[i].multiplier) {
+        order[k] = order[k - 1];
+        --k;
+      }
+      order[k] = i;
+      n = std::min(n + 1, kMaxBlockingBarriers);
+    }
+    if (n == 0 && r.num_barriers > 0) {
+      int lowest = 0;
+      for (int i = 1; i < r.num_barriers; ++i)
+        if (r.barriers[i].h < r.barriers[lowest].h) lowest = i;
+      order[n++] = lowest;
+    }
+    for (int k = 0; k < n; ++k) state_.blocking[k] = r.barriers[order[k]].id;
+    state_.num_blocking = n;
+  }
+
+  ProgressSpec spec_;
+  bool has_mark_ = false;
+  double mark_s_ = 0.0, mark_t_ = 0.0;
+  double last_intervention_t_ = -INFINITY;
+  BlockageState state_{};
+};
+
+}  // namespace mcbf

@@ -1,0 +1,152 @@
+"""Progress, not a clock: the progress-indexed reference, the `blocked` status, the limits of Table 1 as
+barriers, and the progress metrics, in closed loop on turn90's path with obstacles placed for the case.
+
+The metrics are recomputed here from the run's arrays by their definitions (independently of
+mcbf.metrics.progress), and the blockage is checked against the geometry of the wall that causes it.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+import mcbf
+from mcbf import scenario
+
+#: turn90's path and vehicle, starting on the path, with the obstacles of each case.
+START = {"initial.lateral_offset": 0.0, "initial.heading_offset": 0.0}
+
+
+def _scenario(tmp_path, name: str, obstacles: list[dict]) -> str:
+    text = scenario.path_of("turn90").read_text()
+    body = text[: text.index("[[obstacles]]")]
+    for o in obstacles:
+        body += "\n[[obstacles]]\n" + "".join(f"{k} = {float(v)!r}\n" for k, v in o.items())
+    path = tmp_path / f"{name}.toml"
+    path.write_text(body)
+    return str(path)
+
+
+def _run(path, **overrides):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mcbf.SafetyWarning)
+        return mcbf.simulate(path, overrides={**START, **overrides})
+
+
+def _speed_over_reference(run) -> float:
+    return float(np.max(np.abs(run.x[:, run.state_names.index("v")]))) / run.reference_speed
+
+
+@pytest.fixture(scope="module")
+def crossing(tmp_path_factory):
+    """A disc that crosses the approach straight slowly, ahead of the vehicle: the filter holds the
+    vehicle back (it swerves and slows) for a few seconds, then lets it go."""
+    path = _scenario(tmp_path_factory.mktemp("crossing"), "crossing",
+                     [dict(x=20.0, y=-1.5, radius=1.0, vx=0.0, vy=0.25)])
+    return {mode: _run(path, **{"reference.mode": mode}) for mode in ("progress", "time")}
+
+
+def test_released_by_the_filter_the_vehicle_does_not_race_to_catch_a_clock(crossing):
+    """A time-indexed reference runs on while the filter holds the vehicle, and the MPC races to catch
+    it up when it is released; a progress-indexed one starts from where the vehicle is."""
+    progress, time = crossing["progress"], crossing["time"]
+    for run in (progress, time):
+        assert not np.any(run.clearance < 0)
+    assert _speed_over_reference(progress) <= 1.05
+    assert _speed_over_reference(time) > 1.1  # the paper's eq. (31) read literally: the clock wins
+    assert mcbf.summarize(progress)["progress"]["finished"]
+
+
+def test_the_progress_reference_is_the_one_next_to_the_vehicle(crossing):
+    """In progress mode the reference state the run is judged against is the path's closest point:
+    its distance from the tractor is the distance from the path, never the lag behind a clock."""
+    def along_track(run):  # the tractor's offset from its reference point along the reference's heading
+        d = run.tractor_pose[:, :2] - run.ref_tractor_pose[:, :2]
+        h = run.ref_tractor_pose[:, 2]
+        return d[:, 0] * np.cos(h) + d[:, 1] * np.sin(h)
+
+    run = crossing["progress"]
+    gap = np.hypot(*(run.tractor_pose[:, :2] - run.ref_tractor_pose[:, :2]).T)
+    np.testing.assert_allclose(gap, run.path_distance, atol=2e-3)  # the polyline's chord error
+    assert np.abs(along_track(run)).max() < 0.05              # the foot of the perpendicular
+    assert np.abs(along_track(crossing["time"])).max() > 1.0  # a clock's reference runs ahead
+
+
+@pytest.mark.parametrize("model", ["msttr", "ssttr"])
+def test_a_wall_across_the_path_blocks_and_says_which_obstacles(tmp_path, model):
+    """Four discs across the approach straight leave no way through: the vehicle stops short of them,
+    is reported blocked after progress.blocked_after (3 s) without progress, names the discs that hold
+    it, and never collides."""
+    wall = [dict(x=25.0, y=y, radius=1.0) for y in (-3.0, -1.0, 1.0, 3.0)]
+    run = _run_model(tmp_path, wall, model)
+    assert not np.any(run.clearance < 0)
+    names = [run.status_names[i] for i in run.status]
+    assert names[-1] == "blocked" and not mcbf.summarize(run)["progress"]["finished"]
+    first = names.index("blocked")
+    assert all(name == "blocked" for name in names[first:])
+    # Blocked means: less than progress.min_progress (0.5 m) along the path in progress.blocked_after
+    # (3 s), while the filter holds it: never while it still drives, and not before 3 s of standing.
+    t_first = run.control_t[first]
+    k_now, k_before = np.searchsorted(run.t, [t_first, t_first - 3.0])
+    assert run.path_progress[k_now] - run.path_progress[k_before] < 0.5 + 1e-3
+    v = np.abs(run.x[:, run.state_names.index("v")])
+    assert v[k_now:].max() < 0.05
+    assert run.t[np.flatnonzero(v > 0.3)[-1]] < t_first - 2.0
+    held = {b for text in run.blocking[first:] for b in text.split(", ") if b}
+    assert held and all(":obstacle[" in b for b in held if not b.endswith(("_max:upper", "_max:lower")))
+    wall_hits = {int(b.split("obstacle[")[1].rstrip("]")) for b in held if ":obstacle[" in b}
+    assert wall_hits <= {0, 1, 2, 3} and wall_hits
+    # Where it stopped: its axle just outside the tractor's barrier, 3.6 m + the disc's radius from the
+    # nearest disc of the wall.
+    nearest = min(np.hypot(*(run.tractor_pose[-1, :2] - [o["x"], o["y"]])) for o in wall)
+    assert 4.6 - 1e-3 <= nearest < 4.6 + 1.0
+
+
+def _run_model(tmp_path, obstacles, model):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mcbf.SafetyWarning)
+        return mcbf.simulate(_scenario(tmp_path, f"wall_{model}", obstacles), model=model, scheme="multi-cbf",
+                             overrides=START)
+
+
+def test_progress_metrics_match_their_definitions(crossing):
+    run = crossing["progress"]
+    p = mcbf.summarize(run)["progress"]
+    end = run.reference_path[-1]  # where the reference comes to rest: the path's end
+    d_end = np.hypot(*(run.tractor_pose[:, :2] - end).T)
+    assert p["finished"] and p["time_to_finish_s"] == pytest.approx(run.t[np.argmax(d_end <= 2.0)], abs=0.011)
+    driven = np.sum(np.hypot(*np.diff(run.tractor_pose[:, :2], axis=0).T))
+    path_length = np.sum(np.hypot(*np.diff(run.reference_path, axis=0).T))
+    assert p["driven_over_path_length"] == pytest.approx(driven / path_length, rel=1e-3)
+    assert p["max_speed_over_reference"] == pytest.approx(_speed_over_reference(run))
+    assert p["max_path_distance_m"] == pytest.approx(run.path_distance.max())
+    assert p["time_blocked_s"] == 0.0 and p["final_status"] == "ok"
+
+
+@pytest.mark.parametrize("model", ["msttr", "ssttr"])
+def test_speed_and_acceleration_limits_are_held_by_the_filter(model):
+    """|v| <= v_max (and |a| <= a_max for the MSTTR, where a is a state) as barriers: a nominal input
+    that accelerates flat out near the limit is cut back so the limit is not crossed."""
+    m = mcbf._core.Msttr() if model == "msttr" else mcbf._core.Ssttr()
+    filt = mcbf._core.SafetyFilter(m)
+    names = filt.filter(np.zeros(m.nx), None, np.zeros(m.nu)).names
+    assert {"v_max:upper", "v_max:lower"} <= set(names)
+    if model == "msttr":
+        assert {"a_max:upper", "a_max:lower"} <= set(names)
+    dt, x = 0.01, np.zeros(m.nx)
+    x[2] = m.params.limits.v_max - 0.5  # 0.5 m/s below the limit, accelerating
+    if model == "msttr":
+        x[3] = 0.9 * m.params.limits.a_max
+    u_nom = np.array(m.input_max()) * (np.array([1.0, 0.0, 0.0]) if model == "msttr" else np.array([1.0, 0.0]))
+    worst_v, worst_a = 0.0, 0.0
+    for _ in range(400):  # 4 s of flat-out nominal, the filter every 10 ms
+        r = filt.filter(x, None, u_nom)
+        x = mcbf._core.rk4_step(m, x, r.u_safe, dt)
+        worst_v = max(worst_v, abs(x[2]))
+        if model == "msttr":
+            worst_a = max(worst_a, abs(x[3]))
+    assert worst_v <= m.params.limits.v_max * (1 + 1e-6)
+    if model == "msttr":
+        assert worst_a <= m.params.limits.a_max * (1 + 1e-6)
