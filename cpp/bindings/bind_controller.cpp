@@ -41,6 +41,10 @@ py::dict command_dict(const Controller<Model>& c, const Command<Model>& cmd) {
   std::vector<std::string> blocking;
   for (int i = 0; i < cmd.num_blocking; ++i) blocking.push_back(c.filter().barrier_name(cmd.blocking[i]));
   d["blocking"] = blocking;
+  d["on_detour"] = cmd.on_detour;
+  d["detour_offset"] = cmd.detour_offset;
+  d["path_obstructed"] = cmd.path_obstructed;
+  d["no_detour"] = cmd.no_detour;
   if (cmd.filtered) {
     const auto& r = c.filter_result();
     std::vector<std::string> names;

@@ -76,6 +76,8 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
       .def_property_readonly("filtered", [](const Res& s) { return mcbf::is_filtered(s.r.status); })
       .def_property_readonly("guarantee_holds", [](const Res& s) { return s.r.guarantee_holds(); })
       .def_property_readonly("relaxed", [](const Res& s) { return s.r.relaxed; })
+      .def_property_readonly("obstacles_relaxed", [](const Res& s) { return s.r.obstacles_relaxed; },
+                             "the relaxation reached the obstacle rows (the state limits alone could not make it feasible)")
       .def_property_readonly("slack", [](const Res& s) { return s.r.slack; })
       .def_property_readonly("qp_status", [](const Res& s) { return s.r.qp_status; })
       .def_property_readonly("qp_iterations", [](const Res& s) { return s.r.qp_iterations; })

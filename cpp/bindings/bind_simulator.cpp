@@ -41,6 +41,9 @@ MCBF_BINDING(60, simulator) {
         d["blocked"] = log.blocked;
         d["finished"] = log.finished;
         d["blocking"] = log.blocking;
+        d["on_detour"] = log.on_detour;
+        d["no_detour"] = log.no_detour;
+        d["detour_offset"] = log.detour_offset;
         return d;
       },
       py::arg("scenario"), py::arg("model"), py::arg("scheme"),

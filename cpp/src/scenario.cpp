@@ -374,10 +374,30 @@ void read_weights(const Reader& r, const toml::table& mpc, std::string_view mode
 void read_progress(const Reader& r, const toml::table& root, ProgressSpec& p) {
   const toml::table* t = r.table(root, "", "progress");
   if (!t) return;
-  r.known_keys(*t, "progress", {"blocked_after", "min_progress", "finish_distance"}, "[progress]");
+  r.known_keys(*t, "progress", {"blocked_after", "min_progress", "finish_distance", "speed_margin"}, "[progress]");
   r.number(*t, "progress", "blocked_after", p.blocked_after, kPositive);
   r.number(*t, "progress", "min_progress", p.min_progress, kPositive);
   r.number(*t, "progress", "finish_distance", p.finish_distance, kPositive);
+  r.number(*t, "progress", "speed_margin", p.speed_margin, kNonNegative);
+}
+
+void read_detour(const Reader& r, const toml::table& root, DetourSpec& d) {
+  const toml::table* t = r.table(root, "", "detour");
+  if (!t) return;
+  r.known_keys(*t, "detour",
+               {"enabled", "offsets", "trigger_depth", "level_sets", "candidates_per_step", "max_curvature", "lookahead",
+                "check_period", "margin", "rejoin"},
+               "[detour]");
+  r.boolean(*t, "detour", "enabled", d.enabled);
+  r.numbers(*t, "detour", "offsets", d.offsets, 0, 1, kPositive, "lateral offsets to try [m]");
+  r.number(*t, "detour", "trigger_depth", d.trigger_depth, kNonNegative);
+  r.boolean(*t, "detour", "level_sets", d.level_sets);
+  r.integer(*t, "detour", "candidates_per_step", d.candidates_per_step, 1, 100);
+  r.number(*t, "detour", "max_curvature", d.max_curvature, kPositive);
+  r.number(*t, "detour", "lookahead", d.lookahead, kPositive);
+  r.number(*t, "detour", "check_period", d.check_period, kPositive);
+  r.number(*t, "detour", "margin", d.margin, kNonNegative);
+  r.number(*t, "detour", "rejoin", d.rejoin, kPositive);
 }
 
 void read_mpc(const Reader& r, const toml::table& root, MpcSpec& mpc) {
@@ -502,7 +522,9 @@ const std::vector<std::string_view>& numeric_keys() {
       "limits.omega2_max", "initial.lateral_offset", "initial.heading_offset", "initial.longitudinal_offset",
       "initial.speed", "initial.psi", "reference.start", "reference.speed", "reference.initial_speed",
       "reference.transition_length", "reference.segments.line", "reference.segments.arc_radius",
-      "reference.segments.turn_deg", "progress.blocked_after", "progress.min_progress", "progress.finish_distance",
+      "reference.segments.turn_deg", "progress.blocked_after", "progress.min_progress", "progress.finish_distance", "progress.speed_margin",
+      "detour.offsets", "detour.trigger_depth", "detour.max_curvature", "detour.lookahead", "detour.check_period", "detour.margin",
+      "detour.rejoin",
       "mpc.ts", "mpc.msttr.q", "mpc.msttr.p", "mpc.msttr.r", "mpc.ssttr.q",
       "mpc.ssttr.p", "mpc.ssttr.r", "safety.period", "safety.state_limit_gains", "safety.slack_weight",
       "safety.ecbf_gains", "safety.points.offset", "safety.points.clearance", "safety.gains.msttr.tractor",
@@ -613,8 +635,8 @@ void cross_check(const Reader& r, const Scenario& s) {
 Scenario parse_table(const toml::table& root, const std::string& source) {
   const Reader r(source);
   r.known_keys(root, "",
-               {"name", "description", "model", "vehicle", "limits", "initial", "reference", "progress", "mpc",
-                "safety", "simulation", "obstacles", "campaign"},
+               {"name", "description", "model", "vehicle", "limits", "initial", "reference", "progress", "detour",
+                "mpc", "safety", "simulation", "obstacles", "campaign"},
                "a scenario (top level)");
   Scenario s;
   s.source = source;
@@ -626,6 +648,7 @@ Scenario parse_table(const toml::table& root, const std::string& source) {
   read_initial(r, root, s.initial);
   read_reference(r, root, s.reference);
   read_progress(r, root, s.progress);
+  read_detour(r, root, s.detour);
   read_mpc(r, root, s.mpc);
   read_safety(r, root, s.safety);
   read_simulation(r, root, s.simulation);
@@ -711,7 +734,18 @@ std::string to_toml(const Scenario& s) {
                                        {"segments", std::move(segments)}});
   root.insert("progress", toml::table{{"blocked_after", s.progress.blocked_after},
                                       {"min_progress", s.progress.min_progress},
-                                      {"finish_distance", s.progress.finish_distance}});
+                                      {"finish_distance", s.progress.finish_distance},
+                                      {"speed_margin", s.progress.speed_margin}});
+  root.insert("detour", toml::table{{"enabled", s.detour.enabled},
+                                    {"offsets", numbers_array(s.detour.offsets)},
+                                    {"trigger_depth", s.detour.trigger_depth},
+                                    {"level_sets", s.detour.level_sets},
+                                    {"candidates_per_step", static_cast<int64_t>(s.detour.candidates_per_step)},
+                                    {"max_curvature", s.detour.max_curvature},
+                                    {"lookahead", s.detour.lookahead},
+                                    {"check_period", s.detour.check_period},
+                                    {"margin", s.detour.margin},
+                                    {"rejoin", s.detour.rejoin}});
 
   root.insert("mpc", toml::table{{"horizon", static_cast<int64_t>(s.mpc.horizon)},
                                  {"ts", s.mpc.ts},

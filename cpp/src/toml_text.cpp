@@ -16,7 +16,7 @@ namespace {
 // The order in which keys are written: that of scenarios/README.md, so a written-out scenario reads
 // like a hand-written one. A name's rank applies wherever it appears; unknown names go last.
 constexpr std::string_view kKeyOrder[] = {
-    "name", "description", "model", "vehicle", "limits", "initial", "reference", "progress", "mpc", "safety",
+    "name", "description", "model", "vehicle", "limits", "initial", "reference", "progress", "detour", "mpc", "safety",
     "simulation", "obstacles", "campaign",
     // [vehicle]
     "l1", "l2", "tractor", "trailer", "ahead", "behind", "width",
@@ -26,7 +26,9 @@ constexpr std::string_view kKeyOrder[] = {
     "start", "lateral_offset", "heading_offset", "longitudinal_offset", "speed", "psi",
     "initial_speed", "transition_length", "stop_at_end", "mode", "segments", "line", "arc_radius", "turn_deg",
     // [progress]
-    "blocked_after", "min_progress", "finish_distance",
+    "blocked_after", "min_progress", "finish_distance", "speed_margin",
+    // [detour]
+    "enabled", "offsets", "trigger_depth", "level_sets", "candidates_per_step", "max_curvature", "lookahead", "check_period", "margin", "rejoin",
     // [mpc]
     "horizon", "ts", "msttr", "ssttr", "q", "p", "r",
     // [safety]

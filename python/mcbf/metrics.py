@@ -77,6 +77,7 @@ def progress(run: Run) -> dict:
       finished               the tractor came within run.finish_distance of the path's end
       time_to_finish_s       when it first did (None if never)
       time_blocked_s         control periods the controller reported blocked, in seconds
+      time_on_detour_s       control periods it tracked a detour around an obstructed stretch
       final_status           the status of the last control step
       max_speed_over_reference   max |v| over the reference's cruise speed
       max_path_distance_m    the largest distance of the tractor point from the path
@@ -96,6 +97,7 @@ def progress(run: Run) -> dict:
         "finished": finished_at is not None,
         "time_to_finish_s": finished_at,
         "time_blocked_s": float(np.count_nonzero(run.blocked)) * period,
+        "time_on_detour_s": float(np.count_nonzero(run.on_detour)) * period,
         "final_status": status,
         "max_speed_over_reference": float(v.max() / run.reference_speed) if v.size and run.reference_speed > 0 else float("nan"),
         "max_path_distance_m": float(np.max(run.path_distance)) if run.path_distance.size else float("nan"),

@@ -20,6 +20,7 @@ _ARRAYS = (
     "u_nom", "u_safe", "barrier", "clearance", "clearance_per_obstacle", "obstacles",
     "control_t", "status", "relaxed", "step_time_us", "filter_time_us", "mpc_time_us", "qp_iterations",
     "state_max", "input_max", "reference_path", "path_progress", "path_distance", "blocked", "progress",
+    "on_detour", "detour_offset", "no_detour",
 )
 
 
@@ -65,6 +66,9 @@ class Run:
     path_distance: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (K,) tractor point to the path [m]
     blocked: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (M,) the controller said blocked
     progress: np.ndarray = field(default_factory=lambda: np.zeros(0))       # (M,) the controller's progress [m]
+    on_detour: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (M,) tracking a detour
+    detour_offset: np.ndarray = field(default_factory=lambda: np.zeros(0))    # (M,) its lateral offset [m]
+    no_detour: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (M,) obstructed, no detour passed
     blocking: list[str] = field(default_factory=list)  # (M,) when blocked: the barriers holding it
     path_length: float = float("nan")                # [m]
     path_end: tuple[float, float] = (float("nan"), float("nan"))  # the path's end (tractor point) [m]

@@ -73,6 +73,8 @@ def run_from_log(log: dict, sc) -> Run:
         input_max=np.asarray(log["input_max"]), reference_path=np.asarray(log["reference_path"]),
         path_progress=np.asarray(log["path_progress"]), path_distance=np.asarray(log["path_distance"]),
         blocked=np.asarray(log["blocked"]).astype(bool), progress=np.asarray(log["progress"]),
+        on_detour=np.asarray(log["on_detour"]).astype(bool), detour_offset=np.asarray(log["detour_offset"]),
+        no_detour=np.asarray(log["no_detour"]).astype(bool),
         blocking=list(log["blocking"]), path_length=float(log["path_length"]),
         path_end=tuple(float(v) for v in log["path_end"]), reference_speed=float(log["reference_speed"]),
         finish_distance=float(log["finish_distance"]),

@@ -11,6 +11,12 @@
 // command reports the progress, the distance from the path, whether the path's end is reached, and
 // `blocked` (blockage.hpp) when the filter holds the vehicle back without progress.
 //
+// In progress mode the controller also looks ahead (tracking/detour.hpp, every detour.check_period):
+// where the path is obstructed — a barrier point of the vehicle driven along it would come within
+// its safety distance of an obstacle — it plans a detour around and back, checked by forward
+// simulation, and the MPC tracks that instead until the vehicle has rejoined the path. Where there is
+// no detour the vehicle stays on its path; the filter stops it, and the command says blocked.
+//
 // Rates: step() is called at the safety filter's period (scenario safety.period, default the MPC's
 // T_s). The MPC runs when a T_s has passed since it last ran; in between its input is held and only
 // the filter runs — a faster filter rectifies the same nominal input against a fresher state.
@@ -41,6 +47,7 @@
 #include "mcbf/model/obstacle.hpp"
 #include "mcbf/scenario/config.hpp"
 #include "mcbf/scenario/scenario.hpp"
+#include "mcbf/tracking/detour.hpp"
 #include "mcbf/tracking/mpc.hpp"
 #include "mcbf/tracking/progress.hpp"
 #include "mcbf/tracking/reference.hpp"
@@ -126,6 +133,10 @@ struct Command {
   double stalled_for = 0.0;      ///< time since the progress last grew by progress.min_progress [s]
   int num_blocking = 0;          ///< when blocked: the barriers holding the vehicle (active QP rows)
   BarrierId blocking[kMaxBlockingBarriers] = {};
+  bool on_detour = false;        ///< the MPC tracks a detour around an obstructed stretch of the path
+  double detour_offset = 0.0;    ///< its lateral offset [m] (positive: left of the path)
+  bool path_obstructed = false;  ///< the last look ahead found the path obstructed
+  bool no_detour = false;        ///< ... and no detour around it passed the check
 };
 
 /// The controller for `Model` with room for `MaxObstacles` obstacles and horizon `N`.
@@ -154,6 +165,9 @@ class Controller {
         initial_(scenario.initial),
         reference_mode_(scenario.reference.mode),
         finish_distance_(scenario.progress.finish_distance),
+        planner_(model_, reference_, clearance_points(filter_.config()), detour_settings(scenario), MaxObstacles),
+        checker_(model_, filter_.config()),
+        detour_(0),
         ts_(scenario.mpc.ts),
         period_(scenario.safety.period > 0.0 ? scenario.safety.period : scenario.mpc.ts) {
     if (scenario.mpc.horizon != N)
@@ -166,6 +180,8 @@ class Controller {
     const State& x_end = reference_.grid_states()[std::min(end, distance.size() - 1)];
     end_x_ = x_end[Model::kX1];
     end_y_ = x_end[Model::kY1];
+    detours_ = reference_mode_ == ReferenceMode::kProgress && planner_.enabled();
+    detour_.resize(planner_.detour().capacity());
     reset();
   } catch (const std::invalid_argument& e) {
     // The components name the key ("safety_filter.points[0]..."); the user needs the file too.
@@ -185,6 +201,9 @@ class Controller {
     progress_.reset();
     blockage_.reset();
     reference_time_ = 0.0;
+    on_detour_ = searching_ = false;
+    path_obstructed_ = no_detour_ = false;
+    next_check_t_ = -INFINITY;
     has_nominal_ = false;
     has_state_ = false;
     has_time_ = false;
@@ -219,6 +238,8 @@ class Controller {
     if (clock_went_back) {
       progress_.reset();
       blockage_.reset();
+      on_detour_ = searching_ = false;
+      next_check_t_ = -INFINITY;
     }
     const PathLocation& place = progress_.locate(x);
     c.progress = place.arc_length;
@@ -229,8 +250,10 @@ class Controller {
     if (!has_nominal_ || clock_went_back || t >= next_mpc_t_ - 1e-9 * ts_) {
       if (clock_went_back) next_mpc_t_ = -INFINITY;
       const Input* u_prev = (Model::kNu == 2) ? &u_last_ : nullptr;  // the SSTTR's steering-rate rows
+      if (detours_) look_ahead(t, x, place, obstacles);
       reference_time_ = reference_mode_ == ReferenceMode::kProgress ? place.time : t;
-      const auto& r = mpc_.step(reference_time_, x, reference_, u_prev);
+      const auto& r = on_detour_ ? mpc_.step(x, detour_reference_states_, detour_reference_inputs_, u_prev)
+                                 : mpc_.step(reference_time_, x, reference_, u_prev);
       c.mpc_ran = true;
       c.mpc_status = r.status;
       c.mpc_iterations = r.qp_iterations;
@@ -242,6 +265,10 @@ class Controller {
     }
     c.u_nom = u_nom_;
     c.reference_time = reference_time_;
+    c.on_detour = on_detour_;
+    c.detour_offset = on_detour_ ? detour_offset_ : 0.0;
+    c.path_obstructed = path_obstructed_;
+    c.no_detour = no_detour_;
 
     if (scheme_ == SafetyScheme::kNone) {
       c.u_safe = u_nom_;
@@ -301,6 +328,59 @@ class Controller {
  private:
   static ControllerStatus worst(ControllerStatus a, ControllerStatus b) { return severity(a) >= severity(b) ? a : b; }
 
+  /// Every detour.check_period (or at once when blocked): is the path ahead obstructed, is the
+  /// detour being driven still clear? Then, on a detour, its reference for this horizon, or the end
+  /// of the detour once the vehicle has rejoined the path.
+  void look_ahead(double t, const State& x, const PathLocation& place, ObstacleView obstacles) {
+    const bool blocked = blockage_.state().blocked;
+    if (!searching_ &&
+        (t >= next_check_t_ - 1e-9 || (blocked && !on_detour_ && t >= last_check_t_ + 0.5 * planner_.settings().check_period))) {
+      last_check_t_ = t;
+      next_check_t_ = t + planner_.settings().check_period;
+      if (on_detour_ && !planner_.still_clear(detour_, detour_locator_.last().cell, t - detour_start_t_, obstacles))
+        on_detour_ = false;  // something moved into it: look again from here
+      if (!on_detour_) {
+        const DetourOutcome o = planner_.check(x, u_last_, place, obstacles);
+        path_obstructed_ = o != DetourOutcome::kClear;
+        no_detour_ = false;
+        searching_ = o == DetourOutcome::kSearching;
+      }
+    }
+    if (searching_) {
+      // A candidate must keep every state inside every level set of the filter's barriers (with
+      // detour.level_sets; a filter of its own, so that checking does not disturb the one that acts).
+      const auto inside = [this](const State& xs, ObstacleView moved) {
+        checker_.evaluate(xs, moved, check_result_);
+        return check_result_.in_level_sets && !check_result_.inside_safety_distance;
+      };
+      const DetourOutcome o =
+          planner_.try_candidates(x, u_last_, place, obstacles, inside, planner_.settings().candidates_per_step);
+      if (o != DetourOutcome::kSearching) searching_ = false;
+      no_detour_ = o == DetourOutcome::kNoDetour;
+      if (o == DetourOutcome::kDetour) {
+        std::swap(detour_, planner_.detour());
+        detour_offset_ = planner_.chosen_offset();
+        detour_start_t_ = t;
+        detour_locator_.reset();
+        on_detour_ = true;
+      }
+    }
+    if (!on_detour_) return;
+    const PathLocation& d = detour_locator_.locate(x, detour_.states, detour_.distance, detour_.count, detour_.dt);
+    if (d.time + N * ts_ > detour_.duration()) {  // rejoined: back on the path
+      on_detour_ = false;
+      path_obstructed_ = no_detour_ = false;
+      return;
+    }
+    for (int k = 0; k <= N; ++k) {
+      const double tau = d.time + k * ts_;
+      const int i = std::min(static_cast<int>(tau / detour_.dt), detour_.count - 2);
+      const double f = std::clamp(tau / detour_.dt - i, 0.0, 1.0);
+      detour_reference_states_.col(k) = (1.0 - f) * detour_.states[i] + f * detour_.states[i + 1];
+      if (k < N) detour_reference_inputs_.col(k) = detour_.inputs[i];
+    }
+  }
+
   /// The filter changed the nominal input at this step (beyond the QP's tolerance), or relaxed.
   bool intervened(const Command<Model>& c) const {
     if (c.filter_status == SafetyStatus::kRelaxed) return true;
@@ -359,6 +439,20 @@ class Controller {
   double finish_distance_;
   double end_x_ = 0.0, end_y_ = 0.0;  // the path's end (tractor point)
   double reference_time_ = 0.0;
+  DetourPlanner<Model> planner_;
+  Filter checker_;
+  FilterResult check_result_{};
+  RolloutSamples<Model> detour_;
+  TrackLocator<Model> detour_locator_{15.0, 5.0};
+  typename Mpc::ReferenceStates detour_reference_states_ = Mpc::ReferenceStates::Zero();
+  typename Mpc::ReferenceInputs detour_reference_inputs_ = Mpc::ReferenceInputs::Zero();
+  bool detours_ = false;
+  bool on_detour_ = false;
+  bool searching_ = false;
+  bool path_obstructed_ = false, no_detour_ = false;
+  double detour_offset_ = 0.0;
+  double detour_start_t_ = 0.0;
+  double next_check_t_ = -INFINITY, last_check_t_ = -INFINITY;
   double ts_;
   double period_;
   bool has_nominal_ = false;

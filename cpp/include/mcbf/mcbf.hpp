@@ -32,15 +32,19 @@
 #include "mcbf/cbf/result.hpp"
 #include "mcbf/cbf/safety_filter.hpp"
 
+#include "mcbf/tracking/detour.hpp"
 #include "mcbf/tracking/mpc.hpp"
 #include "mcbf/tracking/path.hpp"
+#include "mcbf/tracking/progress.hpp"
 #include "mcbf/tracking/reference.hpp"
+#include "mcbf/tracking/rollout.hpp"
 #include "mcbf/tracking/speed_profile.hpp"
 
 #include "mcbf/scenario/config.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/scenario/search.hpp"
 
+#include "mcbf/blockage.hpp"
 #include "mcbf/controller.hpp"
 
 #include "mcbf/sim/simulator.hpp"

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "allocation_counter.hpp"
+#include "turn90_path.hpp"
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/tracking/mpc.hpp"
 
@@ -19,12 +20,7 @@
 namespace mcbf {
 namespace {
 
-ReferenceConfig turn90() {
-  ReferenceConfig c;
-  c.start = Pose2<double>{0.0, 0.0, 0.0};
-  c.segments = {PathSegment::make_line(30.0), PathSegment::make_arc(15.0, M_PI / 2), PathSegment::make_line(40.0)};
-  return c;
-}
+ReferenceConfig turn90() { return test::turn90_path(15.0); }
 
 // Brute force: Γ column by column by simulating the linear model with unit input deviations, then
 // H = Γᵀ W̄ Γ + R̄ and g = Γᵀ W̄ ξ − H U_r as dense products; rows from the simulated states.

@@ -10,17 +10,13 @@
 #include <random>
 
 #include "allocation_counter.hpp"
+#include "turn90_path.hpp"
 #include "mcbf/tracking/progress.hpp"
 
 namespace mcbf {
 namespace {
 
-ReferenceConfig turn90() {
-  ReferenceConfig c;
-  c.start = Pose2<double>{0.0, 0.0, 0.0};
-  c.segments = {PathSegment::make_line(30.0), PathSegment::make_arc(8.0, M_PI / 2), PathSegment::make_line(40.0)};
-  return c;
-}
+ReferenceConfig turn90() { return test::turn90_path(8.0); }
 
 /// The closest point by brute force: the reference sampled every 1 ms.
 PathLocation brute_force(const Reference<Msttr>& ref, const Msttr::State& x) {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "allocation_counter.hpp"
+#include "turn90_path.hpp"
 #include "mcbf/tracking/reference.hpp"
 
 
@@ -16,11 +17,9 @@ namespace mcbf {
 namespace {
 
 ReferenceConfig turn90(double speed = 4.0) {
-  ReferenceConfig c;
-  c.start = Pose2<double>{1.0, -2.0, 0.3};
+  ReferenceConfig c = test::turn90_path(15.0, Pose2<double>{1.0, -2.0, 0.3});
   c.speed = speed;
   c.initial_speed = speed;
-  c.segments = {PathSegment::make_line(30.0), PathSegment::make_arc(15.0, M_PI / 2), PathSegment::make_line(40.0)};
   return c;
 }
 

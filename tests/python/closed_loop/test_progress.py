@@ -150,3 +150,52 @@ def test_speed_and_acceleration_limits_are_held_by_the_filter(model):
     assert worst_v <= m.params.limits.v_max * (1 + 1e-6)
     if model == "msttr":
         assert worst_a <= m.params.limits.a_max * (1 + 1e-6)
+
+
+# Getting past: the detour planner (tracking/detour.hpp), on by default; turn90 turns it off for the
+# paper's comparison of filters, so these runs turn it back on.
+DETOUR = {**START, "detour.enabled": True}
+ON_THE_PATH = [dict(x=22.0, y=0.0, radius=1.0)]                         # a disc on the approach straight
+GATE = [dict(x=25.0, y=2.0, radius=1.0), dict(x=25.0, y=-2.0, radius=1.0)]  # 2 m between the discs
+WIDE_WALL = [dict(x=25.0, y=float(y), radius=1.0) for y in range(-16, 17, 2)]  # 34 m: wider than any offset
+
+
+def _simulate(path, model, **overrides):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mcbf.SafetyWarning)
+        return mcbf.simulate(path, model=model, scheme="multi-cbf", overrides={**DETOUR, **overrides})
+
+
+@pytest.mark.parametrize("case", ["on_the_path", "gate"])
+def test_a_detour_gets_past_what_the_filter_alone_stops_at(tmp_path, case):
+    """A disc on the path, or a gate too narrow for the vehicle's safety distances: without the planner
+    the filter stops the vehicle in front of it (blocked); with it the MPC tracks the path shifted around
+    the obstruction and back, and the run finishes, clear of every safety distance, at the reference
+    speed, on a path of sane length and back on the reference at the end."""
+    path = _scenario(tmp_path, case, ON_THE_PATH if case == "on_the_path" else GATE)
+    alone = _simulate(path, "msttr", **{"detour.enabled": False})
+    assert mcbf.summarize(alone)["progress"]["final_status"] == "blocked"
+    run = _simulate(path, "msttr")
+    p = mcbf.summarize(run)["progress"]
+    assert not np.any(run.clearance < 0)
+    assert p["finished"] and not run.blocked.any() and not run.no_detour.any()
+    assert run.on_detour.any() and not run.on_detour[-1]  # it went round, then rejoined the path
+    offset = np.abs(run.detour_offset).max()
+    assert offset >= 1.0  # at least a disc's radius off the path: around it, not through it
+    # Around the obstruction, never far beyond the detour chosen, and back on the path afterwards.
+    assert offset <= p["max_path_distance_m"] <= offset + 1.0
+    assert run.path_distance[-1] < 0.25
+    assert p["max_speed_over_reference"] <= 1.05 and p["driven_over_path_length"] <= 1.3
+
+
+@pytest.mark.parametrize("model", ["msttr", "ssttr"])
+def test_where_no_detour_passes_the_vehicle_stops_and_says_so(tmp_path, model):
+    """A wall wider than the largest offset: every candidate fails its check, the command says so
+    (no_detour) and the vehicle stays on its path, stopped by the filter and reported blocked; it
+    neither collides nor wanders off looking for a way."""
+    run = _simulate(_scenario(tmp_path, f"wide_wall_{model}", WIDE_WALL), model)
+    p = mcbf.summarize(run)["progress"]
+    assert not np.any(run.clearance < 0)
+    assert p["final_status"] == "blocked" and not p["finished"]
+    assert run.no_detour.any() and not run.on_detour.any()
+    assert p["max_path_distance_m"] < 0.5

@@ -59,22 +59,37 @@ def _solve_hard(W, w_nom, An, bn, w_max):
     return quadprog.solve_qp(np.diag(W), W * w_nom, C, lo)[0]
 
 
-def _solve_relaxed(W, w_nom, A, b, w_max, penalty):
+def _solve_relaxed(W, w_nom, A, b, w_max, penalty, slackened):
+    """The relaxed QP with one slack s >= 0 on the rows where slackened is True, the others hard;
+    None where that is infeasible."""
     nu = len(w_nom)
     norms = np.linalg.norm(A, axis=1)
     keep = (norms > 0) | (b < 0)
     scale = np.where(norms > 0, norms, 1.0)[keep]
     An, bn = A[keep] / scale[:, None], b[keep] / scale
     bn = np.where(norms[keep] > 0, _clamped(An, bn, w_max), bn)
-    # variables z = [w, s]: rows -a_i.w + s >= -b_i, s >= 0, |w| <= w_max
-    rows = np.hstack([-An, np.ones((len(bn), 1))])
+    # variables z = [w, s]: rows -a_i.w + s >= -b_i (s only on the slackened rows), s >= 0, |w| <= w_max
+    rows = np.hstack([-An, np.asarray(slackened, float)[keep][:, None]])
     bounds = np.hstack([np.vstack([np.eye(nu), -np.eye(nu)]), np.zeros((2 * nu, 1))])
     slack = np.zeros((1, nu + 1))
     slack[0, nu] = 1
     C = np.vstack([rows, bounds, slack]).T
     lo = np.concatenate([-bn, -w_max, -w_max, [0.0]])
     G = np.diag(np.concatenate([W, [penalty]]))
-    return quadprog.solve_qp(G, np.concatenate([W * w_nom, [0.0]]), C, lo)[0]
+    try:
+        return quadprog.solve_qp(G, np.concatenate([W * w_nom, [0.0]]), C, lo)[0]
+    except ValueError:  # quadprog: "constraints are inconsistent, no solution"
+        return None
+
+
+def _solve_relaxed_in_tiers(W, w_nom, res, w_max, penalty):
+    """The filter's relaxation, written independently: the obstacle rows hard and the state limits
+    slackened first; every row slackened where that is infeasible. Returns (z, obstacles_relaxed)."""
+    limit = np.array([":obstacle[" not in n for n in res.names])
+    z = _solve_relaxed(W, w_nom, res.A, res.b, w_max, penalty, limit)
+    if z is not None:
+        return z, False
+    return _solve_relaxed(W, w_nom, res.A, res.b, w_max, penalty, np.ones(len(limit), bool)), True
 
 
 def _hard_is_infeasible(An, bn, w_max):
@@ -94,7 +109,7 @@ def test_solutions_equal_quadprog(name, weights):
     u_max = model.input_max()
     # A seed of the case alone (hash() of a str changes with every interpreter: PYTHONHASHSEED).
     rng = np.random.default_rng(zlib.crc32(f"{name} {bool(weights)}".encode()))
-    counts = {"ok": 0, "active": 0, "relaxed": 0}
+    counts = {"ok": 0, "active": 0, "relaxed": 0, "obstacles relaxed": 0}
     for _ in range(600):
         x, obstacles = _scene(rng, name)
         u_nom = rng.uniform(-1.5, 1.5, model.nu) * u_max
@@ -114,7 +129,9 @@ def test_solutions_equal_quadprog(name, weights):
             assert res.status == core.SafetyStatus.RELAXED, res.status_name
             counts["relaxed"] += 1
             assert (not zero_rows_hold) or _hard_is_infeasible(An, bn, w_max), "relaxed although the hard QP is feasible"
-            ref = _solve_relaxed(W, w_nom, res.A, res.b, w_max, filt.slack_penalty)
+            ref, obstacles_relaxed = _solve_relaxed_in_tiers(W, w_nom, res, w_max, filt.slack_penalty)
+            assert res.obstacles_relaxed == obstacles_relaxed
+            counts["obstacles relaxed"] += obstacles_relaxed
             np.testing.assert_allclose(res.w_safe, ref[:-1], rtol=0, atol=TOL * (1 + np.abs(ref).max()))
             np.testing.assert_allclose(res.slack, ref[-1], rtol=0, atol=TOL * (1 + abs(ref[-1])))
         np.testing.assert_allclose(res.u_safe, model.physical_input(res.w_safe), rtol=1e-15)

@@ -99,6 +99,7 @@ struct SafetyResult {
   int num_active_rows = 0;  ///< barrier rows in the active set
   QpSide bound_side[Nu] = {};  ///< which input bounds are active at w_safe
   bool relaxed = false;     ///< the relaxed QP was used (guarantee does not hold)
+  bool obstacles_relaxed = false;  ///< ... and the obstacle rows too, not only the state limits
   double slack = 0.0;       ///< the slack of the relaxed QP (normalised rows: a distance in w)
 
   // Flags over all barriers

@@ -195,6 +195,7 @@ class SafetyFilter {
   static void reset_flags(Result& out) {
     out.num_barriers = 0;
     out.relaxed = false;
+    out.obstacles_relaxed = false;
     out.slack = 0.0;
     out.qp_iterations = 0;
     out.num_active_rows = 0;
@@ -485,22 +486,30 @@ class SafetyFilter {
     if (qs == QpStatus::kOptimal) {
       out.w_safe = hard_.solution().template head<kNu>();
     } else {
-      // Relaxed: every barrier row gets the same slack s >= 0; bounds stay hard. Always feasible.
-      int rr = 0;
-      for (int i = 0; i < nb; ++i) {
-        const Barrier& bd = out.barriers[i];
-        const double n = row_scale_[i];
-        if (n == 0.0 && bd.b >= 0.0) continue;
-        write_row(bd, n == 0.0 ? 1.0 : 1.0 / n, rr, relaxed_problem_);
-        relaxed_problem_.C(rr, kNu) = -1.0;  // the slack
-        row_of_[i] = rr;
-        barrier_of_[rr] = i;
-        ++rr;
+      // Relaxed, in two tiers. First the obstacle rows stay hard and the state limits (|δ|, |ψ|,
+      // |v|, |a|) share one slack s >= 0: a limit overshot by s is a recoverable excursion, a
+      // collision is not. If even that is infeasible, every row gets the slack (always feasible).
+      // The input bounds stay hard throughout.
+      for (const bool obstacles_hard : {true, false}) {
+        int rr = 0;
+        for (int i = 0; i < nb; ++i) {
+          const Barrier& bd = out.barriers[i];
+          const double n = row_scale_[i];
+          if (n == 0.0 && bd.b >= 0.0) continue;
+          write_row(bd, n == 0.0 ? 1.0 : 1.0 / n, rr, relaxed_problem_);
+          const bool hard = obstacles_hard && bd.id.kind != BarrierKind::kStateLimit;
+          relaxed_problem_.C(rr, kNu) = hard ? 0.0 : -1.0;  // the slack
+          row_of_[i] = rr;
+          barrier_of_[rr] = i;
+          ++rr;
+        }
+        relaxed_problem_.num_rows = rr;
+        for (int l = 0; l < kNu; ++l) relaxed_problem_.g[l] = -weights_[l] * out.w_nom[l];
+        qs = relaxed_.solve(relaxed_problem_, relaxed_factor_);
+        out.qp_iterations += relaxed_.iterations();
+        out.obstacles_relaxed = !obstacles_hard;
+        if (qs == QpStatus::kOptimal) break;
       }
-      relaxed_problem_.num_rows = rr;
-      for (int l = 0; l < kNu; ++l) relaxed_problem_.g[l] = -weights_[l] * out.w_nom[l];
-      qs = relaxed_.solve(relaxed_problem_, relaxed_factor_);
-      out.qp_iterations += relaxed_.iterations();
       used = &relaxed_;
       if (qs == QpStatus::kOptimal) {
         out.w_safe = relaxed_.solution().template head<kNu>();

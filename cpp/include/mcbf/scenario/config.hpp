@@ -12,6 +12,7 @@
 #include "mcbf/cbf/gains.hpp"
 #include "mcbf/tracking/mpc.hpp"
 #include "mcbf/model/msttr.hpp"
+#include "mcbf/tracking/detour.hpp"
 #include "mcbf/tracking/reference.hpp"
 #include "mcbf/cbf/config.hpp"
 #include "mcbf/scenario/scenario.hpp"
@@ -73,6 +74,9 @@ LtvMpcSettings<Model> mpc_settings(const Scenario& s) {
   m.p = diag(w.p, Model::kNx, "p").asDiagonal();
   m.r = diag(w.r, Model::kNu, "r").asDiagonal();
   m.qp.max_iterations = s.mpc.qp_max_iterations;
+  // Progress-indexed, the reference's speed is the most the vehicle drives (the paper's time-indexed
+  // MPC has v_max only).
+  if (s.reference.mode == ReferenceMode::kProgress) m.speed_cap = s.progress.speed_margin;
   return m;
 }
 
@@ -128,6 +132,30 @@ SafetyFilterConfig filter_config(const Scenario& s, const Model& model, SafetySc
     }
   }
   return c;
+}
+
+/// The detour planner's settings ([detour]).
+inline DetourSettings detour_settings(const Scenario& s) {
+  DetourSettings d;
+  d.enabled = s.detour.enabled;
+  d.offsets = s.detour.offsets;
+  d.trigger_depth = s.detour.trigger_depth;
+  d.level_sets = s.detour.level_sets;
+  d.candidates_per_step = s.detour.candidates_per_step;
+  d.max_curvature = s.detour.max_curvature;
+  d.lookahead = s.detour.lookahead;
+  d.check_period = s.detour.check_period;
+  d.margin = s.detour.margin;
+  d.rejoin = s.detour.rejoin;
+  return d;
+}
+
+/// The points the detour planner keeps clear: the safety filter's barrier points (none without a
+/// filter: then there is nothing to plan around).
+inline std::vector<ClearancePoint> clearance_points(const SafetyFilterConfig& c) {
+  std::vector<ClearancePoint> out;
+  for (const PointBarrierSpec& p : c.points) out.push_back({p.body, p.offset, p.clearance});
+  return out;
 }
 
 /// The initial state of a scenario: the reference's state at t = 0, moved by the [initial] offsets.

@@ -64,11 +64,27 @@ struct ReferenceSpec {
   std::vector<PathSegmentSpec> segments;
 };
 
+/// The local detour around an obstructed path (the [detour] table; tracking/detour.hpp), used with
+/// reference.mode = "progress".
+struct DetourSpec {
+  bool enabled = true;
+  std::vector<double> offsets{0.5, 1.0, 1.5, 2.5, 4.0, 6.0, 8.0, 10.0, 11.0, 12.0, 13.0};  ///< |offsets| tried [m]
+  double trigger_depth = 0.5;   ///< a conflict this deep into a safety distance obstructs the path [m]
+  bool level_sets = false;      ///< a candidate must also stay inside every level set of the filter's barriers
+  int candidates_per_step = 2;  ///< candidates tried per control step while searching
+  double max_curvature = 0.08;  ///< curvature an offset's ramps may add [1/m]
+  double lookahead = 60.0;      ///< path checked ahead [m]
+  double check_period = 1.0;    ///< between checks [s]
+  double margin = 0.3;          ///< added to every safety distance in the checks [m]
+  double rejoin = 10.0;         ///< path followed after the ramp back [m]
+};
+
 /// How the controller judges its own progress along the path (the [progress] table).
 struct ProgressSpec {
   double blocked_after = 3.0;    ///< [s] without progress while the filter holds the vehicle: blocked
   double min_progress = 0.5;     ///< [m] along the path that counts as progress within blocked_after
   double finish_distance = 2.0;  ///< [m] the tractor within this of the path's end: finished
+  double speed_margin = 0.02;    ///< the MPC keeps v within this fraction over the reference's speed
 };
 
 /// The initial state relative to the reference's start: offsets to the left of the path and in heading,
@@ -147,6 +163,7 @@ struct Scenario {
   InitialSpec initial{};
   ReferenceSpec reference{};
   ProgressSpec progress{};
+  DetourSpec detour{};
   MpcSpec mpc{};
   SafetySpec safety{};
   SimulationSpec simulation{};

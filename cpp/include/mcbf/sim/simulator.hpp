@@ -31,6 +31,8 @@ struct SimulationLog : JudgedTrajectory {
   // The controller's own view of its progress (Command), per control step (M).
   Eigen::VectorXd reference_time, progress, stalled_for;
   Eigen::VectorXi blocked, finished;        ///< (M) 0/1
+  Eigen::VectorXi on_detour, no_detour;     ///< (M) 0/1
+  Eigen::VectorXd detour_offset;            ///< (M) [m]
   std::vector<std::string> blocking;        ///< (M): when blocked, the barriers holding it ("a, b")
 };
 
@@ -56,8 +58,8 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
   for (Eigen::VectorXd* v : {&log.step_time_us, &log.filter_time_us, &log.mpc_time_us, &log.reference_time,
                              &log.progress, &log.stalled_for})
     v->resize(M);
-  log.blocked.resize(M);
-  log.finished.resize(M);
+  for (Eigen::VectorXi* v : {&log.blocked, &log.finished, &log.on_detour, &log.no_detour}) v->resize(M);
+  log.detour_offset.resize(M);
   log.qp_iterations.resize(M, 2);
   // The blocking barriers' ids, named after the loop (names are strings: no allocation in the loop).
   std::vector<std::array<BarrierId, kMaxBlockingBarriers>> blocking(M);
@@ -91,6 +93,9 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
       log.stalled_for[m] = c.stalled_for;
       log.blocked[m] = c.blocked ? 1 : 0;
       log.finished[m] = c.finished ? 1 : 0;
+      log.on_detour[m] = c.on_detour ? 1 : 0;
+      log.no_detour[m] = c.no_detour ? 1 : 0;
+      log.detour_offset[m] = c.detour_offset;
       num_blocking[m] = c.num_blocking;
       for (int i = 0; i < c.num_blocking; ++i) blocking[m][i] = c.blocking[i];
       ++m;

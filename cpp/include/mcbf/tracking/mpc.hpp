@@ -108,6 +108,11 @@ struct LtvMpcSettings {
   /// when braking and v²κ·T_s²/2 in a turn. true: c_k = x_r,k+1 − A_k x_r,k − B_k u_r,k, which
   /// makes the (exact) reference a solution of the discrete model and removes that bias.
   bool consistent_offsets = false;
+  /// The reference's speed is the most the vehicle drives: with a finite cap, the state bound of v
+  /// at step k is min(v_max, (1 + speed_cap)·max(v_r,k, speed_floor)) (with state_bounds; dropped with
+  /// them when infeasible). Infinity: v_max only (the paper).
+  double speed_cap = std::numeric_limits<double>::infinity();
+  double speed_floor = 0.5;  ///< [m/s]: a reference at rest still lets the vehicle creep up to it
   QpSettings qp{};
 };
 
@@ -375,8 +380,11 @@ class LtvMpc {
           qp.C.row(row) = gamma_.row(r);
           // x_k,i = Γ_row U + (x_r + ξ − Γ_row U_r).
           const double offset = xr_(i, k) + xi_[k][i] - gamma_ur_[r];
+          double upper = x_max_[i];
+          if (i == Model::kV && std::isfinite(settings_.speed_cap))
+            upper = std::min(upper, (1.0 + settings_.speed_cap) * std::max(std::abs(xr_(i, k)), settings_.speed_floor));
           qp.l[row] = -x_max_[i] - offset;
-          qp.u[row] = x_max_[i] - offset;
+          qp.u[row] = upper - offset;
         }
     }
     num_state_rows_ = row - num_rate_rows_;

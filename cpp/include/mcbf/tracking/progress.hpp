@@ -1,18 +1,18 @@
 #pragma once
-// Where the vehicle is along its reference: the point of the reference's tractor path (the polyline
-// of the reference trajectory's tractor positions, one vertex per grid instant) closest to the
-// measured tractor point, as the reference time τ at which the reference passes there, the arc
-// length s travelled by then, and the distance from the path.
+// Where the vehicle is along a trajectory it tracks: the point of the trajectory's tractor path (the
+// polyline of its tractor positions, one vertex per sample) closest to the measured tractor point,
+// as the trajectory's time τ there, the arc length s travelled by then, and the distance from it.
 //
 // This is what makes the reference progress-indexed: the MPC tracks x_r(τ + k·T_s) from the vehicle's
 // own place on the path instead of x_r(t + k·T_s), so a vehicle the safety filter holds back is not
 // chased by a reference that runs on (and races to catch up when released), and the linearisation
 // stays about a reference state next to the vehicle. The speed profile is then the most the vehicle
-// drives from where it is, never a deadline.
+// drives from where it is, never a deadline. The same search locates the vehicle on a detour
+// (detour.hpp).
 //
-// Bounded work: after the first call (a search of the whole path, made again after reset()), each
-// call searches only the cells within `behind` metres before and `ahead` metres after the last
-// location, and at most kMaxCells of them; continuity also keeps a path that passes near itself
+// Bounded work: after the first call (a search of the whole trajectory, made again after reset()),
+// each call searches only the samples within `behind` metres before and `ahead` metres after the
+// last location, at most kMaxCells of them; continuity also keeps a path that passes near itself
 // from being matched at the wrong pass. No allocation.
 
 #include <algorithm>
@@ -23,80 +23,106 @@
 
 namespace mcbf {
 
-/// A location on the reference path.
+/// A location on a trajectory's tractor path.
 struct PathLocation {
-  double time = 0.0;        ///< τ: the reference time at the closest point [s]
+  double time = 0.0;        ///< τ: the trajectory's time at the closest point [s]
   double arc_length = 0.0;  ///< s: path length up to the closest point [m]
   double distance = 0.0;    ///< from the tractor point to the closest point [m]
-  int cell = 0;             ///< grid cell [t_i, t_i+1) of the closest point
+  int cell = 0;             ///< segment [sample i, sample i+1] of the closest point
 };
 
+/// Follows one vehicle along one trajectory given as samples: states (tractor point kX1, kY1) and
+/// the arc length at each, uniformly `dt` apart.
 template <class Model>
-class PathProgress {
+class TrackLocator {
  public:
   using State = typename Model::State;
-  /// At most this many grid cells are searched per call after the first.
+  /// At most this many segments are searched per call after the first.
   static constexpr int kMaxCells = 4000;
 
   /// `ahead` / `behind`: the search window about the last location [m] (ahead >= the most the tractor
   /// can travel between two calls).
-  explicit PathProgress(const Reference<Model>& reference, double ahead = 15.0, double behind = 5.0)
-      : reference_(reference), ahead_(ahead), behind_(behind) {}
+  explicit TrackLocator(double ahead = 15.0, double behind = 5.0) : ahead_(ahead), behind_(behind) {}
 
-  /// The next call searches the whole path (a restart, or a vehicle moved by hand).
+  /// The next call searches the whole trajectory (a restart, a new trajectory, a vehicle moved by hand).
   void reset() { has_last_ = false; }
+  /// The next call searches the window about `p` (a location found by another locator on the same
+  /// trajectory).
+  void seed(const PathLocation& p) {
+    last_ = p;
+    has_last_ = true;
+  }
 
-  /// Locates the tractor point of `x` (finite) on the path.
-  const PathLocation& locate(const State& x) {
-    const auto& states = reference_.grid_states();
-    const auto& distance = reference_.grid_distance();
-    const int cells = static_cast<int>(states.size()) - 1;
+  /// Locates the tractor point of `x` on the n >= 1 samples `states[i]`, `distance[i]`.
+  template <class States, class Distances>
+  const PathLocation& locate(const State& x, const States& states, const Distances& distance, int n, double dt) {
     const double px = x[Model::kX1], py = x[Model::kY1];
+    PathLocation best;
+    if (n < 2) {  // one sample: it is all there is
+      best.distance = std::hypot(px - states[0][Model::kX1], py - states[0][Model::kY1]);
+      return remember(best);
+    }
+    const int cells = n - 1;
     int lo = 0, hi = cells - 1;
-    if (has_last_) {
+    if (has_last_ && last_.cell < cells) {
       lo = hi = last_.cell;
       const double s0 = last_.arc_length;
       while (lo > 0 && distance[lo] > s0 - behind_ && last_.cell - lo < kMaxCells / 2) --lo;
       while (hi < cells - 1 && distance[hi] < s0 + ahead_ && hi - lo < kMaxCells) ++hi;
     }
-    PathLocation best;
     double best_d2 = std::numeric_limits<double>::infinity();
-    if (cells < 1) {  // a reference of one instant: its start is all there is
-      best.distance = std::hypot(px - states[0][Model::kX1], py - states[0][Model::kY1]);
-      last_ = best;
-      has_last_ = true;
-      return last_;
-    }
     for (int i = lo; i <= hi; ++i) {
       const double ax = states[i][Model::kX1], ay = states[i][Model::kY1];
       const double dx = states[i + 1][Model::kX1] - ax, dy = states[i + 1][Model::kY1] - ay;
       const double len2 = dx * dx + dy * dy;
-      double lambda = len2 > 0.0 ? ((px - ax) * dx + (py - ay) * dy) / len2 : 0.0;
-      lambda = std::clamp(lambda, 0.0, 1.0);
+      const double lambda = std::clamp(len2 > 0.0 ? ((px - ax) * dx + (py - ay) * dy) / len2 : 0.0, 0.0, 1.0);
       const double ex = ax + lambda * dx - px, ey = ay + lambda * dy - py;
       const double d2 = ex * ex + ey * ey;
-      // Strictly closer only: where the reference stands still (its start at rest, its end) the
-      // first of the equal cells is taken, so the horizon starts where the reference starts moving.
+      // Strictly closer only: where the trajectory stands still (a start at rest, its end) the first
+      // of the equal segments is taken, so the horizon starts where the trajectory starts moving.
       if (d2 < best_d2) {
         best_d2 = d2;
         best.cell = i;
-        best.time = (i + lambda) * reference_.grid_step();
+        best.time = (i + lambda) * dt;
         best.arc_length = distance[i] + lambda * (distance[i + 1] - distance[i]);
       }
     }
     best.distance = std::sqrt(best_d2);
-    last_ = best;
-    has_last_ = true;
-    return last_;
+    return remember(best);
   }
 
   const PathLocation& last() const { return last_; }
 
  private:
-  const Reference<Model>& reference_;
+  const PathLocation& remember(const PathLocation& p) {
+    last_ = p;
+    has_last_ = true;
+    return last_;
+  }
   double ahead_, behind_;
   PathLocation last_{};
   bool has_last_ = false;
+};
+
+/// The vehicle's progress along its planned reference (reference.hpp).
+template <class Model>
+class PathProgress {
+ public:
+  using State = typename Model::State;
+  explicit PathProgress(const Reference<Model>& reference, double ahead = 15.0, double behind = 5.0)
+      : reference_(reference), locator_(ahead, behind) {}
+
+  void reset() { locator_.reset(); }
+  /// Locates the tractor point of `x` (finite) on the reference's path.
+  const PathLocation& locate(const State& x) {
+    return locator_.locate(x, reference_.grid_states(), reference_.grid_distance(),
+                           static_cast<int>(reference_.grid_states().size()), reference_.grid_step());
+  }
+  const PathLocation& last() const { return locator_.last(); }
+
+ private:
+  const Reference<Model>& reference_;
+  TrackLocator<Model> locator_;
 };
 
 }  // namespace mcbf
