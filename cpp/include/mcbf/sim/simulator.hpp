@@ -84,10 +84,13 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
   return log;
 }
 
-/// Simulates `scenario` with the model and scheme given.
-inline SimulationLog simulate(const Scenario& scenario, ModelKind model, SafetyScheme scheme) {
-  if (model == ModelKind::kMsttr) return simulate<Msttr>(scenario, scheme);
-  return simulate<Ssttr>(scenario, scheme);
+/// Simulates `scenario` with the model and scheme given. A template (called as a plain function) so
+/// that it, and the simulator and controller of both models with it, is compiled only where it is
+/// called: as an inline function it cost every file that includes this header a minute of compiling.
+template <int Capacity = kObstacleCapacity>
+SimulationLog simulate(const Scenario& scenario, ModelKind model, SafetyScheme scheme) {
+  if (model == ModelKind::kMsttr) return simulate<Msttr, Capacity>(scenario, scheme);
+  return simulate<Ssttr, Capacity>(scenario, scheme);
 }
 
 }  // namespace mcbf
