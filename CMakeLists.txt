@@ -49,6 +49,16 @@ if(NOT DEFINED SKBUILD)
   set_property(SOURCE ${PROJECT_SOURCE_DIR}/cpp/src/scenario_search.cpp APPEND PROPERTY COMPILE_DEFINITIONS
     MCBF_INSTALL_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/mcbf/scenarios")
 endif()
+# ... and, for the users of an installed package, the share/mcbf/scenarios of the prefix their
+# find_package(mcbf) found, wherever it was installed or moved to: their own code passes it to the
+# library (installed_scenario_dir() in mcbf/scenario/search.hpp).
+if(IS_ABSOLUTE "${CMAKE_INSTALL_DATADIR}")
+  set(_mcbf_installed_scenarios "${CMAKE_INSTALL_DATADIR}/mcbf/scenarios")
+else()
+  set(_mcbf_installed_scenarios "$<INSTALL_PREFIX>/${CMAKE_INSTALL_DATADIR}/mcbf/scenarios")
+endif()
+target_compile_definitions(mcbf INTERFACE
+  "$<INSTALL_INTERFACE:MCBF_INSTALLED_SCENARIO_DIR=\"${_mcbf_installed_scenarios}\">")
 
 # In-tree users of what cpp/src keeps private (the TOML reader/writer: bindings, tests, fuzzers).
 add_library(mcbf_internal INTERFACE)

@@ -646,8 +646,8 @@ Scenario parse_scenario(const std::string& text, const std::string& source) {
   return parse_table(toml_text::parse(text, source), source);
 }
 
-Scenario load_scenario(const std::string& name_or_path) {
-  const std::string path = find_scenario(name_or_path);
+Scenario detail::load_scenario(const std::string& name_or_path, const std::string& installed) {
+  const std::string path = detail::find_scenario(name_or_path, {}, installed);
   return parse_scenario(toml_text::read_file(path), path);
 }
 

@@ -137,6 +137,35 @@ TEST(Scenario, ShippedNamesAreFoundLikeFiles) {
   EXPECT_EQ(find_scenario("turn90x.toml"), "turn90x.toml");
 }
 
+TEST(Scenario, InstalledPackageIsSearchedAfterTheUsersFoldersAndBeforeTheSourceTree) {
+  // The users of an installed package hand the library its share/mcbf/scenarios (their
+  // installed_scenario_dir(), from find_package(mcbf)); a build tree's binaries have none.
+  EXPECT_STREQ(installed_scenario_dir(), "");
+  const std::string installed = testing::TempDir() + "mcbf_installed_prefix/share/mcbf/scenarios";
+  std::filesystem::create_directories(installed);
+  std::ofstream(installed + "/turn90.toml") << "name = \"installed_turn90\"\n" << kRef;
+  std::ofstream(installed + "/only_installed.toml") << "name = \"only_installed\"\n" << kRef;
+  const std::string installed_dir = std::filesystem::canonical(installed).string();
+
+  EXPECT_EQ(detail::find_scenario("turn90", {}, installed), installed_dir + "/turn90.toml");
+  EXPECT_EQ(detail::load_scenario("only_installed", installed).name, "only_installed");
+  const auto names = detail::shipped_scenarios({}, installed);
+  EXPECT_NE(std::find(names.begin(), names.end(), "only_installed"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "cluttered"), names.end());  // still the source tree's too
+  const auto dirs = detail::scenario_dirs({}, installed);
+  const auto at = [&](const std::string& dir) { return std::find(dirs.begin(), dirs.end(), dir) - dirs.begin(); };
+  EXPECT_LT(at(installed_dir), at(std::filesystem::canonical(kRoot + "/scenarios").string()));
+
+  // $MCBF_SCENARIO_PATH still comes first: a user's folder overrides the installed files.
+  const std::string mine = testing::TempDir() + "mcbf_users_scenarios";
+  std::filesystem::create_directories(mine);
+  std::ofstream(mine + "/turn90.toml") << "name = \"users_turn90\"\n" << kRef;
+  setenv("MCBF_SCENARIO_PATH", mine.c_str(), 1);
+  EXPECT_EQ(detail::load_scenario("turn90", installed).name, "users_turn90");
+  unsetenv("MCBF_SCENARIO_PATH");
+  EXPECT_EQ(detail::load_scenario("turn90", installed).name, "installed_turn90");
+}
+
 TEST(Scenario, ErrorIsAnInvalidArgument) {
   EXPECT_THROW(parse_scenario("name = 1\n" + kRef), std::invalid_argument);
 }

@@ -16,6 +16,7 @@
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/model/obstacle.hpp"
 #include "mcbf/model/ssttr.hpp"
+#include "mcbf/scenario/search.hpp"
 
 namespace mcbf {
 
@@ -155,10 +156,18 @@ inline SsttrParams ssttr_params(const MsttrParams& v) {
   return p;
 }
 
+namespace detail {
+// The library's side of load_scenario; `installed` is installed_scenario_dir() of the caller (search.hpp).
+Scenario load_scenario(const std::string& name_or_path, const std::string& installed);
+}  // namespace detail
+
 /// Reads and validates a scenario: a file, or a shipped name such as "turn90" (find_scenario in
-/// scenario_search.hpp). Throws ScenarioError naming the file, key and problem (also when the file
-/// cannot be read, or the name is no shipped scenario).
-Scenario load_scenario(const std::string& name_or_path);
+/// search.hpp; inline so that an installed package's users find its scenarios). Throws ScenarioError
+/// naming the file, key and problem (also when the file cannot be read, or the name is no shipped
+/// scenario).
+inline Scenario load_scenario(const std::string& name_or_path) {
+  return detail::load_scenario(name_or_path, installed_scenario_dir());
+}
 /// Parses scenario text; `source` names it in error messages.
 Scenario parse_scenario(const std::string& text, const std::string& source = "<string>");
 /// The scenario as TOML text with every key written out (defaults included). Numbers are written
