@@ -81,6 +81,9 @@ if(NOT DEFINED SKBUILD)
   install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mcbf/scenarios COMPONENT library
     FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
   if(TARGET mcbf_lcm)
+    # Building the library generates the message headers too: the install of a tree where only
+    # `--target mcbf` was built is then as complete as its mcbfTargets says.
+    add_dependencies(mcbf mcbf_lcm_generate)
     install(TARGETS mcbf_lcm EXPORT mcbfTargets COMPONENT library)
     install(DIRECTORY ${MCBF_LCM_CPP_DIR}/mcbf/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mcbf COMPONENT library
       OPTIONAL FILES_MATCHING PATTERN "*_t.hpp")
@@ -167,10 +170,14 @@ if(MCBF_BUILD_PYTHON)
     target_compile_definitions(_core PRIVATE MCBF_WITH_LCM)
   endif()
   target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR}/cpp/bindings)
-  install(TARGETS _core DESTINATION mcbf)
-  # The shipped scenarios travel inside the wheel, so `mcbf run turn90` works from anywhere.
-  install(DIRECTORY scenarios/ DESTINATION mcbf/scenarios FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
-  # ... and into the environment's share/mcbf/scenarios, where the apps in its bin find them by name.
-  install(DIRECTORY scenarios/ DESTINATION ${SKBUILD_DATA_DIR}/share/mcbf/scenarios
-    FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
+  # Installed by scikit-build-core only: a C++ tree's module is used where it was built
+  # (tools/dev-build), and its `cmake --install` is the C++ package's.
+  if(DEFINED SKBUILD)
+    install(TARGETS _core DESTINATION mcbf)
+    # The shipped scenarios travel inside the wheel, so `mcbf run turn90` works from anywhere.
+    install(DIRECTORY scenarios/ DESTINATION mcbf/scenarios FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
+    # ... and into the environment's share/mcbf/scenarios, where the apps in its bin find them by name.
+    install(DIRECTORY scenarios/ DESTINATION ${SKBUILD_DATA_DIR}/share/mcbf/scenarios
+      FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
+  endif()
 endif()
