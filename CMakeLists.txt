@@ -126,6 +126,22 @@ if(MCBF_BUILD_TESTS)
     endif()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endforeach()
+  # The install as a C++ user meets it: this tree installed and moved, examples/ built against it with
+  # find_package(mcbf) and run (tests/install/test_installed_examples.cmake).
+  if(NOT DEFINED SKBUILD)
+    if(TARGET mcbf_lcm)
+      set(_mcbf_with_lcm ON)
+    else()
+      set(_mcbf_with_lcm OFF)
+    endif()
+    add_test(NAME installed_examples COMMAND ${CMAKE_COMMAND}
+      -D MCBF_BUILD_DIR=${PROJECT_BINARY_DIR} -D EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
+      -D WORK_DIR=${PROJECT_BINARY_DIR}/installed_examples -D GENERATOR=${CMAKE_GENERATOR}
+      -D MAKE_PROGRAM=${CMAKE_MAKE_PROGRAM} -D CXX_COMPILER=${CMAKE_CXX_COMPILER} -D NM=${CMAKE_NM}
+      -D WITH_LCM=${_mcbf_with_lcm} -D JOBS=2 -P ${PROJECT_SOURCE_DIR}/tests/install/test_installed_examples.cmake)
+    # It compiles (two jobs): ctest -j counts it as two tests' worth of cores.
+    set_tests_properties(installed_examples PROPERTIES PROCESSORS 2 TIMEOUT 1200 LABELS install)
+  endif()
 endif()
 
 # ---- benchmarks: mcbf-bench-step and mcbf-soak (the timed loops of `mcbf bench` and `mcbf soak`,
