@@ -8,6 +8,8 @@ zero rows dropped when they hold, right sides clamped to what the bounds can rea
 RELAXED, the relaxed problem with one slack s >= 0 on every row and ½ penalty s².
 """
 
+import zlib
+
 import numpy as np
 import pytest
 import quadprog
@@ -90,7 +92,8 @@ def test_solutions_equal_quadprog(name, weights):
     W = np.asarray(weights if weights else np.ones(model.nu))
     w_max = model.affine_input_max()
     u_max = model.input_max()
-    rng = np.random.default_rng(hash((name, bool(weights))) % 2**32)
+    # A seed of the case alone (hash() of a str changes with every interpreter: PYTHONHASHSEED).
+    rng = np.random.default_rng(zlib.crc32(f"{name} {bool(weights)}".encode()))
     counts = {"ok": 0, "active": 0, "relaxed": 0}
     for _ in range(600):
         x, obstacles = _scene(rng, name)
@@ -146,10 +149,10 @@ def test_python_input_errors_are_clear():
         core.Gains.nested([1.0, 0.0])
     # Exactly the capacity is fine, and a list of Obstacle works like the array.
     res = filt.filter(x, np.tile([50.0, 0.0, 1.0], (32, 1)), np.zeros(3))
-    assert res.num_obstacles_used == 32 and res.num_barriers == 2 * 32 + 6
+    assert res.num_obstacles_used == 32 and res.num_barriers == 2 * 32 + 10
     a = filt.filter(x, [core.Obstacle(12, 1, 1, 0.5, 0)], np.zeros(3))
     b = filt.filter(x, np.array([[12, 1, 1, 0.5, 0]]), np.zeros(3))
     np.testing.assert_array_equal(a.w_safe, b.w_safe)
     assert a.names[:2] == ["tractor[0]:obstacle[0]", "trailer[0]:obstacle[0]"]
     assert a.names[2:] == ["delta1_max:upper", "delta1_max:lower", "delta2_max:upper", "delta2_max:lower",
-                           "psi_max:upper", "psi_max:lower"]
+                           "psi_max:upper", "psi_max:lower", "v_max:upper", "v_max:lower", "a_max:upper", "a_max:lower"]

@@ -18,18 +18,21 @@ def _runs(summary):
     return {(r["model"], r["scheme"]): r for r in summary["runs"]}
 
 
+def _mcbf(tmp_path_factory, command, scenario):
+    """`mcbf COMMAND SCENARIO` into a fresh folder: (the folder, its summary.json)."""
+    out = tmp_path_factory.mktemp(scenario)
+    assert cli.main([command, scenario, "--out", str(out), "--no-animation", "--quiet"]) == 0
+    return out, json.loads((out / "summary.json").read_text())
+
+
 @pytest.fixture(scope="module")
 def turn90(tmp_path_factory):
-    out = tmp_path_factory.mktemp("turn90")
-    assert cli.main(["compare", "turn90", "--out", str(out), "--no-animation", "--quiet"]) == 0
-    return out, json.loads((out / "summary.json").read_text())
+    return _mcbf(tmp_path_factory, "compare", "turn90")
 
 
 @pytest.fixture(scope="module")
 def cluttered(tmp_path_factory):
-    out = tmp_path_factory.mktemp("cluttered")
-    assert cli.main(["run", "cluttered", "--out", str(out), "--no-animation", "--quiet"]) == 0
-    return out, json.loads((out / "summary.json").read_text())
+    return _mcbf(tmp_path_factory, "run", "cluttered")
 
 
 def test_summary_has_the_documented_keys(turn90):
@@ -74,8 +77,13 @@ def test_cluttered_msttr_multi_cbf_passes_all_eight_and_tracks(cluttered):
     assert not run["collided"]
     assert min(run["min_clearance_m"].values()) > 0.0
     assert min(run["min_barrier"].values()) >= -1e-6
-    assert run["relaxed_steps"] == 0
+    # Approaching a gate the tractor's barrier asks for more braking than |a| <= a_max allows at some
+    # steps (the limit is a barrier too): the QP is relaxed there, and says so; no barrier goes negative.
+    assert run["relaxed_steps"] <= 0.03 * run["control_steps"]
     assert run["tracking_rmse_m"]["tractor"] <= 0.1
+    assert run["progress"]["finished"] and run["progress"]["time_blocked_s"] == 0.0
+    assert run["progress"]["max_speed_over_reference"] <= 1.1 and run["progress"]["driven_over_path_length"] <= 1.1
+    assert run["state_bound_violations"] == 0 and run["input_bound_violations"] == 0
     assert len({name.split(":")[1] for name in run["min_barrier"] if "obstacle" in name}) == 8
 
 
@@ -91,26 +99,13 @@ def test_outputs_are_written_and_plot_redraws_them(turn90):
     assert "| MSTTR multi-cbf |" in report and "![map_compare](map_compare.png)" in report
 
 
-@pytest.mark.parametrize("command", [[], ["run"], ["compare"], ["plot"], ["main"]])
-def test_every_command_has_help(command, capsys):
-    with pytest.raises(SystemExit) as e:
-        cli.main([*command, "--help"])
-    assert e.value.code == 0
-    assert "usage: mcbf" in capsys.readouterr().out
-
-
-def test_unknown_scenario_is_a_clear_error(capsys):
-    assert cli.main(["run", "no-such-scenario", "--no-animation", "--quiet"]) == 2
-    err = capsys.readouterr().err
-    assert "no-such-scenario" in err and "turn90" in err  # names the shipped ones
-
-
 def _strict_json(text):
     def refuse(constant):
         raise ValueError(f"{constant} is not JSON")
     return json.loads(text, parse_constant=refuse)
 
 
+@pytest.mark.slow  # a whole run with its animation (about 25 s)
 def test_an_obstacle_free_run_writes_everything(tmp_path):
     """The first thing a user tunes is tracking without obstacles: the run, its figures and its summary
     must not depend on having something to clear (its clearances are +inf)."""

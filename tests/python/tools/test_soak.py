@@ -5,7 +5,7 @@ or time got invalid_state, the good step after an invalid_state step is not inva
 invalid obstacles and more than 32 obstacles got their statuses (or a more severe one), the status
 histogram matches the JSON's. No timing assertion: figures are for the README.
 
-Runs the mcbf-soak executable installed with the package (or $MCBF_SOAK).
+Runs the mcbf-soak executable installed with the package (or $MCBF_SOAK; conftest.py).
 """
 
 import csv
@@ -16,26 +16,21 @@ from collections import Counter
 import pytest
 
 from mcbf import bench
-from mcbf.bench import soak
 
 STATUS = {"ok": 0, "mpc_fallback": 1, "relaxed": 2, "invalid_obstacle": 3, "too_many_obstacles": 4,
-          "filter_failure": 5, "invalid_state": 6, "stale_state": 7}
+          "filter_failure": 5, "invalid_state": 6, "stale_state": 7, "blocked": 8}
+#: Least to most severe (mcbf::severity): the codes are wire values, not an order.
+SEVERITY = ["ok", "blocked", "mpc_fallback", "relaxed", "invalid_obstacle", "too_many_obstacles", "filter_failure",
+            "invalid_state", "stale_state"]
+RANK = {STATUS[name]: rank for rank, name in enumerate(SEVERITY)}
 BAD_STATE, BAD_TIME, BAD_OBSTACLE, OVERFLOW, JITTER, EPISODE_START = 1, 2, 4, 8, 16, 32
 RAISED = ["--p-bad-state", "0.01", "--p-bad-time", "0.002", "--p-invalid-obstacle", "0.01", "--p-overflow", "0.003"]
 
 
-def _executable():
-    """The mcbf-soak executable `pip install .` put beside the interpreter (or $MCBF_SOAK). It is part of the
-    package, so a missing one is a failure, not a reason to skip."""
-    try:
-        return str(soak.find_executable())
-    except FileNotFoundError as e:
-        pytest.fail(f"{e}")
-
-
 @pytest.fixture(scope="module")
-def exe():
-    return _executable()
+def exe(soak_exe):
+    """mcbf-soak, installed with the package (conftest.py beside this file): missing is a failure."""
+    return soak_exe
 
 
 def _run(exe, tmp_path, steps, seed, extra=()):
@@ -87,8 +82,8 @@ def test_trace_shows_every_fault_flagged_and_recovered(soak_run):
     obstacle = [i for i, f in enumerate(inj) if f & BAD_OBSTACLE and not bad[i]]
     overflow = [i for i, f in enumerate(inj) if f & OVERFLOW and not bad[i]]
     assert len(obstacle) >= 50 and len(overflow) >= 20
-    assert all(status[i] >= STATUS["invalid_obstacle"] for i in obstacle)
-    assert all(status[i] >= STATUS["too_many_obstacles"] for i in overflow)
+    assert all(RANK[status[i]] >= RANK[STATUS["invalid_obstacle"]] for i in obstacle)
+    assert all(RANK[status[i]] >= RANK[STATUS["too_many_obstacles"]] for i in overflow)
     # The overflow flag is what the handed list held: more than 32 valid obstacles.
     assert all((int(x["valid"]) > 32) == bool(int(x["injected"]) & OVERFLOW) for x in rows)
     # Episodes: numbered in order, each starts with the flag, from the reset controller.
