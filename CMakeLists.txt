@@ -49,6 +49,16 @@ if(NOT DEFINED SKBUILD)
   set_property(SOURCE ${PROJECT_SOURCE_DIR}/cpp/src/scenario_search.cpp APPEND PROPERTY COMPILE_DEFINITIONS
     MCBF_INSTALL_SCENARIO_DIR="${CMAKE_INSTALL_FULL_DATADIR}/mcbf/scenarios")
 endif()
+# ... and, for the users of an installed package, the share/mcbf/scenarios of the prefix their
+# find_package(mcbf) found, wherever it was installed or moved to: their own code passes it to the
+# library (installed_scenario_dir() in mcbf/scenario/search.hpp).
+if(IS_ABSOLUTE "${CMAKE_INSTALL_DATADIR}")
+  set(_mcbf_installed_scenarios "${CMAKE_INSTALL_DATADIR}/mcbf/scenarios")
+else()
+  set(_mcbf_installed_scenarios "$<INSTALL_PREFIX>/${CMAKE_INSTALL_DATADIR}/mcbf/scenarios")
+endif()
+target_compile_definitions(mcbf INTERFACE
+  "$<INSTALL_INTERFACE:MCBF_INSTALLED_SCENARIO_DIR=\"${_mcbf_installed_scenarios}\">")
 
 # In-tree users of what cpp/src keeps private (the TOML reader/writer: bindings, tests, fuzzers).
 add_library(mcbf_internal INTERFACE)
@@ -71,6 +81,9 @@ if(NOT DEFINED SKBUILD)
   install(DIRECTORY scenarios/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mcbf/scenarios COMPONENT library
     FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
   if(TARGET mcbf_lcm)
+    # Building the library generates the message headers too: the install of a tree where only
+    # `--target mcbf` was built is then as complete as its mcbfTargets says.
+    add_dependencies(mcbf mcbf_lcm_generate)
     install(TARGETS mcbf_lcm EXPORT mcbfTargets COMPONENT library)
     install(DIRECTORY ${MCBF_LCM_CPP_DIR}/mcbf/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mcbf COMPONENT library
       OPTIONAL FILES_MATCHING PATTERN "*_t.hpp")
@@ -113,6 +126,22 @@ if(MCBF_BUILD_TESTS)
     endif()
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
   endforeach()
+  # The install as a C++ user meets it: this tree installed and moved, examples/ built against it with
+  # find_package(mcbf) and run (tests/install/test_installed_examples.cmake).
+  if(NOT DEFINED SKBUILD)
+    if(TARGET mcbf_lcm)
+      set(_mcbf_with_lcm ON)
+    else()
+      set(_mcbf_with_lcm OFF)
+    endif()
+    add_test(NAME installed_examples COMMAND ${CMAKE_COMMAND}
+      -D MCBF_BUILD_DIR=${PROJECT_BINARY_DIR} -D EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
+      -D WORK_DIR=${PROJECT_BINARY_DIR}/installed_examples -D GENERATOR=${CMAKE_GENERATOR}
+      -D MAKE_PROGRAM=${CMAKE_MAKE_PROGRAM} -D CXX_COMPILER=${CMAKE_CXX_COMPILER} -D NM=${CMAKE_NM}
+      -D WITH_LCM=${_mcbf_with_lcm} -D JOBS=2 -P ${PROJECT_SOURCE_DIR}/tests/install/test_installed_examples.cmake)
+    # It compiles (two jobs): ctest -j counts it as two tests' worth of cores.
+    set_tests_properties(installed_examples PROPERTIES PROCESSORS 2 TIMEOUT 1200 LABELS install)
+  endif()
 endif()
 
 # ---- benchmarks: mcbf-bench-step and mcbf-soak (the timed loops of `mcbf bench` and `mcbf soak`,
@@ -157,10 +186,14 @@ if(MCBF_BUILD_PYTHON)
     target_compile_definitions(_core PRIVATE MCBF_WITH_LCM)
   endif()
   target_include_directories(_core PRIVATE ${PROJECT_SOURCE_DIR}/cpp/bindings)
-  install(TARGETS _core DESTINATION mcbf)
-  # The shipped scenarios travel inside the wheel, so `mcbf run turn90` works from anywhere.
-  install(DIRECTORY scenarios/ DESTINATION mcbf/scenarios FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
-  # ... and into the environment's share/mcbf/scenarios, where the apps in its bin find them by name.
-  install(DIRECTORY scenarios/ DESTINATION ${SKBUILD_DATA_DIR}/share/mcbf/scenarios
-    FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
+  # Installed by scikit-build-core only: a C++ tree's module is used where it was built
+  # (tools/dev-build), and its `cmake --install` is the C++ package's.
+  if(DEFINED SKBUILD)
+    install(TARGETS _core DESTINATION mcbf)
+    # The shipped scenarios travel inside the wheel, so `mcbf run turn90` works from anywhere.
+    install(DIRECTORY scenarios/ DESTINATION mcbf/scenarios FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
+    # ... and into the environment's share/mcbf/scenarios, where the apps in its bin find them by name.
+    install(DIRECTORY scenarios/ DESTINATION ${SKBUILD_DATA_DIR}/share/mcbf/scenarios
+      FILES_MATCHING PATTERN "*.toml" PATTERN "*.md")
+  endif()
 endif()
