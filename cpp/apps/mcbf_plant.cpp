@@ -1,5 +1,5 @@
 // mcbf-plant: the vehicle of a scenario as an LCM process, doing exactly what the in-process
-// simulator (mcbf/simulator.hpp) does to its plant:
+// simulator (mcbf/sim/simulator.hpp, sharing its sim/plant.hpp) does to its plant:
 //   the scenario's initial state (mcbf::initial_state with the controller's reference), RK4 at
 //   simulation.substep with the command held, obstacle discs advanced at constant velocity;
 //   at every control period: obstacles on MCBF_OBSTACLES, then the state on MCBF_STATE;

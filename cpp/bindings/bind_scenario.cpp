@@ -198,7 +198,7 @@ MCBF_BINDING(15, scenario) {
       });
 
   py::class_<Scenario>(m, "Scenario",
-                       "A validated scenario (scenarios/README.md). Read-only: change a scenario through "
+                       "A validated scenario (docs/scenario-format.md). Read-only: change a scenario through "
                        "mcbf.scenario.load(name, overrides), which validates the result.")
       .def_readonly("name", &Scenario::name)
       .def_readonly("description", &Scenario::description)
@@ -251,5 +251,5 @@ MCBF_BINDING(15, scenario) {
       "TOML text to a dict with toml++ (the scenario parser's reader); syntax errors raise ScenarioError.");
   m.def(
       "toml_dumps", [](const py::dict& doc) { return toml_text::emit(to_table(doc, "")); }, py::arg("doc"),
-      "A dict as TOML text, numbers in their shortest exact form, keys in the order of scenarios/README.md.");
+      "A dict as TOML text, numbers in their shortest exact form, keys in the order of docs/scenario-format.md.");
 }

@@ -1,5 +1,5 @@
 // The scenario parser: toml++ reads the text; this file checks every key and value against the format
-// of scenarios/README.md and names the file, the key and the problem when something is wrong. Checks
+// of docs/scenario-format.md and names the file, the key and the problem when something is wrong. Checks
 // that involve two keys (a speed against v_max, a period against ts) come after all keys are read, so
 // the order of tables in a file does not matter.
 

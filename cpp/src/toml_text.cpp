@@ -13,7 +13,7 @@ namespace mcbf::toml_text {
 
 namespace {
 
-// The order in which keys are written: that of scenarios/README.md, so a written-out scenario reads
+// The order in which keys are written: that of docs/scenario-format.md, so a written-out scenario reads
 // like a hand-written one. A name's rank applies wherever it appears; unknown names go last.
 constexpr std::string_view kKeyOrder[] = {
     "name", "description", "model", "vehicle", "limits", "initial", "reference", "progress", "detour", "mpc", "safety",

@@ -28,7 +28,7 @@ std::string read_file(const std::string& path);
 
 /// TOML text for a table: plain keys first, then sub-tables as [a.b] sections, then top-level arrays
 /// of tables as [[name]] blocks; arrays of tables deeper down are written inline, one per line.
-/// Known scenario keys come in the order of scenarios/README.md, others alphabetically.
+/// Known scenario keys come in the order of docs/scenario-format.md, others alphabetically.
 std::string emit(const toml::table& table);
 
 /// One value on one line, as it would be written in a file (strings quoted, arrays in brackets,

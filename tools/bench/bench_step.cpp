@@ -346,10 +346,34 @@ void write_instances(std::FILE* f, const char* key, const std::vector<P>& qps, c
   std::fprintf(f, "]%s\n", last ? "" : ",");
 }
 
+constexpr const char* kUsage =
+    "usage: mcbf-bench-step [--scenarios DIR] [--steps N] [--repeats R] [--qp-instances N] [--qp-passes P]\n"
+    "                       [--qp-out FILE] [--json FILE]\n"
+    "Times the control step on turn90 and cluttered (DIR/turn90.toml, DIR/cluttered.toml; default DIR:\n"
+    "scenarios) and the QPs of recorded steps; `mcbf bench` runs it and prints the table.\n";
+
+/// The value of flag `name`, else `fallback`; refuses (exit 2) a flag it does not know or one
+/// without its value, and prints the usage for --help (exit 0), so that a typo never starts a
+/// benchmark of several minutes with the defaults.
 const char* arg(int argc, char** argv, const char* name, const char* fallback) {
-  for (int i = 1; i + 1 < argc; ++i)
-    if (std::strcmp(argv[i], name) == 0) return argv[i + 1];
-  return fallback;
+  static const char* const known[] = {"--scenarios", "--steps", "--repeats", "--qp-instances",
+                                      "--qp-passes", "--qp-out", "--json"};
+  const char* value = fallback;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
+      std::fputs(kUsage, stdout);
+      std::exit(0);
+    }
+    const bool is_known = std::any_of(std::begin(known), std::end(known),
+                                      [&](const char* k) { return std::strcmp(argv[i], k) == 0; });
+    if (!is_known || i + 1 >= argc) {
+      std::fprintf(stderr, "mcbf-bench-step: %s: %s\n%s", argv[i], is_known ? "missing value" : "unknown option", kUsage);
+      std::exit(2);
+    }
+    if (std::strcmp(argv[i], name) == 0) value = argv[i + 1];
+    ++i;
+  }
+  return value;
 }
 
 }  // namespace

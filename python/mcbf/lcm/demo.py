@@ -49,8 +49,8 @@ def find_app(name: str, bin_dir: str | os.PathLike | None = None) -> Path:
     if found:
         return Path(found)
     looked = ", ".join(str(p) for p in places) + ", PATH"
-    raise FileNotFoundError(f"{name} not found (looked in {looked}): build the C++ tree (tools/build) or "
-                            "`pip install .` with liblcm-dev installed")
+    raise FileNotFoundError(f"{name} not found (looked in {looked}): install the package (tools/build --package, or "
+                            "`pip install .` with liblcm-dev installed)")
 
 
 def find_logger() -> Path:

@@ -90,3 +90,16 @@ def test_reduced_bench_run_produces_the_json(tmp_path, bench_step_exe):
     assert set(r["cvxpy_step_ms"]) >= {"dpp", "rebuilt"} and r["cvxpy_step_ms"]["dpp"]["p50"] > 0
     assert set(r["sim_s"]) == {"turn90", "cluttered"}
     assert "full controller step" in md.read_text()
+
+
+def test_the_step_loop_answers_help_and_refuses_unknown_options(bench_step_exe):
+    """--help prints the usage and runs nothing; a mistyped option is refused instead of starting a
+    full benchmark with the defaults."""
+    import subprocess
+
+    r = subprocess.run([bench_step_exe, "--help"], capture_output=True, text=True, timeout=10)
+    assert r.returncode == 0 and r.stdout.startswith("usage: mcbf-bench-step")
+    r = subprocess.run([bench_step_exe, "--step", "10"], capture_output=True, text=True, timeout=10)
+    assert r.returncode == 2 and "--step: unknown option" in r.stderr
+    r = subprocess.run([bench_step_exe, "--steps"], capture_output=True, text=True, timeout=10)
+    assert r.returncode == 2 and "--steps: missing value" in r.stderr

@@ -1,6 +1,6 @@
 #pragma once
 // A scenario: everything one closed-loop experiment needs, as read from a TOML file (scenarios/*.toml,
-// format in scenarios/README.md). Plain data: the controller and the simulator turn it into the
+// format in docs/scenario-format.md). Plain data: the controller and the simulator turn it into the
 // configurations of the model, reference, MPC and safety filter. The paper's values are the defaults.
 // Both the C++ apps and Python (through the bindings) read scenarios with this one parser, so a file
 // means the same thing everywhere and is validated in one place.
