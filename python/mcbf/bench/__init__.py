@@ -26,7 +26,6 @@ import datetime
 import json
 import os
 import platform
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -36,6 +35,7 @@ from pathlib import Path
 import numpy as np
 
 from mcbf import oracles
+from mcbf.executables import find_packaged
 
 # ---------------------------------------------------------------- the C++ executables
 
@@ -43,7 +43,7 @@ from mcbf import oracles
 def find_executable(name: str = "mcbf-bench-step", exe: str | None = None, env: str = "MCBF_BENCH_STEP") -> Path:
     """The timed loop `name` (mcbf-bench-step, mcbf-soak), built and installed with the package like the
     apps: `exe`, else $`env`, else a C++ build tree named by $MCBF_BUILD_DIR, else beside this
-    interpreter (`pip install .` puts it next to `mcbf`), else the source tree's build/cpp, else PATH.
+    interpreter (`pip install .` puts it next to `mcbf`), else PATH, else the source tree's build/cpp.
     FileNotFoundError says where it looked."""
     exe = exe or os.environ.get(env)
     if exe:
@@ -51,17 +51,15 @@ def find_executable(name: str = "mcbf-bench-step", exe: str | None = None, env: 
         if not path.is_file():
             raise FileNotFoundError(f"{name} executable {exe!r} does not exist")
         return path
-    places = [Path(os.environ["MCBF_BUILD_DIR"]) / name] if os.environ.get("MCBF_BUILD_DIR") else []
-    places.append(Path(sys.executable).parent / name)  # not resolve(): a venv's python links out of it
-    places.append(Path(__file__).resolve().parents[3] / "build" / "cpp" / name)
-    for path in places:
-        if path.is_file() and os.access(path, os.X_OK):
-            return path
-    found = shutil.which(name)
-    if found:
-        return Path(found)
-    raise FileNotFoundError(f"{name} not found (looked in {', '.join(str(p.parent) for p in places)} and PATH): "
-                            f"`pip install .` builds it with the package (or pass --exe / ${env})")
+    build = [Path(os.environ["MCBF_BUILD_DIR"]) / name] if os.environ.get("MCBF_BUILD_DIR") else []
+    source_tree = Path(__file__).resolve().parents[3] / "build" / "cpp" / name
+    # The source tree's build after the installed one: a stale tree must not shadow the package.
+    try:
+        return find_packaged(name, build, f"`pip install .` builds it with the package (or pass --exe / ${env})")
+    except FileNotFoundError:
+        if source_tree.is_file() and os.access(source_tree, os.X_OK):
+            return source_tree
+        raise
 
 
 def scenario_dir() -> Path:

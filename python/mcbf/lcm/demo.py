@@ -12,14 +12,14 @@ from __future__ import annotations
 
 import os
 import re
-import shutil
 import signal
 import socket
 import subprocess
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
+
+from mcbf.executables import find_packaged
 
 DEBIAN_LCM_LOGGER = "/usr/bin/lcm-logger"
 APPS = ("mcbf-plant", "mcbf-controller")
@@ -36,21 +36,11 @@ def find_app(name: str, bin_dir: str | os.PathLike | None = None) -> Path:
     In order: `bin_dir`; $MCBF_BUILD_DIR/cpp/apps (a C++ build tree); the folder of this interpreter
     (`pip install .` puts the apps beside the environment's python, which may not be on PATH, e.g.
     `.venv/bin/mcbf` run by its path); PATH."""
-    places = []
-    if bin_dir:
-        places.append(Path(bin_dir) / name)
+    places = [Path(bin_dir) / name] if bin_dir else []
     if os.environ.get("MCBF_BUILD_DIR"):
         places.append(Path(os.environ["MCBF_BUILD_DIR"]) / "cpp" / "apps" / name)
-    places.append(Path(sys.executable).parent / name)  # not resolve(): a venv's python is a link out of it
-    for p in places:
-        if p.is_file() and os.access(p, os.X_OK):
-            return p
-    found = shutil.which(name)
-    if found:
-        return Path(found)
-    looked = ", ".join(str(p) for p in places) + ", PATH"
-    raise FileNotFoundError(f"{name} not found (looked in {looked}): install the package (tools/build --package, or "
-                            "`pip install .` with liblcm-dev installed)")
+    return find_packaged(name, places, "install the package (tools/build --package, or `pip install .` with "
+                                       "liblcm-dev installed)")
 
 
 def find_logger() -> Path:
