@@ -135,7 +135,7 @@ void def_factory(py::module_& m) {
 
 }  // namespace
 
-MCBF_BINDING(50, reference) {
+MCBF_BINDING(48, reference) {  // before the MPC, whose step() takes a Reference
   py::class_<PathSegment>(m, "PathSegment", "A line (line > 0) or an arc (arc_radius > 0, turn [rad], + = left).")
       .def(py::init([](double line, double arc_radius, double turn) { return PathSegment{line, arc_radius, turn}; }),
            py::arg("line") = 0.0, py::arg("arc_radius") = 0.0, py::arg("turn") = 0.0)

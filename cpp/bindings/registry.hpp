@@ -1,7 +1,8 @@
 #pragma once
 // Each cpp/bindings/bind_*.cpp registers one concept's bindings with MCBF_BINDING(order, name);
 // module.cpp runs them in `order` (a type must be bound before a later binding uses it).
-// Orders: 10 models, 20 qp, 30 barriers, 40 safety filter, 50 reference/mpc, 60 controller/sim.
+// Orders: 10 models, 20 qp, 30 barriers, 40 safety filter, 48 reference, 50 mpc, 55 controller, 60 sim.
+// Each type is bound before any signature uses it, so docstrings and stubs name Python types.
 
 #include <pybind11/pybind11.h>
 
