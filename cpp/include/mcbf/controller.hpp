@@ -165,6 +165,7 @@ class Controller {
         initial_(scenario.initial),
         reference_mode_(scenario.reference.mode),
         finish_distance_(scenario.progress.finish_distance),
+        max_path_distance_(scenario.progress.max_path_distance),
         planner_(model_, reference_, clearance_points(filter_.config()), detour_settings(scenario), MaxObstacles),
         checker_(model_, filter_.config()),
         detour_(0),
@@ -241,13 +242,28 @@ class Controller {
       on_detour_ = searching_ = false;
       next_check_t_ = -INFINITY;
     }
-    const PathLocation& place = progress_.locate(x);
+    // The windowed search follows the vehicle; far from where it last was (a jump of the state),
+    // it can miss the path, so a distance that would mean "lost" is checked by a full search.
+    if (progress_.locate(x).distance > max_path_distance_) {
+      progress_.reset();
+      progress_.locate(x);
+    }
+    const PathLocation& place = progress_.last();
     c.progress = place.arc_length;
     c.path_distance = place.distance;
     c.finished = std::hypot(x[Model::kX1] - end_x_, x[Model::kY1] - end_y_) <= finish_distance_;
     c.blocked = false;
     c.num_blocking = 0;
-    if (!has_nominal_ || clock_went_back || t >= next_mpc_t_ - 1e-9 * ts_) {
+    // Farther from the path than any detour goes: whatever the MPC would do, linearised about a
+    // reference that far away, is no longer tracking. Brake to a stop (the filter still acts) and
+    // say blocked, rather than run away.
+    const bool lost = reference_mode_ == ReferenceMode::kProgress && place.distance > max_path_distance_;
+    if (lost) {
+      u_nom_ = fail_safe_input(model_, &x, u_last_);
+      has_nominal_ = true;
+      on_detour_ = searching_ = false;
+      next_mpc_t_ = -INFINITY;
+    } else if (!has_nominal_ || clock_went_back || t >= next_mpc_t_ - 1e-9 * ts_) {
       if (clock_went_back) next_mpc_t_ = -INFINITY;
       const Input* u_prev = (Model::kNu == 2) ? &u_last_ : nullptr;  // the SSTTR's steering-rate rows
       if (detours_) look_ahead(t, x, place, obstacles);
@@ -294,11 +310,11 @@ class Controller {
     u_last_ = c.u_safe;
     const BlockageState& b = blockage_.update(t, place.arc_length, c.finished, c.filtered && intervened(c),
                                               c.filtered ? &result_ : nullptr);
-    c.blocked = b.blocked;
     c.stalled_for = b.stalled_for;
     c.num_blocking = b.num_blocking;
     for (int i = 0; i < b.num_blocking; ++i) c.blocking[i] = b.blocking[i];
-    if (b.blocked) status = worst(status, ControllerStatus::kBlocked);
+    c.blocked = b.blocked || lost;
+    if (c.blocked) status = worst(status, ControllerStatus::kBlocked);
     c.status = status;
     c.step_time_us = elapsed_us(start);
     return c;
@@ -437,6 +453,7 @@ class Controller {
   InitialSpec initial_;
   ReferenceMode reference_mode_;
   double finish_distance_;
+  double max_path_distance_;
   double end_x_ = 0.0, end_y_ = 0.0;  // the path's end (tractor point)
   double reference_time_ = 0.0;
   DetourPlanner<Model> planner_;

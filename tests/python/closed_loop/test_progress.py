@@ -199,3 +199,19 @@ def test_where_no_detour_passes_the_vehicle_stops_and_says_so(tmp_path, model):
     assert p["final_status"] == "blocked" and not p["finished"]
     assert run.no_detour.any() and not run.on_detour.any()
     assert p["max_path_distance_m"] < 0.5
+
+
+@pytest.mark.parametrize("model", ["msttr", "ssttr"])
+def test_a_vehicle_farther_from_the_path_than_any_detour_stops_and_says_blocked(model):
+    """25 m to the side of its path (more than progress.max_path_distance, 20 m): the controller does
+    not chase a reference that far away; it brakes to a stop where it is and says blocked."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mcbf.SafetyWarning)
+        run = mcbf.simulate("turn90", model=model, scheme="multi-cbf", overrides={"initial.lateral_offset": 25.0})
+    names = [run.status_names[i] for i in run.status]
+    assert set(names) == {"blocked"} and run.blocked.all()
+    v = np.abs(run.x[:, run.state_names.index("v")])
+    assert v[-1] < 0.05
+    # Braking from 4 m/s at the fail-safe's deceleration, it covers a few metres at most, then stands.
+    driven = np.sum(np.hypot(*np.diff(run.tractor_pose[:, :2], axis=0).T))
+    assert driven < 15.0 and abs(run.path_distance[-1] - run.path_distance[0]) < 5.0

@@ -86,6 +86,7 @@ struct ProgressSpec {
   double min_progress = 0.5;     ///< [m] along the path that counts as progress within blocked_after
   double finish_distance = 2.0;  ///< [m] the tractor within this of the path's end: finished
   double speed_margin = 0.02;    ///< the MPC keeps v within this fraction over the reference's speed
+  double max_path_distance = 20.0;  ///< [m] farther from the path: lost, brake to a stop, blocked
 };
 
 /// The initial state relative to the reference's start: offsets to the left of the path and in heading,
