@@ -16,6 +16,8 @@
 // its safety distance of an obstacle — it plans a detour around and back, checked by forward
 // simulation, and the MPC tracks that instead until the vehicle has rejoined the path. Where there is
 // no detour the vehicle stays on its path; the filter stops it, and the command says blocked.
+// Farther than progress.max_path_distance from the path (lost: beyond any detour), the nominal input
+// brakes to a stop and the command says blocked, rather than chase a reference that far away.
 //
 // Rates: step() is called at the safety filter's period (scenario safety.period, default the MPC's
 // T_s). The MPC runs when a T_s has passed since it last ran; in between its input is held and only
