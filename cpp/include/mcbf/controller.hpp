@@ -201,12 +201,9 @@ class Controller {
   void reset() {
     mpc_.reset();
     filter_.reset();
-    progress_.reset();
-    blockage_.reset();
+    forget_progress();
     reference_time_ = 0.0;
-    on_detour_ = searching_ = false;
     path_obstructed_ = no_detour_ = false;
-    next_check_t_ = -INFINITY;
     has_nominal_ = false;
     has_state_ = false;
     has_time_ = false;
@@ -238,12 +235,7 @@ class Controller {
     const bool clock_went_back = has_time_ && t < last_t_;
     last_t_ = t;
     has_time_ = true;
-    if (clock_went_back) {
-      progress_.reset();
-      blockage_.reset();
-      on_detour_ = searching_ = false;
-      next_check_t_ = -INFINITY;
-    }
+    if (clock_went_back) forget_progress();
     // The windowed search follows the vehicle; far from where it last was (a jump of the state),
     // it can miss the path, so a distance that would mean "lost" is checked by a full search.
     if (progress_.locate(x).distance > max_path_distance_) {
@@ -397,6 +389,14 @@ class Controller {
       detour_reference_states_.col(k) = (1.0 - f) * detour_.states[i] + f * detour_.states[i + 1];
       if (k < N) detour_reference_inputs_.col(k) = detour_.inputs[i];
     }
+  }
+
+  /// Forgets where the vehicle was on its path and any detour (a reset, or a clock that went back).
+  void forget_progress() {
+    progress_.reset();
+    blockage_.reset();
+    on_detour_ = searching_ = false;
+    next_check_t_ = -INFINITY;
   }
 
   /// The filter changed the nominal input at this step (beyond the QP's tolerance), or relaxed.

@@ -490,25 +490,26 @@ class SafetyFilter {
       // |v|, |a|) share one slack s >= 0: a limit overshot by s is a recoverable excursion, a
       // collision is not. If even that is infeasible, every row gets the slack (always feasible).
       // The input bounds stay hard throughout.
-      for (const bool obstacles_hard : {true, false}) {
-        int rr = 0;
-        for (int i = 0; i < nb; ++i) {
-          const Barrier& bd = out.barriers[i];
-          const double n = row_scale_[i];
-          if (n == 0.0 && bd.b >= 0.0) continue;
-          write_row(bd, n == 0.0 ? 1.0 : 1.0 / n, rr, relaxed_problem_);
-          const bool hard = obstacles_hard && bd.id.kind != BarrierKind::kStateLimit;
-          relaxed_problem_.C(rr, kNu) = hard ? 0.0 : -1.0;  // the slack
-          row_of_[i] = rr;
-          barrier_of_[rr] = i;
-          ++rr;
-        }
-        relaxed_problem_.num_rows = rr;
-        for (int l = 0; l < kNu; ++l) relaxed_problem_.g[l] = -weights_[l] * out.w_nom[l];
+      int rr = 0;
+      for (int i = 0; i < nb; ++i) {
+        const Barrier& bd = out.barriers[i];
+        const double n = row_scale_[i];
+        if (n == 0.0 && bd.b >= 0.0) continue;
+        write_row(bd, n == 0.0 ? 1.0 : 1.0 / n, rr, relaxed_problem_);
+        relaxed_problem_.C(rr, kNu) = bd.id.kind == BarrierKind::kStateLimit ? -1.0 : 0.0;  // the slack
+        row_of_[i] = rr;
+        barrier_of_[rr] = i;
+        ++rr;
+      }
+      relaxed_problem_.num_rows = rr;
+      for (int l = 0; l < kNu; ++l) relaxed_problem_.g[l] = -weights_[l] * out.w_nom[l];
+      qs = relaxed_.solve(relaxed_problem_, relaxed_factor_);
+      out.qp_iterations += relaxed_.iterations();
+      if (qs != QpStatus::kOptimal) {  // the second tier: the slack on the obstacle rows too
+        for (int r = 0; r < rr; ++r) relaxed_problem_.C(r, kNu) = -1.0;
         qs = relaxed_.solve(relaxed_problem_, relaxed_factor_);
         out.qp_iterations += relaxed_.iterations();
-        out.obstacles_relaxed = !obstacles_hard;
-        if (qs == QpStatus::kOptimal) break;
+        out.obstacles_relaxed = true;
       }
       used = &relaxed_;
       if (qs == QpStatus::kOptimal) {
