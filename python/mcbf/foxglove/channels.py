@@ -1,0 +1,38 @@
+"""The channels of mcbf's Foxglove topics (mcbf.foxglove.topics) on one foxglove Context: what the
+MCAP writer and the live WebSocket server both log to."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import foxglove
+from foxglove.channels import FrameTransformsChannel, LogChannel, SceneUpdateChannel
+
+from mcbf.foxglove import topics
+
+
+@dataclass
+class Channels:
+    reference: SceneUpdateChannel
+    obstacles: SceneUpdateChannel
+    vehicle: SceneUpdateChannel
+    transforms: FrameTransformsChannel
+    state: foxglove.Channel
+    barriers: foxglove.Channel
+    inputs: foxglove.Channel
+    status: foxglove.Channel
+    events: LogChannel
+
+
+def open_channels(context: foxglove.Context) -> Channels:
+    def json_channel(topic: str) -> foxglove.Channel:
+        return foxglove.Channel(topic, schema=topics.JSON_SCHEMAS[topics.SCHEMAS[topic]], context=context)
+
+    return Channels(
+        reference=SceneUpdateChannel(topics.REFERENCE, context=context),
+        obstacles=SceneUpdateChannel(topics.OBSTACLES, context=context),
+        vehicle=SceneUpdateChannel(topics.VEHICLE, context=context),
+        transforms=FrameTransformsChannel(topics.TRANSFORMS, context=context),
+        state=json_channel(topics.STATE), barriers=json_channel(topics.BARRIERS), inputs=json_channel(topics.INPUTS),
+        status=json_channel(topics.STATUS), events=LogChannel(topics.EVENTS, context=context),
+    )

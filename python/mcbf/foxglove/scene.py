@@ -1,0 +1,175 @@
+"""The 3D scene of a run as foxglove.SceneUpdate messages: the reference path, the obstacles with their
+safety circles, and the vehicle (each body's footprint, the hitch, the barrier points).
+
+Geometry is the figures' (mcbf.viz.plots.rectangle): a body's pose (x, y, heading) is its axle point,
+its box reaches `ahead` in front of it and `behind` behind it. A barrier point sits `offset` ahead of
+its body's pose; its barrier h = |p − o|² − (ρ + r)² is non-negative exactly when the point is outside
+the circle of radius ρ + r about the obstacle: that circle is the obstacle's safety circle for the point.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from foxglove.messages import (
+    Color, CubePrimitive, CylinderPrimitive, Duration, FrameTransform, FrameTransforms, LinePrimitive,
+    LinePrimitiveLineType, Point3, Pose, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive,
+    Timestamp, Vector3,
+)
+
+from mcbf.foxglove.topics import WORLD
+
+#: The figures' colours (matplotlib's tab:blue, tab:orange, tab:red), as RGBA in [0, 1].
+BODY_RGB = {"tractor": (0.122, 0.467, 0.706), "trailer": (1.0, 0.498, 0.055)}
+OBSTACLE_RGB = (0.839, 0.153, 0.157)
+REFERENCE_RGB = (0.25, 0.25, 0.25)
+BODY_HEIGHT = {"tractor": 1.6, "trailer": 1.0}  # [m]: only for the 3D view
+OBSTACLE_HEIGHT = 2.0  # [m]
+CIRCLE_SEGMENTS = 72
+#: A barrier point closer than this to a safety circle is drawn with a line to it and its distance [m].
+NEAR_M = 4.0
+
+
+@dataclass(frozen=True)
+class BarrierPoint:
+    """A barrier point of the judged multi-CBF set: body, index on the body (its name is body[index]),
+    offset ahead of the body's pose [m], clearance ρ [m], and whether the run's scheme protects it."""
+
+    body: str
+    index: int
+    offset: float
+    clearance: float
+    protected: bool = True
+
+    @property
+    def name(self) -> str:
+        return f"{self.body}[{self.index}]"
+
+
+def barrier_points(scenario, scheme: str) -> list[BarrierPoint]:
+    """The [[safety.points]] of a scenario; "ecbf" protects the tractor's points only, "none" none."""
+    out, counts = [], {}
+    for p in scenario.safety.points:
+        body = "tractor" if int(p.body) == 0 else "trailer"
+        i = counts.get(body, 0)
+        counts[body] = i + 1
+        protected = scheme == "multi-cbf" or (scheme == "ecbf" and body == "tractor")
+        out.append(BarrierPoint(body, i, float(p.offset), float(p.clearance), protected))
+    return out
+
+
+def stamp(t: float) -> Timestamp:
+    ns = int(round(t * 1e9))
+    return Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
+
+
+def _color(rgb, a: float = 1.0) -> Color:
+    return Color(r=rgb[0], g=rgb[1], b=rgb[2], a=a)
+
+
+def _yaw(heading: float) -> Quaternion:
+    return Quaternion(x=0.0, y=0.0, z=math.sin(heading / 2), w=math.cos(heading / 2))
+
+
+def _circle(cx: float, cy: float, radius: float, z: float = 0.02) -> list[Point3]:
+    a = np.linspace(0.0, 2 * math.pi, CIRCLE_SEGMENTS, endpoint=False)
+    return [Point3(x=float(cx + radius * math.cos(v)), y=float(cy + radius * math.sin(v)), z=z) for v in a]
+
+
+def point_position(pose, offset: float) -> tuple[float, float]:
+    return (float(pose[0] + offset * math.cos(pose[2])), float(pose[1] + offset * math.sin(pose[2])))
+
+
+def body_center(pose, footprint) -> tuple[float, float]:
+    """The centre of a body's box: (ahead − behind)/2 ahead of its pose."""
+    ahead, behind, _ = footprint
+    return point_position(pose, (ahead - behind) / 2)
+
+
+def reference_update(t: float, reference_path: np.ndarray, path_end=None, finish_distance: float = math.nan) -> SceneUpdate:
+    """The reference path (and the circle within which the run counts as finished): sent once."""
+    lines = [LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=0.25, color=_color(REFERENCE_RGB, 0.8),
+                           points=[Point3(x=float(x), y=float(y), z=0.0) for x, y in reference_path])]
+    if path_end is not None and math.isfinite(finish_distance) and all(map(math.isfinite, path_end)):
+        lines.append(LinePrimitive(type=LinePrimitiveLineType.LineLoop, thickness=0.08,
+                                   color=_color(REFERENCE_RGB, 0.8), points=_circle(path_end[0], path_end[1], finish_distance)))
+    return SceneUpdate(entities=[SceneEntity(timestamp=stamp(t), frame_id=WORLD, id="reference", lines=lines,
+                                             lifetime=Duration(sec=0, nsec=0))])
+
+
+def obstacles_update(t: float, obstacles: np.ndarray, points: list[BarrierPoint]) -> SceneUpdate:
+    """Every obstacle (x, y, radius) as a disc, with a safety circle (radius r + ρ) for each distinct
+    clearance ρ of the barrier points, in the colour of the point's body (faint when not protected)."""
+    entities = []
+    rings = sorted({(p.body, p.clearance, p.protected) for p in points}, key=lambda r: (r[0], r[1]))
+    for j, (ox, oy, r) in enumerate(np.asarray(obstacles, dtype=float).reshape(-1, 3)):
+        lines = [LinePrimitive(type=LinePrimitiveLineType.LineLoop, thickness=0.06 if protected else 0.03,
+                               color=_color(BODY_RGB[body], 0.9 if protected else 0.35), points=_circle(ox, oy, r + rho))
+                 for body, rho, protected in rings]
+        entities.append(SceneEntity(
+            timestamp=stamp(t), frame_id=WORLD, id=f"obstacle[{j}]", lifetime=Duration(sec=0, nsec=0),
+            cylinders=[CylinderPrimitive(pose=Pose(position=Vector3(x=float(ox), y=float(oy), z=OBSTACLE_HEIGHT / 2),
+                                                   orientation=_yaw(0.0)),
+                                         size=Vector3(x=2 * float(r), y=2 * float(r), z=OBSTACLE_HEIGHT),
+                                         bottom_scale=1.0, top_scale=1.0, color=_color(OBSTACLE_RGB, 0.7))],
+            lines=lines,
+            texts=[TextPrimitive(pose=Pose(position=Vector3(x=float(ox), y=float(oy), z=OBSTACLE_HEIGHT + 0.5),
+                                           orientation=_yaw(0.0)),
+                                 billboard=True, font_size=14, scale_invariant=True, color=_color((0, 0, 0)),
+                                 text=f"obstacle[{j}] r = {r:.2f} m")]))
+    return SceneUpdate(entities=entities)
+
+
+def vehicle_update(t: float, poses: dict, footprints: dict, obstacles: np.ndarray, points: list[BarrierPoint],
+                   colliding: dict | None = None) -> SceneUpdate:
+    """Both bodies' boxes at their poses (red edge when `colliding[body]`), the hitch, and each barrier
+    point; a point within NEAR_M of one of its safety circles gets a line to that circle and the
+    distance it has left (negative: inside, its barrier is negative)."""
+    cubes, lines, spheres, texts = [], [], [], []
+    for body, pose in poses.items():
+        cx, cy = body_center(pose, footprints[body])
+        ahead, behind, width = footprints[body]
+        hit = bool(colliding and colliding.get(body))
+        cubes.append(CubePrimitive(pose=Pose(position=Vector3(x=cx, y=cy, z=BODY_HEIGHT[body] / 2), orientation=_yaw(float(pose[2]))),
+                                   size=Vector3(x=ahead + behind, y=width, z=BODY_HEIGHT[body]),
+                                   color=_color(OBSTACLE_RGB if hit else BODY_RGB[body], 0.55)))
+    if "tractor" in poses and "trailer" in poses:
+        a, b = poses["trailer"], poses["tractor"]
+        lines.append(LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=0.15, color=_color((0.3, 0.3, 0.3)),
+                                   points=[Point3(x=float(a[0]), y=float(a[1]), z=0.5), Point3(x=float(b[0]), y=float(b[1]), z=0.5)]))
+    discs = np.asarray(obstacles, dtype=float).reshape(-1, 3)
+    for p in points:
+        if p.body not in poses:
+            continue
+        px, py = point_position(poses[p.body], p.offset)
+        rgb = BODY_RGB[p.body] if p.protected else (0.5, 0.5, 0.5)
+        spheres.append(SpherePrimitive(pose=Pose(position=Vector3(x=px, y=py, z=0.3), orientation=_yaw(0.0)),
+                                       size=Vector3(x=0.5, y=0.5, z=0.5), color=_color(rgb, 1.0)))
+        if not len(discs):
+            continue
+        left = np.hypot(discs[:, 0] - px, discs[:, 1] - py) - (discs[:, 2] + p.clearance)
+        j = int(np.argmin(left))
+        if left[j] < NEAR_M:
+            ox, oy, r = discs[j]
+            d = math.hypot(px - ox, py - oy) or 1.0
+            qx, qy = ox + (px - ox) * (r + p.clearance) / d, oy + (py - oy) * (r + p.clearance) / d
+            lines.append(LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=0.06,
+                                       color=_color(OBSTACLE_RGB if left[j] < 0 else rgb),
+                                       points=[Point3(x=px, y=py, z=0.3), Point3(x=float(qx), y=float(qy), z=0.3)]))
+            texts.append(TextPrimitive(pose=Pose(position=Vector3(x=px, y=py, z=1.0), orientation=_yaw(0.0)),
+                                       billboard=True, font_size=12, scale_invariant=True, color=_color((0, 0, 0)),
+                                       text=f"{p.name}{'' if p.protected else ' (unprotected)'}: {left[j]:+.2f} m "
+                                            f"to obstacle[{j}]'s safety circle"))
+    entity = SceneEntity(timestamp=stamp(t), frame_id=WORLD, id="vehicle", lifetime=Duration(sec=0, nsec=0),
+                         cubes=cubes, lines=lines, spheres=spheres, texts=texts)
+    return SceneUpdate(entities=[entity])
+
+
+def transforms(t: float, poses: dict) -> FrameTransforms:
+    """world -> tractor and world -> trailer, so that a 3D panel can follow either body."""
+    return FrameTransforms(transforms=[
+        FrameTransform(timestamp=stamp(t), parent_frame_id=WORLD, child_frame_id=body,
+                       translation=Vector3(x=float(pose[0]), y=float(pose[1]), z=0.0), rotation=_yaw(float(pose[2])))
+        for body, pose in poses.items()])
