@@ -26,7 +26,8 @@ class CliError(Exception):
     """A user error: printed without a traceback, exit status 2."""
 
 
-def _simulate_all(scenario_name: str, pairs, out: Path, animate: bool = True, quiet: bool = False) -> dict:
+def _simulate_all(scenario_name: str, pairs, out: Path, animate: bool = True, quiet: bool = False,
+                  mcap: bool = False) -> dict:
     from mcbf.viz import animation, plots
     from mcbf import metrics, report
     from mcbf.progress import progress
@@ -45,6 +46,11 @@ def _simulate_all(scenario_name: str, pairs, out: Path, animate: bool = True, qu
     doc["simulation_wall_s"] = sim_seconds
     (out / "summary.json").write_text(json.dumps(doc, indent=1))
     figures = plots.all_figures(runs, out)
+    if mcap:
+        from mcbf.foxglove.mcap_export import write_mcap
+
+        for run in runs:
+            write_mcap(run, out / f"run_{run.slug}.mcap")
     animations = []
     if animate:
         for run in progress(runs, desc="animating", disable=quiet, label=lambda r: r.label):
@@ -71,7 +77,8 @@ def cmd_run(args) -> int:
     sc = scenario.load(name)
     model = args.model or scenario.model_name(sc)
     scheme = args.scheme or scenario.scheme_name(sc)
-    doc = _simulate_all(name, [(model, scheme)], out, animate=not args.no_animation, quiet=args.quiet)
+    doc = _simulate_all(name, [(model, scheme)], out, animate=not args.no_animation, quiet=args.quiet,
+                        mcap=args.mcap)
     print(metrics.table(doc))
     print(f"\nwrote {out}/summary.json, figures and report.md")
     return 0
@@ -82,7 +89,8 @@ def cmd_compare(args) -> int:
     out = Path(args.out or f"out/{Path(name).stem}_compare")
     from mcbf import metrics
 
-    doc = _simulate_all(name, COMPARE_RUNS, out, animate=not args.no_animation, quiet=args.quiet)
+    doc = _simulate_all(name, COMPARE_RUNS, out, animate=not args.no_animation, quiet=args.quiet,
+                        mcap=args.mcap)
     print(metrics.table(doc))
     print(f"\nwrote {out}/summary.json, figures and report.md")
     return 0
@@ -112,11 +120,12 @@ def cmd_main(args) -> int:
     out = Path(args.out)
     started = time.perf_counter()
     print("== mcbf compare turn90 (Fig. 2-5: MSTTR multi-CBF vs SSTTR ECBF vs SSTTR multi-CBF)")
-    turn = _simulate_all("turn90", COMPARE_RUNS, out / "turn90", animate=not args.no_animation, quiet=args.quiet)
+    turn = _simulate_all("turn90", COMPARE_RUNS, out / "turn90", animate=not args.no_animation, quiet=args.quiet,
+                         mcap=args.mcap)
     print(metrics.table(turn))
     print("\n== mcbf run cluttered (Fig. 6-7: MSTTR multi-CBF among eight obstacles)")
     clut = _simulate_all("cluttered", [("msttr", "multi-cbf")], out / "cluttered", animate=not args.no_animation,
-                         quiet=args.quiet)
+                         quiet=args.quiet, mcap=args.mcap)
     print(metrics.table(clut))
     print(f"\nwrote {out}/turn90 and {out}/cluttered (summary.json, figures, animations, report.md) "
           f"in {time.perf_counter() - started:.1f} s")
@@ -131,6 +140,8 @@ def build_parser() -> argparse.ArgumentParser:
     def common(p):
         p.add_argument("--no-animation", action="store_true", help="skip the GIF/MP4 animations")
         p.add_argument("--quiet", action="store_true", help="no progress bars")
+        p.add_argument("--mcap", action="store_true", help="also write each run as run_<slug>.mcap for Foxglove "
+                       "(docs/foxglove.md)")
 
     p = sub.add_parser("run", help="simulate one scenario with one scheme and model",
                        description="Simulate SCENARIO (a shipped name such as turn90, or a path to a TOML file) "
@@ -170,7 +181,7 @@ def build_parser() -> argparse.ArgumentParser:
 #: Commands defined in their own modules, and the names they register (for the message when the
 #: module cannot be imported: its commands must say why, not vanish from `mcbf --help`).
 COMMAND_MODULES = {"mcbf.bench": ("bench",), "mcbf.bench.soak": ("soak",), "mcbf.lcm.cli": ("log", "monitor", "lcm-demo"),
-                   "mcbf.campaign": ("campaign",)}
+                   "mcbf.campaign": ("campaign",), "mcbf.foxglove.cli": ("export", "foxglove")}
 
 
 def _extra_commands():

@@ -21,7 +21,6 @@ null.
 from __future__ import annotations
 
 import math
-import re
 
 from mcbf import barriers as barrier_kinds
 
@@ -182,7 +181,3 @@ def status_message(t: float, status: str, code: int, relaxed: bool, blocked: boo
             "mpc_time_us": number(mpc_time_us), "mpc_iterations": int(mpc_iterations),
             "filter_iterations": int(filter_iterations)}
 
-
-def key(name: str) -> str:
-    """A barrier or state name as a message-path identifier: "tractor[0]:obstacle[1]" -> "tractor0_obstacle1"."""
-    return re.sub(r"_+", "_", re.sub(r"[^A-Za-z0-9]+", "_", name.replace("[", "").replace("]", ""))).strip("_")

@@ -42,6 +42,11 @@ def cmd_log(args) -> int:
     out = Path(args.out or path.parent / f"{path.stem}_report")
     run = run_from_lcm_log(read_log(path), scenario, scheme=args.scheme)
     doc = write_log_report(run, out, animate=args.animation)
+    if args.mcap:
+        from mcbf import scenario as scenario_module
+        from mcbf.foxglove.mcap_export import write_mcap
+
+        write_mcap(run, out / f"run_{run.slug}.mcap", scenario=scenario_module.load(scenario))
     print(metrics.table(doc))
     lat = run.meta["latency_us"]
     if lat["count"]:
@@ -100,6 +105,7 @@ def register_cli(sub) -> None:
     p.add_argument("--scheme", help="label of the scheme (default: the one in the diagnostics)")
     p.add_argument("--out", metavar="DIR", help="output directory (default: <log>_report beside the log)")
     p.add_argument("--animation", action="store_true", help="also write the animation")
+    p.add_argument("--mcap", action="store_true", help="also write the run as run_<slug>.mcap for Foxglove")
     p.set_defaults(func=cmd_log)
 
     p = sub.add_parser("monitor", help="live view of the mcbf LCM channels",

@@ -1,0 +1,263 @@
+"""The MCAP file of turn90 (mcbf export / mcbf.foxglove.mcap_export), read back with the `mcap` package's
+reader: the topics and schemas a Foxglove user opens, one message per sample or control step, and values
+equal to the Run's arrays. The protobuf scene messages are decoded with the schema the file itself
+carries (its FileDescriptorSet, read by a small decoder here), as a viewer would, not with the writer's
+classes.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import struct
+
+import numpy as np
+import pytest
+
+mcap_reader = pytest.importorskip("mcap.reader")
+pytest.importorskip("foxglove")
+
+from mcbf import scenario as scenario_module  # noqa: E402
+from mcbf.foxglove.mcap_export import write_mcap  # noqa: E402
+from mcbf.simulation import simulate  # noqa: E402
+
+#: What a Foxglove user finds in the file: topic -> (schema name, schema encoding, message encoding).
+EXPECTED_TOPICS = {
+    "/mcbf/reference": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
+    "/mcbf/obstacles": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
+    "/mcbf/vehicle": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
+    "/mcbf/tf": ("foxglove.FrameTransforms", "protobuf", "protobuf"),
+    "/mcbf/state": ("mcbf.State", "jsonschema", "json"),
+    "/mcbf/barriers": ("mcbf.Barriers", "jsonschema", "json"),
+    "/mcbf/inputs": ("mcbf.Inputs", "jsonschema", "json"),
+    "/mcbf/status": ("mcbf.Status", "jsonschema", "json"),
+    "/mcbf/events": ("foxglove.Log", "protobuf", "protobuf"),
+}
+
+
+# ---- a protobuf decoder driven by the FileDescriptorSet in the file ----
+
+def _varint(buf: bytes, i: int) -> tuple[int, int]:
+    value = shift = 0
+    while True:
+        b = buf[i]
+        i += 1
+        value |= (b & 0x7F) << shift
+        shift += 7
+        if not b & 0x80:
+            return value, i
+
+
+def _raw_fields(buf: bytes):
+    i = 0
+    while i < len(buf):
+        key, i = _varint(buf, i)
+        number, wire = key >> 3, key & 7
+        if wire == 0:
+            value, i = _varint(buf, i)
+        elif wire == 1:
+            value, i = buf[i:i + 8], i + 8
+        elif wire == 2:
+            n, i = _varint(buf, i)
+            value, i = buf[i:i + n], i + n
+        elif wire == 5:
+            value, i = buf[i:i + 4], i + 4
+        else:
+            raise ValueError(f"wire type {wire}")
+        yield number, wire, value
+
+
+def _descriptors(file_descriptor_set: bytes) -> dict:
+    """message full name -> {field number: (name, type, type name, repeated)} from a FileDescriptorSet."""
+    out = {}
+    for number, _, file_bytes in _raw_fields(file_descriptor_set):
+        assert number == 1
+        package = ""
+        messages = []
+        for n, _, v in _raw_fields(file_bytes):
+            if n == 2:
+                package = v.decode()
+            elif n == 4:
+                messages.append(v)
+        for message in messages:
+            name, fields = "", {}
+            for n, _, v in _raw_fields(message):
+                if n == 1:
+                    name = v.decode()
+                elif n == 2:
+                    f = {k: val for k, _, val in _raw_fields(v)}
+                    fields[f[3]] = (f[1].decode(), f.get(5), f.get(6, b"").decode().lstrip("."), f.get(4) == 3)
+            out[f"{package}.{name}" if package else name] = fields
+    return out
+
+
+def xy(v: dict) -> tuple[float, float]:
+    """A Vector3's or Point3's x, y (proto3 leaves out fields that are 0)."""
+    return v.get("x", 0.0), v.get("y", 0.0)
+
+
+def decode(types: dict, type_name: str, buf: bytes) -> dict:
+    msg: dict = {}
+    for number, wire, value in _raw_fields(buf):
+        if number not in types[type_name]:
+            continue
+        name, kind, sub, repeated = types[type_name][number]
+        if kind == 11:  # message
+            v = decode(types, sub, value)
+        elif kind == 1:  # double
+            v = struct.unpack("<d", value)[0]
+        elif kind == 2:  # float
+            v = struct.unpack("<f", value)[0]
+        elif kind == 9:  # string
+            v = value.decode()
+        elif kind == 8:  # bool
+            v = bool(value)
+        else:  # varint kinds (enums, integers); packed repeated integers come as bytes
+            v = value
+        if repeated:
+            msg.setdefault(name, []).append(v)
+        else:
+            msg[name] = v
+    return msg
+
+
+# ---- the file ----
+
+@pytest.fixture(scope="module")
+def exported(tmp_path_factory):
+    run = simulate("turn90")
+    path = tmp_path_factory.mktemp("mcap") / "turn90.mcap"
+    counts = write_mcap(run, path)
+    with open(path, "rb") as f:
+        reader = mcap_reader.make_reader(f)
+        summary = reader.get_summary()
+        messages: dict[str, list] = {}
+        for schema, channel, message in reader.iter_messages():
+            messages.setdefault(channel.topic, []).append((schema, message))
+    return run, path, counts, summary, messages
+
+
+def test_topics_and_schemas_are_foxglove_s_and_named(exported):
+    _, _, _, summary, _ = exported
+    got = {}
+    for channel in summary.channels.values():
+        schema = summary.schemas[channel.schema_id]
+        got[channel.topic] = (schema.name, schema.encoding, channel.message_encoding)
+    assert got == EXPECTED_TOPICS
+
+
+def test_one_message_per_sample_and_per_control_step(exported):
+    run, _, counts, summary, messages = exported
+    K, M = len(run.t), len(run.control_t)
+    want = {"/mcbf/vehicle": K, "/mcbf/tf": K, "/mcbf/state": K, "/mcbf/barriers": K, "/mcbf/inputs": K,
+            "/mcbf/status": M, "/mcbf/reference": 1, "/mcbf/obstacles": 1}  # turn90's obstacles stand still
+    stats = {summary.channels[cid].topic: n for cid, n in summary.statistics.channel_message_counts.items()}
+    for topic, n in want.items():
+        assert stats[topic] == n, topic
+        assert len(messages[topic]) == n, topic
+        assert counts[topic] == n, topic
+    # the log times are the run's times
+    times = np.array([m.log_time for _, m in messages["/mcbf/state"]])
+    np.testing.assert_array_equal(times, np.round(run.t * 1e9).astype(np.int64))
+    status_times = np.array([m.log_time for _, m in messages["/mcbf/status"]])
+    np.testing.assert_array_equal(status_times, np.round(run.control_t * 1e9).astype(np.int64))
+
+
+def test_time_series_equal_the_run(exported):
+    run, _, _, _, messages = exported
+    states = [json.loads(m.data) for _, m in messages["/mcbf/state"]]
+    x = np.array([[s["x"][name] for name in run.state_names] for s in states])
+    np.testing.assert_array_equal(x, run.x)
+    clearance = np.array([[s["clearance_m"]["tractor"], s["clearance_m"]["trailer"]] for s in states])
+    np.testing.assert_array_equal(clearance, run.clearance)
+
+    inputs = [json.loads(m.data) for _, m in messages["/mcbf/inputs"]]
+    for key, want in (("nominal", run.u_nom), ("safe", run.u_safe)):
+        got = np.array([[i[key][name] for name in run.input_names] for i in inputs])
+        np.testing.assert_array_equal(got, want)
+    assert [inputs[0]["upper"][n] for n in run.input_names] == list(run.input_max)
+    assert [inputs[0]["lower"][n] for n in run.input_names] == list(-run.input_max)
+
+    # every barrier once per sample, in the group of its kind: obstacle barriers per body, limits per unit
+    barriers = [json.loads(m.data) for _, m in messages["/mcbf/barriers"]]
+    units = {"delta1": "rad", "delta2": "rad", "psi": "rad", "v": "m_per_s", "a": "m_per_s2"}
+    for k in (0, len(barriers) // 2, len(barriers) - 1):
+        b = barriers[k]
+        seen = {}
+        for body, entries in b["obstacle"].items():
+            for e in entries:
+                assert e["name"].startswith(f"{body}[") and ":obstacle[" in e["name"]
+                seen[e["name"]] = e["h"]
+        for unit, entries in b["limit"].items():
+            for e in entries:
+                assert units[e["name"].split("_max:")[0]] == unit, e["name"]
+                seen[e["name"]] = e["h"]
+        assert sorted(seen) == sorted(run.barrier_names)
+        for j, name in enumerate(run.barrier_names):
+            assert seen[name] == run.barrier[k, j], name
+        obstacle = [j for j, n in enumerate(run.barrier_names) if ":obstacle[" in n]
+        closest = min(obstacle, key=lambda j: run.barrier[k, j])
+        assert b["closest"] == run.barrier_names[closest]
+
+    status = [json.loads(m.data) for _, m in messages["/mcbf/status"]]
+    assert [s["code"] for s in status] == [int(c) for c in run.status]
+    assert [s["status"] for s in status] == [run.status_names[int(c)] for c in run.status]
+    assert [s["relaxed"] for s in status] == [bool(r) for r in run.relaxed]
+    np.testing.assert_array_equal([s["step_time_us"] for s in status], run.step_time_us)
+    np.testing.assert_array_equal([s["mpc_iterations"] for s in status], run.qp_iterations[:, 0])
+
+
+def test_scene_decoded_with_the_file_s_own_schema_is_the_run_s_geometry(exported):
+    run, _, _, summary, messages = exported
+    schema = next(s for s in summary.schemas.values() if s.name == "foxglove.SceneUpdate")
+    types = _descriptors(schema.data)
+    sc = scenario_module.load("turn90")
+
+    vehicle = messages["/mcbf/vehicle"]
+    for k in (0, 1234, len(vehicle) - 1):
+        update = decode(types, "foxglove.SceneUpdate", vehicle[k][1].data)
+        (entity,) = update["entities"]
+        assert entity["frame_id"] == "world" and entity["id"] == "vehicle"
+        cubes = entity["cubes"]
+        assert len(cubes) == 2
+        for cube, pose, body in zip(cubes, (run.tractor_pose[k], run.trailer_pose[k]), ("tractor", "trailer")):
+            ahead, behind, width = run.footprints[body]
+            centre = pose[:2] + (ahead - behind) / 2 * np.array([math.cos(pose[2]), math.sin(pose[2])])
+            assert xy(cube["pose"]["position"]) == pytest.approx(tuple(centre), abs=1e-12)
+            q = cube["pose"]["orientation"]
+            assert 2 * math.atan2(q.get("z", 0.0), q["w"]) == pytest.approx(pose[2], abs=1e-12)
+            assert (cube["size"]["x"], cube["size"]["y"]) == pytest.approx((ahead + behind, width))
+        # a sphere at every barrier point of the scenario
+        spheres = [xy(s["pose"]["position"]) for s in entity["spheres"]]
+        want = []
+        for point in sc.safety.points:
+            pose = run.tractor_pose[k] if int(point.body) == 0 else run.trailer_pose[k]
+            want.append((pose[0] + point.offset * math.cos(pose[2]), pose[1] + point.offset * math.sin(pose[2])))
+        np.testing.assert_allclose(spheres, want, rtol=0, atol=1e-12)
+
+    (obstacles,) = [decode(types, "foxglove.SceneUpdate", m.data) for _, m in messages["/mcbf/obstacles"]]
+    assert len(obstacles["entities"]) == run.obstacles.shape[1]
+    for j, entity in enumerate(obstacles["entities"]):
+        ox, oy, r = run.obstacles[0, j]
+        (cylinder,) = entity["cylinders"]
+        assert xy(cylinder["pose"]["position"]) == (ox, oy)
+        assert cylinder["size"]["x"] == pytest.approx(2 * r)
+        # the safety circles: radius r + rho for each barrier point's clearance rho
+        radii = sorted(round(float(np.median([math.dist(xy(pt), (ox, oy)) for pt in line["points"]])), 9)
+                       for line in entity["lines"])
+        assert radii == sorted({round(r + p.clearance, 9) for p in sc.safety.points})
+
+    (reference,) = [decode(types, "foxglove.SceneUpdate", m.data) for _, m in messages["/mcbf/reference"]]
+    path = reference["entities"][0]["lines"][0]["points"]
+    got = np.array([xy(p) for p in path])
+    np.testing.assert_array_equal(got, run.reference_path)
+
+
+def test_events_say_that_the_run_finished(exported):
+    run, _, _, summary, messages = exported
+    schema = next(s for s in summary.schemas.values() if s.name == "foxglove.Log")
+    types = _descriptors(schema.data)
+    texts = [decode(types, "foxglove.Log", m.data)["message"] for _, m in messages["/mcbf/events"]]
+    assert texts[0] == "status ok"
+    assert any(t.startswith("finished") for t in texts), texts
+    assert not any(t.startswith("collision") for t in texts), texts  # the MSTTR with multiple CBFs clears both
