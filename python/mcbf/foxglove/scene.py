@@ -61,7 +61,8 @@ def barrier_points(scenario, scheme: str) -> list[BarrierPoint]:
 
 
 def stamp(t: float) -> Timestamp:
-    ns = int(round(t * 1e9))
+    """A message timestamp from t [s]; Foxglove's are unsigned, so a t before 0 is 0."""
+    ns = max(0, int(round(t * 1e9)))
     return Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
 
 

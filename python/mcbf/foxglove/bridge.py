@@ -1,0 +1,215 @@
+"""The live bridge: mcbf's LCM channels to a Foxglove WebSocket server on this machine, on the topics of
+an MCAP export (mcbf.foxglove.topics), so the same layout shows a recording and a live vehicle.
+
+  MCBF_STATE        -> /mcbf/vehicle, /mcbf/tf, /mcbf/state (poses, clearances and the reference state
+                       judged as the simulator judges them: mcbf._core.judge_trajectory on that sample)
+  MCBF_OBSTACLES    -> /mcbf/obstacles (with the safety circles of the scenario's barrier points)
+  MCBF_COMMAND      -> /mcbf/inputs (nominal and safe input, the scenario's bounds)
+  MCBF_DIAGNOSTICS  -> /mcbf/barriers (h and the QP row's margin of every barrier the controller has),
+                       /mcbf/status, /mcbf/events (status changes)
+The reference path (/mcbf/reference) and the obstacles are sent again every REPEAT_S, so that a viewer
+connecting later sees them. Log times are the messages' utime (µs -> ns); the "t" fields count seconds
+from the first state seen.
+
+The server binds to a loopback address only: nothing here is reachable from another machine.
+"""
+
+from __future__ import annotations
+
+import ipaddress
+import math
+import select
+import time
+
+import foxglove
+import numpy as np
+from foxglove.messages import Log, LogLevel
+
+from mcbf import _core, names
+from mcbf.foxglove import scene, topics
+from mcbf.foxglove.channels import open_channels
+from mcbf.foxglove.mcap_export import FAIL_SAFE
+from mcbf.lcm.log import CHANNELS, decode_message, lcmtypes, message_problem
+
+#: The reference and the obstacles are sent again this often [s] (wall clock).
+REPEAT_S = 1.0
+_MODEL_CODES = {0: "msttr", 1: "ssttr"}
+
+
+def check_loopback(host: str) -> str:
+    """`host` if it is a loopback address ("localhost", 127.0.0.0/8, ::1); ValueError otherwise."""
+    if host == "localhost":
+        return "127.0.0.1"
+    try:
+        if ipaddress.ip_address(host).is_loopback:
+            return host
+    except ValueError:
+        pass
+    raise ValueError(f"--host {host}: the Foxglove bridge serves this machine only: give a loopback address "
+                     "(127.0.0.1, ::1 or localhost)")
+
+
+class Bridge:
+    """Subscribes to the mcbf channels on `lc` and logs their messages to `context`'s channels."""
+
+    def __init__(self, lc, scenario, context: foxglove.Context, scheme: str | None = None,
+                 channels: dict[str, str] | None = None):
+        from mcbf import scenario as scenario_module
+
+        self.sc = scenario
+        self.scheme = scheme or scenario_module.scheme_name(scenario)
+        self.points = scene.barrier_points(scenario, self.scheme)
+        self.channels = {**CHANNELS, **(channels or {})}
+        self.types = lcmtypes()
+        self.ch = open_channels(context)
+        self.status_names = list(_core.controller_status_names())
+        self.footprints = {"tractor": (scenario.vehicle.tractor.ahead, scenario.vehicle.tractor.behind,
+                                       scenario.vehicle.tractor.width),
+                           "trailer": (scenario.vehicle.trailer.ahead, scenario.vehicle.trailer.behind,
+                                       scenario.vehicle.trailer.width)}
+        self.obstacles = np.zeros((0, 5))  # x, y, radius, vx, vy
+        self.obstacles_utime = 0
+        self.t0_utime: int | None = None
+        self.judged: dict | None = None  # the last state's judgement (reference path, bounds, ...)
+        self.last_status: str | None = None
+        self.last_repeat = -math.inf
+        self.counts = {topic: 0 for topic in topics.SCHEMAS}
+        self.undecodable = 0
+        self.subscriptions = [lc.subscribe(self.channels[role], self._handler(role))
+                              for role in ("state", "obstacles", "command", "diagnostics")]
+
+    def _handler(self, role):
+        def on_message(channel: str, data: bytes) -> None:
+            try:
+                msg = decode_message(self.types[role], data)
+                if message_problem(role, msg) is not None:
+                    raise ValueError(message_problem(role, msg))
+            except ValueError:
+                self.undecodable += 1
+                return
+            getattr(self, f"_on_{role}")(msg)
+        return on_message
+
+    def _log(self, channel, topic: str, msg, utime: int) -> None:
+        channel.log(msg, log_time=int(utime) * 1000)
+        self.counts[topic] += 1
+
+    def _t(self, utime: int, state: bool = False) -> float:
+        """Seconds since the first state (0 before it: a watchdog's command comes on the wall clock)."""
+        if self.t0_utime is None:
+            if not state:
+                return 0.0
+            self.t0_utime = int(utime)
+        return (int(utime) - self.t0_utime) / 1e6
+
+    def _repeat(self, utime: int, force: bool = False) -> None:
+        now = time.monotonic()
+        if not force and now - self.last_repeat < REPEAT_S:
+            return
+        self.last_repeat = now
+        t = self._t(utime)
+        if self.judged is not None:
+            j = self.judged
+            self._log(self.ch.reference, topics.REFERENCE, scene.reference_update(
+                t, np.asarray(j["reference_path"]), tuple(j["path_end"]), float(j["finish_distance"])), utime)
+        if len(self.obstacles):
+            self._log(self.ch.obstacles, topics.OBSTACLES, scene.obstacles_update(t, self._obstacles_at(utime)[:, :3],
+                                                                                  self.points), utime)
+
+    def _obstacles_at(self, utime: int) -> np.ndarray:
+        """The obstacles moved at their constant velocity to `utime`, as the controller does."""
+        cur = self.obstacles.copy()
+        dt = (int(utime) - self.obstacles_utime) * 1e-6
+        cur[:, 0] += cur[:, 3] * dt
+        cur[:, 1] += cur[:, 4] * dt
+        return cur
+
+    def _on_obstacles(self, m) -> None:
+        fresh = np.array([m.x, m.y, m.radius, m.vx, m.vy], dtype=float).T.reshape(-1, 5)
+        changed = fresh.shape != self.obstacles.shape or not np.array_equal(fresh, self.obstacles)
+        self.obstacles, self.obstacles_utime = fresh, int(m.utime)
+        if changed and len(fresh):
+            self._log(self.ch.obstacles, topics.OBSTACLES, scene.obstacles_update(self._t(m.utime), fresh[:, :3],
+                                                                                  self.points), m.utime)
+
+    def _on_state(self, m) -> None:
+        model = _MODEL_CODES[int(m.model)]
+        t = self._t(m.utime, state=True)
+        obstacles = self._obstacles_at(m.utime)
+        j = _core.judge_trajectory(self.sc, names.model_kind(model), np.array([t]), np.array([list(m.x)]),
+                                   obstacles.reshape(1, -1, 5))
+        first = self.judged is None
+        self.judged = j
+        self._repeat(m.utime, force=first)
+        poses = {"tractor": np.asarray(j["tractor_pose"])[0], "trailer": np.asarray(j["trailer_pose"])[0]}
+        clearance = np.asarray(j["clearance"])[0]
+        colliding = {"tractor": bool(clearance[0] < 0), "trailer": bool(clearance[1] < 0)}
+        self._log(self.ch.vehicle, topics.VEHICLE, scene.vehicle_update(t, poses, self.footprints, obstacles[:, :3],
+                                                                        self.points, colliding), m.utime)
+        self._log(self.ch.transforms, topics.TRANSFORMS, scene.transforms(t, poses), m.utime)
+        self._log(self.ch.state, topics.STATE, topics.state_message(
+            t, list(j["state_names"]), list(m.x), np.asarray(j["x_ref"])[0], clearance,
+            float(np.asarray(j["path_distance"])[0]), float(np.asarray(j["path_progress"])[0])), m.utime)
+
+    def _on_command(self, m) -> None:
+        if self.judged is None:
+            return  # no state yet: the inputs' names and bounds are the model's, known from a state
+        bounds = np.asarray(self.judged["input_max"])
+        input_names = list(self.judged["input_names"])
+        if len(input_names) != m.nu:
+            return
+        self._log(self.ch.inputs, topics.INPUTS, topics.inputs_message(
+            self._t(m.utime), input_names, list(m.u_nom), list(m.u_safe), bounds), m.utime)
+
+    def _on_diagnostics(self, m) -> None:
+        utime = m.state_utime if m.state_utime >= 0 else m.utime
+        t = self._t(utime)
+        if m.state_seq >= 0:  # a watchdog's fail-safe command has no barriers
+            self._log(self.ch.barriers, topics.BARRIERS, topics.barriers_message(
+                t, list(m.barrier_names), list(m.barrier_values), list(m.barrier_margins)), utime)
+        code = int(m.controller_status)
+        status = self.status_names[code] if 0 <= code < len(self.status_names) else m.controller_status_text
+        blocking = ", ".join(m.barrier_names[i] for i in m.blocking if 0 <= i < m.num_barriers)
+        self._log(self.ch.status, topics.STATUS, topics.status_message(
+            t, status, code, status == "relaxed", bool(m.blocked), blocking, bool(m.on_detour), bool(m.no_detour),
+            m.progress_m, m.detour_offset_m, m.step_time_us, m.filter_time_us, m.mpc_time_us,
+            m.mpc_iterations, m.filter_iterations), utime)
+        if status != self.last_status:
+            level = LogLevel.Error if status in FAIL_SAFE else LogLevel.Info if status == "ok" else LogLevel.Warning
+            text = f"status {status}" + (f": held by {blocking}" if blocking else "") + \
+                (f" (was {self.last_status})" if self.last_status else "")
+            self._log(self.ch.events, topics.EVENTS, Log(timestamp=scene.stamp(t), level=level, message=text,
+                                                         name="mcbf"), utime)
+            self.last_status = status
+
+    def spin(self, lc, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        fd = lc.fileno()
+        while (left := end - time.monotonic()) > 0:
+            ready, _, _ = select.select([fd], [], [], min(left, 0.05))
+            if ready:
+                lc.handle()
+
+
+def serve(scenario, url: str | None = None, host: str = "127.0.0.1", port: int = 8765,
+          duration: float | None = None, scheme: str | None = None, announce=print) -> dict[str, int]:
+    """Runs the bridge until `duration` seconds passed (None: until Ctrl-C); returns the messages
+    logged per topic. `announce` gets the line with the server's address once it listens."""
+    import lcm
+
+    host = check_loopback(host)
+    lc = lcm.LCM(url) if url else lcm.LCM()
+    context = foxglove.Context()
+    bridge = Bridge(lc, scenario, context, scheme=scheme)
+    server = foxglove.start_server(name="mcbf", host=host, port=port, context=context)
+    try:
+        announce(f"mcbf foxglove: ws://{host}:{server.port} (open it in Foxglove: Open connection -> Foxglove "
+                 f"WebSocket), LCM {url or 'default URL'}")
+        end = None if duration is None else time.monotonic() + duration
+        while end is None or time.monotonic() < end:
+            bridge.spin(lc, 0.5 if end is None else max(0.0, min(0.5, end - time.monotonic())))
+    except KeyboardInterrupt:
+        pass
+    finally:
+        server.stop()
+    return bridge.counts
