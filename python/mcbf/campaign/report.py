@@ -87,7 +87,8 @@ def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
         "min_barrier": _quantiles(col["min_barrier"], ("p0", "p1", "p50")),
         "min_barrier_tractor": _quantiles(col["min_barrier_tractor"], ("p0", "p50")),
         "min_barrier_trailer": _quantiles(col["min_barrier_trailer"], ("p0", "p50")),
-        "min_state_limit_barrier_rad": _quantiles(col["min_state_limit_barrier"], ("p0", "p50")),
+        # the smallest h of any state limit, each in its state's unit (rad, m/s, m/s²): 0 = at a limit
+        "min_state_limit_barrier": _quantiles(col["min_state_limit_barrier"], ("p0", "p50")),
         "tracking_rmse_m": {
             "tractor": _quantiles(col["tracking_rmse_tractor_m"], ("p50", "p95", "max")),
             "trailer": _quantiles(col["tracking_rmse_trailer_m"], ("p50", "p95", "max")),
@@ -276,7 +277,7 @@ def _f(v: float | None, fmt: str = ".3f") -> str:
 def table(doc: dict) -> str:
     """A Markdown table of a campaign document."""
     head = ("| scheme | runs | collision rate | relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
-            "min barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | state-bound violation runs |")
+            "min obstacle barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | state-bound violation runs |")
     lines = [head, "|" + "---|" * 8]
     for label, s in doc["schemes"].items():
         mc, mb, tr = s["min_clearance_m"], s["min_barrier"], s["tracking_rmse_m"]

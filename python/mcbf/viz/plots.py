@@ -35,10 +35,16 @@ def _poses(run: Run, body: str) -> np.ndarray:
     return run.tractor_pose if body == "tractor" else run.trailer_pose
 
 
-def _draw_obstacles(ax, run: Run, k: int = 0, label: bool = True) -> None:
+def _draw_obstacles(ax, run: Run, k: int = 0, label: bool = True, fill: bool = True) -> None:
     for j, (ox, oy, r) in enumerate(run.obstacles[k]):
-        ax.add_patch(Circle((ox, oy), r, color=OBSTACLE_COLOR, alpha=0.6, lw=0,
-                            label="obstacle" if (label and j == 0) else None))
+        if fill:
+            ax.add_patch(Circle((ox, oy), r, color=OBSTACLE_COLOR, alpha=0.6, lw=0,
+                                label="obstacle" if (label and j == 0) else None))
+        else:  # outline only, above what it would hide
+            ax.add_patch(Circle((ox, oy), r, fill=False, ec=OBSTACLE_COLOR, lw=1.6, zorder=4,
+                                label="obstacle (outline)" if (label and j == 0) else None))
+        ax.annotate(f"obstacle[{j}]", (ox, oy + r), textcoords="offset points", xytext=(0, 3), ha="center",
+                    fontsize=6.5, color=OBSTACLE_COLOR, zorder=6)
         if run.obstacles.shape[0] > 1 and np.any(run.obstacles[-1, j, :2] != run.obstacles[0, j, :2]):
             ax.plot(run.obstacles[:, j, 0], run.obstacles[:, j, 1], ":", color=OBSTACLE_COLOR, lw=1)
 
@@ -47,7 +53,7 @@ def _draw_vehicle(ax, run: Run, k: int, alpha: float = 1.0, fill: bool = False, 
     for body in BODIES:
         corners = rectangle(_poses(run, body)[k], run.footprints[body])
         ax.add_patch(Polygon(corners, closed=True, fill=fill, alpha=alpha, lw=1.2, ec=BODY_COLORS[body],
-                             fc=BODY_COLORS[body], label=f"{body} at closest approach" if label else None))
+                             fc=BODY_COLORS[body], label=f"{body} where it came closest to an obstacle" if label else None))
     hitch = run.tractor_pose[k, :2]
     ax.plot([run.trailer_pose[k, 0], hitch[0]], [run.trailer_pose[k, 1], hitch[1]], "-", color="0.4", lw=1,
             alpha=alpha)
@@ -78,15 +84,30 @@ def draw_map(ax, run: Run, legend: bool = True) -> None:
     _draw_obstacles(ax, run)
     for n, k in enumerate(_pass_indices(run)):
         _draw_vehicle(ax, run, k, label=(n == 0))
-    collided = np.flatnonzero(np.any(run.clearance < 0, axis=1)) if run.clearance.size else []
-    if len(collided):
-        k = int(collided[0])
-        body = BODIES[int(np.argmin(run.clearance[k]))]
-        p = _poses(run, body)[k]
-        ax.plot(p[0], p[1], "kx", ms=10, mew=2, label=f"first collision ({body}, t = {run.t[k]:.1f} s)")
+    first = first_collision(run)
+    if first is not None:
+        k, body, j = first
+        corners = rectangle(_poses(run, body)[k], run.footprints[body])
+        ax.add_patch(Polygon(corners, closed=True, fill=False, lw=2.2, ec="red", zorder=5))
+        centre = corners.mean(axis=0)
+        ax.plot(centre[0], centre[1], "x", color="red", ms=11, mew=2.5, zorder=6,
+                label=f"first collision, t = {run.t[k]:.1f} s: the {body}'s box (red) overlaps obstacle[{j}]")
     _finish_map(ax, f"{run.label}: paths")
     if legend:
-        ax.legend(loc="best", fontsize=7)
+        ax.legend(loc="upper left", fontsize=6.5, framealpha=0.85)
+
+
+def first_collision(run: Run) -> tuple[int, str, int] | None:
+    """(sample, body, obstacle) of the first overlap of a body's box with an obstacle disc, or None."""
+    if not run.clearance.size:
+        return None
+    hit = np.flatnonzero(np.any(run.clearance < 0, axis=1))
+    if not hit.size:
+        return None
+    k = int(hit[0])
+    i = int(np.argmin(run.clearance[k]))
+    j = int(np.argmin(run.clearance_per_obstacle[k, i])) if run.clearance_per_obstacle.size else 0
+    return k, BODIES[i], j
 
 
 def figure_map(run: Run, path: Path) -> Path:
@@ -101,30 +122,99 @@ def figure_map(run: Run, path: Path) -> Path:
 def figure_compare_maps(runs: list[Run], path: Path) -> Path:
     fig, axes = plt.subplots(1, len(runs), figsize=(5.2 * len(runs), 5.4), squeeze=False)
     for ax, run in zip(axes[0], runs):
-        draw_map(ax, run, legend=(ax is axes[0][0]))
+        draw_map(ax, run)
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
     return path
 
 
-def figure_footprint(run: Run, path: Path, every_s: float = 0.1) -> Path:
-    """The area swept by both bodies: their rectangles drawn every `every_s` seconds."""
-    fig, ax = plt.subplots(figsize=(7, 6.5))
+def swept_mask(run: Run, body: str, xs: np.ndarray, ys: np.ndarray, stride: int = 1) -> np.ndarray:
+    """(len(ys), len(xs)) bool: the grid points covered by the body's box at any sample (every `stride`-th)."""
+    mask = np.zeros((len(ys), len(xs)), dtype=bool)
+    dx, dy = xs[1] - xs[0], ys[1] - ys[0]
+    for k in range(0, len(run.t), stride):
+        c = rectangle(_poses(run, body)[k], run.footprints[body])
+        i0, i1 = np.searchsorted(xs, [c[:, 0].min() - dx, c[:, 0].max() + dx])
+        j0, j1 = np.searchsorted(ys, [c[:, 1].min() - dy, c[:, 1].max() + dy])
+        gx, gy = np.meshgrid(xs[i0:i1], ys[j0:j1])
+        inside = np.ones(gx.shape, dtype=bool)
+        for a, b in zip(c, np.roll(c, -1, axis=0)):  # a convex quadrilateral, corners counter-clockwise
+            inside &= (b[0] - a[0]) * (gy - a[1]) - (b[1] - a[1]) * (gx - a[0]) >= 0
+        mask[j0:j1, i0:i1] |= inside
+    return mask
+
+
+def figure_footprint(run: Run, path: Path, every_s: float = 0.05, cell_m: float = 0.1) -> Path:
+    """The area swept by each body (the union of its boxes, drawn every `every_s` seconds), each body's
+    area translucent in its colour so that where they overlap shows; obstacles as outlines above them,
+    and in solid red wherever a swept area reaches into an obstacle."""
     dt = float(run.t[1] - run.t[0]) if len(run.t) > 1 else every_s
     stride = max(1, int(round(every_s / dt)))
-    for k in range(0, len(run.t), stride):
-        for body in BODIES:
-            corners = rectangle(_poses(run, body)[k], run.footprints[body])
-            ax.add_patch(Polygon(corners, closed=True, fc=BODY_COLORS[body], ec="none", alpha=0.08))
-    ax.plot(run.reference_path[:, 0], run.reference_path[:, 1], "--", color=REFERENCE_COLOR, lw=1.2,
-            label="reference")
-    _draw_obstacles(ax, run)
+    everything = [run.reference_path]
     for body in BODIES:
-        ax.plot([], [], "s", color=BODY_COLORS[body], alpha=0.4, label=f"{body} swept area")
-    _finish_map(ax, f"{run.label}: footprint (area swept by tractor and trailer)")
-    ax.autoscale_view()
-    ax.legend(loc="best", fontsize=7)
+        p = _poses(run, body)[:, :2]
+        reach = max(run.footprints[body][0], run.footprints[body][1]) + run.footprints[body][2]
+        everything += [p - reach, p + reach]
+    if run.obstacles.size:
+        o = run.obstacles[0]
+        everything += [o[:, :2] - o[:, 2:3], o[:, :2] + o[:, 2:3]]
+    lo, hi = np.vstack(everything).min(axis=0) - 1.0, np.vstack(everything).max(axis=0) + 1.0
+    xs, ys = np.arange(lo[0], hi[0], cell_m), np.arange(lo[1], hi[1], cell_m)
+    gx, gy = np.meshgrid(xs, ys)
+    inside_obstacle = np.zeros(gx.shape, dtype=bool)
+    for ox, oy, r in (run.obstacles[0] if run.obstacles.size else []):
+        inside_obstacle |= np.hypot(gx - ox, gy - oy) <= r
+    extent = (xs[0] - cell_m / 2, xs[-1] + cell_m / 2, ys[0] - cell_m / 2, ys[-1] + cell_m / 2)
+    from matplotlib.colors import ListedColormap, to_rgba
+    from matplotlib.patches import Patch
+
+    masks = {body: swept_mask(run, body, xs, ys, stride) for body in ("trailer", "tractor")}
+    overlaps = {body: masks[body] & inside_obstacle for body in masks}
+
+    def layers(a, labels: bool) -> list:
+        handles = []
+        for body, mask in masks.items():  # the narrower tractor above the wide trailer
+            a.imshow(np.where(mask, 1.0, np.nan), origin="lower", extent=extent, interpolation="nearest",
+                     cmap=ListedColormap([to_rgba(BODY_COLORS[body], 0.35)]), zorder=2)
+            a.contour(xs, ys, mask.astype(float), levels=[0.5], colors=[BODY_COLORS[body]], linewidths=1.0, zorder=3)
+            handles.append(Patch(fc=to_rgba(BODY_COLORS[body], 0.35), ec=BODY_COLORS[body], label=f"{body} swept area"))
+            if overlaps[body].any():
+                a.imshow(np.where(overlaps[body], 1.0, np.nan), origin="lower", extent=extent, interpolation="nearest",
+                         cmap=ListedColormap(["red"]), zorder=5)
+                handles.append(Patch(fc="red", label=f"{body} swept into an obstacle: "
+                                                     f"{overlaps[body].sum() * cell_m ** 2:.2f} m²"))
+        a.plot(run.reference_path[:, 0], run.reference_path[:, 1], "--", color=REFERENCE_COLOR, lw=1.2,
+               label="reference" if labels else None, zorder=4)
+        _draw_obstacles(a, run, fill=False, label=labels)
+        return handles
+
+    hit = np.zeros(gx.shape, dtype=bool)
+    for o in overlaps.values():
+        hit |= o
+    if hit.any():  # beside the map, a zoom on the overlap: a sliver at the map's scale
+        fig, (ax, axins) = plt.subplots(1, 2, figsize=(10.5, 6.5), gridspec_kw={"width_ratios": [2, 1]})
+    else:
+        fig, ax = plt.subplots(figsize=(7, 6.5))
+    handles = layers(ax, labels=True)
+    if hit.any():
+        layers(axins, labels=False)
+        hx, hy = gx[hit], gy[hit]
+        half = max(3.0, float(max(np.ptp(hx), np.ptp(hy))))
+        cx, cy = float(hx.mean()), float(hy.mean())
+        axins.set_xlim(cx - half, cx + half)
+        axins.set_ylim(cy - half, cy + half)
+        axins.set_aspect("equal", adjustable="box")
+        axins.tick_params(labelsize=7)
+        axins.grid(True, alpha=0.3)
+        axins.set_title("zoom on the overlap", fontsize=9)
+        ax.indicate_inset_zoom(axins, edgecolor="0.3")
+    line_handles, _ = ax.get_legend_handles_labels()
+    _finish_map(ax, f"{run.label}: area swept by tractor and trailer")
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlim(lo[0], hi[0])
+    ax.set_ylim(lo[1], hi[1])
+    ax.legend(handles=line_handles + handles, loc="upper left", fontsize=7, framealpha=0.85)
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
@@ -154,20 +244,55 @@ def figure_inputs(run: Run, path: Path) -> Path:
     return path
 
 
+#: A barrier panel with more barriers than this colours and labels only this many, the closest ones
+#: (smallest minimum h); the others are drawn thin and grey.
+LABELLED_BARRIERS = 6
+
+
 def figure_barriers(run: Run, path: Path) -> Path:
-    fig, ax = plt.subplots(figsize=(8, 4))
-    if run.barrier.size:
-        for j, name in enumerate(run.barrier_names):
-            if np.isfinite(run.barrier[:, j]).any():
-                ax.plot(run.t, run.barrier[:, j], lw=1, label=name)
-        ax.set_yscale("symlog", linthresh=1.0)
-    ax.axhline(0.0, color="k", lw=1)
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("barrier value h (symlog)")
-    ax.set_title(f"{run.label}: barrier values (obstacle barriers in m², state limits in rad)")
-    ax.grid(True, alpha=0.3)
-    if 0 < len(run.barrier_names) <= 24:
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6)
+    """Every barrier's value h over time, one panel per kind (mcbf.barriers): the obstacle barriers of
+    each body [m²] (symlog), then the state limits of each unit. In each panel the closest barriers
+    are coloured, labelled with their minimum, and marked where it occurs."""
+    from mcbf import barriers as barrier_kinds
+
+    finite = [j for j in range(len(run.barrier_names)) if np.isfinite(run.barrier[:, j]).any()]
+    groups = {g: [j for j in idx if j in finite]
+              for g, idx in barrier_kinds.groups(list(run.barrier_names)).items()}
+    groups = {g: idx for g, idx in groups.items() if idx}
+    n = max(1, len(groups))
+    fig, axes = plt.subplots(n, 1, figsize=(9, 2.6 * n + 0.6), sharex=True, squeeze=False)
+    unprotected = {"ecbf": {"trailer"}, "none": {"tractor", "trailer"}}.get(run.scheme, set())
+    for ax, (group, idx) in zip(axes[:, 0], groups.items()):
+        lows = {j: float(np.nanmin(run.barrier[:, j])) for j in idx}
+        order = sorted(idx, key=lambda j: lows[j])
+        labelled = order[:LABELLED_BARRIERS]
+        colours = plt.get_cmap("tab10")
+        for j in order[LABELLED_BARRIERS:]:
+            ax.plot(run.t, run.barrier[:, j], lw=0.7, color="0.7", zorder=1)
+        farther = len(order) - len(labelled)
+        if farther:
+            ax.plot([], [], lw=0.7, color="0.7", label=f"{farther} farther barrier{'s' if farther > 1 else ''} (grey)")
+        unit = barrier_kinds.parse(run.barrier_names[idx[0]]).unit
+        for n_colour, j in enumerate(labelled):
+            k = int(np.nanargmin(run.barrier[:, j]))
+            line, = ax.plot(run.t, run.barrier[:, j], lw=1.4, color=colours(n_colour), zorder=3,
+                            label=f"{run.barrier_names[j]}: min {lows[j]:.3g} {unit} at t = {run.t[k]:.1f} s")
+            ax.plot(run.t[k], run.barrier[k, j], "o", ms=4, color=line.get_color(), zorder=4)
+        ax.axhline(0.0, color="k", lw=1)
+        kind, _, rest = group.partition(":")
+        title = barrier_kinds.group_title(group)
+        if kind == "obstacle":
+            ax.set_yscale("symlog", linthresh=1.0)
+            lowest = min(lows.values())
+            ax.set_ylim(bottom=-1.0 if lowest >= 0 else 3 * lowest)  # no empty decades below 0
+            if rest in unprotected:
+                title += f" — judged only: the {run.scheme} scheme does not protect the {rest}"
+        ax.set_title(title, fontsize=9, loc="left")
+        ax.set_ylabel(f"h [{unit}]" + (" (symlog)" if kind == "obstacle" else ""), fontsize=8)
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=6.5, framealpha=0.85)
+    axes[-1, 0].set_xlabel("t [s]")
+    fig.suptitle(f"{run.label}: barrier values h (≥ 0: safe; black line: h = 0)", fontsize=11)
     fig.tight_layout()
     fig.savefig(path, dpi=DPI)
     plt.close(fig)
