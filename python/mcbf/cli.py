@@ -55,7 +55,7 @@ def _simulate_all(scenario_name: str, pairs, out: Path, animate: bool = True, qu
     if animate:
         for run in progress(runs, desc="animating", disable=quiet, label=lambda r: r.label):
             animations += animation.animate(run, out)
-    report.write_report(out, doc, figures, animations)
+    report.write_report(out, doc, figures, animations, runs=runs)
     return doc
 
 
@@ -109,7 +109,7 @@ def cmd_plot(args) -> int:
     doc = metrics.summary(runs[0].scenario, runs)
     figures = plots.all_figures(runs, directory)
     animations = sorted(directory.glob("anim_*.gif")) + sorted(directory.glob("anim_*.mp4"))
-    report.write_report(directory, doc, figures, animations)
+    report.write_report(directory, doc, figures, animations, runs=runs)
     print(f"redrew {len(figures)} figures in {directory}")
     return 0
 

@@ -1,19 +1,25 @@
-"""report.md: the summary table and every figure of a run directory."""
+"""report.md: what happened in each run (mcbf.narrative), the scenario's own account of why it is
+built as it is, the summary table and every figure of a run directory."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
-from mcbf import metrics
+from mcbf import metrics, narrative
 
 
 def write_report(directory: Path, summary_doc: dict, figures: list[Path], animations: list[Path],
-                 notes: list[str] | None = None) -> Path:
+                 notes: list[str] | None = None, runs: list | None = None) -> Path:
+    """`runs` (the Runs of summary_doc) give the narrative and the scenario's description."""
     directory = Path(directory)
     lines = [f"# mcbf report: {summary_doc['scenario']}", ""]
     if summary_doc.get("source"):
         lines += [f"Source: `{summary_doc['source']}`", ""]
+    if runs:
+        lines += ["## What happened", ""]
+        for run in runs:
+            lines += [f"**{run.label}.** " + " ".join(narrative.facts(run)), ""]
+        lines += _scenario_section(runs[0])
     lines += ["## Summary", "", metrics.table(summary_doc), ""]
     lines += ["Clearance: exact signed distance between each body's rectangle and each obstacle disc on the "
               "plant's sub-step grid (negative = overlap). Relaxed steps: the safety QP was infeasible with the "
@@ -35,7 +41,25 @@ def write_report(directory: Path, summary_doc: dict, figures: list[Path], animat
         for anim in animations:
             lines += [f"- [{anim.name}]({anim.name})" if anim.suffix != ".gif" else f"![{anim.stem}]({anim.name})"]
         lines.append("")
-    lines += ["## Raw summary", "", "```json", json.dumps(summary_doc, indent=1), "```", ""]
+    lines += ["Every number above and more: [summary.json](summary.json).", ""]
     path = directory / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def _scenario_section(run) -> list[str]:
+    """The scenario's description and the leading comment block of its file, when it can be read."""
+    from mcbf import scenario as scenario_module
+
+    source = run.meta.get("source") or run.scenario
+    try:
+        sc = scenario_module.load(source)
+        why = scenario_module.rationale(source)
+    except (OSError, ValueError):  # a run saved elsewhere whose scenario file is gone: say so
+        return ["## The scenario", "", f"`{source}` cannot be read here: its description is not available.", ""]
+    lines = ["## The scenario", ""]
+    if sc.description:
+        lines += [f"{sc.name}: {sc.description}.", ""]
+    if why:
+        lines += ["Why it is built as it is (the comments at the top of its file):", "", "```text", why, "```", ""]
+    return lines

@@ -59,6 +59,17 @@ def path_of(name_or_path: str | os.PathLike) -> Path:
     return Path(_core.find_scenario(os.fspath(name_or_path), [str(SCENARIO_DIR)]))
 
 
+def rationale(name_or_path: str | os.PathLike) -> str:
+    """The scenario file's own account of why it is built as it is: its leading block of comment
+    lines, without the "# " (the empty string when the file does not start with one)."""
+    lines = []
+    for line in _read_text(path_of(name_or_path)).splitlines():
+        if not line.startswith("#"):
+            break
+        lines.append(line[2:] if line.startswith("# ") else line[1:])
+    return "\n".join(lines).strip()
+
+
 def read_document(name_or_path: str | os.PathLike) -> dict:
     """The TOML document of a scenario as a dict (not validated: see load)."""
     path = path_of(name_or_path)

@@ -389,5 +389,5 @@ def write_log_report(run: Run, out: str | Path, animate: bool = False) -> dict:
     notes.append(f"Messages rejected by the controller: {run.meta['rejected_messages']}; watchdog fail-safe "
                  f"commands: {run.meta['watchdog_commands']}.")
     notes += run.meta["notes"]
-    report.write_report(out, doc, figures, animations, notes=notes)
+    report.write_report(out, doc, figures, animations, notes=notes, runs=[run])
     return doc

@@ -1,0 +1,146 @@
+"""What happened in a run, in a few sentences computed from its facts: whether and when it finished
+(or why not), which body came closest to which obstacle and when, which barriers went negative and
+whether the scheme enforced them, which state limits and input bounds were reached, which control steps
+were relaxed and what that means for the guarantee, and how much the filter changed the nominal input.
+report.md puts it above the tables; every number in it is one of the Run's own.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from mcbf import barriers as barrier_kinds
+from mcbf import metrics
+from mcbf.run import BODIES, Run
+
+#: A state limit barrier below this (in its unit) counts as the limit reached.
+LIMIT_REACHED = 1e-3
+#: An input within this of its bound counts as at the bound (the QP's tolerance is far tighter).
+AT_BOUND = 1e-6
+
+
+def _spans(t: np.ndarray, mask: np.ndarray) -> str:
+    """Where `mask` holds, as "a–b s" intervals of `t` (at most three, then how many more)."""
+    idx = np.flatnonzero(mask)
+    if not idx.size:
+        return ""
+    breaks = np.flatnonzero(np.diff(idx) > 1)
+    starts = np.r_[idx[0], idx[breaks + 1]]
+    ends = np.r_[idx[breaks], idx[-1]]
+    parts = [f"{t[a]:.1f} s" if a == b else f"{t[a]:.1f}–{t[b]:.1f} s" for a, b in zip(starts, ends)]
+    more = len(parts) - 3
+    return ", ".join(parts[:3]) + (f" and {more} more" if more > 0 else "")
+
+
+def _unprotected(run: Run) -> set[str]:
+    return {"ecbf": {"trailer"}, "none": {"tractor", "trailer"}}.get(run.scheme, set())
+
+
+def facts(run: Run) -> list[str]:
+    """The narrative of one run, one sentence (or two) per fact."""
+    out = []
+    p = metrics.progress(run)
+    duration = float(run.t[-1]) if len(run.t) else 0.0
+    if p["finished"]:
+        out.append(f"It finished: the tractor came within {run.finish_distance:g} m of the path's end at "
+                   f"t = {p['time_to_finish_s']:.1f} s of {duration:.1f} s.")
+    else:
+        why = f"its last status was {p['final_status']}"
+        if p["time_blocked_s"] > 0:
+            held = sorted({b for b, blocked in zip(run.blocking, run.blocked) if blocked and b})
+            why += (f"; the controller reported itself blocked for {p['time_blocked_s']:.1f} s "
+                    f"({_spans(run.control_t, run.blocked)})" + (f", held by {'; '.join(held[:3])}" if held else ""))
+        out.append(f"It did not finish within {duration:.1f} s: {why}.")
+    if run.path_distance.size:
+        k = int(np.argmax(run.path_distance))
+        out.append(f"Its tractor point was at most {run.path_distance[k]:.2f} m from the path (t = {run.t[k]:.1f} s), "
+                   f"and it drove {p['driven_over_path_length']:.2f} times the path's length.")
+    if p["time_on_detour_s"] > 0:
+        out.append(f"It drove a detour around an obstructed stretch for {p['time_on_detour_s']:.1f} s.")
+
+    # Closest approach, per body.
+    if run.clearance.size and np.isfinite(run.clearance).any():
+        for i, body in enumerate(BODIES):
+            col = run.clearance[:, i]
+            k = int(np.argmin(col))
+            j = int(np.argmin(run.clearance_per_obstacle[k, i]))
+            if col[k] < 0:
+                hit = col < 0
+                out.append(f"The {body} hit obstacle[{j}]: its box overlapped the disc by up to {-col[k]:.2f} m "
+                           f"(deepest at t = {run.t[k]:.1f} s), for {np.count_nonzero(hit) * _dt(run):.2f} s in all "
+                           f"({_spans(run.t, hit)}).")
+            else:
+                out.append(f"The {body} came closest to obstacle[{j}]: {col[k]:.2f} m at t = {run.t[k]:.1f} s.")
+    else:
+        out.append("There were no obstacles: nothing to clear.")
+
+    # Barriers: obstacle barriers that went negative, the scheme's and the judged ones.
+    kinds = {name: barrier_kinds.parse(name) for name in run.barrier_names}
+    lows = {name: float(np.nanmin(run.barrier[:, j])) for j, name in enumerate(run.barrier_names)
+            if np.isfinite(run.barrier[:, j]).any()}
+    obstacle = {n: v for n, v in lows.items() if kinds[n].kind == "obstacle"}
+    negative = sorted((v, n) for n, v in obstacle.items() if v < 0)
+    if negative:
+        parts = []
+        for v, n in negative[:4]:
+            j = run.barrier_names.index(n)
+            k = int(np.nanargmin(run.barrier[:, j]))
+            enforced = kinds[n].body not in _unprotected(run)
+            parts.append(f"{n} (min {v:.3g} m² at t = {run.t[k]:.1f} s; "
+                         f"{'enforced by the filter' if enforced else f'not enforced: the {run.scheme} scheme does not protect the {kinds[n].body}'})")
+        out.append("Obstacle barriers that went negative, i.e. a barrier point inside its safety circle: "
+                   + "; ".join(parts) + (f"; and {len(negative) - 4} more" if len(negative) > 4 else "") + ".")
+    elif obstacle:
+        v, n = min((v, n) for n, v in obstacle.items())
+        out.append(f"Every obstacle barrier stayed non-negative; the smallest was {n} = {v:.3g} m².")
+
+    # State limits and input bounds reached.
+    touched = []
+    for n, v in sorted(lows.items(), key=lambda kv: kv[1]):
+        k = kinds[n]
+        if k.kind == "limit" and v < LIMIT_REACHED:
+            j = run.barrier_names.index(n)
+            at = int(np.nanargmin(run.barrier[:, j]))
+            touched.append(f"{k.state} {'above' if k.side == 'upper' else 'below'} its {k.side} limit"
+                           if v < 0 else f"{k.state} at its {k.side} limit")
+            touched[-1] += f" (h = {v:.3g} {k.unit} at t = {run.t[at]:.1f} s)"
+    if touched:
+        out.append("State limits reached: " + "; ".join(touched) + ".")
+    else:
+        out.append("No state limit was reached.")
+    beyond = metrics.bound_violations(run.x, run.state_max)
+    if beyond:
+        out.append(f"{beyond} samples ({beyond * _dt(run):.2f} s) have a state beyond its bound.")
+    at_bound = []
+    for i, name in enumerate(run.input_names):
+        b = run.input_max[i]
+        if np.isfinite(b):
+            share = float(np.mean(np.abs(run.u_safe[:, i]) >= b - AT_BOUND))
+            if share > 0:
+                at_bound.append(f"{name} {100 * share:.0f} % of the time")
+    out.append("Inputs at their bounds: " + ", ".join(at_bound) + "." if at_bound else "No input reached its bound.")
+
+    # Relaxed steps: where the guarantee did not hold.
+    relaxed = np.asarray(run.relaxed, dtype=bool)
+    if relaxed.any():
+        out.append(f"{int(relaxed.sum())} of {len(relaxed)} control steps were relaxed ({_spans(run.control_t, relaxed)}): "
+                   "the safety QP had no solution within the input bounds and used its slack, so at those steps "
+                   "the barrier conditions were softened and the guarantee (Theorem 2) did not hold.")
+    elif run.scheme != "none":
+        enforced = ("every barrier" if not _unprotected(run) else
+                    f"the barriers it enforces (the {run.scheme} scheme protects the "
+                    f"{' and '.join(b for b in BODIES if b not in _unprotected(run))} only)")
+        start = ("the run started inside the safety distance, so the guarantee did not cover it from the start"
+                 if run.meta.get("initial_violations") else f"with a safe start, the guarantee held throughout for {enforced}")
+        out.append(f"No control step was relaxed: {start}.")
+    changed = np.any(np.abs(run.u_safe - run.u_nom) > 1e-9, axis=1)
+    if changed.any():
+        out.append(f"The filter changed the nominal input {100 * changed.mean():.0f} % of the time "
+                   f"({_spans(run.t, changed)}).")
+    elif run.scheme != "none":
+        out.append("The filter never changed the nominal input.")
+    return out
+
+
+def _dt(run: Run) -> float:
+    return float(run.t[1] - run.t[0]) if len(run.t) > 1 else 0.0
