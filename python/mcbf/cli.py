@@ -36,11 +36,16 @@ def _simulate_all(scenario_name: str, pairs, out: Path, animate: bool = True, qu
     out.mkdir(parents=True, exist_ok=True)
     runs = []
     started = time.perf_counter()
+    # The animations take longest: each renders in a worker process from the moment its run exists,
+    # while the next runs are simulated and the figures drawn here.
+    animator = animation.Animator(out) if animate else None
     for model, scheme in progress(list(pairs), desc=f"simulating {scenario_name}", disable=quiet,
                                   label=lambda p: f"{p[0]} {p[1]}"):
         run = simulate(scenario_name, scheme=scheme, model=model)
         run.save(out)
         runs.append(run)
+        if animator:
+            animator.submit(run)
     sim_seconds = time.perf_counter() - started
     doc = metrics.summary(runs[0].scenario, runs)
     doc["simulation_wall_s"] = sim_seconds
@@ -51,10 +56,7 @@ def _simulate_all(scenario_name: str, pairs, out: Path, animate: bool = True, qu
 
         for run in runs:
             write_mcap(run, out / f"run_{run.slug}.mcap")
-    animations = []
-    if animate:
-        for run in progress(runs, desc="animating", disable=quiet, label=lambda r: r.label):
-            animations += animation.animate(run, out)
+    animations = animator.wait() if animator else []
     report.write_report(out, doc, figures, animations, runs=runs)
     return doc
 

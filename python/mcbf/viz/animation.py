@@ -1,8 +1,18 @@
-"""An animation of a run: GIF always (Pillow), MP4 as well when ffmpeg is on the PATH."""
+"""An animation of a run: GIF always (Pillow), MP4 as well when ffmpeg is on the PATH.
+
+Every frame is rendered once, at WIDTH_PX wide, and both files are written from the same pixels. The
+parts that do not move (axes, grid, reference, static obstacles, legend) are drawn once; each frame
+restores that background and draws only the moving artists on it (matplotlib's blitting), so a frame
+costs the vehicle, its trails and the title. Animator renders runs in worker processes while the
+caller goes on.
+"""
 
 from __future__ import annotations
 
+import os
 import shutil
+import subprocess
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import matplotlib
@@ -10,11 +20,25 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-from matplotlib import animation as mpl_animation  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
+from PIL import Image  # noqa: E402
 
 from mcbf.viz.plots import BODY_COLORS, OBSTACLE_COLOR, REFERENCE_COLOR, rectangle  # noqa: E402
 from mcbf.run import BODIES, Run  # noqa: E402
+
+#: Width of the frames [px]; the height follows the figure's aspect (both even, as H.264 wants).
+WIDTH_PX = 960
+_DPI = 100
+
+
+def _frames(run: Run, fps: int, speedup: float) -> list[int]:
+    dt = float(run.t[1] - run.t[0]) if len(run.t) > 1 else 0.1
+    stride = max(1, int(round(speedup / fps / dt)))
+    frames = list(range(0, len(run.t), stride))
+    if frames[-1] != len(run.t) - 1:
+        frames.append(len(run.t) - 1)
+    return frames
 
 
 def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4: bool | None = None) -> list[Path]:
@@ -23,13 +47,9 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     One frame every speedup/fps seconds of simulated time: real time × speedup."""
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    dt = float(run.t[1] - run.t[0]) if len(run.t) > 1 else 0.1
-    stride = max(1, int(round(speedup / fps / dt)))
-    frames = list(range(0, len(run.t), stride))
-    if frames[-1] != len(run.t) - 1:
-        frames.append(len(run.t) - 1)
-
-    fig, ax = plt.subplots(figsize=(6, 5.5))
+    frames = _frames(run, fps, speedup)
+    width_in = WIDTH_PX / _DPI
+    fig, ax = plt.subplots(figsize=(width_in, width_in * 0.92), dpi=_DPI)
     ax.plot(run.reference_path[:, 0], run.reference_path[:, 1], "-", color=REFERENCE_COLOR, lw=2, alpha=0.6,
             label="reference")
     everything = np.vstack([run.reference_path, run.tractor_pose[:, :2], run.trailer_pose[:, :2],
@@ -42,20 +62,33 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
-    trails = {b: ax.plot([], [], "-", color=BODY_COLORS[b], lw=1.2, label=f"{b} path")[0] for b in BODIES}
-    bodies = {b: ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, fc=BODY_COLORS[b], ec="k", alpha=0.8))
+    moving_obstacles = run.obstacles.shape[0] > 1 and bool(np.any(run.obstacles[-1, :, :2] != run.obstacles[0, :, :2]))
+    discs = [ax.add_patch(Circle(tuple(run.obstacles[0, j, :2]), r, color=OBSTACLE_COLOR, alpha=0.6,
+                                 label="obstacle" if j == 0 else None, animated=moving_obstacles))
+             for j, r in enumerate(run.obstacles[0, :, 2])] if run.obstacles.size else []
+    for j, (ox, oy, r) in enumerate(run.obstacles[0] if run.obstacles.size and not moving_obstacles else []):
+        ax.annotate(f"obstacle[{j}]", (ox, oy + r), textcoords="offset points", xytext=(0, 3), ha="center",
+                    fontsize=8, color=OBSTACLE_COLOR)
+    trails = {b: ax.plot([], [], "-", color=BODY_COLORS[b], lw=1.2, label=f"{b} path", animated=True)[0] for b in BODIES}
+    bodies = {b: ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, fc=BODY_COLORS[b], ec="k", alpha=0.6, animated=True))
               for b in BODIES}
-    hitch, = ax.plot([], [], "-", color="0.3", lw=1.5)
-    discs = [ax.add_patch(Circle((0, 0), r, color=OBSTACLE_COLOR, alpha=0.6)) for r in run.obstacles[0, :, 2]]
-    title = ax.set_title("")
-    ax.legend(loc="upper left", fontsize=7)
+    hitch, = ax.plot([], [], "-", color="0.3", lw=1.5, animated=True)
+    title = ax.text(0.5, 1.01, "", transform=ax.transAxes, ha="center", va="bottom", fontsize=11, animated=True)
+    handles, _ = ax.get_legend_handles_labels()
+    handles.append(Polygon(np.zeros((4, 2)), fc="none", ec="red", lw=2.5, label="red edge: the body overlaps an obstacle"))
+    ax.legend(handles=handles + [Line2D([], [], color="0.3", lw=1.5, label="hitch")], loc="upper left", fontsize=8)
+    fig.tight_layout()
+    fig.subplots_adjust(top=0.95)  # room for the title, an animated artist that tight_layout leaves out
+    fig.canvas.draw()
+    background = fig.canvas.copy_from_bbox(fig.bbox)
+    animated = [*trails.values(), *bodies.values(), hitch, title] + (discs if moving_obstacles else [])
+    poses = {"tractor": run.tractor_pose, "trailer": run.trailer_pose}
 
-    def draw(k: int):
-        poses = {"tractor": run.tractor_pose, "trailer": run.trailer_pose}
+    def render(k: int) -> np.ndarray:
         for b in BODIES:
             trails[b].set_data(poses[b][: k + 1, 0], poses[b][: k + 1, 1])
             bodies[b].set_xy(rectangle(poses[b][k], run.footprints[b]))
-            colliding = run.clearance.size and run.clearance[k, BODIES.index(b)] < 0
+            colliding = bool(run.clearance.size and run.clearance[k, BODIES.index(b)] < 0)
             bodies[b].set_edgecolor("red" if colliding else "k")
             bodies[b].set_linewidth(2.5 if colliding else 1.0)
         hitch.set_data([run.trailer_pose[k, 0], run.tractor_pose[k, 0]], [run.trailer_pose[k, 1], run.tractor_pose[k, 1]])
@@ -64,16 +97,58 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
         clear = run.clearance[k].min() if run.clearance.size else float("inf")
         title.set_text(f"{run.label}   t = {run.t[k]:5.1f} s   v = {run.x[k, 2]:4.1f} m/s   "
                        f"clearance = {clear:5.2f} m")
-        return [*trails.values(), *bodies.values(), hitch, *discs, title]
+        fig.canvas.restore_region(background)
+        for artist in animated:
+            ax.draw_artist(artist)
+        return np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
 
-    anim = mpl_animation.FuncAnimation(fig, draw, frames=frames, blit=False)
+    width, height = fig.canvas.get_width_height()
+    width, height = width - width % 2, height - height % 2
     paths = []
-    gif = directory / f"anim_{run.slug}.gif"
-    anim.save(gif, writer=mpl_animation.PillowWriter(fps=fps), dpi=80)
-    paths.append(gif)
+    gif_frames = []
+    mp4_path = directory / f"anim_{run.slug}.mp4"
+    encoder = None
     if (mp4 is None or mp4) and shutil.which("ffmpeg"):
-        path = directory / f"anim_{run.slug}.mp4"
-        anim.save(path, writer=mpl_animation.FFMpegWriter(fps=fps, bitrate=1800), dpi=110)
-        paths.append(path)
-    plt.close(fig)
+        encoder = subprocess.Popen(
+            ["ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}",
+             "-r", str(fps), "-i", "-", "-c:v", "libx264", "-preset", "veryfast", "-pix_fmt", "yuv420p", str(mp4_path)],
+            stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        for k in frames:
+            pixels = render(k)[:height, :width]
+            if encoder is not None:
+                encoder.stdin.write(pixels.tobytes())
+            gif_frames.append(Image.fromarray(pixels).quantize(colors=64, method=Image.Quantize.FASTOCTREE))
+    finally:
+        plt.close(fig)
+        if encoder is not None:
+            encoder.stdin.close()
+            if encoder.wait() != 0:
+                raise RuntimeError(f"ffmpeg could not write {mp4_path}: {encoder.stderr.read().decode(errors='replace')}")
+    gif = directory / f"anim_{run.slug}.gif"
+    gif_frames[0].save(gif, save_all=True, append_images=gif_frames[1:], duration=round(1000 / fps), loop=0,
+                       optimize=False)
+    paths.append(gif)
+    if encoder is not None:
+        paths.append(mp4_path)
     return paths
+
+
+class Animator:
+    """Animations rendered in up to `jobs` worker processes (default: one per core): submit() a run as
+    soon as it exists and return at once, so that the caller can simulate the next run or draw the
+    figures meanwhile; wait() returns every path, in the order the runs were submitted."""
+
+    def __init__(self, directory: Path, jobs: int | None = None, **kwargs):
+        self.directory, self.kwargs = Path(directory), kwargs
+        self.pool = ProcessPoolExecutor(max_workers=max(1, jobs or os.cpu_count() or 1))
+        self.futures = []
+
+    def submit(self, run: Run) -> None:
+        self.futures.append(self.pool.submit(animate, run, self.directory, **self.kwargs))
+
+    def wait(self) -> list[Path]:
+        try:
+            return [p for f in self.futures for p in f.result()]
+        finally:
+            self.pool.shutdown()
