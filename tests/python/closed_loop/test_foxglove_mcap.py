@@ -261,3 +261,48 @@ def test_events_say_that_the_run_finished(exported):
     assert texts[0] == "status ok"
     assert any(t.startswith("finished") for t in texts), texts
     assert not any(t.startswith("collision") for t in texts), texts  # the MSTTR with multiple CBFs clears both
+
+
+def _layout_series(node):
+    """Every (value, dynamic label field, dynamic value field) of the panels of a layout."""
+    if isinstance(node, dict):
+        if isinstance(node.get("value"), str) and node["value"].startswith("/"):
+            yield node["value"], node.get("dynamicLabelField"), node.get("dynamicValueField")
+        for v in node.values():
+            yield from _layout_series(v)
+    elif isinstance(node, list):
+        for v in node:
+            yield from _layout_series(v)
+
+
+def test_every_path_of_the_shipped_layout_resolves_in_the_file(exported):
+    from importlib import resources
+
+    _, _, _, _, messages = exported
+    layout = json.loads(resources.files("mcbf.foxglove").joinpath("layout.json").read_text())
+    series = list(_layout_series(layout))
+    assert len(series) >= 15
+    for value, label_field, value_field in series:
+        topic, _, path = value.partition(".")
+        assert topic in messages, value
+        schema, message = messages[topic][len(messages[topic]) // 2]
+        assert schema.encoding == "jsonschema", value  # plots and state transitions read the JSON topics
+        node = json.loads(message.data)
+        for part in path.split("."):
+            assert part in node, (value, part, sorted(node))
+            node = node[part]
+        if label_field:  # one line per element of an array of objects
+            assert isinstance(node, list) and node, value
+            assert all(label_field in e and value_field in e for e in node), value
+        else:
+            assert node is None or isinstance(node, (int, float, str, bool)), value
+
+
+def test_the_shipped_layout_is_the_one_the_builder_writes():
+    from importlib import resources
+
+    from mcbf.foxglove import layout
+
+    shipped = json.loads(resources.files("mcbf.foxglove").joinpath("layout.json").read_text())
+    assert shipped == json.loads(layout.build("msttr").to_json()), \
+        "python/mcbf/foxglove/layout.json is out of date: python -m mcbf.foxglove.layout python/mcbf/foxglove/layout.json"
