@@ -5,7 +5,11 @@
 // - a detour found around a disc keeps every barrier point outside its safety distance plus the
 //   margin (distances recomputed here from the body points), ends back on the path, and goes round;
 // - a wall wider than every offset gives kNoDetour after at most 2·|offsets| candidates, each step
-//   within its budget; nothing allocates after construction.
+//   within its budget; nothing allocates after construction;
+// - a shallow gate before an obstruction does not rule out the detour around it (the detour keeps
+//   to the path through the gate), a gate whose safety distances overlap is an obstruction itself,
+//   and a detour around one obstruction is back on the path before the next, or goes round both
+//   where there is no room in between.
 
 #include <gtest/gtest.h>
 
@@ -55,6 +59,8 @@ TEST(Rollout, OnThePathFollowsItAsATrajectoryOfTheModel) {
 }
 
 struct Planner {
+  Planner() = default;
+  explicit Planner(const ReferenceConfig& path) : ref(model, path) {}
   Msttr model;
   Reference<Msttr> ref{model, turn90()};
   std::vector<ClearancePoint> points = clearance_points(default_config(model));
@@ -119,6 +125,92 @@ TEST(DetourPlanner, AWallWiderThanEveryOffsetHasNoDetourAndTheSearchIsBounded) {
   const int total = 2 * static_cast<int>(p.settings.offsets.size());
   EXPECT_LE(p.planner.candidates_tried(), total);
   EXPECT_LE(steps, (total + p.settings.candidates_per_step - 1) / p.settings.candidates_per_step + 1);
+}
+
+/// A 100 m straight east from the origin (turn90's speed and vehicle), for obstacles placed by x.
+struct StraightPlanner : Planner {
+  StraightPlanner() : Planner(straight()) {}
+  static ReferenceConfig straight() {
+    ReferenceConfig c = turn90();
+    c.segments = {PathSegment::make_line(100.0)};
+    return c;
+  }
+};
+
+TEST(DetourPlanner, AShallowGateBeforeAnObstructionDoesNotRuleOutTheDetourAroundIt) {
+  // A gate at x = 15 whose safety distances (plus the margin) reach 0.15 m past the path on each
+  // side: the filter squeezes the vehicle through it (the gap between the safety distances
+  // themselves is 0.3 m wide), a detour could not; then a disc on the path at x = 45.
+  StraightPlanner p;
+  const double tractor = p.points.front().clearance, reach = tractor + 1.0 + p.settings.margin - 0.15;
+  const std::vector<Obstacle> course{Obstacle{15.0, reach, 1.0}, Obstacle{15.0, -reach, 1.0}, Obstacle{45.0, 0.0, 1.0}};
+  const ObstacleView view{course.data(), 3};
+  ASSERT_EQ(p.planner.check(p.x, Msttr::Input::Zero(), p.here, view), DetourOutcome::kSearching);
+  // The obstruction is the disc on the path (its stretch begins within its safety distance plus
+  // margin of x = 45), not the gate.
+  EXPECT_GT(p.planner.conflict_arc_length(), 45.0 - (tractor + 1.0 + p.settings.margin) - 1e-6);
+  EXPECT_EQ(p.planner.conflict_obstacle(), 2);
+  ASSERT_EQ(p.decide(course), DetourOutcome::kDetour);
+  const RolloutSamples<Msttr>& d = p.planner.detour();
+  expect_a_trajectory_of_the_model(p.model, d);
+  double through_gate = 0.0, widest = 0.0, disc_margin = 1e9;
+  for (int k = 0; k < d.count; ++k) {
+    const double x = d.states[k][Msttr::kX1], y = d.states[k][Msttr::kY1];
+    if (x > 10.0 && x < 20.0) through_gate = std::max(through_gate, std::abs(y));
+    widest = std::max(widest, std::abs(y));
+    for (const ClearancePoint& c : p.points) {
+      const Point2<double> q = p.model.body_point<double>(d.states[k], c.body, c.offset);
+      disc_margin = std::min(disc_margin, std::hypot(q.x - 45.0, q.y) - (c.clearance + 1.0));
+    }
+  }
+  EXPECT_LT(through_gate, 0.15);                   // on the path through the gate: the offset begins after it
+  EXPECT_GE(widest, 1.0 + tractor);                // round the disc, not through it
+  EXPECT_GE(disc_margin, p.settings.margin - 1e-9);  // clear of it by the margin
+}
+
+TEST(DetourPlanner, AGateWhoseSafetyDistancesOverlapObstructsThePath) {
+  // The same gate 0.2 m narrower on each side: its safety distances overlap by 0.1 m, so the filter
+  // cannot pass it either; the obstruction is the gate itself.
+  StraightPlanner p;
+  const double reach = p.points.front().clearance + 1.0 + p.settings.margin - 0.35;
+  const std::vector<Obstacle> gate{Obstacle{15.0, reach, 1.0}, Obstacle{15.0, -reach, 1.0}};
+  const ObstacleView view{gate.data(), 2};
+  ASSERT_EQ(p.planner.check(p.x, Msttr::Input::Zero(), p.here, view), DetourOutcome::kSearching);
+  EXPECT_LT(p.planner.conflict_arc_length(), 15.0);
+  EXPECT_LT(p.planner.conflict_depth(), p.settings.trigger_depth);  // obstructed by the overlap, not the depth
+}
+
+TEST(DetourPlanner, AnObstructionFollowedByAnotherEndsItsDetourBeforeTheNext) {
+  // Two discs on the path 70 m apart: the detour goes round the first and is back on the path
+  // before the second's stretch begins (the second is planned for by a later check).
+  StraightPlanner p;
+  const double reach = p.points.front().clearance + 1.0 + p.settings.margin;
+  const std::vector<Obstacle> two{Obstacle{20.0, 0.0, 1.0}, Obstacle{90.0, 0.0, 1.0}};
+  ASSERT_EQ(p.decide(two), DetourOutcome::kDetour);
+  const RolloutSamples<Msttr>& d = p.planner.detour();
+  const double end_x = d.states[d.count - 1][Msttr::kX1];
+  EXPECT_LE(end_x, 90.0 - reach);
+  EXPECT_GT(end_x, 20.0 + reach);
+  PathProgress<Msttr> progress(p.ref);
+  EXPECT_LT(progress.locate(d.states[d.count - 1]).distance, 0.3);
+}
+
+TEST(DetourPlanner, AnObstructionTooCloseToTheNextForTheWayBackGoesRoundBoth) {
+  // Two discs on the path 33 m apart: no room to get back onto the path in between, so one detour
+  // goes round both, clear of each by its safety distance, and rejoins after the second.
+  StraightPlanner p;
+  const std::vector<Obstacle> two{Obstacle{25.0, 0.0, 1.0}, Obstacle{58.0, 0.0, 1.0}};
+  ASSERT_EQ(p.decide(two), DetourOutcome::kDetour);
+  const RolloutSamples<Msttr>& d = p.planner.detour();
+  double closest = 1e9;
+  for (int k = 0; k < d.count; ++k)
+    for (const ClearancePoint& c : p.points)
+      for (const Obstacle& o : two) {
+        const Point2<double> q = p.model.body_point<double>(d.states[k], c.body, c.offset);
+        closest = std::min(closest, std::hypot(q.x - o.x, q.y - o.y) - (c.clearance + o.radius));
+      }
+  EXPECT_GE(closest, 0.0);
+  EXPECT_GT(d.states[d.count - 1][Msttr::kX1], 58.0);
 }
 
 }  // namespace

@@ -7,19 +7,27 @@
 // pulling the vehicle back into it and the two fight until the vehicle stops. The detour planner
 // looks ahead: it drives the model along the path (rollout.hpp) among the obstacles and measures how
 // deep a barrier point would get into its safety distance (clearance ρ + obstacle radius + a margin).
-// The path is obstructed when that depth reaches `trigger_depth` (more than the filter should fix by
-// deflection), or when obstacles on both sides of the path conflict at once (a gap too narrow to be
-// deflected through). Then it tries the path shifted sideways around the conflict and back, by
-// increasing offsets on both sides (the side away from the first obstacle first; never so far to the
-// inside of a curve that it cuts the curve), each checked by the same forward simulation: every
-// barrier point clear of every obstacle (moving ones moved at their velocity), the articulation
-// within its limit, every state accepted by the caller's check (the controller's: inside every level
-// set of the safety filter's barriers, so that the filter has nothing to correct and does not push
-// the vehicle to the other side), the vehicle back on the path at the end. The first candidate that passes is the
-// detour; the MPC then tracks its samples (a trajectory of the model) until it has rejoined the
-// path. Where no candidate passes, the planner says so and the vehicle stays on its path: the filter
-// stops it and the controller reports `blocked`. A detour only moves forward along the path, so
-// nothing loops.
+// Conflicts closer than kClusterGap along the path form one stretch; a stretch is an obstruction
+// when its depth reaches `trigger_depth` (more than the filter should fix by deflection), or when
+// obstacles on both sides of the path conflict at once (a gap too narrow to be deflected through).
+// The planner goes around the first obstruction only: a shallow conflict before it (a gate the
+// filter squeezes the vehicle through) or another obstruction after it (planned for once the vehicle
+// is back on its path) must not rule out every detour around this one. It tries the path shifted
+// sideways around the obstruction and back, by increasing offsets on both sides (the side away from
+// the first obstacle first; never so far to the inside of a curve that it cuts the curve), leaving
+// the path only after the shallow conflicts before the obstruction and back on it before the next
+// stretch of conflict (or, where there is no room for that, round the next stretch too if it
+// obstructs as well). Each candidate is checked by the same forward simulation: every barrier point
+// clear of the obstruction's obstacles by its safety distance plus the margin (moving ones moved at
+// their velocity), of any other by the safety distance itself (those of the shallow conflicts before
+// it may be approached as closely as on the path, up to `trigger_depth` into the margin), the articulation
+// within its limit, every state accepted by the caller's check (the controller's:
+// inside every level set of the safety filter's barriers, so that the filter has nothing to correct
+// and does not push the vehicle to the other side), the vehicle back on the path at the end. The
+// first candidate that passes is the detour; the MPC then tracks its samples (a trajectory of the
+// model) until it has rejoined the path. Where no candidate passes, the planner says so and the
+// vehicle stays on its path: the filter stops it and the controller reports `blocked`. A detour only
+// moves forward along the path, so nothing loops.
 //
 // Work: a check is one rollout over `lookahead` metres, once per `check_period`; once the path is
 // found obstructed, the candidates (at most 2·|offsets| rollouts) are spread over the control steps
@@ -28,6 +36,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "mcbf/model/body.hpp"
@@ -71,10 +80,18 @@ class DetourPlanner {
   using State = typename Model::State;
   using Input = typename Model::Input;
   static constexpr int kMaxPoints = 8;
+  /// Conflicts farther apart than this along the path are separate stretches [m]: room for the
+  /// vehicle to be back on its path between them.
+  static constexpr double kClusterGap = 10.0;
 
   DetourPlanner(const Model& model, const Reference<Model>& reference, const std::vector<ClearancePoint>& points,
                 const DetourSettings& settings, int max_obstacles = kObstacleCapacity)
-      : model_(model), settings_(settings), rollout_(model, reference, settings.rollout), moved_(max_obstacles) {
+      : model_(model),
+        settings_(settings),
+        rollout_(model, reference, settings.rollout),
+        moved_(max_obstacles),
+        shallow_(max_obstacles, 0),
+        stretch_(max_obstacles, 0) {
     num_points_ = std::min<int>(static_cast<int>(points.size()), kMaxPoints);
     for (int i = 0; i < num_points_; ++i) points_[i] = points[i];
     // Samples for the longest detour: the lookahead, two ramps of the largest offset and the rejoin,
@@ -100,26 +117,61 @@ class DetourPlanner {
     candidates_tried_ = 0;
     next_candidate_ = 0;
     chosen_offset_ = 0.0;
-    // The path as it is: where is the first conflict, where the last (within the lookahead)?
-    first_ = last_ = -1.0;
-    first_obstacle_ = -1;
-    depth_ = 0.0;
-    bool squeezed = false;
+    // The path as it is: its stretches of conflict within the lookahead, up to the first that
+    // obstructs it (its extent [first_, last_]; the obstacles of shallow stretches before it: shallow_).
+    Stretch current;
+    bool found = false;
+    passed_end_ = -1.0;
+    next_first_ = next_last_ = std::numeric_limits<double>::infinity();
+    next_obstructs_ = false;
+    std::fill(stretch_.begin(), stretch_.end(), 0);
+    std::fill(shallow_.begin(), shallow_.end(), 0);
+    const auto obstructs = [&](const Stretch& c) { return c.first >= 0.0 && (c.depth >= settings_.trigger_depth || c.squeezed); };
     const double s_end = std::min(p.arc_length + settings_.lookahead, rollout_.path().length());
     rollout_.run(x, u, LateralOffset{}, s_end, work_, [&](int k, double t, const State& xs) {
-      const Conflicts c = conflicts(xs, t, obstacles, work_.path_s[k]);
-      if (c.deepest >= 0) {
-        if (first_ < 0) {
-          first_ = work_.path_s[k];
-          first_obstacle_ = c.deepest;
+      const double s = work_.path_s[k];
+      if (current.first >= 0.0 && s - current.last > kClusterGap) {
+        if (obstructs(current)) found = true;
+        if (!found) {  // a shallow stretch: the filter's job; the detour may approach its obstacles
+          passed_end_ = current.last;
+          for (size_t o = 0; o < stretch_.size(); ++o)
+            if (stretch_[o] != 0) shallow_[o] = 1;
+          current = Stretch{};
+          std::fill(stretch_.begin(), stretch_.end(), 0);
         }
-        last_ = work_.path_s[k];
-        depth_ = std::max(depth_, c.depth);
-        squeezed = squeezed || (c.left && c.right);
+      }
+      const Conflicts c = conflicts(xs, t, obstacles, s, found ? nullptr : stretch_.data());
+      if (found) {  // past the obstruction: where the next stretch begins, and its obstacles
+        if (c.deepest >= 0 && (!std::isfinite(next_first_) || s - next_last_ <= kClusterGap)) {
+          if (!std::isfinite(next_first_)) next_first_ = s;
+          next_last_ = s;
+          next_obstructs_ = next_obstructs_ || c.depth >= settings_.trigger_depth ||
+                            c.left + c.right >= 2.0 * settings_.margin;
+        }
+        return true;
+      }
+      if (c.deepest >= 0) {
+        if (current.first < 0.0) {
+          current.first = s;
+          current.obstacle = c.deepest;
+        }
+        current.last = s;
+        if (c.depth > current.depth) {
+          current.depth = c.depth;
+          current.deepest_s = s;
+        }
+        // Both sides deeper together than the two margins: the safety distances themselves overlap.
+        current.squeezed = current.squeezed || c.left + c.right >= 2.0 * settings_.margin;
       }
       return true;
     }, &p);
-    if (first_ < 0 || (depth_ < settings_.trigger_depth && !squeezed)) return DetourOutcome::kClear;
+    found = found || obstructs(current);
+    first_ = found ? current.first : -1.0;
+    last_ = found ? current.last : -1.0;
+    deepest_s_ = current.deepest_s;
+    first_obstacle_ = found ? current.obstacle : -1;
+    depth_ = found ? current.depth : 0.0;
+    if (!found) return DetourOutcome::kClear;
     side_ = obstacle_side(obstacles[first_obstacle_], first_);
     return DetourOutcome::kSearching;
   }
@@ -135,14 +187,22 @@ class DetourPlanner {
     for (; next_candidate_ < total && budget > 0; ++next_candidate_) {
       const double magnitude = std::abs(settings_.offsets[next_candidate_ / 2]);
       const double sign = (next_candidate_ % 2 == 0) ? -side_ : side_;
-      const LateralOffset d = offset_around(sign * magnitude, p.arc_length);
+      LateralOffset d = offset_around(sign * magnitude, p.arc_length);
+      // Back on the path before the next stretch of conflict, if there is room; if not, round it too
+      // where it obstructs, or into it where it is shallow (its obstacles are then kept outside
+      // their safety distances, see blocked()).
+      double end = std::min(d.s3 + settings_.rejoin, std::max(d.s3 + 1.0, next_first_ - 2.0));
+      if (d.s3 > next_first_ - 2.0 && next_obstructs_) {
+        d.s2 = std::max(d.s2, next_last_ + trailer_reach_ + 3.0);
+        d.s3 = d.s2 + ramp_length(d.offset);
+        end = d.s3 + settings_.rejoin;
+      }
+      end = std::min(end, rollout_.path().length());
       if (d.s1 <= p.arc_length || cuts_a_curve(d)) continue;  // no room left, or it would cut a curve
       --budget;
       ++candidates_tried_;
-      const double end = std::min(d.s3 + settings_.rejoin, rollout_.path().length());
       const bool passed = rollout_.run(x, u, d, end, work_, [&](int /*k*/, double t, const State& xs) {
-        int j = -1;
-        return !conflict(xs, t, obstacles, j) && std::abs(xs[Model::kPsi]) <= 0.98 * psi_max() &&
+        return !blocked(xs, t, obstacles) && std::abs(xs[Model::kPsi]) <= 0.98 * psi_max() &&
                (!settings_.level_sets || accept(xs, moved(obstacles, t)));
       }, &p);
       if (!passed || work_.count < 2 || work_.path_s[work_.count - 1] < end - 1e-6) continue;
@@ -157,10 +217,8 @@ class DetourPlanner {
   /// The remaining samples of a detour (from index `from`) are still clear of the obstacles as they
   /// are now (`elapsed`: seconds since the detour began, so moving obstacles are moved back to it).
   bool still_clear(const RolloutSamples<Model>& detour, int from, double elapsed, ObstacleView obstacles) const {
-    for (int k = std::max(from, 0); k < detour.count; ++k) {
-      int j = -1;
-      if (conflict(detour.states[k], k * detour.dt - elapsed, obstacles, j)) return false;
-    }
+    for (int k = std::max(from, 0); k < detour.count; ++k)
+      if (blocked(detour.states[k], k * detour.dt - elapsed, obstacles)) return false;
     return true;
   }
 
@@ -175,8 +233,8 @@ class DetourPlanner {
   RolloutSamples<Model>& detour() { return best_; }
   double chosen_offset() const { return chosen_offset_; }
   int candidates_tried() const { return candidates_tried_; }
-  /// The first conflict of the last check: the obstacle's index (-1: none), the path's arc length,
-  /// and the deepest intrusion into a safety distance [m].
+  /// The obstruction of the last check: its first obstacle's index (-1: none), the path's arc length
+  /// where it begins, and its deepest intrusion into a safety distance [m].
   int conflict_obstacle() const { return first_obstacle_; }
   double conflict_arc_length() const { return first_; }
   double conflict_depth() const { return depth_; }
@@ -185,7 +243,14 @@ class DetourPlanner {
   struct Conflicts {
     int deepest = -1;    ///< the obstacle of the deepest conflict (-1: none)
     double depth = 0.0;  ///< how far inside its safety distance (plus margin) [m]
-    bool left = false, right = false;  ///< conflicting obstacles on each side of the path
+    double left = 0.0, right = 0.0;  ///< the deepest conflict on each side of the path [m]
+  };
+  /// A stretch of the path along which barrier points conflict with obstacles.
+  struct Stretch {
+    double first = -1.0, last = -1.0;  ///< its extent along the path [m] (first < 0: none yet)
+    double depth = 0.0, deepest_s = 0.0;  ///< its deepest intrusion and where [m]
+    int obstacle = -1;  ///< the deepest obstacle at its first sample
+    bool squeezed = false;  ///< obstacles on both sides left no gap between their safety distances
   };
 
   /// How far barrier point i of state x is inside its safety distance (plus the margin) of obstacle
@@ -195,8 +260,9 @@ class DetourPlanner {
     return points_[i].clearance + ob.radius + settings_.margin - std::hypot(q.x - (ob.x + ob.vx * t), q.y - (ob.y + ob.vy * t));
   }
 
-  /// Every barrier point of state x (at place s on the path) against every obstacle at time t from now.
-  Conflicts conflicts(const State& x, double t, ObstacleView obstacles, double s) const {
+  /// Every barrier point of state x (at place s on the path) against every obstacle at time t from
+  /// now; every conflicting obstacle is marked in `marks` (unless null).
+  Conflicts conflicts(const State& x, double t, ObstacleView obstacles, double s, char* marks) const {
     Conflicts c;
     double px, py, h, v;
     rollout_.path().at(s, px, py, h, v);
@@ -207,13 +273,13 @@ class DetourPlanner {
       for (int i = 0; i < num_points_; ++i) {
         const double depth = intrusion(x, i, ob, t);
         if (depth <= 0.0) continue;
+        if (marks != nullptr && o < static_cast<int>(stretch_.size())) marks[o] = 1;
         if (depth > c.depth || c.deepest < 0) {
           c.depth = depth;
           c.deepest = o;
         }
-        const bool left = std::cos(h) * (oy - py) - std::sin(h) * (ox - px) >= 0.0;
-        if (left) c.left = true;
-        else c.right = true;
+        double& side = std::cos(h) * (oy - py) - std::sin(h) * (ox - px) >= 0.0 ? c.left : c.right;
+        side = std::max(side, depth);
       }
     }
     return c;
@@ -228,18 +294,20 @@ class DetourPlanner {
       if (d.at(s) * path.curvature(s) > 0.35) return true;
     return false;
   }
-  /// A barrier point of state x within its safety distance (plus the margin) of an obstacle at time t
-  /// from now; j receives the obstacle.
-  bool conflict(const State& x, double t, ObstacleView obstacles, int& j) const {
+  /// A state a detour must not reach (obstacles at time t from now): a barrier point within its
+  /// safety distance plus the margin of an obstacle of the obstruction; `trigger_depth` inside that
+  /// for an obstacle of a shallow conflict before the obstruction (deeper than the path itself goes
+  /// there); inside the safety distance itself for any other (the filter's business, or the next
+  /// check's).
+  bool blocked(const State& x, double t, ObstacleView obstacles) const {
     for (int o = 0; o < obstacles.size(); ++o) {
       const Obstacle& ob = obstacles[o];
       if (!ob.is_valid()) continue;
-      for (int i = 0; i < num_points_; ++i) {
-        if (intrusion(x, i, ob, t) > 0.0) {
-          j = o;
-          return true;
-        }
-      }
+      double allowed = 0.0;  // the obstruction's own obstacles
+      if (o >= static_cast<int>(stretch_.size()) || stretch_[o] == 0)
+        allowed = o < static_cast<int>(shallow_.size()) && shallow_[o] != 0 ? settings_.trigger_depth : settings_.margin;
+      for (int i = 0; i < num_points_; ++i)
+        if (intrusion(x, i, ob, t) > allowed) return true;
     }
     return false;
   }
@@ -257,16 +325,21 @@ class DetourPlanner {
   }
 
   /// The offset profile that is fully out 2 m before the first conflict and comes back once the
-  /// trailer (its reach behind the tractor point) has passed the last one.
+  /// trailer (its reach behind the tractor point) has passed the last one. Where there is no room
+  /// for its ramp before the obstruction, the ramp starts now and is as long as the curvature limit
+  /// asks, up to the obstruction's deepest point: a large offset need not be complete where the
+  /// path's own conflict begins, only where the obstacle is (the rollout checks that it clears).
   LateralOffset offset_around(double offset, double s_now) const {
     const double ramp = ramp_length(offset);
     LateralOffset d;
     d.offset = offset;
     d.s1 = first_ - 2.0;
     d.s0 = d.s1 - ramp;
-    if (d.s0 < s_now + 0.5) {  // no room before it: start now, with the ramp as long as it can be
-      d.s0 = s_now + 0.5;
-      d.s1 = std::max(d.s1, d.s0 + 0.5 * ramp);
+    // After the shallow conflicts: once the trailer (its reach behind the tractor point) is through.
+    const double start = std::max(s_now + 0.5, passed_end_ + trailer_reach_ + 1.0);
+    if (d.s0 < start) {
+      d.s0 = start;
+      d.s1 = std::max({d.s1, d.s0 + 0.5 * ramp, std::min(d.s0 + ramp, deepest_s_)});
     }
     d.s2 = std::max(d.s1, last_) + trailer_reach_ + 3.0;
     d.s3 = d.s2 + ramp;
@@ -283,7 +356,12 @@ class DetourPlanner {
   double trailer_reach_ = 0.0;
   RolloutSamples<Model> work_, best_;
   std::vector<Obstacle> moved_;
-  double first_ = -1.0, last_ = -1.0, depth_ = 0.0;
+  std::vector<char> shallow_;  ///< an obstacle of a shallow conflict before the obstruction
+  std::vector<char> stretch_;  ///< the obstacles of the stretch being measured; after check(), the obstruction's
+  double first_ = -1.0, last_ = -1.0, depth_ = 0.0, deepest_s_ = 0.0;
+  double passed_end_ = -1.0;  ///< where the last shallow conflict before the obstruction ends [m]
+  double next_first_ = 0.0, next_last_ = 0.0;  ///< the next stretch of conflict after it [m]
+  bool next_obstructs_ = false;                ///< ... and whether it obstructs the path too
   int first_obstacle_ = -1;
   double chosen_offset_ = 0.0;
   int candidates_tried_ = 0;
