@@ -374,13 +374,15 @@ void read_weights(const Reader& r, const toml::table& mpc, std::string_view mode
 void read_progress(const Reader& r, const toml::table& root, ProgressSpec& p) {
   const toml::table* t = r.table(root, "", "progress");
   if (!t) return;
-  r.known_keys(*t, "progress", {"blocked_after", "min_progress", "finish_distance", "speed_margin", "max_path_distance"},
+  r.known_keys(*t, "progress", {"blocked_after", "min_progress", "finish_distance", "speed_margin", "max_path_distance",
+                                    "max_heading_error"},
                "[progress]");
   r.number(*t, "progress", "blocked_after", p.blocked_after, kPositive);
   r.number(*t, "progress", "min_progress", p.min_progress, kPositive);
   r.number(*t, "progress", "finish_distance", p.finish_distance, kPositive);
   r.number(*t, "progress", "speed_margin", p.speed_margin, kNonNegative);
   r.number(*t, "progress", "max_path_distance", p.max_path_distance, kPositive);
+  r.number(*t, "progress", "max_heading_error", p.max_heading_error, kPositive);
 }
 
 void read_detour(const Reader& r, const toml::table& root, DetourSpec& d) {
@@ -525,7 +527,7 @@ const std::vector<std::string_view>& numeric_keys() {
       "initial.speed", "initial.psi", "reference.start", "reference.speed", "reference.initial_speed",
       "reference.transition_length", "reference.segments.line", "reference.segments.arc_radius",
       "reference.segments.turn_deg", "progress.blocked_after", "progress.min_progress", "progress.finish_distance", "progress.speed_margin",
-      "progress.max_path_distance",
+      "progress.max_path_distance", "progress.max_heading_error",
       "detour.offsets", "detour.trigger_depth", "detour.max_curvature", "detour.lookahead", "detour.check_period", "detour.margin",
       "detour.rejoin",
       "mpc.ts", "mpc.msttr.q", "mpc.msttr.p", "mpc.msttr.r", "mpc.ssttr.q",
@@ -739,7 +741,8 @@ std::string to_toml(const Scenario& s) {
                                       {"min_progress", s.progress.min_progress},
                                       {"finish_distance", s.progress.finish_distance},
                                       {"speed_margin", s.progress.speed_margin},
-                                      {"max_path_distance", s.progress.max_path_distance}});
+                                      {"max_path_distance", s.progress.max_path_distance},
+                                      {"max_heading_error", s.progress.max_heading_error}});
   root.insert("detour", toml::table{{"enabled", s.detour.enabled},
                                     {"offsets", numbers_array(s.detour.offsets)},
                                     {"trigger_depth", s.detour.trigger_depth},

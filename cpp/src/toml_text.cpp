@@ -26,7 +26,7 @@ constexpr std::string_view kKeyOrder[] = {
     "start", "lateral_offset", "heading_offset", "longitudinal_offset", "speed", "psi",
     "initial_speed", "transition_length", "stop_at_end", "mode", "segments", "line", "arc_radius", "turn_deg",
     // [progress]
-    "blocked_after", "min_progress", "finish_distance", "speed_margin", "max_path_distance",
+    "blocked_after", "min_progress", "finish_distance", "speed_margin", "max_path_distance", "max_heading_error",
     // [detour]
     "enabled", "offsets", "trigger_depth", "level_sets", "candidates_per_step", "max_curvature", "lookahead", "check_period", "margin", "rejoin",
     // [mpc]

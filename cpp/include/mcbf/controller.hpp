@@ -16,8 +16,9 @@
 // its safety distance of an obstacle — it plans a detour around and back, checked by forward
 // simulation, and the MPC tracks that instead until the vehicle has rejoined the path. Where there is
 // no detour the vehicle stays on its path; the filter stops it, and the command says blocked.
-// Farther than progress.max_path_distance from the path (lost: beyond any detour), the nominal input
-// brakes to a stop and the command says blocked, rather than chase a reference that far away.
+// Farther than progress.max_path_distance from the path (lost: beyond any detour), or turned more than
+// progress.max_heading_error from its direction, the nominal input brakes to a stop and the command
+// says blocked, rather than chase a reference that far away or drive a loop.
 //
 // Rates: step() is called at the safety filter's period (scenario safety.period, default the MPC's
 // T_s). The MPC runs when a T_s has passed since it last ran; in between its input is held and only
@@ -168,6 +169,7 @@ class Controller {
         reference_mode_(scenario.reference.mode),
         finish_distance_(scenario.progress.finish_distance),
         max_path_distance_(scenario.progress.max_path_distance),
+        max_heading_error_(scenario.progress.max_heading_error),
         planner_(model_, reference_, clearance_points(filter_.config()), detour_settings(scenario), MaxObstacles),
         checker_(model_, filter_.config()),
         detour_(0),
@@ -251,7 +253,10 @@ class Controller {
     // Farther from the path than any detour goes: whatever the MPC would do, linearised about a
     // reference that far away, is no longer tracking. Brake to a stop (the filter still acts) and
     // say blocked, rather than run away.
-    const bool lost = reference_mode_ == ReferenceMode::kProgress && place.distance > max_path_distance_;
+    // So is a tractor turned more than max_heading_error away from the path's direction: going on
+    // would be a loop, not progress.
+    const bool lost = reference_mode_ == ReferenceMode::kProgress &&
+                      (place.distance > max_path_distance_ || heading_error(x, place) > max_heading_error_);
     if (lost) {
       u_nom_ = fail_safe_input(model_, &x, u_last_);
       has_nominal_ = true;
@@ -391,6 +396,12 @@ class Controller {
     }
   }
 
+  /// |θ − θ_r| at the vehicle's place on the path, wrapped to [0, π] [rad].
+  double heading_error(const State& x, const PathLocation& place) const {
+    const double e = x[Model::kTheta] - reference_.state(place.time)[Model::kTheta];
+    return std::abs(std::remainder(e, 2.0 * M_PI));
+  }
+
   /// Forgets where the vehicle was on its path and any detour (a reset, or a clock that went back).
   void forget_progress() {
     progress_.reset();
@@ -456,6 +467,7 @@ class Controller {
   ReferenceMode reference_mode_;
   double finish_distance_;
   double max_path_distance_;
+  double max_heading_error_;
   double end_x_ = 0.0, end_y_ = 0.0;  // the path's end (tractor point)
   double reference_time_ = 0.0;
   DetourPlanner<Model> planner_;

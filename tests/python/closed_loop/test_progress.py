@@ -215,3 +215,26 @@ def test_a_vehicle_farther_from_the_path_than_any_detour_stops_and_says_blocked(
     # Braking from 4 m/s at the fail-safe's deceleration, it covers a few metres at most, then stands.
     driven = np.sum(np.hypot(*np.diff(run.tractor_pose[:, :2], axis=0).T))
     assert driven < 15.0 and abs(run.path_distance[-1] - run.path_distance[0]) < 5.0
+
+
+@pytest.mark.parametrize("model", ["msttr", "ssttr"])
+def test_a_vehicle_turned_back_against_its_path_stops_and_says_blocked(model):
+    """On its path but facing 150° away from the path's direction (more than
+    progress.max_heading_error, 100°): going on would be a loop, not progress. It brakes to a stop
+    and says blocked; with the guard off (max_heading_error = π) it drives round to follow the path."""
+    heading = {"initial.heading_offset": np.radians(150.0)}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mcbf.SafetyWarning)
+        guarded = mcbf.simulate("turn90", model=model, scheme="multi-cbf", overrides=heading)
+        unguarded = mcbf.simulate("turn90", model=model, scheme="multi-cbf",
+                                  overrides={**heading, "progress.max_heading_error": np.pi})
+    names = [guarded.status_names[i] for i in guarded.status]
+    assert set(names) == {"blocked"} and guarded.blocked.all()
+    assert abs(guarded.x[-1, guarded.state_names.index("v")]) < 0.05
+    driven = np.sum(np.hypot(*np.diff(guarded.tractor_pose[:, :2], axis=0).T))
+    assert driven < 15.0  # braking from the start speed, then standing
+    # Without the guard the same start turns round (the tractor's heading sweeps through more than
+    # 90° towards the path's direction) instead of standing still.
+    theta = np.unwrap(unguarded.tractor_pose[:, 2])
+    assert np.ptp(theta) > np.radians(90.0)
+    assert not unguarded.blocked[: len(unguarded.blocked) // 4].all()

@@ -87,6 +87,7 @@ struct ProgressSpec {
   double finish_distance = 2.0;  ///< [m] the tractor within this of the path's end: finished
   double speed_margin = 0.02;    ///< the MPC keeps v within this fraction over the reference's speed
   double max_path_distance = 20.0;  ///< [m] farther from the path: lost, brake to a stop, blocked
+  double max_heading_error = 1.75;  ///< [rad] the tractor turned farther from the path's direction: the same
 };
 
 /// The initial state relative to the reference's start: offsets to the left of the path and in heading,
