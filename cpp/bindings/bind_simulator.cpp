@@ -44,6 +44,9 @@ MCBF_BINDING(60, simulator) {
         d["on_detour"] = log.on_detour;
         d["no_detour"] = log.no_detour;
         d["detour_offset"] = log.detour_offset;
+        d["predicted_xy"] = log.predicted_xy;
+        d["margins"] = log.margins;
+        d["margin_names"] = log.margin_names;
         return d;
       },
       py::arg("scenario"), py::arg("model"), py::arg("scheme"),

@@ -20,7 +20,7 @@ _ARRAYS = (
     "u_nom", "u_safe", "barrier", "clearance", "clearance_per_obstacle", "obstacles",
     "control_t", "status", "relaxed", "step_time_us", "filter_time_us", "mpc_time_us", "qp_iterations",
     "state_max", "input_max", "reference_path", "path_progress", "path_distance", "blocked", "progress",
-    "on_detour", "detour_offset", "no_detour",
+    "on_detour", "detour_offset", "no_detour", "predicted_xy", "margins",
 )
 
 
@@ -70,6 +70,9 @@ class Run:
     detour_offset: np.ndarray = field(default_factory=lambda: np.zeros(0))    # (M,) its lateral offset [m]
     no_detour: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (M,) obstructed, no detour passed
     blocking: list[str] = field(default_factory=list)  # (M,) when blocked: the barriers holding it
+    # The controller's plan and its safety QP, per control step.
+    predicted_xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (M, 2(N+1)) MPC's predicted tractor points x0, y0, ... [m]
+    margins: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (M, nb) row margin b − a·w_safe per barrier (NaN: no row)
     path_length: float = float("nan")                # [m]
     path_end: tuple[float, float] = (float("nan"), float("nan"))  # the path's end (tractor point) [m]
     reference_speed: float = float("nan")            # the reference's cruise speed [m/s]

@@ -33,6 +33,18 @@ def simulate(scenario, scheme: str | None = None, model: str | None = None, over
     return run
 
 
+def _margins_by_barrier(log: dict, m: int) -> np.ndarray:
+    """The safety QP's row margins (M, nb) in the judge's barrier order (the filter names its rows;
+    a barrier without a row, e.g. every one without a filter, is NaN)."""
+    out = np.full((m, len(log["barrier_names"])), np.nan)
+    rows = {name: i for i, name in enumerate(log["margin_names"])}
+    margins = np.asarray(log["margins"]).reshape(m, -1)
+    for j, name in enumerate(log["barrier_names"]):
+        if name in rows:
+            out[:, j] = margins[:, rows[name]]
+    return out
+
+
 def run_from_log(log: dict, sc) -> Run:
     """A Run from the C++ simulator's log dict."""
     K = len(log["t"])
@@ -75,6 +87,8 @@ def run_from_log(log: dict, sc) -> Run:
         blocked=np.asarray(log["blocked"]).astype(bool), progress=np.asarray(log["progress"]),
         on_detour=np.asarray(log["on_detour"]).astype(bool), detour_offset=np.asarray(log["detour_offset"]),
         no_detour=np.asarray(log["no_detour"]).astype(bool),
+        predicted_xy=np.asarray(log["predicted_xy"]),
+        margins=_margins_by_barrier(log, np.asarray(log["control_t"]).size),
         blocking=list(log["blocking"]), path_length=float(log["path_length"]),
         path_end=tuple(float(v) for v in log["path_end"]), reference_speed=float(log["reference_speed"]),
         finish_distance=float(log["finish_distance"]),

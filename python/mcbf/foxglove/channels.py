@@ -16,6 +16,7 @@ class Channels:
     reference: SceneUpdateChannel
     obstacles: SceneUpdateChannel
     vehicle: SceneUpdateChannel
+    plan: SceneUpdateChannel
     transforms: FrameTransformsChannel
     state: foxglove.Channel
     barriers: foxglove.Channel
@@ -32,6 +33,7 @@ def open_channels(context: foxglove.Context) -> Channels:
         reference=SceneUpdateChannel(topics.REFERENCE, context=context),
         obstacles=SceneUpdateChannel(topics.OBSTACLES, context=context),
         vehicle=SceneUpdateChannel(topics.VEHICLE, context=context),
+        plan=SceneUpdateChannel(topics.PLAN, context=context),
         transforms=FrameTransformsChannel(topics.TRANSFORMS, context=context),
         state=json_channel(topics.STATE), barriers=json_channel(topics.BARRIERS), inputs=json_channel(topics.INPUTS),
         status=json_channel(topics.STATUS), events=LogChannel(topics.EVENTS, context=context),

@@ -3,8 +3,9 @@ written with foxglove-sdk, for Foxglove or any MCAP reader.
 
 Log times are the Run's own times (t = 0 at the start; a Run from an LCM log counts from its first
 state). The fine-grid topics (vehicle, tf, state, barriers, inputs) have one message per plant sample,
-/mcbf/status one per control step, /mcbf/reference one, /mcbf/obstacles one per change of the
-obstacles.
+/mcbf/status and /mcbf/plan one per control step (the plan when the Run has it), /mcbf/reference
+one, /mcbf/obstacles one per change of the obstacles. The barriers' QP row margins, when the Run
+has them, are on the samples of the control instants (the filter evaluates its rows only there).
 """
 
 from __future__ import annotations
@@ -91,6 +92,12 @@ def write_mcap(run: Run, path: str | Path, scenario=None) -> dict[str, int]:
         log(ch.reference, topics.REFERENCE, scene.reference_update(run.t[0], run.reference_path, run.path_end,
                                                                    run.finish_distance), run.t[0])
         last_obstacles = None
+        # The sample of each control instant, where the safety QP's margins belong.
+        margins = run.margins if run.margins.size else None
+        instant = {}
+        if margins is not None:
+            for m, k in enumerate(np.searchsorted(run.t, run.control_t - 1e-9)):
+                instant.setdefault(int(k), m)
         for k, t in enumerate(run.t):
             t = float(t)
             if run.obstacles.size and (last_obstacles is None or not np.array_equal(run.obstacles[k], last_obstacles)):
@@ -106,11 +113,14 @@ def write_mcap(run: Run, path: str | Path, scenario=None) -> dict[str, int]:
                 t, run.state_names, run.x[k], run.x_ref[k], clearance,
                 run.path_distance[k] if run.path_distance.size else None,
                 run.path_progress[k] if run.path_progress.size else None), t)
-            log(ch.barriers, topics.BARRIERS, topics.barriers_message(t, run.barrier_names, run.barrier[k]), t)
+            margin = margins[instant[k]] if margins is not None and k in instant else None
+            log(ch.barriers, topics.BARRIERS, topics.barriers_message(t, run.barrier_names, run.barrier[k], margin), t)
             log(ch.inputs, topics.INPUTS, topics.inputs_message(t, run.input_names, run.u_nom[k], run.u_safe[k],
                                                                 run.input_max), t)
         for m, t in enumerate(run.control_t):
             t = float(t)
+            if run.predicted_xy.size and np.isfinite(run.predicted_xy[m]).any():
+                log(ch.plan, topics.PLAN, scene.plan_update(t, run.predicted_xy[m]), t)
             code = int(run.status[m])
             log(ch.status, topics.STATUS, topics.status_message(
                 t, run.status_names[code], code, bool(run.relaxed[m]),

@@ -25,6 +25,7 @@ from mcbf.foxglove.topics import WORLD
 BODY_RGB = {"tractor": (0.122, 0.467, 0.706), "trailer": (1.0, 0.498, 0.055)}
 OBSTACLE_RGB = (0.839, 0.153, 0.157)
 REFERENCE_RGB = (0.25, 0.25, 0.25)
+PLAN_RGB = (0.173, 0.627, 0.173)  # tab:green
 BODY_HEIGHT = {"tractor": 1.6, "trailer": 1.0}  # [m]: only for the 3D view
 OBSTACLE_HEIGHT = 2.0  # [m]
 CIRCLE_SEGMENTS = 72
@@ -166,6 +167,20 @@ def vehicle_update(t: float, poses: dict, footprints: dict, obstacles: np.ndarra
     entity = SceneEntity(timestamp=stamp(t), frame_id=WORLD, id="vehicle", lifetime=Duration(sec=0, nsec=0),
                          cubes=cubes, lines=lines, spheres=spheres, texts=texts)
     return SceneUpdate(entities=[entity])
+
+
+def plan_update(t: float, predicted_xy) -> SceneUpdate:
+    """The MPC's plan at a control step: its predicted tractor points x_0..x_N (a row x0, y0, x1, y1,
+    ...) as a line with a dot at each; it replaces the previous plan."""
+    xy = np.asarray(predicted_xy, dtype=float).reshape(-1, 2)
+    xy = xy[np.isfinite(xy).all(axis=1)]
+    points = [Point3(x=float(x), y=float(y), z=0.1) for x, y in xy]
+    spheres = [SpherePrimitive(pose=Pose(position=Vector3(x=float(x), y=float(y), z=0.1), orientation=_yaw(0.0)),
+                               size=Vector3(x=0.3, y=0.3, z=0.3), color=_color(PLAN_RGB)) for x, y in xy]
+    return SceneUpdate(entities=[SceneEntity(
+        timestamp=stamp(t), frame_id=WORLD, id="plan", lifetime=Duration(sec=0, nsec=0), spheres=spheres,
+        lines=[LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=0.12, color=_color(PLAN_RGB, 0.9),
+                             points=points)] if len(points) > 1 else [])])
 
 
 def transforms(t: float, poses: dict) -> FrameTransforms:

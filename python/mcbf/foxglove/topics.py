@@ -6,6 +6,7 @@ schemas, so one layout (layout.json) opens either:
   /mcbf/reference   foxglove.SceneUpdate      the reference path and the finish circle (once)
   /mcbf/obstacles   foxglove.SceneUpdate      obstacle discs and their safety circles (when they change)
   /mcbf/vehicle     foxglove.SceneUpdate      both bodies' footprints, the hitch, the barrier points
+  /mcbf/plan        foxglove.SceneUpdate      the MPC's predicted tractor path, per control step
   /mcbf/tf          foxglove.FrameTransforms  world -> tractor, world -> trailer (a 3D panel can follow)
   /mcbf/state       mcbf.State (JSON)         states, reference states, clearances, path distance
   /mcbf/barriers    mcbf.Barriers (JSON)      every barrier's h (and margin, when the source has it),
@@ -27,6 +28,7 @@ from mcbf import barriers as barrier_kinds
 REFERENCE = "/mcbf/reference"
 OBSTACLES = "/mcbf/obstacles"
 VEHICLE = "/mcbf/vehicle"
+PLAN = "/mcbf/plan"
 TRANSFORMS = "/mcbf/tf"
 STATE = "/mcbf/state"
 BARRIERS = "/mcbf/barriers"
@@ -37,6 +39,7 @@ EVENTS = "/mcbf/events"
 #: topic -> schema name, as a Foxglove reader sees them.
 SCHEMAS = {
     REFERENCE: "foxglove.SceneUpdate", OBSTACLES: "foxglove.SceneUpdate", VEHICLE: "foxglove.SceneUpdate",
+    PLAN: "foxglove.SceneUpdate",
     TRANSFORMS: "foxglove.FrameTransforms", STATE: "mcbf.State", BARRIERS: "mcbf.Barriers",
     INPUTS: "mcbf.Inputs", STATUS: "mcbf.Status", EVENTS: "foxglove.Log",
 }

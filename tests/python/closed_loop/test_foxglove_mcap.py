@@ -26,6 +26,7 @@ EXPECTED_TOPICS = {
     "/mcbf/reference": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
     "/mcbf/obstacles": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
     "/mcbf/vehicle": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
+    "/mcbf/plan": ("foxglove.SceneUpdate", "protobuf", "protobuf"),
     "/mcbf/tf": ("foxglove.FrameTransforms", "protobuf", "protobuf"),
     "/mcbf/state": ("mcbf.State", "jsonschema", "json"),
     "/mcbf/barriers": ("mcbf.Barriers", "jsonschema", "json"),
@@ -150,7 +151,7 @@ def test_one_message_per_sample_and_per_control_step(exported):
     run, _, counts, summary, messages = exported
     K, M = len(run.t), len(run.control_t)
     want = {"/mcbf/vehicle": K, "/mcbf/tf": K, "/mcbf/state": K, "/mcbf/barriers": K, "/mcbf/inputs": K,
-            "/mcbf/status": M, "/mcbf/reference": 1, "/mcbf/obstacles": 1}  # turn90's obstacles stand still
+            "/mcbf/status": M, "/mcbf/plan": M, "/mcbf/reference": 1, "/mcbf/obstacles": 1}  # turn90's obstacles stand still
     stats = {summary.channels[cid].topic: n for cid, n in summary.statistics.channel_message_counts.items()}
     for topic, n in want.items():
         assert stats[topic] == n, topic
@@ -199,6 +200,19 @@ def test_time_series_equal_the_run(exported):
         closest = min(obstacle, key=lambda j: run.barrier[k, j])
         assert b["closest"] == run.barrier_names[closest]
 
+    # the safety QP's margins on the samples of the control instants, equal to the Run's; every row
+    # holds (>= 0) at a step whose QP used no slack, as the filter's guarantee says
+    instants = np.searchsorted(run.t, run.control_t - 1e-9)
+    assert run.margins.shape == (len(run.control_t), len(run.barrier_names))
+    for m in (0, len(instants) // 2, len(instants) - 1):
+        entries = {e["name"]: e.get("margin") for group in ("obstacle", "limit")
+                   for es in barriers[instants[m]][group].values() for e in es}
+        for j, name in enumerate(run.barrier_names):
+            assert entries[name] == run.margins[m, j], name
+    assert "margin" not in barriers[instants[0] + 1]["obstacle"]["tractor"][0]  # between instants: none
+    held = ~run.relaxed
+    assert np.nanmin(run.margins[held]) >= -1e-9
+
     status = [json.loads(m.data) for _, m in messages["/mcbf/status"]]
     assert [s["code"] for s in status] == [int(c) for c in run.status]
     assert [s["status"] for s in status] == [run.status_names[int(c)] for c in run.status]
@@ -212,6 +226,18 @@ def test_scene_decoded_with_the_file_s_own_schema_is_the_run_s_geometry(exported
     schema = next(s for s in summary.schemas.values() if s.name == "foxglove.SceneUpdate")
     types = _descriptors(schema.data)
     sc = scenario_module.load("turn90")
+
+    # the MPC's plan: its first point is the tractor point of the state the step answered, the rest
+    # the Run's predicted points
+    plans = messages["/mcbf/plan"]
+    instants = np.searchsorted(run.t, run.control_t - 1e-9)
+    for m in (0, len(plans) // 2, len(plans) - 1):
+        (entity,) = decode(types, "foxglove.SceneUpdate", plans[m][1].data)["entities"]
+        assert entity["id"] == "plan"
+        (line,) = entity["lines"]
+        got = np.array([xy(p) for p in line["points"]])
+        np.testing.assert_array_equal(got, run.predicted_xy[m].reshape(-1, 2))
+        assert got[0] == pytest.approx(tuple(run.x[instants[m], :2]), abs=1e-9)
 
     vehicle = messages["/mcbf/vehicle"]
     for k in (0, 1234, len(vehicle) - 1):

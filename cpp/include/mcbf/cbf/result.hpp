@@ -56,6 +56,10 @@ struct BarrierId {
   int spec = 0;       ///< index into config.points or config.state_limits
   int obstacle = -1;  ///< index into the caller's obstacle view (kObstacle)
   bool upper = true;  ///< side of a state limit (kStateLimit)
+
+  friend bool operator==(const BarrierId& a, const BarrierId& b) {
+    return a.kind == b.kind && a.spec == b.spec && a.obstacle == b.obstacle && a.upper == b.upper;
+  }
 };
 
 /// One barrier at one step. Derivatives are along the drift (w = 0); m^j for j < r are therefore

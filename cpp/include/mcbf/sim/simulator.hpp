@@ -6,7 +6,9 @@
 // loop; the loop itself only calls allocation-free steps.
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -34,6 +36,13 @@ struct SimulationLog : JudgedTrajectory {
   Eigen::VectorXi on_detour, no_detour;     ///< (M) 0/1
   Eigen::VectorXd detour_offset;            ///< (M) [m]
   std::vector<std::string> blocking;        ///< (M): when blocked, the barriers holding it ("a, b")
+  /// (M, 2(N+1)): the MPC's plan being followed at each control step, its predicted tractor points
+  /// x_0, y_0, ..., x_N, y_N [m] (NaN before the MPC first ran).
+  RowMatrix predicted_xy;
+  /// (M, nr): each safety-QP row's margin b − a·w_safe at the step (>= 0: the row holds), in the
+  /// filter's order, named by margin_names (NaN where a step had no such row, and without a filter).
+  RowMatrix margins;
+  std::vector<std::string> margin_names;
 };
 
 /// Simulates `scenario` with `Model` under `scheme`. Throws std::invalid_argument on a scenario that
@@ -64,6 +73,14 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
   // The blocking barriers' ids, named after the loop (names are strings: no allocation in the loop).
   std::vector<std::array<BarrierId, kMaxBlockingBarriers>> blocking(M);
   std::vector<int> num_blocking(M, 0);
+  using Control = Controller<Model, Capacity>;
+  constexpr int kPlan = Control::Mpc::kHorizon + 1;
+  constexpr int kRows = Control::Filter::kMaxBarriers;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  log.predicted_xy = RowMatrix::Constant(M, 2 * kPlan, nan);
+  RowMatrix margins = RowMatrix::Constant(M, kRows, nan);
+  std::array<BarrierId, kRows> row_ids{};  // the first filtered step's rows name the columns
+  int num_rows = -1;
 
   Plant<Model> plant(model, controller.initial_state(), clock.substep());
   std::vector<Obstacle> now(scenario.obstacles);
@@ -98,6 +115,22 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
       log.detour_offset[m] = c.detour_offset;
       num_blocking[m] = c.num_blocking;
       for (int i = 0; i < c.num_blocking; ++i) blocking[m][i] = c.blocking[i];
+      if (c.mpc_ran || m > 0) {
+        const auto& plan = controller.mpc().result().states;
+        for (int j = 0; j < kPlan; ++j) {
+          log.predicted_xy(m, 2 * j) = plan(Model::kX1, j);
+          log.predicted_xy(m, 2 * j + 1) = plan(Model::kY1, j);
+        }
+      }
+      if (c.filtered) {
+        const auto& r = controller.filter_result();
+        if (num_rows < 0) {
+          num_rows = r.num_barriers;
+          for (int i = 0; i < num_rows; ++i) row_ids[i] = r.barriers[i].id;
+        }
+        for (int i = 0; i < std::min(num_rows, r.num_barriers); ++i)
+          if (r.barriers[i].id == row_ids[i]) margins(m, i) = r.barriers[i].margin;
+      }
       ++m;
     }
     judge.record(k, t, plant.state(), view);
@@ -105,6 +138,9 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
     log.u_safe.row(k) = plant.input().transpose();
     if (k + 1 < K) plant.advance();
   }
+  num_rows = std::max(num_rows, 0);
+  log.margins = margins.leftCols(num_rows);
+  for (int i = 0; i < num_rows; ++i) log.margin_names.push_back(controller.filter().barrier_name(row_ids[i]));
   log.blocking.resize(M);
   for (int j = 0; j < M; ++j)
     for (int i = 0; i < num_blocking[j]; ++i)
