@@ -61,7 +61,7 @@ class Bridge:
         self.points = scene.barrier_points(scenario, self.scheme)
         self.channels = {**CHANNELS, **(channels or {})}
         self.types = lcmtypes()
-        self.ch = open_channels(context)
+        self.ch = open_channels(context, plan=False)  # the controller does not publish its plan
         self.status_names = list(_core.controller_status_names())
         self.footprints = {"tractor": (scenario.vehicle.tractor.ahead, scenario.vehicle.tractor.behind,
                                        scenario.vehicle.tractor.width),

@@ -16,7 +16,7 @@ class Channels:
     reference: SceneUpdateChannel
     obstacles: SceneUpdateChannel
     vehicle: SceneUpdateChannel
-    plan: SceneUpdateChannel
+    plan: SceneUpdateChannel | None  # None where the source has no plan (the live bridge): not advertised
     transforms: FrameTransformsChannel
     state: foxglove.Channel
     barriers: foxglove.Channel
@@ -25,7 +25,8 @@ class Channels:
     events: LogChannel
 
 
-def open_channels(context: foxglove.Context) -> Channels:
+def open_channels(context: foxglove.Context, plan: bool = True) -> Channels:
+    """Every topic's channel; `plan=False` leaves /mcbf/plan out (a source without the MPC's plan)."""
     def json_channel(topic: str) -> foxglove.Channel:
         return foxglove.Channel(topic, schema=topics.JSON_SCHEMAS[topics.SCHEMAS[topic]], context=context)
 
@@ -33,7 +34,7 @@ def open_channels(context: foxglove.Context) -> Channels:
         reference=SceneUpdateChannel(topics.REFERENCE, context=context),
         obstacles=SceneUpdateChannel(topics.OBSTACLES, context=context),
         vehicle=SceneUpdateChannel(topics.VEHICLE, context=context),
-        plan=SceneUpdateChannel(topics.PLAN, context=context),
+        plan=SceneUpdateChannel(topics.PLAN, context=context) if plan else None,
         transforms=FrameTransformsChannel(topics.TRANSFORMS, context=context),
         state=json_channel(topics.STATE), barriers=json_channel(topics.BARRIERS), inputs=json_channel(topics.INPUTS),
         status=json_channel(topics.STATUS), events=LogChannel(topics.EVENTS, context=context),

@@ -83,7 +83,7 @@ def write_mcap(run: Run, path: str | Path, scenario=None) -> dict[str, int]:
     context = foxglove.Context()
     writer = foxglove.open_mcap(str(path), allow_overwrite=True, context=context)
     try:
-        ch = open_channels(context)
+        ch = open_channels(context, plan=bool(run.predicted_xy.size))  # a Run from an LCM log has none
 
         def log(channel, topic, msg, t):
             channel.log(msg, log_time=topics.log_time_ns(t))
@@ -119,7 +119,7 @@ def write_mcap(run: Run, path: str | Path, scenario=None) -> dict[str, int]:
                                                                 run.input_max), t)
         for m, t in enumerate(run.control_t):
             t = float(t)
-            if run.predicted_xy.size and np.isfinite(run.predicted_xy[m]).any():
+            if ch.plan is not None and np.isfinite(run.predicted_xy[m]).any():
                 log(ch.plan, topics.PLAN, scene.plan_update(t, run.predicted_xy[m]), t)
             code = int(run.status[m])
             log(ch.status, topics.STATUS, topics.status_message(
