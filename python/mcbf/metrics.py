@@ -105,11 +105,26 @@ def progress(run: Run) -> dict:
     }
 
 
+#: Statuses under which the controller claims its guarantee: a collision then is a silent one.
+CLAIMING = ("ok", "blocked")
+
+
+def silent_collisions(run: Run, collided_mask: np.ndarray) -> np.ndarray:
+    """The sub-steps at which a body overlaps an obstacle while the command in force (that of the last
+    control step at or before the sample) said ok or blocked: a collision nothing reported."""
+    if not collided_mask.size or not len(run.control_t):
+        return np.zeros(collided_mask.shape, bool)
+    m = np.clip(np.searchsorted(run.control_t, run.t + 1e-9, side="right") - 1, 0, len(run.control_t) - 1)
+    claiming = np.isin(np.asarray(run.status)[m], [run.status_names.index(s) for s in CLAIMING if s in run.status_names])
+    return collided_mask & claiming
+
+
 def summarize(run: Run) -> dict:
     """One entry of summary.json's "runs" list."""
     collided_mask = np.any(run.clearance < 0.0, axis=1) if run.clearance.size else np.zeros(0, bool)
     collided = bool(collided_mask.any())
     first = float(run.t[np.flatnonzero(collided_mask)[0]]) if collided else None
+    silent = silent_collisions(run, collided_mask)
     # None when the body had nothing to clear (no obstacles): JSON has no infinity.
     min_clearance = {}
     for i, body in enumerate(BODIES):
@@ -125,6 +140,8 @@ def summarize(run: Run) -> dict:
         "model": run.model,
         "collided": collided,
         "first_collision_t": first,
+        # sub-steps in collision while the status claimed the guarantee (ok, blocked): nothing said so
+        "silent_collision_steps": int(np.count_nonzero(silent)),
         "min_clearance_m": min_clearance,
         "min_barrier": min_barrier,
         "tracking_rmse_m": {**rmse, "window_s": [window[0], window[1]]},
@@ -166,6 +183,8 @@ def table(summary_doc: dict) -> str:
         st = r["step_time_us"]
         p = r["progress"]
         collided = f"yes (t = {r['first_collision_t']:.2f} s)" if r["collided"] else "no"
+        if r.get("silent_collision_steps"):
+            collided = collided[:-1] + f"; silent: {r['silent_collision_steps']} sub-steps)"
         lines.append(
             f"| {r['model'].upper()} {r['scheme']} | {collided} | "
             f"{_metres(r['min_clearance_m']['tractor'])} / {_metres(r['min_clearance_m']['trailer'])} | "

@@ -71,6 +71,10 @@ def facts(run: Run) -> list[str]:
                            f"({_spans(run.t, hit)}).")
             else:
                 out.append(f"The {body} came closest to obstacle[{j}]: {col[k]:.2f} m at t = {run.t[k]:.1f} s.")
+        silent = metrics.silent_collisions(run, np.any(run.clearance < 0.0, axis=1))
+        if silent.any():
+            out.append(f"Nothing reported it: the status said ok or blocked at {np.count_nonzero(silent)} of the "
+                       f"sub-steps in collision ({_spans(run.t, silent)}), a silent collision.")
     else:
         out.append("There were no obstacles: nothing to clear.")
 

@@ -33,7 +33,7 @@ __all__ = ["CampaignSpec", "FIELDS", "TIMING_FIELDS", "Results", "measure", "run
 #: (rho + r)^2 in m^2 (min over the run and over every point-obstacle barrier, or one body's), the
 #: state-limit barriers in rad, counts of control steps, tracking RMSE in m (mcbf.metrics' window).
 FIELDS = (
-    "collided", "first_collision_t", "min_clearance_m", "min_clearance_tractor_m", "min_clearance_trailer_m",
+    "collided", "first_collision_t", "silent_collision_steps", "min_clearance_m", "min_clearance_tractor_m", "min_clearance_trailer_m",
     "min_barrier", "min_barrier_tractor", "min_barrier_trailer", "min_state_limit_barrier",
     "relaxed_steps", "control_steps", "mpc_fallback_steps", "fail_safe_steps",
     "input_bound_violations", "state_bound_violations", "tracking_rmse_tractor_m", "tracking_rmse_trailer_m",
@@ -122,6 +122,7 @@ def measure(run) -> tuple[list[float], list[float]]:
     row = {
         "collided": float(s["collided"]),
         "first_collision_t": math.nan if s["first_collision_t"] is None else s["first_collision_t"],
+        "silent_collision_steps": float(s["silent_collision_steps"]),
         "min_clearance_m": lowest(clearance.values()),
         "min_clearance_tractor_m": clearance["tractor"],
         "min_clearance_trailer_m": clearance["trailer"],

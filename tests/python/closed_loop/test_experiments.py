@@ -9,9 +9,11 @@ tracks the reference within 0.1 m. Clearances are exact rectangle-to-disc distan
 
 import json
 
+import numpy as np
 import pytest
 
 from mcbf import cli
+from mcbf.run import load_runs
 
 
 def _runs(summary):
@@ -121,3 +123,17 @@ def test_an_obstacle_free_run_writes_everything(tmp_path):
     run = _strict_json((out / "summary.json").read_text())["runs"][0]
     assert run["min_clearance_m"] == {"tractor": None, "trailer": None} and not run["collided"]
     assert "no obstacles" in (out / "report.md").read_text()
+
+
+def test_a_collision_no_status_reported_is_counted_as_silent(turn90):
+    """The ECBF protects the tractor only: its trailer's collision in turn90 happens while every
+    command says ok, so every colliding sub-step is silent. The multi-CBF run has none."""
+    runs = _runs(turn90[1])
+    ecbf = runs[("ssttr", "ecbf")]
+    assert ecbf["collided"] and ecbf["silent_collision_steps"] > 0
+    (run,) = [r for r in load_runs(turn90[0]) if (r.model, r.scheme) == ("ssttr", "ecbf")]
+    colliding = np.any(run.clearance < 0.0, axis=1)
+    statuses = {run.status_names[int(s)] for s in run.status}
+    assert statuses <= {"ok", "blocked"}  # nothing in this run reports a weakened guarantee
+    assert ecbf["silent_collision_steps"] == int(colliding.sum())
+    assert runs[("msttr", "multi-cbf")]["silent_collision_steps"] == 0
