@@ -396,10 +396,15 @@ class Controller {
     }
   }
 
-  /// |θ − θ_r| at the vehicle's place on the path, wrapped to [0, π] [rad].
+  /// |θ − θ_r| at the vehicle's place on the path, wrapped to [0, π] [rad]: θ_r interpolated on the
+  /// reference's grid cell the locator found (no integration in the step).
   double heading_error(const State& x, const PathLocation& place) const {
-    const double e = x[Model::kTheta] - reference_.state(place.time)[Model::kTheta];
-    return std::abs(std::remainder(e, 2.0 * M_PI));
+    const auto& grid = reference_.grid_states();
+    const int i = std::clamp(place.cell, 0, static_cast<int>(grid.size()) - 1);
+    const int j = std::min(i + 1, static_cast<int>(grid.size()) - 1);
+    const double f = std::clamp(place.time / reference_.grid_step() - i, 0.0, 1.0);
+    const double theta_r = (1.0 - f) * grid[i][Model::kTheta] + f * grid[j][Model::kTheta];
+    return std::abs(std::remainder(x[Model::kTheta] - theta_r, 2.0 * M_PI));
   }
 
   /// Forgets where the vehicle was on its path and any detour (a reset, or a clock that went back).
