@@ -5,6 +5,9 @@
 //   at every control period: obstacles on MCBF_OBSTACLES, then the state on MCBF_STATE;
 //   every sub-step's true state on MCBF_PLANT_TRAJECTORY (trajectory_t, one message per control
 //   period, sent before the next state), so a log is judged on the same fine grid as a simulation.
+//   The simulated world's realism is the simulator's too: the vehicle of [plant], the state and
+//   obstacles published as [sensing] gives them (noisy, late, some control instants with none), the
+//   commands carried out as [actuation] says (late, lagged); the trajectory is the truth.
 // Modes:
 //   lockstep  utime = simulated time [µs]; after each state it waits for the command that answers
 //             it (state_seq), resending the state every --resend s, so the run is deterministic and
@@ -35,7 +38,9 @@
 #include "mcbf/lcm/wire.hpp"
 #include "mcbf/scenario/config.hpp"
 #include "mcbf/scenario/scenario.hpp"
+#include "mcbf/sim/actuation.hpp"
 #include "mcbf/sim/plant.hpp"
+#include "mcbf/sim/sensing.hpp"
 #include "mcbf/tracking/reference.hpp"
 #include "mcbf/trajectory_t.hpp"
 #include "mcbf/version.hpp"
@@ -74,9 +79,12 @@ class LcmPlant {
 
   LcmPlant(lcm::LCM& lcm, const mcbf::Scenario& s, PlantOptions o)
       : lcm_(lcm), s_(s), o_(std::move(o)), model_(mcbf::ScenarioModel<Model>::make(s)),
+        truth_(mcbf::ScenarioModel<Model>::make_plant(s)),
         reference_(model_, mcbf::reference_config(s), s.source + ": reference"),
         clock_(s, s.safety.period > 0.0 ? s.safety.period : s.mpc.ts),  // the controller's period()
-        plant_(model_, mcbf::initial_state(s, model_, reference_), s.simulation.substep) {
+        plant_(truth_, mcbf::initial_state(s, model_, reference_), s.simulation.substep),
+        sensing_(s, static_cast<int>(s.obstacles.size()), s.simulation.substep),
+        actuation_(s.actuation, s.simulation.substep) {
     steps_ = clock_.num_samples();
     sub_ = lcm_.subscribe(o_.command_channel, &LcmPlant::on_command, this);
   }
@@ -111,6 +119,7 @@ class LcmPlant {
       // controller's time base still runs with the simulation (at --speed 1 it is the wall clock).
       const int64_t utime = (o_.lockstep ? 0 : start_utime) + sim_utime;
       for (int j = 0; j < no; ++j) now[j] = s_.obstacles[j].advanced(t);
+      sensing_.record(k, plant_.state());
       if (clock_.is_control_instant(k)) {
         flush_trajectory();
         if (o_.lockstep && o_.pace > 0.0 && k > 0) {
@@ -119,16 +128,23 @@ class LcmPlant {
           std::this_thread::sleep_until(due);
         }
         last_period_ = Clock::now();
-        mcbf::lcm_io::write_obstacles(utime, now.data(), no, obstacles_msg_);
-        lcm_.publish(o_.obstacles_channel, &obstacles_msg_);
-        mcbf::lcm_io::write_state<Model>(utime, seq, plant_.state(), state_msg_);
-        lcm_.publish(o_.state_channel, &state_msg_);
-        if (o_.lockstep) {
-          const int r = await_answer(seq, utime);
-          if (r != 0) return r;
+        // What the controller is given ([sensing]): nothing at a lost measurement (the last command stays).
+        State seen_x = plant_.state();
+        mcbf::ObstacleView seen{now.data(), no};
+        const bool measured = sensing_.exact() || sensing_.measure(k, t, seen_x, seen);
+        if (measured) {
+          mcbf::lcm_io::write_obstacles(utime, seen.data, seen.count, obstacles_msg_);
+          lcm_.publish(o_.obstacles_channel, &obstacles_msg_);
+          mcbf::lcm_io::write_state<Model>(utime, seq, seen_x, state_msg_);
+          lcm_.publish(o_.state_channel, &state_msg_);
+          if (o_.lockstep) {
+            const int r = await_answer(seq, utime);
+            if (r != 0) return r;
+          }
+          ++seq;
         }
-        ++seq;
       }
+      plant_.apply(actuation_.step(k, command_));
       add_sample(utime, k, plant_.state());
       if (k + 1 < steps_) plant_.advance();
     }
@@ -220,7 +236,7 @@ class LcmPlant {
       if (o_.lockstep) answered_ = true;  // answered, but unusable: the previous input stays applied
       return;
     }
-    plant_.apply(u);
+    command_ = u;  // carried out from the next sub-step on, as [actuation] says
     ++applied_;
     answered_ = true;
   }
@@ -234,10 +250,14 @@ class LcmPlant {
   lcm::LCM& lcm_;
   const mcbf::Scenario& s_;
   PlantOptions o_;
-  Model model_;
+  Model model_;  // the controller's: its reference gives the initial state
+  Model truth_;  // the simulated vehicle ([plant])
   mcbf::Reference<Model> reference_;
   mcbf::PlantClock clock_;
   mcbf::Plant<Model> plant_;  // before the first command: zero input (the simulator's too)
+  mcbf::Sensing<Model> sensing_;
+  mcbf::Actuation<Model> actuation_;
+  Input command_ = Input::Zero();  // the last valid command received
   lcm::Subscription* sub_ = nullptr;
   int steps_ = 1;
   mcbf::state_t state_msg_{};

@@ -27,6 +27,8 @@ py::dict command_dict(const Controller<Model>& c, const Command<Model>& cmd) {
   d["mpc_ran"] = cmd.mpc_ran;
   d["filtered"] = cmd.filtered;
   d["guarantee_holds"] = cmd.guarantee_holds;
+  d["uncertainty_exceeded"] = cmd.uncertainty_exceeded;
+  d["guarantee_covers_uncertainty"] = cmd.guarantee_covers_uncertainty;
   d["mpc_iterations"] = cmd.mpc_iterations;
   d["filter_iterations"] = cmd.filter_iterations;
   d["mpc_time_us"] = cmd.mpc_time_us;

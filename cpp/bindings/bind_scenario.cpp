@@ -186,7 +186,8 @@ MCBF_BINDING(15, scenario) {
 
   py::class_<SimulationSpec>(m, "SimulationSpec", "The closed-loop simulation's settings ([simulation]).")
       .def_readonly("duration", &SimulationSpec::duration, "[s]")
-      .def_readonly("substep", &SimulationSpec::substep, "plant integration step and recording grid [s]");
+      .def_readonly("substep", &SimulationSpec::substep, "plant integration step and recording grid [s]")
+      .def_readonly("seed", &SimulationSpec::seed, "of the simulated world's noise ([sensing])");
 
   py::class_<CampaignRange>(m, "CampaignRange", "A [campaign] range: key = [low, high].")
       .def_readonly("key", &CampaignRange::key)
@@ -214,6 +215,13 @@ MCBF_BINDING(15, scenario) {
       .def_readonly("campaign", &Scenario::campaign, "list of CampaignRange")
       .def_property_readonly("ssttr_params", [](const Scenario& s) { return ssttr_params(s.vehicle); },
                              "SsttrParams: the matching subset of vehicle")
+      .def_property_readonly("plant_vehicle", [](const Scenario& s) { return plant_params(s); },
+                             "MsttrParams of the simulated vehicle: vehicle with the [plant] table's differences")
+      .def_property_readonly("realistic", [](const Scenario& s) { return s.plant.any() || s.sensing.any() || s.actuation.any(); },
+                             "the simulated world differs from the controller's model ([plant], [sensing], [actuation])")
+      .def_property_readonly("declares_uncertainty",
+                             [](const Scenario& s) { return s.safety.uncertainty.any(); },
+                             "[safety.uncertainty] declares some uncertainty: the filter's clearances carry margins")
       .def("to_toml", [](const Scenario& s) { return to_toml(s); },
            "The scenario as TOML with every key written; parse_scenario(s.to_toml()) reproduces it exactly.")
       .def("__repr__",

@@ -47,9 +47,15 @@ MCBF_BINDING(60, simulator) {
         d["predicted_xy"] = log.predicted_xy;
         d["margins"] = log.margins;
         d["margin_names"] = log.margin_names;
+        d["measured_x"] = log.measured_x;
+        d["seen_obstacles"] = log.seen_obstacles;
+        d["dropped"] = log.dropped;
+        d["uncertainty_exceeded"] = log.uncertainty_exceeded;
+        d["covered"] = log.covered;
         return d;
       },
       py::arg("scenario"), py::arg("model"), py::arg("scheme"),
-      "Simulates a scenario in closed loop (controller + RK4 plant at the scenario's sub-step) and returns\n"
+      "Simulates a scenario in closed loop (controller + RK4 plant at the scenario's sub-step; the plant,\n"
+      "sensing and actuation of its [plant], [sensing], [actuation] tables) and returns\n"
       "the log as a dict of numpy arrays (see mcbf.simulation.simulate for the Run built from it).");
 }

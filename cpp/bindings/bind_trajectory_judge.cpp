@@ -43,7 +43,8 @@ py::dict judge(const mcbf::Scenario& scenario, const Eigen::VectorXd& t, const R
   const Model model = mcbf::ScenarioModel<Model>::make(scenario);
   const mcbf::Reference<Model> reference(model, mcbf::reference_config(scenario), scenario.source + ": reference");
   mcbf::JudgedTrajectory judged;
-  mcbf::TrajectoryJudge<Model> judge(scenario, model, reference, K, no, judged);
+  const Model truth = mcbf::ScenarioModel<Model>::make_plant(scenario);  // the vehicle driven: [plant]'s
+  mcbf::TrajectoryJudge<Model> judge(scenario, model, reference, K, no, judged, &truth);
   std::vector<mcbf::Obstacle> now(no);
   {
     py::gil_scoped_release release;

@@ -456,12 +456,53 @@ void read_point(const Reader& r, const toml::node& n, const std::string& path, B
   r.number(t, path, "clearance", p.clearance, kPositive);
 }
 
+// Every state name of either model: a table of per-state numbers may name any (a scenario runs with
+// either model; a state the model does not have is not used).
+constexpr std::array<std::string_view, 8> kStateNames = {"x1", "y1", "v", "a", "theta", "psi", "delta1", "delta2"};
+
+void read_per_state(const Reader& r, const toml::table& parent, const std::string& path, std::string_view key,
+                    PerState& out, const Range& range) {
+  const toml::table* t = r.table(parent, path, key);
+  if (!t) return;
+  const std::string p = child(path, key);
+  r.known_keys(*t, p, {"x1", "y1", "v", "a", "theta", "psi", "delta1", "delta2"}, "[" + p + "] (state names)");
+  out.values.clear();
+  for (std::string_view name : kStateNames) {
+    double v = 0.0;
+    if (r.number(*t, p, name, v, range)) out.values.emplace_back(std::string(name), v);
+  }
+}
+
+void read_interval(const Reader& r, const toml::table& t, const std::string& path, std::string_view key,
+                   std::optional<std::array<double, 2>>& out) {
+  std::array<double, 2> v{};
+  if (!t.contains(key)) return;
+  r.fixed_numbers(t, path, key, v, kPositive, "[low, high] [m]");
+  if (!(v[0] <= v[1])) r.fail_value(child(path, key), *t.get(key), "[low, high] with low <= high");
+  out = v;
+}
+
+void read_uncertainty(const Reader& r, const toml::table& safety, UncertaintySpec& u) {
+  const toml::table* t = r.table(safety, "safety", "uncertainty");
+  if (!t) return;
+  const std::string p = "safety.uncertainty";
+  r.known_keys(*t, p, {"l1", "l2", "state", "obstacle_position", "obstacle_radius", "delay", "monitor"},
+               "[safety.uncertainty]");
+  read_interval(r, *t, p, "l1", u.l1);
+  read_interval(r, *t, p, "l2", u.l2);
+  read_per_state(r, *t, p, "state", u.state, kNonNegative);
+  r.number(*t, p, "obstacle_position", u.obstacle_position, kNonNegative);
+  r.number(*t, p, "obstacle_radius", u.obstacle_radius, kNonNegative);
+  r.number(*t, p, "delay", u.delay, kNonNegative);
+  r.boolean(*t, p, "monitor", u.monitor);
+}
+
 void read_safety(const Reader& r, const toml::table& root, SafetySpec& s) {
   const toml::table* t = r.table(root, "", "safety");
   if (!t) return;
   r.known_keys(*t, "safety",
                {"scheme", "period", "gain_form", "state_limits", "state_limit_gains", "slack_weight",
-                "qp_max_iterations", "points", "gains", "ecbf_gains"},
+                "qp_max_iterations", "points", "gains", "ecbf_gains", "uncertainty"},
                "[safety]");
   r.choice(*t, "safety", "scheme", s.scheme, {SafetyScheme::kMultiCbf, SafetyScheme::kEcbf, SafetyScheme::kNone});
   r.number(*t, "safety", "period", s.period, kNonNegative);
@@ -486,14 +527,59 @@ void read_safety(const Reader& r, const toml::table& root, SafetySpec& s) {
     read_gains(r, *g, "msttr", kMsttrTractorDegree, kMsttrTrailerDegree, s.msttr_gains);
     read_gains(r, *g, "ssttr", kSsttrTractorDegree, kSsttrTrailerDegree, s.ssttr_gains);
   }
+  read_uncertainty(r, *t, s.uncertainty);
 }
 
 void read_simulation(const Reader& r, const toml::table& root, SimulationSpec& sim) {
   const toml::table* t = r.table(root, "", "simulation");
   if (!t) return;
-  r.known_keys(*t, "simulation", {"duration", "substep"}, "[simulation]");
+  r.known_keys(*t, "simulation", {"duration", "substep", "seed"}, "[simulation]");
   r.number(*t, "simulation", "duration", sim.duration, kPositive);
   r.number(*t, "simulation", "substep", sim.substep, kPositive);
+  if (const toml::node* n = t->get("seed")) {
+    const auto* i = n->as_integer();
+    if (!i || i->get() < 0) r.fail_value("simulation.seed", *n, "an integer >= 0");
+    sim.seed = i->get();
+  }
+}
+
+void read_plant(const Reader& r, const toml::table& root, const MsttrParams& vehicle, PlantSpec& p) {
+  const toml::table* t = r.table(root, "", "plant");
+  if (!t) return;
+  r.known_keys(*t, "plant", {"l1", "l2", "tractor", "trailer"}, "[plant]");
+  r.optional_number(*t, "plant", "l1", p.l1, kPositive);
+  r.optional_number(*t, "plant", "l2", p.l2, kPositive);
+  // A footprint given here replaces the controller's: the keys it leaves out keep [vehicle]'s values.
+  if (const toml::table* f = r.table(*t, "plant", "tractor")) {
+    p.tractor = vehicle.tractor;
+    read_footprint(r, *f, "plant.tractor", *p.tractor);
+  }
+  if (const toml::table* f = r.table(*t, "plant", "trailer")) {
+    p.trailer = vehicle.trailer;
+    read_footprint(r, *f, "plant.trailer", *p.trailer);
+  }
+}
+
+void read_sensing(const Reader& r, const toml::table& root, SensingSpec& s) {
+  const toml::table* t = r.table(root, "", "sensing");
+  if (!t) return;
+  r.known_keys(*t, "sensing",
+               {"state_noise", "obstacle_position_noise", "obstacle_radius_noise", "clip", "delay", "drop_probability"},
+               "[sensing]");
+  read_per_state(r, *t, "sensing", "state_noise", s.state_noise, kNonNegative);
+  r.number(*t, "sensing", "obstacle_position_noise", s.obstacle_position_noise, kNonNegative);
+  r.number(*t, "sensing", "obstacle_radius_noise", s.obstacle_radius_noise, kNonNegative);
+  r.number(*t, "sensing", "clip", s.clip, kPositive);
+  r.number(*t, "sensing", "delay", s.delay, kNonNegative);
+  r.number(*t, "sensing", "drop_probability", s.drop_probability, Range{0.0, 1.0, true, false});
+}
+
+void read_actuation(const Reader& r, const toml::table& root, ActuationSpec& a) {
+  const toml::table* t = r.table(root, "", "actuation");
+  if (!t) return;
+  r.known_keys(*t, "actuation", {"delay", "lag"}, "[actuation]");
+  r.number(*t, "actuation", "delay", a.delay, kNonNegative);
+  r.number(*t, "actuation", "lag", a.lag, kNonNegative);
 }
 
 void read_obstacles(const Reader& r, const toml::table& root, std::vector<Obstacle>& obstacles) {
@@ -534,7 +620,17 @@ const std::vector<std::string_view>& numeric_keys() {
       "mpc.ssttr.p", "mpc.ssttr.r", "safety.period", "safety.state_limit_gains", "safety.slack_weight",
       "safety.ecbf_gains", "safety.points.offset", "safety.points.clearance", "safety.gains.msttr.tractor",
       "safety.gains.msttr.trailer", "safety.gains.ssttr.tractor", "safety.gains.ssttr.trailer",
-      "simulation.duration", "simulation.substep", "obstacles.x", "obstacles.y", "obstacles.radius", "obstacles.vx",
+      "simulation.duration", "simulation.substep", "plant.l1", "plant.l2", "plant.tractor.ahead",
+      "plant.tractor.behind", "plant.tractor.width", "plant.trailer.ahead", "plant.trailer.behind",
+      "plant.trailer.width", "sensing.state_noise.x1", "sensing.state_noise.y1", "sensing.state_noise.v",
+      "sensing.state_noise.a", "sensing.state_noise.theta", "sensing.state_noise.psi", "sensing.state_noise.delta1",
+      "sensing.state_noise.delta2", "sensing.obstacle_position_noise", "sensing.obstacle_radius_noise", "sensing.clip",
+      "sensing.delay", "sensing.drop_probability", "actuation.delay", "actuation.lag", "safety.uncertainty.l1",
+      "safety.uncertainty.l2", "safety.uncertainty.state.x1", "safety.uncertainty.state.y1",
+      "safety.uncertainty.state.v", "safety.uncertainty.state.a", "safety.uncertainty.state.theta",
+      "safety.uncertainty.state.psi", "safety.uncertainty.state.delta1", "safety.uncertainty.state.delta2",
+      "safety.uncertainty.obstacle_position", "safety.uncertainty.obstacle_radius", "safety.uncertainty.delay",
+      "obstacles.x", "obstacles.y", "obstacles.radius", "obstacles.vx",
       "obstacles.vy"};
   return keys;
 }
@@ -630,6 +726,15 @@ void cross_check(const Reader& r, const Scenario& s) {
                    "a whole multiple of simulation.substep = " + format_double(dt) +
                        " (the input changes only between sub-steps)");
   }
+  // Delays are whole numbers of sub-steps: the simulated world keeps its history on that grid.
+  const auto on_grid = [&](const char* key, double delay) {
+    if (delay > 0.0 && !whole_ratio(delay, dt))
+      r.fail_value(key, format_double(delay),
+                   "0 or a whole multiple of simulation.substep = " + format_double(dt) +
+                       " (the simulated world keeps its history on the sub-step grid)");
+  };
+  on_grid("sensing.delay", s.sensing.delay);
+  on_grid("actuation.delay", s.actuation.delay);
   if (s.safety.scheme == SafetyScheme::kEcbf && s.model != ModelKind::kSsttr)
     r.fail_value("safety.scheme", "\"ecbf\"",
                  "\"multi-cbf\" or \"none\" with model = \"" + std::string(to_string(s.model)) +
@@ -641,7 +746,7 @@ Scenario parse_table(const toml::table& root, const std::string& source) {
   const Reader r(source);
   r.known_keys(root, "",
                {"name", "description", "model", "vehicle", "limits", "initial", "reference", "progress", "detour",
-                "mpc", "safety", "simulation", "obstacles", "campaign"},
+                "mpc", "safety", "simulation", "plant", "sensing", "actuation", "obstacles", "campaign"},
                "a scenario (top level)");
   Scenario s;
   s.source = source;
@@ -657,6 +762,9 @@ Scenario parse_table(const toml::table& root, const std::string& source) {
   read_mpc(r, root, s.mpc);
   read_safety(r, root, s.safety);
   read_simulation(r, root, s.simulation);
+  read_plant(r, root, s.vehicle, s.plant);
+  read_sensing(r, root, s.sensing);
+  read_actuation(r, root, s.actuation);
   read_obstacles(r, root, s.obstacles);
   if (const toml::table* c = r.table(root, "", "campaign")) read_campaign_table(r, *c, "", s.campaign);
   cross_check(r, s);
@@ -682,6 +790,23 @@ toml::table weights_table(const MpcWeights& w) {
 
 toml::table gains_table(const BodyGains& g) {
   return toml::table{{"tractor", numbers_array(g.tractor)}, {"trailer", numbers_array(g.trailer)}};
+}
+
+toml::table per_state_table(const PerState& p) {
+  toml::table t;
+  for (const auto& [name, v] : p.values) t.insert(name, v);
+  return t;
+}
+
+toml::table uncertainty_table(const UncertaintySpec& u) {
+  toml::table t{{"state", per_state_table(u.state)},
+                {"obstacle_position", u.obstacle_position},
+                {"obstacle_radius", u.obstacle_radius},
+                {"delay", u.delay},
+                {"monitor", u.monitor}};
+  if (u.l1) t.insert("l1", numbers_array(u.l1->data(), 2));
+  if (u.l2) t.insert("l2", numbers_array(u.l2->data(), 2));
+  return t;
 }
 
 }  // namespace
@@ -774,9 +899,28 @@ std::string to_toml(const Scenario& s) {
                                     {"ecbf_gains", numbers_array(sf.ecbf_gains)},
                                     {"points", std::move(points)},
                                     {"gains", toml::table{{"msttr", gains_table(sf.msttr_gains)},
-                                                          {"ssttr", gains_table(sf.ssttr_gains)}}}});
+                                                          {"ssttr", gains_table(sf.ssttr_gains)}}},
+                                    {"uncertainty", uncertainty_table(sf.uncertainty)}});
 
-  root.insert("simulation", toml::table{{"duration", s.simulation.duration}, {"substep", s.simulation.substep}});
+  root.insert("simulation", toml::table{{"duration", s.simulation.duration},
+                                        {"substep", s.simulation.substep},
+                                        {"seed", s.simulation.seed}});
+  if (s.plant.any()) {
+    toml::table plant;
+    if (s.plant.l1) plant.insert("l1", *s.plant.l1);
+    if (s.plant.l2) plant.insert("l2", *s.plant.l2);
+    if (s.plant.tractor) plant.insert("tractor", footprint_table(*s.plant.tractor));
+    if (s.plant.trailer) plant.insert("trailer", footprint_table(*s.plant.trailer));
+    root.insert("plant", std::move(plant));
+  }
+  const SensingSpec& se = s.sensing;
+  root.insert("sensing", toml::table{{"state_noise", per_state_table(se.state_noise)},
+                                     {"obstacle_position_noise", se.obstacle_position_noise},
+                                     {"obstacle_radius_noise", se.obstacle_radius_noise},
+                                     {"clip", se.clip},
+                                     {"delay", se.delay},
+                                     {"drop_probability", se.drop_probability}});
+  root.insert("actuation", toml::table{{"delay", s.actuation.delay}, {"lag", s.actuation.lag}});
 
   toml::array obstacles;
   for (const Obstacle& o : s.obstacles)

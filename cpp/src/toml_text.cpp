@@ -17,7 +17,7 @@ namespace {
 // like a hand-written one. A name's rank applies wherever it appears; unknown names go last.
 constexpr std::string_view kKeyOrder[] = {
     "name", "description", "model", "vehicle", "limits", "initial", "reference", "progress", "detour", "mpc", "safety",
-    "simulation", "obstacles", "campaign",
+    "simulation", "plant", "sensing", "actuation", "obstacles", "campaign",
     // [vehicle]
     "l1", "l2", "tractor", "trailer", "ahead", "behind", "width",
     // [limits]
@@ -34,8 +34,14 @@ constexpr std::string_view kKeyOrder[] = {
     // [safety]
     "scheme", "period", "gain_form", "state_limits", "state_limit_gains", "slack_weight", "ecbf_gains", "points",
     "gains", "body", "offset", "clearance",
+    // [safety.uncertainty]
+    "uncertainty", "state", "obstacle_position", "obstacle_radius", "monitor",
     // [simulation]
-    "duration", "substep",
+    "duration", "substep", "seed",
+    // [sensing], [actuation]
+    "state_noise", "obstacle_position_noise", "obstacle_radius_noise", "clip", "delay", "drop_probability", "lag",
+    // state names in per-state tables
+    "x1", "y1", "v", "a", "theta", "delta1", "delta2",
     // [[obstacles]]
     "x", "y", "radius", "vx", "vy"};
 

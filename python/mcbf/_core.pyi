@@ -1059,6 +1059,11 @@ class SimulationSpec:
         [s]
         """
     @property
+    def seed(self) -> int:
+        """
+        of the simulated world's noise ([sensing])
+        """
+    @property
     def substep(self) -> float:
         """
         plant integration step and recording grid [s]
@@ -1098,6 +1103,11 @@ class Scenario:
         list of CampaignRange
         """
     @property
+    def declares_uncertainty(self) -> bool:
+        """
+        [safety.uncertainty] declares some uncertainty: the filter's clearances carry margins
+        """
+    @property
     def description(self) -> str:
         ...
     @property
@@ -1116,6 +1126,16 @@ class Scenario:
     def obstacles(self) -> list[Obstacle]:
         """
         list of Obstacle
+        """
+    @property
+    def plant_vehicle(self) -> MsttrParams:
+        """
+        MsttrParams of the simulated vehicle: vehicle with the [plant] table's differences
+        """
+    @property
+    def realistic(self) -> bool:
+        """
+        the simulated world differs from the controller's model ([plant], [sensing], [actuation])
         """
     @property
     def reference(self) -> ReferenceSpec:
@@ -2702,7 +2722,8 @@ def signed_distance(pose: Pose2, footprint: Footprint, point: typing.Any) -> flo
     """
 def simulate(scenario: Scenario, model: ModelKind, scheme: SafetyScheme) -> dict:
     """
-    Simulates a scenario in closed loop (controller + RK4 plant at the scenario's sub-step) and returns
+    Simulates a scenario in closed loop (controller + RK4 plant at the scenario's sub-step; the plant,
+    sensing and actuation of its [plant], [sensing], [actuation] tables) and returns
     the log as a dict of numpy arrays (see mcbf.simulation.simulate for the Run built from it).
     """
 def solve_qp(H: typing.Any, g: typing.Any, lb: typing.Any = None, ub: typing.Any = None, C: typing.Any = None, l: typing.Any = None, u: typing.Any = None, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> QpResult:

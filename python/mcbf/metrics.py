@@ -111,11 +111,14 @@ CLAIMING = ("ok", "blocked")
 
 def silent_collisions(run: Run, collided_mask: np.ndarray) -> np.ndarray:
     """The sub-steps at which a body overlaps an obstacle while the command in force (that of the last
-    control step at or before the sample) said ok or blocked: a collision nothing reported."""
+    control step at or before the sample) said ok or blocked and had not found the world beyond its
+    declared uncertainty (uncertainty_exceeded): a collision nothing reported."""
     if not collided_mask.size or not len(run.control_t):
         return np.zeros(collided_mask.shape, bool)
     m = np.clip(np.searchsorted(run.control_t, run.t + 1e-9, side="right") - 1, 0, len(run.control_t) - 1)
     claiming = np.isin(np.asarray(run.status)[m], [run.status_names.index(s) for s in CLAIMING if s in run.status_names])
+    if len(run.uncertainty_exceeded) == len(run.control_t):
+        claiming &= ~np.asarray(run.uncertainty_exceeded, bool)[m]
     return collided_mask & claiming
 
 

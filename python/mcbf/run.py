@@ -20,7 +20,8 @@ _ARRAYS = (
     "u_nom", "u_safe", "barrier", "clearance", "clearance_per_obstacle", "obstacles",
     "control_t", "status", "relaxed", "step_time_us", "filter_time_us", "mpc_time_us", "qp_iterations",
     "state_max", "input_max", "reference_path", "path_progress", "path_distance", "blocked", "progress",
-    "on_detour", "detour_offset", "no_detour", "predicted_xy", "margins",
+    "on_detour", "detour_offset", "no_detour", "predicted_xy", "margins", "measured_x", "seen_obstacles", "dropped",
+    "uncertainty_exceeded",
 )
 
 
@@ -73,6 +74,13 @@ class Run:
     # The controller's plan and its safety QP, per control step.
     predicted_xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (M, 2(N+1)) MPC's predicted tractor points x0, y0, ... [m]
     margins: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (M, nb) row margin b − a·w_safe per barrier (NaN: no row)
+    # What the controller was given ([sensing]) beside the truth above, per control step.
+    measured_x: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))      # (M, nx) the state it stepped on
+    seen_obstacles: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3)))  # (M, no, 3) as it was told
+    dropped: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))        # (M,) measurement lost, command held
+    # (M,) the consistency monitor found the world beyond the declared uncertainty (latched): the
+    # guarantee is not claimed for it
+    uncertainty_exceeded: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
     path_length: float = float("nan")                # [m]
     path_end: tuple[float, float] = (float("nan"), float("nan"))  # the path's end (tractor point) [m]
     reference_speed: float = float("nan")            # the reference's cruise speed [m/s]

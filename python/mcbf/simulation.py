@@ -49,7 +49,7 @@ def run_from_log(log: dict, sc) -> Run:
     """A Run from the C++ simulator's log dict."""
     K = len(log["t"])
     no = int(log["num_obstacles"])
-    vehicle = sc.vehicle
+    vehicle = sc.plant_vehicle  # the simulated vehicle's rectangles: what the clearances were measured from
     footprints = {"tractor": (vehicle.tractor.ahead, vehicle.tractor.behind, vehicle.tractor.width),
                   "trailer": (vehicle.trailer.ahead, vehicle.trailer.behind, vehicle.trailer.width)}
     cpo = np.asarray(log["clearance_per_obstacle"]).reshape(K, 2, no) if no else np.zeros((K, 2, 0))
@@ -65,6 +65,10 @@ def run_from_log(log: dict, sc) -> Run:
         "mpc_status": np.asarray(log["mpc_status"]).tolist(),
         "filter_status": np.asarray(log["filter_status"]).tolist(),
         "guarantee_steps": int(np.sum(log["guarantee"])),
+        "covered_steps": int(np.sum(log["covered"])),
+        "dropped_measurements": int(np.sum(log["dropped"])),
+        "realistic": bool(sc.realistic),
+        "declares_uncertainty": bool(sc.declares_uncertainty),
         "source": sc.source,
     }
     return Run(
@@ -88,6 +92,10 @@ def run_from_log(log: dict, sc) -> Run:
         on_detour=np.asarray(log["on_detour"]).astype(bool), detour_offset=np.asarray(log["detour_offset"]),
         no_detour=np.asarray(log["no_detour"]).astype(bool),
         predicted_xy=np.asarray(log["predicted_xy"]),
+        measured_x=np.asarray(log["measured_x"]),
+        seen_obstacles=np.asarray(log["seen_obstacles"]).reshape(-1, no, 3) if no else np.zeros((len(log["control_t"]), 0, 3)),
+        dropped=np.asarray(log["dropped"]).astype(bool),
+        uncertainty_exceeded=np.asarray(log["uncertainty_exceeded"]).astype(bool),
         margins=_margins_by_barrier(log, np.asarray(log["control_t"]).size),
         blocking=list(log["blocking"]), path_length=float(log["path_length"]),
         path_end=tuple(float(v) for v in log["path_end"]), reference_speed=float(log["reference_speed"]),

@@ -36,7 +36,13 @@
 //                               produced it, is replaced by the fail-safe command (kFilterFailure)
 //   time going backwards (a restarted clock) → the MPC runs again at once instead of holding its
 //                               input until the old schedule comes round
-// The next step recovers by itself: nothing is latched.
+// The next step recovers by itself: nothing is latched, except the consistency monitor's finding.
+//
+// Declared uncertainty ([safety.uncertainty]): the filter's clearances carry the margins that cover it
+// (cbf/uncertainty.hpp), and every measurement is checked against the model's prediction within it
+// (consistency.hpp). Once a measurement is beyond it, Command::uncertainty_exceeded stays set and
+// guarantee_covers_uncertainty is false: the command still is the filter's answer, but its guarantee
+// is no longer claimed for the world the controller is in.
 
 #include <algorithm>
 #include <chrono>
@@ -45,6 +51,7 @@
 #include <vector>
 
 #include "mcbf/blockage.hpp"
+#include "mcbf/consistency.hpp"
 #include "mcbf/cbf/fail_safe.hpp"
 #include "mcbf/cbf/safety_filter.hpp"
 #include "mcbf/model/obstacle.hpp"
@@ -122,6 +129,11 @@ struct Command {
   bool mpc_ran = false;          ///< the MPC ran at this step (else its input was held)
   bool filtered = false;         ///< the safety filter ran (scheme != none)
   bool guarantee_holds = false;  ///< Theorem 2 covers this step (see SafetyResult::guarantee_holds)
+  /// The consistency monitor (consistency.hpp) has seen a measurement the declared uncertainty
+  /// ([safety.uncertainty]; none declared: an exact world) cannot explain; latched until reset().
+  bool uncertainty_exceeded = false;
+  /// guarantee_holds and the world is within the declared uncertainty the margins cover.
+  bool guarantee_covers_uncertainty = false;
   int mpc_iterations = 0;
   int filter_iterations = 0;
   double mpc_time_us = 0.0;
@@ -170,8 +182,10 @@ class Controller {
         finish_distance_(scenario.progress.finish_distance),
         max_path_distance_(scenario.progress.max_path_distance),
         max_heading_error_(scenario.progress.max_heading_error),
-        planner_(model_, reference_, clearance_points(filter_.config()), detour_settings(scenario), MaxObstacles),
+        planner_(model_, reference_, clearance_points(filter_.config(), model_, scenario.reference.speed), detour_settings(scenario), MaxObstacles),
         checker_(model_, filter_.config()),
+        monitor_(model_, state_bounds(scenario.safety.uncertainty), declared_uncertainty(scenario.safety.uncertainty),
+                 scenario.safety.uncertainty.monitor),
         detour_(0),
         ts_(scenario.mpc.ts),
         period_(scenario.safety.period > 0.0 ? scenario.safety.period : scenario.mpc.ts) {
@@ -210,6 +224,7 @@ class Controller {
     has_state_ = false;
     has_time_ = false;
     next_mpc_t_ = -INFINITY;
+    monitor_.reset();
     u_nom_.setZero();
     u_last_.setZero();
     if constexpr (Model::kNu == 2) u_last_ = reference_.input(0.0);  // the SSTTR's δ1 starts on the reference
@@ -222,6 +237,7 @@ class Controller {
     c.mpc_ran = false;
     c.filtered = false;
     c.guarantee_holds = false;
+    c.guarantee_covers_uncertainty = false;
     c.mpc_iterations = c.filter_iterations = 0;
     c.mpc_time_us = c.filter_time_us = 0.0;
     c.mpc_status = MpcStatus::kOk;
@@ -232,6 +248,8 @@ class Controller {
     }
     last_state_ = x;
     has_state_ = true;
+    step_t_ = t;
+    c.uncertainty_exceeded = monitor_.check(t, x, obstacles);
     ControllerStatus status = ControllerStatus::kOk;
 
     const bool clock_went_back = has_time_ && t < last_t_;
@@ -307,6 +325,8 @@ class Controller {
       return c;
     }
     u_last_ = c.u_safe;
+    monitor_.commanded(t, c.u_safe);
+    c.guarantee_covers_uncertainty = c.guarantee_holds && !c.uncertainty_exceeded;
     const BlockageState& b = blockage_.update(t, place.arc_length, c.finished, c.filtered && intervened(c),
                                               c.filtered ? &result_ : nullptr);
     c.stalled_for = b.stalled_for;
@@ -342,6 +362,13 @@ class Controller {
 
  private:
   static ControllerStatus worst(ControllerStatus a, ControllerStatus b) { return severity(a) >= severity(b) ? a : b; }
+
+  /// [safety.uncertainty]'s bounds on the state estimate, by this model's state names.
+  static State state_bounds(const UncertaintySpec& u) {
+    State e;
+    for (int i = 0; i < Model::kNx; ++i) e[i] = u.state.of(Model::state_name(i));
+    return e;
+  }
 
   /// Every detour.check_period (or at once when blocked): is the path ahead obstructed, is the
   /// detour being driven still clear? Then, on a detour, its reference for this horizon, or the end
@@ -455,7 +482,10 @@ class Controller {
     command_.u_nom = u_nom_;
     command_.status = why;
     command_.guarantee_holds = false;
+    command_.guarantee_covers_uncertainty = false;
+    command_.uncertainty_exceeded = monitor_.exceeded();
     u_last_ = command_.u_safe;
+    monitor_.commanded(step_t_, command_.u_safe);
     command_.step_time_us = elapsed_us(start);
   }
 
@@ -478,6 +508,8 @@ class Controller {
   DetourPlanner<Model> planner_;
   Filter checker_;
   FilterResult check_result_{};
+  ConsistencyMonitor<Model, MaxObstacles> monitor_;
+  double step_t_ = 0.0;  // the time of the step under way (the fail-safe's command is noted at it)
   RolloutSamples<Model> detour_;
   TrackLocator<Model> detour_locator_{15.0, 5.0};
   typename Mpc::ReferenceStates detour_reference_states_ = Mpc::ReferenceStates::Zero();

@@ -38,7 +38,7 @@ FIELDS = (
     "relaxed_steps", "control_steps", "mpc_fallback_steps", "fail_safe_steps",
     "input_bound_violations", "state_bound_violations", "tracking_rmse_tractor_m", "tracking_rmse_trailer_m",
     "final_lag_m", "finished", "time_to_finish_s", "time_blocked_s", "ended_blocked", "max_speed_over_reference",
-    "max_path_distance_m", "driven_over_path_length",
+    "max_path_distance_m", "driven_over_path_length", "uncertainty_exceeded",
 )
 #: final_lag_m: how far the tractor ends from the reference state it is compared with (mcbf.metrics).
 #: The progress fields are mcbf.metrics.progress's; ended_blocked: the last control step said blocked.
@@ -146,6 +146,8 @@ def measure(run) -> tuple[list[float], list[float]]:
         "max_speed_over_reference": p["max_speed_over_reference"],
         "max_path_distance_m": p["max_path_distance_m"],
         "driven_over_path_length": p["driven_over_path_length"],
+        # the consistency monitor found the world beyond the declared uncertainty (mcbf.consistency)
+        "uncertainty_exceeded": float(np.any(run.uncertainty_exceeded)),
     }
     timing = [math.nan, s["step_time_us"]["p99"], s["step_time_us"]["max"]]
     return [float(row[f]) for f in FIELDS], timing

@@ -61,6 +61,8 @@ def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
         "collision_rate": _rate(col["collided"].sum(), runs),
         # runs with a collision while the status claimed the guarantee (mcbf.metrics.silent_collisions)
         "silent_collision_runs": int(np.count_nonzero(col["silent_collision_steps"] > 0)),
+        # runs whose controller found the world beyond its declared uncertainty (it said so: not silent)
+        "uncertainty_exceeded_runs": int(np.count_nonzero(col["uncertainty_exceeded"] > 0)),
         # fraction of all control steps at which the safety QP needed its slack (no guarantee there)
         "relaxed_rate": _rate(relaxed, steps),
         "runs_with_relaxed_steps_rate": _rate(np.count_nonzero(col["relaxed_steps"] > 0), runs),
@@ -278,14 +280,15 @@ def _f(v: float | None, fmt: str = ".3f") -> str:
 
 def table(doc: dict) -> str:
     """A Markdown table of a campaign document."""
-    head = ("| scheme | runs | collision rate (runs; silent: runs colliding while the status said ok or blocked) | relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
+    head = ("| scheme | runs | collision rate (runs; silent: runs colliding while the status said ok or blocked and the "
+            "world was within the declared uncertainty) | uncertainty exceeded (runs) | relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
             "min obstacle barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | state-bound violation runs |")
-    lines = [head, "|" + "---|" * 8]
+    lines = [head, "|" + "---|" * 9]
     for label, s in doc["schemes"].items():
         mc, mb, tr = s["min_clearance_m"], s["min_barrier"], s["tracking_rmse_m"]
         lines.append(
             f"| {label} | {s['runs']} | {_f(s['collision_rate'])} ({s['collisions']}; silent {s['silent_collision_runs']}) | "
-            f"{_f(s['relaxed_rate'], '.4f')} | {_f(mc['p0'])} / {_f(mc['p1'])} / {_f(mc['p50'])} | "
+            f"{s.get('uncertainty_exceeded_runs', 0)} | {_f(s['relaxed_rate'], '.4f')} | {_f(mc['p0'])} / {_f(mc['p1'])} / {_f(mc['p50'])} | "
             f"{_f(mb['p0'], '.2f')} / {_f(mb['p50'], '.2f')} | "
             f"{_f(tr['tractor']['p50'])} ({_f(tr['tractor']['p95'])}) / "
             f"{_f(tr['trailer']['p50'])} ({_f(tr['trailer']['p95'])}) | "

@@ -26,7 +26,7 @@ from mcbf import _core
 from mcbf import scenario as scenario_module
 from mcbf._core import ScenarioError
 
-__all__ = ["Range", "parse_vary", "file_ranges", "merge_ranges", "check_ranges", "variation_rng",
+__all__ = ["Range", "parse_vary", "file_ranges", "merge_ranges", "check_ranges", "variation_rng", "world_seed",
            "draw", "overrides_of"]
 
 
@@ -134,6 +134,16 @@ def draw(seed: int, index: int, ranges: Sequence[Range]) -> list[float]:
     return [r.low if r.low == r.high else float(r.low + (r.high - r.low) * ui) for r, ui in zip(ranges, u)]
 
 
+def world_seed(seed: int, index: int) -> int:
+    """The simulated world's seed of variation `index` (simulation.seed: its [sensing] noise), drawn
+    from its own stream, apart from the one the ranges are drawn from."""
+    state = np.random.SeedSequence(entropy=seed, spawn_key=(index, 1)).generate_state(1, np.uint64)[0]
+    return int(state >> np.uint64(2))  # a TOML integer is signed 64-bit
+
+
 def overrides_of(seed: int, index: int, ranges: Sequence[Range]) -> dict[str, float]:
-    """Variation `index` as scenario overrides {key: value} (mcbf.scenario.load / apply_overrides)."""
-    return {r.key: v for r, v in zip(ranges, draw(seed, index, ranges))}
+    """Variation `index` as scenario overrides {key: value} (mcbf.scenario.load / apply_overrides),
+    its world's seed included."""
+    out: dict[str, float] = {r.key: v for r, v in zip(ranges, draw(seed, index, ranges))}
+    out["simulation.seed"] = world_seed(seed, index)
+    return out

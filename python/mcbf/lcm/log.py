@@ -271,6 +271,12 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         cur[:, :, 1] += cur[:, :, 4] * dt[:, None]
         obstacles = cur
 
+    if sc.realistic and no == len(sc.obstacles):
+        # A simulated world ([sensing]) told the controller noisy or late obstacles: the truth the
+        # run is judged by is the scenario's, advanced at constant velocity (mcbf-plant's own).
+        for j, o in enumerate(sc.obstacles):
+            obstacles[:, j] = np.column_stack([o.x + o.vx * t, o.y + o.vy * t, np.full(len(t), o.radius),
+                                               np.full(len(t), o.vx), np.full(len(t), o.vy)])
     judged = _core.judge_trajectory(sc, names.model_kind(model), t, x, obstacles)
 
     # Control steps.
@@ -287,7 +293,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     scheme = scheme or (steps[0].scheme if steps and steps[0].scheme else None) or _scheme_name(sc)
 
     K = len(t)
-    vehicle = sc.vehicle
+    vehicle = sc.plant_vehicle  # the simulated vehicle's rectangles (its [plant] table), as judged
     footprints = {"tractor": (vehicle.tractor.ahead, vehicle.tractor.behind, vehicle.tractor.width),
                   "trailer": (vehicle.trailer.ahead, vehicle.trailer.behind, vehicle.trailer.width)}
     lat = latencies_us(log)
@@ -332,6 +338,8 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         on_detour=np.array([bool(m.on_detour) for m in steps], dtype=bool),
         detour_offset=np.array([m.detour_offset_m for m in steps]),
         no_detour=np.array([bool(m.no_detour) for m in steps], dtype=bool),
+        # diagnostics from before the field existed decode it as 0
+        uncertainty_exceeded=np.array([bool(getattr(m, "uncertainty_exceeded", 0)) for m in steps], dtype=bool),
         blocking=[", ".join(m.barrier_names[i] for i in m.blocking if 0 <= i < m.num_barriers) for m in steps],
         path_length=float(judged["path_length"]), path_end=tuple(float(v) for v in judged["path_end"]),
         reference_speed=float(judged["reference_speed"]), finish_distance=float(judged["finish_distance"]),

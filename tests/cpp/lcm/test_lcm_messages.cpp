@@ -110,7 +110,7 @@ TEST(LcmMessages, CommandRoundTrip) {
 }
 
 TEST(LcmMessages, DiagnosticsRoundTrip) {
-  diagnostics_t m;
+  diagnostics_t m{};  // value-initialised: lcm-gen's types leave the fields not set below undefined
   m.utime = 11;
   m.state_seq = 3;
   m.state_utime = 600000;
@@ -138,7 +138,11 @@ TEST(LcmMessages, DiagnosticsRoundTrip) {
   m.rejected_messages = 5;
   m.last_rejection = "obstacles: non_finite";
   m.fail_safe_commands = 9;
+  m.uncertainty_exceeded = 1;
+  m.guarantee_covers_uncertainty = 0;
   const diagnostics_t r = round_trip(m);
+  EXPECT_EQ(r.uncertainty_exceeded, 1);
+  EXPECT_EQ(r.guarantee_covers_uncertainty, 0);
   EXPECT_EQ(r.state_seq, 3);
   EXPECT_EQ(r.state_utime, 600000);
   EXPECT_EQ(r.scenario, "turn90");

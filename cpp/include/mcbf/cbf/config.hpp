@@ -15,6 +15,7 @@
 
 #include "mcbf/model/body.hpp"
 #include "mcbf/cbf/gains.hpp"
+#include "mcbf/cbf/uncertainty.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/qp/problem.hpp"
 #include "mcbf/model/ssttr.hpp"
@@ -52,6 +53,8 @@ struct SafetyFilterConfig {
   /// Relative tolerance of the per-step relative-degree check (input derivatives below order r).
   double degree_tolerance = 1e-9;
   QpSettings qp{};
+  /// Declared uncertainty: every point barrier's clearance is raised to cover it (uncertainty.hpp).
+  DeclaredUncertainty uncertainty{};
 };
 
 /// The paper's multi-CBF configuration for the MSTTR: tractor point (offset 0, ρ1 = 3.6 m, so

@@ -26,6 +26,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mcbf/cbf/barrier.hpp"
@@ -110,13 +111,21 @@ class SafetyFilter {
     out.status = worst(out.status, select_obstacles(x, obstacles, out));
     typename Flow::State xs;
     propagate_flow<MaxDegree>(model_, x, xs);
+    const DeclaredUncertainty& u = config_.uncertainty;
+    const double delay_speed = uncertain_ ? delay_speed_bound(model_, x[Model::kV], u) : 0.0;
     int nb = 0;
     for (int p = 0; p < num_points_; ++p) {
       const PointData& pd = points_[p];
       const PointSeries<Series> ps(model_.template body_point<Series>(xs, pd.body, pd.offset));
       for (int k = 0; k < num_used_; ++k) {
         const int index = used_[k];
-        const Series hs = ps.obstacle_barrier(obstacles[index], pd.clearance);
+        const Obstacle& o = obstacles[index];
+        // The clearance that covers the declared uncertainty (uncertainty.hpp); ρ itself when none.
+        const double clearance =
+            uncertain_ ? pd.clearance + pd.static_margin + u.obstacle_position + u.obstacle_radius +
+                             u.delay * (delay_speed * pd.speed_factor + std::hypot(o.vx, o.vy))
+                       : pd.clearance;
+        const Series hs = ps.obstacle_barrier(o, clearance);
         Barrier& bd = out.barriers[nb++];
         bd.id = BarrierId{BarrierKind::kObstacle, p, index, true};
         fill(hs, pd.chain, bd);
@@ -182,6 +191,8 @@ class SafetyFilter {
     int body_rank = 0;  ///< index among the points on the same body (for names)
     double offset = 0.0;
     double clearance = 0.0;
+    double static_margin = 0.0;  ///< uncertainty.hpp: static_point_margin
+    double speed_factor = 1.0;   ///< uncertainty.hpp: point_speed_factor
     Chain chain;
   };
   struct LimitData {
@@ -238,6 +249,20 @@ class SafetyFilter {
       positive(key + ".weights[" + std::to_string(i) + "]", weights_[i]);
     }
     w_max_ = model_.affine_input_max();
+    {
+      const DeclaredUncertainty& u = config_.uncertainty;
+      const std::pair<const char*, double> values[] = {
+          {"l1_low", u.l1_low}, {"l1_high", u.l1_high}, {"l2_low", u.l2_low}, {"l2_high", u.l2_high},
+          {"position", u.position}, {"heading", u.heading}, {"articulation", u.articulation}, {"speed", u.speed},
+          {"obstacle_position", u.obstacle_position}, {"obstacle_radius", u.obstacle_radius}, {"delay", u.delay}};
+      for (const auto& [name, v] : values)
+        if (!(std::isfinite(v) && v >= 0))
+          throw std::invalid_argument(key + ".uncertainty." + name + " = " + std::to_string(v) +
+                                      ": expected a finite number >= 0");
+      if (u.l1_low > u.l1_high || u.l2_low > u.l2_high)
+        throw std::invalid_argument(key + ".uncertainty: a wheelbase interval has low > high");
+      uncertain_ = u.any();
+    }
 
     int rank[kNumBodies] = {0, 0};
     num_points_ = static_cast<int>(config_.points.size());
@@ -254,6 +279,8 @@ class SafetyFilter {
       d.body_rank = rank[static_cast<int>(s.body)]++;
       d.offset = s.offset;
       d.clearance = s.clearance;
+      d.static_margin = static_point_margin(model_.params().l2, s.body, s.offset, config_.uncertainty);
+      d.speed_factor = point_speed_factor(model_, s.body, s.offset, config_.uncertainty);
       const int found = probe_degree([&](const typename Flow::State& xs, const Obstacle& o) {
         return obstacle_barrier(model_.template body_point<Series>(xs, s.body, s.offset), o, s.clearance);
       });
@@ -573,6 +600,7 @@ class SafetyFilter {
   int num_points_ = 0;
   int num_limits_ = 0;
   bool theorem_backed_ = true;
+  bool uncertain_ = false;  ///< some uncertainty is declared: clearances carry margins
   std::vector<std::string> warnings_;
 
   int used_[MaxObstacles] = {};

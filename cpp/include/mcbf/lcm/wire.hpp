@@ -254,7 +254,8 @@ inline bool well_formed(Cursor& c, const diagnostics_t*) {
          c.skip(4 + 4 + 1 + 1 + 4 + 4 + 8 + 8 + 8 + 4 + 8 + 4, "mpc_status ... rejected_messages") &&
          c.string("last_rejection") && c.skip(4, "fail_safe_commands") &&
          c.skip(3 * 8 + 1 + 1 + 8, "reference_time_s ... stalled_for_s") && c.count(nblk, "num_blocking") &&
-         c.array(nblk, 4, "blocking") && c.skip(1 + 8 + 1 + 1, "on_detour ... no_detour") && c.done();
+         c.array(nblk, 4, "blocking") && c.skip(1 + 8 + 1 + 1, "on_detour ... no_detour") &&
+         c.skip(1 + 1, "uncertainty_exceeded, guarantee_covers_uncertainty") && c.done();
 }
 
 inline bool well_formed(Cursor& c, const trajectory_t*) {
@@ -484,6 +485,8 @@ class DiagnosticsWriter {
     msg.detour_offset_m = c.detour_offset;
     msg.path_obstructed = c.path_obstructed ? 1 : 0;
     msg.no_detour = c.no_detour ? 1 : 0;
+    msg.uncertainty_exceeded = c.uncertainty_exceeded ? 1 : 0;
+    msg.guarantee_covers_uncertainty = c.guarantee_covers_uncertainty ? 1 : 0;
   }
 
  private:

@@ -28,6 +28,8 @@ template <>
 struct ScenarioModel<Msttr> {
   static constexpr ModelKind kKind = ModelKind::kMsttr;
   static Msttr make(const Scenario& s) { return Msttr(s.vehicle); }
+  /// The simulated vehicle: [vehicle] with [plant]'s differences.
+  static Msttr make_plant(const Scenario& s) { return Msttr(plant_params(s)); }
   static const BodyGains& gains(const Scenario& s) { return s.safety.msttr_gains; }
   static const MpcWeights& weights(const Scenario& s) { return s.mpc.msttr; }
   /// The states whose limits become barriers: every limited state of Table 1, |δ1|, |δ2|, |ψ|, |v|, |a|.
@@ -38,6 +40,7 @@ template <>
 struct ScenarioModel<Ssttr> {
   static constexpr ModelKind kKind = ModelKind::kSsttr;
   static Ssttr make(const Scenario& s) { return Ssttr(ssttr_params(s.vehicle)); }
+  static Ssttr make_plant(const Scenario& s) { return Ssttr(ssttr_params(plant_params(s))); }
   static const BodyGains& gains(const Scenario& s) { return s.safety.ssttr_gains; }
   static const MpcWeights& weights(const Scenario& s) { return s.mpc.ssttr; }
   /// δ1 and a are inputs of the SSTTR (hard bounds of the QP); |ψ| and |v| are state limits.
@@ -80,6 +83,28 @@ LtvMpcSettings<Model> mpc_settings(const Scenario& s) {
   return m;
 }
 
+/// [safety.uncertainty] as the filter's DeclaredUncertainty: the position bound is the Euclidean norm
+/// of the x1 and y1 bounds.
+inline DeclaredUncertainty declared_uncertainty(const UncertaintySpec& s) {
+  DeclaredUncertainty u;
+  if (s.l1) {
+    u.l1_low = (*s.l1)[0];
+    u.l1_high = (*s.l1)[1];
+  }
+  if (s.l2) {
+    u.l2_low = (*s.l2)[0];
+    u.l2_high = (*s.l2)[1];
+  }
+  u.position = std::hypot(s.state.of("x1"), s.state.of("y1"));
+  u.heading = s.state.of("theta");
+  u.articulation = s.state.of("psi");
+  u.speed = s.state.of("v");
+  u.obstacle_position = s.obstacle_position;
+  u.obstacle_radius = s.obstacle_radius;
+  u.delay = s.delay;
+  return u;
+}
+
 /// The safety filter's configuration for `scheme` (kNone gives an empty configuration).
 ///  multi-cbf: every [[safety.points]] entry with its body's gains in the scenario's gain form, and
 ///            (state_limits = true) the state-limit barriers of the model;
@@ -91,6 +116,7 @@ SafetyFilterConfig filter_config(const Scenario& s, const Model& model, SafetySc
   if (scheme == SafetyScheme::kNone) return c;
   c.slack_penalty = s.safety.slack_weight;
   c.qp.max_iterations = s.safety.qp_max_iterations;
+  c.uncertainty = declared_uncertainty(s.safety.uncertainty);
   const std::string where = s.source + ": safety";
   if (scheme == SafetyScheme::kEcbf) {
     for (const BarrierPointSpec& p : s.safety.points)
@@ -151,10 +177,19 @@ inline DetourSettings detour_settings(const Scenario& s) {
 }
 
 /// The points the detour planner keeps clear: the safety filter's barrier points (none without a
-/// filter: then there is nothing to plan around).
-inline std::vector<ClearancePoint> clearance_points(const SafetyFilterConfig& c) {
+/// filter: then there is nothing to plan around), each with the clearance the filter holds it to —
+/// raised by the declared uncertainty's margins, the delay's at `speed`.
+template <class Model>
+std::vector<ClearancePoint> clearance_points(const SafetyFilterConfig& c, const Model& model, double speed) {
   std::vector<ClearancePoint> out;
-  for (const PointBarrierSpec& p : c.points) out.push_back({p.body, p.offset, p.clearance});
+  const DeclaredUncertainty& u = c.uncertainty;
+  for (const PointBarrierSpec& p : c.points) {
+    double clearance = p.clearance;
+    if (u.any())
+      clearance += static_point_margin(model.params().l2, p.body, p.offset, u) + u.obstacle_position +
+                   u.obstacle_radius + u.delay * delay_speed_bound(model, speed, u) * point_speed_factor(model, p.body, p.offset, u);
+    out.push_back({p.body, p.offset, clearance});
+  }
   return out;
 }
 

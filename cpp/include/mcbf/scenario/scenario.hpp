@@ -6,10 +6,12 @@
 // means the same thing everywhere and is validated in one place.
 
 #include <array>
+#include <cstdint>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "mcbf/model/body.hpp"
@@ -127,6 +129,33 @@ struct BodyGains {
   const std::vector<double>& of(Body b) const { return b == Body::kTractor ? tractor : trailer; }
 };
 
+/// One number per state, by the model's state names ("x1", "theta", "psi", ...); absent = 0.
+struct PerState {
+  std::vector<std::pair<std::string, double>> values;
+  double of(std::string_view state) const {
+    for (const auto& [name, v] : values)
+      if (name == state) return v;
+    return 0.0;
+  }
+  bool any() const {
+    for (const auto& nv : values)
+      if (nv.second != 0.0) return true;
+    return false;
+  }
+};
+
+/// What the controller is told about how far its model, state estimate and obstacle list may be from
+/// the truth ([safety.uncertainty]; cbf/uncertainty.hpp). Zero everywhere (the default): today's filter.
+struct UncertaintySpec {
+  std::optional<std::array<double, 2>> l1, l2;  ///< intervals the true wheelbases lie in [m]
+  PerState state;                               ///< bounds on |estimate − truth| per state
+  double obstacle_position = 0.0;               ///< bound on an obstacle's position error (Euclidean) [m]
+  double obstacle_radius = 0.0;                 ///< bound on an obstacle's radius error [m]
+  double delay = 0.0;                           ///< bound on measurement-to-actuation delay [s]
+  bool monitor = true;  ///< check each measurement against the model's prediction within these bounds
+  bool any() const { return l1 || l2 || state.any() || obstacle_position > 0 || obstacle_radius > 0 || delay > 0; }
+};
+
 struct SafetySpec {
   SafetyScheme scheme = SafetyScheme::kMultiCbf;
   double period = 0.0;  ///< period of the safety filter [s]; 0 = the MPC's ts
@@ -143,12 +172,44 @@ struct SafetySpec {
   std::vector<double> state_limit_gains{2.0, 2.0};  ///< nested gains per level (as many as needed)
   double slack_weight = 1e6;
   int qp_max_iterations = 200;  ///< cap on the safety QP's active-set steps per solve (bounds the step's work)
+  UncertaintySpec uncertainty{};
   const BodyGains& gains(ModelKind m) const { return m == ModelKind::kMsttr ? msttr_gains : ssttr_gains; }
 };
 
 struct SimulationSpec {
   double duration = 40.0;  ///< [s]
   double substep = 0.01;   ///< plant integration step and recording grid [s]
+  int64_t seed = 0;        ///< of the simulated world's noise ([sensing]); the same seed, the same run
+};
+
+/// The simulated vehicle where it differs from the controller's model ([plant]): the in-process
+/// simulator and mcbf-plant integrate and judge this vehicle; the controller keeps [vehicle].
+struct PlantSpec {
+  std::optional<double> l1, l2;                ///< [m]
+  std::optional<Footprint> tractor, trailer;   ///< the rectangles the judge measures clearance from
+  bool any() const { return l1 || l2 || tractor || trailer; }
+};
+
+/// What the controller is given of the simulated world ([sensing]; sim/sensing.hpp). Noise is
+/// Gaussian, truncated at `clip` standard deviations, so a declared bound of clip·σ covers it.
+struct SensingSpec {
+  PerState state_noise;            ///< σ per state
+  double obstacle_position_noise = 0.0;  ///< σ per axis [m]
+  double obstacle_radius_noise = 0.0;    ///< σ [m]
+  double clip = 3.0;               ///< truncation of every noise [σ]
+  double delay = 0.0;              ///< age of each measurement when the controller gets it [s]
+  double drop_probability = 0.0;   ///< a control instant's measurement lost: the last command is held
+  bool any() const {
+    return state_noise.any() || obstacle_position_noise > 0 || obstacle_radius_noise > 0 || delay > 0 ||
+           drop_probability > 0;
+  }
+};
+
+/// How the simulated vehicle carries out a command ([actuation]; sim/actuation.hpp).
+struct ActuationSpec {
+  double delay = 0.0;  ///< a command takes effect this long after it is computed [s]
+  double lag = 0.0;    ///< first-order lag time constant of every input [s] (0: none)
+  bool any() const { return delay > 0 || lag > 0; }
 };
 
 /// Ranges for randomised campaigns, "key" = [low, high] (`mcbf campaign`); kept as written.
@@ -170,9 +231,22 @@ struct Scenario {
   MpcSpec mpc{};
   SafetySpec safety{};
   SimulationSpec simulation{};
+  PlantSpec plant{};
+  SensingSpec sensing{};
+  ActuationSpec actuation{};
   std::vector<Obstacle> obstacles;
   std::vector<CampaignRange> campaign;
 };
+
+/// The simulated vehicle's parameters: the controller's, with [plant]'s differences.
+inline MsttrParams plant_params(const Scenario& s) {
+  MsttrParams p = s.vehicle;
+  if (s.plant.l1) p.l1 = *s.plant.l1;
+  if (s.plant.l2) p.l2 = *s.plant.l2;
+  if (s.plant.tractor) p.tractor = *s.plant.tractor;
+  if (s.plant.trailer) p.trailer = *s.plant.trailer;
+  return p;
+}
 
 /// The SSTTR's parameters: the matching subset of the scenario's vehicle (δ2 and its limits unused).
 inline SsttrParams ssttr_params(const MsttrParams& v) {

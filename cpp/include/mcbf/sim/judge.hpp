@@ -54,6 +54,15 @@ struct JudgedTrajectory {
   bool initial_in_level_sets = true;            ///< Theorem 2's condition at the first sample
 };
 
+/// The full multi-CBF barrier set of the scenario at its nominal clearances: the judge measures the
+/// truth, not the margins a controller adds for its declared uncertainty.
+template <class Model>
+SafetyFilterConfig nominal_barriers(const Scenario& scenario, const Model& model) {
+  SafetyFilterConfig c = filter_config(scenario, model, SafetyScheme::kMultiCbf);
+  c.uncertainty = DeclaredUncertainty{};
+  return c;
+}
+
 /// Fills a JudgedTrajectory of `num_samples` samples among `num_obstacles` obstacles.
 template <class Model, int Capacity = kObstacleCapacity>
 class TrajectoryJudge {
@@ -61,13 +70,17 @@ class TrajectoryJudge {
   using State = typename Model::State;
 
   /// Throws std::invalid_argument naming the scenario when there are more obstacles than Capacity.
+  /// `truth`, when given, is the vehicle judged (the simulated one where [plant] differs from the
+  /// controller's `model`): its poses, clearances and barriers by its geometry; the reference's poses
+  /// stay the controller's. It must outlive the judge.
   TrajectoryJudge(const Scenario& scenario, const Model& model, const Reference<Model>& reference, int num_samples,
-                  int num_obstacles, JudgedTrajectory& out)
-      : model_(model),
+                  int num_obstacles, JudgedTrajectory& out, const Model* truth = nullptr)
+      : model_(truth ? truth : &model),
+        reference_model_(model),
         reference_(reference),
         progress_(reference),
         mode_(scenario.reference.mode),
-        filter_(model, filter_config(scenario, model, SafetyScheme::kMultiCbf)),
+        filter_(*model_, nominal_barriers(scenario, *model_)),
         out_(out),
         no_(num_obstacles) {
     if (num_obstacles > Capacity)
@@ -128,13 +141,13 @@ class TrajectoryJudge {
     RowMatrix* poses[2] = {&o.tractor_pose, &o.trailer_pose};
     RowMatrix* ref_poses[2] = {&o.ref_tractor_pose, &o.ref_trailer_pose};
     for (int b = 0; b < 2; ++b) {
-      const Pose2<double> q = model_.pose(x, bodies[b]);
-      const Pose2<double> qr = model_.pose(xr, bodies[b]);
+      const Pose2<double> q = model_->pose(x, bodies[b]);
+      const Pose2<double> qr = reference_model_.pose(xr, bodies[b]);
       poses[b]->row(k) << q.x, q.y, q.heading;
       ref_poses[b]->row(k) << qr.x, qr.y, qr.heading;
       double worst = INFINITY;
       for (int j = 0; j < no_; ++j) {
-        const double d = clearance(model_, x, bodies[b], obstacles[j]);
+        const double d = clearance(*model_, x, bodies[b], obstacles[j]);
         o.clearance_per_obstacle(k, b * no_ + j) = d;
         worst = std::min(worst, d);
       }
@@ -155,7 +168,8 @@ class TrajectoryJudge {
   }
 
  private:
-  const Model& model_;
+  const Model* model_;
+  Model reference_model_;
   const Reference<Model>& reference_;
   PathProgress<Model> progress_;
   ReferenceMode mode_;

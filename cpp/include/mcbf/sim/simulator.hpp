@@ -1,6 +1,9 @@
 #pragma once
 // The closed-loop simulator: the controller at its period, the plant (plant.hpp) integrated with RK4
-// at a fine sub-step with the input held, static and constant-velocity obstacle discs. It records on
+// at a fine sub-step with the input held, static and constant-velocity obstacle discs. The simulated
+// world may differ from the controller's: its own vehicle ([plant]), what the controller is given
+// of it (sensing.hpp) and how its commands are carried out (actuation.hpp); the log keeps what the
+// controller saw beside the truth it is judged by. It records on
 // the sub-step grid everything a run is judged by (judge.hpp), the nominal and applied inputs, and
 // per control step the statuses, QP iterations and solve times. The log is allocated once before the
 // loop; the loop itself only calls allocation-free steps.
@@ -16,7 +19,9 @@
 #include "mcbf/controller.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/sim/judge.hpp"
+#include "mcbf/sim/actuation.hpp"
 #include "mcbf/sim/plant.hpp"
+#include "mcbf/sim/sensing.hpp"
 
 namespace mcbf {
 
@@ -43,6 +48,12 @@ struct SimulationLog : JudgedTrajectory {
   /// filter's order, named by margin_names (NaN where a step had no such row, and without a filter).
   RowMatrix margins;
   std::vector<std::string> margin_names;
+  // What the controller was given ([sensing]) beside the truth (x, obstacles), per control step (M).
+  RowMatrix measured_x;                     ///< (M, nx): the state it stepped on (the last one when dropped)
+  RowMatrix seen_obstacles;                 ///< (M, 3·no): x, y, radius as it was told
+  Eigen::VectorXi dropped;                  ///< (M) 0/1: the measurement was lost, the last command held
+  Eigen::VectorXi uncertainty_exceeded;     ///< (M) 0/1: Command::uncertainty_exceeded
+  Eigen::VectorXi covered;                  ///< (M) 0/1: Command::guarantee_covers_uncertainty
 };
 
 /// Simulates `scenario` with `Model` under `scheme`. Throws std::invalid_argument on a scenario that
@@ -57,7 +68,9 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
   const int no = static_cast<int>(scenario.obstacles.size());
 
   SimulationLog log;
-  TrajectoryJudge<Model, Capacity> judge(scenario, model, controller.reference(), K, no, log);
+  // The simulated vehicle ([plant]) is integrated and judged; the controller keeps its own model.
+  const Model truth = ScenarioModel<Model>::make_plant(scenario);
+  TrajectoryJudge<Model, Capacity> judge(scenario, model, controller.reference(), K, no, log, &truth);
   log.scenario = scenario.name;
   log.scheme = to_string(scheme);
   log.u_nom.resize(K, Model::kNu);
@@ -82,17 +95,40 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
   std::array<BarrierId, kRows> row_ids{};  // the first filtered step's rows name the columns
   int num_rows = -1;
 
-  Plant<Model> plant(model, controller.initial_state(), clock.substep());
+  log.measured_x.resize(M, Model::kNx);
+  log.seen_obstacles.resize(M, 3 * no);
+  for (Eigen::VectorXi* v : {&log.dropped, &log.uncertainty_exceeded, &log.covered}) v->resize(M);
+
+  Plant<Model> plant(truth, controller.initial_state(), clock.substep());
+  Sensing<Model> sensing(scenario, no, clock.substep());
+  Actuation<Model> actuation(scenario.actuation, clock.substep());
   std::vector<Obstacle> now(scenario.obstacles);
+  typename Model::State seen_x = controller.initial_state();
+  ObstacleView seen{now.data(), no};
   Input u_nom = Input::Zero();
+  Input command = Input::Zero();
   int m = 0;
   for (int k = 0; k < K; ++k) {
     const double t = clock.time(k);
     for (int j = 0; j < no; ++j) now[j] = scenario.obstacles[j].advanced(t);
     const ObstacleView view{now.data(), no};
+    sensing.record(k, plant.state());
     if (clock.is_control_instant(k) && m < M) {
-      const Command<Model>& c = controller.step(t, plant.state(), view);
-      plant.apply(c.u_safe);
+      bool measured = true;
+      if (sensing.exact()) {
+        seen_x = plant.state();
+        seen = view;
+      } else {
+        measured = sensing.measure(k, t, seen_x, seen);
+      }
+      // A lost measurement: the controller is not called, the last command stays in force.
+      const Command<Model>& c = measured ? controller.step(t, seen_x, seen) : controller.last_command();
+      if (measured) command = c.u_safe;
+      log.dropped[m] = measured ? 0 : 1;
+      log.measured_x.row(m) = seen_x.transpose();
+      for (int j = 0; j < no; ++j) log.seen_obstacles.row(m).segment<3>(3 * j) << seen[j].x, seen[j].y, seen[j].radius;
+      log.uncertainty_exceeded[m] = c.uncertainty_exceeded ? 1 : 0;
+      log.covered[m] = c.guarantee_covers_uncertainty ? 1 : 0;
       u_nom = c.u_nom;
       log.control_t[m] = t;
       log.status[m] = static_cast<int>(c.status);
@@ -133,6 +169,7 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
       }
       ++m;
     }
+    plant.apply(actuation.step(k, command));
     judge.record(k, t, plant.state(), view);
     log.u_nom.row(k) = u_nom.transpose();
     log.u_safe.row(k) = plant.input().transpose();

@@ -1,0 +1,196 @@
+#pragma once
+// The consistency monitor: is what the controller measures explainable by its model within the
+// uncertainty it was told of? Each new measurement is compared with the model's prediction from the
+// previous one under the input the controller commanded in between. The difference is allowed what the
+// declared bounds can produce — both measurements' errors (the earlier one carried through the
+// linearised flow), the wheelbase intervals' effect on the dynamics, and a delay's worth of the change
+// of input — plus the integration's own tolerance. More than that, and the world is not the one the
+// margins cover: the monitor latches `exceeded`, and every later command says its guarantee does not
+// cover the uncertainty (undeclared noise, delay or model error is reported, never silent). Obstacles
+// are checked the same way against their reported constant velocity.
+//
+// Zero declared uncertainty allows only the tolerance: an exact world (the simulator without [sensing],
+// [actuation], [plant]) never trips it, any undeclared deviation the controller can see does.
+// Allocation-free; a handful of model evaluations per step.
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "mcbf/cbf/uncertainty.hpp"
+#include "mcbf/model/integrate.hpp"
+#include "mcbf/model/obstacle.hpp"
+
+namespace mcbf {
+
+/// What the monitor found wrong first (kNone while consistent).
+enum class Inconsistency : int { kNone = 0, kState = 1, kObstacle = 2 };
+
+template <class Model, int MaxObstacles>
+class ConsistencyMonitor {
+ public:
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+  using StateMatrix = typename Model::StateMatrix;
+  using InputMatrix = typename Model::InputMatrix;
+
+  /// `state_bounds`: |estimate − truth| per state; `u`: the rest of the declared uncertainty.
+  ConsistencyMonitor(const Model& model, const State& state_bounds, const DeclaredUncertainty& u, bool enabled)
+      : model_(model), e_(state_bounds), u_(u), enabled_(enabled), corners_{model, model, model, model} {
+    double l1[2], l2[2];
+    const auto& p = model.params();
+    uncertainty_detail::interval(p.l1, u.l1_low, u.l1_high, l1[0], l1[1]);
+    uncertainty_detail::interval(p.l2, u.l2_low, u.l2_high, l2[0], l2[1]);
+    for (int i = 0; i < 4; ++i) {
+      auto q = p;
+      q.l1 = l1[i & 1];
+      q.l2 = l2[i >> 1];
+      corners_[i] = Model(q);
+    }
+    reset();
+  }
+
+  void reset() {
+    has_previous_ = false;
+    num_history_ = 0;
+    exceeded_ = false;
+    what_ = Inconsistency::kNone;
+    index_ = -1;
+    excess_ = 0.0;
+    first_t_ = 0.0;
+  }
+
+  /// The command issued at time t (the monitor predicts under the commands it was told of).
+  void commanded(double t, const Input& u) {
+    // Before the first command the actuator applied nothing: a delayed one may still apply that.
+    if (num_history_ == 0) push(t, Input::Zero());
+    push(t, u);
+  }
+
+  /// A new measurement. Returns exceeded(): once the uncertainty is exceeded, it stays so until reset().
+  bool check(double t, const State& x, ObstacleView obstacles) {
+    if (!enabled_) return false;
+    if (has_previous_ && !exceeded_ && num_history_ > 0) {
+      const double dt = t - t_prev_;
+      if (dt > 0.0 && dt <= kMaxInterval) compare(t, dt, x, obstacles);
+    }
+    t_prev_ = t;
+    x_prev_ = x;
+    num_prev_ = std::min(obstacles.size(), MaxObstacles);
+    for (int j = 0; j < num_prev_; ++j) obstacles_prev_[j] = obstacles[j];
+    has_previous_ = x.allFinite();
+    return exceeded_;
+  }
+
+  bool exceeded() const { return exceeded_; }
+  Inconsistency what() const { return what_; }
+  int index() const { return index_; }          ///< the state or obstacle index that exceeded first
+  double excess() const { return excess_; }     ///< by how much its residual passed its allowance
+  double first_time() const { return first_t_; }
+
+ private:
+  void push(double t, const Input& u) {
+    head_ = (head_ + 1) % kHistory;
+    history_t_[head_] = t;
+    history_u_[head_] = u;
+    num_history_ = std::min(num_history_ + 1, kHistory);
+  }
+
+  static constexpr double kMaxInterval = 1.0;   // longer gaps (a restart) are not predicted across
+  static constexpr double kAbsTolerance = 1e-5;  // integration and rounding
+  static constexpr double kRelTolerance = 1e-9;
+  static constexpr double kSlack = 1.25;         // the allowance is first order: room for the rest
+
+  void compare(double t, double dt, const State& x, ObstacleView obstacles) {
+    const Input& u = history_u_[head_];  // the last command: the one in force since the last measurement
+    const int n = std::max(1, static_cast<int>(std::ceil(dt / kStep - 1e-9)));
+    State predicted = x_prev_;
+    for (int i = 0; i < n; ++i) predicted = rk4_step(model_, predicted, u, dt / n);
+    if (!predicted.allFinite()) return;
+
+    // |A| and |B| bounded along the interval by their values at its two ends (they change with it:
+    // v cos θ as θ turns, say).
+    StateMatrix a, a1;
+    InputMatrix b, b1;
+    model_.jacobians(x_prev_, u, a, b);
+    model_.jacobians(predicted, u, a1, b1);
+    a = a.cwiseAbs().cwiseMax(a1.cwiseAbs());
+    b = b.cwiseAbs().cwiseMax(b1.cwiseAbs());
+    // |∂Φ/∂x0| <= exp(dt |A|) elementwise: its series to 4th order (the chains of these models,
+    // e.g. ω → δ → θ → y, are at most that deep).
+    const StateMatrix m = dt * a;
+    const StateMatrix m2 = m * m;
+    const StateMatrix carry = StateMatrix::Identity() + m + 0.5 * m2 + (m2 * m) / 6.0 + (m2 * m2) / 24.0;
+    // A delayed actuator applies, for up to the declared delay, a command issued up to that long before
+    // the last one instead: the largest such change of input.
+    Input change = Input::Zero();
+    if (u_.delay > 0.0)
+      for (int k = 1; k < num_history_; ++k) {
+        const int i = (head_ - k + kHistory) % kHistory;
+        if (history_t_[i] < history_t_[head_] - u_.delay - dt - 1e-9) break;
+        change = change.cwiseMax((u - history_u_[i]).cwiseAbs());
+      }
+    const State from_input = std::min(u_.delay, dt) * (b * change);
+    // The wheelbase intervals: the largest change of the dynamics at either end of the interval.
+    // (At both ends of the interval: the change can grow along it, e.g. with the steering.)
+    const State f0 = model_.template dynamics<double>(x_prev_, u);
+    const State f1 = model_.template dynamics<double>(predicted, u);
+    State from_model = State::Zero();
+    for (const Model& m : corners_) {
+      from_model = from_model.cwiseMax(dt * (m.template dynamics<double>(x_prev_, u) - f0).cwiseAbs());
+      from_model = from_model.cwiseMax(dt * (m.template dynamics<double>(predicted, u) - f1).cwiseAbs());
+    }
+    const State allowed = kSlack * (e_ + carry * (e_ + from_input + from_model)) +
+                          State::Constant(kAbsTolerance) + kRelTolerance * x.cwiseAbs();
+    for (int i = 0; i < Model::kNx; ++i) {
+      double r = std::abs(x[i] - predicted[i]);
+      if (i == Model::kTheta) r = std::abs(std::remainder(x[i] - predicted[i], 2.0 * M_PI));
+      if (r > allowed[i]) return latch(t, Inconsistency::kState, i, r - allowed[i]);
+    }
+    if (obstacles.size() != num_prev_) return;  // a changed list: nothing to match
+    const double allowed_position = kSlack * 2.0 * u_.obstacle_position + kAbsTolerance;
+    const double allowed_radius = kSlack * 2.0 * u_.obstacle_radius + kAbsTolerance;
+    for (int j = 0; j < num_prev_; ++j) {
+      const Obstacle& o = obstacles[j];
+      const Obstacle expected = obstacles_prev_[j].advanced(dt);
+      const double dp = std::hypot(o.x - expected.x, o.y - expected.y);
+      const double dr = std::abs(o.radius - expected.radius);
+      const double scale = kRelTolerance * (std::abs(o.x) + std::abs(o.y));
+      if (dp > allowed_position + scale) return latch(t, Inconsistency::kObstacle, j, dp - allowed_position);
+      if (dr > allowed_radius) return latch(t, Inconsistency::kObstacle, j, dr - allowed_radius);
+    }
+  }
+
+  void latch(double t, Inconsistency what, int index, double excess) {
+    exceeded_ = true;
+    what_ = what;
+    index_ = index;
+    excess_ = excess;
+    first_t_ = t;
+  }
+
+  static constexpr double kStep = 0.025;  // RK4's error at this step is ~1e-7 over a period: under the tolerance
+  static constexpr int kHistory = 16;    // commands remembered (a delay of up to 15 control periods)
+
+  Model model_;
+  State e_;
+  DeclaredUncertainty u_;
+  bool enabled_;
+  std::array<Model, 4> corners_;  // the model at the corners of the (l1, l2) intervals
+  bool has_previous_ = false;
+  double t_prev_ = 0.0;
+  State x_prev_ = State::Zero();
+  Obstacle obstacles_prev_[MaxObstacles] = {};
+  int num_prev_ = 0;
+  std::array<double, kHistory> history_t_{};
+  std::array<Input, kHistory> history_u_{};
+  int head_ = 0, num_history_ = 0;
+  bool exceeded_ = false;
+  Inconsistency what_ = Inconsistency::kNone;
+  int index_ = -1;
+  double excess_ = 0.0;
+  double first_t_ = 0.0;
+};
+
+}  // namespace mcbf
