@@ -486,7 +486,8 @@ void read_uncertainty(const Reader& r, const toml::table& safety, UncertaintySpe
   const toml::table* t = r.table(safety, "safety", "uncertainty");
   if (!t) return;
   const std::string p = "safety.uncertainty";
-  r.known_keys(*t, p, {"l1", "l2", "state", "obstacle_position", "obstacle_radius", "delay", "monitor"},
+  r.known_keys(*t, p,
+               {"l1", "l2", "state", "obstacle_position", "obstacle_radius", "delay", "measurement_delay", "monitor"},
                "[safety.uncertainty]");
   read_interval(r, *t, p, "l1", u.l1);
   read_interval(r, *t, p, "l2", u.l2);
@@ -494,6 +495,7 @@ void read_uncertainty(const Reader& r, const toml::table& safety, UncertaintySpe
   r.number(*t, p, "obstacle_position", u.obstacle_position, kNonNegative);
   r.number(*t, p, "obstacle_radius", u.obstacle_radius, kNonNegative);
   r.number(*t, p, "delay", u.delay, kNonNegative);
+  r.number(*t, p, "measurement_delay", u.measurement_delay, kNonNegative);
   r.boolean(*t, p, "monitor", u.monitor);
 }
 
@@ -629,7 +631,7 @@ const std::vector<std::string_view>& numeric_keys() {
       "safety.uncertainty.l2", "safety.uncertainty.state.x1", "safety.uncertainty.state.y1",
       "safety.uncertainty.state.v", "safety.uncertainty.state.a", "safety.uncertainty.state.theta",
       "safety.uncertainty.state.psi", "safety.uncertainty.state.delta1", "safety.uncertainty.state.delta2",
-      "safety.uncertainty.obstacle_position", "safety.uncertainty.obstacle_radius", "safety.uncertainty.delay",
+      "safety.uncertainty.obstacle_position", "safety.uncertainty.obstacle_radius", "safety.uncertainty.delay", "safety.uncertainty.measurement_delay",
       "obstacles.x", "obstacles.y", "obstacles.radius", "obstacles.vx",
       "obstacles.vy"};
   return keys;
@@ -803,6 +805,7 @@ toml::table uncertainty_table(const UncertaintySpec& u) {
                 {"obstacle_position", u.obstacle_position},
                 {"obstacle_radius", u.obstacle_radius},
                 {"delay", u.delay},
+                {"measurement_delay", u.measurement_delay},
                 {"monitor", u.monitor}};
   if (u.l1) t.insert("l1", numbers_array(u.l1->data(), 2));
   if (u.l2) t.insert("l2", numbers_array(u.l2->data(), 2));

@@ -35,11 +35,11 @@ constexpr std::string_view kKeyOrder[] = {
     "scheme", "period", "gain_form", "state_limits", "state_limit_gains", "slack_weight", "ecbf_gains", "points",
     "gains", "body", "offset", "clearance",
     // [safety.uncertainty]
-    "uncertainty", "state", "obstacle_position", "obstacle_radius", "monitor",
+    "uncertainty", "state", "obstacle_position", "obstacle_radius",
     // [simulation]
     "duration", "substep", "seed",
     // [sensing], [actuation]
-    "state_noise", "obstacle_position_noise", "obstacle_radius_noise", "clip", "delay", "drop_probability", "lag",
+    "state_noise", "obstacle_position_noise", "obstacle_radius_noise", "clip", "delay", "drop_probability", "lag", "measurement_delay", "monitor",
     // state names in per-state tables
     "x1", "y1", "v", "a", "theta", "delta1", "delta2",
     // [[obstacles]]

@@ -77,6 +77,10 @@ def facts(run: Run) -> list[str]:
                        f"sub-steps in collision ({_spans(run.t, silent)}), a silent collision.")
     else:
         out.append("There were no obstacles: nothing to clear.")
+    if len(run.uncertainty_exceeded) and np.any(run.uncertainty_exceeded):
+        k = int(np.argmax(run.uncertainty_exceeded))
+        out.append(f"At t = {run.control_t[k]:.1f} s the controller found a measurement its declared uncertainty "
+                   "cannot explain: from then on it did not claim its guarantee for this world.")
 
     # Barriers: obstacle barriers that went negative, the scheme's and the judged ones.
     kinds = {name: barrier_kinds.parse(name) for name in run.barrier_names}

@@ -19,6 +19,7 @@
 #include <cmath>
 
 #include "mcbf/cbf/uncertainty.hpp"
+#include "mcbf/command_history.hpp"
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/model/obstacle.hpp"
 
@@ -53,7 +54,7 @@ class ConsistencyMonitor {
 
   void reset() {
     has_previous_ = false;
-    num_history_ = 0;
+    history_.reset();
     exceeded_ = false;
     what_ = Inconsistency::kNone;
     index_ = -1;
@@ -62,16 +63,15 @@ class ConsistencyMonitor {
   }
 
   /// The command issued at time t (the monitor predicts under the commands it was told of).
-  void commanded(double t, const Input& u) {
-    // Before the first command the actuator applied nothing: a delayed one may still apply that.
-    if (num_history_ == 0) push(t, Input::Zero());
-    push(t, u);
-  }
+  void commanded(double t, const Input& u) { history_.push(t, u); }
+
+  /// The commands issued lately (the controller's delay compensation predicts with them too).
+  const CommandHistory<Model>& history() const { return history_; }
 
   /// A new measurement. Returns exceeded(): once the uncertainty is exceeded, it stays so until reset().
   bool check(double t, const State& x, ObstacleView obstacles) {
     if (!enabled_) return false;
-    if (has_previous_ && !exceeded_ && num_history_ > 0) {
+    if (has_previous_ && !exceeded_ && history_.size() > 0) {
       const double dt = t - t_prev_;
       if (dt > 0.0 && dt <= kMaxInterval) compare(t, dt, x, obstacles);
     }
@@ -90,20 +90,13 @@ class ConsistencyMonitor {
   double first_time() const { return first_t_; }
 
  private:
-  void push(double t, const Input& u) {
-    head_ = (head_ + 1) % kHistory;
-    history_t_[head_] = t;
-    history_u_[head_] = u;
-    num_history_ = std::min(num_history_ + 1, kHistory);
-  }
-
   static constexpr double kMaxInterval = 1.0;   // longer gaps (a restart) are not predicted across
   static constexpr double kAbsTolerance = 1e-5;  // integration and rounding
   static constexpr double kRelTolerance = 1e-9;
   static constexpr double kSlack = 1.25;         // the allowance is first order: room for the rest
 
   void compare(double t, double dt, const State& x, ObstacleView obstacles) {
-    const Input& u = history_u_[head_];  // the last command: the one in force since the last measurement
+    const Input& u = history_.latest();  // the last command: the one in force since the last measurement
     const int n = std::max(1, static_cast<int>(std::ceil(dt / kStep - 1e-9)));
     State predicted = x_prev_;
     for (int i = 0; i < n; ++i) predicted = rk4_step(model_, predicted, u, dt / n);
@@ -124,24 +117,28 @@ class ConsistencyMonitor {
     const StateMatrix carry = StateMatrix::Identity() + m + 0.5 * m2 + (m2 * m) / 6.0 + (m2 * m2) / 24.0;
     // A delayed actuator applies, for up to the declared delay, a command issued up to that long before
     // the last one instead: the largest such change of input.
-    Input change = Input::Zero();
-    if (u_.delay > 0.0)
-      for (int k = 1; k < num_history_; ++k) {
-        const int i = (head_ - k + kHistory) % kHistory;
-        if (history_t_[i] < history_t_[head_] - u_.delay - dt - 1e-9) break;
-        change = change.cwiseMax((u - history_u_[i]).cwiseAbs());
-      }
-    const State from_input = std::min(u_.delay, dt) * (b * change);
+    const double delay = u_.total_delay();
+    const Input change = delay > 0.0 ? history_.largest_change_since(history_.latest_time() - delay - dt) : Input::Zero();
+    const State from_input = std::min(delay, dt) * (b * change);
+    // ... and the motion that produces, through the nonlinear flow: the prediction under the schedule
+    // of exactly the declared delays (the measurements describe t − measurement_delay; a command acts
+    // `delay` after its issue) against the one under the last command alone.
+    State from_schedule = State::Zero();
+    if (delay > 0.0) {
+      const State scheduled = history_.predict(model_, x_prev_, t_prev_ - u_.measurement_delay,
+                                               t - u_.measurement_delay, u_.delay);
+      if (scheduled.allFinite()) from_schedule = (scheduled - predicted).cwiseAbs();
+    }
     // The wheelbase intervals: the largest change of the dynamics at either end of the interval.
     // (At both ends of the interval: the change can grow along it, e.g. with the steering.)
     const State f0 = model_.template dynamics<double>(x_prev_, u);
     const State f1 = model_.template dynamics<double>(predicted, u);
     State from_model = State::Zero();
-    for (const Model& m : corners_) {
-      from_model = from_model.cwiseMax(dt * (m.template dynamics<double>(x_prev_, u) - f0).cwiseAbs());
-      from_model = from_model.cwiseMax(dt * (m.template dynamics<double>(predicted, u) - f1).cwiseAbs());
+    for (const Model& corner : corners_) {
+      from_model = from_model.cwiseMax(dt * (corner.template dynamics<double>(x_prev_, u) - f0).cwiseAbs());
+      from_model = from_model.cwiseMax(dt * (corner.template dynamics<double>(predicted, u) - f1).cwiseAbs());
     }
-    const State allowed = kSlack * (e_ + carry * (e_ + from_input + from_model)) +
+    const State allowed = kSlack * (e_ + carry * (e_ + from_input + from_model) + from_schedule) +
                           State::Constant(kAbsTolerance) + kRelTolerance * x.cwiseAbs();
     for (int i = 0; i < Model::kNx; ++i) {
       double r = std::abs(x[i] - predicted[i]);
@@ -171,7 +168,6 @@ class ConsistencyMonitor {
   }
 
   static constexpr double kStep = 0.025;  // RK4's error at this step is ~1e-7 over a period: under the tolerance
-  static constexpr int kHistory = 16;    // commands remembered (a delay of up to 15 control periods)
 
   Model model_;
   State e_;
@@ -183,9 +179,7 @@ class ConsistencyMonitor {
   State x_prev_ = State::Zero();
   Obstacle obstacles_prev_[MaxObstacles] = {};
   int num_prev_ = 0;
-  std::array<double, kHistory> history_t_{};
-  std::array<Input, kHistory> history_u_{};
-  int head_ = 0, num_history_ = 0;
+  CommandHistory<Model> history_;
   bool exceeded_ = false;
   Inconsistency what_ = Inconsistency::kNone;
   int index_ = -1;

@@ -42,9 +42,12 @@
 // (cbf/uncertainty.hpp), and every measurement is checked against the model's prediction within it
 // (consistency.hpp). Once a measurement is beyond it, Command::uncertainty_exceeded stays set and
 // guarantee_covers_uncertainty is false: the command still is the filter's answer, but its guarantee
-// is no longer claimed for the world the controller is in.
+// is no longer claimed for the world the controller is in. A declared delay is also compensated: the
+// step predicts, with its model and the commands it has issued, the state (and the obstacles) at the
+// instant its command will take effect, and acts on that.
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <string>
@@ -186,6 +189,7 @@ class Controller {
         checker_(model_, filter_.config()),
         monitor_(model_, state_bounds(scenario.safety.uncertainty), declared_uncertainty(scenario.safety.uncertainty),
                  scenario.safety.uncertainty.monitor),
+        uncertainty_(declared_uncertainty(scenario.safety.uncertainty)),
         detour_(0),
         ts_(scenario.mpc.ts),
         period_(scenario.safety.period > 0.0 ? scenario.safety.period : scenario.mpc.ts) {
@@ -231,7 +235,9 @@ class Controller {
   }
 
   /// One control step at time t [s] with the measured state and the current obstacles.
-  const Command<Model>& step(double t, const State& x, ObstacleView obstacles) {
+  /// With a declared delay ([safety.uncertainty] delay, measurement_delay) the step acts on the state
+  /// and obstacles predicted to the instant its command takes effect (see the top of this file).
+  const Command<Model>& step(double t, const State& measured, ObstacleView reported) {
     const auto start = std::chrono::steady_clock::now();
     Command<Model>& c = command_;
     c.mpc_ran = false;
@@ -242,14 +248,16 @@ class Controller {
     c.mpc_time_us = c.filter_time_us = 0.0;
     c.mpc_status = MpcStatus::kOk;
     c.filter_status = SafetyStatus::kOk;
-    if (!x.allFinite() || !std::isfinite(t)) {
+    if (!measured.allFinite() || !std::isfinite(t)) {
       fail_safe(ControllerStatus::kInvalidState, start);
       return c;
     }
+    step_t_ = t;
+    c.uncertainty_exceeded = monitor_.check(t, measured, reported);
+    const State x = delay_compensated(t, measured);
+    const ObstacleView obstacles = delay_compensated(reported);
     last_state_ = x;
     has_state_ = true;
-    step_t_ = t;
-    c.uncertainty_exceeded = monitor_.check(t, x, obstacles);
     ControllerStatus status = ControllerStatus::kOk;
 
     const bool clock_went_back = has_time_ && t < last_t_;
@@ -362,6 +370,24 @@ class Controller {
 
  private:
   static ControllerStatus worst(ControllerStatus a, ControllerStatus b) { return severity(a) >= severity(b) ? a : b; }
+
+  /// The state when this step's command takes effect: the measurement describes t − measurement
+  /// delay; the commands already issued act `delay` after their issue until then. Without a declared
+  /// delay, the measurement itself. Bounded work (CommandHistory::predict).
+  State delay_compensated(double t, const State& measured) const {
+    if (!(uncertainty_.total_delay() > 0.0)) return measured;
+    const State x = monitor_.history().predict(model_, measured, t - uncertainty_.measurement_delay,
+                                               t + uncertainty_.delay, uncertainty_.delay);
+    return x.allFinite() ? x : measured;
+  }
+  /// The obstacles advanced at their velocities over the same interval (as reported beyond the
+  /// capacity: the filter then acts on the nearest anyway and says so).
+  ObstacleView delay_compensated(ObstacleView reported) {
+    const double d = uncertainty_.total_delay();
+    if (!(d > 0.0) || reported.size() > MaxObstacles) return reported;
+    for (int j = 0; j < reported.size(); ++j) ahead_[j] = reported[j].advanced(d);
+    return ObstacleView{ahead_.data(), reported.size()};
+  }
 
   /// [safety.uncertainty]'s bounds on the state estimate, by this model's state names.
   static State state_bounds(const UncertaintySpec& u) {
@@ -509,6 +535,8 @@ class Controller {
   Filter checker_;
   FilterResult check_result_{};
   ConsistencyMonitor<Model, MaxObstacles> monitor_;
+  DeclaredUncertainty uncertainty_;
+  std::array<Obstacle, MaxObstacles> ahead_{};  // the obstacles when the command takes effect
   double step_t_ = 0.0;  // the time of the step under way (the fail-safe's command is noted at it)
   RolloutSamples<Model> detour_;
   TrackLocator<Model> detour_locator_{15.0, 5.0};

@@ -41,7 +41,7 @@ FIELDS = (
     "max_path_distance_m", "driven_over_path_length", "uncertainty_exceeded",
 )
 #: final_lag_m: how far the tractor ends from the reference state it is compared with (mcbf.metrics).
-#: The progress fields are mcbf.metrics.progress's; ended_blocked: the last control step said blocked.
+#: The progress fields are mcbf.metrics.progress's; ended_blocked: the controller said blocked (its flag) at the last control step.
 #: Numbers that depend on the machine, kept apart so that the results proper are reproducible.
 TIMING_FIELDS = ("simulation_s", "step_time_p99_us", "step_time_max_us")
 
@@ -142,7 +142,9 @@ def measure(run) -> tuple[list[float], list[float]]:
         "finished": float(p["finished"]),
         "time_to_finish_s": math.nan if p["time_to_finish_s"] is None else p["time_to_finish_s"],
         "time_blocked_s": p["time_blocked_s"],
-        "ended_blocked": float(p["final_status"] == "blocked"),
+        # the controller's blocked flag at the last step: its status may then say something more severe
+        # (relaxed, say) while it still reports the vehicle held back
+        "ended_blocked": float(bool(run.blocked[-1]) if len(run.blocked) else p["final_status"] == "blocked"),
         "max_speed_over_reference": p["max_speed_over_reference"],
         "max_path_distance_m": p["max_path_distance_m"],
         "driven_over_path_length": p["driven_over_path_length"],

@@ -67,14 +67,19 @@ TEST(Sensing, MeasurementsAreAsOldAsTheDelayAndDropAtTheirRate) {
     sensing.record(k, x);
     Msttr::State seen;
     mcbf::ObstacleView o;
-    if (!sensing.measure(k, 0.01 * k, seen, o)) {
+    const bool got = sensing.measure(k, 0.01 * k, seen, o);
+    if (k < 5) {
+      EXPECT_FALSE(got) << "a measurement 0.05 s old does not exist before t = 0.05 s";
+      continue;
+    }
+    if (!got) {
       ++dropped;
       continue;
     }
     ++measured;
-    EXPECT_EQ(seen[0], std::max(0, k - 5));
+    EXPECT_EQ(seen[0], k - 5);
   }
-  EXPECT_NEAR(dropped / 40000.0, 0.25, 0.01);
+  EXPECT_NEAR(dropped / 39995.0, 0.25, 0.01);
   EXPECT_GT(measured, 0);
 }
 

@@ -4,9 +4,9 @@ tables, the controller's [safety.uncertainty] margins and its consistency monito
 - Without those tables (or with every value zero) a run is the nominal run, bit for bit.
 - The world is seeded: the same seed gives the same run, another seed another.
 - The Run keeps what the controller saw beside the truth, within the noise's truncation.
-- Each deviation of the realism table (state noise, actuation delay, longer wheelbases, obstacle
-  noise) is reported by the monitor when it is not declared, and not when it is; declared, turn90
-  passes without a collision.
+- Each deviation of the realism table (state noise, actuation and measurement delay, longer
+  wheelbases, obstacle noise) is reported by the monitor when it is not declared, and not when it
+  is; declared, turn90 passes without a collision.
 - A collision the monitor reported is not silent; one it did not is.
 """
 
@@ -27,6 +27,9 @@ NOISE_DECLARED = {"safety.uncertainty.state.x1": 0.6, "safety.uncertainty.state.
 CONDITIONS = {
     "state noise": (NOISE, NOISE_DECLARED),
     "actuation delay 0.1 s": ({"actuation.delay": 0.1}, {"safety.uncertainty.delay": 0.1}),
+    # a whole control period: without the delay compensation the margin alone let turn90 collide
+    "actuation delay 0.2 s": ({"actuation.delay": 0.2}, {"safety.uncertainty.delay": 0.2}),
+    "measurement delay 0.1 s": ({"sensing.delay": 0.1}, {"safety.uncertainty.measurement_delay": 0.1}),
     "wheelbases 10 % longer": ({"plant.l1": 2.75, "plant.l2": 6.05},
                                {"safety.uncertainty.l1": [2.25, 2.75], "safety.uncertainty.l2": [4.95, 6.05]}),
     "obstacle noise": ({"sensing.obstacle_position_noise": 0.3},

@@ -123,7 +123,7 @@ class SafetyFilter {
         // The clearance that covers the declared uncertainty (uncertainty.hpp); ρ itself when none.
         const double clearance =
             uncertain_ ? pd.clearance + pd.static_margin + u.obstacle_position + u.obstacle_radius +
-                             u.delay * (delay_speed * pd.speed_factor + std::hypot(o.vx, o.vy))
+                             u.total_delay() * (delay_speed * pd.speed_factor + std::hypot(o.vx, o.vy))
                        : pd.clearance;
         const Series hs = ps.obstacle_barrier(o, clearance);
         Barrier& bd = out.barriers[nb++];
@@ -254,7 +254,8 @@ class SafetyFilter {
       const std::pair<const char*, double> values[] = {
           {"l1_low", u.l1_low}, {"l1_high", u.l1_high}, {"l2_low", u.l2_low}, {"l2_high", u.l2_high},
           {"position", u.position}, {"heading", u.heading}, {"articulation", u.articulation}, {"speed", u.speed},
-          {"obstacle_position", u.obstacle_position}, {"obstacle_radius", u.obstacle_radius}, {"delay", u.delay}};
+          {"obstacle_position", u.obstacle_position}, {"obstacle_radius", u.obstacle_radius}, {"delay", u.delay},
+          {"measurement_delay", u.measurement_delay}};
       for (const auto& [name, v] : values)
         if (!(std::isfinite(v) && v >= 0))
           throw std::invalid_argument(key + ".uncertainty." + name + " = " + std::to_string(v) +

@@ -35,11 +35,15 @@ struct DeclaredUncertainty {
   double speed = 0.0;          ///< |v estimate − truth| [m/s]
   double obstacle_position = 0.0;  ///< |obstacle centre reported − true|, Euclidean [m]
   double obstacle_radius = 0.0;    ///< |radius reported − true| [m]
-  double delay = 0.0;          ///< measurement to actuation [s]
+  double delay = 0.0;          ///< a command takes effect this long after it is issued [s]
+  double measurement_delay = 0.0;  ///< a measurement is this old when it arrives [s]
 
+  /// From the instant a measurement describes to the instant its command acts [s].
+  double total_delay() const { return delay + measurement_delay; }
   bool any() const {
     return l1_low > 0 || l1_high > 0 || l2_low > 0 || l2_high > 0 || position > 0 || heading > 0 ||
-           articulation > 0 || speed > 0 || obstacle_position > 0 || obstacle_radius > 0 || delay > 0;
+           articulation > 0 || speed > 0 || obstacle_position > 0 || obstacle_radius > 0 || delay > 0 ||
+           measurement_delay > 0;
   }
 };
 
@@ -95,12 +99,12 @@ double point_speed_factor(const Model& model, Body body, double offset, const De
   return 1.0 + lever * trailer_turn_factor(model);
 }
 
-/// The speed bound over the delay from the measured speed: |v| + e_v + a_max·delay (the filter holds
+/// The speed bound over the delay from the measured speed: |v| + e_v + a_max·total delay (the filter holds
 /// |a| <= a_max), at most v_max.
 template <class Model>
 double delay_speed_bound(const Model& model, double measured_speed, const DeclaredUncertainty& u) {
   const auto& l = model.params().limits;
-  return std::min(l.v_max, std::abs(measured_speed) + u.speed + l.a_max * u.delay);
+  return std::min(l.v_max, std::abs(measured_speed) + u.speed + l.a_max * u.total_delay());
 }
 
 }  // namespace mcbf

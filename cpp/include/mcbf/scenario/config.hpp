@@ -102,6 +102,7 @@ inline DeclaredUncertainty declared_uncertainty(const UncertaintySpec& s) {
   u.obstacle_position = s.obstacle_position;
   u.obstacle_radius = s.obstacle_radius;
   u.delay = s.delay;
+  u.measurement_delay = s.measurement_delay;
   return u;
 }
 
@@ -187,7 +188,8 @@ std::vector<ClearancePoint> clearance_points(const SafetyFilterConfig& c, const 
     double clearance = p.clearance;
     if (u.any())
       clearance += static_point_margin(model.params().l2, p.body, p.offset, u) + u.obstacle_position +
-                   u.obstacle_radius + u.delay * delay_speed_bound(model, speed, u) * point_speed_factor(model, p.body, p.offset, u);
+                   u.obstacle_radius +
+                   u.total_delay() * delay_speed_bound(model, speed, u) * point_speed_factor(model, p.body, p.offset, u);
     out.push_back({p.body, p.offset, clearance});
   }
   return out;

@@ -151,9 +151,12 @@ struct UncertaintySpec {
   PerState state;                               ///< bounds on |estimate − truth| per state
   double obstacle_position = 0.0;               ///< bound on an obstacle's position error (Euclidean) [m]
   double obstacle_radius = 0.0;                 ///< bound on an obstacle's radius error [m]
-  double delay = 0.0;                           ///< bound on measurement-to-actuation delay [s]
+  double delay = 0.0;                           ///< a command takes effect this long after it is issued [s]
+  double measurement_delay = 0.0;               ///< a measurement is this old when it arrives [s]
   bool monitor = true;  ///< check each measurement against the model's prediction within these bounds
-  bool any() const { return l1 || l2 || state.any() || obstacle_position > 0 || obstacle_radius > 0 || delay > 0; }
+  bool any() const {
+    return l1 || l2 || state.any() || obstacle_position > 0 || obstacle_radius > 0 || delay > 0 || measurement_delay > 0;
+  }
 };
 
 struct SafetySpec {

@@ -1,7 +1,8 @@
 #pragma once
 // What the controller is given of the simulated world ([sensing]): the state and the obstacles as
-// they were `delay` ago, with Gaussian noise truncated at `clip` standard deviations (so that a
-// declared bound of clip·σ covers it), and measurements dropped at random. Seeded by
+// they were `delay` ago (nothing during the first `delay` of a run), with Gaussian noise truncated at
+// `clip` standard deviations (so that a declared bound of clip·σ covers it), and measurements dropped
+// at random. Seeded by
 // simulation.seed: the same scenario and seed give the same run. Sized at construction; the
 // per-sample calls do not allocate.
 
@@ -37,19 +38,19 @@ class Sensing {
   /// The true state at sample k (called at every sample, in order).
   void record(int k, const State& x) {
     history_[k % history_.size()] = x;
-    samples_ = k + 1;
   }
 
-  /// The measurement at sample k, time t: false when it is dropped. Otherwise `x` is the state
-  /// delay ago (the first state before then) with noise, and `obstacles` the scenario's obstacles at
+  /// The measurement at sample k, time t: false when it is dropped, or when there is none yet (the
+  /// first `delay` of the run: a measurement that old would describe the time before the start).
+  /// Otherwise `x` is the state delay ago with noise, and `obstacles` the scenario's obstacles at
   /// t − delay with noise (valid until the next call).
   bool measure(int k, double t, State& x, ObstacleView& obstacles) {
-    if (spec_.drop_probability > 0.0 && k > 0 && uniform_(rng_) < spec_.drop_probability) return false;
-    const int age = std::min(delay_samples_, samples_ - 1);
-    x = history_[(k - age) % history_.size()];
+    if (k < delay_samples_) return false;
+    if (spec_.drop_probability > 0.0 && k > delay_samples_ && uniform_(rng_) < spec_.drop_probability) return false;
+    x = history_[(k - delay_samples_) % history_.size()];
     for (int i = 0; i < Model::kNx; ++i)
       if (sigma_[i] > 0.0) x[i] += sigma_[i] * truncated_normal();
-    const double seen_t = std::max(0.0, t - spec_.delay);
+    const double seen_t = t - spec_.delay;
     for (std::size_t j = 0; j < seen_.size(); ++j) {
       Obstacle o = obstacles_[j].advanced(seen_t);
       if (spec_.obstacle_position_noise > 0.0) {
@@ -85,7 +86,6 @@ class Sensing {
   State sigma_ = State::Zero();
   int delay_samples_ = 0;
   std::vector<State> history_;
-  int samples_ = 0;
   std::vector<Obstacle> seen_;
   bool active_ = false;
 };
