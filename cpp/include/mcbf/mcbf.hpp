@@ -31,6 +31,7 @@
 #include "mcbf/cbf/gains.hpp"
 #include "mcbf/cbf/result.hpp"
 #include "mcbf/cbf/safety_filter.hpp"
+#include "mcbf/cbf/uncertainty.hpp"
 
 #include "mcbf/tracking/detour.hpp"
 #include "mcbf/tracking/mpc.hpp"
@@ -45,6 +46,10 @@
 #include "mcbf/scenario/search.hpp"
 
 #include "mcbf/blockage.hpp"
+#include "mcbf/command_history.hpp"
+#include "mcbf/consistency.hpp"
 #include "mcbf/controller.hpp"
 
+#include "mcbf/sim/actuation.hpp"
+#include "mcbf/sim/sensing.hpp"
 #include "mcbf/sim/simulator.hpp"
