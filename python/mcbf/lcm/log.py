@@ -199,6 +199,11 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
 
     # The fine grid.
     plant, _ = _last_run(log.events["trajectory"], lambda m: m.first_index)
+    # The run starts at the plant's first sample, which precedes the first state when the plant's
+    # world withholds the first measurements ([sensing] delay, drops).
+    first = [e.msg for e in plant if e.msg.first_index == 0 and e.msg.num_samples > 0]
+    if first and first[0].sample_utime[0] < t0:
+        t0 = first[0].sample_utime[0]
     samples = {}  # sub-step index -> (utime, x)
     for e in plant:
         m = e.msg

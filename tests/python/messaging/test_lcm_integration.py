@@ -200,3 +200,29 @@ def test_lcm_demo_without_a_multicast_route_says_what_to_do(tmp_path):
                   "ip route add 239.0.0.0/8 dev lo"):
         assert words in message, (words, message)
     assert not (tmp_path / "demo" / "lcm.log").exists()  # nothing was started
+
+
+def test_a_realistic_world_over_udp_is_the_in_process_one(tmp_path):
+    """mcbf-plant simulates the same world as the in-process simulator: its [plant] vehicle, noisy and
+    late measurements ([sensing], seeded) and late commands ([actuation]); lock-step, the two agree."""
+    _apps()
+    from mcbf import scenario as scenario_module
+    from mcbf.run import load_runs
+    from mcbf.simulation import simulate
+
+    overrides = {"plant.l2": 6.0, "sensing.state_noise.x1": 0.1, "sensing.state_noise.theta": 0.02,
+                 "sensing.obstacle_position_noise": 0.2, "sensing.delay": 0.05, "actuation.delay": 0.1,
+                 "actuation.lag": 0.05, "simulation.seed": 7, "simulation.duration": 12.0}
+    path = tmp_path / "realistic.toml"
+    path.write_text(scenario_module.to_toml(scenario_module.load("turn90", overrides)))
+    out = tmp_path / "demo"
+    r = run_in_netns([sys.executable, "-c", "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
+                      "lcm-demo", str(path), "--out", str(out)], timeout=300)
+    assert r.returncode == 0, f"lcm-demo failed:\n{r.stdout}\n{r.stderr}"
+    want = simulate(str(path))
+    got = load_runs(out)[0]
+    assert want.uncertainty_exceeded.any()  # undeclared: the controller said so, over LCM too
+    np.testing.assert_allclose(got.t, want.t, atol=1e-9)
+    np.testing.assert_allclose(got.x, want.x, atol=1e-6)
+    np.testing.assert_allclose(got.clearance, want.clearance, atol=1e-6)
+    np.testing.assert_array_equal(got.uncertainty_exceeded, want.uncertainty_exceeded[~want.dropped])
