@@ -114,8 +114,11 @@ class ConsistencyMonitor {
     // |∂Φ/∂x0| <= exp(dt |A|) elementwise: its series to 4th order (the chains of these models,
     // e.g. ω → δ → θ → y, are at most that deep).
     const StateMatrix m = dt * a;
-    const StateMatrix m2 = m * m;
-    const StateMatrix carry = StateMatrix::Identity() + m + 0.5 * m2 + (m2 * m) / 6.0 + (m2 * m2) / 24.0;
+    // (lazyProduct: 8×8 products are cheaper coefficient by coefficient than through Eigen's GEMM.)
+    const StateMatrix m2 = m.lazyProduct(m);
+    const StateMatrix m3 = m2.lazyProduct(m);
+    const StateMatrix m4 = m2.lazyProduct(m2);
+    const StateMatrix carry = StateMatrix::Identity() + m + 0.5 * m2 + m3 / 6.0 + m4 / 24.0;
     // A delayed actuator applies, for up to the declared delay, a command issued up to that long before
     // the last one instead: the largest such change of input.
     const double delay = u_.total_delay();

@@ -142,6 +142,9 @@ struct Command {
   double mpc_time_us = 0.0;
   double filter_time_us = 0.0;
   double step_time_us = 0.0;     ///< the whole step, steady clock
+  /// Model samples the detour planner's look-ahead integrated in this step (its check of the path
+  /// ahead, its candidates): the step's one cost that grows with the distance looked ahead.
+  int lookahead_samples = 0;
   // Progress along the path (whatever reference.mode; see the top of this file).
   double reference_time = 0.0;   ///< τ the MPC's horizon started at when it last ran [s] (t in time mode)
   double progress = 0.0;         ///< arc length of the vehicle's closest point on the path [m]
@@ -244,7 +247,7 @@ class Controller {
     c.filtered = false;
     c.guarantee_holds = false;
     c.guarantee_covers_uncertainty = false;
-    c.mpc_iterations = c.filter_iterations = 0;
+    c.mpc_iterations = c.filter_iterations = c.lookahead_samples = 0;
     c.mpc_time_us = c.filter_time_us = 0.0;
     c.mpc_status = MpcStatus::kOk;
     c.filter_status = SafetyStatus::kOk;
@@ -291,7 +294,11 @@ class Controller {
     } else if (!has_nominal_ || clock_went_back || t >= next_mpc_t_ - 1e-9 * ts_) {
       if (clock_went_back) next_mpc_t_ = -INFINITY;
       const Input* u_prev = (Model::kNu == 2) ? &u_last_ : nullptr;  // the SSTTR's steering-rate rows
-      if (detours_) look_ahead(t, x, place, obstacles);
+      if (detours_) {
+        const long before = planner_.rollout_samples();
+        look_ahead(t, x, place, obstacles);
+        c.lookahead_samples = static_cast<int>(planner_.rollout_samples() - before);
+      }
       reference_time_ = reference_mode_ == ReferenceMode::kProgress ? place.time : t;
       const auto& r = on_detour_ ? mpc_.step(x, detour_reference_states_, detour_reference_inputs_, u_prev)
                                  : mpc_.step(reference_time_, x, reference_, u_prev);
@@ -349,6 +356,7 @@ class Controller {
 
   /// The fail-safe command for a caller that has no usable state (the LCM daemon's watchdog).
   const Command<Model>& fail_safe_command(ControllerStatus why) {
+    command_.lookahead_samples = 0;
     fail_safe(why, std::chrono::steady_clock::now());
     return command_;
   }

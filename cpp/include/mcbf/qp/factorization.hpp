@@ -28,6 +28,23 @@ class QpFactorization {
     valid_ = false;
     n_ = 0;
     if (n < 1 || n > MaxVars) return false;
+    // The full size (the MPC's every step) with its loop bounds known to the compiler, which then
+    // unrolls and vectorises them; a smaller n with run-time bounds.
+    return n == MaxVars ? factorise<MaxVars>(H, n) : factorise<0>(H, n);
+  }
+
+  bool valid() const { return valid_; }
+  /// The factorised size n (0 when not valid).
+  int size() const { return n_; }
+  /// Upper-triangular U = Lᵀ with H = Uᵀ U (top-left n×n block meaningful).
+  const Matrix& U() const { return U_; }
+  /// Upper-triangular U⁻¹ = L⁻ᵀ (top-left n×n block meaningful).
+  const Matrix& J0() const { return J0_; }
+
+ private:
+  template <int Fixed>
+  bool factorise(const Matrix& H, int n_runtime) {
+    const int n = Fixed > 0 ? Fixed : n_runtime;
     const auto Hn = H.topLeftCorner(n, n);
     if (!std::isfinite(Hn.sum())) return false;  // any inf or NaN (or an absurd 1e308 overflow)
     const double max_diag = Hn.diagonal().cwiseAbs().maxCoeff();
@@ -76,15 +93,6 @@ class QpFactorization {
     return true;
   }
 
-  bool valid() const { return valid_; }
-  /// The factorised size n (0 when not valid).
-  int size() const { return n_; }
-  /// Upper-triangular U = Lᵀ with H = Uᵀ U (top-left n×n block meaningful).
-  const Matrix& U() const { return U_; }
-  /// Upper-triangular U⁻¹ = L⁻ᵀ (top-left n×n block meaningful).
-  const Matrix& J0() const { return J0_; }
-
- private:
   Matrix L_ = Matrix::Zero();
   Matrix U_ = Matrix::Zero();
   Eigen::Matrix<double, MaxVars, 1> tmp_ = Eigen::Matrix<double, MaxVars, 1>::Zero();

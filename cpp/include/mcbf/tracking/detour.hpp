@@ -232,6 +232,8 @@ class DetourPlanner {
   /// The last detour found (valid after try_candidates() returned kDetour; swap it out to keep it).
   RolloutSamples<Model>& detour() { return best_; }
   double chosen_offset() const { return chosen_offset_; }
+  /// Model samples integrated by every check and candidate so far (a cost counter).
+  long rollout_samples() const { return rollout_.samples(); }
   int candidates_tried() const { return candidates_tried_; }
   /// The obstruction of the last check: its first obstacle's index (-1: none), the path's arc length
   /// where it begins, and its deepest intrusion into a safety distance [m].
@@ -253,11 +255,21 @@ class DetourPlanner {
     bool squeezed = false;  ///< obstacles on both sides left no gap between their safety distances
   };
 
-  /// How far barrier point i of state x is inside its safety distance (plus the margin) of obstacle
+  /// The barrier points of state x, computed once per sample (each costs the trigonometry of its
+  /// body) and then measured against every obstacle.
+  struct Points {
+    Point2<double> at[kMaxPoints];
+  };
+  Points points_of(const State& x) const {
+    Points p;
+    for (int i = 0; i < num_points_; ++i) p.at[i] = model_.template body_point<double>(x, points_[i].body, points_[i].offset);
+    return p;
+  }
+  /// How far barrier point i (at q) is inside its safety distance (plus the margin) of obstacle
   /// `ob` moved by t seconds [m]; <= 0: outside.
-  double intrusion(const State& x, int i, const Obstacle& ob, double t) const {
-    const Point2<double> q = model_.template body_point<double>(x, points_[i].body, points_[i].offset);
-    return points_[i].clearance + ob.radius + settings_.margin - std::hypot(q.x - (ob.x + ob.vx * t), q.y - (ob.y + ob.vy * t));
+  double intrusion(const Point2<double>& q, int i, const Obstacle& ob, double t) const {
+    const double dx = q.x - (ob.x + ob.vx * t), dy = q.y - (ob.y + ob.vy * t);
+    return points_[i].clearance + ob.radius + settings_.margin - std::sqrt(dx * dx + dy * dy);
   }
 
   /// Every barrier point of state x (at place s on the path) against every obstacle at time t from
@@ -266,12 +278,13 @@ class DetourPlanner {
     Conflicts c;
     double px, py, h, v;
     rollout_.path().at(s, px, py, h, v);
+    const Points q = points_of(x);
     for (int o = 0; o < obstacles.size(); ++o) {
       const Obstacle& ob = obstacles[o];
       if (!ob.is_valid()) continue;
       const double ox = ob.x + ob.vx * t, oy = ob.y + ob.vy * t;
       for (int i = 0; i < num_points_; ++i) {
-        const double depth = intrusion(x, i, ob, t);
+        const double depth = intrusion(q.at[i], i, ob, t);
         if (depth <= 0.0) continue;
         if (marks != nullptr && o < static_cast<int>(stretch_.size())) marks[o] = 1;
         if (depth > c.depth || c.deepest < 0) {
@@ -300,6 +313,7 @@ class DetourPlanner {
   /// there); inside the safety distance itself for any other (the filter's business, or the next
   /// check's).
   bool blocked(const State& x, double t, ObstacleView obstacles) const {
+    const Points q = points_of(x);
     for (int o = 0; o < obstacles.size(); ++o) {
       const Obstacle& ob = obstacles[o];
       if (!ob.is_valid()) continue;
@@ -307,7 +321,7 @@ class DetourPlanner {
       if (o >= static_cast<int>(stretch_.size()) || stretch_[o] == 0)
         allowed = o < static_cast<int>(shallow_.size()) && shallow_[o] != 0 ? settings_.trigger_depth : settings_.margin;
       for (int i = 0; i < num_points_; ++i)
-        if (intrusion(x, i, ob, t) > allowed) return true;
+        if (intrusion(q.at[i], i, ob, t) > allowed) return true;
     }
     return false;
   }

@@ -335,8 +335,10 @@ class LtvMpc {
       Eigen::Matrix<double, kNu, kNu> D = qp.H.template block<kNu, kNu>(j * kNu, j * kNu) + settings_.r;
       qp.H.template block<kNu, kNu>(j * kNu, j * kNu) = 0.5 * (D + D.transpose());
       if (j > 0) {
-        const StateMatrix SA = S * ltv_[j].A;
-        S.noalias() = ltv_[j].A.transpose() * SA;
+        // lazyProduct: an 8×8×8 product is past Eigen's small-size threshold and would go through
+        // its blocked GEMM, whose set-up costs more than the product at this size.
+        const StateMatrix SA = S.lazyProduct(ltv_[j].A);
+        S.noalias() = ltv_[j].A.transpose().lazyProduct(SA);
         S += settings_.q;
       }
     }

@@ -196,6 +196,7 @@ class Rollout {
       out.distance[k] = own;
       out.path_s[k] = s;
       out.count = k + 1;
+      ++samples_;
       if (!accept(k, k * r.dt, x)) return false;
       if (s >= s_end) return true;
       State next;
@@ -208,12 +209,15 @@ class Rollout {
 
   const PathGeometry<Model>& path() const { return path_; }
   const RolloutSettings& settings() const { return settings_; }
+  /// Samples produced by every run so far (a cost counter).
+  long samples() const { return samples_; }
 
  private:
   Model model_;
   PathGeometry<Model> path_;
   RolloutSettings settings_;
   TrackLocator<Model> locator_;
+  long samples_ = 0;
 };
 
 }  // namespace mcbf
