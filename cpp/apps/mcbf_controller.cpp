@@ -1,7 +1,8 @@
 // mcbf-controller: the safety layer as an LCM daemon. Subscribes to the vehicle's state and the
 // obstacles, answers each state with a command (MCBF_COMMAND) and a diagnostics message
-// (MCBF_DIAGNOSTICS); watchdog, validation and time base in mcbf/lcm/daemon.hpp. Exits 0 on
-// SIGINT/SIGTERM, 2 on a bad command line or scenario, 1 if LCM cannot be used.
+// (MCBF_DIAGNOSTICS); watchdog, validation and time base in mcbf/lcm/daemon.hpp; --cpu, --rt-priority,
+// --lock-memory in mcbf/realtime.hpp. Exits 0 on SIGINT/SIGTERM, 2 on a bad command line or scenario,
+// 1 if LCM cannot be used, 3 if the real-time options cannot be applied (no privilege, no such core).
 
 #include <lcm/lcm-cpp.hpp>
 
@@ -13,6 +14,7 @@
 
 #include "app_args.hpp"
 #include "mcbf/lcm/daemon.hpp"
+#include "mcbf/realtime.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/version.hpp"
 
@@ -30,14 +32,22 @@ int64_t wall_utime() {
 }
 
 template <class Model>
-int run(lcm::LCM& lcm, const mcbf::Scenario& scenario, mcbf::SafetyScheme scheme, const mcbf::DaemonOptions& options) {
+int run(lcm::LCM& lcm, const mcbf::Scenario& scenario, mcbf::SafetyScheme scheme, const mcbf::DaemonOptions& options,
+        const mcbf::RealtimeOptions& realtime) {
   mcbf::ControllerDaemon<Model> daemon(lcm, scenario, scheme, options, monotonic_s, wall_utime);
+  // After the daemon exists (everything it allocates is allocated), before the first message.
+  const mcbf::RealtimeOutcome rt = mcbf::apply_realtime(realtime);
+  if (!rt.ok) {
+    std::fprintf(stderr, "mcbf-controller: %s\n", rt.error.c_str());
+    return 3;
+  }
   if (!options.quiet)
     std::fprintf(stderr,
-                 "mcbf-controller: %s, %s %s, period %.3f s, watchdog %.3f s; %s -> %s, %s; obstacles on %s\n",
+                 "mcbf-controller: %s, %s %s, period %.3f s, watchdog %.3f s; %s -> %s, %s; obstacles on %s; %s\n",
                  scenario.name.c_str(), Model::kName, mcbf::to_string(scheme), daemon.controller().period(),
                  options.timeout, options.state_channel.c_str(), options.command_channel.c_str(),
-                 options.diagnostics_channel.c_str(), options.obstacles_channel.c_str());
+                 options.diagnostics_channel.c_str(), options.obstacles_channel.c_str(),
+                 mcbf::describe_realtime(realtime).c_str());
   while (!g_stop) {
     if (!daemon.spin_once(0.1)) {
       std::fprintf(stderr, "mcbf-controller: LCM error while handling messages\n");
@@ -74,12 +84,16 @@ int main(int argc, char** argv) {
               "none were received; 0 = never [s]",
               "1.0");
   args.option("t0-utime", "US", "time base: t = (utime - US) / 1e6 (default: the first state's utime)");
+  args.option("cpu", "N", "pin the daemon to core N");
+  args.option("rt-priority", "P", "run under SCHED_FIFO at priority P (1..99; root or CAP_SYS_NICE)");
+  args.option("lock-memory", "", "mlockall and prefault stack and heap at start-up (root or CAP_IPC_LOCK)", "", true);
   mcbf::apps::declare_trailing_options(args);
 
   mcbf::apps::CommonOptions common;
   mcbf::Scenario& scenario = common.scenario;
   mcbf::SafetyScheme scheme{};
   mcbf::DaemonOptions options;
+  mcbf::RealtimeOptions realtime;
   try {
     if (!mcbf::apps::parse_common(args, argc, argv, "mcbf-controller", common)) return 0;
     scheme = scenario.safety.scheme;
@@ -96,6 +110,16 @@ int main(int argc, char** argv) {
       options.t0_utime = args.integer("t0-utime");
     }
     options.quiet = common.quiet;
+    if (args.has("cpu")) {
+      realtime.cpu = static_cast<int>(args.integer("cpu"));
+      if (realtime.cpu < 0) throw std::invalid_argument("--cpu = " + args.str("cpu") + ": expected a core number >= 0");
+    }
+    if (args.has("rt-priority")) {
+      const int64_t p = args.integer("rt-priority");
+      if (p < 1 || p > 99) throw std::invalid_argument("--rt-priority = " + args.str("rt-priority") + ": expected 1..99");
+      realtime.fifo_priority = static_cast<int>(p);
+    }
+    realtime.lock_memory = args.flag("lock-memory");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mcbf-controller: %s\n", e.what());
     return 2;
@@ -108,8 +132,8 @@ int main(int argc, char** argv) {
   }
   mcbf::apps::on_stop_signals(on_signal);
   try {
-    if (scenario.model == mcbf::ModelKind::kMsttr) return run<mcbf::Msttr>(lcm, scenario, scheme, options);
-    return run<mcbf::Ssttr>(lcm, scenario, scheme, options);
+    if (scenario.model == mcbf::ModelKind::kMsttr) return run<mcbf::Msttr>(lcm, scenario, scheme, options, realtime);
+    return run<mcbf::Ssttr>(lcm, scenario, scheme, options, realtime);
   } catch (const std::invalid_argument& e) {  // the scenario does not fit the controller
     std::fprintf(stderr, "mcbf-controller: %s\n", e.what());
     return 2;

@@ -34,6 +34,7 @@ py::dict command_dict(const Controller<Model>& c, const Command<Model>& cmd) {
   d["mpc_time_us"] = cmd.mpc_time_us;
   d["filter_time_us"] = cmd.filter_time_us;
   d["step_time_us"] = cmd.step_time_us;
+  d["lookahead_samples"] = cmd.lookahead_samples;
   d["reference_time"] = cmd.reference_time;
   d["progress"] = cmd.progress;
   d["path_distance"] = cmd.path_distance;

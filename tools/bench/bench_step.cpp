@@ -32,6 +32,7 @@
 #include "allocation_counter.hpp"
 #include "mcbf/controller.hpp"
 #include "mcbf/model/msttr.hpp"
+#include "mcbf/realtime.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/sim/simulator.hpp"
 
@@ -104,6 +105,7 @@ struct Percentiles {
 };
 
 Percentiles percentiles(std::vector<double> v) {
+  if (v.empty()) return {NAN, NAN, NAN, NAN, NAN};
   std::sort(v.begin(), v.end());
   auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))]; };
   double sum = 0.0;
@@ -189,7 +191,12 @@ struct Replay {
   int obstacles = 0;
   std::vector<Percentiles> repeats;
   Percentiles pooled{}, mpc{}, filter{};
-  Percentiles unpreempted{};  ///< the steps <= 1 ms: what is left once the kernel's time slices are out
+  Percentiles unpreempted{};  ///< the steps <= 1 ms
+  /// The steps without and with detour look-ahead work (Command::lookahead_samples), and what one
+  /// look-ahead sample costs: (Σ time of the steps with samples − their count × the plain p50) / Σ samples.
+  Percentiles plain{}, with_lookahead{};
+  long long lookahead_steps = 0, lookahead_samples = 0;
+  double us_per_lookahead_sample = 0.0;
   std::size_t allocations = 0;
   long long steps = 0;
   long involuntary_switches = 0;  ///< the kernel took the core away during the timed loops
@@ -204,7 +211,9 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
   out.obstacles = r.obstacles.empty() ? 0 : static_cast<int>(r.obstacles[0].size());
   Ctrl c(s, s.safety.scheme);
   const int M = static_cast<int>(r.x.size());
-  std::vector<double> times(steps), all, mpc_us, filter_us;
+  std::vector<double> times(steps), all, mpc_us, filter_us, plain, looked;
+  std::vector<int> samples(steps);
+  long long sample_sum = 0;
   mpc_us.reserve(steps);
   filter_us.reserve(steps);
   for (int rep = 0; rep < repeats; ++rep) {
@@ -227,6 +236,7 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
         const auto& cmd = c.step(r.t[m], r.x[m], view);
         const auto t1 = Clock::now();
         times[i] = std::chrono::duration<double, std::micro>(t1 - t0).count();
+        samples[i] = cmd.lookahead_samples;
         if (cmd.mpc_ran) mpc_us.push_back(cmd.mpc_time_us);
         filter_us.push_back(cmd.filter_time_us);
         if (rep == 0) ++out.status_counts[static_cast<int>(cmd.status)];
@@ -237,6 +247,10 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
     getrusage(RUSAGE_THREAD, &after);
     out.involuntary_switches += after.ru_nivcsw - before.ru_nivcsw;
     for (double d : times) out.steps_over_1ms += d > 1000.0;
+    for (long long i = 0; i < steps; ++i) {
+      (samples[i] > 0 ? looked : plain).push_back(times[i]);
+      sample_sum += samples[i];
+    }
     out.allocations += allocations;
     out.repeats.push_back(percentiles(times));
     all.insert(all.end(), times.begin(), times.end());
@@ -248,6 +262,15 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
   for (double d : all)
     if (d <= 1000.0) kept.push_back(d);
   out.unpreempted = percentiles(kept);
+  out.plain = percentiles(plain);
+  out.lookahead_steps = static_cast<long long>(looked.size());
+  out.lookahead_samples = sample_sum;
+  if (!looked.empty()) {
+    out.with_lookahead = percentiles(looked);
+    double extra = 0.0;
+    for (double d : looked) extra += d - out.plain.p50;
+    out.us_per_lookahead_sample = sample_sum > 0 ? extra / static_cast<double>(sample_sum) : 0.0;
+  }
   out.mpc = percentiles(mpc_us);
   out.filter = percentiles(filter_us);
   return out;
@@ -348,7 +371,7 @@ void write_instances(std::FILE* f, const char* key, const std::vector<P>& qps, c
 
 constexpr const char* kUsage =
     "usage: mcbf-bench-step [--scenarios DIR] [--steps N] [--repeats R] [--qp-instances N] [--qp-passes P]\n"
-    "                       [--qp-out FILE] [--json FILE]\n"
+    "                       [--qp-out FILE] [--json FILE] [--rt-priority P]\n"
     "Times the control step on turn90 and cluttered (DIR/turn90.toml, DIR/cluttered.toml; default DIR:\n"
     "scenarios) and the QPs of recorded steps; `mcbf bench` runs it and prints the table.\n";
 
@@ -357,7 +380,7 @@ constexpr const char* kUsage =
 /// benchmark of several minutes with the defaults.
 const char* arg(int argc, char** argv, const char* name, const char* fallback) {
   static const char* const known[] = {"--scenarios", "--steps", "--repeats", "--qp-instances",
-                                      "--qp-passes", "--qp-out", "--json"};
+                                      "--qp-passes", "--qp-out", "--json", "--rt-priority"};
   const char* value = fallback;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
@@ -386,6 +409,17 @@ int main(int argc, char** argv) {
   const int qp_passes = std::atoi(arg(argc, argv, "--qp-passes", "5"));
   const std::string qp_out = arg(argc, argv, "--qp-out", "");
   const std::string json_out = arg(argc, argv, "--json", "");
+  // SCHED_FIFO for the timed loops (the caller pins the process): a real-time controller's own
+  // scheduling, so that the tail is the step's and not the kernel's other tasks'.
+  mcbf::RealtimeOptions realtime;
+  realtime.fifo_priority = std::atoi(arg(argc, argv, "--rt-priority", "0"));
+  if (realtime.fifo_priority != 0) {
+    const mcbf::RealtimeOutcome rt = mcbf::apply_realtime(realtime);
+    if (!rt.ok) {
+      std::fprintf(stderr, "mcbf-bench-step: %s\n", rt.error.c_str());
+      return 3;
+    }
+  }
   try {
     const mcbf::Scenario turn90 = mcbf::load_scenario(dir + "/turn90.toml");
     const mcbf::Scenario cluttered = mcbf::load_scenario(dir + "/cluttered.toml");
@@ -411,7 +445,8 @@ int main(int argc, char** argv) {
     const QpTiming t_mpc = time_qps(qps.mpc, probe.mpc().settings().qp, qp_passes);
     const QpTiming t_safety = time_qps(qps.safety, probe.filter().config().qp, qp_passes);
 
-    std::string j = "{\n\"steps_per_repeat\": " + std::to_string(steps) + ", \"repeats\": " + std::to_string(repeats) +
+    std::string j = "{\n\"scheduling\": \"" + mcbf::describe_realtime(realtime) + "\", \"steps_per_repeat\": " +
+                    std::to_string(steps) + ", \"repeats\": " + std::to_string(repeats) +
                     ",\n\"sim\": {";
     bool first = true;
     for (const Recorded* r : {&r_turn, &r_clut}) {
@@ -429,6 +464,11 @@ int main(int argc, char** argv) {
            ", \"involuntary_switches\": " + std::to_string(rp.involuntary_switches) +
            ", \"steps_over_1ms\": " + std::to_string(rp.steps_over_1ms) +
            ", \"us\": " + json(rp.pooled) + ", \"us_below_1ms\": " + json(rp.unpreempted) + ", \"mpc_us\": " + json(rp.mpc) + ", \"filter_us\": " + json(rp.filter) +
+           ", \"plain_us\": " + json(rp.plain) +
+           (rp.lookahead_steps > 0 ? ", \"lookahead_us\": " + json(rp.with_lookahead) : std::string()) +
+           ", \"lookahead_steps\": " + std::to_string(rp.lookahead_steps) +
+           ", \"lookahead_samples\": " + std::to_string(rp.lookahead_samples) +
+           ", \"us_per_lookahead_sample\": " + num(rp.us_per_lookahead_sample) +
            ", \"repeats_us\": [";
       for (std::size_t k = 0; k < rp.repeats.size(); ++k) j += (k ? ", " : "") + json(rp.repeats[k]);
       j += "], \"status_counts\": {";

@@ -1,6 +1,6 @@
 """`mcbf bench`: the benchmark suite — mcbf's control step beside the solvers and the pipeline it replaces.
 
-    mcbf bench [--quick] [--json FILE] [--md FILE] [--exe PATH]
+    mcbf bench [--quick] [--json FILE] [--md FILE] [--exe PATH] [--rt-priority P] [--no-latency]
 
 What runs where:
   * The C++ executable mcbf-bench-step (tools/bench/bench_step.cpp, installed with the package, see
@@ -8,7 +8,9 @@ What runs where:
     Controller::step() (>= 100,000 steps per load, 10,000 with --quick, three times to show the
     machine's noise), counts heap allocations inside the timed loop with a malloc/new hook that
     lives only in that process, records the MPC QP and the hard safety QP of each step, and times
-    mcbf's solver alone on them. It runs pinned to one core (os.sched_setaffinity).
+    mcbf's solver alone on them. It runs pinned to one core (os.sched_setaffinity) and, as root,
+    under SCHED_FIFO 80 (--rt-priority). Each step's look-ahead work (Command::lookahead_samples)
+    splits the steps into those without and those with the detour planner's rollouts.
   * This module solves the same recorded instances with DAQP, quadprog, OSQP (one persistent
     workspace, eps_abs = eps_rel = 1e-9, polish) and proxsuite dense (persistent, eps_abs 1e-9),
     reporting each solver's own time where it has one and the Python wall time of the call, and
@@ -17,6 +19,9 @@ What runs where:
     parametrised DPP problem compiled once, once rebuilt every step. CVXPY is handed the QP data
     mcbf built (linearisation, condensing and barrier rows are not timed for it), so its figures
     are a lower bound of the paper's per-step cost and the ratios are conservative.
+  * The deployed daemon's LCM latency (latency.py): the C++ probe mcbf-latency-probe publishes states
+    to a real mcbf-controller in a private network namespace and times the answers, quiet and with
+    every core loaded, with the real-time options (--cpu, --rt-priority, --lock-memory) off and on.
 """
 
 from __future__ import annotations
@@ -75,13 +80,17 @@ def pinned_cpu() -> int | None:
         return None
 
 
-def run_step_bench(exe: Path, steps: int, repeats: int, qp_instances: int, qp_passes: int, workdir: Path) -> tuple[dict, dict]:
-    """Runs mcbf-bench-step pinned to one core; returns (its summary JSON, the recorded QP instances)."""
+def run_step_bench(exe: Path, steps: int, repeats: int, qp_instances: int, qp_passes: int, workdir: Path,
+                   rt_priority: int = 0) -> tuple[dict, dict]:
+    """Runs mcbf-bench-step pinned to one core (under SCHED_FIFO at `rt_priority` when > 0); returns (its
+    summary JSON, the recorded QP instances)."""
     out, qps = workdir / "step.json", workdir / "qps.json"
     cpu = pinned_cpu()
     pre = (lambda: os.sched_setaffinity(0, {cpu})) if cpu is not None else None
     cmd = [str(exe), "--scenarios", str(scenario_dir()), "--steps", str(steps), "--repeats", str(repeats),
            "--qp-instances", str(qp_instances), "--qp-passes", str(qp_passes), "--json", str(out), "--qp-out", str(qps)]
+    if rt_priority > 0:
+        cmd += ["--rt-priority", str(rt_priority)]
     subprocess.run(cmd, check=True, preexec_fn=pre)
     summary = json.loads(out.read_text())
     summary["pinned_cpu"] = cpu
@@ -432,9 +441,16 @@ def machine() -> str:
     return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
 
 
+def default_rt_priority() -> int:
+    """SCHED_FIFO priority for the timed loops: 80 where this process may use it (root), else 0."""
+    return 80 if hasattr(os, "geteuid") and os.geteuid() == 0 else 0
+
+
 def run_suite(quick: bool = False, exe: str | None = None, steps: int | None = None, cvxpy_steps: int | None = None,
-              qp_instances: int | None = None, repeats: int = 3, log=sys.stderr) -> dict:
+              qp_instances: int | None = None, repeats: int = 3, log=sys.stderr, rt_priority: int | None = None,
+              latency: bool = True) -> dict:
     """Runs everything; returns the result dictionary (the JSON document)."""
+    rt_priority = default_rt_priority() if rt_priority is None else rt_priority
     steps = steps or (10_000 if quick else 100_000)
     cvxpy_steps = cvxpy_steps if cvxpy_steps is not None else (50 if quick else 300)
     qp_instances = qp_instances or (200 if quick else 477)
@@ -442,7 +458,7 @@ def run_suite(quick: bool = False, exe: str | None = None, steps: int | None = N
     load_before = os.getloadavg()
     with tempfile.TemporaryDirectory(prefix="mcbf-bench-") as tmp:
         print(f"mcbf bench: {path.name}: {steps} steps x {repeats} per load, pinned to cpu {pinned_cpu()}", file=log)
-        step, qps = run_step_bench(path, steps, repeats, qp_instances, 1 if quick else 5, Path(tmp))
+        step, qps = run_step_bench(path, steps, repeats, qp_instances, 1 if quick else 5, Path(tmp), rt_priority)
     mpc = [as_arrays(p) | {"step": p["step"]} for p in qps["mpc"]]
     safety = [as_arrays(p) | {"step": p["step"]} for p in qps["safety"]]
     print(f"mcbf bench: {len(mpc)} MPC and {len(safety)} safety QPs on DAQP, quadprog, OSQP, proxsuite", file=log)
@@ -450,6 +466,8 @@ def run_suite(quick: bool = False, exe: str | None = None, steps: int | None = N
     safety_qp = compare_solvers(safety, step["qp"]["safety"]["us"], headline="warm_prefactorised")
     print(f"mcbf bench: CVXPY pipeline, {cvxpy_steps} steps, DPP and rebuilt", file=log)
     cvx = time_cvxpy(mpc, safety, cvxpy_steps) if mpc and safety else {}
+    from mcbf.bench import latency as lcm_latency
+    lat = lcm_latency.run(quick=quick, log=log) if latency else {"skipped": "not asked for (--no-latency)"}
     load_after = os.getloadavg()
 
     full = step["full_step"]
@@ -473,6 +491,7 @@ def run_suite(quick: bool = False, exe: str | None = None, steps: int | None = N
         "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
         "load_average": {"before": list(load_before), "after": list(load_after)},
         "pinned_cpu": step.get("pinned_cpu"),
+        "scheduling": step.get("scheduling", "SCHED_OTHER"),
         "quick": quick,
         "full_step_us": full_step,
         "full_step_load": main.get("obstacles"),
@@ -487,6 +506,8 @@ def run_suite(quick: bool = False, exe: str | None = None, steps: int | None = N
         "ratios": ratios,
         "sim_s": sim,
         "real_time_factor": rtf,
+        "lcm_latency_us": lcm_latency.headline(lat),
+        "lcm_latency": lat,
     }
 
 
@@ -502,18 +523,29 @@ def markdown(r: dict) -> str:
     L = [f"mcbf bench — {r['date']} — {r['machine']}",
          f"load average {la['before'][0]:.2f} before, {la['after'][0]:.2f} after; timed process pinned to cpu {r['pinned_cpu']}"
          + ("; --quick" if r["quick"] else ""), ""]
-    L += ["| full controller step (µs) | obstacles | steps | p50 | p99 | p99.9 | max | MPC p50 | filter p50 | allocations | steps > 1 ms / preemptions |",
+    L[1] += f"; {r.get('scheduling', 'SCHED_OTHER')}"
+    L += ["| full controller step (µs) | obstacles | steps | p50 | p99 | p99.9 | max | MPC p50 | filter p50 | allocations | preemptions |",
           "|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, v in r["full_step_by_load"].items():
         u = v["us"]
         L.append(f"| {name} | {v['obstacles']} | {v['steps']} x {len(v['repeats_us'])} | {_f(u['p50'])} | {_f(u['p99'])} | "
                  f"{_f(u['p999'])} | {_f(u['max'])} | {_f(v['mpc_us']['p50'])} | {_f(v['filter_us']['p50'])} | {v['allocations']} | "
-                 f"{v.get('steps_over_1ms', '—')} / {v.get('involuntary_switches', '—')} |")
-    below = [f"{name} {_f(v['us_below_1ms']['p99'])} / {_f(v['us_below_1ms']['p999'])} / {_f(v['us_below_1ms']['max'])}"
-             for name, v in r["full_step_by_load"].items() if "us_below_1ms" in v]
-    if below:
-        L += ["", "the steps <= 1 ms only (a longer one is a time slice the kernel gave another process; counted in "
-              "the last column), p99 / p99.9 / max µs: " + "; ".join(below)]
+                 f"{v.get('involuntary_switches', '—')} |")
+    split = [(name, v) for name, v in r["full_step_by_load"].items() if "plain_us" in v]
+    if split:
+        L += ["", "| the same steps by what they did (µs) | steps without look-ahead: p50 | p99 | p99.9 | max "
+              "| with look-ahead: share | p50 | p99 | max | samples per such step | µs per sample |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for name, v in split:
+            p, n = v["plain_us"], v["lookahead_steps"]
+            total = v["steps"] * len(v["repeats_us"])
+            la = v.get("lookahead_us", {})
+            L.append(f"| {name} | {_f(p['p50'])} | {_f(p['p99'])} | {_f(p['p999'])} | {_f(p['max'])} | "
+                     f"{100 * n / total:.1f} % | {_f(la.get('p50'))} | {_f(la.get('p99'))} | {_f(la.get('max'))} | "
+                     f"{v['lookahead_samples'] / n if n else 0:.0f} | {_f(v['us_per_lookahead_sample'], 3)} |")
+        L += ["", "look-ahead: the detour planner's check of the path ahead (every detour.check_period) and its "
+              "candidates (while searching): model samples integrated along the path, the one part of the step "
+              "whose work grows with the distance looked ahead"]
     n = r["full_step_noise"]
     L += ["", f"noise: p50 of the {r['full_step_load']}-obstacle step in each repeat: "
           + ", ".join(_f(x) for x in n["repeat_p50_us"]) + f" µs (spread {n['spread_pct']:.1f} %)", ""]
@@ -546,6 +578,20 @@ def markdown(r: dict) -> str:
         L.append(f"| {k} | {v:.3f} | {r['real_time_factor'][k]:.0f}x |")
     L.append("")
     L.append(f"heap allocations in {r['allocations_counted_steps']} timed control steps: {r['allocations_per_step']}")
+    lat = r.get("lcm_latency", {})
+    if "conditions" in lat:
+        L += ["", f"| LCM state → command ({lat['scenario']}, {lat['samples']} states every {lat['interval_us']} µs, "
+              "C++ probe, private netns; µs) | p50 | p99 | p99.9 | max | lost | daemon step p50 / p99.9 |",
+              "|---|---|---|---|---|---|---|"]
+        for name, c in lat["conditions"].items():
+            q, d = c["latency_us"], c.get("daemon_step_us") or {}
+            quiet, rt = name.split("_")
+            label = f"{quiet}, " + ("SCHED_FIFO + pinned + mlockall" if rt == "rt" else "default scheduling")
+            L.append(f"| {label} | {_f(q['p50'])} | {_f(q['p99'])} | {_f(q['p999'])} | {_f(q['max'])} | {c['lost']} | "
+                     f"{_f(d.get('p50'))} / {_f(d.get('p999'))} |")
+        L += ["", f"loaded: {lat['load']}"]
+    elif "skipped" in lat:
+        L += ["", f"LCM latency not measured: {lat['skipped']}"]
     return "\n".join(L) + "\n"
 
 
@@ -559,30 +605,39 @@ def targets(r: dict) -> list[str]:
         out.append(f"{'met   ' if ok else 'MISSED'} {name}: {value:.2f} {unit} (target <= {limit} {unit}"
                    + ("" if ok else f", {value / limit:.2f}x over") + ")")
 
-    check("full step p50, 8 obstacles", fs["p50"], 10, "µs")
-    check("full step p99.9, 8 obstacles", fs["p999"], 30, "µs")
-    b = r["full_step_by_load"].get("cluttered", {}).get("us_below_1ms")
-    if b is not None:
-        check("full step p99.9, 8 obstacles, steps <= 1 ms only", b["p999"], 30, "µs")
+    check("full step p50, 8 obstacles", fs["p50"], 5, "µs")
+    check("full step p99.9, 8 obstacles", fs["p999"], 20, "µs")
+    plain = r["full_step_by_load"].get("cluttered", {}).get("plain_us")
+    if plain is not None:
+        check("full step p99.9, 8 obstacles, steps without look-ahead", plain["p999"], 20, "µs")
     out.append(("met    " if r["allocations_per_step"] == 0 else "MISSED ") + f"allocations: {r['allocations_per_step']}")
+    m = r["mpc_qp_us"]
+    if "daqp" in m:
+        check("mpc_qp mcbf (own factorisation) p50 / DAQP (setup + solve) p50", m["mcbf"]["p50"] / m["daqp"]["p50"], 0.5, "x")
     for kind in ("mpc_qp_us", "safety_qp_us"):
-        m, d = r[kind]["mcbf"]["p50"], r[kind].get("daqp", {}).get("p50")
-        if d is not None:
-            check(f"{kind[:-3]} mcbf p50 / DAQP (setup + solve) p50", m / d, 1.0, "x")
         pf, ds = r[kind].get("mcbf_prefactorised", r[kind]["mcbf"])["p50"], r[kind].get("daqp_solve_only", {}).get("p50")
         if ds is not None:
             check(f"{kind[:-3]} mcbf (H factorised) p50 / DAQP solve_time p50", pf / ds, 1.0, "x")
+    s = r["safety_qp_us"]
+    if "daqp" in s:
+        # The safety QP's H is constant, so DAQP's setup there is the per-step work on the rows
+        # (M = C R⁻¹, d), which its solve_time leaves out and mcbf's prefactorised time includes.
+        check("safety_qp mcbf (H factorised) p50 / DAQP (setup + solve) p50",
+              s.get("mcbf_prefactorised", s["mcbf"])["p50"] / s["daqp"]["p50"], 1.0, "x")
     if "cvxpy_dpp_over_full_step" in r["ratios"]:
         v = r["ratios"]["cvxpy_dpp_over_full_step"]
-        out.append(("met    " if v >= 300 else "MISSED ") + f"vs parametrised CVXPY: {v:.0f}x (target >= 300x)")
+        out.append(("met    " if v >= 600 else "MISSED ") + f"vs parametrised CVXPY: {v:.0f}x (target >= 600x)")
+    lat = r.get("lcm_latency_us", {})
+    if "loaded" in lat:
+        check("LCM state -> command p99.9, loaded, real-time options on", lat["loaded"]["p999"], 200, "µs")
     return out
 
 
 def cmd_bench(args) -> int:
     try:
         r = run_suite(quick=args.quick, exe=args.exe, steps=args.steps, cvxpy_steps=args.cvxpy_steps,
-                      qp_instances=args.qp_instances)
-    except (FileNotFoundError, subprocess.CalledProcessError) as e:
+                      qp_instances=args.qp_instances, rt_priority=args.rt_priority, latency=not args.no_latency)
+    except (FileNotFoundError, subprocess.CalledProcessError, RuntimeError) as e:
         print(f"mcbf bench: {e}", file=sys.stderr)
         return 2
     text = markdown(r)
@@ -606,4 +661,7 @@ def register_cli(sub) -> None:
     p.add_argument("--steps", type=int, help="timed control steps per load and repeat (default 100,000)")
     p.add_argument("--cvxpy-steps", type=int, help="steps of the CVXPY pipeline (default 300, 50 with --quick)")
     p.add_argument("--qp-instances", type=int, help="recorded steps whose QPs are compared (default: every step)")
+    p.add_argument("--rt-priority", type=int, help="SCHED_FIFO priority of the timed step loop (default: 80 as root, "
+                   "else 0 = the ordinary scheduler)")
+    p.add_argument("--no-latency", action="store_true", help="skip the LCM latency probe (about 90 s, 10 s with --quick)")
     p.set_defaults(func=cmd_bench)

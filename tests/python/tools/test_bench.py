@@ -7,6 +7,8 @@
 2. A reduced `mcbf bench` run through the CLI (a few hundred steps) with the mcbf-bench-step
    executable installed with the package (or $MCBF_BENCH_STEP; conftest.py); it checks the JSON
    keys of the report and that no step allocated.
+3. The LCM latency probe against the real daemon in a private network namespace (root), with the
+   real-time options: every state answered, the scheduling what was asked for.
 """
 
 import json
@@ -76,7 +78,7 @@ def test_reduced_bench_run_produces_the_json(tmp_path, bench_step_exe):
     from mcbf import cli
     out, md = tmp_path / "bench.json", tmp_path / "bench.md"
     rc = cli.main(["bench", "--exe", exe, "--steps", "300", "--cvxpy-steps", "4", "--qp-instances", "30",
-                   "--json", str(out), "--md", str(md)])
+                   "--no-latency", "--json", str(out), "--md", str(md)])
     assert rc == 0
     r = json.loads(out.read_text())
     for key in ("machine", "date", "full_step_us", "allocations_per_step", "mpc_qp_us", "safety_qp_us",
@@ -90,6 +92,43 @@ def test_reduced_bench_run_produces_the_json(tmp_path, bench_step_exe):
     assert set(r["cvxpy_step_ms"]) >= {"dpp", "rebuilt"} and r["cvxpy_step_ms"]["dpp"]["p50"] > 0
     assert set(r["sim_s"]) == {"turn90", "cluttered"}
     assert "full controller step" in md.read_text()
+    for load in r["full_step_by_load"].values():  # every step is counted as with or without look-ahead
+        assert load["lookahead_steps"] <= load["steps"] * len(load["repeats_us"])
+        assert (load["lookahead_steps"] > 0) == (load["lookahead_samples"] > 0)
+    assert r["full_step_by_load"]["cluttered"]["lookahead_steps"] > 0  # its path is obstructed: it looks ahead
+
+
+@pytest.mark.netns
+def test_latency_probe_against_the_daemon_with_real_time_options():
+    from mcbf.bench import latency
+    why = latency.unavailable()
+    if why:
+        pytest.skip(why)
+    doc = latency.measure("turn90", samples=300, options=True, warmup=20)
+    assert doc["lost"] == 0 and doc["samples"] == 300
+    q = doc["latency_us"]
+    assert 0 < q["p50"] <= q["p99"] <= q["p999"] <= q["max"]
+    # The daemon's own step is part of the round trip.
+    assert doc["daemon_step_us"]["p50"] < q["p50"]
+    assert doc["probe"].startswith(f"SCHED_FIFO {latency.PROBE_PRIORITY}, cpu ")
+    assert "memory locked" in doc["probe"]
+    assert latency.headline({"conditions": {f"{k}_rt": doc for k in ("quiet", "loaded")}})["loaded"]["p999"] == q["p999"]
+
+
+def test_the_daemon_refuses_real_time_options_it_cannot_apply():
+    import subprocess
+
+    from mcbf.bench import latency
+    try:
+        controller, _ = latency.apps()
+    except FileNotFoundError as e:
+        pytest.skip(str(e))
+    r = subprocess.run([str(controller), "--scenario", "turn90", "--rt-priority", "200"], capture_output=True,
+                       text=True, timeout=30)
+    assert r.returncode == 2 and "--rt-priority = 200: expected 1..99" in r.stderr
+    r = subprocess.run([str(controller), "--scenario", "turn90", "--cpu", "4096", "--lcm-url", "memq://"],
+                       capture_output=True, text=True, timeout=30)
+    assert r.returncode == 3 and "--cpu = 4096" in r.stderr
 
 
 def test_the_step_loop_answers_help_and_refuses_unknown_options(bench_step_exe):
