@@ -28,6 +28,7 @@
 #include <vector>
 
 #include <sys/resource.h>
+#include <time.h>
 
 #include "allocation_counter.hpp"
 #include "mcbf/controller.hpp"
@@ -205,7 +206,7 @@ struct Replay {
 };
 
 /// Replays the recorded steps through a fresh controller until `steps` steps have been timed.
-Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int repeats) {
+Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int repeats, bool realtime) {
   Replay out;
   out.name = r.name;
   out.obstacles = r.obstacles.empty() ? 0 : static_cast<int>(r.obstacles[0].size());
@@ -216,6 +217,7 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
   long long sample_sum = 0;
   mpc_us.reserve(steps);
   filter_us.reserve(steps);
+  auto last_pause = Clock::now();
   for (int rep = 0; rep < repeats; ++rep) {
     c.reset();
     mpc_us.clear();
@@ -236,6 +238,14 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
         const auto& cmd = c.step(r.t[m], r.x[m], view);
         const auto t1 = Clock::now();
         times[i] = std::chrono::duration<double, std::micro>(t1 - t0).count();
+        // Under SCHED_FIFO the kernel throttles a real-time task that keeps its core for more than
+        // sched_rt_runtime_us of every second (0.95 s): a 50 ms stall that is the kernel's, not the
+        // step's. A controller sleeps between its periods; the loop does too, 0.5 ms every 5 ms.
+        if (realtime && t1 - last_pause > std::chrono::milliseconds(5)) {
+          const timespec pause{0, 500000};
+          nanosleep(&pause, nullptr);
+          last_pause = Clock::now();
+        }
         samples[i] = cmd.lookahead_samples;
         if (cmd.mpc_ran) mpc_us.push_back(cmd.mpc_time_us);
         filter_us.push_back(cmd.filter_time_us);
@@ -434,9 +444,10 @@ int main(int argc, char** argv) {
     const Recorded r_16 = with_extra_obstacles(r_clut, cluttered);
 
     std::vector<Replay> replays;
-    replays.push_back(replay(r_turn, turn90, steps, repeats));
-    replays.push_back(replay(r_clut, cluttered, steps, repeats));
-    replays.push_back(replay(r_16, cluttered, steps, repeats));
+    const bool rt = realtime.fifo_priority > 0;
+    replays.push_back(replay(r_turn, turn90, steps, repeats, rt));
+    replays.push_back(replay(r_clut, cluttered, steps, repeats, rt));
+    replays.push_back(replay(r_16, cluttered, steps, repeats, rt));
 
     QpRecord qps;
     record_qps(r_turn, turn90, qp_limit / 2, qps);
