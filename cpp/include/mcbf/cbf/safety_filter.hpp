@@ -122,8 +122,8 @@ class SafetyFilter {
         const Obstacle& o = obstacles[index];
         // The clearance that covers the declared uncertainty (uncertainty.hpp); ρ itself when none.
         const double clearance =
-            uncertain_ ? pd.clearance + pd.static_margin + u.obstacle_position + u.obstacle_radius +
-                             u.total_delay() * (delay_speed * pd.speed_factor + std::hypot(o.vx, o.vy))
+            uncertain_ ? inflated_clearance(pd.clearance, pd.static_margin, u, delay_speed * pd.speed_factor,
+                                            std::hypot(o.vx, o.vy))
                        : pd.clearance;
         const Series hs = ps.obstacle_barrier(o, clearance);
         Barrier& bd = out.barriers[nb++];

@@ -107,4 +107,14 @@ double delay_speed_bound(const Model& model, double measured_speed, const Declar
   return std::min(l.v_max, std::abs(measured_speed) + u.speed + l.a_max * u.total_delay());
 }
 
+/// The clearance that covers the declared uncertainty at one barrier point: its ρ raised by the
+/// point's static margin (static_point_margin), the obstacle's position and radius errors, and what
+/// the point (at most `point_speed`) and the obstacle (`obstacle_speed`) travel over the declared
+/// delays. The safety filter's barriers and the detour planner's checks both use it.
+inline double inflated_clearance(double clearance, double static_margin, const DeclaredUncertainty& u,
+                                 double point_speed, double obstacle_speed) {
+  return clearance + static_margin + u.obstacle_position + u.obstacle_radius +
+         u.total_delay() * (point_speed + obstacle_speed);
+}
+
 }  // namespace mcbf

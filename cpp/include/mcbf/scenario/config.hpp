@@ -185,11 +185,13 @@ std::vector<ClearancePoint> clearance_points(const SafetyFilterConfig& c, const 
   std::vector<ClearancePoint> out;
   const DeclaredUncertainty& u = c.uncertainty;
   for (const PointBarrierSpec& p : c.points) {
-    double clearance = p.clearance;
-    if (u.any())
-      clearance += static_point_margin(model.params().l2, p.body, p.offset, u) + u.obstacle_position +
-                   u.obstacle_radius +
-                   u.total_delay() * delay_speed_bound(model, speed, u) * point_speed_factor(model, p.body, p.offset, u);
+    // The filter's inflated clearance at the reference speed; an obstacle's own speed is the
+    // planner's business (it moves the obstacles along its rollouts).
+    const double clearance =
+        u.any() ? inflated_clearance(p.clearance, static_point_margin(model.params().l2, p.body, p.offset, u), u,
+                                     delay_speed_bound(model, speed, u) * point_speed_factor(model, p.body, p.offset, u),
+                                     0.0)
+                : p.clearance;
     out.push_back({p.body, p.offset, clearance});
   }
   return out;

@@ -70,11 +70,20 @@ class TrackLocator {
       while (lo > 0 && distance[lo] > s0 - behind_ && last_.cell - lo < kMaxCells / 2) --lo;
       while (hi < cells - 1 && distance[hi] < s0 + ahead_ && hi - lo < kMaxCells) ++hi;
     }
+    // A bound for pruning: the distance to the last location's segment (the vehicle moves little
+    // between calls, so it is close to the answer). A segment whose start a is so far that
+    // |p − a|² > 2·bound² + 2·|b − a|² (≥ (bound + |b − a|)²) is farther than the bound, hence than
+    // the closest, and is skipped without the projection's division: the same cells are compared in
+    // the same order as without it, so the result is the same.
+    double bound2 = std::numeric_limits<double>::infinity();
+    if (has_last_ && last_.cell >= lo && last_.cell <= hi) bound2 = segment_distance2(states, last_.cell, px, py);
     double best_d2 = std::numeric_limits<double>::infinity();
     for (int i = lo; i <= hi; ++i) {
       const double ax = states[i][Model::kX1], ay = states[i][Model::kY1];
       const double dx = states[i + 1][Model::kX1] - ax, dy = states[i + 1][Model::kY1] - ay;
       const double len2 = dx * dx + dy * dy;
+      const double fx = px - ax, fy = py - ay;
+      if (fx * fx + fy * fy > 2.0 * (bound2 + len2)) continue;
       const double lambda = std::clamp(len2 > 0.0 ? ((px - ax) * dx + (py - ay) * dy) / len2 : 0.0, 0.0, 1.0);
       const double ex = ax + lambda * dx - px, ey = ay + lambda * dy - py;
       const double d2 = ex * ex + ey * ey;
@@ -94,6 +103,17 @@ class TrackLocator {
   const PathLocation& last() const { return last_; }
 
  private:
+  /// The squared distance from (px, py) to segment i (exactly as the search computes it).
+  template <class States>
+  static double segment_distance2(const States& states, int i, double px, double py) {
+    const double ax = states[i][Model::kX1], ay = states[i][Model::kY1];
+    const double dx = states[i + 1][Model::kX1] - ax, dy = states[i + 1][Model::kY1] - ay;
+    const double len2 = dx * dx + dy * dy;
+    const double lambda = std::clamp(len2 > 0.0 ? ((px - ax) * dx + (py - ay) * dy) / len2 : 0.0, 0.0, 1.0);
+    const double ex = ax + lambda * dx - px, ey = ay + lambda * dy - py;
+    return ex * ex + ey * ey;
+  }
+
   const PathLocation& remember(const PathLocation& p) {
     last_ = p;
     has_last_ = true;
