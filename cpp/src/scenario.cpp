@@ -390,7 +390,7 @@ void read_detour(const Reader& r, const toml::table& root, DetourSpec& d) {
   if (!t) return;
   r.known_keys(*t, "detour",
                {"enabled", "offsets", "trigger_depth", "level_sets", "candidates_per_step", "max_curvature", "lookahead",
-                "check_period", "margin", "rejoin"},
+                "check_period", "margin", "rejoin", "deferred"},
                "[detour]");
   r.boolean(*t, "detour", "enabled", d.enabled);
   r.numbers(*t, "detour", "offsets", d.offsets, 0, 1, kPositive, "lateral offsets to try [m]");
@@ -402,6 +402,7 @@ void read_detour(const Reader& r, const toml::table& root, DetourSpec& d) {
   r.number(*t, "detour", "check_period", d.check_period, kPositive);
   r.number(*t, "detour", "margin", d.margin, kNonNegative);
   r.number(*t, "detour", "rejoin", d.rejoin, kPositive);
+  r.boolean(*t, "detour", "deferred", d.deferred);
 }
 
 void read_mpc(const Reader& r, const toml::table& root, MpcSpec& mpc) {
@@ -880,7 +881,8 @@ std::string to_toml(const Scenario& s) {
                                     {"lookahead", s.detour.lookahead},
                                     {"check_period", s.detour.check_period},
                                     {"margin", s.detour.margin},
-                                    {"rejoin", s.detour.rejoin}});
+                                    {"rejoin", s.detour.rejoin},
+                                    {"deferred", s.detour.deferred}});
 
   root.insert("mpc", toml::table{{"horizon", static_cast<int64_t>(s.mpc.horizon)},
                                  {"ts", s.mpc.ts},

@@ -2458,6 +2458,11 @@ class ControllerMsttr:
         """
         The scenario's initial state (the reference at t = 0 moved by its [initial] offsets).
         """
+    def plan(self) -> int:
+        """
+        With detour.deferred: the look-ahead (detour check and candidates) of the last step, once its command
+        is out; returns the samples examined (0: nothing pending, or not deferred). Call it after every step.
+        """
     def reference_input(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     def reference_state(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -2502,6 +2507,11 @@ class ControllerSsttr:
     def initial_state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         """
         The scenario's initial state (the reference at t = 0 moved by its [initial] offsets).
+        """
+    def plan(self) -> int:
+        """
+        With detour.deferred: the look-ahead (detour check and candidates) of the last step, once its command
+        is out; returns the samples examined (0: nothing pending, or not deferred). Call it after every step.
         """
     def reference_input(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...

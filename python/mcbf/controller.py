@@ -34,6 +34,11 @@ class Controller:
         strict=False hands it to the controller as a vehicle would (see the status)."""
         return self._impl.step(t, x, obstacles, strict)
 
+    def plan(self) -> int:
+        """With detour.deferred: the look-ahead (detour check and candidates) of the last step, run after its
+        command is out; call it after every step. Returns the samples examined (0: nothing to do)."""
+        return self._impl.plan()
+
     def fail_safe_command(self) -> dict[str, Any]:
         """What a watchdog sends when the state stream is stale: brake to a stop, steering held."""
         return self._impl.fail_safe_command()

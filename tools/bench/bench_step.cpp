@@ -198,6 +198,10 @@ struct Replay {
   Percentiles plain{}, with_lookahead{};
   long long lookahead_steps = 0, lookahead_samples = 0;
   double us_per_lookahead_sample = 0.0;
+  /// detour.deferred: the plan() calls that did work, after the step (not part of its time).
+  Percentiles plan{};
+  long long plan_calls = 0, plan_samples = 0;
+  bool deferred = false;
   std::size_t allocations = 0;
   long long steps = 0;
   long involuntary_switches = 0;  ///< the kernel took the core away during the timed loops
@@ -206,17 +210,21 @@ struct Replay {
 };
 
 /// Replays the recorded steps through a fresh controller until `steps` steps have been timed.
-Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int repeats, bool realtime) {
+Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int repeats, bool realtime,
+              const std::string& name = "") {
   Replay out;
-  out.name = r.name;
+  out.name = name.empty() ? r.name : name;
   out.obstacles = r.obstacles.empty() ? 0 : static_cast<int>(r.obstacles[0].size());
   Ctrl c(s, s.safety.scheme);
+  out.deferred = c.deferred_planning();
   const int M = static_cast<int>(r.x.size());
-  std::vector<double> times(steps), all, mpc_us, filter_us, plain, looked;
+  std::vector<double> times(steps), all, mpc_us, filter_us, plain, looked, plan_us;
+  long long plan_samples = 0;
   std::vector<int> samples(steps);
   long long sample_sum = 0;
   mpc_us.reserve(steps);
   filter_us.reserve(steps);
+  plan_us.reserve(steps * repeats);  // filled inside the counted loop: it must not grow there
   auto last_pause = Clock::now();
   for (int rep = 0; rep < repeats; ++rep) {
     c.reset();
@@ -247,6 +255,13 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
           last_pause = Clock::now();
         }
         samples[i] = cmd.lookahead_samples;
+        // detour.deferred: the look-ahead after the command, timed apart from the step.
+        const auto p0 = Clock::now();
+        const int planned = c.plan();
+        if (planned > 0) {
+          plan_us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - p0).count());
+          plan_samples += planned;
+        }
         if (cmd.mpc_ran) mpc_us.push_back(cmd.mpc_time_us);
         filter_us.push_back(cmd.filter_time_us);
         if (rep == 0) ++out.status_counts[static_cast<int>(cmd.status)];
@@ -282,6 +297,9 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
     out.us_per_lookahead_sample = sample_sum > 0 ? extra / static_cast<double>(sample_sum) : 0.0;
   }
   out.mpc = percentiles(mpc_us);
+  out.plan_calls = static_cast<long long>(plan_us.size());
+  out.plan_samples = plan_samples;
+  if (!plan_us.empty()) out.plan = percentiles(plan_us);
   out.filter = percentiles(filter_us);
   return out;
 }
@@ -448,6 +466,11 @@ int main(int argc, char** argv) {
     replays.push_back(replay(r_turn, turn90, steps, repeats, rt));
     replays.push_back(replay(r_clut, cluttered, steps, repeats, rt));
     replays.push_back(replay(r_16, cluttered, steps, repeats, rt));
+    // The same 8-obstacle steps with the look-ahead after the command (detour.deferred): the
+    // step is then what a vehicle waits for, the planner's work is timed apart (plan_us).
+    mcbf::Scenario deferred = cluttered;
+    deferred.detour.deferred = true;
+    replays.push_back(replay(r_clut, deferred, steps, repeats, rt, "cluttered deferred"));
 
     QpRecord qps;
     record_qps(r_turn, turn90, qp_limit / 2, qps);
@@ -480,6 +503,9 @@ int main(int argc, char** argv) {
            ", \"lookahead_steps\": " + std::to_string(rp.lookahead_steps) +
            ", \"lookahead_samples\": " + std::to_string(rp.lookahead_samples) +
            ", \"us_per_lookahead_sample\": " + num(rp.us_per_lookahead_sample) +
+           ", \"deferred\": " + (rp.deferred ? "true" : "false") +
+           (rp.plan_calls > 0 ? ", \"plan_us\": " + json(rp.plan) : std::string()) +
+           ", \"plan_calls\": " + std::to_string(rp.plan_calls) + ", \"plan_samples\": " + std::to_string(rp.plan_samples) +
            ", \"repeats_us\": [";
       for (std::size_t k = 0; k < rp.repeats.size(); ++k) j += (k ? ", " : "") + json(rp.repeats[k]);
       j += "], \"status_counts\": {";

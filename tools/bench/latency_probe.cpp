@@ -6,7 +6,7 @@
 // (mcbf::simulate), replayed in order with utime advancing by the control period, so the daemon
 // runs its real work: MPC, filter, detour checks, as on the road.
 //
-//   mcbf-latency-probe --scenario NAME [--lcm-url URL] [--samples 10000] [--interval-us 1000]
+//   mcbf-latency-probe --scenario NAME [--lcm-url URL] [--samples 10000] [--interval-us 5000]
 //                      [--warmup 200] [--answer-timeout-ms 100] [--cpu N] [--rt-priority P]
 //                      [--lock-memory] [--json FILE]
 //
@@ -43,7 +43,7 @@ using Clock = std::chrono::steady_clock;
 struct Options {
   std::string scenario, url, json;
   long samples = 10000, warmup = 200;
-  long interval_us = 1000;
+  long interval_us = 5000;
   int answer_timeout_ms = 100;
   mcbf::RealtimeOptions realtime;
 };

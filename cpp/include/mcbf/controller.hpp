@@ -20,6 +20,13 @@
 // progress.max_heading_error from its direction, the nominal input brakes to a stop and the command
 // says blocked, rather than chase a reference that far away or drive a loop.
 //
+// Where the look-ahead runs (detour.deferred): inside step(), before the MPC (the default), or
+// after the command is out: step() then only follows a detour already found, and plan(), called
+// once the command has been applied or sent, does the check and the candidates with what that step
+// saw. The command's latency then excludes the planner's work (its rollouts are the one part of the
+// controller whose cost grows with the distance looked ahead); a detour it finds is used from the
+// next MPC step. simulate() and the LCM daemon call plan() after every step (a no-op otherwise).
+//
 // Rates: step() is called at the safety filter's period (scenario safety.period, default the MPC's
 // T_s). The MPC runs when a T_s has passed since it last ran; in between its input is held and only
 // the filter runs — a faster filter rectifies the same nominal input against a fresher state.
@@ -142,8 +149,9 @@ struct Command {
   double mpc_time_us = 0.0;
   double filter_time_us = 0.0;
   double step_time_us = 0.0;     ///< the whole step, steady clock
-  /// Model samples the detour planner's look-ahead integrated in this step (its check of the path
-  /// ahead, its candidates): the step's one cost that grows with the distance looked ahead.
+  /// Samples the detour planner's look-ahead examined in this step (integrated by its check of the
+  /// path ahead and its candidates, or of the detour being driven re-checked against the obstacles):
+  /// the step's one cost that grows with the distance looked ahead.
   int lookahead_samples = 0;
   // Progress along the path (whatever reference.mode; see the top of this file).
   double reference_time = 0.0;   ///< τ the MPC's horizon started at when it last ran [s] (t in time mode)
@@ -190,9 +198,8 @@ class Controller {
         max_heading_error_(scenario.progress.max_heading_error),
         planner_(model_, reference_, clearance_points(filter_.config(), model_, scenario.reference.speed), detour_settings(scenario), MaxObstacles),
         checker_(model_, filter_.config()),
-        monitor_(model_, state_bounds(scenario.safety.uncertainty), declared_uncertainty(scenario.safety.uncertainty),
-                 scenario.safety.uncertainty.monitor),
         uncertainty_(declared_uncertainty(scenario.safety.uncertainty)),
+        monitor_(model_, state_bounds(scenario.safety.uncertainty), uncertainty_, scenario.safety.uncertainty.monitor),
         detour_(0),
         ts_(scenario.mpc.ts),
         period_(scenario.safety.period > 0.0 ? scenario.safety.period : scenario.mpc.ts) {
@@ -207,6 +214,7 @@ class Controller {
     end_x_ = x_end[Model::kX1];
     end_y_ = x_end[Model::kY1];
     detours_ = reference_mode_ == ReferenceMode::kProgress && planner_.enabled();
+    deferred_ = scenario.detour.deferred;
     detour_.resize(planner_.detour().capacity());
     reset();
   } catch (const std::invalid_argument& e) {
@@ -225,6 +233,7 @@ class Controller {
     mpc_.reset();
     filter_.reset();
     forget_progress();
+    plan_pending_ = false;
     reference_time_ = 0.0;
     path_obstructed_ = no_detour_ = false;
     has_nominal_ = false;
@@ -294,10 +303,14 @@ class Controller {
     } else if (!has_nominal_ || clock_went_back || t >= next_mpc_t_ - 1e-9 * ts_) {
       if (clock_went_back) next_mpc_t_ = -INFINITY;
       const Input* u_prev = (Model::kNu == 2) ? &u_last_ : nullptr;  // the SSTTR's steering-rate rows
-      if (detours_) {
-        const long before = planner_.rollout_samples();
-        look_ahead(t, x, place, obstacles);
-        c.lookahead_samples = static_cast<int>(planner_.rollout_samples() - before);
+      if (detours_ && deferred_) {
+        defer_search(t, x, place, obstacles);
+        follow_detour(x);
+      } else if (detours_) {
+        const long before = planner_.lookahead_samples();
+        search(t, x, place, obstacles);
+        follow_detour(x);
+        c.lookahead_samples = static_cast<int>(planner_.lookahead_samples() - before);
       }
       reference_time_ = reference_mode_ == ReferenceMode::kProgress ? place.time : t;
       const auto& r = on_detour_ ? mpc_.step(x, detour_reference_states_, detour_reference_inputs_, u_prev)
@@ -354,6 +367,20 @@ class Controller {
     return c;
   }
 
+  /// With detour.deferred: the look-ahead of the last step that ran the MPC (its time, state, place
+  /// on the path and obstacles), after its command is out; a detour found is tracked from the next
+  /// MPC step. Returns the samples it examined (0: nothing pending, or not deferred). Bounded work,
+  /// no allocation, never throws.
+  int plan() {
+    if (!plan_pending_) return 0;
+    plan_pending_ = false;
+    const long before = planner_.lookahead_samples();
+    search(plan_t_, plan_x_, plan_place_, ObstacleView{plan_obstacles_.data(), plan_num_obstacles_});
+    return static_cast<int>(planner_.lookahead_samples() - before);
+  }
+  /// detour.deferred: the look-ahead runs in plan(), not in step().
+  bool deferred_planning() const { return deferred_; }
+
   /// The fail-safe command for a caller that has no usable state (the LCM daemon's watchdog).
   const Command<Model>& fail_safe_command(ControllerStatus why) {
     command_.lookahead_samples = 0;
@@ -404,10 +431,20 @@ class Controller {
     return e;
   }
 
+  /// What plan() will search with: this step's time, state, place and obstacles (the first
+  /// MaxObstacles of them; more are filtered against the nearest anyway and say so).
+  void defer_search(double t, const State& x, const PathLocation& place, ObstacleView obstacles) {
+    plan_t_ = t;
+    plan_x_ = x;
+    plan_place_ = place;
+    plan_num_obstacles_ = std::min(obstacles.size(), MaxObstacles);
+    for (int j = 0; j < plan_num_obstacles_; ++j) plan_obstacles_[j] = obstacles[j];
+    plan_pending_ = true;
+  }
+
   /// Every detour.check_period (or at once when blocked): is the path ahead obstructed, is the
-  /// detour being driven still clear? Then, on a detour, its reference for this horizon, or the end
-  /// of the detour once the vehicle has rejoined the path.
-  void look_ahead(double t, const State& x, const PathLocation& place, ObstacleView obstacles) {
+  /// detour being driven still clear? While obstructed, the candidates (a few per call).
+  void search(double t, const State& x, const PathLocation& place, ObstacleView obstacles) {
     const bool blocked = blockage_.state().blocked;
     if (!searching_ &&
         (t >= next_check_t_ - 1e-9 || (blocked && !on_detour_ && t >= last_check_t_ + 0.5 * planner_.settings().check_period))) {
@@ -441,6 +478,11 @@ class Controller {
         on_detour_ = true;
       }
     }
+  }
+
+  /// On a detour: its reference for this horizon, or the end of the detour once the vehicle has
+  /// rejoined the path.
+  void follow_detour(const State& x) {
     if (!on_detour_) return;
     const PathLocation& d = detour_locator_.locate(x, detour_.states, detour_.distance, detour_.count, detour_.dt);
     if (d.time + N * ts_ > detour_.duration()) {  // rejoined: back on the path
@@ -542,9 +584,19 @@ class Controller {
   DetourPlanner<Model> planner_;
   Filter checker_;
   FilterResult check_result_{};
-  ConsistencyMonitor<Model, MaxObstacles> monitor_;
+  // Before the monitor, which is built from it. The controller's own copy: delay compensation
+  // applies whatever the scheme (with scheme = none the filter's configuration carries none).
   DeclaredUncertainty uncertainty_;
+  ConsistencyMonitor<Model, MaxObstacles> monitor_;
   std::array<Obstacle, MaxObstacles> ahead_{};  // the obstacles when the command takes effect
+  // detour.deferred: what the last MPC step saw, for plan().
+  bool deferred_ = false;
+  bool plan_pending_ = false;
+  double plan_t_ = 0.0;
+  State plan_x_ = State::Zero();
+  PathLocation plan_place_{};
+  std::array<Obstacle, MaxObstacles> plan_obstacles_{};
+  int plan_num_obstacles_ = 0;
   double step_t_ = 0.0;  // the time of the step under way (the fail-safe's command is noted at it)
   RolloutSamples<Model> detour_;
   TrackLocator<Model> detour_locator_{15.0, 5.0};

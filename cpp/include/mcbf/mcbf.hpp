@@ -49,6 +49,7 @@
 #include "mcbf/command_history.hpp"
 #include "mcbf/consistency.hpp"
 #include "mcbf/controller.hpp"
+#include "mcbf/realtime.hpp"
 
 #include "mcbf/sim/actuation.hpp"
 #include "mcbf/sim/sensing.hpp"

@@ -543,9 +543,15 @@ def markdown(r: dict) -> str:
             L.append(f"| {name} | {_f(p['p50'])} | {_f(p['p99'])} | {_f(p['p999'])} | {_f(p['max'])} | "
                      f"{100 * n / total:.1f} % | {_f(la.get('p50'))} | {_f(la.get('p99'))} | {_f(la.get('max'))} | "
                      f"{v['lookahead_samples'] / n if n else 0:.0f} | {_f(v['us_per_lookahead_sample'], 3)} |")
-        L += ["", "look-ahead: the detour planner's check of the path ahead (every detour.check_period) and its "
-              "candidates (while searching): model samples integrated along the path, the one part of the step "
-              "whose work grows with the distance looked ahead"]
+        L += ["", "look-ahead: the detour planner's check of the path ahead (every detour.check_period), its "
+              "candidates (while searching) and the re-check of a detour being driven: samples along the path, the "
+              "one part of the step whose work grows with the distance looked ahead"]
+        for name, v in split:
+            if v.get("deferred") and "plan_us" in v:
+                p = v["plan_us"]
+                L += ["", f"{name}: detour.deferred, the look-ahead runs in plan() after the command is out: "
+                      f"{v['plan_calls']} calls that did work, p50 {_f(p['p50'])} / p99 {_f(p['p99'])} / max "
+                      f"{_f(p['max'])} µs, not part of the step's time above"]
     n = r["full_step_noise"]
     L += ["", f"noise: p50 of the {r['full_step_load']}-obstacle step in each repeat: "
           + ", ".join(_f(x) for x in n["repeat_p50_us"]) + f" µs (spread {n['spread_pct']:.1f} %)", ""]
@@ -581,14 +587,16 @@ def markdown(r: dict) -> str:
     lat = r.get("lcm_latency", {})
     if "conditions" in lat:
         L += ["", f"| LCM state → command ({lat['scenario']}, {lat['samples']} states every {lat['interval_us']} µs, "
-              "C++ probe, private netns; µs) | p50 | p99 | p99.9 | max | lost | daemon step p50 / p99.9 |",
-              "|---|---|---|---|---|---|---|"]
+              "C++ probe, private netns; µs) | p50 | p99 | p99.9 | max | lost | daemon step p50 / p99.9 | steal (ms) |",
+              "|---|---|---|---|---|---|---|---|"]
+        labels = {"default": "default scheduling", "rt": "SCHED_FIFO + pinned + mlockall",
+                  "rt_deferred": "SCHED_FIFO + pinned + mlockall, look-ahead after the command"}
         for name, c in lat["conditions"].items():
             q, d = c["latency_us"], c.get("daemon_step_us") or {}
-            quiet, rt = name.split("_")
-            label = f"{quiet}, " + ("SCHED_FIFO + pinned + mlockall" if rt == "rt" else "default scheduling")
+            quiet, kind = name.split("_", 1)
+            label = f"{quiet}, {labels.get(kind, kind)}"
             L.append(f"| {label} | {_f(q['p50'])} | {_f(q['p99'])} | {_f(q['p999'])} | {_f(q['max'])} | {c['lost']} | "
-                     f"{_f(d.get('p50'))} / {_f(d.get('p999'))} |")
+                     f"{_f(d.get('p50'))} / {_f(d.get('p999'))} | {_f(c.get('steal_ms'), 0)} |")
         L += ["", f"loaded: {lat['load']}"]
     elif "skipped" in lat:
         L += ["", f"LCM latency not measured: {lat['skipped']}"]
@@ -610,6 +618,9 @@ def targets(r: dict) -> list[str]:
     plain = r["full_step_by_load"].get("cluttered", {}).get("plain_us")
     if plain is not None:
         check("full step p99.9, 8 obstacles, steps without look-ahead", plain["p999"], 20, "µs")
+    deferred = r["full_step_by_load"].get("cluttered deferred", {}).get("us")
+    if deferred is not None:
+        check("full step p99.9, 8 obstacles, look-ahead deferred (detour.deferred)", deferred["p999"], 20, "µs")
     out.append(("met    " if r["allocations_per_step"] == 0 else "MISSED ") + f"allocations: {r['allocations_per_step']}")
     m = r["mpc_qp_us"]
     if "daqp" in m:
@@ -629,7 +640,8 @@ def targets(r: dict) -> list[str]:
         out.append(("met    " if v >= 600 else "MISSED ") + f"vs parametrised CVXPY: {v:.0f}x (target >= 600x)")
     lat = r.get("lcm_latency_us", {})
     if "loaded" in lat:
-        check("LCM state -> command p99.9, loaded, real-time options on", lat["loaded"]["p999"], 200, "µs")
+        check("LCM state -> command p99.9, loaded, real-time options on, look-ahead after the command",
+              lat["loaded"]["p999"], 200, "µs")
     return out
 
 

@@ -166,16 +166,18 @@ def _simulate(path, model, **overrides):
         return mcbf.simulate(path, model=model, scheme="multi-cbf", overrides={**DETOUR, **overrides})
 
 
+@pytest.mark.parametrize("deferred", [False, True], ids=["in_step", "deferred"])
 @pytest.mark.parametrize("case", ["on_the_path", "gate"])
-def test_a_detour_gets_past_what_the_filter_alone_stops_at(tmp_path, case):
+def test_a_detour_gets_past_what_the_filter_alone_stops_at(tmp_path, case, deferred):
     """A disc on the path, or a gate too narrow for the vehicle's safety distances: without the planner
     the filter stops the vehicle in front of it (blocked); with it the MPC tracks the path shifted around
     the obstruction and back, and the run finishes, clear of every safety distance, at the reference
-    speed, on a path of sane length and back on the reference at the end."""
+    speed, on a path of sane length and back on the reference at the end. The same with the look-ahead
+    deferred to after the command (detour.deferred)."""
     path = _scenario(tmp_path, case, ON_THE_PATH if case == "on_the_path" else GATE)
     alone = _simulate(path, "msttr", **{"detour.enabled": False})
     assert mcbf.summarize(alone)["progress"]["final_status"] == "blocked"
-    run = _simulate(path, "msttr")
+    run = _simulate(path, "msttr", **{"detour.deferred": deferred})
     p = mcbf.summarize(run)["progress"]
     assert not np.any(run.clearance < 0)
     assert p["finished"] and not run.blocked.any() and not run.no_detour.any()
@@ -188,12 +190,13 @@ def test_a_detour_gets_past_what_the_filter_alone_stops_at(tmp_path, case):
     assert p["max_speed_over_reference"] <= 1.05 and p["driven_over_path_length"] <= 1.3
 
 
+@pytest.mark.parametrize("deferred", [False, True], ids=["in_step", "deferred"])
 @pytest.mark.parametrize("model", ["msttr", "ssttr"])
-def test_where_no_detour_passes_the_vehicle_stops_and_says_so(tmp_path, model):
+def test_where_no_detour_passes_the_vehicle_stops_and_says_so(tmp_path, model, deferred):
     """A wall wider than the largest offset: every candidate fails its check, the command says so
     (no_detour) and the vehicle stays on its path, stopped by the filter and reported blocked; it
     neither collides nor wanders off looking for a way."""
-    run = _simulate(_scenario(tmp_path, f"wide_wall_{model}", WIDE_WALL), model)
+    run = _simulate(_scenario(tmp_path, f"wide_wall_{model}", WIDE_WALL), model, **{"detour.deferred": deferred})
     p = mcbf.summarize(run)["progress"]
     assert not np.any(run.clearance < 0)
     assert p["final_status"] == "blocked" and not p["finished"]
@@ -238,3 +241,26 @@ def test_a_vehicle_turned_back_against_its_path_stops_and_says_blocked(model):
     theta = np.unwrap(unguarded.tractor_pose[:, 2])
     assert np.ptp(theta) > np.radians(90.0)
     assert not unguarded.blocked[: len(unguarded.blocked) // 4].all()
+
+
+@pytest.mark.parametrize("deferred", [False, True], ids=["in_step", "deferred"])
+def test_the_look_ahead_runs_in_the_step_or_after_it_never_both(deferred):
+    """cluttered's recorded states through a Controller: with the look-ahead in the step, steps report
+    the samples it examined and plan() has nothing to do; deferred, no step examines any (the command's
+    latency excludes them) and plan(), called after each step, does the work: as much of it."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mcbf.SafetyWarning)
+        run = mcbf.simulate("cluttered")
+    per = int(round((run.control_t[1] - run.control_t[0]) / (run.t[1] - run.t[0])))
+    states = run.x[::per][: len(run.control_t)]
+    obstacles = run.obstacles[::per][: len(run.control_t)]
+    c = mcbf.Controller(scenario.load("cluttered", {"detour.deferred": deferred}))
+    in_step = after = 0
+    for m, t in enumerate(run.control_t):
+        cmd = c.step(float(t), states[m], obstacles[m])
+        in_step += cmd["lookahead_samples"]
+        after += c.plan()
+    if deferred:
+        assert in_step == 0 and after > 1000
+    else:
+        assert in_step > 1000 and after == 0

@@ -112,7 +112,11 @@ def test_latency_probe_against_the_daemon_with_real_time_options():
     assert doc["daemon_step_us"]["p50"] < q["p50"]
     assert doc["probe"].startswith(f"SCHED_FIFO {latency.PROBE_PRIORITY}, cpu ")
     assert "memory locked" in doc["probe"]
-    assert latency.headline({"conditions": {f"{k}_rt": doc for k in ("quiet", "loaded")}})["loaded"]["p999"] == q["p999"]
+    assert latency.headline({"conditions": {f"{k}_{latency.HEADLINE}": doc for k in ("quiet", "loaded")}})[
+        "loaded"]["p999"] == q["p999"]
+    # Deferred look-ahead: the daemon answers every state just the same.
+    doc = latency.measure("cluttered", samples=300, options=True, warmup=20, deferred=True)
+    assert doc["lost"] == 0 and doc["samples"] == 300 and doc["deferred"]
 
 
 def test_the_daemon_refuses_real_time_options_it_cannot_apply():

@@ -202,6 +202,7 @@ class ControllerDaemon {
     diag_msg_.num_obstacles = n;
     diag_msg_.obstacle_age_s = age;
     publish(c, true, seq, utime);
+    controller_.plan();  // detour.deferred: the look-ahead, after the command is out
   }
 
   void on_obstacles(const lcm::ReceiveBuffer* rbuf, const std::string&) {

@@ -167,6 +167,7 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
         for (int i = 0; i < std::min(num_rows, r.num_barriers); ++i)
           if (r.barriers[i].id == row_ids[i]) margins(m, i) = r.barriers[i].margin;
       }
+      if (measured) controller.plan();  // detour.deferred: the look-ahead, once the command is out
       ++m;
     }
     plant.apply(actuation.step(k, command));

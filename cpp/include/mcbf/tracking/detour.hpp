@@ -217,8 +217,10 @@ class DetourPlanner {
   /// The remaining samples of a detour (from index `from`) are still clear of the obstacles as they
   /// are now (`elapsed`: seconds since the detour began, so moving obstacles are moved back to it).
   bool still_clear(const RolloutSamples<Model>& detour, int from, double elapsed, ObstacleView obstacles) const {
-    for (int k = std::max(from, 0); k < detour.count; ++k)
+    for (int k = std::max(from, 0); k < detour.count; ++k) {
+      ++rechecked_samples_;
       if (blocked(detour.states[k], k * detour.dt - elapsed, obstacles)) return false;
+    }
     return true;
   }
 
@@ -232,8 +234,9 @@ class DetourPlanner {
   /// The last detour found (valid after try_candidates() returned kDetour; swap it out to keep it).
   RolloutSamples<Model>& detour() { return best_; }
   double chosen_offset() const { return chosen_offset_; }
-  /// Model samples integrated by every check and candidate so far (a cost counter).
-  long rollout_samples() const { return rollout_.samples(); }
+  /// Samples examined so far (a cost counter): integrated by every check and candidate, and those
+  /// of a detour being driven re-checked against the obstacles (still_clear()).
+  long lookahead_samples() const { return rollout_.samples() + rechecked_samples_; }
   int candidates_tried() const { return candidates_tried_; }
   /// The obstruction of the last check: its first obstacle's index (-1: none), the path's arc length
   /// where it begins, and its deepest intrusion into a safety distance [m].
@@ -380,6 +383,7 @@ class DetourPlanner {
   double chosen_offset_ = 0.0;
   int candidates_tried_ = 0;
   int next_candidate_ = 0;
+  mutable long rechecked_samples_ = 0;  // a cost counter, not state: still_clear() stays a const query
   double side_ = 1.0;
 };
 
