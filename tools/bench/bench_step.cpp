@@ -196,6 +196,10 @@ struct Replay {
   /// The steps without and with detour look-ahead work (Command::lookahead_samples), and what one
   /// look-ahead sample costs: (Σ time of the steps with samples − their count × the plain p50) / Σ samples.
   Percentiles plain{}, with_lookahead{};
+  /// The first step after each of the replay's resets (its start again: a search of the whole path,
+  /// no warm start), apart from both: one in every run's length of steps, an artefact of replaying.
+  Percentiles after_reset{};
+  long long reset_steps = 0;
   long long lookahead_steps = 0, lookahead_samples = 0;
   double us_per_lookahead_sample = 0.0;
   /// detour.deferred: the plan() calls that did work, after the step (not part of its time).
@@ -218,7 +222,7 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
   Ctrl c(s, s.safety.scheme);
   out.deferred = c.deferred_planning();
   const int M = static_cast<int>(r.x.size());
-  std::vector<double> times(steps), all, mpc_us, filter_us, plain, looked, plan_us;
+  std::vector<double> times(steps), all, mpc_us, filter_us, plain, looked, plan_us, after_reset;
   long long plan_samples = 0;
   std::vector<int> samples(steps);
   long long sample_sum = 0;
@@ -254,7 +258,7 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
           nanosleep(&pause, nullptr);
           last_pause = Clock::now();
         }
-        samples[i] = cmd.lookahead_samples;
+        samples[i] = m == 0 ? -1 : cmd.lookahead_samples;  // -1: the first step after a reset
         // detour.deferred: the look-ahead after the command, timed apart from the step.
         const auto p0 = Clock::now();
         const int planned = c.plan();
@@ -273,6 +277,10 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
     out.involuntary_switches += after.ru_nivcsw - before.ru_nivcsw;
     for (double d : times) out.steps_over_1ms += d > 1000.0;
     for (long long i = 0; i < steps; ++i) {
+      if (samples[i] < 0) {
+        after_reset.push_back(times[i]);
+        continue;
+      }
       (samples[i] > 0 ? looked : plain).push_back(times[i]);
       sample_sum += samples[i];
     }
@@ -288,6 +296,8 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
     if (d <= 1000.0) kept.push_back(d);
   out.unpreempted = percentiles(kept);
   out.plain = percentiles(plain);
+  out.after_reset = percentiles(after_reset);
+  out.reset_steps = static_cast<long long>(after_reset.size());
   out.lookahead_steps = static_cast<long long>(looked.size());
   out.lookahead_samples = sample_sum;
   if (!looked.empty()) {
@@ -498,7 +508,8 @@ int main(int argc, char** argv) {
            ", \"involuntary_switches\": " + std::to_string(rp.involuntary_switches) +
            ", \"steps_over_1ms\": " + std::to_string(rp.steps_over_1ms) +
            ", \"us\": " + json(rp.pooled) + ", \"us_below_1ms\": " + json(rp.unpreempted) + ", \"mpc_us\": " + json(rp.mpc) + ", \"filter_us\": " + json(rp.filter) +
-           ", \"plain_us\": " + json(rp.plain) +
+           ", \"plain_us\": " + json(rp.plain) + ", \"after_reset_us\": " + json(rp.after_reset) +
+           ", \"reset_steps\": " + std::to_string(rp.reset_steps) +
            (rp.lookahead_steps > 0 ? ", \"lookahead_us\": " + json(rp.with_lookahead) : std::string()) +
            ", \"lookahead_steps\": " + std::to_string(rp.lookahead_steps) +
            ", \"lookahead_samples\": " + std::to_string(rp.lookahead_samples) +

@@ -543,6 +543,11 @@ def markdown(r: dict) -> str:
             L.append(f"| {name} | {_f(p['p50'])} | {_f(p['p99'])} | {_f(p['p999'])} | {_f(p['max'])} | "
                      f"{100 * n / total:.1f} % | {_f(la.get('p50'))} | {_f(la.get('p99'))} | {_f(la.get('max'))} | "
                      f"{v['lookahead_samples'] / n if n else 0:.0f} | {_f(v['us_per_lookahead_sample'], 3)} |")
+        resets = [f"{name} {v['reset_steps']} steps, p50 {_f(v['after_reset_us']['p50'])} / max "
+                  f"{_f(v['after_reset_us']['max'])} µs" for name, v in split if v.get("reset_steps")]
+        if resets:
+            L += ["", "the first step after each of the replay's resets (a search of the whole path, no warm start; "
+                  "once per run on a vehicle) is in neither column: " + "; ".join(resets)]
         L += ["", "look-ahead: the detour planner's check of the path ahead (every detour.check_period), its "
               "candidates (while searching) and the re-check of a detour being driven: samples along the path, the "
               "one part of the step whose work grows with the distance looked ahead"]
