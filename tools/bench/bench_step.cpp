@@ -31,6 +31,7 @@
 #include <time.h>
 
 #include "allocation_counter.hpp"
+#include "percentiles.hpp"
 #include "mcbf/controller.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/realtime.hpp"
@@ -101,25 +102,9 @@ Recorded with_extra_obstacles(const Recorded& base, const mcbf::Scenario& s) {
   return r;
 }
 
-struct Percentiles {
-  double p50, p99, p999, max, mean;
-};
-
-Percentiles percentiles(std::vector<double> v) {
-  if (v.empty()) return {NAN, NAN, NAN, NAN, NAN};
-  std::sort(v.begin(), v.end());
-  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))]; };
-  double sum = 0.0;
-  for (double d : v) sum += d;
-  return {at(0.5), at(0.99), at(0.999), v.back(), sum / v.size()};
-}
-
-std::string json(const Percentiles& p) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "{\"p50\": %.4f, \"p99\": %.4f, \"p999\": %.4f, \"max\": %.4f, \"mean\": %.4f}", p.p50,
-                p.p99, p.p999, p.max, p.mean);
-  return buf;
-}
+using mcbf::bench::json;
+using mcbf::bench::Percentiles;
+using mcbf::bench::percentiles;
 
 std::string num(double v) {
   if (std::isnan(v)) return "NaN";

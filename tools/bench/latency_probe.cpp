@@ -35,6 +35,7 @@
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/scenario/search.hpp"
 #include "mcbf/sim/simulator.hpp"
+#include "percentiles.hpp"
 
 namespace {
 
@@ -95,31 +96,8 @@ Options parse(int argc, char** argv) {
   return o;
 }
 
-struct Percentiles {
-  double p50 = NAN, p99 = NAN, p999 = NAN, max = NAN, mean = NAN;
-};
-
-Percentiles percentiles(std::vector<double> v) {
-  Percentiles p;
-  if (v.empty()) return p;
-  std::sort(v.begin(), v.end());
-  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))]; };
-  double sum = 0.0;
-  for (double d : v) sum += d;
-  p.p50 = at(0.5);
-  p.p99 = at(0.99);
-  p.p999 = at(0.999);
-  p.max = v.back();
-  p.mean = sum / static_cast<double>(v.size());
-  return p;
-}
-
-std::string json(const Percentiles& p) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "{\"p50\": %.3f, \"p99\": %.3f, \"p999\": %.3f, \"max\": %.3f, \"mean\": %.3f}", p.p50,
-                p.p99, p.p999, p.max, p.mean);
-  return std::isnan(p.p50) ? std::string("null") : std::string(buf);
-}
+using mcbf::bench::json;
+using mcbf::bench::percentiles;
 
 /// The answer being waited for, filled by the command handler.
 struct Inbox {

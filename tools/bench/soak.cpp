@@ -74,6 +74,7 @@
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/scenario/config.hpp"
 #include "mcbf/model/ssttr.hpp"
+#include "percentiles.hpp"
 
 namespace {
 
@@ -191,33 +192,9 @@ Options parse(int argc, char** argv) {
 
 // ------------------------------------------------------------------ statistics
 
-struct Percentiles {
-  double p50 = 0, p99 = 0, p999 = 0, max = 0, mean = 0;
-  long long n = 0;
-};
-
-Percentiles percentiles(std::vector<double> v) {
-  Percentiles p;
-  if (v.empty()) return p;
-  std::sort(v.begin(), v.end());
-  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))]; };
-  double sum = 0.0;
-  for (double d : v) sum += d;
-  p.p50 = at(0.5);
-  p.p99 = at(0.99);
-  p.p999 = at(0.999);
-  p.max = v.back();
-  p.mean = sum / v.size();
-  p.n = static_cast<long long>(v.size());
-  return p;
-}
-
-std::string json(const Percentiles& p) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "{\"p50\": %.4f, \"p99\": %.4f, \"p999\": %.4f, \"max\": %.4f, \"mean\": %.4f, \"n\": %lld}",
-                p.p50, p.p99, p.p999, p.max, p.mean, p.n);
-  return buf;
-}
+using mcbf::bench::json;
+using mcbf::bench::Percentiles;
+using mcbf::bench::percentiles;
 
 /// Least-squares slope of y against x.
 double slope(const std::vector<double>& x, const std::vector<double>& y) {
