@@ -112,17 +112,20 @@ MCBF_BINDING(30, barriers) {
   const PointBarrierSpec pd{};
   py::class_<PointBarrierSpec>(m, "PointBarrier",
                                "A point on a body kept away from every obstacle: h = |p - o|^2 - (clearance + r)^2.")
-      .def(py::init([](Body body, double offset, double clearance, const Gains& gains, int declared_degree) {
-             return PointBarrierSpec{body, offset, clearance, gains, declared_degree};
+      .def(py::init([](Body body, double offset, double clearance, const Gains& gains, int declared_degree,
+                       double speed_weight) {
+             return PointBarrierSpec{body, offset, clearance, gains, declared_degree, speed_weight};
            }),
            py::arg("body"), py::arg("offset") = pd.offset, py::arg("clearance") = pd.clearance, py::arg("gains") = pd.gains,
-           py::arg("declared_degree") = 0,
-           "offset [m] along the body's axis from its reference point; clearance rho [m]; declared_degree 0 = found by AD.")
+           py::arg("declared_degree") = 0, py::arg("speed_weight") = 0.0,
+           "offset [m] along the body's axis from its reference point; clearance rho [m]; declared_degree 0 = found by AD; "
+           "speed_weight gamma [s^2]: the barrier is h - gamma v^2.")
       .def_readwrite("body", &PointBarrierSpec::body)
       .def_readwrite("offset", &PointBarrierSpec::offset)
       .def_readwrite("clearance", &PointBarrierSpec::clearance)
       .def_readwrite("gains", &PointBarrierSpec::gains)
       .def_readwrite("declared_degree", &PointBarrierSpec::declared_degree)
+      .def_readwrite("speed_weight", &PointBarrierSpec::speed_weight)
       .def("__repr__", [](const PointBarrierSpec& s) {
         return std::string("PointBarrier(body=") + mcbf::body_name(s.body) + ", offset=" + num(s.offset) +
                ", clearance=" + num(s.clearance) + ", gains=" + s.gains.describe() + ")";

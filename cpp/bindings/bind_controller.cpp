@@ -132,6 +132,27 @@ MCBF_BINDING(55, controller) {
   bind_controller<Msttr>(m, "ControllerMsttr");
   bind_controller<Ssttr>(m, "ControllerSsttr");
   m.def(
+      "filter_points",
+      [](const Scenario& s, py::object model, py::object scheme) {
+        const ModelKind mk = model.is_none() ? s.model : model.cast<ModelKind>();
+        const SafetyScheme sk = scheme.is_none() ? s.safety.scheme : scheme.cast<SafetyScheme>();
+        auto points = [&](const auto& m) {
+          std::vector<py::tuple> out;
+          for (const PointBarrierSpec& p : filter_config(s, m, sk).points)
+            out.push_back(py::make_tuple(p.body, p.offset, p.clearance, p.speed_weight));
+          return out;
+        };
+        try {
+          return mk == ModelKind::kMsttr ? points(ScenarioModel<Msttr>::make(s)) : points(ScenarioModel<Ssttr>::make(s));
+        } catch (const std::invalid_argument& e) {
+          throw py::value_error(e.what());
+        }
+      },
+      py::arg("scenario"), py::arg("model") = py::none(), py::arg("scheme") = py::none(),
+      "The barrier points the safety filter of a scenario keeps clear for its model and scheme (or the ones\n"
+      "given): [(body, offset [m], clearance rho [m], speed_weight gamma [s^2])], the filter's own\n"
+      "configuration (the ECBF's one tractor disc, no points for scheme none).");
+  m.def(
       "Controller",
       [](const Scenario& s, py::object model, py::object scheme) -> py::object {
         const ModelKind mk = model.is_none() ? s.model : model.cast<ModelKind>();

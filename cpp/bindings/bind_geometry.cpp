@@ -7,9 +7,11 @@
 #include <pybind11/stl.h>  // std::vector<Obstacle> from a Python sequence
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "convert.hpp"
+#include "mcbf/model/covering.hpp"
 #include "mcbf/model/geometry.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/model/obstacle.hpp"
@@ -155,6 +157,43 @@ MCBF_BINDING(11, geometry) {
         },
         py::arg("pose"), py::arg("footprint"),
         "Corners of the footprint rectangle at pose, shape (4, 2), counter-clockwise from front-left.");
+  m.def("footprint_covering",
+        [](const Footprint& footprint, int n) {
+          footprint.validate("footprint");
+          if (n < 1 || n > mcbf::kMaxCoveringDiscs)
+            throw py::value_error("n = " + std::to_string(n) + ": expected a number of discs in [1, " +
+                                  std::to_string(mcbf::kMaxCoveringDiscs) + "]");
+          std::vector<std::pair<double, double>> out;
+          for (const mcbf::AxisDisc& d : mcbf::footprint_covering(footprint, n)) out.emplace_back(d.offset, d.radius);
+          return out;
+        },
+        py::arg("footprint"), py::arg("n"),
+        "n equal discs on the body's axis that cover the footprint: [(offset ahead of the reference point, radius)].");
+  m.def("covering_disc_count",
+        [](const Footprint& footprint, double tolerance) {
+          footprint.validate("footprint");
+          if (!(std::isfinite(tolerance) && tolerance > 0))
+            throw py::value_error("tolerance = " + num(tolerance) + ": expected a finite number > 0");
+          try {
+            return mcbf::covering_disc_count(footprint, tolerance, mcbf::kMaxCoveringDiscs, "footprint");
+          } catch (const std::invalid_argument& e) {
+            throw py::value_error(e.what());
+          }
+        },
+        py::arg("footprint"), py::arg("tolerance"),
+        "The fewest equal discs whose covering radius is <= (1 + tolerance) x half the width.");
+  m.def("uncovered_point",
+        [](const Footprint& footprint, const std::vector<std::pair<double, double>>& discs) -> py::object {
+          footprint.validate("footprint");
+          std::vector<mcbf::AxisDisc> d;
+          for (const auto& [offset, radius] : discs) d.push_back({offset, radius});
+          const auto gap = mcbf::uncovered_point(footprint, d);
+          if (!gap) return py::none();
+          return py::make_tuple(gap->along, gap->across, gap->where);
+        },
+        py::arg("footprint"), py::arg("discs"),
+        "None when the discs [(offset, radius)] on the body's axis cover the footprint (exact), else "
+        "(along, across, description) of a boundary point in the body frame that no disc contains.");
   bind_model_geometry<mcbf::Msttr>(m);
   bind_model_geometry<mcbf::Ssttr>(m);
 }

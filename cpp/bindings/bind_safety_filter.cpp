@@ -82,6 +82,8 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
       .def_property_readonly("qp_status", [](const Res& s) { return s.r.qp_status; })
       .def_property_readonly("qp_iterations", [](const Res& s) { return s.r.qp_iterations; })
       .def_property_readonly("num_active_rows", [](const Res& s) { return s.r.num_active_rows; })
+      .def_property_readonly("num_rows_dropped", [](const Res& s) { return s.r.num_rows_dropped; },
+                             "barrier rows left out of the QP: every input within the bounds satisfies them")
       .def_property_readonly("bound_sides",
                              [](const Res& s) {
                                py::array_t<int> v(nu);

@@ -5,6 +5,7 @@
 #include <pybind11/stl.h>
 
 #include <functional>
+#include <map>
 #include <sstream>
 
 #include "mcbf/scenario/scenario.hpp"
@@ -166,18 +167,42 @@ MCBF_BINDING(15, scenario) {
       .def_readonly("offset", &BarrierPointSpec::offset, "ahead of the body's reference point [m]")
       .def_readonly("clearance", &BarrierPointSpec::clearance, "rho [m]: h = |p - o|^2 - (rho + r)^2");
 
-  py::class_<BodyGains>(m, "BodyGains", "Barrier gains of one model; each list is as long as the relative degree.")
-      .def_readonly("tractor", &BodyGains::tractor)
-      .def_readonly("trailer", &BodyGains::trailer);
+  // A body's gains as {relative degree: gains}, the degrees that have gains.
+  auto by_degree = [](const DegreeGains& g) {
+    std::map<int, std::vector<double>> out;
+    for (int r = 1; r <= static_cast<int>(g.by_degree.size()); ++r)
+      if (g.of(r)) out[r] = *g.of(r);
+    return out;
+  };
+  py::class_<BodyGains>(m, "BodyGains",
+                        "Barrier gains of one model: per body, {relative degree: gains} (r gains for degree r).")
+      .def_property_readonly("tractor", [by_degree](const BodyGains& g) { return by_degree(g.tractor); })
+      .def_property_readonly("trailer", [by_degree](const BodyGains& g) { return by_degree(g.trailer); });
+
+  py::enum_<CoveringKind>(m, "CoveringKind", "Where the barrier points come from ([safety] covering).")
+      .value("footprint", CoveringKind::kFootprint)
+      .value("paper", CoveringKind::kPaper)
+      .value("points", CoveringKind::kPoints);
+
+  py::class_<CoveringSpec>(m, "CoveringSpec", "[safety] covering: how each body's box is covered by discs.")
+      .def_readonly("kind", &CoveringSpec::kind)
+      .def_readonly("tractor_discs", &CoveringSpec::tractor_discs, "0 = automatic")
+      .def_readonly("trailer_discs", &CoveringSpec::trailer_discs, "0 = automatic")
+      .def_readonly("tolerance", &CoveringSpec::tolerance,
+                    "automatic count: radius <= (1 + tolerance) x half the box's width")
+      .def_readonly("margin", &CoveringSpec::margin, "rho = covering radius + margin [m]");
 
   py::class_<SafetySpec>(m, "SafetySpec", "The safety filter's settings ([safety]).")
       .def_readonly("scheme", &SafetySpec::scheme)
       .def_readonly("period", &SafetySpec::period, "[s]; 0 = the MPC's ts")
       .def_readonly("gain_form", &SafetySpec::gain_form)
-      .def_readonly("points", &SafetySpec::points)
+      .def_readonly("covering", &SafetySpec::covering)
+      .def_readonly("points", &SafetySpec::points, "the barrier points: the covering's, or [[safety.points]]")
       .def_readonly("msttr_gains", &SafetySpec::msttr_gains)
       .def_readonly("ssttr_gains", &SafetySpec::ssttr_gains)
       .def_readonly("ecbf_gains", &SafetySpec::ecbf_gains)
+      .def_readonly("speed_weight", &SafetySpec::speed_weight,
+                    "gamma [s^2] of h - gamma v^2 on the points whose rows could steer but not brake")
       .def_readonly("state_limits", &SafetySpec::state_limits)
       .def_readonly("state_limit_gains", &SafetySpec::state_limit_gains)
       .def_readonly("slack_weight", &SafetySpec::slack_weight)

@@ -30,6 +30,14 @@ const char* to_string(SafetyScheme s) {
 
 const char* to_string(GainForm g) { return g == GainForm::kNested ? "nested" : "coefficients"; }
 const char* to_string(ReferenceMode m) { return m == ReferenceMode::kProgress ? "progress" : "time"; }
+const char* to_string(CoveringKind c) {
+  switch (c) {
+    case CoveringKind::kFootprint: return "footprint";
+    case CoveringKind::kPaper: return "paper";
+    case CoveringKind::kPoints: return "points";
+  }
+  return "?";
+}
 
 namespace {
 
@@ -54,6 +62,9 @@ bool from_string(std::string_view name, SafetyScheme& out) {
 bool from_string(std::string_view name, GainForm& out) {
   return lookup(name, out, {GainForm::kNested, GainForm::kCoefficients});
 }
+bool from_string(std::string_view name, CoveringKind& out) {
+  return lookup(name, out, {CoveringKind::kFootprint, CoveringKind::kPaper, CoveringKind::kPoints});
+}
 bool from_string(std::string_view name, ReferenceMode& out) {
   return lookup(name, out, {ReferenceMode::kProgress, ReferenceMode::kTime});
 }
@@ -66,9 +77,9 @@ using toml_text::show;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kHalfPi = 1.57079632679489661923;
 
-// Relative degrees of the position barriers (docs/paper-notes.md): the length of each gain list.
-constexpr size_t kMsttrTractorDegree = 3, kMsttrTrailerDegree = 2;
-constexpr size_t kSsttrTractorDegree = 2, kSsttrTrailerDegree = 2;
+// The deepest relative degree of a point barrier (the MSTTR's tractor rear axle: 3); a body's gains
+// are given per degree up to it.
+constexpr size_t kMaxPointDegree = 3;
 // The MSTTR's articulation ψ has relative degree 2 (ψ̇ depends on δ1, δ2; ω enters ψ̈), the deepest of
 // the state-limit barriers, so that many nested gains are needed.
 constexpr size_t kStateLimitLevels = 2;
@@ -423,18 +434,82 @@ void read_mpc(const Reader& r, const toml::table& root, MpcSpec& mpc) {
   read_weights(r, *t, "ssttr", Ssttr::kNx, Ssttr::kNu, mpc.ssttr);
 }
 
-void read_gains(const Reader& r, const toml::table& gains, std::string_view model, size_t tractor_degree,
-                size_t trailer_degree, BodyGains& g) {
+/// One body's gains: a list (its length is the degree it is for) or a table of lists by degree,
+/// { 2 = [1, 2], 3 = [1, 2, 2] }. A degree not given keeps its default.
+void read_body_gains(const Reader& r, const toml::table& t, const std::string& path, std::string_view body,
+                     DegreeGains& g) {
+  const toml::node* n = t.get(body);
+  if (!n) return;
+  const std::string k = child(path, body);
+  const std::string why = "one gain per derivative: a list's length is the relative degree of the points it is for";
+  auto one = [&](const toml::table& holder, std::string_view key, const std::string& key_path, size_t degree) {
+    std::vector<double> v;
+    r.numbers(holder, key_path, key, v, degree, 1, kPositive,
+              degree ? "a point of relative degree " + std::to_string(degree) + " takes one gain per derivative" : why);
+    if (v.size() > kMaxPointDegree)
+      r.fail_value(child(key_path, key), *holder.get(key),
+                   "at most " + std::to_string(kMaxPointDegree) + " gains (the deepest point barrier has relative degree " +
+                       std::to_string(kMaxPointDegree) + ")");
+    g.set(v);
+  };
+  if (n->is_array()) return one(t, body, path, 0);
+  const toml::table* by = n->as_table();
+  if (!by) r.fail_value(k, *n, "a list of gains, or a table of lists by relative degree { 2 = [...], 3 = [...] }");
+  r.known_keys(*by, k, {"1", "2", "3"}, "[" + k + "] (relative degrees)");
+  for (const auto& [degree, v] : *by) {
+    (void)v;
+    one(*by, degree.str(), k, static_cast<size_t>(degree.str()[0] - '0'));
+  }
+}
+
+void read_gains(const Reader& r, const toml::table& gains, std::string_view model, BodyGains& g) {
   const std::string path = child("safety.gains", model);
   const toml::table* t = r.table(gains, "safety.gains", model);
   if (!t) return;
   r.known_keys(*t, path, {"tractor", "trailer"}, "[" + path + "]");
-  auto why = [&](const char* body, size_t degree) {
-    return "one gain per derivative: the relative degree of the " + std::string(model) + "'s " + body +
-           " barrier is " + std::to_string(degree);
+  read_body_gains(r, *t, path, "tractor", g.tractor);
+  read_body_gains(r, *t, path, "trailer", g.trailer);
+}
+
+/// [safety] covering: "footprint" | "paper" | "points", or a table (the footprint covering with
+/// its settings). Resolved into s.points by resolve_points() once the vehicle is known.
+void read_covering(const Reader& r, const toml::table& safety, CoveringSpec& c, bool& given) {
+  const toml::node* n = safety.get("covering");
+  given = n != nullptr;
+  if (!n) return;
+  const std::string path = "safety.covering";
+  if (n->is_string()) {
+    r.choice(safety, "safety", "covering", c.kind,
+             {CoveringKind::kFootprint, CoveringKind::kPaper, CoveringKind::kPoints});
+    return;
+  }
+  const toml::table* t = n->as_table();
+  if (!t)
+    r.fail_value(path, *n, "\"footprint\", \"paper\", \"points\" or a table { discs = \"auto\" | N, tolerance, margin }");
+  c.kind = CoveringKind::kFootprint;
+  r.known_keys(*t, path, {"discs", "tolerance", "margin"}, "[safety.covering]");
+  r.number(*t, path, "tolerance", c.tolerance, kPositive);
+  r.number(*t, path, "margin", c.margin, kNonNegative);
+  const toml::node* discs = t->get("discs");
+  if (!discs) return;
+  const std::string expected = "\"auto\", a number of discs per body in [1, " + std::to_string(kMaxCoveringDiscs) +
+                               "], or { tractor = N, trailer = M }";
+  auto count = [&](const toml::node& v, const std::string& key) {
+    if (const auto* str = v.as_string()) {
+      if (str->get() == "auto") return 0;
+      r.fail_value(key, v, expected);
+    }
+    const auto* i = v.as_integer();
+    if (!i || i->get() < 1 || i->get() > kMaxCoveringDiscs) r.fail_value(key, v, expected);
+    return static_cast<int>(i->get());
   };
-  r.numbers(*t, path, "tractor", g.tractor, tractor_degree, tractor_degree, kPositive, why("tractor", tractor_degree));
-  r.numbers(*t, path, "trailer", g.trailer, trailer_degree, trailer_degree, kPositive, why("trailer", trailer_degree));
+  if (const toml::table* per_body = discs->as_table()) {
+    r.known_keys(*per_body, path + ".discs", {"tractor", "trailer"}, "[safety.covering.discs]");
+    if (const toml::node* v = per_body->get("tractor")) c.tractor_discs = count(*v, path + ".discs.tractor");
+    if (const toml::node* v = per_body->get("trailer")) c.trailer_discs = count(*v, path + ".discs.trailer");
+  } else {
+    c.tractor_discs = c.trailer_discs = count(*discs, path + ".discs");
+  }
 }
 
 void read_point(const Reader& r, const toml::node& n, const std::string& path, BarrierPointSpec& p) {
@@ -450,7 +525,7 @@ void read_point(const Reader& r, const toml::node& n, const std::string& path, B
     p.body = Body::kTrailer;
   else
     r.fail_value(child(path, "body"), *body, "one of \"tractor\", \"trailer\"");
-  const BarrierPointSpec paper = SafetySpec{}.points[p.body == Body::kTractor ? 0 : 1];
+  const BarrierPointSpec paper = paper_points()[p.body == Body::kTractor ? 0 : 1];
   p.offset = 0.0;
   p.clearance = paper.clearance;  // the paper's ρ of that body unless given
   r.number(t, path, "offset", p.offset, kFinite);
@@ -488,7 +563,8 @@ void read_uncertainty(const Reader& r, const toml::table& safety, UncertaintySpe
   if (!t) return;
   const std::string p = "safety.uncertainty";
   r.known_keys(*t, p,
-               {"l1", "l2", "state", "obstacle_position", "obstacle_radius", "delay", "measurement_delay", "monitor"},
+               {"l1", "l2", "state", "obstacle_position", "obstacle_radius", "delay", "measurement_delay", "footprint",
+                "monitor"},
                "[safety.uncertainty]");
   read_interval(r, *t, p, "l1", u.l1);
   read_interval(r, *t, p, "l2", u.l2);
@@ -497,6 +573,7 @@ void read_uncertainty(const Reader& r, const toml::table& safety, UncertaintySpe
   r.number(*t, p, "obstacle_radius", u.obstacle_radius, kNonNegative);
   r.number(*t, p, "delay", u.delay, kNonNegative);
   r.number(*t, p, "measurement_delay", u.measurement_delay, kNonNegative);
+  r.number(*t, p, "footprint", u.footprint, kNonNegative);
   r.boolean(*t, p, "monitor", u.monitor);
 }
 
@@ -505,8 +582,18 @@ void read_safety(const Reader& r, const toml::table& root, SafetySpec& s) {
   if (!t) return;
   r.known_keys(*t, "safety",
                {"scheme", "period", "gain_form", "state_limits", "state_limit_gains", "slack_weight",
-                "qp_max_iterations", "points", "gains", "ecbf_gains", "uncertainty"},
+                "qp_max_iterations", "covering", "points", "gains", "ecbf_gains", "speed_weight", "uncertainty"},
                "[safety]");
+  bool covering_given = false;
+  read_covering(r, *t, s.covering, covering_given);
+  if (t->contains("points")) {
+    if (covering_given && s.covering.kind != CoveringKind::kPoints)
+      r.fail_value("safety.covering", std::string("\"") + to_string(s.covering.kind) + "\"",
+                   "\"points\" (or no key) with [[safety.points]] given: the points are the covering");
+    s.covering.kind = CoveringKind::kPoints;
+  } else if (covering_given && s.covering.kind == CoveringKind::kPoints) {
+    r.fail("safety.covering", "\"points\" needs [[safety.points]]");
+  }
   r.choice(*t, "safety", "scheme", s.scheme, {SafetyScheme::kMultiCbf, SafetyScheme::kEcbf, SafetyScheme::kNone});
   r.number(*t, "safety", "period", s.period, kNonNegative);
   r.choice(*t, "safety", "gain_form", s.gain_form, {GainForm::kNested, GainForm::kCoefficients});
@@ -514,6 +601,7 @@ void read_safety(const Reader& r, const toml::table& root, SafetySpec& s) {
   r.numbers(*t, "safety", "state_limit_gains", s.state_limit_gains, 0, kStateLimitLevels, kPositive,
             "one per level of the deepest state-limit barrier: |psi| has relative degree 2");
   r.number(*t, "safety", "slack_weight", s.slack_weight, kPositive);
+  r.number(*t, "safety", "speed_weight", s.speed_weight, kNonNegative);
   r.integer(*t, "safety", "qp_max_iterations", s.qp_max_iterations, 1, kMaxQpIterations);
   r.numbers(*t, "safety", "ecbf_gains", s.ecbf_gains, 2, 2, kPositive,
             "[k0, k1] of h'' + k1 h' + k0 h >= 0: the ECBF barrier has relative degree 2");
@@ -527,8 +615,8 @@ void read_safety(const Reader& r, const toml::table& root, SafetySpec& s) {
   }
   if (const toml::table* g = r.table(*t, "safety", "gains")) {
     r.known_keys(*g, "safety.gains", {"msttr", "ssttr"}, "[safety.gains]");
-    read_gains(r, *g, "msttr", kMsttrTractorDegree, kMsttrTrailerDegree, s.msttr_gains);
-    read_gains(r, *g, "ssttr", kSsttrTractorDegree, kSsttrTrailerDegree, s.ssttr_gains);
+    read_gains(r, *g, "msttr", s.msttr_gains);
+    read_gains(r, *g, "ssttr", s.ssttr_gains);
   }
   read_uncertainty(r, *t, s.uncertainty);
 }
@@ -621,8 +709,13 @@ const std::vector<std::string_view>& numeric_keys() {
       "detour.rejoin",
       "mpc.ts", "mpc.msttr.q", "mpc.msttr.p", "mpc.msttr.r", "mpc.ssttr.q",
       "mpc.ssttr.p", "mpc.ssttr.r", "safety.period", "safety.state_limit_gains", "safety.slack_weight",
-      "safety.ecbf_gains", "safety.points.offset", "safety.points.clearance", "safety.gains.msttr.tractor",
-      "safety.gains.msttr.trailer", "safety.gains.ssttr.tractor", "safety.gains.ssttr.trailer",
+      "safety.ecbf_gains", "safety.points.offset", "safety.points.clearance", "safety.speed_weight", "safety.covering.tolerance", "safety.covering.margin",
+      "safety.gains.msttr.tractor", "safety.gains.msttr.trailer", "safety.gains.ssttr.tractor",
+      "safety.gains.ssttr.trailer", "safety.gains.msttr.tractor.1", "safety.gains.msttr.tractor.2",
+      "safety.gains.msttr.tractor.3", "safety.gains.msttr.trailer.1", "safety.gains.msttr.trailer.2",
+      "safety.gains.msttr.trailer.3", "safety.gains.ssttr.tractor.1", "safety.gains.ssttr.tractor.2",
+      "safety.gains.ssttr.tractor.3", "safety.gains.ssttr.trailer.1", "safety.gains.ssttr.trailer.2",
+      "safety.gains.ssttr.trailer.3", "safety.uncertainty.footprint",
       "simulation.duration", "simulation.substep", "plant.l1", "plant.l2", "plant.tractor.ahead",
       "plant.tractor.behind", "plant.tractor.width", "plant.trailer.ahead", "plant.trailer.behind",
       "plant.trailer.width", "sensing.state_noise.x1", "sensing.state_noise.y1", "sensing.state_noise.v",
@@ -681,6 +774,53 @@ void read_campaign_table(const Reader& r, const toml::table& t, const std::strin
     c.high = r.to_number((*a)[1], where + "[1]", kFinite);
     if (!(c.low <= c.high)) r.fail_value(where, v, "[low, high] with low <= high");
     out.push_back(c);
+  }
+}
+
+std::string box_text(const Footprint& f) {
+  return "(" + bound_text(f.ahead) + " m ahead, " + bound_text(f.behind) + " m behind, " + bound_text(f.width) +
+         " m wide)";
+}
+
+/// s.points from the covering; given points must cover each body's box, grown by the declared
+/// footprint uncertainty. Run once the vehicle and [safety] are read.
+void resolve_points(const Reader& r, Scenario& s) {
+  SafetySpec& sf = s.safety;
+  const double m = sf.uncertainty.footprint;
+  const Footprint boxes[kNumBodies] = {grown_footprint(s.vehicle.tractor, m), grown_footprint(s.vehicle.trailer, m)};
+  switch (sf.covering.kind) {
+    case CoveringKind::kPaper: sf.points = paper_points(); break;
+    case CoveringKind::kFootprint:
+      try {
+        sf.points = covering_points(boxes[0], boxes[1], sf.covering, "safety.covering");
+      } catch (const std::invalid_argument& e) {
+        throw ScenarioError(r.source() + ": " + e.what());
+      }
+      if (sf.points.size() > static_cast<size_t>(kMaxBarrierPoints))
+        r.fail("safety.covering", "the covering has " + std::to_string(sf.points.size()) + " discs; the filter holds " +
+                                      std::to_string(kMaxBarrierPoints) +
+                                      " points for both bodies together (raise safety.covering.tolerance or give discs)");
+      break;
+    case CoveringKind::kPoints: {
+      if (sf.points.size() > static_cast<size_t>(kMaxBarrierPoints))
+        r.fail("safety.points", std::to_string(sf.points.size()) + " points given; the filter holds at most " +
+                                    std::to_string(kMaxBarrierPoints) + " (both bodies together)");
+      for (int b = 0; b < kNumBodies; ++b) {
+        const Body body = static_cast<Body>(b);
+        std::vector<AxisDisc> discs;
+        for (const BarrierPointSpec& p : sf.points)
+          if (p.body == body) discs.push_back({p.offset, p.clearance});
+        if (const auto gap = uncovered_point(boxes[b], discs))
+          r.fail("safety.points",
+                 std::string("the ") + body_name(body) + "'s box " + box_text(boxes[b]) +
+                     (m > 0 ? " grown by safety.uncertainty.footprint" : "") + " is not covered: " + gap->where +
+                     " lies outside every " + body_name(body) +
+                     " point's disc (radius = its clearance). Add a point, raise a clearance, or leave the points "
+                     "out for the footprint covering (or safety.covering = \"paper\": the paper's discs, which do "
+                     "not cover the boxes)");
+      }
+      break;
+    }
   }
 }
 
@@ -770,6 +910,7 @@ Scenario parse_table(const toml::table& root, const std::string& source) {
   read_actuation(r, root, s.actuation);
   read_obstacles(r, root, s.obstacles);
   if (const toml::table* c = r.table(root, "", "campaign")) read_campaign_table(r, *c, "", s.campaign);
+  resolve_points(r, s);
   cross_check(r, s);
   return s;
 }
@@ -791,8 +932,28 @@ toml::table weights_table(const MpcWeights& w) {
   return toml::table{{"q", numbers_array(w.q)}, {"p", numbers_array(w.p)}, {"r", numbers_array(w.r)}};
 }
 
+toml::table degree_gains_table(const DegreeGains& g) {
+  toml::table t;
+  for (size_t r = 1; r <= g.by_degree.size(); ++r)
+    if (g.of(static_cast<int>(r))) t.insert(std::to_string(r), numbers_array(*g.of(static_cast<int>(r))));
+  return t;
+}
 toml::table gains_table(const BodyGains& g) {
-  return toml::table{{"tractor", numbers_array(g.tractor)}, {"trailer", numbers_array(g.trailer)}};
+  return toml::table{{"tractor", degree_gains_table(g.tractor)}, {"trailer", degree_gains_table(g.trailer)}};
+}
+
+/// A body's disc count as written: the number, or "auto".
+void insert_count(toml::table& t, const char* body, int n) {
+  if (n > 0)
+    t.insert(body, static_cast<int64_t>(n));
+  else
+    t.insert(body, "auto");
+}
+toml::table covering_table(const CoveringSpec& c) {
+  toml::table discs;
+  insert_count(discs, "tractor", c.tractor_discs);
+  insert_count(discs, "trailer", c.trailer_discs);
+  return toml::table{{"discs", std::move(discs)}, {"tolerance", c.tolerance}, {"margin", c.margin}};
 }
 
 toml::table per_state_table(const PerState& p) {
@@ -807,6 +968,7 @@ toml::table uncertainty_table(const UncertaintySpec& u) {
                 {"obstacle_radius", u.obstacle_radius},
                 {"delay", u.delay},
                 {"measurement_delay", u.measurement_delay},
+                {"footprint", u.footprint},
                 {"monitor", u.monitor}};
   if (u.l1) t.insert("l1", numbers_array(u.l1->data(), 2));
   if (u.l2) t.insert("l2", numbers_array(u.l2->data(), 2));
@@ -891,21 +1053,29 @@ std::string to_toml(const Scenario& s) {
                                  {"ssttr", weights_table(s.mpc.ssttr)}});
 
   const SafetySpec& sf = s.safety;
-  toml::array points;
-  for (const BarrierPointSpec& p : sf.points)
-    points.push_back(toml::table{{"body", body_name(p.body)}, {"offset", p.offset}, {"clearance", p.clearance}});
-  root.insert("safety", toml::table{{"scheme", to_string(sf.scheme)},
-                                    {"period", sf.period},
-                                    {"gain_form", to_string(sf.gain_form)},
-                                    {"state_limits", sf.state_limits},
-                                    {"state_limit_gains", numbers_array(sf.state_limit_gains)},
-                                    {"slack_weight", sf.slack_weight},
-                                    {"qp_max_iterations", static_cast<int64_t>(sf.qp_max_iterations)},
-                                    {"ecbf_gains", numbers_array(sf.ecbf_gains)},
-                                    {"points", std::move(points)},
-                                    {"gains", toml::table{{"msttr", gains_table(sf.msttr_gains)},
-                                                          {"ssttr", gains_table(sf.ssttr_gains)}}},
-                                    {"uncertainty", uncertainty_table(sf.uncertainty)}});
+  toml::table safety{{"scheme", to_string(sf.scheme)},
+                     {"period", sf.period},
+                     {"gain_form", to_string(sf.gain_form)},
+                     {"state_limits", sf.state_limits},
+                     {"state_limit_gains", numbers_array(sf.state_limit_gains)},
+                     {"slack_weight", sf.slack_weight},
+                     {"qp_max_iterations", static_cast<int64_t>(sf.qp_max_iterations)},
+                     {"ecbf_gains", numbers_array(sf.ecbf_gains)},
+                     {"speed_weight", sf.speed_weight},
+                     {"gains", toml::table{{"msttr", gains_table(sf.msttr_gains)}, {"ssttr", gains_table(sf.ssttr_gains)}}},
+                     {"uncertainty", uncertainty_table(sf.uncertainty)}};
+  // The covering as written, so that reading the text back resolves the same points.
+  if (sf.covering.kind == CoveringKind::kFootprint) {
+    safety.insert("covering", covering_table(sf.covering));
+  } else if (sf.covering.kind == CoveringKind::kPaper) {
+    safety.insert("covering", "paper");
+  } else {
+    toml::array points;
+    for (const BarrierPointSpec& p : sf.points)
+      points.push_back(toml::table{{"body", body_name(p.body)}, {"offset", p.offset}, {"clearance", p.clearance}});
+    safety.insert("points", std::move(points));
+  }
+  root.insert("safety", std::move(safety));
 
   root.insert("simulation", toml::table{{"duration", s.simulation.duration},
                                         {"substep", s.simulation.substep},

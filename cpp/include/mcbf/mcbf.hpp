@@ -13,6 +13,7 @@
 #include "mcbf/version.hpp"
 
 #include "mcbf/model/body.hpp"
+#include "mcbf/model/covering.hpp"
 #include "mcbf/model/geometry.hpp"
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/model/linearize.hpp"

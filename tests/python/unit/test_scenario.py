@@ -153,14 +153,19 @@ def test_defaults_are_the_papers():
     sf = s.safety
     assert sf.scheme == _core.SafetyScheme.MULTI_CBF and sf.gain_form == _core.GainForm.NESTED
     assert sf.period == 0.0  # = Ts, like the paper
-    tractor, trailer = sf.points
-    obstacle_radius = 1.0  # d_i = rho_i + r
-    assert tractor.body == _core.Body.TRACTOR and tractor.offset == 0.0
-    assert tractor.clearance + obstacle_radius == pytest.approx(4.6)
-    assert trailer.body == _core.Body.TRAILER and trailer.offset == 0.0
-    assert trailer.clearance + obstacle_radius == pytest.approx(3.0)
-    assert sf.msttr_gains.tractor == [1, 2, 2] and sf.msttr_gains.trailer == [4, 4]
-    assert sf.gains(_core.ModelKind.MSTTR).tractor == [1, 2, 2]
+    # The footprint covering: 4 discs on the 4.5 m x 2 m tractor, 5 on the 5.5 m x 2 m trailer, each
+    # (L/2n)² + 1² within (1.15 m)², the fewest that are; rho = radius + the 0.2 m margin.
+    assert sf.covering.kind == _core.CoveringKind.footprint
+    assert (sf.covering.tolerance, sf.covering.margin) == (0.15, 0.2)
+    tractor = [p for p in sf.points if p.body == _core.Body.TRACTOR]
+    trailer = [p for p in sf.points if p.body == _core.Body.TRAILER]
+    assert [p.offset for p in tractor] == pytest.approx([-1 + (i + 0.5) * 4.5 / 4 for i in range(4)])
+    assert [p.clearance for p in tractor] == pytest.approx([((4.5 / 8) ** 2 + 1) ** 0.5 + 0.2] * 4)
+    assert [p.offset for p in trailer] == pytest.approx([-1 + (i + 0.5) * 5.5 / 5 for i in range(5)])
+    assert [p.clearance for p in trailer] == pytest.approx([((5.5 / 10) ** 2 + 1) ** 0.5 + 0.2] * 5)
+    assert sf.msttr_gains.tractor == {2: [1, 2], 3: [1, 2, 2]} and sf.msttr_gains.trailer == {2: [4, 4]}
+    assert sf.gains(_core.ModelKind.MSTTR).tractor[3] == [1, 2, 2]
+    assert sf.ssttr_gains.tractor == {1: [1], 2: [1, 2]} and sf.ssttr_gains.trailer == {2: [0.5, 0.5]}
     assert sf.ecbf_gains == [1, 2]  # K'1
     assert s.obstacles == [] and s.campaign == []
     assert s.initial.speed is None and s.initial.psi is None
@@ -232,8 +237,12 @@ slack_weight = 1e4
 ecbf_gains = [2.0, 3.0]
 [[safety.points]]
 body = "trailer"
-offset = -1.0
-clearance = 2.5
+offset = 1.75
+clearance = 3.6
+[[safety.points]]
+body = "tractor"
+offset = 1.0
+clearance = 3.0
 [safety.gains.msttr]
 tractor = [1.5, 2.5, 3.5]
 trailer = [5.0, 6.0]
@@ -273,9 +282,12 @@ vy = -0.4
     f = s.safety
     assert (str(f.scheme), f.period, str(f.gain_form), f.state_limits) == ("ecbf", 0.05, "coefficients", False)
     assert (f.state_limit_gains, f.slack_weight, f.ecbf_gains) == ([3, 4, 5], 1e4, [2, 3])
-    assert [(str(p.body), p.offset, p.clearance) for p in f.points] == [("Body.TRAILER", -1.0, 2.5)]
-    assert (f.msttr_gains.tractor, f.msttr_gains.trailer) == ([1.5, 2.5, 3.5], [5, 6])
-    assert (f.ssttr_gains.tractor, f.ssttr_gains.trailer) == ([7, 8], [9, 10])
+    assert [(str(p.body), p.offset, p.clearance) for p in f.points] == [("Body.TRAILER", 1.75, 3.6),
+                                                                         ("Body.TRACTOR", 1.0, 3.0)]
+    assert f.covering.kind == _core.CoveringKind.points
+    # A list sets the gains of the degree it is as long as; the other degrees keep their defaults.
+    assert (f.msttr_gains.tractor, f.msttr_gains.trailer) == ({2: [1, 2], 3: [1.5, 2.5, 3.5]}, {2: [5, 6]})
+    assert (f.ssttr_gains.tractor, f.ssttr_gains.trailer) == ({1: [1], 2: [7, 8]}, {2: [9, 10]})
     assert (s.simulation.duration, s.simulation.substep) == (12.5, 0.005)
     o = s.obstacles[0]
     assert (o.x, o.y, o.radius, o.vx, o.vy) == (1, -2, 0.5, 0.3, -0.4)
@@ -283,9 +295,41 @@ vy = -0.4
         ("initial.lateral_offset", -1, 1), ("obstacles.radius", 0.8, 1.2)]
 
 
+SMALL_BOXES = "[vehicle.tractor]\nahead = 2.0\nbehind = 1.0\n[vehicle.trailer]\nahead = 1.5\nbehind = 0.5\n"
+
+
 def test_points_default_to_the_bodys_paper_clearance():
-    s = _core.parse_scenario(BASE + REF + '[[safety.points]]\nbody = "trailer"\n[[safety.points]]\nbody = "tractor"\n')
+    # Boxes small enough for the paper's discs: corners 2.24 m and 1.80 m from the axles.
+    s = _core.parse_scenario(BASE + REF + SMALL_BOXES +
+                             '[[safety.points]]\nbody = "trailer"\n[[safety.points]]\nbody = "tractor"\n')
     assert [(p.body, p.clearance) for p in s.safety.points] == [(_core.Body.TRAILER, 2.0), (_core.Body.TRACTOR, 3.6)]
+
+
+def test_the_paper_covering_is_one_key_away():
+    s = _core.parse_scenario(BASE + REF + '[safety]\ncovering = "paper"\n')
+    assert s.safety.covering.kind == _core.CoveringKind.paper
+    assert [(p.body, p.offset, p.clearance) for p in s.safety.points] == [
+        (_core.Body.TRACTOR, 0.0, 3.6), (_core.Body.TRAILER, 0.0, 2.0)]
+
+
+def test_covering_table_gives_disc_counts_and_margin():
+    s = _core.parse_scenario(BASE + REF + "[safety.covering]\ndiscs = { tractor = 2, trailer = 3 }\nmargin = 0.5\n")
+    pts = s.safety.points
+    assert [p.body for p in pts] == [_core.Body.TRACTOR] * 2 + [_core.Body.TRAILER] * 3
+    assert pts[0].clearance == pytest.approx(((4.5 / 4) ** 2 + 1) ** 0.5 + 0.5)
+    assert pts[2].clearance == pytest.approx(((5.5 / 6) ** 2 + 1) ** 0.5 + 0.5)
+    # Written out and read back: the same points.
+    again = _core.parse_scenario(_core.scenario_to_toml(s), "again")
+    assert [(p.body, p.offset, p.clearance) for p in again.safety.points] == [
+        (p.body, p.offset, p.clearance) for p in pts]
+
+
+def test_a_footprint_uncertainty_grows_the_covered_box():
+    s = _core.parse_scenario(BASE + REF + "[safety.uncertainty]\nfootprint = 0.25\n")
+    tractor = [p for p in s.safety.points if p.body == _core.Body.TRACTOR]
+    box = _core.Footprint()
+    box.ahead, box.behind, box.width = 3.75, 1.25, 2.5
+    assert _core.uncovered_point(box, [(p.offset, p.clearance - 0.2) for p in tractor]) is None
 
 
 def test_campaign_keys_written_as_nested_tables_are_flattened():
@@ -327,7 +371,7 @@ ERRORS = [
      'reference.stop_at_end = "yes"', "expected true or false"),
     ("number-for-table", BASE + "safety = 3\n" + REF, "safety = 3", "expected a table"),
     ("number-for-list", BASE + REF + "[safety.gains.msttr]\ntrailer = 4.0\n", "safety.gains.msttr.trailer = 4.0",
-     "expected a list of 2 numbers"),
+     "expected a list of gains, or a table of lists by relative degree"),
     ("table-for-obstacles", BASE + REF + "[obstacles]\nx = 1\n", "obstacles = a table", "expected an array of tables"),
     ("string-in-list", BASE + REF + '[mpc.ssttr]\nr = [0.01, "x"]\n', 'mpc.ssttr.r[1] = "x"', "expected a finite number > 0"),
     ("horizon-float", BASE + REF + "[mpc]\nhorizon = 5.5\n", "mpc.horizon = 5.5", "only a horizon of 5"),
@@ -362,10 +406,24 @@ ERRORS = [
     ("r-weight-zero", BASE + REF + "[mpc.msttr]\nr = [0.01, 0.0, 0.05]\n", "mpc.msttr.r[1] = 0.0", "> 0"),
     ("q-weight-negative", BASE + REF + "[mpc.msttr]\nq = [1, 1, 0.5, 0, 0.05, -0.1, 0, 0]\n", "mpc.msttr.q[5] = -0.1", ">= 0"),
     # wrong vector lengths
-    ("gains-length", BASE + REF + "[safety.gains.msttr]\ntractor = [1.0, 2.0]\n", "safety.gains.msttr.tractor = [1.0, 2.0]",
-     "expected a list of 3 numbers, got 2"),
-    ("ssttr-gains-length", BASE + REF + "[safety.gains.ssttr]\ntractor = [1.0, 2.0, 2.0]\n",
-     "safety.gains.ssttr.tractor", "a list of 2 numbers, got 3"),
+    ("gains-length", BASE + REF + "[safety.gains.msttr]\ntractor = { 3 = [1.0, 2.0] }\n",
+     "safety.gains.msttr.tractor.3 = [1.0, 2.0]", "expected a list of 3 numbers, got 2"),
+    ("gains-too-deep", BASE + REF + "[safety.gains.ssttr]\ntractor = [1.0, 2.0, 2.0, 1.0]\n",
+     "safety.gains.ssttr.tractor", "at most 3 gains"),
+    ("gains-degree-key", BASE + REF + "[safety.gains.msttr]\ntractor = { 4 = [1.0, 2.0, 2.0, 1.0] }\n",
+     "safety.gains.msttr.tractor.4", "unknown key"),
+    ("points-uncovered", BASE + REF + '[[safety.points]]\nbody = "tractor"\n[[safety.points]]\nbody = "trailer"\n',
+     "safety.points", "the tractor's box (3.5 m ahead, 1 m behind, 2 m wide) is not covered: the front-left corner "
+     "(3.500, 1.000) lies outside every tractor point's disc"),
+    ("points-body-missing", BASE + REF + SMALL_BOXES + '[[safety.points]]\nbody = "tractor"\n', "safety.points",
+     "the trailer's box"),
+    ("covering-with-points", BASE + REF + '[safety]\ncovering = "paper"\n[[safety.points]]\nbody = "tractor"\n',
+     'safety.covering = "paper"', "the points are the covering"),
+    ("covering-name", BASE + REF + '[safety]\ncovering = "discs"\n', 'safety.covering = "discs"',
+     '"footprint", "paper", "points"'),
+    ("covering-discs", BASE + REF + '[safety.covering]\ndiscs = 0\n', "safety.covering.discs = 0", '"auto"'),
+    ("covering-too-many", BASE + REF + '[safety.covering]\ndiscs = 9\n', "safety.covering",
+     "the filter holds 16 points for both bodies together"),
     ("q-length", BASE + REF + "[mpc.msttr]\nq = [1, 1, 0.5, 0, 0.05, 0.1, 0]\n", "mpc.msttr.q", "a list of 8 numbers, got 7"),
     ("start-length", BASE + "[reference]\nstart = [0.0, 0.0]\nsegments = [{ line = 1.0 }]\n", "reference.start",
      "a list of 3 numbers, got 2"),
@@ -454,7 +512,7 @@ def test_overrides_change_the_scenario():
                            "initial.speed": 2})
     assert (str(s.model), str(s.safety.scheme)) == ("ssttr", "ecbf")
     assert s.obstacles[0].x == 12.0 and s.obstacles[1].x == 15.0
-    assert s.safety.ssttr_gains.tractor == [3.0, 4.0]
+    assert s.safety.ssttr_gains.tractor[2] == [3.0, 4.0]
     assert s.vehicle.limits.v_max == 10.0 and s.initial.speed == 2.0
     plain = sc.load("turn90")
     assert plain.obstacles[0].x != 12.0 and str(plain.model) == "msttr"
@@ -465,8 +523,8 @@ def test_override_across_an_array_applies_to_every_element_and_index_len_appends
     assert [o.radius for o in s.obstacles] == [1.25] * 8
     s = sc.load("turn90", {"obstacles[2]": {"x": 100.0, "y": 0.0, "radius": 2.0, "vx": -1.0}})
     assert len(s.obstacles) == 3 and (s.obstacles[2].x, s.obstacles[2].vx) == (100.0, -1.0)
-    s = sc.load("turn90", {"reference.segments[1].turn_deg": -90.0, "safety.gains.msttr.tractor[2]": 3.0})
-    assert s.reference.segments[1].turn_deg == -90.0 and s.safety.msttr_gains.tractor == [1.0, 2.0, 3.0]
+    s = sc.load("turn90", {"reference.segments[1].turn_deg": -90.0, "safety.gains.msttr.tractor.3[2]": 3.0})
+    assert s.reference.segments[1].turn_deg == -90.0 and s.safety.msttr_gains.tractor[3] == [1.0, 2.0, 3.0]
 
 
 @pytest.mark.parametrize("overrides,key,problem", [

@@ -15,6 +15,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <utility>
 
 #include "mcbf/model/body.hpp"
@@ -198,6 +199,68 @@ typename FlowSeries<Model, R>::Series barrier_series(const Model& model, const t
   typename FlowSeries<Model, R>::State xs;
   propagate_flow<R>(model, x, xs);
   return h(xs, time_series<typename FlowSeries<Model, R>::Series>());
+}
+
+/// The generic relative degree of a barrier family h(xs, obstacle): the lowest order at which an
+/// input appears, over pseudo-random states within the model's limits and random obstacles (a state
+/// where it is higher is a loss of authority, reported per step). 0: the input enters h itself;
+/// −1: no input up to order R.
+template <int R, class Model, class H>
+int probe_relative_degree(const Model& model, H&& h) {
+  using State = typename Model::State;
+  const State smax = model.state_max();
+  std::uint64_t seed = 0x9E3779B97F4A7C15ull;
+  auto uniform = [&](double lo, double hi) {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return lo + (hi - lo) * (static_cast<double>(seed >> 11) * (1.0 / 9007199254740992.0));
+  };
+  int best = -1;
+  for (int trial = 0; trial < 8; ++trial) {
+    State x;
+    for (int i = 0; i < Model::kNx; ++i) {
+      const double m = std::isfinite(smax[i]) ? 0.9 * smax[i] : 5.0;
+      x[i] = uniform(-m, m);
+    }
+    const Obstacle o{uniform(-20, 20), uniform(-20, 20), uniform(0.5, 2.0), uniform(-1, 1), uniform(-1, 1)};
+    typename FlowSeries<Model, R>::State xs;
+    propagate_flow<R>(model, x, xs);
+    const int j = input_order(h(xs, o));
+    if (j > 0 && (best < 0 || j < best)) best = j;
+    if (j == 0) best = 0;
+  }
+  return best;
+}
+
+/// The relative degree of the obstacle barriers of a point `offset` ahead of `body`'s reference point.
+template <int R, class Model>
+int point_relative_degree(const Model& model, Body body, double offset) {
+  using Series = typename FlowSeries<Model, R>::Series;
+  return probe_relative_degree<R>(model, [&](const typename FlowSeries<Model, R>::State& xs, const Obstacle& o) {
+    return obstacle_barrier(model.template body_point<Series>(xs, body, offset), o, 1.0);
+  });
+}
+
+/// Whether the longitudinal input (Model::kLongitudinalInput: jerk, acceleration) appears in the
+/// order-r coefficient of the point's obstacle barrier at generic states: if not, the barrier's row
+/// can steer but not brake.
+template <int R, class Model>
+bool point_barrier_can_brake(const Model& model, Body body, double offset, int r) {
+  using Series = typename FlowSeries<Model, R>::Series;
+  int found = 0;
+  probe_relative_degree<R>(model, [&](const typename FlowSeries<Model, R>::State& xs, const Obstacle& o) {
+    const Series h = obstacle_barrier(model.template body_point<Series>(xs, body, offset), o, 1.0);
+    double scale = 1.0;
+    for (int j = 0; j <= R; ++j) scale = std::max(scale, h.c[j].max_abs_derivative());
+    if (std::abs(h.c[r].d[Model::kLongitudinalInput]) > 1e-10 * scale) ++found;
+    return h;
+  });
+  return found > 0;
+}
+
+/// γ v(t)² on the flow series: the speed term of a point barrier h − γ v² (config.hpp).
+template <class Model, class StateSeries>
+auto speed_term(const StateSeries& xs, double gamma) {
+  return (xs[Model::kV] * xs[Model::kV]) * gamma;
 }
 
 }  // namespace mcbf

@@ -29,6 +29,9 @@ struct PointBarrierSpec {
   double clearance = 1.0;  ///< ρ [m]: the safety distance is ρ + obstacle radius
   Gains gains = Gains::nested({1.0, 1.0});
   int declared_degree = 0;  ///< 0: found by AD; > 0: verified against the AD at construction
+  /// γ [s²]: the barrier is h − γ v² (never above h). A point whose barrier the longitudinal input
+  /// enters later than the steering (off the tractor's rear axle) gets braking authority from it.
+  double speed_weight = 0.0;
 };
 
 /// |x_index| <= limit as the two barriers limit − x >= 0 ("upper") and x + limit >= 0 ("lower").

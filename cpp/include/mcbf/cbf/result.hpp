@@ -101,6 +101,8 @@ struct SafetyResult {
   QpStatus qp_status = QpStatus::kInvalidInput;  ///< of the last QP solved (relaxed if it was run)
   int qp_iterations = 0;    ///< summed over the hard and (when run) relaxed solves
   int num_active_rows = 0;  ///< barrier rows in the active set
+  /// Barrier rows left out of the QP because every input within the bounds satisfies them (exact).
+  int num_rows_dropped = 0;
   QpSide bound_side[Nu] = {};  ///< which input bounds are active at w_safe
   bool relaxed = false;     ///< the relaxed QP was used (guarantee does not hold)
   bool obstacles_relaxed = false;  ///< ... and the obstacle rows too, not only the state limits

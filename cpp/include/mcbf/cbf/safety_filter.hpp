@@ -31,6 +31,7 @@
 
 #include "mcbf/cbf/barrier.hpp"
 #include "mcbf/model/body.hpp"
+#include "mcbf/model/covering.hpp"
 #include "mcbf/cbf/gains.hpp"
 #include "mcbf/model/obstacle.hpp"
 #include "mcbf/qp/solver.hpp"
@@ -41,7 +42,7 @@ namespace mcbf {
 
 /// Safety filter for `Model` with room for `MaxObstacles` obstacles, barriers of relative degree up
 /// to `MaxDegree` (the order of the flow series) and up to `MaxPoints` body points.
-template <class Model, int MaxObstacles, int MaxDegree = 3, int MaxPoints = 4>
+template <class Model, int MaxObstacles, int MaxDegree = 3, int MaxPoints = kMaxBarrierPoints>
 class SafetyFilter {
  public:
   static constexpr int kNx = Model::kNx;
@@ -114,6 +115,9 @@ class SafetyFilter {
     const DeclaredUncertainty& u = config_.uncertainty;
     const double delay_speed = uncertain_ ? delay_speed_bound(model_, x[Model::kV], u) : 0.0;
     int nb = 0;
+    Series speed_terms[MaxPoints];  // γ v² per point: shared by its obstacles
+    for (int p = 0; p < num_points_; ++p)
+      if (points_[p].speed_weight > 0.0) speed_terms[p] = speed_term<Model>(xs, points_[p].speed_weight);
     for (int p = 0; p < num_points_; ++p) {
       const PointData& pd = points_[p];
       const PointSeries<Series> ps(model_.template body_point<Series>(xs, pd.body, pd.offset));
@@ -125,7 +129,8 @@ class SafetyFilter {
             uncertain_ ? inflated_clearance(pd.clearance, pd.static_margin, u, delay_speed * pd.speed_factor,
                                             std::hypot(o.vx, o.vy))
                        : pd.clearance;
-        const Series hs = ps.obstacle_barrier(o, clearance);
+        Series hs = ps.obstacle_barrier(o, clearance);
+        if (pd.speed_weight > 0.0) hs -= speed_terms[p];
         Barrier& bd = out.barriers[nb++];
         bd.id = BarrierId{BarrierKind::kObstacle, p, index, true};
         fill(hs, pd.chain, bd);
@@ -191,6 +196,7 @@ class SafetyFilter {
     int body_rank = 0;  ///< index among the points on the same body (for names)
     double offset = 0.0;
     double clearance = 0.0;
+    double speed_weight = 0.0;   ///< γ of h − γ v²
     double static_margin = 0.0;  ///< uncertainty.hpp: static_point_margin
     double speed_factor = 1.0;   ///< uncertainty.hpp: point_speed_factor
     Chain chain;
@@ -210,6 +216,7 @@ class SafetyFilter {
     out.slack = 0.0;
     out.qp_iterations = 0;
     out.num_active_rows = 0;
+    out.num_rows_dropped = 0;
     out.qp_status = QpStatus::kInvalidInput;
     out.qp_time = 0.0;
     for (int i = 0; i < kNu; ++i) out.bound_side[i] = QpSide::kInactive;
@@ -275,15 +282,21 @@ class SafetyFilter {
       if (!std::isfinite(s.offset)) throw std::invalid_argument(k + ".offset = " + std::to_string(s.offset) + ": expected a finite number");
       if (!(std::isfinite(s.clearance) && s.clearance >= 0))
         throw std::invalid_argument(k + ".clearance = " + std::to_string(s.clearance) + ": expected a finite number >= 0");
+      if (!(std::isfinite(s.speed_weight) && s.speed_weight >= 0))
+        throw std::invalid_argument(k + ".speed_weight = " + std::to_string(s.speed_weight) +
+                                    ": expected a finite number >= 0");
       PointData& d = points_[p];
       d.body = s.body;
       d.body_rank = rank[static_cast<int>(s.body)]++;
       d.offset = s.offset;
       d.clearance = s.clearance;
+      d.speed_weight = s.speed_weight;
       d.static_margin = static_point_margin(model_.params().l2, s.body, s.offset, config_.uncertainty);
       d.speed_factor = point_speed_factor(model_, s.body, s.offset, config_.uncertainty);
       const int found = probe_degree([&](const typename Flow::State& xs, const Obstacle& o) {
-        return obstacle_barrier(model_.template body_point<Series>(xs, s.body, s.offset), o, s.clearance);
+        Series h = obstacle_barrier(model_.template body_point<Series>(xs, s.body, s.offset), o, s.clearance);
+        if (s.speed_weight > 0.0) h -= speed_term<Model>(xs, s.speed_weight);
+        return h;
       });
       d.chain = make_chain(k + " (" + point_name(p) + ")", s.gains, s.declared_degree, found);
     }
@@ -325,31 +338,9 @@ class SafetyFilter {
       throw std::invalid_argument(key + ": the QP Hessian (weights, slack_penalty) is not positive definite");
   }
 
-  /// Lowest order at which an input appears, over pseudo-random states and obstacles (the generic
-  /// relative degree: a state where it is higher is a loss of authority, reported per step).
   template <class H>
   int probe_degree(H&& h) const {
-    const State smax = model_.state_max();
-    std::uint64_t seed = 0x9E3779B97F4A7C15ull;
-    auto uniform = [&](double lo, double hi) {
-      seed = seed * 6364136223846793005ull + 1442695040888963407ull;
-      return lo + (hi - lo) * (static_cast<double>(seed >> 11) * (1.0 / 9007199254740992.0));
-    };
-    int best = -1;
-    for (int trial = 0; trial < 8; ++trial) {
-      State x;
-      for (int i = 0; i < kNx; ++i) {
-        const double m = std::isfinite(smax[i]) ? 0.9 * smax[i] : 5.0;
-        x[i] = uniform(-m, m);
-      }
-      const Obstacle o{uniform(-20, 20), uniform(-20, 20), uniform(0.5, 2.0), uniform(-1, 1), uniform(-1, 1)};
-      typename Flow::State xs;
-      propagate_flow<MaxDegree>(model_, x, xs);
-      const int j = input_order(h(xs, o));
-      if (j > 0 && (best < 0 || j < best)) best = j;
-      if (j == 0) best = 0;
-    }
-    return best;
+    return probe_relative_degree<MaxDegree>(model_, std::forward<H>(h));
   }
 
   Chain make_chain(const std::string& where, const Gains& gains, int declared, int found) {
@@ -485,15 +476,23 @@ class SafetyFilter {
     // +reach a row holds for every bounded w, below −reach it holds for none), and keeps a row with
     // almost no authority (â from |a| ≈ 1e-80, b̂ ≈ −1e80: a state past its limit at v ≈ 0) from
     // handing the relaxed problem a slack so large that the solver's tolerances lose the bounds.
+    // A row that every input within the bounds satisfies (b >= Σ|a_l| w_max,l: a far obstacle, a
+    // state far from its limit) can never be active: it is left out of the QP, exactly.
     int nr = 0;
+    int dropped = 0;
     bool zero_row_violated = false;
     for (int i = 0; i < nb; ++i) {
       const Barrier& bd = out.barriers[i];
       const double n = bd.a.norm();
       row_scale_[i] = n;
+      if (always_holds(bd)) {
+        row_of_[i] = -1;
+        ++dropped;
+        continue;
+      }
       if (n == 0.0) {
         row_of_[i] = -1;
-        zero_row_violated |= bd.b < 0.0;
+        zero_row_violated = true;
         continue;
       }
       row_of_[i] = nr;
@@ -502,6 +501,7 @@ class SafetyFilter {
       ++nr;
     }
     hard_problem_.num_rows = nr;
+    out.num_rows_dropped = dropped;
     for (int l = 0; l < kNu; ++l) hard_problem_.g[l] = -weights_[l] * out.w_nom[l];
 
     SafetyStatus status = SafetyStatus::kOk;
@@ -522,7 +522,7 @@ class SafetyFilter {
       for (int i = 0; i < nb; ++i) {
         const Barrier& bd = out.barriers[i];
         const double n = row_scale_[i];
-        if (n == 0.0 && bd.b >= 0.0) continue;
+        if (always_holds(bd)) continue;
         write_row(bd, n == 0.0 ? 1.0 : 1.0 / n, rr, relaxed_problem_);
         relaxed_problem_.C(rr, kNu) = bd.id.kind == BarrierKind::kStateLimit ? -1.0 : 0.0;  // the slack
         row_of_[i] = rr;
@@ -576,6 +576,13 @@ class SafetyFilter {
     out.num_active_rows = active;
     for (int l = 0; l < kNu; ++l) out.bound_side[l] = used->bound_side(l);
     return status;
+  }
+
+  /// The row a·w <= b holds for every w within the input bounds.
+  bool always_holds(const Barrier& bd) const {
+    double reach = 0.0;
+    for (int l = 0; l < kNu; ++l) reach += std::abs(bd.a[l]) * w_max_[l];
+    return bd.b >= reach;
   }
 
   bool project_into_bounds(Input& w) const {

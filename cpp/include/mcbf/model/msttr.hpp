@@ -41,6 +41,8 @@ struct MsttrParams {
 struct MsttrLayout : StateSpace<8, 3> {
   enum StateIndex : int { kX1 = 0, kY1, kV, kA, kTheta, kPsi, kDelta1, kDelta2 };
   enum InputIndex : int { kJerk = 0, kOmega1, kOmega2 };
+  /// The input that brakes (for barriers that need braking authority).
+  static constexpr int kLongitudinalInput = kJerk;
 };
 
 /// The MSTTR in input-affine form ẋ = f(x) + G(x) u. Its affine input is its physical input.

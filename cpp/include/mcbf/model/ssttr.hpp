@@ -37,6 +37,8 @@ struct SsttrParams {
 struct SsttrLayout : StateSpace<5, 2> {
   enum StateIndex : int { kX1 = 0, kY1, kV, kTheta, kPsi };
   enum InputIndex : int { kAccel = 0, kDelta1 };
+  /// The input that brakes (for barriers that need braking authority).
+  static constexpr int kLongitudinalInput = kAccel;
 };
 
 /// The SSTTR; f and G are those of the affine input w = [a, tanδ1].

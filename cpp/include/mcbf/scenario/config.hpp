@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "mcbf/cbf/barrier.hpp"
 #include "mcbf/cbf/gains.hpp"
 #include "mcbf/tracking/mpc.hpp"
 #include "mcbf/model/msttr.hpp"
@@ -120,21 +121,39 @@ SafetyFilterConfig filter_config(const Scenario& s, const Model& model, SafetySc
   c.uncertainty = declared_uncertainty(s.safety.uncertainty);
   const std::string where = s.source + ": safety";
   if (scheme == SafetyScheme::kEcbf) {
+    const Gains k = Gains::coefficients(s.safety.ecbf_gains, where + ".ecbf_gains");
+    if (s.safety.covering.kind == CoveringKind::kFootprint) {
+      // The paper's ECBF is one barrier at the tractor's rear axle (relative degree 2): its disc is the
+      // smallest about the axle that contains the box.
+      const Footprint box = grown_footprint(s.vehicle.tractor, s.safety.uncertainty.footprint);
+      c.points.push_back({Body::kTractor, 0.0, reference_disc_radius(box) + s.safety.covering.margin, k, 2});
+      return c;
+    }
     for (const BarrierPointSpec& p : s.safety.points)
-      if (p.body == Body::kTractor)
-        c.points.push_back({p.body, p.offset, p.clearance,
-                            Gains::coefficients(s.safety.ecbf_gains, where + ".ecbf_gains"), 2});
+      if (p.body == Body::kTractor) c.points.push_back({p.body, p.offset, p.clearance, k, 2});
     if (c.points.empty()) throw std::invalid_argument(where + ".points: the ecbf scheme needs a tractor point");
     return c;
   }
   const BodyGains& gains = ScenarioModel<Model>::gains(s);
   const std::string gains_key = where + ".gains." + Model::kName + ".";
   for (const BarrierPointSpec& p : s.safety.points) {
-    const std::vector<double>& g = gains.of(p.body);
+    // Each point with the gains of its own relative degree (found by the filter's AD, verified again
+    // when the filter is built).
+    const int r = point_relative_degree<3>(model, p.body, p.offset);
     const std::string key = gains_key + body_name(p.body);
+    const std::vector<double>* g = gains.of(p.body).of(r);
+    if (!g)
+      throw std::invalid_argument(key + ": no gains for relative degree " + std::to_string(r) + ", which the " +
+                                  body_name(p.body) + " point " + std::to_string(p.offset) +
+                                  " m ahead of its reference point has; give " + key + " = { " + std::to_string(r) +
+                                  " = [" + std::to_string(r) + " gains] }");
+    // A point whose row could steer but not brake gets the speed term (cbf/config.hpp: h − γ v²); the
+    // paper's covering keeps the paper's barriers exactly.
+    const bool paper = s.safety.covering.kind == CoveringKind::kPaper;
+    const double gamma = paper || point_barrier_can_brake<3>(model, p.body, p.offset, r) ? 0.0 : s.safety.speed_weight;
     c.points.push_back({p.body, p.offset, p.clearance,
-                        s.safety.gain_form == GainForm::kNested ? Gains::nested(g, key) : Gains::coefficients(g, key),
-                        static_cast<int>(g.size())});
+                        s.safety.gain_form == GainForm::kNested ? Gains::nested(*g, key) : Gains::coefficients(*g, key),
+                        r, gamma});
   }
   if (s.safety.state_limits) {
     const SafetyFilterConfig defaults = default_config(model);
@@ -179,7 +198,7 @@ inline DetourSettings detour_settings(const Scenario& s) {
 
 /// The points the detour planner keeps clear: the safety filter's barrier points (none without a
 /// filter: then there is nothing to plan around), each with the clearance the filter holds it to —
-/// raised by the declared uncertainty's margins, the delay's at `speed`.
+/// raised by the declared uncertainty's margins, the delay's at `speed` — and its speed term.
 template <class Model>
 std::vector<ClearancePoint> clearance_points(const SafetyFilterConfig& c, const Model& model, double speed) {
   std::vector<ClearancePoint> out;
@@ -192,7 +211,8 @@ std::vector<ClearancePoint> clearance_points(const SafetyFilterConfig& c, const 
                                      delay_speed_bound(model, speed, u) * point_speed_factor(model, p.body, p.offset, u),
                                      0.0)
                 : p.clearance;
-    out.push_back({p.body, p.offset, clearance});
+    // With the filter's speed term, which the planner applies at each sample's own speed.
+    out.push_back({p.body, p.offset, clearance, p.speed_weight});
   }
   return out;
 }

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "mcbf/model/body.hpp"
+#include "mcbf/model/covering.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/model/obstacle.hpp"
 #include "mcbf/model/ssttr.hpp"
@@ -126,10 +128,66 @@ struct BarrierPointSpec {
   double clearance = 3.6;  ///< ρ [m]
 };
 
-/// Barrier gains of one model, one list per body; the list's length is that body's relative degree.
+/// Where the barrier points come from ([safety] covering).
+enum class CoveringKind {
+  kFootprint,  ///< discs on each body's axis computed from its box (the default without [[safety.points]])
+  kPaper,      ///< the paper's two points: the rear axles, ρ1 = 3.6 m, ρ2 = 2.0 m (they do not cover the boxes)
+  kPoints,     ///< the [[safety.points]] as given; they must cover each body's box
+};
+const char* to_string(CoveringKind);
+bool from_string(std::string_view name, CoveringKind& out);
+
+/// [safety] covering: how the vehicle's boxes are covered by discs.
+struct CoveringSpec {
+  CoveringKind kind = CoveringKind::kFootprint;
+  /// kFootprint: discs per body; 0 = the fewest whose radius is within `tolerance` of half the width.
+  int tractor_discs = 0, trailer_discs = 0;
+  double tolerance = 0.15;  ///< the automatic count: radius <= (1 + tolerance) × half the box's width
+  double margin = 0.2;      ///< ρ = the covering radius + margin [m]: room for the sampled-data step
+};
+
+/// The paper's barrier points: each body's rear axle, ρ1 = 3.6 m (tractor), ρ2 = 2.0 m (trailer).
+inline std::vector<BarrierPointSpec> paper_points() { return {{Body::kTractor, 0.0, 3.6}, {Body::kTrailer, 0.0, 2.0}}; }
+
+/// The footprint covering's barrier points (kFootprint): each body's equal discs, ρ = radius + margin.
+/// Throws std::invalid_argument naming `where` when a box needs more discs than a body may have.
+inline std::vector<BarrierPointSpec> covering_points(const Footprint& tractor, const Footprint& trailer,
+                                                     const CoveringSpec& c, const std::string& where) {
+  std::vector<BarrierPointSpec> points;
+  const Footprint* boxes[kNumBodies] = {&tractor, &trailer};
+  const int given[kNumBodies] = {c.tractor_discs, c.trailer_discs};
+  for (int b = 0; b < kNumBodies; ++b) {
+    const Body body = static_cast<Body>(b);
+    const int n = given[b] > 0 ? given[b]
+                               : covering_disc_count(*boxes[b], c.tolerance, kMaxCoveringDiscs,
+                                                     where + " (" + body_name(body) + ")");
+    for (const AxisDisc& d : footprint_covering(*boxes[b], n)) points.push_back({body, d.offset, d.radius + c.margin});
+  }
+  return points;
+}
+
+/// Barrier gains of one body, one list per relative degree (index r − 1: r gains; empty: none given).
+/// A point's degree depends on where it sits (on the MSTTR the tractor's rear axle has degree 3, a
+/// point ahead of it 2), so each body has gains for every degree its points may have.
+struct DegreeGains {
+  std::array<std::vector<double>, 3> by_degree;
+  /// The gains for degree r, or nullptr when none are given.
+  const std::vector<double>* of(int r) const {
+    return r >= 1 && r <= static_cast<int>(by_degree.size()) && !by_degree[r - 1].empty() ? &by_degree[r - 1] : nullptr;
+  }
+  void set(const std::vector<double>& gains) { by_degree.at(gains.size() - 1) = gains; }
+  /// The lists given, each for the degree its length is.
+  static DegreeGains of_lists(std::initializer_list<std::vector<double>> lists) {
+    DegreeGains g;
+    for (const std::vector<double>& l : lists) g.set(l);
+    return g;
+  }
+};
+
+/// Barrier gains of one model, per body and relative degree.
 struct BodyGains {
-  std::vector<double> tractor, trailer;
-  const std::vector<double>& of(Body b) const { return b == Body::kTractor ? tractor : trailer; }
+  DegreeGains tractor, trailer;
+  const DegreeGains& of(Body b) const { return b == Body::kTractor ? tractor : trailer; }
 };
 
 /// One number per state, by the model's state names ("x1", "theta", "psi", ...); absent = 0.
@@ -156,6 +214,9 @@ struct UncertaintySpec {
   double obstacle_radius = 0.0;                 ///< bound on an obstacle's radius error [m]
   double delay = 0.0;                           ///< a command takes effect this long after it is issued [s]
   double measurement_delay = 0.0;               ///< a measurement is this old when it arrives [s]
+  /// [m]: each body's box may reach this much farther on every side than [vehicle] says (a
+  /// measured vehicle, a load); the covering covers the grown box.
+  double footprint = 0.0;
   bool monitor = true;  ///< check each measurement against the model's prediction within these bounds
   bool any() const {
     return l1 || l2 || state.any() || obstacle_position > 0 || obstacle_radius > 0 || delay > 0 || measurement_delay > 0;
@@ -166,14 +227,23 @@ struct SafetySpec {
   SafetyScheme scheme = SafetyScheme::kMultiCbf;
   double period = 0.0;  ///< period of the safety filter [s]; 0 = the MPC's ts
   GainForm gain_form = GainForm::kNested;
-  std::vector<BarrierPointSpec> points{{Body::kTractor, 0.0, 3.6}, {Body::kTrailer, 0.0, 2.0}};
-  BodyGains msttr_gains{{1.0, 2.0, 2.0}, {4.0, 4.0}};
-  /// SSTTR: the tractor keeps the first two levels of the MSTTR's chain; the trailer has no steering
-  /// of its own, so its barrier acts only through the tractor's |a| <= 1 m/s² and steering across the
-  /// hitch: slow levels [0.5, 0.5] keep that QP feasible where [1, 2] or [4, 4] leave it infeasible
-  /// (relaxed) and collide in turn90 (measured in closed loop).
-  BodyGains ssttr_gains{{1.0, 2.0}, {0.5, 0.5}};
+  CoveringSpec covering{};
+  /// The barrier points: the covering's (resolved when the scenario is read), or [[safety.points]].
+  std::vector<BarrierPointSpec> points =
+      covering_points(default_tractor_footprint(), default_trailer_footprint(), CoveringSpec{}, "safety.covering");
+  /// MSTTR: the paper's K1 = [1, 2, 2] at the tractor's rear axle (degree 3); its first two levels
+  /// [1, 2] for a tractor point ahead of or behind the axle (degree 2: δ1 enters the point's velocity);
+  /// the paper's K2 = [4, 4] for every trailer point (degree 2).
+  BodyGains msttr_gains{DegreeGains::of_lists({{1.0, 2.0}, {1.0, 2.0, 2.0}}), DegreeGains::of_lists({{4.0, 4.0}})};
+  /// SSTTR: the tractor's rear axle keeps the first two levels of the MSTTR's chain, [1, 2] (degree 2);
+  /// a tractor point off the axle has degree 1 (tan δ1 is an input and moves it at once): its first
+  /// level [1]. The trailer has no steering of its own, so its barrier acts only through the tractor's
+  /// |a| <= 1 m/s² and steering across the hitch: slow levels [0.5, 0.5] keep that QP feasible where
+  /// [1, 2] or [4, 4] leave it infeasible (relaxed) and collide in turn90 (measured in closed loop).
+  BodyGains ssttr_gains{DegreeGains::of_lists({{1.0}, {1.0, 2.0}}), DegreeGains::of_lists({{0.5, 0.5}})};
   std::vector<double> ecbf_gains{1.0, 2.0};  ///< the paper's K'1, as polynomial coefficients [k0, k1]
+  /// γ [s²] of h − γ v² on the points whose rows could steer but not brake (cbf/config.hpp).
+  double speed_weight = 1.0;
   bool state_limits = true;                  ///< barriers on |δ1|, |δ2|, |ψ|
   std::vector<double> state_limit_gains{2.0, 2.0};  ///< nested gains per level (as many as needed)
   double slack_weight = 1e6;

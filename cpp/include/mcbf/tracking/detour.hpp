@@ -37,9 +37,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "mcbf/model/body.hpp"
+#include "mcbf/model/covering.hpp"
 #include "mcbf/model/obstacle.hpp"
 #include "mcbf/tracking/rollout.hpp"
 
@@ -65,6 +68,9 @@ struct ClearancePoint {
   Body body = Body::kTractor;
   double offset = 0.0;     ///< [m] ahead of the body's reference point
   double clearance = 1.0;  ///< ρ [m]
+  /// γ [s²] of the filter's speed term (cbf/config.hpp): at speed v the point keeps
+  /// sqrt((ρ + r)² + γ v²) from an obstacle's centre.
+  double speed_weight = 0.0;
 };
 
 enum class DetourOutcome : int {
@@ -79,7 +85,7 @@ class DetourPlanner {
  public:
   using State = typename Model::State;
   using Input = typename Model::Input;
-  static constexpr int kMaxPoints = 8;
+  static constexpr int kMaxPoints = kMaxBarrierPoints;  ///< the filter's
   /// Conflicts farther apart than this along the path are separate stretches [m]: room for the
   /// vehicle to be back on its path between them.
   static constexpr double kClusterGap = 10.0;
@@ -92,7 +98,10 @@ class DetourPlanner {
         moved_(max_obstacles),
         shallow_(max_obstacles, 0),
         stretch_(max_obstacles, 0) {
-    num_points_ = std::min<int>(static_cast<int>(points.size()), kMaxPoints);
+    if (points.size() > static_cast<std::size_t>(kMaxPoints))
+      throw std::invalid_argument("detour: " + std::to_string(points.size()) + " barrier points, the planner holds " +
+                                  std::to_string(kMaxPoints));
+    num_points_ = static_cast<int>(points.size());
     for (int i = 0; i < num_points_; ++i) points_[i] = points[i];
     // Samples for the longest detour: the lookahead, two ramps of the largest offset and the rejoin,
     // at the slowest sane speed of 1 m/s (more is cut short, and then not accepted).
@@ -268,11 +277,15 @@ class DetourPlanner {
     for (int i = 0; i < num_points_; ++i) p.at[i] = model_.template body_point<double>(x, points_[i].body, points_[i].offset);
     return p;
   }
-  /// How far barrier point i (at q) is inside its safety distance (plus the margin) of obstacle
-  /// `ob` moved by t seconds [m]; <= 0: outside.
-  double intrusion(const Point2<double>& q, int i, const Obstacle& ob, double t) const {
+  /// How far barrier point i (at q, the vehicle at speed v) is inside its safety distance (plus the
+  /// margin) of obstacle `ob` moved by t seconds [m]; <= 0: outside. The safety distance is the
+  /// filter's at that speed, so a rollout that slows where the filter would slow is judged as it.
+  double intrusion(const Point2<double>& q, int i, const Obstacle& ob, double t, double v) const {
     const double dx = q.x - (ob.x + ob.vx * t), dy = q.y - (ob.y + ob.vy * t);
-    return points_[i].clearance + ob.radius + settings_.margin - std::sqrt(dx * dx + dy * dy);
+    const double d = points_[i].clearance + ob.radius + settings_.margin;
+    const double gamma = points_[i].speed_weight;
+    const double safety = gamma > 0.0 ? std::sqrt(d * d + gamma * v * v) : d;
+    return safety - std::sqrt(dx * dx + dy * dy);
   }
 
   /// Every barrier point of state x (at place s on the path) against every obstacle at time t from
@@ -287,7 +300,7 @@ class DetourPlanner {
       if (!ob.is_valid()) continue;
       const double ox = ob.x + ob.vx * t, oy = ob.y + ob.vy * t;
       for (int i = 0; i < num_points_; ++i) {
-        const double depth = intrusion(q.at[i], i, ob, t);
+        const double depth = intrusion(q.at[i], i, ob, t, x[Model::kV]);
         if (depth <= 0.0) continue;
         if (marks != nullptr && o < static_cast<int>(stretch_.size())) marks[o] = 1;
         if (depth > c.depth || c.deepest < 0) {
@@ -324,7 +337,7 @@ class DetourPlanner {
       if (o >= static_cast<int>(stretch_.size()) || stretch_[o] == 0)
         allowed = o < static_cast<int>(shallow_.size()) && shallow_[o] != 0 ? settings_.trigger_depth : settings_.margin;
       for (int i = 0; i < num_points_; ++i)
-        if (intrusion(q.at[i], i, ob, t) > allowed) return true;
+        if (intrusion(q.at[i], i, ob, t, x[Model::kV]) > allowed) return true;
     }
     return false;
   }
