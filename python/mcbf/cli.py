@@ -183,7 +183,8 @@ def build_parser() -> argparse.ArgumentParser:
 #: Commands defined in their own modules, and the names they register (for the message when the
 #: module cannot be imported: its commands must say why, not vanish from `mcbf --help`).
 COMMAND_MODULES = {"mcbf.bench": ("bench",), "mcbf.bench.soak": ("soak",), "mcbf.lcm.cli": ("log", "monitor", "lcm-demo"),
-                   "mcbf.campaign": ("campaign",), "mcbf.foxglove.cli": ("export", "foxglove")}
+                   "mcbf.campaign": ("campaign",), "mcbf.foxglove.cli": ("export", "foxglove"),
+                   "mcbf.gate": ("gate-sweep",)}
 
 
 def _extra_commands():

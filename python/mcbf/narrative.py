@@ -150,5 +150,52 @@ def facts(run: Run) -> list[str]:
     return out
 
 
+_KIND_TEXT = {"footprint": "footprint (equal discs on each body's axis, computed from its box)",
+              "paper": "the paper's (one disc about each rear axle)",
+              "points": "the scenario's [[safety.points]]"}
+
+
+def covering_line(run: Run, scenario=None) -> str:
+    """One line on the run's covering: its kind, each body's discs and their ρ, which ones the scheme
+    protects, and whether they cover each body's box (exactly: mcbf.viz.covering.uncovered_point, on
+    the simulated boxes the clearances are measured from)."""
+    from mcbf.viz import covering
+
+    sc = scenario if scenario is not None else covering.scenario_of(run)
+    if sc is None:
+        return (f"Covering: unknown: the scenario `{run.meta.get('source') or run.scenario}` cannot be read here "
+                "or its barrier points are not the run's.")
+    kind = covering.covering_kind(sc)
+    discs = covering.safety_discs(sc, run.scheme)
+    parts, gaps = [], []
+    for body in BODIES:
+        mine = [d for d in discs if d.body == body]
+        if not mine:
+            parts.append(f"{body} no disc")
+            gaps.append((f"the whole {body} box", False))
+            continue
+        n = len(mine)
+        text = f"{body} {n} disc{'s' if n != 1 else ''}, {covering.radii_text(mine)}"
+        if run.scheme == "ecbf" and kind == "footprint" and body == "tractor":
+            text += " (the ECBF's own, about the rear axle)"
+        if not any(d.protected for d in mine):
+            text += f" (not protected by the {run.scheme} scheme)"
+        parts.append(text)
+        gap = covering.uncovered_point(run.footprints[body], [(d.offset, d.clearance) for d in mine])
+        if gap is not None:
+            along, across, where = gap
+            if "corner" in where:  # "the front-left corner (3.500, 1.000)"
+                corner = where.split(" (")[0].removeprefix("the ")
+                gaps.append((f"the {body} box's {corner} ({along:.2f}, {across:.2f})", False))
+            else:
+                gaps.append((f"the {body} box's long edges {along:.2f} m ahead of its axle", True))
+    line = f"Covering: {_KIND_TEXT.get(kind, kind)}: " + "; ".join(parts)
+    if gaps:
+        plural = len(gaps) > 1 or gaps[0][1]
+        return (line + "; they do not cover the boxes: " + " and ".join(g for g, _ in gaps)
+                + f" {'are' if plural else 'is'} outside every disc (body frame, m).")
+    return line + "; the discs cover both boxes."
+
+
 def _dt(run: Run) -> float:
     return float(run.t[1] - run.t[0]) if len(run.t) > 1 else 0.0

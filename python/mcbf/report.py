@@ -18,7 +18,7 @@ def write_report(directory: Path, summary_doc: dict, figures: list[Path], animat
     if runs:
         lines += ["## What happened", ""]
         for run in runs:
-            lines += [f"**{run.label}.** " + " ".join(narrative.facts(run)), ""]
+            lines += [f"**{run.label}.** " + " ".join(narrative.facts(run)), "", narrative.covering_line(run), ""]
         lines += _scenario_section(runs[0])
     lines += ["## Summary", "", metrics.table(summary_doc), ""]
     lines += ["Clearance: exact signed distance between each body's rectangle and each obstacle disc on the "

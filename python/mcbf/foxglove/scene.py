@@ -10,7 +10,6 @@ the circle of radius ρ + r about the obstacle: that circle is the obstacle's sa
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from foxglove.messages import (
@@ -20,6 +19,8 @@ from foxglove.messages import (
 )
 
 from mcbf.foxglove.topics import WORLD
+# The barrier points and where they are: shared with the figures, the animation and report.md.
+from mcbf.viz.covering import BarrierPoint, barrier_points, point_position  # noqa: F401 (re-exported)
 
 #: The figures' colours (matplotlib's tab:blue, tab:orange, tab:red), as RGBA in [0, 1].
 BODY_RGB = {"tractor": (0.122, 0.467, 0.706), "trailer": (1.0, 0.498, 0.055)}
@@ -31,34 +32,6 @@ OBSTACLE_HEIGHT = 2.0  # [m]
 CIRCLE_SEGMENTS = 72
 #: A barrier point closer than this to a safety circle is drawn with a line to it and its distance [m].
 NEAR_M = 4.0
-
-
-@dataclass(frozen=True)
-class BarrierPoint:
-    """A barrier point of the judged multi-CBF set: body, index on the body (its name is body[index]),
-    offset ahead of the body's pose [m], clearance ρ [m], and whether the run's scheme protects it."""
-
-    body: str
-    index: int
-    offset: float
-    clearance: float
-    protected: bool = True
-
-    @property
-    def name(self) -> str:
-        return f"{self.body}[{self.index}]"
-
-
-def barrier_points(scenario, scheme: str) -> list[BarrierPoint]:
-    """The [[safety.points]] of a scenario; "ecbf" protects the tractor's points only, "none" none."""
-    out, counts = [], {}
-    for p in scenario.safety.points:
-        body = "tractor" if int(p.body) == 0 else "trailer"
-        i = counts.get(body, 0)
-        counts[body] = i + 1
-        protected = scheme == "multi-cbf" or (scheme == "ecbf" and body == "tractor")
-        out.append(BarrierPoint(body, i, float(p.offset), float(p.clearance), protected))
-    return out
 
 
 def stamp(t: float) -> Timestamp:
@@ -78,10 +51,6 @@ def _yaw(heading: float) -> Quaternion:
 def _circle(cx: float, cy: float, radius: float, z: float = 0.02) -> list[Point3]:
     a = np.linspace(0.0, 2 * math.pi, CIRCLE_SEGMENTS, endpoint=False)
     return [Point3(x=float(cx + radius * math.cos(v)), y=float(cy + radius * math.sin(v)), z=z) for v in a]
-
-
-def point_position(pose, offset: float) -> tuple[float, float]:
-    return (float(pose[0] + offset * math.cos(pose[2])), float(pose[1] + offset * math.sin(pose[2])))
 
 
 def body_center(pose, footprint) -> tuple[float, float]:

@@ -3,8 +3,8 @@
 Every frame is rendered once, at WIDTH_PX wide, and both files are written from the same pixels. The
 parts that do not move (axes, grid, reference, static obstacles, legend) are drawn once; each frame
 restores that background and draws only the moving artists on it (matplotlib's blitting), so a frame
-costs the vehicle, its trails and the title. Animator renders runs in worker processes while the
-caller goes on.
+costs the vehicle, its safety discs (mcbf.viz.covering), its trails and the title. Animator renders
+runs in worker processes while the caller goes on.
 """
 
 from __future__ import annotations
@@ -24,7 +24,8 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 from PIL import Image  # noqa: E402
 
-from mcbf.viz.plots import BODY_COLORS, OBSTACLE_COLOR, REFERENCE_COLOR, rectangle  # noqa: E402
+from mcbf.viz import covering  # noqa: E402
+from mcbf.viz.plots import BODY_COLORS, OBSTACLE_COLOR, REFERENCE_COLOR, SAFETY_DISC_GID, rectangle  # noqa: E402
 from mcbf.run import BODIES, Run  # noqa: E402
 
 #: Width of the frames [px]; the height follows the figure's aspect (both even, as H.264 wants).
@@ -63,9 +64,9 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
     moving_obstacles = run.obstacles.shape[0] > 1 and bool(np.any(run.obstacles[-1, :, :2] != run.obstacles[0, :, :2]))
-    discs = [ax.add_patch(Circle(tuple(run.obstacles[0, j, :2]), r, color=OBSTACLE_COLOR, alpha=0.6,
-                                 label="obstacle" if j == 0 else None, animated=moving_obstacles))
-             for j, r in enumerate(run.obstacles[0, :, 2])] if run.obstacles.size else []
+    obstacle_discs = [ax.add_patch(Circle(tuple(run.obstacles[0, j, :2]), r, color=OBSTACLE_COLOR, alpha=0.6,
+                                          label="obstacle" if j == 0 else None, animated=moving_obstacles))
+                      for j, r in enumerate(run.obstacles[0, :, 2])] if run.obstacles.size else []
     for j, (ox, oy, r) in enumerate(run.obstacles[0] if run.obstacles.size and not moving_obstacles else []):
         ax.annotate(f"obstacle[{j}]", (ox, oy + r), textcoords="offset points", xytext=(0, 3), ha="center",
                     fontsize=8, color=OBSTACLE_COLOR)
@@ -73,15 +74,29 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     bodies = {b: ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, fc=BODY_COLORS[b], ec="k", alpha=0.6, animated=True))
               for b in BODIES}
     hitch, = ax.plot([], [], "-", color="0.3", lw=1.5, animated=True)
+    # Each barrier point's safety disc (radius ρ about it), moving with its body; faint where the
+    # scheme does not protect it.
+    discs = covering.discs_of(run)
+    rings = [(d, ax.add_patch(Circle((0.0, 0.0), d.clearance, fill=False, ec=BODY_COLORS[d.body], ls="--", lw=1.0,
+                                     alpha=0.9 if d.protected else 0.3, animated=True,
+                                     gid=f"{SAFETY_DISC_GID}:{d.name}")))
+             for d in discs]
     title = ax.text(0.5, 1.01, "", transform=ax.transAxes, ha="center", va="bottom", fontsize=11, animated=True)
     handles, _ = ax.get_legend_handles_labels()
+    for b in BODIES:
+        mine = [d for d in discs if d.body == b]
+        if mine:
+            handles.append(Circle((0, 0), 1, fill=False, ec=BODY_COLORS[b], ls="--", lw=1.0,
+                                  alpha=0.9 if any(d.protected for d in mine) else 0.3,
+                                  label=covering.disc_label(b, mine, run.scheme)))
     handles.append(Polygon(np.zeros((4, 2)), fc="none", ec="red", lw=2.5, label="red edge: the body overlaps an obstacle"))
     ax.legend(handles=handles + [Line2D([], [], color="0.3", lw=1.5, label="hitch")], loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.subplots_adjust(top=0.95)  # room for the title, an animated artist that tight_layout leaves out
     fig.canvas.draw()
     background = fig.canvas.copy_from_bbox(fig.bbox)
-    animated = [*trails.values(), *bodies.values(), hitch, title] + (discs if moving_obstacles else [])
+    animated = [*trails.values(), *bodies.values(), *(ring for _, ring in rings), hitch, title] + \
+        (obstacle_discs if moving_obstacles else [])
     poses = {"tractor": run.tractor_pose, "trailer": run.trailer_pose}
 
     def render(k: int) -> np.ndarray:
@@ -92,8 +107,10 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
             bodies[b].set_edgecolor("red" if colliding else "k")
             bodies[b].set_linewidth(2.5 if colliding else 1.0)
         hitch.set_data([run.trailer_pose[k, 0], run.tractor_pose[k, 0]], [run.trailer_pose[k, 1], run.tractor_pose[k, 1]])
-        for j, disc in enumerate(discs):
+        for j, disc in enumerate(obstacle_discs):
             disc.center = tuple(run.obstacles[k, j, :2])
+        for d, ring in rings:
+            ring.center = covering.point_position(poses[d.body][k], d.offset)
         clear = run.clearance[k].min() if run.clearance.size else float("inf")
         title.set_text(f"{run.label}   t = {run.t[k]:5.1f} s   v = {run.x[k, 2]:4.1f} m/s   "
                        f"clearance = {clear:5.2f} m")

@@ -12,6 +12,7 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
 from mcbf.run import BODIES, Run  # noqa: E402
+from mcbf.viz import covering  # noqa: E402
 
 REFERENCE_COLOR = "0.25"  # dark grey, as in the paper's figures
 BODY_COLORS = {"tractor": "tab:blue", "trailer": "tab:orange"}
@@ -49,14 +50,70 @@ def _draw_obstacles(ax, run: Run, k: int = 0, label: bool = True, fill: bool = T
             ax.plot(run.obstacles[:, j, 0], run.obstacles[:, j, 1], ":", color=OBSTACLE_COLOR, lw=1)
 
 
-def _draw_vehicle(ax, run: Run, k: int, alpha: float = 1.0, fill: bool = False, label: bool = False) -> None:
-    for body in BODIES:
+def _draw_vehicle(ax, run: Run, k: int, alpha: float = 1.0, fill: bool = False, label: bool = False,
+                  bodies: tuple[str, ...] = BODIES) -> None:
+    for body in bodies:
         corners = rectangle(_poses(run, body)[k], run.footprints[body])
         ax.add_patch(Polygon(corners, closed=True, fill=fill, alpha=alpha, lw=1.2, ec=BODY_COLORS[body],
                              fc=BODY_COLORS[body], label=f"{body} where it came closest to an obstacle" if label else None))
+    if tuple(bodies) != BODIES:
+        return
     hitch = run.tractor_pose[k, :2]
     ax.plot([run.trailer_pose[k, 0], hitch[0]], [run.trailer_pose[k, 1], hitch[1]], "-", color="0.4", lw=1,
             alpha=alpha)
+
+
+#: The gid of every safety disc patch of a map: "safety-disc:<body>[<i>]@<sample>".
+SAFETY_DISC_GID = "safety-disc"
+#: Edge alpha of a safety disc: (at a closest approach, at the start), protected and not.
+_DISC_ALPHA = {True: (0.9, 0.35), False: (0.3, 0.12)}
+
+
+def closest_indices(run: Run) -> dict[str, int]:
+    """For each body that has something to clear, the sample at which its box came closest to any
+    obstacle (its smallest clearance)."""
+    out = {}
+    for i, body in enumerate(BODIES):
+        if run.clearance.size and np.isfinite(run.clearance[:, i]).any():
+            out[body] = int(np.argmin(run.clearance[:, i]))
+    return out
+
+
+def safety_disc_instants(run: Run) -> list[tuple[int, tuple[str, ...], bool]]:
+    """Where the map draws the safety discs: (sample, bodies, faint): every body's discs faintly at
+    the start (unless it came closest there), and each body's own where it came closest to an obstacle."""
+    closest = closest_indices(run)
+    start = tuple(b for b in BODIES if closest.get(b) != 0)
+    return ([(0, start, True)] if start else []) + [(k, (body,), False) for body, k in closest.items()]
+
+
+def _draw_safety_discs(ax, run: Run, discs: list) -> None:
+    """Each safety disc (radius ρ about its barrier point) at safety_disc_instants: thin dashed
+    outlines in the body's colour, very faint where the scheme does not protect it; one legend entry
+    per body."""
+    if not discs or not len(run.t):
+        return
+    labelled = set()
+    for faint_pass in (False, True):  # the closest approach first, so that it carries the legend entry
+        for k, bodies, faint in safety_disc_instants(run):
+            if faint != faint_pass:
+                continue
+            for body in bodies:
+                mine = [d for d in discs if d.body == body]
+                for d in mine:
+                    centre = covering.point_position(_poses(run, body)[k], d.offset)
+                    label = None
+                    if body not in labelled:
+                        labelled.add(body)
+                        label = covering.disc_label(body, mine, run.scheme)
+                    ax.add_patch(Circle(centre, d.clearance, fill=False, ec=BODY_COLORS[body], ls="--",
+                                        lw=0.6 if faint else 0.9, alpha=_DISC_ALPHA[d.protected][faint], zorder=3,
+                                        label=label, gid=f"{SAFETY_DISC_GID}:{d.name}@{k}"))
+
+
+def safety_disc_patches(ax) -> list:
+    """The safety disc patches of a map axes (by their gid)."""
+    return [p for p in ax.patches if (p.get_gid() or "").startswith(SAFETY_DISC_GID + ":")]
 
 
 def _pass_indices(run: Run) -> list[int]:
@@ -82,8 +139,16 @@ def draw_map(ax, run: Run, legend: bool = True) -> None:
         p = _poses(run, body)
         ax.plot(p[:, 0], p[:, 1], "-", color=BODY_COLORS[body], lw=1.4, label=f"{body} path")
     _draw_obstacles(ax, run)
-    for n, k in enumerate(_pass_indices(run)):
+    passes = _pass_indices(run)
+    for n, k in enumerate(passes):
         _draw_vehicle(ax, run, k, label=(n == 0))
+    for body, k in closest_indices(run).items():  # a body's own closest approach, where its discs are drawn
+        if k not in passes:
+            _draw_vehicle(ax, run, k, bodies=(body,))
+    discs = covering.discs_of(run)
+    if discs and len(run.t):
+        _draw_vehicle(ax, run, 0, alpha=0.35)  # the start, where the discs are drawn faintly
+    _draw_safety_discs(ax, run, discs)
     first = first_collision(run)
     if first is not None:
         k, body, j = first
