@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'find_scenario', 'footprint_corners', 'integrate', 'judge_trajectory', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'substep_count', 'toml_dumps', 'toml_loads']
+__all__: list[str] = ['BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'CoveringKind', 'CoveringSpec', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'covering_disc_count', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'filter_points', 'find_scenario', 'footprint_corners', 'footprint_covering', 'integrate', 'judge_trajectory', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'substep_count', 'toml_dumps', 'toml_loads', 'uncovered_point']
 class Body:
     """
     A body of the tractor-trailer.
@@ -1000,19 +1000,99 @@ class BarrierPointSpec:
         """
 class BodyGains:
     """
-    Barrier gains of one model; each list is as long as the relative degree.
+    Barrier gains of one model: per body, {relative degree: gains} (r gains for degree r).
     """
     @property
-    def tractor(self) -> list[float]:
+    def tractor(self) -> dict[int, list[float]]:
         ...
     @property
-    def trailer(self) -> list[float]:
+    def trailer(self) -> dict[int, list[float]]:
         ...
+class CoveringKind:
+    """
+    Where the barrier points come from ([safety] covering).
+    
+    Members:
+    
+      footprint
+    
+      paper
+    
+      points
+    """
+    __members__: typing.ClassVar[dict[str, CoveringKind]]
+    footprint: typing.ClassVar[CoveringKind]
+    paper: typing.ClassVar[CoveringKind]
+    points: typing.ClassVar[CoveringKind]
+    @typing.overload
+    def __eq__(self, other: CoveringKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: CoveringKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class CoveringSpec:
+    """
+    [safety] covering: how each body's box is covered by discs.
+    """
+    @property
+    def kind(self) -> CoveringKind:
+        ...
+    @property
+    def margin(self) -> float:
+        """
+        rho = covering radius + margin [m]
+        """
+    @property
+    def tolerance(self) -> float:
+        """
+        automatic count: radius <= (1 + tolerance) x half the box's width
+        """
+    @property
+    def tractor_discs(self) -> int:
+        """
+        0 = automatic
+        """
+    @property
+    def trailer_discs(self) -> int:
+        """
+        0 = automatic
+        """
 class SafetySpec:
     """
     The safety filter's settings ([safety]).
     """
     def gains(self, model: ModelKind) -> BodyGains:
+        ...
+    @property
+    def covering(self) -> CoveringSpec:
         ...
     @property
     def ecbf_gains(self) -> list[float]:
@@ -1030,7 +1110,9 @@ class SafetySpec:
         """
     @property
     def points(self) -> list[BarrierPointSpec]:
-        ...
+        """
+        the barrier points: the covering's, or [[safety.points]]
+        """
     @property
     def qp_max_iterations(self) -> int:
         ...
@@ -1040,6 +1122,11 @@ class SafetySpec:
     @property
     def slack_weight(self) -> float:
         ...
+    @property
+    def speed_weight(self) -> float:
+        """
+        gamma [s^2] of h - gamma v^2 on the points whose rows could steer but not brake
+        """
     @property
     def ssttr_gains(self) -> BodyGains:
         ...
@@ -1370,9 +1457,9 @@ class PointBarrier:
     """
     body: Body
     gains: Gains
-    def __init__(self, body: Body, offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 1.0, gains: Gains = ..., declared_degree: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    def __init__(self, body: Body, offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, clearance: typing.SupportsFloat | typing.SupportsIndex = 1.0, gains: Gains = ..., declared_degree: typing.SupportsInt | typing.SupportsIndex = 0, speed_weight: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         """
-        offset [m] along the body's axis from its reference point; clearance rho [m]; declared_degree 0 = found by AD.
+        offset [m] along the body's axis from its reference point; clearance rho [m]; declared_degree 0 = found by AD; speed_weight gamma [s^2]: the barrier is h - gamma v^2.
         """
     def __repr__(self) -> str:
         ...
@@ -1393,6 +1480,12 @@ class PointBarrier:
         ...
     @offset.setter
     def offset(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def speed_weight(self) -> float:
+        ...
+    @speed_weight.setter
+    def speed_weight(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class StateLimit:
     """
@@ -1658,6 +1751,11 @@ class SafetyResultMsttr:
     def num_obstacles_used(self) -> int:
         ...
     @property
+    def num_rows_dropped(self) -> int:
+        """
+        barrier rows left out of the QP: every input within the bounds satisfies them
+        """
+    @property
     def obstacle_index(self) -> numpy.typing.NDArray[numpy.int32]:
         """
         -1 for state limits
@@ -1868,6 +1966,11 @@ class SafetyResultSsttr:
     @property
     def num_obstacles_used(self) -> int:
         ...
+    @property
+    def num_rows_dropped(self) -> int:
+        """
+        barrier rows left out of the QP: every input within the bounds satisfies them
+        """
     @property
     def obstacle_index(self) -> numpy.typing.NDArray[numpy.int32]:
         """
@@ -2608,6 +2711,10 @@ def clearance(model: Ssttr, x: typing.Any, body: Body, obstacle: Obstacle) -> fl
     """
 def controller_status_names() -> list[str]:
     ...
+def covering_disc_count(footprint: Footprint, tolerance: typing.SupportsFloat | typing.SupportsIndex) -> int:
+    """
+    The fewest equal discs whose covering radius is <= (1 + tolerance) x half the width.
+    """
 @typing.overload
 def default_safety_config(model: Msttr) -> SafetyFilterConfig:
     """
@@ -2626,6 +2733,12 @@ def ecbf_config(model: Ssttr) -> SafetyFilterConfig:
     """
     The paper's ECBF baseline for the SSTTR: one tractor barrier, coefficients K'1 = [1, 2].
     """
+def filter_points(scenario: Scenario, model: typing.Any = None, scheme: typing.Any = None) -> list[tuple]:
+    """
+    The barrier points the safety filter of a scenario keeps clear for its model and scheme (or the ones
+    given): [(body, offset [m], clearance rho [m], speed_weight gamma [s^2])], the filter's own
+    configuration (the ECBF's one tractor disc, no points for scheme none).
+    """
 def find_scenario(name_or_path: str, extra_dirs: collections.abc.Sequence[str] = []) -> str:
     """
     The file a scenario argument means (a file, or a shipped name looked up in extra_dirs first, then scenario_dirs()); raises ScenarioError listing the shipped names for an unknown one.
@@ -2633,6 +2746,10 @@ def find_scenario(name_or_path: str, extra_dirs: collections.abc.Sequence[str] =
 def footprint_corners(pose: Pose2, footprint: Footprint) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 2]"]:
     """
     Corners of the footprint rectangle at pose, shape (4, 2), counter-clockwise from front-left.
+    """
+def footprint_covering(footprint: Footprint, n: typing.SupportsInt | typing.SupportsIndex) -> list[tuple[float, float]]:
+    """
+    n equal discs on the body's axis that cover the footprint: [(offset ahead of the reference point, radius)].
     """
 @typing.overload
 def integrate(model: Msttr, x: typing.Any, u: typing.Any, duration: typing.SupportsFloat | typing.SupportsIndex, substep: typing.SupportsFloat | typing.SupportsIndex, max_substeps: typing.SupportsInt | typing.SupportsIndex = 100000) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[8, 1]"]:
@@ -2761,5 +2878,9 @@ def toml_dumps(doc: dict) -> str:
 def toml_loads(text: str, source: str = '<string>') -> typing.Any:
     """
     TOML text to a dict with toml++ (the scenario parser's reader); syntax errors raise ScenarioError.
+    """
+def uncovered_point(footprint: Footprint, discs: collections.abc.Sequence[tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]]) -> typing.Any:
+    """
+    None when the discs [(offset, radius)] on the body's axis cover the footprint (exact), else (along, across, description) of a boundary point in the body frame that no disc contains.
     """
 __version__: str = '0.1.0'
