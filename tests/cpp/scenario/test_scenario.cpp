@@ -91,8 +91,11 @@ TEST(Scenario, EachErrorClassNamesFileKeyAndProblem) {
        "obstacles[2].x = nan: expected a finite number"},
       {"non-positive", kBase + kRef + obstacle + obstacle + "[[obstacles]]\nx = 0.0\ny = 0.0\nradius = -1.0\n",
        "obstacles[2].radius = -1.0: expected a finite number > 0"},
-      {"length", kBase + kRef + "[safety.gains.msttr]\ntractor = [1.0, 2.0]\n",
-       "safety.gains.msttr.tractor = [1.0, 2.0]: expected a list of 3 numbers, got 2"},
+      {"length", kBase + kRef + "[safety.gains.msttr]\ntractor = { 3 = [1.0, 2.0] }\n",
+       "safety.gains.msttr.tractor.3 = [1.0, 2.0]: expected a list of 3 numbers, got 2"},
+      {"uncovered", kBase + kRef + "[[safety.points]]\nbody = \"tractor\"\n[[safety.points]]\nbody = \"trailer\"\n",
+       "safety.points: the tractor's box (3.5 m ahead, 1 m behind, 2 m wide) is not covered: the front-left corner "
+       "(3.500, 1.000) lies outside every tractor point's disc"},
       {"enum", kBase + kRef + "[safety]\nscheme = \"cbf\"\n", "expected one of \"multi-cbf\", \"ecbf\", \"none\""},
       {"negative speed", kBase + kRef + "[initial]\nspeed = -1.0\n", "initial.speed = -1.0: expected a finite number >= 0"},
       {"segment", kBase + "[reference]\nsegments = [{ line = 1.0 }, { arc_radius = 15.0, turn_deg = 0.0 }]\n",
@@ -133,7 +136,7 @@ TEST(Scenario, ShippedNamesAreFoundLikeFiles) {
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("turn91: no such scenario (did you mean 'turn90'?): not a file, and not a "
-                                         "shipped scenario (shipped: cluttered, mine, turn90)"),
+                                         "shipped scenario (shipped: cluttered, mine, semi_gate, turn90)"),
               std::string::npos)
         << e.what();
   }

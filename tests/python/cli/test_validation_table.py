@@ -129,10 +129,10 @@ SCENARIO_CASES = [
     Case("scenario file", "iteration cap 0 `safety.qp_max_iterations = 0`",
          load_error("cap", with_section("safety", "qp_max_iterations = 0")),
          [F, "safety.qp_max_iterations", "0", "integer in [1, 10000]"]),
-    Case("scenario file", "tractor barrier point 0.5 m ahead of the axle (relative degree 2) with 3 gains",
-         lambda: error_of(lambda: Controller(scenario.load(scenario_file("degree", TURN90.replace(
-             "body = \"tractor\"\noffset = 0.0", "body = \"tractor\"\noffset = 0.5", 1)))), ValueError),
-         [F, "degree.toml", "points[0]", "declared_degree = 3", "order 2"]),
+    Case("scenario file", "tractor barrier point 3 m ahead of the axle: the box's rear is outside its disc",
+         lambda: error_of(lambda: scenario.load(scenario_file("uncovered", TURN90.replace(
+             "body = \"tractor\"\noffset = 0.0", "body = \"tractor\"\noffset = 3.0", 1))), scenario.ScenarioError),
+         [F, "uncovered.toml", "safety.points", "tractor's box", "rear-left corner", "outside every tractor point's disc"]),
     Case("scenario file", "file that does not exist", lambda: error_of(lambda: scenario.load(_TMP / "missing.toml")),
          ["missing.toml"]),
     Case("scenario name", "unknown shipped name `turn91`", lambda: error_of(lambda: scenario.load("turn91"), scenario.ScenarioError),
@@ -260,7 +260,7 @@ APP_CASES = [
          ["--model", "truck", "msttr"]),
     Case("mcbf-controller", "`--bogus`", app("mcbf-controller", "--bogus"), ["--bogus", "unknown option"]),
     Case("mcbf-controller", "`--scenario turn91` (no such shipped name)", app("mcbf-controller", "--scenario", "turn91"),
-         ["turn91", "did you mean 'turn90'", "shipped: cluttered, turn90"]),
+         ["turn91", "did you mean 'turn90'", "shipped: cluttered, semi_gate, turn90"]),
     Case("mcbf-controller", "`--scenario` file with an unknown key",
          app("mcbf-controller", "--scenario", str(scenario_file("app_key", with_section("mpc", "tss = 0.1")))),
          ["app_key.toml", "mpc.tss", "unknown key", "did you mean \"ts\""]),

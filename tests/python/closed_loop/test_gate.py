@@ -129,3 +129,16 @@ def test_gap_lists_and_ranges_parse_and_bad_ones_are_refused():
         with pytest.raises(ValueError, match="--gaps"):
             gate.parse_values(bad, "--gaps")
     assert math.isclose(gate.parse_values("2.2:2.6:0.2", "--gaps")[1], 2.4)
+
+
+def test_a_semi_trailer_passes_a_gate_twice_its_width_after_a_turn_and_the_papers_discs_do_not():
+    """scenarios/semi_gate.toml: a 6 m + 12 m semi-trailer, 2.5 m wide, through a 5 m gate 30 m after a
+    left turn: the default covering (5 + 9 discs) finishes without contact; the paper's discs stop it."""
+    import mcbf
+
+    footprint = mcbf.summarize(mcbf.simulate("semi_gate"))
+    assert footprint["progress"]["finished"], footprint["progress"]
+    assert not footprint["collided"] and footprint["silent_collision_steps"] == 0
+    assert min(footprint["min_clearance_m"].values()) > 0.5  # (5 − 2.5) / 2 = 1.25 m each side at best
+    paper = mcbf.summarize(mcbf.simulate("semi_gate", overrides={"safety.covering": "paper"}))
+    assert not paper["progress"]["finished"] and paper["progress"]["final_status"] == "blocked"

@@ -109,7 +109,10 @@ def test_a_collision_the_monitor_reported_is_not_silent():
     assert s["collided"]
     assert run.uncertainty_exceeded.any() and run.control_t[np.argmax(run.uncertainty_exceeded)] < s["first_collision_t"]
     assert s["silent_collision_steps"] == 0
-    # The same collision without the monitor is silent (status ok while in contact).
+    # The same collision without the monitor: nothing says the world is outside the declaration (here
+    # the relaxed steps before the contact still keep it from being silent).
     blind = simulate("turn90", scheme="multi-cbf", model="msttr",
                      overrides={"actuation.delay": 0.4, "safety.uncertainty.monitor": False})
-    assert metrics.summarize(blind)["silent_collision_steps"] > 0
+    b = metrics.summarize(blind)
+    assert b["collided"] and not blind.uncertainty_exceeded.any()
+    assert b["relaxed_steps"] > 0

@@ -107,6 +107,6 @@ def test_where_every_barrier_holds_every_box_is_clear(model):
         obstacle_rows = [i for i, n in enumerate(names) if ":obstacle[" in n]
         barrier = np.asarray(run.barrier)[:, obstacle_rows]
         all_hold = np.all(barrier >= 0.0, axis=1)
-        clearance = np.min(np.stack([np.asarray(run.clearance[b]) for b in ("tractor", "trailer")]), axis=0)
+        clearance = np.min(np.asarray(run.clearance), axis=1)  # (samples, bodies)
         assert all_hold.any()
         assert np.all(clearance[all_hold] >= -1e-9), float(np.min(clearance[all_hold]))
