@@ -59,8 +59,8 @@ def test_the_paper_s_covering_is_said_not_to_cover_the_boxes(paper_run, tmp_path
 
 
 def test_the_footprint_covering_is_said_to_cover_the_boxes():
-    run = simulate("cluttered", scheme="multi-cbf", model="msttr", overrides={"simulation.duration": SHORT})
-    sc = scenario_module.load("cluttered")
+    run = simulate("semi_gate", scheme="multi-cbf", model="msttr", overrides={"simulation.duration": SHORT})
+    sc = scenario_module.load("semi_gate")  # safety.covering = "footprint"
     line = narrative.covering_line(run)
     assert line.startswith("Covering: footprint")
     for body in ("tractor", "trailer"):
@@ -73,7 +73,7 @@ def test_the_footprint_covering_is_said_to_cover_the_boxes():
 
 
 def test_the_ecbf_s_line_names_its_own_tractor_disc_and_the_unprotected_trailer():
-    run = simulate("cluttered", scheme="ecbf", model="ssttr", overrides={"simulation.duration": SHORT})
+    run = simulate("semi_gate", scheme="ecbf", model="ssttr", overrides={"simulation.duration": SHORT})
     line = narrative.covering_line(run)
     assert "tractor 1 disc" in line and "(the ECBF's own, about the rear axle)" in line
     assert "(not protected by the ecbf scheme)" in line

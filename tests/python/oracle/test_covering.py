@@ -86,7 +86,7 @@ def test_the_proof_agrees_with_shapely_on_random_disc_sets():
 
 
 def test_the_default_scenario_points_cover_both_boxes_exactly_as_configured():
-    s = _core.parse_scenario('name = "c"\n[reference]\nsegments = [{ line = 30.0 }]\n', "c")
+    s = _core.parse_scenario('name = "c"\n[safety]\ncovering = "footprint"\n[reference]\nsegments = [{ line = 30.0 }]\n', "c")
     margin = s.safety.covering.margin
     for body, f in ((_core.Body.TRACTOR, s.vehicle.tractor), (_core.Body.TRAILER, s.vehicle.trailer)):
         discs = [(p.offset, p.clearance - margin) for p in s.safety.points if p.body == body]
@@ -102,7 +102,7 @@ def test_where_every_barrier_holds_every_box_is_clear(model):
     obstacle at a sub-step where every obstacle barrier is >= 0 (on the cluttered course, and on the
     same course with its obstacles moved towards the path)."""
     for overrides in ({}, {"obstacles[0].y": 3.0, "obstacles[2].x": 52.0, "obstacles[6].y": 72.5}):
-        run = mcbf.simulate("cluttered", overrides={"model": model, **overrides})
+        run = mcbf.simulate("cluttered", overrides={"model": model, "safety.covering": "footprint", **overrides})
         names = run.barrier_names
         obstacle_rows = [i for i, n in enumerate(names) if ":obstacle[" in n]
         barrier = np.asarray(run.barrier)[:, obstacle_rows]

@@ -55,7 +55,7 @@ def test_the_paper_s_discs_do_not_cover_the_default_boxes_and_the_footprint_cove
     gap = covering.uncovered_point(trailer, [(0.0, 2.0)])
     assert gap is not None and gap[:2] == (4.5, 1.0)  # the 2 m disc reaches 1.73 m ahead along the edge
     assert covering.uncovered_point(tractor, [(0.0, math.hypot(3.5, 1.0) + 1e-9)]) is None
-    sc = scenario_module.load("cluttered")  # no [safety]: the footprint covering
+    sc = scenario_module.load("semi_gate")  # safety.covering = "footprint"
     assert covering.covering_kind(sc) == "footprint"
     for body, box in (("tractor", sc.vehicle.tractor), ("trailer", sc.vehicle.trailer)):
         discs = [(p.offset, p.clearance) for p in covering.barrier_points(sc, "multi-cbf") if p.body == body]
@@ -74,7 +74,7 @@ def test_which_discs_each_scheme_protects():
     assert not any(d.protected for d in by["none"])
     # the footprint covering: the ECBF keeps one disc about the tractor's rear axle, the smallest that
     # contains its box, plus the covering's margin (config.hpp); the trailer's discs are judged only
-    foot = scenario_module.load("cluttered")
+    foot = scenario_module.load("cluttered", {"safety.covering": "footprint"})
     ecbf = covering.safety_discs(foot, "ecbf")
     tractor = [d for d in ecbf if d.body == "tractor"]
     box = foot.vehicle.tractor

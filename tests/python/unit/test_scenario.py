@@ -153,8 +153,14 @@ def test_defaults_are_the_papers():
     sf = s.safety
     assert sf.scheme == _core.SafetyScheme.MULTI_CBF and sf.gain_form == _core.GainForm.NESTED
     assert sf.period == 0.0  # = Ts, like the paper
-    # The footprint covering: 4 discs on the 4.5 m x 2 m tractor, 5 on the 5.5 m x 2 m trailer, each
-    # (L/2n)² + 1² within (1.15 m)², the fewest that are; rho = radius + the 0.2 m margin.
+    # The paper's discs by default; d_i = rho_i + r for an obstacle of radius 1 m.
+    assert sf.covering.kind == _core.CoveringKind.paper
+    tractor, trailer = sf.points
+    assert tractor.body == _core.Body.TRACTOR and tractor.offset == 0.0 and tractor.clearance + 1.0 == pytest.approx(4.6)
+    assert trailer.body == _core.Body.TRAILER and trailer.offset == 0.0 and trailer.clearance + 1.0 == pytest.approx(3.0)
+    # The footprint covering, one key away: 4 discs on the 4.5 m x 2 m tractor, 5 on the 5.5 m x 2 m
+    # trailer, each (L/2n)² + 1² within (1.15 m)², the fewest that are; rho = radius + the 0.2 m margin.
+    sf = _core.parse_scenario(BASE + REF + '[safety]\ncovering = "footprint"\n', "footprint").safety
     assert sf.covering.kind == _core.CoveringKind.footprint
     assert (sf.covering.tolerance, sf.covering.margin) == (0.15, 0.2)
     tractor = [p for p in sf.points if p.body == _core.Body.TRACTOR]
@@ -305,7 +311,8 @@ def test_points_default_to_the_bodys_paper_clearance():
     assert [(p.body, p.clearance) for p in s.safety.points] == [(_core.Body.TRAILER, 2.0), (_core.Body.TRACTOR, 3.6)]
 
 
-def test_the_paper_covering_is_one_key_away():
+def test_the_paper_covering_is_the_default_and_one_key_away():
+    assert _core.parse_scenario(BASE + REF).safety.covering.kind == _core.CoveringKind.paper
     s = _core.parse_scenario(BASE + REF + '[safety]\ncovering = "paper"\n')
     assert s.safety.covering.kind == _core.CoveringKind.paper
     assert [(p.body, p.offset, p.clearance) for p in s.safety.points] == [
@@ -325,7 +332,7 @@ def test_covering_table_gives_disc_counts_and_margin():
 
 
 def test_a_footprint_uncertainty_grows_the_covered_box():
-    s = _core.parse_scenario(BASE + REF + "[safety.uncertainty]\nfootprint = 0.25\n")
+    s = _core.parse_scenario(BASE + REF + '[safety]\ncovering = "footprint"\n[safety.uncertainty]\nfootprint = 0.25\n')
     tractor = [p for p in s.safety.points if p.body == _core.Body.TRACTOR]
     box = _core.Footprint()
     box.ahead, box.behind, box.width = 3.75, 1.25, 2.5

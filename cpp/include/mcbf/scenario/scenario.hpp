@@ -130,8 +130,9 @@ struct BarrierPointSpec {
 
 /// Where the barrier points come from ([safety] covering).
 enum class CoveringKind {
-  kFootprint,  ///< discs on each body's axis computed from its box (the default without [[safety.points]])
-  kPaper,      ///< the paper's two points: the rear axles, ρ1 = 3.6 m, ρ2 = 2.0 m (they do not cover the boxes)
+  kFootprint,  ///< discs on each body's axis computed from its box
+  kPaper,      ///< the paper's two points (the default without [[safety.points]]): the rear axles,
+               ///< ρ1 = 3.6 m, ρ2 = 2.0 m (they do not cover the boxes)
   kPoints,     ///< the [[safety.points]] as given; they must cover each body's box
 };
 const char* to_string(CoveringKind);
@@ -139,7 +140,10 @@ bool from_string(std::string_view name, CoveringKind& out);
 
 /// [safety] covering: how the vehicle's boxes are covered by discs.
 struct CoveringSpec {
-  CoveringKind kind = CoveringKind::kFootprint;
+  /// The paper's discs unless asked: the footprint covering is not yet safe enough to be the default
+  /// (under declared sensing noise its barriers relax and collide where the paper's hold the vehicle
+  /// back; docs/covering.md).
+  CoveringKind kind = CoveringKind::kPaper;
   /// kFootprint: discs per body; 0 = the fewest whose radius is within `tolerance` of half the width.
   int tractor_discs = 0, trailer_discs = 0;
   double tolerance = 0.15;  ///< the automatic count: radius <= (1 + tolerance) × half the box's width
@@ -229,8 +233,7 @@ struct SafetySpec {
   GainForm gain_form = GainForm::kNested;
   CoveringSpec covering{};
   /// The barrier points: the covering's (resolved when the scenario is read), or [[safety.points]].
-  std::vector<BarrierPointSpec> points =
-      covering_points(default_tractor_footprint(), default_trailer_footprint(), CoveringSpec{}, "safety.covering");
+  std::vector<BarrierPointSpec> points = paper_points();
   /// MSTTR: the paper's K1 = [1, 2, 2] at the tractor's rear axle (degree 3); its first two levels
   /// [1, 2] for a tractor point ahead of or behind the axle (degree 2: δ1 enters the point's velocity);
   /// the paper's K2 = [4, 4] for every trailer point (degree 2).
