@@ -135,6 +135,7 @@ def run_gate(gap: float, offset: float = 0.0, model: str = "msttr", covering: An
       blocked       the controller's blocked flag at the last control step
       collision     a body's exact clearance < 0 at some sub-step
       silent_collision_steps   sub-steps in collision while the status claimed the guarantee
+      struck_while_stopped     a moving obstacle began a contact with the vehicle at rest (not a collision)
       min_clearance_m          per body [m]; relaxed_steps; final_status; ...
     A run that cannot be built or simulated gives passed = False and its message in "error"."""
     from mcbf import _core, metrics
@@ -158,8 +159,9 @@ def run_gate(gap: float, offset: float = 0.0, model: str = "msttr", covering: An
             run = simulate(sc, scheme="multi-cbf", model=model)
     except (_core.ScenarioError, RuntimeError, ValueError) as e:
         result.update(error=f"{type(e).__name__}: {e}", passed=False, blocked=False, collision=False,
-                      silent_collision_steps=0, min_clearance_m={"tractor": None, "trailer": None},
-                      relaxed_steps=0, final_status=None, finished=False)
+                      silent_collision_steps=0, struck_while_stopped=False,
+                      min_clearance_m={"tractor": None, "trailer": None}, relaxed_steps=0, final_status=None,
+                      finished=False)
         result["outcome"] = outcome(result)
         return result
     s = metrics.summarize(run)
@@ -174,6 +176,7 @@ def run_gate(gap: float, offset: float = 0.0, model: str = "msttr", covering: An
         collision=bool(s["collided"]),
         first_collision_t=s["first_collision_t"],
         silent_collision_steps=int(s["silent_collision_steps"]),
+        struck_while_stopped=bool(s["struck_while_stopped"]),
         min_clearance_m=clearance,
         relaxed_steps=int(s["relaxed_steps"]),
         control_steps=int(s["control_steps"]),

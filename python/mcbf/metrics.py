@@ -106,7 +106,7 @@ def progress(run: Run) -> dict:
 
 
 #: Statuses under which the controller claims its guarantee: a collision then is a silent one.
-CLAIMING = ("ok", "blocked")
+CLAIMING = ("ok", "blocked", "backup")
 
 
 def silent_collisions(run: Run, collided_mask: np.ndarray) -> np.ndarray:
@@ -122,11 +122,56 @@ def silent_collisions(run: Run, collided_mask: np.ndarray) -> np.ndarray:
     return collided_mask & claiming
 
 
+#: A vehicle this slow (|v|, m/s) ...
+STOPPED_SPEED = 0.05
+#: ... at the first sub-step of a contact and over this long before it [s] was at rest when it began.
+STOPPED_BEFORE_S = 0.5
+
+
+def contact_episodes(contact: np.ndarray) -> list[tuple[int, int]]:
+    """(first, last) sub-step of every maximal run of consecutive sub-steps in `contact`: one contact each,
+    so that how a contact began can be told apart from how long it lasted."""
+    idx = np.flatnonzero(contact)
+    if not idx.size:
+        return []
+    breaks = np.flatnonzero(np.diff(idx) > 1)
+    return list(zip(idx[np.r_[0, breaks + 1]].tolist(), idx[np.r_[breaks, idx.size - 1]].tolist()))
+
+
+def struck_while_stopped_mask(run: Run, contact: np.ndarray) -> np.ndarray:
+    """The sub-steps of the contact episodes that a moving obstacle began against a vehicle at rest:
+    |v| <= STOPPED_SPEED at the episode's first sub-step and over the STOPPED_BEFORE_S before it, and an
+    obstacle in contact there moved farther over that time than the vehicle could have. A stopped
+    vehicle has done what a safety filter can do (its inputs move only the vehicle), so such a contact
+    is counted apart from the collisions the filter is judged by. A contact with no such history
+    (sooner than STOPPED_BEFORE_S after the start, no speed state) is not excused."""
+    struck = np.zeros(contact.shape, bool)
+    if not contact.any() or "v" not in run.state_names:
+        return struck
+    speed = np.abs(run.x[:, run.state_names.index("v")])
+    t = np.asarray(run.t, dtype=float)
+    for first, last in contact_episodes(contact):
+        start = t[first] - STOPPED_BEFORE_S
+        if start < t[0] - 1e-9:
+            continue
+        window = np.flatnonzero((t >= start - 1e-9) & (t <= t[first]))
+        if np.any(speed[window] > STOPPED_SPEED):
+            continue
+        touching = np.flatnonzero(np.any(run.clearance_per_obstacle[first] < 0.0, axis=0))
+        moved = np.hypot(*(run.obstacles[first, touching, :2] - run.obstacles[window[0], touching, :2]).T)
+        if np.any(moved > STOPPED_SPEED * STOPPED_BEFORE_S):
+            struck[first:last + 1] = True
+    return struck
+
+
 def summarize(run: Run) -> dict:
     """One entry of summary.json's "runs" list."""
-    collided_mask = np.any(run.clearance < 0.0, axis=1) if run.clearance.size else np.zeros(0, bool)
+    contact = np.any(run.clearance < 0.0, axis=1) if run.clearance.size else np.zeros(0, bool)
+    struck = struck_while_stopped_mask(run, contact)
+    collided_mask = contact & ~struck  # the contacts the vehicle drove into: what the filter is judged by
     collided = bool(collided_mask.any())
     first = float(run.t[np.flatnonzero(collided_mask)[0]]) if collided else None
+    struck_t = float(run.t[np.flatnonzero(struck)[0]]) if struck.any() else None
     silent = silent_collisions(run, collided_mask)
     # None when the body had nothing to clear (no obstacles): JSON has no infinity.
     min_clearance = {}
@@ -145,6 +190,9 @@ def summarize(run: Run) -> dict:
         "first_collision_t": first,
         # sub-steps in collision while the status claimed the guarantee (ok, blocked): nothing said so
         "silent_collision_steps": int(np.count_nonzero(silent)),
+        # a contact begun with the vehicle at rest, made by a moving obstacle: apart from "collided"
+        "struck_while_stopped": struck_t is not None,
+        "struck_while_stopped_t": struck_t,
         "min_clearance_m": min_clearance,
         "min_barrier": min_barrier,
         "tracking_rmse_m": {**rmse, "window_s": [window[0], window[1]]},
@@ -185,9 +233,12 @@ def table(summary_doc: dict) -> str:
         trk = r["tracking_rmse_m"]
         st = r["step_time_us"]
         p = r["progress"]
-        collided = f"yes (t = {r['first_collision_t']:.2f} s)" if r["collided"] else "no"
+        notes = [f"t = {r['first_collision_t']:.2f} s"] if r["collided"] else []
         if r.get("silent_collision_steps"):
-            collided = collided[:-1] + f"; silent: {r['silent_collision_steps']} sub-steps)"
+            notes.append(f"silent: {r['silent_collision_steps']} sub-steps")
+        if r.get("struck_while_stopped"):
+            notes.append(f"struck while stopped at t = {r['struck_while_stopped_t']:.2f} s")
+        collided = ("yes" if r["collided"] else "no") + (f" ({'; '.join(notes)})" if notes else "")
         lines.append(
             f"| {r['model'].upper()} {r['scheme']} | {collided} | "
             f"{_metres(r['min_clearance_m']['tractor'])} / {_metres(r['min_clearance_m']['trailer'])} | "

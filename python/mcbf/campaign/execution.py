@@ -33,13 +33,16 @@ __all__ = ["CampaignSpec", "FIELDS", "TIMING_FIELDS", "Results", "measure", "run
 #: (rho + r)^2 in m^2 (min over the run and over every point-obstacle barrier, or one body's), the
 #: state-limit barriers in rad, counts of control steps, tracking RMSE in m (mcbf.metrics' window).
 FIELDS = (
-    "collided", "first_collision_t", "silent_collision_steps", "min_clearance_m", "min_clearance_tractor_m", "min_clearance_trailer_m",
+    "collided", "first_collision_t", "silent_collision_steps", "struck_while_stopped", "struck_while_stopped_t",
+    "min_clearance_m", "min_clearance_tractor_m", "min_clearance_trailer_m",
     "min_barrier", "min_barrier_tractor", "min_barrier_trailer", "min_state_limit_barrier",
     "relaxed_steps", "control_steps", "mpc_fallback_steps", "fail_safe_steps",
     "input_bound_violations", "state_bound_violations", "tracking_rmse_tractor_m", "tracking_rmse_trailer_m",
     "final_lag_m", "finished", "time_to_finish_s", "time_blocked_s", "ended_blocked", "max_speed_over_reference",
     "max_path_distance_m", "driven_over_path_length", "uncertainty_exceeded",
 )
+#: struck_while_stopped(_t): a contact a moving obstacle began against the vehicle at rest (mcbf.metrics),
+#: not counted in collided.
 #: final_lag_m: how far the tractor ends from the reference state it is compared with (mcbf.metrics).
 #: The progress fields are mcbf.metrics.progress's; ended_blocked: the controller said blocked (its flag) at the last control step.
 #: Numbers that depend on the machine, kept apart so that the results proper are reproducible.
@@ -117,12 +120,14 @@ def measure(run) -> tuple[list[float], list[float]]:
     statuses = np.asarray(run.status, dtype=int)
     names = run.status_names
     fallback = names.index("mpc_fallback") if "mpc_fallback" in names else -1
-    benign = {names.index(k) for k in ("ok", "mpc_fallback", "relaxed", "blocked") if k in names}
+    benign = {names.index(k) for k in ("ok", "mpc_fallback", "relaxed", "blocked", "backup") if k in names}
     p = s["progress"]
     row = {
         "collided": float(s["collided"]),
         "first_collision_t": math.nan if s["first_collision_t"] is None else s["first_collision_t"],
         "silent_collision_steps": float(s["silent_collision_steps"]),
+        "struck_while_stopped": float(s["struck_while_stopped"]),
+        "struck_while_stopped_t": math.nan if s["struck_while_stopped_t"] is None else s["struck_while_stopped_t"],
         "min_clearance_m": lowest(clearance.values()),
         "min_clearance_tractor_m": clearance["tractor"],
         "min_clearance_trailer_m": clearance["trailer"],

@@ -59,6 +59,9 @@ def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
         "failed_runs": int((~ok).sum()),
         "collisions": int(col["collided"].sum()),
         "collision_rate": _rate(col["collided"].sum(), runs),
+        # runs in which a moving obstacle began a contact with the vehicle at rest (not collisions:
+        # mcbf.metrics.struck_while_stopped_mask)
+        "struck_while_stopped": int(np.count_nonzero(col["struck_while_stopped"] > 0)),
         # runs with a collision while the status claimed the guarantee (mcbf.metrics.silent_collisions)
         "silent_collision_runs": int(np.count_nonzero(col["silent_collision_steps"] > 0)),
         # runs whose controller found the world beyond its declared uncertainty (it said so: not silent)
@@ -128,11 +131,13 @@ def write_worst_cases(spec: CampaignSpec, results: Results, out: Path, k: int) -
             mc = float(row[_C["min_clearance_m"]])
             header = (f"# Worst case {rank} of {label} in `mcbf campaign {spec.scenario} --seed {spec.seed}`: "
                       f"variation {index}, min clearance {mc:.4f} m"
-                      f"{' (collided)' if row[_C['collided']] else ''}.\n"
+                      f"{' (collided)' if row[_C['collided']] else ''}"
+                      f"{' (struck while stopped)' if row[_C['struck_while_stopped']] else ''}.\n"
                       f"# The scenario exactly as that variation ran it: mcbf run {name}\n")
             (directory / name).write_text(header + scenario_module.to_toml(doc), encoding="utf-8")
             entries.append({"variation": index, "file": f"worst/{name}", "min_clearance_m": _num(mc),
                             "collided": bool(row[_C["collided"]]),
+                            "struck_while_stopped": bool(row[_C["struck_while_stopped"]]),
                             "min_barrier": _num(float(row[_C["min_barrier"]])),
                             "values": {r.key: v for r, v in
                                        zip(spec.ranges, _values(spec, index))}})
@@ -281,14 +286,14 @@ def _f(v: float | None, fmt: str = ".3f") -> str:
 def table(doc: dict) -> str:
     """A Markdown table of a campaign document."""
     head = ("| scheme | runs | collision rate (runs; silent: runs colliding while the status said ok or blocked and the "
-            "world was within the declared uncertainty) | uncertainty exceeded (runs) | relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
+            "world was within the declared uncertainty) | struck while stopped (runs) | uncertainty exceeded (runs) | relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
             "min obstacle barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | state-bound violation runs |")
-    lines = [head, "|" + "---|" * 9]
+    lines = [head, "|" + "---|" * 10]
     for label, s in doc["schemes"].items():
         mc, mb, tr = s["min_clearance_m"], s["min_barrier"], s["tracking_rmse_m"]
         lines.append(
             f"| {label} | {s['runs']} | {_f(s['collision_rate'])} ({s['collisions']}; silent {s['silent_collision_runs']}) | "
-            f"{s.get('uncertainty_exceeded_runs', 0)} | {_f(s['relaxed_rate'], '.4f')} | {_f(mc['p0'])} / {_f(mc['p1'])} / {_f(mc['p50'])} | "
+            f"{s.get('struck_while_stopped', 0)} | {s.get('uncertainty_exceeded_runs', 0)} | {_f(s['relaxed_rate'], '.4f')} | {_f(mc['p0'])} / {_f(mc['p1'])} / {_f(mc['p50'])} | "
             f"{_f(mb['p0'], '.2f')} / {_f(mb['p50'], '.2f')} | "
             f"{_f(tr['tractor']['p50'])} ({_f(tr['tractor']['p95'])}) / "
             f"{_f(tr['trailer']['p50'])} ({_f(tr['trailer']['p95'])}) | "
@@ -326,7 +331,8 @@ def write_markdown(doc: dict, out: Path) -> Path:
         for w in s["worst"]:
             mc = "–" if w["min_clearance_m"] is None else f"{w['min_clearance_m']:.3f} m"
             lines.append(f"- {label}: variation {w['variation']}, min clearance {mc}"
-                         f"{' (collided)' if w['collided'] else ''}: [{w['file']}]({w['file']})")
+                         f"{' (collided)' if w['collided'] else ''}"
+                         f"{' (struck while stopped)' if w.get('struck_while_stopped') else ''}: [{w['file']}]({w['file']})")
     path = out / "campaign.md"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path

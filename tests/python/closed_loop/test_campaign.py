@@ -108,6 +108,7 @@ def test_statistics_equal_an_independent_recomputation(serial):
         finished.append(bool(np.any(np.linalg.norm(run.tractor_pose[:, :2] - end, axis=1) <= 2.0)))
     s = doc["schemes"]["ssttr/ecbf"]
     assert s["collision_rate"] == sum(collided) / N
+    assert s["struck_while_stopped"] == 0  # turn90's discs stand still: every contact is the vehicle's
     assert s["relaxed_rate"] == relaxed / steps
     assert s["min_clearance_m"]["p0"] == min(mins)
     assert s["min_clearance_m"]["p1"] == np.percentile(mins, 1)
@@ -130,7 +131,7 @@ def test_a_written_worst_case_reproduces_its_run_exactly(serial):
         assert (scenario_module.model_name(sc), scenario_module.scheme_name(sc)) == (model, scheme)
         run = simulate(path)  # the file's own model and scheme
         assert _min_clearance(run) == w["min_clearance_m"]
-        assert bool(np.any(run.clearance < 0)) == w["collided"]
+        assert bool(np.any(run.clearance < 0)) == (w["collided"] or w["struck_while_stopped"])
         assert [o.x for o in sc.obstacles] == [w["values"]["obstacles[0].x"], w["values"]["obstacles[1].x"]]
 
 
