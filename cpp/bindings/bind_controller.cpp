@@ -122,7 +122,8 @@ MCBF_BINDING(55, controller) {
       .value("FILTER_FAILURE", ControllerStatus::kFilterFailure)
       .value("INVALID_STATE", ControllerStatus::kInvalidState)
       .value("STALE_STATE", ControllerStatus::kStaleState)
-      .value("BLOCKED", ControllerStatus::kBlocked);
+      .value("BLOCKED", ControllerStatus::kBlocked)
+      .value("BACKUP", ControllerStatus::kBackup);
   m.def("controller_status_names", [] {
     std::vector<std::string> names;
     for (int i = 0; i < kNumControllerStatuses; ++i) names.push_back(to_string(static_cast<ControllerStatus>(i)));

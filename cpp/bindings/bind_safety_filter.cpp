@@ -98,6 +98,14 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
       .def_property_readonly("gains_theorem_backed", [](const Res& s) { return s.r.gains_theorem_backed; })
       .def_property_readonly("nominal_invalid", [](const Res& s) { return s.r.nominal_invalid; })
       .def_property_readonly("num_obstacles_used", [](const Res& s) { return s.r.num_obstacles_used; })
+      .def_property_readonly("backup", [](const Res& s) { return std::string(mcbf::to_string(s.r.backup)); },
+                             "what the backup check did: off, answer, blend, manoeuvre, unverified, not_run")
+      .def_property_readonly("backup_blend", [](const Res& s) { return s.r.backup_blend; },
+                             "lambda of u = u_backup + lambda (u_qp - u_backup) applied (1: the QP's answer)")
+      .def_property_readonly("backup_checks", [](const Res& s) { return s.r.backup_checks; }, "trajectories checked")
+      .def_property_readonly("backup_rejected", [](const Res& s) { return s.r.backup_rejected; },
+                             "the check's verdict on the QP's answer when it was not applied as is")
+      .def_property_readonly("backup_time", [](const Res& s) { return s.r.backup_time; }, "[s] in the backup check")
       .def_property_readonly("qp_time", [](const Res& s) { return s.r.qp_time; }, "[s] in the QP solver(s)")
       .def_property_readonly("total_time", [](const Res& s) { return s.r.total_time; }, "[s] the whole filter step")
       .def_property_readonly("num_barriers", [](const Res& s) { return s.r.num_barriers; })
@@ -147,14 +155,20 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
                ", slack=" + num(s.r.slack) + ")";
       });
 
-  auto run = [](Filter& f, py::handle x, py::handle obstacles, py::handle u_nom, bool solve) {
+  auto run = [](Filter& f, py::handle x, py::handle obstacles, py::handle u_nom, bool solve,
+                py::handle u_last = py::none()) {
     const typename Model::State xv = mcbf::bindings::vector_arg<nx>(x, "x");
     const std::vector<Obstacle> obs = mcbf::bindings::obstacles_arg(obstacles, kCapacity, "the filter");
     Res res;
     const mcbf::ObstacleView view{obs.data(), static_cast<int>(obs.size())};
     if (solve) {
       const typename Model::Input uv = mcbf::bindings::vector_arg<nu>(u_nom, "u_nom");
-      f.filter(xv, view, uv, res.r);
+      if (u_last.is_none()) {
+        f.filter(xv, view, uv, res.r);
+      } else {
+        const typename Model::Input ul = mcbf::bindings::vector_arg<nu>(u_last, "u_last");
+        f.filter(xv, view, uv, res.r, &ul);
+      }
     } else {
       f.evaluate(xv, view, res.r);
     }
@@ -164,10 +178,33 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
 
   py::class_<Filter>(m, filter_name, "Multi-CBF safety filter (see mcbf.SafetyFilter).")
       .def(
-          "filter", [run](Filter& f, py::handle x, py::handle obstacles, py::handle u_nom) { return run(f, x, obstacles, u_nom, true); },
-          py::arg("x"), py::arg("obstacles"), py::arg("u_nom"),
+          "filter",
+          [run](Filter& f, py::handle x, py::handle obstacles, py::handle u_nom, py::handle u_last) {
+            return run(f, x, obstacles, u_nom, true, u_last);
+          },
+          py::arg("x"), py::arg("obstacles"), py::arg("u_nom"), py::arg("u_last") = py::none(),
           "The safe input closest to the physical nominal u_nom, and diagnostics. obstacles: list of Obstacle\n"
-          "or array (n, 3)/(n, 5) [x, y, radius(, vx, vy)], positions now.")
+          "or array (n, 3)/(n, 5) [x, y, radius(, vx, vy)], positions now. u_last: the input applied over the\n"
+          "period before (the backup manoeuvre holds the SSTTR's steering from it); None: the filter's last answer.")
+      .def(
+          "verify_backup",
+          [](Filter& f, py::handle x, py::handle u, py::object manoeuvre) {
+            if (!f.backup_enabled()) throw py::value_error("verify_backup: the filter's config.backup.enabled is false");
+            const auto xv = mcbf::bindings::vector_arg<nx>(x, "x");
+            const auto uv = mcbf::bindings::vector_arg<nu>(u, "u");
+            if (manoeuvre.is_none()) return f.verify_backup(xv, uv);
+            const std::string name = manoeuvre.cast<std::string>();
+            for (int m = 0; m < mcbf::kNumBackupManoeuvres; ++m)
+              if (name == mcbf::to_string(static_cast<mcbf::BackupManoeuvre>(m)))
+                return f.verify_backup(xv, uv, static_cast<mcbf::BackupManoeuvre>(m));
+            throw py::value_error("verify_backup: manoeuvre = '" + name +
+                                  "': expected hold_steering, straighten, turn_left or turn_right");
+          },
+          py::arg("x"), py::arg("u"), py::arg("manoeuvre") = py::none(),
+          "The backup check's verdict on holding the physical input u at x for one period and braking to a stop\n"
+          "after it (by any manoeuvre, or the one named), against the obstacles and clearances of the last\n"
+          "filter() or evaluate() call.")
+      .def_property_readonly("backup_enabled", &Filter::backup_enabled)
       .def(
           "evaluate", [run](Filter& f, py::handle x, py::handle obstacles) { return run(f, x, obstacles, py::none(), false); },
           py::arg("x"), py::arg("obstacles"), "Every barrier's values, level sets and rows, without the QP.")
@@ -256,9 +293,38 @@ MCBF_BINDING(40, safety_filter) {
       .value("TOO_MANY_OBSTACLES", SafetyStatus::kTooManyObstacles)
       .value("RELATIVE_DEGREE_MISMATCH", SafetyStatus::kRelativeDegreeMismatch)
       .value("QP_FAILURE", SafetyStatus::kQpFailure)
-      .value("INVALID_STATE", SafetyStatus::kInvalidState);
+      .value("INVALID_STATE", SafetyStatus::kInvalidState)
+      .value("BACKUP", SafetyStatus::kBackup);
 
   const SafetyFilterConfig d{};
+  py::class_<mcbf::BackupSettings>(m, "BackupSettings", "The backup check (an input is applied only if holding it for\n"
+                                   "one period and braking to a stop after it are verified safe).")
+      .def(py::init<>())
+      .def_readwrite("enabled", &mcbf::BackupSettings::enabled, "off: the paper's filter")
+      .def_readwrite("period", &mcbf::BackupSettings::period, "[s] the input is held this long (the filter's period)")
+      .def_readwrite("substep", &mcbf::BackupSettings::substep, "[s] RK4 step of the check (the plant's)")
+      .def_readwrite("horizon", &mcbf::BackupSettings::horizon, "[s] the longest manoeuvre checked")
+      .def_readwrite("bisections", &mcbf::BackupSettings::bisections, "halvings of the blend toward the backup")
+      .def_readwrite("stop_speed", &mcbf::BackupSettings::stop_speed, "[m/s] the manoeuvre counts as stopped below this")
+      .def("__repr__", [](const mcbf::BackupSettings& b) {
+        return std::string("BackupSettings(enabled=") + (b.enabled ? "True" : "False") + ", period=" + num(b.period) +
+               ", substep=" + num(b.substep) + ", horizon=" + num(b.horizon) + ")";
+      });
+  py::class_<mcbf::BackupVerdict>(m, "BackupVerdict", "The backup check's verdict on one trajectory.")
+      .def_property_readonly("safe", &mcbf::BackupVerdict::safe)
+      .def_property_readonly("violation", [](const mcbf::BackupVerdict& v) { return std::string(mcbf::to_string(v.violation)); },
+                             "none, obstacle, state_limit, not_stopped, non_finite")
+      .def_readonly("time", &mcbf::BackupVerdict::time, "[s] of the violation, or of the stop when safe")
+      .def_readonly("point", &mcbf::BackupVerdict::point, "covering point (obstacle) or state index (state_limit)")
+      .def_readonly("obstacle", &mcbf::BackupVerdict::obstacle, "the caller's obstacle index (obstacle)")
+      .def_readonly("min_margin", &mcbf::BackupVerdict::min_margin, "[m] least obstacle margin met")
+      .def_readonly("substeps", &mcbf::BackupVerdict::substeps, "RK4 steps taken")
+      .def_property_readonly("manoeuvre", [](const mcbf::BackupVerdict& v) { return std::string(mcbf::to_string(v.manoeuvre)); },
+                             "the manoeuvre that verified it (hold_steering, straighten, turn_left, turn_right)")
+      .def("__repr__", [](const mcbf::BackupVerdict& v) {
+        return std::string("BackupVerdict(") + mcbf::to_string(v.violation) + ", t=" + num(v.time) + ")";
+      });
+
   py::class_<SafetyFilterConfig>(m, "SafetyFilterConfig", "Configuration of the multi-CBF safety filter.")
       .def(py::init<>())
       .def_readwrite("points", &SafetyFilterConfig::points, "list of PointBarrier (assign a new list to change)")
@@ -273,6 +339,7 @@ MCBF_BINDING(40, safety_filter) {
                     [](SafetyFilterConfig& c, double v) { c.qp.tolerance = v; })
       .def_property("qp_warm_start", [](const SafetyFilterConfig& c) { return c.qp.warm_start; },
                     [](SafetyFilterConfig& c, bool v) { c.qp.warm_start = v; })
+      .def_readwrite("backup", &SafetyFilterConfig::backup, "the backup check's settings (BackupSettings)")
       .def("__repr__", [](const SafetyFilterConfig& c) {
         return "SafetyFilterConfig(points=" + std::to_string(c.points.size()) + ", state_limits=" +
                std::to_string(c.state_limits.size()) + ", slack_penalty=" + num(c.slack_penalty) + ")";

@@ -192,6 +192,13 @@ MCBF_BINDING(15, scenario) {
                     "automatic count: radius <= (1 + tolerance) x half the box's width")
       .def_readonly("margin", &CoveringSpec::margin, "rho = covering radius + margin [m]");
 
+  py::class_<mcbf::BackupSpec>(m, "BackupSpec", "The backup check's settings ([safety.backup]).")
+      .def_readonly("enabled", &mcbf::BackupSpec::enabled, "off: the paper's filter")
+      .def_readonly("horizon", &mcbf::BackupSpec::horizon, "[s] the longest manoeuvre checked")
+      .def_readonly("bisections", &mcbf::BackupSpec::bisections)
+      .def_readonly("stop_speed", &mcbf::BackupSpec::stop_speed, "[m/s]")
+      .def_readonly("substep", &mcbf::BackupSpec::substep, "[s]; 0 = simulation.substep");
+
   py::class_<SafetySpec>(m, "SafetySpec", "The safety filter's settings ([safety]).")
       .def_readonly("scheme", &SafetySpec::scheme)
       .def_readonly("period", &SafetySpec::period, "[s]; 0 = the MPC's ts")
@@ -207,6 +214,7 @@ MCBF_BINDING(15, scenario) {
       .def_readonly("state_limit_gains", &SafetySpec::state_limit_gains)
       .def_readonly("slack_weight", &SafetySpec::slack_weight)
       .def_readonly("qp_max_iterations", &SafetySpec::qp_max_iterations)
+      .def_readonly("backup", &SafetySpec::backup)
       .def("gains", &SafetySpec::gains, py::arg("model"), py::return_value_policy::reference_internal);
 
   py::class_<SimulationSpec>(m, "SimulationSpec", "The closed-loop simulation's settings ([simulation]).")

@@ -577,12 +577,32 @@ void read_uncertainty(const Reader& r, const toml::table& safety, UncertaintySpe
   r.boolean(*t, p, "monitor", u.monitor);
 }
 
+/// safety.backup = true | false, or [safety.backup] { enabled, horizon, bisections, stop_speed, substep }.
+void read_backup(const Reader& r, const toml::table& safety, BackupSpec& b) {
+  const toml::node* n = safety.get("backup");
+  if (!n) return;
+  if (n->is_boolean()) {
+    r.boolean(safety, "safety", "backup", b.enabled);
+    return;
+  }
+  const toml::table* t = n->as_table();
+  if (!t) r.fail_value("safety.backup", *n, "true, false or a table { enabled, horizon, bisections, stop_speed, substep }");
+  const std::string path = "safety.backup";
+  r.known_keys(*t, path, {"enabled", "horizon", "bisections", "stop_speed", "substep"}, "[safety.backup]");
+  r.boolean(*t, path, "enabled", b.enabled);
+  r.number(*t, path, "horizon", b.horizon, kPositive);
+  r.integer(*t, path, "bisections", b.bisections, 0, 30);
+  r.number(*t, path, "stop_speed", b.stop_speed, kPositive);
+  r.number(*t, path, "substep", b.substep, kNonNegative);
+}
+
 void read_safety(const Reader& r, const toml::table& root, SafetySpec& s) {
   const toml::table* t = r.table(root, "", "safety");
   if (!t) return;
   r.known_keys(*t, "safety",
                {"scheme", "period", "gain_form", "state_limits", "state_limit_gains", "slack_weight",
-                "qp_max_iterations", "covering", "points", "gains", "ecbf_gains", "speed_weight", "uncertainty"},
+                "qp_max_iterations", "covering", "points", "gains", "ecbf_gains", "speed_weight", "uncertainty",
+                "backup"},
                "[safety]");
   bool covering_given = false;
   read_covering(r, *t, s.covering, covering_given);
@@ -619,6 +639,7 @@ void read_safety(const Reader& r, const toml::table& root, SafetySpec& s) {
     read_gains(r, *g, "ssttr", s.ssttr_gains);
   }
   read_uncertainty(r, *t, s.uncertainty);
+  read_backup(r, *t, s.backup);
 }
 
 void read_simulation(const Reader& r, const toml::table& root, SimulationSpec& sim) {
@@ -715,7 +736,8 @@ const std::vector<std::string_view>& numeric_keys() {
       "safety.gains.msttr.tractor.3", "safety.gains.msttr.trailer.1", "safety.gains.msttr.trailer.2",
       "safety.gains.msttr.trailer.3", "safety.gains.ssttr.tractor.1", "safety.gains.ssttr.tractor.2",
       "safety.gains.ssttr.tractor.3", "safety.gains.ssttr.trailer.1", "safety.gains.ssttr.trailer.2",
-      "safety.gains.ssttr.trailer.3", "safety.uncertainty.footprint",
+      "safety.gains.ssttr.trailer.3", "safety.uncertainty.footprint", "safety.backup.horizon",
+      "safety.backup.stop_speed", "safety.backup.substep",
       "simulation.duration", "simulation.substep", "plant.l1", "plant.l2", "plant.tractor.ahead",
       "plant.tractor.behind", "plant.tractor.width", "plant.trailer.ahead", "plant.trailer.behind",
       "plant.trailer.width", "sensing.state_noise.x1", "sensing.state_noise.y1", "sensing.state_noise.v",
@@ -1063,7 +1085,12 @@ std::string to_toml(const Scenario& s) {
                      {"ecbf_gains", numbers_array(sf.ecbf_gains)},
                      {"speed_weight", sf.speed_weight},
                      {"gains", toml::table{{"msttr", gains_table(sf.msttr_gains)}, {"ssttr", gains_table(sf.ssttr_gains)}}},
-                     {"uncertainty", uncertainty_table(sf.uncertainty)}};
+                     {"uncertainty", uncertainty_table(sf.uncertainty)},
+                     {"backup", toml::table{{"enabled", sf.backup.enabled},
+                                            {"horizon", sf.backup.horizon},
+                                            {"bisections", static_cast<int64_t>(sf.backup.bisections)},
+                                            {"stop_speed", sf.backup.stop_speed},
+                                            {"substep", sf.backup.substep}}}};
   // The covering as written, so that reading the text back resolves the same points.
   if (sf.covering.kind == CoveringKind::kFootprint) {
     safety.insert("covering", covering_table(sf.covering));

@@ -85,8 +85,14 @@ class BlockageMonitor {
         if (r.barriers[i].h < r.barriers[lowest].h) lowest = i;
       order[n++] = lowest;
     }
-    for (int k = 0; k < n; ++k) state_.blocking[k] = r.barriers[order[k]].id;
-    state_.num_blocking = n;
+    // The backup check holding the vehicle back for an obstacle names it first: it is the reason the
+    // answer of the QP (whose rows may all be inactive) was not applied.
+    int m = 0;
+    if (r.backup_rejected.violation == BackupViolation::kObstacle && r.backup_blend < 1.0)
+      state_.blocking[m++] = BarrierId{BarrierKind::kObstacle, r.backup_rejected.point, r.backup_rejected.obstacle, true};
+    for (int k = 0; k < n && m < kMaxBlockingBarriers; ++k)
+      if (!(m > 0 && r.barriers[order[k]].id == state_.blocking[0])) state_.blocking[m++] = r.barriers[order[k]].id;
+    state_.num_blocking = m;
   }
 
   ProgressSpec spec_;

@@ -85,6 +85,8 @@ enum class ControllerStatus : int {
   kStaleState,        ///< (LCM daemon) no state within the watchdog timeout: fail-safe command
   kBlocked,           ///< no progress for progress.blocked_after s while the filter holds the vehicle:
                       ///< the command is still the filter's (safe) answer; Command::blocking names why
+  kBackup,            ///< the safety QP's answer was not verified by the backup check (or needed its
+                      ///< slack): the command is the verified blend toward braking to a stop (safe)
 };
 
 inline const char* to_string(ControllerStatus s) {
@@ -98,28 +100,30 @@ inline const char* to_string(ControllerStatus s) {
     case ControllerStatus::kInvalidState: return "invalid_state";
     case ControllerStatus::kStaleState: return "stale_state";
     case ControllerStatus::kBlocked: return "blocked";
+    case ControllerStatus::kBackup: return "backup";
   }
   return "unknown";
 }
 
-constexpr int kNumControllerStatuses = 9;
+constexpr int kNumControllerStatuses = 10;
 
-/// How severe a status is (the values are wire codes, kept when a status is added): the most severe
-/// condition of a step is its status. Blocked is the least severe after ok: the command is safe, the
-/// vehicle only does not get anywhere.
+/// How severe a status is: the most severe condition of a step is its status (the wire carries the
+/// enum's value, which a new status appends). Backup and blocked are the least severe after ok: the
+/// command is safe (verified), the vehicle only brakes, or does not get anywhere.
 inline int severity(ControllerStatus s) {
   switch (s) {
     case ControllerStatus::kOk: return 0;
-    case ControllerStatus::kBlocked: return 1;
-    case ControllerStatus::kMpcFallback: return 2;
-    case ControllerStatus::kRelaxed: return 3;
-    case ControllerStatus::kInvalidObstacle: return 4;
-    case ControllerStatus::kTooManyObstacles: return 5;
-    case ControllerStatus::kFilterFailure: return 6;
-    case ControllerStatus::kInvalidState: return 7;
-    case ControllerStatus::kStaleState: return 8;
+    case ControllerStatus::kBackup: return 1;
+    case ControllerStatus::kBlocked: return 2;
+    case ControllerStatus::kMpcFallback: return 3;
+    case ControllerStatus::kRelaxed: return 4;
+    case ControllerStatus::kInvalidObstacle: return 5;
+    case ControllerStatus::kTooManyObstacles: return 6;
+    case ControllerStatus::kFilterFailure: return 7;
+    case ControllerStatus::kInvalidState: return 8;
+    case ControllerStatus::kStaleState: return 9;
   }
-  return 9;
+  return 10;
 }
 
 /// The command is the fail-safe command (not the filter's answer).
@@ -335,7 +339,7 @@ class Controller {
       c.u_safe = u_nom_;
       c.guarantee_holds = false;
     } else {
-      const SafetyStatus fs = filter_.filter(x, obstacles, u_nom_, result_);
+      const SafetyStatus fs = filter_.filter(x, obstacles, u_nom_, result_, &u_last_);
       c.filtered = true;
       c.filter_status = fs;
       c.filter_iterations = result_.qp_iterations;
@@ -537,6 +541,7 @@ class Controller {
       case SafetyStatus::kRelativeDegreeMismatch: return ControllerStatus::kOk;  // the row is still used; flagged
       case SafetyStatus::kQpFailure: return ControllerStatus::kFilterFailure;
       case SafetyStatus::kInvalidState: return ControllerStatus::kInvalidState;
+      case SafetyStatus::kBackup: return ControllerStatus::kBackup;
     }
     return ControllerStatus::kFilterFailure;
   }

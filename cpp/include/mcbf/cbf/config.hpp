@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "mcbf/cbf/backup.hpp"
 #include "mcbf/model/body.hpp"
 #include "mcbf/cbf/gains.hpp"
 #include "mcbf/cbf/uncertainty.hpp"
@@ -58,6 +59,9 @@ struct SafetyFilterConfig {
   QpSettings qp{};
   /// Declared uncertainty: every point barrier's clearance is raised to cover it (uncertainty.hpp).
   DeclaredUncertainty uncertainty{};
+  /// The backup check (backup.hpp): when enabled, no input leaves the filter unless the period it is
+  /// held and the brake-to-stop manoeuvre after it are verified safe; off, the paper's filter.
+  BackupSettings backup{};
 };
 
 /// The paper's multi-CBF configuration for the MSTTR: tractor point (offset 0, ρ1 = 3.6 m, so

@@ -6,6 +6,7 @@
 #include <Eigen/Core>
 #include <limits>
 
+#include "mcbf/cbf/backup.hpp"
 #include "mcbf/qp/problem.hpp"
 
 namespace mcbf {
@@ -27,7 +28,41 @@ enum class SafetyStatus : int {
                   ///< input bounds, NOT filtered.
   kInvalidState,  ///< the state was not finite: nothing evaluated; u_safe = nominal clipped to the
                   ///< bounds (zero if the nominal is not finite either), NOT filtered.
+  /// (With the backup check on.) The hard QP's answer was infeasible or failed the check: u_safe is the
+  /// input nearest to the QP's (hard or relaxed) answer on the segment toward the backup manoeuvre whose
+  /// trajectory the check verifies. The guarantee holds by the check, not by the HOCBF rows. Ranked
+  /// between kOk and kRelaxed (severity()); appended so the wire codes of the others stay.
+  kBackup = 8,
 };
+
+/// Rank of a status: the most severe condition of a step is its status.
+inline int severity(SafetyStatus s) {
+  if (s == SafetyStatus::kBackup) return 1;
+  return s == SafetyStatus::kOk ? 0 : static_cast<int>(s) + 1;
+}
+
+/// What the backup check did at a step (SafetyResult::backup).
+enum class BackupOutcome : int {
+  kOff = 0,     ///< the check is not enabled (the paper's filter)
+  kAnswer,      ///< the QP's answer is verified and applied
+  kBlend,       ///< a blend of the QP's answer and the backup manoeuvre's input is verified and applied
+  kManoeuvre,   ///< only the backup manoeuvre's own input is verified: it is applied
+  kUnverified,  ///< not even the backup manoeuvre is verified from this state: its input is applied,
+                ///< the guarantee does not hold (status kRelaxed)
+  kNotRun,      ///< the step failed before the check (invalid state, QP failure)
+};
+
+inline const char* to_string(BackupOutcome o) {
+  switch (o) {
+    case BackupOutcome::kOff: return "off";
+    case BackupOutcome::kAnswer: return "answer";
+    case BackupOutcome::kBlend: return "blend";
+    case BackupOutcome::kManoeuvre: return "manoeuvre";
+    case BackupOutcome::kUnverified: return "unverified";
+    case BackupOutcome::kNotRun: return "not_run";
+  }
+  return "unknown";
+}
 
 /// A short lower-case name of the status, for logs, LCM and Python.
 inline const char* to_string(SafetyStatus s) {
@@ -40,6 +75,7 @@ inline const char* to_string(SafetyStatus s) {
     case SafetyStatus::kRelativeDegreeMismatch: return "relative_degree_mismatch";
     case SafetyStatus::kQpFailure: return "qp_failure";
     case SafetyStatus::kInvalidState: return "invalid_state";
+    case SafetyStatus::kBackup: return "backup";
   }
   return "unknown";
 }
@@ -119,12 +155,23 @@ struct SafetyResult {
   int num_obstacles_ignored = 0;  ///< over capacity
   int num_obstacles_invalid = 0;
 
+  // Backup check (backup.hpp)
+  BackupOutcome backup = BackupOutcome::kOff;
+  double backup_blend = 1.0;  ///< λ of u = u_backup + λ (u_qp − u_backup) applied (1: the QP's answer)
+  int backup_checks = 0;      ///< trajectories checked at this step
+  BackupVerdict backup_rejected{};  ///< why the QP's answer was rejected (violation kNone: it was not)
+  double backup_time = 0.0;   ///< [s] spent in the check, steady_clock
+
   double qp_time = 0.0;     ///< [s] spent in the QP solver(s), steady_clock
   double total_time = 0.0;  ///< [s] the whole step, steady_clock
 
   /// The safety guarantee of Theorem 2 covers this step: hard QP solved, theorem-backed gains,
   /// state inside every level set, no obstacle ignored.
+  /// With the backup check on: the applied input's trajectory is verified (status kOk or kBackup).
   bool guarantee_holds() const {
+    if (backup != BackupOutcome::kOff)
+      return (status == SafetyStatus::kOk || status == SafetyStatus::kBackup) &&
+             (backup == BackupOutcome::kAnswer || backup == BackupOutcome::kBlend || backup == BackupOutcome::kManoeuvre);
     return status == SafetyStatus::kOk && gains_theorem_backed && in_level_sets && !inside_safety_distance;
   }
 };

@@ -11,7 +11,11 @@
 //   4. QP: min ½ (w − w_nom)ᵀ W (w − w_nom) s.t. the rows and |w| <= model.affine_input_max();
 //      if infeasible, the same with one slack s >= 0 on every (unit-normalised) barrier row and
 //      cost + ½ penalty·s², the input bounds staying hard;
-//   5. u_safe = model.physical_input(w_safe), plus diagnostics.
+//   5. with the backup check on (backup.hpp): the answer is applied only if the period it is held and
+//      the brake-to-stop manoeuvre after it are verified safe; otherwise the input nearest to it on
+//      the segment toward the manoeuvre's input that is verified (bisection; kBackup), so no slack is
+//      ever applied as the answer;
+//   6. u_safe = model.physical_input(w_safe), plus diagnostics.
 // Work in the affine input w = model.affine_input(u) is exact for both models (identity for the
 // MSTTR, [a, tanδ1] for the SSTTR). filter() allocates nothing, its work is bounded by the
 // capacity (linear in the number of obstacles offered when over capacity), and every failure is a
@@ -29,6 +33,7 @@
 #include <utility>
 #include <vector>
 
+#include "mcbf/cbf/backup.hpp"
 #include "mcbf/cbf/barrier.hpp"
 #include "mcbf/model/body.hpp"
 #include "mcbf/model/covering.hpp"
@@ -86,6 +91,7 @@ class SafetyFilter {
   void reset() {
     hard_.reset_warm_start();
     relaxed_.reset_warm_start();
+    last_u_.setZero();
   }
 
   /// Stable name of a barrier: "tractor[0]:obstacle[3]" (the first point on the tractor against
@@ -129,6 +135,8 @@ class SafetyFilter {
             uncertain_ ? inflated_clearance(pd.clearance, pd.static_margin, u, delay_speed * pd.speed_factor,
                                             std::hypot(o.vx, o.vy))
                        : pd.clearance;
+        check_clearance_[p * MaxObstacles + k] = clearance;
+        nominal_clearance_[p * MaxObstacles + k] = pd.clearance;
         Series hs = ps.obstacle_barrier(o, clearance);
         if (pd.speed_weight > 0.0) hs -= speed_terms[p];
         Barrier& bd = out.barriers[nb++];
@@ -147,6 +155,10 @@ class SafetyFilter {
       }
     }
     out.num_barriers = nb;
+    if (backup_on_) {
+      for (int k = 0; k < num_used_; ++k) used_obstacles_[k] = obstacles[used_[k]];
+      backup_.prepare(used_obstacles_, used_, num_used_, check_clearance_);
+    }
     out.gains_theorem_backed = theorem_backed_;
     for (int i = 0; i < nb; ++i) {
       const Barrier& bd = out.barriers[i];
@@ -160,7 +172,10 @@ class SafetyFilter {
   }
 
   /// The safety filter step: the safe input closest to u_nom, and diagnostics. Allocation-free.
-  SafetyStatus filter(const State& x, ObstacleView obstacles, const Input& u_nom, Result& out) {
+  /// `u_last` is the input applied over the period before (the backup manoeuvre holds the SSTTR's
+  /// steering angle from it); nullptr: this filter's own last answer.
+  SafetyStatus filter(const State& x, ObstacleView obstacles, const Input& u_nom, Result& out,
+                      const Input* u_last = nullptr) {
     const auto t0 = std::chrono::steady_clock::now();
     const Input w_nom_given = model_.affine_input(u_nom);
     const bool nominal_ok = w_nom_given.allFinite();
@@ -168,18 +183,33 @@ class SafetyFilter {
     SafetyStatus status = evaluate(x, obstacles, out);
     out.nominal_invalid = !nominal_ok;
     if (!nominal_ok) status = worst(status, SafetyStatus::kInvalidNominal);
+    out.backup = backup_on_ ? BackupOutcome::kNotRun : BackupOutcome::kOff;
     if (status == SafetyStatus::kInvalidState) {
       fallback(out);
     } else {
       const SafetyStatus qp = solve(out);
-      status = worst(status, qp);
-      if (qp == SafetyStatus::kQpFailure) fallback(out);
+      if (qp == SafetyStatus::kQpFailure) {
+        fallback(out);
+        status = worst(status, qp);
+      } else {
+        status = worst(status, backup_on_ ? shield(x, u_last ? *u_last : last_u_, qp, out) : qp);
+      }
     }
     out.u_safe = model_.physical_input(out.w_safe);
+    last_u_ = out.u_safe;
     out.status = status;
     out.total_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return status;
   }
+
+  /// The backup check's verdict on applying u (physical) at x against the obstacles of the last
+  /// evaluate() or filter() call, with the clearances of that step (diagnostics and tests; the
+  /// filter itself calls it from filter()). Requires config.backup.enabled.
+  BackupVerdict verify_backup(const State& x, const Input& u) { return backup_.verify(x, u); }
+  /// ... with one manoeuvre only.
+  BackupVerdict verify_backup(const State& x, const Input& u, BackupManoeuvre m) { return backup_.verify(x, u, m); }
+  /// Whether the backup check is on.
+  bool backup_enabled() const { return backup_on_; }
 
  private:
   using Barrier = typename Result::Barrier;
@@ -207,7 +237,7 @@ class SafetyFilter {
     Chain chain;
   };
 
-  static SafetyStatus worst(SafetyStatus a, SafetyStatus b) { return static_cast<int>(a) >= static_cast<int>(b) ? a : b; }
+  static SafetyStatus worst(SafetyStatus a, SafetyStatus b) { return severity(a) >= severity(b) ? a : b; }
 
   static void reset_flags(Result& out) {
     out.num_barriers = 0;
@@ -217,6 +247,11 @@ class SafetyFilter {
     out.qp_iterations = 0;
     out.num_active_rows = 0;
     out.num_rows_dropped = 0;
+    out.backup = BackupOutcome::kOff;
+    out.backup_blend = 1.0;
+    out.backup_checks = 0;
+    out.backup_rejected = BackupVerdict{};
+    out.backup_time = 0.0;
     out.qp_status = QpStatus::kInvalidInput;
     out.qp_time = 0.0;
     for (int i = 0; i < kNu; ++i) out.bound_side[i] = QpSide::kInactive;
@@ -319,6 +354,8 @@ class SafetyFilter {
       d.chain = make_chain(k + " (" + Model::state_name(s.index) + "_max)", s.gains, s.declared_degree, found);
     }
 
+    configure_backup(key + ".backup");
+
     // The QPs' Hessians are constant: factorise once. Hard: W; relaxed: diag(W, penalty).
     hard_problem_.num_vars = kNu;
     relaxed_problem_.num_vars = kNu + 1;
@@ -336,6 +373,110 @@ class SafetyFilter {
     relaxed_problem_.g[kNu] = 0.0;
     if (!hard_factor_.compute(hard_problem_.H, kNu) || !relaxed_factor_.compute(relaxed_problem_.H, kNu + 1))
       throw std::invalid_argument(key + ": the QP Hessian (weights, slack_penalty) is not positive definite");
+  }
+
+  void configure_backup(const std::string& key) {
+    const BackupSettings& b = config_.backup;
+    backup_on_ = b.enabled;
+    if (!b.enabled) return;
+    auto positive = [&](const char* name, double v) {
+      if (!(std::isfinite(v) && v > 0))
+        throw std::invalid_argument(key + "." + name + " = " + std::to_string(v) + ": expected a finite number > 0");
+    };
+    positive("period", b.period);
+    positive("substep", b.substep);
+    positive("horizon", b.horizon);
+    positive("stop_speed", b.stop_speed);
+    if (b.substep > b.period * (1.0 + 1e-9))
+      throw std::invalid_argument(key + ".substep = " + std::to_string(b.substep) + ": longer than the period " +
+                                  std::to_string(b.period) + " s");
+    if (b.horizon < b.period)
+      throw std::invalid_argument(key + ".horizon = " + std::to_string(b.horizon) + ": shorter than the period " +
+                                  std::to_string(b.period) + " s");
+    if (b.horizon / b.substep > 1e6)
+      throw std::invalid_argument(key + ".horizon = " + std::to_string(b.horizon) + ": more than 10^6 sub-steps of " +
+                                  std::to_string(b.substep) + " s");
+    if (b.bisections < 0 || b.bisections > 30)
+      throw std::invalid_argument(key + ".bisections = " + std::to_string(b.bisections) + ": expected 0 to 30");
+    backup_.configure(model_, b);
+    for (int p = 0; p < num_points_; ++p) backup_.add_point(points_[p].body, points_[p].offset);
+    // Every limit the model has, and every limit the configuration adds, along the whole trajectory.
+    const State smax = model_.state_max();
+    for (int i = 0; i < kNx; ++i)
+      if (std::isfinite(smax[i])) backup_.add_limit(i, smax[i]);
+    for (int i = 0; i < num_limits_; ++i) backup_.add_limit(limits_[i].index, limits_[i].limit);
+  }
+
+  /// The backup check on the QP's answer in out.w_safe (status `qp`: kOk or kRelaxed); replaces it by
+  /// a verified input when it is not verified itself. Returns the step's status from the check.
+  SafetyStatus shield(const State& x, const Input& u_last, SafetyStatus qp, Result& out) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const Input w_answer = out.w_safe;
+    const BackupVerdict answer = backup_.verify(x, model_.physical_input(w_answer));
+    int checks = 1;
+    SafetyStatus status = qp;
+    if (answer.safe() && qp == SafetyStatus::kOk) {
+      out.backup = BackupOutcome::kAnswer;
+    } else {
+      out.backup_rejected = answer;
+      // The manoeuvres' own inputs, the last one verified first (its trajectory from here is the tail of
+      // the one verified a period ago). Checked with the clearances of the model, without the margins
+      // for declared uncertainty: those margins are what a measurement may differ from the prediction
+      // that verified it.
+      if (uncertain_) backup_.prepare(used_obstacles_, used_, num_used_, nominal_clearance_);
+      const BackupManoeuvre first = backup_.preferred();
+      Input w_backup = Input::Zero();
+      BackupVerdict manoeuvre;
+      for (int i = 0; i < kNumBackupManoeuvres; ++i) {
+        const auto m = static_cast<BackupManoeuvre>((static_cast<int>(first) + i) % kNumBackupManoeuvres);
+        Input w = model_.affine_input(backup_input(model_, x, u_last, m, config_.backup.period));
+        if (!project_into_bounds(w)) continue;
+        const BackupVerdict v = backup_.verify(x, model_.physical_input(w), m);
+        ++checks;
+        if (i == 0 || v.safe()) {
+          w_backup = w;
+          manoeuvre = v;
+        }
+        if (v.safe()) break;
+      }
+      if (uncertain_) backup_.prepare(used_obstacles_, used_, num_used_, check_clearance_);
+      if (answer.safe()) {  // the relaxed QP's answer, verified
+        out.backup = BackupOutcome::kAnswer;
+        status = SafetyStatus::kBackup;
+      } else if (!manoeuvre.safe()) {
+        out.w_safe = w_backup;
+        out.backup_blend = 0.0;
+        out.backup = BackupOutcome::kUnverified;
+        status = SafetyStatus::kRelaxed;
+      } else {
+        // Bisection for the largest verified λ of w_backup + λ (w_answer − w_backup): λ = 0 is verified.
+        double lo = 0.0, hi = 1.0;
+        for (int i = 0; i < config_.backup.bisections; ++i) {
+          const double mid = 0.5 * (lo + hi);
+          const Input w = w_backup + mid * (w_answer - w_backup);
+          ++checks;
+          if (backup_.verify(x, model_.physical_input(w)).safe())
+            lo = mid;
+          else
+            hi = mid;
+        }
+        out.w_safe = w_backup + lo * (w_answer - w_backup);
+        out.backup_blend = lo;
+        out.backup = lo > 0.0 ? BackupOutcome::kBlend : BackupOutcome::kManoeuvre;
+        status = SafetyStatus::kBackup;
+      }
+      out.relaxed = status == SafetyStatus::kRelaxed;
+    }
+    out.backup_checks = checks;
+    if (status != qp) {  // the applied input changed: margins and activity at it
+      for (int i = 0; i < out.num_barriers; ++i) {
+        Barrier& bd = out.barriers[i];
+        bd.margin = bd.b - bd.a.dot(out.w_safe);
+        bd.m[bd.degree] = bd.margin;
+      }
+    }
+    out.backup_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return status;
   }
 
   template <class H>
@@ -610,6 +751,12 @@ class SafetyFilter {
   bool theorem_backed_ = true;
   bool uncertain_ = false;  ///< some uncertainty is declared: clearances carry margins
   std::vector<std::string> warnings_;
+  bool backup_on_ = false;
+  BackupCheck<Model, MaxPoints, MaxObstacles> backup_;
+  Obstacle used_obstacles_[MaxObstacles];
+  double check_clearance_[MaxPoints * MaxObstacles] = {};    ///< this step's clearances, with the margins
+  double nominal_clearance_[MaxPoints * MaxObstacles] = {};  ///< ... without (the points' ρ)
+  Input last_u_ = Input::Zero();
 
   int used_[MaxObstacles] = {};
   int num_used_ = 0;

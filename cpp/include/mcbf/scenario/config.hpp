@@ -119,6 +119,14 @@ SafetyFilterConfig filter_config(const Scenario& s, const Model& model, SafetySc
   c.slack_penalty = s.safety.slack_weight;
   c.qp.max_iterations = s.safety.qp_max_iterations;
   c.uncertainty = declared_uncertainty(s.safety.uncertainty);
+  // The backup check holds each answer for the filter's period, on the plant's sub-step (exact for the
+  // simulated plant; a vehicle's own integration step when it runs elsewhere).
+  c.backup.enabled = s.safety.backup.enabled;
+  c.backup.period = s.safety.period > 0.0 ? s.safety.period : s.mpc.ts;
+  c.backup.substep = s.safety.backup.substep > 0.0 ? s.safety.backup.substep : s.simulation.substep;
+  c.backup.horizon = s.safety.backup.horizon;
+  c.backup.bisections = s.safety.backup.bisections;
+  c.backup.stop_speed = s.safety.backup.stop_speed;
   const std::string where = s.source + ": safety";
   if (scheme == SafetyScheme::kEcbf) {
     const Gains k = Gains::coefficients(s.safety.ecbf_gains, where + ".ecbf_gains");

@@ -227,6 +227,16 @@ struct UncertaintySpec {
   }
 };
 
+/// The backup check ([safety.backup]; cbf/backup.hpp): no input is applied unless holding it for the
+/// filter's period and braking to a stop after it are verified safe. `enabled = false`: the paper's filter.
+struct BackupSpec {
+  bool enabled = true;
+  double horizon = 20.0;     ///< [s] the longest manoeuvre checked
+  int bisections = 6;        ///< halvings of the blend toward the backup manoeuvre
+  double stop_speed = 0.05;  ///< [m/s] the manoeuvre counts as stopped below this
+  double substep = 0.0;      ///< [s] RK4 step of the check; 0: simulation.substep (exact for the plant)
+};
+
 struct SafetySpec {
   SafetyScheme scheme = SafetyScheme::kMultiCbf;
   double period = 0.0;  ///< period of the safety filter [s]; 0 = the MPC's ts
@@ -252,6 +262,7 @@ struct SafetySpec {
   double slack_weight = 1e6;
   int qp_max_iterations = 200;  ///< cap on the safety QP's active-set steps per solve (bounds the step's work)
   UncertaintySpec uncertainty{};
+  BackupSpec backup{};
   const BodyGains& gains(ModelKind m) const { return m == ModelKind::kMsttr ? msttr_gains : ssttr_gains; }
 };
 

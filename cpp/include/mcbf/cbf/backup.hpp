@@ -1,0 +1,369 @@
+#pragma once
+// The backup check: is an input safe to apply, knowing what the bounded inputs can still do after it?
+//
+// The high-order barriers' rows see an obstacle only through h and its derivatives at this instant;
+// within the input bounds they can become infeasible (the QP needs its slack), and a slack step is the
+// promise suspended. The backup check closes that gap by construction. An input w is *verified* at x
+// when the trajectory
+//     w held for one filter period, then the backup manoeuvre (fail_safe.hpp: brake to a stop,
+//     steering held, every input within its bound) held period by period until the vehicle stops,
+// integrated by RK4 at the plant's sub-step, keeps every covering point at its clearance from every
+// obstacle (each moving at its reported velocity) and every limited state within its limit, at every
+// sub-step and in between (each sample's margin covers what the point and the obstacle can travel to
+// the next one).
+//
+// Invariance: if w is verified at x_k, the state one period later is x_{k+1} = Φ_T(x_k, w), and the
+// backup manoeuvre from x_{k+1} is exactly the tail of the trajectory already checked, so the backup
+// input is verified at x_{k+1}. Some verified input therefore exists at every step once one has been
+// applied (the set of states whose backup is verified is controlled-invariant under the input bounds),
+// and the filter never has to apply an unverified one. A stopped vehicle is safe from static obstacles
+// forever; a moving obstacle that reaches a stopped vehicle strikes it (the judge counts that apart).
+//
+// The check ends once |v| <= stop_speed; what the backup still travels then (stop_travel(), of order
+// stop_speed · v_brake / a_max) is added to the final sample's margin. Fixed-size work, no allocation: at most horizon / substep RK4 steps,
+// each with points × obstacles distances (an obstacle is skipped while it cannot have come closer
+// than its last distance).
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "mcbf/cbf/fail_safe.hpp"
+#include "mcbf/model/body.hpp"
+#include "mcbf/model/integrate.hpp"
+#include "mcbf/model/obstacle.hpp"
+
+namespace mcbf {
+
+/// How the backup check runs (SafetyFilterConfig::backup, scenario [safety.backup]).
+struct BackupSettings {
+  bool enabled = false;   ///< off: the paper's filter (the HOCBF QP, its slack when infeasible)
+  double period = 0.2;    ///< [s] how long the filter's input is held: the filter's period
+  double substep = 0.01;  ///< [s] RK4 step of the check: the plant's sub-step makes it exact
+  double horizon = 20.0;  ///< [s] the longest manoeuvre checked; one not stopped by then is not verified
+  int bisections = 6;     ///< halvings of the blend toward the backup (resolution 2^-bisections)
+  double stop_speed = 0.05;  ///< [m/s] the manoeuvre counts as stopped below this speed
+};
+
+/// What the check found first on the trajectory it rejected.
+enum class BackupViolation : int {
+  kNone = 0,     ///< the trajectory is verified
+  kObstacle,     ///< a covering point came within its clearance of an obstacle
+  kStateLimit,   ///< a limited state left its limit
+  kNotStopped,   ///< the manoeuvre had not stopped within the horizon
+  kNonFinite,    ///< the integration left the finite numbers
+};
+
+inline const char* to_string(BackupViolation v) {
+  switch (v) {
+    case BackupViolation::kNone: return "none";
+    case BackupViolation::kObstacle: return "obstacle";
+    case BackupViolation::kStateLimit: return "state_limit";
+    case BackupViolation::kNotStopped: return "not_stopped";
+    case BackupViolation::kNonFinite: return "non_finite";
+  }
+  return "unknown";
+}
+
+/// The backup manoeuvres. Each brakes to a stop by the fail-safe's law (fail_safe.hpp) and steers its
+/// own way: holding the steering, straightening it, or turning it halfway to its limit left or right.
+/// One manoeuvre alone cannot serve every state: holding the steering through a tight turn drives
+/// the articulation past its limit, where straightening relieves it; at an obstacle's edge one of the
+/// turns keeps clear where the others cut in.
+enum class BackupManoeuvre : int { kHoldSteering = 0, kStraighten, kTurnLeft, kTurnRight };
+constexpr int kNumBackupManoeuvres = 4;
+
+inline const char* to_string(BackupManoeuvre m) {
+  switch (m) {
+    case BackupManoeuvre::kHoldSteering: return "hold_steering";
+    case BackupManoeuvre::kStraighten: return "straighten";
+    case BackupManoeuvre::kTurnLeft: return "turn_left";
+    case BackupManoeuvre::kTurnRight: return "turn_right";
+  }
+  return "unknown";
+}
+
+/// The verdict on one trajectory.
+struct BackupVerdict {
+  BackupViolation violation = BackupViolation::kNone;
+  double time = 0.0;       ///< [s] of the violation (or of the stop when verified)
+  int point = -1;          ///< covering point (kObstacle) or state index (kStateLimit)
+  int obstacle = -1;       ///< caller's obstacle index (kObstacle)
+  /// Least obstacle margin met [m]: distance minus clearance, radius and the inter-sample allowance
+  /// (infinity without obstacles); negative on a kObstacle violation.
+  double min_margin = std::numeric_limits<double>::infinity();
+  int substeps = 0;        ///< RK4 steps taken (over every manoeuvre tried)
+  /// The manoeuvre that verified the trajectory (or the first one tried, when none did).
+  BackupManoeuvre manoeuvre = BackupManoeuvre::kHoldSteering;
+  bool safe() const { return violation == BackupViolation::kNone; }
+};
+
+/// Steering of a turning manoeuvre: the fraction of δ1's limit it turns to.
+constexpr double kBackupTurnFraction = 0.5;
+/// Rate gain toward the steering target [1/s] (k T <= 1 at T = 0.2 s: no overshoot when held per period).
+constexpr double kBackupSteerGain = 2.5;
+
+/// The input of manoeuvre m at x, `u_last` being the input applied over the period before (the SSTTR
+/// steers from its last angle, within ω1_max · period), `period` the filter's.
+template <class Model>
+typename Model::Input backup_input(const Model& model, const typename Model::State& x,
+                                   const typename Model::Input& u_last, BackupManoeuvre m, double period) {
+  typename Model::Input u = fail_safe_input(model, &x, u_last);  // brakes; the steering held
+  if (m == BackupManoeuvre::kHoldSteering) return u;
+  const auto& l = model.params().limits;
+  const double side = m == BackupManoeuvre::kTurnLeft ? 1.0 : m == BackupManoeuvre::kTurnRight ? -1.0 : 0.0;
+  const double target = side * kBackupTurnFraction * l.delta1_max;
+  if constexpr (Model::kNu == 3) {  // the MSTTR: steering rates; the trailer's steering straightens
+    u[Model::kOmega1] = std::clamp(kBackupSteerGain * (target - x[Model::kDelta1]), -l.omega1_max, l.omega1_max);
+    u[Model::kOmega2] = std::clamp(kBackupSteerGain * (0.0 - x[Model::kDelta2]), -l.omega2_max, l.omega2_max);
+  } else {  // the SSTTR: the steering angle itself
+    const double last = u[Model::kDelta1];
+    const double reach = std::min(l.omega1_max * period, kBackupSteerGain * period * std::abs(target - last));
+    u[Model::kDelta1] = std::clamp(last + std::clamp(target - last, -reach, reach), -l.delta1_max, l.delta1_max);
+  }
+  return u;
+}
+
+/// The check, for up to MaxPoints covering points and MaxObstacles obstacles. prepare() once per step
+/// with the obstacles and each point's clearance against each, verify() per candidate input.
+template <class Model, int MaxPoints, int MaxObstacles>
+class BackupCheck {
+ public:
+  using State = typename Model::State;
+  using Input = typename Model::Input;
+  static constexpr int kMaxLimits = Model::kNx;
+
+  BackupCheck() = default;
+  BackupCheck(const Model& model, const BackupSettings& settings) { configure(model, settings); }
+
+  void configure(const Model& model, const BackupSettings& settings) {
+    model_ = model;
+    settings_ = settings;
+    per_period_ = std::max(1, substep_count(settings.period, settings.substep));
+    max_periods_ = std::max(1, static_cast<int>(std::ceil(settings.horizon / settings.period - 1e-9)));
+    num_points_ = 0;
+    num_limits_ = 0;
+  }
+
+  const BackupSettings& settings() const { return settings_; }
+
+  /// A covering point (index order = the filter's points).
+  void add_point(Body body, double offset) {
+    if (num_points_ < MaxPoints) points_[num_points_++] = PointRef{body, offset};
+  }
+  /// |x_index| <= limit along the trajectory.
+  void add_limit(int index, double limit) {
+    for (int i = 0; i < num_limits_; ++i)
+      if (limits_[i].index == index) {
+        limits_[i].limit = std::min(limits_[i].limit, limit);
+        return;
+      }
+    if (num_limits_ < kMaxLimits) limits_[num_limits_++] = LimitRef{index, limit};
+  }
+
+  /// The obstacles of this step (`index[k]` names obstacle k to the caller) and the distance each point
+  /// keeps from each centre beyond its radius: clearance[p * MaxObstacles + k].
+  void prepare(const Obstacle* obstacles, const int* index, int count, const double* clearance) {
+    num_obstacles_ = std::min(count, MaxObstacles);
+    for (int k = 0; k < num_obstacles_; ++k) {
+      obstacles_[k] = obstacles[k];
+      index_[k] = index[k];
+      speed_[k] = std::hypot(obstacles[k].vx, obstacles[k].vy);
+      for (int p = 0; p < num_points_; ++p) keep_[p][k] = clearance[p * MaxObstacles + k] + obstacles[k].radius;
+    }
+  }
+
+  /// Verdict on applying u (physical) at x for one period, then a backup manoeuvre: verified when some
+  /// manoeuvre keeps the trajectory safe. The last manoeuvre that verified one is tried first.
+  BackupVerdict verify(const State& x, const Input& u) {
+    BackupVerdict first;
+    int substeps = 0;
+    for (int i = 0; i < kNumBackupManoeuvres; ++i) {
+      const auto m = static_cast<BackupManoeuvre>((static_cast<int>(preferred_) + i) % kNumBackupManoeuvres);
+      BackupVerdict v = verify(x, u, m);
+      substeps += v.substeps;
+      if (v.safe()) {
+        preferred_ = m;
+        v.substeps = substeps;
+        return v;
+      }
+      if (i == 0) first = v;
+    }
+    first.substeps = substeps;
+    return first;
+  }
+
+  /// The manoeuvre tried first by verify(x, u): the last that verified a trajectory.
+  BackupManoeuvre preferred() const { return preferred_; }
+
+  /// Verdict on applying u (physical) at x for one period, then manoeuvre m.
+  BackupVerdict verify(const State& x, const Input& u, BackupManoeuvre m) {
+    BackupVerdict out;
+    out.manoeuvre = m;
+    if (!x.allFinite() || !u.allFinite()) {
+      out.violation = BackupViolation::kNonFinite;
+      return out;
+    }
+    State xs = x;
+    Input held = u;
+    double t = 0.0;
+    // Skipping: obstacle k cannot be within reach while the travel since its last distance was taken
+    // is below that distance (the fastest point's path length plus the obstacle's own travel).
+    double travel = 0.0;  // path length of the farthest-travelling point so far
+    double skip_until[MaxObstacles];
+    Point2<double> prev[MaxPoints];
+    for (int p = 0; p < num_points_; ++p) prev[p] = model_.template body_point<double>(xs, points_[p].body, points_[p].offset);
+    for (int k = 0; k < num_obstacles_; ++k) skip_until[k] = -1.0;
+    if (!check_sample(xs, prev, prev, t, 0.0, 0.0, 0.0, travel, skip_until, out)) return out;
+    const double h = settings_.period / per_period_;
+    for (int period = 0; period < max_periods_; ++period) {
+      if (period > 0) held = backup_input(model_, xs, held, m, settings_.period);
+      for (int i = 0; i < per_period_; ++i) {
+        const State next = rk4_step(model_, xs, held, h);
+        ++out.substeps;
+        t += h;
+        if (!next.allFinite()) {
+          out.violation = BackupViolation::kNonFinite;
+          out.time = t;
+          return out;
+        }
+        Point2<double> now[MaxPoints];
+        double step = 0.0;
+        for (int p = 0; p < num_points_; ++p) {
+          now[p] = model_.template body_point<double>(next, points_[p].body, points_[p].offset);
+          step = std::max(step, std::hypot(now[p].x - prev[p].x, now[p].y - prev[p].y));
+        }
+        travel += step;
+        xs = next;
+        // Stopped: at the first period's end with |v| <= stop_speed. Period ends only, so that the check
+        // from the state one period later ends at the very same sample (the invariance argument).
+        const bool stopped = i + 1 == per_period_ && std::abs(xs[Model::kV]) <= settings_.stop_speed;
+        if (!check_sample(xs, prev, now, t, h, step, stopped ? stop_travel(xs) : 0.0, travel, skip_until, out)) return out;
+        if (stopped && !tail_within_limits(xs, backup_input(model_, xs, held, m, settings_.period), out)) {
+          out.time = t;
+          return out;
+        }
+        for (int p = 0; p < num_points_; ++p) prev[p] = now[p];
+        if (stopped) {
+          out.time = t;
+          preferred_ = m;
+          return out;
+        }
+      }
+    }
+    out.violation = BackupViolation::kNotStopped;
+    out.time = t;
+    return out;
+  }
+
+ private:
+  struct PointRef {
+    Body body = Body::kTractor;
+    double offset = 0.0;
+  };
+  struct LimitRef {
+    int index = 0;
+    double limit = 0.0;
+  };
+
+  /// A bound on the distance the backup still travels from a state it counts as stopped. Below
+  /// v_brake its target deceleration is k v, k = a_max / v_brake. The SSTTR (a = −k v) travels |v| / k.
+  /// The MSTTR's acceleration follows through a lag τ (τ ȧ + a = −k v): D = (v + τ a) / k is what it
+  /// still travels (dD/dt = −v exactly), so D never grows along the manoeuvre, which is what lets the
+  /// check from the next state end on the same verdict. Doubled for the small overshoot of the
+  /// MSTTR's loop (its poles are complex: v crosses zero by ~0.1 % of its value).
+  double stop_travel(const State& xs) const {
+    const double k = model_.params().limits.a_max / kFailSafeBrakeSpeed;
+    const double v = xs[Model::kV];
+    double d = std::abs(v);
+    if constexpr (Model::kNu == 3)  // the MSTTR
+      d = std::max(0.0, (v >= 0.0 ? 1.0 : -1.0) * (v + kFailSafeAccelTimeConstant * xs[Model::kA]));
+    return 2.0 * d / k;
+  }
+
+  /// After the stop: a limited state that moves with the vehicle (ψ: its rate is proportional to v)
+  /// moves by at most |ẋ_i / v| times what the vehicle still travels; the others (v, a, δ under the
+  /// backup) settle toward zero on their own.
+  bool tail_within_limits(const State& xs, const Input& u, BackupVerdict& out) const {
+    const double v = xs[Model::kV];
+    if (v == 0.0) return true;
+    State at_rest = xs;
+    at_rest[Model::kV] = 0.0;
+    const State rate = model_.template dynamics<double>(xs, u);
+    const State rest_rate = model_.template dynamics<double>(at_rest, u);
+    const double travel = stop_travel(xs);
+    for (int i = 0; i < num_limits_; ++i) {
+      const LimitRef& l = limits_[i];
+      if (l.index == Model::kV || rest_rate[l.index] != 0.0) continue;
+      if (!(std::abs(xs[l.index]) + std::abs(rate[l.index] / v) * travel <= l.limit)) {
+        out.violation = BackupViolation::kStateLimit;
+        out.point = l.index;
+        return false;
+      }
+    }
+    return true;
+  }
+
+  /// Checks the sample at time t reached over a step of length h (the points went from `from` to `at`,
+  /// none farther than `step`); `extra` is what the vehicle may still travel after it. False (and
+  /// `out` filled) on a violation.
+  bool check_sample(const State& xs, const Point2<double>* from, const Point2<double>* at, double t, double h,
+                    double step, double extra, double travel, double* skip_until, BackupVerdict& out) const {
+    for (int i = 0; i < num_limits_; ++i) {
+      const LimitRef& l = limits_[i];
+      if (!(std::abs(xs[l.index]) <= l.limit * (1.0 + 1e-12))) {
+        out.violation = BackupViolation::kStateLimit;
+        out.point = l.index;
+        out.time = t;
+        return false;
+      }
+    }
+    for (int k = 0; k < num_obstacles_; ++k) {
+      // skip_until = the reach when the distances were last taken + the least of them beyond the
+      // clearances: since then no distance has shrunk by more than the reach gained, so the sample
+      // holds if that, plus the largest allowance this sample can need, is still short of it.
+      const double reach = travel + speed_[k] * t;
+      if (reach + 0.5 * (1.001 * step + speed_[k] * h) + extra < skip_until[k]) continue;
+      const Obstacle& o = obstacles_[k];
+      const double ox = o.x + o.vx * t, oy = o.y + o.vy * t;
+      double least = std::numeric_limits<double>::infinity();
+      for (int p = 0; p < num_points_; ++p) {
+        // Between two samples the distance can dip below both ends by at most half of what the point
+        // and the obstacle travel over the step (the point's chord stands for its arc at this step).
+        const double chord = std::hypot(at[p].x - from[p].x, at[p].y - from[p].y);
+        const double allowance = 0.5 * (1.001 * chord + speed_[k] * h) + extra;
+        const double beyond = std::hypot(at[p].x - ox, at[p].y - oy) - keep_[p][k];
+        const double margin = beyond - allowance;
+        if (margin < out.min_margin) out.min_margin = margin;
+        if (margin < 0.0) {
+          out.violation = BackupViolation::kObstacle;
+          out.point = p;
+          out.obstacle = index_[k];
+          out.time = t;
+          return false;
+        }
+        least = std::min(least, beyond);
+      }
+      skip_until[k] = reach + least;
+    }
+    return true;
+  }
+
+  Model model_{};
+  BackupSettings settings_{};
+  BackupManoeuvre preferred_ = BackupManoeuvre::kHoldSteering;
+  int per_period_ = 1;
+  int max_periods_ = 1;
+  PointRef points_[MaxPoints];
+  int num_points_ = 0;
+  LimitRef limits_[kMaxLimits];
+  int num_limits_ = 0;
+  Obstacle obstacles_[MaxObstacles];
+  int index_[MaxObstacles] = {};
+  double speed_[MaxObstacles] = {};
+  double keep_[MaxPoints][MaxObstacles] = {};
+  int num_obstacles_ = 0;
+};
+
+}  // namespace mcbf

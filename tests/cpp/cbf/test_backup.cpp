@@ -1,0 +1,196 @@
+// The backup check: its verdicts against a closed-form stopping distance, the invariance it gives the
+// closed loop (no unverified step, no contact, every limit held, with a nominal that drives straight
+// at the obstacles), moving obstacles, the settings it refuses, and no heap allocation in filter().
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "allocation_counter.hpp"
+#include "mcbf/cbf/backup.hpp"
+#include "mcbf/cbf/safety_filter.hpp"
+#include "mcbf/model/integrate.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/model/ssttr.hpp"
+
+namespace {
+
+using mcbf::BackupOutcome;
+using mcbf::BackupViolation;
+using mcbf::Body;
+using mcbf::Msttr;
+using mcbf::Obstacle;
+using mcbf::ObstacleView;
+using mcbf::SafetyStatus;
+using mcbf::Ssttr;
+using MsttrFilter = mcbf::SafetyFilter<Msttr, 8>;
+using SsttrFilter = mcbf::SafetyFilter<Ssttr, 8>;
+
+mcbf::BackupSettings backup_on() {
+  mcbf::BackupSettings b;
+  b.enabled = true;
+  b.period = 0.2;
+  b.substep = 0.01;
+  return b;
+}
+
+// The SSTTR braking straight from v0 = 3 m/s, each period's input held (T = 0.2 s) as the controller
+// holds it: a = -a_max for 10 periods to v_brake = 1 m/s (4 m) and one more at v = v_brake exactly
+// (to 0.8 m/s, 0.18 m); then a = -v per period, v_{k+1} = 0.8 v_k, 0.18 v_k each: 0.9 · 0.8 m. The check
+// may add allowances (the dips between samples, the travel after its stop speed), never subtract.
+TEST(BackupCheck, SsttrStopsWithinTheClosedFormBrakingDistance) {
+  const Ssttr model{};
+  const double a_max = model.params().limits.a_max, vb = mcbf::kFailSafeBrakeSpeed;
+  const double v0 = 3.0, r = 1.0, rho = 0.5;
+  const double braking = (v0 * v0 - vb * vb) / (2 * a_max) + 0.18 + 0.9 * 0.8;
+  mcbf::BackupCheck<Ssttr, 4, 4> check(model, backup_on());
+  check.add_point(Body::kTractor, 0.0);
+  Ssttr::State x = Ssttr::State::Zero();
+  x[Ssttr::kV] = v0;
+  const Ssttr::Input brake(-a_max, 0.0);  // the first period brakes too
+  auto verdict_at = [&](double gap) {
+    const Obstacle o{gap + rho + r, 0.0, r};
+    const int index = 0;
+    const double clearance[4] = {rho, 0, 0, 0};
+    check.prepare(&o, &index, 1, clearance);
+    return check.verify(x, brake, mcbf::BackupManoeuvre::kHoldSteering);  // straight on: the closed form's
+  };
+  // Short of the braking distance: a contact; beyond it (by the sampling and stop allowances): verified.
+  const mcbf::BackupVerdict near = verdict_at(braking - 0.02);
+  EXPECT_EQ(near.violation, BackupViolation::kObstacle);
+  EXPECT_EQ(near.obstacle, 0);
+  const mcbf::BackupVerdict far = verdict_at(braking + 0.25);
+  EXPECT_TRUE(far.safe()) << mcbf::to_string(far.violation) << " at t = " << far.time;
+  EXPECT_GT(far.time, (v0 - vb) / a_max);  // it ran until the vehicle had stopped
+}
+
+TEST(BackupCheck, StateLimitsAlongTheTrajectory) {
+  const Msttr model{};
+  mcbf::BackupCheck<Msttr, 2, 2> check(model, backup_on());
+  check.add_limit(Msttr::kDelta1, model.params().limits.delta1_max);
+  check.prepare(nullptr, nullptr, 0, nullptr);
+  Msttr::State x = Msttr::State::Zero();
+  x[Msttr::kV] = 2.0;
+  x[Msttr::kDelta1] = model.params().limits.delta1_max - 0.1;
+  // 1.5 rad/s for 0.2 s turns δ1 0.3 rad further: past its limit within the first period.
+  const mcbf::BackupVerdict v = check.verify(x, Msttr::Input(0.0, 1.5, 0.0));
+  EXPECT_EQ(v.violation, BackupViolation::kStateLimit);
+  EXPECT_EQ(v.point, Msttr::kDelta1);
+  EXPECT_LT(v.time, 0.2);
+  EXPECT_TRUE(check.verify(x, Msttr::Input(0.0, 0.0, 0.0)).safe());
+}
+
+TEST(BackupCheck, AMovingObstacleIsMetWhereItWillBe) {
+  const Ssttr model{};
+  mcbf::BackupCheck<Ssttr, 2, 2> check(model, backup_on());
+  check.add_point(Body::kTractor, 0.0);
+  Ssttr::State x = Ssttr::State::Zero();
+  x[Ssttr::kV] = 2.0;
+  const double clearance[4] = {0.5, 0, 0, 0};
+  const int index = 0;
+  // Far to the side now, crossing the lane the vehicle brakes in: rejected. The same disc static: fine.
+  const Obstacle crossing{3.0, 12.0, 1.0, 0.0, -3.0};
+  check.prepare(&crossing, &index, 1, clearance);
+  EXPECT_EQ(check.verify(x, Ssttr::Input(-1.0, 0.0)).violation, BackupViolation::kObstacle);
+  const Obstacle parked{3.0, 12.0, 1.0, 0.0, 0.0};
+  check.prepare(&parked, &index, 1, clearance);
+  EXPECT_TRUE(check.verify(x, Ssttr::Input(-1.0, 0.0)).safe());
+}
+
+TEST(BackupCheck, SettingsAreChecked) {
+  auto message = [](mcbf::BackupSettings b) -> std::string {
+    mcbf::SafetyFilterConfig c = mcbf::default_config(Msttr{});
+    c.backup = b;
+    try {
+      MsttrFilter f(Msttr{}, c);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  mcbf::BackupSettings b = backup_on();
+  EXPECT_EQ(message(b), "");
+  b.substep = 0.5;
+  EXPECT_NE(message(b).find("safety_filter.backup.substep = 0.5"), std::string::npos) << message(b);
+  b = backup_on();
+  b.horizon = -1;
+  EXPECT_NE(message(b).find("safety_filter.backup.horizon"), std::string::npos);
+  b = backup_on();
+  b.bisections = 99;
+  EXPECT_NE(message(b).find("safety_filter.backup.bisections = 99"), std::string::npos);
+}
+
+// The closed loop, nominal input full throttle straight ahead (and, for the MSTTR, steering hard toward
+// the obstacle) through a field of discs, plant = RK4 at the check's sub-step with the filter's answer
+// held for its period. Invariance: once one step is verified, every later step is (never unverified);
+// no covering point ever comes within its clearance; every state limit holds.
+template <class Model, class Filter>
+void closed_loop_invariance(const Model& model, mcbf::SafetyFilterConfig config, const typename Model::Input& u_nom,
+                            unsigned seed) {
+  config.backup = backup_on();
+  Filter filter(model, config);
+  typename Filter::Result r;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> along(12.0, 60.0), side(-4.0, 4.0), radius(0.5, 1.5);
+  Obstacle obstacles[6];
+  for (Obstacle& o : obstacles) o = Obstacle{along(rng), side(rng), radius(rng)};
+  typename Model::State x = Model::State::Zero();
+  x[Model::kV] = 3.0;
+  typename Model::Input u_last = Model::Input::Zero();
+  const typename Model::State smax = model.state_max();
+  int verified = 0, unverified_after = 0, backup_steps = 0;
+  double least = 1e9;
+  for (int step = 0; step < 120; ++step) {
+    filter.filter(x, ObstacleView{obstacles, 6}, u_nom, r, &u_last);
+    ASSERT_NE(r.status, SafetyStatus::kQpFailure);
+    if (r.backup == BackupOutcome::kUnverified && verified > 0) ++unverified_after;
+    if (r.backup != BackupOutcome::kUnverified) ++verified;
+    if (r.status == SafetyStatus::kBackup) ++backup_steps;
+    const typename Model::Input w_max = model.affine_input_max();
+    for (int l = 0; l < Model::kNu; ++l) ASSERT_LE(std::abs(r.w_safe[l]), w_max[l] * (1 + 1e-12));
+    u_last = r.u_safe;
+    for (int i = 0; i < 20; ++i) {
+      x = mcbf::rk4_step(model, x, r.u_safe, 0.01);
+      for (int k = 0; k < Model::kNx; ++k)
+        if (std::isfinite(smax[k])) ASSERT_LE(std::abs(x[k]), smax[k] * (1 + 1e-9)) << Model::state_name(k) << " at step " << step;
+      for (int p = 0; p < static_cast<int>(config.points.size()); ++p) {
+        const auto pt = model.template body_point<double>(x, config.points[p].body, config.points[p].offset);
+        for (const Obstacle& o : obstacles)
+          least = std::min(least, std::hypot(pt.x - o.x, pt.y - o.y) - o.radius - config.points[p].clearance);
+      }
+    }
+  }
+  EXPECT_GT(verified, 0);
+  EXPECT_EQ(unverified_after, 0);
+  EXPECT_GE(least, -1e-9);
+  EXPECT_GT(backup_steps, 0);  // the nominal drives into the field: the check must have acted
+}
+
+TEST(BackupCheck, ClosedLoopInvarianceMsttr) {
+  for (unsigned seed = 1; seed <= 2; ++seed)
+    closed_loop_invariance<Msttr, MsttrFilter>(Msttr{}, mcbf::default_config(Msttr{}), Msttr::Input(2.5, 0.3, -0.2), seed);
+}
+
+TEST(BackupCheck, ClosedLoopInvarianceSsttr) {
+  for (unsigned seed = 1; seed <= 2; ++seed)
+    closed_loop_invariance<Ssttr, SsttrFilter>(Ssttr{}, mcbf::default_config(Ssttr{}), Ssttr::Input(1.0, 0.1), seed);
+}
+
+TEST(BackupCheck, FilterWithTheCheckAllocatesNothing) {
+  mcbf::SafetyFilterConfig c = mcbf::default_config(Msttr{});
+  c.backup = backup_on();
+  MsttrFilter f(Msttr{}, c);
+  MsttrFilter::Result r;
+  Obstacle obstacles[8];
+  for (int k = 0; k < 8; ++k) obstacles[k] = Obstacle{8.0 + 3 * k, (k % 3 - 1) * 2.5, 1, 0.1, 0};
+  Msttr::State x = Msttr::State::Zero();
+  x[Msttr::kV] = 4.0;
+  mcbf::test::AllocationCounter counter;
+  for (int n = 0; n <= 8; ++n) f.filter(x, ObstacleView{obstacles, n}, Msttr::Input(2.5, 0.0, 0.0), r);
+  EXPECT_EQ(counter.count(), 0u);
+  EXPECT_NE(r.backup, BackupOutcome::kOff);
+}
+
+}  // namespace

@@ -1,0 +1,168 @@
+"""The backup check's invariance, checked independently of its C++.
+
+From states sampled on the boundary of the set the check verifies (an obstacle ahead, moved until the
+check's verdict on the backup manoeuvre turns from unsafe to safe), the backup manoeuvre is simulated by
+the tests' own model (oracle_model: NumPy, RK4 at the plant's sub-step, the manoeuvre's input held over
+each filter period): every body point stays at its clearance from the obstacle (moving at its
+velocity), every limited state within its limit, every input within its bound, and the vehicle stops.
+A check that accepted a state too close, or ended its trajectory too early, fails here.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import oracle_model as om
+from mcbf import _core
+
+PERIOD, SUBSTEP, STOP_SPEED = 0.2, 0.01, 0.05
+V_BRAKE, TAU = 1.0, 0.3  # the manoeuvre's braking law: a* = -a_max clip(v / V_BRAKE); MSTTR lag TAU
+LIMITS = {"msttr": {"v": 20.0, "a": 1.0, "psi": 0.784, "delta1": 0.784, "delta2": 0.784},
+          "ssttr": {"v": 20.0, "psi": 0.784}}
+INPUT_MAX = {"msttr": (2.5, 1.5, 0.5), "ssttr": (1.0, 0.784)}
+
+
+def backup_input(name: str, x: np.ndarray, u_last: np.ndarray, manoeuvre: str = "hold_steering") -> np.ndarray:
+    """Brake to a stop, and hold the steering, straighten it, or turn it halfway to its limit (rate gain
+    2.5 /s, the trailer's steering straightening): typed from the manoeuvres' definition, not the C++."""
+    v = x[om.index(name, "v")]
+    target = -1.0 * np.clip(v / V_BRAKE, -1.0, 1.0)
+    side = {"hold_steering": None, "straighten": 0.0, "turn_left": 1.0, "turn_right": -1.0}[manoeuvre]
+    if name == "msttr":
+        u = np.array([np.clip((target - x[om.index(name, "a")]) / TAU, -2.5, 2.5), 0.0, 0.0])
+        if side is not None:
+            u[1] = np.clip(2.5 * (side * 0.5 * 0.784 - x[om.index(name, "delta1")]), -1.5, 1.5)
+            u[2] = np.clip(2.5 * (0.0 - x[om.index(name, "delta2")]), -0.5, 0.5)
+        return u
+    delta = u_last[1]
+    if side is not None:
+        goal = side * 0.5 * 0.784
+        reach = min(1.5 * PERIOD, 2.5 * PERIOD * abs(goal - delta))
+        delta = float(np.clip(delta + np.clip(goal - delta, -reach, reach), -0.784, 0.784))
+    return np.array([target, delta])
+
+
+def filter_with_backup(name: str):
+    model = _core.Msttr() if name == "msttr" else _core.Ssttr()
+    config = _core.default_safety_config(model)
+    b = _core.BackupSettings()
+    b.enabled, b.period, b.substep = True, PERIOD, SUBSTEP
+    config.backup = b
+    return model, _core.SafetyFilter(model, config), config
+
+
+def points_of(name: str, config, x: np.ndarray) -> list[tuple[np.ndarray, float]]:
+    """Each configured body point's position at x, with its clearance."""
+    poses = om.poses(name, x)
+    out = []
+    for p in config.points:
+        (px, py, heading) = poses[0] if str(p.body).endswith("TRACTOR") else poses[1]
+        out.append((np.array([px + p.offset * math.cos(heading), py + p.offset * math.sin(heading)]), p.clearance))
+    return out
+
+
+def simulate_backup(name: str, config, x0: np.ndarray, u0: np.ndarray, obstacle: np.ndarray,
+                    manoeuvre: str = "hold_steering", duration: float = 30.0) -> dict:
+    """The first period under u0, then the manoeuvre; worst margins over every sub-step. The obstacle
+    clearance counts while the vehicle moves: until the first period's end at which |v| <= STOP_SPEED,
+    and, for a static obstacle, ever after (a moving one reaching a vehicle at rest strikes it)."""
+    f = om.flow(name)
+    x, u = np.array(x0, float), np.array(u0, float)
+    per = round(PERIOD / SUBSTEP)
+    worst_clearance, worst_limit, worst_input = math.inf, math.inf, math.inf
+    moving = bool(np.any(obstacle[3:5] != 0.0))
+    stopped = False
+    for k in range(round(duration / PERIOD)):
+        if k > 0:
+            u = backup_input(name, x, u, manoeuvre)
+        worst_input = min(worst_input, min(m - abs(ui) for m, ui in zip(INPUT_MAX[name], u)))
+        for i in range(per):
+            x = om.rk4_step(f, x, u, SUBSTEP)
+            t = (k * per + i + 1) * SUBSTEP
+            centre = obstacle[:2] + obstacle[3:5] * t
+            for p, clearance in points_of(name, config, x):
+                if not (stopped and moving):
+                    worst_clearance = min(worst_clearance, float(np.hypot(*(p - centre))) - clearance - obstacle[2])
+            for state, limit in LIMITS[name].items():
+                worst_limit = min(worst_limit, limit - abs(x[om.index(name, state)]))
+        stopped = stopped or abs(x[om.index(name, "v")]) <= STOP_SPEED
+    return {"clearance": worst_clearance, "limit": worst_limit, "input": worst_input,
+            "final_speed": abs(x[om.index(name, "v")])}
+
+
+def random_state(name: str, rng: np.random.Generator) -> np.ndarray:
+    x = np.zeros(len(om.STATE_NAMES[name]))
+    x[om.index(name, "v")] = rng.uniform(0.5, 5.0)
+    x[om.index(name, "psi")] = rng.uniform(-0.3, 0.3)
+    if name == "msttr":
+        x[om.index(name, "a")] = rng.uniform(-1.0, 1.0)
+        x[om.index(name, "delta1")] = rng.uniform(-0.2, 0.2)
+        x[om.index(name, "delta2")] = rng.uniform(-0.2, 0.2)
+    return x
+
+
+def boundary_obstacle(flt, x, u, lateral, radius, velocity, manoeuvre=None) -> np.ndarray | None:
+    """The obstacle ahead at the nearest distance (within 1 mm) at which the check verifies u at x (by
+    any manoeuvre, or the one named)."""
+    def safe(d):
+        flt.evaluate(x, np.array([[d, lateral, radius, *velocity]]))
+        return flt.verify_backup(x, u, manoeuvre).safe
+    lo, hi = 0.0, 120.0
+    if safe(lo) or not safe(hi):
+        return None
+    while hi - lo > 1e-3:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if safe(mid) else (mid, hi)
+    return np.array([hi, lateral, radius, *velocity])
+
+
+@pytest.mark.parametrize("name", ["msttr", "ssttr"])
+@pytest.mark.parametrize("moving", [False, True])
+def test_backup_from_the_boundary_keeps_every_barrier(name, moving):
+    model, flt, config = filter_with_backup(name)
+    rng = np.random.default_rng(7 if moving else 3)
+    checked = 0
+    while checked < 8:
+        x = random_state(name, rng)
+        delta = rng.uniform(-0.3, 0.3)
+        u_last = np.array([0.0, 0.0, 0.0]) if name == "msttr" else np.array([0.0, delta])
+        u = backup_input(name, x, u_last)
+        velocity = (rng.uniform(-1.0, 0.0), rng.uniform(-0.5, 0.5)) if moving else (0.0, 0.0)
+        obstacle = boundary_obstacle(flt, x, u, rng.uniform(-3.0, 3.0), rng.uniform(0.5, 2.0), velocity)
+        if obstacle is None:
+            continue
+        checked += 1
+        flt.evaluate(x, obstacle[None, :])
+        manoeuvre = flt.verify_backup(x, u).manoeuvre
+        worst = simulate_backup(name, config, x, u, obstacle, manoeuvre)
+        # On the boundary: the independent trajectory comes within the check's allowances of the disc ...
+        assert worst["clearance"] >= -1e-6, (x, obstacle, worst)
+        assert worst["clearance"] <= 0.3, (x, obstacle, worst)
+        # ... and holds every limit, every input bound, and stops.
+        assert worst["limit"] >= -1e-9, (x, worst)
+        assert worst["input"] >= -1e-12, (x, worst)
+        assert worst["final_speed"] < 1e-3
+
+
+def test_a_state_just_inside_the_boundary_is_refused_for_a_reason():
+    """1 cm nearer than the boundary the check refuses, and the oracle sees why: the manoeuvre reaches
+    within the clearance (at least within the check's own allowances of it)."""
+    model, flt, config = filter_with_backup("ssttr")
+    x = np.array([0.0, 0.0, 4.0, 0.0, 0.0])
+    u = np.array([-1.0, 0.0])
+    obstacle = boundary_obstacle(flt, x, u, 0.0, 1.0, (0.0, 0.0), "hold_steering")
+    nearer = obstacle.copy()
+    nearer[0] -= 0.01
+    flt.evaluate(x, nearer[None, :])
+    assert not flt.verify_backup(x, u, "hold_steering").safe
+    # Closed form of the manoeuvre as the controller applies it (each period's input held): 15 periods
+    # at -1 m/s² take 4 m/s to 1 m/s over 7.5 m; one more at -1 m/s² (v = 1 is not below v_brake) to
+    # 0.8 m/s, 0.18 m; then a = -v held per period, v_{k+1} = 0.8 v_k, 0.18 v_k per period: 0.9 · 0.8 m.
+    # 8.4 m in all, + clearance 3.6 m + radius 1 m; the check's boundary lies beyond that by its small
+    # allowances only (inter-sample dips, the travel after its stop speed).
+    travel = 7.5 + 0.18 + 0.9 * 0.8
+    assert 3.6 + 1.0 + travel <= obstacle[0] <= 3.6 + 1.0 + travel + 0.25
+    assert simulate_backup("ssttr", config, x, u, nearer)["clearance"] <= 0.25
