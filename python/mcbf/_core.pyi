@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'CoveringKind', 'CoveringSpec', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'covering_disc_count', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'filter_points', 'find_scenario', 'footprint_corners', 'footprint_covering', 'integrate', 'judge_trajectory', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'substep_count', 'toml_dumps', 'toml_loads', 'uncovered_point']
+__all__: list[str] = ['BackupSettings', 'BackupSpec', 'BackupVerdict', 'BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'CoveringKind', 'CoveringSpec', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'covering_disc_count', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'filter_points', 'find_scenario', 'footprint_corners', 'footprint_covering', 'integrate', 'judge_trajectory', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'substep_count', 'toml_dumps', 'toml_loads', 'uncovered_point']
 class Body:
     """
     A body of the tractor-trailer.
@@ -1085,11 +1085,41 @@ class CoveringSpec:
         """
         0 = automatic
         """
+class BackupSpec:
+    """
+    The backup check's settings ([safety.backup]).
+    """
+    @property
+    def bisections(self) -> int:
+        ...
+    @property
+    def enabled(self) -> bool:
+        """
+        off: the paper's filter
+        """
+    @property
+    def horizon(self) -> float:
+        """
+        [s] the longest manoeuvre checked
+        """
+    @property
+    def stop_speed(self) -> float:
+        """
+        [m/s]
+        """
+    @property
+    def substep(self) -> float:
+        """
+        [s]; 0 = simulation.substep
+        """
 class SafetySpec:
     """
     The safety filter's settings ([safety]).
     """
     def gains(self, model: ModelKind) -> BodyGains:
+        ...
+    @property
+    def backup(self) -> BackupSpec:
         ...
     @property
     def covering(self) -> CoveringSpec:
@@ -1541,7 +1571,10 @@ class SafetyStatus:
       QP_FAILURE
     
       INVALID_STATE
+    
+      BACKUP
     """
+    BACKUP: typing.ClassVar[SafetyStatus]
     INVALID_NOMINAL: typing.ClassVar[SafetyStatus]
     INVALID_OBSTACLE: typing.ClassVar[SafetyStatus]
     INVALID_STATE: typing.ClassVar[SafetyStatus]
@@ -1585,6 +1618,107 @@ class SafetyStatus:
     @property
     def value(self) -> int:
         ...
+class BackupSettings:
+    """
+    The backup check (an input is applied only if holding it for
+    one period and braking to a stop after it are verified safe).
+    """
+    def __init__(self) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def bisections(self) -> int:
+        """
+        halvings of the blend toward the backup
+        """
+    @bisections.setter
+    def bisections(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def enabled(self) -> bool:
+        """
+        off: the paper's filter
+        """
+    @enabled.setter
+    def enabled(self, arg0: bool) -> None:
+        ...
+    @property
+    def horizon(self) -> float:
+        """
+        [s] the longest manoeuvre checked
+        """
+    @horizon.setter
+    def horizon(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        """
+        [s] the input is held this long (the filter's period)
+        """
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stop_speed(self) -> float:
+        """
+        [m/s] the manoeuvre counts as stopped below this
+        """
+    @stop_speed.setter
+    def stop_speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def substep(self) -> float:
+        """
+        [s] RK4 step of the check (the plant's)
+        """
+    @substep.setter
+    def substep(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class BackupVerdict:
+    """
+    The backup check's verdict on one trajectory.
+    """
+    def __repr__(self) -> str:
+        ...
+    @property
+    def manoeuvre(self) -> str:
+        """
+        the manoeuvre that verified it (hold_steering, straighten, turn_left, turn_right)
+        """
+    @property
+    def min_margin(self) -> float:
+        """
+        [m] least obstacle margin met
+        """
+    @property
+    def obstacle(self) -> int:
+        """
+        the caller's obstacle index (obstacle)
+        """
+    @property
+    def point(self) -> int:
+        """
+        covering point (obstacle) or state index (state_limit)
+        """
+    @property
+    def safe(self) -> bool:
+        ...
+    @property
+    def substeps(self) -> int:
+        """
+        RK4 steps taken
+        """
+    @property
+    def time(self) -> float:
+        """
+        [s] of the violation, or of the stop when safe
+        """
+    @property
+    def violation(self) -> str:
+        """
+        none, obstacle, state_limit, not_stopped, non_finite
+        """
 class SafetyFilterConfig:
     """
     Configuration of the multi-CBF safety filter.
@@ -1599,6 +1733,14 @@ class SafetyFilterConfig:
         ...
     @authority_threshold.setter
     def authority_threshold(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def backup(self) -> BackupSettings:
+        """
+        the backup check's settings (BackupSettings)
+        """
+    @backup.setter
+    def backup(self, arg0: BackupSettings) -> None:
         ...
     @property
     def degree_tolerance(self) -> float:
@@ -1671,6 +1813,31 @@ class SafetyResultMsttr:
     @property
     def b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+    @property
+    def backup(self) -> str:
+        """
+        what the backup check did: off, answer, blend, manoeuvre, unverified, not_run
+        """
+    @property
+    def backup_blend(self) -> float:
+        """
+        lambda of u = u_backup + lambda (u_qp - u_backup) applied (1: the QP's answer)
+        """
+    @property
+    def backup_checks(self) -> int:
+        """
+        trajectories checked
+        """
+    @property
+    def backup_rejected(self) -> BackupVerdict:
+        """
+        the check's verdict on the QP's answer when it was not applied as is
+        """
+    @property
+    def backup_time(self) -> float:
+        """
+        [s] in the backup check
+        """
     @property
     def barrier_authority_lost(self) -> numpy.typing.NDArray[numpy.bool]:
         ...
@@ -1823,10 +1990,11 @@ class SafetyFilterMsttr:
         """
         Every barrier's values, level sets and rows, without the QP.
         """
-    def filter(self, x: typing.Any, obstacles: typing.Any, u_nom: typing.Any) -> SafetyResultMsttr:
+    def filter(self, x: typing.Any, obstacles: typing.Any, u_nom: typing.Any, u_last: typing.Any = None) -> SafetyResultMsttr:
         """
         The safe input closest to the physical nominal u_nom, and diagnostics. obstacles: list of Obstacle
-        or array (n, 3)/(n, 5) [x, y, radius(, vx, vy)], positions now.
+        or array (n, 3)/(n, 5) [x, y, radius(, vx, vy)], positions now. u_last: the input applied over the
+        period before (the backup manoeuvre holds the SSTTR's steering from it); None: the filter's last answer.
         """
     def reset(self) -> None:
         """
@@ -1837,6 +2005,15 @@ class SafetyFilterMsttr:
         (A, b) of the barrier rows A w <= b in the affine input w (raw, not normalised): for each point,
         each obstacle; then each state limit (upper, lower).
         """
+    def verify_backup(self, x: typing.Any, u: typing.Any, manoeuvre: typing.Any = None) -> BackupVerdict:
+        """
+        The backup check's verdict on holding the physical input u at x for one period and braking to a stop
+        after it (by any manoeuvre, or the one named), against the obstacles and clearances of the last
+        filter() or evaluate() call.
+        """
+    @property
+    def backup_enabled(self) -> bool:
+        ...
     @property
     def capacity(self) -> int:
         ...
@@ -1887,6 +2064,31 @@ class SafetyResultSsttr:
     @property
     def b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+    @property
+    def backup(self) -> str:
+        """
+        what the backup check did: off, answer, blend, manoeuvre, unverified, not_run
+        """
+    @property
+    def backup_blend(self) -> float:
+        """
+        lambda of u = u_backup + lambda (u_qp - u_backup) applied (1: the QP's answer)
+        """
+    @property
+    def backup_checks(self) -> int:
+        """
+        trajectories checked
+        """
+    @property
+    def backup_rejected(self) -> BackupVerdict:
+        """
+        the check's verdict on the QP's answer when it was not applied as is
+        """
+    @property
+    def backup_time(self) -> float:
+        """
+        [s] in the backup check
+        """
     @property
     def barrier_authority_lost(self) -> numpy.typing.NDArray[numpy.bool]:
         ...
@@ -2039,10 +2241,11 @@ class SafetyFilterSsttr:
         """
         Every barrier's values, level sets and rows, without the QP.
         """
-    def filter(self, x: typing.Any, obstacles: typing.Any, u_nom: typing.Any) -> SafetyResultSsttr:
+    def filter(self, x: typing.Any, obstacles: typing.Any, u_nom: typing.Any, u_last: typing.Any = None) -> SafetyResultSsttr:
         """
         The safe input closest to the physical nominal u_nom, and diagnostics. obstacles: list of Obstacle
-        or array (n, 3)/(n, 5) [x, y, radius(, vx, vy)], positions now.
+        or array (n, 3)/(n, 5) [x, y, radius(, vx, vy)], positions now. u_last: the input applied over the
+        period before (the backup manoeuvre holds the SSTTR's steering from it); None: the filter's last answer.
         """
     def reset(self) -> None:
         """
@@ -2053,6 +2256,15 @@ class SafetyFilterSsttr:
         (A, b) of the barrier rows A w <= b in the affine input w (raw, not normalised): for each point,
         each obstacle; then each state limit (upper, lower).
         """
+    def verify_backup(self, x: typing.Any, u: typing.Any, manoeuvre: typing.Any = None) -> BackupVerdict:
+        """
+        The backup check's verdict on holding the physical input u at x for one period and braking to a stop
+        after it (by any manoeuvre, or the one named), against the obstacles and clearances of the last
+        filter() or evaluate() call.
+        """
+    @property
+    def backup_enabled(self) -> bool:
+        ...
     @property
     def capacity(self) -> int:
         ...
@@ -2501,7 +2713,10 @@ class ControllerStatus:
       STALE_STATE
     
       BLOCKED
+    
+      BACKUP
     """
+    BACKUP: typing.ClassVar[ControllerStatus]
     BLOCKED: typing.ClassVar[ControllerStatus]
     FILTER_FAILURE: typing.ClassVar[ControllerStatus]
     INVALID_OBSTACLE: typing.ClassVar[ControllerStatus]

@@ -124,8 +124,9 @@ def silent_collisions(run: Run, collided_mask: np.ndarray) -> np.ndarray:
 
 #: A vehicle this slow (|v|, m/s) ...
 STOPPED_SPEED = 0.05
-#: ... at the first sub-step of a contact and over this long before it [s] was at rest when it began.
-STOPPED_BEFORE_S = 0.5
+#: ... at the first sub-step of a contact and over this long before it [s] was at rest when it began:
+#: a whole control period of the paper's (0.2 s), so that braking into the contact does not count as rest.
+STOPPED_BEFORE_S = 0.2
 
 
 def contact_episodes(contact: np.ndarray) -> list[tuple[int, int]]:

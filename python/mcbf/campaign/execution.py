@@ -36,7 +36,7 @@ FIELDS = (
     "collided", "first_collision_t", "silent_collision_steps", "struck_while_stopped", "struck_while_stopped_t",
     "min_clearance_m", "min_clearance_tractor_m", "min_clearance_trailer_m",
     "min_barrier", "min_barrier_tractor", "min_barrier_trailer", "min_state_limit_barrier",
-    "relaxed_steps", "control_steps", "mpc_fallback_steps", "fail_safe_steps",
+    "relaxed_steps", "control_steps", "mpc_fallback_steps", "backup_steps", "fail_safe_steps",
     "input_bound_violations", "state_bound_violations", "tracking_rmse_tractor_m", "tracking_rmse_trailer_m",
     "final_lag_m", "finished", "time_to_finish_s", "time_blocked_s", "ended_blocked", "max_speed_over_reference",
     "max_path_distance_m", "driven_over_path_length", "uncertainty_exceeded",
@@ -120,6 +120,7 @@ def measure(run) -> tuple[list[float], list[float]]:
     statuses = np.asarray(run.status, dtype=int)
     names = run.status_names
     fallback = names.index("mpc_fallback") if "mpc_fallback" in names else -1
+    backup = names.index("backup") if "backup" in names else -1
     benign = {names.index(k) for k in ("ok", "mpc_fallback", "relaxed", "blocked", "backup") if k in names}
     p = s["progress"]
     row = {
@@ -138,6 +139,7 @@ def measure(run) -> tuple[list[float], list[float]]:
         "relaxed_steps": s["relaxed_steps"],
         "control_steps": s["control_steps"],
         "mpc_fallback_steps": int(np.count_nonzero(statuses == fallback)),
+        "backup_steps": int(np.count_nonzero(statuses == backup)),
         "fail_safe_steps": int(np.count_nonzero(~np.isin(statuses, list(benign)))),
         "input_bound_violations": s["input_bound_violations"],
         "state_bound_violations": s["state_bound_violations"],

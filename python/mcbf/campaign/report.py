@@ -70,6 +70,8 @@ def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
         "relaxed_rate": _rate(relaxed, steps),
         "runs_with_relaxed_steps_rate": _rate(np.count_nonzero(col["relaxed_steps"] > 0), runs),
         "mpc_fallback_rate": _rate(col["mpc_fallback_steps"].sum(), steps),
+        # fraction of control steps at which the backup check replaced the QP's answer by a verified input
+        "backup_rate": _rate(col["backup_steps"].sum(), steps),
         "fail_safe_rate": _rate(col["fail_safe_steps"].sum(), steps),
         "state_bound_violation_runs_rate": _rate(np.count_nonzero(col["state_bound_violations"] > 0), runs),
         "input_bound_violation_runs_rate": _rate(np.count_nonzero(col["input_bound_violations"] > 0), runs),

@@ -37,14 +37,14 @@ mcbf::BackupSettings backup_on() {
 }
 
 // The SSTTR braking straight from v0 = 3 m/s, each period's input held (T = 0.2 s) as the controller
-// holds it: a = -a_max for 10 periods to v_brake = 1 m/s (4 m) and one more at v = v_brake exactly
-// (to 0.8 m/s, 0.18 m); then a = -v per period, v_{k+1} = 0.8 v_k, 0.18 v_k each: 0.9 · 0.8 m. The check
-// may add allowances (the dips between samples, the travel after its stop speed), never subtract.
+// holds it: a = -a_max until v <= a_max T = 0.2 m/s (14 periods), then a = -v / T, which stops it within
+// that period: v0² / (2 a_max) in all, exactly. The check may add allowances (the dips between samples,
+// the travel after its stop speed), never subtract.
 TEST(BackupCheck, SsttrStopsWithinTheClosedFormBrakingDistance) {
   const Ssttr model{};
-  const double a_max = model.params().limits.a_max, vb = mcbf::kFailSafeBrakeSpeed;
+  const double a_max = model.params().limits.a_max;
   const double v0 = 3.0, r = 1.0, rho = 0.5;
-  const double braking = (v0 * v0 - vb * vb) / (2 * a_max) + 0.18 + 0.9 * 0.8;
+  const double braking = v0 * v0 / (2 * a_max);
   mcbf::BackupCheck<Ssttr, 4, 4> check(model, backup_on());
   check.add_point(Body::kTractor, 0.0);
   Ssttr::State x = Ssttr::State::Zero();
@@ -63,7 +63,7 @@ TEST(BackupCheck, SsttrStopsWithinTheClosedFormBrakingDistance) {
   EXPECT_EQ(near.obstacle, 0);
   const mcbf::BackupVerdict far = verdict_at(braking + 0.25);
   EXPECT_TRUE(far.safe()) << mcbf::to_string(far.violation) << " at t = " << far.time;
-  EXPECT_GT(far.time, (v0 - vb) / a_max);  // it ran until the vehicle had stopped
+  EXPECT_GE(far.time, v0 / a_max - 1e-9);  // it ran until the vehicle had stopped
 }
 
 TEST(BackupCheck, StateLimitsAlongTheTrajectory) {
@@ -90,11 +90,13 @@ TEST(BackupCheck, AMovingObstacleIsMetWhereItWillBe) {
   x[Ssttr::kV] = 2.0;
   const double clearance[4] = {0.5, 0, 0, 0};
   const int index = 0;
-  // Far to the side now, crossing the lane the vehicle brakes in: rejected. The same disc static: fine.
-  const Obstacle crossing{3.0, 12.0, 1.0, 0.0, -3.0};
+  // Braking from 2 m/s the vehicle stops 2 m on, after 2 s. A disc 4.5 m to the side now, crossing the
+  // lane 1.5 m ahead at 3 m/s, passes there at t = 1.5 s, while the vehicle is still moving through:
+  // rejected. The same disc static: fine.
+  const Obstacle crossing{1.5, 4.5, 1.0, 0.0, -3.0};
   check.prepare(&crossing, &index, 1, clearance);
   EXPECT_EQ(check.verify(x, Ssttr::Input(-1.0, 0.0)).violation, BackupViolation::kObstacle);
-  const Obstacle parked{3.0, 12.0, 1.0, 0.0, 0.0};
+  const Obstacle parked{1.5, 4.5, 1.0, 0.0, 0.0};
   check.prepare(&parked, &index, 1, clearance);
   EXPECT_TRUE(check.verify(x, Ssttr::Input(-1.0, 0.0)).safe());
 }

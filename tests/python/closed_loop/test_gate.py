@@ -80,14 +80,6 @@ def swept(tmp_path_factory):
     return doc, {r["gap"]: r for r in doc["runs"]}
 
 
-# The two requirements after this test are not met yet, and the tests say so rather than pass quietly
-# (strict: they fail once they hold, to be turned back into plain tests). Measured: before a 1.8 m
-# gate the MSTTR's barrier rows, which can brake only through their speed term, ask more deceleration
-# than |a| <= a_max allows: relaxed steps, then contact. What they need is a filter that is invariant
-# under the input bounds (docs/covering.md).
-NOT_INVARIANT = "the HOCBF rows are not invariant under the input bounds (docs/covering.md)"
-
-
 def test_the_footprint_covering_lets_the_msttr_through_a_gate_of_3_2_m(swept):
     _, runs = swept
     r = runs[3.2]
@@ -98,7 +90,6 @@ def test_the_footprint_covering_lets_the_msttr_through_a_gate_of_3_2_m(swept):
     assert r["gap_over_width"] == pytest.approx(1.6)
 
 
-@pytest.mark.xfail(strict=True, reason="cannot stop before an impassable gate: " + NOT_INVARIANT)
 def test_the_footprint_covering_holds_the_msttr_before_a_gate_of_1_8_m_without_contact(swept):
     _, runs = swept
     r = runs[1.8]
@@ -109,7 +100,6 @@ def test_the_footprint_covering_holds_the_msttr_before_a_gate_of_1_8_m_without_c
     assert r["outcome"] == "blocked", _facts(r)
 
 
-@pytest.mark.xfail(strict=True, reason="contact before the 1.8 m gate: " + NOT_INVARIANT)
 def test_no_silent_collision_anywhere_and_the_narrowest_gap_is_reported(swept):
     doc, runs = swept
     for r in runs.values():

@@ -103,8 +103,10 @@ def test_declared_uncertainty_keeps_the_vehicle_farther_away():
 
 
 def test_a_collision_the_monitor_reported_is_not_silent():
-    # An undeclared 0.4 s actuation delay makes turn90's MSTTR collide; the monitor saw the delay first.
-    run = simulate("turn90", scheme="multi-cbf", model="msttr", overrides={"actuation.delay": 0.4})
+    # An undeclared 0.4 s actuation delay makes turn90's MSTTR collide under the paper's filter (the backup
+    # check's braking keeps it clear even so: no collision to report); the monitor saw the delay first.
+    paper = {"actuation.delay": 0.4, "safety.backup.enabled": False}
+    run = simulate("turn90", scheme="multi-cbf", model="msttr", overrides=paper)
     s = metrics.summarize(run)
     assert s["collided"]
     assert run.uncertainty_exceeded.any() and run.control_t[np.argmax(run.uncertainty_exceeded)] < s["first_collision_t"]
@@ -112,7 +114,7 @@ def test_a_collision_the_monitor_reported_is_not_silent():
     # The same collision without the monitor: nothing says the world is outside the declaration (here
     # the relaxed steps before the contact still keep it from being silent).
     blind = simulate("turn90", scheme="multi-cbf", model="msttr",
-                     overrides={"actuation.delay": 0.4, "safety.uncertainty.monitor": False})
+                     overrides={**paper, "safety.uncertainty.monitor": False})
     b = metrics.summarize(blind)
     assert b["collided"] and not blind.uncertainty_exceeded.any()
     assert b["relaxed_steps"] > 0

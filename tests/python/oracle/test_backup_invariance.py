@@ -19,29 +19,31 @@ import oracle_model as om
 from mcbf import _core
 
 PERIOD, SUBSTEP, STOP_SPEED = 0.2, 0.01, 0.05
-V_BRAKE, TAU = 1.0, 0.3  # the manoeuvre's braking law: a* = -a_max clip(v / V_BRAKE); MSTTR lag TAU
+# The manoeuvres' braking law a* = -a_max clip(v / v_brake): v_brake = 1 m/s and a jerk loop of lag TAU
+# for the MSTTR; for the SSTTR (acceleration an input) v_brake = a_max PERIOD, which stops it in one period.
+V_BRAKE = {"msttr": 1.0, "ssttr": 1.0 * PERIOD}
+TAU = 0.3
 LIMITS = {"msttr": {"v": 20.0, "a": 1.0, "psi": 0.784, "delta1": 0.784, "delta2": 0.784},
           "ssttr": {"v": 20.0, "psi": 0.784}}
 INPUT_MAX = {"msttr": (2.5, 1.5, 0.5), "ssttr": (1.0, 0.784)}
 
 
 def backup_input(name: str, x: np.ndarray, u_last: np.ndarray, manoeuvre: str = "hold_steering") -> np.ndarray:
-    """Brake to a stop, and hold the steering, straighten it, or turn it halfway to its limit (rate gain
-    2.5 /s, the trailer's steering straightening): typed from the manoeuvres' definition, not the C++."""
+    """Brake to a stop, and hold the steering or straighten it (rate gain 2.5 /s, the trailer's steering
+    too): typed from the manoeuvres' definition, not from the C++."""
     v = x[om.index(name, "v")]
-    target = -1.0 * np.clip(v / V_BRAKE, -1.0, 1.0)
-    side = {"hold_steering": None, "straighten": 0.0, "turn_left": 1.0, "turn_right": -1.0}[manoeuvre]
+    target = -1.0 * np.clip(v / V_BRAKE[name], -1.0, 1.0)
+    straighten = {"hold_steering": False, "straighten": True}[manoeuvre]
     if name == "msttr":
         u = np.array([np.clip((target - x[om.index(name, "a")]) / TAU, -2.5, 2.5), 0.0, 0.0])
-        if side is not None:
-            u[1] = np.clip(2.5 * (side * 0.5 * 0.784 - x[om.index(name, "delta1")]), -1.5, 1.5)
-            u[2] = np.clip(2.5 * (0.0 - x[om.index(name, "delta2")]), -0.5, 0.5)
+        if straighten:
+            u[1] = np.clip(-2.5 * x[om.index(name, "delta1")], -1.5, 1.5)
+            u[2] = np.clip(-2.5 * x[om.index(name, "delta2")], -0.5, 0.5)
         return u
     delta = u_last[1]
-    if side is not None:
-        goal = side * 0.5 * 0.784
-        reach = min(1.5 * PERIOD, 2.5 * PERIOD * abs(goal - delta))
-        delta = float(np.clip(delta + np.clip(goal - delta, -reach, reach), -0.784, 0.784))
+    if straighten:
+        reach = min(1.5 * PERIOD, 2.5 * PERIOD * abs(delta))
+        delta = float(delta + np.clip(-delta, -reach, reach))
     return np.array([target, delta])
 
 
@@ -158,11 +160,10 @@ def test_a_state_just_inside_the_boundary_is_refused_for_a_reason():
     nearer[0] -= 0.01
     flt.evaluate(x, nearer[None, :])
     assert not flt.verify_backup(x, u, "hold_steering").safe
-    # Closed form of the manoeuvre as the controller applies it (each period's input held): 15 periods
-    # at -1 m/s² take 4 m/s to 1 m/s over 7.5 m; one more at -1 m/s² (v = 1 is not below v_brake) to
-    # 0.8 m/s, 0.18 m; then a = -v held per period, v_{k+1} = 0.8 v_k, 0.18 v_k per period: 0.9 · 0.8 m.
-    # 8.4 m in all, + clearance 3.6 m + radius 1 m; the check's boundary lies beyond that by its small
-    # allowances only (inter-sample dips, the travel after its stop speed).
-    travel = 7.5 + 0.18 + 0.9 * 0.8
+    # Closed form of the manoeuvre as the controller applies it (each period's input held): -1 m/s² until
+    # v <= a_max T = 0.2 m/s, then a = -v / T, which stops it within that period: v0² / (2 a_max) = 8 m in
+    # all, + clearance 3.6 m + radius 1 m; the check's boundary lies beyond that by its small allowances
+    # only (inter-sample dips, the travel after its stop speed).
+    travel = 4.0 ** 2 / 2
     assert 3.6 + 1.0 + travel <= obstacle[0] <= 3.6 + 1.0 + travel + 0.25
     assert simulate_backup("ssttr", config, x, u, nearer)["clearance"] <= 0.25

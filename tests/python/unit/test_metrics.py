@@ -75,8 +75,8 @@ def test_both_kinds_are_told_apart():
 
 
 @pytest.mark.parametrize("why, speed, obstacle_speed, begins", [
-    ("stopped only 0.2 s before", _stops_at(4.8), 1.0, 5.0),
-    ("at rest too close to the start to tell", np.zeros(K), 1.0, 0.3),
+    ("stopped only 0.1 s before", _stops_at(4.9), 1.0, 5.0),
+    ("at rest too close to the start to tell", np.zeros(K), 1.0, 0.1),
     ("creeping into a disc that stands still", np.full(K, 0.04), 0.0, 5.0),
     ("faster than at rest", np.full(K, 0.06), 1.0, 5.0),
 ])

@@ -67,19 +67,18 @@ inline const char* to_string(BackupViolation v) {
 }
 
 /// The backup manoeuvres. Each brakes to a stop by the fail-safe's law (fail_safe.hpp) and steers its
-/// own way: holding the steering, straightening it, or turning it halfway to its limit left or right.
-/// One manoeuvre alone cannot serve every state: holding the steering through a tight turn drives
-/// the articulation past its limit, where straightening relieves it; at an obstacle's edge one of the
-/// turns keeps clear where the others cut in.
-enum class BackupManoeuvre : int { kHoldSteering = 0, kStraighten, kTurnLeft, kTurnRight };
-constexpr int kNumBackupManoeuvres = 4;
+/// own way: holding the steering, or straightening it. One alone cannot serve every state: holding
+/// the steering through a tight turn drives the articulation past its limit, where straightening
+/// relieves it; straightening out of a turn cuts across what the held turn keeps clear of.
+/// (Manoeuvres that turn harder would verify more, and swerve: a vehicle that swerves around what its
+/// nominal tracker does not know of runs away from its path, which is worse than stopping.)
+enum class BackupManoeuvre : int { kHoldSteering = 0, kStraighten };
+constexpr int kNumBackupManoeuvres = 2;
 
 inline const char* to_string(BackupManoeuvre m) {
   switch (m) {
     case BackupManoeuvre::kHoldSteering: return "hold_steering";
     case BackupManoeuvre::kStraighten: return "straighten";
-    case BackupManoeuvre::kTurnLeft: return "turn_left";
-    case BackupManoeuvre::kTurnRight: return "turn_right";
   }
   return "unknown";
 }
@@ -99,10 +98,19 @@ struct BackupVerdict {
   bool safe() const { return violation == BackupViolation::kNone; }
 };
 
-/// Steering of a turning manoeuvre: the fraction of δ1's limit it turns to.
-constexpr double kBackupTurnFraction = 0.5;
-/// Rate gain toward the steering target [1/s] (k T <= 1 at T = 0.2 s: no overshoot when held per period).
+/// Rate gain toward straight steering [1/s] (k T <= 1 at T = 0.2 s: no overshoot when held per period).
 constexpr double kBackupSteerGain = 2.5;
+
+/// Speed below which a manoeuvre brakes in proportion to v [m/s]. The MSTTR's is the fail-safe's (its
+/// jerk loop, τ = 0.3 s, stays well damped); the SSTTR, whose acceleration is an input, brakes
+/// deadbeat: a = −v / T held over one period T stops it exactly (v_brake = a_max T), where the
+/// fail-safe's 1 m/s would leave it creeping at centimetres per second for seconds, which a moving
+/// obstacle then reaches.
+template <class Model>
+double backup_brake_speed(const Model& model, double period) {
+  if constexpr (Model::kNu == 2) return model.params().limits.a_max * period;
+  return kFailSafeBrakeSpeed;
+}
 
 /// The input of manoeuvre m at x, `u_last` being the input applied over the period before (the SSTTR
 /// steers from its last angle, within ω1_max · period), `period` the filter's.
@@ -110,10 +118,11 @@ template <class Model>
 typename Model::Input backup_input(const Model& model, const typename Model::State& x,
                                    const typename Model::Input& u_last, BackupManoeuvre m, double period) {
   typename Model::Input u = fail_safe_input(model, &x, u_last);  // brakes; the steering held
+  if constexpr (Model::kNu == 2)  // the SSTTR: the braking that stops within one period below a_max T
+    u[Model::kAccel] = -model.params().limits.a_max * std::clamp(x[Model::kV] / backup_brake_speed(model, period), -1.0, 1.0);
   if (m == BackupManoeuvre::kHoldSteering) return u;
   const auto& l = model.params().limits;
-  const double side = m == BackupManoeuvre::kTurnLeft ? 1.0 : m == BackupManoeuvre::kTurnRight ? -1.0 : 0.0;
-  const double target = side * kBackupTurnFraction * l.delta1_max;
+  const double target = 0.0;
   if constexpr (Model::kNu == 3) {  // the MSTTR: steering rates; the trailer's steering straightens
     u[Model::kOmega1] = std::clamp(kBackupSteerGain * (target - x[Model::kDelta1]), -l.omega1_max, l.omega1_max);
     u[Model::kOmega2] = std::clamp(kBackupSteerGain * (0.0 - x[Model::kDelta2]), -l.omega2_max, l.omega2_max);
@@ -268,13 +277,14 @@ class BackupCheck {
   };
 
   /// A bound on the distance the backup still travels from a state it counts as stopped. Below
-  /// v_brake its target deceleration is k v, k = a_max / v_brake. The SSTTR (a = −k v) travels |v| / k.
+  /// v_brake its target deceleration is k v, k = a_max / v_brake. The SSTTR (a = −k v) travels at most
+  /// |v| / k (in continuous time; held per period, half of that).
   /// The MSTTR's acceleration follows through a lag τ (τ ȧ + a = −k v): D = (v + τ a) / k is what it
   /// still travels (dD/dt = −v exactly), so D never grows along the manoeuvre, which is what lets the
   /// check from the next state end on the same verdict. Doubled for the small overshoot of the
   /// MSTTR's loop (its poles are complex: v crosses zero by ~0.1 % of its value).
   double stop_travel(const State& xs) const {
-    const double k = model_.params().limits.a_max / kFailSafeBrakeSpeed;
+    const double k = model_.params().limits.a_max / backup_brake_speed(model_, settings_.period);
     const double v = xs[Model::kV];
     double d = std::abs(v);
     if constexpr (Model::kNu == 3)  // the MSTTR

@@ -157,7 +157,9 @@ struct SafetyResult {
 
   // Backup check (backup.hpp)
   BackupOutcome backup = BackupOutcome::kOff;
-  double backup_blend = 1.0;  ///< λ of u = u_backup + λ (u_qp − u_backup) applied (1: the QP's answer)
+  /// λ of w = w_start + λ (w_qp − w_start) applied (1: the QP's answer); w_start is the answer's
+  /// steering with the manoeuvre's braking when that is verified, else the manoeuvre's input.
+  double backup_blend = 1.0;
   int backup_checks = 0;      ///< trajectories checked at this step
   BackupVerdict backup_rejected{};  ///< why the QP's answer was rejected (violation kNone: it was not)
   double backup_time = 0.0;   ///< [s] spent in the check, steady_clock

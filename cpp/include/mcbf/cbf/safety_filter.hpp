@@ -12,9 +12,9 @@
 //      if infeasible, the same with one slack s >= 0 on every (unit-normalised) barrier row and
 //      cost + ½ penalty·s², the input bounds staying hard;
 //   5. with the backup check on (backup.hpp): the answer is applied only if the period it is held and
-//      the brake-to-stop manoeuvre after it are verified safe; otherwise the input nearest to it on
-//      the segment toward the manoeuvre's input that is verified (bisection; kBackup), so no slack is
-//      ever applied as the answer;
+//      a brake-to-stop manoeuvre after it are verified safe; otherwise the verified input nearest to it
+//      (bisection) on the segment from its own steering with the manoeuvre's braking, or from the
+//      manoeuvre's input (kBackup), so no slack is ever applied unverified;
 //   6. u_safe = model.physical_input(w_safe), plus diagnostics.
 // Work in the affine input w = model.affine_input(u) is exact for both models (identity for the
 // MSTTR, [a, tanδ1] for the SSTTR). filter() allocates nothing, its work is bounded by the
@@ -449,20 +449,28 @@ class SafetyFilter {
         out.backup = BackupOutcome::kUnverified;
         status = SafetyStatus::kRelaxed;
       } else {
-        // Bisection for the largest verified λ of w_backup + λ (w_answer − w_backup): λ = 0 is verified.
+        // The nearest verified input to the answer, on one of two segments. First the answer's steering
+        // with the manoeuvre's braking (w_brake): the least change, braking harder and steering as the
+        // QP asked. Only when that is not verified, toward the manoeuvre's input itself (verified).
+        Input w_brake = w_answer;
+        w_brake[Model::kLongitudinalInput] = w_backup[Model::kLongitudinalInput];
+        ++checks;
+        const bool brake_ok = backup_.verify(x, model_.physical_input(w_brake)).safe();
+        const Input& from = brake_ok ? w_brake : w_backup;
+        // Bisection for the largest verified λ of from + λ (w_answer − from): λ = 0 is verified.
         double lo = 0.0, hi = 1.0;
         for (int i = 0; i < config_.backup.bisections; ++i) {
           const double mid = 0.5 * (lo + hi);
-          const Input w = w_backup + mid * (w_answer - w_backup);
+          const Input w = from + mid * (w_answer - from);
           ++checks;
           if (backup_.verify(x, model_.physical_input(w)).safe())
             lo = mid;
           else
             hi = mid;
         }
-        out.w_safe = w_backup + lo * (w_answer - w_backup);
+        out.w_safe = from + lo * (w_answer - from);
         out.backup_blend = lo;
-        out.backup = lo > 0.0 ? BackupOutcome::kBlend : BackupOutcome::kManoeuvre;
+        out.backup = lo > 0.0 || brake_ok ? BackupOutcome::kBlend : BackupOutcome::kManoeuvre;
         status = SafetyStatus::kBackup;
       }
       out.relaxed = status == SafetyStatus::kRelaxed;
