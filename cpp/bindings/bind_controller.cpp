@@ -19,6 +19,9 @@ py::dict command_dict(const Controller<Model>& c, const Command<Model>& cmd) {
   py::dict d;
   d["u_safe"] = Eigen::VectorXd(cmd.u_safe);
   d["u_nom"] = Eigen::VectorXd(cmd.u_nom);
+  d["setpoint"] = Eigen::VectorXd(cmd.setpoint);
+  d["setpoint_valid"] = cmd.setpoint_valid;
+  d["period"] = cmd.period;
   d["status"] = cmd.status;
   d["status_name"] = to_string(cmd.status);
   d["fail_safe"] = is_fail_safe(cmd.status);

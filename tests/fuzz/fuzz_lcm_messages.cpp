@@ -57,7 +57,7 @@ command_t previous_command() {
   command_t m;
   m.utime = m.state_seq = m.state_utime = 1;
   m.nu = 3;
-  m.u_safe = m.u_nom = {0.1, 0.2, 0.3};
+  m.u_safe = m.u_nom = m.setpoint = {0.1, 0.2, 0.3};
   m.status = 0;
   m.status_text = "ok";
   return m;

@@ -94,6 +94,7 @@ def lcm_seeds() -> dict[str, bytes]:
         m.utime, m.state_seq, m.state_utime, m.nu = 3, 7, 1_000_000, nu
         m.u_safe = [0.1] * nu
         m.u_nom = [0.2] * nu
+        m.setpoint, m.setpoint_valid, m.period_s = [0.3] * nu, 1, 0.05
         m.status, m.status_text = 2, "relaxed"
         seeds[f"command-nu{nu}.bin"] = m.encode()
     m = diagnostics_t()

@@ -8,6 +8,9 @@
 // mark is `blocked_after` seconds old, the filter has changed the nominal input within the last
 // kInterventionMemory seconds (a vehicle standing still at the end of its path, or waiting for a
 // reference that has not started, is not held by anything), and the path's end is not reached.
+// A vehicle whose progress has reached the path's end but that stands off it, farther than
+// finish_distance from the end, is blocked too, filter or not: nothing will bring it there (the
+// reference has stopped), and it must not stand there saying ok.
 
 #include <algorithm>
 #include <cmath>
@@ -40,10 +43,12 @@ class BlockageMonitor {
     state_ = BlockageState{};
   }
 
-  /// One step at time t: the progress [m], whether the path's end is reached, whether the filter
-  /// changed the nominal input at this step, and the filter's result (for the barriers that hold).
+  /// One step at time t: the progress [m], whether the path's end is reached (finished: the vehicle
+  /// is there; at_end: its progress is, wherever the vehicle stands), whether the filter changed the
+  /// nominal input at this step, and the filter's result (for the barriers that hold).
   template <class FilterResult>
-  const BlockageState& update(double t, double progress, bool finished, bool intervened, const FilterResult* filter) {
+  const BlockageState& update(double t, double progress, bool finished, bool at_end, bool intervened,
+                              const FilterResult* filter) {
     if (has_mark_ && t < mark_t_) has_mark_ = false;  // a clock that went back: start over
     if (!has_mark_ || progress > mark_s_ + spec_.min_progress) {
       mark_s_ = progress;
@@ -53,7 +58,7 @@ class BlockageMonitor {
     if (intervened) last_intervention_t_ = t;
     state_.stalled_for = t - mark_t_;
     state_.blocked = !finished && state_.stalled_for >= spec_.blocked_after &&
-                     t - last_intervention_t_ <= kInterventionMemory;
+                     (at_end || t - last_intervention_t_ <= kInterventionMemory);
     state_.num_blocking = 0;
     if (state_.blocked && filter != nullptr) name_blocking(*filter);
     return state_;

@@ -87,6 +87,7 @@ enum class ControllerStatus : int {
                       ///< the command is still the filter's (safe) answer; Command::blocking names why
   kBackup,            ///< the safety QP's answer was not verified by the backup check (or needed its
                       ///< slack): the command is the verified blend toward braking to a stop (safe)
+  kWaiting,           ///< (LCM daemon) no state has arrived yet: the fail-safe command, not an alarm
 };
 
 inline const char* to_string(ControllerStatus s) {
@@ -101,11 +102,12 @@ inline const char* to_string(ControllerStatus s) {
     case ControllerStatus::kStaleState: return "stale_state";
     case ControllerStatus::kBlocked: return "blocked";
     case ControllerStatus::kBackup: return "backup";
+    case ControllerStatus::kWaiting: return "waiting";
   }
   return "unknown";
 }
 
-constexpr int kNumControllerStatuses = 10;
+constexpr int kNumControllerStatuses = 11;
 
 /// How severe a status is: the most severe condition of a step is its status (the wire carries the
 /// enum's value, which a new status appends). Backup and blocked are the least severe after ok: the
@@ -121,15 +123,16 @@ inline int severity(ControllerStatus s) {
     case ControllerStatus::kTooManyObstacles: return 6;
     case ControllerStatus::kFilterFailure: return 7;
     case ControllerStatus::kInvalidState: return 8;
-    case ControllerStatus::kStaleState: return 9;
+    case ControllerStatus::kWaiting: return 9;
+    case ControllerStatus::kStaleState: return 10;
   }
-  return 10;
+  return 11;
 }
 
 /// The command is the fail-safe command (not the filter's answer).
 inline bool is_fail_safe(ControllerStatus s) {
   return s == ControllerStatus::kFilterFailure || s == ControllerStatus::kInvalidState ||
-         s == ControllerStatus::kStaleState;
+         s == ControllerStatus::kStaleState || s == ControllerStatus::kWaiting;
 }
 
 /// What one controller step returns.
@@ -137,6 +140,12 @@ template <class Model>
 struct Command {
   typename Model::Input u_safe = Model::Input::Zero();  ///< the input to apply (physical)
   typename Model::Input u_nom = Model::Input::Zero();   ///< the nominal (MPC) input it rectified
+  /// The actuators' set-points u_safe leads to by the end of the period (Model::setpoint(): the MSTTR's
+  /// a, δ1, δ2, the SSTTR's a, δ1), for a vehicle that takes set-points rather than the model's
+  /// inputs. setpoint_valid is false only where no state is known yet to integrate from.
+  typename Model::Input setpoint = Model::Input::Zero();
+  bool setpoint_valid = false;
+  double period = 0.0;  ///< [s] the control period: u_safe is held, and the set-points reached, over it
   ControllerStatus status = ControllerStatus::kInvalidState;
   MpcStatus mpc_status = MpcStatus::kOk;
   SafetyStatus filter_status = SafetyStatus::kOk;
@@ -184,49 +193,10 @@ class Controller {
   static constexpr int kCapacity = MaxObstacles;
   static constexpr int kHorizon = N;
 
-  /// Builds every component from the scenario; `scheme` overrides the scenario's. Throws
-  /// std::invalid_argument (naming the scenario's source and the key) when the scenario does not fit
-  /// this model.
-  Controller(const Scenario& scenario, SafetyScheme scheme) try
-      : model_(ScenarioModel<Model>::make(scenario)),
-        reference_(model_, reference_config(scenario), scenario.source + ": reference"),
-        mpc_(model_, mpc_settings<Model>(scenario)),
-        scheme_(scheme),
-        filter_(model_, filter_config(scenario, model_, scheme)),
-        progress_(reference_),
-        blockage_(scenario.progress),
-        initial_(scenario.initial),
-        reference_mode_(scenario.reference.mode),
-        finish_distance_(scenario.progress.finish_distance),
-        max_path_distance_(scenario.progress.max_path_distance),
-        max_heading_error_(scenario.progress.max_heading_error),
-        planner_(model_, reference_, clearance_points(filter_.config(), model_, scenario.reference.speed), detour_settings(scenario), MaxObstacles),
-        checker_(model_, filter_.config()),
-        uncertainty_(declared_uncertainty(scenario.safety.uncertainty)),
-        monitor_(model_, state_bounds(scenario.safety.uncertainty), uncertainty_, scenario.safety.uncertainty.monitor),
-        detour_(0),
-        ts_(scenario.mpc.ts),
-        period_(scenario.safety.period > 0.0 ? scenario.safety.period : scenario.mpc.ts) {
-    if (scenario.mpc.horizon != N)
-      throw std::invalid_argument(scenario.source + ": mpc.horizon = " + std::to_string(scenario.mpc.horizon) +
-                                  ": this controller is compiled for N = " + std::to_string(N));
-    // The path's end: the reference's tractor point where it has covered the path's length.
-    const auto& distance = reference_.grid_distance();
-    const std::size_t end = std::lower_bound(distance.begin(), distance.end(), reference_.path().length() - 1e-9) -
-                            distance.begin();
-    const State& x_end = reference_.grid_states()[std::min(end, distance.size() - 1)];
-    end_x_ = x_end[Model::kX1];
-    end_y_ = x_end[Model::kY1];
-    detours_ = reference_mode_ == ReferenceMode::kProgress && planner_.enabled();
-    deferred_ = scenario.detour.deferred;
-    detour_.resize(planner_.detour().capacity());
-    reset();
-  } catch (const std::invalid_argument& e) {
-    // The components name the key ("safety_filter.points[0]..."); the user needs the file too.
-    const std::string what = e.what();
-    if (what.rfind(scenario.source, 0) == 0) throw;
-    throw std::invalid_argument(scenario.source + ": " + what);
-  }
+  /// Builds every component from the scenario; `scheme` overrides the scenario's. Throws ScenarioError
+  /// (naming the scenario's source and the file's key) when the scenario does not fit this model or
+  /// scheme; load_scenario() has already built the scenario's own model and scheme so.
+  Controller(const Scenario& scenario, SafetyScheme scheme);
   explicit Controller(const Scenario& scenario) : Controller(scenario, scenario.safety.scheme) {}
   // Not copyable: the progress tracker refers to this controller's own reference.
   Controller(const Controller&) = delete;
@@ -253,144 +223,18 @@ class Controller {
   /// One control step at time t [s] with the measured state and the current obstacles.
   /// With a declared delay ([safety.uncertainty] delay, measurement_delay) the step acts on the state
   /// and obstacles predicted to the instant its command takes effect (see the top of this file).
-  const Command<Model>& step(double t, const State& measured, ObstacleView reported) {
-    const auto start = std::chrono::steady_clock::now();
-    Command<Model>& c = command_;
-    c.mpc_ran = false;
-    c.filtered = false;
-    c.guarantee_holds = false;
-    c.guarantee_covers_uncertainty = false;
-    c.mpc_iterations = c.filter_iterations = c.lookahead_samples = 0;
-    c.mpc_time_us = c.filter_time_us = 0.0;
-    c.mpc_status = MpcStatus::kOk;
-    c.filter_status = SafetyStatus::kOk;
-    if (!measured.allFinite() || !std::isfinite(t)) {
-      fail_safe(ControllerStatus::kInvalidState, start);
-      return c;
-    }
-    step_t_ = t;
-    c.uncertainty_exceeded = monitor_.check(t, measured, reported);
-    const State x = delay_compensated(t, measured);
-    const ObstacleView obstacles = delay_compensated(reported);
-    last_state_ = x;
-    has_state_ = true;
-    ControllerStatus status = ControllerStatus::kOk;
-
-    const bool clock_went_back = has_time_ && t < last_t_;
-    last_t_ = t;
-    has_time_ = true;
-    if (clock_went_back) forget_progress();
-    // The windowed search follows the vehicle; far from where it last was (a jump of the state),
-    // it can miss the path, so a distance that would mean "lost" is checked by a full search.
-    if (progress_.locate(x).distance > max_path_distance_) {
-      progress_.reset();
-      progress_.locate(x);
-    }
-    const PathLocation& place = progress_.last();
-    c.progress = place.arc_length;
-    c.path_distance = place.distance;
-    c.finished = std::hypot(x[Model::kX1] - end_x_, x[Model::kY1] - end_y_) <= finish_distance_;
-    c.blocked = false;
-    c.num_blocking = 0;
-    // Farther from the path than any detour goes: whatever the MPC would do, linearised about a
-    // reference that far away, is no longer tracking. Brake to a stop (the filter still acts) and
-    // say blocked, rather than run away.
-    // So is a tractor turned more than max_heading_error away from the path's direction: going on
-    // would be a loop, not progress.
-    const bool lost = reference_mode_ == ReferenceMode::kProgress &&
-                      (place.distance > max_path_distance_ || heading_error(x, place) > max_heading_error_);
-    if (lost) {
-      u_nom_ = fail_safe_input(model_, &x, u_last_);
-      has_nominal_ = true;
-      on_detour_ = searching_ = false;
-      next_mpc_t_ = -INFINITY;
-    } else if (!has_nominal_ || clock_went_back || t >= next_mpc_t_ - 1e-9 * ts_) {
-      if (clock_went_back) next_mpc_t_ = -INFINITY;
-      const Input* u_prev = (Model::kNu == 2) ? &u_last_ : nullptr;  // the SSTTR's steering-rate rows
-      if (detours_ && deferred_) {
-        defer_search(t, x, place, obstacles);
-        follow_detour(x);
-      } else if (detours_) {
-        const long before = planner_.lookahead_samples();
-        search(t, x, place, obstacles);
-        follow_detour(x);
-        c.lookahead_samples = static_cast<int>(planner_.lookahead_samples() - before);
-      }
-      reference_time_ = reference_mode_ == ReferenceMode::kProgress ? place.time : t;
-      const auto& r = on_detour_ ? mpc_.step(x, detour_reference_states_, detour_reference_inputs_, u_prev)
-                                 : mpc_.step(reference_time_, x, reference_, u_prev);
-      c.mpc_ran = true;
-      c.mpc_status = r.status;
-      c.mpc_iterations = r.qp_iterations;
-      c.mpc_time_us = r.duration_us;
-      u_nom_ = r.u;
-      has_nominal_ = true;
-      next_mpc_t_ = (std::isfinite(next_mpc_t_) && t - next_mpc_t_ < ts_) ? next_mpc_t_ + ts_ : t + ts_;
-      if (r.status != MpcStatus::kOk && r.status != MpcStatus::kStateBoundsRelaxed) status = ControllerStatus::kMpcFallback;
-    }
-    c.u_nom = u_nom_;
-    c.reference_time = reference_time_;
-    c.on_detour = on_detour_;
-    c.detour_offset = on_detour_ ? detour_offset_ : 0.0;
-    c.path_obstructed = path_obstructed_;
-    c.no_detour = no_detour_;
-
-    if (scheme_ == SafetyScheme::kNone) {
-      c.u_safe = u_nom_;
-      c.guarantee_holds = false;
-    } else {
-      const SafetyStatus fs = filter_.filter(x, obstacles, u_nom_, result_, &u_last_);
-      c.filtered = true;
-      c.filter_status = fs;
-      c.filter_iterations = result_.qp_iterations;
-      c.filter_time_us = result_.total_time * 1e6;
-      c.guarantee_holds = result_.guarantee_holds();
-      if (fs == SafetyStatus::kQpFailure || fs == SafetyStatus::kInvalidState || !result_.u_safe.allFinite()) {
-        fail_safe(ControllerStatus::kFilterFailure, start);
-        return c;
-      }
-      c.u_safe = result_.u_safe;
-      status = worst(status, from_filter(fs));
-    }
-    if (!within_input_bounds(c.u_safe)) {
-      fail_safe(ControllerStatus::kFilterFailure, start);
-      return c;
-    }
-    u_last_ = c.u_safe;
-    monitor_.commanded(t, c.u_safe);
-    c.guarantee_covers_uncertainty = c.guarantee_holds && !c.uncertainty_exceeded;
-    const BlockageState& b = blockage_.update(t, place.arc_length, c.finished, c.filtered && intervened(c),
-                                              c.filtered ? &result_ : nullptr);
-    c.stalled_for = b.stalled_for;
-    c.num_blocking = b.num_blocking;
-    for (int i = 0; i < b.num_blocking; ++i) c.blocking[i] = b.blocking[i];
-    c.blocked = b.blocked || lost;
-    if (c.blocked) status = worst(status, ControllerStatus::kBlocked);
-    c.status = status;
-    c.step_time_us = elapsed_us(start);
-    return c;
-  }
+  const Command<Model>& step(double t, const State& measured, ObstacleView reported);
 
   /// With detour.deferred: the look-ahead of the last step that ran the MPC (its time, state, place
   /// on the path and obstacles), after its command is out; a detour found is tracked from the next
   /// MPC step. Returns the samples it examined (0: nothing pending, or not deferred). Bounded work,
   /// no allocation, never throws.
-  int plan() {
-    if (!plan_pending_) return 0;
-    plan_pending_ = false;
-    const long before = planner_.lookahead_samples();
-    search(plan_t_, plan_x_, plan_place_, ObstacleView{plan_obstacles_.data(), plan_num_obstacles_});
-    return static_cast<int>(planner_.lookahead_samples() - before);
-  }
+  int plan();
   /// detour.deferred: the look-ahead runs in plan(), not in step().
   bool deferred_planning() const { return deferred_; }
 
   /// The fail-safe command for a caller that has no usable state (the LCM daemon's watchdog).
-  const Command<Model>& fail_safe_command(ControllerStatus why) {
-    command_.lookahead_samples = 0;
-    fail_safe(why, std::chrono::steady_clock::now());
-    return command_;
-  }
+  const Command<Model>& fail_safe_command(ControllerStatus why);
 
   /// The scenario's initial state: the reference at t = 0 moved by the scenario's [initial] offsets.
   State initial_state() const { return mcbf::initial_state(initial_, reference_); }
@@ -561,6 +405,10 @@ class Controller {
   void fail_safe(ControllerStatus why, std::chrono::steady_clock::time_point start) {
     command_.u_safe = fail_safe_input(model_, has_state_ ? &last_state_ : nullptr, u_last_);
     command_.u_nom = u_nom_;
+    command_.setpoint_valid = has_state_ || !Model::kSetpointFromState;
+    command_.setpoint = command_.setpoint_valid ? Model::setpoint(last_state_, command_.u_safe, period_)
+                                                : Model::Input::Zero();
+    command_.period = period_;
     command_.status = why;
     command_.guarantee_holds = false;
     command_.guarantee_covers_uncertainty = false;
@@ -625,5 +473,194 @@ class Controller {
   Input u_last_ = Input::Zero();
   State last_state_ = State::Zero();
 };
+
+template <class Model, int MaxObstacles, int N>
+Controller<Model, MaxObstacles, N>::Controller(const Scenario& scenario, SafetyScheme scheme) try
+    : model_(ScenarioModel<Model>::make(scenario)),
+      reference_(model_, reference_config(scenario), scenario.source + ": reference"),
+      mpc_(model_, mpc_settings<Model>(scenario)),
+      scheme_(scheme),
+      filter_(model_, filter_config(scenario, model_, scheme)),
+      progress_(reference_),
+      blockage_(scenario.progress),
+      initial_(scenario.initial),
+      reference_mode_(scenario.reference.mode),
+      finish_distance_(scenario.progress.finish_distance),
+      max_path_distance_(scenario.progress.max_path_distance),
+      max_heading_error_(scenario.progress.max_heading_error),
+      planner_(model_, reference_, clearance_points(filter_.config(), model_, scenario.reference.speed), detour_settings(scenario), MaxObstacles),
+      checker_(model_, filter_.config()),
+      uncertainty_(declared_uncertainty(scenario.safety.uncertainty)),
+      monitor_(model_, state_bounds(scenario.safety.uncertainty), uncertainty_, scenario.safety.uncertainty.monitor),
+      detour_(0),
+      ts_(scenario.mpc.ts),
+      period_(scenario.safety.period > 0.0 ? scenario.safety.period : scenario.mpc.ts) {
+  if (scenario.mpc.horizon != N)
+    throw std::invalid_argument(scenario.source + ": mpc.horizon = " + std::to_string(scenario.mpc.horizon) +
+                                ": this controller is compiled for N = " + std::to_string(N));
+  // The path's end: the reference's tractor point where it has covered the path's length.
+  const auto& distance = reference_.grid_distance();
+  const std::size_t end = std::lower_bound(distance.begin(), distance.end(), reference_.path().length() - 1e-9) -
+                          distance.begin();
+  const State& x_end = reference_.grid_states()[std::min(end, distance.size() - 1)];
+  end_x_ = x_end[Model::kX1];
+  end_y_ = x_end[Model::kY1];
+  detours_ = reference_mode_ == ReferenceMode::kProgress && planner_.enabled();
+  deferred_ = scenario.detour.deferred;
+  detour_.resize(planner_.detour().capacity());
+  reset();
+} catch (const std::invalid_argument& e) {
+  // A ScenarioError in the file's words: the components name their own settings
+  // ("safety_filter.points[0]..."), which the file calls safety.points[0]; the user needs the file too.
+  std::string what = e.what();
+  const std::string filter_key = "safety_filter";
+  if (what.rfind(filter_key, 0) == 0) what.replace(0, filter_key.size(), "safety");
+  if (what.rfind(scenario.source, 0) == 0) throw ScenarioError(what);
+  throw ScenarioError(scenario.source + ": " + what);
+}
+
+template <class Model, int MaxObstacles, int N>
+auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, ObstacleView reported) -> const Command<Model>& {
+  const auto start = std::chrono::steady_clock::now();
+  Command<Model>& c = command_;
+  c.mpc_ran = false;
+  c.filtered = false;
+  c.guarantee_holds = false;
+  c.guarantee_covers_uncertainty = false;
+  c.mpc_iterations = c.filter_iterations = c.lookahead_samples = 0;
+  c.mpc_time_us = c.filter_time_us = 0.0;
+  c.mpc_status = MpcStatus::kOk;
+  c.filter_status = SafetyStatus::kOk;
+  if (!measured.allFinite() || !std::isfinite(t)) {
+    fail_safe(ControllerStatus::kInvalidState, start);
+    return c;
+  }
+  step_t_ = t;
+  c.uncertainty_exceeded = monitor_.check(t, measured, reported);
+  const State x = delay_compensated(t, measured);
+  const ObstacleView obstacles = delay_compensated(reported);
+  last_state_ = x;
+  has_state_ = true;
+  ControllerStatus status = ControllerStatus::kOk;
+
+  const bool clock_went_back = has_time_ && t < last_t_;
+  last_t_ = t;
+  has_time_ = true;
+  if (clock_went_back) forget_progress();
+  // The windowed search follows the vehicle; far from where it last was (a jump of the state),
+  // it can miss the path, so a distance that would mean "lost" is checked by a full search.
+  if (progress_.locate(x).distance > max_path_distance_) {
+    progress_.reset();
+    progress_.locate(x);
+  }
+  const PathLocation& place = progress_.last();
+  c.progress = place.arc_length;
+  c.path_distance = place.distance;
+  c.finished = std::hypot(x[Model::kX1] - end_x_, x[Model::kY1] - end_y_) <= finish_distance_;
+  c.blocked = false;
+  c.num_blocking = 0;
+  // Farther from the path than any detour goes: whatever the MPC would do, linearised about a
+  // reference that far away, is no longer tracking. Brake to a stop (the filter still acts) and
+  // say blocked, rather than run away.
+  // So is a tractor turned more than max_heading_error away from the path's direction: going on
+  // would be a loop, not progress.
+  const bool lost = reference_mode_ == ReferenceMode::kProgress &&
+                    (place.distance > max_path_distance_ || heading_error(x, place) > max_heading_error_);
+  if (lost) {
+    u_nom_ = fail_safe_input(model_, &x, u_last_);
+    has_nominal_ = true;
+    on_detour_ = searching_ = false;
+    next_mpc_t_ = -INFINITY;
+  } else if (!has_nominal_ || clock_went_back || t >= next_mpc_t_ - 1e-9 * ts_) {
+    if (clock_went_back) next_mpc_t_ = -INFINITY;
+    const Input* u_prev = (Model::kNu == 2) ? &u_last_ : nullptr;  // the SSTTR's steering-rate rows
+    if (detours_ && deferred_) {
+      defer_search(t, x, place, obstacles);
+      follow_detour(x);
+    } else if (detours_) {
+      const long before = planner_.lookahead_samples();
+      search(t, x, place, obstacles);
+      follow_detour(x);
+      c.lookahead_samples = static_cast<int>(planner_.lookahead_samples() - before);
+    }
+    reference_time_ = reference_mode_ == ReferenceMode::kProgress ? place.time : t;
+    const auto& r = on_detour_ ? mpc_.step(x, detour_reference_states_, detour_reference_inputs_, u_prev)
+                               : mpc_.step(reference_time_, x, reference_, u_prev);
+    c.mpc_ran = true;
+    c.mpc_status = r.status;
+    c.mpc_iterations = r.qp_iterations;
+    c.mpc_time_us = r.duration_us;
+    u_nom_ = r.u;
+    has_nominal_ = true;
+    next_mpc_t_ = (std::isfinite(next_mpc_t_) && t - next_mpc_t_ < ts_) ? next_mpc_t_ + ts_ : t + ts_;
+    if (r.status != MpcStatus::kOk && r.status != MpcStatus::kStateBoundsRelaxed) status = ControllerStatus::kMpcFallback;
+  }
+  c.u_nom = u_nom_;
+  c.reference_time = reference_time_;
+  c.on_detour = on_detour_;
+  c.detour_offset = on_detour_ ? detour_offset_ : 0.0;
+  c.path_obstructed = path_obstructed_;
+  c.no_detour = no_detour_;
+
+  if (scheme_ == SafetyScheme::kNone) {
+    c.u_safe = u_nom_;
+    c.guarantee_holds = false;
+  } else {
+    const SafetyStatus fs = filter_.filter(x, obstacles, u_nom_, result_, &u_last_);
+    c.filtered = true;
+    c.filter_status = fs;
+    c.filter_iterations = result_.qp_iterations;
+    c.filter_time_us = result_.total_time * 1e6;
+    c.guarantee_holds = result_.guarantee_holds();
+    if (fs == SafetyStatus::kQpFailure || fs == SafetyStatus::kInvalidState || !result_.u_safe.allFinite()) {
+      fail_safe(ControllerStatus::kFilterFailure, start);
+      return c;
+    }
+    c.u_safe = result_.u_safe;
+    status = worst(status, from_filter(fs));
+  }
+  if (!within_input_bounds(c.u_safe)) {
+    fail_safe(ControllerStatus::kFilterFailure, start);
+    return c;
+  }
+  u_last_ = c.u_safe;
+  c.setpoint = Model::setpoint(x, c.u_safe, period_);
+  c.setpoint_valid = true;
+  c.period = period_;
+  monitor_.commanded(t, c.u_safe);
+  c.guarantee_covers_uncertainty = c.guarantee_holds && !c.uncertainty_exceeded;
+  const bool at_end = place.arc_length >= reference_.path().length() - finish_distance_;
+  const BlockageState& b = blockage_.update(t, place.arc_length, c.finished, at_end, c.filtered && intervened(c),
+                                            c.filtered ? &result_ : nullptr);
+  c.stalled_for = b.stalled_for;
+  c.num_blocking = b.num_blocking;
+  for (int i = 0; i < b.num_blocking; ++i) c.blocking[i] = b.blocking[i];
+  c.blocked = b.blocked || lost;
+  if (c.blocked) status = worst(status, ControllerStatus::kBlocked);
+  c.status = status;
+  c.step_time_us = elapsed_us(start);
+  return c;
+}
+
+template <class Model, int MaxObstacles, int N>
+auto Controller<Model, MaxObstacles, N>::plan() -> int {
+  if (!plan_pending_) return 0;
+  plan_pending_ = false;
+  const long before = planner_.lookahead_samples();
+  search(plan_t_, plan_x_, plan_place_, ObstacleView{plan_obstacles_.data(), plan_num_obstacles_});
+  return static_cast<int>(planner_.lookahead_samples() - before);
+}
+
+template <class Model, int MaxObstacles, int N>
+auto Controller<Model, MaxObstacles, N>::fail_safe_command(ControllerStatus why) -> const Command<Model>& {
+  command_.lookahead_samples = 0;
+  fail_safe(why, std::chrono::steady_clock::now());
+  return command_;
+}
+
+// Compiled once, in the library (cpp/src/instantiations_*.cpp), for both models at the default sizes:
+// a translation unit that uses them compiles none of their work again.
+extern template class Controller<Msttr>;
+extern template class Controller<Ssttr>;
 
 }  // namespace mcbf

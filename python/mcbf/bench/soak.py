@@ -30,7 +30,7 @@ from pathlib import Path
 from mcbf import bench, names
 
 STATUSES = ("ok", "mpc_fallback", "relaxed", "invalid_obstacle", "too_many_obstacles", "filter_failure",
-            "invalid_state", "stale_state", "backup")
+            "invalid_state", "stale_state", "backup", "blocked", "waiting")
 
 
 def find_executable(exe: str | None = None) -> Path:

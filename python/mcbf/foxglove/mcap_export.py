@@ -23,7 +23,7 @@ from mcbf.foxglove.channels import open_channels
 from mcbf.run import BODIES, Run
 
 #: Statuses whose command is the fail-safe one (mcbf::is_fail_safe): an error in /mcbf/events.
-FAIL_SAFE = {"filter_failure", "invalid_state", "stale_state"}
+FAIL_SAFE = {"filter_failure", "invalid_state", "stale_state", "waiting"}
 
 
 def scenario_of(run: Run):

@@ -178,13 +178,31 @@ TEST_F(DaemonTest, WatchdogSendsFailSafeWithinTheTimeoutAtThePeriodThenResumes) 
   EXPECT_FALSE(daemon_->watchdog().stale());
 }
 
-TEST_F(DaemonTest, StaleFromStartWhenNoStateEverArrives) {
+TEST_F(DaemonTest, WaitingBeforeTheFirstStateThenStaleOnceAStreamStops) {
   make();
   now_ += 0.51;
   pump();
   ASSERT_EQ(rx_.commands.size(), 1u);
-  EXPECT_EQ(rx_.commands[0].status, static_cast<int>(ControllerStatus::kStaleState));
+  // Before any state: the fail-safe command, but status waiting (no alarm), and no set-point to
+  // integrate from for the MSTTR.
+  EXPECT_EQ(rx_.commands[0].status, static_cast<int>(ControllerStatus::kWaiting));
+  EXPECT_EQ(rx_.commands[0].status_text, "waiting");
+  EXPECT_EQ(rx_.commands[0].setpoint_valid, 0);
   EXPECT_EQ(rx_.diagnostics[0].fail_safe_commands, 1);
+  // The first state is answered normally (not counted as a resumed stream) ...
+  send_obstacles(600'000, scenario_.obstacles);
+  send_state(600'000, 0, x0());
+  now_ += 0.001;
+  pump();
+  EXPECT_EQ(rx_.commands.back().state_seq, 0);
+  EXPECT_EQ(rx_.commands.back().setpoint_valid, 1);
+  EXPECT_EQ(rx_.commands.back().period_s, daemon_->controller().period());
+  EXPECT_EQ(daemon_->counters().resumes, 0);
+  // ... and once it stops, the watchdog says stale_state.
+  now_ += 0.6;
+  pump();
+  EXPECT_EQ(rx_.commands.back().state_seq, -1);
+  EXPECT_EQ(rx_.commands.back().status, static_cast<int>(ControllerStatus::kStaleState));
 }
 
 TEST_F(DaemonTest, MalformedMessagesAreCountedAndTheDaemonKeepsAnswering) {

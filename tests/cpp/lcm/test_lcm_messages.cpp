@@ -96,6 +96,9 @@ TEST(LcmMessages, CommandRoundTrip) {
   m.nu = 3;
   m.u_safe = {rnd(), rnd(), rnd()};
   m.u_nom = {rnd(), rnd(), rnd()};
+  m.setpoint = {rnd(), rnd(), rnd()};
+  m.setpoint_valid = 1;
+  m.period_s = 0.05;
   m.status = static_cast<int>(ControllerStatus::kStaleState);
   m.status_text = to_string(ControllerStatus::kStaleState);
   const command_t r = round_trip(m);
@@ -105,6 +108,9 @@ TEST(LcmMessages, CommandRoundTrip) {
   ASSERT_EQ(r.nu, 3);
   EXPECT_EQ(r.u_safe, m.u_safe);
   EXPECT_EQ(r.u_nom, m.u_nom);
+  EXPECT_EQ(r.setpoint, m.setpoint);
+  EXPECT_EQ(r.setpoint_valid, 1);
+  EXPECT_EQ(r.period_s, 0.05);
   EXPECT_EQ(r.status, m.status);
   EXPECT_EQ(r.status_text, "stale_state");
 }
@@ -391,7 +397,7 @@ TEST(LcmMessages, DecodeNamesTheFieldThatBrokeTheMessage) {
 
   command_t c;
   io::write_command(Command<Ssttr>{}, 1, 2, 3, c);
-  const std::vector<uint8_t> cb = bytes_of(c);  // hash 8, 3 int64, nu 4, 2 × nu doubles, status 4, string
+  const std::vector<uint8_t> cb = bytes_of(c);  // hash 8, 3 int64, nu 4, 3 × nu doubles, 1 + 8, status 4, string
   const size_t len_at = cb.size() - 4 - (c.status_text.size() + 1);
   b = cb;
   put_i32(b, len_at, 0);
@@ -462,6 +468,7 @@ TEST(LcmMessages, WireLayoutMatchesEncoder) {
     c.nu = n;
     c.u_safe.assign(n, rnd());
     c.u_nom.assign(n, rnd());
+    c.setpoint.assign(n, rnd());
     c.status = 1;
     c.status_text = std::string(static_cast<size_t>(k), 's');
     expect_exact_layout(c);

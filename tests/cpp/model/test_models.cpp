@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "mcbf/model/integrate.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"
 
@@ -92,6 +93,27 @@ TEST(Msttr, AffineFormEqualsDynamics) {
     ASSERT_LT((affine - model.dynamics(x, u)).norm(), 1e-12);
     ASSERT_EQ(model.physical_input(model.affine_input(u)), u);
   }
+}
+
+// The set-points are what a vehicle taking a, δ1, δ2 (not their rates) is asked for: the states the
+// integrator reaches when u is held over the period, checked against RK4 of the full model.
+TEST(Msttr, SetpointIsTheStateTheHeldInputReaches) {
+  const Msttr model;
+  std::mt19937 rng(17);
+  for (int trial = 0; trial < 200; ++trial) {
+    const auto x = random_state(model, rng);
+    const auto u = random_input(model, rng);
+    const double period = 0.05 + 0.01 * (trial % 10);
+    Msttr::State end = x;
+    for (int k = 0; k < 10; ++k) end = mcbf::rk4_step(model, end, u, period / 10);
+    const Msttr::Input sp = Msttr::setpoint(x, u, period);
+    ASSERT_NEAR(sp[0], end[Msttr::kA], 1e-12);
+    ASSERT_NEAR(sp[1], end[Msttr::kDelta1], 1e-12);
+    ASSERT_NEAR(sp[2], end[Msttr::kDelta2], 1e-12);
+  }
+  EXPECT_STREQ(Msttr::setpoint_name(2), "delta2");
+  const Ssttr::Input u(0.5, -0.1);
+  EXPECT_EQ(Ssttr::setpoint(Ssttr::State::Zero(), u, 0.1), u);  // its inputs are the set-points
 }
 
 TEST(Ssttr, AffineFormEqualsDynamics) {

@@ -114,11 +114,11 @@ def test_bridge_serves_the_export_s_topics_with_live_content(tmp_path):
     assert all(e["h"] > 0 and isinstance(e["margin"], float) for e in entries)
     assert set(barriers["limit"]) == {"rad", "m_per_s", "m_per_s2"}
     statuses = [m["json"] for m in got["/mcbf/status"]]
-    assert statuses[0]["status"] == "stale_state"  # the watchdog, before the plant's first state
-    answer = next(s for s in statuses if s["status"] != "stale_state")
+    assert statuses[0]["status"] == "waiting"  # the watchdog, before the plant's first state
+    answer = next(s for s in statuses if s["status"] != "waiting")
     assert answer["status"] == "ok" and answer["code"] == 0 and answer["t"] == 0.0 and answer["step_time_us"] > 0
     events = [m for m in got["/mcbf/events"]]
-    assert len(events) >= 2  # stale_state, then ok
+    assert len(events) >= 2  # waiting, then ok
     inputs = got["/mcbf/inputs"][-1]["json"]
     assert set(inputs["safe"]) == {"jerk", "omega1", "omega2"}
     assert [inputs["upper"][n] for n in ("jerk", "omega1", "omega2")] == list(np.asarray(log["input_max"]))

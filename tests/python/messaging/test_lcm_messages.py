@@ -54,11 +54,13 @@ def test_obstacles_round_trip_including_empty():
 def test_command_round_trip():
     m = command_t()
     m.utime, m.state_seq, m.state_utime, m.nu = 9, -1, -1, 2
-    m.u_safe, m.u_nom = [-6.0, 0.125], [1.5, -0.25]
+    m.u_safe, m.u_nom, m.setpoint = [-6.0, 0.125], [1.5, -0.25], [0.5, 0.0625]
+    m.setpoint_valid, m.period_s = 1, 0.05
     m.status, m.status_text = 7, "stale_state"
     r = round_trip(m)
     assert (r.state_seq, r.state_utime, r.nu, r.status, r.status_text) == (-1, -1, 2, 7, "stale_state")
-    assert list(r.u_safe) == m.u_safe and list(r.u_nom) == m.u_nom
+    assert list(r.u_safe) == m.u_safe and list(r.u_nom) == m.u_nom and list(r.setpoint) == m.setpoint
+    assert (r.setpoint_valid, r.period_s) == (1, 0.05)
 
 
 def test_diagnostics_round_trip():

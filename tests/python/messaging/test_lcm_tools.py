@@ -21,7 +21,7 @@ def _state(seq, utime, x):
 def _command(seq, utime, u, status="ok", code=0):
     m = command_t()
     m.utime, m.state_seq, m.state_utime, m.nu = utime + 50, seq, utime, len(u)
-    m.u_safe, m.u_nom, m.status, m.status_text = list(u), list(u), code, status
+    m.u_safe, m.u_nom, m.setpoint, m.status, m.status_text = list(u), list(u), list(u), code, status
     return m
 
 

@@ -22,7 +22,7 @@ from mcbf.controller import Controller
 SETTINGS = settings(max_examples=120, deadline=None, derandomize=True, database=None,
                     suppress_health_check=[HealthCheck.too_slow])
 STATUS_NAMES = set(_core.controller_status_names())
-FAIL_SAFE = {"filter_failure", "invalid_state", "stale_state"}
+FAIL_SAFE = {"filter_failure", "invalid_state", "stale_state", "waiting"}
 TURN90 = scenario.load("turn90")
 CONFIGS = [("msttr", "multi-cbf"), ("ssttr", "multi-cbf"), ("ssttr", "ecbf"), ("msttr", "none")]
 

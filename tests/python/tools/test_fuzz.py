@@ -84,7 +84,7 @@ def _random_messages(rng: random.Random):
     o.x, o.y, o.radius, o.vx, o.vy = ([rng.uniform(0, 9) for _ in range(n)] for _ in range(5))
     c = command_t()
     c.utime = c.state_seq = c.state_utime = 4
-    c.nu, c.u_safe, c.u_nom = n, [0.5] * n, [0.25] * n
+    c.nu, c.u_safe, c.u_nom, c.setpoint = n, [0.5] * n, [0.25] * n, [0.125] * n
     c.status, c.status_text = 1, "é" * k
     d = diagnostics_t()
     d.utime = d.state_seq = d.state_utime = 5
@@ -141,7 +141,7 @@ def test_decode_message_refuses_lying_counts_and_bad_strings():
             lcm_log.decode_message(obstacles_t, good[:16] + struct.pack(">i", count) + good[20:])
     c = command_t()
     c.utime = c.state_seq = c.state_utime = 1
-    c.nu, c.u_safe, c.u_nom, c.status, c.status_text = 0, [], [], 0, "ok"
+    c.nu, c.u_safe, c.u_nom, c.setpoint, c.status, c.status_text = 0, [], [], [], 0, "ok"
     data = c.encode()  # ... status 4, length 4, "ok\0"
     with pytest.raises(ValueError, match="string length 0"):
         lcm_log.decode_message(command_t, data[:-7] + struct.pack(">i", 0) + data[-3:])
@@ -182,6 +182,7 @@ def test_read_log_counts_malformed_events_and_the_analysis_runs(tmp_path):
         m = command_t()
         m.utime, m.state_seq, m.state_utime, m.nu = utime, seq, utime, 3
         m.u_safe, m.u_nom, m.status, m.status_text = [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], 0, "ok"
+        m.setpoint = [0.0, 0.0, 0.0]
         return m.encode()
 
     x = np.zeros(8)

@@ -18,10 +18,10 @@ import pytest
 from mcbf import bench
 
 STATUS = {"ok": 0, "mpc_fallback": 1, "relaxed": 2, "invalid_obstacle": 3, "too_many_obstacles": 4,
-          "filter_failure": 5, "invalid_state": 6, "stale_state": 7, "blocked": 8, "backup": 9}
+          "filter_failure": 5, "invalid_state": 6, "stale_state": 7, "blocked": 8, "backup": 9, "waiting": 10}
 #: Least to most severe (mcbf::severity): the codes are wire values, not an order.
 SEVERITY = ["ok", "backup", "blocked", "mpc_fallback", "relaxed", "invalid_obstacle", "too_many_obstacles", "filter_failure",
-            "invalid_state", "stale_state"]
+            "invalid_state", "waiting", "stale_state"]
 RANK = {STATUS[name]: rank for rank, name in enumerate(SEVERITY)}
 BAD_STATE, BAD_TIME, BAD_OBSTACLE, OVERFLOW, JITTER, EPISODE_START = 1, 2, 4, 8, 16, 32
 RAISED = ["--p-bad-state", "0.01", "--p-bad-time", "0.002", "--p-invalid-obstacle", "0.01", "--p-overflow", "0.003"]

@@ -37,6 +37,8 @@
 #include "mcbf/cbf/barrier.hpp"
 #include "mcbf/model/body.hpp"
 #include "mcbf/model/covering.hpp"
+#include "mcbf/model/msttr.hpp"
+#include "mcbf/model/ssttr.hpp"
 #include "mcbf/cbf/gains.hpp"
 #include "mcbf/model/obstacle.hpp"
 #include "mcbf/qp/solver.hpp"
@@ -69,10 +71,7 @@ class SafetyFilter {
   /// Validates the configuration against the model, finds (or verifies) each barrier's relative
   /// degree with the same AD at pseudo-random states, and prepares the QPs. Throws
   /// std::invalid_argument naming the key ("safety_filter.points[1].gains", ...) on bad values.
-  SafetyFilter(const Model& model, const SafetyFilterConfig& config)
-      : model_(model), config_(config), hard_(config.qp), relaxed_(config.qp) {
-    configure();
-  }
+  SafetyFilter(const Model& model, const SafetyFilterConfig& config);
 
   const Model& model() const { return model_; }
   const SafetyFilterConfig& config() const { return config_; }
@@ -108,99 +107,13 @@ class SafetyFilter {
 
   /// Evaluates every barrier (values, derivatives, level sets, rows) without solving the QP.
   /// The status covers the inputs only (state, obstacles, capacity, relative degree).
-  SafetyStatus evaluate(const State& x, ObstacleView obstacles, Result& out) {
-    out.status = SafetyStatus::kOk;
-    reset_flags(out);
-    if (!x.allFinite()) {
-      out.status = SafetyStatus::kInvalidState;
-      return out.status;
-    }
-    out.status = worst(out.status, select_obstacles(x, obstacles, out));
-    typename Flow::State xs;
-    propagate_flow<MaxDegree>(model_, x, xs);
-    const DeclaredUncertainty& u = config_.uncertainty;
-    const double delay_speed = uncertain_ ? delay_speed_bound(model_, x[Model::kV], u) : 0.0;
-    int nb = 0;
-    Series speed_terms[MaxPoints];  // γ v² per point: shared by its obstacles
-    for (int p = 0; p < num_points_; ++p)
-      if (points_[p].speed_weight > 0.0) speed_terms[p] = speed_term<Model>(xs, points_[p].speed_weight);
-    for (int p = 0; p < num_points_; ++p) {
-      const PointData& pd = points_[p];
-      const PointSeries<Series> ps(model_.template body_point<Series>(xs, pd.body, pd.offset));
-      for (int k = 0; k < num_used_; ++k) {
-        const int index = used_[k];
-        const Obstacle& o = obstacles[index];
-        // The clearance that covers the declared uncertainty (uncertainty.hpp); ρ itself when none.
-        const double clearance =
-            uncertain_ ? inflated_clearance(pd.clearance, pd.static_margin, u, delay_speed * pd.speed_factor,
-                                            std::hypot(o.vx, o.vy))
-                       : pd.clearance;
-        check_clearance_[p * MaxObstacles + k] = clearance;
-        nominal_clearance_[p * MaxObstacles + k] = pd.clearance;
-        Series hs = ps.obstacle_barrier(o, clearance);
-        if (pd.speed_weight > 0.0) hs -= speed_terms[p];
-        Barrier& bd = out.barriers[nb++];
-        bd.id = BarrierId{BarrierKind::kObstacle, p, index, true};
-        fill(hs, pd.chain, bd);
-      }
-    }
-    for (int s = 0; s < num_limits_; ++s) {
-      const LimitData& ld = limits_[s];
-      for (int side = 0; side < 2; ++side) {
-        const bool upper = side == 0;
-        const Series hs = state_limit_barrier(xs[ld.index], ld.limit, upper);
-        Barrier& bd = out.barriers[nb++];
-        bd.id = BarrierId{BarrierKind::kStateLimit, s, -1, upper};
-        fill(hs, ld.chain, bd);
-      }
-    }
-    out.num_barriers = nb;
-    if (backup_on_) {
-      for (int k = 0; k < num_used_; ++k) used_obstacles_[k] = obstacles[used_[k]];
-      backup_.prepare(used_obstacles_, used_, num_used_, check_clearance_);
-    }
-    out.gains_theorem_backed = theorem_backed_;
-    for (int i = 0; i < nb; ++i) {
-      const Barrier& bd = out.barriers[i];
-      out.inside_safety_distance |= bd.inside;
-      out.authority_lost |= bd.authority_lost;
-      out.in_level_sets &= bd.in_level_sets;
-      out.degree_ok &= bd.degree_ok;
-    }
-    if (!out.degree_ok) out.status = worst(out.status, SafetyStatus::kRelativeDegreeMismatch);
-    return out.status;
-  }
+  SafetyStatus evaluate(const State& x, ObstacleView obstacles, Result& out);
 
   /// The safety filter step: the safe input closest to u_nom, and diagnostics. Allocation-free.
   /// `u_last` is the input applied over the period before (the backup manoeuvre holds the SSTTR's
   /// steering angle from it); nullptr: this filter's own last answer.
   SafetyStatus filter(const State& x, ObstacleView obstacles, const Input& u_nom, Result& out,
-                      const Input* u_last = nullptr) {
-    const auto t0 = std::chrono::steady_clock::now();
-    const Input w_nom_given = model_.affine_input(u_nom);
-    const bool nominal_ok = w_nom_given.allFinite();
-    out.w_nom = nominal_ok ? w_nom_given : Input::Zero();
-    SafetyStatus status = evaluate(x, obstacles, out);
-    out.nominal_invalid = !nominal_ok;
-    if (!nominal_ok) status = worst(status, SafetyStatus::kInvalidNominal);
-    out.backup = backup_on_ ? BackupOutcome::kNotRun : BackupOutcome::kOff;
-    if (status == SafetyStatus::kInvalidState) {
-      fallback(out);
-    } else {
-      const SafetyStatus qp = solve(out);
-      if (qp == SafetyStatus::kQpFailure) {
-        fallback(out);
-        status = worst(status, qp);
-      } else {
-        status = worst(status, backup_on_ ? shield(x, u_last ? *u_last : last_u_, qp, out) : qp);
-      }
-    }
-    out.u_safe = model_.physical_input(out.w_safe);
-    last_u_ = out.u_safe;
-    out.status = status;
-    out.total_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    return status;
-  }
+                      const Input* u_last = nullptr);
 
   /// The backup check's verdict on applying u (physical) at x against the obstacles of the last
   /// evaluate() or filter() call, with the clearances of that step (diagnostics and tests; the
@@ -420,10 +333,9 @@ class SafetyFilter {
     } else {
       out.backup_rejected = answer;
       // The manoeuvres' own inputs, the last one verified first (its trajectory from here is the tail of
-      // the one verified a period ago). Checked with the clearances of the model, without the margins
-      // for declared uncertainty: those margins are what a measurement may differ from the prediction
-      // that verified it.
-      if (uncertain_) backup_.prepare(used_obstacles_, used_, num_used_, nominal_clearance_);
+      // the one verified a period ago). Checked with the same clearances as the answer, margins for
+      // declared uncertainty included: the true state may be anywhere the declaration allows, so a
+      // manoeuvre verified without them promises nothing.
       const BackupManoeuvre first = backup_.preferred();
       Input w_backup = Input::Zero();
       BackupVerdict manoeuvre;
@@ -439,7 +351,6 @@ class SafetyFilter {
         }
         if (v.safe()) break;
       }
-      if (uncertain_) backup_.prepare(used_obstacles_, used_, num_used_, check_clearance_);
       if (answer.safe()) {  // the relaxed QP's answer, verified
         out.backup = BackupOutcome::kAnswer;
         status = SafetyStatus::kBackup;
@@ -763,7 +674,6 @@ class SafetyFilter {
   BackupCheck<Model, MaxPoints, MaxObstacles> backup_;
   Obstacle used_obstacles_[MaxObstacles];
   double check_clearance_[MaxPoints * MaxObstacles] = {};    ///< this step's clearances, with the margins
-  double nominal_clearance_[MaxPoints * MaxObstacles] = {};  ///< ... without (the points' ρ)
   Input last_u_ = Input::Zero();
 
   int used_[MaxObstacles] = {};
@@ -778,5 +688,108 @@ class SafetyFilter {
   QpSolver<kNu + 1, kMaxBarriers> hard_;
   QpSolver<kNu + 1, kMaxBarriers> relaxed_;
 };
+
+template <class Model, int MaxObstacles, int MaxDegree, int MaxPoints>
+SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::SafetyFilter(const Model& model, const SafetyFilterConfig& config)
+    : model_(model), config_(config), hard_(config.qp), relaxed_(config.qp) {
+  configure();
+}
+
+template <class Model, int MaxObstacles, int MaxDegree, int MaxPoints>
+auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::evaluate(const State& x, ObstacleView obstacles, Result& out) -> SafetyStatus {
+  out.status = SafetyStatus::kOk;
+  reset_flags(out);
+  if (!x.allFinite()) {
+    out.status = SafetyStatus::kInvalidState;
+    return out.status;
+  }
+  out.status = worst(out.status, select_obstacles(x, obstacles, out));
+  typename Flow::State xs;
+  propagate_flow<MaxDegree>(model_, x, xs);
+  const DeclaredUncertainty& u = config_.uncertainty;
+  const double delay_speed = uncertain_ ? delay_speed_bound(model_, x[Model::kV], u) : 0.0;
+  int nb = 0;
+  Series speed_terms[MaxPoints];  // γ v² per point: shared by its obstacles
+  for (int p = 0; p < num_points_; ++p)
+    if (points_[p].speed_weight > 0.0) speed_terms[p] = speed_term<Model>(xs, points_[p].speed_weight);
+  for (int p = 0; p < num_points_; ++p) {
+    const PointData& pd = points_[p];
+    const PointSeries<Series> ps(model_.template body_point<Series>(xs, pd.body, pd.offset));
+    for (int k = 0; k < num_used_; ++k) {
+      const int index = used_[k];
+      const Obstacle& o = obstacles[index];
+      // The clearance that covers the declared uncertainty (uncertainty.hpp); ρ itself when none.
+      const double clearance =
+          uncertain_ ? inflated_clearance(pd.clearance, pd.static_margin, u, delay_speed * pd.speed_factor,
+                                          std::hypot(o.vx, o.vy))
+                     : pd.clearance;
+      check_clearance_[p * MaxObstacles + k] = clearance;
+      Series hs = ps.obstacle_barrier(o, clearance);
+      if (pd.speed_weight > 0.0) hs -= speed_terms[p];
+      Barrier& bd = out.barriers[nb++];
+      bd.id = BarrierId{BarrierKind::kObstacle, p, index, true};
+      fill(hs, pd.chain, bd);
+    }
+  }
+  for (int s = 0; s < num_limits_; ++s) {
+    const LimitData& ld = limits_[s];
+    for (int side = 0; side < 2; ++side) {
+      const bool upper = side == 0;
+      const Series hs = state_limit_barrier(xs[ld.index], ld.limit, upper);
+      Barrier& bd = out.barriers[nb++];
+      bd.id = BarrierId{BarrierKind::kStateLimit, s, -1, upper};
+      fill(hs, ld.chain, bd);
+    }
+  }
+  out.num_barriers = nb;
+  if (backup_on_) {
+    for (int k = 0; k < num_used_; ++k) used_obstacles_[k] = obstacles[used_[k]];
+    backup_.prepare(used_obstacles_, used_, num_used_, check_clearance_);
+  }
+  out.gains_theorem_backed = theorem_backed_;
+  for (int i = 0; i < nb; ++i) {
+    const Barrier& bd = out.barriers[i];
+    out.inside_safety_distance |= bd.inside;
+    out.authority_lost |= bd.authority_lost;
+    out.in_level_sets &= bd.in_level_sets;
+    out.degree_ok &= bd.degree_ok;
+  }
+  if (!out.degree_ok) out.status = worst(out.status, SafetyStatus::kRelativeDegreeMismatch);
+  return out.status;
+}
+
+template <class Model, int MaxObstacles, int MaxDegree, int MaxPoints>
+auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::filter(const State& x, ObstacleView obstacles, const Input& u_nom, Result& out,
+                    const Input* u_last) -> SafetyStatus {
+  const auto t0 = std::chrono::steady_clock::now();
+  const Input w_nom_given = model_.affine_input(u_nom);
+  const bool nominal_ok = w_nom_given.allFinite();
+  out.w_nom = nominal_ok ? w_nom_given : Input::Zero();
+  SafetyStatus status = evaluate(x, obstacles, out);
+  out.nominal_invalid = !nominal_ok;
+  if (!nominal_ok) status = worst(status, SafetyStatus::kInvalidNominal);
+  out.backup = backup_on_ ? BackupOutcome::kNotRun : BackupOutcome::kOff;
+  if (status == SafetyStatus::kInvalidState) {
+    fallback(out);
+  } else {
+    const SafetyStatus qp = solve(out);
+    if (qp == SafetyStatus::kQpFailure) {
+      fallback(out);
+      status = worst(status, qp);
+    } else {
+      status = worst(status, backup_on_ ? shield(x, u_last ? *u_last : last_u_, qp, out) : qp);
+    }
+  }
+  out.u_safe = model_.physical_input(out.w_safe);
+  last_u_ = out.u_safe;
+  out.status = status;
+  out.total_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return status;
+}
+
+// Compiled once, in the library (cpp/src/instantiations_*.cpp), for both models at the default sizes:
+// a translation unit that uses them compiles none of their work again.
+extern template class SafetyFilter<Msttr, kObstacleCapacity>;
+extern template class SafetyFilter<Ssttr, kObstacleCapacity>;
 
 }  // namespace mcbf

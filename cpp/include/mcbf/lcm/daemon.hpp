@@ -8,7 +8,8 @@
 // --t0-utime). A state stream that goes backwards (seq or utime decreasing: the vehicle or the plant
 // restarted) resets the controller and, unless t0 is fixed, re-bases t0 on that state.
 // Watchdog: no accepted state for longer than `timeout` → the fail-safe command (status stale_state,
-// state_seq = −1) at every control period until a state arrives; the controller is then reset (its
+// state_seq = −1; status waiting before the first state ever arrived) at every control period until
+// a state arrives; the controller is then reset (its
 // warm starts and held nominal input are stale) and answers that state normally.
 // Obstacles: the last accepted obstacles message, each disc moved at its constant velocity to the
 // state's time. With obstacle_timeout > 0, a state with no obstacles message, or one older than
@@ -117,16 +118,22 @@ class ControllerDaemon {
     return r >= 0 || errno == EINTR;
   }
 
-  /// Sends the fail-safe command now if the watchdog says it is due.
+  /// Sends the fail-safe command now if the watchdog says it is due: status waiting before the first
+  /// state has arrived (a vehicle not yet started is no alarm), stale_state once a stream has stopped.
   void check_watchdog() {
     if (!watchdog_.fail_safe_due(clock_())) return;
-    if (counters_.fail_safe_commands == 0 || !announced_stale_) {
-      log_line(kLogStale, "no state on %s for more than %.3f s: sending the fail-safe command every %.3f s",
-               options_.state_channel.c_str(), options_.timeout, controller_.period());
+    if (!announced_stale_) {
+      if (has_state_)
+        log_line(kLogStale, "no state on %s for more than %.3f s: sending the fail-safe command every %.3f s",
+                 options_.state_channel.c_str(), options_.timeout, controller_.period());
+      else
+        log_line(kLogStale, "waiting for the first state on %s (status waiting, the fail-safe command every %.3f s)",
+                 options_.state_channel.c_str(), controller_.period());
       announced_stale_ = true;
     }
     ++counters_.fail_safe_commands;
-    const Command<Model>& c = controller_.fail_safe_command(ControllerStatus::kStaleState);
+    const Command<Model>& c =
+        controller_.fail_safe_command(has_state_ ? ControllerStatus::kStaleState : ControllerStatus::kWaiting);
     publish(c, false, -1, -1);
   }
 
@@ -162,9 +169,11 @@ class ControllerDaemon {
       if (!options_.fixed_t0) t0_ = utime;
     }
     if (watchdog_.feed(now)) {
-      ++counters_.resumes;
       announced_stale_ = false;
-      log_line(kLogResume, "state stream resumed (seq %" PRId64 "): controller reset, normal control", seq);
+      if (has_state_) {  // not the first state after waiting for it
+        ++counters_.resumes;
+        log_line(kLogResume, "state stream resumed (seq %" PRId64 "): controller reset, normal control", seq);
+      }
       controller_.reset();
     }
     if (!has_state_) t0_ = options_.fixed_t0 ? options_.t0_utime : utime;

@@ -236,7 +236,8 @@ inline bool well_formed(Cursor& c, const obstacles_t*) {
 inline bool well_formed(Cursor& c, const command_t*) {
   int32_t nu = 0;
   return c.hash(command_t::getHash()) && c.skip(3 * 8, "utime, state_seq, state_utime") && c.count(nu, "nu") &&
-         c.array(nu, 2 * 8, "u_safe, u_nom") && c.skip(4, "status") && c.string("status_text") && c.done();
+         c.array(nu, 3 * 8, "u_safe, u_nom, setpoint") &&
+         c.skip(1 + 8, "setpoint_valid, period_s") && c.skip(4, "status") && c.string("status_text") && c.done();
 }
 
 inline bool well_formed(Cursor& c, const diagnostics_t*) {
@@ -278,6 +279,7 @@ inline void clear_arrays(obstacles_t& m) {
 inline void clear_arrays(command_t& m) {
   m.u_safe.clear();
   m.u_nom.clear();
+  m.setpoint.clear();
 }
 inline void clear_arrays(diagnostics_t& m) {
   m.barrier_names.clear();
@@ -412,10 +414,14 @@ void write_command(const Command<Model>& c, int64_t utime, int64_t state_seq, in
   msg.nu = Model::kNu;
   msg.u_safe.resize(Model::kNu);
   msg.u_nom.resize(Model::kNu);
+  msg.setpoint.resize(Model::kNu);
   for (int i = 0; i < Model::kNu; ++i) {
     msg.u_safe[i] = c.u_safe[i];
     msg.u_nom[i] = c.u_nom[i];
+    msg.setpoint[i] = c.setpoint[i];
   }
+  msg.setpoint_valid = c.setpoint_valid ? 1 : 0;
+  msg.period_s = c.period;
   msg.status = static_cast<int32_t>(c.status);
   msg.status_text = to_string(c.status);
 }

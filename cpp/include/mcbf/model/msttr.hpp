@@ -167,6 +167,19 @@ class Msttr : public MsttrLayout, public TractorTrailerBodies<Msttr, MsttrLayout
     return names[i];
   }
 
+  /// What an actuator is asked for: the acceleration and the steering angles that the input u, held
+  /// from state x for `period` seconds, leads to. a, δ1 and δ2 are integrators of J, ω1 and ω2, so
+  /// these are exactly the model's states at the period's end (a vehicle that takes set-points
+  /// rather than rates tracks these).
+  static constexpr bool kSetpointFromState = true;  ///< setpoint() needs the state (else it is unknown)
+  static Input setpoint(const State& x, const Input& u, double period) {
+    return Input(x[kA] + u[kJerk] * period, x[kDelta1] + u[kOmega1] * period, x[kDelta2] + u[kOmega2] * period);
+  }
+  static constexpr const char* setpoint_name(int i) {
+    constexpr const char* names[kNu] = {"a", "delta1", "delta2"};
+    return names[i];
+  }
+
  private:
   MsttrParams p_;
 };

@@ -148,6 +148,15 @@ class Ssttr : public SsttrLayout, public TractorTrailerBodies<Ssttr, SsttrLayout
     return names[i];
   }
 
+  /// What an actuator is asked for (Msttr::setpoint()): the SSTTR's inputs are the acceleration and
+  /// the steering angle themselves, held over the period.
+  static constexpr bool kSetpointFromState = false;
+  static Input setpoint(const State& /*x*/, const Input& u, double /*period*/) { return u; }
+  static constexpr const char* setpoint_name(int i) {
+    constexpr const char* names[kNu] = {"a", "delta1"};
+    return names[i];
+  }
+
  private:
   SsttrParams p_;
 };

@@ -195,4 +195,9 @@ SimulationLog simulate(const Scenario& scenario, ModelKind model, SafetyScheme s
   return simulate<Ssttr, Capacity>(scenario, scheme);
 }
 
+// Compiled once, in the library (cpp/src/instantiations_*.cpp), for both models at the default sizes:
+// a translation unit that uses them compiles none of their work again.
+extern template SimulationLog simulate<Msttr, kObstacleCapacity>(const Scenario&, SafetyScheme);
+extern template SimulationLog simulate<Ssttr, kObstacleCapacity>(const Scenario&, SafetyScheme);
+
 }  // namespace mcbf

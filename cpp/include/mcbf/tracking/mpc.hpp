@@ -158,42 +158,17 @@ class LtvMpc {
   using ReferenceStates = Eigen::Matrix<double, kNx, N + 1>;
   using ReferenceInputs = Eigen::Matrix<double, kNu, N>;
 
-  explicit LtvMpc(const Model& model, const Settings& settings = {})
-      : model_(model), settings_(validated(settings)), solver_(settings.qp) {
-    x_max_ = model_.state_max();
-    u_max_ = model_.input_max();
-    rate_step_ = MpcModelTraits<Model>::rate_max(model_) * settings_.ts;
-    num_bounded_ = 0;
-    for (int i = 0; i < kNx; ++i)
-      if (std::isfinite(x_max_[i])) bounded_[num_bounded_++] = i;
-    gamma_.setZero();
-  }
+  explicit LtvMpc(const Model& model, const Settings& settings = {});
 
   /// One control period at time t from the measured state x: samples `reference` at t + k·T_s.
   /// u_prev: the input applied over the last period (used for the SSTTR's rate limit; nullptr at
   /// the first step, when no limit applies to the first input).
-  const Result& step(double t, const State& x, const Reference<Model>& reference, const Input* u_prev = nullptr) {
-    const auto start = std::chrono::steady_clock::now();
-    if (!std::isfinite(t)) return finish_invalid(MpcStatus::kInvalidArgument, start);
-    for (int k = 0; k <= N; ++k) {
-      State xr;
-      Input ur;
-      reference.sample(t + k * settings_.ts, xr, ur);
-      xr_.col(k) = xr;
-      if (k < N) ur_.col(k) = ur;
-    }
-    return solve(x, u_prev, start);
-  }
+  const Result& step(double t, const State& x, const Reference<Model>& reference, const Input* u_prev = nullptr);
 
   /// The same with the reference given directly: x_r at t + k·T_s (k = 0..N) and u_r (k = 0..N−1),
   /// e.g. from another planner or a message.
   const Result& step(const State& x, const ReferenceStates& x_ref, const ReferenceInputs& u_ref,
-                     const Input* u_prev = nullptr) {
-    const auto start = std::chrono::steady_clock::now();
-    xr_ = x_ref;
-    ur_ = u_ref;
-    return solve(x, u_prev, start);
-  }
+                     const Input* u_prev = nullptr);
 
   /// Forget the previous plan and the QP's warm start (e.g. after a reset of the vehicle).
   void reset() {
@@ -462,5 +437,45 @@ class LtvMpc {
   bool has_plan_ = false;
   int plan_age_ = 0;
 };
+
+template <class Model, int N>
+LtvMpc<Model, N>::LtvMpc(const Model& model, const Settings& settings)
+    : model_(model), settings_(validated(settings)), solver_(settings.qp) {
+  x_max_ = model_.state_max();
+  u_max_ = model_.input_max();
+  rate_step_ = MpcModelTraits<Model>::rate_max(model_) * settings_.ts;
+  num_bounded_ = 0;
+  for (int i = 0; i < kNx; ++i)
+    if (std::isfinite(x_max_[i])) bounded_[num_bounded_++] = i;
+  gamma_.setZero();
+}
+
+template <class Model, int N>
+auto LtvMpc<Model, N>::step(double t, const State& x, const Reference<Model>& reference, const Input* u_prev) -> const Result& {
+  const auto start = std::chrono::steady_clock::now();
+  if (!std::isfinite(t)) return finish_invalid(MpcStatus::kInvalidArgument, start);
+  for (int k = 0; k <= N; ++k) {
+    State xr;
+    Input ur;
+    reference.sample(t + k * settings_.ts, xr, ur);
+    xr_.col(k) = xr;
+    if (k < N) ur_.col(k) = ur;
+  }
+  return solve(x, u_prev, start);
+}
+
+template <class Model, int N>
+auto LtvMpc<Model, N>::step(const State& x, const ReferenceStates& x_ref, const ReferenceInputs& u_ref,
+                   const Input* u_prev) -> const Result& {
+  const auto start = std::chrono::steady_clock::now();
+  xr_ = x_ref;
+  ur_ = u_ref;
+  return solve(x, u_prev, start);
+}
+
+// Compiled once, in the library (cpp/src/instantiations_*.cpp), for both models at the default sizes:
+// a translation unit that uses them compiles none of their work again.
+extern template class LtvMpc<Msttr, 5>;
+extern template class LtvMpc<Ssttr, 5>;
 
 }  // namespace mcbf
