@@ -4,8 +4,10 @@
 //   recorded input, and the inputs are within the model's bounds;
 // - a detour found around a disc keeps every barrier point outside its safety distance plus the
 //   margin (distances recomputed here from the body points), ends back on the path, and goes round;
-// - a wall wider than every offset gives kNoDetour after at most 2·|offsets| candidates, each step
-//   within its budget; nothing allocates after construction;
+// - a wall wider than every offset gives kNoDetour after at most 2·(4 + |offsets|) candidates, each
+//   step within its budget; nothing allocates after construction;
+// - a disc beside the path is passed by the least shift its safety distance needs (computed here
+//   from the points' clearances, the speed term and the margin), or at most 1 m more;
 // - a shallow gate before an obstruction does not rule out the detour around it (the detour keeps
 //   to the path through the gate), a gate whose safety distances overlap is an obstruction itself,
 //   and a detour around one obstruction is back on the path before the next, or goes round both
@@ -122,7 +124,8 @@ TEST(DetourPlanner, AWallWiderThanEveryOffsetHasNoDetourAndTheSearchIsBounded) {
   int steps = 0;
   EXPECT_EQ(p.decide(wall, &steps), DetourOutcome::kNoDetour);
   EXPECT_EQ(counter.count(), 0u);
-  const int total = 2 * static_cast<int>(p.settings.offsets.size());
+  const int total = 2 * (4 + static_cast<int>(p.settings.offsets.size()));
+  EXPECT_LE(p.planner.num_candidate_offsets(), total);
   EXPECT_LE(p.planner.candidates_tried(), total);
   EXPECT_LE(steps, (total + p.settings.candidates_per_step - 1) / p.settings.candidates_per_step + 1);
 }
@@ -136,6 +139,35 @@ struct StraightPlanner : Planner {
     return c;
   }
 };
+
+TEST(DetourPlanner, ADiscBesideThePathIsPassedByAboutWhatItsSafetyDistanceNeeds) {
+  for (const double lateral : {1.5, 2.0, -2.5}) {
+    StraightPlanner p;
+    const Obstacle disc{40.0, lateral, 1.0};
+    // What the filter's barriers ask of a point passing the disc at the path's 4 m/s, plus the
+    // planner's margin: the path shifted away by this much keeps every point out.
+    double reach = 0.0;
+    for (const ClearancePoint& c : p.points) {
+      const double d = c.clearance + disc.radius + p.settings.margin;
+      reach = std::max(reach, std::sqrt(d * d + c.speed_weight * 16.0));
+    }
+    const double need = reach - std::abs(lateral);
+    ASSERT_GT(need, p.settings.trigger_depth) << "the disc must obstruct the path";
+    const std::vector<Obstacle> obstacles{disc};
+    const ObstacleView view{obstacles.data(), 1};
+    ASSERT_EQ(p.planner.check(p.x, Msttr::Input::Zero(), p.here, view), DetourOutcome::kSearching);
+    // Smallest first, the first the least shift away from the disc (the path's samples 0.05 s apart).
+    const int n = p.planner.num_candidate_offsets();
+    const double* c = p.planner.candidate_offsets();
+    ASSERT_GE(n, 2);
+    EXPECT_NEAR(std::abs(c[0]), need, 0.02) << "lateral " << lateral;
+    EXPECT_LT(c[0] * lateral, 0.0) << "away from the disc first";
+    for (int k = 1; k < n; ++k) EXPECT_GE(std::abs(c[k]), std::abs(c[k - 1]) - 1e-9);
+    ASSERT_EQ(p.decide(obstacles), DetourOutcome::kDetour) << "lateral " << lateral;
+    EXPECT_GE(std::abs(p.planner.chosen_offset()), need - 0.02);
+    EXPECT_LE(std::abs(p.planner.chosen_offset()), need + 1.0);
+  }
+}
 
 TEST(DetourPlanner, AShallowGateBeforeAnObstructionDoesNotRuleOutTheDetourAroundIt) {
   // A gate at x = 15 whose safety distances (plus the margin) reach 0.15 m past the path on each

@@ -13,8 +13,13 @@
 // The planner goes around the first obstruction only: a shallow conflict before it (a gate the
 // filter squeezes the vehicle through) or another obstruction after it (planned for once the vehicle
 // is back on its path) must not rule out every detour around this one. It tries the path shifted
-// sideways around the obstruction and back, by increasing offsets on both sides (the side away from
-// the first obstacle first; never so far to the inside of a curve that it cuts the curve), leaving
+// sideways around the obstruction and back, smallest offset first on either side (the side away from
+// the first obstacle first where they tie; never so far to the inside of a curve that it cuts the
+// curve). The offsets are seeded by geometry: on each side, the smallest shift that takes the
+// path's point beside each of the obstruction's obstacles out of that obstacle's safety distance plus
+// the margin (each obstacle an interval of the lateral coordinate; the shift is the least one outside
+// them all), then 0.25, 0.5 and 1 m more, then the listed `offsets` that are larger still. So a disc
+// beside the path is passed by about what it needs, not by the next step of a coarse list. Leaving
 // the path only after the shallow conflicts before the obstruction and back on it before the next
 // stretch of conflict (or, where there is no room for that, round the next stretch too if it
 // obstructs as well). Each candidate is checked by the same forward simulation: every barrier point
@@ -25,12 +30,13 @@
 // inside every level set of the safety filter's barriers, so that the filter has nothing to correct
 // and does not push the vehicle to the other side), the vehicle back on the path at the end. The
 // first candidate that passes is the detour; the MPC then tracks its samples (a trajectory of the
-// model) until it has rejoined the path. Where no candidate passes, the planner says so and the
+// model) until it has rejoined the path. A candidate whose ramp back ends beyond the path's end is not
+// tried: it would leave the vehicle beside the goal. Where no candidate passes, the planner says so and the
 // vehicle stays on its path: the filter stops it and the controller reports `blocked`. A detour only
 // moves forward along the path, so nothing loops.
 //
 // Work: a check is one rollout over `lookahead` metres, once per `check_period`; once the path is
-// found obstructed, the candidates (at most 2·|offsets| rollouts) are spread over the control steps
+// found obstructed, the candidates (at most 2·(4 + |offsets|) rollouts) are spread over the control steps
 // that follow, `candidates_per_step` at a time, each from the vehicle as it is then. Storage is
 // sized at construction; nothing allocates afterwards.
 
@@ -39,6 +45,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mcbf/model/body.hpp"
@@ -97,7 +104,8 @@ class DetourPlanner {
         rollout_(model, reference, settings.rollout),
         moved_(max_obstacles),
         shallow_(max_obstacles, 0),
-        stretch_(max_obstacles, 0) {
+        stretch_(max_obstacles, 0),
+        beside_(max_obstacles) {
     if (points.size() > static_cast<std::size_t>(kMaxPoints))
       throw std::invalid_argument("detour: " + std::to_string(points.size()) + " barrier points, the planner holds " +
                                   std::to_string(kMaxPoints));
@@ -107,6 +115,9 @@ class DetourPlanner {
     // at the slowest sane speed of 1 m/s (more is cut short, and then not accepted).
     double largest = 0.0;
     for (double d : settings.offsets) largest = std::max(largest, std::abs(d));
+    largest_offset_ = largest;
+    candidates_.resize(2 * (kSeededOffsets + settings.offsets.size()));
+    intervals_.resize(max_obstacles);
     const double span = settings.lookahead + 2.0 * ramp_length(largest) + settings.rejoin + 20.0;
     const int capacity = static_cast<int>(std::ceil(span / (1.0 * settings.rollout.dt))) + 2;
     work_.resize(capacity);
@@ -135,6 +146,7 @@ class DetourPlanner {
     next_obstructs_ = false;
     std::fill(stretch_.begin(), stretch_.end(), 0);
     std::fill(shallow_.begin(), shallow_.end(), 0);
+    std::fill(beside_.begin(), beside_.end(), Beside{});
     const auto obstructs = [&](const Stretch& c) { return c.first >= 0.0 && (c.depth >= settings_.trigger_depth || c.squeezed); };
     const double s_end = std::min(p.arc_length + settings_.lookahead, rollout_.path().length());
     rollout_.run(x, u, LateralOffset{}, s_end, work_, [&](int k, double t, const State& xs) {
@@ -150,6 +162,7 @@ class DetourPlanner {
         }
       }
       const Conflicts c = conflicts(xs, t, obstacles, s, found ? nullptr : stretch_.data());
+      if (!found) note_beside(s, t, obstacles);
       if (found) {  // past the obstruction: where the next stretch begins, and its obstacles
         if (c.deepest >= 0 && (!std::isfinite(next_first_) || s - next_last_ <= kClusterGap)) {
           if (!std::isfinite(next_first_)) next_first_ = s;
@@ -182,21 +195,19 @@ class DetourPlanner {
     depth_ = found ? current.depth : 0.0;
     if (!found) return DetourOutcome::kClear;
     side_ = obstacle_side(obstacles[first_obstacle_], first_);
+    order_candidates();
     return DetourOutcome::kSearching;
   }
 
   /// After check() said kSearching: tries at most `budget` more candidates from the vehicle as it is
-  /// now (state x, input u, place p) — each offset, the side away from the first conflicting obstacle
-  /// first. kDetour: found (detour()); kNoDetour: none passed; kSearching: candidates remain. `accept(x,
+  /// now (state x, input u, place p) — smallest offset first (see order_candidates()). kDetour: found (detour()); kNoDetour: none passed; kSearching: candidates remain. `accept(x,
   /// obstacles)` (the obstacles moved to the state's time) must hold on every state of a candidate.
   template <class Accept>
   DetourOutcome try_candidates(const State& x, const Input& u, const PathLocation& p, ObstacleView obstacles,
                                Accept&& accept, int budget) {
-    const int total = 2 * static_cast<int>(settings_.offsets.size());
+    const int total = num_candidates_;
     for (; next_candidate_ < total && budget > 0; ++next_candidate_) {
-      const double magnitude = std::abs(settings_.offsets[next_candidate_ / 2]);
-      const double sign = (next_candidate_ % 2 == 0) ? -side_ : side_;
-      LateralOffset d = offset_around(sign * magnitude, p.arc_length);
+      LateralOffset d = offset_around(candidates_[next_candidate_], p.arc_length);
       // Back on the path before the next stretch of conflict, if there is room; if not, round it too
       // where it obstructs, or into it where it is shallow (its obstacles are then kept outside
       // their safety distances, see blocked()).
@@ -206,8 +217,10 @@ class DetourPlanner {
         d.s3 = d.s2 + ramp_length(d.offset);
         end = d.s3 + settings_.rejoin;
       }
+      // No room left, or it would cut a curve, or it would not be back on the path before its end (the
+      // vehicle would be left beside the goal, where the path's own stop holds it: not taken).
+      if (d.s1 <= p.arc_length || cuts_a_curve(d) || d.s3 > rollout_.path().length()) continue;
       end = std::min(end, rollout_.path().length());
-      if (d.s1 <= p.arc_length || cuts_a_curve(d)) continue;  // no room left, or it would cut a curve
       --budget;
       ++candidates_tried_;
       const bool passed = rollout_.run(x, u, d, end, work_, [&](int /*k*/, double t, const State& xs) {
@@ -247,6 +260,9 @@ class DetourPlanner {
   /// of a detour being driven re-checked against the obstacles (still_clear()).
   long lookahead_samples() const { return rollout_.samples() + rechecked_samples_; }
   int candidates_tried() const { return candidates_tried_; }
+  /// The signed offsets to be tried after the last check, in order (left of the path > 0) [m].
+  const double* candidate_offsets() const { return candidates_.data(); }
+  int num_candidate_offsets() const { return num_candidates_; }
   /// The obstruction of the last check: its first obstacle's index (-1: none), the path's arc length
   /// where it begins, and its deepest intrusion into a safety distance [m].
   int conflict_obstacle() const { return first_obstacle_; }
@@ -266,6 +282,83 @@ class DetourPlanner {
     int obstacle = -1;  ///< the deepest obstacle at its first sample
     bool squeezed = false;  ///< obstacles on both sides left no gap between their safety distances
   };
+
+  /// Where the path passes an obstacle closest: the path's point there and the obstacle's signed
+  /// lateral coordinate from it (left > 0), with the safety distance it asks at the path's speed.
+  struct Beside {
+    double distance = std::numeric_limits<double>::infinity();
+    double lateral = 0.0;
+    double reach = 0.0;  ///< the largest safety distance of a barrier point, plus the margin [m]
+  };
+  /// Offsets seeded by geometry per side: the least clearing shift and these steps beyond it [m] (the
+  /// rollout's tracking of the ramps swings out and back by a few tenths of a metre).
+  static constexpr double kSeedSteps[] = {0.0, 0.25, 0.5, 1.0};
+  static constexpr std::size_t kSeededOffsets = sizeof(kSeedSteps) / sizeof(kSeedSteps[0]);
+
+  /// For every obstacle: whether the path's point at s (reached at t) is the closest to it so far.
+  void note_beside(double s, double t, ObstacleView obstacles) {
+    double px, py, h, v;
+    rollout_.path().at(s, px, py, h, v);
+    const int n = std::min(obstacles.size(), static_cast<int>(beside_.size()));
+    for (int o = 0; o < n; ++o) {
+      const Obstacle& ob = obstacles[o];
+      if (!ob.is_valid()) continue;
+      const double ox = ob.x + ob.vx * t, oy = ob.y + ob.vy * t;
+      const double dist = std::hypot(ox - px, oy - py);
+      Beside& b = beside_[o];
+      if (dist >= b.distance) continue;
+      b.distance = dist;
+      b.lateral = std::cos(h) * (oy - py) - std::sin(h) * (ox - px);
+      b.reach = 0.0;
+      for (int i = 0; i < num_points_; ++i) {
+        const double d = points_[i].clearance + ob.radius + settings_.margin;
+        const double gamma = points_[i].speed_weight;
+        b.reach = std::max(b.reach, gamma > 0.0 ? std::sqrt(d * d + gamma * v * v) : d);
+      }
+    }
+  }
+
+  /// The least shift to side `sign` (+1 left, −1 right) outside every interval [e − reach, e + reach]
+  /// of the obstruction's obstacles' lateral coordinates e (measured towards that side).
+  double least_clearing_shift(double sign) {
+    int n = 0;
+    for (std::size_t o = 0; o < stretch_.size() && o < beside_.size(); ++o) {
+      if (stretch_[o] == 0 || !std::isfinite(beside_[o].distance)) continue;
+      const double e = sign * beside_[o].lateral;
+      intervals_[n++] = {e - beside_[o].reach, e + beside_[o].reach};
+    }
+    std::sort(intervals_.begin(), intervals_.begin() + n);
+    double shift = 0.0;
+    for (int k = 0; k < n; ++k)
+      if (intervals_[k].first < shift && intervals_[k].second > shift) shift = intervals_[k].second;
+    return shift;
+  }
+
+  /// The candidates of the obstruction just found, in the order they are tried: on each side the
+  /// least clearing shift (at least the smallest listed offset) and 0.25, 0.5 and 1 m more, then the
+  /// listed offsets larger than those, none beyond the largest listed; both sides merged by size,
+  /// the side away from the first obstacle first where they tie.
+  void order_candidates() {
+    double smallest = largest_offset_;
+    for (double d : settings_.offsets) smallest = std::min(smallest, std::abs(d));
+    num_candidates_ = 0;
+    for (int k = 0; k < 2; ++k) {
+      const double sign = k == 0 ? -side_ : side_;
+      const double least = std::max(least_clearing_shift(sign), smallest);
+      double last = 0.0;
+      for (std::size_t j = 0; j < kSeededOffsets; ++j) {
+        last = least + kSeedSteps[j];
+        if (last <= largest_offset_) candidates_[num_candidates_++] = sign * last;
+      }
+      for (double d : settings_.offsets)
+        if (std::abs(d) > last + 1e-9) candidates_[num_candidates_++] = sign * std::abs(d);
+    }
+    // An insertion sort: stable (at a tie the side away from the first obstacle, added first, stays
+    // first) and, unlike std::stable_sort, never allocates.
+    for (int i = 1; i < num_candidates_; ++i)
+      for (int j = i; j > 0 && std::abs(candidates_[j]) < std::abs(candidates_[j - 1]) - 1e-9; --j)
+        std::swap(candidates_[j], candidates_[j - 1]);
+  }
 
   /// The barrier points of state x, computed once per sample (each costs the trigonometry of its
   /// body) and then measured against every obstacle.
@@ -388,6 +481,11 @@ class DetourPlanner {
   std::vector<Obstacle> moved_;
   std::vector<char> shallow_;  ///< an obstacle of a shallow conflict before the obstruction
   std::vector<char> stretch_;  ///< the obstacles of the stretch being measured; after check(), the obstruction's
+  std::vector<Beside> beside_;  ///< where the path up to the obstruction passes each obstacle closest
+  std::vector<std::pair<double, double>> intervals_;  ///< scratch of least_clearing_shift()
+  std::vector<double> candidates_;  ///< the signed offsets to try, in order
+  int num_candidates_ = 0;
+  double largest_offset_ = 0.0;
   double first_ = -1.0, last_ = -1.0, depth_ = 0.0, deepest_s_ = 0.0;
   double passed_end_ = -1.0;  ///< where the last shallow conflict before the obstruction ends [m]
   double next_first_ = 0.0, next_last_ = 0.0;  ///< the next stretch of conflict after it [m]
