@@ -13,6 +13,7 @@
 
 #include "did_you_mean.hpp"
 #include "mcbf/scenario/search.hpp"
+#include "scenario_check.hpp"
 #include "toml_text.hpp"
 
 namespace mcbf {
@@ -934,6 +935,7 @@ Scenario parse_table(const toml::table& root, const std::string& source) {
   if (const toml::table* c = r.table(root, "", "campaign")) read_campaign_table(r, *c, "", s.campaign);
   resolve_points(r, s);
   cross_check(r, s);
+  detail::check_buildable(s);
   return s;
 }
 

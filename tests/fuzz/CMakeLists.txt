@@ -1,7 +1,8 @@
 # libFuzzer harnesses (tests/fuzz/fuzz_*.cpp), built with clang in their own tree (tools/fuzz builds
 # build/fuzz). A separate project rather than an option of the top-level build: the gcc trees stay
 # untouched, and the sanitized library is only the sources the harnesses need (the scenario parser and
-# the TOML reader/writer; the reference planner for the controller harness) plus the LCM headers
+# the TOML reader/writer; the reference planner, the controller and the check at load for the
+# controller harness) plus the LCM headers
 # generated from msgs/*.lcm.
 cmake_minimum_required(VERSION 3.20)
 project(mcbf_fuzz LANGUAGES CXX)
@@ -46,14 +47,15 @@ target_include_directories(mcbf_fuzz_lib PUBLIC ${MCBF_ROOT}/cpp/include ${MCBF_
 target_link_libraries(mcbf_fuzz_lib PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus)
 
 foreach(name fuzz_scenario fuzz_lcm_messages)
-  add_executable(${name} ${PROJECT_SOURCE_DIR}/${name}.cpp)
+  add_executable(${name} ${PROJECT_SOURCE_DIR}/${name}.cpp ${PROJECT_SOURCE_DIR}/parser_only.cpp)
   target_link_libraries(${name} PRIVATE mcbf_fuzz_lib)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
 # The scenario harness with the controller steps: minutes of compiling (the controller's templates
 # under the sanitizers), so not part of the default build; tools/fuzz --long builds it.
 add_executable(fuzz_scenario_controller EXCLUDE_FROM_ALL ${PROJECT_SOURCE_DIR}/fuzz_scenario.cpp
-  ${MCBF_ROOT}/cpp/src/reference.cpp)
+  ${MCBF_ROOT}/cpp/src/reference.cpp ${MCBF_ROOT}/cpp/src/scenario_check.cpp
+  ${MCBF_ROOT}/cpp/src/instantiations_msttr.cpp ${MCBF_ROOT}/cpp/src/instantiations_ssttr.cpp)
 target_compile_definitions(fuzz_scenario_controller PRIVATE MCBF_FUZZ_CONTROLLER)
 target_link_libraries(fuzz_scenario_controller PRIVATE mcbf_fuzz_lib)
 target_link_options(fuzz_scenario_controller PRIVATE -fsanitize=fuzzer)

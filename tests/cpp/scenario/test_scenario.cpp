@@ -136,7 +136,7 @@ TEST(Scenario, ShippedNamesAreFoundLikeFiles) {
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
     EXPECT_NE(std::string(e.what()).find("turn91: no such scenario (did you mean 'turn90'?): not a file, and not a "
-                                         "shipped scenario (shipped: cluttered, crossing, mine, semi_gate, turn90)"),
+                                         "shipped scenario (shipped: cluttered, crossing, mine, semi, semi_gate, turn90)"),
               std::string::npos)
         << e.what();
   }

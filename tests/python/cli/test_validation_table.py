@@ -260,7 +260,7 @@ APP_CASES = [
          ["--model", "truck", "msttr"]),
     Case("mcbf-controller", "`--bogus`", app("mcbf-controller", "--bogus"), ["--bogus", "unknown option"]),
     Case("mcbf-controller", "`--scenario turn91` (no such shipped name)", app("mcbf-controller", "--scenario", "turn91"),
-         ["turn91", "did you mean 'turn90'", "shipped: cluttered, crossing, semi_gate, turn90"]),
+         ["turn91", "did you mean 'turn90'", "shipped: cluttered, crossing, semi, semi_gate, turn90"]),
     Case("mcbf-controller", "`--scenario` file with an unknown key",
          app("mcbf-controller", "--scenario", str(scenario_file("app_key", with_section("mpc", "tss = 0.1")))),
          ["app_key.toml", "mpc.tss", "unknown key", "did you mean \"ts\""]),

@@ -629,3 +629,22 @@ def test_enum_names_are_the_file_names():
     assert [str(e) for e in (_core.GainForm.NESTED, _core.GainForm.COEFFICIENTS)] == ["nested", "coefficients"]
     s = sc.load("turn90")
     assert (sc.model_name(s), sc.scheme_name(s)) == ("msttr", "multi-cbf")
+
+
+@pytest.mark.parametrize("override, key, words", [
+    # The semi (l1 = 3.8 m, l2 = 8 m): R = 5 m is tighter than its steering allows, l1/tan(δ1max) = 6.3 m.
+    ({"reference.segments": [{"line": 40.0}, {"arc_radius": 5.0, "turn_deg": 90.0}, {"line": 60.0}]},
+     "reference.segments[1].arc_radius", "delta1_max"),
+    # R = 10 m is within its steering but a settled turn needs asin(8/10) = 0.93 rad > ψmax = 0.784 rad
+    # (R must be > l2/sin(ψmax) = 11.3 m).
+    ({"reference.segments": [{"line": 40.0}, {"arc_radius": 10.0, "turn_deg": 90.0}, {"line": 60.0}]},
+     "reference.segments[1].arc_radius", "psi_max"),
+])
+def test_a_scenario_the_controller_cannot_be_built_from_is_refused_when_loaded(override, key, words):
+    """The load builds the scenario's controller once, so that a rule only a component knows (here the
+    semi's articulation at a steady turn) is refused as a ScenarioError naming the file and its key, not
+    later by a constructor in the middle of a run."""
+    with pytest.raises(mcbf.ScenarioError) as e:
+        sc.load("semi", override)
+    message = str(e.value)
+    assert "semi.toml" in message and key in message and words in message, message
