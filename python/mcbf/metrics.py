@@ -82,6 +82,8 @@ def progress(run: Run) -> dict:
       max_speed_over_reference   max |v| over the reference's cruise speed
       max_path_distance_m    the largest distance of the tractor point from the path
       driven_over_path_length    length the tractor point drove over the path's length
+      final_speed_mps        |v| at the run's last sample
+      outcome                how the run ended, one of OUTCOMES
     Runs without a path length (saved before these fields existed) give NaN and None."""
     p = run.tractor_pose[:, :2]
     end = np.asarray(run.path_end, dtype=float)
@@ -93,7 +95,19 @@ def progress(run: Run) -> dict:
     v = np.abs(run.x[:, run.state_names.index("v")]) if "v" in run.state_names and run.x.size else np.zeros(0)
     driven = float(np.sum(np.hypot(*np.diff(p, axis=0).T))) if len(p) > 1 else 0.0
     status = run.status_names[int(run.status[-1])] if len(run.status) else None
+    ended_blocked = bool(run.blocked[-1]) if len(run.blocked) else status == "blocked"
+    final_speed = float(v[-1]) if v.size else float("nan")
+    if finished_at is not None:
+        outcome = "finished"
+    elif ended_blocked:
+        outcome = "blocked"
+    elif final_speed > STOPPED_SPEED:
+        outcome = "timed_out_moving"
+    else:
+        outcome = "stranded"
     return {
+        "outcome": outcome,
+        "final_speed_mps": final_speed,
         "finished": finished_at is not None,
         "time_to_finish_s": finished_at,
         "time_blocked_s": float(np.count_nonzero(run.blocked)) * period,
@@ -104,6 +118,11 @@ def progress(run: Run) -> dict:
         "driven_over_path_length": driven / run.path_length if run.path_length > 0 else float("nan"),
     }
 
+
+#: How a run ends (progress()["outcome"]): at the path's end; held back, and saying so (the controller's
+#: blocked flag at its last step); out of time while still driving (the scenario's duration is too short
+#: for it); at rest short of the end without saying why (a silent deadlock: a defect).
+OUTCOMES = ("finished", "blocked", "timed_out_moving", "stranded")
 
 #: Statuses under which the controller claims its guarantee: a collision then is a silent one.
 CLAIMING = ("ok", "blocked", "backup")

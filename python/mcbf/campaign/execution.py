@@ -39,11 +39,13 @@ FIELDS = (
     "relaxed_steps", "control_steps", "mpc_fallback_steps", "backup_steps", "fail_safe_steps",
     "input_bound_violations", "state_bound_violations", "tracking_rmse_tractor_m", "tracking_rmse_trailer_m",
     "final_lag_m", "finished", "time_to_finish_s", "time_blocked_s", "ended_blocked", "max_speed_over_reference",
-    "max_path_distance_m", "driven_over_path_length", "uncertainty_exceeded",
+    "max_path_distance_m", "driven_over_path_length", "uncertainty_exceeded", "timed_out_moving", "stranded",
 )
 #: struck_while_stopped(_t): a contact a moving obstacle began against the vehicle at rest (mcbf.metrics),
 #: not counted in collided.
 #: final_lag_m: how far the tractor ends from the reference state it is compared with (mcbf.metrics).
+#: timed_out_moving, stranded: 0/1, the run's outcome (mcbf.metrics.OUTCOMES) was so; every run is exactly one of
+#: finished, ended_blocked, timed_out_moving and stranded.
 #: The progress fields are mcbf.metrics.progress's; ended_blocked: the controller said blocked (its flag) at the last control step.
 #: Numbers that depend on the machine, kept apart so that the results proper are reproducible.
 TIMING_FIELDS = ("simulation_s", "step_time_p99_us", "step_time_max_us")
@@ -151,12 +153,14 @@ def measure(run) -> tuple[list[float], list[float]]:
         "time_blocked_s": p["time_blocked_s"],
         # the controller's blocked flag at the last step: its status may then say something more severe
         # (relaxed, say) while it still reports the vehicle held back
-        "ended_blocked": float(bool(run.blocked[-1]) if len(run.blocked) else p["final_status"] == "blocked"),
+        "ended_blocked": float(p["outcome"] == "blocked"),
         "max_speed_over_reference": p["max_speed_over_reference"],
         "max_path_distance_m": p["max_path_distance_m"],
         "driven_over_path_length": p["driven_over_path_length"],
         # the consistency monitor found the world beyond the declared uncertainty (mcbf.consistency)
         "uncertainty_exceeded": float(np.any(run.uncertainty_exceeded)),
+        "timed_out_moving": float(p["outcome"] == "timed_out_moving"),
+        "stranded": float(p["outcome"] == "stranded"),
     }
     timing = [math.nan, s["step_time_us"]["p99"], s["step_time_us"]["max"]]
     return [float(row[f]) for f in FIELDS], timing

@@ -80,8 +80,11 @@ def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
         # or wander to get there.
         "finished_rate": _rate(col["finished"].sum(), runs),
         "not_finished_rate": _rate(runs - col["finished"].sum(), runs),
+        # every run ends one way (mcbf.metrics.OUTCOMES); the last two are what a campaign must not show
         "unfinished_blocked": int(np.count_nonzero((col["finished"] == 0) & (col["ended_blocked"] == 1))),
         "unfinished_not_blocked": int(np.count_nonzero((col["finished"] == 0) & (col["ended_blocked"] == 0))),
+        "timed_out_moving": int(np.count_nonzero(col["timed_out_moving"] == 1)),
+        "stranded": int(np.count_nonzero(col["stranded"] == 1)),
         "time_to_finish_s": _quantiles(col["time_to_finish_s"], ("p50", "p95", "max")),
         "time_blocked_s": _quantiles(col["time_blocked_s"], ("p50", "p95", "max")),
         "max_speed_over_reference": _quantiles(col["max_speed_over_reference"], ("p50", "p95", "max")),
@@ -105,45 +108,94 @@ def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
     }
 
 
-def worst_indices(values: np.ndarray, k: int) -> list[int]:
-    """The k variations with the lowest minimum clearance (ties: the lower index first)."""
-    mc = values[:, _C["min_clearance_m"]]
-    idx = np.flatnonzero(~np.isnan(mc))
-    order = idx[np.lexsort((idx, mc[idx]))]
+#: The kinds of worst case, in the order campaign.md lists them: key, what it is, the variations it
+#: takes (from their columns) and the column that ranks them, worst first (True: the highest first).
+#: Every kind that occurs gets its own worst cases, so that a rare stranded run is not hidden behind
+#: the closest passes.
+WORST_KINDS = (
+    ("collision", "collisions, deepest overlap first", lambda c: c["collided"] > 0, "min_clearance_m", False),
+    ("silent_collision", "silent collisions (colliding while the status claimed the guarantee), most sub-steps first",
+     lambda c: c["silent_collision_steps"] > 0, "silent_collision_steps", True),
+    ("stranded", "stranded (unfinished, at rest, not blocked: nothing said why), farthest behind first",
+     lambda c: c["stranded"] == 1, "final_lag_m", True),
+    ("timed_out_moving", "timed out while still moving, farthest behind first",
+     lambda c: c["timed_out_moving"] == 1, "final_lag_m", True),
+    ("blocked", "ended blocked (held back, and saying so), longest blocked first",
+     lambda c: (c["finished"] == 0) & (c["ended_blocked"] == 1), "time_blocked_s", True),
+    ("relaxed", "relaxed steps (the safety QP used its slack: no guarantee there), most first",
+     lambda c: c["relaxed_steps"] > 0, "relaxed_steps", True),
+    ("closest", "closest: the lowest minimum clearance", lambda c: ~np.isnan(c["min_clearance_m"]),
+     "min_clearance_m", False),
+)
+
+
+def worst_of_kind(values: np.ndarray, kind: str, k: int) -> list[int]:
+    """The k worst variations of one of WORST_KINDS (ties: the lower index first); failed ones (NaN
+    rows) are in none."""
+    _, _, member, field, descending = next(w for w in WORST_KINDS if w[0] == kind)
+    col = {name: values[:, j] for name, j in _C.items()}
+    with np.errstate(invalid="ignore"):
+        rank = col[field]
+        idx = np.flatnonzero(member(col) & ~np.isnan(rank) & ~np.isnan(col["control_steps"]))
+    order = idx[np.lexsort((idx, -rank[idx] if descending else rank[idx]))]
     return [int(i) for i in order[:k]]
 
 
-def write_worst_cases(spec: CampaignSpec, results: Results, out: Path, k: int) -> dict[str, list[dict]]:
-    """For each pair, its k lowest-clearance variations as complete scenario files out/worst/*.toml:
+def worst_indices(values: np.ndarray, k: int) -> list[int]:
+    """The k variations with the lowest minimum clearance (ties: the lower index first)."""
+    return worst_of_kind(values, "closest", k)
+
+
+def _outcome(row: np.ndarray) -> str:
+    """How the variation's run ended: one of mcbf.metrics.OUTCOMES, decided in its order."""
+    if row[_C["finished"]] == 1:
+        return "finished"
+    if row[_C["ended_blocked"]] == 1:
+        return "blocked"
+    return "timed_out_moving" if row[_C["timed_out_moving"]] == 1 else "stranded"
+
+
+def write_worst_cases(spec: CampaignSpec, results: Results, out: Path, k: int) -> dict[str, dict[str, list[dict]]]:
+    """For each pair and each of WORST_KINDS that occurs, its k worst variations: {label: {kind: entries}}.
+    Each variation is one complete scenario file out/worst/*.toml, whatever the kinds it is worst in:
     the exact document the variation ran, with model and safety.scheme set to the pair's, so that
     `mcbf run FILE` (or mcbf.simulation.simulate(FILE)) reproduces the run bit for bit."""
     from mcbf import scenario as scenario_module
 
-    worst: dict[str, list[dict]] = {}
+    worst: dict[str, dict[str, list[dict]]] = {}
     directory = out / "worst"
     if k > 0:
         directory.mkdir(parents=True, exist_ok=True)
     for label, (model, scheme) in zip(spec.labels, spec.pairs):
-        entries = []
-        for rank, index in enumerate(worst_indices(results.values[label], k), start=1):
-            row = results.values[label][index]
+        values = results.values[label]
+        ranks = {kind: worst_of_kind(values, kind, k) for kind, *_ in WORST_KINDS}
+        ranks = {kind: idx for kind, idx in ranks.items() if idx}
+        entries: dict[int, dict] = {}
+        for index in sorted({i for idx in ranks.values() for i in idx}):
+            row = values[index]
+            name = f"{model}-{scheme}_variation{index}.toml"
+            why = ", ".join(f"{kind} {idx.index(index) + 1} of {len(idx)}" for kind, idx in ranks.items() if index in idx)
+            entry = {"variation": index, "file": f"worst/{name}", "outcome": _outcome(row),
+                     "min_clearance_m": _num(float(row[_C["min_clearance_m"]])),
+                     "collided": bool(row[_C["collided"]]),
+                     "struck_while_stopped": bool(row[_C["struck_while_stopped"]]),
+                     "silent_collision_steps": int(row[_C["silent_collision_steps"]]),
+                     "relaxed_steps": int(row[_C["relaxed_steps"]]),
+                     "time_blocked_s": _num(float(row[_C["time_blocked_s"]])),
+                     "final_lag_m": _num(float(row[_C["final_lag_m"]])),
+                     "min_barrier": _num(float(row[_C["min_barrier"]])),
+                     "values": {r.key: v for r, v in zip(spec.ranges, _values(spec, index))}}
+            mc = "–" if entry["min_clearance_m"] is None else f"{entry['min_clearance_m']:.4f} m"
+            header = (f"# Worst case of {label} in `mcbf campaign {spec.scenario} --seed {spec.seed}`: variation {index} "
+                      f"({why}): min clearance {mc}, {entry['outcome'].replace('_', ' ')}"
+                      f"{' (collided)' if entry['collided'] else ''}"
+                      f"{' (struck while stopped)' if entry['struck_while_stopped'] else ''}.\n"
+                      f"# The scenario exactly as that variation ran it: mcbf run {name}\n")
             doc = scenario_module.apply_overrides(spec.variation_document(index),
                                                   {"model": model, "safety.scheme": scheme})
-            name = f"{model}-{scheme}_{rank}_variation{index}.toml"
-            mc = float(row[_C["min_clearance_m"]])
-            header = (f"# Worst case {rank} of {label} in `mcbf campaign {spec.scenario} --seed {spec.seed}`: "
-                      f"variation {index}, min clearance {mc:.4f} m"
-                      f"{' (collided)' if row[_C['collided']] else ''}"
-                      f"{' (struck while stopped)' if row[_C['struck_while_stopped']] else ''}.\n"
-                      f"# The scenario exactly as that variation ran it: mcbf run {name}\n")
             (directory / name).write_text(header + scenario_module.to_toml(doc), encoding="utf-8")
-            entries.append({"variation": index, "file": f"worst/{name}", "min_clearance_m": _num(mc),
-                            "collided": bool(row[_C["collided"]]),
-                            "struck_while_stopped": bool(row[_C["struck_while_stopped"]]),
-                            "min_barrier": _num(float(row[_C["min_barrier"]])),
-                            "values": {r.key: v for r, v in
-                                       zip(spec.ranges, _values(spec, index))}})
-        worst[label] = entries
+            entries[index] = entry
+        worst[label] = {kind: [entries[i] for i in idx] for kind, idx in ranks.items()}
     return worst
 
 
@@ -171,49 +223,19 @@ def write_variations(spec: CampaignSpec, results: Results, out: Path) -> str:
 
 
 def write_histograms(spec: CampaignSpec, results: Results, out: Path) -> list[str]:
-    """hist_min_clearance.png, hist_min_barrier.png, hist_tracking_rmse.png in out; their names."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """hist_min_clearance.png, hist_min_barrier.png, hist_tracking_rmse.png, hist_progress.png in out
+    (mcbf.viz.histograms: one panel per scheme for each quantity); their names."""
+    from mcbf.viz import histograms
 
     out.mkdir(parents=True, exist_ok=True)
     n = len(next(iter(results.values.values()))) if results.values else 0
     figures = []
 
-    def one(name: str, field_of: dict[str, str], xlabel: str, title: str, zero_line: bool, log: bool = False,
-            symlog: bool = False):
-        fig, axes = plt.subplots(1, len(field_of), figsize=(5.2 * len(field_of), 3.6), squeeze=False)
-        for ax, (subtitle, field) in zip(axes[0], field_of.items()):
-            series = {lb: results.values[lb][:, _C[field]] for lb in spec.labels}
-            finite = np.concatenate([s[np.isfinite(s)] for s in series.values()]) if series else np.zeros(0)
-            if finite.size == 0:
-                ax.text(0.5, 0.5, "no finite values", ha="center", transform=ax.transAxes)
-                continue
-            lo, hi = float(finite.min()), float(finite.max())
-            if log:
-                lo = max(lo, 1e-6)
-                bins = np.geomspace(lo, max(hi, lo * 1.01), 41)
-                ax.set_xscale("log")
-            elif symlog:  # evenly spaced in asinh, which is linear near 0 and logarithmic far out
-                bins = np.sinh(np.linspace(np.arcsinh(lo), np.arcsinh(hi if hi > lo else lo + 1.0), 41))
-            else:
-                bins = np.linspace(lo, hi if hi > lo else lo + 1.0, 41)
-            for lb, s in series.items():
-                s = s[np.isfinite(s)]
-                ax.hist(np.clip(s, bins[0], bins[-1]), bins=bins, histtype="step", lw=1.5, label=lb)
-            if symlog:
-                ax.set_xscale("symlog", linthresh=1.0)
-            if zero_line:
-                ax.axvline(0.0, color="k", lw=0.8, ls="--")
-            ax.set_xlabel(xlabel)
-            ax.set_ylabel("variations")
-            ax.set_title(subtitle, fontsize=9)
-            ax.legend(fontsize=8)
-        fig.suptitle(f"{title} — {spec.scenario}, {n} variations, seed {spec.seed}", fontsize=10)
-        fig.tight_layout()
-        fig.savefig(out / name, dpi=110)
-        plt.close(fig)
+    def one(name: str, field_of: dict[str, str], xlabel: str, title: str, **kw):
+        quantities = [histograms.Quantity(q, {lb: results.values[lb][:, _C[field]] for lb in spec.labels})
+                      for q, field in field_of.items()]
+        histograms.figure(quantities, out / name, f"{title} — {spec.scenario}, {n} variations, seed {spec.seed}",
+                          xlabel, **kw)
         figures.append(name)
 
     one("hist_min_clearance.png",
@@ -223,16 +245,16 @@ def write_histograms(spec: CampaignSpec, results: Results, out: Path) -> list[st
     one("hist_min_barrier.png",
         {"every point-obstacle barrier": "min_barrier", "tractor's": "min_barrier_tractor",
          "trailer's": "min_barrier_trailer"},
-        "minimum barrier value h [m²] (symlog)", "Minimum barrier", zero_line=True, symlog=True)
+        "minimum barrier value h [m²] (symlog)", "Minimum barrier", zero_line=True, scale="symlog")
     one("hist_tracking_rmse.png",
         {"tractor": "tracking_rmse_tractor_m", "trailer": "tracking_rmse_trailer_m"},
-        "tracking RMSE after the obstacles [m] (log)", "Tracking error", zero_line=False, log=True)
+        "tracking RMSE after the obstacles [m] (log)", "Tracking error", scale="log")
     one("hist_progress.png",
         {"time to finish [s]": "time_to_finish_s", "time blocked [s]": "time_blocked_s",
          "max speed / reference speed": "max_speed_over_reference",
          "max distance from the path [m]": "max_path_distance_m",
          "driven length / path length": "driven_over_path_length"},
-        "per variation", "Progress", zero_line=False)
+        "per variation", "Progress")
     return figures
 
 
@@ -259,19 +281,22 @@ def timing(spec: CampaignSpec, results: Results, n: int) -> dict[str, Any]:
     }
 
 
-def document(spec: CampaignSpec, results: Results, n: int, worst: dict[str, list[dict]],
+def document(spec: CampaignSpec, results: Results, n: int, worst: dict[str, dict[str, list[dict]]],
              figures: Sequence[str], variations: str | None = None) -> dict[str, Any]:
-    """The campaign's JSON document (see the module's note on "timing")."""
+    """The campaign's JSON document (see the module's note on "timing"). Per scheme, "worst_by_kind"
+    holds the worst cases of every kind that occurred (WORST_KINDS), "worst" those of the lowest
+    clearance alone."""
     return {
         "scenario": spec.scenario,
         "n": n,
         "seed": spec.seed,
         "ranges": [r.as_dict() for r in spec.ranges],
-        "schemes": {lb: {**scheme_statistics(results.values[lb]), "worst": worst.get(lb, [])}
+        "schemes": {lb: {**scheme_statistics(results.values[lb]), "worst": worst.get(lb, {}).get("closest", []),
+                         "worst_by_kind": worst.get(lb, {})}
                     for lb in spec.labels},
         "errors": [{"variation": i, "scheme": lb, "message": msg} for i, lb, msg in results.errors],
-        "outputs": {"variations": variations, "histograms": list(figures), "worst_cases": sorted(e["file"] for w in worst.values()
-                                                                        for e in w)},
+        "outputs": {"variations": variations, "histograms": list(figures),
+                    "worst_cases": sorted({e["file"] for kinds in worst.values() for w in kinds.values() for e in w})},
         "timing": timing(spec, results, n),
     }
 
@@ -300,14 +325,14 @@ def table(doc: dict) -> str:
             f"{_f(tr['tractor']['p50'])} ({_f(tr['tractor']['p95'])}) / "
             f"{_f(tr['trailer']['p50'])} ({_f(tr['trailer']['p95'])}) | "
             f"{_f(s['state_bound_violation_runs_rate'])} |")
-    lines += ["", "| scheme | finished | unfinished: blocked / not blocked | time to finish p50 (max) [s] | "
+    lines += ["", "| scheme | finished | unfinished: blocked / timed out moving / stranded | time to finish p50 (max) [s] | "
               "time blocked p95 (max) [s] | max speed / reference p50 (max) | max from path p50 (max) [m] | "
               "driven / path length p50 (max) |", "|" + "---|" * 8]
     for label, s in doc["schemes"].items():
         q = {k: s[k] for k in ("time_to_finish_s", "time_blocked_s", "max_speed_over_reference",
                                "max_path_distance_m", "driven_over_path_length")}
         lines.append(
-            f"| {label} | {_f(s['finished_rate'])} | {s['unfinished_blocked']} / {s['unfinished_not_blocked']} | "
+            f"| {label} | {_f(s['finished_rate'])} | {s['unfinished_blocked']} / {s['timed_out_moving']} / {s['stranded']} | "
             f"{_f(q['time_to_finish_s']['p50'], '.1f')} ({_f(q['time_to_finish_s']['max'], '.1f')}) | "
             f"{_f(q['time_blocked_s']['p95'], '.1f')} ({_f(q['time_blocked_s']['max'], '.1f')}) | "
             f"{_f(q['max_speed_over_reference']['p50'], '.2f')} ({_f(q['max_speed_over_reference']['max'], '.2f')}) | "
@@ -328,13 +353,38 @@ def write_markdown(doc: dict, out: Path) -> Path:
     if doc["errors"]:
         lines += [f"{len(doc['errors'])} variation(s) failed (see campaign.json).", ""]
     lines += [f"![{name}]({name})" for name in doc["outputs"]["histograms"]]
-    lines += ["", "Worst cases (lowest minimum clearance; each file reproduces its run: `mcbf run FILE`):", ""]
+    lines += ["", "## Worst cases", "",
+              "Per scheme, the worst variations of each kind that occurred. Each file reproduces its run "
+              "(`mcbf run FILE`); a variation worst in several ways has one file.", ""]
+    titles = {key: title for key, title, *_ in WORST_KINDS}
     for label, s in doc["schemes"].items():
-        for w in s["worst"]:
-            mc = "–" if w["min_clearance_m"] is None else f"{w['min_clearance_m']:.3f} m"
-            lines.append(f"- {label}: variation {w['variation']}, min clearance {mc}"
-                         f"{' (collided)' if w['collided'] else ''}"
-                         f"{' (struck while stopped)' if w.get('struck_while_stopped') else ''}: [{w['file']}]({w['file']})")
+        kinds = s.get("worst_by_kind") or ({"closest": s["worst"]} if s.get("worst") else {})
+        lines += [f"### {label}", ""]
+        if not kinds:
+            lines += ["No worst cases written.", ""]
+        for kind, entries in kinds.items():
+            lines += [f"{titles.get(kind, kind).capitalize()}:", ""]
+            lines += [f"- {_worst_line(w)}: [{w['file']}]({w['file']})" for w in entries]
+            lines.append("")
     path = out / "campaign.md"
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path
+
+
+def _worst_line(w: dict) -> str:
+    """A worst case in words: variation, how it ended, its minimum clearance and what else went wrong."""
+    mc = "–" if w["min_clearance_m"] is None else f"{w['min_clearance_m']:.3f} m"
+    facts = [f"variation {w['variation']}", (w.get("outcome") or "").replace("_", " "), f"min clearance {mc}"]
+    if w["collided"]:
+        facts.append("collided")
+    if w.get("silent_collision_steps"):
+        facts.append(f"silent for {w['silent_collision_steps']} sub-steps")
+    if w.get("struck_while_stopped"):
+        facts.append("struck while stopped")
+    if w.get("relaxed_steps"):
+        facts.append(f"{w['relaxed_steps']} relaxed steps")
+    if w.get("time_blocked_s"):
+        facts.append(f"blocked {w['time_blocked_s']:.1f} s")
+    if w.get("outcome") in ("stranded", "timed_out_moving") and w.get("final_lag_m") is not None:
+        facts.append(f"{w['final_lag_m']:.1f} m behind the reference at the end")
+    return ", ".join(f for f in facts if f)

@@ -274,3 +274,38 @@ def test_the_look_ahead_runs_in_the_step_or_after_it_never_both(deferred):
         assert in_step == 0 and after > 1000
     else:
         assert in_step > 1000 and after == 0
+
+
+def _semi_with(tmp_path, name: str, obstacles: list[dict]) -> str:
+    """The shipped semi's vehicle and path (its final straight runs north along x = 60 m to y = 80 m)
+    with these obstacles instead of its wall."""
+    text = scenario.path_of("semi").read_text()
+    body = text[: text.index("[[obstacles]]")]
+    for o in obstacles:
+        body += "\n[[obstacles]]\n" + "".join(f"{k} = {float(v)!r}\n" for k, v in o.items())
+    path = tmp_path / f"{name}.toml"
+    path.write_text(body)
+    return str(path)
+
+
+@pytest.mark.parametrize("case", ["on_the_path_before_the_end", "beside_the_end"])
+def test_near_the_paths_end_a_run_ends_finished_or_blocked_never_parked_beside_it(tmp_path, case):
+    """The ways a run used to end at rest short of its goal saying ok. A disc on the path 6 m before
+    its end: a detour round it would come back after the end (the vehicle left beside the goal), so it
+    is not taken; the filter stops the vehicle before the disc and says blocked. A disc just beside the
+    end: the filter pushes the vehicle aside as it arrives, its progress reaches the end but the
+    vehicle stands off it, where the reference, stopped, will never bring it: blocked, not ok."""
+    disc = {"on_the_path_before_the_end": dict(x=60.0, y=74.0, radius=1.0),
+            "beside_the_end": dict(x=62.5, y=79.0, radius=1.0)}[case]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mcbf.SafetyWarning)
+        run = mcbf.simulate(_semi_with(tmp_path, case, [disc]), overrides={"simulation.duration": 80.0})
+    p = mcbf.summarize(run)["progress"]
+    assert not np.any(run.clearance < 0)
+    assert p["outcome"] in ("finished", "blocked"), (p["outcome"], p["final_status"])
+    if p["outcome"] == "blocked":
+        assert p["final_status"] == "blocked"
+        # Standing: the blocked status is no excuse to creep on.
+        assert p["final_speed_mps"] < 0.05
+    if case == "on_the_path_before_the_end":
+        assert p["outcome"] == "blocked" and not run.on_detour.any()
