@@ -20,7 +20,7 @@ def write_report(directory: Path, summary_doc: dict, figures: list[Path], animat
         for run in runs:
             lines += [f"**{run.label}.** " + " ".join(narrative.facts(run)), "", narrative.covering_line(run), ""]
         lines += _scenario_section(runs[0])
-    lines += ["## Summary", "", metrics.table(summary_doc), ""]
+    lines += ["## Summary", "", summary_table(summary_doc), ""]
     lines += ["Clearance: exact signed distance between each body's rectangle and each obstacle disc on the "
               "plant's sub-step grid (negative = overlap). Relaxed steps: the safety QP was infeasible with the "
               "hard input bounds and used its slack; the barrier guarantee does not hold at those steps. "
@@ -28,7 +28,9 @@ def write_report(directory: Path, summary_doc: dict, figures: list[Path], animat
               "run that did not finish names its last status (blocked: held back by the filter without "
               "progress). Blocked: control periods the controller reported blocked. Max speed over the "
               "reference's cruise speed, the tractor's largest distance from the path, and the length it "
-              "drove over the path's length say whether it raced or wandered to get there.", ""]
+              "drove over the path's length say whether it raced or wandered to get there. Tracking RMSE: the "
+              f"distance to the reference from {metrics.SETTLE_S:g} s after either body was last within "
+              f"{metrics.NEAR_M:g} m of an obstacle to the end; n/a when the run ended before that.", ""]
     for note in notes or []:
         lines += [f"- {note}"]
     if notes:
@@ -45,6 +47,31 @@ def write_report(directory: Path, summary_doc: dict, figures: list[Path], animat
     path = directory / "report.md"
     path.write_text("\n".join(lines))
     return path
+
+
+def empty_tracking_window(run_summary: dict) -> bool:
+    """Whether a run's tracking window is empty: it ended sooner than metrics.SETTLE_S after it was last
+    near an obstacle (it did not finish, say), so there was no settled stretch to score."""
+    t0, t1 = run_summary["tracking_rmse_m"]["window_s"]
+    return not t1 > t0
+
+
+#: The tracking cell of a run with an empty tracking window.
+NO_TRACKING = "n/a (no settled stretch after the obstacles)"
+
+
+def summary_table(summary_doc: dict) -> str:
+    """metrics.table, with "n/a" in the tracking column of each run whose tracking window is empty
+    instead of an error over [t_end, t_end]."""
+    lines = metrics.table(summary_doc).splitlines()
+    column = next(i for i, cell in enumerate(lines[0].split("|")) if "tracking RMSE" in cell)
+    rows = iter(summary_doc["runs"])
+    for n, line in enumerate(lines[2:], start=2):
+        if empty_tracking_window(next(rows)):
+            cells = line.split("|")
+            cells[column] = f" {NO_TRACKING} "
+            lines[n] = "|".join(cells)
+    return "\n".join(lines)
 
 
 def _scenario_section(run) -> list[str]:

@@ -24,13 +24,15 @@ from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 from PIL import Image  # noqa: E402
 
-from mcbf.viz import covering  # noqa: E402
+from mcbf.viz import covering, plots  # noqa: E402
 from mcbf.viz.plots import BODY_COLORS, OBSTACLE_COLOR, REFERENCE_COLOR, SAFETY_DISC_GID, rectangle  # noqa: E402
 from mcbf.run import BODIES, Run  # noqa: E402
 
 #: Width of the frames [px]; the height follows the figure's aspect (both even, as H.264 wants).
 WIDTH_PX = 960
 _DPI = 100
+#: The frame's map has a height over width within these (plots.MAP_ASPECT, a little taller for the legend inside).
+_ASPECT = (0.6, 1.1)
 
 
 def _frames(run: Run, fps: int, speedup: float) -> list[int]:
@@ -49,14 +51,15 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     frames = _frames(run, fps, speedup)
-    width_in = WIDTH_PX / _DPI
-    fig, ax = plt.subplots(figsize=(width_in, width_in * 0.92), dpi=_DPI)
-    ax.plot(run.reference_path[:, 0], run.reference_path[:, 1], "-", color=REFERENCE_COLOR, lw=2, alpha=0.6,
-            label="reference")
     everything = np.vstack([run.reference_path, run.tractor_pose[:, :2], run.trailer_pose[:, :2],
                             run.obstacles[:, :, :2].reshape(-1, 2)]) if run.obstacles.size else \
         np.vstack([run.reference_path, run.tractor_pose[:, :2], run.trailer_pose[:, :2]])
-    lo, hi = everything.min(axis=0) - 6.0, everything.max(axis=0) + 6.0
+    lo, hi = plots.fit_aspect(everything.min(axis=0) - 6.0, everything.max(axis=0) + 6.0, _ASPECT)
+    width_in = WIDTH_PX / _DPI
+    # as high as the map's aspect wants (no empty bands), plus the title and the axis labels
+    fig, ax = plt.subplots(figsize=(width_in, 0.9 * width_in * (hi[1] - lo[1]) / (hi[0] - lo[0]) + 0.9), dpi=_DPI)
+    ax.plot(run.reference_path[:, 0], run.reference_path[:, 1], "-", color=REFERENCE_COLOR, lw=2, alpha=0.6,
+            label="reference")
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
@@ -65,11 +68,8 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     ax.grid(True, alpha=0.3)
     moving_obstacles = run.obstacles.shape[0] > 1 and bool(np.any(run.obstacles[-1, :, :2] != run.obstacles[0, :, :2]))
     obstacle_discs = [ax.add_patch(Circle(tuple(run.obstacles[0, j, :2]), r, color=OBSTACLE_COLOR, alpha=0.6,
-                                          label="obstacle" if j == 0 else None, animated=moving_obstacles))
+                                          label=plots.OBSTACLE_LEGEND if j == 0 else None, animated=moving_obstacles))
                       for j, r in enumerate(run.obstacles[0, :, 2])] if run.obstacles.size else []
-    for j, (ox, oy, r) in enumerate(run.obstacles[0] if run.obstacles.size and not moving_obstacles else []):
-        ax.annotate(f"obstacle[{j}]", (ox, oy + r), textcoords="offset points", xytext=(0, 3), ha="center",
-                    fontsize=8, color=OBSTACLE_COLOR)
     trails = {b: ax.plot([], [], "-", color=BODY_COLORS[b], lw=1.2, label=f"{b} path", animated=True)[0] for b in BODIES}
     bodies = {b: ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, fc=BODY_COLORS[b], ec="k", alpha=0.6, animated=True))
               for b in BODIES}
@@ -92,7 +92,9 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     handles.append(Polygon(np.zeros((4, 2)), fc="none", ec="red", lw=2.5, label="red edge: the body overlaps an obstacle"))
     ax.legend(handles=handles + [Line2D([], [], color="0.3", lw=1.5, label="hitch")], loc="upper left", fontsize=8)
     fig.tight_layout()
-    fig.subplots_adjust(top=0.95)  # room for the title, an animated artist that tight_layout leaves out
+    fig.subplots_adjust(top=1.0 - 0.45 / fig.get_figheight())  # room for the title, an animated artist that tight_layout leaves out
+    if not moving_obstacles:  # labels where the discs stay; a moving disc's would be left behind
+        plots.label_obstacles(ax, run, fontsize=8)
     fig.canvas.draw()
     background = fig.canvas.copy_from_bbox(fig.bbox)
     animated = [*trails.values(), *bodies.values(), *(ring for _, ring in rings), hitch, title] + \

@@ -12,7 +12,7 @@ import numpy as np  # noqa: E402
 from matplotlib.patches import Circle, Polygon  # noqa: E402
 
 from mcbf.run import BODIES, Run  # noqa: E402
-from mcbf.viz import covering  # noqa: E402
+from mcbf.viz import covering, labels  # noqa: E402
 
 REFERENCE_COLOR = "0.25"  # dark grey, as in the paper's figures
 BODY_COLORS = {"tractor": "tab:blue", "trailer": "tab:orange"}
@@ -37,17 +37,67 @@ def _poses(run: Run, body: str) -> np.ndarray:
 
 
 def _draw_obstacles(ax, run: Run, k: int = 0, label: bool = True, fill: bool = True) -> None:
+    """The obstacle discs at sample k (and the paths of those that move); label_obstacles names them."""
     for j, (ox, oy, r) in enumerate(run.obstacles[k]):
         if fill:
             ax.add_patch(Circle((ox, oy), r, color=OBSTACLE_COLOR, alpha=0.6, lw=0,
-                                label="obstacle" if (label and j == 0) else None))
+                                label=OBSTACLE_LEGEND if (label and j == 0) else None))
         else:  # outline only, above what it would hide
             ax.add_patch(Circle((ox, oy), r, fill=False, ec=OBSTACLE_COLOR, lw=1.6, zorder=4,
-                                label="obstacle (outline)" if (label and j == 0) else None))
-        ax.annotate(f"obstacle[{j}]", (ox, oy + r), textcoords="offset points", xytext=(0, 3), ha="center",
-                    fontsize=6.5, color=OBSTACLE_COLOR, zorder=6)
+                                label=f"{OBSTACLE_LEGEND}, outline" if (label and j == 0) else None))
         if run.obstacles.shape[0] > 1 and np.any(run.obstacles[-1, j, :2] != run.obstacles[0, j, :2]):
             ax.plot(run.obstacles[:, j, 0], run.obstacles[:, j, 1], ":", color=OBSTACLE_COLOR, lw=1)
+
+
+#: The legend entry of the obstacles: what their labels say.
+OBSTACLE_LEGEND = "obstacle (label: the closest the vehicle came to it)"
+#: Obstacles named in full, with the closest either body came to them, besides the one collided with and
+#: those that held the vehicle back: the closest ones. The others get their index where room is left.
+NAMED_OBSTACLES = 3
+
+
+def _blocking_obstacles(run: Run) -> list[int]:
+    """The obstacles whose barriers held the vehicle back while the controller said blocked."""
+    import re
+
+    found = set()
+    for names, blocked in zip(run.blocking, run.blocked):
+        if blocked and names:
+            found.update(int(j) for j in re.findall(r"obstacle\[(\d+)\]", names))
+    return sorted(found)
+
+
+def obstacle_labels(run: Run) -> list[labels.DiscLabel]:
+    """The labels of the obstacles (at their first position), most important first: the one the run
+    first collided with, those that held it back, the NAMED_OBSTACLES closest, then the others by
+    closeness. The named ones say the closest either body came to them; the others only their index."""
+    if not run.obstacles.size:
+        return []
+    count = run.obstacles.shape[1]
+    lowest = (run.clearance_per_obstacle.min(axis=(0, 1)) if run.clearance_per_obstacle.size
+              else np.full(count, np.inf))
+    by_closeness = [int(j) for j in np.argsort(lowest, kind="stable")]
+    first = first_collision(run)
+    held = _blocking_obstacles(run)
+    named = list(dict.fromkeys(([first[2]] if first else []) + sorted(held, key=lambda j: lowest[j])
+                               + by_closeness[:NAMED_OBSTACLES]))
+    out = []
+    for j in named + [j for j in by_closeness if j not in named]:
+        ox, oy, r = (float(v) for v in run.obstacles[0, j])
+        if j not in named:
+            out.append(labels.DiscLabel(ox, oy, r, f"[{j}]", important=False))
+            continue
+        text = f"obstacle[{j}]" + (f": {lowest[j]:.2f} m" if np.isfinite(lowest[j]) else "")
+        out.append(labels.DiscLabel(ox, oy, r, text + (", held it back" if j in held else ""), short=f"[{j}]"))
+    return out
+
+
+def label_obstacles(ax, run: Run, fontsize: float = 6.5) -> list:
+    """Places the obstacle labels on `ax` where none overlaps another (mcbf.viz.labels), off the paths
+    where there is room; again after every change of the layout. Moving obstacles are labelled where
+    they start."""
+    paths = np.vstack([run.reference_path, run.tractor_pose[:, :2], run.trailer_pose[:, :2]])
+    return labels.place(ax, obstacle_labels(run), keep_clear=paths, fontsize=fontsize, color=OBSTACLE_COLOR)
 
 
 def _draw_vehicle(ax, run: Run, k: int, alpha: float = 1.0, fill: bool = False, label: bool = False,
@@ -124,12 +174,73 @@ def _pass_indices(run: Run) -> list[int]:
     return sorted({int(np.argmin(per_obstacle[:, j])) for j in range(per_obstacle.shape[1])})
 
 
-def _finish_map(ax, title: str) -> None:
-    ax.set_aspect("equal", adjustable="datalim")
+#: A map's height over its width lies within these (the shorter side is widened to reach them), so
+#: that a long straight course does not become a sliver, nor a short one a tower.
+MAP_ASPECT = (0.42, 1.25)
+#: Free space around everything a map draws [m].
+MAP_MARGIN_M = 2.0
+
+
+def map_limits(runs: list[Run]) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi): the (x, y) box of everything a map of `runs` draws (reference, both bodies' boxes and
+    safety discs, obstacles along their paths) plus MAP_MARGIN_M, its shorter side widened to MAP_ASPECT."""
+    points = []
+    for run in runs:
+        points.append(run.reference_path)
+        discs = _disc_reach(run)
+        for body in BODIES:
+            ahead, behind, width = run.footprints[body]
+            reach = max(np.hypot(ahead, width / 2), np.hypot(behind, width / 2), discs)
+            p = _poses(run, body)[:, :2]
+            points += [p - reach, p + reach]
+        if run.obstacles.size:
+            o = run.obstacles.reshape(-1, 3)
+            points += [o[:, :2] - o[:, 2:3], o[:, :2] + o[:, 2:3]]
+    everything = np.vstack(points)
+    lo, hi = everything.min(axis=0) - MAP_MARGIN_M, everything.max(axis=0) + MAP_MARGIN_M
+    return fit_aspect(lo, hi)
+
+
+def fit_aspect(lo: np.ndarray, hi: np.ndarray, bounds: tuple[float, float] = MAP_ASPECT):
+    """(lo, hi) with the shorter side widened about its centre until height / width lies in bounds."""
+    lo, hi = np.array(lo, dtype=float), np.array(hi, dtype=float)
+    width, height = hi - lo
+    if height < bounds[0] * width:
+        grow = (bounds[0] * width - height) / 2
+        lo[1], hi[1] = lo[1] - grow, hi[1] + grow
+    elif height > bounds[1] * width:
+        grow = (height / bounds[1] - width) / 2
+        lo[0], hi[0] = lo[0] - grow, hi[0] + grow
+    return lo, hi
+
+
+def _disc_reach(run: Run) -> float:
+    """How far the safety discs reach from their body's pose: the largest |offset| + ρ (0 without discs)."""
+    return max((abs(d.offset) + d.clearance for d in covering.discs_of(run)), default=0.0)
+
+
+def _finish_map(ax, title: str, limits: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+    """Axes labels, title, grid and equal aspect; with `limits`, exactly those (the box of the axes
+    shrinks to their aspect: savefig with bbox_inches="tight" crops what it leaves)."""
+    if limits is not None:
+        ax.set_xlim(limits[0][0], limits[1][0])
+        ax.set_ylim(limits[0][1], limits[1][1])
+        ax.set_aspect("equal", adjustable="box")
+    else:
+        ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
+
+
+def _legend_below(ax, fontsize: float = 6.5, **kw):
+    """The legend under the axes (below the x axis' label), where it hides nothing of the map."""
+    from matplotlib.transforms import offset_copy
+
+    return ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=2, fontsize=fontsize, framealpha=0.85,
+                     bbox_transform=offset_copy(ax.transAxes, fig=ax.figure, y=-32, units="points"),
+                     borderaxespad=0.0, **kw)
 
 
 def draw_map(ax, run: Run, legend: bool = True) -> None:
@@ -157,9 +268,10 @@ def draw_map(ax, run: Run, legend: bool = True) -> None:
         centre = corners.mean(axis=0)
         ax.plot(centre[0], centre[1], "x", color="red", ms=11, mew=2.5, zorder=6,
                 label=f"first collision, t = {run.t[k]:.1f} s: the {body}'s box (red) overlaps obstacle[{j}]")
-    _finish_map(ax, f"{run.label}: paths")
+    _finish_map(ax, f"{run.label}: paths", map_limits([run]))
     if legend:
-        ax.legend(loc="upper left", fontsize=6.5, framealpha=0.85)
+        _legend_below(ax)
+    label_obstacles(ax, run)
 
 
 def first_collision(run: Run) -> tuple[int, str, int] | None:
@@ -175,22 +287,42 @@ def first_collision(run: Run) -> tuple[int, str, int] | None:
     return k, BODIES[i], j
 
 
+def _map_figsize(limits, panels: int = 1, panel_width: float = 6.0) -> tuple[float, float]:
+    """A figure of `panels` maps side by side, each `panel_width` wide and as high as its limits' aspect,
+    with room for the title, the axis labels and the legend below (savefig crops what is left over)."""
+    lo, hi = limits
+    aspect = float((hi[1] - lo[1]) / (hi[0] - lo[0]))
+    return panel_width * panels + 0.9, panel_width * aspect + 2.8
+
+
+def _save_map(fig, path: Path) -> None:
+    fig.savefig(path, dpi=DPI, bbox_inches="tight", pad_inches=0.08)
+    plt.close(fig)
+
+
 def figure_map(run: Run, path: Path) -> Path:
-    fig, ax = plt.subplots(figsize=(7, 6.5))
+    fig, ax = plt.subplots(figsize=_map_figsize(map_limits([run])))
     draw_map(ax, run)
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
+    label_obstacles(ax, run)  # again, at the final size
+    _save_map(fig, path)
     return path
 
 
 def figure_compare_maps(runs: list[Run], path: Path) -> Path:
-    fig, axes = plt.subplots(1, len(runs), figsize=(5.2 * len(runs), 5.4), squeeze=False)
+    """The runs' maps side by side on the same limits and scale, so that their paths compare by eye."""
+    limits = map_limits(runs)
+    fig, axes = plt.subplots(1, len(runs), figsize=_map_figsize(limits, len(runs), 5.0), squeeze=False,
+                             sharex=True, sharey=True)
     for ax, run in zip(axes[0], runs):
         draw_map(ax, run)
+    _finish_map(axes[0][0], axes[0][0].get_title(), limits)  # shared: every panel takes them
+    for ax in axes[0][1:]:
+        ax.set_ylabel("")
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
+    for ax, run in zip(axes[0], runs):
+        label_obstacles(ax, run)
+    _save_map(fig, path)
     return path
 
 
@@ -224,7 +356,7 @@ def figure_footprint(run: Run, path: Path, every_s: float = 0.05, cell_m: float 
     if run.obstacles.size:
         o = run.obstacles[0]
         everything += [o[:, :2] - o[:, 2:3], o[:, :2] + o[:, 2:3]]
-    lo, hi = np.vstack(everything).min(axis=0) - 1.0, np.vstack(everything).max(axis=0) + 1.0
+    lo, hi = fit_aspect(np.vstack(everything).min(axis=0) - 1.0, np.vstack(everything).max(axis=0) + 1.0)
     xs, ys = np.arange(lo[0], hi[0], cell_m), np.arange(lo[1], hi[1], cell_m)
     gx, gy = np.meshgrid(xs, ys)
     inside_obstacle = np.zeros(gx.shape, dtype=bool)
@@ -237,7 +369,7 @@ def figure_footprint(run: Run, path: Path, every_s: float = 0.05, cell_m: float 
     masks = {body: swept_mask(run, body, xs, ys, stride) for body in ("trailer", "tractor")}
     overlaps = {body: masks[body] & inside_obstacle for body in masks}
 
-    def layers(a, labels: bool) -> list:
+    def layers(a, legend: bool) -> list:
         handles = []
         for body, mask in masks.items():  # the narrower tractor above the wide trailer
             a.imshow(np.where(mask, 1.0, np.nan), origin="lower", extent=extent, interpolation="nearest",
@@ -250,20 +382,21 @@ def figure_footprint(run: Run, path: Path, every_s: float = 0.05, cell_m: float 
                 handles.append(Patch(fc="red", label=f"{body} swept into an obstacle: "
                                                      f"{overlaps[body].sum() * cell_m ** 2:.2f} m²"))
         a.plot(run.reference_path[:, 0], run.reference_path[:, 1], "--", color=REFERENCE_COLOR, lw=1.2,
-               label="reference" if labels else None, zorder=4)
-        _draw_obstacles(a, run, fill=False, label=labels)
+               label="reference" if legend else None, zorder=4)
+        _draw_obstacles(a, run, fill=False, label=legend)
         return handles
 
     hit = np.zeros(gx.shape, dtype=bool)
     for o in overlaps.values():
         hit |= o
+    width, height = _map_figsize((lo, hi))
     if hit.any():  # beside the map, a zoom on the overlap: a sliver at the map's scale
-        fig, (ax, axins) = plt.subplots(1, 2, figsize=(10.5, 6.5), gridspec_kw={"width_ratios": [2, 1]})
+        fig, (ax, axins) = plt.subplots(1, 2, figsize=(width * 1.5, height), gridspec_kw={"width_ratios": [2, 1]})
     else:
-        fig, ax = plt.subplots(figsize=(7, 6.5))
-    handles = layers(ax, labels=True)
+        fig, ax = plt.subplots(figsize=(width, height))
+    handles = layers(ax, legend=True)
     if hit.any():
-        layers(axins, labels=False)
+        layers(axins, legend=False)
         hx, hy = gx[hit], gy[hit]
         half = max(3.0, float(max(np.ptp(hx), np.ptp(hy))))
         cx, cy = float(hx.mean()), float(hy.mean())
@@ -275,14 +408,13 @@ def figure_footprint(run: Run, path: Path, every_s: float = 0.05, cell_m: float 
         axins.set_title("zoom on the overlap", fontsize=9)
         ax.indicate_inset_zoom(axins, edgecolor="0.3")
     line_handles, _ = ax.get_legend_handles_labels()
-    _finish_map(ax, f"{run.label}: area swept by tractor and trailer")
-    ax.set_aspect("equal", adjustable="box")
-    ax.set_xlim(lo[0], hi[0])
-    ax.set_ylim(lo[1], hi[1])
-    ax.legend(handles=line_handles + handles, loc="upper left", fontsize=7, framealpha=0.85)
+    _finish_map(ax, f"{run.label}: area swept by tractor and trailer", (lo, hi))
+    _legend_below(ax, fontsize=7, handles=line_handles + handles)
     fig.tight_layout()
-    fig.savefig(path, dpi=DPI)
-    plt.close(fig)
+    label_obstacles(ax, run)
+    if hit.any():
+        label_obstacles(axins, run)
+    _save_map(fig, path)
     return path
 
 
