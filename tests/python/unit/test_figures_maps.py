@@ -87,7 +87,8 @@ def test_labels_of_a_crowded_map_never_overlap_and_the_closest_obstacle_is_named
 
 
 def test_labels_are_placed_again_for_the_final_layout_not_added():
-    run = _run(_crowd()[:4])
+    # Four discs well apart beside the path: room for a label each, so the named ones are all there.
+    run = _run(np.array([[10.0, 4.0, 1.0], [25.0, -4.0, 1.0], [40.0, 4.0, 1.0], [55.0, -4.0, 1.0]]))
     fig, ax = plt.subplots()
     try:
         plots.draw_map(ax, run)

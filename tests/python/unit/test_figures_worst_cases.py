@@ -19,7 +19,8 @@ def _row(**values) -> np.ndarray:
     """A finished run 1 m from every obstacle, with `values` written over it."""
     row = dict.fromkeys(FIELDS, 0.0)
     row.update(min_clearance_m=1.0, min_clearance_tractor_m=1.0, min_clearance_trailer_m=1.0, min_barrier=3.0,
-               control_steps=300.0, finished=1.0, time_to_finish_s=40.0, final_lag_m=0.5, **values)
+               control_steps=300.0, finished=1.0, time_to_finish_s=40.0, final_lag_m=0.5)
+    row.update(values)
     return np.array([row[f] for f in FIELDS])
 
 
