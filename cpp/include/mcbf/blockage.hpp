@@ -3,9 +3,10 @@
 // A safety layer must say so rather than stand still with status ok: the controller reports
 // `blocked`, with the barriers that hold the vehicle (the active rows of the safety QP).
 //
-// Progress is the arc length of the vehicle's place on the path (tracking/progress.hpp). The monitor
-// keeps the furthest progress so far and when it was reached; the vehicle is blocked when that
-// mark is `blocked_after` seconds old, the filter has changed the nominal input within the last
+// Progress is the arc length of the vehicle's place on the path (tracking/progress.hpp), counted in
+// steps of min_progress. The vehicle is stalled since the end of the last step that took less than
+// `blocked_after` (a slower one is a creep, not progress); it is blocked when stalled for
+// `blocked_after` seconds, the filter has changed the nominal input within the last
 // kInterventionMemory seconds (a vehicle standing still at the end of its path, or waiting for a
 // reference that has not started, is not held by anything), and the path's end is not reached.
 // A vehicle whose progress has reached the path's end but that stands off it, farther than
@@ -51,12 +52,16 @@ class BlockageMonitor {
                               const FilterResult* filter) {
     if (has_mark_ && t < mark_t_) has_mark_ = false;  // a clock that went back: start over
     if (!has_mark_ || progress > mark_s_ + spec_.min_progress) {
+      // A step of min_progress that took blocked_after or longer is a creep (a vehicle held by the
+      // filter edging forward a few millimetres a step), not progress: it stays stalled since before.
+      const bool crept = has_mark_ && t - mark_t_ >= spec_.blocked_after;
+      if (!crept) stalled_since_ = t;
       mark_s_ = progress;
       mark_t_ = t;
       has_mark_ = true;
     }
     if (intervened) last_intervention_t_ = t;
-    state_.stalled_for = t - mark_t_;
+    state_.stalled_for = t - stalled_since_;
     state_.blocked = !finished && state_.stalled_for >= spec_.blocked_after &&
                      (at_end || t - last_intervention_t_ <= kInterventionMemory);
     state_.num_blocking = 0;
@@ -102,7 +107,8 @@ class BlockageMonitor {
 
   ProgressSpec spec_;
   bool has_mark_ = false;
-  double mark_s_ = 0.0, mark_t_ = 0.0;
+  double mark_s_ = 0.0, mark_t_ = 0.0;  ///< the last step of min_progress: where and when
+  double stalled_since_ = 0.0;          ///< the end of the last step that was progress, not a creep
   double last_intervention_t_ = -INFINITY;
   BlockageState state_{};
 };
