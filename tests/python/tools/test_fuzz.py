@@ -249,7 +249,7 @@ def test_scenario_refuses_unbounded_simulation():
     int: undefined behaviour, or allocated its log for billions of sub-steps)."""
     from mcbf import _core
 
-    text = 'name = "d"\n[reference]\nsegments = [{ line = 10 }]\n[simulation]\nduration = 1e300\n'
+    text = 'name = "d"\n[reference]\nsegments = [{ line = 40 }]\n[simulation]\nduration = 1e300\n'
     with pytest.raises(ValueError, match=r"^fuzz\.toml: simulation\.duration = 1e\+?300: expected at most 1000000 sub-steps"):
         _core.parse_scenario(text, "fuzz.toml")
     ok = text.replace("1e300", "10000.0")  # exactly 10^6 sub-steps of 0.01 s
@@ -268,14 +268,15 @@ def test_scenario_huge_period_ratio_is_refused_not_undefined():
 
 def test_controller_refuses_a_reference_too_long_to_plan():
     """A 10^9 m line made the reference planner cast 2.5e10 cells to int (UBSan) and, below that, plan
-    millions of cells; it is refused at construction with a message naming the reference."""
+    millions of cells; it is refused when the file is read (the load builds the controller), with a
+    message naming the file and the reference."""
     from mcbf import _core, controller
 
     for line, ok in ((1e9, False), (1e6, False), (1000.0, True)):
-        sc = _core.parse_scenario(f'name = "l"\n[reference]\nsegments = [{{ line = {line!r} }}]\n', "fuzz.toml")
+        text = f'name = "l"\n[reference]\nsegments = [{{ line = {line!r} }}]\n'
         if ok:
-            c = controller.Controller(sc)
+            c = controller.Controller(_core.parse_scenario(text, "fuzz.toml"))
             assert math.isfinite(c.reference_duration) and c.reference_duration < 400
         else:
-            with pytest.raises(ValueError, match=r"fuzz\.toml: reference: the reference takes .* cells"):
-                controller.Controller(sc)
+            with pytest.raises(_core.ScenarioError, match=r"fuzz\.toml: reference: the reference takes .* cells"):
+                _core.parse_scenario(text, "fuzz.toml")

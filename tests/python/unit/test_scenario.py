@@ -234,7 +234,7 @@ q = [1, 2, 3, 4, 5]
 p = [5, 4, 3, 2, 1]
 r = [0.4, 0.5]
 [safety]
-scheme = "ecbf"
+scheme = "multi-cbf"
 period = 0.05
 gain_form = "coefficients"
 state_limits = false
@@ -286,7 +286,7 @@ vy = -0.4
                                                                   [8, 7, 6, 5, 4, 3, 2, 1], [0.1, 0.2, 0.3])
     assert (m.ssttr.q, m.ssttr.p, m.ssttr.r) == ([1, 2, 3, 4, 5], [5, 4, 3, 2, 1], [0.4, 0.5])
     f = s.safety
-    assert (str(f.scheme), f.period, str(f.gain_form), f.state_limits) == ("ecbf", 0.05, "coefficients", False)
+    assert (str(f.scheme), f.period, str(f.gain_form), f.state_limits) == ("multi-cbf", 0.05, "coefficients", False)
     assert (f.state_limit_gains, f.slack_weight, f.ecbf_gains) == ([3, 4, 5], 1e4, [2, 3])
     assert [(str(p.body), p.offset, p.clearance) for p in f.points] == [("Body.TRAILER", 1.75, 3.6),
                                                                          ("Body.TRACTOR", 1.0, 3.0)]
@@ -632,8 +632,10 @@ def test_enum_names_are_the_file_names():
 
 
 @pytest.mark.parametrize("override, key, words", [
-    # The semi (l1 = 3.8 m, l2 = 8 m): R = 5 m is tighter than its steering allows, l1/tan(δ1max) = 6.3 m.
-    ({"reference.segments": [{"line": 40.0}, {"arc_radius": 5.0, "turn_deg": 90.0}, {"line": 60.0}]},
+    # The semi's tractor (l1 = 3.8 m) with a 2 m trailer: R = 3.5 m is tighter than its steering allows,
+    # l1/tan(δ1max) = 3.8 m (the trailer's own rule, l2/sin(ψmax) = 2.8 m, holds).
+    ({"vehicle.l2": 2.0, "vehicle.trailer.ahead": 3.0, "vehicle.trailer.behind": 1.0,
+      "reference.segments": [{"line": 40.0}, {"arc_radius": 3.5, "turn_deg": 90.0}, {"line": 60.0}]},
      "reference.segments[1].arc_radius", "delta1_max"),
     # R = 10 m is within its steering but a settled turn needs asin(8/10) = 0.93 rad > ψmax = 0.784 rad
     # (R must be > l2/sin(ψmax) = 11.3 m).
