@@ -4,8 +4,9 @@
 // `blocked`, with the barriers that hold the vehicle (the active rows of the safety QP).
 //
 // Progress is the arc length of the vehicle's place on the path (tracking/progress.hpp), counted in
-// steps of min_progress. The vehicle is stalled since the end of the last step that took less than
-// `blocked_after` (a slower one is a creep, not progress); it is blocked when stalled for
+// steps of at least min_progress. The vehicle is stalled since the end of the last step completed
+// at a rate of at least min_progress per `blocked_after` (a slower one is a creep, not progress); it
+// is blocked when stalled for
 // `blocked_after` seconds, the filter has changed the nominal input within the last
 // kInterventionMemory seconds (a vehicle standing still at the end of its path, or waiting for a
 // reference that has not started, is not held by anything), and the path's end is not reached.
@@ -52,14 +53,19 @@ class BlockageMonitor {
                               const FilterResult* filter) {
     if (has_mark_ && t < mark_t_) has_mark_ = false;  // a clock that went back: start over
     if (!has_mark_ || progress > mark_s_ + spec_.min_progress) {
-      // A step of min_progress that took blocked_after or longer is a creep (a vehicle held by the
-      // filter edging forward a few millimetres a step), not progress: it stays stalled since before.
-      const bool crept = has_mark_ && t - mark_t_ >= spec_.blocked_after;
+      // A step completed while moving slower than min_progress per blocked_after (since the last
+      // update) is a creep (a vehicle held by the filter edging forward a few millimetres a step), not
+      // progress: it stays stalled since before. The rate is the latest one, not the step's mean: a
+      // vehicle that stood and now drives, or whose state jumped far along the path, is progressing.
+      const bool crept =
+          has_mark_ && (progress - last_s_) * spec_.blocked_after < spec_.min_progress * (t - last_t_);
       if (!crept) stalled_since_ = t;
       mark_s_ = progress;
       mark_t_ = t;
       has_mark_ = true;
     }
+    last_s_ = progress;
+    last_t_ = t;
     if (intervened) last_intervention_t_ = t;
     state_.stalled_for = t - stalled_since_;
     state_.blocked = !finished && state_.stalled_for >= spec_.blocked_after &&
@@ -109,6 +115,7 @@ class BlockageMonitor {
   bool has_mark_ = false;
   double mark_s_ = 0.0, mark_t_ = 0.0;  ///< the last step of min_progress: where and when
   double stalled_since_ = 0.0;          ///< the end of the last step that was progress, not a creep
+  double last_s_ = 0.0, last_t_ = 0.0;  ///< the previous update's progress and time
   double last_intervention_t_ = -INFINITY;
   BlockageState state_{};
 };

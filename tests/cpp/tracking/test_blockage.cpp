@@ -1,7 +1,7 @@
 // The blockage monitor on hand-made progress series: blocked after blocked_after s without a step of
 // min_progress while the filter intervenes; a vehicle edging forward slower than min_progress per
-// blocked_after stays blocked (a creep is not progress); one released by the filter is unblocked
-// within the step that is real progress; at the path's end, off it, blocked without the filter.
+// blocked_after stays blocked (a creep is not progress), while a jump far along the path is
+// progress; one released by the filter is unblocked within the step that is real progress; at the path's end, off it, blocked without the filter.
 
 #include <gtest/gtest.h>
 
@@ -50,6 +50,17 @@ TEST(Blockage, ACreepIsNotProgress) {
   // Released: 2 m/s is a step of 0.5 m in 0.25 s; no longer blocked once it is made.
   EXPECT_FALSE(m.drive(s, 2.0, 0.6).blocked);
   EXPECT_LT(m.monitor.state().stalled_for, 0.5);
+}
+
+TEST(Blockage, AJumpFarAlongThePathIsProgressNotACreep) {
+  Series m;
+  double s = 0.0;
+  m.drive(s, 4.0, 1.0);
+  m.t += 5.0;  // 5 s without a step (the state stream stopped), then the vehicle is 20 m on
+  s += 20.0;
+  const BlockageState& b = m.monitor.update(m.t, s, false, false, true, &m.none);
+  EXPECT_FALSE(b.blocked);
+  EXPECT_EQ(b.stalled_for, 0.0);
 }
 
 TEST(Blockage, AtThePathsEndButOffItIsBlockedWithoutTheFilter) {
