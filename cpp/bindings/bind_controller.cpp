@@ -51,6 +51,7 @@ py::dict command_dict(const Controller<Model>& c, const Command<Model>& cmd) {
   d["detour_offset"] = cmd.detour_offset;
   d["path_obstructed"] = cmd.path_obstructed;
   d["no_detour"] = cmd.no_detour;
+  d["held"] = cmd.held;
   if (cmd.filtered) {
     const auto& r = c.filter_result();
     std::vector<std::string> names;

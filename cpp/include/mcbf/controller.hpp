@@ -151,6 +151,9 @@ struct Command {
   SafetyStatus filter_status = SafetyStatus::kOk;
   bool mpc_ran = false;          ///< the MPC ran at this step (else its input was held)
   bool filtered = false;         ///< the safety filter ran (scheme != none)
+  /// Blocked and held: the filter still changed the nominal input, so the command is the filter's
+  /// answer to braking to a stop instead (no creeping on at what the barriers allow).
+  bool held = false;
   bool guarantee_holds = false;  ///< Theorem 2 covers this step (see SafetyResult::guarantee_holds)
   /// The consistency monitor (consistency.hpp) has seen a measurement the declared uncertainty
   /// ([safety.uncertainty]; none declared: an exact world) cannot explain; latched until reset().
@@ -367,6 +370,9 @@ class Controller {
   }
 
   /// The filter changed the nominal input at this step (beyond the QP's tolerance), or relaxed.
+  /// A blocked vehicle that the filter lets accelerate by less than this [m/s²] is held (stopped).
+  static constexpr double kHeldAcceleration = 0.1;
+
   bool intervened(const Command<Model>& c) const {
     if (c.filter_status == SafetyStatus::kRelaxed) return true;
     const Input u_max = model_.input_max();
@@ -524,7 +530,7 @@ auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, O
   const auto start = std::chrono::steady_clock::now();
   Command<Model>& c = command_;
   c.mpc_ran = false;
-  c.filtered = false;
+  c.filtered = c.held = false;
   c.guarantee_holds = false;
   c.guarantee_covers_uncertainty = false;
   c.mpc_iterations = c.filter_iterations = c.lookahead_samples = 0;
@@ -606,18 +612,35 @@ auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, O
     c.u_safe = u_nom_;
     c.guarantee_holds = false;
   } else {
-    const SafetyStatus fs = filter_.filter(x, obstacles, u_nom_, result_, &u_last_);
+    const ControllerStatus before_filter = status;
+    SafetyStatus fs = filter_.filter(x, obstacles, u_nom_, result_, &u_last_);
     c.filtered = true;
-    c.filter_status = fs;
     c.filter_iterations = result_.qp_iterations;
-    c.filter_time_us = result_.total_time * 1e6;
+    double filter_time = result_.total_time;
+    bool usable = fs != SafetyStatus::kQpFailure && fs != SafetyStatus::kInvalidState && result_.u_safe.allFinite();
+    c.u_safe = result_.u_safe;
+    // Held: blocked, the filter still changes the nominal input, and what it lets through does not
+    // even speed the vehicle up (kHeldAcceleration). Going on at what the barriers allow is no progress
+    // (through a gate its discs barely fit, a few millimetres a step for minutes): brake to a stop
+    // instead, through the filter, and stay blocked until the filter lets the nominal input accelerate
+    // the vehicle again (the obstacle moving off, a detour found), when it goes on by itself.
+    if (usable && !lost && blockage_.state().blocked && intervened(c) &&
+        Model::setpoint(x, c.u_safe, period_)[0] < kHeldAcceleration) {
+      fs = filter_.filter(x, obstacles, fail_safe_input(model_, &x, u_last_), result_, &u_last_);
+      c.filter_iterations += result_.qp_iterations;
+      filter_time += result_.total_time;
+      usable = fs != SafetyStatus::kQpFailure && fs != SafetyStatus::kInvalidState && result_.u_safe.allFinite();
+      c.u_safe = result_.u_safe;
+      c.held = true;
+    }
+    c.filter_status = fs;
+    c.filter_time_us = filter_time * 1e6;
     c.guarantee_holds = result_.guarantee_holds();
-    if (fs == SafetyStatus::kQpFailure || fs == SafetyStatus::kInvalidState || !result_.u_safe.allFinite()) {
+    if (!usable) {
       fail_safe(ControllerStatus::kFilterFailure, start);
       return c;
     }
-    c.u_safe = result_.u_safe;
-    status = worst(status, from_filter(fs));
+    status = worst(before_filter, from_filter(fs));
   }
   if (!within_input_bounds(c.u_safe)) {
     fail_safe(ControllerStatus::kFilterFailure, start);

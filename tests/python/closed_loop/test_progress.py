@@ -309,3 +309,19 @@ def test_near_the_paths_end_a_run_ends_finished_or_blocked_never_parked_beside_i
         assert p["final_speed_mps"] < 0.05
     if case == "on_the_path_before_the_end":
         assert p["outcome"] == "blocked" and not run.on_detour.any()
+
+
+def test_a_gate_its_discs_barely_fit_is_not_crawled_through_the_vehicle_stands_and_says_blocked(tmp_path):
+    """turn90's tractor disc (ρ = 3.6 m) between two 1 m discs that leave it 0.5 mm at rest: the speed
+    term lets it through at no more than sqrt((4.6005² − 4.6²) / γ) ≈ 0.07 m/s, and slower as it gets
+    in. That is no progress (blocked, by the monitor's rate); the controller then brakes to a stop
+    through the filter (held) instead of crawling on at what the barriers allow, and stays standing."""
+    half = 3.6 + 1.0 + 0.0005
+    path = _scenario(tmp_path, "barely", [dict(x=25.0, y=half, radius=1.0), dict(x=25.0, y=-half, radius=1.0)])
+    run = _run(path, **{"simulation.duration": 60.0})
+    p = mcbf.summarize(run)["progress"]
+    assert not np.any(run.clearance < 0)
+    assert p["outcome"] == "blocked" and p["final_speed_mps"] < 0.05
+    # Standing, not creeping: over the last 20 s the tractor point moves less than 5 cm.
+    last = run.t >= run.t[-1] - 20.0
+    assert np.ptp(run.tractor_pose[last, 0]) < 0.05 and np.ptp(run.tractor_pose[last, 1]) < 0.05
