@@ -7,7 +7,8 @@
 // - a wall wider than every offset gives kNoDetour after at most 2·(4 + |offsets|) candidates, each
 //   step within its budget; nothing allocates after construction;
 // - a disc beside the path is passed by the least shift its safety distance needs (computed here
-//   from the points' clearances, the speed term and the margin), or at most 1 m more;
+//   from the points' clearances, the speed term and the margin), or at most 1 m more; a conflict
+//   that only the speed term makes is left to the filter (it slows down), not an obstruction;
 // - a shallow gate before an obstruction does not rule out the detour around it (the detour keeps
 //   to the path through the gate), a gate whose safety distances overlap is an obstruction itself,
 //   and a detour around one obstruction is back on the path before the next, or goes round both
@@ -167,6 +168,28 @@ TEST(DetourPlanner, ADiscBesideThePathIsPassedByAboutWhatItsSafetyDistanceNeeds)
     EXPECT_GE(std::abs(p.planner.chosen_offset()), need - 0.02);
     EXPECT_LE(std::abs(p.planner.chosen_offset()), need + 1.0);
   }
+}
+
+TEST(DetourPlanner, AConflictThatOnlyTheSpeedTermMakesIsTheFiltersNotAnObstruction) {
+  const Msttr model;
+  const Reference<Msttr> ref(model, StraightPlanner::straight());
+  // Points with the filter's speed term (γ = 1 s²): at the path's 4 m/s a point keeps
+  // sqrt((ρ + r + margin)² + 16) = 4.94 m from a 1 m disc's centre, at rest 2.9 m.
+  const std::vector<ClearancePoint> points{{Body::kTractor, 0.0, 1.6, 1.0}, {Body::kTrailer, 0.0, 1.6, 1.0}};
+  DetourPlanner<Msttr> planner(model, ref, points, DetourSettings{});
+  const auto check = [&](const std::vector<Obstacle>& obstacles) {
+    return planner.check(ref.state(0.0), Msttr::Input::Zero(), PathLocation{},
+                         ObstacleView{obstacles.data(), static_cast<int>(obstacles.size())});
+  };
+  // 3 m beside the path: 1.9 m deep at speed, clear at rest; the filter slows and deflects.
+  EXPECT_EQ(check({Obstacle{40.0, 3.0, 1.0}}), DetourOutcome::kClear);
+  // The same either side (a 4 m gate): each clear at rest, so not squeezed either.
+  EXPECT_EQ(check({Obstacle{40.0, 3.0, 1.0}, Obstacle{40.0, -3.0, 1.0}}), DetourOutcome::kClear);
+  // 1.5 m beside: 1.4 m inside even at rest: an obstruction.
+  EXPECT_EQ(check({Obstacle{40.0, 1.5, 1.0}}), DetourOutcome::kSearching);
+  // ±2.5 m: each 0.4 m inside at rest (shallower than trigger_depth), together more than the two
+  // margins: no gap at any speed, an obstruction.
+  EXPECT_EQ(check({Obstacle{40.0, 2.5, 1.0}, Obstacle{40.0, -2.5, 1.0}}), DetourOutcome::kSearching);
 }
 
 TEST(DetourPlanner, AShallowGateBeforeAnObstructionDoesNotRuleOutTheDetourAroundIt) {

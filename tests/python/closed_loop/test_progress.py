@@ -325,3 +325,25 @@ def test_a_gate_its_discs_barely_fit_is_not_crawled_through_the_vehicle_stands_a
     # Standing, not creeping: over the last 20 s the tractor point moves less than 5 cm.
     last = run.t >= run.t[-1] - 20.0
     assert np.ptp(run.tractor_pose[last, 0]) < 0.05 and np.ptp(run.tractor_pose[last, 1]) < 0.05
+
+
+def test_a_disc_beside_the_path_costs_about_the_swerve_the_filters_safety_distance_needs(tmp_path):
+    """The semi on its first straight at 4 m/s passing a 1 m disc whose edge is 2 m from the path. At
+    rest its covering clears the disc without leaving the path (ρ + r < 3 m); at speed the filter's
+    speed term asks sqrt((ρ + r)² + γv²) from the centre. Only the speed term conflicts, so no detour is
+    taken: the filter slows and deflects, and the vehicle swerves within 1 m of what that distance needs
+    (computed here from the scenario's points), then finishes."""
+    disc = dict(x=25.0, y=3.0, radius=1.0)
+    path = _semi_with(tmp_path, "beside", [disc])
+    points = scenario.load(path).safety.points
+    gamma, v = scenario.load(path).safety.speed_weight, 4.0
+    reach = max(np.hypot(p.clearance + disc["radius"], np.sqrt(gamma) * v) for p in points)
+    assert max(p.clearance for p in points) + disc["radius"] < disc["y"]  # the covering alone clears it
+    need = reach - disc["y"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", mcbf.SafetyWarning)
+        run = mcbf.simulate(path)
+    p = mcbf.summarize(run)["progress"]
+    assert not np.any(run.clearance < 0) and p["finished"]
+    assert not run.on_detour.any()
+    assert need - 0.1 <= p["max_path_distance_m"] <= need + 1.0, (need, p["max_path_distance_m"])

@@ -8,8 +8,9 @@
 // looks ahead: it drives the model along the path (rollout.hpp) among the obstacles and measures how
 // deep a barrier point would get into its safety distance (clearance ρ + obstacle radius + a margin).
 // Conflicts closer than kClusterGap along the path form one stretch; a stretch is an obstruction
-// when its depth reaches `trigger_depth` (more than the filter should fix by deflection), or when
-// obstacles on both sides of the path conflict at once (a gap too narrow to be deflected through).
+// when its depth at rest (without the filter's speed term, which the filter gets by slowing down)
+// reaches `trigger_depth` (more than the filter should fix by deflection), or when obstacles on both
+// sides of the path overlap at rest (a gap too narrow to pass at any speed).
 // The planner goes around the first obstruction only: a shallow conflict before it (a gate the
 // filter squeezes the vehicle through) or another obstruction after it (planned for once the vehicle
 // is back on its path) must not rule out every detour around this one. It tries the path shifted
@@ -147,7 +148,9 @@ class DetourPlanner {
     std::fill(stretch_.begin(), stretch_.end(), 0);
     std::fill(shallow_.begin(), shallow_.end(), 0);
     std::fill(beside_.begin(), beside_.end(), Beside{});
-    const auto obstructs = [&](const Stretch& c) { return c.first >= 0.0 && (c.depth >= settings_.trigger_depth || c.squeezed); };
+    const auto obstructs = [&](const Stretch& c) {
+      return c.first >= 0.0 && (c.static_depth >= settings_.trigger_depth || c.squeezed);
+    };
     const double s_end = std::min(p.arc_length + settings_.lookahead, rollout_.path().length());
     rollout_.run(x, u, LateralOffset{}, s_end, work_, [&](int k, double t, const State& xs) {
       const double s = work_.path_s[k];
@@ -167,8 +170,8 @@ class DetourPlanner {
         if (c.deepest >= 0 && (!std::isfinite(next_first_) || s - next_last_ <= kClusterGap)) {
           if (!std::isfinite(next_first_)) next_first_ = s;
           next_last_ = s;
-          next_obstructs_ = next_obstructs_ || c.depth >= settings_.trigger_depth ||
-                            c.left + c.right >= 2.0 * settings_.margin;
+          next_obstructs_ = next_obstructs_ || c.static_depth >= settings_.trigger_depth ||
+                            squeezed(c);
         }
         return true;
       }
@@ -178,12 +181,13 @@ class DetourPlanner {
           current.obstacle = c.deepest;
         }
         current.last = s;
+        current.static_depth = std::max(current.static_depth, c.static_depth);
         if (c.depth > current.depth) {
           current.depth = c.depth;
           current.deepest_s = s;
         }
         // Both sides deeper together than the two margins: the safety distances themselves overlap.
-        current.squeezed = current.squeezed || c.left + c.right >= 2.0 * settings_.margin;
+        current.squeezed = current.squeezed || squeezed(c);
       }
       return true;
     }, &p);
@@ -273,12 +277,16 @@ class DetourPlanner {
   struct Conflicts {
     int deepest = -1;    ///< the obstacle of the deepest conflict (-1: none)
     double depth = 0.0;  ///< how far inside its safety distance (plus margin) [m]
-    double left = 0.0, right = 0.0;  ///< the deepest conflict on each side of the path [m]
+    /// The same without the speed term: how far inside clearance + radius + margin [m]. What the
+    /// speed term adds, the filter gets by slowing down; only this much is a reason to leave the path.
+    double static_depth = 0.0;
+    double left = 0.0, right = 0.0;  ///< the deepest conflict on each side of the path, without the speed term [m]
   };
   /// A stretch of the path along which barrier points conflict with obstacles.
   struct Stretch {
     double first = -1.0, last = -1.0;  ///< its extent along the path [m] (first < 0: none yet)
     double depth = 0.0, deepest_s = 0.0;  ///< its deepest intrusion and where [m]
+    double static_depth = 0.0;            ///< its deepest intrusion without the speed term [m]
     int obstacle = -1;  ///< the deepest obstacle at its first sample
     bool squeezed = false;  ///< obstacles on both sides left no gap between their safety distances
   };
@@ -381,6 +389,12 @@ class DetourPlanner {
     return safety - std::sqrt(dx * dx + dy * dy);
   }
 
+  /// Obstacles on both sides of the path whose safety distances at rest (plus the margins) overlap:
+  /// a gap too narrow for the vehicle at any speed.
+  bool squeezed(const Conflicts& c) const {
+    return c.left > 0.0 && c.right > 0.0 && c.left + c.right >= 2.0 * settings_.margin;
+  }
+
   /// Every barrier point of state x (at place s on the path) against every obstacle at time t from
   /// now; every conflicting obstacle is marked in `marks` (unless null).
   Conflicts conflicts(const State& x, double t, ObstacleView obstacles, double s, char* marks) const {
@@ -400,8 +414,10 @@ class DetourPlanner {
           c.depth = depth;
           c.deepest = o;
         }
+        const double at_rest = intrusion(q.at[i], i, ob, t, 0.0);
+        c.static_depth = std::max(c.static_depth, at_rest);
         double& side = std::cos(h) * (oy - py) - std::sin(h) * (ox - px) >= 0.0 ? c.left : c.right;
-        side = std::max(side, depth);
+        side = std::max(side, at_rest);
       }
     }
     return c;
