@@ -19,8 +19,9 @@ from mcbf import scenario
 START = {"initial.lateral_offset": 0.0, "initial.heading_offset": 0.0}
 
 
-def _scenario(tmp_path, name: str, obstacles: list[dict]) -> str:
-    text = scenario.path_of("turn90").read_text()
+def _scenario(tmp_path, name: str, obstacles: list[dict], shipped: str = "turn90") -> str:
+    """A shipped scenario's vehicle and path (turn90's unless said) with these obstacles instead of its own."""
+    text = scenario.path_of(shipped).read_text()
     body = text[: text.index("[[obstacles]]")]
     for o in obstacles:
         body += "\n[[obstacles]]\n" + "".join(f"{k} = {float(v)!r}\n" for k, v in o.items())
@@ -276,18 +277,6 @@ def test_the_look_ahead_runs_in_the_step_or_after_it_never_both(deferred):
         assert in_step > 1000 and after == 0
 
 
-def _semi_with(tmp_path, name: str, obstacles: list[dict]) -> str:
-    """The shipped semi's vehicle and path (its final straight runs north along x = 60 m to y = 80 m)
-    with these obstacles instead of its wall."""
-    text = scenario.path_of("semi").read_text()
-    body = text[: text.index("[[obstacles]]")]
-    for o in obstacles:
-        body += "\n[[obstacles]]\n" + "".join(f"{k} = {float(v)!r}\n" for k, v in o.items())
-    path = tmp_path / f"{name}.toml"
-    path.write_text(body)
-    return str(path)
-
-
 @pytest.mark.parametrize("case", ["on_the_path_before_the_end", "beside_the_end"])
 def test_near_the_paths_end_a_run_ends_finished_or_blocked_never_parked_beside_it(tmp_path, case):
     """The ways a run used to end at rest short of its goal saying ok. A disc on the path 6 m before
@@ -295,11 +284,12 @@ def test_near_the_paths_end_a_run_ends_finished_or_blocked_never_parked_beside_i
     is not taken; the filter stops the vehicle before the disc and says blocked. A disc just beside the
     end: the filter pushes the vehicle aside as it arrives, its progress reaches the end but the
     vehicle stands off it, where the reference, stopped, will never bring it: blocked, not ok."""
+    # The semi's final straight runs north along x = 60 m to y = 80 m.
     disc = {"on_the_path_before_the_end": dict(x=60.0, y=74.0, radius=1.0),
             "beside_the_end": dict(x=62.5, y=79.0, radius=1.0)}[case]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", mcbf.SafetyWarning)
-        run = mcbf.simulate(_semi_with(tmp_path, case, [disc]), overrides={"simulation.duration": 80.0})
+        run = mcbf.simulate(_scenario(tmp_path, case, [disc], shipped="semi"), overrides={"simulation.duration": 80.0})
     p = mcbf.summarize(run)["progress"]
     assert not np.any(run.clearance < 0)
     assert p["outcome"] in ("finished", "blocked"), (p["outcome"], p["final_status"])
@@ -334,7 +324,7 @@ def test_a_disc_beside_the_path_costs_about_the_swerve_the_filters_safety_distan
     taken: the filter slows and deflects, and the vehicle swerves within 1 m of what that distance needs
     (computed here from the scenario's points), then finishes."""
     disc = dict(x=25.0, y=3.0, radius=1.0)
-    path = _semi_with(tmp_path, "beside", [disc])
+    path = _scenario(tmp_path, "beside", [disc], shipped="semi")
     points = scenario.load(path).safety.points
     gamma, v = scenario.load(path).safety.speed_weight, 4.0
     reach = max(np.hypot(p.clearance + disc["radius"], np.sqrt(gamma) * v) for p in points)
