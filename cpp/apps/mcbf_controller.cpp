@@ -5,6 +5,7 @@
 // 1 if LCM cannot be used, 3 if the real-time options cannot be applied (no privilege, no such core).
 
 #include <lcm/lcm-cpp.hpp>
+#include <unistd.h>
 
 #include <chrono>
 #include <csignal>
@@ -43,11 +44,15 @@ int run(lcm::LCM& lcm, const mcbf::Scenario& scenario, mcbf::SafetyScheme scheme
   }
   if (!options.quiet)
     std::fprintf(stderr,
-                 "mcbf-controller: %s, %s %s, period %.3f s, watchdog %.3f s; %s -> %s, %s; obstacles on %s; %s\n",
+                 "mcbf-controller: %s, %s %s, period %.3f s, watchdog %.3f s; %s -> %s, %s; obstacles on %s; %s; "
+                 "look-ahead %s\n",
                  scenario.name.c_str(), Model::kName, mcbf::to_string(scheme), daemon.controller().period(),
                  options.timeout, options.state_channel.c_str(), options.command_channel.c_str(),
                  options.diagnostics_channel.c_str(), options.obstacles_channel.c_str(),
-                 mcbf::describe_realtime(realtime).c_str());
+                 mcbf::describe_realtime(realtime).c_str(),
+                 daemon.planner_threaded()                   ? "on its own thread"
+                 : daemon.controller().deferred_planning() ? "after each command"
+                                                           : "inside the step");
   while (!g_stop) {
     if (!daemon.spin_once(0.1)) {
       std::fprintf(stderr, "mcbf-controller: LCM error while handling messages\n");
@@ -87,6 +92,11 @@ int main(int argc, char** argv) {
   args.option("cpu", "N", "pin the daemon to core N");
   args.option("rt-priority", "P", "run under SCHED_FIFO at priority P (1..99; root or CAP_SYS_NICE)");
   args.option("lock-memory", "", "mlockall and prefault stack and heap at start-up (root or CAP_IPC_LOCK)", "", true);
+  args.option("planner", "thread|after-command",
+              "where the look-ahead (detour.deferred) runs: on a thread of its own below the step, or on the "
+              "daemon's thread after each command (deterministic: a lock-step plant)",
+              "thread");
+  args.option("planner-cpu", "N", "pin the planner thread to core N");
   mcbf::apps::declare_trailing_options(args);
 
   mcbf::apps::CommonOptions common;
@@ -120,6 +130,17 @@ int main(int argc, char** argv) {
       realtime.fifo_priority = static_cast<int>(p);
     }
     realtime.lock_memory = args.flag("lock-memory");
+    const std::string planner = args.str("planner");
+    if (planner != "thread" && planner != "after-command")
+      throw std::invalid_argument("--planner = '" + planner + "': expected thread or after-command");
+    options.planner_thread = planner == "thread";
+    if (args.has("planner-cpu")) {
+      options.planner_cpu = static_cast<int>(args.integer("planner-cpu"));
+      const long cores = sysconf(_SC_NPROCESSORS_CONF);
+      if (options.planner_cpu < 0 || options.planner_cpu >= cores)
+        throw std::invalid_argument("--planner-cpu = " + args.str("planner-cpu") + ": expected a core number 0.." +
+                                    std::to_string(cores - 1));
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mcbf-controller: %s\n", e.what());
     return 2;

@@ -101,8 +101,9 @@ void bind_controller(py::module_& m, const char* name) {
            [](C& c) { return command_dict(c, c.fail_safe_command(ControllerStatus::kStaleState)); },
            "The fail-safe command a watchdog sends when the state stream is stale (brake to a stop, steering held).")
       .def("plan", &C::plan,
-           "With detour.deferred: the look-ahead (detour check and candidates) of the last step, once its command\n"
-           "is out; returns the samples examined (0: nothing pending, or not deferred). Call it after every step.")
+           "With detour.deferred (the default): the look-ahead (detour check and candidates) of the last step, once\n"
+           "its command is out; returns the samples examined (0: nothing new to answer, or not deferred). Call it\n"
+           "after every step, on this thread or one other.")
       .def("reset", &C::reset, "Forget warm starts, the held nominal input and the last applied input.")
       .def("initial_state", [](const C& c) { return Eigen::VectorXd(c.initial_state()); },
            "The scenario's initial state (the reference at t = 0 moved by its [initial] offsets).")

@@ -2778,8 +2778,9 @@ class ControllerMsttr:
         """
     def plan(self) -> int:
         """
-        With detour.deferred: the look-ahead (detour check and candidates) of the last step, once its command
-        is out; returns the samples examined (0: nothing pending, or not deferred). Call it after every step.
+        With detour.deferred (the default): the look-ahead (detour check and candidates) of the last step, once
+        its command is out; returns the samples examined (0: nothing new to answer, or not deferred). Call it
+        after every step, on this thread or one other.
         """
     def reference_input(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
@@ -2828,8 +2829,9 @@ class ControllerSsttr:
         """
     def plan(self) -> int:
         """
-        With detour.deferred: the look-ahead (detour check and candidates) of the last step, once its command
-        is out; returns the samples examined (0: nothing pending, or not deferred). Call it after every step.
+        With detour.deferred (the default): the look-ahead (detour check and candidates) of the last step, once
+        its command is out; returns the samples examined (0: nothing new to answer, or not deferred). Call it
+        after every step, on this thread or one other.
         """
     def reference_input(self, t: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...

@@ -26,17 +26,23 @@ class Controller:
         self.scheme: str = scheme or scenario_module.scheme_name(sc)
         self._impl = _core.Controller(sc, names.model_kind(self.model), names.safety_scheme(self.scheme))
 
-    def step(self, t: float, x, obstacles=None, strict: bool = True) -> dict[str, Any]:
+    def step(self, t: float, x, obstacles=None, strict: bool = True, plan: bool = True) -> dict[str, Any]:
         """One control step at time t [s], state x, obstacles (a list of Obstacle, or an (n, 3) array of
         [x, y, radius] or (n, 5) of [x, y, radius, vx, vy]). Returns the command: u_safe (apply it),
         u_nom, status and status_name, the MPC's and the filter's statuses, iterations and times, and
         every barrier's value and margin. strict=True refuses non-finite input with ValueError;
-        strict=False hands it to the controller as a vehicle would (see the status)."""
-        return self._impl.step(t, x, obstacles, strict)
+        strict=False hands it to the controller as a vehicle would (see the status).
+        plan=True runs the look-ahead (plan()) once the command is computed, as simulate() does; with
+        plan=False call plan() yourself (after applying the command, or on a thread of your own)."""
+        command = self._impl.step(t, x, obstacles, strict)
+        if plan:
+            self._impl.plan()
+        return command
 
     def plan(self) -> int:
-        """With detour.deferred: the look-ahead (detour check and candidates) of the last step, run after its
-        command is out; call it after every step. Returns the samples examined (0: nothing to do)."""
+        """With detour.deferred (the default): the look-ahead (detour check and candidates) of the last step,
+        run after its command is out; step(plan=True) calls it. Returns the samples examined (0: nothing
+        new to answer, or the look-ahead runs inside the step)."""
         return self._impl.plan()
 
     def fail_safe_command(self) -> dict[str, Any]:

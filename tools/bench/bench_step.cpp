@@ -461,11 +461,12 @@ int main(int argc, char** argv) {
     replays.push_back(replay(r_turn, turn90, steps, repeats, rt));
     replays.push_back(replay(r_clut, cluttered, steps, repeats, rt));
     replays.push_back(replay(r_16, cluttered, steps, repeats, rt));
-    // The same 8-obstacle steps with the look-ahead after the command (detour.deferred): the
-    // step is then what a vehicle waits for, the planner's work is timed apart (plan_us).
-    mcbf::Scenario deferred = cluttered;
-    deferred.detour.deferred = true;
-    replays.push_back(replay(r_clut, deferred, steps, repeats, rt, "cluttered deferred"));
+    // The same 8-obstacle steps with the look-ahead inside the step (detour.deferred = false), for
+    // comparison: by default it runs after the command (timed apart, plan_us), and the step is what
+    // a vehicle waits for.
+    mcbf::Scenario inline_lookahead = cluttered;
+    inline_lookahead.detour.deferred = false;
+    replays.push_back(replay(r_clut, inline_lookahead, steps, repeats, rt, "cluttered inline"));
 
     QpRecord qps;
     record_qps(r_turn, turn90, qp_limit / 2, qps);

@@ -46,9 +46,9 @@
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/scenario/search.hpp"
 
-#include "mcbf/blockage.hpp"
-#include "mcbf/command_history.hpp"
-#include "mcbf/consistency.hpp"
+#include "mcbf/controller/blockage.hpp"
+#include "mcbf/controller/command_history.hpp"
+#include "mcbf/controller/consistency.hpp"
 #include "mcbf/controller.hpp"
 #include "mcbf/realtime.hpp"
 

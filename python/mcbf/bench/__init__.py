@@ -21,7 +21,12 @@ What runs where:
     are a lower bound of the paper's per-step cost and the ratios are conservative.
   * The deployed daemon's LCM latency (latency.py): the C++ probe mcbf-latency-probe publishes states
     to a real mcbf-controller in a private network namespace and times the answers, quiet and with
-    every core loaded, with the real-time options (--cpu, --rt-priority, --lock-memory) off and on.
+    every core loaded, with the real-time options (--cpu, --rt-priority, --lock-memory) off and on;
+    and the same against mcbf-echo, the same transport without the control work: the machine's floor.
+
+The targets (targets()) are ratios to anchors measured in the same run, so that the machine's noise
+cancels: the step against the CVXPY pipeline and against its own p50, the QP solvers against DAQP,
+the daemon's round trip against the echo's plus its own step.
 """
 
 from __future__ import annotations
@@ -594,15 +599,19 @@ def markdown(r: dict) -> str:
         L += ["", f"| LCM state → command ({lat['scenario']}, {lat['samples']} states every {lat['interval_us']} µs, "
               "C++ probe, private netns; µs) | p50 | p99 | p99.9 | max | lost | daemon step p50 / p99.9 | steal (ms) |",
               "|---|---|---|---|---|---|---|---|"]
-        labels = {"default": "default scheduling", "rt": "SCHED_FIFO + pinned + mlockall",
-                  "rt_deferred": "SCHED_FIFO + pinned + mlockall, look-ahead after the command"}
+        labels = {"default": "daemon, default scheduling", "rt": "daemon, SCHED_FIFO + pinned + mlockall",
+                  "echo_rt": "echo (the floor: no control work), SCHED_FIFO + pinned + mlockall"}
         for name, c in lat["conditions"].items():
             q, d = c["latency_us"], c.get("daemon_step_us") or {}
             quiet, kind = name.split("_", 1)
             label = f"{quiet}, {labels.get(kind, kind)}"
             L.append(f"| {label} | {_f(q['p50'])} | {_f(q['p99'])} | {_f(q['p999'])} | {_f(q['max'])} | {c['lost']} | "
                      f"{_f(d.get('p50'))} / {_f(d.get('p999'))} | {_f(c.get('steal_ms'), 0)} |")
-        L += ["", f"loaded: {lat['load']}"]
+        L += ["", f"loaded: {lat['load']}; the daemon's look-ahead on its planner thread"]
+        from mcbf.bench import latency as lcm_latency
+        for k, b in lcm_latency.against_floor(lat).items():
+            L += [f"{k}: daemon p50 {_f(b['p50'])} µs against echo p50 + step p50 + 20 = {_f(b['p50_bound'])} µs; "
+                  f"p99.9 {_f(b['p999'])} µs against echo p99.9 + 2 × step p99.9 = {_f(b['p999_bound'])} µs"]
     elif "skipped" in lat:
         L += ["", f"LCM latency not measured: {lat['skipped']}"]
     return "\n".join(L) + "\n"
@@ -618,35 +627,24 @@ def targets(r: dict) -> list[str]:
         out.append(f"{'met   ' if ok else 'MISSED'} {name}: {value:.2f} {unit} (target <= {limit} {unit}"
                    + ("" if ok else f", {value / limit:.2f}x over") + ")")
 
-    check("full step p50, 8 obstacles", fs["p50"], 5, "µs")
-    check("full step p99.9, 8 obstacles", fs["p999"], 20, "µs")
-    plain = r["full_step_by_load"].get("cluttered", {}).get("plain_us")
-    if plain is not None:
-        check("full step p99.9, 8 obstacles, steps without look-ahead", plain["p999"], 20, "µs")
-    deferred = r["full_step_by_load"].get("cluttered deferred", {}).get("us")
-    if deferred is not None:
-        check("full step p99.9, 8 obstacles, look-ahead deferred (detour.deferred)", deferred["p999"], 20, "µs")
-    out.append(("met    " if r["allocations_per_step"] == 0 else "MISSED ") + f"allocations: {r['allocations_per_step']}")
-    m = r["mpc_qp_us"]
-    if "daqp" in m:
-        check("mpc_qp mcbf (own factorisation) p50 / DAQP (setup + solve) p50", m["mcbf"]["p50"] / m["daqp"]["p50"], 0.5, "x")
-    for kind in ("mpc_qp_us", "safety_qp_us"):
-        pf, ds = r[kind].get("mcbf_prefactorised", r[kind]["mcbf"])["p50"], r[kind].get("daqp_solve_only", {}).get("p50")
-        if ds is not None:
-            check(f"{kind[:-3]} mcbf (H factorised) p50 / DAQP solve_time p50", pf / ds, 1.0, "x")
-    s = r["safety_qp_us"]
-    if "daqp" in s:
-        # The safety QP's H is constant, so DAQP's setup there is the per-step work on the rows
-        # (M = C R⁻¹, d), which its solve_time leaves out and mcbf's prefactorised time includes.
-        check("safety_qp mcbf (H factorised) p50 / DAQP (setup + solve) p50",
-              s.get("mcbf_prefactorised", s["mcbf"])["p50"] / s["daqp"]["p50"], 1.0, "x")
+    # Every target is a ratio to an anchor measured in the same run: the machine's noise cancels.
+    check("full step p99.9 / its own p50, 8 obstacles (look-ahead deferred)", fs["p999"] / fs["p50"], 3.0, "x")
     if "cvxpy_dpp_over_full_step" in r["ratios"]:
         v = r["ratios"]["cvxpy_dpp_over_full_step"]
-        out.append(("met    " if v >= 600 else "MISSED ") + f"vs parametrised CVXPY: {v:.0f}x (target >= 600x)")
-    lat = r.get("lcm_latency_us", {})
-    if "loaded" in lat:
-        check("LCM state -> command p99.9, loaded, real-time options on, look-ahead after the command",
-              lat["loaded"]["p999"], 200, "µs")
+        out.append(("met    " if v >= 700 else "MISSED ") + f"full step vs parametrised CVXPY (DPP) pipeline: {v:.0f}x faster "
+                   "(target >= 700x)")
+    out.append(("met    " if r["allocations_per_step"] == 0 else "MISSED ") + f"allocations: {r['allocations_per_step']}")
+    for kind in ("mpc_qp_us", "safety_qp_us"):
+        m = r[kind]
+        if "daqp" in m:
+            mine = m.get("mcbf_prefactorised", m["mcbf"]) if kind == "safety_qp_us" else m["mcbf"]
+            # The safety QP's H is constant, so DAQP's setup there is the per-step work on the rows
+            # (M = C R⁻¹, d), which mcbf's prefactorised time includes.
+            check(f"{kind[:-3]} mcbf p50 / DAQP (setup + solve) p50", mine["p50"] / m["daqp"]["p50"], 0.5, "x")
+    from mcbf.bench import latency as lcm_latency
+    for k, b in lcm_latency.against_floor(r.get("lcm_latency", {})).items():
+        check(f"LCM round trip p50, {k}: daemon - (echo p50 + step p50 + 20 µs)", b["p50"] - b["p50_bound"], 0.0, "µs")
+        check(f"LCM round trip p99.9, {k}: daemon - (echo p99.9 + 2 × step p99.9)", b["p999"] - b["p999_bound"], 0.0, "µs")
     return out
 
 

@@ -124,7 +124,9 @@ def run_lockstep(scenario_path: str | os.PathLike, out: str | os.PathLike, lcm_u
             raise RuntimeError(f"lcm-logger exited with status {logger.returncode}: "
                                f"{_tail(out / 'lcm-logger.stderr')} (all of it: {out}/lcm-logger.stderr)")
         time.sleep(0.2)  # its subscription is made right after the file is opened
-        controller = subprocess.Popen([str(controller_bin), *common, *url_args,
+        # Lock-step: the look-ahead after each command, on the daemon's thread, so that the run is the
+        # in-process one (a planner thread would answer at the machine's pace, not the plant's).
+        controller = subprocess.Popen([str(controller_bin), *common, *url_args, "--planner", "after-command",
                                        *(["--scheme", scheme] if scheme else []), *controller_args],
                                       stdout=subprocess.DEVNULL, stderr=errs["mcbf-controller"])
         procs.append(controller)

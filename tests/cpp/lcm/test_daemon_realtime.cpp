@@ -2,7 +2,8 @@
 // test makes for itself (unshare(CLONE_NEWNET), loopback up, 239.0.0.0/8 routed to it: no packet can
 // leave the machine): after start-up, receiving a state, stepping the controller and publishing the
 // command and diagnostics allocates nothing (counted with the test allocator, as the step's own test
-// does), over the states of a whole closed-loop run of cluttered (detours, filter, MPC). Skipped,
+// does), over the states of a whole closed-loop run of cluttered (detours, filter, MPC), with the
+// look-ahead on the daemon's planner thread, whose allocations count as well. Skipped,
 // with the reason, where a network namespace cannot be made (not root).
 //
 // Also the real-time options (mcbf/realtime.hpp): applied, they are what the kernel reports; a core
@@ -70,6 +71,7 @@ TEST(DaemonOverUdp, ReceiveStepPublishAllocatesNothingAfterStartUp) {
   DaemonOptions options;
   options.quiet = true;
   options.timeout = 5.0;
+  options.planner_thread = true;  // as deployed: the look-ahead on its own thread, counted too
   ControllerDaemon<Msttr> daemon(daemon_side, scenario, scenario.safety.scheme, options, monotonic_s, [] {
     return int64_t{0};
   });
@@ -116,7 +118,10 @@ TEST(DaemonOverUdp, ReceiveStepPublishAllocatesNothingAfterStartUp) {
     ASSERT_EQ(answers.last_seq, m + 1);
   }
   EXPECT_GT(counted, 300);
-  EXPECT_EQ(allocations, 0u) << "over " << counted << " states received, stepped and answered";
+  EXPECT_EQ(allocations, 0u) << "over " << counted << " states received, stepped and answered (the planner "
+                             << "thread's look-ahead included: " << daemon.plans() << " answers did work)";
+  EXPECT_TRUE(daemon.planner_threaded());
+  EXPECT_GT(daemon.plans(), 10);
   EXPECT_EQ(daemon.counters().rejected, 0);
 }
 

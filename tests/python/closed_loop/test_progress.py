@@ -268,7 +268,7 @@ def test_the_look_ahead_runs_in_the_step_or_after_it_never_both(deferred):
     c = mcbf.Controller(scenario.load("cluttered", {"detour.deferred": deferred}))
     in_step = after = 0
     for m, t in enumerate(run.control_t):
-        cmd = c.step(float(t), states[m], obstacles[m])
+        cmd = c.step(float(t), states[m], obstacles[m], plan=False)
         in_step += cmd["lookahead_samples"]
         after += c.plan()
     if deferred:

@@ -95,7 +95,12 @@ def test_reduced_bench_run_produces_the_json(tmp_path, bench_step_exe):
     for load in r["full_step_by_load"].values():  # every step is counted as with or without look-ahead
         assert load["lookahead_steps"] <= load["steps"] * len(load["repeats_us"])
         assert (load["lookahead_steps"] > 0) == (load["lookahead_samples"] > 0)
-    assert r["full_step_by_load"]["cluttered"]["lookahead_steps"] > 0  # its path is obstructed: it looks ahead
+    # Its path is obstructed, so it looks ahead: after the command by default (plan(), timed apart),
+    # inside the step with detour.deferred = false.
+    loads = r["full_step_by_load"]
+    assert loads["cluttered"]["deferred"] and loads["cluttered"]["lookahead_steps"] == 0
+    assert loads["cluttered"]["plan_calls"] > 0
+    assert not loads["cluttered inline"]["deferred"] and loads["cluttered inline"]["lookahead_steps"] > 0
 
 
 @pytest.mark.netns
@@ -114,9 +119,16 @@ def test_latency_probe_against_the_daemon_with_real_time_options():
     assert "memory locked" in doc["probe"]
     assert latency.headline({"conditions": {f"{k}_{latency.HEADLINE}": doc for k in ("quiet", "loaded")}})[
         "loaded"]["p999"] == q["p999"]
-    # Deferred look-ahead: the daemon answers every state just the same.
-    doc = latency.measure("cluttered", samples=300, options=True, warmup=20, deferred=True)
-    assert doc["lost"] == 0 and doc["samples"] == 300 and doc["deferred"]
+    # The floor: the echo answers every state, with no control work (its diagnostics say 0 µs of step),
+    # and faster than the daemon at the median.
+    echo = latency.measure("cluttered", samples=300, options=True, warmup=20, responder="echo")
+    assert echo["lost"] == 0 and echo["samples"] == 300 and echo["responder"] == "echo"
+    assert echo["daemon_step_us"]["max"] == 0
+    daemon = latency.measure("cluttered", samples=300, options=True, warmup=20)
+    assert daemon["lost"] == 0 and daemon["responder"] == "daemon"
+    assert echo["latency_us"]["p50"] < daemon["latency_us"]["p50"]
+    bounds = latency.against_floor({"conditions": {"quiet_rt": daemon, "quiet_echo_rt": echo}})["quiet"]
+    assert bounds["p50_bound"] == echo["latency_us"]["p50"] + daemon["daemon_step_us"]["p50"] + 20.0
 
 
 def test_the_daemon_refuses_real_time_options_it_cannot_apply():

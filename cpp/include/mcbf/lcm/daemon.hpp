@@ -17,18 +17,33 @@
 // controller does not drive on perception it no longer has.
 // A state repeated exactly (same seq and utime: a lock-step plant resending) gets the same
 // command again; the controller is not stepped twice.
+// The look-ahead (detour.deferred, the default): with planner_thread, on a thread of its own (nice
+// 10, so below the step whatever its scheduling; pinned with planner_cpu), woken by a semaphore
+// after each command is published; the step and it exchange through the controller's wait-free
+// slots (controller/lookahead.hpp), so receiving, stepping and publishing never wait for it.
+// Without planner_thread (a lock-step plant: every run deterministic, the same as in-process), it
+// runs on the daemon's thread right after the command is published.
 
 #include <lcm/lcm-cpp.hpp>
+#include <pthread.h>
+#include <sched.h>
+#include <semaphore.h>
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
 
 #include <array>
+#include <atomic>
 #include <cerrno>
 #include <cinttypes>
 #include <cstdarg>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "mcbf/lcm/wire.hpp"
@@ -49,6 +64,9 @@ struct DaemonOptions {
   int64_t t0_utime = 0;
   bool quiet = false;             ///< no stderr lines (the tests)
   double log_interval = 1.0;      ///< at most one stderr line per reason per interval [s]
+  /// The look-ahead on a thread of its own (see the top of this file); else after each command.
+  bool planner_thread = false;
+  int planner_cpu = -1;           ///< the planner thread's core; -1: any
 };
 
 /// Counters a test or the monitor can read.
@@ -100,8 +118,10 @@ class ControllerDaemon {
     diag_msg_.scenario = scenario.name;
     diag_msg_.model = Model::kName;
     diag_msg_.scheme = to_string(scheme);
+    if (options_.planner_thread && controller_.deferred_planning()) start_planner();
   }
   ~ControllerDaemon() {
+    stop_planner();
     lcm_.unsubscribe(state_sub_);
     lcm_.unsubscribe(obstacles_sub_);
   }
@@ -142,6 +162,10 @@ class ControllerDaemon {
   const Watchdog& watchdog() const { return watchdog_; }
   const command_t& last_command() const { return command_msg_; }
   const diagnostics_t& last_diagnostics() const { return diag_msg_; }
+  /// The look-ahead runs on its own thread.
+  bool planner_threaded() const { return planner_.joinable(); }
+  /// Look-ahead answers that examined samples (the planner thread's, or after each command).
+  long plans() const { return plans_.load(std::memory_order_relaxed); }
 
  private:
   enum LogKind { kLogReject = 0, kLogStale = 8, kLogRestart, kLogResume, kLogObstacles, kNumLogKinds };
@@ -211,7 +235,44 @@ class ControllerDaemon {
     diag_msg_.num_obstacles = n;
     diag_msg_.obstacle_age_s = age;
     publish(c, true, seq, utime);
-    controller_.plan();  // detour.deferred: the look-ahead, after the command is out
+    // detour.deferred: the look-ahead, after the command is out.
+    if (planner_threaded())
+      sem_post(&wake_);  // lock-free; never blocks
+    else if (controller_.plan() > 0)
+      plans_.fetch_add(1, std::memory_order_relaxed);
+  }
+
+  void start_planner() {
+    if (sem_init(&wake_, 0, 0) != 0) throw std::runtime_error(std::string("sem_init: ") + std::strerror(errno));
+    planner_ = std::thread([this] { planner_loop(); });
+  }
+
+  void stop_planner() {
+    if (!planner_.joinable()) return;
+    stop_.store(true, std::memory_order_release);
+    sem_post(&wake_);
+    planner_.join();
+    sem_destroy(&wake_);
+  }
+
+  /// The planner thread: below the step (nice 10; SCHED_OTHER whatever the daemon's policy), on
+  /// planner_cpu if given; answers the latest request each time it is woken.
+  void planner_loop() {
+    const sched_param other{};
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &other);
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
+    if (options_.planner_cpu >= 0) {
+      cpu_set_t set;
+      CPU_ZERO(&set);
+      CPU_SET(options_.planner_cpu, &set);
+      pthread_setaffinity_np(pthread_self(), sizeof(set), &set);
+    }
+    for (;;) {
+      while (sem_wait(&wake_) != 0 && errno == EINTR) {
+      }
+      if (stop_.load(std::memory_order_acquire)) return;
+      if (controller_.plan() > 0) plans_.fetch_add(1, std::memory_order_relaxed);
+    }
   }
 
   void on_obstacles(const lcm::ReceiveBuffer* rbuf, const std::string&) {
@@ -301,6 +362,10 @@ class ControllerDaemon {
   lcm_io::RejectionDetail detail_;
   DaemonCounters counters_{};
   std::array<double, kNumLogKinds> last_log_{};
+  std::thread planner_;
+  sem_t wake_{};
+  std::atomic<bool> stop_{false};
+  std::atomic<long> plans_{0};
 };
 
 }  // namespace mcbf

@@ -82,9 +82,10 @@ struct DetourSpec {
   double check_period = 1.0;    ///< between checks [s]
   double margin = 0.3;          ///< added to every safety distance in the checks [m]
   double rejoin = 10.0;         ///< path followed after the ramp back [m]
-  /// The look-ahead runs after the step's command is out (Controller::plan()), not inside step():
-  /// the command's latency excludes it; what it finds is used from the next MPC step.
-  bool deferred = false;
+  /// The look-ahead runs after the step's command is out (Controller::plan(), the daemon's planner
+  /// thread), not inside step(): the command's latency excludes it; what it finds is used from the
+  /// next MPC step. false: inside step(), before the MPC.
+  bool deferred = true;
 };
 
 /// How the controller judges its own progress along the path (the [progress] table).

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "mcbf/consistency.hpp"
+#include "mcbf/controller/consistency.hpp"
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"

@@ -19,7 +19,7 @@
 #include <cmath>
 
 #include "mcbf/cbf/uncertainty.hpp"
-#include "mcbf/command_history.hpp"
+#include "mcbf/controller/command_history.hpp"
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/model/obstacle.hpp"
 

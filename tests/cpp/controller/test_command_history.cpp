@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "mcbf/command_history.hpp"
+#include "mcbf/controller/command_history.hpp"
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/model/msttr.hpp"
 

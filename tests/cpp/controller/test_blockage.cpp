@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "mcbf/blockage.hpp"
+#include "mcbf/controller/blockage.hpp"
 
 namespace mcbf {
 namespace {
