@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include "mcbf/model/integrate.hpp"
@@ -17,6 +18,10 @@ namespace {
 using mcbf::IntegrateStatus;
 using mcbf::Msttr;
 using mcbf::Ssttr;
+using mcbf::Body;
+using mcbf::Point2;
+using mcbf::rk4_step;
+using mcbf::rk4_step_held_steering;
 
 // A curving manoeuvre: moving, accelerating, both steering angles and the articulation non-zero.
 Msttr::State curving_state() {
@@ -141,6 +146,45 @@ TEST(Integrate, BadArgumentsGiveAStatusAndLeaveTheOutputAlone) {
   EXPECT_EQ(out, sentinel);
   EXPECT_EQ(mcbf::rk4_step(model, curving_state(), kCurvingInput, 0.1, out), IntegrateStatus::kOk);
   EXPECT_EQ(out, mcbf::rk4_step(model, curving_state(), kCurvingInput, 0.1));
+}
+
+// The backup check's fast paths are the plain ones, bit for bit: rk4_step with the steering's
+// factors taken once where the input holds the steering, and the covering points from one frame
+// per state. Random states and inputs over the whole range of each model.
+template <class Model>
+void expect_fast_paths_equal_plain_ones(const Model& model, typename Model::Input u) {
+  std::srand(7);
+  const auto uniform = [] { return 2.0 * std::rand() / RAND_MAX - 1.0; };
+  for (int trial = 0; trial < 500; ++trial) {
+    typename Model::State x;
+    for (int i = 0; i < Model::kNx; ++i) x[i] = 0.9 * uniform();
+    x[Model::kX1] = 50.0 * uniform();
+    x[Model::kY1] = 50.0 * uniform();
+    x[Model::kTheta] = 4.0 * uniform();
+    x[Model::kV] = 5.0 * uniform();
+    ASSERT_TRUE(Model::holds_steering(u));
+    typename Model::State plain = x, fast = x;
+    const typename Model::Steering s = model.steering(x, u);
+    for (int k = 0; k < 20; ++k) {  // one period of sub-steps, the factors taken at its start
+      plain = rk4_step(model, plain, u, 0.01);
+      fast = rk4_step_held_steering(model, fast, u, 0.01, s);
+    }
+    for (int i = 0; i < Model::kNx; ++i) ASSERT_EQ(plain[i], fast[i]) << "state " << i << ", trial " << trial;
+    const auto f = model.frames(x);
+    for (Body b : {Body::kTractor, Body::kTrailer})
+      for (double offset : {0.0, 1.7, -3.2}) {
+        const Point2<double> p = model.template body_point<double>(x, b, offset), q = Model::frame_point(f, b, offset);
+        ASSERT_EQ(p.x, q.x);
+        ASSERT_EQ(p.y, q.y);
+      }
+  }
+}
+
+TEST(Integrate, HeldSteeringAndFramesAreThePlainComputationBitForBit) {
+  expect_fast_paths_equal_plain_ones(Msttr(), Msttr::Input(-0.8, 0.0, 0.0));
+  expect_fast_paths_equal_plain_ones(Ssttr(), Ssttr::Input(-0.8, 0.3));
+  EXPECT_FALSE(Msttr::holds_steering(Msttr::Input(0.0, 0.1, 0.0)));
+  EXPECT_FALSE(Msttr::holds_steering(Msttr::Input(0.0, 0.0, -0.1)));
 }
 
 TEST(Integrate, AllocatesNothing) {

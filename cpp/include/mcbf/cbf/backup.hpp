@@ -222,14 +222,19 @@ class BackupCheck {
     double travel = 0.0;  // path length of the farthest-travelling point so far
     double skip_until[MaxObstacles];
     Point2<double> prev[MaxPoints];
-    for (int p = 0; p < num_points_; ++p) prev[p] = model_.template body_point<double>(xs, points_[p].body, points_[p].offset);
+    double chord[MaxPoints];  // how far each point moved over the last step (the chord of its arc)
+    points_of(xs, prev);
+    for (int p = 0; p < num_points_; ++p) chord[p] = 0.0;
     for (int k = 0; k < num_obstacles_; ++k) skip_until[k] = -1.0;
-    if (!check_sample(xs, prev, prev, t, 0.0, 0.0, 0.0, travel, skip_until, out)) return out;
+    if (!check_sample(xs, chord, prev, t, 0.0, 0.0, 0.0, travel, skip_until, out)) return out;
     const double h = settings_.period / per_period_;
     for (int period = 0; period < max_periods_; ++period) {
       if (period > 0) held = backup_input(model_, xs, held, m, settings_.period);
+      // Steering held over the period (the backup's usual case): its factors once, not at every stage.
+      const bool held_steering = Model::holds_steering(held);
+      const typename Model::Steering steering = held_steering ? model_.steering(xs, held) : typename Model::Steering{};
       for (int i = 0; i < per_period_; ++i) {
-        const State next = rk4_step(model_, xs, held, h);
+        const State next = held_steering ? rk4_step_held_steering(model_, xs, held, h, steering) : rk4_step(model_, xs, held, h);
         ++out.substeps;
         t += h;
         if (!next.allFinite()) {
@@ -238,17 +243,18 @@ class BackupCheck {
           return out;
         }
         Point2<double> now[MaxPoints];
+        points_of(next, now);
         double step = 0.0;
         for (int p = 0; p < num_points_; ++p) {
-          now[p] = model_.template body_point<double>(next, points_[p].body, points_[p].offset);
-          step = std::max(step, std::hypot(now[p].x - prev[p].x, now[p].y - prev[p].y));
+          chord[p] = distance(now[p].x - prev[p].x, now[p].y - prev[p].y);
+          step = std::max(step, chord[p]);
         }
         travel += step;
         xs = next;
         // Stopped: at the first period's end with |v| <= stop_speed. Period ends only, so that the check
         // from the state one period later ends at the very same sample (the invariance argument).
         const bool stopped = i + 1 == per_period_ && std::abs(xs[Model::kV]) <= settings_.stop_speed;
-        if (!check_sample(xs, prev, now, t, h, step, stopped ? stop_travel(xs) : 0.0, travel, skip_until, out)) return out;
+        if (!check_sample(xs, chord, now, t, h, step, stopped ? stop_travel(xs) : 0.0, travel, skip_until, out)) return out;
         if (stopped && !tail_within_limits(xs, backup_input(model_, xs, held, m, settings_.period), out)) {
           out.time = t;
           return out;
@@ -315,10 +321,20 @@ class BackupCheck {
     return true;
   }
 
-  /// Checks the sample at time t reached over a step of length h (the points went from `from` to `at`,
+  /// |(dx, dy)|: the distances here are metres, far from overflow or underflow, so the square root of
+  /// the sum does what std::hypot does (to an ulp) at a fraction of its cost.
+  static double distance(double dx, double dy) { return std::sqrt(dx * dx + dy * dy); }
+
+  /// The covering points at state x: both bodies' headings once (one sincos each), then each point.
+  void points_of(const State& x, Point2<double>* out) const {
+    const auto f = model_.frames(x);
+    for (int p = 0; p < num_points_; ++p) out[p] = Model::frame_point(f, points_[p].body, points_[p].offset);
+  }
+
+  /// Checks the sample at time t reached over a step of length h (the points moved by `chord` to `at`,
   /// none farther than `step`); `extra` is what the vehicle may still travel after it. False (and
   /// `out` filled) on a violation.
-  bool check_sample(const State& xs, const Point2<double>* from, const Point2<double>* at, double t, double h,
+  bool check_sample(const State& xs, const double* chord, const Point2<double>* at, double t, double h,
                     double step, double extra, double travel, double* skip_until, BackupVerdict& out) const {
     for (int i = 0; i < num_limits_; ++i) {
       const LimitRef& l = limits_[i];
@@ -341,9 +357,8 @@ class BackupCheck {
       for (int p = 0; p < num_points_; ++p) {
         // Between two samples the distance can dip below both ends by at most half of what the point
         // and the obstacle travel over the step (the point's chord stands for its arc at this step).
-        const double chord = std::hypot(at[p].x - from[p].x, at[p].y - from[p].y);
-        const double allowance = 0.5 * (1.001 * chord + speed_[k] * h) + extra;
-        const double beyond = std::hypot(at[p].x - ox, at[p].y - oy) - keep_[p][k];
+        const double allowance = 0.5 * (1.001 * chord[p] + speed_[k] * h) + extra;
+        const double beyond = distance(at[p].x - ox, at[p].y - oy) - keep_[p][k];
         const double margin = beyond - allowance;
         if (margin < out.min_margin) out.min_margin = margin;
         if (margin < 0.0) {

@@ -104,6 +104,31 @@ class TractorTrailerBodies {
     return Point2<S>{q.x + offset * cos(q.heading), q.y + offset * sin(q.heading)};
   }
 
+  /// Both bodies' reference points and their headings' cosine and sine: the points of one state from
+  /// one sincos per body. frame_point(frames(x), body, offset) == body_point(x, body, offset), bit for bit.
+  struct Frames {
+    double x[kNumBodies], y[kNumBodies], cos[kNumBodies], sin[kNumBodies];
+  };
+  Frames frames(const StateOf<double>& x) const {
+    Frames f;
+    const double th = x[Layout::kTheta], heading = x[Layout::kTheta] - x[Layout::kPsi];
+    f.cos[0] = std::cos(th);
+    f.sin[0] = std::sin(th);
+    f.cos[1] = std::cos(heading);
+    f.sin[1] = std::sin(heading);
+    const double l2 = self().params().l2;
+    f.x[0] = x[Layout::kX1];
+    f.y[0] = x[Layout::kY1];
+    f.x[1] = x[Layout::kX1] - l2 * f.cos[1];
+    f.y[1] = x[Layout::kY1] - l2 * f.sin[1];
+    return f;
+  }
+  static Point2<double> frame_point(const Frames& f, Body body, double offset) {
+    const int b = static_cast<int>(body);
+    if (offset == 0.0) return Point2<double>{f.x[b], f.y[b]};
+    return Point2<double>{f.x[b] + offset * f.cos[b], f.y[b] + offset * f.sin[b]};
+  }
+
   const Footprint& footprint(Body body) const {
     return body == Body::kTractor ? self().params().tractor : self().params().trailer;
   }

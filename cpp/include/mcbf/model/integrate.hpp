@@ -55,6 +55,23 @@ typename Model::State rk4_step(const Model& model, const typename Model::State& 
   return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
 }
 
+/// rk4_step with the steering's factors taken once (s = model.steering(x, u), where
+/// Model::holds_steering(u)): the same result, bit for bit, without a tangent per stage.
+template <class Model>
+typename Model::State rk4_step_held_steering(const Model& model, const typename Model::State& x,
+                                             const typename Model::Input& u, double dt,
+                                             const typename Model::Steering& s) {
+  using State = typename Model::State;
+  const State k1 = model.dynamics(x, u, s);
+  const State x2 = x + (0.5 * dt) * k1;
+  const State k2 = model.dynamics(x2, u, s);
+  const State x3 = x + (0.5 * dt) * k2;
+  const State k3 = model.dynamics(x3, u, s);
+  const State x4 = x + dt * k3;
+  const State k4 = model.dynamics(x4, u, s);
+  return x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+}
+
 /// Checked RK4 step: validates x, u and dt (finite, dt >= 0) and the result. On kOk writes
 /// x_next (which may alias x); otherwise leaves it untouched.
 template <class Model>

@@ -77,22 +77,25 @@ class Msttr : public MsttrLayout, public TractorTrailerBodies<Msttr, MsttrLayout
   /// Drift f(x).
   template <class S>
   StateT<S> drift(const StateT<S>& x) const {
-    using std::cos;
-    using std::sin;
     using std::tan;
-    const S& v = x[kV];
-    const S tan_d1 = tan(x[kDelta1]);
-    const S yaw_rate = v * tan_d1 / p_.l1;
-    StateT<S> f;
-    f[kX1] = v * cos(x[kTheta]);
-    f[kY1] = v * sin(x[kTheta]);
-    f[kV] = x[kA];
-    f[kA] = S(0.0);
-    f[kTheta] = yaw_rate;
-    f[kPsi] = yaw_rate - v * (tan(x[kDelta2]) * cos(x[kPsi]) + sin(x[kPsi])) / p_.l2;
-    f[kDelta1] = S(0.0);
-    f[kDelta2] = S(0.0);
-    return f;
+    return drift_with(x, tan(x[kDelta1]), tan(x[kDelta2]));
+  }
+
+  /// What the dynamics take from the steering alone: tan δ1, tan δ2.
+  struct Steering {
+    double tan_d1 = 0.0, tan_d2 = 0.0;
+  };
+  /// The input leaves the steering where it is (ω1 = ω2 = 0): along a trajectory under it the steering
+  /// states do not change, bit for bit, so Steering taken once holds at every RK4 stage.
+  static bool holds_steering(const Input& u) { return u[kOmega1] == 0.0 && u[kOmega2] == 0.0; }
+  Steering steering(const State& x, const Input& /*u*/) const { return {std::tan(x[kDelta1]), std::tan(x[kDelta2])}; }
+  /// dynamics(x, u) with the steering's factors given: the same, bit for bit, where s = steering(x, u).
+  State dynamics(const State& x, const Input& u, const Steering& s) const {
+    State dx = drift_with(x, s.tan_d1, s.tan_d2);
+    dx[kA] += u[kJerk];
+    dx[kDelta1] += u[kOmega1];
+    dx[kDelta2] += u[kOmega2];
+    return dx;
   }
 
   /// Input matrix G(x) (constant for the MSTTR).
@@ -181,6 +184,24 @@ class Msttr : public MsttrLayout, public TractorTrailerBodies<Msttr, MsttrLayout
   }
 
  private:
+  template <class S>
+  StateT<S> drift_with(const StateT<S>& x, const S& tan_d1, const S& tan_d2) const {
+    using std::cos;
+    using std::sin;
+    const S& v = x[kV];
+    const S yaw_rate = v * tan_d1 / p_.l1;
+    StateT<S> f;
+    f[kX1] = v * cos(x[kTheta]);
+    f[kY1] = v * sin(x[kTheta]);
+    f[kV] = x[kA];
+    f[kA] = S(0.0);
+    f[kTheta] = yaw_rate;
+    f[kPsi] = yaw_rate - v * (tan_d2 * cos(x[kPsi]) + sin(x[kPsi])) / p_.l2;
+    f[kDelta1] = S(0.0);
+    f[kDelta2] = S(0.0);
+    return f;
+  }
+
   MsttrParams p_;
 };
 

@@ -105,6 +105,23 @@ class Ssttr : public SsttrLayout, public TractorTrailerBodies<Ssttr, SsttrLayout
     return dx;
   }
 
+  /// What the dynamics take from the steering alone: tan δ1 (of the input).
+  struct Steering {
+    double tan_d1 = 0.0;
+  };
+  /// δ1 is an input: held with it, its factor holds at every RK4 stage.
+  static bool holds_steering(const Input& /*u*/) { return true; }
+  Steering steering(const State& /*x*/, const Input& u) const { return {std::tan(u[kDelta1])}; }
+  /// dynamics(x, u) with the steering's factor given: the same, bit for bit, where s = steering(x, u).
+  State dynamics(const State& x, const Input& u, const Steering& s) const {
+    State dx = drift(x);
+    const double yaw_rate = x[kV] * s.tan_d1 / p_.l1;
+    dx[kV] += u[kAccel];
+    dx[kTheta] += yaw_rate;
+    dx[kPsi] += yaw_rate;
+    return dx;
+  }
+
   /// w = [a, tanδ1].
   Input affine_input(const Input& u) const { return Input(u[kAccel], std::tan(u[kDelta1])); }
   /// u = [a, atan w2].

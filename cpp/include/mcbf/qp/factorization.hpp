@@ -62,6 +62,7 @@ class QpFactorization {
       if (!(diag > pivot_floor)) return false;
       const double lkk = std::sqrt(diag);
       const double inv = 1.0 / lkk;
+      inverse_diagonal_[k] = inv;
       double* ck = &L_(0, k);
       ck[k] = lkk;
       for (int i = k + 1; i < n; ++i) ck[i] *= inv;
@@ -71,14 +72,15 @@ class QpFactorization {
         for (int i = j; i < n; ++i) cj[i] -= ljk * ck[i];
       }
     }
-    // J0 = L⁻ᵀ: column i of L⁻¹ by forward substitution in axpy form, stored as row i of J0.
+    // J0 = L⁻ᵀ: column i of L⁻¹ by forward substitution in axpy form, stored as row i of J0. The
+    // pivots' reciprocals from the factorisation: a multiplication where a division stood, n²/2 times.
     for (int i = 0; i < n; ++i) {
       double* x = &tmp_[0];
       for (int r = 0; r < n; ++r) x[r] = 0.0;
       x[i] = 1.0;
       for (int r = i; r < n; ++r) {
         const double* cr = &L_(0, r);
-        const double xr = x[r] / cr[r];
+        const double xr = x[r] * inverse_diagonal_[r];
         x[r] = xr;
         for (int t = r + 1; t < n; ++t) x[t] -= xr * cr[t];
       }
@@ -96,6 +98,7 @@ class QpFactorization {
   Matrix L_ = Matrix::Zero();
   Matrix U_ = Matrix::Zero();
   Eigen::Matrix<double, MaxVars, 1> tmp_ = Eigen::Matrix<double, MaxVars, 1>::Zero();
+  Eigen::Matrix<double, MaxVars, 1> inverse_diagonal_ = Eigen::Matrix<double, MaxVars, 1>::Zero();  // 1 / L_kk
   Matrix J0_ = Matrix::Zero();
   int n_ = 0;
   bool valid_ = false;
