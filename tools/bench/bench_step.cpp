@@ -177,6 +177,8 @@ struct Replay {
   int obstacles = 0;
   std::vector<Percentiles> repeats;
   Percentiles pooled{}, mpc{}, filter{};
+  /// The filter's parts (SafetyResult): its QP(s) and the backup check of the answer.
+  Percentiles filter_qp{}, backup{};
   Percentiles unpreempted{};  ///< the steps <= 1 ms
   /// The steps without and with detour look-ahead work (Command::lookahead_samples), and what one
   /// look-ahead sample costs: (Σ time of the steps with samples − their count × the plain p50) / Σ samples.
@@ -207,18 +209,22 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
   Ctrl c(s, s.safety.scheme);
   out.deferred = c.deferred_planning();
   const int M = static_cast<int>(r.x.size());
-  std::vector<double> times(steps), all, mpc_us, filter_us, plain, looked, plan_us, after_reset;
+  std::vector<double> times(steps), all, mpc_us, filter_us, filter_qp_us, backup_us, plain, looked, plan_us, after_reset;
   long long plan_samples = 0;
   std::vector<int> samples(steps);
   long long sample_sum = 0;
   mpc_us.reserve(steps);
   filter_us.reserve(steps);
+  filter_qp_us.reserve(steps);
+  backup_us.reserve(steps);
   plan_us.reserve(steps * repeats);  // filled inside the counted loop: it must not grow there
   auto last_pause = Clock::now();
   for (int rep = 0; rep < repeats; ++rep) {
     c.reset();
     mpc_us.clear();
     filter_us.clear();
+    filter_qp_us.clear();
+    backup_us.clear();
     int m = 0;
     std::size_t allocations = 0;
     rusage before{}, after{};
@@ -253,6 +259,10 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
         }
         if (cmd.mpc_ran) mpc_us.push_back(cmd.mpc_time_us);
         filter_us.push_back(cmd.filter_time_us);
+        if (cmd.filtered) {
+          filter_qp_us.push_back(c.filter_result().qp_time * 1e6);
+          backup_us.push_back(c.filter_result().backup_time * 1e6);
+        }
         if (rep == 0) ++out.status_counts[static_cast<int>(cmd.status)];
         ++m;
       }
@@ -296,6 +306,8 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
   out.plan_samples = plan_samples;
   if (!plan_us.empty()) out.plan = percentiles(plan_us);
   out.filter = percentiles(filter_us);
+  out.filter_qp = percentiles(filter_qp_us);
+  out.backup = percentiles(backup_us);
   return out;
 }
 
@@ -494,6 +506,7 @@ int main(int argc, char** argv) {
            ", \"involuntary_switches\": " + std::to_string(rp.involuntary_switches) +
            ", \"steps_over_1ms\": " + std::to_string(rp.steps_over_1ms) +
            ", \"us\": " + json(rp.pooled) + ", \"us_below_1ms\": " + json(rp.unpreempted) + ", \"mpc_us\": " + json(rp.mpc) + ", \"filter_us\": " + json(rp.filter) +
+           ", \"filter_qp_us\": " + json(rp.filter_qp) + ", \"backup_us\": " + json(rp.backup) +
            ", \"plain_us\": " + json(rp.plain) + ", \"after_reset_us\": " + json(rp.after_reset) +
            ", \"reset_steps\": " + std::to_string(rp.reset_steps) +
            (rp.lookahead_steps > 0 ? ", \"lookahead_us\": " + json(rp.with_lookahead) : std::string()) +

@@ -529,12 +529,14 @@ def markdown(r: dict) -> str:
          f"load average {la['before'][0]:.2f} before, {la['after'][0]:.2f} after; timed process pinned to cpu {r['pinned_cpu']}"
          + ("; --quick" if r["quick"] else ""), ""]
     L[1] += f"; {r.get('scheduling', 'SCHED_OTHER')}"
-    L += ["| full controller step (µs) | obstacles | steps | p50 | p99 | p99.9 | max | MPC p50 | filter p50 | allocations | preemptions |",
-          "|---|---|---|---|---|---|---|---|---|---|---|"]
+    L += ["| full controller step (µs) | obstacles | steps | p50 | p99 | p99.9 | max | MPC p50 | filter p50 "
+          "| of which QP p50 | backup check p50 / p99.9 | allocations | preemptions |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for name, v in r["full_step_by_load"].items():
-        u = v["us"]
+        u, qp, bk = v["us"], v.get("filter_qp_us", {}), v.get("backup_us", {})
         L.append(f"| {name} | {v['obstacles']} | {v['steps']} x {len(v['repeats_us'])} | {_f(u['p50'])} | {_f(u['p99'])} | "
-                 f"{_f(u['p999'])} | {_f(u['max'])} | {_f(v['mpc_us']['p50'])} | {_f(v['filter_us']['p50'])} | {v['allocations']} | "
+                 f"{_f(u['p999'])} | {_f(u['max'])} | {_f(v['mpc_us']['p50'])} | {_f(v['filter_us']['p50'])} | "
+                 f"{_f(qp.get('p50'))} | {_f(bk.get('p50'))} / {_f(bk.get('p999'))} | {v['allocations']} | "
                  f"{v.get('involuntary_switches', '—')} |")
     split = [(name, v) for name, v in r["full_step_by_load"].items() if "plain_us" in v]
     if split:
