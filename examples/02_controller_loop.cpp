@@ -38,6 +38,9 @@ int main() try {
     if (k % 25 == 0)
       std::printf("t = %4.1f s  tractor at (%6.2f, %6.2f) m, v = %4.2f m/s, status %s\n", t, x[0], x[1], x[2],
                   mcbf::to_string(command.status));
+    // The look-ahead (is the path ahead obstructed, is there a detour), once the command is out: on a
+    // vehicle after sending it, or on a thread of its own (plan() and step() never wait for each other).
+    controller.plan();
     for (int i = 0; i < substeps; ++i) {
       x = mcbf::rk4_step(plant, x, command.u_safe, period / substeps);
       closest = std::min(closest, mcbf::min_clearance(plant, x, obstacles).distance);
