@@ -35,7 +35,11 @@ print(f"rows that shaped u_safe: {', '.join(active) or 'none'}")
 
 # What "it worked" means here: the QP was solved with every barrier row (no slack), the filter changed
 # the input, and every row holds at the input it returned.
-ok = (result.status == _core.SafetyStatus.OK and result.guarantee_holds
-      and np.linalg.norm(result.u_safe - u_nom) > 1e-3 and bool(np.all(result.margins >= -1e-9)))
+ok = (
+    result.status == _core.SafetyStatus.OK
+    and result.guarantee_holds
+    and np.linalg.norm(result.u_safe - u_nom) > 1e-3
+    and bool(np.all(result.margins >= -1e-9))
+)
 if not ok:
     sys.exit("01_safety_filter: unexpected result")

@@ -20,7 +20,7 @@ substeps = 20
 obstacles = list(scenario.obstacles)
 
 x = controller.initial_state()  # the scenario's start: its reference at t = 0 moved by [initial]
-period = controller.period      # [s]: call step() this often
+period = controller.period  # [s]: call step() this often
 steps = round(scenario.simulation.duration / period)
 closest = float("inf")
 unusual = 0
@@ -30,14 +30,18 @@ for k in range(steps):
     if command["status_name"] != "ok":  # "relaxed", "mpc_fallback", ...: see ControllerStatus
         unusual += 1
     if k % 25 == 0:
-        print(f"t = {t:4.1f} s  tractor at ({x[0]:6.2f}, {x[1]:6.2f}) m, v = {x[2]:4.2f} m/s, "
-              f"status {command['status_name']}")
+        print(
+            f"t = {t:4.1f} s  tractor at ({x[0]:6.2f}, {x[1]:6.2f}) m, v = {x[2]:4.2f} m/s, "
+            f"status {command['status_name']}"
+        )
     for _ in range(substeps):
         x = _core.rk4_step(plant, x, command["u_safe"], period / substeps)
         closest = min(closest, _core.min_clearance(plant, x, obstacles).distance)
 
-print(f"end: tractor at ({x[0]:.2f}, {x[1]:.2f}) m, v = {x[2]:.2f} m/s; closest approach {closest:.2f} m; "
-      f"{unusual} of {steps} steps not ok")
+print(
+    f"end: tractor at ({x[0]:.2f}, {x[1]:.2f}) m, v = {x[2]:.2f} m/s; closest approach {closest:.2f} m; "
+    f"{unusual} of {steps} steps not ok"
+)
 
 # What "it worked" means here: no body touched an obstacle, and the vehicle stopped at the end of the
 # path, (38, 48) m.

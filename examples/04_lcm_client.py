@@ -83,8 +83,10 @@ try:
         if command.status != 0:
             unusual += 1
         if seq % 25 == 0:
-            print(f"t = {utime / 1e6:4.1f} s  tractor at ({x[0]:6.2f}, {x[1]:6.2f}) m, v = {x[2]:4.2f} m/s, "
-                  f"command {command.status_text}")
+            print(
+                f"t = {utime / 1e6:4.1f} s  tractor at ({x[0]:6.2f}, {x[1]:6.2f}) m, v = {x[2]:4.2f} m/s, "
+                f"command {command.status_text}"
+            )
         for _ in range(substeps):
             x = _core.rk4_step(plant, x, command.u_safe, period / substeps)
             closest = min(closest, _core.min_clearance(plant, x, scenario.obstacles).distance)
@@ -92,8 +94,10 @@ finally:
     daemon.terminate()
     daemon.wait(10)
 
-print(f"end: tractor at ({x[0]:.2f}, {x[1]:.2f}) m, v = {x[2]:.2f} m/s; closest approach {closest:.2f} m; "
-      f"{unusual} of {steps} commands not ok")
+print(
+    f"end: tractor at ({x[0]:.2f}, {x[1]:.2f}) m, v = {x[2]:.2f} m/s; closest approach {closest:.2f} m; "
+    f"{unusual} of {steps} commands not ok"
+)
 
 # What "it worked" means here: every state was answered (else the loop exited above), no body touched
 # an obstacle, and the vehicle stopped at the end of the path, (38, 48) m.

@@ -74,9 +74,11 @@ class CvxpyMpc:
         cons = [self.x[0] == self.x0]
         for k in range(N):
             cost += cp.sum_squares(sq @ (self.x[k] - self.xr[k])) + cp.sum_squares(sr @ (self.u[k] - self.ur[k]))
-            cons += [self.x[k + 1] == self.A[k] @ self.x[k] + self.B[k] @ self.u[k] + self.c[k],
-                     cp.abs(self.u[k]) <= umax,
-                     cp.abs(self.x[k + 1][bounded]) <= xmax[bounded]]
+            cons += [
+                self.x[k + 1] == self.A[k] @ self.x[k] + self.B[k] @ self.u[k] + self.c[k],
+                cp.abs(self.u[k]) <= umax,
+                cp.abs(self.x[k + 1][bounded]) <= xmax[bounded],
+            ]
         if model.name == "ssttr":
             self.d_lo, self.d_hi = cp.Parameter(), cp.Parameter()
             step = model.params.limits.omega1_max * ts
@@ -146,8 +148,10 @@ def main():
             times.append((time.perf_counter() - s) * 1e6)
             diff = max(diff, float(np.abs(u0 - mpc.step(t[i], xs[i], ref, u_prev).u).max()))
         med, p99 = percentiles(np.array(times[1:]))  # the first solve compiles the problem
-        print(f"{model.name:6} {'CVXPY DPP + Clarabel':28} {med:10.1f} {p99:10.1f} {n - 1:7d}"
-              f"   max |u_cvxpy - u_mcbf| = {diff:.1e}")
+        print(
+            f"{model.name:6} {'CVXPY DPP + Clarabel':28} {med:10.1f} {p99:10.1f} {n - 1:7d}"
+            f"   max |u_cvxpy - u_mcbf| = {diff:.1e}"
+        )
 
 
 if __name__ == "__main__":

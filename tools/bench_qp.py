@@ -55,7 +55,9 @@ def mpc_instances(count, rng, horizon=5, ts=0.1):
     dev = np.zeros(nx)
     out = []
     for k in range(count):
-        dev = 0.9 * dev + 0.05 * rng.standard_normal(nx) * np.where(np.isfinite(x_max), 0.3 * np.nan_to_num(x_max, posinf=1), 1.0)
+        dev = 0.9 * dev + 0.05 * rng.standard_normal(nx) * np.where(
+            np.isfinite(x_max), 0.3 * np.nan_to_num(x_max, posinf=1), 1.0
+        )
         x0 = np.clip(x_ref[k] + dev, -0.98 * x_max, 0.98 * x_max)
         ltv = [_core.linearize(model, x_ref[k + j], u_ref[k + j], ts) for j in range(horizon)]
         # Condense: X_{j+1} = Phi_j x0 + sum_i Gam_{j,i} U_i + w_j  (absolute state and input)
@@ -69,7 +71,7 @@ def mpc_instances(count, rng, horizon=5, ts=0.1):
             Phi = A @ Phi
             w = A @ w + c
             G[j] = A @ (G[j - 1] if j else np.zeros((nx, n)))
-            G[j][:, j * nu:(j + 1) * nu] += B
+            G[j][:, j * nu : (j + 1) * nu] += B
             Xfree.append(Phi @ x0 + w)
         H = np.zeros((n, n))
         g = np.zeros(n)
@@ -78,12 +80,14 @@ def mpc_instances(count, rng, horizon=5, ts=0.1):
             H += Gj.T @ Q @ Gj
             g += Gj.T @ Q @ (Xfree[j] - x_ref[k + j + 1])
         H += np.kron(np.eye(horizon), R)
-        g -= np.kron(np.eye(horizon), R) @ u_ref[k:k + horizon].ravel()
+        g -= np.kron(np.eye(horizon), R) @ u_ref[k : k + horizon].ravel()
         H = 0.5 * (H + H.T)
         C = np.vstack([G[j][bounded] for j in range(horizon)])
         off = np.concatenate([Xfree[j][bounded] for j in range(horizon)])
         xm = np.tile(x_max[bounded], horizon)
-        out.append(dict(H=H, g=g, lb=-np.tile(u_max, horizon), ub=np.tile(u_max, horizon), C=C, l=-xm - off, u=xm - off))
+        out.append(
+            dict(H=H, g=g, lb=-np.tile(u_max, horizon), ub=np.tile(u_max, horizon), C=C, l=-xm - off, u=xm - off)
+        )
     return out
 
 
@@ -100,8 +104,17 @@ def filter_instances(count, rng, rows=16):
         a /= np.linalg.norm(a, axis=1, keepdims=True)
         b = np.clip(b + 0.02 * rng.standard_normal(rows), 0.02, 1.0)
         u_nom = 0.95 * u_nom + 0.3 * rng.standard_normal(3)
-        out.append(dict(H=np.eye(3), g=-u_nom, lb=-np.full(3, 2.0), ub=np.full(3, 2.0), C=a * rng.uniform(0.5, 2.0, (rows, 1)),
-                        l=np.full(rows, -INF), u=b))
+        out.append(
+            dict(
+                H=np.eye(3),
+                g=-u_nom,
+                lb=-np.full(3, 2.0),
+                ub=np.full(3, 2.0),
+                C=a * rng.uniform(0.5, 2.0, (rows, 1)),
+                l=np.full(rows, -INF),
+                u=b,
+            )
+        )
     return out
 
 
@@ -134,8 +147,10 @@ def run_shape(name, problems, passes):
     quadprog_wall = [t for _ in range(passes) for t in solve_quadprog(problems)["wall_us"]]
     rows.append(("quadprog (wall)", *stats(quadprog_wall), float("nan")))
     p0 = problems[0]
-    print(f"\n{name}: {len(p0['g'])} variables, {len(p0['l'])} rows + {len(p0['g'])} bounds, "
-          f"{len(problems)} instances x {passes} passes")
+    print(
+        f"\n{name}: {len(p0['g'])} variables, {len(p0['l'])} rows + {len(p0['g'])} bounds, "
+        f"{len(problems)} instances x {passes} passes"
+    )
     print(f"  {'solver':<18} {'median':>8} {'p99':>8} {'max':>8}   mean iters")
     for label, med, p99, mx, it in rows:
         its = "" if np.isnan(it) else f"{it:8.1f}"

@@ -19,8 +19,9 @@ def main(argv: list[str]) -> int:
     lock, remove = argv[0], "--remove" in argv[1:]
     with open(lock) as f:
         locked = {canonical(m[1]) for m in (re.match(r"^([A-Za-z0-9_.-]+)==", line) for line in f) if m}
-    frozen = subprocess.run([sys.executable, "-m", "pip", "freeze", "--all"], capture_output=True, text=True,
-                            check=True).stdout.splitlines()
+    frozen = subprocess.run(
+        [sys.executable, "-m", "pip", "freeze", "--all"], capture_output=True, text=True, check=True
+    ).stdout.splitlines()
     installed = {canonical(re.split(r"==| @ ", line)[0]) for line in frozen if line and not line.startswith("#")}
     extra = sorted(installed - locked - {"mcbf"})
     if extra:

@@ -26,6 +26,20 @@ from mcbf.scenario import load, shipped
 from mcbf.simulation import SafetyWarning, simulate
 
 __all__ = [
-    "Controller", "simulate", "load", "shipped", "Run", "load_runs", "summarize", "summary", "Scenario", "Obstacle",
-    "ScenarioError", "SafetyWarning", "MODELS", "SCHEMES", "__version__", "_core",
+    "Controller",
+    "simulate",
+    "load",
+    "shipped",
+    "Run",
+    "load_runs",
+    "summarize",
+    "summary",
+    "Scenario",
+    "Obstacle",
+    "ScenarioError",
+    "SafetyWarning",
+    "MODELS",
+    "SCHEMES",
+    "__version__",
+    "_core",
 ]

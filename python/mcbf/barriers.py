@@ -25,14 +25,14 @@ _LIMIT = re.compile(r"^(?P<state>[A-Za-z0-9]+)_max:(?P<side>upper|lower)$")
 
 @dataclass(frozen=True)
 class BarrierKind:
-    name: str          # the barrier's name as the library writes it
-    kind: str          # "obstacle" or "limit"
-    unit: str          # of h
-    body: str = ""     # obstacle barriers: "tractor" or "trailer"
-    point: int = -1    # obstacle barriers: index of the point on its body
+    name: str  # the barrier's name as the library writes it
+    kind: str  # "obstacle" or "limit"
+    unit: str  # of h
+    body: str = ""  # obstacle barriers: "tractor" or "trailer"
+    point: int = -1  # obstacle barriers: index of the point on its body
     obstacle: int = -1  # obstacle barriers: index of the obstacle
-    state: str = ""    # limits: the state's name ("psi", "v", ...)
-    side: str = ""     # limits: "upper" or "lower"
+    state: str = ""  # limits: the state's name ("psi", "v", ...)
+    side: str = ""  # limits: "upper" or "lower"
 
     @property
     def group(self) -> str:
@@ -44,8 +44,9 @@ def parse(name: str) -> BarrierKind:
     """The kind of a barrier from its name; ValueError naming it when it is neither form."""
     m = _OBSTACLE.match(name)
     if m:
-        return BarrierKind(name, "obstacle", OBSTACLE_UNIT, body=m["body"], point=int(m["point"]),
-                           obstacle=int(m["obstacle"]))
+        return BarrierKind(
+            name, "obstacle", OBSTACLE_UNIT, body=m["body"], point=int(m["point"]), obstacle=int(m["obstacle"])
+        )
     m = _LIMIT.match(name)
     if m:
         state = m["state"]

@@ -1,9 +1,9 @@
 """The `mcbf` command line: run the paper's experiments, compare schemes, redraw figures.
 
-  mcbf run SCENARIO [--scheme S] [--model M] [--out DIR]
-  mcbf compare SCENARIO [--out DIR]
-  mcbf plot DIR
-  mcbf main [--out DIR]            the README's main job: compare turn90, run cluttered
+mcbf run SCENARIO [--scheme S] [--model M] [--out DIR]
+mcbf compare SCENARIO [--out DIR]
+mcbf plot DIR
+mcbf main [--out DIR]            the README's main job: compare turn90, run cluttered
 """
 
 from __future__ import annotations
@@ -26,8 +26,9 @@ class CliError(Exception):
     """A user error: printed without a traceback, exit status 2."""
 
 
-def _simulate_all(scenario_name: str, pairs, out: Path, animate: bool = True, quiet: bool = False,
-                  mcap: bool = False) -> dict:
+def _simulate_all(
+    scenario_name: str, pairs, out: Path, animate: bool = True, quiet: bool = False, mcap: bool = False
+) -> dict:
     from mcbf.viz import animation, plots
     from mcbf import metrics, report
     from mcbf.progress import progress
@@ -39,8 +40,9 @@ def _simulate_all(scenario_name: str, pairs, out: Path, animate: bool = True, qu
     # The animations take longest: each renders in a worker process from the moment its run exists,
     # while the next runs are simulated and the figures drawn here.
     animator = animation.Animator(out) if animate else None
-    for model, scheme in progress(list(pairs), desc=f"simulating {scenario_name}", disable=quiet,
-                                  label=lambda p: f"{p[0]} {p[1]}"):
+    for model, scheme in progress(
+        list(pairs), desc=f"simulating {scenario_name}", disable=quiet, label=lambda p: f"{p[0]} {p[1]}"
+    ):
         run = simulate(scenario_name, scheme=scheme, model=model)
         run.save(out)
         runs.append(run)
@@ -79,8 +81,7 @@ def cmd_run(args) -> int:
     sc = scenario.load(name)
     model = args.model or scenario.model_name(sc)
     scheme = args.scheme or scenario.scheme_name(sc)
-    doc = _simulate_all(name, [(model, scheme)], out, animate=not args.no_animation, quiet=args.quiet,
-                        mcap=args.mcap)
+    doc = _simulate_all(name, [(model, scheme)], out, animate=not args.no_animation, quiet=args.quiet, mcap=args.mcap)
     print(metrics.table(doc))
     print(f"\nwrote {out}/summary.json, figures and report.md")
     return 0
@@ -91,8 +92,7 @@ def cmd_compare(args) -> int:
     out = Path(args.out or f"out/{Path(name).stem}_compare")
     from mcbf import metrics
 
-    doc = _simulate_all(name, COMPARE_RUNS, out, animate=not args.no_animation, quiet=args.quiet,
-                        mcap=args.mcap)
+    doc = _simulate_all(name, COMPARE_RUNS, out, animate=not args.no_animation, quiet=args.quiet, mcap=args.mcap)
     print(metrics.table(doc))
     print(f"\nwrote {out}/summary.json, figures and report.md")
     return 0
@@ -122,32 +122,48 @@ def cmd_main(args) -> int:
     out = Path(args.out)
     started = time.perf_counter()
     print("== mcbf compare turn90 (Fig. 2-5: MSTTR multi-CBF vs SSTTR ECBF vs SSTTR multi-CBF)")
-    turn = _simulate_all("turn90", COMPARE_RUNS, out / "turn90", animate=not args.no_animation, quiet=args.quiet,
-                         mcap=args.mcap)
+    turn = _simulate_all(
+        "turn90", COMPARE_RUNS, out / "turn90", animate=not args.no_animation, quiet=args.quiet, mcap=args.mcap
+    )
     print(metrics.table(turn))
     print("\n== mcbf run cluttered (Fig. 6-7: MSTTR multi-CBF among eight obstacles)")
-    clut = _simulate_all("cluttered", [("msttr", "multi-cbf")], out / "cluttered", animate=not args.no_animation,
-                         quiet=args.quiet, mcap=args.mcap)
+    clut = _simulate_all(
+        "cluttered",
+        [("msttr", "multi-cbf")],
+        out / "cluttered",
+        animate=not args.no_animation,
+        quiet=args.quiet,
+        mcap=args.mcap,
+    )
     print(metrics.table(clut))
-    print(f"\nwrote {out}/turn90 and {out}/cluttered (summary.json, figures, animations, report.md) "
-          f"in {time.perf_counter() - started:.1f} s")
+    print(
+        f"\nwrote {out}/turn90 and {out}/cluttered (summary.json, figures, animations, report.md) "
+        f"in {time.perf_counter() - started:.1f} s"
+    )
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="mcbf", description="mcbf: multiple control barrier functions for "
-                                     "tractor-trailers. Run `mcbf COMMAND --help` for each command.")
+    parser = argparse.ArgumentParser(
+        prog="mcbf",
+        description="mcbf: multiple control barrier functions for "
+        "tractor-trailers. Run `mcbf COMMAND --help` for each command.",
+    )
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     def common(p):
         p.add_argument("--no-animation", action="store_true", help="skip the GIF/MP4 animations")
         p.add_argument("--quiet", action="store_true", help="no progress bars")
-        p.add_argument("--mcap", action="store_true", help="also write each run as run_<slug>.mcap for Foxglove "
-                       "(docs/foxglove.md)")
+        p.add_argument(
+            "--mcap", action="store_true", help="also write each run as run_<slug>.mcap for Foxglove (docs/foxglove.md)"
+        )
 
-    p = sub.add_parser("run", help="simulate one scenario with one scheme and model",
-                       description="Simulate SCENARIO (a shipped name such as turn90, or a path to a TOML file) "
-                       "and write summary.json, figures, an animation and report.md into DIR.")
+    p = sub.add_parser(
+        "run",
+        help="simulate one scenario with one scheme and model",
+        description="Simulate SCENARIO (a shipped name such as turn90, or a path to a TOML file) "
+        "and write summary.json, figures, an animation and report.md into DIR.",
+    )
     p.add_argument("scenario", metavar="SCENARIO")
     p.add_argument("--scheme", choices=SCHEMES, help="safety scheme (default: the scenario's)")
     p.add_argument("--model", choices=MODELS, help="vehicle model (default: the scenario's)")
@@ -155,22 +171,31 @@ def build_parser() -> argparse.ArgumentParser:
     common(p)
     p.set_defaults(func=cmd_run)
 
-    p = sub.add_parser("compare", help="MSTTR multi-cbf, SSTTR ecbf and SSTTR multi-cbf side by side",
-                       description="Simulate SCENARIO three times — MSTTR with multiple CBFs, SSTTR with the "
-                       "tractor-only ECBF (the paper's baseline) and SSTTR with multiple CBFs — into DIR.")
+    p = sub.add_parser(
+        "compare",
+        help="MSTTR multi-cbf, SSTTR ecbf and SSTTR multi-cbf side by side",
+        description="Simulate SCENARIO three times — MSTTR with multiple CBFs, SSTTR with the "
+        "tractor-only ECBF (the paper's baseline) and SSTTR with multiple CBFs — into DIR.",
+    )
     p.add_argument("scenario", metavar="SCENARIO")
     p.add_argument("--out", metavar="DIR", help="output directory (default: out/<scenario>_compare)")
     common(p)
     p.set_defaults(func=cmd_compare)
 
-    p = sub.add_parser("plot", help="redraw the figures and report of a finished run directory",
-                       description="Redraw the figures, summary and report.md of DIR from its run_*.npz files.")
+    p = sub.add_parser(
+        "plot",
+        help="redraw the figures and report of a finished run directory",
+        description="Redraw the figures, summary and report.md of DIR from its run_*.npz files.",
+    )
     p.add_argument("dir", metavar="DIR")
     p.set_defaults(func=cmd_plot)
 
-    p = sub.add_parser("main", help="the README's main job: compare turn90 and run cluttered",
-                       description="Run `mcbf compare turn90` and `mcbf run cluttered` into DIR/turn90 and "
-                       "DIR/cluttered and print their summary tables.")
+    p = sub.add_parser(
+        "main",
+        help="the README's main job: compare turn90 and run cluttered",
+        description="Run `mcbf compare turn90` and `mcbf run cluttered` into DIR/turn90 and "
+        "DIR/cluttered and print their summary tables.",
+    )
     p.add_argument("--out", metavar="DIR", default="out", help="output directory (default: out)")
     common(p)
     p.set_defaults(func=cmd_main)
@@ -182,9 +207,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 #: Commands defined in their own modules, and the names they register (for the message when the
 #: module cannot be imported: its commands must say why, not vanish from `mcbf --help`).
-COMMAND_MODULES = {"mcbf.bench": ("bench",), "mcbf.bench.soak": ("soak",), "mcbf.lcm.cli": ("log", "monitor", "lcm-demo"),
-                   "mcbf.campaign": ("campaign",), "mcbf.foxglove.cli": ("export", "foxglove"),
-                   "mcbf.gate": ("gate-sweep",)}
+COMMAND_MODULES = {
+    "mcbf.bench": ("bench",),
+    "mcbf.bench.soak": ("soak",),
+    "mcbf.lcm.cli": ("log", "monitor", "lcm-demo"),
+    "mcbf.campaign": ("campaign",),
+    "mcbf.foxglove.cli": ("export", "foxglove"),
+    "mcbf.gate": ("gate-sweep",),
+}
 
 
 def _extra_commands():
@@ -212,6 +242,7 @@ def _unavailable(module: str, commands: tuple[str, ...], error: ImportError):
             p = sub.add_parser(name, help=reason, description=reason, add_help=False)
             p.add_argument("rest", nargs=argparse.REMAINDER)
             p.set_defaults(func=fail)
+
     return register
 
 

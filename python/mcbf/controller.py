@@ -18,8 +18,13 @@ class Controller:
     of the scenario format (see mcbf.load). Call `step(t, x, obstacles)` every `period` seconds.
     """
 
-    def __init__(self, scenario: str | _core.Scenario, model: str | None = None, scheme: str | None = None,
-                 overrides: dict[str, Any] | None = None):
+    def __init__(
+        self,
+        scenario: str | _core.Scenario,
+        model: str | None = None,
+        scheme: str | None = None,
+        overrides: dict[str, Any] | None = None,
+    ):
         sc = scenario if isinstance(scenario, _core.Scenario) else scenario_module.load(scenario, overrides)
         self.scenario: _core.Scenario = sc
         self.model: str = model or scenario_module.model_name(sc)

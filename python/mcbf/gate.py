@@ -30,8 +30,22 @@ import warnings
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
-__all__ = ["WALL_X", "WALL_REACH", "PATH_LENGTH", "DISC_RADIUS", "gate_document", "wall_discs", "run_gate",
-           "sweep", "narrowest_passed", "outcome", "figure_gate_sweep", "table", "parse_values", "register_cli"]
+__all__ = [
+    "WALL_X",
+    "WALL_REACH",
+    "PATH_LENGTH",
+    "DISC_RADIUS",
+    "gate_document",
+    "wall_discs",
+    "run_gate",
+    "sweep",
+    "narrowest_passed",
+    "outcome",
+    "figure_gate_sweep",
+    "table",
+    "parse_values",
+    "register_cli",
+]
 
 #: The wall's distance along the path [m] (the path starts at the origin heading +x).
 WALL_X = 35.0
@@ -53,8 +67,14 @@ SPEED = 4.0
 OUTCOMES = ("passed", "blocked", "stuck", "collision", "silent_collision", "error")
 
 
-def wall_discs(gap: float, offset: float = 0.0, radius: float = DISC_RADIUS, reach: float = WALL_REACH,
-               near: float | None = None, far_radius: float | None = None) -> list[dict]:
+def wall_discs(
+    gap: float,
+    offset: float = 0.0,
+    radius: float = DISC_RADIUS,
+    reach: float = WALL_REACH,
+    near: float | None = None,
+    far_radius: float | None = None,
+) -> list[dict]:
     """The wall's discs, {x, y, radius}: beside the gate (free width `gap` between the two discs' edges,
     its centre `offset` to the left of the path) touching discs of `radius` outwards until their edge is
     at least `reach` from the path. With `near` and `far_radius`: discs of `radius` only until their edge
@@ -78,8 +98,14 @@ def wall_discs(gap: float, offset: float = 0.0, radius: float = DISC_RADIUS, rea
     return discs
 
 
-def gate_document(gap: float, offset: float = 0.0, model: str = "msttr", covering: Any = "footprint",
-                  base: Mapping[str, Any] | None = None, **wall) -> dict:
+def gate_document(
+    gap: float,
+    offset: float = 0.0,
+    model: str = "msttr",
+    covering: Any = "footprint",
+    base: Mapping[str, Any] | None = None,
+    **wall,
+) -> dict:
     """The scenario document (as the TOML would read) of one gate: `base` (a document, default none:
     every key the paper's) with the straight path, the start on it at 4 m/s, the wall of wall_discs(gap,
     offset, **wall), the model and the covering ("footprint", "paper", or a [safety.covering] table as a
@@ -87,18 +113,24 @@ def gate_document(gap: float, offset: float = 0.0, model: str = "msttr", coverin
     doc = copy.deepcopy(dict(base)) if base is not None else {}
     discs = wall_discs(gap, offset, **wall)
     if len(discs) > MAX_OBSTACLES:
-        raise ValueError(f"gap {gap}, offset {offset}: the wall needs {len(discs)} discs, more than the controller's "
-                         f"{MAX_OBSTACLES}; give near and far_radius for fewer, larger discs far out")
+        raise ValueError(
+            f"gap {gap}, offset {offset}: the wall needs {len(discs)} discs, more than the controller's "
+            f"{MAX_OBSTACLES}; give near and far_radius for fewer, larger discs far out"
+        )
     doc["name"] = f"gate_{_slug(gap)}_{_slug(offset)}"
-    doc["description"] = (f"a gate {gap:g} m wide, its centre {offset:g} m left of a straight path, in a wall of "
-                          f"touching discs across it at x = {WALL_X:g} m reaching |y| >= {WALL_REACH:g} m")
+    doc["description"] = (
+        f"a gate {gap:g} m wide, its centre {offset:g} m left of a straight path, in a wall of "
+        f"touching discs across it at x = {WALL_X:g} m reaching |y| >= {WALL_REACH:g} m"
+    )
     doc["model"] = model
     reference = doc.setdefault("reference", {})
-    reference.update({"start": [0.0, 0.0, 0.0], "segments": [{"line": PATH_LENGTH}], "speed": SPEED,
-                      "initial_speed": SPEED})
+    reference.update(
+        {"start": [0.0, 0.0, 0.0], "segments": [{"line": PATH_LENGTH}], "speed": SPEED, "initial_speed": SPEED}
+    )
     initial = doc.setdefault("initial", {})
-    initial.update({"lateral_offset": 0.0, "heading_offset": 0.0, "longitudinal_offset": 0.0, "speed": SPEED,
-                    "psi": 0.0})
+    initial.update(
+        {"lateral_offset": 0.0, "heading_offset": 0.0, "longitudinal_offset": 0.0, "speed": SPEED, "psi": 0.0}
+    )
     doc.setdefault("simulation", {})["duration"] = DURATION
     doc.setdefault("safety", {})["covering"] = copy.deepcopy(covering)
     doc["obstacles"] = discs
@@ -106,7 +138,7 @@ def gate_document(gap: float, offset: float = 0.0, model: str = "msttr", coverin
 
 
 def covering_label(covering: Any) -> str:
-    """"paper", "footprint", or a table's compact form ("footprint{discs=3}")."""
+    """ "paper", "footprint", or a table's compact form ("footprint{discs=3}")."""
     if isinstance(covering, str):
         return covering
     items = ",".join(f"{k}={v}" for k, v in sorted(dict(covering).items()))
@@ -128,8 +160,14 @@ def outcome(result: Mapping[str, Any]) -> str:
     return "stuck"  # neither finished nor said blocked by the end
 
 
-def run_gate(gap: float, offset: float = 0.0, model: str = "msttr", covering: Any = "footprint",
-             base: Mapping[str, Any] | None = None, **wall) -> dict:
+def run_gate(
+    gap: float,
+    offset: float = 0.0,
+    model: str = "msttr",
+    covering: Any = "footprint",
+    base: Mapping[str, Any] | None = None,
+    **wall,
+) -> dict:
     """Simulates one gate (multi-CBF) and returns its facts, from mcbf.metrics.summarize:
       passed        finished the path, and both bodies' exact minimum clearance >= 0
       blocked       the controller's blocked flag at the last control step
@@ -152,16 +190,26 @@ def run_gate(gap: float, offset: float = 0.0, model: str = "msttr", covering: An
         result.update(vehicle_width=float(width), gap_over_width=float(gap) / width, obstacles=len(sc.obstacles))
         kind = getattr(getattr(sc.safety, "covering", None), "kind", None)
         result["covering_kind"] = getattr(kind, "name", None) if kind is not None else None
-        result["barrier_points"] = [{"body": getattr(p.body, "name", str(p.body)).lower(), "offset": p.offset,
-                                     "clearance": p.clearance} for p in sc.safety.points]
+        result["barrier_points"] = [
+            {"body": getattr(p.body, "name", str(p.body)).lower(), "offset": p.offset, "clearance": p.clearance}
+            for p in sc.safety.points
+        ]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", SafetyWarning)
             run = simulate(sc, scheme="multi-cbf", model=model)
     except (_core.ScenarioError, RuntimeError, ValueError) as e:
-        result.update(error=f"{type(e).__name__}: {e}", passed=False, blocked=False, collision=False,
-                      silent_collision_steps=0, struck_while_stopped=False,
-                      min_clearance_m={"tractor": None, "trailer": None}, relaxed_steps=0, final_status=None,
-                      finished=False)
+        result.update(
+            error=f"{type(e).__name__}: {e}",
+            passed=False,
+            blocked=False,
+            collision=False,
+            silent_collision_steps=0,
+            struck_while_stopped=False,
+            min_clearance_m={"tractor": None, "trailer": None},
+            relaxed_steps=0,
+            final_status=None,
+            finished=False,
+        )
         result["outcome"] = outcome(result)
         return result
     s = metrics.summarize(run)
@@ -197,8 +245,14 @@ def _run_one(task: tuple) -> dict:
     return run_gate(gap, offset, model, covering)
 
 
-def sweep(gaps: Iterable[float], offsets: Iterable[float], models: Iterable[str], coverings: Iterable[Any],
-          workers: int = 2, show_progress: bool = False) -> list[dict]:
+def sweep(
+    gaps: Iterable[float],
+    offsets: Iterable[float],
+    models: Iterable[str],
+    coverings: Iterable[Any],
+    workers: int = 2,
+    show_progress: bool = False,
+) -> list[dict]:
     """run_gate for every (model, covering, offset, gap), in that order, on `workers` processes (1: in
     this one). The results do not depend on the number of workers."""
     gaps, offsets, models, coverings = list(gaps), list(offsets), list(models), list(coverings)
@@ -219,11 +273,11 @@ def sweep(gaps: Iterable[float], offsets: Iterable[float], models: Iterable[str]
 
 def narrowest_passed(results: Sequence[Mapping[str, Any]]) -> list[dict]:
     """Per (model, covering, offset), in the order first seen:
-      narrowest_passed_m     the narrowest gap passed (None if none was)
-      narrowest_passed_over_width   the same over the widest body's width (physical limit 1)
-      passes_from_m          the narrowest gap from which every wider gap tried passed too
-      collisions, silent_collision_steps (total), silent_collision_runs, blocked, stuck, errors
-      worst                  the run with the lowest minimum clearance: gap and clearance"""
+    narrowest_passed_m     the narrowest gap passed (None if none was)
+    narrowest_passed_over_width   the same over the widest body's width (physical limit 1)
+    passes_from_m          the narrowest gap from which every wider gap tried passed too
+    collisions, silent_collision_steps (total), silent_collision_runs, blocked, stuck, errors
+    worst                  the run with the lowest minimum clearance: gap and clearance"""
     groups: dict[tuple, list] = {}
     for r in results:
         groups.setdefault((r["model"], r["covering"], r["offset"]), []).append(r)
@@ -238,34 +292,45 @@ def narrowest_passed(results: Sequence[Mapping[str, Any]]) -> list[dict]:
             if not r["passed"]:
                 break
             passes_from = r["gap"]
-        lows = [(min(c for c in r["min_clearance_m"].values() if c is not None), r) for r in rs
-                if not r.get("error") and any(c is not None for c in r["min_clearance_m"].values())]
+        lows = [
+            (min(c for c in r["min_clearance_m"].values() if c is not None), r)
+            for r in rs
+            if not r.get("error") and any(c is not None for c in r["min_clearance_m"].values())
+        ]
         worst = min(lows, key=lambda lr: lr[0]) if lows else None
-        rows.append({
-            "model": model, "covering": covering, "offset": offset, "vehicle_width": width,
-            "gaps": len(rs),
-            "narrowest_passed_m": narrowest,
-            "narrowest_passed_over_width": narrowest / width if narrowest is not None and width else None,
-            "passes_from_m": passes_from,
-            "passes_from_over_width": passes_from / width if passes_from is not None and width else None,
-            "passed": len(passed),
-            "blocked": sum(outcome(r) == "blocked" for r in rs),
-            "stuck": sum(outcome(r) == "stuck" for r in rs),
-            "collisions": sum(bool(r["collision"]) for r in rs),
-            "collision_gaps": [r["gap"] for r in rs if r["collision"]],
-            "silent_collision_runs": sum(r["silent_collision_steps"] > 0 for r in rs),
-            "silent_collision_steps": sum(int(r["silent_collision_steps"]) for r in rs),
-            "errors": sum(bool(r.get("error")) for r in rs),
-            "worst": None if worst is None else {"gap": worst[1]["gap"], "min_clearance_m": worst[0],
-                                                 "outcome": outcome(worst[1])},
-        })
+        rows.append(
+            {
+                "model": model,
+                "covering": covering,
+                "offset": offset,
+                "vehicle_width": width,
+                "gaps": len(rs),
+                "narrowest_passed_m": narrowest,
+                "narrowest_passed_over_width": narrowest / width if narrowest is not None and width else None,
+                "passes_from_m": passes_from,
+                "passes_from_over_width": passes_from / width if passes_from is not None and width else None,
+                "passed": len(passed),
+                "blocked": sum(outcome(r) == "blocked" for r in rs),
+                "stuck": sum(outcome(r) == "stuck" for r in rs),
+                "collisions": sum(bool(r["collision"]) for r in rs),
+                "collision_gaps": [r["gap"] for r in rs if r["collision"]],
+                "silent_collision_runs": sum(r["silent_collision_steps"] > 0 for r in rs),
+                "silent_collision_steps": sum(int(r["silent_collision_steps"]) for r in rs),
+                "errors": sum(bool(r.get("error")) for r in rs),
+                "worst": None
+                if worst is None
+                else {"gap": worst[1]["gap"], "min_clearance_m": worst[0], "outcome": outcome(worst[1])},
+            }
+        )
     return rows
 
 
 def table(results: Sequence[Mapping[str, Any]]) -> str:
     """A Markdown table of narrowest_passed(results), then the runs with a collision, worst first."""
-    head = ("| model | covering | offset [m] | narrowest passed [m] | × width | passes every gap from [m] (× width) | "
-            "passed / blocked / stuck | collisions | silent collision sub-steps (runs) | worst min clearance [m] (gap) |")
+    head = (
+        "| model | covering | offset [m] | narrowest passed [m] | × width | passes every gap from [m] (× width) | "
+        "passed / blocked / stuck | collisions | silent collision sub-steps (runs) | worst min clearance [m] (gap) |"
+    )
     lines = [head, "|" + "---|" * 10]
 
     def m(v, fmt="{:.2f}"):
@@ -278,18 +343,22 @@ def table(results: Sequence[Mapping[str, Any]]) -> str:
             f"{m(row['narrowest_passed_over_width'])} | {m(row['passes_from_m'])} "
             f"({m(row['passes_from_over_width'])}) | {row['passed']} / {row['blocked']} / {row['stuck']} | "
             f"{row['collisions']} | {row['silent_collision_steps']} ({row['silent_collision_runs']}) | "
-            f"{_worst(w)} |")
-    bad = sorted((r for r in results if r["collision"] or r.get("error")),
-                 key=lambda r: _lowest(r))
+            f"{_worst(w)} |"
+        )
+    bad = sorted((r for r in results if r["collision"] or r.get("error")), key=lambda r: _lowest(r))
     if bad:
         lines += ["", "runs with a collision or an error (lowest clearance first):", ""]
         for r in bad:
-            what = r.get("error") or (f"min clearance tractor {m(r['min_clearance_m']['tractor'], '{:.3f}')} / trailer "
-                                      f"{m(r['min_clearance_m']['trailer'], '{:.3f}')} m, first at t = "
-                                      f"{m(r.get('first_collision_t'), '{:.2f}')} s, silent sub-steps "
-                                      f"{r['silent_collision_steps']}, relaxed steps {r['relaxed_steps']}, "
-                                      f"final status {r['final_status']}")
-            lines.append(f"- {r['model'].upper()} {r['covering']} gap {r['gap']:.2f} m offset {r['offset']:+.2f} m: {what}")
+            what = r.get("error") or (
+                f"min clearance tractor {m(r['min_clearance_m']['tractor'], '{:.3f}')} / trailer "
+                f"{m(r['min_clearance_m']['trailer'], '{:.3f}')} m, first at t = "
+                f"{m(r.get('first_collision_t'), '{:.2f}')} s, silent sub-steps "
+                f"{r['silent_collision_steps']}, relaxed steps {r['relaxed_steps']}, "
+                f"final status {r['final_status']}"
+            )
+            lines.append(
+                f"- {r['model'].upper()} {r['covering']} gap {r['gap']:.2f} m offset {r['offset']:+.2f} m: {what}"
+            )
     return "\n".join(lines)
 
 
@@ -311,8 +380,9 @@ MARKERS = {
     "blocked": dict(marker="s", color="0.55", label="blocked, no contact"),
     "stuck": dict(marker="D", facecolors="none", edgecolors="0.3", label="not finished, not blocked"),
     "collision": dict(marker="x", color="tab:red", label="collision"),
-    "silent_collision": dict(marker="X", facecolors="tab:red", edgecolors="black", linewidths=0.9,
-                             label="silent collision"),
+    "silent_collision": dict(
+        marker="X", facecolors="tab:red", edgecolors="black", linewidths=0.9, label="silent collision"
+    ),
     "error": dict(marker="*", color="black", label="error"),
 }
 
@@ -329,8 +399,9 @@ def figure_gate_sweep(results: Sequence[Mapping[str, Any]], path) -> Path:
     models = list(dict.fromkeys(r["model"] for r in results))
     rows = list(dict.fromkeys((r["covering"], r["offset"]) for r in results))
     narrowest = {(n["model"], n["covering"], n["offset"]): n for n in narrowest_passed(results)}
-    fig, axes = plt.subplots(1, max(1, len(models)), figsize=(10, max(3.5, min(8.0, 1.5 + 0.5 * len(rows)))),
-                             sharey=True, squeeze=False)
+    fig, axes = plt.subplots(
+        1, max(1, len(models)), figsize=(10, max(3.5, min(8.0, 1.5 + 0.5 * len(rows)))), sharey=True, squeeze=False
+    )
     seen = set()
     for ax, model in zip(axes[0], models):
         for i, (cov, off) in enumerate(rows):
@@ -344,8 +415,15 @@ def figure_gate_sweep(results: Sequence[Mapping[str, Any]], path) -> Path:
                 seen.add(kind)
             n = narrowest.get((model, cov, off))
             if n and n["narrowest_passed_over_width"] is not None:
-                ax.annotate(f"{n['narrowest_passed_m']:.1f} m", (n["narrowest_passed_over_width"], i),
-                            xytext=(0, 7), textcoords="offset points", ha="center", fontsize=7, color="tab:green")
+                ax.annotate(
+                    f"{n['narrowest_passed_m']:.1f} m",
+                    (n["narrowest_passed_over_width"], i),
+                    xytext=(0, 7),
+                    textcoords="offset points",
+                    ha="center",
+                    fontsize=7,
+                    color="tab:green",
+                )
         ax.axvline(1.0, color="0.3", lw=0.8, ls="--", zorder=1)
         ax.set_title(model.upper())
         ax.set_xlabel("gap / vehicle width")
@@ -365,8 +443,9 @@ def figure_gate_sweep(results: Sequence[Mapping[str, Any]], path) -> Path:
                 labels.append(lb)
     order = [MARKERS[k]["label"] for k in OUTCOMES]
     pairs = sorted(zip(handles, labels), key=lambda hl: order.index(hl[1]) if hl[1] in order else 99)
-    fig.legend([h for h, _ in pairs], [lb for _, lb in pairs], loc="lower center", ncol=len(pairs), frameon=False,
-               fontsize=8)
+    fig.legend(
+        [h for h, _ in pairs], [lb for _, lb in pairs], loc="lower center", ncol=len(pairs), frameon=False, fontsize=8
+    )
     fig.suptitle("Gate in a wall: the narrowest gap passed (dashed: the vehicle's width)")
     fig.tight_layout(rect=(0, 0.07, 1, 1))
     path = Path(path)
@@ -377,7 +456,7 @@ def figure_gate_sweep(results: Sequence[Mapping[str, Any]], path) -> Path:
 
 
 def parse_values(text: str, what: str) -> list[float]:
-    """"2.2:8.0:0.2" (inclusive range) or "0,0.75,1.5" into floats; ValueError naming `what`."""
+    """ "2.2:8.0:0.2" (inclusive range) or "0,0.75,1.5" into floats; ValueError naming `what`."""
     text = text.strip()
     try:
         if ":" in text:
@@ -391,8 +470,9 @@ def parse_values(text: str, what: str) -> list[float]:
             raise ValueError
         return values
     except ValueError:
-        raise ValueError(f"{what} {text!r}: expected LOW:HIGH:STEP (STEP > 0, HIGH >= LOW) or a comma-separated "
-                         "list of numbers") from None
+        raise ValueError(
+            f"{what} {text!r}: expected LOW:HIGH:STEP (STEP > 0, HIGH >= LOW) or a comma-separated list of numbers"
+        ) from None
 
 
 def _names(text: str, what: str, allowed: Sequence[str]) -> list[str]:
@@ -424,14 +504,26 @@ def cmd_gate_sweep(args) -> int:
     started = time.perf_counter()
     results = sweep(gaps, offsets, models, coverings, workers=args.workers, show_progress=not args.quiet)
     wall_s = time.perf_counter() - started
-    doc = {"gaps": gaps, "offsets": offsets, "models": models, "coverings": coverings, "wall_x": WALL_X,
-           "disc_radius": DISC_RADIUS, "wall_reach": WALL_REACH, "wall_s": wall_s, "workers": args.workers,
-           "narrowest": narrowest_passed(results), "runs": results}
+    doc = {
+        "gaps": gaps,
+        "offsets": offsets,
+        "models": models,
+        "coverings": coverings,
+        "wall_x": WALL_X,
+        "disc_radius": DISC_RADIUS,
+        "wall_reach": WALL_REACH,
+        "wall_s": wall_s,
+        "workers": args.workers,
+        "narrowest": narrowest_passed(results),
+        "runs": results,
+    }
     (out / "gate_sweep.json").write_text(json.dumps(_finite(doc), indent=1, allow_nan=False), encoding="utf-8")
     figure_gate_sweep(results, out / "gate_sweep.png")
     print(table(results))
-    print(f"\n{len(results)} runs in {wall_s:.1f} s on {args.workers} worker(s); wrote {out}/gate_sweep.json and "
-          f"{out}/gate_sweep.png")
+    print(
+        f"\n{len(results)} runs in {wall_s:.1f} s on {args.workers} worker(s); wrote {out}/gate_sweep.json and "
+        f"{out}/gate_sweep.png"
+    )
     return 0
 
 
@@ -449,17 +541,27 @@ def _finite(v):
 def register_cli(subparsers) -> None:
     """Adds `mcbf gate-sweep` (called by mcbf.cli)."""
     p = subparsers.add_parser(
-        "gate-sweep", help="gate in a wall: the narrowest gap each covering lets the vehicle through",
+        "gate-sweep",
+        help="gate in a wall: the narrowest gap each covering lets the vehicle through",
         description="Drive a straight path through a gate in a wall of touching discs (radius 1 m, across the "
         f"path at x = {WALL_X:g} m, reaching |y| >= {WALL_REACH:g} m) for every gap, gate offset, model and "
         "covering; write DIR/gate_sweep.json and DIR/gate_sweep.png and print the narrowest gap passed per "
-        "model/covering/offset (in m and over the vehicle's width: 1 is the physical limit), with the collisions.")
+        "model/covering/offset (in m and over the vehicle's width: 1 is the physical limit), with the collisions.",
+    )
     p.add_argument("--out", metavar="DIR", required=True, help="output directory")
-    p.add_argument("--gaps", default="2.2:8.0:0.2", metavar="LOW:HIGH:STEP|LIST",
-                   help="free widths of the gate [m] (default 2.2:8.0:0.2)")
-    p.add_argument("--offsets", default="0,0.75,1.5", metavar="LIST",
-                   help="the gate's centre to the left of the path [m] (default 0,0.75,1.5; with a negative "
-                   "one first: --offsets=-1.5,0)")
+    p.add_argument(
+        "--gaps",
+        default="2.2:8.0:0.2",
+        metavar="LOW:HIGH:STEP|LIST",
+        help="free widths of the gate [m] (default 2.2:8.0:0.2)",
+    )
+    p.add_argument(
+        "--offsets",
+        default="0,0.75,1.5",
+        metavar="LIST",
+        help="the gate's centre to the left of the path [m] (default 0,0.75,1.5; with a negative "
+        "one first: --offsets=-1.5,0)",
+    )
     p.add_argument("--models", default="msttr,ssttr", metavar="LIST", help="default msttr,ssttr")
     p.add_argument("--coverings", default="paper,footprint", metavar="LIST", help="default paper,footprint")
     p.add_argument("--workers", type=int, default=2, metavar="W", help="worker processes (default 2; 1 = this one)")

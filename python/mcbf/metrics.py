@@ -45,8 +45,10 @@ def tracking_window(run: Run) -> tuple[float, float]:
 def tracking_rmse(run: Run, window: tuple[float, float]) -> dict[str, float]:
     mask = (run.t >= window[0]) & (run.t <= window[1])
     out = {}
-    for body, pose, ref in (("tractor", run.tractor_pose, run.ref_tractor_pose),
-                            ("trailer", run.trailer_pose, run.ref_trailer_pose)):
+    for body, pose, ref in (
+        ("tractor", run.tractor_pose, run.ref_tractor_pose),
+        ("trailer", run.trailer_pose, run.ref_trailer_pose),
+    ):
         if not mask.any():
             out[body] = float("nan")
             continue
@@ -68,8 +70,11 @@ def percentiles(samples: np.ndarray) -> dict[str, float]:
     samples = np.asarray(samples, dtype=float)
     if samples.size == 0:
         return {"p50": float("nan"), "p99": float("nan"), "max": float("nan")}
-    return {"p50": float(np.percentile(samples, 50)), "p99": float(np.percentile(samples, 99)),
-            "max": float(samples.max())}
+    return {
+        "p50": float(np.percentile(samples, 50)),
+        "p99": float(np.percentile(samples, 99)),
+        "max": float(samples.max()),
+    }
 
 
 def progress(run: Run) -> dict:
@@ -113,7 +118,9 @@ def progress(run: Run) -> dict:
         "time_blocked_s": float(np.count_nonzero(run.blocked)) * period,
         "time_on_detour_s": float(np.count_nonzero(run.on_detour)) * period,
         "final_status": status,
-        "max_speed_over_reference": float(v.max() / run.reference_speed) if v.size and run.reference_speed > 0 else float("nan"),
+        "max_speed_over_reference": float(v.max() / run.reference_speed)
+        if v.size and run.reference_speed > 0
+        else float("nan"),
         "max_path_distance_m": float(np.max(run.path_distance)) if run.path_distance.size else float("nan"),
         "driven_over_path_length": driven / run.path_length if run.path_length > 0 else float("nan"),
     }
@@ -135,7 +142,9 @@ def silent_collisions(run: Run, collided_mask: np.ndarray) -> np.ndarray:
     if not collided_mask.size or not len(run.control_t):
         return np.zeros(collided_mask.shape, bool)
     m = np.clip(np.searchsorted(run.control_t, run.t + 1e-9, side="right") - 1, 0, len(run.control_t) - 1)
-    claiming = np.isin(np.asarray(run.status)[m], [run.status_names.index(s) for s in CLAIMING if s in run.status_names])
+    claiming = np.isin(
+        np.asarray(run.status)[m], [run.status_names.index(s) for s in CLAIMING if s in run.status_names]
+    )
     if len(run.uncertainty_exceeded) == len(run.control_t):
         claiming &= ~np.asarray(run.uncertainty_exceeded, bool)[m]
     return collided_mask & claiming
@@ -180,7 +189,7 @@ def struck_while_stopped_mask(run: Run, contact: np.ndarray) -> np.ndarray:
         touching = np.flatnonzero(np.any(run.clearance_per_obstacle[first] < 0.0, axis=0))
         moved = np.hypot(*(run.obstacles[first, touching, :2] - run.obstacles[window[0], touching, :2]).T)
         if np.any(moved > STOPPED_SPEED * STOPPED_BEFORE_S):
-            struck[first:last + 1] = True
+            struck[first : last + 1] = True
     return struck
 
 
@@ -199,8 +208,11 @@ def summarize(run: Run) -> dict:
         col = run.clearance[:, i] if run.clearance.size else np.array([math.inf])
         lowest = float(np.min(col))
         min_clearance[body] = lowest if math.isfinite(lowest) else None
-    min_barrier = {name: float(np.nanmin(run.barrier[:, j])) for j, name in enumerate(run.barrier_names)
-                   if np.isfinite(run.barrier[:, j]).any()}
+    min_barrier = {
+        name: float(np.nanmin(run.barrier[:, j]))
+        for j, name in enumerate(run.barrier_names)
+        if np.isfinite(run.barrier[:, j]).any()
+    }
     window = tracking_window(run)
     rmse = tracking_rmse(run, window)
     return {
@@ -242,9 +254,11 @@ def _finish(p: dict) -> str:
 
 def table(summary_doc: dict) -> str:
     """A Markdown table of a summary, for the terminal and report.md."""
-    head = ("| run | collided | min clearance tractor / trailer [m] | min barrier | tracking RMSE tractor / "
-            "trailer [m] (window [s]) | bound violations in / state | relaxed steps | finished | blocked [s] | "
-            "max speed / ref. | max from path [m] | driven / path length | step p50 / p99 / max [µs] |")
+    head = (
+        "| run | collided | min clearance tractor / trailer [m] | min barrier | tracking RMSE tractor / "
+        "trailer [m] (window [s]) | bound violations in / state | relaxed steps | finished | blocked [s] | "
+        "max speed / ref. | max from path [m] | driven / path length | step p50 / p99 / max [µs] |"
+    )
     rule = "|" + "---|" * 13
     lines = [head, rule]
     for r in summary_doc["runs"]:
@@ -267,5 +281,6 @@ def table(summary_doc: dict) -> str:
             f"{r['input_bound_violations']} / {r['state_bound_violations']} | {r['relaxed_steps']} | "
             f"{_finish(p)} | {p['time_blocked_s']:.1f} | {p['max_speed_over_reference']:.2f} | "
             f"{p['max_path_distance_m']:.2f} | {p['driven_over_path_length']:.2f} | "
-            f"{st['p50']:.1f} / {st['p99']:.1f} / {st['max']:.1f} |")
+            f"{st['p50']:.1f} / {st['p99']:.1f} / {st['max']:.1f} |"
+        )
     return "\n".join(lines)

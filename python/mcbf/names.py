@@ -8,8 +8,7 @@ from mcbf import _core
 #: model name -> mcbf::ModelKind
 MODELS = {"msttr": _core.ModelKind.MSTTR, "ssttr": _core.ModelKind.SSTTR}
 #: scheme name -> mcbf::SafetyScheme ("ecbf" is the paper's tractor-only ECBF, for the SSTTR)
-SCHEMES = {"multi-cbf": _core.SafetyScheme.MULTI_CBF, "ecbf": _core.SafetyScheme.ECBF,
-           "none": _core.SafetyScheme.NONE}
+SCHEMES = {"multi-cbf": _core.SafetyScheme.MULTI_CBF, "ecbf": _core.SafetyScheme.ECBF, "none": _core.SafetyScheme.NONE}
 #: The paper's comparison (Fig. 2-5): the MSTTR with multiple CBFs, the SSTTR with the paper's ECBF,
 #: and the SSTTR with multiple CBFs.
 COMPARE_RUNS = (("msttr", "multi-cbf"), ("ssttr", "ecbf"), ("ssttr", "multi-cbf"))

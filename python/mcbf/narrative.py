@@ -42,19 +42,25 @@ def facts(run: Run) -> list[str]:
     p = metrics.progress(run)
     duration = float(run.t[-1]) if len(run.t) else 0.0
     if p["finished"]:
-        out.append(f"It finished: the tractor came within {run.finish_distance:g} m of the path's end at "
-                   f"t = {p['time_to_finish_s']:.1f} s of {duration:.1f} s.")
+        out.append(
+            f"It finished: the tractor came within {run.finish_distance:g} m of the path's end at "
+            f"t = {p['time_to_finish_s']:.1f} s of {duration:.1f} s."
+        )
     else:
         why = f"its last status was {p['final_status']}"
         if p["time_blocked_s"] > 0:
             held = sorted({b for b, blocked in zip(run.blocking, run.blocked) if blocked and b})
-            why += (f"; the controller reported itself blocked for {p['time_blocked_s']:.1f} s "
-                    f"({_spans(run.control_t, run.blocked)})" + (f", held by {'; '.join(held[:3])}" if held else ""))
+            why += (
+                f"; the controller reported itself blocked for {p['time_blocked_s']:.1f} s "
+                f"({_spans(run.control_t, run.blocked)})" + (f", held by {'; '.join(held[:3])}" if held else "")
+            )
         out.append(f"It did not finish within {duration:.1f} s: {why}.")
     if run.path_distance.size:
         k = int(np.argmax(run.path_distance))
-        out.append(f"Its tractor point was at most {run.path_distance[k]:.2f} m from the path (t = {run.t[k]:.1f} s), "
-                   f"and it drove {p['driven_over_path_length']:.2f} times the path's length.")
+        out.append(
+            f"Its tractor point was at most {run.path_distance[k]:.2f} m from the path (t = {run.t[k]:.1f} s), "
+            f"and it drove {p['driven_over_path_length']:.2f} times the path's length."
+        )
     if p["time_on_detour_s"] > 0:
         out.append(f"It drove a detour around an obstructed stretch for {p['time_on_detour_s']:.1f} s.")
 
@@ -66,26 +72,35 @@ def facts(run: Run) -> list[str]:
             j = int(np.argmin(run.clearance_per_obstacle[k, i]))
             if col[k] < 0:
                 hit = col < 0
-                out.append(f"The {body} hit obstacle[{j}]: its box overlapped the disc by up to {-col[k]:.2f} m "
-                           f"(deepest at t = {run.t[k]:.1f} s), for {np.count_nonzero(hit) * _dt(run):.2f} s in all "
-                           f"({_spans(run.t, hit)}).")
+                out.append(
+                    f"The {body} hit obstacle[{j}]: its box overlapped the disc by up to {-col[k]:.2f} m "
+                    f"(deepest at t = {run.t[k]:.1f} s), for {np.count_nonzero(hit) * _dt(run):.2f} s in all "
+                    f"({_spans(run.t, hit)})."
+                )
             else:
                 out.append(f"The {body} came closest to obstacle[{j}]: {col[k]:.2f} m at t = {run.t[k]:.1f} s.")
         silent = metrics.silent_collisions(run, np.any(run.clearance < 0.0, axis=1))
         if silent.any():
-            out.append(f"Nothing reported it: the status said ok or blocked at {np.count_nonzero(silent)} of the "
-                       f"sub-steps in collision ({_spans(run.t, silent)}), a silent collision.")
+            out.append(
+                f"Nothing reported it: the status said ok or blocked at {np.count_nonzero(silent)} of the "
+                f"sub-steps in collision ({_spans(run.t, silent)}), a silent collision."
+            )
     else:
         out.append("There were no obstacles: nothing to clear.")
     if len(run.uncertainty_exceeded) and np.any(run.uncertainty_exceeded):
         k = int(np.argmax(run.uncertainty_exceeded))
-        out.append(f"At t = {run.control_t[k]:.1f} s the controller found a measurement its declared uncertainty "
-                   "cannot explain: from then on it did not claim its guarantee for this world.")
+        out.append(
+            f"At t = {run.control_t[k]:.1f} s the controller found a measurement its declared uncertainty "
+            "cannot explain: from then on it did not claim its guarantee for this world."
+        )
 
     # Barriers: obstacle barriers that went negative, the scheme's and the judged ones.
     kinds = {name: barrier_kinds.parse(name) for name in run.barrier_names}
-    lows = {name: float(np.nanmin(run.barrier[:, j])) for j, name in enumerate(run.barrier_names)
-            if np.isfinite(run.barrier[:, j]).any()}
+    lows = {
+        name: float(np.nanmin(run.barrier[:, j]))
+        for j, name in enumerate(run.barrier_names)
+        if np.isfinite(run.barrier[:, j]).any()
+    }
     obstacle = {n: v for n, v in lows.items() if kinds[n].kind == "obstacle"}
     negative = sorted((v, n) for n, v in obstacle.items() if v < 0)
     if negative:
@@ -94,10 +109,16 @@ def facts(run: Run) -> list[str]:
             j = run.barrier_names.index(n)
             k = int(np.nanargmin(run.barrier[:, j]))
             enforced = kinds[n].body not in _unprotected(run)
-            parts.append(f"{n} (min {v:.3g} m² at t = {run.t[k]:.1f} s; "
-                         f"{'enforced by the filter' if enforced else f'not enforced: the {run.scheme} scheme does not protect the {kinds[n].body}'})")
-        out.append("Obstacle barriers that went negative, i.e. a barrier point inside its safety circle: "
-                   + "; ".join(parts) + (f"; and {len(negative) - 4} more" if len(negative) > 4 else "") + ".")
+            parts.append(
+                f"{n} (min {v:.3g} m² at t = {run.t[k]:.1f} s; "
+                f"{'enforced by the filter' if enforced else f'not enforced: the {run.scheme} scheme does not protect the {kinds[n].body}'})"
+            )
+        out.append(
+            "Obstacle barriers that went negative, i.e. a barrier point inside its safety circle: "
+            + "; ".join(parts)
+            + (f"; and {len(negative) - 4} more" if len(negative) > 4 else "")
+            + "."
+        )
     elif obstacle:
         v, n = min((v, n) for n, v in obstacle.items())
         out.append(f"Every obstacle barrier stayed non-negative; the smallest was {n} = {v:.3g} m².")
@@ -109,8 +130,11 @@ def facts(run: Run) -> list[str]:
         if k.kind == "limit" and v < LIMIT_REACHED:
             j = run.barrier_names.index(n)
             at = int(np.nanargmin(run.barrier[:, j]))
-            touched.append(f"{k.state} {'above' if k.side == 'upper' else 'below'} its {k.side} limit"
-                           if v < 0 else f"{k.state} at its {k.side} limit")
+            touched.append(
+                f"{k.state} {'above' if k.side == 'upper' else 'below'} its {k.side} limit"
+                if v < 0
+                else f"{k.state} at its {k.side} limit"
+            )
             touched[-1] += f" (h = {v:.3g} {k.unit} at t = {run.t[at]:.1f} s)"
     if touched:
         out.append("State limits reached: " + "; ".join(touched) + ".")
@@ -131,28 +155,39 @@ def facts(run: Run) -> list[str]:
     # Relaxed steps: where the guarantee did not hold.
     relaxed = np.asarray(run.relaxed, dtype=bool)
     if relaxed.any():
-        out.append(f"{int(relaxed.sum())} of {len(relaxed)} control steps were relaxed ({_spans(run.control_t, relaxed)}): "
-                   "the safety QP had no solution within the input bounds and used its slack, so at those steps "
-                   "the barrier conditions were softened and the guarantee (Theorem 2) did not hold.")
+        out.append(
+            f"{int(relaxed.sum())} of {len(relaxed)} control steps were relaxed ({_spans(run.control_t, relaxed)}): "
+            "the safety QP had no solution within the input bounds and used its slack, so at those steps "
+            "the barrier conditions were softened and the guarantee (Theorem 2) did not hold."
+        )
     elif run.scheme != "none":
-        enforced = ("every barrier" if not _unprotected(run) else
-                    f"the barriers it enforces (the {run.scheme} scheme protects the "
-                    f"{' and '.join(b for b in BODIES if b not in _unprotected(run))} only)")
-        start = ("the run started inside the safety distance, so the guarantee did not cover it from the start"
-                 if run.meta.get("initial_violations") else f"with a safe start, the guarantee held throughout for {enforced}")
+        enforced = (
+            "every barrier"
+            if not _unprotected(run)
+            else f"the barriers it enforces (the {run.scheme} scheme protects the "
+            f"{' and '.join(b for b in BODIES if b not in _unprotected(run))} only)"
+        )
+        start = (
+            "the run started inside the safety distance, so the guarantee did not cover it from the start"
+            if run.meta.get("initial_violations")
+            else f"with a safe start, the guarantee held throughout for {enforced}"
+        )
         out.append(f"No control step was relaxed: {start}.")
     changed = np.any(np.abs(run.u_safe - run.u_nom) > 1e-9, axis=1)
     if changed.any():
-        out.append(f"The filter changed the nominal input {100 * changed.mean():.0f} % of the time "
-                   f"({_spans(run.t, changed)}).")
+        out.append(
+            f"The filter changed the nominal input {100 * changed.mean():.0f} % of the time ({_spans(run.t, changed)})."
+        )
     elif run.scheme != "none":
         out.append("The filter never changed the nominal input.")
     return out
 
 
-_KIND_TEXT = {"footprint": "footprint (equal discs on each body's axis, computed from its box)",
-              "paper": "the paper's (one disc about each rear axle)",
-              "points": "the scenario's [[safety.points]]"}
+_KIND_TEXT = {
+    "footprint": "footprint (equal discs on each body's axis, computed from its box)",
+    "paper": "the paper's (one disc about each rear axle)",
+    "points": "the scenario's [[safety.points]]",
+}
 
 
 def covering_line(run: Run, scenario=None) -> str:
@@ -163,8 +198,10 @@ def covering_line(run: Run, scenario=None) -> str:
 
     sc = scenario if scenario is not None else covering.scenario_of(run)
     if sc is None:
-        return (f"Covering: unknown: the scenario `{run.meta.get('source') or run.scenario}` cannot be read here "
-                "or its barrier points are not the run's.")
+        return (
+            f"Covering: unknown: the scenario `{run.meta.get('source') or run.scenario}` cannot be read here "
+            "or its barrier points are not the run's."
+        )
     kind = covering.covering_kind(sc)
     discs = covering.safety_discs(sc, run.scheme)
     parts, gaps = [], []
@@ -192,8 +229,12 @@ def covering_line(run: Run, scenario=None) -> str:
     line = f"Covering: {_KIND_TEXT.get(kind, kind)}: " + "; ".join(parts)
     if gaps:
         plural = len(gaps) > 1 or gaps[0][1]
-        return (line + "; they do not cover the boxes: " + " and ".join(g for g, _ in gaps)
-                + f" {'are' if plural else 'is'} outside every disc (body frame, m).")
+        return (
+            line
+            + "; they do not cover the boxes: "
+            + " and ".join(g for g, _ in gaps)
+            + f" {'are' if plural else 'is'} outside every disc (body frame, m)."
+        )
     return line + "; the discs cover both boxes."
 
 

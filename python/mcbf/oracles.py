@@ -13,8 +13,17 @@ from __future__ import annotations
 #: primal_tol). 3 (feasible / no freedom left, hierarchical QPs) is no optimum; negative flags are
 #: failures (-1 infeasible, -2 cycling, -3 unbounded, -4 iteration limit, ...).
 DAQP_SOLVED = {1: "optimal", 2: "soft optimal", 4: "optimal, inexact"}
-DAQP_FAILED = {-1: "infeasible", -2: "cycling", -3: "unbounded", -4: "iteration limit", -5: "non-convex",
-               -6: "overdetermined initial active set", -7: "time limit", -8: "unsupported", 3: "feasible, not optimal"}
+DAQP_FAILED = {
+    -1: "infeasible",
+    -2: "cycling",
+    -3: "unbounded",
+    -4: "iteration limit",
+    -5: "non-convex",
+    -6: "overdetermined initial active set",
+    -7: "time limit",
+    -8: "unsupported",
+    3: "feasible, not optimal",
+}
 
 #: OSQP status strings that carry a solution: "solved" (and "solved inaccurate": the conditions hold
 #: with ten times the tolerances).
@@ -36,6 +45,7 @@ def osqp_solved(status) -> bool:
 
 def proxsuite_solved(status) -> bool:
     import proxsuite
+
     return status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 
 

@@ -8,16 +8,20 @@ from typing import Callable, Iterable, TypeVar
 T = TypeVar("T")
 
 
-def progress(items: Iterable[T], desc: str, disable: bool = False, label: Callable[[T], str] | None = None,
-             total: int | None = None):
+def progress(
+    items: Iterable[T],
+    desc: str,
+    disable: bool = False,
+    label: Callable[[T], str] | None = None,
+    total: int | None = None,
+):
     """Iterates `items` with a tqdm bar on stderr. `label(item)` shows which item is running."""
     try:
         from tqdm import tqdm
     except ImportError:  # tqdm is a dependency; stay usable without it
         yield from items
         return
-    bar = tqdm(items, desc=desc, disable=disable or not sys.stderr.isatty(), total=total, leave=False,
-               file=sys.stderr)
+    bar = tqdm(items, desc=desc, disable=disable or not sys.stderr.isatty(), total=total, leave=False, file=sys.stderr)
     for item in bar:
         if label is not None:
             bar.set_postfix_str(label(item))

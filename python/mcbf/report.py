@@ -8,8 +8,14 @@ from pathlib import Path
 from mcbf import metrics, narrative
 
 
-def write_report(directory: Path, summary_doc: dict, figures: list[Path], animations: list[Path],
-                 notes: list[str] | None = None, runs: list | None = None) -> Path:
+def write_report(
+    directory: Path,
+    summary_doc: dict,
+    figures: list[Path],
+    animations: list[Path],
+    notes: list[str] | None = None,
+    runs: list | None = None,
+) -> Path:
     """`runs` (the Runs of summary_doc) give the narrative and the scenario's description."""
     directory = Path(directory)
     lines = [f"# mcbf report: {summary_doc['scenario']}", ""]
@@ -21,16 +27,19 @@ def write_report(directory: Path, summary_doc: dict, figures: list[Path], animat
             lines += [f"**{run.label}.** " + " ".join(narrative.facts(run)), "", narrative.covering_line(run), ""]
         lines += _scenario_section(runs[0])
     lines += ["## Summary", "", summary_table(summary_doc), ""]
-    lines += ["Clearance: exact signed distance between each body's rectangle and each obstacle disc on the "
-              "plant's sub-step grid (negative = overlap). Relaxed steps: the safety QP was infeasible with the "
-              "hard input bounds and used its slack; the barrier guarantee does not hold at those steps. "
-              "Finished: the tractor came within the scenario's progress.finish_distance of the path's end; a "
-              "run that did not finish names its last status (blocked: held back by the filter without "
-              "progress). Blocked: control periods the controller reported blocked. Max speed over the "
-              "reference's cruise speed, the tractor's largest distance from the path, and the length it "
-              "drove over the path's length say whether it raced or wandered to get there. Tracking RMSE: the "
-              f"distance to the reference from {metrics.SETTLE_S:g} s after either body was last within "
-              f"{metrics.NEAR_M:g} m of an obstacle to the end; n/a when the run ended before that.", ""]
+    lines += [
+        "Clearance: exact signed distance between each body's rectangle and each obstacle disc on the "
+        "plant's sub-step grid (negative = overlap). Relaxed steps: the safety QP was infeasible with the "
+        "hard input bounds and used its slack; the barrier guarantee does not hold at those steps. "
+        "Finished: the tractor came within the scenario's progress.finish_distance of the path's end; a "
+        "run that did not finish names its last status (blocked: held back by the filter without "
+        "progress). Blocked: control periods the controller reported blocked. Max speed over the "
+        "reference's cruise speed, the tractor's largest distance from the path, and the length it "
+        "drove over the path's length say whether it raced or wandered to get there. Tracking RMSE: the "
+        f"distance to the reference from {metrics.SETTLE_S:g} s after either body was last within "
+        f"{metrics.NEAR_M:g} m of an obstacle to the end; n/a when the run ended before that.",
+        "",
+    ]
     for note in notes or []:
         lines += [f"- {note}"]
     if notes:

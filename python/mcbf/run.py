@@ -16,11 +16,41 @@ import numpy as np
 BODIES = ("tractor", "trailer")
 
 _ARRAYS = (
-    "t", "x", "x_ref", "tractor_pose", "trailer_pose", "ref_tractor_pose", "ref_trailer_pose",
-    "u_nom", "u_safe", "barrier", "clearance", "clearance_per_obstacle", "obstacles",
-    "control_t", "status", "relaxed", "step_time_us", "filter_time_us", "mpc_time_us", "qp_iterations",
-    "state_max", "input_max", "reference_path", "path_progress", "path_distance", "blocked", "progress",
-    "on_detour", "detour_offset", "no_detour", "predicted_xy", "margins", "measured_x", "seen_obstacles", "dropped",
+    "t",
+    "x",
+    "x_ref",
+    "tractor_pose",
+    "trailer_pose",
+    "ref_tractor_pose",
+    "ref_trailer_pose",
+    "u_nom",
+    "u_safe",
+    "barrier",
+    "clearance",
+    "clearance_per_obstacle",
+    "obstacles",
+    "control_t",
+    "status",
+    "relaxed",
+    "step_time_us",
+    "filter_time_us",
+    "mpc_time_us",
+    "qp_iterations",
+    "state_max",
+    "input_max",
+    "reference_path",
+    "path_progress",
+    "path_distance",
+    "blocked",
+    "progress",
+    "on_detour",
+    "detour_offset",
+    "no_detour",
+    "predicted_xy",
+    "margins",
+    "measured_x",
+    "seen_obstacles",
+    "dropped",
     "uncertainty_exceeded",
 )
 
@@ -38,53 +68,57 @@ class Run:
     barrier_names: list[str]
     status_names: list[str]
     footprints: dict[str, tuple[float, float, float]]  # body -> (ahead, behind, width) [m]
-    t: np.ndarray                    # (K,) [s]
-    x: np.ndarray                    # (K, nx)
-    x_ref: np.ndarray                # (K, nx)
-    tractor_pose: np.ndarray         # (K, 3) x, y, heading
-    trailer_pose: np.ndarray         # (K, 3)
-    ref_tractor_pose: np.ndarray     # (K, 3)
-    ref_trailer_pose: np.ndarray     # (K, 3)
-    u_nom: np.ndarray                # (K, nu) physical input the nominal controller asked for (held)
-    u_safe: np.ndarray               # (K, nu) physical input applied (held)
-    barrier: np.ndarray              # (K, nb) barrier values h_i [m²] (or [rad] for state limits)
-    clearance: np.ndarray            # (K, 2) exact rectangle-to-disc signed distance, min over obstacles [m]
+    t: np.ndarray  # (K,) [s]
+    x: np.ndarray  # (K, nx)
+    x_ref: np.ndarray  # (K, nx)
+    tractor_pose: np.ndarray  # (K, 3) x, y, heading
+    trailer_pose: np.ndarray  # (K, 3)
+    ref_tractor_pose: np.ndarray  # (K, 3)
+    ref_trailer_pose: np.ndarray  # (K, 3)
+    u_nom: np.ndarray  # (K, nu) physical input the nominal controller asked for (held)
+    u_safe: np.ndarray  # (K, nu) physical input applied (held)
+    barrier: np.ndarray  # (K, nb) barrier values h_i [m²] (or [rad] for state limits)
+    clearance: np.ndarray  # (K, 2) exact rectangle-to-disc signed distance, min over obstacles [m]
     clearance_per_obstacle: np.ndarray  # (K, 2, no)
-    obstacles: np.ndarray            # (K, no, 3) x, y, radius over time
-    control_t: np.ndarray            # (M,) [s]
-    status: np.ndarray               # (M,) int, index into status_names
-    relaxed: np.ndarray              # (M,) bool: the safety QP needed its slack: no guarantee at that step
-    step_time_us: np.ndarray         # (M,) whole controller step [µs]
-    filter_time_us: np.ndarray       # (M,)
-    mpc_time_us: np.ndarray          # (M,)
-    qp_iterations: np.ndarray        # (M, 2) MPC QP, safety QP
-    state_max: np.ndarray            # (nx,) |x_i| bounds (inf = none)
-    input_max: np.ndarray            # (nu,) |u_i| bounds
-    reference_path: np.ndarray       # (P, 2) the reference tractor path, densely sampled
+    obstacles: np.ndarray  # (K, no, 3) x, y, radius over time
+    control_t: np.ndarray  # (M,) [s]
+    status: np.ndarray  # (M,) int, index into status_names
+    relaxed: np.ndarray  # (M,) bool: the safety QP needed its slack: no guarantee at that step
+    step_time_us: np.ndarray  # (M,) whole controller step [µs]
+    filter_time_us: np.ndarray  # (M,)
+    mpc_time_us: np.ndarray  # (M,)
+    qp_iterations: np.ndarray  # (M, 2) MPC QP, safety QP
+    state_max: np.ndarray  # (nx,) |x_i| bounds (inf = none)
+    input_max: np.ndarray  # (nu,) |u_i| bounds
+    reference_path: np.ndarray  # (P, 2) the reference tractor path, densely sampled
     # Progress along the path: the judge's own projection of the true state on every sample, and the
     # controller's view on every control step.
     path_progress: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (K,) arc length of the closest point [m]
     path_distance: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (K,) tractor point to the path [m]
     blocked: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (M,) the controller said blocked
-    progress: np.ndarray = field(default_factory=lambda: np.zeros(0))       # (M,) the controller's progress [m]
+    progress: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (M,) the controller's progress [m]
     on_detour: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (M,) tracking a detour
-    detour_offset: np.ndarray = field(default_factory=lambda: np.zeros(0))    # (M,) its lateral offset [m]
+    detour_offset: np.ndarray = field(default_factory=lambda: np.zeros(0))  # (M,) its lateral offset [m]
     no_detour: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (M,) obstructed, no detour passed
     blocking: list[str] = field(default_factory=list)  # (M,) when blocked: the barriers holding it
     # The controller's plan and its safety QP, per control step.
-    predicted_xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (M, 2(N+1)) MPC's predicted tractor points x0, y0, ... [m]
-    margins: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (M, nb) row margin b − a·w_safe per barrier (NaN: no row)
+    predicted_xy: np.ndarray = field(
+        default_factory=lambda: np.zeros((0, 0))
+    )  # (M, 2(N+1)) MPC's predicted tractor points x0, y0, ... [m]
+    margins: np.ndarray = field(
+        default_factory=lambda: np.zeros((0, 0))
+    )  # (M, nb) row margin b − a·w_safe per barrier (NaN: no row)
     # What the controller was given ([sensing]) beside the truth above, per control step.
-    measured_x: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))      # (M, nx) the state it stepped on
+    measured_x: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (M, nx) the state it stepped on
     seen_obstacles: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3)))  # (M, no, 3) as it was told
-    dropped: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))        # (M,) measurement lost, command held
+    dropped: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (M,) measurement lost, command held
     # (M,) the consistency monitor found the world beyond the declared uncertainty (latched): the
     # guarantee is not claimed for it
     uncertainty_exceeded: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
-    path_length: float = float("nan")                # [m]
+    path_length: float = float("nan")  # [m]
     path_end: tuple[float, float] = (float("nan"), float("nan"))  # the path's end (tractor point) [m]
-    reference_speed: float = float("nan")            # the reference's cruise speed [m/s]
-    finish_distance: float = float("nan")            # the path's end is reached within this [m]
+    reference_speed: float = float("nan")  # the reference's cruise speed [m/s]
+    finish_distance: float = float("nan")  # the path's end is reached within this [m]
     meta: dict = field(default_factory=dict)
 
     @property

@@ -99,8 +99,12 @@ def load(name_or_path: str | os.PathLike, overrides: Mapping[str, Any] | None = 
     return _core.parse_scenario(_core.toml_dumps(doc), source)
 
 
-def apply_overrides(doc: Mapping[str, Any], overrides: Mapping[str, Any], source: str = "<overrides>",
-                    defaults: Mapping[str, Any] | None = None) -> dict:
+def apply_overrides(
+    doc: Mapping[str, Any],
+    overrides: Mapping[str, Any],
+    source: str = "<overrides>",
+    defaults: Mapping[str, Any] | None = None,
+) -> dict:
     """A copy of the document with the overrides applied (see load for the key syntax). `defaults`, the
     same scenario with every key written out (to_document), supplies an array that an indexed override
     reaches into but the document leaves at its default."""
@@ -173,8 +177,7 @@ def _plain(value: Any, key: str, source: str) -> Any:
     if hasattr(value, "tolist"):  # numpy arrays and scalars
         return _plain(value.tolist(), key, source)
     raise ScenarioError(
-        f"{source}: {key} = {value!r}: expected a number, string, bool, list or table, "
-        f"not {type(value).__name__}"
+        f"{source}: {key} = {value!r}: expected a number, string, bool, list or table, not {type(value).__name__}"
     )
 
 
@@ -199,7 +202,9 @@ def _set(node: Any, parts: list, value: Any, key: str, where: str, source: str, 
     default = default.get(name) if isinstance(default, dict) else None
     if name not in node:
         if indices and default is None:
-            raise ScenarioError(f"{source}: override {key}: {here} does not exist, so {here}[{indices[0]}] cannot be set")
+            raise ScenarioError(
+                f"{source}: override {key}: {here} does not exist, so {here}[{indices[0]}] cannot be set"
+            )
         node[name] = copy.deepcopy(default) if default is not None else {}
     container = node[name]
     for n, index in enumerate(indices):

@@ -27,9 +27,13 @@ def simulate(scenario, scheme: str | None = None, model: str | None = None, over
     if run.meta["initial_violations"]:
         worst = ", ".join(f"{name} = {h:.3g}" for name, h in run.meta["initial_violations"][:4])
         more = len(run.meta["initial_violations"]) - 4
-        warnings.warn(f"{sc.source}: at t = 0 {worst}{f' (and {more} more)' if more > 0 else ''} < 0: the start is "
-                      "inside the safety distance, so the guarantee (Theorem 2) does not hold for this run; the "
-                      "filter still acts", SafetyWarning, stacklevel=2)
+        warnings.warn(
+            f"{sc.source}: at t = 0 {worst}{f' (and {more} more)' if more > 0 else ''} < 0: the start is "
+            "inside the safety distance, so the guarantee (Theorem 2) does not hold for this run; the "
+            "filter still acts",
+            SafetyWarning,
+            stacklevel=2,
+        )
     return run
 
 
@@ -50,8 +54,10 @@ def run_from_log(log: dict, sc) -> Run:
     K = len(log["t"])
     no = int(log["num_obstacles"])
     vehicle = sc.plant_vehicle  # the simulated vehicle's rectangles: what the clearances were measured from
-    footprints = {"tractor": (vehicle.tractor.ahead, vehicle.tractor.behind, vehicle.tractor.width),
-                  "trailer": (vehicle.trailer.ahead, vehicle.trailer.behind, vehicle.trailer.width)}
+    footprints = {
+        "tractor": (vehicle.tractor.ahead, vehicle.tractor.behind, vehicle.tractor.width),
+        "trailer": (vehicle.trailer.ahead, vehicle.trailer.behind, vehicle.trailer.width),
+    }
     cpo = np.asarray(log["clearance_per_obstacle"]).reshape(K, 2, no) if no else np.zeros((K, 2, 0))
     obstacles = np.asarray(log["obstacles"]).reshape(K, no, 3) if no else np.zeros((K, 0, 3))
     barrier = np.asarray(log["barrier"]).reshape(K, -1)
@@ -72,33 +78,56 @@ def run_from_log(log: dict, sc) -> Run:
         "source": sc.source,
     }
     return Run(
-        scenario=log["scenario"], scheme=log["scheme"], model=log["model"],
-        state_names=list(log["state_names"]), input_names=list(log["input_names"]),
-        barrier_names=list(log["barrier_names"]), status_names=list(_core.controller_status_names()),
+        scenario=log["scenario"],
+        scheme=log["scheme"],
+        model=log["model"],
+        state_names=list(log["state_names"]),
+        input_names=list(log["input_names"]),
+        barrier_names=list(log["barrier_names"]),
+        status_names=list(_core.controller_status_names()),
         footprints=footprints,
-        t=np.asarray(log["t"]), x=np.asarray(log["x"]), x_ref=np.asarray(log["x_ref"]),
-        tractor_pose=np.asarray(log["tractor_pose"]), trailer_pose=np.asarray(log["trailer_pose"]),
-        ref_tractor_pose=np.asarray(log["ref_tractor_pose"]), ref_trailer_pose=np.asarray(log["ref_trailer_pose"]),
-        u_nom=np.asarray(log["u_nom"]), u_safe=np.asarray(log["u_safe"]),
-        barrier=np.asarray(log["barrier"]).reshape(K, -1), clearance=np.asarray(log["clearance"]),
-        clearance_per_obstacle=cpo, obstacles=obstacles,
-        control_t=np.asarray(log["control_t"]), status=np.asarray(log["status"]),
-        relaxed=np.asarray(log["relaxed"]).astype(bool), step_time_us=np.asarray(log["step_time_us"]),
-        filter_time_us=np.asarray(log["filter_time_us"]), mpc_time_us=np.asarray(log["mpc_time_us"]),
-        qp_iterations=np.asarray(log["qp_iterations"]), state_max=np.asarray(log["state_max"]),
-        input_max=np.asarray(log["input_max"]), reference_path=np.asarray(log["reference_path"]),
-        path_progress=np.asarray(log["path_progress"]), path_distance=np.asarray(log["path_distance"]),
-        blocked=np.asarray(log["blocked"]).astype(bool), progress=np.asarray(log["progress"]),
-        on_detour=np.asarray(log["on_detour"]).astype(bool), detour_offset=np.asarray(log["detour_offset"]),
+        t=np.asarray(log["t"]),
+        x=np.asarray(log["x"]),
+        x_ref=np.asarray(log["x_ref"]),
+        tractor_pose=np.asarray(log["tractor_pose"]),
+        trailer_pose=np.asarray(log["trailer_pose"]),
+        ref_tractor_pose=np.asarray(log["ref_tractor_pose"]),
+        ref_trailer_pose=np.asarray(log["ref_trailer_pose"]),
+        u_nom=np.asarray(log["u_nom"]),
+        u_safe=np.asarray(log["u_safe"]),
+        barrier=np.asarray(log["barrier"]).reshape(K, -1),
+        clearance=np.asarray(log["clearance"]),
+        clearance_per_obstacle=cpo,
+        obstacles=obstacles,
+        control_t=np.asarray(log["control_t"]),
+        status=np.asarray(log["status"]),
+        relaxed=np.asarray(log["relaxed"]).astype(bool),
+        step_time_us=np.asarray(log["step_time_us"]),
+        filter_time_us=np.asarray(log["filter_time_us"]),
+        mpc_time_us=np.asarray(log["mpc_time_us"]),
+        qp_iterations=np.asarray(log["qp_iterations"]),
+        state_max=np.asarray(log["state_max"]),
+        input_max=np.asarray(log["input_max"]),
+        reference_path=np.asarray(log["reference_path"]),
+        path_progress=np.asarray(log["path_progress"]),
+        path_distance=np.asarray(log["path_distance"]),
+        blocked=np.asarray(log["blocked"]).astype(bool),
+        progress=np.asarray(log["progress"]),
+        on_detour=np.asarray(log["on_detour"]).astype(bool),
+        detour_offset=np.asarray(log["detour_offset"]),
         no_detour=np.asarray(log["no_detour"]).astype(bool),
         predicted_xy=np.asarray(log["predicted_xy"]),
         measured_x=np.asarray(log["measured_x"]),
-        seen_obstacles=np.asarray(log["seen_obstacles"]).reshape(-1, no, 3) if no else np.zeros((len(log["control_t"]), 0, 3)),
+        seen_obstacles=np.asarray(log["seen_obstacles"]).reshape(-1, no, 3)
+        if no
+        else np.zeros((len(log["control_t"]), 0, 3)),
         dropped=np.asarray(log["dropped"]).astype(bool),
         uncertainty_exceeded=np.asarray(log["uncertainty_exceeded"]).astype(bool),
         margins=_margins_by_barrier(log, np.asarray(log["control_t"]).size),
-        blocking=list(log["blocking"]), path_length=float(log["path_length"]),
-        path_end=tuple(float(v) for v in log["path_end"]), reference_speed=float(log["reference_speed"]),
+        blocking=list(log["blocking"]),
+        path_length=float(log["path_length"]),
+        path_end=tuple(float(v) for v in log["path_end"]),
+        reference_speed=float(log["reference_speed"]),
         finish_distance=float(log["finish_distance"]),
         meta=meta,
     )

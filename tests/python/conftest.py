@@ -88,8 +88,10 @@ def pytest_collection_modifyitems(config, items):
         except ValueError:
             continue  # a test outside tests/python, named on the command line
         if folder not in FOLDERS:
-            raise pytest.UsageError(f"{item.nodeid}: not in one of the folders of tests/python ({', '.join(FOLDERS)}): "
-                                    "move the file into the one of its kind (tests/README.md)")
+            raise pytest.UsageError(
+                f"{item.nodeid}: not in one of the folders of tests/python ({', '.join(FOLDERS)}): "
+                "move the file into the one of its kind (tests/README.md)"
+            )
         item.add_marker(getattr(pytest.mark, folder))
         if getattr(getattr(item, "obj", None), "is_hypothesis_test", False):
             item.add_marker(pytest.mark.property)
@@ -99,6 +101,7 @@ def pytest_terminal_summary(terminalreporter):
     """What the QP oracles did that did not fail a test (oracle_judge.py): a status that contradicts
     the oracle's own answer, or an oracle that was off where another agreed with mcbf."""
     from oracle_judge import NOTES
+
     if not NOTES:
         return
     terminalreporter.section("QP oracles: recorded, not failed")

@@ -30,8 +30,10 @@ def _unshare_prefix() -> list[str]:
             continue
         if r.returncode == 0:
             return prefix
-    pytest.skip("cannot make a private network namespace here (unshare -n and unshare -rn refused): the UDP "
-                "multicast tests never run on the machine's own network")
+    pytest.skip(
+        "cannot make a private network namespace here (unshare -n and unshare -rn refused): the UDP "
+        "multicast tests never run on the machine's own network"
+    )
 
 
 def apps() -> dict[str, Path]:
@@ -51,8 +53,14 @@ def run_in_netns(argv: list[str], timeout: float, multicast_route: bool = True, 
     prefix = _unshare_prefix()
     env = {**os.environ, "LCM_DEFAULT_URL": URL, **kw.pop("env", {})}
     setup = NETNS_SETUP if multicast_route else "ip link set lo up"
-    return subprocess.run(prefix + ["sh", "-c", f"{setup} && exec {shlex.join(argv)}"], env=env,
-                          capture_output=True, text=True, timeout=timeout, **kw)
+    return subprocess.run(
+        prefix + ["sh", "-c", f"{setup} && exec {shlex.join(argv)}"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        **kw,
+    )
 
 
 def run_controller_script(body: str, tmp_path: Path, scenario_path, *args: str, timeout: float = 120) -> dict:
@@ -60,8 +68,9 @@ def run_controller_script(body: str, tmp_path: Path, scenario_path, *args: str, 
     object the script printed last (see finish())."""
     script = tmp_path / "controller_script.py"
     script.write_text(SCRIPT_PRELUDE + body)
-    r = run_in_netns([sys.executable, str(script), str(apps()["mcbf-controller"]), str(scenario_path), *args],
-                     timeout=timeout)
+    r = run_in_netns(
+        [sys.executable, str(script), str(apps()["mcbf-controller"]), str(scenario_path), *args], timeout=timeout
+    )
     assert r.returncode == 0, r.stderr
     return json.loads(r.stdout.strip().splitlines()[-1])
 
@@ -69,7 +78,7 @@ def run_controller_script(body: str, tmp_path: Path, scenario_path, *args: str, 
 #: The start of every script run by run_controller_script: argv is [controller, scenario, ...];
 #: `sc` is the scenario, `x0` its first state (MSTTR), `lc` the LCM instance (subscribe before
 #: start_controller()), and helpers to encode messages, spin LCM and end the run.
-SCRIPT_PRELUDE = r'''
+SCRIPT_PRELUDE = r"""
 import json, struct, subprocess, sys, time
 import lcm
 from mcbf import scenario as S, _core
@@ -107,4 +116,4 @@ def finish(proc, res):  # stops the controller, keeps its exit status and stderr
         proc.kill(); res["exit_status"] = None
     res["stderr"] = proc.stderr.read()[-4000:]
     print(json.dumps(res))
-'''
+"""

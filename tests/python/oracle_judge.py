@@ -43,8 +43,12 @@ def infeasibility(p: dict, x: np.ndarray) -> float:
     s = C @ x
     scale = 1.0 + np.abs(C).max(axis=1, initial=0.0) * (1.0 + np.abs(x).max(initial=0.0))
     with np.errstate(invalid="ignore"):
-        worst = [np.max(p["lb"] - x, initial=0.0), np.max(x - p["ub"], initial=0.0),
-                 np.max((p["l"] - s) / scale, initial=0.0), np.max((s - p["u"]) / scale, initial=0.0)]
+        worst = [
+            np.max(p["lb"] - x, initial=0.0),
+            np.max(x - p["ub"], initial=0.0),
+            np.max((p["l"] - s) / scale, initial=0.0),
+            np.max((s - p["u"]) / scale, initial=0.0),
+        ]
     return float(max(worst))
 
 
@@ -72,7 +76,8 @@ def judge(test: str, p: dict, x: np.ndarray, f: float, answers: list[Answer], to
         feasible = infeasibility(p, a.x) <= tol
         assert not (feasible and fa < f - tol * nf), (
             f"{where}: {a.oracle} ({a.status}) found a feasible point with objective {fa:.12g} < mcbf's {f:.12g} "
-            f"(|dx| = {dx:.2e}): mcbf's answer is not the optimum")
+            f"(|dx| = {dx:.2e}): mcbf's answer is not the optimum"
+        )
         why = "infeasible" if not feasible else "higher objective"
         NOTES[(test, a.oracle, f"status '{a.status}', answer off ({why}) where another oracle agrees")] += 1
     assert agreeing, f"{where}: no oracle agrees with mcbf's answer (relative differences: {diffs})"

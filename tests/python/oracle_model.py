@@ -45,6 +45,7 @@ def index(name: str, state: str) -> int:
 
 # ---------------------------------------------------------------- NumPy
 
+
 def _components(x, u):
     """The components of x and u, the functions to use on them and how to pack the result: plain
     floats and math for one state (a plant loop evaluates F millions of times), arrays and NumPy
@@ -52,16 +53,21 @@ def _components(x, u):
     x, u = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
     if x.ndim == 1 and u.ndim == 1:
         return x.tolist(), u.tolist(), math, np.array
-    return (list(np.moveaxis(x, -1, 0)), list(np.moveaxis(u, -1, 0)), np,
-            lambda parts: np.stack(np.broadcast_arrays(*parts), axis=-1))
+    return (
+        list(np.moveaxis(x, -1, 0)),
+        list(np.moveaxis(u, -1, 0)),
+        np,
+        lambda parts: np.stack(np.broadcast_arrays(*parts), axis=-1),
+    )
 
 
 def msttr_flow(x, u, l1: float = L1, l2: float = L2) -> np.ndarray:
     """F(x, u) of eq. (23); x (..., 8), u = [J, ω1, ω2] (..., 3)."""
     (_, _, v, a, th, psi, d1, d2), (jerk, w1, w2), m, pack = _components(x, u)
     yaw = v / l1 * m.tan(d1)
-    return pack([v * m.cos(th), v * m.sin(th), a, jerk, yaw,
-                 yaw - v / l2 * (m.tan(d2) * m.cos(psi) + m.sin(psi)), w1, w2])
+    return pack(
+        [v * m.cos(th), v * m.sin(th), a, jerk, yaw, yaw - v / l2 * (m.tan(d2) * m.cos(psi) + m.sin(psi)), w1, w2]
+    )
 
 
 def ssttr_flow(x, u, l1: float = L1, l2: float = L2, affine: bool = False) -> np.ndarray:
@@ -138,27 +144,32 @@ def msttr_appendix_ltv(xr, ur, ts: float, l1: float = L1, l2: float = L2):
     c[0] = v * th * np.sin(th) * T
     c[1] = -v * th * np.cos(th) * T
     c[4] = -v / l1 * (1 + t1**2) * d1 * T
-    c[5] = (v / l2 * (np.cos(psi) - t2 * np.sin(psi)) * psi - v / l1 * (1 + t1**2) * d1
-            + v / l2 * np.cos(psi) * (1 + t2**2) * d2) * T
+    c[5] = (
+        v / l2 * (np.cos(psi) - t2 * np.sin(psi)) * psi
+        - v / l1 * (1 + t1**2) * d1
+        + v / l2 * np.cos(psi) * (1 + t2**2) * d2
+    ) * T
     return A, B, c
 
 
 # ---------------------------------------------------------------- SymPy
 
+
 @dataclass(frozen=True)
 class Symbolic:
     """One model, symbolically. F is the right-hand side with the physical input; f and G the
     input-affine form ẋ = f(x) + G(x) w in the affine input (the physical one for the MSTTR)."""
+
     name: str
-    state: tuple          #: state symbols, in the order of STATE_NAMES
-    inputs: tuple         #: physical input symbols
-    affine: tuple         #: affine input symbols (the same as `inputs` for the MSTTR)
-    l1: sp.Expr           #: a symbol, or the number it was built with
+    state: tuple  #: state symbols, in the order of STATE_NAMES
+    inputs: tuple  #: physical input symbols
+    affine: tuple  #: affine input symbols (the same as `inputs` for the MSTTR)
+    l1: sp.Expr  #: a symbol, or the number it was built with
     l2: sp.Expr
-    F: sp.Matrix          #: F(x, u)
-    f: sp.Matrix          #: drift f(x)
-    G: sp.Matrix          #: G(x), nx × len(affine)
-    points: dict          #: "tractor", "trailer" -> (px, py) of eq. (24)
+    F: sp.Matrix  #: F(x, u)
+    f: sp.Matrix  #: drift f(x)
+    G: sp.Matrix  #: G(x), nx × len(affine)
+    points: dict  #: "tractor", "trailer" -> (px, py) of eq. (24)
 
     def symbol(self, state_name: str) -> sp.Symbol:
         return self.state[STATE_NAMES[self.name].index(state_name)]
@@ -172,8 +183,16 @@ def symbolic(name: str, l1: float | None = None, l2: float | None = None) -> Sym
     l1_ = sp.Symbol("l1", positive=True) if l1 is None else sp.Float(l1)
     l2_ = sp.Symbol("l2", positive=True) if l2 is None else sp.Float(l2)
     # Eq. (23).
-    rhs = {x1: v * sp.cos(th), y1: v * sp.sin(th), v: a, a: jerk, th: v / l1_ * sp.tan(d1),
-           psi: v / l1_ * sp.tan(d1) - v / l2_ * (sp.tan(d2) * sp.cos(psi) + sp.sin(psi)), d1: w1, d2: w2}
+    rhs = {
+        x1: v * sp.cos(th),
+        y1: v * sp.sin(th),
+        v: a,
+        a: jerk,
+        th: v / l1_ * sp.tan(d1),
+        psi: v / l1_ * sp.tan(d1) - v / l2_ * (sp.tan(d2) * sp.cos(psi) + sp.sin(psi)),
+        d1: w1,
+        d2: w2,
+    }
     if name == "msttr":
         state, inputs = (x1, y1, v, a, th, psi, d1, d2), (jerk, w1, w2)
         affine = inputs
@@ -206,8 +225,13 @@ def lambdified(name: str) -> dict:
     args = (list(m.state), list(m.inputs), m.l1, m.l2)
     args_w = (list(m.state), list(m.affine), m.l1, m.l2)
     lam = lambda expr, a_: sp.lambdify(a_, expr, "numpy")  # noqa: E731
-    return {"F": lam(m.F, args), "dFdx": lam(m.F.jacobian(X), args), "dFdu": lam(m.F.jacobian(sp.Matrix(m.inputs)), args),
-            "f": lam(m.f, args_w), "G": lam(m.G, args_w)}
+    return {
+        "F": lam(m.F, args),
+        "dFdx": lam(m.F.jacobian(X), args),
+        "dFdu": lam(m.F.jacobian(sp.Matrix(m.inputs)), args),
+        "f": lam(m.f, args_w),
+        "G": lam(m.G, args_w),
+    }
 
 
 def evaluate(name: str, what: str, x, u, l1: float = L1, l2: float = L2) -> np.ndarray:

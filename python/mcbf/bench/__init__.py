@@ -74,6 +74,7 @@ def find_executable(name: str = "mcbf-bench-step", exe: str | None = None, env: 
 
 def scenario_dir() -> Path:
     from mcbf import scenario
+
     return Path(scenario.SCENARIO_DIR)
 
 
@@ -85,15 +86,31 @@ def pinned_cpu() -> int | None:
         return None
 
 
-def run_step_bench(exe: Path, steps: int, repeats: int, qp_instances: int, qp_passes: int, workdir: Path,
-                   rt_priority: int = 0) -> tuple[dict, dict]:
+def run_step_bench(
+    exe: Path, steps: int, repeats: int, qp_instances: int, qp_passes: int, workdir: Path, rt_priority: int = 0
+) -> tuple[dict, dict]:
     """Runs mcbf-bench-step pinned to one core (under SCHED_FIFO at `rt_priority` when > 0); returns (its
     summary JSON, the recorded QP instances)."""
     out, qps = workdir / "step.json", workdir / "qps.json"
     cpu = pinned_cpu()
     pre = (lambda: os.sched_setaffinity(0, {cpu})) if cpu is not None else None
-    cmd = [str(exe), "--scenarios", str(scenario_dir()), "--steps", str(steps), "--repeats", str(repeats),
-           "--qp-instances", str(qp_instances), "--qp-passes", str(qp_passes), "--json", str(out), "--qp-out", str(qps)]
+    cmd = [
+        str(exe),
+        "--scenarios",
+        str(scenario_dir()),
+        "--steps",
+        str(steps),
+        "--repeats",
+        str(repeats),
+        "--qp-instances",
+        str(qp_instances),
+        "--qp-passes",
+        str(qp_passes),
+        "--json",
+        str(out),
+        "--qp-out",
+        str(qps),
+    ]
     if rt_priority > 0:
         cmd += ["--rt-priority", str(rt_priority)]
     subprocess.run(cmd, check=True, preexec_fn=pre)
@@ -104,13 +121,19 @@ def run_step_bench(exe: Path, steps: int, repeats: int, qp_instances: int, qp_pa
 
 # ---------------------------------------------------------------- statistics
 
+
 def pct(t) -> dict:
     """p50 / p99 / p99.9 / max of a sample (µs or ms, whatever it is in)."""
     t = np.asarray(t, dtype=float)
     if t.size == 0:
         return {"p50": float("nan"), "p99": float("nan"), "p999": float("nan"), "max": float("nan"), "n": 0}
-    return {"p50": float(np.median(t)), "p99": float(np.percentile(t, 99)), "p999": float(np.percentile(t, 99.9)),
-            "max": float(t.max()), "n": int(t.size)}
+    return {
+        "p50": float(np.median(t)),
+        "p99": float(np.percentile(t, 99)),
+        "p999": float(np.percentile(t, 99.9)),
+        "max": float(t.max()),
+        "n": int(t.size),
+    }
 
 
 def as_arrays(p: dict) -> dict:
@@ -129,6 +152,7 @@ def rel_diff(x, ref) -> float:
 
 
 # ---------------------------------------------------------------- the other solvers
+
 
 def _padded(problems: list[dict], big: float = 1e20):
     """Every instance with its rows padded to the largest count (zero rows, free), ±inf -> ±big:
@@ -162,6 +186,7 @@ class _quiet_stdout:
 
 def solve_daqp(problems: list[dict]) -> dict:
     import daqp
+
     xs, rep, solve, wall = [], [], [], []
     for p in problems:
         bu = np.clip(np.concatenate([p["ub"], p["u"]]), -1e30, 1e30)
@@ -173,12 +198,18 @@ def solve_daqp(problems: list[dict]) -> dict:
         xs.append(x if oracles.daqp_solved(flag) else None)
         rep.append((info["solve_time"] + info["setup_time"]) * 1e6)
         solve.append(info["solve_time"] * 1e6)
-    return {"x": xs, "reported_us": rep, "wall_us": wall, "solve_only_us": solve,
-            "note": "daqp.solve per instance; reported = setup (factorising H, as mcbf's time includes) + solve"}
+    return {
+        "x": xs,
+        "reported_us": rep,
+        "wall_us": wall,
+        "solve_only_us": solve,
+        "note": "daqp.solve per instance; reported = setup (factorising H, as mcbf's time includes) + solve",
+    }
 
 
 def solve_quadprog(problems: list[dict]) -> dict:
     import quadprog
+
     xs, wall = [], []
     for p in problems:
         G, a, A, b, meq = oracles.quadprog_form(p)
@@ -196,6 +227,7 @@ def solve_osqp(problems: list[dict]) -> dict:
     """One OSQP workspace for the whole sequence (warm-started), dense sparsity pattern, updated per instance."""
     import osqp
     import scipy.sparse as sp
+
     n = len(problems[0]["g"])
     pads = _padded(problems, big=1e30)
     m = pads[0][0].shape[0] + n
@@ -217,23 +249,36 @@ def solve_osqp(problems: list[dict]) -> dict:
     solver = osqp.OSQP()
     opts = dict(eps_abs=1e-9, eps_rel=1e-9, verbose=False, max_iter=100000)
     try:
-        solver.setup(P, p0["g"], A, np.concatenate([p0["lb"], lo0]), np.concatenate([p0["ub"], hi0]), polishing=True, **opts)
+        solver.setup(
+            P, p0["g"], A, np.concatenate([p0["lb"], lo0]), np.concatenate([p0["ub"], hi0]), polishing=True, **opts
+        )
     except (TypeError, ValueError):  # OSQP < 1.0 calls it polish
         solver = osqp.OSQP()
-        solver.setup(P, p0["g"], A, np.concatenate([p0["lb"], lo0]), np.concatenate([p0["ub"], hi0]), polish=True, **opts)
+        solver.setup(
+            P, p0["g"], A, np.concatenate([p0["lb"], lo0]), np.concatenate([p0["ub"], hi0]), polish=True, **opts
+        )
     xs, rep, wall = [], [], []
     with _quiet_stdout():
         for p, (C, lo, hi) in zip(problems, pads):
             _osqp_one(solver, p, C, lo, hi, P_data, A_full, xs, rep, wall)
-    return {"x": xs, "reported_us": rep, "wall_us": wall,
-            "note": "persistent workspace, eps 1e-9, polish; reported = update + solve (includes refactorising KKT)"}
+    return {
+        "x": xs,
+        "reported_us": rep,
+        "wall_us": wall,
+        "note": "persistent workspace, eps 1e-9, polish; reported = update + solve (includes refactorising KKT)",
+    }
 
 
 def _osqp_one(solver, p, C, lo, hi, P_data, A_full, xs, rep, wall):
     if True:
         t0 = time.perf_counter()
-        solver.update(q=p["g"], l=np.concatenate([p["lb"], lo]), u=np.concatenate([p["ub"], hi]),
-                      Px=P_data(p["H"]), Ax=A_full(C).ravel(order="F"))
+        solver.update(
+            q=p["g"],
+            l=np.concatenate([p["lb"], lo]),
+            u=np.concatenate([p["ub"], hi]),
+            Px=P_data(p["H"]),
+            Ax=A_full(C).ravel(order="F"),
+        )
         try:
             r = solver.solve(raise_error=False)
         except TypeError:  # OSQP < 1.0
@@ -247,6 +292,7 @@ def _osqp_one(solver, p, C, lo, hi, P_data, A_full, xs, rep, wall):
 def solve_proxsuite(problems: list[dict]) -> dict:
     """proxsuite's dense ProxQP, one persistent solver updated per instance, warm-started from the last result."""
     import proxsuite
+
     n = len(problems[0]["g"])
     pads = _padded(problems)
     m = pads[0][0].shape[0] + n
@@ -282,14 +328,20 @@ def solve_proxsuite(problems: list[dict]) -> dict:
         wall.append((time.perf_counter() - t0) * 1e6)
         xs.append(np.array(qp.results.x) if ok else None)
         rep.append(reported)
-    return {"x": xs, "reported_us": rep, "wall_us": wall, "retries": retries,
-            "note": f"dense, persistent, warm-started, eps_abs 1e-9; reported = solve_time; {retries} false "
-                    "infeasibility verdicts retried cold (both solves counted)"}
+    return {
+        "x": xs,
+        "reported_us": rep,
+        "wall_us": wall,
+        "retries": retries,
+        "note": f"dense, persistent, warm-started, eps_abs 1e-9; reported = solve_time; {retries} false "
+        "infeasibility verdicts retried cold (both solves counted)",
+    }
 
 
 def mcbf_wall(problems: list[dict]) -> list[float]:
     """mcbf's solver through the Python binding, timed like the others (Python wall time of the call)."""
     from mcbf import _core
+
     wall = []
     for p in problems:
         kw = {k: p[k] for k in ("H", "g", "lb", "ub", "C", "l", "u")}
@@ -302,8 +354,13 @@ def mcbf_wall(problems: list[dict]) -> list[float]:
 SOLVERS = {"daqp": solve_daqp, "quadprog": solve_quadprog, "osqp": solve_osqp, "proxsuite": solve_proxsuite}
 
 
-def compare_solvers(problems: list[dict], mcbf_us: dict | None = None, solvers=SOLVERS, with_mcbf_wall: bool = True,
-                    headline: str = "warm") -> dict:
+def compare_solvers(
+    problems: list[dict],
+    mcbf_us: dict | None = None,
+    solvers=SOLVERS,
+    with_mcbf_wall: bool = True,
+    headline: str = "warm",
+) -> dict:
     """Every solver on the same instances: times (solver-reported and wall, µs) and agreement with
     mcbf's solution (x_mcbf of each instance). `mcbf_us`: mcbf's C++ timing from mcbf-bench-step;
     `headline`: the mode the controller uses ("warm": the MPC factorises its new H in every solve;
@@ -313,18 +370,36 @@ def compare_solvers(problems: list[dict], mcbf_us: dict | None = None, solvers=S
         entry = {}
         if mcbf_us is not None:
             h = mcbf_us[headline]
-            entry.update({"p50": h["p50"], "p99": h["p99"], "max": h["max"], "reported": h, "mode": headline,
-                          "cold": mcbf_us["cold"], "warm": mcbf_us["warm"], "warm_prefactorised": mcbf_us["warm_prefactorised"]})
+            entry.update(
+                {
+                    "p50": h["p50"],
+                    "p99": h["p99"],
+                    "max": h["max"],
+                    "reported": h,
+                    "mode": headline,
+                    "cold": mcbf_us["cold"],
+                    "warm": mcbf_us["warm"],
+                    "warm_prefactorised": mcbf_us["warm_prefactorised"],
+                }
+            )
         if with_mcbf_wall:
             entry["wall"] = pct(mcbf_wall(problems))
-        entry["note"] = ("C++ steady clock around QpSolver::solve, warm-started in sequence"
-                         + ("; includes factorising H" if headline == "warm" else "; H factorised once (constant)"))
+        entry["note"] = "C++ steady clock around QpSolver::solve, warm-started in sequence" + (
+            "; includes factorising H" if headline == "warm" else "; H factorised once (constant)"
+        )
         out["mcbf"] = entry
         if mcbf_us is not None and headline == "warm":
             pf = mcbf_us["warm_prefactorised"]
-            out["mcbf_prefactorised"] = {"p50": pf["p50"], "p99": pf["p99"], "max": pf["max"], "reported": pf,
-                                         "wall": entry.get("wall", pct([])), "agreement_max": 0.0, "failed": 0,
-                                         "note": "warm, H factorised outside the timer: the like-for-like of DAQP's solve_time"}
+            out["mcbf_prefactorised"] = {
+                "p50": pf["p50"],
+                "p99": pf["p99"],
+                "max": pf["max"],
+                "reported": pf,
+                "wall": entry.get("wall", pct([])),
+                "agreement_max": 0.0,
+                "failed": 0,
+                "note": "warm, H factorised outside the timer: the like-for-like of DAQP's solve_time",
+            }
     for name, fn in solvers.items():
         try:
             r = fn(problems)
@@ -336,19 +411,35 @@ def compare_solvers(problems: list[dict], mcbf_us: dict | None = None, solvers=S
         rep = pct(r["reported_us"]) if r["reported_us"] is not None else None
         wall = pct(r["wall_us"])
         main = rep if rep is not None else wall
-        out[name] = {"p50": main["p50"], "p99": main["p99"], "max": main["max"], "reported": rep, "wall": wall,
-                     "agreement_max": max(diffs) if diffs else float("nan"),
-                     "agreement_p50": float(np.median(diffs)) if diffs else float("nan"),
-                     "failed": failed, "retries": r.get("retries", 0), "note": r["note"]}
+        out[name] = {
+            "p50": main["p50"],
+            "p99": main["p99"],
+            "max": main["max"],
+            "reported": rep,
+            "wall": wall,
+            "agreement_max": max(diffs) if diffs else float("nan"),
+            "agreement_p50": float(np.median(diffs)) if diffs else float("nan"),
+            "failed": failed,
+            "retries": r.get("retries", 0),
+            "note": r["note"],
+        }
         if "solve_only_us" in r:
             so = pct(r["solve_only_us"])
-            out[name + "_solve_only"] = {"p50": so["p50"], "p99": so["p99"], "max": so["max"], "reported": so, "wall": wall,
-                                         "agreement_max": out[name]["agreement_max"], "failed": failed,
-                                         "note": "solve_time alone: H factorised beforehand in its setup (not counted)"}
+            out[name + "_solve_only"] = {
+                "p50": so["p50"],
+                "p99": so["p99"],
+                "max": so["max"],
+                "reported": so,
+                "wall": wall,
+                "agreement_max": out[name]["agreement_max"],
+                "failed": failed,
+                "note": "solve_time alone: H factorised beforehand in its setup (not counted)",
+            }
     return out
 
 
 # ---------------------------------------------------------------- the paper's pipeline in CVXPY
+
 
 class CvxpyPipeline:
     """Per step: the condensed MPC QP, then the safety QP, as CVXPY problems.
@@ -361,6 +452,7 @@ class CvxpyPipeline:
 
     def __init__(self, mpc_shape: tuple[int, int], safety_shape: tuple[int, int], dpp: bool, solver: str = "CLARABEL"):
         import cvxpy as cp
+
         self.cp, self.dpp, self.solver = cp, dpp, solver
         self.shapes = {"mpc": mpc_shape, "safety": safety_shape}
         if dpp:
@@ -368,11 +460,20 @@ class CvxpyPipeline:
 
     def _parametrised(self, n, m):
         cp = self.cp
-        par = {"L": cp.Parameter((n, n)), "g": cp.Parameter(n), "lb": cp.Parameter(n), "ub": cp.Parameter(n),
-               "C": cp.Parameter((m, n)), "l": cp.Parameter(m), "u": cp.Parameter(m)}
+        par = {
+            "L": cp.Parameter((n, n)),
+            "g": cp.Parameter(n),
+            "lb": cp.Parameter(n),
+            "ub": cp.Parameter(n),
+            "C": cp.Parameter((m, n)),
+            "l": cp.Parameter(m),
+            "u": cp.Parameter(m),
+        }
         z = cp.Variable(n)
-        prob = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(par["L"].T @ z) + par["g"] @ z),
-                          [z >= par["lb"], z <= par["ub"], par["C"] @ z >= par["l"], par["C"] @ z <= par["u"]])
+        prob = cp.Problem(
+            cp.Minimize(0.5 * cp.sum_squares(par["L"].T @ z) + par["g"] @ z),
+            [z >= par["lb"], z <= par["ub"], par["C"] @ z >= par["l"], par["C"] @ z <= par["u"]],
+        )
         assert prob.is_dpp()
         return prob, par, z
 
@@ -381,8 +482,15 @@ class CvxpyPipeline:
         C, lo, hi = np.zeros((m, n)), np.full(m, -self.BIG), np.full(m, self.BIG)
         k = p["C"].shape[0]
         C[:k], lo[:k], hi[:k] = p["C"], np.clip(p["l"], -self.BIG, self.BIG), np.clip(p["u"], -self.BIG, self.BIG)
-        return {"L": np.linalg.cholesky(p["H"]), "g": p["g"], "lb": np.clip(p["lb"], -self.BIG, self.BIG),
-                "ub": np.clip(p["ub"], -self.BIG, self.BIG), "C": C, "l": lo, "u": hi}
+        return {
+            "L": np.linalg.cholesky(p["H"]),
+            "g": p["g"],
+            "lb": np.clip(p["lb"], -self.BIG, self.BIG),
+            "ub": np.clip(p["ub"], -self.BIG, self.BIG),
+            "C": C,
+            "l": lo,
+            "u": hi,
+        }
 
     def solve(self, p, kind):
         cp = self.cp
@@ -394,8 +502,10 @@ class CvxpyPipeline:
         else:
             n = len(d["g"])
             z = cp.Variable(n)
-            prob = cp.Problem(cp.Minimize(0.5 * cp.sum_squares(d["L"].T @ z) + d["g"] @ z),
-                              [z >= d["lb"], z <= d["ub"], d["C"] @ z >= d["l"], d["C"] @ z <= d["u"]])
+            prob = cp.Problem(
+                cp.Minimize(0.5 * cp.sum_squares(d["L"].T @ z) + d["g"] @ z),
+                [z >= d["lb"], z <= d["ub"], d["C"] @ z >= d["l"], d["C"] @ z <= d["u"]],
+            )
         prob.solve(solver=self.solver)
         return None if z.value is None else np.array(z.value)
 
@@ -410,9 +520,12 @@ def time_cvxpy(mpc: list[dict], safety: list[dict], steps: int) -> dict:
     pairs = [(p, by_step[p["step"]]) for p in mpc if p["step"] in by_step][: steps + 1]
     mshape = (len(mpc[0]["g"]), max(p["C"].shape[0] for p in mpc))
     sshape = (len(safety[0]["g"]), max(p["C"].shape[0] for p in safety))
-    out = {"steps": max(0, len(pairs) - 1), "solver": "CLARABEL",
-           "note": "MPC QP + safety QP per step, QP data given by mcbf (linearisation and rows not timed); "
-                   "the first step (compilation) left out"}
+    out = {
+        "steps": max(0, len(pairs) - 1),
+        "solver": "CLARABEL",
+        "note": "MPC QP + safety QP per step, QP data given by mcbf (linearisation and rows not timed); "
+        "the first step (compilation) left out",
+    }
     for mode in ("dpp", "rebuilt"):
         pipe = CvxpyPipeline(mshape, sshape, dpp=mode == "dpp")
         times, dm, ds = [], [], []
@@ -427,12 +540,16 @@ def time_cvxpy(mpc: list[dict], safety: list[dict], steps: int) -> dict:
                 dm.append(rel_diff(xm, pm["x_mcbf"]))
             if xs is not None:
                 ds.append(rel_diff(xs, ps["x_mcbf"]))
-        out[mode] = {**pct(times), "agreement_mpc_max": max(dm) if dm else float("nan"),
-                     "agreement_safety_max": max(ds) if ds else float("nan")}
+        out[mode] = {
+            **pct(times),
+            "agreement_mpc_max": max(dm) if dm else float("nan"),
+            "agreement_safety_max": max(ds) if ds else float("nan"),
+        }
     return out
 
 
 # ---------------------------------------------------------------- the suite
+
 
 def machine() -> str:
     cpu = platform.processor() or ""
@@ -443,7 +560,9 @@ def machine() -> str:
                 break
     except OSError:
         pass
-    return f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+    return (
+        f"{cpu}, {os.cpu_count()} cores, {platform.system()} {platform.release()}, Python {platform.python_version()}"
+    )
 
 
 def default_rt_priority() -> int:
@@ -451,9 +570,17 @@ def default_rt_priority() -> int:
     return 80 if hasattr(os, "geteuid") and os.geteuid() == 0 else 0
 
 
-def run_suite(quick: bool = False, exe: str | None = None, steps: int | None = None, cvxpy_steps: int | None = None,
-              qp_instances: int | None = None, repeats: int = 3, log=sys.stderr, rt_priority: int | None = None,
-              latency: bool = True) -> dict:
+def run_suite(
+    quick: bool = False,
+    exe: str | None = None,
+    steps: int | None = None,
+    cvxpy_steps: int | None = None,
+    qp_instances: int | None = None,
+    repeats: int = 3,
+    log=sys.stderr,
+    rt_priority: int | None = None,
+    latency: bool = True,
+) -> dict:
     """Runs everything; returns the result dictionary (the JSON document)."""
     rt_priority = default_rt_priority() if rt_priority is None else rt_priority
     steps = steps or (10_000 if quick else 100_000)
@@ -472,6 +599,7 @@ def run_suite(quick: bool = False, exe: str | None = None, steps: int | None = N
     print(f"mcbf bench: CVXPY pipeline, {cvxpy_steps} steps, DPP and rebuilt", file=log)
     cvx = time_cvxpy(mpc, safety, cvxpy_steps) if mpc and safety else {}
     from mcbf.bench import latency as lcm_latency
+
     lat = lcm_latency.run(quick=quick, log=log) if latency else {"skipped": "not asked for (--no-latency)"}
     load_after = os.getloadavg()
 
@@ -518,6 +646,7 @@ def run_suite(quick: bool = False, exe: str | None = None, steps: int | None = N
 
 # ---------------------------------------------------------------- the table
 
+
 def _f(v, digits=2):
     return "—" if v is None or (isinstance(v, float) and not np.isfinite(v)) else f"{v:.{digits}f}"
 
@@ -525,71 +654,113 @@ def _f(v, digits=2):
 def markdown(r: dict) -> str:
     """The one table of the suite (Markdown, readable as plain text)."""
     la = r["load_average"]
-    L = [f"mcbf bench — {r['date']} — {r['machine']}",
-         f"load average {la['before'][0]:.2f} before, {la['after'][0]:.2f} after; timed process pinned to cpu {r['pinned_cpu']}"
-         + ("; --quick" if r["quick"] else ""), ""]
+    L = [
+        f"mcbf bench — {r['date']} — {r['machine']}",
+        f"load average {la['before'][0]:.2f} before, {la['after'][0]:.2f} after; timed process pinned to cpu {r['pinned_cpu']}"
+        + ("; --quick" if r["quick"] else ""),
+        "",
+    ]
     L[1] += f"; {r.get('scheduling', 'SCHED_OTHER')}"
-    L += ["| full controller step (µs) | obstacles | steps | p50 | p99 | p99.9 | max | MPC p50 | filter p50 "
-          "| of which QP p50 | backup check p50 / p99.9 | allocations | preemptions |",
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    L += [
+        "| full controller step (µs) | obstacles | steps | p50 | p99 | p99.9 | max | MPC p50 | filter p50 "
+        "| of which QP p50 | backup check p50 / p99.9 | allocations | preemptions |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
     for name, v in r["full_step_by_load"].items():
         u, qp, bk = v["us"], v.get("filter_qp_us", {}), v.get("backup_us", {})
-        L.append(f"| {name} | {v['obstacles']} | {v['steps']} x {len(v['repeats_us'])} | {_f(u['p50'])} | {_f(u['p99'])} | "
-                 f"{_f(u['p999'])} | {_f(u['max'])} | {_f(v['mpc_us']['p50'])} | {_f(v['filter_us']['p50'])} | "
-                 f"{_f(qp.get('p50'))} | {_f(bk.get('p50'))} / {_f(bk.get('p999'))} | {v['allocations']} | "
-                 f"{v.get('involuntary_switches', '—')} |")
+        L.append(
+            f"| {name} | {v['obstacles']} | {v['steps']} x {len(v['repeats_us'])} | {_f(u['p50'])} | {_f(u['p99'])} | "
+            f"{_f(u['p999'])} | {_f(u['max'])} | {_f(v['mpc_us']['p50'])} | {_f(v['filter_us']['p50'])} | "
+            f"{_f(qp.get('p50'))} | {_f(bk.get('p50'))} / {_f(bk.get('p999'))} | {v['allocations']} | "
+            f"{v.get('involuntary_switches', '—')} |"
+        )
     split = [(name, v) for name, v in r["full_step_by_load"].items() if "plain_us" in v]
     if split:
-        L += ["", "| the same steps by what they did (µs) | steps without look-ahead: p50 | p99 | p99.9 | max "
-              "| with look-ahead: share | p50 | p99 | max | samples per such step | µs per sample |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+        L += [
+            "",
+            "| the same steps by what they did (µs) | steps without look-ahead: p50 | p99 | p99.9 | max "
+            "| with look-ahead: share | p50 | p99 | max | samples per such step | µs per sample |",
+            "|---|---|---|---|---|---|---|---|---|---|---|",
+        ]
         for name, v in split:
             p, n = v["plain_us"], v["lookahead_steps"]
             total = v["steps"] * len(v["repeats_us"])
             la = v.get("lookahead_us", {})
-            L.append(f"| {name} | {_f(p['p50'])} | {_f(p['p99'])} | {_f(p['p999'])} | {_f(p['max'])} | "
-                     f"{100 * n / total:.1f} % | {_f(la.get('p50'))} | {_f(la.get('p99'))} | {_f(la.get('max'))} | "
-                     f"{v['lookahead_samples'] / n if n else 0:.0f} | {_f(v['us_per_lookahead_sample'], 3)} |")
-        resets = [f"{name} {v['reset_steps']} steps, p50 {_f(v['after_reset_us']['p50'])} / max "
-                  f"{_f(v['after_reset_us']['max'])} µs" for name, v in split if v.get("reset_steps")]
+            L.append(
+                f"| {name} | {_f(p['p50'])} | {_f(p['p99'])} | {_f(p['p999'])} | {_f(p['max'])} | "
+                f"{100 * n / total:.1f} % | {_f(la.get('p50'))} | {_f(la.get('p99'))} | {_f(la.get('max'))} | "
+                f"{v['lookahead_samples'] / n if n else 0:.0f} | {_f(v['us_per_lookahead_sample'], 3)} |"
+            )
+        resets = [
+            f"{name} {v['reset_steps']} steps, p50 {_f(v['after_reset_us']['p50'])} / max "
+            f"{_f(v['after_reset_us']['max'])} µs"
+            for name, v in split
+            if v.get("reset_steps")
+        ]
         if resets:
-            L += ["", "the first step after each of the replay's resets (a search of the whole path, no warm start; "
-                  "once per run on a vehicle) is in neither column: " + "; ".join(resets)]
-        L += ["", "look-ahead: the detour planner's check of the path ahead (every detour.check_period), its "
-              "candidates (while searching) and the re-check of a detour being driven: samples along the path, the "
-              "one part of the step whose work grows with the distance looked ahead"]
+            L += [
+                "",
+                "the first step after each of the replay's resets (a search of the whole path, no warm start; "
+                "once per run on a vehicle) is in neither column: " + "; ".join(resets),
+            ]
+        L += [
+            "",
+            "look-ahead: the detour planner's check of the path ahead (every detour.check_period), its "
+            "candidates (while searching) and the re-check of a detour being driven: samples along the path, the "
+            "one part of the step whose work grows with the distance looked ahead",
+        ]
         for name, v in split:
             if v.get("deferred") and "plan_us" in v:
                 p = v["plan_us"]
-                L += ["", f"{name}: detour.deferred, the look-ahead runs in plan() after the command is out: "
-                      f"{v['plan_calls']} calls that did work, p50 {_f(p['p50'])} / p99 {_f(p['p99'])} / max "
-                      f"{_f(p['max'])} µs, not part of the step's time above"]
+                L += [
+                    "",
+                    f"{name}: detour.deferred, the look-ahead runs in plan() after the command is out: "
+                    f"{v['plan_calls']} calls that did work, p50 {_f(p['p50'])} / p99 {_f(p['p99'])} / max "
+                    f"{_f(p['max'])} µs, not part of the step's time above",
+                ]
     n = r["full_step_noise"]
-    L += ["", f"noise: p50 of the {r['full_step_load']}-obstacle step in each repeat: "
-          + ", ".join(_f(x) for x in n["repeat_p50_us"]) + f" µs (spread {n['spread_pct']:.1f} %)", ""]
+    L += [
+        "",
+        f"noise: p50 of the {r['full_step_load']}-obstacle step in each repeat: "
+        + ", ".join(_f(x) for x in n["repeat_p50_us"])
+        + f" µs (spread {n['spread_pct']:.1f} %)",
+        "",
+    ]
     for kind, title in (("mpc_qp_us", "MPC QP"), ("safety_qp_us", "safety QP")):
         k = r["qp_instances"]["mpc" if kind == "mpc_qp_us" else "safety"]
-        L += [f"| {title} ({k} instances, µs) | p50 | p99 | max | wall p50 | vs mcbf p50 | agreement (max rel.) |",
-              "|---|---|---|---|---|---|---|"]
+        L += [
+            f"| {title} ({k} instances, µs) | p50 | p99 | max | wall p50 | vs mcbf p50 | agreement (max rel.) |",
+            "|---|---|---|---|---|---|---|",
+        ]
         m = r[kind]["mcbf"]
         for name, e in r[kind].items():
             if "error" in e:
                 L.append(f"| {name} | {e['error']} | | | | | |")
                 continue
             ratio = "1" if name == "mcbf" else f"{e['p50'] / m['p50']:.1f}x"
-            agree = "ref." if name.startswith("mcbf") else f"{e['agreement_max']:.1e}" + (f" ({e['failed']} failed)" if e["failed"] else "")
+            agree = (
+                "ref."
+                if name.startswith("mcbf")
+                else f"{e['agreement_max']:.1e}" + (f" ({e['failed']} failed)" if e["failed"] else "")
+            )
             label = name + (" (wall only)" if name != "mcbf" and e.get("reported") is None else "")
-            L.append(f"| {label} | {_f(e['p50'])} | {_f(e['p99'])} | {_f(e['max'])} | {_f(e['wall']['p50'])} | {ratio} | {agree} |")
+            L.append(
+                f"| {label} | {_f(e['p50'])} | {_f(e['p99'])} | {_f(e['max'])} | {_f(e['wall']['p50'])} | {ratio} | {agree} |"
+            )
         L.append("")
     c = r["cvxpy_step_ms"]
     if c:
-        L += [f"| CVXPY pipeline ({c['steps']} steps, {c['solver']}, ms/step) | p50 | p99 | max | mcbf full step is faster by | agreement MPC / safety |",
-              "|---|---|---|---|---|---|"]
+        L += [
+            f"| CVXPY pipeline ({c['steps']} steps, {c['solver']}, ms/step) | p50 | p99 | max | mcbf full step is faster by | agreement MPC / safety |",
+            "|---|---|---|---|---|---|",
+        ]
         for mode in ("dpp", "rebuilt"):
             e = c[mode]
-            L.append(f"| {'parametrised (DPP)' if mode == 'dpp' else 'rebuilt every step'} | {_f(e['p50'])} | {_f(e['p99'])} | "
-                     f"{_f(e['max'])} | {r['ratios'][f'cvxpy_{mode}_over_full_step']:.0f}x | "
-                     f"{e['agreement_mpc_max']:.1e} / {e['agreement_safety_max']:.1e} |")
+            L.append(
+                f"| {'parametrised (DPP)' if mode == 'dpp' else 'rebuilt every step'} | {_f(e['p50'])} | {_f(e['p99'])} | "
+                f"{_f(e['max'])} | {r['ratios'][f'cvxpy_{mode}_over_full_step']:.0f}x | "
+                f"{e['agreement_mpc_max']:.1e} / {e['agreement_safety_max']:.1e} |"
+            )
         L.append("")
     L += ["| simulation | wall (s) | real-time factor |", "|---|---|---|"]
     for k, v in r["sim_s"].items():
@@ -598,22 +769,33 @@ def markdown(r: dict) -> str:
     L.append(f"heap allocations in {r['allocations_counted_steps']} timed control steps: {r['allocations_per_step']}")
     lat = r.get("lcm_latency", {})
     if "conditions" in lat:
-        L += ["", f"| LCM state → command ({lat['scenario']}, {lat['samples']} states every {lat['interval_us']} µs, "
-              "C++ probe, private netns; µs) | p50 | p99 | p99.9 | max | lost | daemon step p50 / p99.9 | steal (ms) |",
-              "|---|---|---|---|---|---|---|---|"]
-        labels = {"default": "daemon, default scheduling", "rt": "daemon, SCHED_FIFO + pinned + mlockall",
-                  "echo_rt": "echo (the floor: no control work), SCHED_FIFO + pinned + mlockall"}
+        L += [
+            "",
+            f"| LCM state → command ({lat['scenario']}, {lat['samples']} states every {lat['interval_us']} µs, "
+            "C++ probe, private netns; µs) | p50 | p99 | p99.9 | max | lost | daemon step p50 / p99.9 | steal (ms) |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
+        labels = {
+            "default": "daemon, default scheduling",
+            "rt": "daemon, SCHED_FIFO + pinned + mlockall",
+            "echo_rt": "echo (the floor: no control work), SCHED_FIFO + pinned + mlockall",
+        }
         for name, c in lat["conditions"].items():
             q, d = c["latency_us"], c.get("daemon_step_us") or {}
             quiet, kind = name.split("_", 1)
             label = f"{quiet}, {labels.get(kind, kind)}"
-            L.append(f"| {label} | {_f(q['p50'])} | {_f(q['p99'])} | {_f(q['p999'])} | {_f(q['max'])} | {c['lost']} | "
-                     f"{_f(d.get('p50'))} / {_f(d.get('p999'))} | {_f(c.get('steal_ms'), 0)} |")
+            L.append(
+                f"| {label} | {_f(q['p50'])} | {_f(q['p99'])} | {_f(q['p999'])} | {_f(q['max'])} | {c['lost']} | "
+                f"{_f(d.get('p50'))} / {_f(d.get('p999'))} | {_f(c.get('steal_ms'), 0)} |"
+            )
         L += ["", f"loaded: {lat['load']}; the daemon's look-ahead on its planner thread"]
         from mcbf.bench import latency as lcm_latency
+
         for k, b in lcm_latency.against_floor(lat).items():
-            L += [f"{k}: daemon p50 {_f(b['p50'])} µs against echo p50 + step p50 + 20 = {_f(b['p50_bound'])} µs; "
-                  f"p99.9 {_f(b['p999'])} µs against echo p99.9 + 2 × step p99.9 = {_f(b['p999_bound'])} µs"]
+            L += [
+                f"{k}: daemon p50 {_f(b['p50'])} µs against echo p50 + step p50 + 20 = {_f(b['p50_bound'])} µs; "
+                f"p99.9 {_f(b['p999'])} µs against echo p99.9 + 2 × step p99.9 = {_f(b['p999_bound'])} µs"
+            ]
     elif "skipped" in lat:
         L += ["", f"LCM latency not measured: {lat['skipped']}"]
     return "\n".join(L) + "\n"
@@ -626,16 +808,23 @@ def targets(r: dict) -> list[str]:
 
     def check(name, value, limit, unit):
         ok = value <= limit
-        out.append(f"{'met   ' if ok else 'MISSED'} {name}: {value:.2f} {unit} (target <= {limit} {unit}"
-                   + ("" if ok else f", {value / limit:.2f}x over") + ")")
+        out.append(
+            f"{'met   ' if ok else 'MISSED'} {name}: {value:.2f} {unit} (target <= {limit} {unit}"
+            + ("" if ok else f", {value / limit:.2f}x over")
+            + ")"
+        )
 
     # Every target is a ratio to an anchor measured in the same run: the machine's noise cancels.
     check("full step p99.9 / its own p50, 8 obstacles (look-ahead deferred)", fs["p999"] / fs["p50"], 3.0, "x")
     if "cvxpy_dpp_over_full_step" in r["ratios"]:
         v = r["ratios"]["cvxpy_dpp_over_full_step"]
-        out.append(("met    " if v >= 700 else "MISSED ") + f"full step vs parametrised CVXPY (DPP) pipeline: {v:.0f}x faster "
-                   "(target >= 700x)")
-    out.append(("met    " if r["allocations_per_step"] == 0 else "MISSED ") + f"allocations: {r['allocations_per_step']}")
+        out.append(
+            ("met    " if v >= 700 else "MISSED ") + f"full step vs parametrised CVXPY (DPP) pipeline: {v:.0f}x faster "
+            "(target >= 700x)"
+        )
+    out.append(
+        ("met    " if r["allocations_per_step"] == 0 else "MISSED ") + f"allocations: {r['allocations_per_step']}"
+    )
     for kind in ("mpc_qp_us", "safety_qp_us"):
         m = r[kind]
         if "daqp" in m:
@@ -644,16 +833,26 @@ def targets(r: dict) -> list[str]:
             # (M = C R⁻¹, d), which mcbf's prefactorised time includes.
             check(f"{kind[:-3]} mcbf p50 / DAQP (setup + solve) p50", mine["p50"] / m["daqp"]["p50"], 0.5, "x")
     from mcbf.bench import latency as lcm_latency
+
     for k, b in lcm_latency.against_floor(r.get("lcm_latency", {})).items():
         check(f"LCM round trip p50, {k}: daemon - (echo p50 + step p50 + 20 µs)", b["p50"] - b["p50_bound"], 0.0, "µs")
-        check(f"LCM round trip p99.9, {k}: daemon - (echo p99.9 + 2 × step p99.9)", b["p999"] - b["p999_bound"], 0.0, "µs")
+        check(
+            f"LCM round trip p99.9, {k}: daemon - (echo p99.9 + 2 × step p99.9)", b["p999"] - b["p999_bound"], 0.0, "µs"
+        )
     return out
 
 
 def cmd_bench(args) -> int:
     try:
-        r = run_suite(quick=args.quick, exe=args.exe, steps=args.steps, cvxpy_steps=args.cvxpy_steps,
-                      qp_instances=args.qp_instances, rt_priority=args.rt_priority, latency=not args.no_latency)
+        r = run_suite(
+            quick=args.quick,
+            exe=args.exe,
+            steps=args.steps,
+            cvxpy_steps=args.cvxpy_steps,
+            qp_instances=args.qp_instances,
+            rt_priority=args.rt_priority,
+            latency=not args.no_latency,
+        )
     except (FileNotFoundError, subprocess.CalledProcessError, RuntimeError) as e:
         print(f"mcbf bench: {e}", file=sys.stderr)
         return 2
@@ -668,17 +867,29 @@ def cmd_bench(args) -> int:
 
 
 def register_cli(sub) -> None:
-    p = sub.add_parser("bench", help="benchmark suite: control step, QP solvers, CVXPY pipeline",
-                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = sub.add_parser(
+        "bench",
+        help="benchmark suite: control step, QP solvers, CVXPY pipeline",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
     p.add_argument("--quick", action="store_true", help="10,000 steps per load, 50 CVXPY steps (about a minute)")
     p.add_argument("--json", metavar="FILE", help="write the results as JSON")
     p.add_argument("--md", metavar="FILE", help="write the table as Markdown")
-    p.add_argument("--exe", metavar="PATH", help="the mcbf-bench-step executable (default: $MCBF_BENCH_STEP, else "
-                   "the one installed with the package)")
+    p.add_argument(
+        "--exe",
+        metavar="PATH",
+        help="the mcbf-bench-step executable (default: $MCBF_BENCH_STEP, else the one installed with the package)",
+    )
     p.add_argument("--steps", type=int, help="timed control steps per load and repeat (default 100,000)")
     p.add_argument("--cvxpy-steps", type=int, help="steps of the CVXPY pipeline (default 300, 50 with --quick)")
     p.add_argument("--qp-instances", type=int, help="recorded steps whose QPs are compared (default: every step)")
-    p.add_argument("--rt-priority", type=int, help="SCHED_FIFO priority of the timed step loop (default: 80 as root, "
-                   "else 0 = the ordinary scheduler)")
-    p.add_argument("--no-latency", action="store_true", help="skip the LCM latency probe (about 90 s, 10 s with --quick)")
+    p.add_argument(
+        "--rt-priority",
+        type=int,
+        help="SCHED_FIFO priority of the timed step loop (default: 80 as root, else 0 = the ordinary scheduler)",
+    )
+    p.add_argument(
+        "--no-latency", action="store_true", help="skip the LCM latency probe (about 90 s, 10 s with --quick)"
+    )
     p.set_defaults(func=cmd_bench)

@@ -104,8 +104,15 @@ def steal_ms() -> float:
         return float("nan")
 
 
-def measure(scenario: str, samples: int, options: bool, interval_us: int = 5000, warmup: int = 100,
-            bin_dir: str | None = None, responder: str = "daemon") -> dict:
+def measure(
+    scenario: str,
+    samples: int,
+    options: bool,
+    interval_us: int = 5000,
+    warmup: int = 100,
+    bin_dir: str | None = None,
+    responder: str = "daemon",
+) -> dict:
     """One condition: the probe's JSON document (latency_us, daemon_step_us, lost, ...). `responder`:
     "daemon" (mcbf-controller, its look-ahead on the planner thread) or "echo" (mcbf-echo)."""
     if responder not in ("daemon", "echo"):
@@ -121,13 +128,19 @@ def measure(scenario: str, samples: int, options: bool, interval_us: int = 5000,
         answer = f"{q(str(app('mcbf-echo', bin_dir)))} --scenario {q(scenario)} {daemon_rt} 2>/dev/null"
     with tempfile.TemporaryDirectory(prefix="mcbf-latency-") as tmp:
         out = Path(tmp) / "probe.json"
-        script = (f"{NAMESPACE_SETUP} && export LCM_DEFAULT_URL={q(URL)} && "
-                  f"{answer} & c=$!; "
-                  f"{q(str(probe))} --scenario {q(scenario)} --samples {samples} --warmup {warmup} "
-                  f"--interval-us {interval_us} {probe_rt} --json {q(str(out))}; rc=$?; "
-                  f"kill $c; wait $c; exit $rc")
-        r = subprocess.run(["unshare", "-n", "sh", "-c", script], capture_output=True, text=True,
-                           timeout=120 + samples * interval_us * 2e-6)
+        script = (
+            f"{NAMESPACE_SETUP} && export LCM_DEFAULT_URL={q(URL)} && "
+            f"{answer} & c=$!; "
+            f"{q(str(probe))} --scenario {q(scenario)} --samples {samples} --warmup {warmup} "
+            f"--interval-us {interval_us} {probe_rt} --json {q(str(out))}; rc=$?; "
+            f"kill $c; wait $c; exit $rc"
+        )
+        r = subprocess.run(
+            ["unshare", "-n", "sh", "-c", script],
+            capture_output=True,
+            text=True,
+            timeout=120 + samples * interval_us * 2e-6,
+        )
         if not out.is_file():
             raise RuntimeError(f"mcbf-latency-probe failed (exit {r.returncode}): {r.stderr.strip()[-400:]}")
         doc = json.loads(out.read_text())
@@ -146,11 +159,20 @@ def run(scenario: str = "cluttered", quick: bool = False, log=None, bin_dir: str
     # 5 ms apart: longer than the daemon's longest step and look-ahead (2.4 ms), so that each state
     # finds it idle, as at the control period (0.2 s) on a vehicle; deferred work must not be queued.
     samples = 1_000 if quick else 6_000
-    out = {"scenario": scenario, "samples": samples, "interval_us": 5000,
-           "load": "one busy process pinned to every core", "conditions": {}}
+    out = {
+        "scenario": scenario,
+        "samples": samples,
+        "interval_us": 5000,
+        "load": "one busy process pinned to every core",
+        "conditions": {},
+    }
     # The echo and the daemon alternate within each load, so that both see the same machine.
     for loaded in (False, True):
-        for kind, options, responder in (("echo_rt", True, "echo"), ("rt", True, "daemon"), ("default", False, "daemon")):
+        for kind, options, responder in (
+            ("echo_rt", True, "echo"),
+            ("rt", True, "daemon"),
+            ("default", False, "daemon"),
+        ):
             name = f"{'loaded' if loaded else 'quiet'}_{kind}"
             if log:
                 print(f"mcbf bench: LCM latency, {name}: {samples} states", file=log)
@@ -181,11 +203,16 @@ def against_floor(result: dict) -> dict:
             continue
         step = d.get("daemon_step_us") or {}
         s50, s999 = step.get("p50", float("nan")), step.get("p999", float("nan"))
-        out[k] = {"p50": d["latency_us"]["p50"], "p999": d["latency_us"]["p999"],
-                  "echo_p50": e["latency_us"]["p50"], "echo_p999": e["latency_us"]["p999"],
-                  "step_p50": s50, "step_p999": s999,
-                  "p50_bound": e["latency_us"]["p50"] + s50 + 20.0,
-                  "p999_bound": e["latency_us"]["p999"] + 2.0 * s999}
+        out[k] = {
+            "p50": d["latency_us"]["p50"],
+            "p999": d["latency_us"]["p999"],
+            "echo_p50": e["latency_us"]["p50"],
+            "echo_p999": e["latency_us"]["p999"],
+            "step_p50": s50,
+            "step_p999": s999,
+            "p50_bound": e["latency_us"]["p50"] + s50 + 20.0,
+            "p999_bound": e["latency_us"]["p999"] + 2.0 * s999,
+        }
     return out
 
 
@@ -193,5 +220,7 @@ def headline(result: dict) -> dict:
     """{quiet, loaded} -> {p50, p99, p999, max} of the HEADLINE condition."""
     if "conditions" not in result:
         return {}
-    return {k: {q: result["conditions"][f"{k}_{HEADLINE}"]["latency_us"][q] for q in ("p50", "p99", "p999", "max")}
-            for k in ("quiet", "loaded")}
+    return {
+        k: {q: result["conditions"][f"{k}_{HEADLINE}"]["latency_us"][q] for q in ("p50", "p99", "p999", "max")}
+        for k in ("quiet", "loaded")
+    }

@@ -24,8 +24,15 @@ from typing import Iterable, Sequence
 
 from mcbf import names
 from mcbf.campaign.execution import CampaignSpec, Results, execute, scenario_document
-from mcbf.campaign.report import (document, strip_timing, table, write_histograms, write_markdown,
-                                  write_variations, write_worst_cases)
+from mcbf.campaign.report import (
+    document,
+    strip_timing,
+    table,
+    write_histograms,
+    write_markdown,
+    write_variations,
+    write_worst_cases,
+)
 from mcbf.campaign.sampling import Range, check_ranges, file_ranges, merge_ranges, parse_vary
 
 __all__ = ["run_campaign", "prepare", "parse_scheme", "register_cli", "DEFAULT_PAIRS", "strip_timing", "table"]
@@ -36,7 +43,7 @@ DEFAULT_PAIRS = names.COMPARE_RUNS
 
 
 def parse_scheme(text: str, scenario_model: str) -> tuple[str, str]:
-    """"msttr/multi-cbf" → ("msttr", "multi-cbf"); a bare scheme runs on the scenario's model, except
+    """ "msttr/multi-cbf" → ("msttr", "multi-cbf"); a bare scheme runs on the scenario's model, except
     "ecbf", which exists only for the SSTTR. Raises ValueError naming the argument."""
     model, slash, scheme = text.strip().partition("/")
     if not slash:
@@ -50,8 +57,13 @@ def parse_scheme(text: str, scenario_model: str) -> tuple[str, str]:
     return model, scheme
 
 
-def prepare(scenario: str, seed: int = 0, schemes: Iterable[str | tuple[str, str]] | None = None,
-            vary: Iterable[str | Range] = (), use_file_ranges: bool = True) -> CampaignSpec:
+def prepare(
+    scenario: str,
+    seed: int = 0,
+    schemes: Iterable[str | tuple[str, str]] | None = None,
+    vary: Iterable[str | Range] = (),
+    use_file_ranges: bool = True,
+) -> CampaignSpec:
     """Reads the scenario, merges and checks the ranges, resolves the schemes: the campaign's spec.
     Raises ValueError (a ScenarioError for the scenario itself) naming what is wrong."""
     from mcbf import scenario as scenario_module
@@ -65,26 +77,43 @@ def prepare(scenario: str, seed: int = 0, schemes: Iterable[str | tuple[str, str
     check_ranges(doc, defaults, ranges, Path(source).name)
     model = scenario_module.model_name(sc)
     pairs: list[tuple[str, str]] = []
-    for s in (schemes or DEFAULT_PAIRS):
+    for s in schemes or DEFAULT_PAIRS:
         pair = tuple(s) if not isinstance(s, str) else parse_scheme(s, model)
         if pair not in pairs:
             pairs.append(pair)  # type: ignore[arg-type]
-    return CampaignSpec(scenario=sc.name, source=source, document=doc, defaults=defaults, ranges=tuple(ranges),
-                        seed=seed, pairs=tuple(pairs))  # type: ignore[arg-type]
+    return CampaignSpec(
+        scenario=sc.name,
+        source=source,
+        document=doc,
+        defaults=defaults,
+        ranges=tuple(ranges),
+        seed=seed,
+        pairs=tuple(pairs),
+    )  # type: ignore[arg-type]
 
 
-def run_campaign(scenario: str, n: int, seed: int = 0, schemes: Sequence[str | tuple[str, str]] | None = None,
-                 vary: Iterable[str | Range] = (), use_file_ranges: bool = True, workers: int | None = None,
-                 cluster: str | None = None, batch: int | None = None, out: str | Path | None = None,
-                 json_path: str | Path | None = None, worst: int = 5, histograms: bool = True,
-                 show_progress: bool = True) -> dict:
+def run_campaign(
+    scenario: str,
+    n: int,
+    seed: int = 0,
+    schemes: Sequence[str | tuple[str, str]] | None = None,
+    vary: Iterable[str | Range] = (),
+    use_file_ranges: bool = True,
+    workers: int | None = None,
+    cluster: str | None = None,
+    batch: int | None = None,
+    out: str | Path | None = None,
+    json_path: str | Path | None = None,
+    worst: int = 5,
+    histograms: bool = True,
+    show_progress: bool = True,
+) -> dict:
     """Runs a campaign and returns its document; with `out`, writes the histograms, the `worst` lowest-
     clearance cases per scheme (out/worst/*.toml), every variation's numbers (out/variations.npz),
     campaign.md and the JSON (json_path, default out/campaign.json).
     workers: local processes (default every core; 1 = this process); cluster: a dask scheduler's address."""
     spec = prepare(scenario, seed, schemes, vary, use_file_ranges)
-    results: Results = execute(spec, n, workers=workers, cluster=cluster, batch=batch,
-                               show_progress=show_progress)
+    results: Results = execute(spec, n, workers=workers, cluster=cluster, batch=batch, show_progress=show_progress)
     started = time.perf_counter()
     worst_cases: dict = {}
     figures: list[str] = []
@@ -116,23 +145,38 @@ def cmd_campaign(args) -> int:
 
     out = Path(args.out or f"out/{Path(args.scenario).stem}_campaign")
     try:
-        doc = run_campaign(args.scenario, n=args.n, seed=args.seed, schemes=args.scheme, vary=args.vary or (),
-                           use_file_ranges=not args.only_vary, workers=args.workers, cluster=args.cluster,
-                           batch=args.batch, out=out, json_path=args.json, worst=args.worst,
-                           show_progress=not args.quiet)
+        doc = run_campaign(
+            args.scenario,
+            n=args.n,
+            seed=args.seed,
+            schemes=args.scheme,
+            vary=args.vary or (),
+            use_file_ranges=not args.only_vary,
+            workers=args.workers,
+            cluster=args.cluster,
+            batch=args.batch,
+            out=out,
+            json_path=args.json,
+            worst=args.worst,
+            show_progress=not args.quiet,
+        )
     except FileNotFoundError as e:
         raise CliError(str(e)) from None
     except RuntimeError as e:  # cluster unreachable, dask missing, mismatched workers
         raise CliError(str(e)) from None
     t = doc["timing"]
     print(table(doc))
-    print(f"\n{doc['n']} variations x {len(doc['schemes'])} schemes = {t['simulations']} simulations in "
-          f"{t['wall_s']:.1f} s on {t['executor']}: {t['simulations_per_s']:.1f} simulations/s, "
-          f"{t['variations_per_s']:.2f} variations/s")
+    print(
+        f"\n{doc['n']} variations x {len(doc['schemes'])} schemes = {t['simulations']} simulations in "
+        f"{t['wall_s']:.1f} s on {t['executor']}: {t['simulations_per_s']:.1f} simulations/s, "
+        f"{t['variations_per_s']:.2f} variations/s"
+    )
     if doc["errors"]:
-        print(f"{len(doc['errors'])} variation(s) failed; see \"errors\" in the JSON")
-    print(f"wrote {args.json or out / 'campaign.json'}, campaign.md, {len(doc['outputs']['histograms'])} "
-          f"histograms and {len(doc['outputs']['worst_cases'])} worst cases in {out}")
+        print(f'{len(doc["errors"])} variation(s) failed; see "errors" in the JSON')
+    print(
+        f"wrote {args.json or out / 'campaign.json'}, campaign.md, {len(doc['outputs']['histograms'])} "
+        f"histograms and {len(doc['outputs']['worst_cases'])} worst cases in {out}"
+    )
     return 0
 
 
@@ -163,31 +207,52 @@ def _seed(text: str) -> int:
 def register_cli(subparsers) -> None:
     """Adds `mcbf campaign` (called by mcbf.cli)."""
     p = subparsers.add_parser(
-        "campaign", help="randomised safety campaign: N variations of a scenario, every scheme, statistics",
+        "campaign",
+        help="randomised safety campaign: N variations of a scenario, every scheme, statistics",
         description="Draw N variations of SCENARIO (the ranges of its [campaign] table and of --vary), run each "
         "with every scheme in parallel (local processes, or a dask.distributed cluster), and write per-scheme "
         "statistics (JSON), histograms and the worst cases as scenario files into DIR. The same --seed gives "
-        "the same numbers with any number of workers.")
+        "the same numbers with any number of workers.",
+    )
     p.add_argument("scenario", metavar="SCENARIO", help="a shipped name (turn90) or a path to a TOML file")
     p.add_argument("--n", type=_positive, required=True, metavar="N", help="number of variations")
     p.add_argument("--seed", type=_seed, default=0, metavar="S", help="seed of the variations (default 0)")
-    p.add_argument("--scheme", action="extend", nargs="+", metavar="MODEL/SCHEME",
-                   help="schemes to compare, as model/scheme (msttr/multi-cbf, ssttr/ecbf, ssttr/none...) or a "
-                   "scheme name on the scenario's model (default: msttr/multi-cbf ssttr/ecbf ssttr/multi-cbf)")
-    p.add_argument("--vary", action="append", metavar="KEY=LOW:HIGH",
-                   help="vary a numeric key uniformly in [LOW, HIGH], e.g. obstacles[0].x=33:35, "
-                   "obstacles.radius=0.8:1.2, safety.gains.msttr.trailer[0]=2:6 (repeatable; adds to or "
-                   "replaces the scenario's [campaign] ranges)")
+    p.add_argument(
+        "--scheme",
+        action="extend",
+        nargs="+",
+        metavar="MODEL/SCHEME",
+        help="schemes to compare, as model/scheme (msttr/multi-cbf, ssttr/ecbf, ssttr/none...) or a "
+        "scheme name on the scenario's model (default: msttr/multi-cbf ssttr/ecbf ssttr/multi-cbf)",
+    )
+    p.add_argument(
+        "--vary",
+        action="append",
+        metavar="KEY=LOW:HIGH",
+        help="vary a numeric key uniformly in [LOW, HIGH], e.g. obstacles[0].x=33:35, "
+        "obstacles.radius=0.8:1.2, safety.gains.msttr.trailer[0]=2:6 (repeatable; adds to or "
+        "replaces the scenario's [campaign] ranges)",
+    )
     p.add_argument("--only-vary", action="store_true", help="ignore the scenario's [campaign] table")
-    p.add_argument("--workers", type=_positive, metavar="W",
-                   help="local worker processes (default: every core; 1 = run in this process)")
-    p.add_argument("--cluster", metavar="ADDRESS",
-                   help="address of a running dask.distributed scheduler (e.g. tcp://10.0.0.5:8786); its "
-                   "workers need the same mcbf installed")
-    p.add_argument("--batch", type=_positive, metavar="B",
-                   help="variations per task (default: up to 20; results do not depend on it)")
-    p.add_argument("--worst", type=int, default=5, metavar="K",
-                   help="worst cases written per scheme (default 5)")
+    p.add_argument(
+        "--workers",
+        type=_positive,
+        metavar="W",
+        help="local worker processes (default: every core; 1 = run in this process)",
+    )
+    p.add_argument(
+        "--cluster",
+        metavar="ADDRESS",
+        help="address of a running dask.distributed scheduler (e.g. tcp://10.0.0.5:8786); its "
+        "workers need the same mcbf installed",
+    )
+    p.add_argument(
+        "--batch",
+        type=_positive,
+        metavar="B",
+        help="variations per task (default: up to 20; results do not depend on it)",
+    )
+    p.add_argument("--worst", type=int, default=5, metavar="K", help="worst cases written per scheme (default 5)")
     p.add_argument("--json", metavar="FILE", help="the JSON document (default: DIR/campaign.json)")
     p.add_argument("--out", metavar="DIR", help="output directory (default: out/<scenario>_campaign)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")

@@ -26,20 +26,54 @@ from mcbf import _core
 from mcbf import metrics
 from mcbf.campaign.sampling import Range, overrides_of
 
-__all__ = ["CampaignSpec", "FIELDS", "TIMING_FIELDS", "Results", "measure", "run_batch", "execute",
-           "scenario_document", "default_batch"]
+__all__ = [
+    "CampaignSpec",
+    "FIELDS",
+    "TIMING_FIELDS",
+    "Results",
+    "measure",
+    "run_batch",
+    "execute",
+    "scenario_document",
+    "default_batch",
+]
 
 #: The numbers kept per variation and pair (one row each). Clearances in m, barriers as h = |p-o|^2 -
 #: (rho + r)^2 in m^2 (min over the run and over every point-obstacle barrier, or one body's), the
 #: state-limit barriers in rad, counts of control steps, tracking RMSE in m (mcbf.metrics' window).
 FIELDS = (
-    "collided", "first_collision_t", "silent_collision_steps", "struck_while_stopped", "struck_while_stopped_t",
-    "min_clearance_m", "min_clearance_tractor_m", "min_clearance_trailer_m",
-    "min_barrier", "min_barrier_tractor", "min_barrier_trailer", "min_state_limit_barrier",
-    "relaxed_steps", "control_steps", "mpc_fallback_steps", "backup_steps", "fail_safe_steps",
-    "input_bound_violations", "state_bound_violations", "tracking_rmse_tractor_m", "tracking_rmse_trailer_m",
-    "final_lag_m", "finished", "time_to_finish_s", "time_blocked_s", "ended_blocked", "max_speed_over_reference",
-    "max_path_distance_m", "driven_over_path_length", "uncertainty_exceeded", "timed_out_moving", "stranded",
+    "collided",
+    "first_collision_t",
+    "silent_collision_steps",
+    "struck_while_stopped",
+    "struck_while_stopped_t",
+    "min_clearance_m",
+    "min_clearance_tractor_m",
+    "min_clearance_trailer_m",
+    "min_barrier",
+    "min_barrier_tractor",
+    "min_barrier_trailer",
+    "min_state_limit_barrier",
+    "relaxed_steps",
+    "control_steps",
+    "mpc_fallback_steps",
+    "backup_steps",
+    "fail_safe_steps",
+    "input_bound_violations",
+    "state_bound_violations",
+    "tracking_rmse_tractor_m",
+    "tracking_rmse_trailer_m",
+    "final_lag_m",
+    "finished",
+    "time_to_finish_s",
+    "time_blocked_s",
+    "ended_blocked",
+    "max_speed_over_reference",
+    "max_path_distance_m",
+    "driven_over_path_length",
+    "uncertainty_exceeded",
+    "timed_out_moving",
+    "stranded",
 )
 #: struck_while_stopped(_t): a contact a moving obstacle began against the vehicle at rest (mcbf.metrics),
 #: not counted in collided.
@@ -49,7 +83,6 @@ FIELDS = (
 #: The progress fields are mcbf.metrics.progress's; ended_blocked: the controller said blocked (its flag) at the last control step.
 #: Numbers that depend on the machine, kept apart so that the results proper are reproducible.
 TIMING_FIELDS = ("simulation_s", "step_time_p99_us", "step_time_max_us")
-
 
 
 @dataclass(frozen=True)
@@ -75,8 +108,12 @@ class CampaignSpec:
         """The exact document variation `index` runs (before the model and scheme are chosen)."""
         from mcbf import scenario as scenario_module
 
-        return scenario_module.apply_overrides(self.document, overrides_of(self.seed, index, self.ranges),
-                                               f"{self.source} (campaign variation {index})", self.defaults)
+        return scenario_module.apply_overrides(
+            self.document,
+            overrides_of(self.seed, index, self.ranges),
+            f"{self.source} (campaign variation {index})",
+            self.defaults,
+        )
 
 
 @dataclass
@@ -172,8 +209,10 @@ def run_batch(spec: CampaignSpec, start: int, stop: int) -> dict[str, Any]:
     from mcbf.simulation import simulate
 
     if spec.version != _core.__version__:
-        raise RuntimeError(f"this worker's mcbf is {_core.__version__}, the campaign's is {spec.version}: "
-                           "install the same mcbf on every worker")
+        raise RuntimeError(
+            f"this worker's mcbf is {_core.__version__}, the campaign's is {spec.version}: "
+            "install the same mcbf on every worker"
+        )
     k = stop - start
     values = {lb: np.full((k, len(FIELDS)), np.nan) for lb in spec.labels}
     timing = {lb: np.full((k, len(TIMING_FIELDS)), np.nan) for lb in spec.labels}
@@ -206,8 +245,14 @@ def default_batch(n: int, slots: int) -> int:
     return max(1, min(20, math.ceil(n / (4 * max(1, slots)))))
 
 
-def execute(spec: CampaignSpec, n: int, workers: int | None = None, cluster: str | None = None,
-            batch: int | None = None, show_progress: bool = True) -> Results:
+def execute(
+    spec: CampaignSpec,
+    n: int,
+    workers: int | None = None,
+    cluster: str | None = None,
+    batch: int | None = None,
+    show_progress: bool = True,
+) -> Results:
     """Runs variations 0..n-1 of spec. cluster: the address of a running dask.distributed scheduler
     ("tcp://host:8786"); otherwise `workers` processes on this machine (default: every core) through a
     dask LocalCluster, or this process alone when workers == 1."""
@@ -227,8 +272,8 @@ def execute(spec: CampaignSpec, n: int, workers: int | None = None, cluster: str
         s = out["start"]
         for lb in labels:
             k = len(out["values"][lb])
-            values[lb][s:s + k] = out["values"][lb]
-            timing[lb][s:s + k] = out["timing"][lb]
+            values[lb][s : s + k] = out["values"][lb]
+            timing[lb][s : s + k] = out["timing"][lb]
         errors.extend(out["errors"])
 
     if cluster is None and (workers or os.cpu_count() or 1) == 1:
@@ -253,28 +298,40 @@ def _progress(items, show: bool, n: int, tasks: int):
     return progress(items, desc=f"campaign: {n} variations in {tasks} tasks", disable=not show, total=tasks)
 
 
-def _run_dask(spec: CampaignSpec, n: int, workers: int | None, cluster: str | None, batch: int | None,
-              show_progress: bool, collect: Callable[[dict], None]):
+def _run_dask(
+    spec: CampaignSpec,
+    n: int,
+    workers: int | None,
+    cluster: str | None,
+    batch: int | None,
+    show_progress: bool,
+    collect: Callable[[dict], None],
+):
     try:
         from dask.distributed import Client, LocalCluster, as_completed
     except ImportError as e:  # a dependency (tools/requirements.lock), but say what is missing
-        raise RuntimeError(f"mcbf campaign needs dask.distributed for parallel runs ({e}); "
-                           "pip install dask distributed, or use --workers 1") from None
+        raise RuntimeError(
+            f"mcbf campaign needs dask.distributed for parallel runs ({e}); "
+            "pip install dask distributed, or use --workers 1"
+        ) from None
     local = None
     if cluster is None:
         count = workers or os.cpu_count() or 1
         # Processes, one thread each: a simulation holds the GIL between its C++ calls.
-        local = LocalCluster(n_workers=count, threads_per_worker=1, processes=True, dashboard_address=None,
-                             silence_logs=logging.ERROR)
+        local = LocalCluster(
+            n_workers=count, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+        )
         client = Client(local)
         executor = f"dask LocalCluster ({count} processes)"
     else:
         try:
             client = Client(cluster, timeout="20s")
         except OSError as e:
-            raise RuntimeError(f"--cluster {cluster}: cannot reach a dask scheduler there ({e}); start one with "
-                               "`dask scheduler` and workers with `dask worker ADDRESS` (each with mcbf "
-                               "installed)") from None
+            raise RuntimeError(
+                f"--cluster {cluster}: cannot reach a dask scheduler there ({e}); start one with "
+                "`dask scheduler` and workers with `dask worker ADDRESS` (each with mcbf "
+                "installed)"
+            ) from None
         executor = f"dask cluster {cluster}"
     try:
         slots = sum(client.nthreads().values()) or 1

@@ -16,8 +16,16 @@ import numpy as np
 
 from mcbf.campaign.execution import FIELDS, TIMING_FIELDS, CampaignSpec, Results
 
-__all__ = ["scheme_statistics", "document", "write_worst_cases", "write_histograms", "table", "strip_timing",
-           "write_markdown", "write_variations"]
+__all__ = [
+    "scheme_statistics",
+    "document",
+    "write_worst_cases",
+    "write_histograms",
+    "table",
+    "strip_timing",
+    "write_markdown",
+    "write_variations",
+]
 
 _C = {name: j for j, name in enumerate(FIELDS)}
 _T = {name: j for j, name in enumerate(TIMING_FIELDS)}
@@ -114,18 +122,48 @@ def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
 #: the closest passes.
 WORST_KINDS = (
     ("collision", "collisions, deepest overlap first", lambda c: c["collided"] > 0, "min_clearance_m", False),
-    ("silent_collision", "silent collisions (colliding while the status claimed the guarantee), most sub-steps first",
-     lambda c: c["silent_collision_steps"] > 0, "silent_collision_steps", True),
-    ("stranded", "stranded (unfinished, at rest, not blocked: nothing said why), farthest behind first",
-     lambda c: c["stranded"] == 1, "final_lag_m", True),
-    ("timed_out_moving", "timed out while still moving, farthest behind first",
-     lambda c: c["timed_out_moving"] == 1, "final_lag_m", True),
-    ("blocked", "ended blocked (held back, and saying so), longest blocked first",
-     lambda c: (c["finished"] == 0) & (c["ended_blocked"] == 1), "time_blocked_s", True),
-    ("relaxed", "relaxed steps (the safety QP used its slack: no guarantee there), most first",
-     lambda c: c["relaxed_steps"] > 0, "relaxed_steps", True),
-    ("closest", "closest: the lowest minimum clearance", lambda c: ~np.isnan(c["min_clearance_m"]),
-     "min_clearance_m", False),
+    (
+        "silent_collision",
+        "silent collisions (colliding while the status claimed the guarantee), most sub-steps first",
+        lambda c: c["silent_collision_steps"] > 0,
+        "silent_collision_steps",
+        True,
+    ),
+    (
+        "stranded",
+        "stranded (unfinished, at rest, not blocked: nothing said why), farthest behind first",
+        lambda c: c["stranded"] == 1,
+        "final_lag_m",
+        True,
+    ),
+    (
+        "timed_out_moving",
+        "timed out while still moving, farthest behind first",
+        lambda c: c["timed_out_moving"] == 1,
+        "final_lag_m",
+        True,
+    ),
+    (
+        "blocked",
+        "ended blocked (held back, and saying so), longest blocked first",
+        lambda c: (c["finished"] == 0) & (c["ended_blocked"] == 1),
+        "time_blocked_s",
+        True,
+    ),
+    (
+        "relaxed",
+        "relaxed steps (the safety QP used its slack: no guarantee there), most first",
+        lambda c: c["relaxed_steps"] > 0,
+        "relaxed_steps",
+        True,
+    ),
+    (
+        "closest",
+        "closest: the lowest minimum clearance",
+        lambda c: ~np.isnan(c["min_clearance_m"]),
+        "min_clearance_m",
+        False,
+    ),
 )
 
 
@@ -174,25 +212,34 @@ def write_worst_cases(spec: CampaignSpec, results: Results, out: Path, k: int) -
         for index in sorted({i for idx in ranks.values() for i in idx}):
             row = values[index]
             name = f"{model}-{scheme}_variation{index}.toml"
-            why = ", ".join(f"{kind} {idx.index(index) + 1} of {len(idx)}" for kind, idx in ranks.items() if index in idx)
-            entry = {"variation": index, "file": f"worst/{name}", "outcome": _outcome(row),
-                     "min_clearance_m": _num(float(row[_C["min_clearance_m"]])),
-                     "collided": bool(row[_C["collided"]]),
-                     "struck_while_stopped": bool(row[_C["struck_while_stopped"]]),
-                     "silent_collision_steps": int(row[_C["silent_collision_steps"]]),
-                     "relaxed_steps": int(row[_C["relaxed_steps"]]),
-                     "time_blocked_s": _num(float(row[_C["time_blocked_s"]])),
-                     "final_lag_m": _num(float(row[_C["final_lag_m"]])),
-                     "min_barrier": _num(float(row[_C["min_barrier"]])),
-                     "values": {r.key: v for r, v in zip(spec.ranges, _values(spec, index))}}
+            why = ", ".join(
+                f"{kind} {idx.index(index) + 1} of {len(idx)}" for kind, idx in ranks.items() if index in idx
+            )
+            entry = {
+                "variation": index,
+                "file": f"worst/{name}",
+                "outcome": _outcome(row),
+                "min_clearance_m": _num(float(row[_C["min_clearance_m"]])),
+                "collided": bool(row[_C["collided"]]),
+                "struck_while_stopped": bool(row[_C["struck_while_stopped"]]),
+                "silent_collision_steps": int(row[_C["silent_collision_steps"]]),
+                "relaxed_steps": int(row[_C["relaxed_steps"]]),
+                "time_blocked_s": _num(float(row[_C["time_blocked_s"]])),
+                "final_lag_m": _num(float(row[_C["final_lag_m"]])),
+                "min_barrier": _num(float(row[_C["min_barrier"]])),
+                "values": {r.key: v for r, v in zip(spec.ranges, _values(spec, index))},
+            }
             mc = "–" if entry["min_clearance_m"] is None else f"{entry['min_clearance_m']:.4f} m"
-            header = (f"# Worst case of {label} in `mcbf campaign {spec.scenario} --seed {spec.seed}`: variation {index} "
-                      f"({why}): min clearance {mc}, {entry['outcome'].replace('_', ' ')}"
-                      f"{' (collided)' if entry['collided'] else ''}"
-                      f"{' (struck while stopped)' if entry['struck_while_stopped'] else ''}.\n"
-                      f"# The scenario exactly as that variation ran it: mcbf run {name}\n")
-            doc = scenario_module.apply_overrides(spec.variation_document(index),
-                                                  {"model": model, "safety.scheme": scheme})
+            header = (
+                f"# Worst case of {label} in `mcbf campaign {spec.scenario} --seed {spec.seed}`: variation {index} "
+                f"({why}): min clearance {mc}, {entry['outcome'].replace('_', ' ')}"
+                f"{' (collided)' if entry['collided'] else ''}"
+                f"{' (struck while stopped)' if entry['struck_while_stopped'] else ''}.\n"
+                f"# The scenario exactly as that variation ran it: mcbf run {name}\n"
+            )
+            doc = scenario_module.apply_overrides(
+                spec.variation_document(index), {"model": model, "safety.scheme": scheme}
+            )
             (directory / name).write_text(header + scenario_module.to_toml(doc), encoding="utf-8")
             entries[index] = entry
         worst[label] = {kind: [entries[i] for i in idx] for kind, idx in ranks.items()}
@@ -212,9 +259,12 @@ def write_variations(spec: CampaignSpec, results: Results, out: Path) -> str:
     from mcbf.campaign.sampling import draw
 
     n = len(next(iter(results.values.values())))
-    arrays = {"keys": np.array([r.key for r in spec.ranges]),
-              "drawn": np.array([draw(spec.seed, i, spec.ranges) for i in range(n)]).reshape(n, len(spec.ranges)),
-              "fields": np.array(FIELDS), "timing_fields": np.array(TIMING_FIELDS)}
+    arrays = {
+        "keys": np.array([r.key for r in spec.ranges]),
+        "drawn": np.array([draw(spec.seed, i, spec.ranges) for i in range(n)]).reshape(n, len(spec.ranges)),
+        "fields": np.array(FIELDS),
+        "timing_fields": np.array(TIMING_FIELDS),
+    }
     for (model, scheme), label in zip(spec.pairs, spec.labels):
         arrays[f"values_{model}_{scheme}"] = results.values[label]
         arrays[f"timing_{model}_{scheme}"] = results.timing[label]
@@ -232,29 +282,53 @@ def write_histograms(spec: CampaignSpec, results: Results, out: Path) -> list[st
     figures = []
 
     def one(name: str, field_of: dict[str, str], xlabel: str, title: str, **kw):
-        quantities = [histograms.Quantity(q, {lb: results.values[lb][:, _C[field]] for lb in spec.labels})
-                      for q, field in field_of.items()]
-        histograms.figure(quantities, out / name, f"{title} — {spec.scenario}, {n} variations, seed {spec.seed}",
-                          xlabel, **kw)
+        quantities = [
+            histograms.Quantity(q, {lb: results.values[lb][:, _C[field]] for lb in spec.labels})
+            for q, field in field_of.items()
+        ]
+        histograms.figure(
+            quantities, out / name, f"{title} — {spec.scenario}, {n} variations, seed {spec.seed}", xlabel, **kw
+        )
         figures.append(name)
 
-    one("hist_min_clearance.png",
-        {"both bodies": "min_clearance_m", "tractor": "min_clearance_tractor_m",
-         "trailer": "min_clearance_trailer_m"},
-        "minimum clearance over the run [m] (< 0: collision)", "Minimum clearance", zero_line=True)
-    one("hist_min_barrier.png",
-        {"every point-obstacle barrier": "min_barrier", "tractor's": "min_barrier_tractor",
-         "trailer's": "min_barrier_trailer"},
-        "minimum barrier value h [m²] (symlog)", "Minimum barrier", zero_line=True, scale="symlog")
-    one("hist_tracking_rmse.png",
+    one(
+        "hist_min_clearance.png",
+        {"both bodies": "min_clearance_m", "tractor": "min_clearance_tractor_m", "trailer": "min_clearance_trailer_m"},
+        "minimum clearance over the run [m] (< 0: collision)",
+        "Minimum clearance",
+        zero_line=True,
+    )
+    one(
+        "hist_min_barrier.png",
+        {
+            "every point-obstacle barrier": "min_barrier",
+            "tractor's": "min_barrier_tractor",
+            "trailer's": "min_barrier_trailer",
+        },
+        "minimum barrier value h [m²] (symlog)",
+        "Minimum barrier",
+        zero_line=True,
+        scale="symlog",
+    )
+    one(
+        "hist_tracking_rmse.png",
         {"tractor": "tracking_rmse_tractor_m", "trailer": "tracking_rmse_trailer_m"},
-        "tracking RMSE after the obstacles [m] (log)", "Tracking error", scale="log")
-    one("hist_progress.png",
-        {"time to finish [s]": "time_to_finish_s", "time blocked [s]": "time_blocked_s",
-         "max speed / reference speed": "max_speed_over_reference",
-         "max distance from the path [m]": "max_path_distance_m",
-         "driven length / path length": "driven_over_path_length"},
-        "per variation", "Progress")
+        "tracking RMSE after the obstacles [m] (log)",
+        "Tracking error",
+        scale="log",
+    )
+    one(
+        "hist_progress.png",
+        {
+            "time to finish [s]": "time_to_finish_s",
+            "time blocked [s]": "time_blocked_s",
+            "max speed / reference speed": "max_speed_over_reference",
+            "max distance from the path [m]": "max_path_distance_m",
+            "driven length / path length": "driven_over_path_length",
+        },
+        "per variation",
+        "Progress",
+    )
     return figures
 
 
@@ -264,9 +338,11 @@ def timing(spec: CampaignSpec, results: Results, n: int) -> dict[str, Any]:
     per = {}
     for lb in spec.labels:
         t = results.timing[lb]
-        per[lb] = {"simulation_s": _quantiles(t[:, _T["simulation_s"]], ("mean", "p50", "max")),
-                   "step_time_p99_us": _quantiles(t[:, _T["step_time_p99_us"]], ("p50", "max")),
-                   "step_time_max_us": _quantiles(t[:, _T["step_time_max_us"]], ("p50", "max"))}
+        per[lb] = {
+            "simulation_s": _quantiles(t[:, _T["simulation_s"]], ("mean", "p50", "max")),
+            "step_time_p99_us": _quantiles(t[:, _T["step_time_p99_us"]], ("p50", "max")),
+            "step_time_max_us": _quantiles(t[:, _T["step_time_max_us"]], ("p50", "max")),
+        }
     wall = results.wall_s
     return {
         "wall_s": wall,
@@ -281,8 +357,14 @@ def timing(spec: CampaignSpec, results: Results, n: int) -> dict[str, Any]:
     }
 
 
-def document(spec: CampaignSpec, results: Results, n: int, worst: dict[str, dict[str, list[dict]]],
-             figures: Sequence[str], variations: str | None = None) -> dict[str, Any]:
+def document(
+    spec: CampaignSpec,
+    results: Results,
+    n: int,
+    worst: dict[str, dict[str, list[dict]]],
+    figures: Sequence[str],
+    variations: str | None = None,
+) -> dict[str, Any]:
     """The campaign's JSON document (see the module's note on "timing"). Per scheme, "worst_by_kind"
     holds the worst cases of every kind that occurred (WORST_KINDS), "worst" those of the lowest
     clearance alone."""
@@ -291,12 +373,20 @@ def document(spec: CampaignSpec, results: Results, n: int, worst: dict[str, dict
         "n": n,
         "seed": spec.seed,
         "ranges": [r.as_dict() for r in spec.ranges],
-        "schemes": {lb: {**scheme_statistics(results.values[lb]), "worst": worst.get(lb, {}).get("closest", []),
-                         "worst_by_kind": worst.get(lb, {})}
-                    for lb in spec.labels},
+        "schemes": {
+            lb: {
+                **scheme_statistics(results.values[lb]),
+                "worst": worst.get(lb, {}).get("closest", []),
+                "worst_by_kind": worst.get(lb, {}),
+            }
+            for lb in spec.labels
+        },
         "errors": [{"variation": i, "scheme": lb, "message": msg} for i, lb, msg in results.errors],
-        "outputs": {"variations": variations, "histograms": list(figures),
-                    "worst_cases": sorted({e["file"] for kinds in worst.values() for w in kinds.values() for e in w})},
+        "outputs": {
+            "variations": variations,
+            "histograms": list(figures),
+            "worst_cases": sorted({e["file"] for kinds in worst.values() for w in kinds.values() for e in w}),
+        },
         "timing": timing(spec, results, n),
     }
 
@@ -312,9 +402,11 @@ def _f(v: float | None, fmt: str = ".3f") -> str:
 
 def table(doc: dict) -> str:
     """A Markdown table of a campaign document."""
-    head = ("| scheme | runs | collision rate (runs; silent: runs colliding while the status said ok or blocked and the "
-            "world was within the declared uncertainty) | struck while stopped (runs) | uncertainty exceeded (runs) | relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
-            "min obstacle barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | state-bound violation runs |")
+    head = (
+        "| scheme | runs | collision rate (runs; silent: runs colliding while the status said ok or blocked and the "
+        "world was within the declared uncertainty) | struck while stopped (runs) | uncertainty exceeded (runs) | relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
+        "min obstacle barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | state-bound violation runs |"
+    )
     lines = [head, "|" + "---|" * 10]
     for label, s in doc["schemes"].items():
         mc, mb, tr = s["min_clearance_m"], s["min_barrier"], s["tracking_rmse_m"]
@@ -324,38 +416,66 @@ def table(doc: dict) -> str:
             f"{_f(mb['p0'], '.2f')} / {_f(mb['p50'], '.2f')} | "
             f"{_f(tr['tractor']['p50'])} ({_f(tr['tractor']['p95'])}) / "
             f"{_f(tr['trailer']['p50'])} ({_f(tr['trailer']['p95'])}) | "
-            f"{_f(s['state_bound_violation_runs_rate'])} |")
-    lines += ["", "| scheme | finished | unfinished: blocked / timed out moving / stranded | time to finish p50 (max) [s] | "
-              "time blocked p95 (max) [s] | max speed / reference p50 (max) | max from path p50 (max) [m] | "
-              "driven / path length p50 (max) |", "|" + "---|" * 8]
+            f"{_f(s['state_bound_violation_runs_rate'])} |"
+        )
+    lines += [
+        "",
+        "| scheme | finished | unfinished: blocked / timed out moving / stranded | time to finish p50 (max) [s] | "
+        "time blocked p95 (max) [s] | max speed / reference p50 (max) | max from path p50 (max) [m] | "
+        "driven / path length p50 (max) |",
+        "|" + "---|" * 8,
+    ]
     for label, s in doc["schemes"].items():
-        q = {k: s[k] for k in ("time_to_finish_s", "time_blocked_s", "max_speed_over_reference",
-                               "max_path_distance_m", "driven_over_path_length")}
+        q = {
+            k: s[k]
+            for k in (
+                "time_to_finish_s",
+                "time_blocked_s",
+                "max_speed_over_reference",
+                "max_path_distance_m",
+                "driven_over_path_length",
+            )
+        }
         lines.append(
             f"| {label} | {_f(s['finished_rate'])} | {s['unfinished_blocked']} / {s['timed_out_moving']} / {s['stranded']} | "
             f"{_f(q['time_to_finish_s']['p50'], '.1f')} ({_f(q['time_to_finish_s']['max'], '.1f')}) | "
             f"{_f(q['time_blocked_s']['p95'], '.1f')} ({_f(q['time_blocked_s']['max'], '.1f')}) | "
             f"{_f(q['max_speed_over_reference']['p50'], '.2f')} ({_f(q['max_speed_over_reference']['max'], '.2f')}) | "
             f"{_f(q['max_path_distance_m']['p50'], '.2f')} ({_f(q['max_path_distance_m']['max'], '.2f')}) | "
-            f"{_f(q['driven_over_path_length']['p50'], '.2f')} ({_f(q['driven_over_path_length']['max'], '.2f')}) |")
+            f"{_f(q['driven_over_path_length']['p50'], '.2f')} ({_f(q['driven_over_path_length']['max'], '.2f')}) |"
+        )
     return "\n".join(lines)
 
 
 def write_markdown(doc: dict, out: Path) -> Path:
     """out/campaign.md: the ranges, the table, the time it took, the figures and the worst cases."""
     t = doc["timing"]
-    lines = [f"# Campaign: {doc['scenario']}, {doc['n']} variations, seed {doc['seed']}", "",
-             "Varied (uniform, independent per variation):", ""]
+    lines = [
+        f"# Campaign: {doc['scenario']}, {doc['n']} variations, seed {doc['seed']}",
+        "",
+        "Varied (uniform, independent per variation):",
+        "",
+    ]
     lines += [f"- `{r['key']}` in [{r['low']:g}, {r['high']:g}] ({r['from']})" for r in doc["ranges"]]
-    lines += ["", table(doc), "",
-              f"{t['simulations']} simulations in {t['wall_s']:.1f} s on {t['executor']}: "
-              f"{t['simulations_per_s']:.2f} simulations/s, {t['variations_per_s']:.2f} variations/s.", ""]
+    lines += [
+        "",
+        table(doc),
+        "",
+        f"{t['simulations']} simulations in {t['wall_s']:.1f} s on {t['executor']}: "
+        f"{t['simulations_per_s']:.2f} simulations/s, {t['variations_per_s']:.2f} variations/s.",
+        "",
+    ]
     if doc["errors"]:
         lines += [f"{len(doc['errors'])} variation(s) failed (see campaign.json).", ""]
     lines += [f"![{name}]({name})" for name in doc["outputs"]["histograms"]]
-    lines += ["", "## Worst cases", "",
-              "Per scheme, the worst variations of each kind that occurred. Each file reproduces its run "
-              "(`mcbf run FILE`); a variation worst in several ways has one file.", ""]
+    lines += [
+        "",
+        "## Worst cases",
+        "",
+        "Per scheme, the worst variations of each kind that occurred. Each file reproduces its run "
+        "(`mcbf run FILE`); a variation worst in several ways has one file.",
+        "",
+    ]
     titles = {key: title for key, title, *_ in WORST_KINDS}
     for label, s in doc["schemes"].items():
         kinds = s.get("worst_by_kind") or ({"closest": s["worst"]} if s.get("worst") else {})

@@ -26,8 +26,17 @@ from mcbf import _core
 from mcbf import scenario as scenario_module
 from mcbf._core import ScenarioError
 
-__all__ = ["Range", "parse_vary", "file_ranges", "merge_ranges", "check_ranges", "variation_rng", "world_seed",
-           "draw", "overrides_of"]
+__all__ = [
+    "Range",
+    "parse_vary",
+    "file_ranges",
+    "merge_ranges",
+    "check_ranges",
+    "variation_rng",
+    "world_seed",
+    "draw",
+    "overrides_of",
+]
 
 
 @dataclass(frozen=True)
@@ -58,8 +67,9 @@ def parse_vary(text: str) -> Range:
     try:
         low, high = float(low_text), float(high_text)
     except ValueError:
-        raise ValueError(f"--vary {text!r}: {key}: LOW and HIGH must be numbers, got {low_text!r} and "
-                         f"{high_text!r}") from None
+        raise ValueError(
+            f"--vary {text!r}: {key}: LOW and HIGH must be numbers, got {low_text!r} and {high_text!r}"
+        ) from None
     if not (math.isfinite(low) and math.isfinite(high)):
         raise ValueError(f"--vary {text!r}: {key}: LOW and HIGH must be finite")
     if not low <= high:
@@ -84,15 +94,18 @@ def merge_ranges(from_file: Sequence[Range], from_cli: Sequence[Range], use_file
     return list(out.values())
 
 
-def check_ranges(base_doc: Mapping[str, Any], defaults: Mapping[str, Any] | None, ranges: Sequence[Range],
-                 source: str) -> None:
+def check_ranges(
+    base_doc: Mapping[str, Any], defaults: Mapping[str, Any] | None, ranges: Sequence[Range], source: str
+) -> None:
     """Refuses, with a ValueError naming the key, a range the scenario cannot take: not a numeric key of
     the format, low > high, non-finite, or a value at either end that the parser refuses (the scenario
     is loaded with all keys at their lows, and at their highs, then with each key alone at each end to
     name the one that fails)."""
     if not ranges:
-        raise ValueError(f"{source}: nothing to vary: the scenario has no [campaign] table and no --vary was "
-                         "given (e.g. --vary obstacles.radius=0.8:1.2)")
+        raise ValueError(
+            f"{source}: nothing to vary: the scenario has no [campaign] table and no --vary was "
+            "given (e.g. --vary obstacles.radius=0.8:1.2)"
+        )
     # The key itself, by the parser's [campaign] rules (one list of numeric keys, in C++).
     for r in ranges:
         doc = dict(base_doc)
@@ -118,8 +131,10 @@ def check_ranges(base_doc: Mapping[str, Any], defaults: Mapping[str, Any] | None
             problem = loads({r.key: getattr(r, end)})
             if problem is not None:
                 hint = f" (vary one element at a time: {r.key}[i])" if "expected a list" in problem else ""
-                raise ValueError(f"{r.origin} {r.key}={r.low:g}:{r.high:g}: the scenario does not accept "
-                                 f"{r.key} = {getattr(r, end)!r}: {problem}{hint}")
+                raise ValueError(
+                    f"{r.origin} {r.key}={r.low:g}:{r.high:g}: the scenario does not accept "
+                    f"{r.key} = {getattr(r, end)!r}: {problem}{hint}"
+                )
         raise ValueError(f"the ranges together are refused with every key at its {end} end: {loads(values)}")
 
 

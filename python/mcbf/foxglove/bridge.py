@@ -45,15 +45,18 @@ def check_loopback(host: str) -> str:
             return host
     except ValueError:
         pass
-    raise ValueError(f"--host {host}: the Foxglove bridge serves this machine only: give a loopback address "
-                     "(127.0.0.1, ::1 or localhost)")
+    raise ValueError(
+        f"--host {host}: the Foxglove bridge serves this machine only: give a loopback address "
+        "(127.0.0.1, ::1 or localhost)"
+    )
 
 
 class Bridge:
     """Subscribes to the mcbf channels on `lc` and logs their messages to `context`'s channels."""
 
-    def __init__(self, lc, scenario, context: foxglove.Context, scheme: str | None = None,
-                 channels: dict[str, str] | None = None):
+    def __init__(
+        self, lc, scenario, context: foxglove.Context, scheme: str | None = None, channels: dict[str, str] | None = None
+    ):
         from mcbf import scenario as scenario_module
 
         self.sc = scenario
@@ -63,10 +66,18 @@ class Bridge:
         self.types = lcmtypes()
         self.ch = open_channels(context, plan=False)  # the controller does not publish its plan
         self.status_names = list(_core.controller_status_names())
-        self.footprints = {"tractor": (scenario.vehicle.tractor.ahead, scenario.vehicle.tractor.behind,
-                                       scenario.vehicle.tractor.width),
-                           "trailer": (scenario.vehicle.trailer.ahead, scenario.vehicle.trailer.behind,
-                                       scenario.vehicle.trailer.width)}
+        self.footprints = {
+            "tractor": (
+                scenario.vehicle.tractor.ahead,
+                scenario.vehicle.tractor.behind,
+                scenario.vehicle.tractor.width,
+            ),
+            "trailer": (
+                scenario.vehicle.trailer.ahead,
+                scenario.vehicle.trailer.behind,
+                scenario.vehicle.trailer.width,
+            ),
+        }
         self.obstacles = np.zeros((0, 5))  # x, y, radius, vx, vy
         self.obstacles_utime = 0
         self.t0_utime: int | None = None
@@ -75,8 +86,10 @@ class Bridge:
         self.last_repeat = -math.inf
         self.counts = {topic: 0 for topic in topics.SCHEMAS}
         self.undecodable = 0
-        self.subscriptions = [lc.subscribe(self.channels[role], self._handler(role))
-                              for role in ("state", "obstacles", "command", "diagnostics")]
+        self.subscriptions = [
+            lc.subscribe(self.channels[role], self._handler(role))
+            for role in ("state", "obstacles", "command", "diagnostics")
+        ]
 
     def _handler(self, role):
         def on_message(channel: str, data: bytes) -> None:
@@ -88,6 +101,7 @@ class Bridge:
                 self.undecodable += 1
                 return
             getattr(self, f"_on_{role}")(msg)
+
         return on_message
 
     def _log(self, channel, topic: str, msg, utime: int) -> None:
@@ -110,11 +124,21 @@ class Bridge:
         t = self._t(utime)
         if self.judged is not None:
             j = self.judged
-            self._log(self.ch.reference, topics.REFERENCE, scene.reference_update(
-                t, np.asarray(j["reference_path"]), tuple(j["path_end"]), float(j["finish_distance"])), utime)
+            self._log(
+                self.ch.reference,
+                topics.REFERENCE,
+                scene.reference_update(
+                    t, np.asarray(j["reference_path"]), tuple(j["path_end"]), float(j["finish_distance"])
+                ),
+                utime,
+            )
         if len(self.obstacles):
-            self._log(self.ch.obstacles, topics.OBSTACLES, scene.obstacles_update(t, self._obstacles_at(utime)[:, :3],
-                                                                                  self.points), utime)
+            self._log(
+                self.ch.obstacles,
+                topics.OBSTACLES,
+                scene.obstacles_update(t, self._obstacles_at(utime)[:, :3], self.points),
+                utime,
+            )
 
     def _obstacles_at(self, utime: int) -> np.ndarray:
         """The obstacles moved at their constant velocity to `utime`, as the controller does."""
@@ -129,27 +153,47 @@ class Bridge:
         changed = fresh.shape != self.obstacles.shape or not np.array_equal(fresh, self.obstacles)
         self.obstacles, self.obstacles_utime = fresh, int(m.utime)
         if changed and len(fresh):
-            self._log(self.ch.obstacles, topics.OBSTACLES, scene.obstacles_update(self._t(m.utime), fresh[:, :3],
-                                                                                  self.points), m.utime)
+            self._log(
+                self.ch.obstacles,
+                topics.OBSTACLES,
+                scene.obstacles_update(self._t(m.utime), fresh[:, :3], self.points),
+                m.utime,
+            )
 
     def _on_state(self, m) -> None:
         model = _MODEL_CODES[int(m.model)]
         t = self._t(m.utime, state=True)
         obstacles = self._obstacles_at(m.utime)
-        j = _core.judge_trajectory(self.sc, names.model_kind(model), np.array([t]), np.array([list(m.x)]),
-                                   obstacles.reshape(1, -1, 5))
+        j = _core.judge_trajectory(
+            self.sc, names.model_kind(model), np.array([t]), np.array([list(m.x)]), obstacles.reshape(1, -1, 5)
+        )
         first = self.judged is None
         self.judged = j
         self._repeat(m.utime, force=first)
         poses = {"tractor": np.asarray(j["tractor_pose"])[0], "trailer": np.asarray(j["trailer_pose"])[0]}
         clearance = np.asarray(j["clearance"])[0]
         colliding = {"tractor": bool(clearance[0] < 0), "trailer": bool(clearance[1] < 0)}
-        self._log(self.ch.vehicle, topics.VEHICLE, scene.vehicle_update(t, poses, self.footprints, obstacles[:, :3],
-                                                                        self.points, colliding), m.utime)
+        self._log(
+            self.ch.vehicle,
+            topics.VEHICLE,
+            scene.vehicle_update(t, poses, self.footprints, obstacles[:, :3], self.points, colliding),
+            m.utime,
+        )
         self._log(self.ch.transforms, topics.TRANSFORMS, scene.transforms(t, poses), m.utime)
-        self._log(self.ch.state, topics.STATE, topics.state_message(
-            t, list(j["state_names"]), list(m.x), np.asarray(j["x_ref"])[0], clearance,
-            float(np.asarray(j["path_distance"])[0]), float(np.asarray(j["path_progress"])[0])), m.utime)
+        self._log(
+            self.ch.state,
+            topics.STATE,
+            topics.state_message(
+                t,
+                list(j["state_names"]),
+                list(m.x),
+                np.asarray(j["x_ref"])[0],
+                clearance,
+                float(np.asarray(j["path_distance"])[0]),
+                float(np.asarray(j["path_progress"])[0]),
+            ),
+            m.utime,
+        )
 
     def _on_command(self, m) -> None:
         if self.judged is None:
@@ -158,28 +202,61 @@ class Bridge:
         input_names = list(self.judged["input_names"])
         if len(input_names) != m.nu:
             return
-        self._log(self.ch.inputs, topics.INPUTS, topics.inputs_message(
-            self._t(m.utime), input_names, list(m.u_nom), list(m.u_safe), bounds), m.utime)
+        self._log(
+            self.ch.inputs,
+            topics.INPUTS,
+            topics.inputs_message(self._t(m.utime), input_names, list(m.u_nom), list(m.u_safe), bounds),
+            m.utime,
+        )
 
     def _on_diagnostics(self, m) -> None:
         utime = m.state_utime if m.state_utime >= 0 else m.utime
         t = self._t(utime)
         if m.state_seq >= 0:  # a watchdog's fail-safe command has no barriers
-            self._log(self.ch.barriers, topics.BARRIERS, topics.barriers_message(
-                t, list(m.barrier_names), list(m.barrier_values), list(m.barrier_margins)), utime)
+            self._log(
+                self.ch.barriers,
+                topics.BARRIERS,
+                topics.barriers_message(t, list(m.barrier_names), list(m.barrier_values), list(m.barrier_margins)),
+                utime,
+            )
         code = int(m.controller_status)
         status = self.status_names[code] if 0 <= code < len(self.status_names) else m.controller_status_text
         blocking = ", ".join(m.barrier_names[i] for i in m.blocking if 0 <= i < m.num_barriers)
-        self._log(self.ch.status, topics.STATUS, topics.status_message(
-            t, status, code, status == "relaxed", bool(m.blocked), blocking, bool(m.on_detour), bool(m.no_detour),
-            m.progress_m, m.detour_offset_m, m.step_time_us, m.filter_time_us, m.mpc_time_us,
-            m.mpc_iterations, m.filter_iterations), utime)
+        self._log(
+            self.ch.status,
+            topics.STATUS,
+            topics.status_message(
+                t,
+                status,
+                code,
+                status == "relaxed",
+                bool(m.blocked),
+                blocking,
+                bool(m.on_detour),
+                bool(m.no_detour),
+                m.progress_m,
+                m.detour_offset_m,
+                m.step_time_us,
+                m.filter_time_us,
+                m.mpc_time_us,
+                m.mpc_iterations,
+                m.filter_iterations,
+            ),
+            utime,
+        )
         if status != self.last_status:
             level = LogLevel.Error if status in FAIL_SAFE else LogLevel.Info if status == "ok" else LogLevel.Warning
-            text = f"status {status}" + (f": held by {blocking}" if blocking else "") + \
-                (f" (was {self.last_status})" if self.last_status else "")
-            self._log(self.ch.events, topics.EVENTS, Log(timestamp=scene.stamp(t), level=level, message=text,
-                                                         name="mcbf"), utime)
+            text = (
+                f"status {status}"
+                + (f": held by {blocking}" if blocking else "")
+                + (f" (was {self.last_status})" if self.last_status else "")
+            )
+            self._log(
+                self.ch.events,
+                topics.EVENTS,
+                Log(timestamp=scene.stamp(t), level=level, message=text, name="mcbf"),
+                utime,
+            )
             self.last_status = status
 
     def spin(self, lc, seconds: float) -> None:
@@ -191,8 +268,15 @@ class Bridge:
                 lc.handle()
 
 
-def serve(scenario, url: str | None = None, host: str = "127.0.0.1", port: int = 8765,
-          duration: float | None = None, scheme: str | None = None, announce=print) -> dict[str, int]:
+def serve(
+    scenario,
+    url: str | None = None,
+    host: str = "127.0.0.1",
+    port: int = 8765,
+    duration: float | None = None,
+    scheme: str | None = None,
+    announce=print,
+) -> dict[str, int]:
     """Runs the bridge until `duration` seconds passed (None: until Ctrl-C); returns the messages
     logged per topic. `announce` gets the line with the server's address once it listens."""
     import lcm
@@ -203,8 +287,10 @@ def serve(scenario, url: str | None = None, host: str = "127.0.0.1", port: int =
     bridge = Bridge(lc, scenario, context, scheme=scheme)
     server = foxglove.start_server(name="mcbf", host=host, port=port, context=context)
     try:
-        announce(f"mcbf foxglove: ws://{host}:{server.port} (open it in Foxglove: Open connection -> Foxglove "
-                 f"WebSocket), LCM {url or 'default URL'}")
+        announce(
+            f"mcbf foxglove: ws://{host}:{server.port} (open it in Foxglove: Open connection -> Foxglove "
+            f"WebSocket), LCM {url or 'default URL'}"
+        )
         end = None if duration is None else time.monotonic() + duration
         while end is None or time.monotonic() < end:
             bridge.spin(lc, 0.5 if end is None else max(0.0, min(0.5, end - time.monotonic())))

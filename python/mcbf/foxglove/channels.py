@@ -27,6 +27,7 @@ class Channels:
 
 def open_channels(context: foxglove.Context, plan: bool = True) -> Channels:
     """Every topic's channel; `plan=False` leaves /mcbf/plan out (a source without the MPC's plan)."""
+
     def json_channel(topic: str) -> foxglove.Channel:
         return foxglove.Channel(topic, schema=topics.JSON_SCHEMAS[topics.SCHEMAS[topic]], context=context)
 
@@ -36,6 +37,9 @@ def open_channels(context: foxglove.Context, plan: bool = True) -> Channels:
         vehicle=SceneUpdateChannel(topics.VEHICLE, context=context),
         plan=SceneUpdateChannel(topics.PLAN, context=context) if plan else None,
         transforms=FrameTransformsChannel(topics.TRANSFORMS, context=context),
-        state=json_channel(topics.STATE), barriers=json_channel(topics.BARRIERS), inputs=json_channel(topics.INPUTS),
-        status=json_channel(topics.STATUS), events=LogChannel(topics.EVENTS, context=context),
+        state=json_channel(topics.STATE),
+        barriers=json_channel(topics.BARRIERS),
+        inputs=json_channel(topics.INPUTS),
+        status=json_channel(topics.STATUS),
+        events=LogChannel(topics.EVENTS, context=context),
     )

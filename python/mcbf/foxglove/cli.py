@@ -1,9 +1,9 @@
 """Foxglove commands of the `mcbf` CLI (registered by mcbf.cli through register_cli):
 
-  mcbf export SOURCE --mcap FILE [--scenario S] [--run SLUG] [--layout FILE]
-        a run directory, a run_*.npz or an LCM log -> an MCAP file of its topics (docs/foxglove.md)
-  mcbf foxglove [--lcm-url URL] [--scenario S] [--port P] [--duration S]
-        the live LCM -> Foxglove WebSocket bridge, on this machine only
+mcbf export SOURCE --mcap FILE [--scenario S] [--run SLUG] [--layout FILE]
+      a run directory, a run_*.npz or an LCM log -> an MCAP file of its topics (docs/foxglove.md)
+mcbf foxglove [--lcm-url URL] [--scenario S] [--port P] [--duration S]
+      the live LCM -> Foxglove WebSocket bridge, on this machine only
 """
 
 from __future__ import annotations
@@ -66,8 +66,10 @@ def cmd_export(args) -> int:
     runs = _runs_of(source, args.scenario, args.run)
     scenario = args.scenario if args.scenario and not (source.is_file() and source.suffix != ".npz") else None
     for path, counts in export_runs(runs, mcap, scenario):
-        print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB): " +
-              ", ".join(f"{topic} {n}" for topic, n in counts.items()))
+        print(
+            f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB): "
+            + ", ".join(f"{topic} {n}" for topic, n in counts.items())
+        )
     if args.layout:
         print(f"wrote {layout.write(args.layout, runs[0].model)} (Foxglove: Layouts -> Import from file)")
     return 0
@@ -82,8 +84,15 @@ def cmd_foxglove(args) -> int:
         sc = scenario_module.load(args.scenario)
     except FileNotFoundError as e:
         raise _cli_error(str(e)) from None
-    counts = serve(sc, url=args.lcm_url, host=args.host, port=args.port, duration=args.duration,
-                   scheme=args.scheme, announce=lambda line: print(line, flush=True))
+    counts = serve(
+        sc,
+        url=args.lcm_url,
+        host=args.host,
+        port=args.port,
+        duration=args.duration,
+        scheme=args.scheme,
+        announce=lambda line: print(line, flush=True),
+    )
     print("mcbf foxglove: logged " + ", ".join(f"{topic} {n}" for topic, n in counts.items()), flush=True)
     return 0
 
@@ -91,25 +100,38 @@ def cmd_foxglove(args) -> int:
 def register_cli(sub) -> None:
     from mcbf import names
 
-    p = sub.add_parser("export", help="a run or an LCM log as an MCAP file for Foxglove",
-                       description="Write SOURCE (an output directory of `mcbf run`/`compare`/`log`, a run_*.npz, or "
-                       "an LCM log of lcm-logger) as an MCAP file: the scene (footprints, obstacles with their safety "
-                       "circles, the reference path, barrier points) and the time series (barriers, inputs, statuses, "
-                       "step times) on the topics of docs/foxglove.md. Several runs give <stem>_<slug>.mcap each.")
+    p = sub.add_parser(
+        "export",
+        help="a run or an LCM log as an MCAP file for Foxglove",
+        description="Write SOURCE (an output directory of `mcbf run`/`compare`/`log`, a run_*.npz, or "
+        "an LCM log of lcm-logger) as an MCAP file: the scene (footprints, obstacles with their safety "
+        "circles, the reference path, barrier points) and the time series (barriers, inputs, statuses, "
+        "step times) on the topics of docs/foxglove.md. Several runs give <stem>_<slug>.mcap each.",
+    )
     p.add_argument("source", metavar="SOURCE")
     p.add_argument("--mcap", metavar="FILE", required=True, help="the MCAP file to write (*.mcap)")
-    p.add_argument("--scenario", metavar="S", help="the scenario the run used (default: the run's own; for an LCM "
-                   "log, scenario.toml beside it)")
+    p.add_argument(
+        "--scenario",
+        metavar="S",
+        help="the scenario the run used (default: the run's own; for an LCM log, scenario.toml beside it)",
+    )
     p.add_argument("--run", metavar="SLUG", help="only this run of the directory (e.g. msttr_multicbf)")
     p.add_argument("--layout", metavar="FILE", help="also write the Foxglove layout for the run's model")
     p.set_defaults(func=cmd_export)
 
-    p = sub.add_parser("foxglove", help="live bridge: the mcbf LCM channels to a local Foxglove WebSocket server",
-                       description="Serve the mcbf LCM channels (state, obstacles, command, diagnostics) to Foxglove on "
-                       "ws://HOST:PORT, on the topics of an MCAP export, so that the layout of `mcbf export` shows the "
-                       "live vehicle. Loopback addresses only.")
-    p.add_argument("--scenario", metavar="S", required=True, help="the scenario the controller runs (barrier points, "
-                   "reference, bounds)")
+    p = sub.add_parser(
+        "foxglove",
+        help="live bridge: the mcbf LCM channels to a local Foxglove WebSocket server",
+        description="Serve the mcbf LCM channels (state, obstacles, command, diagnostics) to Foxglove on "
+        "ws://HOST:PORT, on the topics of an MCAP export, so that the layout of `mcbf export` shows the "
+        "live vehicle. Loopback addresses only.",
+    )
+    p.add_argument(
+        "--scenario",
+        metavar="S",
+        required=True,
+        help="the scenario the controller runs (barrier points, reference, bounds)",
+    )
     p.add_argument("--scheme", choices=tuple(names.SCHEMES), help="the controller's scheme (default: the scenario's)")
     p.add_argument("--lcm-url", metavar="URL", help="LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)")
     p.add_argument("--host", default="127.0.0.1", help="loopback address to listen on (default: 127.0.0.1)")

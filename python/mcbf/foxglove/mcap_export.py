@@ -48,22 +48,41 @@ def events(run: Run) -> list[tuple[float, LogLevel, str]]:
     for m, code in enumerate(run.status):
         name = run.status_names[int(code)]
         if name != previous:
-            extra = f": held by {run.blocking[m]}" if name == "blocked" and m < len(run.blocking) and run.blocking[m] else ""
+            extra = (
+                f": held by {run.blocking[m]}"
+                if name == "blocked" and m < len(run.blocking) and run.blocking[m]
+                else ""
+            )
             extra += ": the safety QP used its slack, no guarantee at this step" if name == "relaxed" else ""
-            out.append((float(run.control_t[m]), _level(name),
-                        f"status {name}{extra}" + (f" (was {previous})" if previous else "")))
+            out.append(
+                (
+                    float(run.control_t[m]),
+                    _level(name),
+                    f"status {name}{extra}" + (f" (was {previous})" if previous else ""),
+                )
+            )
             previous = name
     for i, body in enumerate(BODIES):
         if run.clearance.size:
             hit = np.flatnonzero(run.clearance[:, i] < 0)
             if hit.size:
                 k = int(hit[0])
-                out.append((float(run.t[k]), LogLevel.Error, f"collision: the {body} overlaps an obstacle "
-                            f"(clearance {run.clearance[k, i]:.3f} m)"))
+                out.append(
+                    (
+                        float(run.t[k]),
+                        LogLevel.Error,
+                        f"collision: the {body} overlaps an obstacle (clearance {run.clearance[k, i]:.3f} m)",
+                    )
+                )
     p = metrics.progress(run)
     if p["finished"]:
-        out.append((p["time_to_finish_s"], LogLevel.Info,
-                    f"finished: the tractor is within {run.finish_distance:g} m of the path's end"))
+        out.append(
+            (
+                p["time_to_finish_s"],
+                LogLevel.Info,
+                f"finished: the tractor is within {run.finish_distance:g} m of the path's end",
+            )
+        )
     return sorted(out, key=lambda e: e[0])
 
 
@@ -89,8 +108,12 @@ def write_mcap(run: Run, path: str | Path, scenario=None) -> dict[str, int]:
             channel.log(msg, log_time=topics.log_time_ns(t))
             counts[topic] += 1
 
-        log(ch.reference, topics.REFERENCE, scene.reference_update(run.t[0], run.reference_path, run.path_end,
-                                                                   run.finish_distance), run.t[0])
+        log(
+            ch.reference,
+            topics.REFERENCE,
+            scene.reference_update(run.t[0], run.reference_path, run.path_end, run.finish_distance),
+            run.t[0],
+        )
         last_obstacles = None
         # The sample of each control instant, where the safety QP's margins belong.
         margins = run.margins if run.margins.size else None
@@ -106,32 +129,63 @@ def write_mcap(run: Run, path: str | Path, scenario=None) -> dict[str, int]:
             poses = {"tractor": run.tractor_pose[k], "trailer": run.trailer_pose[k]}
             colliding = {b: bool(run.clearance.size and run.clearance[k, i] < 0) for i, b in enumerate(BODIES)}
             obstacles_k = run.obstacles[k] if run.obstacles.size else np.zeros((0, 3))
-            log(ch.vehicle, topics.VEHICLE, scene.vehicle_update(t, poses, run.footprints, obstacles_k, points, colliding), t)
+            log(
+                ch.vehicle,
+                topics.VEHICLE,
+                scene.vehicle_update(t, poses, run.footprints, obstacles_k, points, colliding),
+                t,
+            )
             log(ch.transforms, topics.TRANSFORMS, scene.transforms(t, poses), t)
             clearance = run.clearance[k] if run.clearance.size else (math.inf, math.inf)
-            log(ch.state, topics.STATE, topics.state_message(
-                t, run.state_names, run.x[k], run.x_ref[k], clearance,
-                run.path_distance[k] if run.path_distance.size else None,
-                run.path_progress[k] if run.path_progress.size else None), t)
+            log(
+                ch.state,
+                topics.STATE,
+                topics.state_message(
+                    t,
+                    run.state_names,
+                    run.x[k],
+                    run.x_ref[k],
+                    clearance,
+                    run.path_distance[k] if run.path_distance.size else None,
+                    run.path_progress[k] if run.path_progress.size else None,
+                ),
+                t,
+            )
             margin = margins[instant[k]] if margins is not None and k in instant else None
             log(ch.barriers, topics.BARRIERS, topics.barriers_message(t, run.barrier_names, run.barrier[k], margin), t)
-            log(ch.inputs, topics.INPUTS, topics.inputs_message(t, run.input_names, run.u_nom[k], run.u_safe[k],
-                                                                run.input_max), t)
+            log(
+                ch.inputs,
+                topics.INPUTS,
+                topics.inputs_message(t, run.input_names, run.u_nom[k], run.u_safe[k], run.input_max),
+                t,
+            )
         for m, t in enumerate(run.control_t):
             t = float(t)
             if ch.plan is not None and np.isfinite(run.predicted_xy[m]).any():
                 log(ch.plan, topics.PLAN, scene.plan_update(t, run.predicted_xy[m]), t)
             code = int(run.status[m])
-            log(ch.status, topics.STATUS, topics.status_message(
-                t, run.status_names[code], code, bool(run.relaxed[m]),
-                bool(run.blocked[m]) if run.blocked.size else False,
-                run.blocking[m] if m < len(run.blocking) else "",
-                bool(run.on_detour[m]) if run.on_detour.size else False,
-                bool(run.no_detour[m]) if run.no_detour.size else False,
-                run.progress[m] if run.progress.size else math.nan,
-                run.detour_offset[m] if run.detour_offset.size else math.nan,
-                run.step_time_us[m], run.filter_time_us[m], run.mpc_time_us[m],
-                int(run.qp_iterations[m, 0]), int(run.qp_iterations[m, 1])), t)
+            log(
+                ch.status,
+                topics.STATUS,
+                topics.status_message(
+                    t,
+                    run.status_names[code],
+                    code,
+                    bool(run.relaxed[m]),
+                    bool(run.blocked[m]) if run.blocked.size else False,
+                    run.blocking[m] if m < len(run.blocking) else "",
+                    bool(run.on_detour[m]) if run.on_detour.size else False,
+                    bool(run.no_detour[m]) if run.no_detour.size else False,
+                    run.progress[m] if run.progress.size else math.nan,
+                    run.detour_offset[m] if run.detour_offset.size else math.nan,
+                    run.step_time_us[m],
+                    run.filter_time_us[m],
+                    run.mpc_time_us[m],
+                    int(run.qp_iterations[m, 0]),
+                    int(run.qp_iterations[m, 1]),
+                ),
+                t,
+            )
         for t, level, text in events(run):
             log(ch.events, topics.EVENTS, Log(timestamp=scene.stamp(t), level=level, message=text, name="mcbf"), t)
     finally:

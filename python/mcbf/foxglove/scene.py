@@ -13,12 +13,27 @@ import math
 
 import numpy as np
 from foxglove.messages import (
-    Color, CubePrimitive, CylinderPrimitive, Duration, FrameTransform, FrameTransforms, LinePrimitive,
-    LinePrimitiveLineType, Point3, Pose, Quaternion, SceneEntity, SceneUpdate, SpherePrimitive, TextPrimitive,
-    Timestamp, Vector3,
+    Color,
+    CubePrimitive,
+    CylinderPrimitive,
+    Duration,
+    FrameTransform,
+    FrameTransforms,
+    LinePrimitive,
+    LinePrimitiveLineType,
+    Point3,
+    Pose,
+    Quaternion,
+    SceneEntity,
+    SceneUpdate,
+    SpherePrimitive,
+    TextPrimitive,
+    Timestamp,
+    Vector3,
 )
 
 from mcbf.foxglove.topics import WORLD
+
 # The barrier points and where they are: shared with the figures, the animation and report.md.
 from mcbf.viz.covering import BarrierPoint, barrier_points, point_position  # noqa: F401 (re-exported)
 
@@ -59,15 +74,34 @@ def body_center(pose, footprint) -> tuple[float, float]:
     return point_position(pose, (ahead - behind) / 2)
 
 
-def reference_update(t: float, reference_path: np.ndarray, path_end=None, finish_distance: float = math.nan) -> SceneUpdate:
+def reference_update(
+    t: float, reference_path: np.ndarray, path_end=None, finish_distance: float = math.nan
+) -> SceneUpdate:
     """The reference path (and the circle within which the run counts as finished): sent once."""
-    lines = [LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=0.25, color=_color(REFERENCE_RGB, 0.8),
-                           points=[Point3(x=float(x), y=float(y), z=0.0) for x, y in reference_path])]
+    lines = [
+        LinePrimitive(
+            type=LinePrimitiveLineType.LineStrip,
+            thickness=0.25,
+            color=_color(REFERENCE_RGB, 0.8),
+            points=[Point3(x=float(x), y=float(y), z=0.0) for x, y in reference_path],
+        )
+    ]
     if path_end is not None and math.isfinite(finish_distance) and all(map(math.isfinite, path_end)):
-        lines.append(LinePrimitive(type=LinePrimitiveLineType.LineLoop, thickness=0.08,
-                                   color=_color(REFERENCE_RGB, 0.8), points=_circle(path_end[0], path_end[1], finish_distance)))
-    return SceneUpdate(entities=[SceneEntity(timestamp=stamp(t), frame_id=WORLD, id="reference", lines=lines,
-                                             lifetime=Duration(sec=0, nsec=0))])
+        lines.append(
+            LinePrimitive(
+                type=LinePrimitiveLineType.LineLoop,
+                thickness=0.08,
+                color=_color(REFERENCE_RGB, 0.8),
+                points=_circle(path_end[0], path_end[1], finish_distance),
+            )
+        )
+    return SceneUpdate(
+        entities=[
+            SceneEntity(
+                timestamp=stamp(t), frame_id=WORLD, id="reference", lines=lines, lifetime=Duration(sec=0, nsec=0)
+            )
+        ]
+    )
 
 
 def obstacles_update(t: float, obstacles: np.ndarray, points: list[BarrierPoint]) -> SceneUpdate:
@@ -76,25 +110,58 @@ def obstacles_update(t: float, obstacles: np.ndarray, points: list[BarrierPoint]
     entities = []
     rings = sorted({(p.body, p.clearance, p.protected) for p in points}, key=lambda r: (r[0], r[1]))
     for j, (ox, oy, r) in enumerate(np.asarray(obstacles, dtype=float).reshape(-1, 3)):
-        lines = [LinePrimitive(type=LinePrimitiveLineType.LineLoop, thickness=0.06 if protected else 0.03,
-                               color=_color(BODY_RGB[body], 0.9 if protected else 0.35), points=_circle(ox, oy, r + rho))
-                 for body, rho, protected in rings]
-        entities.append(SceneEntity(
-            timestamp=stamp(t), frame_id=WORLD, id=f"obstacle[{j}]", lifetime=Duration(sec=0, nsec=0),
-            cylinders=[CylinderPrimitive(pose=Pose(position=Vector3(x=float(ox), y=float(oy), z=OBSTACLE_HEIGHT / 2),
-                                                   orientation=_yaw(0.0)),
-                                         size=Vector3(x=2 * float(r), y=2 * float(r), z=OBSTACLE_HEIGHT),
-                                         bottom_scale=1.0, top_scale=1.0, color=_color(OBSTACLE_RGB, 0.7))],
-            lines=lines,
-            texts=[TextPrimitive(pose=Pose(position=Vector3(x=float(ox), y=float(oy), z=OBSTACLE_HEIGHT + 0.5),
-                                           orientation=_yaw(0.0)),
-                                 billboard=True, font_size=14, scale_invariant=True, color=_color((0, 0, 0)),
-                                 text=f"obstacle[{j}] r = {r:.2f} m")]))
+        lines = [
+            LinePrimitive(
+                type=LinePrimitiveLineType.LineLoop,
+                thickness=0.06 if protected else 0.03,
+                color=_color(BODY_RGB[body], 0.9 if protected else 0.35),
+                points=_circle(ox, oy, r + rho),
+            )
+            for body, rho, protected in rings
+        ]
+        entities.append(
+            SceneEntity(
+                timestamp=stamp(t),
+                frame_id=WORLD,
+                id=f"obstacle[{j}]",
+                lifetime=Duration(sec=0, nsec=0),
+                cylinders=[
+                    CylinderPrimitive(
+                        pose=Pose(
+                            position=Vector3(x=float(ox), y=float(oy), z=OBSTACLE_HEIGHT / 2), orientation=_yaw(0.0)
+                        ),
+                        size=Vector3(x=2 * float(r), y=2 * float(r), z=OBSTACLE_HEIGHT),
+                        bottom_scale=1.0,
+                        top_scale=1.0,
+                        color=_color(OBSTACLE_RGB, 0.7),
+                    )
+                ],
+                lines=lines,
+                texts=[
+                    TextPrimitive(
+                        pose=Pose(
+                            position=Vector3(x=float(ox), y=float(oy), z=OBSTACLE_HEIGHT + 0.5), orientation=_yaw(0.0)
+                        ),
+                        billboard=True,
+                        font_size=14,
+                        scale_invariant=True,
+                        color=_color((0, 0, 0)),
+                        text=f"obstacle[{j}] r = {r:.2f} m",
+                    )
+                ],
+            )
+        )
     return SceneUpdate(entities=entities)
 
 
-def vehicle_update(t: float, poses: dict, footprints: dict, obstacles: np.ndarray, points: list[BarrierPoint],
-                   colliding: dict | None = None) -> SceneUpdate:
+def vehicle_update(
+    t: float,
+    poses: dict,
+    footprints: dict,
+    obstacles: np.ndarray,
+    points: list[BarrierPoint],
+    colliding: dict | None = None,
+) -> SceneUpdate:
     """Both bodies' boxes at their poses (red edge when `colliding[body]`), the hitch, and each barrier
     point; a point within NEAR_M of one of its safety circles gets a line to that circle and the
     distance it has left (negative: inside, its barrier is negative)."""
@@ -103,21 +170,36 @@ def vehicle_update(t: float, poses: dict, footprints: dict, obstacles: np.ndarra
         cx, cy = body_center(pose, footprints[body])
         ahead, behind, width = footprints[body]
         hit = bool(colliding and colliding.get(body))
-        cubes.append(CubePrimitive(pose=Pose(position=Vector3(x=cx, y=cy, z=BODY_HEIGHT[body] / 2), orientation=_yaw(float(pose[2]))),
-                                   size=Vector3(x=ahead + behind, y=width, z=BODY_HEIGHT[body]),
-                                   color=_color(OBSTACLE_RGB if hit else BODY_RGB[body], 0.55)))
+        cubes.append(
+            CubePrimitive(
+                pose=Pose(position=Vector3(x=cx, y=cy, z=BODY_HEIGHT[body] / 2), orientation=_yaw(float(pose[2]))),
+                size=Vector3(x=ahead + behind, y=width, z=BODY_HEIGHT[body]),
+                color=_color(OBSTACLE_RGB if hit else BODY_RGB[body], 0.55),
+            )
+        )
     if "tractor" in poses and "trailer" in poses:
         a, b = poses["trailer"], poses["tractor"]
-        lines.append(LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=0.15, color=_color((0.3, 0.3, 0.3)),
-                                   points=[Point3(x=float(a[0]), y=float(a[1]), z=0.5), Point3(x=float(b[0]), y=float(b[1]), z=0.5)]))
+        lines.append(
+            LinePrimitive(
+                type=LinePrimitiveLineType.LineStrip,
+                thickness=0.15,
+                color=_color((0.3, 0.3, 0.3)),
+                points=[Point3(x=float(a[0]), y=float(a[1]), z=0.5), Point3(x=float(b[0]), y=float(b[1]), z=0.5)],
+            )
+        )
     discs = np.asarray(obstacles, dtype=float).reshape(-1, 3)
     for p in points:
         if p.body not in poses:
             continue
         px, py = point_position(poses[p.body], p.offset)
         rgb = BODY_RGB[p.body] if p.protected else (0.5, 0.5, 0.5)
-        spheres.append(SpherePrimitive(pose=Pose(position=Vector3(x=px, y=py, z=0.3), orientation=_yaw(0.0)),
-                                       size=Vector3(x=0.5, y=0.5, z=0.5), color=_color(rgb, 1.0)))
+        spheres.append(
+            SpherePrimitive(
+                pose=Pose(position=Vector3(x=px, y=py, z=0.3), orientation=_yaw(0.0)),
+                size=Vector3(x=0.5, y=0.5, z=0.5),
+                color=_color(rgb, 1.0),
+            )
+        )
         if not len(discs):
             continue
         left = np.hypot(discs[:, 0] - px, discs[:, 1] - py) - (discs[:, 2] + p.clearance)
@@ -126,15 +208,35 @@ def vehicle_update(t: float, poses: dict, footprints: dict, obstacles: np.ndarra
             ox, oy, r = discs[j]
             d = math.hypot(px - ox, py - oy) or 1.0
             qx, qy = ox + (px - ox) * (r + p.clearance) / d, oy + (py - oy) * (r + p.clearance) / d
-            lines.append(LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=0.06,
-                                       color=_color(OBSTACLE_RGB if left[j] < 0 else rgb),
-                                       points=[Point3(x=px, y=py, z=0.3), Point3(x=float(qx), y=float(qy), z=0.3)]))
-            texts.append(TextPrimitive(pose=Pose(position=Vector3(x=px, y=py, z=1.0), orientation=_yaw(0.0)),
-                                       billboard=True, font_size=12, scale_invariant=True, color=_color((0, 0, 0)),
-                                       text=f"{p.name}{'' if p.protected else ' (unprotected)'}: {left[j]:+.2f} m "
-                                            f"to obstacle[{j}]'s safety circle"))
-    entity = SceneEntity(timestamp=stamp(t), frame_id=WORLD, id="vehicle", lifetime=Duration(sec=0, nsec=0),
-                         cubes=cubes, lines=lines, spheres=spheres, texts=texts)
+            lines.append(
+                LinePrimitive(
+                    type=LinePrimitiveLineType.LineStrip,
+                    thickness=0.06,
+                    color=_color(OBSTACLE_RGB if left[j] < 0 else rgb),
+                    points=[Point3(x=px, y=py, z=0.3), Point3(x=float(qx), y=float(qy), z=0.3)],
+                )
+            )
+            texts.append(
+                TextPrimitive(
+                    pose=Pose(position=Vector3(x=px, y=py, z=1.0), orientation=_yaw(0.0)),
+                    billboard=True,
+                    font_size=12,
+                    scale_invariant=True,
+                    color=_color((0, 0, 0)),
+                    text=f"{p.name}{'' if p.protected else ' (unprotected)'}: {left[j]:+.2f} m "
+                    f"to obstacle[{j}]'s safety circle",
+                )
+            )
+    entity = SceneEntity(
+        timestamp=stamp(t),
+        frame_id=WORLD,
+        id="vehicle",
+        lifetime=Duration(sec=0, nsec=0),
+        cubes=cubes,
+        lines=lines,
+        spheres=spheres,
+        texts=texts,
+    )
     return SceneUpdate(entities=[entity])
 
 
@@ -144,17 +246,45 @@ def plan_update(t: float, predicted_xy) -> SceneUpdate:
     xy = np.asarray(predicted_xy, dtype=float).reshape(-1, 2)
     xy = xy[np.isfinite(xy).all(axis=1)]
     points = [Point3(x=float(x), y=float(y), z=0.1) for x, y in xy]
-    spheres = [SpherePrimitive(pose=Pose(position=Vector3(x=float(x), y=float(y), z=0.1), orientation=_yaw(0.0)),
-                               size=Vector3(x=0.3, y=0.3, z=0.3), color=_color(PLAN_RGB)) for x, y in xy]
-    return SceneUpdate(entities=[SceneEntity(
-        timestamp=stamp(t), frame_id=WORLD, id="plan", lifetime=Duration(sec=0, nsec=0), spheres=spheres,
-        lines=[LinePrimitive(type=LinePrimitiveLineType.LineStrip, thickness=0.12, color=_color(PLAN_RGB, 0.9),
-                             points=points)] if len(points) > 1 else [])])
+    spheres = [
+        SpherePrimitive(
+            pose=Pose(position=Vector3(x=float(x), y=float(y), z=0.1), orientation=_yaw(0.0)),
+            size=Vector3(x=0.3, y=0.3, z=0.3),
+            color=_color(PLAN_RGB),
+        )
+        for x, y in xy
+    ]
+    return SceneUpdate(
+        entities=[
+            SceneEntity(
+                timestamp=stamp(t),
+                frame_id=WORLD,
+                id="plan",
+                lifetime=Duration(sec=0, nsec=0),
+                spheres=spheres,
+                lines=[
+                    LinePrimitive(
+                        type=LinePrimitiveLineType.LineStrip, thickness=0.12, color=_color(PLAN_RGB, 0.9), points=points
+                    )
+                ]
+                if len(points) > 1
+                else [],
+            )
+        ]
+    )
 
 
 def transforms(t: float, poses: dict) -> FrameTransforms:
     """world -> tractor and world -> trailer, so that a 3D panel can follow either body."""
-    return FrameTransforms(transforms=[
-        FrameTransform(timestamp=stamp(t), parent_frame_id=WORLD, child_frame_id=body,
-                       translation=Vector3(x=float(pose[0]), y=float(pose[1]), z=0.0), rotation=_yaw(float(pose[2])))
-        for body, pose in poses.items()])
+    return FrameTransforms(
+        transforms=[
+            FrameTransform(
+                timestamp=stamp(t),
+                parent_frame_id=WORLD,
+                child_frame_id=body,
+                translation=Vector3(x=float(pose[0]), y=float(pose[1]), z=0.0),
+                rotation=_yaw(float(pose[2])),
+            )
+            for body, pose in poses.items()
+        ]
+    )

@@ -38,10 +38,16 @@ EVENTS = "/mcbf/events"
 
 #: topic -> schema name, as a Foxglove reader sees them.
 SCHEMAS = {
-    REFERENCE: "foxglove.SceneUpdate", OBSTACLES: "foxglove.SceneUpdate", VEHICLE: "foxglove.SceneUpdate",
+    REFERENCE: "foxglove.SceneUpdate",
+    OBSTACLES: "foxglove.SceneUpdate",
+    VEHICLE: "foxglove.SceneUpdate",
     PLAN: "foxglove.SceneUpdate",
-    TRANSFORMS: "foxglove.FrameTransforms", STATE: "mcbf.State", BARRIERS: "mcbf.Barriers",
-    INPUTS: "mcbf.Inputs", STATUS: "mcbf.Status", EVENTS: "foxglove.Log",
+    TRANSFORMS: "foxglove.FrameTransforms",
+    STATE: "mcbf.State",
+    BARRIERS: "mcbf.Barriers",
+    INPUTS: "mcbf.Inputs",
+    STATUS: "mcbf.Status",
+    EVENTS: "foxglove.Log",
 }
 
 #: The world frame of every scene entity and transform.
@@ -52,50 +58,72 @@ UNIT_KEYS = {"rad": "rad", "m/s": "m_per_s", "m/s²": "m_per_s2"}
 
 _NUMBER = {"type": ["number", "null"]}
 _NAMED_NUMBERS = {"type": "object", "additionalProperties": _NUMBER}
-_BARRIER_LIST = {"type": "array", "items": {"type": "object", "properties": {
-    "name": {"type": "string"}, "h": _NUMBER, "margin": _NUMBER}, "required": ["name", "h"]}}
+_BARRIER_LIST = {
+    "type": "array",
+    "items": {
+        "type": "object",
+        "properties": {"name": {"type": "string"}, "h": _NUMBER, "margin": _NUMBER},
+        "required": ["name", "h"],
+    },
+}
 
 JSON_SCHEMAS = {
     "mcbf.State": {
-        "title": "mcbf.State", "type": "object",
+        "title": "mcbf.State",
+        "type": "object",
         "description": "The vehicle's state on the plant's grid (SI units, radians).",
         "properties": {
             "t": {"type": "number", "description": "time [s]"},
             "x": {**_NAMED_NUMBERS, "description": "state by name (x1, y1 [m], v [m/s], a [m/s²], angles [rad])"},
             "x_ref": {**_NAMED_NUMBERS, "description": "the reference state by name"},
-            "clearance_m": {**_NAMED_NUMBERS, "description": "per body: exact signed distance to the nearest "
-                            "obstacle disc [m] (< 0: collision; null: no obstacles)"},
+            "clearance_m": {
+                **_NAMED_NUMBERS,
+                "description": "per body: exact signed distance to the nearest "
+                "obstacle disc [m] (< 0: collision; null: no obstacles)",
+            },
             "path_distance_m": {**_NUMBER, "description": "tractor point to the path [m]"},
             "path_progress_m": {**_NUMBER, "description": "arc length of the closest path point [m]"},
         },
         "required": ["t", "x"],
     },
     "mcbf.Barriers": {
-        "title": "mcbf.Barriers", "type": "object",
+        "title": "mcbf.Barriers",
+        "type": "object",
         "description": "Every barrier's value h (>= 0: safe) and, from the controller's diagnostics, its QP row's "
-                       "margin b - a u (>= 0: satisfied).",
+        "margin b - a u (>= 0: satisfied).",
         "properties": {
             "t": {"type": "number", "description": "time [s]"},
-            "obstacle": {"type": "object", "additionalProperties": _BARRIER_LIST,
-                         "description": "per body: h = |p - o|² - (ρ + r)² of each barrier point and obstacle [m²]"},
-            "limit": {"type": "object", "additionalProperties": _BARRIER_LIST,
-                      "description": "per unit (rad, m_per_s, m_per_s2): h = limit ∓ x of each state limit"},
+            "obstacle": {
+                "type": "object",
+                "additionalProperties": _BARRIER_LIST,
+                "description": "per body: h = |p - o|² - (ρ + r)² of each barrier point and obstacle [m²]",
+            },
+            "limit": {
+                "type": "object",
+                "additionalProperties": _BARRIER_LIST,
+                "description": "per unit (rad, m_per_s, m_per_s2): h = limit ∓ x of each state limit",
+            },
             "min_obstacle": {**_NAMED_NUMBERS, "description": "per body: the smallest obstacle barrier [m²]"},
             "closest": {"type": "string", "description": "the obstacle barrier with the smallest h"},
         },
         "required": ["t", "obstacle", "limit"],
     },
     "mcbf.Inputs": {
-        "title": "mcbf.Inputs", "type": "object",
+        "title": "mcbf.Inputs",
+        "type": "object",
         "description": "The nominal (MPC) and the safe (applied) input by name, with their bounds (SI units).",
         "properties": {
             "t": {"type": "number", "description": "time [s]"},
-            "nominal": _NAMED_NUMBERS, "safe": _NAMED_NUMBERS, "upper": _NAMED_NUMBERS, "lower": _NAMED_NUMBERS,
+            "nominal": _NAMED_NUMBERS,
+            "safe": _NAMED_NUMBERS,
+            "upper": _NAMED_NUMBERS,
+            "lower": _NAMED_NUMBERS,
         },
         "required": ["t", "nominal", "safe"],
     },
     "mcbf.Status": {
-        "title": "mcbf.Status", "type": "object",
+        "title": "mcbf.Status",
+        "type": "object",
         "description": "One control step: the controller's status and what it did.",
         "properties": {
             "t": {"type": "number", "description": "time of the state it answered [s]"},
@@ -104,10 +132,15 @@ JSON_SCHEMAS = {
             "relaxed": {"type": "boolean", "description": "the safety QP used its slack: no guarantee at this step"},
             "blocked": {"type": "boolean"},
             "blocking": {"type": "string", "description": "when blocked: the barriers holding the vehicle"},
-            "on_detour": {"type": "boolean"}, "no_detour": {"type": "boolean"},
-            "progress_m": _NUMBER, "detour_offset_m": _NUMBER,
-            "step_time_us": _NUMBER, "filter_time_us": _NUMBER, "mpc_time_us": _NUMBER,
-            "mpc_iterations": {"type": "integer"}, "filter_iterations": {"type": "integer"},
+            "on_detour": {"type": "boolean"},
+            "no_detour": {"type": "boolean"},
+            "progress_m": _NUMBER,
+            "detour_offset_m": _NUMBER,
+            "step_time_us": _NUMBER,
+            "filter_time_us": _NUMBER,
+            "mpc_time_us": _NUMBER,
+            "mpc_iterations": {"type": "integer"},
+            "filter_iterations": {"type": "integer"},
         },
         "required": ["t", "status", "code"],
     },
@@ -129,8 +162,7 @@ def named(names, values) -> dict:
     return {n: number(v) for n, v in zip(names, values)}
 
 
-def state_message(t: float, state_names, x, x_ref=None, clearance=None, path_distance=None,
-                  path_progress=None) -> dict:
+def state_message(t: float, state_names, x, x_ref=None, clearance=None, path_distance=None, path_progress=None) -> dict:
     msg = {"t": float(t), "x": named(state_names, x)}
     if x_ref is not None:
         msg["x_ref"] = named(state_names, x_ref)
@@ -173,14 +205,37 @@ def inputs_message(t: float, input_names, u_nom, u_safe, input_max=None) -> dict
     return msg
 
 
-def status_message(t: float, status: str, code: int, relaxed: bool, blocked: bool, blocking: str = "",
-                   on_detour: bool = False, no_detour: bool = False, progress_m=math.nan, detour_offset_m=math.nan,
-                   step_time_us=math.nan, filter_time_us=math.nan, mpc_time_us=math.nan,
-                   mpc_iterations: int = 0, filter_iterations: int = 0) -> dict:
-    return {"t": float(t), "status": status, "code": int(code), "relaxed": bool(relaxed), "blocked": bool(blocked),
-            "blocking": blocking, "on_detour": bool(on_detour), "no_detour": bool(no_detour),
-            "progress_m": number(progress_m), "detour_offset_m": number(detour_offset_m),
-            "step_time_us": number(step_time_us), "filter_time_us": number(filter_time_us),
-            "mpc_time_us": number(mpc_time_us), "mpc_iterations": int(mpc_iterations),
-            "filter_iterations": int(filter_iterations)}
-
+def status_message(
+    t: float,
+    status: str,
+    code: int,
+    relaxed: bool,
+    blocked: bool,
+    blocking: str = "",
+    on_detour: bool = False,
+    no_detour: bool = False,
+    progress_m=math.nan,
+    detour_offset_m=math.nan,
+    step_time_us=math.nan,
+    filter_time_us=math.nan,
+    mpc_time_us=math.nan,
+    mpc_iterations: int = 0,
+    filter_iterations: int = 0,
+) -> dict:
+    return {
+        "t": float(t),
+        "status": status,
+        "code": int(code),
+        "relaxed": bool(relaxed),
+        "blocked": bool(blocked),
+        "blocking": blocking,
+        "on_detour": bool(on_detour),
+        "no_detour": bool(no_detour),
+        "progress_m": number(progress_m),
+        "detour_offset_m": number(detour_offset_m),
+        "step_time_us": number(step_time_us),
+        "filter_time_us": number(filter_time_us),
+        "mpc_time_us": number(mpc_time_us),
+        "mpc_iterations": int(mpc_iterations),
+        "filter_iterations": int(filter_iterations),
+    }

@@ -1,9 +1,9 @@
 """LCM commands of the `mcbf` CLI (registered by mcbf.cli through register_cli):
 
-  mcbf log FILE [--scenario S] [--out DIR]      a log of lcm-logger -> summary.json, figures, report.md
-  mcbf monitor [--lcm-url URL] [--duration S]  live rates, last status, minimum barrier, latency
-  mcbf lcm-demo SCENARIO --out DIR             mcbf-plant + mcbf-controller + lcm-logger in lock-step,
-                                               then the log's report
+mcbf log FILE [--scenario S] [--out DIR]      a log of lcm-logger -> summary.json, figures, report.md
+mcbf monitor [--lcm-url URL] [--duration S]  live rates, last status, minimum barrier, latency
+mcbf lcm-demo SCENARIO --out DIR             mcbf-plant + mcbf-controller + lcm-logger in lock-step,
+                                             then the log's report
 """
 
 from __future__ import annotations
@@ -27,8 +27,9 @@ def _scenario_for_log(log: Path, given: str | None) -> str:
     beside = log.parent / "scenario.toml"
     if beside.is_file():
         return str(beside)
-    raise _cli_error(f"{log}: which scenario did the controller run? Pass --scenario (a shipped name or a file); "
-                     f"no {beside} found")
+    raise _cli_error(
+        f"{log}: which scenario did the controller run? Pass --scenario (a shipped name or a file); no {beside} found"
+    )
 
 
 def cmd_log(args) -> int:
@@ -80,8 +81,15 @@ def cmd_lcm_demo(args) -> int:
     if Path(src).resolve() != scenario_copy.resolve():
         shutil.copyfile(src, scenario_copy)  # `mcbf log DIR/lcm.log` finds it there
     try:
-        result = run_lockstep(scenario_copy, out, lcm_url=args.lcm_url, model=args.model, scheme=args.scheme,
-                              bin_dir=args.bin_dir, timeout_s=args.timeout)
+        result = run_lockstep(
+            scenario_copy,
+            out,
+            lcm_url=args.lcm_url,
+            model=args.model,
+            scheme=args.scheme,
+            bin_dir=args.bin_dir,
+            timeout_s=args.timeout,
+        )
     except (FileNotFoundError, RuntimeError) as e:
         raise _cli_error(str(e)) from None
     if args.model:
@@ -90,43 +98,59 @@ def cmd_lcm_demo(args) -> int:
     doc = write_log_report(run, out, animate=args.animation)
     doc["lcm_demo_wall_s"] = result.wall_s
     print(metrics.table(doc))
-    print(f"\nlock-step run over LCM in {result.wall_s:.1f} s; log {result.log}; wrote {out}/summary.json, "
-          "figures and report.md")
+    print(
+        f"\nlock-step run over LCM in {result.wall_s:.1f} s; log {result.log}; wrote {out}/summary.json, "
+        "figures and report.md"
+    )
     return 0
 
 
 def register_cli(sub) -> None:
-    p = sub.add_parser("log", help="the report of an LCM log recorded by lcm-logger",
-                       description="Rebuild a run from an LCM log of mcbf-plant/mcbf-controller (or a vehicle "
-                       "publishing the same channels) and write summary.json, figures and report.md, as `mcbf run`.")
+    p = sub.add_parser(
+        "log",
+        help="the report of an LCM log recorded by lcm-logger",
+        description="Rebuild a run from an LCM log of mcbf-plant/mcbf-controller (or a vehicle "
+        "publishing the same channels) and write summary.json, figures and report.md, as `mcbf run`.",
+    )
     p.add_argument("file", metavar="FILE")
-    p.add_argument("--scenario", metavar="S", help="the scenario the controller ran (default: scenario.toml beside "
-                   "the log)")
+    p.add_argument(
+        "--scenario", metavar="S", help="the scenario the controller ran (default: scenario.toml beside the log)"
+    )
     p.add_argument("--scheme", help="label of the scheme (default: the one in the diagnostics)")
     p.add_argument("--out", metavar="DIR", help="output directory (default: <log>_report beside the log)")
     p.add_argument("--animation", action="store_true", help="also write the animation")
     p.add_argument("--mcap", action="store_true", help="also write the run as run_<slug>.mcap for Foxglove")
     p.set_defaults(func=cmd_log)
 
-    p = sub.add_parser("monitor", help="live view of the mcbf LCM channels",
-                       description="Rates per channel, last status, minimum barrier, latency state -> command.")
+    p = sub.add_parser(
+        "monitor",
+        help="live view of the mcbf LCM channels",
+        description="Rates per channel, last status, minimum barrier, latency state -> command.",
+    )
     p.add_argument("--lcm-url", metavar="URL", help="LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)")
     p.add_argument("--duration", metavar="S", type=float, help="stop after S seconds (default: until Ctrl-C)")
     p.add_argument("--interval", metavar="S", type=float, default=1.0, help="refresh period (default: 1 s)")
     p.set_defaults(func=cmd_monitor)
 
-    p = sub.add_parser("lcm-demo", help="plant + controller + lcm-logger in lock-step, then the log's report",
-                       description="Start mcbf-plant, mcbf-controller and Debian's /usr/bin/lcm-logger for SCENARIO "
-                       "in lock-step, stop them when the scenario ends, and write the log (DIR/lcm.log) and its "
-                       "report (summary.json, figures, report.md) into DIR. Uses LCM_DEFAULT_URL or --lcm-url: "
-                       "LCM's default is UDP multicast with ttl=0 (this machine only; it needs a multicast route).")
+    p = sub.add_parser(
+        "lcm-demo",
+        help="plant + controller + lcm-logger in lock-step, then the log's report",
+        description="Start mcbf-plant, mcbf-controller and Debian's /usr/bin/lcm-logger for SCENARIO "
+        "in lock-step, stop them when the scenario ends, and write the log (DIR/lcm.log) and its "
+        "report (summary.json, figures, report.md) into DIR. Uses LCM_DEFAULT_URL or --lcm-url: "
+        "LCM's default is UDP multicast with ttl=0 (this machine only; it needs a multicast route).",
+    )
     p.add_argument("scenario", metavar="SCENARIO")
     p.add_argument("--out", metavar="DIR", required=True)
     p.add_argument("--lcm-url", metavar="URL")
     p.add_argument("--model", choices=tuple(names.MODELS))
     p.add_argument("--scheme", choices=tuple(names.SCHEMES))
-    p.add_argument("--bin-dir", metavar="DIR", help="where mcbf-plant and mcbf-controller are (default: "
-                   "$MCBF_BUILD_DIR/cpp/apps, else beside the Python interpreter, else PATH)")
+    p.add_argument(
+        "--bin-dir",
+        metavar="DIR",
+        help="where mcbf-plant and mcbf-controller are (default: "
+        "$MCBF_BUILD_DIR/cpp/apps, else beside the Python interpreter, else PATH)",
+    )
     p.add_argument("--timeout", metavar="S", type=float, default=600.0, help="give up after S seconds")
     p.add_argument("--animation", action="store_true", help="also write the animation")
     p.set_defaults(func=cmd_lcm_demo)

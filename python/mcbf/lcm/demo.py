@@ -39,8 +39,9 @@ def find_app(name: str, bin_dir: str | os.PathLike | None = None) -> Path:
     places = [Path(bin_dir) / name] if bin_dir else []
     if os.environ.get("MCBF_BUILD_DIR"):
         places.append(Path(os.environ["MCBF_BUILD_DIR"]) / "cpp" / "apps" / name)
-    return find_packaged(name, places, "install the package (tools/build --package, or `pip install .` with "
-                                       "liblcm-dev installed)")
+    return find_packaged(
+        name, places, "install the package (tools/build --package, or `pip install .` with liblcm-dev installed)"
+    )
 
 
 def find_logger() -> Path:
@@ -67,10 +68,12 @@ def multicast_problem(lcm_url: str | None) -> str | None:
         try:
             sock.connect((group, port))
         except OSError as e:
-            return (f"the LCM URL {url} needs a route for its multicast group {group}, and this machine has none "
-                    f"({e.strerror}). Add one on loopback, so that the traffic stays on this host (as root): "
-                    f"`ip link set lo multicast on && ip route add 239.0.0.0/8 dev lo`; or give --lcm-url / "
-                    f"$LCM_DEFAULT_URL a group on an interface that has a multicast route")
+            return (
+                f"the LCM URL {url} needs a route for its multicast group {group}, and this machine has none "
+                f"({e.strerror}). Add one on loopback, so that the traffic stays on this host (as root): "
+                f"`ip link set lo multicast on && ip route add 239.0.0.0/8 dev lo`; or give --lcm-url / "
+                f"$LCM_DEFAULT_URL a group on an interface that has a multicast route"
+            )
     return None
 
 
@@ -94,9 +97,17 @@ def _stop(proc: subprocess.Popen, sig: int, timeout: float = 5.0) -> int:
     return proc.returncode
 
 
-def run_lockstep(scenario_path: str | os.PathLike, out: str | os.PathLike, lcm_url: str | None = None,
-                 model: str | None = None, scheme: str | None = None, bin_dir=None, timeout_s: float = 600.0,
-                 controller_args: tuple[str, ...] = (), pace_s: float = PACE_S) -> DemoResult:
+def run_lockstep(
+    scenario_path: str | os.PathLike,
+    out: str | os.PathLike,
+    lcm_url: str | None = None,
+    model: str | None = None,
+    scheme: str | None = None,
+    bin_dir=None,
+    timeout_s: float = 600.0,
+    controller_args: tuple[str, ...] = (),
+    pace_s: float = PACE_S,
+) -> DemoResult:
     """Runs the three processes for one scenario in lock-step; the log is DIR/lcm.log. Stops the controller
     (SIGTERM) and the logger (SIGINT) when the plant ends. Raises RuntimeError when a process fails.
     pace_s: minimum wall time per control period (mcbf-plant --pace), so that the logger keeps up."""
@@ -106,32 +117,52 @@ def run_lockstep(scenario_path: str | os.PathLike, out: str | os.PathLike, lcm_u
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     log = out / "lcm.log"
-    plant_bin, controller_bin, logger_bin = find_app("mcbf-plant", bin_dir), find_app("mcbf-controller", bin_dir), find_logger()
+    plant_bin, controller_bin, logger_bin = (
+        find_app("mcbf-plant", bin_dir),
+        find_app("mcbf-controller", bin_dir),
+        find_logger(),
+    )
     url_args = [f"--lcm-url={lcm_url}"] if lcm_url else []
     common = ["--scenario", str(scenario_path)] + (["--model", model] if model else [])
     errs = {name: open(out / f"{name}.stderr", "w") for name in ("lcm-logger", "mcbf-controller", "mcbf-plant")}
     started = time.perf_counter()
     procs = []
     try:
-        logger = subprocess.Popen([str(logger_bin), "-f", "-q", *url_args, str(log)], stdout=subprocess.DEVNULL,
-                                  stderr=errs["lcm-logger"])
+        logger = subprocess.Popen(
+            [str(logger_bin), "-f", "-q", *url_args, str(log)], stdout=subprocess.DEVNULL, stderr=errs["lcm-logger"]
+        )
         procs.append(logger)
         deadline = time.monotonic() + 5.0
         while not log.exists() and time.monotonic() < deadline and logger.poll() is None:
             time.sleep(0.02)
         if logger.poll() is not None:
             errs["lcm-logger"].flush()
-            raise RuntimeError(f"lcm-logger exited with status {logger.returncode}: "
-                               f"{_tail(out / 'lcm-logger.stderr')} (all of it: {out}/lcm-logger.stderr)")
+            raise RuntimeError(
+                f"lcm-logger exited with status {logger.returncode}: "
+                f"{_tail(out / 'lcm-logger.stderr')} (all of it: {out}/lcm-logger.stderr)"
+            )
         time.sleep(0.2)  # its subscription is made right after the file is opened
         # Lock-step: the look-ahead after each command, on the daemon's thread, so that the run is the
         # in-process one (a planner thread would answer at the machine's pace, not the plant's).
-        controller = subprocess.Popen([str(controller_bin), *common, *url_args, "--planner", "after-command",
-                                       *(["--scheme", scheme] if scheme else []), *controller_args],
-                                      stdout=subprocess.DEVNULL, stderr=errs["mcbf-controller"])
+        controller = subprocess.Popen(
+            [
+                str(controller_bin),
+                *common,
+                *url_args,
+                "--planner",
+                "after-command",
+                *(["--scheme", scheme] if scheme else []),
+                *controller_args,
+            ],
+            stdout=subprocess.DEVNULL,
+            stderr=errs["mcbf-controller"],
+        )
         procs.append(controller)
-        plant = subprocess.Popen([str(plant_bin), *common, *url_args, "--mode", "lockstep", "--pace", str(pace_s)],
-                                 stdout=subprocess.DEVNULL, stderr=errs["mcbf-plant"])
+        plant = subprocess.Popen(
+            [str(plant_bin), *common, *url_args, "--mode", "lockstep", "--pace", str(pace_s)],
+            stdout=subprocess.DEVNULL,
+            stderr=errs["mcbf-plant"],
+        )
         procs.append(plant)
         try:
             plant_status = plant.wait(timeout_s)
@@ -152,8 +183,9 @@ def run_lockstep(scenario_path: str | os.PathLike, out: str | os.PathLike, lcm_u
     if plant_status != 0:
         raise RuntimeError(f"mcbf-plant exited with status {plant_status}: {_tail(out / 'mcbf-plant.stderr')}")
     if controller_status != 0:
-        raise RuntimeError(f"mcbf-controller exited with status {controller_status}: "
-                           f"{_tail(out / 'mcbf-controller.stderr')}")
+        raise RuntimeError(
+            f"mcbf-controller exited with status {controller_status}: {_tail(out / 'mcbf-controller.stderr')}"
+        )
     return DemoResult(log, plant_status, controller_status, logger_status, time.perf_counter() - started)
 
 

@@ -44,9 +44,16 @@ def lcmtypes():
     try:
         from mcbf.lcmtypes import command_t, diagnostics_t, obstacles_t, state_t, trajectory_t
     except ImportError as e:  # pragma: no cover - a build without lcm-gen
-        raise RuntimeError("mcbf.lcmtypes is missing: the package was built without lcm-gen (install liblcm-bin)") from e
-    return {"state": state_t, "obstacles": obstacles_t, "command": command_t, "diagnostics": diagnostics_t,
-            "trajectory": trajectory_t}
+        raise RuntimeError(
+            "mcbf.lcmtypes is missing: the package was built without lcm-gen (install liblcm-bin)"
+        ) from e
+    return {
+        "state": state_t,
+        "obstacles": obstacles_t,
+        "command": command_t,
+        "diagnostics": diagnostics_t,
+        "trajectory": trajectory_t,
+    }
 
 
 @dataclass
@@ -61,7 +68,7 @@ class LcmLog:
 
     path: Path
     events: dict[str, list[Event]]
-    channel_counts: dict[str, int]     # every channel in the log, decoded or not
+    channel_counts: dict[str, int]  # every channel in the log, decoded or not
     undecodable: dict[str, int] = field(default_factory=dict)  # per channel: malformed events skipped
     problems: dict[str, dict[str, int]] = field(default_factory=dict)  # per channel: why, and how often
 
@@ -261,8 +268,10 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     obs_events = sorted((e.msg for e in log.events["obstacles"]), key=lambda m: m.utime)
     counts = {int(m.count) for m in obs_events}
     if len(counts) > 1:
-        raise ValueError(f"{log.path}: the number of obstacles changes in the log ({sorted(counts)}): the Run "
-                         "layout needs a fixed number")
+        raise ValueError(
+            f"{log.path}: the number of obstacles changes in the log ({sorted(counts)}): the Run "
+            "layout needs a fixed number"
+        )
     no = counts.pop() if counts else 0
     obstacles = np.zeros((len(t), no, 5))
     if no:
@@ -280,8 +289,15 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         # A simulated world ([sensing]) told the controller noisy or late obstacles: the truth the
         # run is judged by is the scenario's, advanced at constant velocity (mcbf-plant's own).
         for j, o in enumerate(sc.obstacles):
-            obstacles[:, j] = np.column_stack([o.x + o.vx * t, o.y + o.vy * t, np.full(len(t), o.radius),
-                                               np.full(len(t), o.vx), np.full(len(t), o.vy)])
+            obstacles[:, j] = np.column_stack(
+                [
+                    o.x + o.vx * t,
+                    o.y + o.vy * t,
+                    np.full(len(t), o.radius),
+                    np.full(len(t), o.vx),
+                    np.full(len(t), o.vy),
+                ]
+            )
     judged = _core.judge_trajectory(sc, names.model_kind(model), t, x, obstacles)
 
     # Control steps.
@@ -299,8 +315,10 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
 
     K = len(t)
     vehicle = sc.plant_vehicle  # the simulated vehicle's rectangles (its [plant] table), as judged
-    footprints = {"tractor": (vehicle.tractor.ahead, vehicle.tractor.behind, vehicle.tractor.width),
-                  "trailer": (vehicle.trailer.ahead, vehicle.trailer.behind, vehicle.trailer.width)}
+    footprints = {
+        "tractor": (vehicle.tractor.ahead, vehicle.tractor.behind, vehicle.tractor.width),
+        "trailer": (vehicle.trailer.ahead, vehicle.trailer.behind, vehicle.trailer.width),
+    }
     lat = latencies_us(log)
     meta = {
         "gain_warnings": list(judged["gain_warnings"]),
@@ -320,24 +338,39 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         "notes": notes,
     }
     return Run(
-        scenario=sc.name, scheme=scheme, model=model,
-        state_names=list(judged["state_names"]), input_names=list(judged["input_names"]),
-        barrier_names=list(judged["barrier_names"]), status_names=status_names, footprints=footprints,
-        t=t, x=x.reshape(K, nx), x_ref=np.asarray(judged["x_ref"]),
-        tractor_pose=np.asarray(judged["tractor_pose"]), trailer_pose=np.asarray(judged["trailer_pose"]),
-        ref_tractor_pose=np.asarray(judged["ref_tractor_pose"]), ref_trailer_pose=np.asarray(judged["ref_trailer_pose"]),
-        u_nom=u_nom, u_safe=u_safe, barrier=np.asarray(judged["barrier"]).reshape(K, -1),
+        scenario=sc.name,
+        scheme=scheme,
+        model=model,
+        state_names=list(judged["state_names"]),
+        input_names=list(judged["input_names"]),
+        barrier_names=list(judged["barrier_names"]),
+        status_names=status_names,
+        footprints=footprints,
+        t=t,
+        x=x.reshape(K, nx),
+        x_ref=np.asarray(judged["x_ref"]),
+        tractor_pose=np.asarray(judged["tractor_pose"]),
+        trailer_pose=np.asarray(judged["trailer_pose"]),
+        ref_tractor_pose=np.asarray(judged["ref_tractor_pose"]),
+        ref_trailer_pose=np.asarray(judged["ref_trailer_pose"]),
+        u_nom=u_nom,
+        u_safe=u_safe,
+        barrier=np.asarray(judged["barrier"]).reshape(K, -1),
         clearance=np.asarray(judged["clearance"]),
         clearance_per_obstacle=np.asarray(judged["clearance_per_obstacle"]).reshape(K, 2, no),
         obstacles=np.asarray(judged["obstacles"]).reshape(K, no, 3),
-        control_t=control_t, status=status, relaxed=status == relaxed_code,
+        control_t=control_t,
+        status=status,
+        relaxed=status == relaxed_code,
         step_time_us=np.array([m.step_time_us for m in steps]),
         filter_time_us=np.array([m.filter_time_us for m in steps]),
         mpc_time_us=np.array([m.mpc_time_us for m in steps]),
         qp_iterations=np.array([[m.mpc_iterations, m.filter_iterations] for m in steps], dtype=int).reshape(-1, 2),
-        state_max=np.asarray(judged["state_max"]), input_max=np.asarray(judged["input_max"]),
+        state_max=np.asarray(judged["state_max"]),
+        input_max=np.asarray(judged["input_max"]),
         reference_path=np.asarray(judged["reference_path"]),
-        path_progress=np.asarray(judged["path_progress"]), path_distance=np.asarray(judged["path_distance"]),
+        path_progress=np.asarray(judged["path_progress"]),
+        path_distance=np.asarray(judged["path_distance"]),
         blocked=np.array([bool(m.blocked) for m in steps], dtype=bool),
         progress=np.array([m.progress_m for m in steps]),
         on_detour=np.array([bool(m.on_detour) for m in steps], dtype=bool),
@@ -346,8 +379,10 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         # diagnostics from before the field existed decode it as 0
         uncertainty_exceeded=np.array([bool(getattr(m, "uncertainty_exceeded", 0)) for m in steps], dtype=bool),
         blocking=[", ".join(m.barrier_names[i] for i in m.blocking if 0 <= i < m.num_barriers) for m in steps],
-        path_length=float(judged["path_length"]), path_end=tuple(float(v) for v in judged["path_end"]),
-        reference_speed=float(judged["reference_speed"]), finish_distance=float(judged["finish_distance"]),
+        path_length=float(judged["path_length"]),
+        path_end=tuple(float(v) for v in judged["path_end"]),
+        reference_speed=float(judged["reference_speed"]),
+        finish_distance=float(judged["finish_distance"]),
         meta=meta,
     )
 
@@ -369,8 +404,12 @@ def _scheme_name(sc) -> str:
 def _percentiles(samples: np.ndarray) -> dict:
     if samples.size == 0:
         return {"count": 0, "p50": None, "p99": None, "max": None}
-    return {"count": int(samples.size), "p50": float(np.percentile(samples, 50)),
-            "p99": float(np.percentile(samples, 99)), "max": float(samples.max())}
+    return {
+        "count": int(samples.size),
+        "p50": float(np.percentile(samples, 50)),
+        "p99": float(np.percentile(samples, 99)),
+        "max": float(samples.max()),
+    }
 
 
 def write_log_report(run: Run, out: str | Path, animate: bool = False) -> dict:
@@ -385,8 +424,19 @@ def write_log_report(run: Run, out: str | Path, animate: bool = False) -> dict:
     run.save(out)
     doc = metrics.summary(run.scenario, [run])
     doc["source"] = run.meta.get("lcm_log")
-    doc["lcm"] = {k: run.meta[k] for k in ("lcm_log", "grid_channel", "channel_counts", "undecodable",
-                                          "rejected_messages", "watchdog_commands", "latency_us", "notes")}
+    doc["lcm"] = {
+        k: run.meta[k]
+        for k in (
+            "lcm_log",
+            "grid_channel",
+            "channel_counts",
+            "undecodable",
+            "rejected_messages",
+            "watchdog_commands",
+            "latency_us",
+            "notes",
+        )
+    }
     (out / "summary.json").write_text(json.dumps(doc, indent=1))
     figures = plots.all_figures([run], out)
     animations = []
@@ -397,10 +447,14 @@ def write_log_report(run: Run, out: str | Path, animate: bool = False) -> dict:
     lat = run.meta["latency_us"]
     notes = [f"Rebuilt from the LCM log `{run.meta['lcm_log']}`; fine grid from {run.meta['grid_channel']}."]
     if lat["count"]:
-        notes.append(f"Latency state -> command at the logger: p50 {lat['p50']:.0f} µs, p99 {lat['p99']:.0f} µs, "
-                     f"max {lat['max']:.0f} µs over {lat['count']} commands.")
-    notes.append(f"Messages rejected by the controller: {run.meta['rejected_messages']}; watchdog fail-safe "
-                 f"commands: {run.meta['watchdog_commands']}.")
+        notes.append(
+            f"Latency state -> command at the logger: p50 {lat['p50']:.0f} µs, p99 {lat['p99']:.0f} µs, "
+            f"max {lat['max']:.0f} µs over {lat['count']} commands."
+        )
+    notes.append(
+        f"Messages rejected by the controller: {run.meta['rejected_messages']}; watchdog fail-safe "
+        f"commands: {run.meta['watchdog_commands']}."
+    )
     notes += run.meta["notes"]
     report.write_report(out, doc, figures, animations, notes=notes, runs=[run])
     return doc

@@ -101,15 +101,18 @@ class Monitor:
         fmt = lambda v, f: "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, f)  # noqa: E731
         lines.append(f"  last status: {s['last_status'] or '-'} (state_seq {fmt(s['last_state_seq'], 'd')})")
         lines.append(f"  min barrier: {fmt(s['min_barrier'], '.4g')} {s['min_barrier_name']}")
-        lines.append(f"  latency state->command: p50 {fmt(s['latency_p50_us'], '.0f')} µs, "
-                     f"p99 {fmt(s['latency_p99_us'], '.0f')} µs; step {fmt(s['step_time_us'], '.0f')} µs")
-        lines.append(f"  rejected messages: {fmt(s['rejected_messages'], 'd')}; watchdog fail-safe commands: "
-                     f"{fmt(s['fail_safe_commands'], 'd')}; undecodable here: {s['undecodable']}")
+        lines.append(
+            f"  latency state->command: p50 {fmt(s['latency_p50_us'], '.0f')} µs, "
+            f"p99 {fmt(s['latency_p99_us'], '.0f')} µs; step {fmt(s['step_time_us'], '.0f')} µs"
+        )
+        lines.append(
+            f"  rejected messages: {fmt(s['rejected_messages'], 'd')}; watchdog fail-safe commands: "
+            f"{fmt(s['fail_safe_commands'], 'd')}; undecodable here: {s['undecodable']}"
+        )
         return "\n".join(lines)
 
 
-def monitor(url: str | None = None, duration: float | None = None, interval: float = 1.0,
-            out=sys.stdout) -> dict:
+def monitor(url: str | None = None, duration: float | None = None, interval: float = 1.0, out=sys.stdout) -> dict:
     """Prints the view every `interval` seconds until `duration` (None: until Ctrl-C); returns the last
     snapshot."""
     import lcm

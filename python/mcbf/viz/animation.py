@@ -51,15 +51,31 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     frames = _frames(run, fps, speedup)
-    everything = np.vstack([run.reference_path, run.tractor_pose[:, :2], run.trailer_pose[:, :2],
-                            run.obstacles[:, :, :2].reshape(-1, 2)]) if run.obstacles.size else \
-        np.vstack([run.reference_path, run.tractor_pose[:, :2], run.trailer_pose[:, :2]])
+    everything = (
+        np.vstack(
+            [
+                run.reference_path,
+                run.tractor_pose[:, :2],
+                run.trailer_pose[:, :2],
+                run.obstacles[:, :, :2].reshape(-1, 2),
+            ]
+        )
+        if run.obstacles.size
+        else np.vstack([run.reference_path, run.tractor_pose[:, :2], run.trailer_pose[:, :2]])
+    )
     lo, hi = plots.fit_aspect(everything.min(axis=0) - 6.0, everything.max(axis=0) + 6.0, _ASPECT)
     width_in = WIDTH_PX / _DPI
     # as high as the map's aspect wants (no empty bands), plus the title and the axis labels
     fig, ax = plt.subplots(figsize=(width_in, 0.9 * width_in * (hi[1] - lo[1]) / (hi[0] - lo[0]) + 0.9), dpi=_DPI)
-    ax.plot(run.reference_path[:, 0], run.reference_path[:, 1], "-", color=REFERENCE_COLOR, lw=2, alpha=0.6,
-            label="reference")
+    ax.plot(
+        run.reference_path[:, 0],
+        run.reference_path[:, 1],
+        "-",
+        color=REFERENCE_COLOR,
+        lw=2,
+        alpha=0.6,
+        label="reference",
+    )
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
@@ -67,38 +83,85 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
     moving_obstacles = run.obstacles.shape[0] > 1 and bool(np.any(run.obstacles[-1, :, :2] != run.obstacles[0, :, :2]))
-    obstacle_discs = [ax.add_patch(Circle(tuple(run.obstacles[0, j, :2]), r, color=OBSTACLE_COLOR, alpha=0.6,
-                                          label=plots.OBSTACLE_LEGEND if j == 0 else None, animated=moving_obstacles))
-                      for j, r in enumerate(run.obstacles[0, :, 2])] if run.obstacles.size else []
-    trails = {b: ax.plot([], [], "-", color=BODY_COLORS[b], lw=1.2, label=f"{b} path", animated=True)[0] for b in BODIES}
-    bodies = {b: ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, fc=BODY_COLORS[b], ec="k", alpha=0.6, animated=True))
-              for b in BODIES}
-    hitch, = ax.plot([], [], "-", color="0.3", lw=1.5, animated=True)
+    obstacle_discs = (
+        [
+            ax.add_patch(
+                Circle(
+                    tuple(run.obstacles[0, j, :2]),
+                    r,
+                    color=OBSTACLE_COLOR,
+                    alpha=0.6,
+                    label=plots.OBSTACLE_LEGEND if j == 0 else None,
+                    animated=moving_obstacles,
+                )
+            )
+            for j, r in enumerate(run.obstacles[0, :, 2])
+        ]
+        if run.obstacles.size
+        else []
+    )
+    trails = {
+        b: ax.plot([], [], "-", color=BODY_COLORS[b], lw=1.2, label=f"{b} path", animated=True)[0] for b in BODIES
+    }
+    bodies = {
+        b: ax.add_patch(Polygon(np.zeros((4, 2)), closed=True, fc=BODY_COLORS[b], ec="k", alpha=0.6, animated=True))
+        for b in BODIES
+    }
+    (hitch,) = ax.plot([], [], "-", color="0.3", lw=1.5, animated=True)
     # Each barrier point's safety disc (radius ρ about it), moving with its body; faint where the
     # scheme does not protect it.
     discs = covering.discs_of(run)
-    rings = [(d, ax.add_patch(Circle((0.0, 0.0), d.clearance, fill=False, ec=BODY_COLORS[d.body], ls="--", lw=1.0,
-                                     alpha=0.9 if d.protected else 0.3, animated=True,
-                                     gid=f"{SAFETY_DISC_GID}:{d.name}")))
-             for d in discs]
+    rings = [
+        (
+            d,
+            ax.add_patch(
+                Circle(
+                    (0.0, 0.0),
+                    d.clearance,
+                    fill=False,
+                    ec=BODY_COLORS[d.body],
+                    ls="--",
+                    lw=1.0,
+                    alpha=0.9 if d.protected else 0.3,
+                    animated=True,
+                    gid=f"{SAFETY_DISC_GID}:{d.name}",
+                )
+            ),
+        )
+        for d in discs
+    ]
     title = ax.text(0.5, 1.01, "", transform=ax.transAxes, ha="center", va="bottom", fontsize=11, animated=True)
     handles, _ = ax.get_legend_handles_labels()
     for b in BODIES:
         mine = [d for d in discs if d.body == b]
         if mine:
-            handles.append(Circle((0, 0), 1, fill=False, ec=BODY_COLORS[b], ls="--", lw=1.0,
-                                  alpha=0.9 if any(d.protected for d in mine) else 0.3,
-                                  label=covering.disc_label(b, mine, run.scheme)))
-    handles.append(Polygon(np.zeros((4, 2)), fc="none", ec="red", lw=2.5, label="red edge: the body overlaps an obstacle"))
+            handles.append(
+                Circle(
+                    (0, 0),
+                    1,
+                    fill=False,
+                    ec=BODY_COLORS[b],
+                    ls="--",
+                    lw=1.0,
+                    alpha=0.9 if any(d.protected for d in mine) else 0.3,
+                    label=covering.disc_label(b, mine, run.scheme),
+                )
+            )
+    handles.append(
+        Polygon(np.zeros((4, 2)), fc="none", ec="red", lw=2.5, label="red edge: the body overlaps an obstacle")
+    )
     ax.legend(handles=handles + [Line2D([], [], color="0.3", lw=1.5, label="hitch")], loc="upper left", fontsize=8)
     fig.tight_layout()
-    fig.subplots_adjust(top=1.0 - 0.45 / fig.get_figheight())  # room for the title, an animated artist that tight_layout leaves out
+    fig.subplots_adjust(
+        top=1.0 - 0.45 / fig.get_figheight()
+    )  # room for the title, an animated artist that tight_layout leaves out
     if not moving_obstacles:  # labels where the discs stay; a moving disc's would be left behind
         plots.label_obstacles(ax, run, fontsize=8)
     fig.canvas.draw()
     background = fig.canvas.copy_from_bbox(fig.bbox)
-    animated = [*trails.values(), *bodies.values(), *(ring for _, ring in rings), hitch, title] + \
-        (obstacle_discs if moving_obstacles else [])
+    animated = [*trails.values(), *bodies.values(), *(ring for _, ring in rings), hitch, title] + (
+        obstacle_discs if moving_obstacles else []
+    )
     poses = {"tractor": run.tractor_pose, "trailer": run.trailer_pose}
 
     def render(k: int) -> np.ndarray:
@@ -108,14 +171,15 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
             colliding = bool(run.clearance.size and run.clearance[k, BODIES.index(b)] < 0)
             bodies[b].set_edgecolor("red" if colliding else "k")
             bodies[b].set_linewidth(2.5 if colliding else 1.0)
-        hitch.set_data([run.trailer_pose[k, 0], run.tractor_pose[k, 0]], [run.trailer_pose[k, 1], run.tractor_pose[k, 1]])
+        hitch.set_data(
+            [run.trailer_pose[k, 0], run.tractor_pose[k, 0]], [run.trailer_pose[k, 1], run.tractor_pose[k, 1]]
+        )
         for j, disc in enumerate(obstacle_discs):
             disc.center = tuple(run.obstacles[k, j, :2])
         for d, ring in rings:
             ring.center = covering.point_position(poses[d.body][k], d.offset)
         clear = run.clearance[k].min() if run.clearance.size else float("inf")
-        title.set_text(f"{run.label}   t = {run.t[k]:5.1f} s   v = {run.x[k, 2]:4.1f} m/s   "
-                       f"clearance = {clear:5.2f} m")
+        title.set_text(f"{run.label}   t = {run.t[k]:5.1f} s   v = {run.x[k, 2]:4.1f} m/s   clearance = {clear:5.2f} m")
         fig.canvas.restore_region(background)
         for artist in animated:
             ax.draw_artist(artist)
@@ -129,9 +193,32 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     encoder = None
     if (mp4 is None or mp4) and shutil.which("ffmpeg"):
         encoder = subprocess.Popen(
-            ["ffmpeg", "-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{width}x{height}",
-             "-r", str(fps), "-i", "-", "-c:v", "libx264", "-preset", "veryfast", "-pix_fmt", "yuv420p", str(mp4_path)],
-            stdin=subprocess.PIPE, stderr=subprocess.PIPE)
+            [
+                "ffmpeg",
+                "-y",
+                "-loglevel",
+                "error",
+                "-f",
+                "rawvideo",
+                "-pix_fmt",
+                "rgb24",
+                "-s",
+                f"{width}x{height}",
+                "-r",
+                str(fps),
+                "-i",
+                "-",
+                "-c:v",
+                "libx264",
+                "-preset",
+                "veryfast",
+                "-pix_fmt",
+                "yuv420p",
+                str(mp4_path),
+            ],
+            stdin=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+        )
     try:
         for k in frames:
             pixels = render(k)[:height, :width]
@@ -143,10 +230,13 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
         if encoder is not None:
             encoder.stdin.close()
             if encoder.wait() != 0:
-                raise RuntimeError(f"ffmpeg could not write {mp4_path}: {encoder.stderr.read().decode(errors='replace')}")
+                raise RuntimeError(
+                    f"ffmpeg could not write {mp4_path}: {encoder.stderr.read().decode(errors='replace')}"
+                )
     gif = directory / f"anim_{run.slug}.gif"
-    gif_frames[0].save(gif, save_all=True, append_images=gif_frames[1:], duration=round(1000 / fps), loop=0,
-                       optimize=False)
+    gif_frames[0].save(
+        gif, save_all=True, append_images=gif_frames[1:], duration=round(1000 / fps), loop=0, optimize=False
+    )
     paths.append(gif)
     if encoder is not None:
         paths.append(mp4_path)

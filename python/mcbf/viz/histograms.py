@@ -37,6 +37,7 @@ class Quantity:
 def grid(quantities: int, schemes: int) -> tuple[int, int]:
     """(rows, blocks per row): each quantity is a block of `schemes` panels side by side, and the
     blocks fill rows so that the figure's width over height comes closest to TARGET_ASPECT."""
+
     def aspect(per_row: int) -> float:
         return per_row * schemes * PANEL_IN[0] / (math.ceil(quantities / per_row) * PANEL_IN[1])
 
@@ -64,8 +65,14 @@ def figure(quantities: list[Quantity], path: Path, title: str, xlabel: str, **kw
     return path
 
 
-def draw(quantities: list[Quantity], title: str, xlabel: str, scale: str = "linear", zero_line: bool = False,
-         colors: dict[str, str] | None = None):
+def draw(
+    quantities: list[Quantity],
+    title: str,
+    xlabel: str,
+    scale: str = "linear",
+    zero_line: bool = False,
+    colors: dict[str, str] | None = None,
+):
     """The histograms of `quantities`: per quantity a block of panels, one per scheme, sharing their bins
     and count axis. scale: "linear", "log" or "symlog" (the x axis); zero_line: a dashed line at 0
     (where a clearance or a barrier says collision). The caller closes the figure."""
@@ -93,13 +100,22 @@ def draw(quantities: list[Quantity], title: str, xlabel: str, scale: str = "line
         for ax, lb in zip(panels, schemes):
             v = quantity.values[lb]
             shown = v[np.isfinite(v)]
-            counts, _, _ = ax.hist(np.clip(shown, bins[0], bins[-1]), bins=bins, color=colors[lb], alpha=0.85,
-                                   lw=0.4, ec="white")
+            counts, _, _ = ax.hist(
+                np.clip(shown, bins[0], bins[-1]), bins=bins, color=colors[lb], alpha=0.85, lw=0.4, ec="white"
+            )
             top = max(top, int(np.max(counts, initial=0)))
             missing = v.size - shown.size
             if missing:
-                ax.text(0.98, 0.95, f"{missing} of {v.size}\nwithout a value", ha="right", va="top",
-                        transform=ax.transAxes, fontsize=6.5, color="0.35")
+                ax.text(
+                    0.98,
+                    0.95,
+                    f"{missing} of {v.size}\nwithout a value",
+                    ha="right",
+                    va="top",
+                    transform=ax.transAxes,
+                    fontsize=6.5,
+                    color="0.35",
+                )
             if scale in ("log", "symlog"):
                 ax.set_xscale(scale, **({"linthresh": 1.0} if scale == "symlog" else {}))
             if zero_line:

@@ -60,6 +60,7 @@ def _crosses_box(a, b, box) -> bool:
 
 def _crosses_segment(a, b, c, d) -> bool:
     """Whether the segments a-b and c-d cross (strictly)."""
+
     def side(p, q, r) -> float:
         return float((q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0]))
 
@@ -100,8 +101,11 @@ def place(ax, labels: list[DiscLabel], avoid=(), keep_clear: np.ndarray | None =
     taken = [a.get_window_extent(renderer) for a in (ax.get_legend(), *avoid) if a is not None]
     leaders: list[tuple[np.ndarray, np.ndarray]] = []
     px_per_pt = fig.dpi / 72.0
-    clear_px = ax.transData.transform(np.asarray(keep_clear, dtype=float).reshape(-1, 2)) if keep_clear is not None \
+    clear_px = (
+        ax.transData.transform(np.asarray(keep_clear, dtype=float).reshape(-1, 2))
+        if keep_clear is not None
         else np.zeros((0, 2))
+    )
     discs = []
     for label in labels:
         centre = ax.transData.transform((label.x, label.y))
@@ -109,13 +113,19 @@ def place(ax, labels: list[DiscLabel], avoid=(), keep_clear: np.ndarray | None =
         discs.append(Bbox([centre - half, centre + half]))
 
     def covers_points(box) -> bool:
-        return bool(np.any((clear_px[:, 0] > box.x0) & (clear_px[:, 0] < box.x1)
-                           & (clear_px[:, 1] > box.y0) & (clear_px[:, 1] < box.y1)))
+        return bool(
+            np.any(
+                (clear_px[:, 0] > box.x0)
+                & (clear_px[:, 0] < box.x1)
+                & (clear_px[:, 1] > box.y0)
+                & (clear_px[:, 1] < box.y1)
+            )
+        )
 
     placed = []
     for i, label in enumerate(labels):
         centre, half = discs[i].get_points().mean(axis=0), np.array([discs[i].width, discs[i].height]) / 2
-        others = discs[:i] + discs[i + 1:]
+        others = discs[:i] + discs[i + 1 :]
         texts = [t for t in (label.text, label.short) if t is not None]
         rings = _RINGS_PT if label.important else _RINGS_PT[:1]
         # The best spot so far, by tier: 0 clear of everything, 1 over a kept-clear point, 2 over another
@@ -128,16 +138,33 @@ def place(ax, labels: list[DiscLabel], avoid=(), keep_clear: np.ndarray | None =
             leader = (edge, end) if ring > _RINGS_PT[0] else None
             ha, va = _alignment(dx, dy)
             candidate = ax.annotate(
-                text, tuple(ax.transData.inverted().transform(edge)), xytext=tuple(unit * ring),
-                textcoords="offset points", ha=ha, va=va, gid=LABEL_GID, zorder=7, annotation_clip=False,
+                text,
+                tuple(ax.transData.inverted().transform(edge)),
+                xytext=tuple(unit * ring),
+                textcoords="offset points",
+                ha=ha,
+                va=va,
+                gid=LABEL_GID,
+                zorder=7,
+                annotation_clip=False,
                 arrowprops=dict(arrowstyle="-", lw=0.6, color=text_kw.get("color", "k"), shrinkA=0, shrinkB=0)
-                if leader else None, **text_kw)
+                if leader
+                else None,
+                **text_kw,
+            )
             box = _text_extent(candidate, renderer)
-            ok = (frame.x0 <= box.x0 and box.x1 <= frame.x1 and frame.y0 <= box.y0 and box.y1 <= frame.y1
-                  and not _overlaps(box, taken) and not any(_crosses_box(a, b, box) for a, b in leaders))
+            ok = (
+                frame.x0 <= box.x0
+                and box.x1 <= frame.x1
+                and frame.y0 <= box.y0
+                and box.y1 <= frame.y1
+                and not _overlaps(box, taken)
+                and not any(_crosses_box(a, b, box) for a, b in leaders)
+            )
             if ok and leader:
-                ok = not any(_crosses_box(*leader, t) for t in taken) and \
-                    not any(_crosses_segment(*leader, a, b) for a, b in leaders)
+                ok = not any(_crosses_box(*leader, t) for t in taken) and not any(
+                    _crosses_segment(*leader, a, b) for a, b in leaders
+                )
             tier = 2 if _overlaps(box, others) else 1 if covers_points(box) else 0
             if not ok or (tier == 2 and not label.important) or (best is not None and tier >= best[0]):
                 candidate.remove()

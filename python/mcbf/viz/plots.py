@@ -20,8 +20,13 @@ OBSTACLE_COLOR = "tab:red"
 DPI = 130
 
 _UNITS = {"jerk": "m/s³", "omega1": "rad/s", "omega2": "rad/s", "accel": "m/s²", "delta1": "rad"}
-_LABELS = {"jerk": "jerk J", "omega1": "tractor steering rate ω₁", "omega2": "trailer steering rate ω₂",
-           "accel": "acceleration a", "delta1": "tractor steering angle δ₁"}
+_LABELS = {
+    "jerk": "jerk J",
+    "omega1": "tractor steering rate ω₁",
+    "omega2": "trailer steering rate ω₂",
+    "accel": "acceleration a",
+    "delta1": "tractor steering angle δ₁",
+}
 
 
 def rectangle(pose: np.ndarray, footprint: tuple[float, float, float]) -> np.ndarray:
@@ -40,11 +45,28 @@ def _draw_obstacles(ax, run: Run, k: int = 0, label: bool = True, fill: bool = T
     """The obstacle discs at sample k (and the paths of those that move); label_obstacles names them."""
     for j, (ox, oy, r) in enumerate(run.obstacles[k]):
         if fill:
-            ax.add_patch(Circle((ox, oy), r, color=OBSTACLE_COLOR, alpha=0.6, lw=0,
-                                label=OBSTACLE_LEGEND if (label and j == 0) else None))
+            ax.add_patch(
+                Circle(
+                    (ox, oy),
+                    r,
+                    color=OBSTACLE_COLOR,
+                    alpha=0.6,
+                    lw=0,
+                    label=OBSTACLE_LEGEND if (label and j == 0) else None,
+                )
+            )
         else:  # outline only, above what it would hide
-            ax.add_patch(Circle((ox, oy), r, fill=False, ec=OBSTACLE_COLOR, lw=1.6, zorder=4,
-                                label=f"{OBSTACLE_LEGEND}, outline" if (label and j == 0) else None))
+            ax.add_patch(
+                Circle(
+                    (ox, oy),
+                    r,
+                    fill=False,
+                    ec=OBSTACLE_COLOR,
+                    lw=1.6,
+                    zorder=4,
+                    label=f"{OBSTACLE_LEGEND}, outline" if (label and j == 0) else None,
+                )
+            )
         if run.obstacles.shape[0] > 1 and np.any(run.obstacles[-1, j, :2] != run.obstacles[0, j, :2]):
             ax.plot(run.obstacles[:, j, 0], run.obstacles[:, j, 1], ":", color=OBSTACLE_COLOR, lw=1)
 
@@ -74,13 +96,15 @@ def obstacle_labels(run: Run) -> list[labels.DiscLabel]:
     if not run.obstacles.size:
         return []
     count = run.obstacles.shape[1]
-    lowest = (run.clearance_per_obstacle.min(axis=(0, 1)) if run.clearance_per_obstacle.size
-              else np.full(count, np.inf))
+    lowest = run.clearance_per_obstacle.min(axis=(0, 1)) if run.clearance_per_obstacle.size else np.full(count, np.inf)
     by_closeness = [int(j) for j in np.argsort(lowest, kind="stable")]
     first = first_collision(run)
     held = _blocking_obstacles(run)
-    named = list(dict.fromkeys(([first[2]] if first else []) + sorted(held, key=lambda j: lowest[j])
-                               + by_closeness[:NAMED_OBSTACLES]))
+    named = list(
+        dict.fromkeys(
+            ([first[2]] if first else []) + sorted(held, key=lambda j: lowest[j]) + by_closeness[:NAMED_OBSTACLES]
+        )
+    )
     out = []
     for j in named + [j for j in by_closeness if j not in named]:
         ox, oy, r = (float(v) for v in run.obstacles[0, j])
@@ -100,17 +124,27 @@ def label_obstacles(ax, run: Run, fontsize: float = 6.5) -> list:
     return labels.place(ax, obstacle_labels(run), keep_clear=paths, fontsize=fontsize, color=OBSTACLE_COLOR)
 
 
-def _draw_vehicle(ax, run: Run, k: int, alpha: float = 1.0, fill: bool = False, label: bool = False,
-                  bodies: tuple[str, ...] = BODIES) -> None:
+def _draw_vehicle(
+    ax, run: Run, k: int, alpha: float = 1.0, fill: bool = False, label: bool = False, bodies: tuple[str, ...] = BODIES
+) -> None:
     for body in bodies:
         corners = rectangle(_poses(run, body)[k], run.footprints[body])
-        ax.add_patch(Polygon(corners, closed=True, fill=fill, alpha=alpha, lw=1.2, ec=BODY_COLORS[body],
-                             fc=BODY_COLORS[body], label=f"{body} where it came closest to an obstacle" if label else None))
+        ax.add_patch(
+            Polygon(
+                corners,
+                closed=True,
+                fill=fill,
+                alpha=alpha,
+                lw=1.2,
+                ec=BODY_COLORS[body],
+                fc=BODY_COLORS[body],
+                label=f"{body} where it came closest to an obstacle" if label else None,
+            )
+        )
     if tuple(bodies) != BODIES:
         return
     hitch = run.tractor_pose[k, :2]
-    ax.plot([run.trailer_pose[k, 0], hitch[0]], [run.trailer_pose[k, 1], hitch[1]], "-", color="0.4", lw=1,
-            alpha=alpha)
+    ax.plot([run.trailer_pose[k, 0], hitch[0]], [run.trailer_pose[k, 1], hitch[1]], "-", color="0.4", lw=1, alpha=alpha)
 
 
 #: The gid of every safety disc patch of a map: "safety-disc:<body>[<i>]@<sample>".
@@ -156,9 +190,20 @@ def _draw_safety_discs(ax, run: Run, discs: list) -> None:
                     if body not in labelled:
                         labelled.add(body)
                         label = covering.disc_label(body, mine, run.scheme)
-                    ax.add_patch(Circle(centre, d.clearance, fill=False, ec=BODY_COLORS[body], ls="--",
-                                        lw=0.6 if faint else 0.9, alpha=_DISC_ALPHA[d.protected][faint], zorder=3,
-                                        label=label, gid=f"{SAFETY_DISC_GID}:{d.name}@{k}"))
+                    ax.add_patch(
+                        Circle(
+                            centre,
+                            d.clearance,
+                            fill=False,
+                            ec=BODY_COLORS[body],
+                            ls="--",
+                            lw=0.6 if faint else 0.9,
+                            alpha=_DISC_ALPHA[d.protected][faint],
+                            zorder=3,
+                            label=label,
+                            gid=f"{SAFETY_DISC_GID}:{d.name}@{k}",
+                        )
+                    )
 
 
 def safety_disc_patches(ax) -> list:
@@ -238,14 +283,28 @@ def _legend_below(ax, fontsize: float = 6.5, **kw):
     """The legend under the axes (below the x axis' label), where it hides nothing of the map."""
     from matplotlib.transforms import offset_copy
 
-    return ax.legend(loc="upper center", bbox_to_anchor=(0.5, 0.0), ncol=2, fontsize=fontsize, framealpha=0.85,
-                     bbox_transform=offset_copy(ax.transAxes, fig=ax.figure, y=-32, units="points"),
-                     borderaxespad=0.0, **kw)
+    return ax.legend(
+        loc="upper center",
+        bbox_to_anchor=(0.5, 0.0),
+        ncol=2,
+        fontsize=fontsize,
+        framealpha=0.85,
+        bbox_transform=offset_copy(ax.transAxes, fig=ax.figure, y=-32, units="points"),
+        borderaxespad=0.0,
+        **kw,
+    )
 
 
 def draw_map(ax, run: Run, legend: bool = True) -> None:
-    ax.plot(run.reference_path[:, 0], run.reference_path[:, 1], "-", color=REFERENCE_COLOR, lw=2.5, alpha=0.7,
-            label="reference")
+    ax.plot(
+        run.reference_path[:, 0],
+        run.reference_path[:, 1],
+        "-",
+        color=REFERENCE_COLOR,
+        lw=2.5,
+        alpha=0.7,
+        label="reference",
+    )
     for body in BODIES:
         p = _poses(run, body)
         ax.plot(p[:, 0], p[:, 1], "-", color=BODY_COLORS[body], lw=1.4, label=f"{body} path")
@@ -266,8 +325,16 @@ def draw_map(ax, run: Run, legend: bool = True) -> None:
         corners = rectangle(_poses(run, body)[k], run.footprints[body])
         ax.add_patch(Polygon(corners, closed=True, fill=False, lw=2.2, ec="red", zorder=5))
         centre = corners.mean(axis=0)
-        ax.plot(centre[0], centre[1], "x", color="red", ms=11, mew=2.5, zorder=6,
-                label=f"first collision, t = {run.t[k]:.1f} s: the {body}'s box (red) overlaps obstacle[{j}]")
+        ax.plot(
+            centre[0],
+            centre[1],
+            "x",
+            color="red",
+            ms=11,
+            mew=2.5,
+            zorder=6,
+            label=f"first collision, t = {run.t[k]:.1f} s: the {body}'s box (red) overlaps obstacle[{j}]",
+        )
     _finish_map(ax, f"{run.label}: paths", map_limits([run]))
     if legend:
         _legend_below(ax)
@@ -312,8 +379,9 @@ def figure_map(run: Run, path: Path) -> Path:
 def figure_compare_maps(runs: list[Run], path: Path) -> Path:
     """The runs' maps side by side on the same limits and scale, so that their paths compare by eye."""
     limits = map_limits(runs)
-    fig, axes = plt.subplots(1, len(runs), figsize=_map_figsize(limits, len(runs), 5.0), squeeze=False,
-                             sharex=True, sharey=True)
+    fig, axes = plt.subplots(
+        1, len(runs), figsize=_map_figsize(limits, len(runs), 5.0), squeeze=False, sharex=True, sharey=True
+    )
     for ax, run in zip(axes[0], runs):
         draw_map(ax, run)
     _finish_map(axes[0][0], axes[0][0].get_title(), limits)  # shared: every panel takes them
@@ -360,7 +428,7 @@ def figure_footprint(run: Run, path: Path, every_s: float = 0.05, cell_m: float 
     xs, ys = np.arange(lo[0], hi[0], cell_m), np.arange(lo[1], hi[1], cell_m)
     gx, gy = np.meshgrid(xs, ys)
     inside_obstacle = np.zeros(gx.shape, dtype=bool)
-    for ox, oy, r in (run.obstacles[0] if run.obstacles.size else []):
+    for ox, oy, r in run.obstacles[0] if run.obstacles.size else []:
         inside_obstacle |= np.hypot(gx - ox, gy - oy) <= r
     extent = (xs[0] - cell_m / 2, xs[-1] + cell_m / 2, ys[0] - cell_m / 2, ys[-1] + cell_m / 2)
     from matplotlib.colors import ListedColormap, to_rgba
@@ -372,17 +440,37 @@ def figure_footprint(run: Run, path: Path, every_s: float = 0.05, cell_m: float 
     def layers(a, legend: bool) -> list:
         handles = []
         for body, mask in masks.items():  # the narrower tractor above the wide trailer
-            a.imshow(np.where(mask, 1.0, np.nan), origin="lower", extent=extent, interpolation="nearest",
-                     cmap=ListedColormap([to_rgba(BODY_COLORS[body], 0.35)]), zorder=2)
+            a.imshow(
+                np.where(mask, 1.0, np.nan),
+                origin="lower",
+                extent=extent,
+                interpolation="nearest",
+                cmap=ListedColormap([to_rgba(BODY_COLORS[body], 0.35)]),
+                zorder=2,
+            )
             a.contour(xs, ys, mask.astype(float), levels=[0.5], colors=[BODY_COLORS[body]], linewidths=1.0, zorder=3)
             handles.append(Patch(fc=to_rgba(BODY_COLORS[body], 0.35), ec=BODY_COLORS[body], label=f"{body} swept area"))
             if overlaps[body].any():
-                a.imshow(np.where(overlaps[body], 1.0, np.nan), origin="lower", extent=extent, interpolation="nearest",
-                         cmap=ListedColormap(["red"]), zorder=5)
-                handles.append(Patch(fc="red", label=f"{body} swept into an obstacle: "
-                                                     f"{overlaps[body].sum() * cell_m ** 2:.2f} m²"))
-        a.plot(run.reference_path[:, 0], run.reference_path[:, 1], "--", color=REFERENCE_COLOR, lw=1.2,
-               label="reference" if legend else None, zorder=4)
+                a.imshow(
+                    np.where(overlaps[body], 1.0, np.nan),
+                    origin="lower",
+                    extent=extent,
+                    interpolation="nearest",
+                    cmap=ListedColormap(["red"]),
+                    zorder=5,
+                )
+                handles.append(
+                    Patch(fc="red", label=f"{body} swept into an obstacle: {overlaps[body].sum() * cell_m**2:.2f} m²")
+                )
+        a.plot(
+            run.reference_path[:, 0],
+            run.reference_path[:, 1],
+            "--",
+            color=REFERENCE_COLOR,
+            lw=1.2,
+            label="reference" if legend else None,
+            zorder=4,
+        )
         _draw_obstacles(a, run, fill=False, label=legend)
         return handles
 
@@ -453,8 +541,7 @@ def figure_barriers(run: Run, path: Path) -> Path:
     from mcbf import barriers as barrier_kinds
 
     finite = [j for j in range(len(run.barrier_names)) if np.isfinite(run.barrier[:, j]).any()]
-    groups = {g: [j for j in idx if j in finite]
-              for g, idx in barrier_kinds.groups(list(run.barrier_names)).items()}
+    groups = {g: [j for j in idx if j in finite] for g, idx in barrier_kinds.groups(list(run.barrier_names)).items()}
     groups = {g: idx for g, idx in groups.items() if idx}
     n = max(1, len(groups))
     fig, axes = plt.subplots(n, 1, figsize=(9, 2.6 * n + 0.6), sharex=True, squeeze=False)
@@ -472,8 +559,14 @@ def figure_barriers(run: Run, path: Path) -> Path:
         unit = barrier_kinds.parse(run.barrier_names[idx[0]]).unit
         for n_colour, j in enumerate(labelled):
             k = int(np.nanargmin(run.barrier[:, j]))
-            line, = ax.plot(run.t, run.barrier[:, j], lw=1.4, color=colours(n_colour), zorder=3,
-                            label=f"{run.barrier_names[j]}: min {lows[j]:.3g} {unit} at t = {run.t[k]:.1f} s")
+            (line,) = ax.plot(
+                run.t,
+                run.barrier[:, j],
+                lw=1.4,
+                color=colours(n_colour),
+                zorder=3,
+                label=f"{run.barrier_names[j]}: min {lows[j]:.3g} {unit} at t = {run.t[k]:.1f} s",
+            )
             ax.plot(run.t[k], run.barrier[k, j], "o", ms=4, color=line.get_color(), zorder=4)
         ax.axhline(0.0, color="k", lw=1)
         kind, _, rest = group.partition(":")

@@ -54,5 +54,7 @@ def test_lcm_client_against_the_real_daemon():
             pytest.skip(f"{module} is not importable (the LCM Python package, or a build without liblcm)")
     apps()  # the packaged mcbf-controller that the example starts, or the reason it is missing
     example = EXAMPLES / "04_lcm_client.py"
-    check(run_in_netns([sys.executable, str(example), "--lcm-url", URL], timeout=300, cwd=EXAMPLES),
-          "end: tractor at (38.0")
+    check(
+        run_in_netns([sys.executable, str(example), "--lcm-url", URL], timeout=300, cwd=EXAMPLES),
+        "end: tractor at (38.0",
+    )

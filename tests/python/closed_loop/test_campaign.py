@@ -46,14 +46,33 @@ def test_same_seed_same_document_on_one_worker_two_workers_and_a_cluster(serial,
     assert campaign.strip_timing(got_file) == want
 
     # Two local worker processes, another batching (results must not depend on either).
-    doc2 = campaign.run_campaign("turn90", n=N, seed=SEED, workers=2, batch=5, out=tmp_path / "two", worst=3,
-                                 histograms=False, show_progress=False)
+    doc2 = campaign.run_campaign(
+        "turn90",
+        n=N,
+        seed=SEED,
+        workers=2,
+        batch=5,
+        out=tmp_path / "two",
+        worst=3,
+        histograms=False,
+        show_progress=False,
+    )
     assert doc2["timing"]["executor"].startswith("dask LocalCluster") and doc2["timing"]["tasks"] == 3
     # A running scheduler, reached by its address like a remote cluster.
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=logging.ERROR) as lc:
-        doc3 = campaign.run_campaign("turn90", n=N, seed=SEED, cluster=lc.scheduler_address, batch=1,
-                                     out=tmp_path / "cluster", worst=3, histograms=False, show_progress=False)
+    with LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
+    ) as lc:
+        doc3 = campaign.run_campaign(
+            "turn90",
+            n=N,
+            seed=SEED,
+            cluster=lc.scheduler_address,
+            batch=1,
+            out=tmp_path / "cluster",
+            worst=3,
+            histograms=False,
+            show_progress=False,
+        )
     assert doc3["timing"]["executor"].startswith("dask cluster") and doc3["timing"]["tasks"] == N
     for doc in (doc2, doc3):
         got = json.loads(json.dumps(campaign.strip_timing(doc)))
@@ -79,12 +98,15 @@ def test_document_has_the_documented_keys_and_a_different_seed_differs(serial):
     assert [(r["key"], r["low"], r["high"]) for r in doc["ranges"]] == [(c.key, c.low, c.high) for c in sc.campaign]
     t = doc["timing"]
     assert t["simulations"] == 3 * N and t["wall_s"] > 0 and t["simulations_per_s"] > 0
-    assert doc["outputs"]["histograms"] == ["hist_min_clearance.png", "hist_min_barrier.png",
-                                            "hist_tracking_rmse.png", "hist_progress.png"]
-    other = campaign.run_campaign("turn90", n=2, seed=SEED + 1, schemes=["ssttr/ecbf"], workers=1,
-                                  show_progress=False)
+    assert doc["outputs"]["histograms"] == [
+        "hist_min_clearance.png",
+        "hist_min_barrier.png",
+        "hist_tracking_rmse.png",
+        "hist_progress.png",
+    ]
+    other = campaign.run_campaign("turn90", n=2, seed=SEED + 1, schemes=["ssttr/ecbf"], workers=1, show_progress=False)
     first = campaign.run_campaign("turn90", n=2, seed=SEED, schemes=["ssttr/ecbf"], workers=1, show_progress=False)
-    assert (other["schemes"]["ssttr/ecbf"]["min_clearance_m"] != first["schemes"]["ssttr/ecbf"]["min_clearance_m"])
+    assert other["schemes"]["ssttr/ecbf"]["min_clearance_m"] != first["schemes"]["ssttr/ecbf"]["min_clearance_m"]
 
 
 def test_statistics_equal_an_independent_recomputation(serial):
@@ -150,22 +172,26 @@ def test_variation_streams_depend_only_on_seed_and_index():
     assert draw(SEED, 3, ranges) != draw(SEED + 1, 3, ranges)
 
 
-@pytest.mark.parametrize("vary, named, problem", [
-    ("obstacles[0].z=1:2", "obstacles[0].z", "not a numeric key"),
-    ("reference.sped=3:5", "reference.sped", "did you mean"),
-    ("obstacles[0].radius=-1:1", "obstacles[0].radius", "> 0"),
-    ("obstacles[0].x=5:1", "obstacles[0].x", "LOW <= HIGH"),
-    ("obstacles[7].x=1:2", "obstacles[7].x", "out of range"),
-    ("reference.speed=3", "reference.speed", "LOW:HIGH"),
-    ("reference.speed=a:b", "reference.speed", "numbers"),
-    ("reference.speed=3:inf", "reference.speed", "finite"),
-    ("reference.speed=3:30", "reference.speed", "v_max"),
-    ("mpc.msttr.q=0:1", "mpc.msttr.q", "mpc.msttr.q[i]"),  # a list: one element at a time
-    ("=1:2", "--vary", "KEY=LOW:HIGH"),
-])
+@pytest.mark.parametrize(
+    "vary, named, problem",
+    [
+        ("obstacles[0].z=1:2", "obstacles[0].z", "not a numeric key"),
+        ("reference.sped=3:5", "reference.sped", "did you mean"),
+        ("obstacles[0].radius=-1:1", "obstacles[0].radius", "> 0"),
+        ("obstacles[0].x=5:1", "obstacles[0].x", "LOW <= HIGH"),
+        ("obstacles[7].x=1:2", "obstacles[7].x", "out of range"),
+        ("reference.speed=3", "reference.speed", "LOW:HIGH"),
+        ("reference.speed=a:b", "reference.speed", "numbers"),
+        ("reference.speed=3:inf", "reference.speed", "finite"),
+        ("reference.speed=3:30", "reference.speed", "v_max"),
+        ("mpc.msttr.q=0:1", "mpc.msttr.q", "mpc.msttr.q[i]"),  # a list: one element at a time
+        ("=1:2", "--vary", "KEY=LOW:HIGH"),
+    ],
+)
 def test_bad_vary_is_a_clear_error_naming_the_key(vary, named, problem, tmp_path, capsys):
-    code = cli.main(["campaign", "turn90", "--n", "2", "--workers", "1", "--quiet", "--out", str(tmp_path),
-                     "--vary", vary])
+    code = cli.main(
+        ["campaign", "turn90", "--n", "2", "--workers", "1", "--quiet", "--out", str(tmp_path), "--vary", vary]
+    )
     err = capsys.readouterr().err
     assert code == 2
     assert named in err and problem in err, err
@@ -189,9 +215,32 @@ def test_nothing_to_vary_and_bad_schemes_are_refused(tmp_path, capsys):
 
 def test_cli_writes_json_histograms_and_worst_cases(tmp_path, capsys):
     out, js = tmp_path / "out", tmp_path / "c.json"
-    code = cli.main(["campaign", "turn90", "--n", "3", "--seed", "3", "--scheme", "ssttr/ecbf", "--workers", "1",
-                     "--only-vary", "--vary", "obstacles[0].radius=1.8:2.2", "--vary", "obstacles[0].radius=1.9:2.1",
-                     "--worst", "2", "--json", str(js), "--out", str(out), "--quiet"])
+    code = cli.main(
+        [
+            "campaign",
+            "turn90",
+            "--n",
+            "3",
+            "--seed",
+            "3",
+            "--scheme",
+            "ssttr/ecbf",
+            "--workers",
+            "1",
+            "--only-vary",
+            "--vary",
+            "obstacles[0].radius=1.8:2.2",
+            "--vary",
+            "obstacles[0].radius=1.9:2.1",
+            "--worst",
+            "2",
+            "--json",
+            str(js),
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
     printed = capsys.readouterr().out
     assert code == 0
     doc = json.loads(js.read_text())

@@ -40,8 +40,19 @@ def cluttered(tmp_path_factory):
 def test_summary_has_the_documented_keys(turn90):
     _, summary = turn90
     assert summary["scenario"] == "turn90"
-    keys = {"scheme", "model", "collided", "first_collision_t", "min_clearance_m", "min_barrier", "tracking_rmse_m",
-            "input_bound_violations", "state_bound_violations", "relaxed_steps", "step_time_us"}
+    keys = {
+        "scheme",
+        "model",
+        "collided",
+        "first_collision_t",
+        "min_clearance_m",
+        "min_barrier",
+        "tracking_rmse_m",
+        "input_bound_violations",
+        "state_bound_violations",
+        "relaxed_steps",
+        "step_time_us",
+    }
     for run in summary["runs"]:
         assert keys <= set(run)
         assert set(run["min_clearance_m"]) == {"tractor", "trailer"}
@@ -52,8 +63,8 @@ def test_summary_has_the_documented_keys(turn90):
 def test_turn90_ssttr_ecbf_collides_with_its_trailer(turn90):
     run = _runs(turn90[1])[("ssttr", "ecbf")]
     assert run["collided"]
-    assert run["min_clearance_m"]["trailer"] < 0.0     # the trailer hits ...
-    assert run["min_clearance_m"]["tractor"] > 0.0     # ... while the protected tractor does not
+    assert run["min_clearance_m"]["trailer"] < 0.0  # the trailer hits ...
+    assert run["min_clearance_m"]["tractor"] > 0.0  # ... while the protected tractor does not
     assert run["first_collision_t"] is not None
 
 
@@ -63,7 +74,7 @@ def test_turn90_msttr_multi_cbf_is_safe_and_tracks(turn90):
     assert run["first_collision_t"] is None
     assert min(run["min_clearance_m"].values()) > 0.0
     assert run["min_barrier"], "the barrier values were recorded"
-    assert min(run["min_barrier"].values()) >= -1e-6   # every barrier, on the 0.01 s grid
+    assert min(run["min_barrier"].values()) >= -1e-6  # every barrier, on the 0.01 s grid
     assert run["relaxed_steps"] == 0
     assert run["input_bound_violations"] == 0
     assert run["state_bound_violations"] == 0
@@ -91,8 +102,16 @@ def test_cluttered_msttr_multi_cbf_passes_all_eight_and_tracks(cluttered):
 
 def test_outputs_are_written_and_plot_redraws_them(turn90):
     out, _ = turn90
-    for name in ("summary.json", "report.md", "map_compare.png", "clearances.png", "map_msttr_multicbf.png",
-                 "footprint_msttr_multicbf.png", "inputs_ssttr_ecbf.png", "barriers_msttr_multicbf.png"):
+    for name in (
+        "summary.json",
+        "report.md",
+        "map_compare.png",
+        "clearances.png",
+        "map_msttr_multicbf.png",
+        "footprint_msttr_multicbf.png",
+        "inputs_ssttr_ecbf.png",
+        "barriers_msttr_multicbf.png",
+    ):
         assert (out / name).stat().st_size > 0, name
     (out / "map_compare.png").unlink()
     assert cli.main(["plot", str(out)]) == 0
@@ -104,6 +123,7 @@ def test_outputs_are_written_and_plot_redraws_them(turn90):
 def _strict_json(text):
     def refuse(constant):
         raise ValueError(f"{constant} is not JSON")
+
     return json.loads(text, parse_constant=refuse)
 
 
@@ -112,13 +132,22 @@ def test_an_obstacle_free_run_writes_everything(tmp_path):
     """The first thing a user tunes is tracking without obstacles: the run, its figures and its summary
     must not depend on having something to clear (its clearances are +inf)."""
     from mcbf import scenario
+
     text = scenario.path_of("turn90").read_text()
     free = tmp_path / "free.toml"
     free.write_text(text[: text.index("[[obstacles]]")])
     out = tmp_path / "out"
     assert cli.main(["run", str(free), "--out", str(out), "--quiet"]) == 0
-    for name in ("summary.json", "report.md", "clearances.png", "map_msttr_multicbf.png", "barriers_msttr_multicbf.png",
-                 "footprint_msttr_multicbf.png", "inputs_msttr_multicbf.png", "anim_msttr_multicbf.gif"):
+    for name in (
+        "summary.json",
+        "report.md",
+        "clearances.png",
+        "map_msttr_multicbf.png",
+        "barriers_msttr_multicbf.png",
+        "footprint_msttr_multicbf.png",
+        "inputs_msttr_multicbf.png",
+        "anim_msttr_multicbf.gif",
+    ):
         assert (out / name).is_file(), name
     run = _strict_json((out / "summary.json").read_text())["runs"][0]
     assert run["min_clearance_m"] == {"tractor": None, "trailer": None} and not run["collided"]

@@ -25,8 +25,9 @@ DISTANCE = (12.0, 35.0)  # [m] initial distance of the obstacle ahead
 def barrier_values(name, X, obstacles, clearances):
     """h of both reference points (oracle_model.py) for each run's obstacle at its position now, (runs, 2)."""
     points = oracle_model.body_points(name, X)
-    return np.column_stack([oracle_model.disc_barrier(p, obstacles[:, :2], rho, obstacles[:, 2])
-                            for p, rho in zip(points, clearances)])
+    return np.column_stack(
+        [oracle_model.disc_barrier(p, obstacles[:, :2], rho, obstacles[:, 2]) for p, rho in zip(points, clearances)]
+    )
 
 
 def campaign(name, period, seed, gains=None):
@@ -50,8 +51,9 @@ def campaign(name, period, seed, gains=None):
     moving = rng.random(RUNS) < 0.5  # half of the obstacles drift at up to 1 m/s
     speed, course = rng.uniform(0.0, 1.0, RUNS) * moving, rng.uniform(-np.pi, np.pi, RUNS)
     c, s = np.cos(heading), np.sin(heading)
-    obstacles = np.column_stack([distance * c - lateral * s, distance * s + lateral * c, radius,
-                                 speed * np.cos(course), speed * np.sin(course)])
+    obstacles = np.column_stack(
+        [distance * c - lateral * s, distance * s + lateral * c, radius, speed * np.cos(course), speed * np.sin(course)]
+    )
     X = np.zeros((RUNS, model.nx))
     X[:, iv] = SPEED
     X[:, theta] = heading
@@ -71,7 +73,7 @@ def campaign(name, period, seed, gains=None):
                 u_nom = np.array([np.clip(-1.0 * (x[2] - SPEED) - 1.5 * x[3], -u_max[0], u_max[0]), 0.0, 0.0])
             else:
                 u_nom = np.array([np.clip(-1.0 * (x[2] - SPEED), -u_max[0], u_max[0]), 0.0])
-            res = filt.filter(x, obstacles[i:i + 1], u_nom)
+            res = filt.filter(x, obstacles[i : i + 1], u_nom)
             statuses[res.status_name] = statuses.get(res.status_name, 0) + 1
             assert res.filtered, res.status_name
             if res.relaxed:
@@ -87,14 +89,22 @@ def campaign(name, period, seed, gains=None):
             newly = (h.min(axis=1) < 0) & ~np.isfinite(violated_at)
             violated_at[newly] = t + (k + 1) * DT
     unexplained = np.isfinite(violated_at) & ~(relaxed_at < violated_at)
-    return dict(h_min=h_min, relaxed=np.isfinite(relaxed_at), violated=np.isfinite(violated_at), unexplained=unexplained,
-                start_in_level_sets=start_in_level_sets, statuses=statuses)
+    return dict(
+        h_min=h_min,
+        relaxed=np.isfinite(relaxed_at),
+        violated=np.isfinite(violated_at),
+        unexplained=unexplained,
+        start_in_level_sets=start_in_level_sets,
+        statuses=statuses,
+    )
 
 
 def summary(name, period, r):
-    return (f"{name} T={period}s: runs={RUNS} start in level sets={r['start_in_level_sets'].sum()} "
-            f"relaxed runs={r['relaxed'].sum()} runs with h<0={r['violated'].sum()} (unexplained {r['unexplained'].sum()}) "
-            f"worst min h tractor={r['h_min'][:, 0].min():.3f} trailer={r['h_min'][:, 1].min():.3f} m^2 statuses={r['statuses']}")
+    return (
+        f"{name} T={period}s: runs={RUNS} start in level sets={r['start_in_level_sets'].sum()} "
+        f"relaxed runs={r['relaxed'].sum()} runs with h<0={r['violated'].sum()} (unexplained {r['unexplained'].sum()}) "
+        f"worst min h tractor={r['h_min'][:, 0].min():.3f} trailer={r['h_min'][:, 1].min():.3f} m^2 statuses={r['statuses']}"
+    )
 
 
 @pytest.mark.parametrize("name,period", [("msttr", 0.2), ("msttr", 0.05), ("ssttr", 0.2)])

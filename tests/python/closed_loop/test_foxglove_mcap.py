@@ -38,6 +38,7 @@ EXPECTED_TOPICS = {
 
 # ---- a protobuf decoder driven by the FileDescriptorSet in the file ----
 
+
 def _varint(buf: bytes, i: int) -> tuple[int, int]:
     value = shift = 0
     while True:
@@ -57,12 +58,12 @@ def _raw_fields(buf: bytes):
         if wire == 0:
             value, i = _varint(buf, i)
         elif wire == 1:
-            value, i = buf[i:i + 8], i + 8
+            value, i = buf[i : i + 8], i + 8
         elif wire == 2:
             n, i = _varint(buf, i)
-            value, i = buf[i:i + n], i + n
+            value, i = buf[i : i + n], i + n
         elif wire == 5:
-            value, i = buf[i:i + 4], i + 4
+            value, i = buf[i : i + 4], i + 4
         else:
             raise ValueError(f"wire type {wire}")
         yield number, wire, value
@@ -124,6 +125,7 @@ def decode(types: dict, type_name: str, buf: bytes) -> dict:
 
 # ---- the file ----
 
+
 @pytest.fixture(scope="module")
 def exported(tmp_path_factory):
     run = simulate("turn90")
@@ -150,8 +152,17 @@ def test_topics_and_schemas_are_foxglove_s_and_named(exported):
 def test_one_message_per_sample_and_per_control_step(exported):
     run, _, counts, summary, messages = exported
     K, M = len(run.t), len(run.control_t)
-    want = {"/mcbf/vehicle": K, "/mcbf/tf": K, "/mcbf/state": K, "/mcbf/barriers": K, "/mcbf/inputs": K,
-            "/mcbf/status": M, "/mcbf/plan": M, "/mcbf/reference": 1, "/mcbf/obstacles": 1}  # turn90's obstacles stand still
+    want = {
+        "/mcbf/vehicle": K,
+        "/mcbf/tf": K,
+        "/mcbf/state": K,
+        "/mcbf/barriers": K,
+        "/mcbf/inputs": K,
+        "/mcbf/status": M,
+        "/mcbf/plan": M,
+        "/mcbf/reference": 1,
+        "/mcbf/obstacles": 1,
+    }  # turn90's obstacles stand still
     stats = {summary.channels[cid].topic: n for cid, n in summary.statistics.channel_message_counts.items()}
     for topic, n in want.items():
         assert stats[topic] == n, topic
@@ -205,8 +216,12 @@ def test_time_series_equal_the_run(exported):
     instants = np.searchsorted(run.t, run.control_t - 1e-9)
     assert run.margins.shape == (len(run.control_t), len(run.barrier_names))
     for m in (0, len(instants) // 2, len(instants) - 1):
-        entries = {e["name"]: e.get("margin") for group in ("obstacle", "limit")
-                   for es in barriers[instants[m]][group].values() for e in es}
+        entries = {
+            e["name"]: e.get("margin")
+            for group in ("obstacle", "limit")
+            for es in barriers[instants[m]][group].values()
+            for e in es
+        }
         for j, name in enumerate(run.barrier_names):
             assert entries[name] == run.margins[m, j], name
     assert "margin" not in barriers[instants[0] + 1]["obstacle"]["tractor"][0]  # between instants: none
@@ -269,8 +284,10 @@ def test_scene_decoded_with_the_file_s_own_schema_is_the_run_s_geometry(exported
         assert xy(cylinder["pose"]["position"]) == (ox, oy)
         assert cylinder["size"]["x"] == pytest.approx(2 * r)
         # the safety circles: radius r + rho for each barrier point's clearance rho
-        radii = sorted(round(float(np.median([math.dist(xy(pt), (ox, oy)) for pt in line["points"]])), 9)
-                       for line in entity["lines"])
+        radii = sorted(
+            round(float(np.median([math.dist(xy(pt), (ox, oy)) for pt in line["points"]])), 9)
+            for line in entity["lines"]
+        )
         assert radii == sorted({round(r + p.clearance, 9) for p in sc.safety.points})
 
     (reference,) = [decode(types, "foxglove.SceneUpdate", m.data) for _, m in messages["/mcbf/reference"]]
@@ -330,5 +347,6 @@ def test_the_shipped_layout_is_the_one_the_builder_writes():
     from mcbf.foxglove import layout
 
     shipped = json.loads(resources.files("mcbf.foxglove").joinpath("layout.json").read_text())
-    assert shipped == json.loads(layout.build("msttr").to_json()), \
+    assert shipped == json.loads(layout.build("msttr").to_json()), (
         "python/mcbf/foxglove/layout.json is out of date: python -m mcbf.foxglove.layout python/mcbf/foxglove/layout.json"
+    )

@@ -19,8 +19,18 @@ GAPS = (1.8, 3.2)
 
 def _facts(r) -> str:
     """What a failed assertion prints about a run."""
-    keys = ("outcome", "final_status", "blocked", "finished", "collision", "first_collision_t",
-            "silent_collision_steps", "min_clearance_m", "relaxed_steps", "time_blocked_s")
+    keys = (
+        "outcome",
+        "final_status",
+        "blocked",
+        "finished",
+        "collision",
+        "first_collision_t",
+        "silent_collision_steps",
+        "min_clearance_m",
+        "relaxed_steps",
+        "time_blocked_s",
+    )
     return f"gap {r['gap']} m: " + ", ".join(f"{k} = {r.get(k)}" for k in keys)
 
 
@@ -72,8 +82,24 @@ def swept(tmp_path_factory):
     """`mcbf gate-sweep` on the MSTTR with the footprint covering, gates 1.8 and 3.2 m on the path,
     two worker processes: its JSON, by gap."""
     out = tmp_path_factory.mktemp("gate")
-    code = cli.main(["gate-sweep", "--out", str(out), "--gaps", ",".join(map(str, GAPS)), "--offsets", "0",
-                     "--models", "msttr", "--coverings", "footprint", "--workers", "2", "--quiet"])
+    code = cli.main(
+        [
+            "gate-sweep",
+            "--out",
+            str(out),
+            "--gaps",
+            ",".join(map(str, GAPS)),
+            "--offsets",
+            "0",
+            "--models",
+            "msttr",
+            "--coverings",
+            "footprint",
+            "--workers",
+            "2",
+            "--quiet",
+        ]
+    )
     assert code == 0
     assert (out / "gate_sweep.png").stat().st_size > 0
     doc = json.loads((out / "gate_sweep.json").read_text())

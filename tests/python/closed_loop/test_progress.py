@@ -44,8 +44,9 @@ def _speed_over_reference(run) -> float:
 def crossing(tmp_path_factory):
     """A disc that crosses the approach straight slowly, ahead of the vehicle: the filter holds the
     vehicle back (it swerves and slows) for a few seconds, then lets it go."""
-    path = _scenario(tmp_path_factory.mktemp("crossing"), "crossing",
-                     [dict(x=20.0, y=-1.5, radius=1.0, vx=0.0, vy=0.25)])
+    path = _scenario(
+        tmp_path_factory.mktemp("crossing"), "crossing", [dict(x=20.0, y=-1.5, radius=1.0, vx=0.0, vy=0.25)]
+    )
     return {mode: _run(path, **{"reference.mode": mode}) for mode in ("progress", "time")}
 
 
@@ -63,6 +64,7 @@ def test_released_by_the_filter_the_vehicle_does_not_race_to_catch_a_clock(cross
 def test_the_progress_reference_is_the_one_next_to_the_vehicle(crossing):
     """In progress mode the reference state the run is judged against is the path's closest point:
     its distance from the tractor is the distance from the path, never the lag behind a clock."""
+
     def along_track(run):  # the tractor's offset from its reference point along the reference's heading
         d = run.tractor_pose[:, :2] - run.ref_tractor_pose[:, :2]
         h = run.ref_tractor_pose[:, 2]
@@ -71,7 +73,7 @@ def test_the_progress_reference_is_the_one_next_to_the_vehicle(crossing):
     run = crossing["progress"]
     gap = np.hypot(*(run.tractor_pose[:, :2] - run.ref_tractor_pose[:, :2]).T)
     np.testing.assert_allclose(gap, run.path_distance, atol=2e-3)  # the polyline's chord error
-    assert np.abs(along_track(run)).max() < 0.05              # the foot of the perpendicular
+    assert np.abs(along_track(run)).max() < 0.05  # the foot of the perpendicular
     assert np.abs(along_track(crossing["time"])).max() > 1.0  # a clock's reference runs ahead
 
 
@@ -108,8 +110,9 @@ def test_a_wall_across_the_path_blocks_and_says_which_obstacles(tmp_path, model)
 def _run_model(tmp_path, obstacles, model):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", mcbf.SafetyWarning)
-        return mcbf.simulate(_scenario(tmp_path, f"wall_{model}", obstacles), model=model, scheme="multi-cbf",
-                             overrides=START)
+        return mcbf.simulate(
+            _scenario(tmp_path, f"wall_{model}", obstacles), model=model, scheme="multi-cbf", overrides=START
+        )
 
 
 def test_progress_metrics_match_their_definitions(crossing):
@@ -156,7 +159,7 @@ def test_speed_and_acceleration_limits_are_held_by_the_filter(model):
 # Getting past: the detour planner (tracking/detour.hpp), on by default; turn90 turns it off for the
 # paper's comparison of filters, so these runs turn it back on.
 DETOUR = {**START, "detour.enabled": True}
-ON_THE_PATH = [dict(x=22.0, y=0.0, radius=1.0)]                         # a disc on the approach straight
+ON_THE_PATH = [dict(x=22.0, y=0.0, radius=1.0)]  # a disc on the approach straight
 GATE = [dict(x=25.0, y=2.0, radius=1.0), dict(x=25.0, y=-2.0, radius=1.0)]  # 2 m between the discs
 WIDE_WALL = [dict(x=25.0, y=float(y), radius=1.0) for y in range(-16, 17, 2)]  # 34 m: wider than any offset
 
@@ -240,8 +243,9 @@ def test_a_vehicle_turned_back_against_its_path_stops_and_says_blocked(model):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", mcbf.SafetyWarning)
         guarded = mcbf.simulate("turn90", model=model, scheme="multi-cbf", overrides=heading)
-        unguarded = mcbf.simulate("turn90", model=model, scheme="multi-cbf",
-                                  overrides={**heading, "progress.max_heading_error": np.pi})
+        unguarded = mcbf.simulate(
+            "turn90", model=model, scheme="multi-cbf", overrides={**heading, "progress.max_heading_error": np.pi}
+        )
     names = [guarded.status_names[i] for i in guarded.status]
     assert set(names) == {"blocked"} and guarded.blocked.all()
     assert abs(guarded.x[-1, guarded.state_names.index("v")]) < 0.05
@@ -285,8 +289,10 @@ def test_near_the_paths_end_a_run_ends_finished_or_blocked_never_parked_beside_i
     end: the filter pushes the vehicle aside as it arrives, its progress reaches the end but the
     vehicle stands off it, where the reference, stopped, will never bring it: blocked, not ok."""
     # The semi's final straight runs north along x = 60 m to y = 80 m.
-    disc = {"on_the_path_before_the_end": dict(x=60.0, y=74.0, radius=1.0),
-            "beside_the_end": dict(x=62.5, y=79.0, radius=1.0)}[case]
+    disc = {
+        "on_the_path_before_the_end": dict(x=60.0, y=74.0, radius=1.0),
+        "beside_the_end": dict(x=62.5, y=79.0, radius=1.0),
+    }[case]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", mcbf.SafetyWarning)
         run = mcbf.simulate(_scenario(tmp_path, case, [disc], shipped="semi"), overrides={"simulation.duration": 80.0})

@@ -50,8 +50,10 @@ def test_the_paper_s_covering_is_said_not_to_cover_the_boxes(paper_run, tmp_path
     line = narrative.covering_line(run)
     assert line.startswith("Covering: the paper's")
     assert "tractor 1 disc, ρ = 3.6 m" in line and "trailer 1 disc, ρ = 2 m" in line
-    assert line.endswith("; they do not cover the boxes: the tractor box's front-left corner (3.50, 1.00) and the "
-                         "trailer box's front-left corner (4.50, 1.00) are outside every disc (body frame, m).")
+    assert line.endswith(
+        "; they do not cover the boxes: the tractor box's front-left corner (3.50, 1.00) and the "
+        "trailer box's front-left corner (4.50, 1.00) are outside every disc (body frame, m)."
+    )
     path = report.write_report(tmp_path, metrics.summary(run.scenario, [run]), [], [], runs=[run])
     text = path.read_text()
     assert line in text
@@ -64,7 +66,9 @@ def test_the_footprint_covering_is_said_to_cover_the_boxes():
     line = narrative.covering_line(run)
     assert line.startswith("Covering: footprint")
     for body in ("tractor", "trailer"):
-        discs = [(p.offset, p.clearance) for p in sc.safety.points if ("tractor" if int(p.body) == 0 else "trailer") == body]
+        discs = [
+            (p.offset, p.clearance) for p in sc.safety.points if ("tractor" if int(p.body) == 0 else "trailer") == body
+        ]
         assert _covers(run.footprints[body], discs)
         rho = {round(r, 9) for _, r in discs}
         assert len(rho) == 1  # equal discs
@@ -81,6 +85,11 @@ def test_the_ecbf_s_line_names_its_own_tractor_disc_and_the_unprotected_trailer(
 
 
 def test_a_run_whose_scenario_is_gone_says_so(paper_run):
-    lost = type(paper_run)(**{**paper_run.__dict__, "scenario": "no-such-scenario",
-                              "meta": {**paper_run.meta, "source": "/nonexistent/turn90_paper.toml"}})
+    lost = type(paper_run)(
+        **{
+            **paper_run.__dict__,
+            "scenario": "no-such-scenario",
+            "meta": {**paper_run.meta, "source": "/nonexistent/turn90_paper.toml"},
+        }
+    )
     assert narrative.covering_line(lost).startswith("Covering: unknown")

@@ -15,8 +15,10 @@ from mcbf.simulation import simulate
 
 @pytest.fixture(scope="module")
 def runs():
-    return {"msttr": simulate("turn90", scheme="multi-cbf", model="msttr"),
-            "ecbf": simulate("turn90", scheme="ecbf", model="ssttr")}
+    return {
+        "msttr": simulate("turn90", scheme="multi-cbf", model="msttr"),
+        "ecbf": simulate("turn90", scheme="ecbf", model="ssttr"),
+    }
 
 
 def _finish_time(run) -> float:
@@ -73,7 +75,7 @@ def test_report_md_carries_the_narrative_and_the_scenario_s_own_account(runs, tm
     assert "**SSTTR ecbf.**" in text and "The trailer hit obstacle[0]" in text
     # the file's own words, read here from the file
     source = scenario_module.path_of("turn90").read_text().splitlines()
-    leading = source[:next(i for i, line in enumerate(source) if not line.startswith("#"))]
+    leading = source[: next(i for i, line in enumerate(source) if not line.startswith("#"))]
     comment = [line[2:] for line in leading if line.startswith("# ")]
     assert "- obstacles[1] (radius 1 m) sits 2.5 m right of the approach straight, 15 m in: the tractor's" in comment
     for line in comment[:3] + comment[-3:]:

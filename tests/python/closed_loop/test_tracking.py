@@ -58,8 +58,13 @@ def run(name, consistent=False, horizon=5):
         rms_moving=float(np.sqrt(np.mean(e[moving] ** 2))),
         max_moving=float(e[moving].max()),
         err_5s=float(e[np.searchsorted(t, 5.0)]),
-        state_ratio=log["state_ratio"], input_ratio=log["input_ratio"], rate_ratio=log["rate_ratio"],
-        status=log["status"], median_us=float(np.median(log["us"])), ref_duration=ref.duration)
+        state_ratio=log["state_ratio"],
+        input_ratio=log["input_ratio"],
+        rate_ratio=log["rate_ratio"],
+        status=log["status"],
+        median_us=float(np.median(log["us"])),
+        ref_duration=ref.duration,
+    )
 
 
 CASES = [("msttr", False, 5), ("ssttr", False, 5), ("msttr", True, 5), ("ssttr", True, 5), ("msttr", False, 20)]
@@ -68,14 +73,20 @@ CASES = [("msttr", False, 5), ("ssttr", False, 5), ("msttr", True, 5), ("ssttr",
 @pytest.fixture(scope="module")
 def table():
     rows = {case: run(*case) for case in CASES}
-    print("\nTracking the 90° turn from 1 m / 0.2 rad off (plant RK4 0.01 s, T_s 0.2 s, 40 s; reference at "
-          f"rest from {rows[CASES[0]]['ref_duration']:.1f} s)")
-    print(f"{'model':6} {'offsets':10} {'N':>3} {'err@5s':>8} {'RMS 10s..end':>13} {'max 10s..end':>13} "
-          f"{'RMS last10s':>12} {'max|x|/xmax':>12} {'max|u|/umax':>12} {'rate/max':>9} {'step us':>8}  status")
+    print(
+        "\nTracking the 90° turn from 1 m / 0.2 rad off (plant RK4 0.01 s, T_s 0.2 s, 40 s; reference at "
+        f"rest from {rows[CASES[0]]['ref_duration']:.1f} s)"
+    )
+    print(
+        f"{'model':6} {'offsets':10} {'N':>3} {'err@5s':>8} {'RMS 10s..end':>13} {'max 10s..end':>13} "
+        f"{'RMS last10s':>12} {'max|x|/xmax':>12} {'max|u|/umax':>12} {'rate/max':>9} {'step us':>8}  status"
+    )
     for (name, consistent, n), r in rows.items():
-        print(f"{name:6} {'consistent' if consistent else 'paper':10} {n:3d} {r['err_5s']:8.4f} {r['rms_moving']:13.4f} "
-              f"{r['max_moving']:13.4f} {r['rms_last10']:12.4f} {r['state_ratio']:12.3f} {r['input_ratio']:12.3f} "
-              f"{r['rate_ratio']:9.3f} {r['median_us']:8.1f}  {r['status']}")
+        print(
+            f"{name:6} {'consistent' if consistent else 'paper':10} {n:3d} {r['err_5s']:8.4f} {r['rms_moving']:13.4f} "
+            f"{r['max_moving']:13.4f} {r['rms_last10']:12.4f} {r['state_ratio']:12.3f} {r['input_ratio']:12.3f} "
+            f"{r['rate_ratio']:9.3f} {r['median_us']:8.1f}  {r['status']}"
+        )
     return rows
 
 

@@ -18,30 +18,52 @@ import pytest
 from mcbf import metrics
 from mcbf.simulation import simulate
 
-NOISE = {"sensing.state_noise.x1": 0.2, "sensing.state_noise.y1": 0.2, "sensing.state_noise.v": 0.2,
-         "sensing.state_noise.theta": 0.04, "sensing.state_noise.psi": 0.04}
+NOISE = {
+    "sensing.state_noise.x1": 0.2,
+    "sensing.state_noise.y1": 0.2,
+    "sensing.state_noise.v": 0.2,
+    "sensing.state_noise.theta": 0.04,
+    "sensing.state_noise.psi": 0.04,
+}
 # clip (3) · σ per state; the position bound is the Euclidean norm of x1's and y1's
-NOISE_DECLARED = {"safety.uncertainty.state.x1": 0.6, "safety.uncertainty.state.y1": 0.6,
-                  "safety.uncertainty.state.v": 0.6, "safety.uncertainty.state.theta": 0.12,
-                  "safety.uncertainty.state.psi": 0.12}
+NOISE_DECLARED = {
+    "safety.uncertainty.state.x1": 0.6,
+    "safety.uncertainty.state.y1": 0.6,
+    "safety.uncertainty.state.v": 0.6,
+    "safety.uncertainty.state.theta": 0.12,
+    "safety.uncertainty.state.psi": 0.12,
+}
 CONDITIONS = {
     "state noise": (NOISE, NOISE_DECLARED),
     "actuation delay 0.1 s": ({"actuation.delay": 0.1}, {"safety.uncertainty.delay": 0.1}),
     # a whole control period: without the delay compensation the margin alone let turn90 collide
     "actuation delay 0.2 s": ({"actuation.delay": 0.2}, {"safety.uncertainty.delay": 0.2}),
     "measurement delay 0.1 s": ({"sensing.delay": 0.1}, {"safety.uncertainty.measurement_delay": 0.1}),
-    "wheelbases 10 % longer": ({"plant.l1": 2.75, "plant.l2": 6.05},
-                               {"safety.uncertainty.l1": [2.25, 2.75], "safety.uncertainty.l2": [4.95, 6.05]}),
-    "obstacle noise": ({"sensing.obstacle_position_noise": 0.3},
-                       {"safety.uncertainty.obstacle_position": 0.3 * 3 * math.sqrt(2)}),
+    "wheelbases 10 % longer": (
+        {"plant.l1": 2.75, "plant.l2": 6.05},
+        {"safety.uncertainty.l1": [2.25, 2.75], "safety.uncertainty.l2": [4.95, 6.05]},
+    ),
+    "obstacle noise": (
+        {"sensing.obstacle_position_noise": 0.3},
+        {"safety.uncertainty.obstacle_position": 0.3 * 3 * math.sqrt(2)},
+    ),
 }
 
 
 def test_no_realism_and_zero_declared_uncertainty_change_nothing():
     plain = simulate("turn90", scheme="multi-cbf", model="msttr")
-    zero = simulate("turn90", scheme="multi-cbf", model="msttr",
-                    overrides={"safety.uncertainty.delay": 0.0, "safety.uncertainty.state.x1": 0.0,
-                               "sensing.clip": 3.0, "actuation.lag": 0.0, "simulation.seed": 12345})
+    zero = simulate(
+        "turn90",
+        scheme="multi-cbf",
+        model="msttr",
+        overrides={
+            "safety.uncertainty.delay": 0.0,
+            "safety.uncertainty.state.x1": 0.0,
+            "sensing.clip": 3.0,
+            "actuation.lag": 0.0,
+            "simulation.seed": 12345,
+        },
+    )
     for name in ("x", "u_safe", "u_nom", "status", "barrier", "clearance"):
         assert np.array_equal(getattr(plain, name), getattr(zero, name)), name
     assert not plain.uncertainty_exceeded.any() and not plain.dropped.any()
@@ -59,8 +81,12 @@ def test_the_simulated_world_is_seeded():
 
 
 def test_the_run_keeps_what_the_controller_saw():
-    run = simulate("turn90", scheme="multi-cbf", model="msttr",
-                   overrides={**NOISE, "sensing.obstacle_position_noise": 0.3, "sensing.drop_probability": 0.1})
+    run = simulate(
+        "turn90",
+        scheme="multi-cbf",
+        model="msttr",
+        overrides={**NOISE, "sensing.obstacle_position_noise": 0.3, "sensing.drop_probability": 0.1},
+    )
     k = np.searchsorted(run.t, run.control_t - 1e-9)
     seen = ~run.dropped
     error = run.measured_x[seen] - run.x[k][seen]
@@ -97,8 +123,9 @@ def test_undeclared_deviations_are_reported_declared_ones_are_not(condition):
 
 def test_declared_uncertainty_keeps_the_vehicle_farther_away():
     nominal = metrics.summarize(simulate("turn90", scheme="multi-cbf", model="msttr", overrides=NOISE))
-    robust = metrics.summarize(simulate("turn90", scheme="multi-cbf", model="msttr",
-                                        overrides={**NOISE, **NOISE_DECLARED}))
+    robust = metrics.summarize(
+        simulate("turn90", scheme="multi-cbf", model="msttr", overrides={**NOISE, **NOISE_DECLARED})
+    )
     assert robust["min_clearance_m"]["tractor"] > nominal["min_clearance_m"]["tractor"] + 0.5
 
 
@@ -109,12 +136,15 @@ def test_a_collision_the_monitor_reported_is_not_silent():
     run = simulate("turn90", scheme="multi-cbf", model="msttr", overrides=paper)
     s = metrics.summarize(run)
     assert s["collided"]
-    assert run.uncertainty_exceeded.any() and run.control_t[np.argmax(run.uncertainty_exceeded)] < s["first_collision_t"]
+    assert (
+        run.uncertainty_exceeded.any() and run.control_t[np.argmax(run.uncertainty_exceeded)] < s["first_collision_t"]
+    )
     assert s["silent_collision_steps"] == 0
     # The same collision without the monitor: nothing says the world is outside the declaration (here
     # the relaxed steps before the contact still keep it from being silent).
-    blind = simulate("turn90", scheme="multi-cbf", model="msttr",
-                     overrides={**paper, "safety.uncertainty.monitor": False})
+    blind = simulate(
+        "turn90", scheme="multi-cbf", model="msttr", overrides={**paper, "safety.uncertainty.monitor": False}
+    )
     b = metrics.summarize(blind)
     assert b["collided"] and not blind.uncertainty_exceeded.any()
     assert b["relaxed_steps"] > 0

@@ -23,7 +23,7 @@ from mcbf import scenario as scenario_module  # noqa: E402
 pytestmark = pytest.mark.netns
 
 #: Runs inside the namespace after lcm_netns.SCRIPT_PRELUDE: the bridge, a client, the controller, states.
-BRIDGE_SCRIPT = r'''
+BRIDGE_SCRIPT = r"""
 import re, struct
 from websockets.exceptions import ConnectionClosed
 from websockets.sync.client import connect
@@ -73,7 +73,7 @@ bridge.terminate()
 res["bridge_exit"] = bridge.wait(10)
 res["bridge_stderr"] = bridge.stderr.read()[-2000:]
 finish(controller, res)
-'''
+"""
 
 
 def test_bridge_serves_the_export_s_topics_with_live_content(tmp_path):
@@ -82,14 +82,27 @@ def test_bridge_serves_the_export_s_topics_with_live_content(tmp_path):
     assert res["subprotocol"] == "foxglove.sdk.v1"
     assert res["server_op"] == "serverInfo"
     assert res["channels"] == {
-        "/mcbf/reference": ["foxglove.SceneUpdate", "protobuf"], "/mcbf/obstacles": ["foxglove.SceneUpdate", "protobuf"],
-        "/mcbf/vehicle": ["foxglove.SceneUpdate", "protobuf"], "/mcbf/tf": ["foxglove.FrameTransforms", "protobuf"],
-        "/mcbf/state": ["mcbf.State", "json"], "/mcbf/barriers": ["mcbf.Barriers", "json"],
-        "/mcbf/inputs": ["mcbf.Inputs", "json"], "/mcbf/status": ["mcbf.Status", "json"],
-        "/mcbf/events": ["foxglove.Log", "protobuf"]}, res["bridge_stderr"]
+        "/mcbf/reference": ["foxglove.SceneUpdate", "protobuf"],
+        "/mcbf/obstacles": ["foxglove.SceneUpdate", "protobuf"],
+        "/mcbf/vehicle": ["foxglove.SceneUpdate", "protobuf"],
+        "/mcbf/tf": ["foxglove.FrameTransforms", "protobuf"],
+        "/mcbf/state": ["mcbf.State", "json"],
+        "/mcbf/barriers": ["mcbf.Barriers", "json"],
+        "/mcbf/inputs": ["mcbf.Inputs", "json"],
+        "/mcbf/status": ["mcbf.Status", "json"],
+        "/mcbf/events": ["foxglove.Log", "protobuf"],
+    }, res["bridge_stderr"]
     got = res["messages"]
-    for topic in ("/mcbf/state", "/mcbf/barriers", "/mcbf/inputs", "/mcbf/status", "/mcbf/vehicle", "/mcbf/reference",
-                  "/mcbf/obstacles", "/mcbf/events"):
+    for topic in (
+        "/mcbf/state",
+        "/mcbf/barriers",
+        "/mcbf/inputs",
+        "/mcbf/status",
+        "/mcbf/vehicle",
+        "/mcbf/reference",
+        "/mcbf/obstacles",
+        "/mcbf/events",
+    ):
         assert topic in got, (topic, sorted(got), res["bridge_stderr"])
 
     sc = scenario_module.load("turn90")
@@ -109,8 +122,9 @@ def test_bridge_serves_the_export_s_topics_with_live_content(tmp_path):
     assert barriers["t"] == 0.0
     # the controller's own barriers, with the QP row's margin of each, grouped as in the MCAP export
     entries = [e for group in barriers["obstacle"].values() for e in group]
-    assert {e["name"] for e in entries} == {f"{p}:obstacle[{j}]" for p in ("tractor[0]", "trailer[0]", "trailer[1]")
-                                            for j in range(len(sc.obstacles))}
+    assert {e["name"] for e in entries} == {
+        f"{p}:obstacle[{j}]" for p in ("tractor[0]", "trailer[0]", "trailer[1]") for j in range(len(sc.obstacles))
+    }
     assert all(e["h"] > 0 and isinstance(e["margin"], float) for e in entries)
     assert set(barriers["limit"]) == {"rad", "m_per_s", "m_per_s2"}
     statuses = [m["json"] for m in got["/mcbf/status"]]
@@ -126,7 +140,20 @@ def test_bridge_serves_the_export_s_topics_with_live_content(tmp_path):
 
 
 def test_bridge_refuses_a_non_loopback_host():
-    r = run_in_netns([sys.executable, "-c", "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
-                      "foxglove", "--scenario", "turn90", "--host", "0.0.0.0", "--duration", "1"], timeout=60)
+    r = run_in_netns(
+        [
+            sys.executable,
+            "-c",
+            "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
+            "foxglove",
+            "--scenario",
+            "turn90",
+            "--host",
+            "0.0.0.0",
+            "--duration",
+            "1",
+        ],
+        timeout=60,
+    )
     assert r.returncode == 2
     assert "--host 0.0.0.0" in r.stderr and "loopback" in r.stderr

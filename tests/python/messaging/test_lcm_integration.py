@@ -34,8 +34,18 @@ pytestmark = pytest.mark.netns  # every test here makes a private network namesp
 def test_turn90_lockstep_over_udp_matches_the_in_process_run(tmp_path):
     _apps()
     out = tmp_path / "demo"
-    r = run_in_netns([sys.executable, "-c", "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
-                      "lcm-demo", "turn90", "--out", str(out)], timeout=300)
+    r = run_in_netns(
+        [
+            sys.executable,
+            "-c",
+            "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
+            "lcm-demo",
+            "turn90",
+            "--out",
+            str(out),
+        ],
+        timeout=300,
+    )
     assert r.returncode == 0, f"lcm-demo failed:\n{r.stdout}\n{r.stderr}"
     assert (out / "lcm.log").stat().st_size > 0
     assert (out / "report.md").is_file()
@@ -86,9 +96,11 @@ def test_lockstep_plant_waits_for_the_controller_then_gives_up(tmp_path):
     with the fail-safe), and says after --wait-for-controller what it waited for."""
     apps = _apps()
     log = tmp_path / "alone.log"
-    script = (f"{shlex.quote(DEBIAN_LCM_LOGGER)} -f -q {shlex.quote(str(log))} & sleep 0.3; "
-              f"{shlex.quote(str(apps['mcbf-plant']))} --scenario {shlex.quote(str(scenario_module.path_of('turn90')))} "
-              "--mode lockstep --wait-for-controller 0.4; status=$?; sleep 0.2; kill -INT $!; wait $!; exit $status")
+    script = (
+        f"{shlex.quote(DEBIAN_LCM_LOGGER)} -f -q {shlex.quote(str(log))} & sleep 0.3; "
+        f"{shlex.quote(str(apps['mcbf-plant']))} --scenario {shlex.quote(str(scenario_module.path_of('turn90')))} "
+        "--mode lockstep --wait-for-controller 0.4; status=$?; sleep 0.2; kill -INT $!; wait $!; exit $status"
+    )
     r = run_in_netns(["sh", "-c", script], timeout=60)
     assert r.returncode == 3, r.stderr
     assert "no command on MCBF_COMMAND within 0.4 s (--wait-for-controller)" in r.stderr, r.stderr
@@ -99,7 +111,7 @@ def test_lockstep_plant_waits_for_the_controller_then_gives_up(tmp_path):
     assert "MCBF_STATE" not in channels and "MCBF_OBSTACLES" not in channels, channels
 
 
-FAULT_SCRIPT = r'''
+FAULT_SCRIPT = r"""
 TIMEOUT = 0.3
 got = []  # (arrival, kind, msg)
 lc.subscribe("MCBF_COMMAND", lambda ch, d: got.append((time.monotonic(), "c", command_t.decode(d))))
@@ -159,7 +171,7 @@ obstacles(200000); state(1, 200000); spin(0.2)
 res["after_restart"] = [(m.state_seq, m.status_text) for m in answers(t) if m.state_seq >= 0]
 res["alive_at_end"] = proc.poll() is None
 finish(proc, res)
-'''
+"""
 
 
 def test_controller_faults_over_udp(tmp_path):
@@ -192,12 +204,18 @@ def test_lcm_demo_without_a_multicast_route_says_what_to_do(tmp_path):
     `mcbf lcm-demo` must say which route is missing and how to add one, before starting anything."""
     _apps()
     mcbf = Path(sys.executable).parent / "mcbf"
-    r = run_in_netns([str(mcbf), "lcm-demo", "turn90", "--out", str(tmp_path / "demo")], timeout=60,
-                     multicast_route=False)
+    r = run_in_netns(
+        [str(mcbf), "lcm-demo", "turn90", "--out", str(tmp_path / "demo")], timeout=60, multicast_route=False
+    )
     assert r.returncode == 2, (r.returncode, r.stderr)
     message = r.stderr.strip().splitlines()[-1]
-    for words in ("mcbf lcm-demo:", "udpm://239.255.76.67:7667?ttl=0", "route", "239.255.76.67",
-                  "ip route add 239.0.0.0/8 dev lo"):
+    for words in (
+        "mcbf lcm-demo:",
+        "udpm://239.255.76.67:7667?ttl=0",
+        "route",
+        "239.255.76.67",
+        "ip route add 239.0.0.0/8 dev lo",
+    ):
         assert words in message, (words, message)
     assert not (tmp_path / "demo" / "lcm.log").exists()  # nothing was started
 
@@ -210,14 +228,32 @@ def test_a_realistic_world_over_udp_is_the_in_process_one(tmp_path):
     from mcbf.run import load_runs
     from mcbf.simulation import simulate
 
-    overrides = {"plant.l2": 6.0, "sensing.state_noise.x1": 0.1, "sensing.state_noise.theta": 0.02,
-                 "sensing.obstacle_position_noise": 0.2, "sensing.delay": 0.05, "actuation.delay": 0.1,
-                 "actuation.lag": 0.05, "simulation.seed": 7, "simulation.duration": 12.0}
+    overrides = {
+        "plant.l2": 6.0,
+        "sensing.state_noise.x1": 0.1,
+        "sensing.state_noise.theta": 0.02,
+        "sensing.obstacle_position_noise": 0.2,
+        "sensing.delay": 0.05,
+        "actuation.delay": 0.1,
+        "actuation.lag": 0.05,
+        "simulation.seed": 7,
+        "simulation.duration": 12.0,
+    }
     path = tmp_path / "realistic.toml"
     path.write_text(scenario_module.to_toml(scenario_module.load("turn90", overrides)))
     out = tmp_path / "demo"
-    r = run_in_netns([sys.executable, "-c", "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
-                      "lcm-demo", str(path), "--out", str(out)], timeout=300)
+    r = run_in_netns(
+        [
+            sys.executable,
+            "-c",
+            "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
+            "lcm-demo",
+            str(path),
+            "--out",
+            str(out),
+        ],
+        timeout=300,
+    )
     assert r.returncode == 0, f"lcm-demo failed:\n{r.stdout}\n{r.stderr}"
     want = simulate(str(path))
     got = load_runs(out)[0]

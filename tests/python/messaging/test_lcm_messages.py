@@ -79,11 +79,32 @@ def test_diagnostics_round_trip():
     m.num_obstacles, m.obstacle_age_s = 2, 0.0
     m.rejected_messages, m.last_rejection, m.fail_safe_commands = 4, "obstacles: non_finite", 6
     r = round_trip(m)
-    for f in ("utime", "state_seq", "state_utime", "scenario", "model", "scheme", "num_barriers", "slack",
-              "controller_status", "controller_status_text", "mpc_status", "filter_status", "mpc_ran",
-              "guarantee_holds", "mpc_iterations", "filter_iterations", "mpc_time_us", "filter_time_us",
-              "step_time_us", "num_obstacles", "obstacle_age_s", "rejected_messages", "last_rejection",
-              "fail_safe_commands"):
+    for f in (
+        "utime",
+        "state_seq",
+        "state_utime",
+        "scenario",
+        "model",
+        "scheme",
+        "num_barriers",
+        "slack",
+        "controller_status",
+        "controller_status_text",
+        "mpc_status",
+        "filter_status",
+        "mpc_ran",
+        "guarantee_holds",
+        "mpc_iterations",
+        "filter_iterations",
+        "mpc_time_us",
+        "filter_time_us",
+        "step_time_us",
+        "num_obstacles",
+        "obstacle_age_s",
+        "rejected_messages",
+        "last_rejection",
+        "fail_safe_commands",
+    ):
         assert getattr(r, f) == getattr(m, f), f
     assert list(r.barrier_names) == m.barrier_names
     assert list(r.barrier_values) == m.barrier_values

@@ -69,19 +69,25 @@ def test_log_reader_holds_commands_and_counts_steps(tmp_path):
     x = np.zeros(8)
     x[2] = 4.0
     ts = 1
+
     def write(channel, msg):
         nonlocal ts
         log.write_event(ts, channel, msg.encode())
         ts += 10
+
     names = ["n"]
     for k in range(3):
         utime = k * 200000
         o = obstacles_t()
         o.utime, o.count = utime, len(sc.obstacles)
-        o.x = [ob.x for ob in sc.obstacles]; o.y = [ob.y for ob in sc.obstacles]
-        o.radius = [ob.radius for ob in sc.obstacles]; o.vx = [0.0] * o.count; o.vy = [0.0] * o.count
+        o.x = [ob.x for ob in sc.obstacles]
+        o.y = [ob.y for ob in sc.obstacles]
+        o.radius = [ob.radius for ob in sc.obstacles]
+        o.vx = [0.0] * o.count
+        o.vy = [0.0] * o.count
         write("MCBF_OBSTACLES", o)
-        xs = x.copy(); xs[0] = k
+        xs = x.copy()
+        xs[0] = k
         write("MCBF_STATE", _state(k, utime, xs))
         if k == 1:
             write("MCBF_STATE", _state(k, utime, xs))  # a resend
@@ -91,7 +97,8 @@ def test_log_reader_holds_commands_and_counts_steps(tmp_path):
         tr = trajectory_t()
         tr.utime, tr.first_index, tr.model, tr.nx, tr.num_samples = utime, 2 * k, 0, 8, 2
         tr.sample_utime = [utime, utime + 100000]
-        a, b = xs.copy(), xs.copy(); b[0] += 0.5
+        a, b = xs.copy(), xs.copy()
+        b[0] += 0.5
         tr.x = [list(a), list(b)]
         write("MCBF_PLANT_TRAJECTORY", tr)
     log.close()
@@ -116,9 +123,9 @@ def test_monitor_counts_malformed_messages_and_keeps_running():
     lc = lcm.LCM("memq://")
     mon = Monitor(lc)
     good = _state(0, 0, np.zeros(8)).encode()
-    lc.publish("MCBF_STATE", good[:-5])                                # truncated
-    lc.publish("MCBF_STATE", good + b"\x00")                           # trailing byte
-    lc.publish("MCBF_COMMAND", good)                                   # a state_t on the command channel
+    lc.publish("MCBF_STATE", good[:-5])  # truncated
+    lc.publish("MCBF_STATE", good + b"\x00")  # trailing byte
+    lc.publish("MCBF_COMMAND", good)  # a state_t on the command channel
     lc.publish("MCBF_DIAGNOSTICS", b"\x00" * 3)
     lc.publish("MCBF_STATE", good)
     lc.publish("MCBF_COMMAND", _command(0, 0, [0.0, 0.1, 0.0]).encode())
@@ -135,13 +142,19 @@ def test_apps_are_found_beside_the_interpreter_without_path():
     import subprocess
     import sys
     from pathlib import Path
+
     here = Path(sys.executable).parent
     if not (here / "mcbf-plant").is_file():
         pytest.skip(f"no mcbf-plant beside {sys.executable} (the package was not installed with the apps)")
     env = {k: v for k, v in os.environ.items() if k != "MCBF_BUILD_DIR"}
     env["PATH"] = "/usr/bin:/bin"
-    out = subprocess.run([sys.executable, "-c", "from mcbf.lcm.demo import find_app; print(find_app('mcbf-plant'))"],
-                         env=env, capture_output=True, text=True, cwd="/")
+    out = subprocess.run(
+        [sys.executable, "-c", "from mcbf.lcm.demo import find_app; print(find_app('mcbf-plant'))"],
+        env=env,
+        capture_output=True,
+        text=True,
+        cwd="/",
+    )
     assert out.returncode == 0, out.stderr
     assert Path(out.stdout.strip()).resolve() == (here / "mcbf-plant").resolve()
 
@@ -153,12 +166,14 @@ def test_the_controller_takes_a_shipped_scenario_name(tmp_path):
     import subprocess
     import time
     from mcbf.lcm.demo import find_app
+
     try:
         exe = find_app("mcbf-controller")
     except FileNotFoundError as e:
         pytest.skip(str(e))
-    proc = subprocess.Popen([str(exe), "--scenario", "turn90", "--lcm-url", "memq://"], cwd=tmp_path,
-                            stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [str(exe), "--scenario", "turn90", "--lcm-url", "memq://"], cwd=tmp_path, stderr=subprocess.PIPE, text=True
+    )
     time.sleep(1.0)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=10)

@@ -31,24 +31,45 @@ pytestmark = pytest.mark.netns  # every test here makes a private network namesp
 CASES = [
     # A message that does not decode names the field, from the layout in msgs/*.lcm: state_t is hash 8,
     # utime 8, seq 8, model 1, nx 4 (at byte 25), x 8 × nx; obstacles_t is hash 8, utime 8, count 4.
-    ("bytes that are no LCM message", "state", "garbage",
-     ["state: decode_failure", "fingerprint 010203206e6f7420 is not that of state_t (byte 0 of 22)"]),
-    ("state_t cut short by 4 bytes", "state", "truncated",
-     ["state: decode_failure", "x (8 × 8 bytes) needs 64 bytes, 60 left (byte 29 of 89)"]),
-    ("an SSTTR state (model = 1) to the MSTTR controller", "state", "model", ["model_mismatch", "model = 1", "expected 0 (msttr)"]),
+    (
+        "bytes that are no LCM message",
+        "state",
+        "garbage",
+        ["state: decode_failure", "fingerprint 010203206e6f7420 is not that of state_t (byte 0 of 22)"],
+    ),
+    (
+        "state_t cut short by 4 bytes",
+        "state",
+        "truncated",
+        ["state: decode_failure", "x (8 × 8 bytes) needs 64 bytes, 60 left (byte 29 of 89)"],
+    ),
+    (
+        "an SSTTR state (model = 1) to the MSTTR controller",
+        "state",
+        "model",
+        ["model_mismatch", "model = 1", "expected 0 (msttr)"],
+    ),
     ("nx = 7 with 7 values", "state", "nx", ["size_mismatch", "nx = 7", "expected 8"]),
     ("x[5] = inf", "state", "inf", ["non_finite", "x[5] (psi) = inf", "finite"]),
     ("utime = -1", "state", "utime", ["negative_utime", "utime = -1", ">= 0"]),
     ("an obstacle with radius 0", "obstacles", "radius", ["obstacles", "radius_not_positive", "radius[0] = 0", "> 0"]),
     ("an obstacle with vx = nan", "obstacles", "nan", ["obstacles", "non_finite", "vx[1] = nan"]),
     ("count = 300 (the daemon holds 256)", "obstacles", "count", ["count_out_of_range", "count = 300", "0 to 256"]),
-    ("count = -1 (hand-encoded)", "obstacles", "negative_count",
-     ["obstacles: decode_failure", "count = -1 < 0 (byte 20 of 20)"]),
-    ("count = 2^31 - 1 with no arrays (hand-encoded)", "obstacles", "huge_count",
-     ["obstacles: decode_failure", "x, y, radius, vx, vy (2147483647 × 40 bytes) needs 85899345880 bytes, 0 left"]),
+    (
+        "count = -1 (hand-encoded)",
+        "obstacles",
+        "negative_count",
+        ["obstacles: decode_failure", "count = -1 < 0 (byte 20 of 20)"],
+    ),
+    (
+        "count = 2^31 - 1 with no arrays (hand-encoded)",
+        "obstacles",
+        "huge_count",
+        ["obstacles: decode_failure", "x, y, radius, vx, vy (2147483647 × 40 bytes) needs 85899345880 bytes, 0 left"],
+    ),
 ]
 
-SCRIPT = r'''
+SCRIPT = r"""
 from mcbf.lcm.log import decode_message
 
 cases = json.loads(sys.argv[3])
@@ -102,7 +123,7 @@ for kind in cases:
     res["rejections"][kind] = [d[-1].last_rejection, d[-1].rejected_messages - before] if d else None
 res["alive"] = proc.poll() is None
 finish(proc, res)
-'''
+"""
 
 
 def run_cases(tmp_path: Path) -> dict:

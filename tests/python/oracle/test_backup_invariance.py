@@ -23,8 +23,10 @@ PERIOD, SUBSTEP, STOP_SPEED = 0.2, 0.01, 0.05
 # for the MSTTR; for the SSTTR (acceleration an input) v_brake = a_max PERIOD, which stops it in one period.
 V_BRAKE = {"msttr": 1.0, "ssttr": 1.0 * PERIOD}
 TAU = 0.3
-LIMITS = {"msttr": {"v": 20.0, "a": 1.0, "psi": 0.784, "delta1": 0.784, "delta2": 0.784},
-          "ssttr": {"v": 20.0, "psi": 0.784}}
+LIMITS = {
+    "msttr": {"v": 20.0, "a": 1.0, "psi": 0.784, "delta1": 0.784, "delta2": 0.784},
+    "ssttr": {"v": 20.0, "psi": 0.784},
+}
 INPUT_MAX = {"msttr": (2.5, 1.5, 0.5), "ssttr": (1.0, 0.784)}
 
 
@@ -66,8 +68,15 @@ def points_of(name: str, config, x: np.ndarray) -> list[tuple[np.ndarray, float]
     return out
 
 
-def simulate_backup(name: str, config, x0: np.ndarray, u0: np.ndarray, obstacle: np.ndarray,
-                    manoeuvre: str = "hold_steering", duration: float = 30.0) -> dict:
+def simulate_backup(
+    name: str,
+    config,
+    x0: np.ndarray,
+    u0: np.ndarray,
+    obstacle: np.ndarray,
+    manoeuvre: str = "hold_steering",
+    duration: float = 30.0,
+) -> dict:
     """The first period under u0, then the manoeuvre; worst margins over every sub-step. The obstacle
     clearance counts while the vehicle moves: until the first period's end at which |v| <= STOP_SPEED,
     and, for a static obstacle, ever after (a moving one reaching a vehicle at rest strikes it)."""
@@ -91,8 +100,12 @@ def simulate_backup(name: str, config, x0: np.ndarray, u0: np.ndarray, obstacle:
             for state, limit in LIMITS[name].items():
                 worst_limit = min(worst_limit, limit - abs(x[om.index(name, state)]))
         stopped = stopped or abs(x[om.index(name, "v")]) <= STOP_SPEED
-    return {"clearance": worst_clearance, "limit": worst_limit, "input": worst_input,
-            "final_speed": abs(x[om.index(name, "v")])}
+    return {
+        "clearance": worst_clearance,
+        "limit": worst_limit,
+        "input": worst_input,
+        "final_speed": abs(x[om.index(name, "v")]),
+    }
 
 
 def random_state(name: str, rng: np.random.Generator) -> np.ndarray:
@@ -109,9 +122,11 @@ def random_state(name: str, rng: np.random.Generator) -> np.ndarray:
 def boundary_obstacle(flt, x, u, lateral, radius, velocity, manoeuvre=None) -> np.ndarray | None:
     """The obstacle ahead at the nearest distance (within 1 mm) at which the check verifies u at x (by
     any manoeuvre, or the one named)."""
+
     def safe(d):
         flt.evaluate(x, np.array([[d, lateral, radius, *velocity]]))
         return flt.verify_backup(x, u, manoeuvre).safe
+
     lo, hi = 0.0, 120.0
     if safe(lo) or not safe(hi):
         return None
@@ -164,6 +179,6 @@ def test_a_state_just_inside_the_boundary_is_refused_for_a_reason():
     # v <= a_max T = 0.2 m/s, then a = -v / T, which stops it within that period: v0² / (2 a_max) = 8 m in
     # all, + clearance 3.6 m + radius 1 m; the check's boundary lies beyond that by its small allowances
     # only (inter-sample dips, the travel after its stop speed).
-    travel = 4.0 ** 2 / 2
+    travel = 4.0**2 / 2
     assert 3.6 + 1.0 + travel <= obstacle[0] <= 3.6 + 1.0 + travel + 0.25
     assert simulate_backup("ssttr", config, x, u, nearer)["clearance"] <= 0.25

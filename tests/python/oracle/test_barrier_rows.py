@@ -96,15 +96,31 @@ def _eval(fn, X, O, rho):
 
 
 def _random_msttr(rng, n):
-    X = np.column_stack([rng.uniform(-30, 30, n), rng.uniform(-30, 30, n), rng.uniform(-3, 15, n),
-                         rng.uniform(-1, 1, n), rng.uniform(-np.pi, np.pi, n), rng.uniform(-0.75, 0.75, n),
-                         rng.uniform(-0.75, 0.75, n), rng.uniform(-0.75, 0.75, n)])
+    X = np.column_stack(
+        [
+            rng.uniform(-30, 30, n),
+            rng.uniform(-30, 30, n),
+            rng.uniform(-3, 15, n),
+            rng.uniform(-1, 1, n),
+            rng.uniform(-np.pi, np.pi, n),
+            rng.uniform(-0.75, 0.75, n),
+            rng.uniform(-0.75, 0.75, n),
+            rng.uniform(-0.75, 0.75, n),
+        ]
+    )
     return X
 
 
 def _random_ssttr(rng, n):
-    return np.column_stack([rng.uniform(-30, 30, n), rng.uniform(-30, 30, n), rng.uniform(-3, 15, n),
-                            rng.uniform(-np.pi, np.pi, n), rng.uniform(-0.75, 0.75, n)])
+    return np.column_stack(
+        [
+            rng.uniform(-30, 30, n),
+            rng.uniform(-30, 30, n),
+            rng.uniform(-3, 15, n),
+            rng.uniform(-np.pi, np.pi, n),
+            rng.uniform(-0.75, 0.75, n),
+        ]
+    )
 
 
 def _random_obstacles(rng, X, n_obs):
@@ -122,10 +138,18 @@ def _random_obstacles(rng, X, n_obs):
 
 CASES = {
     # model: (constructor, random states, points [(body, rho, nested gains)], state limits [(index, nested gains)])
-    "msttr": (core.Msttr, _random_msttr, [("tractor", 3.6, (1.0, 2.0, 2.0)), ("trailer", 2.0, (4.0, 4.0))],
-              [(6, (5.0,)), (7, (5.0,)), (5, (2.0, 5.0)), (2, (2.0, 5.0)), (3, (5.0,))]),  # δ1, δ2, ψ, v, a
-    "ssttr": (core.Ssttr, _random_ssttr, [("tractor", 3.6, (1.0, 2.0)), ("trailer", 2.0, (4.0, 4.0))],
-              [(4, (5.0,)), (2, (5.0,))]),  # ψ, v
+    "msttr": (
+        core.Msttr,
+        _random_msttr,
+        [("tractor", 3.6, (1.0, 2.0, 2.0)), ("trailer", 2.0, (4.0, 4.0))],
+        [(6, (5.0,)), (7, (5.0,)), (5, (2.0, 5.0)), (2, (2.0, 5.0)), (3, (5.0,))],
+    ),  # δ1, δ2, ψ, v, a
+    "ssttr": (
+        core.Ssttr,
+        _random_ssttr,
+        [("tractor", 3.6, (1.0, 2.0)), ("trailer", 2.0, (4.0, 4.0))],
+        [(4, (5.0,)), (2, (5.0,))],
+    ),  # ψ, v
 }
 
 
@@ -184,7 +208,11 @@ def test_paper_degrees_and_rows_from_notes():
     _, r2, lg2 = sm.derivatives(sm.obstacle_h("trailer").subs({sm.ovx: 0, sm.ovy: 0}))
     assert (r1, r2) == (3, 2)
     dx, dy = x1 - sm.ox, y1 - sm.oy
-    expected1 = [2 * (dx * sp.cos(th) + dy * sp.sin(th)), -2 * v**2 * (dx * sp.sin(th) - dy * sp.cos(th)) / (L1 * sp.cos(d1) ** 2), 0]
+    expected1 = [
+        2 * (dx * sp.cos(th) + dy * sp.sin(th)),
+        -2 * v**2 * (dx * sp.sin(th) - dy * sp.cos(th)) / (L1 * sp.cos(d1) ** 2),
+        0,
+    ]
     expected2 = [0, 0, 2 * v * sp.cos(psi) / sp.cos(d2) ** 2 * (dx * sp.sin(th - psi) - dy * sp.cos(th - psi))]
     for got, want in zip(lg1 + lg2, expected1 + expected2):
         assert sp.simplify(sp.expand_trig(got - want)) == 0

@@ -46,20 +46,43 @@ def test_derivatives_match_trajectories(name):
     n = 150
     if name == "msttr":
         model = core.Msttr()
-        X = np.column_stack([rng.uniform(-20, 20, n), rng.uniform(-20, 20, n), rng.uniform(1, 10, n), rng.uniform(-1, 1, n),
-                             rng.uniform(-np.pi, np.pi, n), rng.uniform(-0.7, 0.7, n), rng.uniform(-0.7, 0.7, n),
-                             rng.uniform(-0.7, 0.7, n)])
+        X = np.column_stack(
+            [
+                rng.uniform(-20, 20, n),
+                rng.uniform(-20, 20, n),
+                rng.uniform(1, 10, n),
+                rng.uniform(-1, 1, n),
+                rng.uniform(-np.pi, np.pi, n),
+                rng.uniform(-0.7, 0.7, n),
+                rng.uniform(-0.7, 0.7, n),
+                rng.uniform(-0.7, 0.7, n),
+            ]
+        )
         W = np.column_stack([rng.uniform(-2.5, 2.5, n), rng.uniform(-1.5, 1.5, n), rng.uniform(-0.5, 0.5, n)])
     else:
         model = core.Ssttr()
-        X = np.column_stack([rng.uniform(-20, 20, n), rng.uniform(-20, 20, n), rng.uniform(1, 10, n),
-                             rng.uniform(-np.pi, np.pi, n), rng.uniform(-0.7, 0.7, n)])
+        X = np.column_stack(
+            [
+                rng.uniform(-20, 20, n),
+                rng.uniform(-20, 20, n),
+                rng.uniform(1, 10, n),
+                rng.uniform(-np.pi, np.pi, n),
+                rng.uniform(-0.7, 0.7, n),
+            ]
+        )
         W = np.column_stack([rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)])
     flow = oracle_model.flow(name, affine=True)  # held affine inputs: [a, tan delta1] for the SSTTR
     filt = core.SafetyFilter(model, core.default_safety_config(model))
     clearances = [p.clearance for p in filt.config.points]
-    O = np.column_stack([X[:, 0] + rng.uniform(-15, 15, n), X[:, 1] + rng.uniform(-15, 15, n), rng.uniform(0.5, 2, n),
-                         rng.uniform(-2, 2, n) * (rng.random(n) < 0.5), rng.uniform(-2, 2, n) * (rng.random(n) < 0.5)])
+    O = np.column_stack(
+        [
+            X[:, 0] + rng.uniform(-15, 15, n),
+            X[:, 1] + rng.uniform(-15, 15, n),
+            rng.uniform(0.5, 2, n),
+            rng.uniform(-2, 2, n) * (rng.random(n) < 0.5),
+            rng.uniform(-2, 2, n) * (rng.random(n) < 0.5),
+        ]
+    )
 
     states = trajectory(flow, X, W, TIMES)
     samples = {0: [], 1: []}
@@ -67,15 +90,17 @@ def test_derivatives_match_trajectories(name):
         centre = O[:, :2] + O[:, 3:5] * t
         for body, p in enumerate(oracle_model.body_points(name, Xt)):
             samples[body].append(oracle_model.disc_barrier(p, centre, clearances[body], O[:, 2]))
-    measured = {body: np.array([fitted_derivatives(np.array(samples[body])[:, i]) for i in range(n)]) for body in (0, 1)}
+    measured = {
+        body: np.array([fitted_derivatives(np.array(samples[body])[:, i]) for i in range(n)]) for body in (0, 1)
+    }
 
     worst = 0.0
     for i in range(n):
-        res = filt.evaluate(X[i], O[i:i + 1])
+        res = filt.evaluate(X[i], O[i : i + 1])
         for body in (0, 1):
             r = res.degrees[body]
             derivs = res.derivatives[body]
-            assert np.all(np.isnan(derivs[r + 1:]))
+            assert np.all(np.isnan(derivs[r + 1 :]))
             for j in range(r + 1):
                 predicted = derivs[j] if j < r else derivs[r] - res.A[body] @ W[i]
                 err = abs(predicted - measured[body][i, j]) / (1 + abs(measured[body][i, j]))

@@ -86,7 +86,9 @@ def test_the_proof_agrees_with_shapely_on_random_disc_sets():
 
 
 def test_the_default_scenario_points_cover_both_boxes_exactly_as_configured():
-    s = _core.parse_scenario('name = "c"\n[safety]\ncovering = "footprint"\n[reference]\nsegments = [{ line = 30.0 }]\n', "c")
+    s = _core.parse_scenario(
+        'name = "c"\n[safety]\ncovering = "footprint"\n[reference]\nsegments = [{ line = 30.0 }]\n', "c"
+    )
     margin = s.safety.covering.margin
     for body, f in ((_core.Body.TRACTOR, s.vehicle.tractor), (_core.Body.TRAILER, s.vehicle.trailer)):
         discs = [(p.offset, p.clearance - margin) for p in s.safety.points if p.body == body]

@@ -52,8 +52,15 @@ def shapely_signed_distance(pose, footprint, disc):
     """The same quantity from shapely: the rectangle as a polygon, its exterior's distance to the
     centre, negated when the centre is inside, minus the radius."""
     ahead, behind, width = footprint.T
-    local = np.stack([np.column_stack([ahead, width / 2]), np.column_stack([-behind, width / 2]),
-                      np.column_stack([-behind, -width / 2]), np.column_stack([ahead, -width / 2])], axis=1)
+    local = np.stack(
+        [
+            np.column_stack([ahead, width / 2]),
+            np.column_stack([-behind, width / 2]),
+            np.column_stack([-behind, -width / 2]),
+            np.column_stack([ahead, -width / 2]),
+        ],
+        axis=1,
+    )
     rectangles = []
     for (x, y, heading), corners in zip(pose, local):
         poly = shapely.Polygon(corners)
@@ -69,10 +76,12 @@ def shapely_signed_distance(pose, footprint, disc):
 def test_signed_distance_agrees_with_shapely(rng):
     pose, footprint, disc, group = random_cases(rng, N_CASES)
     expected, _ = shapely_signed_distance(pose, footprint, disc)
-    ours = np.array([
-        _core.signed_distance(_core.Pose2(*p), _core.Footprint(*f), _core.Obstacle(d[0], d[1], d[2]))
-        for p, f, d in zip(pose, footprint, disc)
-    ])
+    ours = np.array(
+        [
+            _core.signed_distance(_core.Pose2(*p), _core.Footprint(*f), _core.Obstacle(d[0], d[1], d[2]))
+            for p, f, d in zip(pose, footprint, disc)
+        ]
+    )
     np.testing.assert_allclose(ours, expected, rtol=0, atol=1e-9)
     # The groups are what they claim: apart/overlapping mixed, touching within 1 mm, inside < -r.
     assert np.any(ours[group == 0] > 0) and np.any(ours[group == 0] < 0)
@@ -86,8 +95,9 @@ def test_signed_distance_agrees_with_shapely(rng):
 def test_point_signed_distance_agrees_with_shapely(rng):
     pose, footprint, disc, _ = random_cases(rng, 3000)
     expected, _ = shapely_signed_distance(pose, footprint, disc)
-    ours = np.array([_core.signed_distance(_core.Pose2(*p), _core.Footprint(*f), d[:2])
-                     for p, f, d in zip(pose, footprint, disc)])
+    ours = np.array(
+        [_core.signed_distance(_core.Pose2(*p), _core.Footprint(*f), d[:2]) for p, f, d in zip(pose, footprint, disc)]
+    )
     np.testing.assert_allclose(ours, expected + disc[:, 2], rtol=0, atol=1e-9)
 
 
@@ -115,12 +125,16 @@ def test_corners_match_shapely_and_are_counter_clockwise(rng):
         # Front-left first: ahead of the pose and to its left.
         rel = corners[0] - p[:2]
         heading = np.array([np.cos(p[2]), np.sin(p[2])])
-        assert rel @ heading == pytest.approx(f[0]) and heading[0] * rel[1] - heading[1] * rel[0] == pytest.approx(f[2] / 2)
+        assert rel @ heading == pytest.approx(f[0]) and heading[0] * rel[1] - heading[1] * rel[0] == pytest.approx(
+            f[2] / 2
+        )
 
 
 def test_clearance_of_each_body(model, make_states, rng):
-    obstacles = [_core.Obstacle(x, y, r) for x, y, r in zip(rng.uniform(-60, 60, 8), rng.uniform(-60, 60, 8),
-                                                             rng.uniform(0.3, 2.0, 8))]
+    obstacles = [
+        _core.Obstacle(x, y, r)
+        for x, y, r in zip(rng.uniform(-60, 60, 8), rng.uniform(-60, 60, 8), rng.uniform(0.3, 2.0, 8))
+    ]
     for x in make_states(model, 200):
         table = {}
         for body in (_core.Body.TRACTOR, _core.Body.TRAILER):

@@ -33,13 +33,15 @@ def any_model(model, request):
 
 # ---- against SymPy ----
 
+
 def test_dynamics_and_jacobians_match_sympy(any_model, make_states, make_inputs):
     xs, us = make_states(any_model, N_STATES), make_inputs(any_model, N_STATES)
     ours = [(any_model.dynamics(x, u),) + tuple(any_model.jacobians(x, u)) for x, u in zip(xs, us)]
     theirs = [tuple(evaluate(what, any_model, x, u) for what in ("F", "dFdx", "dFdu")) for x, u in zip(xs, us)]
     for k, what in enumerate(["F", "dF/dx", "dF/du"]):
-        np.testing.assert_allclose(np.array([o[k] for o in ours]), np.array([t[k] for t in theirs]),
-                                   rtol=1e-12, atol=1e-12, err_msg=what)
+        np.testing.assert_allclose(
+            np.array([o[k] for o in ours]), np.array([t[k] for t in theirs]), rtol=1e-12, atol=1e-12, err_msg=what
+        )
 
 
 def test_affine_form_matches_sympy_and_dynamics(any_model, make_states, make_inputs):
@@ -57,7 +59,9 @@ def test_affine_form_matches_sympy_and_dynamics(any_model, make_states, make_inp
 def test_ssttr_affine_input_is_tan_delta1(ssttr):
     u = np.array([0.3, -0.5])
     np.testing.assert_allclose(ssttr.affine_input(u), [0.3, np.tan(-0.5)])
-    np.testing.assert_allclose(ssttr.affine_input_max(), [ssttr.params.limits.a_max, np.tan(ssttr.params.limits.delta1_max)])
+    np.testing.assert_allclose(
+        ssttr.affine_input_max(), [ssttr.params.limits.a_max, np.tan(ssttr.params.limits.delta1_max)]
+    )
 
 
 def test_msttr_affine_input_is_the_input(msttr):
@@ -68,6 +72,7 @@ def test_msttr_affine_input_is_the_input(msttr):
 
 
 # ---- against finite differences ----
+
 
 def central_differences(model, x, u):
     def column(fun, z, j):
@@ -94,9 +99,12 @@ def test_jacobians_match_finite_differences(any_model, make_states, make_inputs)
 
 # ---- names, limits, poses, parameters ----
 
+
 def test_named_indices(msttr, ssttr):
-    for model, names in [(msttr, ["x1", "y1", "v", "a", "theta", "psi", "delta1", "delta2"]),
-                         (ssttr, ["x1", "y1", "v", "theta", "psi"])]:
+    for model, names in [
+        (msttr, ["x1", "y1", "v", "a", "theta", "psi", "delta1", "delta2"]),
+        (ssttr, ["x1", "y1", "v", "theta", "psi"]),
+    ]:
         assert list(model.state_names) == names
         assert model.nx == len(names)
         for i, n in enumerate(names):
@@ -109,8 +117,9 @@ def test_named_indices(msttr, ssttr):
 
 
 def test_limits_come_from_the_params():
-    lim = _core.MsttrLimits(v_max=7.0, a_max=0.5, psi_max=0.6, delta1_max=0.5, delta2_max=0.4, jerk_max=1.1,
-                            omega1_max=0.9, omega2_max=0.3)
+    lim = _core.MsttrLimits(
+        v_max=7.0, a_max=0.5, psi_max=0.6, delta1_max=0.5, delta2_max=0.4, jerk_max=1.1, omega1_max=0.9, omega2_max=0.3
+    )
     m = _core.Msttr(_core.MsttrParams(limits=lim))
     np.testing.assert_array_equal(m.state_max(), [np.inf, np.inf, 7.0, 0.5, np.inf, 0.6, 0.5, 0.4])
     np.testing.assert_array_equal(m.input_max(), [1.1, 0.9, 0.3])
@@ -137,8 +146,11 @@ def test_poses_follow_eq_24(any_model, make_states):
         np.testing.assert_allclose(trailer.to_array(), oracle_model.poses(any_model.name, x, l2)[1], rtol=0, atol=1e-12)
         for body, pose in [(_core.Body.TRACTOR, tractor), (_core.Body.TRAILER, trailer)]:
             np.testing.assert_allclose(any_model.body_point(x, body), [pose.x, pose.y], atol=1e-12)
-            np.testing.assert_allclose(any_model.body_point(x, body, offset=2.0),
-                                       [pose.x + 2 * np.cos(pose.heading), pose.y + 2 * np.sin(pose.heading)], atol=1e-12)
+            np.testing.assert_allclose(
+                any_model.body_point(x, body, offset=2.0),
+                [pose.x + 2 * np.cos(pose.heading), pose.y + 2 * np.sin(pose.heading)],
+                atol=1e-12,
+            )
 
 
 def test_footprints_come_from_the_params():

@@ -23,8 +23,10 @@ TURN90 = [{"line": 30.0}, {"arc_radius": 15.0, "turn_deg": 90.0}, {"line": 40.0}
 
 def sym(name):
     """F(x, u) and its Jacobians from the SymPy model of oracle_model.py, at the paper's lengths."""
+
     def at(what):
         return lambda x, u: oracle_model.evaluate(name, what, x, u, L1, L2)
+
     return at("F"), at("dFdx"), at("dFdu")
 
 
@@ -43,7 +45,7 @@ def stacked_mpc(name, model, x0, xr, ur, ts, u_prev, consistent=False, state_bou
     N, nu = ur.shape
     nx = xr.shape[1]
     nz = N * nx + N * nu
-    xi = lambda k: slice((k - 1) * nx, k * nx)                  # x_k, k = 1..N
+    xi = lambda k: slice((k - 1) * nx, k * nx)  # x_k, k = 1..N
     ui = lambda k: slice(N * nx + k * nu, N * nx + (k + 1) * nu)  # u_k, k = 0..N-1
     H = np.zeros((nz, nz))
     g = np.zeros(nz)
@@ -95,8 +97,15 @@ def stacked_mpc(name, model, x0, xr, ur, ts, u_prev, consistent=False, state_bou
                 rows.append(r), lo.append(u_prev[1] - step), hi.append(u_prev[1] + step)
     Cin = np.array(rows)
     # Feasibility first, by an LP solver (independent of both QP solvers).
-    lp = linprog(np.zeros(nz), A_ub=np.vstack([Cin, -Cin]), b_ub=np.concatenate([hi, -np.array(lo)]),
-                 A_eq=Aeq, b_eq=beq, bounds=(None, None), method="highs")
+    lp = linprog(
+        np.zeros(nz),
+        A_ub=np.vstack([Cin, -Cin]),
+        b_ub=np.concatenate([hi, -np.array(lo)]),
+        A_eq=Aeq,
+        b_eq=beq,
+        bounds=(None, None),
+        method="highs",
+    )
     if lp.status == 2:
         return None, None, False, "infeasible (LP)"
     qp = proxsuite.proxqp.dense.QP(nz, N * nx, len(rows))
@@ -107,7 +116,12 @@ def stacked_mpc(name, model, x0, xr, ur, ts, u_prev, consistent=False, state_bou
     qp.solve()
     z = qp.results.x
     active = np.sum(np.minimum(np.abs(Cin @ z - lo), np.abs(Cin @ z - hi)) < 1e-7)
-    return z[N * nx:].reshape(N, nu), active, oracles.proxsuite_solved(qp.results.info.status), str(qp.results.info.status)
+    return (
+        z[N * nx :].reshape(N, nu),
+        active,
+        oracles.proxsuite_solved(qp.results.info.status),
+        str(qp.results.info.status),
+    )
 
 
 def quadprog_condensed(d):
@@ -136,8 +150,10 @@ def closed_loop(name, steps, lateral=1.0, heading=0.2, horizon=5, consistent=Fal
 
 
 @pytest.mark.parametrize("name", ["msttr", "ssttr"])
-@pytest.mark.parametrize("case", [dict(lateral=1.0, heading=0.2), dict(lateral=3.0, heading=0.5),
-                                  dict(lateral=1.0, heading=0.2, consistent=True)])
+@pytest.mark.parametrize(
+    "case",
+    [dict(lateral=1.0, heading=0.2), dict(lateral=3.0, heading=0.5), dict(lateral=1.0, heading=0.2, consistent=True)],
+)
 def test_condensed_equals_uncondensed(name, case):
     active_total = 0
     checked = 0

@@ -79,7 +79,7 @@ def family_equalities(rng):
     rows = rng.choice(m, size=min(n_eq, m), replace=False)
     p["l"][rows] = p["u"][rows] = p["C"][rows] @ x0
     fixed = rng.random(n) < 0.2
-    fixed[np.flatnonzero(fixed)[max(0, n - 1 - len(rows)):]] = False  # at most n - 1 equalities in all
+    fixed[np.flatnonzero(fixed)[max(0, n - 1 - len(rows)) :]] = False  # at most n - 1 equalities in all
     p["lb"][fixed] = p["ub"][fixed] = x0[fixed]
     ref = {k: v.copy() for k, v in p.items()}
     dup = rows[: rng.integers(0, len(rows) + 1)]
@@ -217,6 +217,7 @@ def kkt_error(p, r):
     prim = max(np.max(p["lb"] - x, initial=0), np.max(x - p["ub"], initial=0))
     rs = 1.0 + np.abs(C).max(axis=1, initial=0) * (1 + np.abs(x).max())
     prim = max(prim, np.max((p["l"] - s) / rs, initial=0), np.max((s - p["u"]) / rs, initial=0))
+
     # Complementarity: y > 0 only at an active upper side, y < 0 only at an active lower side.
     # A multiplier on an infinite side is a violation in itself.
     def comp(y, val, lo, hi):
@@ -244,8 +245,17 @@ def test_random_feasible_agree_with_quadprog_and_daqp(family, count):
         assert r.status == _core.QpStatus.OPTIMAL, (family.__name__, trial, r)
         errs = dict(zip(("stat", "prim", "compl"), kkt_error(p, r)))
         assert max(errs.values()) <= REL, (family.__name__, trial, errs)
-        errs.update(judge(family.__name__, ref, r.x, r.objective, [quadprog_answer(ref), daqp_answer(ref)], REL,
-                          case=f"trial {trial}"))
+        errs.update(
+            judge(
+                family.__name__,
+                ref,
+                r.x,
+                r.objective,
+                [quadprog_answer(ref), daqp_answer(ref)],
+                REL,
+                case=f"trial {trial}",
+            )
+        )
         for k, v in errs.items():
             worst[k] = max(worst[k], v)
     print(family.__name__, {k: f"{v:.1e}" for k, v in worst.items()})
@@ -295,14 +305,23 @@ def _infeasible_equalities(rng):
     f = 10.0 ** rng.uniform(-3, 3)
     C = np.zeros((1, n))
     C[0, i] = f
-    return dict(H=_spd(rng, n), g=rng.standard_normal(n), lb=lb, ub=ub, C=C, l=np.array([2.0 * f]), u=np.array([2.0 * f]))
+    return dict(
+        H=_spd(rng, n), g=rng.standard_normal(n), lb=lb, ub=ub, C=C, l=np.array([2.0 * f]), u=np.array([2.0 * f])
+    )
 
 
 def _infeasible_zero_row(rng):
     n = rng.integers(3, 21)
     C = np.vstack([rng.standard_normal((3, n)), np.zeros((1, n))])
-    return dict(H=_spd(rng, n), g=np.zeros(n), lb=np.full(n, -INF), ub=np.full(n, INF), C=C,
-                l=np.array([-INF, -INF, -INF, rng.uniform(0.1, 1)]), u=np.full(4, INF))
+    return dict(
+        H=_spd(rng, n),
+        g=np.zeros(n),
+        lb=np.full(n, -INF),
+        ub=np.full(n, INF),
+        C=C,
+        l=np.array([-INF, -INF, -INF, rng.uniform(0.1, 1)]),
+        u=np.full(4, INF),
+    )
 
 
 @pytest.mark.parametrize("maker", [_infeasible_farkas, _infeasible_box, _infeasible_equalities, _infeasible_zero_row])

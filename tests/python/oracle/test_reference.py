@@ -71,9 +71,9 @@ def test_limits_hold_and_the_path_is_followed(planned):
     assert np.all(np.abs(inputs) <= model.input_max() + 1e-12)
     lim = model.params.limits
     if name == "msttr":
-        assert np.abs(inputs[:, 1]).max() <= 0.5 * lim.omega1_max + 1e-9   # steering_rate_fraction
+        assert np.abs(inputs[:, 1]).max() <= 0.5 * lim.omega1_max + 1e-9  # steering_rate_fraction
         assert np.abs(inputs[:, 0]).max() <= 0.5 * lim.jerk_max + 1e-9
-        assert not inputs[:, 2].any() and not states[:, 7].any()          # δ2_r = 0
+        assert not inputs[:, 2].any() and not states[:, 7].any()  # δ2_r = 0
         assert np.abs(states[:, 3]).max() <= 0.5 * lim.a_max + 1e-9
         heading = states[:, 4]
     else:

@@ -22,8 +22,10 @@ BODY = {"tractor": _core.Body.TRACTOR, "trailer": _core.Body.TRAILER}
 
 @pytest.fixture(scope="module")
 def runs():
-    return {"multi-cbf": simulate("turn90", scheme="multi-cbf", model="msttr"),
-            "ecbf": simulate("turn90", scheme="ecbf", model="ssttr")}
+    return {
+        "multi-cbf": simulate("turn90", scheme="multi-cbf", model="msttr"),
+        "ecbf": simulate("turn90", scheme="ecbf", model="ssttr"),
+    }
 
 
 def _model(run, sc):
@@ -84,8 +86,10 @@ def test_the_map_draws_one_disc_per_point_per_instant_where_the_model_puts_it(ru
                 assert patch.get_alpha() <= 0.3
         legend = [t.get_text() for t in ax.get_legend().get_texts()]
         discs = [t for t in legend if "safety disc" in t]
-        assert discs == ["tractor safety disc (1, ρ = 3.6 m)", "trailer safety discs (2, ρ = 2.62 m)"
-                         + (": not protected (ecbf)" if scheme == "ecbf" else "")]
+        assert discs == [
+            "tractor safety disc (1, ρ = 3.6 m)",
+            "trailer safety discs (2, ρ = 2.62 m)" + (": not protected (ecbf)" if scheme == "ecbf" else ""),
+        ]
     finally:
         plt.close(fig)
 
@@ -105,7 +109,9 @@ def test_the_compare_map_draws_the_discs_in_every_panel(runs, tmp_path, monkeypa
 
 def test_a_run_whose_scenario_cannot_be_read_draws_no_discs(runs):
     run = runs["multi-cbf"]
-    lost = type(run)(**{**run.__dict__, "scenario": "no-such-scenario", "meta": {**run.meta, "source": "/nonexistent.toml"}})
+    lost = type(run)(
+        **{**run.__dict__, "scenario": "no-such-scenario", "meta": {**run.meta, "source": "/nonexistent.toml"}}
+    )
     fig, ax = plt.subplots()
     try:
         plots.draw_map(ax, lost)
@@ -140,7 +146,7 @@ def test_the_animation_moves_each_disc_with_its_point(runs, tmp_path, monkeypatc
     assert paths[0].suffix == ".gif" and paths[0].stat().st_size > 0
     assert len(seen) == len(frames) * len(offsets)
     for n, k in enumerate(frames):
-        for name, centre, radius in seen[n * len(offsets):(n + 1) * len(offsets)]:
+        for name, centre, radius in seen[n * len(offsets) : (n + 1) * len(offsets)]:
             body, offset, rho = offsets[name]
             assert np.allclose(centre, model.body_point(run.x[k], body, offset), atol=1e-6), (name, k)
             assert radius == pytest.approx(rho)

@@ -22,8 +22,18 @@ TOL = 1e-8
 
 def _scene(rng, name):
     if name == "msttr":
-        x = np.array([0, 0, rng.uniform(0, 10), rng.uniform(-1, 1), rng.uniform(-np.pi, np.pi), rng.uniform(-0.7, 0.7),
-                      rng.uniform(-0.7, 0.7), rng.uniform(-0.7, 0.7)])
+        x = np.array(
+            [
+                0,
+                0,
+                rng.uniform(0, 10),
+                rng.uniform(-1, 1),
+                rng.uniform(-np.pi, np.pi),
+                rng.uniform(-0.7, 0.7),
+                rng.uniform(-0.7, 0.7),
+                rng.uniform(-0.7, 0.7),
+            ]
+        )
         theta = x[4]
     else:
         x = np.array([0, 0, rng.uniform(0, 10), rng.uniform(-np.pi, np.pi), rng.uniform(-0.7, 0.7)])
@@ -31,8 +41,15 @@ def _scene(rng, name):
     n = rng.integers(1, 9)
     dist = rng.uniform(4, 30, n)
     bearing = theta + rng.uniform(-1.2, 1.2, n)
-    obstacles = np.column_stack([dist * np.cos(bearing), dist * np.sin(bearing), rng.uniform(0.3, 2, n),
-                                 rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)])
+    obstacles = np.column_stack(
+        [
+            dist * np.cos(bearing),
+            dist * np.sin(bearing),
+            rng.uniform(0.3, 2, n),
+            rng.uniform(-1, 1, n),
+            rng.uniform(-1, 1, n),
+        ]
+    )
     return x, obstacles
 
 
@@ -97,7 +114,9 @@ def _hard_is_infeasible(An, bn, w_max):
     return lp.status == 2
 
 
-@pytest.mark.parametrize("name,weights", [("msttr", None), ("msttr", [1.0, 4.0, 9.0]), ("ssttr", None), ("ssttr", [2.0, 0.5])])
+@pytest.mark.parametrize(
+    "name,weights", [("msttr", None), ("msttr", [1.0, 4.0, 9.0]), ("ssttr", None), ("ssttr", [2.0, 0.5])]
+)
 def test_solutions_equal_quadprog(name, weights):
     model = core.Msttr() if name == "msttr" else core.Ssttr()
     cfg = core.default_safety_config(model)
@@ -128,7 +147,9 @@ def test_solutions_equal_quadprog(name, weights):
         else:
             assert res.status == core.SafetyStatus.RELAXED, res.status_name
             counts["relaxed"] += 1
-            assert (not zero_rows_hold) or _hard_is_infeasible(An, bn, w_max), "relaxed although the hard QP is feasible"
+            assert (not zero_rows_hold) or _hard_is_infeasible(An, bn, w_max), (
+                "relaxed although the hard QP is feasible"
+            )
             ref, obstacles_relaxed = _solve_relaxed_in_tiers(W, w_nom, res, w_max, filt.slack_penalty)
             assert res.obstacles_relaxed == obstacles_relaxed
             counts["obstacles relaxed"] += obstacles_relaxed
@@ -171,5 +192,15 @@ def test_python_input_errors_are_clear():
     b = filt.filter(x, np.array([[12, 1, 1, 0.5, 0]]), np.zeros(3))
     np.testing.assert_array_equal(a.w_safe, b.w_safe)
     assert a.names[:2] == ["tractor[0]:obstacle[0]", "trailer[0]:obstacle[0]"]
-    assert a.names[2:] == ["delta1_max:upper", "delta1_max:lower", "delta2_max:upper", "delta2_max:lower",
-                           "psi_max:upper", "psi_max:lower", "v_max:upper", "v_max:lower", "a_max:upper", "a_max:lower"]
+    assert a.names[2:] == [
+        "delta1_max:upper",
+        "delta1_max:lower",
+        "delta2_max:upper",
+        "delta2_max:lower",
+        "psi_max:upper",
+        "psi_max:lower",
+        "v_max:upper",
+        "v_max:lower",
+        "a_max:upper",
+        "a_max:lower",
+    ]

@@ -33,8 +33,10 @@ def test_swept_mask_is_the_union_of_the_boxes(ecbf_run, body):
     for k in range(0, len(run.t), STRIDE):
         x, y, th = poses[k]
         f, l = np.array([np.cos(th), np.sin(th)]), np.array([-np.sin(th), np.cos(th)])
-        c = [np.array([x, y]) + a * f + b * l for a, b in ((ahead, width / 2), (-behind, width / 2),
-                                                          (-behind, -width / 2), (ahead, -width / 2))]
+        c = [
+            np.array([x, y]) + a * f + b * l
+            for a, b in ((ahead, width / 2), (-behind, width / 2), (-behind, -width / 2), (ahead, -width / 2))
+        ]
         boxes.append(Polygon(c))
     exact = unary_union(boxes)
     xmin, ymin, xmax, ymax = exact.bounds

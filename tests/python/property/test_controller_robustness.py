@@ -19,8 +19,9 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from mcbf import _core, scenario
 from mcbf.controller import Controller
 
-SETTINGS = settings(max_examples=120, deadline=None, derandomize=True, database=None,
-                    suppress_health_check=[HealthCheck.too_slow])
+SETTINGS = settings(
+    max_examples=120, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
 STATUS_NAMES = set(_core.controller_status_names())
 FAIL_SAFE = {"filter_failure", "invalid_state", "stale_state", "waiting"}
 TURN90 = scenario.load("turn90")
@@ -176,7 +177,13 @@ def test_an_mpc_qp_stopped_by_its_cap_is_a_fallback_still_filtered():
 
 
 def test_qp_max_iterations_keys_are_validated():
-    for key, bad in (("safety.qp_max_iterations", 0), ("mpc.qp_max_iterations", -3),
-                     ("safety.qp_max_iterations", 2.5), ("mpc.qp_max_iterations", 10**6)):
-        with pytest.raises(scenario.ScenarioError, match=re.escape(key) + r" = .*: expected an integer in \[1, 10000\]"):
+    for key, bad in (
+        ("safety.qp_max_iterations", 0),
+        ("mpc.qp_max_iterations", -3),
+        ("safety.qp_max_iterations", 2.5),
+        ("mpc.qp_max_iterations", 10**6),
+    ):
+        with pytest.raises(
+            scenario.ScenarioError, match=re.escape(key) + r" = .*: expected an integer in \[1, 10000\]"
+        ):
             scenario.load("turn90", {key: bad})

@@ -16,8 +16,9 @@ import mcbf._core as core
 
 # Deterministic in CI (the same examples every run; a failure reproduces), broad enough to find
 # the corners: several hundred scenes per property.
-PROPERTY_SETTINGS = settings(max_examples=300, deadline=None, derandomize=True, database=None,
-                             suppress_health_check=[HealthCheck.too_slow])
+PROPERTY_SETTINGS = settings(
+    max_examples=300, deadline=None, derandomize=True, database=None, suppress_health_check=[HealthCheck.too_slow]
+)
 
 MODELS = {"msttr": core.Msttr(), "ssttr": core.Ssttr()}
 FILTERS = {name: core.SafetyFilter(m) for name, m in MODELS.items()}
@@ -53,8 +54,15 @@ def obstacles(draw, x, model, max_count=12):
     for _ in range(n):
         dist = draw(st.floats(0.0, 40.0))
         bearing = theta + draw(st.floats(-np.pi, np.pi))
-        rows.append([x[0] + dist * np.cos(bearing), x[1] + dist * np.sin(bearing), draw(st.floats(0.1, 3.0)),
-                     draw(st.floats(-2.0, 2.0)), draw(st.floats(-2.0, 2.0))])
+        rows.append(
+            [
+                x[0] + dist * np.cos(bearing),
+                x[1] + dist * np.sin(bearing),
+                draw(st.floats(0.1, 3.0)),
+                draw(st.floats(-2.0, 2.0)),
+                draw(st.floats(-2.0, 2.0)),
+            ]
+        )
     return np.array(rows, dtype=float).reshape(-1, 5)
 
 
@@ -107,7 +115,9 @@ def check_answer(filt, model, res, u_nom):
     else:
         assert feasible
         assert res.slack == 0
-        assert np.all(violation <= tol), f"a barrier row is violated by {violation.max():.3g} with no relaxation reported"
+        assert np.all(violation <= tol), (
+            f"a barrier row is violated by {violation.max():.3g} with no relaxation reported"
+        )
         assert np.all(res.margins >= -1e-9 * (1 + np.abs(res.b)))
     if res.guarantee_holds:
         assert res.status == core.SafetyStatus.OK and not res.inside_safety_distance

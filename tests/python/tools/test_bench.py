@@ -40,6 +40,7 @@ def random_qps(count, n, m, seed):
 def kkt_solution(p):
     """The reference solution: CVXPY + Clarabel (an interior-point method, not one of the solvers compared)."""
     import cvxpy as cp
+
     n = len(p["g"])
     z = cp.Variable(n)
     cons = [z >= p["lb"], z <= p["ub"], p["C"] @ z <= p["u"]]
@@ -76,13 +77,39 @@ def test_percentiles_and_rel_diff():
 def test_reduced_bench_run_produces_the_json(tmp_path, bench_step_exe):
     exe = bench_step_exe  # installed with the package (conftest.py beside this file): missing is a failure
     from mcbf import cli
+
     out, md = tmp_path / "bench.json", tmp_path / "bench.md"
-    rc = cli.main(["bench", "--exe", exe, "--steps", "300", "--cvxpy-steps", "4", "--qp-instances", "30",
-                   "--no-latency", "--json", str(out), "--md", str(md)])
+    rc = cli.main(
+        [
+            "bench",
+            "--exe",
+            exe,
+            "--steps",
+            "300",
+            "--cvxpy-steps",
+            "4",
+            "--qp-instances",
+            "30",
+            "--no-latency",
+            "--json",
+            str(out),
+            "--md",
+            str(md),
+        ]
+    )
     assert rc == 0
     r = json.loads(out.read_text())
-    for key in ("machine", "date", "full_step_us", "allocations_per_step", "mpc_qp_us", "safety_qp_us",
-                "cvxpy_step_ms", "ratios", "sim_s"):
+    for key in (
+        "machine",
+        "date",
+        "full_step_us",
+        "allocations_per_step",
+        "mpc_qp_us",
+        "safety_qp_us",
+        "cvxpy_step_ms",
+        "ratios",
+        "sim_s",
+    ):
         assert key in r, key
     assert set(r["full_step_us"]) >= {"p50", "p99", "p999", "max"}
     assert r["allocations_per_step"] == 0
@@ -106,6 +133,7 @@ def test_reduced_bench_run_produces_the_json(tmp_path, bench_step_exe):
 @pytest.mark.netns
 def test_latency_probe_against_the_daemon_with_real_time_options():
     from mcbf.bench import latency
+
     why = latency.unavailable()
     if why:
         pytest.skip(why)
@@ -117,8 +145,12 @@ def test_latency_probe_against_the_daemon_with_real_time_options():
     assert doc["daemon_step_us"]["p50"] < q["p50"]
     assert doc["probe"].startswith(f"SCHED_FIFO {latency.PROBE_PRIORITY}, cpu ")
     assert "memory locked" in doc["probe"]
-    assert latency.headline({"conditions": {f"{k}_{latency.HEADLINE}": doc for k in ("quiet", "loaded")}})[
-        "loaded"]["p999"] == q["p999"]
+    assert (
+        latency.headline({"conditions": {f"{k}_{latency.HEADLINE}": doc for k in ("quiet", "loaded")}})["loaded"][
+            "p999"
+        ]
+        == q["p999"]
+    )
     # The floor: the echo answers every state, with no control work (its diagnostics say 0 µs of step),
     # and faster than the daemon at the median.
     echo = latency.measure("cluttered", samples=300, options=True, warmup=20, responder="echo")
@@ -135,15 +167,21 @@ def test_the_daemon_refuses_real_time_options_it_cannot_apply():
     import subprocess
 
     from mcbf.bench import latency
+
     try:
         controller, _ = latency.apps()
     except FileNotFoundError as e:
         pytest.skip(str(e))
-    r = subprocess.run([str(controller), "--scenario", "turn90", "--rt-priority", "200"], capture_output=True,
-                       text=True, timeout=30)
+    r = subprocess.run(
+        [str(controller), "--scenario", "turn90", "--rt-priority", "200"], capture_output=True, text=True, timeout=30
+    )
     assert r.returncode == 2 and "--rt-priority = 200: expected 1..99" in r.stderr
-    r = subprocess.run([str(controller), "--scenario", "turn90", "--cpu", "4096", "--lcm-url", "memq://"],
-                       capture_output=True, text=True, timeout=30)
+    r = subprocess.run(
+        [str(controller), "--scenario", "turn90", "--cpu", "4096", "--lcm-url", "memq://"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
     assert r.returncode == 3 and "--cpu = 4096" in r.stderr
 
 

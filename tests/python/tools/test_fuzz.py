@@ -206,7 +206,13 @@ def test_read_log_counts_malformed_events_and_the_analysis_runs(tmp_path):
         d.mpc_status = d.filter_status = d.mpc_ran = d.guarantee_holds = 0
         d.mpc_iterations = d.filter_iterations = 0
         d.mpc_time_us = d.filter_time_us = d.step_time_us = 1.0
-        d.num_obstacles, d.obstacle_age_s, d.rejected_messages, d.last_rejection, d.fail_safe_commands = 2, 0.0, 0, "", 0
+        d.num_obstacles, d.obstacle_age_s, d.rejected_messages, d.last_rejection, d.fail_safe_commands = (
+            2,
+            0.0,
+            0,
+            "",
+            0,
+        )
         write("MCBF_DIAGNOSTICS", d.encode())
         tr = trajectory_t()
         tr.utime, tr.first_index, tr.model, tr.nx, tr.num_samples = utime, 2 * k, 0, 8, 2
@@ -216,17 +222,17 @@ def test_read_log_counts_malformed_events_and_the_analysis_runs(tmp_path):
         tr.x = [list(xs), list(b)]
         write("MCBF_PLANT_TRAJECTORY", tr.encode())
     # The malformed events.
-    write("MCBF_STATE", state(9, 700000, x)[:-3])                      # truncated
-    write("MCBF_STATE", state(9, 700000, x[:5], model=0))              # nx 5 for the msttr
+    write("MCBF_STATE", state(9, 700000, x)[:-3])  # truncated
+    write("MCBF_STATE", state(9, 700000, x[:5], model=0))  # nx 5 for the msttr
     bad = trajectory_t()
     bad.utime, bad.first_index, bad.model, bad.nx, bad.num_samples = 800000, 9, 0, 3, 1
     bad.sample_utime, bad.x = [800000], [[1.0, 2.0, 3.0]]
-    write("MCBF_PLANT_TRAJECTORY", bad.encode())                        # nx 3 for the msttr
-    write("MCBF_COMMAND", command(1, 200000) + b"\0\0")                 # trailing bytes
+    write("MCBF_PLANT_TRAJECTORY", bad.encode())  # nx 3 for the msttr
+    write("MCBF_COMMAND", command(1, 200000) + b"\0\0")  # trailing bytes
     o = obstacles_t()
     o.utime, o.count, o.x, o.y, o.radius, o.vx, o.vy = 0, 0, [], [], [], [], []
     data = o.encode()
-    write("MCBF_OBSTACLES", data[:16] + struct.pack(">i", -1))          # negative count
+    write("MCBF_OBSTACLES", data[:16] + struct.pack(">i", -1))  # negative count
     log.close()
 
     lg = read_log(path)
@@ -250,7 +256,9 @@ def test_scenario_refuses_unbounded_simulation():
     from mcbf import _core
 
     text = 'name = "d"\n[reference]\nsegments = [{ line = 40 }]\n[simulation]\nduration = 1e300\n'
-    with pytest.raises(ValueError, match=r"^fuzz\.toml: simulation\.duration = 1e\+?300: expected at most 1000000 sub-steps"):
+    with pytest.raises(
+        ValueError, match=r"^fuzz\.toml: simulation\.duration = 1e\+?300: expected at most 1000000 sub-steps"
+    ):
         _core.parse_scenario(text, "fuzz.toml")
     ok = text.replace("1e300", "10000.0")  # exactly 10^6 sub-steps of 0.01 s
     assert _core.parse_scenario(ok, "fuzz.toml").simulation.duration == 10000.0
@@ -260,8 +268,10 @@ def test_scenario_huge_period_ratio_is_refused_not_undefined():
     """mpc.ts / simulation.substep = 1e300 was cast to long (UBSan: outside the range of long)."""
     from mcbf import _core
 
-    text = ('name = "w"\n[reference]\nsegments = [{ line = 10 }]\n[mpc]\nts = 1e200\n'
-            '[simulation]\nsubstep = 1e-100\nduration = 1e-99\n')
+    text = (
+        'name = "w"\n[reference]\nsegments = [{ line = 10 }]\n[mpc]\nts = 1e200\n'
+        "[simulation]\nsubstep = 1e-100\nduration = 1e-99\n"
+    )
     with pytest.raises(ValueError, match="simulation.substep = 1e-100: expected a divisor of mpc.ts"):
         _core.parse_scenario(text, "fuzz.toml")
 

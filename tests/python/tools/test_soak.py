@@ -17,11 +17,33 @@ import pytest
 
 from mcbf import bench
 
-STATUS = {"ok": 0, "mpc_fallback": 1, "relaxed": 2, "invalid_obstacle": 3, "too_many_obstacles": 4,
-          "filter_failure": 5, "invalid_state": 6, "stale_state": 7, "blocked": 8, "backup": 9, "waiting": 10}
+STATUS = {
+    "ok": 0,
+    "mpc_fallback": 1,
+    "relaxed": 2,
+    "invalid_obstacle": 3,
+    "too_many_obstacles": 4,
+    "filter_failure": 5,
+    "invalid_state": 6,
+    "stale_state": 7,
+    "blocked": 8,
+    "backup": 9,
+    "waiting": 10,
+}
 #: Least to most severe (mcbf::severity): the codes are wire values, not an order.
-SEVERITY = ["ok", "backup", "blocked", "mpc_fallback", "relaxed", "invalid_obstacle", "too_many_obstacles", "filter_failure",
-            "invalid_state", "waiting", "stale_state"]
+SEVERITY = [
+    "ok",
+    "backup",
+    "blocked",
+    "mpc_fallback",
+    "relaxed",
+    "invalid_obstacle",
+    "too_many_obstacles",
+    "filter_failure",
+    "invalid_state",
+    "waiting",
+    "stale_state",
+]
 RANK = {STATUS[name]: rank for rank, name in enumerate(SEVERITY)}
 BAD_STATE, BAD_TIME, BAD_OBSTACLE, OVERFLOW, JITTER, EPISODE_START = 1, 2, 4, 8, 16, 32
 RAISED = ["--p-bad-state", "0.01", "--p-bad-time", "0.002", "--p-invalid-obstacle", "0.01", "--p-overflow", "0.003"]
@@ -35,8 +57,24 @@ def exe(soak_exe):
 
 def _run(exe, tmp_path, steps, seed, extra=()):
     out, trace = tmp_path / f"soak{seed}.json", tmp_path / f"trace{seed}.csv"
-    proc = subprocess.run([exe, "--scenarios", str(bench.scenario_dir()), "--steps", str(steps), "--seed", str(seed),
-                           "--json", str(out), "--trace", str(trace), *extra], capture_output=True, text=True)
+    proc = subprocess.run(
+        [
+            exe,
+            "--scenarios",
+            str(bench.scenario_dir()),
+            "--steps",
+            str(steps),
+            "--seed",
+            str(seed),
+            "--json",
+            str(out),
+            "--trace",
+            str(trace),
+            *extra,
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode in (0, 1), proc.stderr
     with trace.open() as f:
         rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
@@ -105,8 +143,15 @@ def test_same_seed_same_run_other_seed_other_run(exe, tmp_path):
     assert statuses(2, 6) != a
 
 
-@pytest.mark.parametrize("args,word", [(["--steps", "0"], "--steps"), (["--model", "tricycle"], "--model"),
-                                       (["--p-bad-state", "2"], "--p-bad-state"), (["--bogus", "1"], "--bogus")])
+@pytest.mark.parametrize(
+    "args,word",
+    [
+        (["--steps", "0"], "--steps"),
+        (["--model", "tricycle"], "--model"),
+        (["--p-bad-state", "2"], "--p-bad-state"),
+        (["--bogus", "1"], "--bogus"),
+    ],
+)
 def test_bad_arguments_are_refused(exe, args, word):
     proc = subprocess.run([exe, *args], capture_output=True, text=True)
     assert proc.returncode == 2 and word in proc.stderr
@@ -114,6 +159,7 @@ def test_bad_arguments_are_refused(exe, args, word):
 
 def test_cli_runs_it_and_prints_the_table(exe, tmp_path):
     from mcbf import cli
+
     out, md = tmp_path / "soak.json", tmp_path / "soak.md"
     rc = cli.main(["soak", "--exe", exe, "--steps", "2000", "--no-pin", "--json", str(out), "--md", str(md)])
     r = json.loads(out.read_text())

@@ -13,8 +13,9 @@ COMMITTED = ROOT / "python" / "mcbf" / "_core.pyi"
 
 
 def test_the_committed_stubs_are_those_of_the_module_as_built(tmp_path):
-    r = subprocess.run([str(ROOT / "tools" / "write-stubs"), str(tmp_path)], capture_output=True, text=True,
-                       timeout=300)
+    r = subprocess.run(
+        [str(ROOT / "tools" / "write-stubs"), str(tmp_path)], capture_output=True, text=True, timeout=300
+    )
     assert r.returncode == 0, r.stdout + r.stderr
     written = (tmp_path / "mcbf" / "_core.pyi").read_text()
     assert written == COMMITTED.read_text(), "python/mcbf/_core.pyi is stale: run tools/write-stubs"

@@ -90,13 +90,16 @@ def test_the_other_models_state_is_refused(msttr, ssttr):
         _core.integrate("not a model", np.zeros(5), np.zeros(2), 0.2, 0.05)
 
 
-@pytest.mark.parametrize("duration,substep,pattern", [
-    (-0.1, 0.05, r"duration = -0\.1: expected a finite number >= 0"),
-    (np.nan, 0.05, r"duration = nan"),
-    (0.2, 0.0, r"substep = 0\.0: expected a finite number > 0"),
-    (0.2, -1.0, r"substep = -1\.0"),
-    (0.2, np.inf, r"substep = inf"),
-])
+@pytest.mark.parametrize(
+    "duration,substep,pattern",
+    [
+        (-0.1, 0.05, r"duration = -0\.1: expected a finite number >= 0"),
+        (np.nan, 0.05, r"duration = nan"),
+        (0.2, 0.0, r"substep = 0\.0: expected a finite number > 0"),
+        (0.2, -1.0, r"substep = -1\.0"),
+        (0.2, np.inf, r"substep = inf"),
+    ],
+)
 def test_bad_times_are_refused(model, duration, substep, pattern):
     x, u = np.zeros(model.nx), np.zeros(model.nu)
     with pytest.raises(ValueError, match=pattern):
@@ -113,22 +116,25 @@ def test_blow_up_is_a_value_error(msttr):
         _core.integrate(msttr, x, np.zeros(3), 10.0, 1.0)
 
 
-@pytest.mark.parametrize("make,key", [
-    (lambda: _core.MsttrParams(l1=0.0), "msttr.l1"),
-    (lambda: _core.MsttrParams(l2=-5.5), "msttr.l2"),
-    (lambda: _core.MsttrParams(l1=np.nan), "msttr.l1"),
-    (lambda: _core.MsttrLimits(v_max=-1.0), "msttr.limits.v_max"),
-    (lambda: _core.MsttrLimits(omega2_max=0.0), "msttr.limits.omega2_max"),
-    (lambda: _core.MsttrLimits(jerk_max=-2.5), "msttr.limits.jerk_max"),
-    (lambda: _core.SsttrParams(l1=-2.5), "ssttr.l1"),
-    (lambda: _core.SsttrLimits(a_max=-1.0), "ssttr.limits.a_max"),
-    (lambda: _core.SsttrLimits(delta1_max=-0.1), "ssttr.limits.delta1_max"),
-    (lambda: _core.Footprint(width=0.0), "footprint.width"),
-    (lambda: _core.Footprint(ahead=np.inf), "footprint.ahead"),
-    (lambda: _core.Obstacle(radius=0.0), "obstacle.radius"),
-    (lambda: _core.Obstacle(x=np.nan), "obstacle.x"),
-    (lambda: _core.Obstacle(vy=np.inf), "obstacle.vy"),
-])
+@pytest.mark.parametrize(
+    "make,key",
+    [
+        (lambda: _core.MsttrParams(l1=0.0), "msttr.l1"),
+        (lambda: _core.MsttrParams(l2=-5.5), "msttr.l2"),
+        (lambda: _core.MsttrParams(l1=np.nan), "msttr.l1"),
+        (lambda: _core.MsttrLimits(v_max=-1.0), "msttr.limits.v_max"),
+        (lambda: _core.MsttrLimits(omega2_max=0.0), "msttr.limits.omega2_max"),
+        (lambda: _core.MsttrLimits(jerk_max=-2.5), "msttr.limits.jerk_max"),
+        (lambda: _core.SsttrParams(l1=-2.5), "ssttr.l1"),
+        (lambda: _core.SsttrLimits(a_max=-1.0), "ssttr.limits.a_max"),
+        (lambda: _core.SsttrLimits(delta1_max=-0.1), "ssttr.limits.delta1_max"),
+        (lambda: _core.Footprint(width=0.0), "footprint.width"),
+        (lambda: _core.Footprint(ahead=np.inf), "footprint.ahead"),
+        (lambda: _core.Obstacle(radius=0.0), "obstacle.radius"),
+        (lambda: _core.Obstacle(x=np.nan), "obstacle.x"),
+        (lambda: _core.Obstacle(vy=np.inf), "obstacle.vy"),
+    ],
+)
 def test_bad_params_name_the_key(make, key):
     with pytest.raises(ValueError, match=re.escape(key) + " = "):
         make()

@@ -67,10 +67,16 @@ def test_which_discs_each_scheme_protects():
     sc = scenario_module.load("turn90")  # [[safety.points]]: 1 tractor, 2 trailer points
     assert covering.covering_kind(sc) == "points"
     by = {s: covering.safety_discs(sc, s) for s in ("multi-cbf", "ecbf", "none")}
-    assert [(d.name, d.protected) for d in by["multi-cbf"]] == [("tractor[0]", True), ("trailer[0]", True),
-                                                                 ("trailer[1]", True)]
-    assert [(d.name, d.protected) for d in by["ecbf"]] == [("tractor[0]", True), ("trailer[0]", False),
-                                                            ("trailer[1]", False)]
+    assert [(d.name, d.protected) for d in by["multi-cbf"]] == [
+        ("tractor[0]", True),
+        ("trailer[0]", True),
+        ("trailer[1]", True),
+    ]
+    assert [(d.name, d.protected) for d in by["ecbf"]] == [
+        ("tractor[0]", True),
+        ("trailer[0]", False),
+        ("trailer[1]", False),
+    ]
     assert not any(d.protected for d in by["none"])
     # the footprint covering: the ECBF keeps one disc about the tractor's rear axle, the smallest that
     # contains its box, plus the covering's margin (config.hpp); the trailer's discs are judged only
@@ -79,16 +85,20 @@ def test_which_discs_each_scheme_protects():
     tractor = [d for d in ecbf if d.body == "tractor"]
     box = foot.vehicle.tractor
     assert len(tractor) == 1 and tractor[0].offset == 0.0 and tractor[0].protected
-    assert tractor[0].clearance == pytest.approx(math.hypot(max(box.ahead, box.behind), box.width / 2)
-                                                 + foot.safety.covering.margin)
-    assert [d for d in ecbf if d.body == "trailer"] == [d for d in covering.barrier_points(foot, "ecbf")
-                                                         if d.body == "trailer"]
+    assert tractor[0].clearance == pytest.approx(
+        math.hypot(max(box.ahead, box.behind), box.width / 2) + foot.safety.covering.margin
+    )
+    assert [d for d in ecbf if d.body == "trailer"] == [
+        d for d in covering.barrier_points(foot, "ecbf") if d.body == "trailer"
+    ]
 
 
 def test_the_legend_text():
     a = covering.BarrierPoint("trailer", 0, 0.4, 2.62, False)
     b = covering.BarrierPoint("trailer", 1, 3.1, 2.62, False)
-    assert covering.disc_label("trailer", [a, b], "ecbf") == "trailer safety discs (2, ρ = 2.62 m): not protected (ecbf)"
+    assert (
+        covering.disc_label("trailer", [a, b], "ecbf") == "trailer safety discs (2, ρ = 2.62 m): not protected (ecbf)"
+    )
     c = covering.BarrierPoint("tractor", 0, 0.0, 3.6, True)
     d = covering.BarrierPoint("tractor", 1, 2.0, 1.25, True)
     assert covering.disc_label("tractor", [c], "multi-cbf") == "tractor safety disc (1, ρ = 3.6 m)"

@@ -35,8 +35,10 @@ def _results(labels: list[str]) -> SimpleNamespace:
 
 def _quantities(labels: list[str], count: int) -> list[histograms.Quantity]:
     rng = np.random.default_rng(1)
-    return [histograms.Quantity(f"q{q}", {lb: rng.normal(q + i, 1.0, N) for i, lb in enumerate(labels)})
-            for q in range(count)]
+    return [
+        histograms.Quantity(f"q{q}", {lb: rng.normal(q + i, 1.0, N) for i, lb in enumerate(labels)})
+        for q in range(count)
+    ]
 
 
 @pytest.mark.parametrize("schemes", [1, 2, 3])
@@ -75,8 +77,9 @@ def test_the_written_histograms_have_a_sane_aspect_and_size(tmp_path, schemes):
 
 
 def test_a_panel_says_how_many_variations_have_no_value():
-    fig = histograms.draw([histograms.Quantity("time to finish [s]", {"a/b": np.r_[np.full(5, np.nan), np.ones(15)]})],
-                          "title", "x")
+    fig = histograms.draw(
+        [histograms.Quantity("time to finish [s]", {"a/b": np.r_[np.full(5, np.nan), np.ones(15)]})], "title", "x"
+    )
     try:
         texts = [t.get_text() for t in fig.axes[0].texts]
         assert "5 of 20\nwithout a value" in texts

@@ -30,19 +30,51 @@ def _run(obstacles: np.ndarray, length: float = 60.0, y: float = 0.0) -> Run:
     k = len(t)
     tractor = np.column_stack([2.0 * t, np.full(k, y), np.zeros(k)])
     trailer = tractor - [6.0, 0.0, 0.0]
-    per = np.stack([np.hypot(p[:, None, 0] - obstacles[None, :, 0], p[:, None, 1] - obstacles[None, :, 1])
-                    - obstacles[None, :, 2] - 1.0 for p in (tractor, trailer)], axis=1)  # (k, 2, n)
+    per = np.stack(
+        [
+            np.hypot(p[:, None, 0] - obstacles[None, :, 0], p[:, None, 1] - obstacles[None, :, 1])
+            - obstacles[None, :, 2]
+            - 1.0
+            for p in (tractor, trailer)
+        ],
+        axis=1,
+    )  # (k, 2, n)
     x = np.zeros((k, len(STATES)))
     x[:, STATES.index("v")] = 2.0
     m = len(t[::2])
-    return Run(scenario="synthetic", scheme="multi-cbf", model="ssttr", state_names=STATES, input_names=["a", "delta"],
-               barrier_names=[], status_names=["ok", "blocked"], footprints=FOOTPRINTS, t=t, x=x, x_ref=x.copy(),
-               tractor_pose=tractor, trailer_pose=trailer, ref_tractor_pose=tractor, ref_trailer_pose=trailer,
-               u_nom=np.zeros((k, 2)), u_safe=np.zeros((k, 2)), barrier=np.zeros((k, 0)), clearance=per.min(axis=2),
-               clearance_per_obstacle=per, obstacles=np.repeat(obstacles[None], k, axis=0), control_t=t[::2],
-               status=np.zeros(m, int), relaxed=np.zeros(m, bool), step_time_us=np.zeros(m), filter_time_us=np.zeros(m),
-               mpc_time_us=np.zeros(m), qp_iterations=np.zeros((m, 2)), state_max=np.full(len(STATES), np.inf),
-               input_max=np.full(2, np.inf), reference_path=np.column_stack([np.linspace(0, length, 61), np.full(61, y)]))
+    return Run(
+        scenario="synthetic",
+        scheme="multi-cbf",
+        model="ssttr",
+        state_names=STATES,
+        input_names=["a", "delta"],
+        barrier_names=[],
+        status_names=["ok", "blocked"],
+        footprints=FOOTPRINTS,
+        t=t,
+        x=x,
+        x_ref=x.copy(),
+        tractor_pose=tractor,
+        trailer_pose=trailer,
+        ref_tractor_pose=tractor,
+        ref_trailer_pose=trailer,
+        u_nom=np.zeros((k, 2)),
+        u_safe=np.zeros((k, 2)),
+        barrier=np.zeros((k, 0)),
+        clearance=per.min(axis=2),
+        clearance_per_obstacle=per,
+        obstacles=np.repeat(obstacles[None], k, axis=0),
+        control_t=t[::2],
+        status=np.zeros(m, int),
+        relaxed=np.zeros(m, bool),
+        step_time_us=np.zeros(m),
+        filter_time_us=np.zeros(m),
+        mpc_time_us=np.zeros(m),
+        qp_iterations=np.zeros((m, 2)),
+        state_max=np.full(len(STATES), np.inf),
+        input_max=np.full(2, np.inf),
+        reference_path=np.column_stack([np.linspace(0, length, 61), np.full(61, y)]),
+    )
 
 
 def _crowd() -> np.ndarray:

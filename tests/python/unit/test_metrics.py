@@ -27,23 +27,46 @@ def _run(speed: np.ndarray, contacts: list[tuple[float, float]], obstacle_speed:
     x[:, STATES.index("v")] = speed
     clearance = np.full((K, 2), 5.0)
     for t0, t1 in contacts:
-        clearance[_k(t0):_k(t1) + 1, 0] = -0.1
+        clearance[_k(t0) : _k(t1) + 1, 0] = -0.1
     obstacles = np.zeros((K, 1, 3))
     obstacles[:, 0, 0] = 30.0 + obstacle_speed * T
     obstacles[:, 0, 2] = 1.0
     pose = np.zeros((K, 3))
     control_t = T[::10]
     m = len(control_t)
-    return Run(scenario="synthetic", scheme="multi-cbf", model="ssttr", state_names=STATES,
-               input_names=["a", "delta"], barrier_names=[], status_names=["ok", "blocked", "relaxed"],
-               footprints={"tractor": (4.0, 1.0, 2.0), "trailer": (0.5, 8.0, 2.0)},
-               t=T, x=x, x_ref=x.copy(), tractor_pose=pose, trailer_pose=pose, ref_tractor_pose=pose,
-               ref_trailer_pose=pose, u_nom=np.zeros((K, 2)), u_safe=np.zeros((K, 2)), barrier=np.zeros((K, 0)),
-               clearance=clearance, clearance_per_obstacle=clearance[:, :, None], obstacles=obstacles,
-               control_t=control_t, status=np.zeros(m, int), relaxed=np.zeros(m, bool),
-               step_time_us=np.zeros(m), filter_time_us=np.zeros(m), mpc_time_us=np.zeros(m),
-               qp_iterations=np.zeros((m, 2)), state_max=np.full(len(STATES), np.inf),
-               input_max=np.full(2, np.inf), reference_path=np.column_stack([np.linspace(0, 70, 71), np.zeros(71)]))
+    return Run(
+        scenario="synthetic",
+        scheme="multi-cbf",
+        model="ssttr",
+        state_names=STATES,
+        input_names=["a", "delta"],
+        barrier_names=[],
+        status_names=["ok", "blocked", "relaxed"],
+        footprints={"tractor": (4.0, 1.0, 2.0), "trailer": (0.5, 8.0, 2.0)},
+        t=T,
+        x=x,
+        x_ref=x.copy(),
+        tractor_pose=pose,
+        trailer_pose=pose,
+        ref_tractor_pose=pose,
+        ref_trailer_pose=pose,
+        u_nom=np.zeros((K, 2)),
+        u_safe=np.zeros((K, 2)),
+        barrier=np.zeros((K, 0)),
+        clearance=clearance,
+        clearance_per_obstacle=clearance[:, :, None],
+        obstacles=obstacles,
+        control_t=control_t,
+        status=np.zeros(m, int),
+        relaxed=np.zeros(m, bool),
+        step_time_us=np.zeros(m),
+        filter_time_us=np.zeros(m),
+        mpc_time_us=np.zeros(m),
+        qp_iterations=np.zeros((m, 2)),
+        state_max=np.full(len(STATES), np.inf),
+        input_max=np.full(2, np.inf),
+        reference_path=np.column_stack([np.linspace(0, 70, 71), np.zeros(71)]),
+    )
 
 
 def _stops_at(t_stop: float) -> np.ndarray:
@@ -74,12 +97,15 @@ def test_both_kinds_are_told_apart():
     assert "| yes (t = 3.00 s; silent: 21 sub-steps; struck while stopped at t = 5.00 s) |" in row
 
 
-@pytest.mark.parametrize("why, speed, obstacle_speed, begins", [
-    ("stopped only 0.1 s before", _stops_at(4.9), 1.0, 5.0),
-    ("at rest too close to the start to tell", np.zeros(K), 1.0, 0.1),
-    ("creeping into a disc that stands still", np.full(K, 0.04), 0.0, 5.0),
-    ("faster than at rest", np.full(K, 0.06), 1.0, 5.0),
-])
+@pytest.mark.parametrize(
+    "why, speed, obstacle_speed, begins",
+    [
+        ("stopped only 0.1 s before", _stops_at(4.9), 1.0, 5.0),
+        ("at rest too close to the start to tell", np.zeros(K), 1.0, 0.1),
+        ("creeping into a disc that stands still", np.full(K, 0.04), 0.0, 5.0),
+        ("faster than at rest", np.full(K, 0.06), 1.0, 5.0),
+    ],
+)
 def test_a_contact_without_a_second_of_rest_and_a_moving_obstacle_is_a_collision(why, speed, obstacle_speed, begins):
     s = metrics.summarize(_run(speed, [(begins, begins + 0.3)], obstacle_speed))
     assert s["collided"] and s["first_collision_t"] == begins, why

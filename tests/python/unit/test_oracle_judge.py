@@ -7,8 +7,15 @@ import pytest
 from mcbf import oracles
 from oracle_judge import NOTES, Answer, judge
 
-P = dict(H=np.eye(2), g=np.array([-1.0, 0.0]), lb=np.full(2, -np.inf), ub=np.full(2, np.inf),
-         C=np.array([[1.0, 0.0]]), l=np.array([-np.inf]), u=np.array([0.5]))
+P = dict(
+    H=np.eye(2),
+    g=np.array([-1.0, 0.0]),
+    lb=np.full(2, -np.inf),
+    ub=np.full(2, np.inf),
+    C=np.array([[1.0, 0.0]]),
+    l=np.array([-np.inf]),
+    u=np.array([0.5]),
+)
 X, F = np.array([0.5, 0.0]), -0.375
 
 
@@ -36,8 +43,14 @@ def test_an_oracle_with_a_better_feasible_point_proves_mcbf_wrong():
     wrong = np.array([0.4, 0.0])  # feasible, objective -0.32 > -0.375
     f_wrong = 0.5 * wrong @ wrong - wrong[0]
     with pytest.raises(AssertionError, match="not the optimum"):
-        judge("t", P, wrong, f_wrong, [Answer("a", X.copy(), None, True, "solved"),
-                                       Answer("b", wrong.copy(), None, True, "solved")], 1e-9)
+        judge(
+            "t",
+            P,
+            wrong,
+            f_wrong,
+            [Answer("a", X.copy(), None, True, "solved"), Answer("b", wrong.copy(), None, True, "solved")],
+            1e-9,
+        )
 
 
 def test_an_infeasible_oracle_answer_is_recorded_when_another_agrees():

@@ -22,8 +22,15 @@ def random_qp(rng, n=6, m=10):
     x0 = rng.standard_normal(n)
     C = rng.standard_normal((m, n))
     s = C @ x0
-    return dict(H=H, g=-H @ (x0 + 3 * rng.standard_normal(n)), lb=x0 - 1, ub=x0 + 1, C=C,
-                l=s - rng.uniform(0.1, 1, m), u=s + rng.uniform(0.1, 1, m))
+    return dict(
+        H=H,
+        g=-H @ (x0 + 3 * rng.standard_normal(n)),
+        lb=x0 - 1,
+        ub=x0 + 1,
+        C=C,
+        l=s - rng.uniform(0.1, 1, m),
+        u=s + rng.uniform(0.1, 1, m),
+    )
 
 
 def test_hand_solved_example_and_result_fields():
@@ -61,8 +68,14 @@ def test_multipliers_match_daqp_convention():
         r = _core.solve_qp(**p)
         assert r.status == _core.QpStatus.OPTIMAL
         n = len(p["g"])
-        x, f, flag, info = daqp.solve(p["H"], p["g"], p["C"], np.concatenate([p["ub"], p["u"]]),
-                                      np.concatenate([p["lb"], p["l"]]), primal_tol=1e-12)
+        x, f, flag, info = daqp.solve(
+            p["H"],
+            p["g"],
+            p["C"],
+            np.concatenate([p["ub"], p["u"]]),
+            np.concatenate([p["lb"], p["l"]]),
+            primal_tol=1e-12,
+        )
         if not oracles.daqp_solved(flag):  # judged by its answer below, not by its status
             NOTES[("test_multipliers_match_daqp_convention", "daqp", f"status '{oracles.daqp_status(flag)}'")] += 1
         np.testing.assert_allclose(r.x, x, atol=1e-9)
@@ -86,8 +99,15 @@ def test_active_set_agrees_with_sides_and_multipliers():
 
 
 def test_equalities_and_fixed_variables():
-    r = _core.solve_qp(np.eye(3), np.zeros(3), lb=[1.0, -INF, -INF], ub=[1.0, INF, INF],
-                       C=[[1.0, 1.0, 1.0], [2.0, 2.0, 2.0]], l=[3.0, 6.0], u=[3.0, 6.0])
+    r = _core.solve_qp(
+        np.eye(3),
+        np.zeros(3),
+        lb=[1.0, -INF, -INF],
+        ub=[1.0, INF, INF],
+        C=[[1.0, 1.0, 1.0], [2.0, 2.0, 2.0]],
+        l=[3.0, 6.0],
+        u=[3.0, 6.0],
+    )
     assert r.status == _core.QpStatus.OPTIMAL
     np.testing.assert_allclose(r.x, [1.0, 1.0, 1.0], atol=1e-14)
     assert r.bound_sides[0] == 2 and list(r.row_sides) == [2, 2]  # the duplicate is redundant

@@ -156,8 +156,12 @@ def test_defaults_are_the_papers():
     # The paper's discs by default; d_i = rho_i + r for an obstacle of radius 1 m.
     assert sf.covering.kind == _core.CoveringKind.paper
     tractor, trailer = sf.points
-    assert tractor.body == _core.Body.TRACTOR and tractor.offset == 0.0 and tractor.clearance + 1.0 == pytest.approx(4.6)
-    assert trailer.body == _core.Body.TRAILER and trailer.offset == 0.0 and trailer.clearance + 1.0 == pytest.approx(3.0)
+    assert (
+        tractor.body == _core.Body.TRACTOR and tractor.offset == 0.0 and tractor.clearance + 1.0 == pytest.approx(4.6)
+    )
+    assert (
+        trailer.body == _core.Body.TRAILER and trailer.offset == 0.0 and trailer.clearance + 1.0 == pytest.approx(3.0)
+    )
     # The footprint covering, one key away: 4 discs on the 4.5 m x 2 m tractor, 5 on the 5.5 m x 2 m
     # trailer, each (L/2n)² + 1² within (1.15 m)², the fewest that are; rho = radius + the 0.2 m margin.
     sf = _core.parse_scenario(BASE + REF + '[safety]\ncovering = "footprint"\n', "footprint").safety
@@ -282,14 +286,21 @@ vy = -0.4
     assert (r.start, r.speed, r.initial_speed, r.transition_length, r.stop_at_end) == ([1, 2, 0.5], 5, 3, 4, False)
     assert [(g.line, g.arc_radius, g.turn_deg) for g in r.segments] == [(10, 0, 0), (0, 20, -45)]
     m = s.mpc
-    assert (m.horizon, m.ts, m.msttr.q, m.msttr.p, m.msttr.r) == (5, 0.1, [1, 2, 3, 4, 5, 6, 7, 8],
-                                                                  [8, 7, 6, 5, 4, 3, 2, 1], [0.1, 0.2, 0.3])
+    assert (m.horizon, m.ts, m.msttr.q, m.msttr.p, m.msttr.r) == (
+        5,
+        0.1,
+        [1, 2, 3, 4, 5, 6, 7, 8],
+        [8, 7, 6, 5, 4, 3, 2, 1],
+        [0.1, 0.2, 0.3],
+    )
     assert (m.ssttr.q, m.ssttr.p, m.ssttr.r) == ([1, 2, 3, 4, 5], [5, 4, 3, 2, 1], [0.4, 0.5])
     f = s.safety
     assert (str(f.scheme), f.period, str(f.gain_form), f.state_limits) == ("multi-cbf", 0.05, "coefficients", False)
     assert (f.state_limit_gains, f.slack_weight, f.ecbf_gains) == ([3, 4, 5], 1e4, [2, 3])
-    assert [(str(p.body), p.offset, p.clearance) for p in f.points] == [("Body.TRAILER", 1.75, 3.6),
-                                                                         ("Body.TRACTOR", 1.0, 3.0)]
+    assert [(str(p.body), p.offset, p.clearance) for p in f.points] == [
+        ("Body.TRAILER", 1.75, 3.6),
+        ("Body.TRACTOR", 1.0, 3.0),
+    ]
     assert f.covering.kind == _core.CoveringKind.points
     # A list sets the gains of the degree it is as long as; the other degrees keep their defaults.
     assert (f.msttr_gains.tractor, f.msttr_gains.trailer) == ({2: [1, 2], 3: [1.5, 2.5, 3.5]}, {2: [5, 6]})
@@ -298,7 +309,9 @@ vy = -0.4
     o = s.obstacles[0]
     assert (o.x, o.y, o.radius, o.vx, o.vy) == (1, -2, 0.5, 0.3, -0.4)
     assert sorted((c.key, c.low, c.high) for c in s.campaign) == [
-        ("initial.lateral_offset", -1, 1), ("obstacles.radius", 0.8, 1.2)]
+        ("initial.lateral_offset", -1, 1),
+        ("obstacles.radius", 0.8, 1.2),
+    ]
 
 
 SMALL_BOXES = "[vehicle.tractor]\nahead = 2.0\nbehind = 1.0\n[vehicle.trailer]\nahead = 1.5\nbehind = 0.5\n"
@@ -306,8 +319,9 @@ SMALL_BOXES = "[vehicle.tractor]\nahead = 2.0\nbehind = 1.0\n[vehicle.trailer]\n
 
 def test_points_default_to_the_bodys_paper_clearance():
     # Boxes small enough for the paper's discs: corners 2.24 m and 1.80 m from the axles.
-    s = _core.parse_scenario(BASE + REF + SMALL_BOXES +
-                             '[[safety.points]]\nbody = "trailer"\n[[safety.points]]\nbody = "tractor"\n')
+    s = _core.parse_scenario(
+        BASE + REF + SMALL_BOXES + '[[safety.points]]\nbody = "trailer"\n[[safety.points]]\nbody = "tractor"\n'
+    )
     assert [(p.body, p.clearance) for p in s.safety.points] == [(_core.Body.TRAILER, 2.0), (_core.Body.TRACTOR, 3.6)]
 
 
@@ -316,7 +330,9 @@ def test_the_paper_covering_is_the_default_and_one_key_away():
     s = _core.parse_scenario(BASE + REF + '[safety]\ncovering = "paper"\n')
     assert s.safety.covering.kind == _core.CoveringKind.paper
     assert [(p.body, p.offset, p.clearance) for p in s.safety.points] == [
-        (_core.Body.TRACTOR, 0.0, 3.6), (_core.Body.TRAILER, 0.0, 2.0)]
+        (_core.Body.TRACTOR, 0.0, 3.6),
+        (_core.Body.TRAILER, 0.0, 2.0),
+    ]
 
 
 def test_covering_table_gives_disc_counts_and_margin():
@@ -328,7 +344,8 @@ def test_covering_table_gives_disc_counts_and_margin():
     # Written out and read back: the same points.
     again = _core.parse_scenario(_core.scenario_to_toml(s), "again")
     assert [(p.body, p.offset, p.clearance) for p in again.safety.points] == [
-        (p.body, p.offset, p.clearance) for p in pts]
+        (p.body, p.offset, p.clearance) for p in pts
+    ]
 
 
 def test_a_footprint_uncertainty_grows_the_covered_box():
@@ -353,121 +370,304 @@ ERRORS = [
     # unknown keys, with the closest known key suggested
     ("unknown-top", BASE + 'modle = "msttr"\n' + REF, "modle", 'unknown key (did you mean "model"?)'),
     ("unknown-table", BASE + REF + '[safety]\nschem = "ecbf"\n', "safety.schem", 'did you mean "scheme"?'),
-    ("unknown-nested", BASE + REF + "[vehicle.tractor]\nwidht = 2.0\n", "vehicle.tractor.widht", 'did you mean "width"?'),
-    ("unknown-obstacle", BASE + REF + OBSTACLES.replace("radius = 1.0\n", "radius = 1.0\nrad = 2\n", 1),
-     "obstacles[0].rad", "unknown key"),
-    ("unknown-segment", BASE + "[reference]\nsegments = [{ line = 1.0 }, { arc_radius = 15.0, turn_degs = 90.0 }]\n",
-     "reference.segments[1].turn_degs", 'did you mean "turn_deg"?'),
-    ("unknown-point", BASE + REF + '[[safety.points]]\nbody = "tractor"\nclearence = 3.0\n', "safety.points[0].clearence",
-     'did you mean "clearance"?'),
+    (
+        "unknown-nested",
+        BASE + REF + "[vehicle.tractor]\nwidht = 2.0\n",
+        "vehicle.tractor.widht",
+        'did you mean "width"?',
+    ),
+    (
+        "unknown-obstacle",
+        BASE + REF + OBSTACLES.replace("radius = 1.0\n", "radius = 1.0\nrad = 2\n", 1),
+        "obstacles[0].rad",
+        "unknown key",
+    ),
+    (
+        "unknown-segment",
+        BASE + "[reference]\nsegments = [{ line = 1.0 }, { arc_radius = 15.0, turn_degs = 90.0 }]\n",
+        "reference.segments[1].turn_degs",
+        'did you mean "turn_deg"?',
+    ),
+    (
+        "unknown-point",
+        BASE + REF + '[[safety.points]]\nbody = "tractor"\nclearence = 3.0\n',
+        "safety.points[0].clearence",
+        'did you mean "clearance"?',
+    ),
     ("unknown-table-name", BASE + REF + "[obstacle]\nx = 1\n", "obstacle", 'did you mean "obstacles"?'),
     # missing required keys
     ("missing-name", REF, "name", "missing"),
     ("missing-reference", BASE, "reference.segments", "missing"),
     ("missing-segments", BASE + "[reference]\nspeed = 4.0\n", "reference.segments", "missing"),
     ("missing-obstacle-radius", BASE + REF + "[[obstacles]]\nx = 1.0\ny = 2.0\n", "obstacles[0].radius", "missing"),
-    ("missing-turn", BASE + "[reference]\nsegments = [{ arc_radius = 15.0 }]\n", "reference.segments[0].turn_deg",
-     "missing"),
+    (
+        "missing-turn",
+        BASE + "[reference]\nsegments = [{ arc_radius = 15.0 }]\n",
+        "reference.segments[0].turn_deg",
+        "missing",
+    ),
     ("missing-body", BASE + REF + "[[safety.points]]\nclearance = 3.0\n", "safety.points[0].body", "missing"),
     # wrong types
-    ("string-for-number", BASE + REF + '[limits]\nv_max = "fast"\n', 'limits.v_max = "fast"', "expected a finite number > 0"),
-    ("bool-for-number", BASE + REF + "[initial]\nlateral_offset = true\n", "initial.lateral_offset = true",
-     "expected a finite number"),
-    ("number-for-string", 'name = 90\n' + REF, "name = 90", "expected a string"),
-    ("string-for-bool", BASE + '[reference]\nstop_at_end = "yes"\nsegments = [{ line = 1.0 }]\n',
-     'reference.stop_at_end = "yes"', "expected true or false"),
+    (
+        "string-for-number",
+        BASE + REF + '[limits]\nv_max = "fast"\n',
+        'limits.v_max = "fast"',
+        "expected a finite number > 0",
+    ),
+    (
+        "bool-for-number",
+        BASE + REF + "[initial]\nlateral_offset = true\n",
+        "initial.lateral_offset = true",
+        "expected a finite number",
+    ),
+    ("number-for-string", "name = 90\n" + REF, "name = 90", "expected a string"),
+    (
+        "string-for-bool",
+        BASE + '[reference]\nstop_at_end = "yes"\nsegments = [{ line = 1.0 }]\n',
+        'reference.stop_at_end = "yes"',
+        "expected true or false",
+    ),
     ("number-for-table", BASE + "safety = 3\n" + REF, "safety = 3", "expected a table"),
-    ("number-for-list", BASE + REF + "[safety.gains.msttr]\ntrailer = 4.0\n", "safety.gains.msttr.trailer = 4.0",
-     "expected a list of gains, or a table of lists by relative degree"),
+    (
+        "number-for-list",
+        BASE + REF + "[safety.gains.msttr]\ntrailer = 4.0\n",
+        "safety.gains.msttr.trailer = 4.0",
+        "expected a list of gains, or a table of lists by relative degree",
+    ),
     ("table-for-obstacles", BASE + REF + "[obstacles]\nx = 1\n", "obstacles = a table", "expected an array of tables"),
-    ("string-in-list", BASE + REF + '[mpc.ssttr]\nr = [0.01, "x"]\n', 'mpc.ssttr.r[1] = "x"', "expected a finite number > 0"),
+    (
+        "string-in-list",
+        BASE + REF + '[mpc.ssttr]\nr = [0.01, "x"]\n',
+        'mpc.ssttr.r[1] = "x"',
+        "expected a finite number > 0",
+    ),
     ("horizon-float", BASE + REF + "[mpc]\nhorizon = 5.5\n", "mpc.horizon = 5.5", "only a horizon of 5"),
     # NaN and infinity (TOML allows them)
-    ("nan", BASE + REF + OBSTACLES.replace("y = 5.0", "y = nan", 1), "obstacles[0].y = nan", "expected a finite number"),
+    (
+        "nan",
+        BASE + REF + OBSTACLES.replace("y = 5.0", "y = nan", 1),
+        "obstacles[0].y = nan",
+        "expected a finite number",
+    ),
     ("inf", BASE + REF + "[limits]\nv_max = inf\n", "limits.v_max = inf", "expected a finite number > 0"),
-    ("minus-inf", BASE + "[reference]\nstart = [0.0, -inf, 0.0]\nsegments = [{ line = 1.0 }]\n",
-     "reference.start[1] = -inf", "expected a finite number"),
-    ("nan-gain", BASE + REF + "[safety.gains.msttr]\ntractor = [1.0, nan, 2.0]\n", "safety.gains.msttr.tractor[1] = nan",
-     "expected a finite number > 0"),
+    (
+        "minus-inf",
+        BASE + "[reference]\nstart = [0.0, -inf, 0.0]\nsegments = [{ line = 1.0 }]\n",
+        "reference.start[1] = -inf",
+        "expected a finite number",
+    ),
+    (
+        "nan-gain",
+        BASE + REF + "[safety.gains.msttr]\ntractor = [1.0, nan, 2.0]\n",
+        "safety.gains.msttr.tractor[1] = nan",
+        "expected a finite number > 0",
+    ),
     # non-positive radii, limits, lengths, times
-    ("radius-negative", BASE + REF + OBSTACLES[:-len("radius = 1.0\n")] + "radius = -1.0\n", "obstacles[2].radius = -1.0",
-     "expected a finite number > 0"),
+    (
+        "radius-negative",
+        BASE + REF + OBSTACLES[: -len("radius = 1.0\n")] + "radius = -1.0\n",
+        "obstacles[2].radius = -1.0",
+        "expected a finite number > 0",
+    ),
     ("radius-zero", BASE + REF + "[[obstacles]]\nx = 0\ny = 0\nradius = 0\n", "obstacles[0].radius = 0", "> 0"),
     ("limit-zero", BASE + REF + "[limits]\na_max = 0.0\n", "limits.a_max = 0.0", "expected a finite number > 0"),
     ("limit-above-half-pi", BASE + REF + "[limits]\ndelta1_max = 1.6\n", "limits.delta1_max = 1.6", "< pi/2"),
     ("wheelbase-negative", BASE + REF + "[vehicle]\nl1 = -2.5\n", "vehicle.l1 = -2.5", "> 0"),
     ("width-zero", BASE + REF + "[vehicle.trailer]\nwidth = 0.0\n", "vehicle.trailer.width = 0.0", "> 0"),
-    ("footprint-no-length", BASE + REF + "[vehicle.tractor]\nahead = -1.0\nbehind = 0.5\n", "vehicle.tractor.ahead = -1.0",
-     "ahead + behind > 0"),
+    (
+        "footprint-no-length",
+        BASE + REF + "[vehicle.tractor]\nahead = -1.0\nbehind = 0.5\n",
+        "vehicle.tractor.ahead = -1.0",
+        "ahead + behind > 0",
+    ),
     ("line-zero", BASE + "[reference]\nsegments = [{ line = 0.0 }]\n", "reference.segments[0].line = 0.0", "> 0"),
-    ("arc-radius-negative", BASE + "[reference]\nsegments = [{ arc_radius = -15.0, turn_deg = 90.0 }]\n",
-     "reference.segments[0].arc_radius = -15.0", "> 0"),
-    ("arc-too-tight", BASE + "[reference]\nsegments = [{ arc_radius = 2.0, turn_deg = 90.0 }]\n",
-     "reference.segments[0].arc_radius = 2.0", "minimum turning radius"),
-    ("turn-zero", BASE + "[reference]\nsegments = [{ arc_radius = 15.0, turn_deg = 0.0 }]\n",
-     "reference.segments[0].turn_deg = 0.0", "other than 0"),
-    ("clearance-zero", BASE + REF + '[[safety.points]]\nbody = "tractor"\nclearance = 0.0\n',
-     "safety.points[0].clearance = 0.0", "> 0"),
+    (
+        "arc-radius-negative",
+        BASE + "[reference]\nsegments = [{ arc_radius = -15.0, turn_deg = 90.0 }]\n",
+        "reference.segments[0].arc_radius = -15.0",
+        "> 0",
+    ),
+    (
+        "arc-too-tight",
+        BASE + "[reference]\nsegments = [{ arc_radius = 2.0, turn_deg = 90.0 }]\n",
+        "reference.segments[0].arc_radius = 2.0",
+        "minimum turning radius",
+    ),
+    (
+        "turn-zero",
+        BASE + "[reference]\nsegments = [{ arc_radius = 15.0, turn_deg = 0.0 }]\n",
+        "reference.segments[0].turn_deg = 0.0",
+        "other than 0",
+    ),
+    (
+        "clearance-zero",
+        BASE + REF + '[[safety.points]]\nbody = "tractor"\nclearance = 0.0\n',
+        "safety.points[0].clearance = 0.0",
+        "> 0",
+    ),
     ("ts-zero", BASE + REF + "[mpc]\nts = 0.0\n", "mpc.ts = 0.0", "> 0"),
     ("duration-negative", BASE + REF + "[simulation]\nduration = -1.0\n", "simulation.duration = -1.0", "> 0"),
     ("r-weight-zero", BASE + REF + "[mpc.msttr]\nr = [0.01, 0.0, 0.05]\n", "mpc.msttr.r[1] = 0.0", "> 0"),
-    ("q-weight-negative", BASE + REF + "[mpc.msttr]\nq = [1, 1, 0.5, 0, 0.05, -0.1, 0, 0]\n", "mpc.msttr.q[5] = -0.1", ">= 0"),
+    (
+        "q-weight-negative",
+        BASE + REF + "[mpc.msttr]\nq = [1, 1, 0.5, 0, 0.05, -0.1, 0, 0]\n",
+        "mpc.msttr.q[5] = -0.1",
+        ">= 0",
+    ),
     # wrong vector lengths
-    ("gains-length", BASE + REF + "[safety.gains.msttr]\ntractor = { 3 = [1.0, 2.0] }\n",
-     "safety.gains.msttr.tractor.3 = [1.0, 2.0]", "expected a list of 3 numbers, got 2"),
-    ("gains-too-deep", BASE + REF + "[safety.gains.ssttr]\ntractor = [1.0, 2.0, 2.0, 1.0]\n",
-     "safety.gains.ssttr.tractor", "at most 3 gains"),
-    ("gains-degree-key", BASE + REF + "[safety.gains.msttr]\ntractor = { 4 = [1.0, 2.0, 2.0, 1.0] }\n",
-     "safety.gains.msttr.tractor.4", "unknown key"),
-    ("points-uncovered", BASE + REF + '[[safety.points]]\nbody = "tractor"\n[[safety.points]]\nbody = "trailer"\n',
-     "safety.points", "the tractor's box (3.5 m ahead, 1 m behind, 2 m wide) is not covered: the front-left corner "
-     "(3.500, 1.000) lies outside every tractor point's disc"),
-    ("points-body-missing", BASE + REF + SMALL_BOXES + '[[safety.points]]\nbody = "tractor"\n', "safety.points",
-     "the trailer's box"),
-    ("covering-with-points", BASE + REF + '[safety]\ncovering = "paper"\n[[safety.points]]\nbody = "tractor"\n',
-     'safety.covering = "paper"', "the points are the covering"),
-    ("covering-name", BASE + REF + '[safety]\ncovering = "discs"\n', 'safety.covering = "discs"',
-     '"footprint", "paper", "points"'),
-    ("covering-discs", BASE + REF + '[safety.covering]\ndiscs = 0\n', "safety.covering.discs = 0", '"auto"'),
-    ("covering-too-many", BASE + REF + '[safety.covering]\ndiscs = 9\n', "safety.covering",
-     "the filter holds 16 points for both bodies together"),
-    ("q-length", BASE + REF + "[mpc.msttr]\nq = [1, 1, 0.5, 0, 0.05, 0.1, 0]\n", "mpc.msttr.q", "a list of 8 numbers, got 7"),
-    ("start-length", BASE + "[reference]\nstart = [0.0, 0.0]\nsegments = [{ line = 1.0 }]\n", "reference.start",
-     "a list of 3 numbers, got 2"),
+    (
+        "gains-length",
+        BASE + REF + "[safety.gains.msttr]\ntractor = { 3 = [1.0, 2.0] }\n",
+        "safety.gains.msttr.tractor.3 = [1.0, 2.0]",
+        "expected a list of 3 numbers, got 2",
+    ),
+    (
+        "gains-too-deep",
+        BASE + REF + "[safety.gains.ssttr]\ntractor = [1.0, 2.0, 2.0, 1.0]\n",
+        "safety.gains.ssttr.tractor",
+        "at most 3 gains",
+    ),
+    (
+        "gains-degree-key",
+        BASE + REF + "[safety.gains.msttr]\ntractor = { 4 = [1.0, 2.0, 2.0, 1.0] }\n",
+        "safety.gains.msttr.tractor.4",
+        "unknown key",
+    ),
+    (
+        "points-uncovered",
+        BASE + REF + '[[safety.points]]\nbody = "tractor"\n[[safety.points]]\nbody = "trailer"\n',
+        "safety.points",
+        "the tractor's box (3.5 m ahead, 1 m behind, 2 m wide) is not covered: the front-left corner "
+        "(3.500, 1.000) lies outside every tractor point's disc",
+    ),
+    (
+        "points-body-missing",
+        BASE + REF + SMALL_BOXES + '[[safety.points]]\nbody = "tractor"\n',
+        "safety.points",
+        "the trailer's box",
+    ),
+    (
+        "covering-with-points",
+        BASE + REF + '[safety]\ncovering = "paper"\n[[safety.points]]\nbody = "tractor"\n',
+        'safety.covering = "paper"',
+        "the points are the covering",
+    ),
+    (
+        "covering-name",
+        BASE + REF + '[safety]\ncovering = "discs"\n',
+        'safety.covering = "discs"',
+        '"footprint", "paper", "points"',
+    ),
+    ("covering-discs", BASE + REF + "[safety.covering]\ndiscs = 0\n", "safety.covering.discs = 0", '"auto"'),
+    (
+        "covering-too-many",
+        BASE + REF + "[safety.covering]\ndiscs = 9\n",
+        "safety.covering",
+        "the filter holds 16 points for both bodies together",
+    ),
+    (
+        "q-length",
+        BASE + REF + "[mpc.msttr]\nq = [1, 1, 0.5, 0, 0.05, 0.1, 0]\n",
+        "mpc.msttr.q",
+        "a list of 8 numbers, got 7",
+    ),
+    (
+        "start-length",
+        BASE + "[reference]\nstart = [0.0, 0.0]\nsegments = [{ line = 1.0 }]\n",
+        "reference.start",
+        "a list of 3 numbers, got 2",
+    ),
     ("ecbf-length", BASE + REF + "[safety]\necbf_gains = [1.0]\n", "safety.ecbf_gains", "a list of 2 numbers, got 1"),
-    ("state-limit-gains-short", BASE + REF + "[safety]\nstate_limit_gains = [2.0]\n", "safety.state_limit_gains",
-     "at least 2 numbers"),
+    (
+        "state-limit-gains-short",
+        BASE + REF + "[safety]\nstate_limit_gains = [2.0]\n",
+        "safety.state_limit_gains",
+        "at least 2 numbers",
+    ),
     ("segments-empty", BASE + "[reference]\nsegments = []\n", "reference.segments = []", "at least one segment"),
     ("points-empty", BASE + REF + "[safety]\npoints = []\n", "safety.points = []", "at least one barrier point"),
     # unknown enumeration strings (the allowed ones listed)
     ("model", BASE + 'model = "truck"\n' + REF, 'model = "truck"', 'one of "msttr", "ssttr"'),
-    ("scheme", BASE + REF + '[safety]\nscheme = "cbf"\n', 'safety.scheme = "cbf"', 'one of "multi-cbf", "ecbf", "none"'),
-    ("gain-form", BASE + REF + '[safety]\ngain_form = "poly"\n', 'safety.gain_form = "poly"', '"nested", "coefficients"'),
+    (
+        "scheme",
+        BASE + REF + '[safety]\nscheme = "cbf"\n',
+        'safety.scheme = "cbf"',
+        'one of "multi-cbf", "ecbf", "none"',
+    ),
+    (
+        "gain-form",
+        BASE + REF + '[safety]\ngain_form = "poly"\n',
+        'safety.gain_form = "poly"',
+        '"nested", "coefficients"',
+    ),
     ("body", BASE + REF + '[[safety.points]]\nbody = "cab"\n', 'safety.points[0].body = "cab"', '"tractor", "trailer"'),
     # speeds
-    ("initial-speed-negative", BASE + REF + "[initial]\nspeed = -1.0\n", "initial.speed = -1.0",
-     "expected a finite number >= 0"),
-    ("initial-speed-above-limit", BASE + REF + "[initial]\nspeed = 25.0\n", "initial.speed = 25.0", "limits.v_max = 20"),
-    ("reference-speed-zero", BASE + "[reference]\nspeed = 0.0\nsegments = [{ line = 1.0 }]\n", "reference.speed = 0.0", "> 0"),
+    (
+        "initial-speed-negative",
+        BASE + REF + "[initial]\nspeed = -1.0\n",
+        "initial.speed = -1.0",
+        "expected a finite number >= 0",
+    ),
+    (
+        "initial-speed-above-limit",
+        BASE + REF + "[initial]\nspeed = 25.0\n",
+        "initial.speed = 25.0",
+        "limits.v_max = 20",
+    ),
+    (
+        "reference-speed-zero",
+        BASE + "[reference]\nspeed = 0.0\nsegments = [{ line = 1.0 }]\n",
+        "reference.speed = 0.0",
+        "> 0",
+    ),
     ("initial-psi-beyond-limit", BASE + REF + "[initial]\npsi = 0.9\n", "initial.psi = 0.9", "limits.psi_max"),
     # one key against another
-    ("segment-both", BASE + "[reference]\nsegments = [{ line = 1.0, arc_radius = 15.0, turn_deg = 90.0 }]\n",
-     "reference.segments[0]", "both line and arc_radius"),
+    (
+        "segment-both",
+        BASE + "[reference]\nsegments = [{ line = 1.0, arc_radius = 15.0, turn_deg = 90.0 }]\n",
+        "reference.segments[0]",
+        "both line and arc_radius",
+    ),
     ("segment-empty", BASE + "[reference]\nsegments = [{}]\n", "reference.segments[0]", "empty segment"),
     ("horizon", BASE + REF + "[mpc]\nhorizon = 10\n", "mpc.horizon = 10", "only a horizon of 5 steps is compiled in"),
-    ("period-not-divisor", BASE + REF + "[safety]\nperiod = 0.03\n", "safety.period = 0.03", "a divisor of mpc.ts = 0.2"),
-    ("period-below-substep", BASE + REF + "[safety]\nperiod = 0.005\n", "safety.period = 0.005",
-     "multiple of simulation.substep = 0.01"),
-    ("substep-not-divisor", BASE + REF + "[simulation]\nsubstep = 0.03\n", "simulation.substep = 0.03",
-     "a divisor of mpc.ts = 0.2"),
+    (
+        "period-not-divisor",
+        BASE + REF + "[safety]\nperiod = 0.03\n",
+        "safety.period = 0.03",
+        "a divisor of mpc.ts = 0.2",
+    ),
+    (
+        "period-below-substep",
+        BASE + REF + "[safety]\nperiod = 0.005\n",
+        "safety.period = 0.005",
+        "multiple of simulation.substep = 0.01",
+    ),
+    (
+        "substep-not-divisor",
+        BASE + REF + "[simulation]\nsubstep = 0.03\n",
+        "simulation.substep = 0.03",
+        "a divisor of mpc.ts = 0.2",
+    ),
     ("ecbf-on-msttr", BASE + REF + '[safety]\nscheme = "ecbf"\n', 'safety.scheme = "ecbf"', 'model = "ssttr"'),
     # campaign ranges
-    ("campaign-low-above-high", BASE + REF + '[campaign]\n"obstacles.radius" = [1.2, 0.8]\n', 'campaign."obstacles.radius"',
-     "low <= high"),
-    ("campaign-not-a-range", BASE + REF + '[campaign]\n"obstacles.radius" = 1.0\n', 'campaign."obstacles.radius" = 1.0',
-     "expected [low, high]"),
-    ("campaign-unknown-key", BASE + REF + '[campaign]\n"obstacles.radiu" = [0.8, 1.2]\n', 'campaign."obstacles.radiu"',
-     'did you mean "obstacles.radius"?'),
+    (
+        "campaign-low-above-high",
+        BASE + REF + '[campaign]\n"obstacles.radius" = [1.2, 0.8]\n',
+        'campaign."obstacles.radius"',
+        "low <= high",
+    ),
+    (
+        "campaign-not-a-range",
+        BASE + REF + '[campaign]\n"obstacles.radius" = 1.0\n',
+        'campaign."obstacles.radius" = 1.0',
+        "expected [low, high]",
+    ),
+    (
+        "campaign-unknown-key",
+        BASE + REF + '[campaign]\n"obstacles.radiu" = [0.8, 1.2]\n',
+        'campaign."obstacles.radiu"',
+        'did you mean "obstacles.radius"?',
+    ),
 ]
 
 
@@ -514,9 +714,17 @@ def test_unknown_shipped_name_lists_the_shipped_ones():
 
 
 def test_overrides_change_the_scenario():
-    s = sc.load("turn90", {"safety.scheme": "ecbf", "model": "ssttr", "obstacles[0].x": 12.0,
-                           "safety.gains.ssttr.tractor": np.array([3.0, 4.0]), "limits.v_max": np.float64(10.0),
-                           "initial.speed": 2})
+    s = sc.load(
+        "turn90",
+        {
+            "safety.scheme": "ecbf",
+            "model": "ssttr",
+            "obstacles[0].x": 12.0,
+            "safety.gains.ssttr.tractor": np.array([3.0, 4.0]),
+            "limits.v_max": np.float64(10.0),
+            "initial.speed": 2,
+        },
+    )
     assert (str(s.model), str(s.safety.scheme)) == ("ssttr", "ecbf")
     assert s.obstacles[0].x == 12.0 and s.obstacles[1].x == 15.0
     assert s.safety.ssttr_gains.tractor[2] == [3.0, 4.0]
@@ -534,19 +742,33 @@ def test_override_across_an_array_applies_to_every_element_and_index_len_appends
     assert s.reference.segments[1].turn_deg == -90.0 and s.safety.msttr_gains.tractor[3] == [1.0, 2.0, 3.0]
 
 
-@pytest.mark.parametrize("overrides,key,problem", [
-    ({"obstacles[0].radius": -1.0}, "obstacles[0].radius = -1.0", "expected a finite number > 0"),
-    ({"obstacles[0].radius": float("nan")}, "obstacles[0].radius = nan", "expected a finite number > 0"),
-    ({"safety.scheme": "fast"}, 'safety.scheme = "fast"', 'one of "multi-cbf", "ecbf", "none"'),
-    ({"safety.schem": "ecbf"}, "safety.schem", 'did you mean "scheme"?'),
-    ({"safety.scheme": "ecbf"}, 'safety.scheme = "ecbf"', 'model = "ssttr"'),
-    ({"initial.speed": -0.5}, "initial.speed = -0.5", ">= 0"),
-    ({"obstacles[5].x": 1.0}, "obstacles[5].x", "index 5 is out of range"),
-    ({"model.kind": "x"}, "model.kind", "not a table"),
-    ({"obstacles..x": 1.0}, "obstacles..x", "expected NAME or NAME[INDEX]"),
-    ({"limits.v_max": object()}, "limits.v_max", "expected a number"),
-], ids=["negative-radius", "nan", "enum", "unknown-key", "cross-check", "negative-speed", "index", "not-a-table",
-        "bad-key", "bad-type"])
+@pytest.mark.parametrize(
+    "overrides,key,problem",
+    [
+        ({"obstacles[0].radius": -1.0}, "obstacles[0].radius = -1.0", "expected a finite number > 0"),
+        ({"obstacles[0].radius": float("nan")}, "obstacles[0].radius = nan", "expected a finite number > 0"),
+        ({"safety.scheme": "fast"}, 'safety.scheme = "fast"', 'one of "multi-cbf", "ecbf", "none"'),
+        ({"safety.schem": "ecbf"}, "safety.schem", 'did you mean "scheme"?'),
+        ({"safety.scheme": "ecbf"}, 'safety.scheme = "ecbf"', 'model = "ssttr"'),
+        ({"initial.speed": -0.5}, "initial.speed = -0.5", ">= 0"),
+        ({"obstacles[5].x": 1.0}, "obstacles[5].x", "index 5 is out of range"),
+        ({"model.kind": "x"}, "model.kind", "not a table"),
+        ({"obstacles..x": 1.0}, "obstacles..x", "expected NAME or NAME[INDEX]"),
+        ({"limits.v_max": object()}, "limits.v_max", "expected a number"),
+    ],
+    ids=[
+        "negative-radius",
+        "nan",
+        "enum",
+        "unknown-key",
+        "cross-check",
+        "negative-speed",
+        "index",
+        "not-a-table",
+        "bad-key",
+        "bad-type",
+    ],
+)
 def test_overrides_are_validated(overrides, key, problem):
     with pytest.raises(mcbf.ScenarioError) as e:
         sc.load("turn90", overrides)
@@ -583,8 +805,14 @@ def test_the_comparison_sees_a_change():
 
 
 def test_written_toml_reads_the_same_with_tomllib():
-    s = sc.load("cluttered", {"campaign": {"obstacles.radius": [0.8, 1.2], "obstacles[0].x": [19.0, 21.0]},
-                              "description": 'quotes " and \\ and\nnewline, ° and tab\t', "initial.psi": -0.1})
+    s = sc.load(
+        "cluttered",
+        {
+            "campaign": {"obstacles.radius": [0.8, 1.2], "obstacles[0].x": [19.0, 21.0]},
+            "description": 'quotes " and \\ and\nnewline, ° and tab\t',
+            "initial.psi": -0.1,
+        },
+    )
     text = sc.to_toml(s)
     assert tomllib.loads(text) == sc.to_document(s)
     doc = tomllib.loads(text)
@@ -610,11 +838,16 @@ positive = st.floats(min_value=1e-6, max_value=1e3, allow_nan=False, allow_infin
 
 
 @settings(max_examples=60, deadline=None)
-@given(x=finite, y=finite, radius=positive, vx=finite, speed=st.floats(min_value=0.0, max_value=20.0),
-       offset=finite)
+@given(x=finite, y=finite, radius=positive, vx=finite, speed=st.floats(min_value=0.0, max_value=20.0), offset=finite)
 def test_round_trip_is_exact_for_any_float(x, y, radius, vx, speed, offset):
-    s = sc.load("turn90", {"obstacles[0]": {"x": x, "y": y, "radius": radius, "vx": vx},
-                           "initial.speed": speed, "initial.lateral_offset": offset})
+    s = sc.load(
+        "turn90",
+        {
+            "obstacles[0]": {"x": x, "y": y, "radius": radius, "vx": vx},
+            "initial.speed": speed,
+            "initial.lateral_offset": offset,
+        },
+    )
     o = s.obstacles[0]
     assert (o.x, o.y, o.radius, o.vx, s.initial.speed, s.initial.lateral_offset) == (x, y, radius, vx, speed, offset)
     again = _core.parse_scenario(sc.to_toml(s))
@@ -625,23 +858,39 @@ def test_round_trip_is_exact_for_any_float(x, y, radius, vx, speed, offset):
 def test_enum_names_are_the_file_names():
     assert [str(e) for e in (_core.ModelKind.MSTTR, _core.ModelKind.SSTTR)] == ["msttr", "ssttr"]
     assert [str(e) for e in (_core.SafetyScheme.MULTI_CBF, _core.SafetyScheme.ECBF, _core.SafetyScheme.NONE)] == [
-        "multi-cbf", "ecbf", "none"]
+        "multi-cbf",
+        "ecbf",
+        "none",
+    ]
     assert [str(e) for e in (_core.GainForm.NESTED, _core.GainForm.COEFFICIENTS)] == ["nested", "coefficients"]
     s = sc.load("turn90")
     assert (sc.model_name(s), sc.scheme_name(s)) == ("msttr", "multi-cbf")
 
 
-@pytest.mark.parametrize("override, key, words", [
-    # The semi's tractor (l1 = 3.8 m) with a 2 m trailer: R = 3.5 m is tighter than its steering allows,
-    # l1/tan(δ1max) = 3.8 m (the trailer's own rule, l2/sin(ψmax) = 2.8 m, holds).
-    ({"vehicle.l2": 2.0, "vehicle.trailer.ahead": 3.0, "vehicle.trailer.behind": 1.0,
-      "reference.segments": [{"line": 40.0}, {"arc_radius": 3.5, "turn_deg": 90.0}, {"line": 60.0}]},
-     "reference.segments[1].arc_radius", "delta1_max"),
-    # R = 10 m is within its steering but a settled turn needs asin(8/10) = 0.93 rad > ψmax = 0.784 rad
-    # (R must be > l2/sin(ψmax) = 11.3 m).
-    ({"reference.segments": [{"line": 40.0}, {"arc_radius": 10.0, "turn_deg": 90.0}, {"line": 60.0}]},
-     "reference.segments[1].arc_radius", "psi_max"),
-])
+@pytest.mark.parametrize(
+    "override, key, words",
+    [
+        # The semi's tractor (l1 = 3.8 m) with a 2 m trailer: R = 3.5 m is tighter than its steering allows,
+        # l1/tan(δ1max) = 3.8 m (the trailer's own rule, l2/sin(ψmax) = 2.8 m, holds).
+        (
+            {
+                "vehicle.l2": 2.0,
+                "vehicle.trailer.ahead": 3.0,
+                "vehicle.trailer.behind": 1.0,
+                "reference.segments": [{"line": 40.0}, {"arc_radius": 3.5, "turn_deg": 90.0}, {"line": 60.0}],
+            },
+            "reference.segments[1].arc_radius",
+            "delta1_max",
+        ),
+        # R = 10 m is within its steering but a settled turn needs asin(8/10) = 0.93 rad > ψmax = 0.784 rad
+        # (R must be > l2/sin(ψmax) = 11.3 m).
+        (
+            {"reference.segments": [{"line": 40.0}, {"arc_radius": 10.0, "turn_deg": 90.0}, {"line": 60.0}]},
+            "reference.segments[1].arc_radius",
+            "psi_max",
+        ),
+    ],
+)
 def test_a_scenario_the_controller_cannot_be_built_from_is_refused_when_loaded(override, key, words):
     """The load builds the scenario's controller once, so that a rule only a component knows (here the
     semi's articulation at a steady turn) is refused as a ScenarioError naming the file and its key, not
