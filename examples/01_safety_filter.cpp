@@ -44,8 +44,7 @@ int main() {
     if (b.active) active += (active.empty() ? "" : ", ") + filter.barrier_name(b.id);
   }
   std::printf("smallest barrier: %s, h = %.2f m^2 (of %d barriers)\n",
-              filter.barrier_name(result.barriers[lowest].id).c_str(), result.barriers[lowest].h,
-              result.num_barriers);
+              filter.barrier_name(result.barriers[lowest].id).c_str(), result.barriers[lowest].h, result.num_barriers);
   std::printf("rows that shaped u_safe: %s\n", active.empty() ? "none" : active.c_str());
 
   // What "it worked" means here: the QP was solved with every barrier row (no slack), the filter

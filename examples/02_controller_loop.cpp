@@ -27,7 +27,7 @@ int main() try {
   const mcbf::ObstacleView obstacles{scenario.obstacles.data(), static_cast<int>(scenario.obstacles.size())};
 
   mcbf::Msttr::State x = controller.initial_state();  // the reference at t = 0 moved by [initial]
-  const double period = controller.period();           // [s]: call step() this often
+  const double period = controller.period();          // [s]: call step() this often
   const int steps = static_cast<int>(std::lround(scenario.simulation.duration / period));
   double closest = std::numeric_limits<double>::infinity();
   int unusual = 0;

@@ -55,8 +55,8 @@ int main() try {
 
   // What "it worked" means here: the edits were kept, the run kept clear of both obstacles within the
   // input bounds, and the wrong value was refused.
-  const bool ok = scenario.obstacles[0].radius == 2.5 && scenario.reference.speed == 3.0 && !collided &&
-                  within_bounds && refused;
+  const bool ok =
+      scenario.obstacles[0].radius == 2.5 && scenario.reference.speed == 3.0 && !collided && within_bounds && refused;
   if (!ok) {
     std::fprintf(stderr, "03_scenario_overrides: unexpected result\n");
     return 1;

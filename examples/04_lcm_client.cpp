@@ -109,15 +109,16 @@ int main() try {
                   x[2], inbox.command.status_text.c_str());
     for (int i = 0; i < substeps; ++i) {
       x = mcbf::rk4_step(plant, x, u, period / substeps);
-      closest = std::min(closest, mcbf::min_clearance(plant, x, mcbf::ObstacleView{scenario.obstacles.data(),
-                                                                                    seen.count}).distance);
+      closest = std::min(
+          closest, mcbf::min_clearance(plant, x, mcbf::ObstacleView{scenario.obstacles.data(), seen.count}).distance);
     }
   }
 
   const mcbf::DaemonCounters& counters = daemon.counters();
-  std::printf("end: tractor at (%.2f, %.2f) m, v = %.2f m/s; closest approach %.2f m; %d states answered, %d "
-              "commands not ok, %d messages rejected\n",
-              x[0], x[1], x[2], closest, counters.states, unusual, counters.rejected);
+  std::printf(
+      "end: tractor at (%.2f, %.2f) m, v = %.2f m/s; closest approach %.2f m; %d states answered, %d "
+      "commands not ok, %d messages rejected\n",
+      x[0], x[1], x[2], closest, counters.states, unusual, counters.rejected);
 
   // What "it worked" means here: every state was answered, no body touched an obstacle, and the
   // vehicle stopped at the end of the path, (38, 48) m.

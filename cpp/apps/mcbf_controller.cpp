@@ -4,8 +4,8 @@
 // --lock-memory in mcbf/realtime.hpp. Exits 0 on SIGINT/SIGTERM, 2 on a bad command line or scenario,
 // 1 if LCM cannot be used, 3 if the real-time options cannot be applied (no privilege, no such core).
 
-#include <lcm/lcm-cpp.hpp>
 #include <unistd.h>
+#include <lcm/lcm-cpp.hpp>
 
 #include <chrono>
 #include <csignal>
@@ -50,7 +50,7 @@ int run(lcm::LCM& lcm, const mcbf::Scenario& scenario, mcbf::SafetyScheme scheme
                  options.timeout, options.state_channel.c_str(), options.command_channel.c_str(),
                  options.diagnostics_channel.c_str(), options.obstacles_channel.c_str(),
                  mcbf::describe_realtime(realtime).c_str(),
-                 daemon.planner_threaded()                   ? "on its own thread"
+                 daemon.planner_threaded()                 ? "on its own thread"
                  : daemon.controller().deferred_planning() ? "after each command"
                                                            : "inside the step");
   while (!g_stop) {
@@ -126,7 +126,8 @@ int main(int argc, char** argv) {
     }
     if (args.has("rt-priority")) {
       const int64_t p = args.integer("rt-priority");
-      if (p < 1 || p > 99) throw std::invalid_argument("--rt-priority = " + args.str("rt-priority") + ": expected 1..99");
+      if (p < 1 || p > 99)
+        throw std::invalid_argument("--rt-priority = " + args.str("rt-priority") + ": expected 1..99");
       realtime.fifo_priority = static_cast<int>(p);
     }
     realtime.lock_memory = args.flag("lock-memory");
@@ -148,7 +149,8 @@ int main(int argc, char** argv) {
 
   lcm::LCM lcm(common.url);  // "" = LCM_DEFAULT_URL, else LCM's default
   if (!lcm.good()) {
-    std::fprintf(stderr, "mcbf-controller: cannot open LCM (%s)\n", common.url.empty() ? "default URL" : common.url.c_str());
+    std::fprintf(stderr, "mcbf-controller: cannot open LCM (%s)\n",
+                 common.url.empty() ? "default URL" : common.url.c_str());
     return 1;
   }
   mcbf::apps::on_stop_signals(on_signal);

@@ -60,11 +60,11 @@ int64_t wall_utime() {
 struct PlantOptions {
   std::string state_channel, obstacles_channel, command_channel, trajectory_channel;
   bool lockstep = true;
-  double speed = 1.0;           ///< realtime: simulated seconds per wall second
-  double resend = 0.2;          ///< lockstep: resend an unanswered state after this [s]
-  double answer_timeout = 30.0; ///< lockstep: give up after this without an answer [s]
-  double start_delay = 0.0;     ///< wait before the first message [s]
-  double pace = 0.0;            ///< lockstep: minimum wall time per control period [s]
+  double speed = 1.0;                 ///< realtime: simulated seconds per wall second
+  double resend = 0.2;                ///< lockstep: resend an unanswered state after this [s]
+  double answer_timeout = 30.0;       ///< lockstep: give up after this without an answer [s]
+  double start_delay = 0.0;           ///< wait before the first message [s]
+  double pace = 0.0;                  ///< lockstep: minimum wall time per control period [s]
   double wait_for_controller = 30.0;  ///< lockstep: wait this long for a first command; 0 = don't [s]
   bool quiet = false;
 };
@@ -78,7 +78,10 @@ class LcmPlant {
   using Input = typename Model::Input;
 
   LcmPlant(lcm::LCM& lcm, const mcbf::Scenario& s, PlantOptions o)
-      : lcm_(lcm), s_(s), o_(std::move(o)), model_(mcbf::ScenarioModel<Model>::make(s)),
+      : lcm_(lcm),
+        s_(s),
+        o_(std::move(o)),
+        model_(mcbf::ScenarioModel<Model>::make(s)),
         truth_(mcbf::ScenarioModel<Model>::make_plant(s)),
         reference_(model_, mcbf::reference_config(s), s.source + ": reference"),
         clock_(s, s.safety.period > 0.0 ? s.safety.period : s.mpc.ts),  // the controller's period()
@@ -106,8 +109,8 @@ class LcmPlant {
       const int64_t sim_utime = clock_.utime(k);
       const double t = clock_.time(k);  // mcbf::simulate's clock, bit for bit
       if (!o_.lockstep) {
-        const Clock::time_point due = start + std::chrono::duration_cast<Clock::duration>(
-                                                  std::chrono::duration<double>(t / o_.speed));
+        const Clock::time_point due =
+            start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t / o_.speed));
         while (!g_stop && Clock::now() < due) {
           const double left = std::chrono::duration<double>(due - Clock::now()).count();
           lcm_.handleTimeout(std::max(0, static_cast<int>(std::ceil(left * 1e3))));
@@ -123,8 +126,8 @@ class LcmPlant {
       if (clock_.is_control_instant(k)) {
         flush_trajectory();
         if (o_.lockstep && o_.pace > 0.0 && k > 0) {
-          const Clock::time_point due = last_period_ + std::chrono::duration_cast<Clock::duration>(
-                                                           std::chrono::duration<double>(o_.pace));
+          const Clock::time_point due =
+              last_period_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(o_.pace));
           std::this_thread::sleep_until(due);
         }
         last_period_ = Clock::now();
@@ -154,7 +157,8 @@ class LcmPlant {
       return 1;
     }
     if (!o_.quiet)
-      std::fprintf(stderr, "mcbf-plant: %s done: %d sub-steps, %lld states, %d commands applied, %d rejected, %.2f s wall\n",
+      std::fprintf(stderr,
+                   "mcbf-plant: %s done: %d sub-steps, %lld states, %d commands applied, %d rejected, %.2f s wall\n",
                    s_.name.c_str(), steps_, static_cast<long long>(seq), applied_, rejected_,
                    std::chrono::duration<double>(Clock::now() - start).count());
     return 0;
@@ -188,8 +192,10 @@ class LcmPlant {
     while (!heard_controller_ && !g_stop) {
       const double left = o_.wait_for_controller - std::chrono::duration<double>(Clock::now() - first).count();
       if (left <= 0.0) {
-        std::fprintf(stderr, "mcbf-plant: no command on %s within %.1f s (--wait-for-controller): is mcbf-controller "
-                     "running on this LCM URL?\n", o_.command_channel.c_str(), o_.wait_for_controller);
+        std::fprintf(stderr,
+                     "mcbf-plant: no command on %s within %.1f s (--wait-for-controller): is mcbf-controller "
+                     "running on this LCM URL?\n",
+                     o_.command_channel.c_str(), o_.wait_for_controller);
         return 3;
       }
       lcm_.handleTimeout(std::max(1, static_cast<int>(std::ceil(std::min(left, 0.1) * 1e3))));
@@ -228,7 +234,8 @@ class LcmPlant {
       return;
     }
     heard_controller_ = true;
-    if (o_.lockstep && (awaited_ < 0 || answered_ || command_msg_.state_seq != awaited_)) return;  // not the answer we wait for
+    if (o_.lockstep && (awaited_ < 0 || answered_ || command_msg_.state_seq != awaited_))
+      return;  // not the answer we wait for
     Input u;
     const mcbf::lcm_io::Rejection why = mcbf::lcm_io::read_command<Model>(command_msg_, u, &detail);
     if (why != mcbf::lcm_io::Rejection::kNone) {
@@ -289,7 +296,8 @@ int main(int argc, char** argv) {
   args.option("pace", "S", "lockstep: at most one control period per S wall-clock seconds", "0");
   args.option("wait-for-controller", "S",
               "lockstep: before the first state, wait up to S s for a command from mcbf-controller "
-              "(exit 3 if none; 0 = do not wait)", "30");
+              "(exit 3 if none; 0 = do not wait)",
+              "30");
   args.option("state-channel", "NAME", "state_t output (every control period)", io::kStateChannel);
   args.option("obstacles-channel", "NAME", "obstacles_t output (every control period)", io::kObstaclesChannel);
   args.option("command-channel", "NAME", "command_t input", io::kCommandChannel);

@@ -12,9 +12,9 @@
 
 #include "convert.hpp"
 #include "mcbf/cbf/barrier.hpp"
+#include "mcbf/cbf/config.hpp"
 #include "mcbf/cbf/gains.hpp"
 #include "mcbf/model/msttr.hpp"
-#include "mcbf/cbf/config.hpp"
 #include "mcbf/model/ssttr.hpp"
 #include "registry.hpp"
 
@@ -61,7 +61,8 @@ void bind_model_barriers(py::module_& m) {
           throw py::value_error("clearance = " + num(clearance) + ": expected a finite number >= 0");
         typename Flow::State xs;
         mcbf::propagate_flow<kOrder>(model, mcbf::bindings::vector_arg<nx>(x, "x"), xs);
-        const auto hs = mcbf::obstacle_barrier(model.template body_point<typename Flow::Series>(xs, body, offset), o, clearance);
+        const auto hs =
+            mcbf::obstacle_barrier(model.template body_point<typename Flow::Series>(xs, body, offset), o, clearance);
         return derivatives_dict(hs, Model::kNu);
       },
       py::arg("model"), py::arg("x"), py::arg("obstacle"), py::arg("body"), py::arg("offset") = 0.0,
@@ -73,7 +74,8 @@ void bind_model_barriers(py::module_& m) {
       "state_limit_derivatives",
       [](const Model& model, py::handle x, int index, double limit, bool upper) {
         if (index < 0 || index >= nx)
-          throw py::value_error("index = " + std::to_string(index) + ": expected a state index in [0, " + std::to_string(nx) + ")");
+          throw py::value_error("index = " + std::to_string(index) + ": expected a state index in [0, " +
+                                std::to_string(nx) + ")");
         typename Flow::State xs;
         mcbf::propagate_flow<kOrder>(model, mcbf::bindings::vector_arg<nx>(x, "x"), xs);
         return derivatives_dict(mcbf::state_limit_barrier(xs[index], limit, upper), Model::kNu);
@@ -89,16 +91,21 @@ MCBF_BINDING(30, barriers) {
                       "Linear gains of a barrier of relative degree r = len(values): nested class-K gains\n"
                       "m^j = dm^(j-1)/dt + k_j m^(j-1) (Gains.nested, the default and Theorem 2's form) or raw\n"
                       "coefficients of h^(r) + sum c_j h^(j) >= 0 (Gains.coefficients, paper eq. 27/28).");
-  py::enum_<Gains::Form>(g, "Form").value("NESTED", Gains::Form::kNested).value("COEFFICIENTS", Gains::Form::kCoefficients);
-  g.def_static("nested", [](std::vector<double> k) { return Gains::nested(std::move(k)); }, py::arg("k"),
-               "Per-level gains k_1..k_r, all > 0. Gains.nested([1, 2, 2]).polynomial == [4, 8, 5].")
-      .def_static("coefficients", [](std::vector<double> c) { return Gains::coefficients(std::move(c)); }, py::arg("c"),
-                  "Coefficients c_0..c_(r-1). theorem_backed is False unless s^r + sum c_j s^j has real negative roots.")
+  py::enum_<Gains::Form>(g, "Form")
+      .value("NESTED", Gains::Form::kNested)
+      .value("COEFFICIENTS", Gains::Form::kCoefficients);
+  g.def_static(
+       "nested", [](std::vector<double> k) { return Gains::nested(std::move(k)); }, py::arg("k"),
+       "Per-level gains k_1..k_r, all > 0. Gains.nested([1, 2, 2]).polynomial == [4, 8, 5].")
+      .def_static(
+          "coefficients", [](std::vector<double> c) { return Gains::coefficients(std::move(c)); }, py::arg("c"),
+          "Coefficients c_0..c_(r-1). theorem_backed is False unless s^r + sum c_j s^j has real negative roots.")
       .def_property_readonly("form", &Gains::form)
       .def_property_readonly("degree", &Gains::degree)
       .def_property_readonly("values", &Gains::values, "The numbers as given.")
-      .def_property_readonly("polynomial", [](const Gains& x) { return x.coefficients(); },
-                             "c_0..c_(r-1) of the monic characteristic polynomial s^r + sum c_j s^j.")
+      .def_property_readonly(
+          "polynomial", [](const Gains& x) { return x.coefficients(); },
+          "c_0..c_(r-1) of the monic characteristic polynomial s^r + sum c_j s^j.")
       .def_property_readonly("roots", &Gains::roots)
       .def_property_readonly("theorem_backed", &Gains::theorem_backed, "All roots real and negative.")
       .def_property_readonly("level_gains", &Gains::level_gains, "k_1..k_r of the level sets (empty if undefined).")
@@ -116,9 +123,10 @@ MCBF_BINDING(30, barriers) {
                        double speed_weight) {
              return PointBarrierSpec{body, offset, clearance, gains, declared_degree, speed_weight};
            }),
-           py::arg("body"), py::arg("offset") = pd.offset, py::arg("clearance") = pd.clearance, py::arg("gains") = pd.gains,
-           py::arg("declared_degree") = 0, py::arg("speed_weight") = 0.0,
-           "offset [m] along the body's axis from its reference point; clearance rho [m]; declared_degree 0 = found by AD; "
+           py::arg("body"), py::arg("offset") = pd.offset, py::arg("clearance") = pd.clearance,
+           py::arg("gains") = pd.gains, py::arg("declared_degree") = 0, py::arg("speed_weight") = 0.0,
+           "offset [m] along the body's axis from its reference point; clearance rho [m]; declared_degree 0 = found by "
+           "AD; "
            "speed_weight gamma [s^2]: the barrier is h - gamma v^2.")
       .def_readwrite("body", &PointBarrierSpec::body)
       .def_readwrite("offset", &PointBarrierSpec::offset)
@@ -143,7 +151,8 @@ MCBF_BINDING(30, barriers) {
       .def_readwrite("gains", &StateLimitSpec::gains)
       .def_readwrite("declared_degree", &StateLimitSpec::declared_degree)
       .def("__repr__", [](const StateLimitSpec& s) {
-        return "StateLimit(index=" + std::to_string(s.index) + ", limit=" + num(s.limit) + ", gains=" + s.gains.describe() + ")";
+        return "StateLimit(index=" + std::to_string(s.index) + ", limit=" + num(s.limit) +
+               ", gains=" + s.gains.describe() + ")";
       });
 
   bind_model_barriers<mcbf::Msttr>(m);

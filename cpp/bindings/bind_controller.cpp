@@ -85,8 +85,10 @@ void bind_controller(py::module_& m, const char* name) {
           "step",
           [](C& c, double t, py::handle x, py::handle obstacles, bool strict) {
             const auto xs = mcbf::bindings::vector_arg<Model::kNx>(x, "x", !strict);
-            if (strict && !std::isfinite(t)) throw py::value_error("t = " + std::to_string(t) + ": expected a finite time");
-            const std::vector<Obstacle> obs = mcbf::bindings::obstacles_arg(obstacles, C::kCapacity, "the controller", strict);
+            if (strict && !std::isfinite(t))
+              throw py::value_error("t = " + std::to_string(t) + ": expected a finite time");
+            const std::vector<Obstacle> obs =
+                mcbf::bindings::obstacles_arg(obstacles, C::kCapacity, "the controller", strict);
             const Command<Model>& cmd = c.step(t, xs, ObstacleView{obs.data(), static_cast<int>(obs.size())});
             return command_dict(c, cmd);
           },
@@ -97,18 +99,21 @@ void bind_controller(py::module_& m, const char* name) {
           "radius <= 0 or is beyond the capacity, with ValueError; strict=False hands them to the controller as a\n"
           "vehicle would: a bad state gets the fail-safe command (INVALID_STATE), bad obstacles are ignored\n"
           "(INVALID_OBSTACLE), too many are filtered against the nearest (TOO_MANY_OBSTACLES).")
-      .def("fail_safe_command",
-           [](C& c) { return command_dict(c, c.fail_safe_command(ControllerStatus::kStaleState)); },
-           "The fail-safe command a watchdog sends when the state stream is stale (brake to a stop, steering held).")
+      .def(
+          "fail_safe_command", [](C& c) { return command_dict(c, c.fail_safe_command(ControllerStatus::kStaleState)); },
+          "The fail-safe command a watchdog sends when the state stream is stale (brake to a stop, steering held).")
       .def("plan", &C::plan,
            "With detour.deferred (the default): the look-ahead (detour check and candidates) of the last step, once\n"
            "its command is out; returns the samples examined (0: nothing new to answer, or not deferred). Call it\n"
            "after every step, on this thread or one other.")
       .def("reset", &C::reset, "Forget warm starts, the held nominal input and the last applied input.")
-      .def("initial_state", [](const C& c) { return Eigen::VectorXd(c.initial_state()); },
-           "The scenario's initial state (the reference at t = 0 moved by its [initial] offsets).")
-      .def("reference_state", [](const C& c, double t) { return Eigen::VectorXd(c.reference().state(t)); }, py::arg("t"))
-      .def("reference_input", [](const C& c, double t) { return Eigen::VectorXd(c.reference().input(t)); }, py::arg("t"))
+      .def(
+          "initial_state", [](const C& c) { return Eigen::VectorXd(c.initial_state()); },
+          "The scenario's initial state (the reference at t = 0 moved by its [initial] offsets).")
+      .def(
+          "reference_state", [](const C& c, double t) { return Eigen::VectorXd(c.reference().state(t)); }, py::arg("t"))
+      .def(
+          "reference_input", [](const C& c, double t) { return Eigen::VectorXd(c.reference().input(t)); }, py::arg("t"))
       .def_property_readonly("period", &C::period, "the period step() should be called at [s]")
       .def_property_readonly("mpc_period", &C::mpc_period, "the MPC's T_s [s]")
       .def_property_readonly("reference_duration", [](const C& c) { return c.reference().duration(); })
@@ -149,7 +154,8 @@ MCBF_BINDING(55, controller) {
           return out;
         };
         try {
-          return mk == ModelKind::kMsttr ? points(ScenarioModel<Msttr>::make(s)) : points(ScenarioModel<Ssttr>::make(s));
+          return mk == ModelKind::kMsttr ? points(ScenarioModel<Msttr>::make(s))
+                                         : points(ScenarioModel<Ssttr>::make(s));
         } catch (const std::invalid_argument& e) {
           throw py::value_error(e.what());
         }
@@ -163,7 +169,8 @@ MCBF_BINDING(55, controller) {
       [](const Scenario& s, py::object model, py::object scheme) -> py::object {
         const ModelKind mk = model.is_none() ? s.model : model.cast<ModelKind>();
         const SafetyScheme sk = scheme.is_none() ? s.safety.scheme : scheme.cast<SafetyScheme>();
-        py::object cls = py::module_::import("mcbf._core").attr(mk == ModelKind::kMsttr ? "ControllerMsttr" : "ControllerSsttr");
+        py::object cls =
+            py::module_::import("mcbf._core").attr(mk == ModelKind::kMsttr ? "ControllerMsttr" : "ControllerSsttr");
         return cls(s, sk);
       },
       py::arg("scenario"), py::arg("model") = py::none(), py::arg("scheme") = py::none(),

@@ -29,34 +29,37 @@ template <class Model>
 void bind_for(py::module_& m) {
   constexpr int nx = Model::kNx, nu = Model::kNu;
   using State = typename Model::State;
-  m.def("rk4_step",
-        [](const Model& md, py::handle x, py::handle u, double dt) -> State {
-          const State xv = mcbf::bindings::vector_arg<nx>(x, "x");
-          const typename Model::Input uv = mcbf::bindings::vector_arg<nu>(u, "u");
-          check_time("dt", dt, false);
-          State out;
-          const mcbf::IntegrateStatus s = mcbf::rk4_step(md, xv, uv, dt, out);
-          if (s != mcbf::IntegrateStatus::kOk) throw py::value_error(std::string("rk4_step: ") + mcbf::to_string(s));
-          return out;
-        },
-        py::arg("model"), py::arg("x"), py::arg("u"), py::arg("dt"),
-        "One RK4 step of dt seconds with the physical input u held; returns the next state.");
-  m.def("integrate",
-        [](const Model& md, py::handle x, py::handle u, double duration, double substep, int max_substeps) -> State {
-          const State xv = mcbf::bindings::vector_arg<nx>(x, "x");
-          const typename Model::Input uv = mcbf::bindings::vector_arg<nu>(u, "u");
-          check_time("duration", duration, false);
-          check_time("substep", substep, true);
-          if (max_substeps < 1) throw py::value_error("max_substeps = " + std::to_string(max_substeps) + ": expected >= 1");
-          State out;
-          const mcbf::IntegrateStatus s = mcbf::integrate(md, xv, uv, duration, substep, out, max_substeps);
-          if (s != mcbf::IntegrateStatus::kOk) throw py::value_error(std::string("integrate: ") + mcbf::to_string(s));
-          return out;
-        },
-        py::arg("model"), py::arg("x"), py::arg("u"), py::arg("duration"), py::arg("substep"),
-        py::arg("max_substeps") = mcbf::kDefaultMaxSubsteps,
-        "The state after `duration` seconds with u held, in RK4 steps of `substep` (the last one shortened "
-        "so that the steps add up to duration exactly).");
+  m.def(
+      "rk4_step",
+      [](const Model& md, py::handle x, py::handle u, double dt) -> State {
+        const State xv = mcbf::bindings::vector_arg<nx>(x, "x");
+        const typename Model::Input uv = mcbf::bindings::vector_arg<nu>(u, "u");
+        check_time("dt", dt, false);
+        State out;
+        const mcbf::IntegrateStatus s = mcbf::rk4_step(md, xv, uv, dt, out);
+        if (s != mcbf::IntegrateStatus::kOk) throw py::value_error(std::string("rk4_step: ") + mcbf::to_string(s));
+        return out;
+      },
+      py::arg("model"), py::arg("x"), py::arg("u"), py::arg("dt"),
+      "One RK4 step of dt seconds with the physical input u held; returns the next state.");
+  m.def(
+      "integrate",
+      [](const Model& md, py::handle x, py::handle u, double duration, double substep, int max_substeps) -> State {
+        const State xv = mcbf::bindings::vector_arg<nx>(x, "x");
+        const typename Model::Input uv = mcbf::bindings::vector_arg<nu>(u, "u");
+        check_time("duration", duration, false);
+        check_time("substep", substep, true);
+        if (max_substeps < 1)
+          throw py::value_error("max_substeps = " + std::to_string(max_substeps) + ": expected >= 1");
+        State out;
+        const mcbf::IntegrateStatus s = mcbf::integrate(md, xv, uv, duration, substep, out, max_substeps);
+        if (s != mcbf::IntegrateStatus::kOk) throw py::value_error(std::string("integrate: ") + mcbf::to_string(s));
+        return out;
+      },
+      py::arg("model"), py::arg("x"), py::arg("u"), py::arg("duration"), py::arg("substep"),
+      py::arg("max_substeps") = mcbf::kDefaultMaxSubsteps,
+      "The state after `duration` seconds with u held, in RK4 steps of `substep` (the last one shortened "
+      "so that the steps add up to duration exactly).");
 }
 
 }  // namespace

@@ -280,7 +280,8 @@ MCBF_BINDING(20, qp) {
         return solver.solve(p);
       },
       py::arg("H"), py::arg("g"), py::arg("lb") = py::none(), py::arg("ub") = py::none(), py::arg("C") = py::none(),
-      py::arg("l") = py::none(), py::arg("u") = py::none(), py::arg("max_iterations") = mcbf::QpSettings{}.max_iterations,
+      py::arg("l") = py::none(), py::arg("u") = py::none(),
+      py::arg("max_iterations") = mcbf::QpSettings{}.max_iterations,
       py::arg("tolerance") = mcbf::QpSettings{}.tolerance,
       "Solve min 1/2 x^T H x + g^T x s.t. lb <= x <= ub, l <= C x <= u (Goldfarb-Idnani, cold start).");
 
@@ -297,11 +298,10 @@ MCBF_BINDING(20, qp) {
       .def(
           "solve",
           [](PySolver& s, const py::object& H, const py::object& g, const py::object& lb, const py::object& ub,
-             const py::object& C, const py::object& l, const py::object& u) {
-            return s.solve(read_problem(H, g, lb, ub, C, l, u));
-          },
-          py::arg("H"), py::arg("g"), py::arg("lb") = py::none(), py::arg("ub") = py::none(),
-          py::arg("C") = py::none(), py::arg("l") = py::none(), py::arg("u") = py::none())
+             const py::object& C, const py::object& l,
+             const py::object& u) { return s.solve(read_problem(H, g, lb, ub, C, l, u)); },
+          py::arg("H"), py::arg("g"), py::arg("lb") = py::none(), py::arg("ub") = py::none(), py::arg("C") = py::none(),
+          py::arg("l") = py::none(), py::arg("u") = py::none())
       .def("reset_warm_start", &PySolver::reset_warm_start);
 
   m.def(

@@ -56,47 +56,66 @@ void bind_reference(py::module_& m, const char* name) {
   py::class_<Ref> c(m, name,
                     "A planned reference trajectory: the model integrated under a piecewise-constant input "
                     "(see reference.hpp). Built by mcbf.Reference(model, ...).");
-  c.def("sample",
-        [](const Ref& r, double t) {
-          typename Model::State x;
-          typename Model::Input u;
-          r.sample(t, x, u);
-          return py::make_tuple(x, u);
-        },
-        py::arg("t"), "(x_r(t), u_r(t)); the start before t = 0, the held final pose after the end.");
+  c.def(
+      "sample",
+      [](const Ref& r, double t) {
+        typename Model::State x;
+        typename Model::Input u;
+        r.sample(t, x, u);
+        return py::make_tuple(x, u);
+      },
+      py::arg("t"), "(x_r(t), u_r(t)); the start before t = 0, the held final pose after the end.");
   c.def("state", &Ref::state, py::arg("t"), "x_r(t), shape (nx,).");
   c.def("input", &Ref::input, py::arg("t"), "u_r(t), shape (nu,).");
   c.def_property_readonly("duration", &Ref::duration, "time at which the reference comes to rest [s]");
   c.def_property_readonly("grid_step", &Ref::grid_step, "cell of the piecewise-constant input [s]");
   c.def_property_readonly("num_cells", &Ref::num_cells);
-  c.def_property_readonly("grid_times", [](const Ref& r) {
-    Eigen::VectorXd t(r.num_cells() + 1);
-    for (int i = 0; i <= r.num_cells(); ++i) t[i] = i * r.grid_step();
-    return t;
-  }, "t_i = i * grid_step, shape (num_cells + 1,)");
-  c.def_property_readonly("grid_states", [](const Ref& r) {
-    RowStates a(r.num_cells() + 1, static_cast<int>(Model::kNx));
-    for (int i = 0; i <= r.num_cells(); ++i) a.row(i) = r.grid_states()[i].transpose();
-    return a;
-  }, "x_r(t_i), shape (num_cells + 1, nx)");
-  c.def_property_readonly("grid_inputs", [](const Ref& r) {
-    RowInputs a(r.num_cells(), static_cast<int>(Model::kNu));
-    for (int i = 0; i < r.num_cells(); ++i) a.row(i) = r.grid_inputs()[i].transpose();
-    return a;
-  }, "u_r over cell i (held on [t_i, t_i+1)), shape (num_cells, nu)");
-  c.def_property_readonly("grid_distance", [](const Ref& r) {
-    return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(r.grid_distance().data(), r.grid_distance().size()));
-  }, "planned distance along the path at t_i [m]");
-  c.def_property_readonly("path_length", [](const Ref& r) { return r.path().length(); }, "[m]");
-  c.def("path_curvature", [](const Ref& r, double s) { return r.path().curvature(s); }, py::arg("s"),
-        "curvature of the planned path at arc length s [1/m]");
-  c.def("path_heading", [](const Ref& r, double s) { return r.path().heading(s); }, py::arg("s"),
-        "heading of the planned path at arc length s [rad]");
-  c.def_property_readonly("transition_lengths", [](const Ref& r) {
-    std::vector<double> t;
-    for (int i = 0; i + 1 < r.path().num_segments(); ++i) t.push_back(r.path().transition_length(i));
-    return t;
-  }, "clothoid length between segment i and i+1 [m]");
+  c.def_property_readonly(
+      "grid_times",
+      [](const Ref& r) {
+        Eigen::VectorXd t(r.num_cells() + 1);
+        for (int i = 0; i <= r.num_cells(); ++i) t[i] = i * r.grid_step();
+        return t;
+      },
+      "t_i = i * grid_step, shape (num_cells + 1,)");
+  c.def_property_readonly(
+      "grid_states",
+      [](const Ref& r) {
+        RowStates a(r.num_cells() + 1, static_cast<int>(Model::kNx));
+        for (int i = 0; i <= r.num_cells(); ++i) a.row(i) = r.grid_states()[i].transpose();
+        return a;
+      },
+      "x_r(t_i), shape (num_cells + 1, nx)");
+  c.def_property_readonly(
+      "grid_inputs",
+      [](const Ref& r) {
+        RowInputs a(r.num_cells(), static_cast<int>(Model::kNu));
+        for (int i = 0; i < r.num_cells(); ++i) a.row(i) = r.grid_inputs()[i].transpose();
+        return a;
+      },
+      "u_r over cell i (held on [t_i, t_i+1)), shape (num_cells, nu)");
+  c.def_property_readonly(
+      "grid_distance",
+      [](const Ref& r) {
+        return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(r.grid_distance().data(), r.grid_distance().size()));
+      },
+      "planned distance along the path at t_i [m]");
+  c.def_property_readonly(
+      "path_length", [](const Ref& r) { return r.path().length(); }, "[m]");
+  c.def(
+      "path_curvature", [](const Ref& r, double s) { return r.path().curvature(s); }, py::arg("s"),
+      "curvature of the planned path at arc length s [1/m]");
+  c.def(
+      "path_heading", [](const Ref& r, double s) { return r.path().heading(s); }, py::arg("s"),
+      "heading of the planned path at arc length s [rad]");
+  c.def_property_readonly(
+      "transition_lengths",
+      [](const Ref& r) {
+        std::vector<double> t;
+        for (int i = 0; i + 1 < r.path().num_segments(); ++i) t.push_back(r.path().transition_length(i));
+        return t;
+      },
+      "clothoid length between segment i and i+1 [m]");
   c.def_property_readonly("model", &Ref::model);
 }
 
@@ -137,7 +156,9 @@ void def_factory(py::module_& m) {
 
 MCBF_BINDING(48, reference) {  // before the MPC, whose step() takes a Reference
   py::class_<PathSegment>(m, "PathSegment", "A line (line > 0) or an arc (arc_radius > 0, turn [rad], + = left).")
-      .def(py::init([](double line, double arc_radius, double turn) { return PathSegment{line, arc_radius, turn}; }),
+      .def(py::init([](double line, double arc_radius, double turn) {
+             return PathSegment{line, arc_radius, turn};
+           }),
            py::arg("line") = 0.0, py::arg("arc_radius") = 0.0, py::arg("turn") = 0.0)
       .def_readwrite("line", &PathSegment::line)
       .def_readwrite("arc_radius", &PathSegment::arc_radius)

@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "convert.hpp"
-#include "mcbf/model/msttr.hpp"
 #include "mcbf/cbf/safety_filter.hpp"
+#include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"
 #include "registry.hpp"
 
@@ -70,27 +70,33 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
   py::class_<Res>(m, result_name, "One safety-filter step: status, safe input, per-barrier and QP diagnostics.")
       .def_property_readonly("status", [](const Res& s) { return s.r.status; })
       .def_property_readonly("status_name", [](const Res& s) { return std::string(mcbf::to_string(s.r.status)); })
-      .def_property_readonly("u_safe", [](const Res& s) -> Eigen::VectorXd { return s.r.u_safe; }, "physical input to apply")
-      .def_property_readonly("w_safe", [](const Res& s) -> Eigen::VectorXd { return s.r.w_safe; }, "affine input of the QP")
-      .def_property_readonly("w_nom", [](const Res& s) -> Eigen::VectorXd { return s.r.w_nom; }, "affine nominal input")
+      .def_property_readonly(
+          "u_safe", [](const Res& s) -> Eigen::VectorXd { return s.r.u_safe; }, "physical input to apply")
+      .def_property_readonly(
+          "w_safe", [](const Res& s) -> Eigen::VectorXd { return s.r.w_safe; }, "affine input of the QP")
+      .def_property_readonly(
+          "w_nom", [](const Res& s) -> Eigen::VectorXd { return s.r.w_nom; }, "affine nominal input")
       .def_property_readonly("filtered", [](const Res& s) { return mcbf::is_filtered(s.r.status); })
       .def_property_readonly("guarantee_holds", [](const Res& s) { return s.r.guarantee_holds(); })
       .def_property_readonly("relaxed", [](const Res& s) { return s.r.relaxed; })
-      .def_property_readonly("obstacles_relaxed", [](const Res& s) { return s.r.obstacles_relaxed; },
-                             "the relaxation reached the obstacle rows (the state limits alone could not make it feasible)")
+      .def_property_readonly(
+          "obstacles_relaxed", [](const Res& s) { return s.r.obstacles_relaxed; },
+          "the relaxation reached the obstacle rows (the state limits alone could not make it feasible)")
       .def_property_readonly("slack", [](const Res& s) { return s.r.slack; })
       .def_property_readonly("qp_status", [](const Res& s) { return s.r.qp_status; })
       .def_property_readonly("qp_iterations", [](const Res& s) { return s.r.qp_iterations; })
       .def_property_readonly("num_active_rows", [](const Res& s) { return s.r.num_active_rows; })
-      .def_property_readonly("num_rows_dropped", [](const Res& s) { return s.r.num_rows_dropped; },
-                             "barrier rows left out of the QP: every input within the bounds satisfies them")
-      .def_property_readonly("bound_sides",
-                             [](const Res& s) {
-                               py::array_t<int> v(nu);
-                               for (int l = 0; l < nu; ++l) v.mutable_at(l) = static_cast<int>(s.r.bound_side[l]);
-                               return v;
-                             },
-                             "per input: -1 lower bound active, 1 upper, 0 inactive")
+      .def_property_readonly(
+          "num_rows_dropped", [](const Res& s) { return s.r.num_rows_dropped; },
+          "barrier rows left out of the QP: every input within the bounds satisfies them")
+      .def_property_readonly(
+          "bound_sides",
+          [](const Res& s) {
+            py::array_t<int> v(nu);
+            for (int l = 0; l < nu; ++l) v.mutable_at(l) = static_cast<int>(s.r.bound_side[l]);
+            return v;
+          },
+          "per input: -1 lower bound active, 1 upper, 0 inactive")
       .def_property_readonly("inside_safety_distance", [](const Res& s) { return s.r.inside_safety_distance; })
       .def_property_readonly("authority_lost", [](const Res& s) { return s.r.authority_lost; })
       .def_property_readonly("in_level_sets", [](const Res& s) { return s.r.in_level_sets; })
@@ -98,16 +104,23 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
       .def_property_readonly("gains_theorem_backed", [](const Res& s) { return s.r.gains_theorem_backed; })
       .def_property_readonly("nominal_invalid", [](const Res& s) { return s.r.nominal_invalid; })
       .def_property_readonly("num_obstacles_used", [](const Res& s) { return s.r.num_obstacles_used; })
-      .def_property_readonly("backup", [](const Res& s) { return std::string(mcbf::to_string(s.r.backup)); },
-                             "what the backup check did: off, answer, blend, manoeuvre, unverified, not_run")
-      .def_property_readonly("backup_blend", [](const Res& s) { return s.r.backup_blend; },
-                             "lambda of u = u_backup + lambda (u_qp - u_backup) applied (1: the QP's answer)")
-      .def_property_readonly("backup_checks", [](const Res& s) { return s.r.backup_checks; }, "trajectories checked")
-      .def_property_readonly("backup_rejected", [](const Res& s) { return s.r.backup_rejected; },
-                             "the check's verdict on the QP's answer when it was not applied as is")
-      .def_property_readonly("backup_time", [](const Res& s) { return s.r.backup_time; }, "[s] in the backup check")
-      .def_property_readonly("qp_time", [](const Res& s) { return s.r.qp_time; }, "[s] in the QP solver(s)")
-      .def_property_readonly("total_time", [](const Res& s) { return s.r.total_time; }, "[s] the whole filter step")
+      .def_property_readonly(
+          "backup", [](const Res& s) { return std::string(mcbf::to_string(s.r.backup)); },
+          "what the backup check did: off, answer, blend, manoeuvre, unverified, not_run")
+      .def_property_readonly(
+          "backup_blend", [](const Res& s) { return s.r.backup_blend; },
+          "lambda of u = u_backup + lambda (u_qp - u_backup) applied (1: the QP's answer)")
+      .def_property_readonly(
+          "backup_checks", [](const Res& s) { return s.r.backup_checks; }, "trajectories checked")
+      .def_property_readonly(
+          "backup_rejected", [](const Res& s) { return s.r.backup_rejected; },
+          "the check's verdict on the QP's answer when it was not applied as is")
+      .def_property_readonly(
+          "backup_time", [](const Res& s) { return s.r.backup_time; }, "[s] in the backup check")
+      .def_property_readonly(
+          "qp_time", [](const Res& s) { return s.r.qp_time; }, "[s] in the QP solver(s)")
+      .def_property_readonly(
+          "total_time", [](const Res& s) { return s.r.total_time; }, "[s] the whole filter step")
       .def_property_readonly("num_barriers", [](const Res& s) { return s.r.num_barriers; })
       .def_readonly("names", &Res::names, "stable barrier names, e.g. 'tractor[0]:obstacle[3]', 'psi_max:upper'")
       .def_property_readonly("h", per_barrier([](const B& b) { return b.h; }))
@@ -121,37 +134,41 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
       .def_property_readonly("barrier_authority_lost", per_barrier_flag([](const B& b) { return b.authority_lost; }))
       .def_property_readonly("barrier_degree_ok", per_barrier_flag([](const B& b) { return b.degree_ok; }))
       .def_property_readonly("degrees", per_barrier_int([](const B& b) { return b.degree; }))
-      .def_property_readonly("obstacle_index", per_barrier_int([](const B& b) { return b.id.obstacle; }), "-1 for state limits")
+      .def_property_readonly("obstacle_index", per_barrier_int([](const B& b) { return b.id.obstacle; }),
+                             "-1 for state limits")
       .def_property_readonly("spec_index", per_barrier_int([](const B& b) { return b.id.spec; }),
                              "index into config.points (obstacle barriers) or config.state_limits")
       .def_property_readonly("is_state_limit",
                              per_barrier_flag([](const B& b) { return b.id.kind == mcbf::BarrierKind::kStateLimit; }))
-      .def_property_readonly("A",
-                             [](const Res& s) {
-                               RowMatrix a(s.r.num_barriers, static_cast<int>(Model::kNu));
-                               for (int i = 0; i < s.r.num_barriers; ++i) a.row(i) = s.r.barriers[i].a;
-                               return a;
-                             },
-                             "rows a_i: a_i . w <= b_i (a = -L_g L_f^(r-1) h)")
-      .def_property_readonly("derivatives",
-                             [](const Res& s) {
-                               RowMatrix d(s.r.num_barriers, R + 1);
-                               for (int i = 0; i < s.r.num_barriers; ++i)
-                                 for (int j = 0; j <= R; ++j) d(i, j) = s.r.barriers[i].derivatives[j];
-                               return d;
-                             },
-                             "h^(j) along the drift, j = 0..r (NaN above r); shape (num_barriers, MaxDegree + 1)")
-      .def_property_readonly("m",
-                             [](const Res& s) {
-                               RowMatrix d(s.r.num_barriers, R + 1);
-                               for (int i = 0; i < s.r.num_barriers; ++i)
-                                 for (int j = 0; j <= R; ++j) d(i, j) = s.r.barriers[i].m[j];
-                               return d;
-                             },
-                             "level functions m^j, j < r (drift); m^r = margin at w_safe; NaN elsewhere")
+      .def_property_readonly(
+          "A",
+          [](const Res& s) {
+            RowMatrix a(s.r.num_barriers, static_cast<int>(Model::kNu));
+            for (int i = 0; i < s.r.num_barriers; ++i) a.row(i) = s.r.barriers[i].a;
+            return a;
+          },
+          "rows a_i: a_i . w <= b_i (a = -L_g L_f^(r-1) h)")
+      .def_property_readonly(
+          "derivatives",
+          [](const Res& s) {
+            RowMatrix d(s.r.num_barriers, R + 1);
+            for (int i = 0; i < s.r.num_barriers; ++i)
+              for (int j = 0; j <= R; ++j) d(i, j) = s.r.barriers[i].derivatives[j];
+            return d;
+          },
+          "h^(j) along the drift, j = 0..r (NaN above r); shape (num_barriers, MaxDegree + 1)")
+      .def_property_readonly(
+          "m",
+          [](const Res& s) {
+            RowMatrix d(s.r.num_barriers, R + 1);
+            for (int i = 0; i < s.r.num_barriers; ++i)
+              for (int j = 0; j <= R; ++j) d(i, j) = s.r.barriers[i].m[j];
+            return d;
+          },
+          "level functions m^j, j < r (drift); m^r = margin at w_safe; NaN elsewhere")
       .def("__repr__", [](const Res& s) {
-        return std::string("SafetyResult(status=") + mcbf::to_string(s.r.status) + ", barriers=" +
-               std::to_string(s.r.num_barriers) + ", active=" + std::to_string(s.r.num_active_rows) +
+        return std::string("SafetyResult(status=") + mcbf::to_string(s.r.status) +
+               ", barriers=" + std::to_string(s.r.num_barriers) + ", active=" + std::to_string(s.r.num_active_rows) +
                ", slack=" + num(s.r.slack) + ")";
       });
 
@@ -189,7 +206,8 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
       .def(
           "verify_backup",
           [](Filter& f, py::handle x, py::handle u, py::object manoeuvre) {
-            if (!f.backup_enabled()) throw py::value_error("verify_backup: the filter's config.backup.enabled is false");
+            if (!f.backup_enabled())
+              throw py::value_error("verify_backup: the filter's config.backup.enabled is false");
             const auto xv = mcbf::bindings::vector_arg<nx>(x, "x");
             const auto uv = mcbf::bindings::vector_arg<nu>(u, "u");
             if (manoeuvre.is_none()) return f.verify_backup(xv, uv);
@@ -206,7 +224,8 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
           "filter() or evaluate() call.")
       .def_property_readonly("backup_enabled", &Filter::backup_enabled)
       .def(
-          "evaluate", [run](Filter& f, py::handle x, py::handle obstacles) { return run(f, x, obstacles, py::none(), false); },
+          "evaluate",
+          [run](Filter& f, py::handle x, py::handle obstacles) { return run(f, x, obstacles, py::none(), false); },
           py::arg("x"), py::arg("obstacles"), "Every barrier's values, level sets and rows, without the QP.")
       .def(
           "rows",
@@ -249,8 +268,9 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
       .def_property_readonly("gains_theorem_backed", &Filter::gains_theorem_backed)
       .def_property_readonly("gain_warnings", &Filter::gain_warnings)
       .def("__repr__", [filter_name](const Filter& f) {
-        return std::string(filter_name) + "(points=" + std::to_string(f.num_points()) + ", state_limits=" +
-               std::to_string(f.num_state_limits()) + ", capacity=" + std::to_string(Filter::kMaxObstacles) + ")";
+        return std::string(filter_name) + "(points=" + std::to_string(f.num_points()) +
+               ", state_limits=" + std::to_string(f.num_state_limits()) +
+               ", capacity=" + std::to_string(Filter::kMaxObstacles) + ")";
       });
 
   m.def(
@@ -297,7 +317,8 @@ MCBF_BINDING(40, safety_filter) {
       .value("BACKUP", SafetyStatus::kBackup);
 
   const SafetyFilterConfig d{};
-  py::class_<mcbf::BackupSettings>(m, "BackupSettings", "The backup check (an input is applied only if holding it for\n"
+  py::class_<mcbf::BackupSettings>(m, "BackupSettings",
+                                   "The backup check (an input is applied only if holding it for\n"
                                    "one period and braking to a stop after it are verified safe).")
       .def(py::init<>())
       .def_readwrite("enabled", &mcbf::BackupSettings::enabled, "off: the paper's filter")
@@ -305,22 +326,25 @@ MCBF_BINDING(40, safety_filter) {
       .def_readwrite("substep", &mcbf::BackupSettings::substep, "[s] RK4 step of the check (the plant's)")
       .def_readwrite("horizon", &mcbf::BackupSettings::horizon, "[s] the longest manoeuvre checked")
       .def_readwrite("bisections", &mcbf::BackupSettings::bisections, "halvings of the blend toward the backup")
-      .def_readwrite("stop_speed", &mcbf::BackupSettings::stop_speed, "[m/s] the manoeuvre counts as stopped below this")
+      .def_readwrite("stop_speed", &mcbf::BackupSettings::stop_speed,
+                     "[m/s] the manoeuvre counts as stopped below this")
       .def("__repr__", [](const mcbf::BackupSettings& b) {
         return std::string("BackupSettings(enabled=") + (b.enabled ? "True" : "False") + ", period=" + num(b.period) +
                ", substep=" + num(b.substep) + ", horizon=" + num(b.horizon) + ")";
       });
   py::class_<mcbf::BackupVerdict>(m, "BackupVerdict", "The backup check's verdict on one trajectory.")
       .def_property_readonly("safe", &mcbf::BackupVerdict::safe)
-      .def_property_readonly("violation", [](const mcbf::BackupVerdict& v) { return std::string(mcbf::to_string(v.violation)); },
-                             "none, obstacle, state_limit, not_stopped, non_finite")
+      .def_property_readonly(
+          "violation", [](const mcbf::BackupVerdict& v) { return std::string(mcbf::to_string(v.violation)); },
+          "none, obstacle, state_limit, not_stopped, non_finite")
       .def_readonly("time", &mcbf::BackupVerdict::time, "[s] of the violation, or of the stop when safe")
       .def_readonly("point", &mcbf::BackupVerdict::point, "covering point (obstacle) or state index (state_limit)")
       .def_readonly("obstacle", &mcbf::BackupVerdict::obstacle, "the caller's obstacle index (obstacle)")
       .def_readonly("min_margin", &mcbf::BackupVerdict::min_margin, "[m] least obstacle margin met")
       .def_readonly("substeps", &mcbf::BackupVerdict::substeps, "RK4 steps taken")
-      .def_property_readonly("manoeuvre", [](const mcbf::BackupVerdict& v) { return std::string(mcbf::to_string(v.manoeuvre)); },
-                             "the manoeuvre that verified it (hold_steering, straighten, turn_left, turn_right)")
+      .def_property_readonly(
+          "manoeuvre", [](const mcbf::BackupVerdict& v) { return std::string(mcbf::to_string(v.manoeuvre)); },
+          "the manoeuvre that verified it (hold_steering, straighten, turn_left, turn_right)")
       .def("__repr__", [](const mcbf::BackupVerdict& v) {
         return std::string("BackupVerdict(") + mcbf::to_string(v.violation) + ", t=" + num(v.time) + ")";
       });
@@ -333,24 +357,31 @@ MCBF_BINDING(40, safety_filter) {
       .def_readwrite("slack_penalty", &SafetyFilterConfig::slack_penalty)
       .def_readwrite("authority_threshold", &SafetyFilterConfig::authority_threshold)
       .def_readwrite("degree_tolerance", &SafetyFilterConfig::degree_tolerance)
-      .def_property("qp_max_iterations", [](const SafetyFilterConfig& c) { return c.qp.max_iterations; },
-                    [](SafetyFilterConfig& c, int v) { c.qp.max_iterations = v; })
-      .def_property("qp_tolerance", [](const SafetyFilterConfig& c) { return c.qp.tolerance; },
-                    [](SafetyFilterConfig& c, double v) { c.qp.tolerance = v; })
-      .def_property("qp_warm_start", [](const SafetyFilterConfig& c) { return c.qp.warm_start; },
-                    [](SafetyFilterConfig& c, bool v) { c.qp.warm_start = v; })
+      .def_property(
+          "qp_max_iterations", [](const SafetyFilterConfig& c) { return c.qp.max_iterations; },
+          [](SafetyFilterConfig& c, int v) { c.qp.max_iterations = v; })
+      .def_property(
+          "qp_tolerance", [](const SafetyFilterConfig& c) { return c.qp.tolerance; },
+          [](SafetyFilterConfig& c, double v) { c.qp.tolerance = v; })
+      .def_property(
+          "qp_warm_start", [](const SafetyFilterConfig& c) { return c.qp.warm_start; },
+          [](SafetyFilterConfig& c, bool v) { c.qp.warm_start = v; })
       .def_readwrite("backup", &SafetyFilterConfig::backup, "the backup check's settings (BackupSettings)")
       .def("__repr__", [](const SafetyFilterConfig& c) {
-        return "SafetyFilterConfig(points=" + std::to_string(c.points.size()) + ", state_limits=" +
-               std::to_string(c.state_limits.size()) + ", slack_penalty=" + num(c.slack_penalty) + ")";
+        return "SafetyFilterConfig(points=" + std::to_string(c.points.size()) +
+               ", state_limits=" + std::to_string(c.state_limits.size()) + ", slack_penalty=" + num(c.slack_penalty) +
+               ")";
       });
   (void)d;
-  m.def("default_safety_config", [](const mcbf::Msttr& md) { return mcbf::default_config(md); }, py::arg("model"),
-        "The paper's multi-CBF configuration for the MSTTR (tractor nested [1, 2, 2], trailer [4, 4], state limits).");
-  m.def("default_safety_config", [](const mcbf::Ssttr& md) { return mcbf::default_config(md); }, py::arg("model"),
-        "Multi-CBF configuration for the SSTTR (tractor nested [1, 2], trailer [4, 4], psi limit).");
-  m.def("ecbf_config", [](const mcbf::Ssttr& md) { return mcbf::ecbf_config(md); }, py::arg("model"),
-        "The paper's ECBF baseline for the SSTTR: one tractor barrier, coefficients K'1 = [1, 2].");
+  m.def(
+      "default_safety_config", [](const mcbf::Msttr& md) { return mcbf::default_config(md); }, py::arg("model"),
+      "The paper's multi-CBF configuration for the MSTTR (tractor nested [1, 2, 2], trailer [4, 4], state limits).");
+  m.def(
+      "default_safety_config", [](const mcbf::Ssttr& md) { return mcbf::default_config(md); }, py::arg("model"),
+      "Multi-CBF configuration for the SSTTR (tractor nested [1, 2], trailer [4, 4], psi limit).");
+  m.def(
+      "ecbf_config", [](const mcbf::Ssttr& md) { return mcbf::ecbf_config(md); }, py::arg("model"),
+      "The paper's ECBF baseline for the SSTTR: one tractor barrier, coefficients K'1 = [1, 2].");
 
   bind_filter<mcbf::SafetyFilter<mcbf::Msttr, kCapacity>>(m, "SafetyFilterMsttr", "SafetyResultMsttr");
   bind_filter<mcbf::SafetyFilter<mcbf::Ssttr, kCapacity>>(m, "SafetyFilterSsttr", "SafetyResultSsttr");

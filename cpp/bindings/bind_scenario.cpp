@@ -10,8 +10,8 @@
 
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/scenario/search.hpp"
-#include "toml_text.hpp"
 #include "registry.hpp"
+#include "toml_text.hpp"
 
 namespace py = pybind11;
 
@@ -37,7 +37,8 @@ py::object to_python(const toml::node& node, const std::string& key, const std::
     }
     case toml::node_type::table: {
       py::dict out;
-      for (const auto& [k, v] : *node.as_table()) out[py::str(std::string(k.str()))] = to_python(v, child(key, k.str()), source);
+      for (const auto& [k, v] : *node.as_table())
+        out[py::str(std::string(k.str()))] = to_python(v, child(key, k.str()), source);
       return std::move(out);
     }
     default:
@@ -103,7 +104,8 @@ toml::table to_table(const py::dict& d, const std::string& path) {
 
 template <class E>
 void enum_str(py::enum_<E>& e) {
-  e.def("__str__", [](E v) { return std::string(to_string(v)); }, "The name used in scenario files.");
+  e.def(
+      "__str__", [](E v) { return std::string(to_string(v)); }, "The name used in scenario files.");
 }
 
 }  // namespace
@@ -117,9 +119,12 @@ MCBF_BINDING(15, scenario) {
   model.value("MSTTR", ModelKind::kMsttr).value("SSTTR", ModelKind::kSsttr);
   enum_str(model);
   py::enum_<SafetyScheme> scheme(m, "SafetyScheme", "The safety layer of a scenario (str(): \"multi-cbf\", ...).");
-  scheme.value("MULTI_CBF", SafetyScheme::kMultiCbf).value("ECBF", SafetyScheme::kEcbf).value("NONE", SafetyScheme::kNone);
+  scheme.value("MULTI_CBF", SafetyScheme::kMultiCbf)
+      .value("ECBF", SafetyScheme::kEcbf)
+      .value("NONE", SafetyScheme::kNone);
   enum_str(scheme);
-  py::enum_<GainForm> form(m, "GainForm", "How barrier gains are read: nested class-K gains or polynomial coefficients.");
+  py::enum_<GainForm> form(m, "GainForm",
+                           "How barrier gains are read: nested class-K gains or polynomial coefficients.");
   form.value("NESTED", GainForm::kNested).value("COEFFICIENTS", GainForm::kCoefficients);
   enum_str(form);
 
@@ -246,17 +251,21 @@ MCBF_BINDING(15, scenario) {
       .def_readonly("simulation", &Scenario::simulation)
       .def_readonly("obstacles", &Scenario::obstacles, "list of Obstacle")
       .def_readonly("campaign", &Scenario::campaign, "list of CampaignRange")
-      .def_property_readonly("ssttr_params", [](const Scenario& s) { return ssttr_params(s.vehicle); },
-                             "SsttrParams: the matching subset of vehicle")
-      .def_property_readonly("plant_vehicle", [](const Scenario& s) { return plant_params(s); },
-                             "MsttrParams of the simulated vehicle: vehicle with the [plant] table's differences")
-      .def_property_readonly("realistic", [](const Scenario& s) { return s.plant.any() || s.sensing.any() || s.actuation.any(); },
-                             "the simulated world differs from the controller's model ([plant], [sensing], [actuation])")
-      .def_property_readonly("declares_uncertainty",
-                             [](const Scenario& s) { return s.safety.uncertainty.any(); },
-                             "[safety.uncertainty] declares some uncertainty: the filter's clearances carry margins")
-      .def("to_toml", [](const Scenario& s) { return to_toml(s); },
-           "The scenario as TOML with every key written; parse_scenario(s.to_toml()) reproduces it exactly.")
+      .def_property_readonly(
+          "ssttr_params", [](const Scenario& s) { return ssttr_params(s.vehicle); },
+          "SsttrParams: the matching subset of vehicle")
+      .def_property_readonly(
+          "plant_vehicle", [](const Scenario& s) { return plant_params(s); },
+          "MsttrParams of the simulated vehicle: vehicle with the [plant] table's differences")
+      .def_property_readonly(
+          "realistic", [](const Scenario& s) { return s.plant.any() || s.sensing.any() || s.actuation.any(); },
+          "the simulated world differs from the controller's model ([plant], [sensing], [actuation])")
+      .def_property_readonly(
+          "declares_uncertainty", [](const Scenario& s) { return s.safety.uncertainty.any(); },
+          "[safety.uncertainty] declares some uncertainty: the filter's clearances carry margins")
+      .def(
+          "to_toml", [](const Scenario& s) { return to_toml(s); },
+          "The scenario as TOML with every key written; parse_scenario(s.to_toml()) reproduces it exactly.")
       .def("__repr__",
            [](const Scenario& s) {
              std::ostringstream o;
@@ -271,7 +280,8 @@ MCBF_BINDING(15, scenario) {
                       }));
 
   m.def("load_scenario", &load_scenario, py::arg("path"),
-        "Reads and validates a scenario file (or a shipped name); raises ScenarioError naming the file, key and problem.");
+        "Reads and validates a scenario file (or a shipped name); raises ScenarioError naming the file, key and "
+        "problem.");
   m.def("find_scenario", &find_scenario, py::arg("name_or_path"), py::arg("extra_dirs") = std::vector<std::string>{},
         "The file a scenario argument means (a file, or a shipped name looked up in extra_dirs first, then "
         "scenario_dirs()); raises ScenarioError listing the shipped names for an unknown one.");
@@ -281,8 +291,9 @@ MCBF_BINDING(15, scenario) {
         "The folders searched for shipped scenarios, in order (those that exist).");
   m.def("parse_scenario", &parse_scenario, py::arg("text"), py::arg("source") = "<string>",
         "Parses scenario TOML text; `source` names it in error messages.");
-  m.def("scenario_to_toml", [](const Scenario& s) { return to_toml(s); }, py::arg("scenario"),
-        "The scenario as TOML with every key written out.");
+  m.def(
+      "scenario_to_toml", [](const Scenario& s) { return to_toml(s); }, py::arg("scenario"),
+      "The scenario as TOML with every key written out.");
   m.def(
       "toml_loads",
       [](const std::string& text, const std::string& source) {

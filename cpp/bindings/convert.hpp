@@ -73,13 +73,13 @@ inline Eigen::MatrixXd matrix_arg(const py::handle& obj, const char* name, int r
   return m;
 }
 
-
 /// Obstacles from None, a sequence of mcbf.Obstacle or of rows [x, y, radius] / [x, y, radius, vx, vy],
-/// or an array of shape (n, 3) [x, y, radius] or (n, 5) [x, y, radius, vx, vy]. Every value checked; more than `capacity` is refused (never dropped
-/// silently), naming `owner` ("the filter", "the controller") in the message.
+/// or an array of shape (n, 3) [x, y, radius] or (n, 5) [x, y, radius, vx, vy]. Every value checked; more than
+/// `capacity` is refused (never dropped silently), naming `owner` ("the filter", "the controller") in the message.
 /// validate = false converts without the finiteness, radius and capacity checks: the list goes to the
 /// C++ object as a vehicle's perception would hand it over, to be judged there (statuses).
-inline std::vector<Obstacle> obstacles_arg(const py::handle& obj, int capacity, const char* owner, bool validate = true) {
+inline std::vector<Obstacle> obstacles_arg(const py::handle& obj, int capacity, const char* owner,
+                                           bool validate = true) {
   auto num = [](double v) { return py::repr(py::float_(v)).cast<std::string>(); };
   std::vector<Obstacle> out;
   if (obj.is_none()) return out;
@@ -88,14 +88,16 @@ inline std::vector<Obstacle> obstacles_arg(const py::handle& obj, int capacity, 
     const double v[5] = {o.x, o.y, o.radius, o.vx, o.vy};
     const char* names[5] = {"x", "y", "radius", "vx", "vy"};
     for (int i = 0; i < 5; ++i)
-      if (!std::isfinite(v[i])) throw py::value_error(where + "." + names[i] + " = " + num(v[i]) + ": expected a finite number");
+      if (!std::isfinite(v[i]))
+        throw py::value_error(where + "." + names[i] + " = " + num(v[i]) + ": expected a finite number");
     if (!(o.radius > 0)) throw py::value_error(where + ".radius = " + num(o.radius) + ": expected a number > 0");
   };
   if (py::isinstance<py::array>(obj)) {
     auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);
     if (!a || !(a.ndim() == 2 && (a.shape(1) == 3 || a.shape(1) == 5)) && !(a.ndim() == 2 && a.shape(0) == 0))
-      throw py::value_error("obstacles: expected an array of shape (n, 3) [x, y, radius] or (n, 5) [x, y, radius, vx, vy], got " +
-                            shape_of(a));
+      throw py::value_error(
+          "obstacles: expected an array of shape (n, 3) [x, y, radius] or (n, 5) [x, y, radius, vx, vy], got " +
+          shape_of(a));
     for (py::ssize_t k = 0; k < a.shape(0); ++k) {
       Obstacle o{a.at(k, 0), a.at(k, 1), a.at(k, 2), 0.0, 0.0};
       if (a.shape(1) == 5) {
@@ -115,7 +117,8 @@ inline std::vector<Obstacle> obstacles_arg(const py::handle& obj, int capacity, 
       const bool sequence = py::isinstance<py::sequence>(item) && !py::isinstance<py::str>(item);
       const py::ssize_t n = sequence ? py::len(item) : -1;
       if (n != 3 && n != 5)
-        throw py::value_error(where + ": expected an mcbf.Obstacle or [x, y, radius] / [x, y, radius, vx, vy] (or pass "
+        throw py::value_error(where +
+                              ": expected an mcbf.Obstacle or [x, y, radius] / [x, y, radius, vx, vy] (or pass "
                               "an array of shape (n, 3) or (n, 5))");
       double v[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
       const py::sequence row = py::reinterpret_borrow<py::sequence>(item);

@@ -30,13 +30,14 @@ struct Registrar {
 
 inline void bind_all(pybind11::module_& m) {
   auto all = registrations();
-  std::stable_sort(all.begin(), all.end(), [](const Registration& a, const Registration& b) { return a.order < b.order; });
+  std::stable_sort(all.begin(), all.end(),
+                   [](const Registration& a, const Registration& b) { return a.order < b.order; });
   for (const Registration& r : all) r.bind(m);
 }
 
 }  // namespace mcbf::bindings
 
-#define MCBF_BINDING(order, name)                                                                \
-  static void mcbf_bind_##name(pybind11::module_& m);                                          \
+#define MCBF_BINDING(order, name)                                                                  \
+  static void mcbf_bind_##name(pybind11::module_& m);                                              \
   static const ::mcbf::bindings::Registrar mcbf_registrar_##name(order, #name, &mcbf_bind_##name); \
   static void mcbf_bind_##name(pybind11::module_& m)

@@ -179,8 +179,10 @@ constexpr double kMaxCells = 1e6;
 SpeedProfile::SpeedProfile(const SpeedProfileConfig& c, const std::string& where) : dt_(c.dt) {
   if (!(std::isfinite(c.initial_speed) && c.initial_speed >= 0.0))
     fail(where, "initial_speed", c.initial_speed, "expected a number >= 0");
-  if (!(std::isfinite(c.cruise_speed) && c.cruise_speed > 0.0)) fail(where, "speed", c.cruise_speed, "expected a number > 0");
-  if (!(std::isfinite(c.accel_max) && c.accel_max > 0.0)) fail(where, "accel_max", c.accel_max, "expected a number > 0");
+  if (!(std::isfinite(c.cruise_speed) && c.cruise_speed > 0.0))
+    fail(where, "speed", c.cruise_speed, "expected a number > 0");
+  if (!(std::isfinite(c.accel_max) && c.accel_max > 0.0))
+    fail(where, "accel_max", c.accel_max, "expected a number > 0");
   if (!(std::isfinite(c.jerk_max) && c.jerk_max > 0.0)) fail(where, "jerk_max", c.jerk_max, "expected a number > 0");
   if (!(std::isfinite(c.distance) && c.distance > 0.0)) fail(where, "distance", c.distance, "expected a number > 0");
   if (!(std::isfinite(c.dt) && c.dt > 0.0)) fail(where, "grid_step", c.dt, "expected a number > 0");

@@ -130,7 +130,8 @@ struct Range {
 constexpr Range kFinite{};
 constexpr Range kPositive{0.0, kInf, false, true};
 constexpr Range kNonNegative{0.0, kInf, true, true};
-constexpr Range kAngleLimit{0.0, kHalfPi, false, false, "a number > 0 and < pi/2 [rad]"};  // steering/articulation limits: tan must stay finite
+constexpr Range kAngleLimit{0.0, kHalfPi, false, false,
+                            "a number > 0 and < pi/2 [rad]"};  // steering/articulation limits: tan must stay finite
 
 /// Reads values out of toml++ nodes and reports problems in one format:
 /// "SOURCE: KEY = VALUE: expected WHAT" or "SOURCE: KEY: PROBLEM".
@@ -155,7 +156,8 @@ class Reader {
     for (const auto& [k, v] : t) {
       if (std::find(names.begin(), names.end(), k.str()) != names.end()) continue;
       const std::string guess = closest(k.str(), names);
-      fail(child(path, k.str()), "unknown key" + (guess.empty() ? std::string() : " (did you mean \"" + guess + "\"?)") +
+      fail(child(path, k.str()), "unknown key" +
+                                     (guess.empty() ? std::string() : " (did you mean \"" + guess + "\"?)") +
                                      "; the keys of " + what + " are: " + join(names));
     }
   }
@@ -172,10 +174,8 @@ class Reader {
     double v;
     if (const auto* i = n.as_integer())
       v = static_cast<double>(i->get());  // TOML tells 3 from 3.0; a physical quantity should not care
-    else if (const auto* f = n.as_floating_point())
-      v = f->get();
-    else
-      fail_value(key, n, range.describe());
+    else if (const auto* f = n.as_floating_point()) v = f->get();
+    else fail_value(key, n, range.describe());
     if (!range.contains(v)) fail_value(key, n, range.describe());
     return v;
   }
@@ -189,8 +189,8 @@ class Reader {
     return true;
   }
 
-  void optional_number(const toml::table& t, const std::string& path, std::string_view key,
-                       std::optional<double>& out, const Range& range) const {
+  void optional_number(const toml::table& t, const std::string& path, std::string_view key, std::optional<double>& out,
+                       const Range& range) const {
     double v = 0.0;
     if (number(t, path, key, v, range)) out = v;
   }
@@ -208,13 +208,13 @@ class Reader {
     const std::string k = child(path, key);
     const toml::array* a = n->as_array();
     if (!a) {
-      if (length)
-        fail_value(k, *n, "a list of " + std::to_string(length) + " numbers (" + why + ")");
+      if (length) fail_value(k, *n, "a list of " + std::to_string(length) + " numbers (" + why + ")");
       fail_value(k, *n, "a list of numbers");
     }
     if (length && a->size() != length)
-      fail_value(k, *n, "a list of " + std::to_string(length) + " numbers, got " + std::to_string(a->size()) + " (" +
-                            why + ")");
+      fail_value(
+          k, *n,
+          "a list of " + std::to_string(length) + " numbers, got " + std::to_string(a->size()) + " (" + why + ")");
     if (!length && a->size() < min_length)
       fail_value(k, *n, "a list of at least " + std::to_string(min_length) + " numbers (" + why + ")");
     out.clear();
@@ -319,8 +319,7 @@ void read_vehicle(const Reader& r, const toml::table& root, MsttrParams& v) {
 void read_initial(const Reader& r, const toml::table& root, InitialSpec& in) {
   const toml::table* t = r.table(root, "", "initial");
   if (!t) return;
-  r.known_keys(*t, "initial", {"lateral_offset", "heading_offset", "longitudinal_offset", "speed", "psi"},
-               "[initial]");
+  r.known_keys(*t, "initial", {"lateral_offset", "heading_offset", "longitudinal_offset", "speed", "psi"}, "[initial]");
   r.number(*t, "initial", "lateral_offset", in.lateral_offset, kFinite);
   r.number(*t, "initial", "heading_offset", in.heading_offset, kFinite);
   r.number(*t, "initial", "longitudinal_offset", in.longitudinal_offset, kFinite);
@@ -335,8 +334,8 @@ void read_segment(const Reader& r, const toml::node& n, const std::string& path,
   r.known_keys(t, path, {"line", "arc_radius", "turn_deg"}, "a segment");
   const bool line = t.contains("line"), radius = t.contains("arc_radius"), turn = t.contains("turn_deg");
   if (line && (radius || turn))
-    r.fail(path, std::string("both line and ") + (radius ? "arc_radius" : "turn_deg") +
-                     " given; a segment is either " + forms);
+    r.fail(path, std::string("both line and ") + (radius ? "arc_radius" : "turn_deg") + " given; a segment is either " +
+                     forms);
   if (!line && !radius && !turn) r.fail(path, "empty segment; expected " + forms);
   if (line) {
     r.number(t, path, "line", seg.line, kPositive);
@@ -353,7 +352,8 @@ void read_reference(const Reader& r, const toml::table& root, ReferenceSpec& ref
   const std::string example = "e.g. [reference] segments = [{ line = 30.0 }]";
   const toml::table* t = r.table(root, "", "reference");
   if (!t) r.fail("reference.segments", "missing; a scenario needs a reference path, " + example);
-  r.known_keys(*t, "reference", {"start", "speed", "initial_speed", "transition_length", "stop_at_end", "mode", "segments"},
+  r.known_keys(*t, "reference",
+               {"start", "speed", "initial_speed", "transition_length", "stop_at_end", "mode", "segments"},
                "[reference]");
   r.fixed_numbers(*t, "reference", "start", ref.start, kFinite, "x [m], y [m], heading [rad]");
   r.number(*t, "reference", "speed", ref.speed, kPositive);
@@ -386,9 +386,10 @@ void read_weights(const Reader& r, const toml::table& mpc, std::string_view mode
 void read_progress(const Reader& r, const toml::table& root, ProgressSpec& p) {
   const toml::table* t = r.table(root, "", "progress");
   if (!t) return;
-  r.known_keys(*t, "progress", {"blocked_after", "min_progress", "finish_distance", "speed_margin", "max_path_distance",
-                                    "max_heading_error"},
-               "[progress]");
+  r.known_keys(
+      *t, "progress",
+      {"blocked_after", "min_progress", "finish_distance", "speed_margin", "max_path_distance", "max_heading_error"},
+      "[progress]");
   r.number(*t, "progress", "blocked_after", p.blocked_after, kPositive);
   r.number(*t, "progress", "min_progress", p.min_progress, kPositive);
   r.number(*t, "progress", "finish_distance", p.finish_distance, kPositive);
@@ -401,8 +402,8 @@ void read_detour(const Reader& r, const toml::table& root, DetourSpec& d) {
   const toml::table* t = r.table(root, "", "detour");
   if (!t) return;
   r.known_keys(*t, "detour",
-               {"enabled", "offsets", "trigger_depth", "level_sets", "candidates_per_step", "max_curvature", "lookahead",
-                "check_period", "margin", "rejoin", "deferred"},
+               {"enabled", "offsets", "trigger_depth", "level_sets", "candidates_per_step", "max_curvature",
+                "lookahead", "check_period", "margin", "rejoin", "deferred"},
                "[detour]");
   r.boolean(*t, "detour", "enabled", d.enabled);
   r.numbers(*t, "detour", "offsets", d.offsets, 0, 1, kPositive, "lateral offsets to try [m]");
@@ -449,8 +450,9 @@ void read_body_gains(const Reader& r, const toml::table& t, const std::string& p
               degree ? "a point of relative degree " + std::to_string(degree) + " takes one gain per derivative" : why);
     if (v.size() > kMaxPointDegree)
       r.fail_value(child(key_path, key), *holder.get(key),
-                   "at most " + std::to_string(kMaxPointDegree) + " gains (the deepest point barrier has relative degree " +
-                       std::to_string(kMaxPointDegree) + ")");
+                   "at most " + std::to_string(kMaxPointDegree) +
+                       " gains (the deepest point barrier has relative degree " + std::to_string(kMaxPointDegree) +
+                       ")");
     g.set(v);
   };
   if (n->is_array()) return one(t, body, path, 0);
@@ -486,7 +488,8 @@ void read_covering(const Reader& r, const toml::table& safety, CoveringSpec& c, 
   }
   const toml::table* t = n->as_table();
   if (!t)
-    r.fail_value(path, *n, "\"footprint\", \"paper\", \"points\" or a table { discs = \"auto\" | N, tolerance, margin }");
+    r.fail_value(path, *n,
+                 "\"footprint\", \"paper\", \"points\" or a table { discs = \"auto\" | N, tolerance, margin }");
   c.kind = CoveringKind::kFootprint;
   r.known_keys(*t, path, {"discs", "tolerance", "margin"}, "[safety.covering]");
   r.number(*t, path, "tolerance", c.tolerance, kPositive);
@@ -520,12 +523,9 @@ void read_point(const Reader& r, const toml::node& n, const std::string& path, B
   const toml::node* body = t.get("body");
   if (!body) r.fail(child(path, "body"), "missing; a barrier point needs body = \"tractor\" or \"trailer\"");
   const auto* name = body->as_string();
-  if (name && name->get() == "tractor")
-    p.body = Body::kTractor;
-  else if (name && name->get() == "trailer")
-    p.body = Body::kTrailer;
-  else
-    r.fail_value(child(path, "body"), *body, "one of \"tractor\", \"trailer\"");
+  if (name && name->get() == "tractor") p.body = Body::kTractor;
+  else if (name && name->get() == "trailer") p.body = Body::kTrailer;
+  else r.fail_value(child(path, "body"), *body, "one of \"tractor\", \"trailer\"");
   const BarrierPointSpec paper = paper_points()[p.body == Body::kTractor ? 0 : 1];
   p.offset = 0.0;
   p.clearance = paper.clearance;  // the paper's ρ of that body unless given
@@ -587,7 +587,8 @@ void read_backup(const Reader& r, const toml::table& safety, BackupSpec& b) {
     return;
   }
   const toml::table* t = n->as_table();
-  if (!t) r.fail_value("safety.backup", *n, "true, false or a table { enabled, horizon, bisections, stop_speed, substep }");
+  if (!t)
+    r.fail_value("safety.backup", *n, "true, false or a table { enabled, horizon, bisections, stop_speed, substep }");
   const std::string path = "safety.backup";
   r.known_keys(*t, path, {"enabled", "horizon", "bisections", "stop_speed", "substep"}, "[safety.backup]");
   r.boolean(*t, path, "enabled", b.enabled);
@@ -600,11 +601,11 @@ void read_backup(const Reader& r, const toml::table& safety, BackupSpec& b) {
 void read_safety(const Reader& r, const toml::table& root, SafetySpec& s) {
   const toml::table* t = r.table(root, "", "safety");
   if (!t) return;
-  r.known_keys(*t, "safety",
-               {"scheme", "period", "gain_form", "state_limits", "state_limit_gains", "slack_weight",
-                "qp_max_iterations", "covering", "points", "gains", "ecbf_gains", "speed_weight", "uncertainty",
-                "backup"},
-               "[safety]");
+  r.known_keys(
+      *t, "safety",
+      {"scheme", "period", "gain_form", "state_limits", "state_limit_gains", "slack_weight", "qp_max_iterations",
+       "covering", "points", "gains", "ecbf_gains", "speed_weight", "uncertainty", "backup"},
+      "[safety]");
   bool covering_given = false;
   read_covering(r, *t, s.covering, covering_given);
   if (t->contains("points")) {
@@ -718,39 +719,127 @@ void read_obstacles(const Reader& r, const toml::table& root, std::vector<Obstac
 
 // The numeric keys a campaign may vary, without their indices ("obstacles[2].x" → "obstacles.x").
 const std::vector<std::string_view>& numeric_keys() {
-  static const std::vector<std::string_view> keys = {
-      "vehicle.l1", "vehicle.l2", "vehicle.tractor.ahead", "vehicle.tractor.behind", "vehicle.tractor.width",
-      "vehicle.trailer.ahead", "vehicle.trailer.behind", "vehicle.trailer.width", "limits.v_max", "limits.a_max",
-      "limits.psi_max", "limits.delta1_max", "limits.delta2_max", "limits.jerk_max", "limits.omega1_max",
-      "limits.omega2_max", "initial.lateral_offset", "initial.heading_offset", "initial.longitudinal_offset",
-      "initial.speed", "initial.psi", "reference.start", "reference.speed", "reference.initial_speed",
-      "reference.transition_length", "reference.segments.line", "reference.segments.arc_radius",
-      "reference.segments.turn_deg", "progress.blocked_after", "progress.min_progress", "progress.finish_distance", "progress.speed_margin",
-      "progress.max_path_distance", "progress.max_heading_error",
-      "detour.offsets", "detour.trigger_depth", "detour.max_curvature", "detour.lookahead", "detour.check_period", "detour.margin",
-      "detour.rejoin",
-      "mpc.ts", "mpc.msttr.q", "mpc.msttr.p", "mpc.msttr.r", "mpc.ssttr.q",
-      "mpc.ssttr.p", "mpc.ssttr.r", "safety.period", "safety.state_limit_gains", "safety.slack_weight",
-      "safety.ecbf_gains", "safety.points.offset", "safety.points.clearance", "safety.speed_weight", "safety.covering.tolerance", "safety.covering.margin",
-      "safety.gains.msttr.tractor", "safety.gains.msttr.trailer", "safety.gains.ssttr.tractor",
-      "safety.gains.ssttr.trailer", "safety.gains.msttr.tractor.1", "safety.gains.msttr.tractor.2",
-      "safety.gains.msttr.tractor.3", "safety.gains.msttr.trailer.1", "safety.gains.msttr.trailer.2",
-      "safety.gains.msttr.trailer.3", "safety.gains.ssttr.tractor.1", "safety.gains.ssttr.tractor.2",
-      "safety.gains.ssttr.tractor.3", "safety.gains.ssttr.trailer.1", "safety.gains.ssttr.trailer.2",
-      "safety.gains.ssttr.trailer.3", "safety.uncertainty.footprint", "safety.backup.horizon",
-      "safety.backup.stop_speed", "safety.backup.substep",
-      "simulation.duration", "simulation.substep", "plant.l1", "plant.l2", "plant.tractor.ahead",
-      "plant.tractor.behind", "plant.tractor.width", "plant.trailer.ahead", "plant.trailer.behind",
-      "plant.trailer.width", "sensing.state_noise.x1", "sensing.state_noise.y1", "sensing.state_noise.v",
-      "sensing.state_noise.a", "sensing.state_noise.theta", "sensing.state_noise.psi", "sensing.state_noise.delta1",
-      "sensing.state_noise.delta2", "sensing.obstacle_position_noise", "sensing.obstacle_radius_noise", "sensing.clip",
-      "sensing.delay", "sensing.drop_probability", "actuation.delay", "actuation.lag", "safety.uncertainty.l1",
-      "safety.uncertainty.l2", "safety.uncertainty.state.x1", "safety.uncertainty.state.y1",
-      "safety.uncertainty.state.v", "safety.uncertainty.state.a", "safety.uncertainty.state.theta",
-      "safety.uncertainty.state.psi", "safety.uncertainty.state.delta1", "safety.uncertainty.state.delta2",
-      "safety.uncertainty.obstacle_position", "safety.uncertainty.obstacle_radius", "safety.uncertainty.delay", "safety.uncertainty.measurement_delay",
-      "obstacles.x", "obstacles.y", "obstacles.radius", "obstacles.vx",
-      "obstacles.vy"};
+  static const std::vector<std::string_view> keys = {"vehicle.l1",
+                                                     "vehicle.l2",
+                                                     "vehicle.tractor.ahead",
+                                                     "vehicle.tractor.behind",
+                                                     "vehicle.tractor.width",
+                                                     "vehicle.trailer.ahead",
+                                                     "vehicle.trailer.behind",
+                                                     "vehicle.trailer.width",
+                                                     "limits.v_max",
+                                                     "limits.a_max",
+                                                     "limits.psi_max",
+                                                     "limits.delta1_max",
+                                                     "limits.delta2_max",
+                                                     "limits.jerk_max",
+                                                     "limits.omega1_max",
+                                                     "limits.omega2_max",
+                                                     "initial.lateral_offset",
+                                                     "initial.heading_offset",
+                                                     "initial.longitudinal_offset",
+                                                     "initial.speed",
+                                                     "initial.psi",
+                                                     "reference.start",
+                                                     "reference.speed",
+                                                     "reference.initial_speed",
+                                                     "reference.transition_length",
+                                                     "reference.segments.line",
+                                                     "reference.segments.arc_radius",
+                                                     "reference.segments.turn_deg",
+                                                     "progress.blocked_after",
+                                                     "progress.min_progress",
+                                                     "progress.finish_distance",
+                                                     "progress.speed_margin",
+                                                     "progress.max_path_distance",
+                                                     "progress.max_heading_error",
+                                                     "detour.offsets",
+                                                     "detour.trigger_depth",
+                                                     "detour.max_curvature",
+                                                     "detour.lookahead",
+                                                     "detour.check_period",
+                                                     "detour.margin",
+                                                     "detour.rejoin",
+                                                     "mpc.ts",
+                                                     "mpc.msttr.q",
+                                                     "mpc.msttr.p",
+                                                     "mpc.msttr.r",
+                                                     "mpc.ssttr.q",
+                                                     "mpc.ssttr.p",
+                                                     "mpc.ssttr.r",
+                                                     "safety.period",
+                                                     "safety.state_limit_gains",
+                                                     "safety.slack_weight",
+                                                     "safety.ecbf_gains",
+                                                     "safety.points.offset",
+                                                     "safety.points.clearance",
+                                                     "safety.speed_weight",
+                                                     "safety.covering.tolerance",
+                                                     "safety.covering.margin",
+                                                     "safety.gains.msttr.tractor",
+                                                     "safety.gains.msttr.trailer",
+                                                     "safety.gains.ssttr.tractor",
+                                                     "safety.gains.ssttr.trailer",
+                                                     "safety.gains.msttr.tractor.1",
+                                                     "safety.gains.msttr.tractor.2",
+                                                     "safety.gains.msttr.tractor.3",
+                                                     "safety.gains.msttr.trailer.1",
+                                                     "safety.gains.msttr.trailer.2",
+                                                     "safety.gains.msttr.trailer.3",
+                                                     "safety.gains.ssttr.tractor.1",
+                                                     "safety.gains.ssttr.tractor.2",
+                                                     "safety.gains.ssttr.tractor.3",
+                                                     "safety.gains.ssttr.trailer.1",
+                                                     "safety.gains.ssttr.trailer.2",
+                                                     "safety.gains.ssttr.trailer.3",
+                                                     "safety.uncertainty.footprint",
+                                                     "safety.backup.horizon",
+                                                     "safety.backup.stop_speed",
+                                                     "safety.backup.substep",
+                                                     "simulation.duration",
+                                                     "simulation.substep",
+                                                     "plant.l1",
+                                                     "plant.l2",
+                                                     "plant.tractor.ahead",
+                                                     "plant.tractor.behind",
+                                                     "plant.tractor.width",
+                                                     "plant.trailer.ahead",
+                                                     "plant.trailer.behind",
+                                                     "plant.trailer.width",
+                                                     "sensing.state_noise.x1",
+                                                     "sensing.state_noise.y1",
+                                                     "sensing.state_noise.v",
+                                                     "sensing.state_noise.a",
+                                                     "sensing.state_noise.theta",
+                                                     "sensing.state_noise.psi",
+                                                     "sensing.state_noise.delta1",
+                                                     "sensing.state_noise.delta2",
+                                                     "sensing.obstacle_position_noise",
+                                                     "sensing.obstacle_radius_noise",
+                                                     "sensing.clip",
+                                                     "sensing.delay",
+                                                     "sensing.drop_probability",
+                                                     "actuation.delay",
+                                                     "actuation.lag",
+                                                     "safety.uncertainty.l1",
+                                                     "safety.uncertainty.l2",
+                                                     "safety.uncertainty.state.x1",
+                                                     "safety.uncertainty.state.y1",
+                                                     "safety.uncertainty.state.v",
+                                                     "safety.uncertainty.state.a",
+                                                     "safety.uncertainty.state.theta",
+                                                     "safety.uncertainty.state.psi",
+                                                     "safety.uncertainty.state.delta1",
+                                                     "safety.uncertainty.state.delta2",
+                                                     "safety.uncertainty.obstacle_position",
+                                                     "safety.uncertainty.obstacle_radius",
+                                                     "safety.uncertainty.delay",
+                                                     "safety.uncertainty.measurement_delay",
+                                                     "obstacles.x",
+                                                     "obstacles.y",
+                                                     "obstacles.radius",
+                                                     "obstacles.vx",
+                                                     "obstacles.vy"};
   return keys;
 }
 
@@ -820,9 +909,10 @@ void resolve_points(const Reader& r, Scenario& s) {
         throw ScenarioError(r.source() + ": " + e.what());
       }
       if (sf.points.size() > static_cast<size_t>(kMaxBarrierPoints))
-        r.fail("safety.covering", "the covering has " + std::to_string(sf.points.size()) + " discs; the filter holds " +
-                                      std::to_string(kMaxBarrierPoints) +
-                                      " points for both bodies together (raise safety.covering.tolerance or give discs)");
+        r.fail("safety.covering",
+               "the covering has " + std::to_string(sf.points.size()) + " discs; the filter holds " +
+                   std::to_string(kMaxBarrierPoints) +
+                   " points for both bodies together (raise safety.covering.tolerance or give discs)");
       break;
     case CoveringKind::kPoints: {
       if (sf.points.size() > static_cast<size_t>(kMaxBarrierPoints))
@@ -879,14 +969,16 @@ void cross_check(const Reader& r, const Scenario& s) {
                  "at most " + bound_text(kMaxSubsteps) + " sub-steps of simulation.substep = " + format_double(dt) +
                      " s (the simulator records every sub-step)");
   if (!whole_ratio(ts, dt))
-    r.fail_value("simulation.substep", format_double(dt),
-                 "a divisor of mpc.ts = " + format_double(ts) + " (the plant steps a whole number of times per period)");
+    r.fail_value(
+        "simulation.substep", format_double(dt),
+        "a divisor of mpc.ts = " + format_double(ts) + " (the plant steps a whole number of times per period)");
   if (s.safety.period > 0.0) {
     const double p = s.safety.period;
     if (!whole_ratio(ts, p))
       r.fail_value("safety.period", format_double(p),
-                   "0 (= mpc.ts) or a divisor of mpc.ts = " + format_double(ts) + " (the filter runs a whole number of "
-                   "times per MPC period)");
+                   "0 (= mpc.ts) or a divisor of mpc.ts = " + format_double(ts) +
+                       " (the filter runs a whole number of "
+                       "times per MPC period)");
     if (p < dt * (1 - 1e-9) || !whole_ratio(p, dt))
       r.fail_value("safety.period", format_double(p),
                    "a whole multiple of simulation.substep = " + format_double(dt) +
@@ -968,10 +1060,8 @@ toml::table gains_table(const BodyGains& g) {
 
 /// A body's disc count as written: the number, or "auto".
 void insert_count(toml::table& t, const char* body, int n) {
-  if (n > 0)
-    t.insert(body, static_cast<int64_t>(n));
-  else
-    t.insert(body, "auto");
+  if (n > 0) t.insert(body, static_cast<int64_t>(n));
+  else t.insert(body, "auto");
 }
 toml::table covering_table(const CoveringSpec& c) {
   toml::table discs;
@@ -1040,10 +1130,8 @@ std::string to_toml(const Scenario& s) {
 
   toml::array segments;
   for (const PathSegmentSpec& seg : s.reference.segments) {
-    if (seg.is_arc())
-      segments.push_back(toml::table{{"arc_radius", seg.arc_radius}, {"turn_deg", seg.turn_deg}});
-    else
-      segments.push_back(toml::table{{"line", seg.line}});
+    if (seg.is_arc()) segments.push_back(toml::table{{"arc_radius", seg.arc_radius}, {"turn_deg", seg.turn_deg}});
+    else segments.push_back(toml::table{{"line", seg.line}});
   }
   root.insert("reference", toml::table{{"start", numbers_array(s.reference.start.data(), 3)},
                                        {"speed", s.reference.speed},
@@ -1077,22 +1165,23 @@ std::string to_toml(const Scenario& s) {
                                  {"ssttr", weights_table(s.mpc.ssttr)}});
 
   const SafetySpec& sf = s.safety;
-  toml::table safety{{"scheme", to_string(sf.scheme)},
-                     {"period", sf.period},
-                     {"gain_form", to_string(sf.gain_form)},
-                     {"state_limits", sf.state_limits},
-                     {"state_limit_gains", numbers_array(sf.state_limit_gains)},
-                     {"slack_weight", sf.slack_weight},
-                     {"qp_max_iterations", static_cast<int64_t>(sf.qp_max_iterations)},
-                     {"ecbf_gains", numbers_array(sf.ecbf_gains)},
-                     {"speed_weight", sf.speed_weight},
-                     {"gains", toml::table{{"msttr", gains_table(sf.msttr_gains)}, {"ssttr", gains_table(sf.ssttr_gains)}}},
-                     {"uncertainty", uncertainty_table(sf.uncertainty)},
-                     {"backup", toml::table{{"enabled", sf.backup.enabled},
-                                            {"horizon", sf.backup.horizon},
-                                            {"bisections", static_cast<int64_t>(sf.backup.bisections)},
-                                            {"stop_speed", sf.backup.stop_speed},
-                                            {"substep", sf.backup.substep}}}};
+  toml::table safety{
+      {"scheme", to_string(sf.scheme)},
+      {"period", sf.period},
+      {"gain_form", to_string(sf.gain_form)},
+      {"state_limits", sf.state_limits},
+      {"state_limit_gains", numbers_array(sf.state_limit_gains)},
+      {"slack_weight", sf.slack_weight},
+      {"qp_max_iterations", static_cast<int64_t>(sf.qp_max_iterations)},
+      {"ecbf_gains", numbers_array(sf.ecbf_gains)},
+      {"speed_weight", sf.speed_weight},
+      {"gains", toml::table{{"msttr", gains_table(sf.msttr_gains)}, {"ssttr", gains_table(sf.ssttr_gains)}}},
+      {"uncertainty", uncertainty_table(sf.uncertainty)},
+      {"backup", toml::table{{"enabled", sf.backup.enabled},
+                             {"horizon", sf.backup.horizon},
+                             {"bisections", static_cast<int64_t>(sf.backup.bisections)},
+                             {"stop_speed", sf.backup.stop_speed},
+                             {"substep", sf.backup.substep}}}};
   // The covering as written, so that reading the text back resolves the same points.
   if (sf.covering.kind == CoveringKind::kFootprint) {
     safety.insert("covering", covering_table(sf.covering));
@@ -1106,9 +1195,9 @@ std::string to_toml(const Scenario& s) {
   }
   root.insert("safety", std::move(safety));
 
-  root.insert("simulation", toml::table{{"duration", s.simulation.duration},
-                                        {"substep", s.simulation.substep},
-                                        {"seed", s.simulation.seed}});
+  root.insert(
+      "simulation",
+      toml::table{{"duration", s.simulation.duration}, {"substep", s.simulation.substep}, {"seed", s.simulation.seed}});
   if (s.plant.any()) {
     toml::table plant;
     if (s.plant.l1) plant.insert("l1", *s.plant.l1);

@@ -23,10 +23,8 @@ void build(const Scenario& s) {
 
 void check_buildable(const Scenario& s) {
   try {
-    if (s.model == ModelKind::kMsttr)
-      build<Msttr>(s);
-    else
-      build<Ssttr>(s);
+    if (s.model == ModelKind::kMsttr) build<Msttr>(s);
+    else build<Ssttr>(s);
   } catch (const ScenarioError&) {
     throw;
   } catch (const std::invalid_argument& e) {

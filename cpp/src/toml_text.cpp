@@ -23,12 +23,13 @@ constexpr std::string_view kKeyOrder[] = {
     // [limits]
     "v_max", "a_max", "psi_max", "delta1_max", "delta2_max", "jerk_max", "omega1_max", "omega2_max",
     // [initial], [reference]
-    "start", "lateral_offset", "heading_offset", "longitudinal_offset", "speed", "psi",
-    "initial_speed", "transition_length", "stop_at_end", "mode", "segments", "line", "arc_radius", "turn_deg",
+    "start", "lateral_offset", "heading_offset", "longitudinal_offset", "speed", "psi", "initial_speed",
+    "transition_length", "stop_at_end", "mode", "segments", "line", "arc_radius", "turn_deg",
     // [progress]
     "blocked_after", "min_progress", "finish_distance", "speed_margin", "max_path_distance", "max_heading_error",
     // [detour]
-    "enabled", "offsets", "trigger_depth", "level_sets", "candidates_per_step", "max_curvature", "lookahead", "check_period", "margin", "rejoin",
+    "enabled", "offsets", "trigger_depth", "level_sets", "candidates_per_step", "max_curvature", "lookahead",
+    "check_period", "margin", "rejoin",
     // [mpc]
     "horizon", "ts", "msttr", "ssttr", "q", "p", "r",
     // [safety]
@@ -39,7 +40,8 @@ constexpr std::string_view kKeyOrder[] = {
     // [simulation]
     "duration", "substep", "seed",
     // [sensing], [actuation]
-    "state_noise", "obstacle_position_noise", "obstacle_radius_noise", "clip", "delay", "drop_probability", "lag", "measurement_delay", "monitor",
+    "state_noise", "obstacle_position_noise", "obstacle_radius_noise", "clip", "delay", "drop_probability", "lag",
+    "measurement_delay", "monitor",
     // state names in per-state tables
     "x1", "y1", "v", "a", "theta", "delta1", "delta2",
     // [[obstacles]]
@@ -168,9 +170,8 @@ void emit_table(std::string& out, const toml::table& t, const std::string& path,
     if (!v.is_table()) continue;
     const toml::table& sub = *v.as_table();
     const std::string sub_path = path.empty() ? key_text(k) : path + "." + key_text(k);
-    const bool has_plain = sub.empty() || std::any_of(sub.begin(), sub.end(), [](const auto& kv) {
-                             return !kv.second.is_table();
-                           });
+    const bool has_plain =
+        sub.empty() || std::any_of(sub.begin(), sub.end(), [](const auto& kv) { return !kv.second.is_table(); });
     if (has_plain) out += (out.empty() ? "[" : "\n[") + sub_path + "]\n";
     emit_table(out, sub, sub_path, false);
   }

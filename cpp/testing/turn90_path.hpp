@@ -11,7 +11,8 @@ namespace mcbf::test {
 inline ReferenceConfig turn90_path(double arc_radius, Pose2<double> start = Pose2<double>{0.0, 0.0, 0.0}) {
   ReferenceConfig c;
   c.start = start;
-  c.segments = {PathSegment::make_line(30.0), PathSegment::make_arc(arc_radius, M_PI / 2), PathSegment::make_line(40.0)};
+  c.segments = {PathSegment::make_line(30.0), PathSegment::make_arc(arc_radius, M_PI / 2),
+                PathSegment::make_line(40.0)};
   return c;
 }
 

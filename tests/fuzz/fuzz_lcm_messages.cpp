@@ -106,9 +106,9 @@ bool decode_both(const uint8_t* data, size_t size, const Msg& previous, Msg& fre
   if (!b && (why.text[0] == 0 || std::memchr(why.text, 0, sizeof why.text) == nullptr))
     bug(Msg::getTypeName(), "a refused message got no reason, or an unterminated one");
   if (allocated_fresh > 8 * size + 4096)
-    bug(Msg::getTypeName(), ("decode allocated " + std::to_string(allocated_fresh) + " bytes for a message of " +
-                             std::to_string(size))
-                                .c_str());
+    bug(Msg::getTypeName(),
+        ("decode allocated " + std::to_string(allocated_fresh) + " bytes for a message of " + std::to_string(size))
+            .c_str());
   if (a != b) bug(Msg::getTypeName(), "decode into a reused message disagrees with a fresh one");
   if (!a) return false;
   const std::vector<uint8_t> e = encoded(fresh);

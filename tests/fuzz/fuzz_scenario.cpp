@@ -18,8 +18,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
-#include <stdexcept>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <typeinfo>
 
@@ -98,8 +98,7 @@ void run_controller(const Scenario& s) {
   typename Model::State x = x0;
   for (int k = 0; k < 3; ++k) {
     const Command<Model>& cmd = c->step(k * c->period(), x, obstacles);
-    if (!cmd.u_safe.allFinite())
-      bug("controller step returned a non-finite command", to_toml(s));
+    if (!cmd.u_safe.allFinite()) bug("controller step returned a non-finite command", to_toml(s));
     const int status = static_cast<int>(cmd.status);
     if (status < 0 || status >= kNumControllerStatuses) bug("controller step returned an undefined status", to_toml(s));
     // The next state: a small plausible move along the reference (the step must cope with any
@@ -147,10 +146,8 @@ void check(const std::string& text) {
 
 #ifdef MCBF_FUZZ_CONTROLLER
   // 3. Controller.
-  if (s.model == ModelKind::kMsttr)
-    run_controller<Msttr>(s);
-  else
-    run_controller<Ssttr>(s);
+  if (s.model == ModelKind::kMsttr) run_controller<Msttr>(s);
+  else run_controller<Ssttr>(s);
 #endif
 }
 

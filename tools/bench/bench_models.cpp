@@ -21,9 +21,16 @@ mcbf::Ssttr::State ssttr_state() {
   x << -5.0, 8.0, 3.0, -1.2, -0.3;
   return x;
 }
-template <class Model> typename Model::State state();
-template <> mcbf::Msttr::State state<mcbf::Msttr>() { return msttr_state(); }
-template <> mcbf::Ssttr::State state<mcbf::Ssttr>() { return ssttr_state(); }
+template <class Model>
+typename Model::State state();
+template <>
+mcbf::Msttr::State state<mcbf::Msttr>() {
+  return msttr_state();
+}
+template <>
+mcbf::Ssttr::State state<mcbf::Ssttr>() {
+  return ssttr_state();
+}
 
 template <class Model>
 void BM_Dynamics(benchmark::State& st) {

@@ -14,8 +14,8 @@
 #include <random>
 #include <vector>
 
-#include "mcbf/model/msttr.hpp"
 #include "mcbf/cbf/safety_filter.hpp"
+#include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"
 
 namespace {
@@ -134,8 +134,10 @@ void latency_table(const char* name) {
     return std::array<double, 3>{v[v.size() / 2], v[static_cast<std::size_t>(0.99 * (v.size() - 1))], v.back()};
   };
   const auto t = stats(total), q = stats(qp);
-  std::printf("%-6s 8 obstacles, %zu calls: filter() median %.2f us, p99 %.2f us, max %.2f us | QP median %.2f us, p99 %.2f us\n",
-              name, total.size(), t[0], t[1], t[2], q[0], q[1]);
+  std::printf(
+      "%-6s 8 obstacles, %zu calls: filter() median %.2f us, p99 %.2f us, max %.2f us | QP median %.2f us, p99 %.2f "
+      "us\n",
+      name, total.size(), t[0], t[1], t[2], q[0], q[1]);
 }
 
 }  // namespace

@@ -31,12 +31,12 @@
 #include <time.h>
 
 #include "allocation_counter.hpp"
-#include "percentiles.hpp"
 #include "mcbf/controller.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/realtime.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/sim/simulator.hpp"
+#include "percentiles.hpp"
 
 namespace {
 
@@ -209,7 +209,8 @@ Replay replay(const Recorded& r, const mcbf::Scenario& s, long long steps, int r
   Ctrl c(s, s.safety.scheme);
   out.deferred = c.deferred_planning();
   const int M = static_cast<int>(r.x.size());
-  std::vector<double> times(steps), all, mpc_us, filter_us, filter_qp_us, backup_us, plain, looked, plan_us, after_reset;
+  std::vector<double> times(steps), all, mpc_us, filter_us, filter_qp_us, backup_us, plain, looked, plan_us,
+      after_reset;
   long long plan_samples = 0;
   std::vector<int> samples(steps);
   long long sample_sum = 0;
@@ -414,18 +415,19 @@ constexpr const char* kUsage =
 /// without its value, and prints the usage for --help (exit 0), so that a typo never starts a
 /// benchmark of several minutes with the defaults.
 const char* arg(int argc, char** argv, const char* name, const char* fallback) {
-  static const char* const known[] = {"--scenarios", "--steps", "--repeats", "--qp-instances",
-                                      "--qp-passes", "--qp-out", "--json", "--rt-priority"};
+  static const char* const known[] = {"--scenarios", "--steps",  "--repeats", "--qp-instances",
+                                      "--qp-passes", "--qp-out", "--json",    "--rt-priority"};
   const char* value = fallback;
   for (int i = 1; i < argc; ++i) {
     if (std::strcmp(argv[i], "--help") == 0 || std::strcmp(argv[i], "-h") == 0) {
       std::fputs(kUsage, stdout);
       std::exit(0);
     }
-    const bool is_known = std::any_of(std::begin(known), std::end(known),
-                                      [&](const char* k) { return std::strcmp(argv[i], k) == 0; });
+    const bool is_known =
+        std::any_of(std::begin(known), std::end(known), [&](const char* k) { return std::strcmp(argv[i], k) == 0; });
     if (!is_known || i + 1 >= argc) {
-      std::fprintf(stderr, "mcbf-bench-step: %s: %s\n%s", argv[i], is_known ? "missing value" : "unknown option", kUsage);
+      std::fprintf(stderr, "mcbf-bench-step: %s: %s\n%s", argv[i], is_known ? "missing value" : "unknown option",
+                   kUsage);
       std::exit(2);
     }
     if (std::strcmp(argv[i], name) == 0) value = argv[i + 1];
@@ -460,7 +462,8 @@ int main(int argc, char** argv) {
     const mcbf::Scenario cluttered = mcbf::load_scenario(dir + "/cluttered.toml");
     for (const auto* s : {&turn90, &cluttered}) {
       if (s->model != mcbf::ModelKind::kMsttr || s->mpc.horizon != kHorizon) {
-        std::fprintf(stderr, "bench_step: %s: expected model = msttr and mpc.horizon = %d\n", s->source.c_str(), kHorizon);
+        std::fprintf(stderr, "bench_step: %s: expected model = msttr and mpc.horizon = %d\n", s->source.c_str(),
+                     kHorizon);
         return 2;
       }
     }
@@ -487,8 +490,8 @@ int main(int argc, char** argv) {
     const QpTiming t_mpc = time_qps(qps.mpc, probe.mpc().settings().qp, qp_passes);
     const QpTiming t_safety = time_qps(qps.safety, probe.filter().config().qp, qp_passes);
 
-    std::string j = "{\n\"scheduling\": \"" + mcbf::describe_realtime(realtime) + "\", \"steps_per_repeat\": " +
-                    std::to_string(steps) + ", \"repeats\": " + std::to_string(repeats) +
+    std::string j = "{\n\"scheduling\": \"" + mcbf::describe_realtime(realtime) +
+                    "\", \"steps_per_repeat\": " + std::to_string(steps) + ", \"repeats\": " + std::to_string(repeats) +
                     ",\n\"sim\": {";
     bool first = true;
     for (const Recorded* r : {&r_turn, &r_clut}) {
@@ -504,19 +507,19 @@ int main(int argc, char** argv) {
       j += (i ? ",\n  \"" : "\n  \"") + rp.name + "\": {\"obstacles\": " + std::to_string(rp.obstacles) +
            ", \"steps\": " + std::to_string(rp.steps) + ", \"allocations\": " + std::to_string(rp.allocations) +
            ", \"involuntary_switches\": " + std::to_string(rp.involuntary_switches) +
-           ", \"steps_over_1ms\": " + std::to_string(rp.steps_over_1ms) +
-           ", \"us\": " + json(rp.pooled) + ", \"us_below_1ms\": " + json(rp.unpreempted) + ", \"mpc_us\": " + json(rp.mpc) + ", \"filter_us\": " + json(rp.filter) +
-           ", \"filter_qp_us\": " + json(rp.filter_qp) + ", \"backup_us\": " + json(rp.backup) +
-           ", \"plain_us\": " + json(rp.plain) + ", \"after_reset_us\": " + json(rp.after_reset) +
-           ", \"reset_steps\": " + std::to_string(rp.reset_steps) +
+           ", \"steps_over_1ms\": " + std::to_string(rp.steps_over_1ms) + ", \"us\": " + json(rp.pooled) +
+           ", \"us_below_1ms\": " + json(rp.unpreempted) + ", \"mpc_us\": " + json(rp.mpc) +
+           ", \"filter_us\": " + json(rp.filter) + ", \"filter_qp_us\": " + json(rp.filter_qp) +
+           ", \"backup_us\": " + json(rp.backup) + ", \"plain_us\": " + json(rp.plain) +
+           ", \"after_reset_us\": " + json(rp.after_reset) + ", \"reset_steps\": " + std::to_string(rp.reset_steps) +
            (rp.lookahead_steps > 0 ? ", \"lookahead_us\": " + json(rp.with_lookahead) : std::string()) +
            ", \"lookahead_steps\": " + std::to_string(rp.lookahead_steps) +
            ", \"lookahead_samples\": " + std::to_string(rp.lookahead_samples) +
            ", \"us_per_lookahead_sample\": " + num(rp.us_per_lookahead_sample) +
            ", \"deferred\": " + (rp.deferred ? "true" : "false") +
            (rp.plan_calls > 0 ? ", \"plan_us\": " + json(rp.plan) : std::string()) +
-           ", \"plan_calls\": " + std::to_string(rp.plan_calls) + ", \"plan_samples\": " + std::to_string(rp.plan_samples) +
-           ", \"repeats_us\": [";
+           ", \"plan_calls\": " + std::to_string(rp.plan_calls) +
+           ", \"plan_samples\": " + std::to_string(rp.plan_samples) + ", \"repeats_us\": [";
       for (std::size_t k = 0; k < rp.repeats.size(); ++k) j += (k ? ", " : "") + json(rp.repeats[k]);
       j += "], \"status_counts\": {";
       bool f2 = true;
@@ -528,10 +531,10 @@ int main(int argc, char** argv) {
       }
       j += "}}";
     }
-    j += "},\n\"qp\": {\"mpc\": {\"instances\": " + std::to_string(qps.mpc.size()) + ", \"passes\": " +
-         std::to_string(qp_passes) + ", \"us\": " + timing_json(t_mpc) + "}, \"safety\": {\"instances\": " +
-         std::to_string(qps.safety.size()) + ", \"passes\": " + std::to_string(qp_passes) + ", \"us\": " +
-         timing_json(t_safety) + "}}\n}\n";
+    j += "},\n\"qp\": {\"mpc\": {\"instances\": " + std::to_string(qps.mpc.size()) +
+         ", \"passes\": " + std::to_string(qp_passes) + ", \"us\": " + timing_json(t_mpc) +
+         "}, \"safety\": {\"instances\": " + std::to_string(qps.safety.size()) +
+         ", \"passes\": " + std::to_string(qp_passes) + ", \"us\": " + timing_json(t_safety) + "}}\n}\n";
     std::FILE* out = json_out.empty() ? stdout : std::fopen(json_out.c_str(), "w");
     if (!out) {
       std::fprintf(stderr, "bench_step: cannot write %s\n", json_out.c_str());

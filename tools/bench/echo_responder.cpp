@@ -31,7 +31,8 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-const char* const kUsage = "usage: mcbf-echo --scenario NAME|PATH [--lcm-url URL] [--cpu N] [--rt-priority P] [--lock-memory]\n";
+const char* const kUsage =
+    "usage: mcbf-echo --scenario NAME|PATH [--lcm-url URL] [--cpu N] [--rt-priority P] [--lock-memory]\n";
 
 [[noreturn]] void usage_error(const std::string& what) {
   std::fprintf(stderr, "mcbf-echo: %s\n%s", what.c_str(), kUsage);
@@ -41,7 +42,8 @@ const char* const kUsage = "usage: mcbf-echo --scenario NAME|PATH [--lcm-url URL
 long integer(const std::string& name, const char* v, long lo) {
   char* end = nullptr;
   const long x = std::strtol(v, &end, 10);
-  if (end == v || *end != '\0' || x < lo) usage_error(name + " = '" + v + "': expected an integer >= " + std::to_string(lo));
+  if (end == v || *end != '\0' || x < lo)
+    usage_error(name + " = '" + v + "': expected an integer >= " + std::to_string(lo));
   return x;
 }
 
@@ -51,9 +53,9 @@ class Echo {
   Echo(lcm::LCM& lcm, const mcbf::Scenario& scenario) : lcm_(lcm) {
     // The daemon's messages at their real sizes: one step of the scenario's controller.
     mcbf::Controller<Model> controller(scenario);
-    const mcbf::Command<Model>& c = controller.step(0.0, controller.initial_state(),
-                                                    mcbf::ObstacleView{scenario.obstacles.data(),
-                                                                       static_cast<int>(scenario.obstacles.size())});
+    const mcbf::Command<Model>& c =
+        controller.step(0.0, controller.initial_state(),
+                        mcbf::ObstacleView{scenario.obstacles.data(), static_cast<int>(scenario.obstacles.size())});
     mcbf::lcm_io::write_command(c, 0, 0, 0, command_);
     mcbf::lcm_io::DiagnosticsWriter writer(decltype(controller)::Filter::kMaxBarriers);
     writer.write(c, controller.filter(), controller.filter_result(), true, 0, 0, 0, diagnostics_);

@@ -196,7 +196,8 @@ int probe(const Options& o, const mcbf::Scenario& scenario) {
     send(mcbf::lcm_io::kStateChannel, states[m]);
     const auto give_up = sent + std::chrono::milliseconds(o.answer_timeout_ms);
     while (!inbox.answered && Clock::now() < give_up) {
-      const int left = static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(give_up - Clock::now()).count());
+      const int left =
+          static_cast<int>(std::chrono::duration_cast<std::chrono::milliseconds>(give_up - Clock::now()).count());
       lcm.handleTimeout(std::max(1, left));
     }
     // The diagnostics follow the command (outside the timed interval): wait a little for them.
@@ -217,15 +218,16 @@ int probe(const Options& o, const mcbf::Scenario& scenario) {
     }
     timespec now{};
     clock_gettime(CLOCK_MONOTONIC, &now);
-    if (now.tv_sec > tick.tv_sec || (now.tv_sec == tick.tv_sec && now.tv_nsec > tick.tv_nsec)) tick = now;  // late: no burst
+    if (now.tv_sec > tick.tv_sec || (now.tv_sec == tick.tv_sec && now.tv_nsec > tick.tv_nsec))
+      tick = now;  // late: no burst
     else clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &tick, nullptr);
   }
 
-  const std::string doc = "{\"scenario\": \"" + scenario.name + "\", \"samples\": " + std::to_string(latency.size()) +
-                          ", \"lost\": " + std::to_string(lost) + ", \"interval_us\": " + std::to_string(o.interval_us) +
-                          ", \"latency_us\": " + json(percentiles(latency)) +
-                          ", \"daemon_step_us\": " + json(percentiles(step)) + ", \"probe\": \"" +
-                          mcbf::describe_realtime(o.realtime) + "\"}\n";
+  const std::string doc =
+      "{\"scenario\": \"" + scenario.name + "\", \"samples\": " + std::to_string(latency.size()) +
+      ", \"lost\": " + std::to_string(lost) + ", \"interval_us\": " + std::to_string(o.interval_us) +
+      ", \"latency_us\": " + json(percentiles(latency)) + ", \"daemon_step_us\": " + json(percentiles(step)) +
+      ", \"probe\": \"" + mcbf::describe_realtime(o.realtime) + "\"}\n";
   if (o.json.empty()) {
     std::fputs(doc.c_str(), stdout);
   } else {

@@ -69,11 +69,11 @@
 #include "allocation_counter.hpp"
 #include "mcbf/controller.hpp"
 #include "mcbf/model/geometry.hpp"
-#include "mcbf/sim/plant.hpp"
 #include "mcbf/model/msttr.hpp"
-#include "mcbf/scenario/scenario.hpp"
-#include "mcbf/scenario/config.hpp"
 #include "mcbf/model/ssttr.hpp"
+#include "mcbf/scenario/config.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/sim/plant.hpp"
 #include "percentiles.hpp"
 
 namespace {
@@ -81,8 +81,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr int kCapacity = mcbf::kObstacleCapacity;
 constexpr int kHorizon = 5;
-constexpr int kMaxRandom = 12;         // random discs alive at once
-constexpr int kMaxFiller = 44;         // far discs of an overflow burst
+constexpr int kMaxRandom = 12;                               // random discs alive at once
+constexpr int kMaxFiller = 44;                               // far discs of an overflow burst
 constexpr int kMaxHanded = 8 + kMaxRandom + kMaxFiller + 1;  // + one invalid obstacle
 constexpr double kStallSpeed = 0.05, kStallTime = 5.0, kLostDistance = 20.0;
 
@@ -112,7 +112,8 @@ struct Options {
 double parse_double(const char* name, const char* s) {
   char* end = nullptr;
   const double v = std::strtod(s, &end);
-  if (end == s || *end != '\0' || !std::isfinite(v)) usage_error(std::string(name) + " = '" + s + "': expected a finite number");
+  if (end == s || *end != '\0' || !std::isfinite(v))
+    usage_error(std::string(name) + " = '" + s + "': expected a finite number");
   return v;
 }
 
@@ -148,11 +149,13 @@ Options parse(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::fprintf(stderr, "usage: soak [--steps N] [--seed S] [--model msttr|ssttr] [--scenario A,B] [--scenarios DIR]\n"
-                           "            [--windows W] [--json FILE] [--trace FILE] [--cpu N] [--sigma s1,...]\n"
-                           "            [--noise-scale K] [--p-bad-state P] [--p-bad-time P] [--p-invalid-obstacle P]\n"
-                           "            [--p-overflow P] [--p-jitter P] [--spawn-rate P] [--p-toggle P] [--appear-clearance M]\n"
-                           "(see the comment at the top of tools/bench/soak.cpp)\n");
+      std::fprintf(
+          stderr,
+          "usage: soak [--steps N] [--seed S] [--model msttr|ssttr] [--scenario A,B] [--scenarios DIR]\n"
+          "            [--windows W] [--json FILE] [--trace FILE] [--cpu N] [--sigma s1,...]\n"
+          "            [--noise-scale K] [--p-bad-state P] [--p-bad-time P] [--p-invalid-obstacle P]\n"
+          "            [--p-overflow P] [--p-jitter P] [--spawn-rate P] [--p-toggle P] [--appear-clearance M]\n"
+          "(see the comment at the top of tools/bench/soak.cpp)\n");
       std::exit(0);
     }
     if (i + 1 >= argc) usage_error(a + ": missing value (or unknown flag)");
@@ -228,12 +231,12 @@ long rss_max_kb() {
 
 /// Bits of one step's trace row: what was injected.
 enum Injected : unsigned {
-  kBadState = 1u,         // a non-finite component in the measured state
-  kBadTime = 2u,          // t = NaN
-  kBadObstacle = 4u,      // one invalid obstacle appended
-  kOverflow = 8u,         // more valid obstacles than the capacity
-  kJitter = 16u,          // the time was jittered
-  kEpisodeStart = 32u,    // first step of an episode (after reset())
+  kBadState = 1u,       // a non-finite component in the measured state
+  kBadTime = 2u,        // t = NaN
+  kBadObstacle = 4u,    // one invalid obstacle appended
+  kOverflow = 8u,       // more valid obstacles than the capacity
+  kJitter = 16u,        // the time was jittered
+  kEpisodeStart = 32u,  // first step of an episode (after reset())
 };
 
 struct TraceRow {
@@ -242,9 +245,9 @@ struct TraceRow {
   float step_us;
   unsigned char status;
   unsigned char injected;
-  unsigned char handed;  // obstacles handed to step()
-  unsigned char valid;   // of which valid
-  float clearance;       // true clearance to the nearest valid obstacle at this instant [m]
+  unsigned char handed;        // obstacles handed to step()
+  unsigned char valid;         // of which valid
+  float clearance;             // true clearance to the nearest valid obstacle at this instant [m]
   unsigned char nearest_kind;  // 0 scenario, 1 random static, 2 random moving
 };
 
@@ -285,7 +288,8 @@ struct Results {
   long long episodes = 0, completed = 0, stalled = 0, diverged = 0, plant_failures = 0;
   long long inj_bad_state = 0, inj_bad_time = 0, inj_bad_obstacle = 0, inj_overflow = 0, inj_jitter = 0;
   long long spawned = 0, spawned_moving = 0, spawn_rejected = 0, toggles_off = 0, toggles_on = 0, toggle_waits = 0;
-  long long bad_state_not_flagged = 0, good_state_flagged_invalid = 0, recovery_steps_checked = 0, recovery_failures = 0;
+  long long bad_state_not_flagged = 0, good_state_flagged_invalid = 0, recovery_steps_checked = 0,
+            recovery_failures = 0;
   long long bad_obstacle_not_flagged = 0, overflow_not_flagged = 0;
   long long first_recovery_failure_step = -1, first_missed_flag_step = -1, first_non_finite_step = -1,
             first_bound_violation_step = -1, first_allocation_step = -1;
@@ -479,7 +483,8 @@ Results soak(const Options& opt, std::vector<std::unique_ptr<Track<Model>>>& tra
             filler_count = std::min(kMaxFiller, std::max(0, target - n));
             for (int j = 0; j < filler_count; ++j) {
               const double r = uniform(40.0, 80.0), a = uniform(-M_PI, M_PI);
-              fillers[j] = mcbf::Obstacle{x[Model::kX1] + r * std::cos(a), x[Model::kY1] + r * std::sin(a), 1.0, 0.0, 0.0};
+              fillers[j] =
+                  mcbf::Obstacle{x[Model::kX1] + r * std::cos(a), x[Model::kY1] + r * std::sin(a), 1.0, 0.0, 0.0};
             }
           }
           if (overflow_left > 0) {
@@ -569,7 +574,8 @@ Results soak(const Options& opt, std::vector<std::unique_ptr<Track<Model>>>& tra
           // A fail-safe for a filter failure although the safety QP itself answered (ok or relaxed):
           // the controller's final guard replaced the filter's answer.
           if (cmd.status == mcbf::ControllerStatus::kFilterFailure && cmd.filtered &&
-              cmd.filter_status != mcbf::SafetyStatus::kQpFailure && cmd.filter_status != mcbf::SafetyStatus::kInvalidState) {
+              cmd.filter_status != mcbf::SafetyStatus::kQpFailure &&
+              cmd.filter_status != mcbf::SafetyStatus::kInvalidState) {
             ++R.guard_fail_safes;
             if (R.first_guard_fail_safe_step < 0) R.first_guard_fail_safe_step = i;
           }
@@ -613,7 +619,8 @@ Results soak(const Options& opt, std::vector<std::unique_ptr<Track<Model>>>& tra
           prev_invalid_state = is_invalid_state;
           // By severity, not by code (codes are wire values: "blocked" came last but ranks low).
           const int rank = mcbf::severity(cmd.status);
-          if (!input_bad && (injected & kBadObstacle) && rank < mcbf::severity(mcbf::ControllerStatus::kInvalidObstacle))
+          if (!input_bad && (injected & kBadObstacle) &&
+              rank < mcbf::severity(mcbf::ControllerStatus::kInvalidObstacle))
             ++R.bad_obstacle_not_flagged;
           if (!input_bad && (injected & kOverflow) && rank < mcbf::severity(mcbf::ControllerStatus::kTooManyObstacles))
             ++R.overflow_not_flagged;
@@ -639,10 +646,15 @@ Results soak(const Options& opt, std::vector<std::unique_ptr<Track<Model>>>& tra
           }
 
           if (want_trace)
-            trace[i] = TraceRow{static_cast<int>(R.episodes - 1), static_cast<float>(t), static_cast<float>(us),
-                                static_cast<unsigned char>(st), static_cast<unsigned char>(injected),
-                                static_cast<unsigned char>(n), static_cast<unsigned char>(valid),
-                                static_cast<float>(dmin), static_cast<unsigned char>(kmin >= 0 ? kind[kmin] : 255)};
+            trace[i] = TraceRow{static_cast<int>(R.episodes - 1),
+                                static_cast<float>(t),
+                                static_cast<float>(us),
+                                static_cast<unsigned char>(st),
+                                static_cast<unsigned char>(injected),
+                                static_cast<unsigned char>(n),
+                                static_cast<unsigned char>(valid),
+                                static_cast<float>(dmin),
+                                static_cast<unsigned char>(kmin >= 0 ? kind[kmin] : 255)};
 
           // ---- the plant: RK4 at the substep with the applied input held
           bool plant_ok = true;
@@ -687,8 +699,10 @@ Results soak(const Options& opt, std::vector<std::unique_ptr<Track<Model>>>& tra
       const std::vector<double> wv(R.step_us.begin() + R.window_first.back(), R.step_us.begin() + i);
       R.window_stats.push_back(percentiles(wv));
       const Percentiles& p = R.window_stats.back();
-      std::fprintf(stderr, "soak: window %2d/%d  steps %8lld..%8lld  p50 %7.2f  p99 %7.2f  p99.9 %8.2f  max %9.2f us  preempted %ld\n",
-                   w + 1, opt.windows, R.window_first.back(), i - 1, p.p50, p.p99, p.p999, p.max, R.window_invol.back());
+      std::fprintf(
+          stderr,
+          "soak: window %2d/%d  steps %8lld..%8lld  p50 %7.2f  p99 %7.2f  p99.9 %8.2f  max %9.2f us  preempted %ld\n",
+          w + 1, opt.windows, R.window_first.back(), i - 1, p.p50, p.p99, p.p999, p.max, R.window_invol.back());
     }
   } catch (const std::exception& e) {
     R.exception = e.what();
@@ -754,74 +768,85 @@ int report(const Options& opt, const Results& R, const std::vector<std::string>&
                 "], \"seed\": %llu, \"steps_requested\": %lld, \"steps\": %lld, \"control_period_s\": %.6g,\n"
                 "\"simulated_s\": %.1f, \"wall_s\": %.3f, \"load_average_before\": %s, \"load_average_after\": %s,\n"
                 "\"ok\": %s, \"exception\": %s, \"exception_step\": %lld,\n",
-                opt.seed, opt.steps, R.steps, period, R.simulated_s, R.wall_s, load_before.c_str(), load_average().c_str(),
-                ok ? "true" : "false", R.exception.empty() ? "null" : ("\"" + R.exception + "\"").c_str(), R.exception_step);
+                opt.seed, opt.steps, R.steps, period, R.simulated_s, R.wall_s, load_before.c_str(),
+                load_average().c_str(), ok ? "true" : "false",
+                R.exception.empty() ? "null" : ("\"" + R.exception + "\"").c_str(), R.exception_step);
   j += buf;
   j += "\"step_us\": " + json(all) + ",\n\"step_us_below_1ms\": " + json(below) + ",\n";
-  std::snprintf(buf, sizeof buf,
-                "\"steps_over_1ms\": %lld, \"involuntary_context_switches\": %ld, \"voluntary_context_switches\": %ld,\n"
-                "\"growth\": {\"median_slope_ns_per_1e5_steps\": %.3f, \"p99_slope_ns_per_1e5_steps\": %.3f, "
-                "\"last_over_first_median\": %.4f, \"window_median_min_us\": %.4f, \"window_median_max_us\": %.4f},\n",
-                R.steps_over_1ms, R.invol_cs, R.vol_cs, slope_ns, slope99_ns, ratio, mmin, mmax);
+  std::snprintf(
+      buf, sizeof buf,
+      "\"steps_over_1ms\": %lld, \"involuntary_context_switches\": %ld, \"voluntary_context_switches\": %ld,\n"
+      "\"growth\": {\"median_slope_ns_per_1e5_steps\": %.3f, \"p99_slope_ns_per_1e5_steps\": %.3f, "
+      "\"last_over_first_median\": %.4f, \"window_median_min_us\": %.4f, \"window_median_max_us\": %.4f},\n",
+      R.steps_over_1ms, R.invol_cs, R.vol_cs, slope_ns, slope99_ns, ratio, mmin, mmax);
   j += buf;
   j += "\"windows\": [";
   for (std::size_t w = 0; w < R.window_stats.size(); ++w) {
-    std::snprintf(buf, sizeof buf, "%s\n  {\"first_step\": %lld, \"involuntary_context_switches\": %ld, \"rss_kb\": %ld, \"us\": %s}",
+    std::snprintf(buf, sizeof buf,
+                  "%s\n  {\"first_step\": %lld, \"involuntary_context_switches\": %ld, \"rss_kb\": %ld, \"us\": %s}",
                   w ? "," : "", R.window_first[w], R.window_invol[w], R.window_rss[w], json(R.window_stats[w]).c_str());
     j += buf;
   }
   j += "],\n";
   std::snprintf(buf, sizeof buf,
-                "\"allocations\": %zu, \"allocations_in_step\": %zu, \"allocations_in_reset\": %zu, \"first_allocation_step\": %lld,\n"
+                "\"allocations\": %zu, \"allocations_in_step\": %zu, \"allocations_in_reset\": %zu, "
+                "\"first_allocation_step\": %lld,\n"
                 "\"non_finite_commands\": %lld, \"first_non_finite_step\": %lld,\n"
-                "\"bound_violations\": %lld, \"bound_excess_any\": %lld, \"max_bound_excess\": %.3g, \"first_bound_violation\": {\"step\": %lld, "
+                "\"bound_violations\": %lld, \"bound_excess_any\": %lld, \"max_bound_excess\": %.3g, "
+                "\"first_bound_violation\": {\"step\": %lld, "
                 "\"component\": %d, \"u_safe\": %.17g, \"status\": \"%s\"},\n",
-                R.allocations_loop, R.allocations_in_step, R.allocations_in_reset, R.first_allocation_step, R.non_finite,
-                R.first_non_finite_step, R.bound_violations, R.bound_excess_any, R.max_bound_excess, R.first_bound_violation_step,
-                R.first_bound_violation_component, R.first_bound_violation_value,
-                R.first_bound_violation_status < 0 ? "none"
+                R.allocations_loop, R.allocations_in_step, R.allocations_in_reset, R.first_allocation_step,
+                R.non_finite, R.first_non_finite_step, R.bound_violations, R.bound_excess_any, R.max_bound_excess,
+                R.first_bound_violation_step, R.first_bound_violation_component, R.first_bound_violation_value,
+                R.first_bound_violation_status < 0
+                    ? "none"
                     : mcbf::to_string(static_cast<mcbf::ControllerStatus>(R.first_bound_violation_status)));
   j += buf;
   j += "\"status_counts\": {";
   for (int s = 0; s < mcbf::kNumControllerStatuses; ++s)
-    j += std::string(s ? ", \"" : "\"") + mcbf::to_string(static_cast<mcbf::ControllerStatus>(s)) + "\": " +
-         std::to_string(R.status_counts[s]);
+    j += std::string(s ? ", \"" : "\"") + mcbf::to_string(static_cast<mcbf::ControllerStatus>(s)) +
+         "\": " + std::to_string(R.status_counts[s]);
   j += "},\n\"first_step_by_status\": {";
   for (int s = 0; s < mcbf::kNumControllerStatuses; ++s)
-    j += std::string(s ? ", \"" : "\"") + mcbf::to_string(static_cast<mcbf::ControllerStatus>(s)) + "\": " +
-         std::to_string(R.first_step_by_status[s]);
-  std::snprintf(buf, sizeof buf, "},\n\"fail_safes_by_final_guard\": %lld, \"first_fail_safe_by_final_guard_step\": %lld,\n",
+    j += std::string(s ? ", \"" : "\"") + mcbf::to_string(static_cast<mcbf::ControllerStatus>(s)) +
+         "\": " + std::to_string(R.first_step_by_status[s]);
+  std::snprintf(buf, sizeof buf,
+                "},\n\"fail_safes_by_final_guard\": %lld, \"first_fail_safe_by_final_guard_step\": %lld,\n",
                 R.guard_fail_safes, R.first_guard_fail_safe_step);
   j += buf;
-  std::snprintf(buf, sizeof buf,
-                "\"checks\": {\"bad_state_not_flagged\": %lld, \"first_missed_flag_step\": %lld, "
-                "\"good_state_flagged_invalid\": %lld, \"recovery_steps_checked\": %lld, \"recovery_failures\": %lld, "
-                "\"first_recovery_failure_step\": %lld, \"bad_obstacle_not_flagged\": %lld, \"overflow_not_flagged\": %lld},\n"
-                "\"injected\": {\"bad_state_steps\": %lld, \"bad_time_steps\": %lld, \"invalid_obstacle_steps\": %lld, "
-                "\"overflow_steps\": %lld, \"jittered_steps\": %lld, \"random_discs_spawned\": %lld, \"moving_spawned\": %lld, "
-                "\"spawns_rejected_too_close\": %lld, \"scenario_discs_off\": %lld, \"scenario_discs_on\": %lld, "
-                "\"scenario_discs_kept_off_too_close\": %lld},\n"
-                "\"obstacles_handed\": {\"max\": %lld, \"max_valid\": %lld, \"mean\": %.3f},\n"
-                "\"episodes\": {\"started\": %lld, \"completed\": %lld, \"stalled\": %lld, \"diverged\": %lld, \"plant_failures\": %lld},\n"
-                "\"contacts\": {\"steps\": %lld, \"episodes\": %lld, \"with_scenario_disc\": %lld, \"with_static_random\": %lld, "
-                "\"with_moving_random\": %lld, \"min_clearance_m\": %.4f},\n"
-                "\"rss_kb\": {\"max_start\": %ld, \"max_end\": %ld, \"now_start\": %ld, \"now_end\": %ld, "
-                "\"after_first_window\": %ld, \"after_last_window\": %ld},\n",
-                R.bad_state_not_flagged, R.first_missed_flag_step, R.good_state_flagged_invalid, R.recovery_steps_checked,
-                R.recovery_failures, R.first_recovery_failure_step, R.bad_obstacle_not_flagged, R.overflow_not_flagged,
-                R.inj_bad_state, R.inj_bad_time, R.inj_bad_obstacle, R.inj_overflow, R.inj_jitter, R.spawned,
-                R.spawned_moving, R.spawn_rejected, R.toggles_off, R.toggles_on, R.toggle_waits, R.handed_max, R.valid_max,
-                R.steps ? R.handed_sum / R.steps : 0.0, R.episodes, R.completed, R.stalled, R.diverged, R.plant_failures,
-                R.contact_steps, R.episodes_with_contact, R.contact_scenario, R.contact_static, R.contact_moving,
-                std::isfinite(R.min_clearance) ? R.min_clearance : -1.0, R.rss_max_start, R.rss_max_end, R.rss_now_start,
-                R.rss_now_end, R.window_rss.empty() ? -1L : R.window_rss.front(), R.window_rss.empty() ? -1L : R.window_rss.back());
+  std::snprintf(
+      buf, sizeof buf,
+      "\"checks\": {\"bad_state_not_flagged\": %lld, \"first_missed_flag_step\": %lld, "
+      "\"good_state_flagged_invalid\": %lld, \"recovery_steps_checked\": %lld, \"recovery_failures\": %lld, "
+      "\"first_recovery_failure_step\": %lld, \"bad_obstacle_not_flagged\": %lld, \"overflow_not_flagged\": %lld},\n"
+      "\"injected\": {\"bad_state_steps\": %lld, \"bad_time_steps\": %lld, \"invalid_obstacle_steps\": %lld, "
+      "\"overflow_steps\": %lld, \"jittered_steps\": %lld, \"random_discs_spawned\": %lld, \"moving_spawned\": %lld, "
+      "\"spawns_rejected_too_close\": %lld, \"scenario_discs_off\": %lld, \"scenario_discs_on\": %lld, "
+      "\"scenario_discs_kept_off_too_close\": %lld},\n"
+      "\"obstacles_handed\": {\"max\": %lld, \"max_valid\": %lld, \"mean\": %.3f},\n"
+      "\"episodes\": {\"started\": %lld, \"completed\": %lld, \"stalled\": %lld, \"diverged\": %lld, "
+      "\"plant_failures\": %lld},\n"
+      "\"contacts\": {\"steps\": %lld, \"episodes\": %lld, \"with_scenario_disc\": %lld, \"with_static_random\": %lld, "
+      "\"with_moving_random\": %lld, \"min_clearance_m\": %.4f},\n"
+      "\"rss_kb\": {\"max_start\": %ld, \"max_end\": %ld, \"now_start\": %ld, \"now_end\": %ld, "
+      "\"after_first_window\": %ld, \"after_last_window\": %ld},\n",
+      R.bad_state_not_flagged, R.first_missed_flag_step, R.good_state_flagged_invalid, R.recovery_steps_checked,
+      R.recovery_failures, R.first_recovery_failure_step, R.bad_obstacle_not_flagged, R.overflow_not_flagged,
+      R.inj_bad_state, R.inj_bad_time, R.inj_bad_obstacle, R.inj_overflow, R.inj_jitter, R.spawned, R.spawned_moving,
+      R.spawn_rejected, R.toggles_off, R.toggles_on, R.toggle_waits, R.handed_max, R.valid_max,
+      R.steps ? R.handed_sum / R.steps : 0.0, R.episodes, R.completed, R.stalled, R.diverged, R.plant_failures,
+      R.contact_steps, R.episodes_with_contact, R.contact_scenario, R.contact_static, R.contact_moving,
+      std::isfinite(R.min_clearance) ? R.min_clearance : -1.0, R.rss_max_start, R.rss_max_end, R.rss_now_start,
+      R.rss_now_end, R.window_rss.empty() ? -1L : R.window_rss.front(),
+      R.window_rss.empty() ? -1L : R.window_rss.back());
   j += buf;
-  std::snprintf(buf, sizeof buf,
-                "\"options\": {\"p_bad_state\": %g, \"p_bad_time\": %g, \"p_invalid_obstacle\": %g, \"p_overflow\": %g, "
-                "\"p_jitter\": %g, \"spawn_rate\": %g, \"p_toggle\": %g, \"appear_clearance_m\": %g, \"noise_scale\": %g, "
-                "\"windows\": %d, \"cpu\": %d}\n}\n",
-                opt.p_bad_state, opt.p_bad_time, opt.p_invalid_obstacle, opt.p_overflow, opt.p_jitter, opt.spawn_rate,
-                opt.p_toggle, opt.appear_clearance, opt.noise_scale, opt.windows, opt.cpu);
+  std::snprintf(
+      buf, sizeof buf,
+      "\"options\": {\"p_bad_state\": %g, \"p_bad_time\": %g, \"p_invalid_obstacle\": %g, \"p_overflow\": %g, "
+      "\"p_jitter\": %g, \"spawn_rate\": %g, \"p_toggle\": %g, \"appear_clearance_m\": %g, \"noise_scale\": %g, "
+      "\"windows\": %d, \"cpu\": %d}\n}\n",
+      opt.p_bad_state, opt.p_bad_time, opt.p_invalid_obstacle, opt.p_overflow, opt.p_jitter, opt.spawn_rate,
+      opt.p_toggle, opt.appear_clearance, opt.noise_scale, opt.windows, opt.cpu);
   j += buf;
 
   std::FILE* out = opt.json_out.empty() ? stdout : std::fopen(opt.json_out.c_str(), "w");
@@ -841,49 +866,59 @@ int report(const Options& opt, const Results& R, const std::vector<std::string>&
     std::fprintf(f, "step,episode,t,status,injected,handed,valid,step_us,clearance,nearest_kind\n");
     for (long long k = 0; k < R.steps; ++k) {
       const TraceRow& r = trace[k];
-      std::fprintf(f, "%lld,%d,%.3f,%d,%d,%d,%d,%.3f,%.4f,%d\n", k, r.episode, r.t, r.status, r.injected, r.handed, r.valid,
-                   r.step_us, r.clearance, r.nearest_kind);
+      std::fprintf(f, "%lld,%d,%.3f,%d,%d,%d,%d,%.3f,%.4f,%d\n", k, r.episode, r.t, r.status, r.injected, r.handed,
+                   r.valid, r.step_us, r.clearance, r.nearest_kind);
     }
     std::fclose(f);
   }
 
   // The human-readable table.
-  std::fprintf(stderr, "\nsoak — %s, %s, seed %llu: %lld of %lld steps (%.0f s simulated, %.1f s wall), %lld episodes\n",
-               opt.model.c_str(), opt.scenario_names.c_str(), opt.seed, R.steps, opt.steps, R.simulated_s, R.wall_s,
-               R.episodes);
+  std::fprintf(
+      stderr, "\nsoak — %s, %s, seed %llu: %lld of %lld steps (%.0f s simulated, %.1f s wall), %lld episodes\n",
+      opt.model.c_str(), opt.scenario_names.c_str(), opt.seed, R.steps, opt.steps, R.simulated_s, R.wall_s, R.episodes);
   std::fprintf(stderr, "load average before %s, after %s; involuntary context switches %ld, steps > 1 ms %lld\n",
                load_before.c_str(), load_average().c_str(), R.invol_cs, R.steps_over_1ms);
-  std::fprintf(stderr, "step (us)         p50 %7.2f  p99 %7.2f  p99.9 %8.2f  max %9.2f  mean %7.2f\n", all.p50, all.p99, all.p999,
-               all.max, all.mean);
-  std::fprintf(stderr, "steps <= 1 ms     p50 %7.2f  p99 %7.2f  p99.9 %8.2f  max %9.2f\n", below.p50, below.p99, below.p999,
-               below.max);
-  std::fprintf(stderr, "growth            window median slope %+.2f ns per 1e5 steps (p99 %+.2f), last/first %.4f, range %.2f..%.2f us\n",
+  std::fprintf(stderr, "step (us)         p50 %7.2f  p99 %7.2f  p99.9 %8.2f  max %9.2f  mean %7.2f\n", all.p50, all.p99,
+               all.p999, all.max, all.mean);
+  std::fprintf(stderr, "steps <= 1 ms     p50 %7.2f  p99 %7.2f  p99.9 %8.2f  max %9.2f\n", below.p50, below.p99,
+               below.p999, below.max);
+  std::fprintf(stderr,
+               "growth            window median slope %+.2f ns per 1e5 steps (p99 %+.2f), last/first %.4f, range "
+               "%.2f..%.2f us\n",
                slope_ns, slope99_ns, ratio, mmin, mmax);
   std::fprintf(stderr, "allocations       %zu (in step %zu, in reset %zu)\n", R.allocations_loop, R.allocations_in_step,
                R.allocations_in_reset);
-  std::fprintf(stderr, "non-finite        %lld commands;  input bound violations %lld (beyond 1e-9 rel.; any excess at all: %lld, max %.3g)\n",
+  std::fprintf(stderr,
+               "non-finite        %lld commands;  input bound violations %lld (beyond 1e-9 rel.; any excess at all: "
+               "%lld, max %.3g)\n",
                R.non_finite, R.bound_violations, R.bound_excess_any, R.max_bound_excess);
   std::fprintf(stderr, "statuses         ");
   for (int s = 0; s < mcbf::kNumControllerStatuses; ++s)
     std::fprintf(stderr, " %s %lld", mcbf::to_string(static_cast<mcbf::ControllerStatus>(s)), R.status_counts[s]);
-  std::fprintf(stderr, "\nfail-safes        by the final guard (filter answered, command replaced) %lld, first at step %lld",
+  std::fprintf(stderr,
+               "\nfail-safes        by the final guard (filter answered, command replaced) %lld, first at step %lld",
                R.guard_fail_safes, R.first_guard_fail_safe_step);
-  std::fprintf(stderr, "\ninjected          bad state %lld, bad time %lld, invalid obstacle %lld, overflow %lld, jitter %lld, "
-                       "random discs %lld (%lld moving, %lld too close), obstacles handed max %lld\n",
-               R.inj_bad_state, R.inj_bad_time, R.inj_bad_obstacle, R.inj_overflow, R.inj_jitter, R.spawned, R.spawned_moving,
-               R.spawn_rejected, R.handed_max);
-  std::fprintf(stderr, "checks            bad state not flagged %lld, good state flagged %lld, recovery failures %lld of %lld, "
-                       "invalid obstacle not flagged %lld, overflow not flagged %lld\n",
+  std::fprintf(stderr,
+               "\ninjected          bad state %lld, bad time %lld, invalid obstacle %lld, overflow %lld, jitter %lld, "
+               "random discs %lld (%lld moving, %lld too close), obstacles handed max %lld\n",
+               R.inj_bad_state, R.inj_bad_time, R.inj_bad_obstacle, R.inj_overflow, R.inj_jitter, R.spawned,
+               R.spawned_moving, R.spawn_rejected, R.handed_max);
+  std::fprintf(stderr,
+               "checks            bad state not flagged %lld, good state flagged %lld, recovery failures %lld of %lld, "
+               "invalid obstacle not flagged %lld, overflow not flagged %lld\n",
                R.bad_state_not_flagged, R.good_state_flagged_invalid, R.recovery_failures, R.recovery_steps_checked,
                R.bad_obstacle_not_flagged, R.overflow_not_flagged);
-  std::fprintf(stderr, "episodes          completed %lld, stalled %lld, diverged %lld, plant failures %lld\n", R.completed,
-               R.stalled, R.diverged, R.plant_failures);
-  std::fprintf(stderr, "contacts          %lld steps in %lld episodes (scenario %lld, random static %lld, moving %lld), min clearance %.3f m\n",
+  std::fprintf(stderr, "episodes          completed %lld, stalled %lld, diverged %lld, plant failures %lld\n",
+               R.completed, R.stalled, R.diverged, R.plant_failures);
+  std::fprintf(stderr,
+               "contacts          %lld steps in %lld episodes (scenario %lld, random static %lld, moving %lld), min "
+               "clearance %.3f m\n",
                R.contact_steps, R.episodes_with_contact, R.contact_scenario, R.contact_static, R.contact_moving,
                R.min_clearance);
-  std::fprintf(stderr, "RSS (kB)          max %ld -> %ld, now %ld -> %ld, end of window 1 -> end of the last %ld -> %ld\n",
-               R.rss_max_start, R.rss_max_end, R.rss_now_start, R.rss_now_end, R.window_rss.empty() ? -1L : R.window_rss.front(),
-               R.window_rss.empty() ? -1L : R.window_rss.back());
+  std::fprintf(stderr,
+               "RSS (kB)          max %ld -> %ld, now %ld -> %ld, end of window 1 -> end of the last %ld -> %ld\n",
+               R.rss_max_start, R.rss_max_end, R.rss_now_start, R.rss_now_end,
+               R.window_rss.empty() ? -1L : R.window_rss.front(), R.window_rss.empty() ? -1L : R.window_rss.back());
   if (!R.exception.empty()) std::fprintf(stderr, "EXCEPTION at step %lld: %s\n", R.exception_step, R.exception.c_str());
   std::fprintf(stderr, "%s\n", ok ? "soak: every invariant held" : "soak: INVARIANT BROKEN (see above)");
   return ok ? 0 : 1;
@@ -907,14 +942,16 @@ int main(int argc, char** argv) {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(opt.cpu, &set);
-    if (sched_setaffinity(0, sizeof set, &set) != 0) std::fprintf(stderr, "soak: cannot pin to cpu %d (ignored)\n", opt.cpu);
+    if (sched_setaffinity(0, sizeof set, &set) != 0)
+      std::fprintf(stderr, "soak: cannot pin to cpu %d (ignored)\n", opt.cpu);
   }
   try {
     const std::vector<std::string> names = split(opt.scenario_names);
     if (names.empty()) usage_error("--scenario: no scenario named");
     std::vector<mcbf::Scenario> scenarios;
     for (const auto& n : names) {
-      const std::string path = n.find('/') != std::string::npos || n.find(".toml") != std::string::npos ? n : opt.dir + "/" + n + ".toml";
+      const std::string path =
+          n.find('/') != std::string::npos || n.find(".toml") != std::string::npos ? n : opt.dir + "/" + n + ".toml";
       scenarios.push_back(mcbf::load_scenario(path));
     }
     if (opt.model == "msttr") return run<mcbf::Msttr>(opt, scenarios, names);

@@ -46,10 +46,10 @@
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/scenario/search.hpp"
 
+#include "mcbf/controller.hpp"
 #include "mcbf/controller/blockage.hpp"
 #include "mcbf/controller/command_history.hpp"
 #include "mcbf/controller/consistency.hpp"
-#include "mcbf/controller.hpp"
 #include "mcbf/realtime.hpp"
 
 #include "mcbf/sim/actuation.hpp"

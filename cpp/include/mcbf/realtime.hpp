@@ -32,9 +32,9 @@
 namespace mcbf {
 
 struct RealtimeOptions {
-  int cpu = -1;             ///< core to pin to; -1: any
-  int fifo_priority = 0;    ///< SCHED_FIFO priority 1..99; 0: the ordinary scheduler
-  bool lock_memory = false; ///< mlockall, malloc kept from returning or mapping memory, prefaulting
+  int cpu = -1;              ///< core to pin to; -1: any
+  int fifo_priority = 0;     ///< SCHED_FIFO priority 1..99; 0: the ordinary scheduler
+  bool lock_memory = false;  ///< mlockall, malloc kept from returning or mapping memory, prefaulting
   std::size_t prefault_stack_bytes = 512 * 1024;       ///< touched at start-up (with lock_memory)
   std::size_t prefault_heap_bytes = 16 * 1024 * 1024;  ///< malloc'ed, touched and freed (with lock_memory)
 
@@ -77,7 +77,8 @@ inline RealtimeOutcome apply_realtime(const RealtimeOptions& o) {
     cpu_set_t set;
     CPU_ZERO(&set);
     CPU_SET(o.cpu, &set);
-    if (sched_setaffinity(0, sizeof set, &set) != 0) return fail("--cpu = " + std::to_string(o.cpu) + ": sched_setaffinity");
+    if (sched_setaffinity(0, sizeof set, &set) != 0)
+      return fail("--cpu = " + std::to_string(o.cpu) + ": sched_setaffinity");
   }
   if (o.lock_memory) {
     // Before mlockall: malloc's settings decide whether later frees unmap locked pages.

@@ -57,7 +57,8 @@ T inner(double a0) {
 }
 
 void expect_same(const T& x, const T& y, double tol, const char* what) {
-  for (int k = 0; k <= N; ++k) EXPECT_NEAR(x.c[k], y.c[k], tol * (1 + std::fabs(y.c[k]))) << what << " coefficient " << k;
+  for (int k = 0; k <= N; ++k)
+    EXPECT_NEAR(x.c[k], y.c[k], tol * (1 + std::fabs(y.c[k]))) << what << " coefficient " << k;
 }
 
 TEST(Taylor, IdentitiesPairDifferentRecurrences) {

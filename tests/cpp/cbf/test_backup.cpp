@@ -156,7 +156,8 @@ void closed_loop_invariance(const Model& model, mcbf::SafetyFilterConfig config,
     for (int i = 0; i < 20; ++i) {
       x = mcbf::rk4_step(model, x, r.u_safe, 0.01);
       for (int k = 0; k < Model::kNx; ++k)
-        if (std::isfinite(smax[k])) ASSERT_LE(std::abs(x[k]), smax[k] * (1 + 1e-9)) << Model::state_name(k) << " at step " << step;
+        if (std::isfinite(smax[k]))
+          ASSERT_LE(std::abs(x[k]), smax[k] * (1 + 1e-9)) << Model::state_name(k) << " at step " << step;
       for (int p = 0; p < static_cast<int>(config.points.size()); ++p) {
         const auto pt = model.template body_point<double>(x, config.points[p].body, config.points[p].offset);
         for (const Obstacle& o : obstacles)
@@ -172,7 +173,8 @@ void closed_loop_invariance(const Model& model, mcbf::SafetyFilterConfig config,
 
 TEST(BackupCheck, ClosedLoopInvarianceMsttr) {
   for (unsigned seed = 1; seed <= 2; ++seed)
-    closed_loop_invariance<Msttr, MsttrFilter>(Msttr{}, mcbf::default_config(Msttr{}), Msttr::Input(2.5, 0.3, -0.2), seed);
+    closed_loop_invariance<Msttr, MsttrFilter>(Msttr{}, mcbf::default_config(Msttr{}), Msttr::Input(2.5, 0.3, -0.2),
+                                               seed);
 }
 
 TEST(BackupCheck, ClosedLoopInvarianceSsttr) {

@@ -29,7 +29,8 @@ typename mcbf::FlowSeries<Model, R>::Series point_series(const Model& m, const t
 Msttr::State random_msttr_state(std::mt19937& rng) {
   std::uniform_real_distribution<double> u(-1, 1);
   Msttr::State x;
-  x << 10 * u(rng), 10 * u(rng), 2 + 6 * (u(rng) + 1), 0.9 * u(rng), 3 * u(rng), 0.7 * u(rng), 0.7 * u(rng), 0.7 * u(rng);
+  x << 10 * u(rng), 10 * u(rng), 2 + 6 * (u(rng) + 1), 0.9 * u(rng), 3 * u(rng), 0.7 * u(rng), 0.7 * u(rng),
+      0.7 * u(rng);
   return x;
 }
 
@@ -68,11 +69,13 @@ TEST(Barrier, MsttrRowsMatchTheHandDerivationInNotes) {
 // h^(j) at t = 0 from central differences of h(x(t)) along an RK4 trajectory with w held:
 // j < r must not depend on w; j = r is L_f^r h + L_g L_f^(r−1) h · w.
 template <class Model>
-void check_against_trajectory(const Model& m, const typename Model::State& x0, const typename Model::Input& w, Body body,
-                              double offset, int r, double tol) {
+void check_against_trajectory(const Model& m, const typename Model::State& x0, const typename Model::Input& w,
+                              Body body, double offset, int r, double tol) {
   using State = typename Model::State;
   const Obstacle o{x0[0] + 7.0, x0[1] - 3.0, 1.0, 0.4, -0.3};
-  auto flow = [&](const State& x) -> State { return m.template drift<double>(x) + m.template input_matrix<double>(x) * w; };
+  auto flow = [&](const State& x) -> State {
+    return m.template drift<double>(x) + m.template input_matrix<double>(x) * w;
+  };
   auto h_at = [&](double t) {
     State x = x0;
     const int n = 40;
@@ -170,7 +173,8 @@ TEST(Barrier, PointSeriesEqualsDirectBarrier) {
       for (int j = 0; j <= 3; ++j) {
         const double scale = 1 + std::fabs(a.c[j].v);
         EXPECT_NEAR(a.c[j].v, b.c[j].v, 1e-12 * scale * (trial % 2 ? 1e6 : 1)) << j;
-        for (int l = 0; l < 3; ++l) EXPECT_NEAR(a.c[j].d[l], b.c[j].d[l], 1e-12 * (1 + std::fabs(a.c[j].d[l])) * (trial % 2 ? 1e6 : 1));
+        for (int l = 0; l < 3; ++l)
+          EXPECT_NEAR(a.c[j].d[l], b.c[j].d[l], 1e-12 * (1 + std::fabs(a.c[j].d[l])) * (trial % 2 ? 1e6 : 1));
       }
     }
   }

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
-#include "mcbf/model/msttr.hpp"
 #include "mcbf/cbf/safety_filter.hpp"
+#include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"
 
 namespace {
@@ -33,8 +33,8 @@ Msttr::State cruising(double v = 4.0) {
 
 TEST(SafetyFilter, DegreesOfTheDefaultConfigurations) {
   const MsttrFilter f(Msttr{}, mcbf::default_config(Msttr{}));
-  EXPECT_EQ(f.point_degree(0), 3);  // tractor
-  EXPECT_EQ(f.point_degree(1), 2);  // trailer
+  EXPECT_EQ(f.point_degree(0), 3);        // tractor
+  EXPECT_EQ(f.point_degree(1), 2);        // trailer
   EXPECT_EQ(f.state_limit_degree(0), 1);  // δ1
   EXPECT_EQ(f.state_limit_degree(1), 1);  // δ2
   EXPECT_EQ(f.state_limit_degree(2), 2);  // ψ
@@ -148,7 +148,8 @@ TEST(SafetyFilter, StatusesForBadInput) {
   // Over capacity: status, the nearest obstacles are kept, the rest counted.
   std::vector<Obstacle> many;
   for (int k = 0; k < 11; ++k) many.push_back({100.0 - 8 * k, 40.0, 1});
-  EXPECT_EQ(f.filter(cruising(), ObstacleView{many.data(), 11}, Msttr::Input::Zero(), r), SafetyStatus::kTooManyObstacles);
+  EXPECT_EQ(f.filter(cruising(), ObstacleView{many.data(), 11}, Msttr::Input::Zero(), r),
+            SafetyStatus::kTooManyObstacles);
   EXPECT_EQ(r.num_obstacles_used, 8);
   EXPECT_EQ(r.num_obstacles_ignored, 3);
   for (int i = 0; i < r.num_barriers; ++i)

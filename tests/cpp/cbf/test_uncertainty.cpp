@@ -138,7 +138,8 @@ TEST(Uncertainty, DelayTravelBoundsSampledTrajectories) {
     auto x = random_state(model, rng);
     x[Msttr::kA] = model.params().limits.a_max * unit(rng);
     const auto measured_v = x[Msttr::kV] + u.speed * unit(rng);
-    const Msttr truth = with_wheelbases(model, unit(rng) > 0 ? u.l1_low : u.l1_high, unit(rng) > 0 ? u.l2_low : u.l2_high);
+    const Msttr truth =
+        with_wheelbases(model, unit(rng) > 0 ? u.l1_low : u.l1_high, unit(rng) > 0 ? u.l2_low : u.l2_high);
     for (const Body body : {Body::kTractor, Body::kTrailer}) {
       const auto p0 = truth.body_point<double>(x, body, 0.0);
       auto y = x;
@@ -187,9 +188,9 @@ TEST(Uncertainty, FilterClearancesCarryTheMargins) {
     const auto q = model.body_point<double>(x, spec.body, spec.offset);
     const double d2 = std::pow(q.x - 20.0, 2) + std::pow(q.y - 3.0, 2);
     const double speed = std::min(model.params().limits.v_max, 3.0 + u.speed + model.params().limits.a_max * u.delay);
-    const double rho = spec.clearance + mcbf::static_point_margin(model.params().l2, spec.body, spec.offset, u) + 0.2 +
-                       0.1 + u.delay * (speed * mcbf::point_speed_factor(model, spec.body, spec.offset, u) +
-                                        std::hypot(0.5, -0.2));
+    const double rho =
+        spec.clearance + mcbf::static_point_margin(model.params().l2, spec.body, spec.offset, u) + 0.2 + 0.1 +
+        u.delay * (speed * mcbf::point_speed_factor(model, spec.body, spec.offset, u) + std::hypot(0.5, -0.2));
     EXPECT_NEAR(b.barriers[p].h, d2 - std::pow(rho + 1.0, 2), 1e-9);
     EXPECT_NEAR(a.barriers[p].h, d2 - std::pow(spec.clearance + 1.0, 2), 1e-9);
     EXPECT_EQ(a.barriers[p].h, c.barriers[p].h);

@@ -1,7 +1,8 @@
 // The blockage monitor on hand-made progress series: blocked after blocked_after s without a step of
 // min_progress while the filter intervenes; a vehicle edging forward slower than min_progress per
 // blocked_after stays blocked (a creep is not progress), while a jump far along the path is
-// progress; one released by the filter is unblocked within the step that is real progress; at the path's end, off it, blocked without the filter.
+// progress; one released by the filter is unblocked within the step that is real progress; at the path's end, off it,
+// blocked without the filter.
 
 #include <gtest/gtest.h>
 
@@ -32,10 +33,10 @@ struct Series {
 TEST(Blockage, HeldWithoutProgressIsBlockedAfterBlockedAfter) {
   Series m;
   double s = 0.0;
-  EXPECT_FALSE(m.drive(s, 4.0, 5.0).blocked);           // driving
-  EXPECT_FALSE(m.drive(s, 0.0, 2.9).blocked);           // held, not yet 3 s
-  EXPECT_TRUE(m.drive(s, 0.0, 0.3).blocked);            // held 3.2 s
-  EXPECT_FALSE(m.drive(s, 0.0, 1.5, false).blocked);    // the filter let go 1.5 s ago: not held by it
+  EXPECT_FALSE(m.drive(s, 4.0, 5.0).blocked);         // driving
+  EXPECT_FALSE(m.drive(s, 0.0, 2.9).blocked);         // held, not yet 3 s
+  EXPECT_TRUE(m.drive(s, 0.0, 0.3).blocked);          // held 3.2 s
+  EXPECT_FALSE(m.drive(s, 0.0, 1.5, false).blocked);  // the filter let go 1.5 s ago: not held by it
 }
 
 TEST(Blockage, ACreepIsNotProgress) {

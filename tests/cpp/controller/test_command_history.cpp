@@ -36,8 +36,8 @@ TEST(CommandHistory, LargestChangeSinceAndBeforeTheFirst) {
   History h;
   h.push(0.0, u(1));
   h.push(0.2, u(3));
-  EXPECT_EQ(h.largest_change_since(0.1), (u(3) - u(3)).cwiseAbs());   // only the latest in the window
-  EXPECT_EQ(h.largest_change_since(-1.0), u(3).cwiseAbs());           // back to the zero before the first
+  EXPECT_EQ(h.largest_change_since(0.1), (u(3) - u(3)).cwiseAbs());  // only the latest in the window
+  EXPECT_EQ(h.largest_change_since(-1.0), u(3).cwiseAbs());          // back to the zero before the first
 }
 
 TEST(CommandHistory, PredictionMatchesAFineIntegrationOfThePiecewiseInput) {

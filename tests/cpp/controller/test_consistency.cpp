@@ -20,8 +20,8 @@ using Monitor = mcbf::ConsistencyMonitor<Msttr, 4>;
 
 struct World {
   Msttr truth = Msttr(mcbf::MsttrParams{});  // the vehicle driven
-  double noise[8] = {};    // uniform state noise half-widths of the measurement
-  int delay_steps = 0;     // actuation delay in 0.01 s sub-steps
+  double noise[8] = {};                      // uniform state noise half-widths of the measurement
+  int delay_steps = 0;                       // actuation delay in 0.01 s sub-steps
 };
 
 // Drives `world` for 20 s, weaving, with a command every 0.2 s; returns the first time the monitor
@@ -74,8 +74,8 @@ TEST(ConsistencyMonitor, DeclaredNoiseWithinItsBoundsDoesNotTripIt) {
   u.position = std::hypot(0.3, 0.3);
   for (unsigned seed = 0; seed < 20; ++seed) {
     Monitor monitor(Msttr{}, bounds(0.3, 0.2, 0.05), u, true);
-    EXPECT_EQ(drive(w, monitor, seed), -1.0) << "seed " << seed << ": state " << monitor.index() << " by "
-                                             << monitor.excess();
+    EXPECT_EQ(drive(w, monitor, seed), -1.0)
+        << "seed " << seed << ": state " << monitor.index() << " by " << monitor.excess();
   }
 }
 

@@ -10,9 +10,9 @@
 // or priority out of range is refused by its option name.
 
 #include <gtest/gtest.h>
-#include <lcm/lcm-cpp.hpp>
 #include <sched.h>
 #include <unistd.h>
+#include <lcm/lcm-cpp.hpp>
 
 #include <chrono>
 #include <cstdlib>
@@ -72,9 +72,8 @@ TEST(DaemonOverUdp, ReceiveStepPublishAllocatesNothingAfterStartUp) {
   options.quiet = true;
   options.timeout = 5.0;
   options.planner_thread = true;  // as deployed: the look-ahead on its own thread, counted too
-  ControllerDaemon<Msttr> daemon(daemon_side, scenario, scenario.safety.scheme, options, monotonic_s, [] {
-    return int64_t{0};
-  });
+  ControllerDaemon<Msttr> daemon(daemon_side, scenario, scenario.safety.scheme, options, monotonic_s,
+                                 [] { return int64_t{0}; });
   Answers answers;
   vehicle.subscribe(io::kCommandChannel, &Answers::on_command, &answers);
 

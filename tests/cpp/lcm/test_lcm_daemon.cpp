@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "mcbf/lcm/daemon.hpp"
-#include "mcbf/scenario/search.hpp"
 #include "mcbf/scenario/config.hpp"
+#include "mcbf/scenario/search.hpp"
 
 namespace {
 
@@ -104,8 +104,8 @@ TEST_F(DaemonTest, AnswersEachStateLikeTheControllerItself) {
     EXPECT_EQ(c.state_seq, k);
     EXPECT_EQ(c.state_utime, utime);
     const double t = static_cast<double>(utime - 5'000'000) / 1e6;  // the daemon's documented time base
-    const Command<Msttr>& want = reference.step(t, xk,
-                                                ObstacleView{scenario_.obstacles.data(), static_cast<int>(scenario_.obstacles.size())});
+    const Command<Msttr>& want =
+        reference.step(t, xk, ObstacleView{scenario_.obstacles.data(), static_cast<int>(scenario_.obstacles.size())});
     EXPECT_EQ(c.status, static_cast<int>(want.status));
     for (int i = 0; i < Msttr::kNu; ++i) {
       EXPECT_DOUBLE_EQ(c.u_safe[i], want.u_safe[i]) << "input " << i << " step " << k;

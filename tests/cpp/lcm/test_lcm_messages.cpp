@@ -373,8 +373,9 @@ TEST(LcmMessages, DecodeNamesTheFieldThatBrokeTheMessage) {
   put_i32(b, 16, -1);
   EXPECT_EQ(refusal<obstacles_t>(b), "obstacles_t: count = -1 < 0 (byte 20 of 60)");
   put_i32(b, 16, std::numeric_limits<int32_t>::max());  // 40 bytes per disc: 85899345880 bytes
-  EXPECT_EQ(refusal<obstacles_t>(b),
-            "obstacles_t: x, y, radius, vx, vy (2147483647 × 40 bytes) needs 85899345880 bytes, 40 left (byte 20 of 60)");
+  EXPECT_EQ(
+      refusal<obstacles_t>(b),
+      "obstacles_t: x, y, radius, vx, vy (2147483647 × 40 bytes) needs 85899345880 bytes, 40 left (byte 20 of 60)");
   b = good;
   b.push_back(7);
   EXPECT_EQ(refusal<obstacles_t>(b), "obstacles_t: 1 bytes after the end of the message (byte 60 of 61)");
@@ -392,8 +393,8 @@ TEST(LcmMessages, DecodeNamesTheFieldThatBrokeTheMessage) {
   EXPECT_EQ(refusal<obstacles_t>(sb).rfind("obstacles_t: fingerprint ", 0), 0u);
   char hash[17];
   std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(state_t::getHash()));
-  EXPECT_EQ(refusal<obstacles_t>(sb), std::string("obstacles_t: fingerprint ") + hash +
-                                          " is not that of obstacles_t (byte 0 of 93)");
+  EXPECT_EQ(refusal<obstacles_t>(sb),
+            std::string("obstacles_t: fingerprint ") + hash + " is not that of obstacles_t (byte 0 of 93)");
 
   command_t c;
   io::write_command(Command<Ssttr>{}, 1, 2, 3, c);
@@ -401,8 +402,10 @@ TEST(LcmMessages, DecodeNamesTheFieldThatBrokeTheMessage) {
   const size_t len_at = cb.size() - 4 - (c.status_text.size() + 1);
   b = cb;
   put_i32(b, len_at, 0);
-  EXPECT_EQ(refusal<command_t>(b), "command_t: status_text: string length 0 < 1 (it counts the terminating NUL) "
-                                   "(byte " + std::to_string(len_at + 4) + " of " + std::to_string(cb.size()) + ")");
+  EXPECT_EQ(refusal<command_t>(b),
+            "command_t: status_text: string length 0 < 1 (it counts the terminating NUL) "
+            "(byte " +
+                std::to_string(len_at + 4) + " of " + std::to_string(cb.size()) + ")");
   b = cb;
   b.back() = 'x';
   EXPECT_EQ(refusal<command_t>(b), "command_t: status_text: a string must end with its NUL and hold no other (byte " +
@@ -411,11 +414,13 @@ TEST(LcmMessages, DecodeNamesTheFieldThatBrokeTheMessage) {
   b = bytes_of(one_sample_trajectory());
   put_i32(b, 25, 0x40000000);  // nx * 8 * num_samples overflows 32 bits (and 64 with a big count)
   put_i32(b, 29, 0x7fffffff);
-  EXPECT_EQ(refusal<trajectory_t>(b), "trajectory_t: sample_utime (2147483647 × 8 bytes) needs 17179869176 bytes, "
-                                      "48 left (byte 33 of 81)");
+  EXPECT_EQ(refusal<trajectory_t>(b),
+            "trajectory_t: sample_utime (2147483647 × 8 bytes) needs 17179869176 bytes, "
+            "48 left (byte 33 of 81)");
   put_i32(b, 29, 4);  // 4 samples: sample_utime takes 32 of the 48 bytes, x needs 4 × 2^33 bytes
-  EXPECT_EQ(refusal<trajectory_t>(b), "trajectory_t: x (4 × 8589934592 bytes) needs 34359738368 bytes, 16 left "
-                                      "(byte 65 of 81)");
+  EXPECT_EQ(refusal<trajectory_t>(b),
+            "trajectory_t: x (4 × 8589934592 bytes) needs 34359738368 bytes, 16 left "
+            "(byte 65 of 81)");
 }
 
 TEST(LcmMessages, DecodeIntoReusedMessageClearsOldElements) {

@@ -32,18 +32,18 @@ double sd(const Pose2<double>& pose, double x, double y, double r = 0.0) {
 }
 
 TEST(Geometry, HandComputedCases) {
-  EXPECT_NEAR(sd(kIdentity, 7.0, 0.0), 3.0, 1e-15);           // ahead of the front edge
-  EXPECT_NEAR(sd(kIdentity, -3.5, 0.5), 2.5, 1e-15);          // behind the rear edge
-  EXPECT_NEAR(sd(kIdentity, 1.0, -4.0), 3.0, 1e-15);          // beside, to the right
-  EXPECT_NEAR(sd(kIdentity, 7.0, 5.0), 5.0, 1e-15);           // diagonal from the front-left corner: 3-4-5
-  EXPECT_NEAR(sd(kIdentity, 7.0, 5.0, 1.5), 3.5, 1e-15);      // minus the radius
-  EXPECT_NEAR(sd(kIdentity, 0.0, 0.0), -1.0, 1e-15);          // inside: nearest edges are the sides / rear
-  EXPECT_NEAR(sd(kIdentity, 3.7, 0.1), -0.3, 1e-15);          // inside, nearest the front edge
-  EXPECT_NEAR(sd(kIdentity, 3.7, 0.1, 1.0), -1.3, 1e-15);     // centre inside: minus boundary distance minus r
-  EXPECT_NEAR(sd(kIdentity, 4.0, 0.3), 0.0, 1e-15);           // on the boundary
-  EXPECT_NEAR(sd(kIdentity, 1.0, 3.0, 2.0), 0.0, 1e-15);      // disc touching the left side
+  EXPECT_NEAR(sd(kIdentity, 7.0, 0.0), 3.0, 1e-15);                   // ahead of the front edge
+  EXPECT_NEAR(sd(kIdentity, -3.5, 0.5), 2.5, 1e-15);                  // behind the rear edge
+  EXPECT_NEAR(sd(kIdentity, 1.0, -4.0), 3.0, 1e-15);                  // beside, to the right
+  EXPECT_NEAR(sd(kIdentity, 7.0, 5.0), 5.0, 1e-15);                   // diagonal from the front-left corner: 3-4-5
+  EXPECT_NEAR(sd(kIdentity, 7.0, 5.0, 1.5), 3.5, 1e-15);              // minus the radius
+  EXPECT_NEAR(sd(kIdentity, 0.0, 0.0), -1.0, 1e-15);                  // inside: nearest edges are the sides / rear
+  EXPECT_NEAR(sd(kIdentity, 3.7, 0.1), -0.3, 1e-15);                  // inside, nearest the front edge
+  EXPECT_NEAR(sd(kIdentity, 3.7, 0.1, 1.0), -1.3, 1e-15);             // centre inside: minus boundary distance minus r
+  EXPECT_NEAR(sd(kIdentity, 4.0, 0.3), 0.0, 1e-15);                   // on the boundary
+  EXPECT_NEAR(sd(kIdentity, 1.0, 3.0, 2.0), 0.0, 1e-15);              // disc touching the left side
   EXPECT_NEAR(sd(kIdentity, 4.0 + 3.0, 1.0 + 4.0, 5.0), 0.0, 1e-15);  // disc touching the corner
-  EXPECT_NEAR(sd(kIdentity, 1.0, 1.5, 1.0), -0.5, 1e-15);     // overlapping, centre outside: −depth
+  EXPECT_NEAR(sd(kIdentity, 1.0, 1.5, 1.0), -0.5, 1e-15);             // overlapping, centre outside: −depth
 }
 
 TEST(Geometry, InvariantUnderRigidMotion) {
@@ -70,8 +70,7 @@ TEST(Geometry, CornersAreCounterClockwiseFromFrontLeft) {
     EXPECT_NEAR(mcbf::signed_distance(pose, kBox, corners[i]), 0.0, 1e-14) << i;
   }
   double area2 = 0.0;  // shoelace: positive for counter-clockwise
-  for (int i = 0; i < 4; ++i)
-    area2 += corners[i].x * corners[(i + 1) % 4].y - corners[(i + 1) % 4].x * corners[i].y;
+  for (int i = 0; i < 4; ++i) area2 += corners[i].x * corners[(i + 1) % 4].y - corners[(i + 1) % 4].x * corners[i].y;
   EXPECT_NEAR(area2 / 2, 5.0 * 2.0, 1e-12);
 }
 

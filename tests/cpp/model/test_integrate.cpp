@@ -15,13 +15,13 @@
 
 namespace {
 
+using mcbf::Body;
 using mcbf::IntegrateStatus;
 using mcbf::Msttr;
-using mcbf::Ssttr;
-using mcbf::Body;
 using mcbf::Point2;
 using mcbf::rk4_step;
 using mcbf::rk4_step_held_steering;
+using mcbf::Ssttr;
 
 // A curving manoeuvre: moving, accelerating, both steering angles and the articulation non-zero.
 Msttr::State curving_state() {

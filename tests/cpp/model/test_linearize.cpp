@@ -99,7 +99,9 @@ TEST(Linearize, MatchesThePaperAppendixMsttr) {
   c[0] = v * th * std::sin(th) * T;
   c[1] = -v * th * std::cos(th) * T;
   c[4] = -v / l1 * sec1 * d1 * T;
-  c[5] = (v / l2 * (std::cos(psi) - t2 * std::sin(psi)) * psi - v / l1 * sec1 * d1 + v / l2 * std::cos(psi) * sec2 * d2) * T;
+  c[5] =
+      (v / l2 * (std::cos(psi) - t2 * std::sin(psi)) * psi - v / l1 * sec1 * d1 + v / l2 * std::cos(psi) * sec2 * d2) *
+      T;
   EXPECT_LT((ltv.A - A).cwiseAbs().maxCoeff(), 1e-14);
   EXPECT_LT((ltv.B - B).cwiseAbs().maxCoeff(), 1e-15);
   EXPECT_LT((ltv.c - c).cwiseAbs().maxCoeff(), 1e-14);

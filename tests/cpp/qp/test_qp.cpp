@@ -35,9 +35,7 @@ using Solver = QpSolver<kN, kM>;
 
 struct Kkt {
   double stationarity = 0, primal = 0, dual_sign = 0, complementarity = 0;
-  double worst() const {
-    return std::fmax(std::fmax(stationarity, primal), std::fmax(dual_sign, complementarity));
-  }
+  double worst() const { return std::fmax(std::fmax(stationarity, primal), std::fmax(dual_sign, complementarity)); }
 };
 
 // Relative residuals of  Hx + g + y_b + Cᵀy_r = 0,  lb <= x <= ub,  l <= Cx <= u,

@@ -86,7 +86,8 @@ TEST(Scenario, EachErrorClassNamesFileKeyAndProblem) {
       {"unknown key", kBase + kRef + "[safety]\nschem = \"ecbf\"\n",
        "safety.schem: unknown key (did you mean \"scheme\"?)"},
       {"missing", kBase + "[reference]\nspeed = 4.0\n", "reference.segments: missing"},
-      {"wrong type", kBase + kRef + "[limits]\nv_max = \"fast\"\n", "limits.v_max = \"fast\": expected a finite number > 0"},
+      {"wrong type", kBase + kRef + "[limits]\nv_max = \"fast\"\n",
+       "limits.v_max = \"fast\": expected a finite number > 0"},
       {"nan", kBase + kRef + obstacle + obstacle + "[[obstacles]]\nx = nan\ny = 0.0\nradius = 1.0\n",
        "obstacles[2].x = nan: expected a finite number"},
       {"non-positive", kBase + kRef + obstacle + obstacle + "[[obstacles]]\nx = 0.0\ny = 0.0\nradius = -1.0\n",
@@ -97,7 +98,8 @@ TEST(Scenario, EachErrorClassNamesFileKeyAndProblem) {
        "safety.points: the tractor's box (3.5 m ahead, 1 m behind, 2 m wide) is not covered: the front-left corner "
        "(3.500, 1.000) lies outside every tractor point's disc"},
       {"enum", kBase + kRef + "[safety]\nscheme = \"cbf\"\n", "expected one of \"multi-cbf\", \"ecbf\", \"none\""},
-      {"negative speed", kBase + kRef + "[initial]\nspeed = -1.0\n", "initial.speed = -1.0: expected a finite number >= 0"},
+      {"negative speed", kBase + kRef + "[initial]\nspeed = -1.0\n",
+       "initial.speed = -1.0: expected a finite number >= 0"},
       {"segment", kBase + "[reference]\nsegments = [{ line = 1.0 }, { arc_radius = 15.0, turn_deg = 0.0 }]\n",
        "reference.segments[1].turn_deg = 0.0"},
       {"horizon", kBase + kRef + "[mpc]\nhorizon = 10\n", "only a horizon of 5 steps is compiled in"},
@@ -135,9 +137,10 @@ TEST(Scenario, ShippedNamesAreFoundLikeFiles) {
     find_scenario("turn91");
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_NE(std::string(e.what()).find("turn91: no such scenario (did you mean 'turn90'?): not a file, and not a "
-                                         "shipped scenario (shipped: cluttered, crossing, mine, semi, semi_gate, turn90)"),
-              std::string::npos)
+    EXPECT_NE(
+        std::string(e.what()).find("turn91: no such scenario (did you mean 'turn90'?): not a file, and not a "
+                                   "shipped scenario (shipped: cluttered, crossing, mine, semi, semi_gate, turn90)"),
+        std::string::npos)
         << e.what();
   }
   unsetenv("MCBF_SCENARIO_PATH");
@@ -175,9 +178,7 @@ TEST(Scenario, InstalledPackageIsSearchedAfterTheUsersFoldersAndBeforeTheSourceT
   EXPECT_EQ(detail::load_scenario("turn90", installed).name, "installed_turn90");
 }
 
-TEST(Scenario, ErrorIsAnInvalidArgument) {
-  EXPECT_THROW(parse_scenario("name = 1\n" + kRef), std::invalid_argument);
-}
+TEST(Scenario, ErrorIsAnInvalidArgument) { EXPECT_THROW(parse_scenario("name = 1\n" + kRef), std::invalid_argument); }
 
 TEST(Scenario, RoundTripIsExact) {
   const std::string text = kBase + "model = \"ssttr\"\n" + kRef +

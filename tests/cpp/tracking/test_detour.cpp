@@ -20,10 +20,10 @@
 #include <vector>
 
 #include "allocation_counter.hpp"
-#include "turn90_path.hpp"
 #include "mcbf/cbf/config.hpp"
 #include "mcbf/scenario/config.hpp"
 #include "mcbf/tracking/detour.hpp"
+#include "turn90_path.hpp"
 
 namespace mcbf {
 namespace {
@@ -218,8 +218,8 @@ TEST(DetourPlanner, AShallowGateBeforeAnObstructionDoesNotRuleOutTheDetourAround
       disc_margin = std::min(disc_margin, std::hypot(q.x - 45.0, q.y) - (c.clearance + 1.0));
     }
   }
-  EXPECT_LT(through_gate, 0.15);                   // on the path through the gate: the offset begins after it
-  EXPECT_GE(widest, 1.0 + tractor);                // round the disc, not through it
+  EXPECT_LT(through_gate, 0.15);                     // on the path through the gate: the offset begins after it
+  EXPECT_GE(widest, 1.0 + tractor);                  // round the disc, not through it
   EXPECT_GE(disc_margin, p.settings.margin - 1e-9);  // clear of it by the margin
 }
 

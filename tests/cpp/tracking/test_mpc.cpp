@@ -3,8 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <new>
@@ -12,10 +12,9 @@
 #include <string>
 
 #include "allocation_counter.hpp"
-#include "turn90_path.hpp"
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/tracking/mpc.hpp"
-
+#include "turn90_path.hpp"
 
 namespace mcbf {
 namespace {
@@ -89,8 +88,8 @@ void run_closed_loop(const char* name, double rms_limit, bool consistent_offsets
   settings.consistent_offsets = consistent_offsets;
   LtvMpc<Model, N> mpc(model, settings);
   typename Model::State x = ref.state(0.0);
-  x[Model::kY1] += 1.0;       // 1 m to the left of the path
-  x[Model::kTheta] += 0.2;    // 0.2 rad heading error
+  x[Model::kY1] += 1.0;     // 1 m to the left of the path
+  x[Model::kTheta] += 0.2;  // 0.2 rad heading error
   typename Model::Input u_prev = ref.input(0.0);
   const double ts = mpc.settings().ts;
   const int steps = static_cast<int>(std::ceil((ref.duration() + 5.0) / ts));

@@ -10,8 +10,8 @@
 #include <random>
 
 #include "allocation_counter.hpp"
-#include "turn90_path.hpp"
 #include "mcbf/tracking/progress.hpp"
+#include "turn90_path.hpp"
 
 namespace mcbf {
 namespace {

@@ -9,9 +9,8 @@
 #include <string>
 
 #include "allocation_counter.hpp"
-#include "turn90_path.hpp"
 #include "mcbf/tracking/reference.hpp"
-
+#include "turn90_path.hpp"
 
 namespace mcbf {
 namespace {
@@ -57,8 +56,9 @@ TEST(Path, KeepsEveryTurnAngleAndRampsCurvature) {
 TEST(Path, RejectsWhatTheVehicleCannotDriveNamingTheSegment) {
   PathLimits lim;
   auto make = [&](std::vector<PathSegment> seg, double tl = 0.0) { return [=] { Path p(0.0, seg, lim, tl); }; };
-  EXPECT_NE(error_of(make({PathSegment::make_line(10), PathSegment::make_arc(2.0, 1.0)})).find("segments[1].arc_radius = 2"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(make({PathSegment::make_line(10), PathSegment::make_arc(2.0, 1.0)})).find("segments[1].arc_radius = 2"),
+      std::string::npos);
   // 9 m passes the steering limit (2.5/tan 0.784 = 2.5 m) but needs asin(5.5/9) > ψmax... no: 0.66 < 0.784.
   EXPECT_EQ(error_of(make({PathSegment::make_arc(9.0, 1.0)})), "");
   EXPECT_NE(error_of(make({PathSegment::make_arc(7.0, 1.0)})).find("psi_max"), std::string::npos);
@@ -67,7 +67,8 @@ TEST(Path, RejectsWhatTheVehicleCannotDriveNamingTheSegment) {
   EXPECT_NE(error_of(make({PathSegment::make_arc(10.0, 0.0)})).find("segments[0].turn"), std::string::npos);
   EXPECT_NE(error_of(make({})).find("segments"), std::string::npos);
   // Too short a transition for ω1max, and a segment too short for its transitions.
-  EXPECT_NE(error_of(make({PathSegment::make_line(10), PathSegment::make_arc(15.0, 1.0)}, 0.1)).find("transition_length = 0.1"),
+  EXPECT_NE(error_of(make({PathSegment::make_line(10), PathSegment::make_arc(15.0, 1.0)}, 0.1))
+                .find("transition_length = 0.1"),
             std::string::npos);
   EXPECT_NE(error_of(make({PathSegment::make_line(10), PathSegment::make_arc(15.0, 0.01), PathSegment::make_line(5)}))
                 .find("segments[1]: length"),
@@ -199,7 +200,9 @@ TEST(Reference, ConfigurationErrorsNameTheKey) {
   EXPECT_NE(error_of([&] { Reference<Msttr> r(model, c); }).find("reference.initial_speed"), std::string::npos);
   c = turn90();
   c.segments[1].arc_radius = 1.0;
-  EXPECT_NE(error_of([&] { Reference<Msttr> r(model, c, "scenario.reference"); }).find("scenario.reference.segments[1].arc_radius"),
+  EXPECT_NE(error_of([&] {
+              Reference<Msttr> r(model, c, "scenario.reference");
+            }).find("scenario.reference.segments[1].arc_radius"),
             std::string::npos);
 }
 

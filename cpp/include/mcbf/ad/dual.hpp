@@ -18,7 +18,7 @@ struct Dual {
   static_assert(N >= 1, "a dual number needs at least one direction");
   static constexpr int kDirections = N;
 
-  double v = 0.0;   ///< value
+  double v = 0.0;    ///< value
   double d[N] = {};  ///< partial derivatives along the N directions
 
   Dual() = default;
@@ -79,6 +79,8 @@ struct Dual {
   }
 };
 
+// One-line operators as a table (clang-format would give each four lines).
+// clang-format off
 template <int N> inline Dual<N> operator+(Dual<N> a, const Dual<N>& b) { return a += b; }
 template <int N> inline Dual<N> operator-(Dual<N> a, const Dual<N>& b) { return a -= b; }
 template <int N> inline Dual<N> operator*(Dual<N> a, const Dual<N>& b) { return a *= b; }
@@ -89,6 +91,7 @@ template <int N> inline Dual<N> operator*(Dual<N> a, double b) { return a *= b; 
 template <int N> inline Dual<N> operator/(Dual<N> a, double b) { return a /= b; }
 template <int N> inline Dual<N> operator+(double a, Dual<N> b) { return b += a; }
 template <int N> inline Dual<N> operator*(double a, Dual<N> b) { return b *= a; }
+// clang-format on
 template <int N>
 inline Dual<N> operator-(double a, const Dual<N>& b) {
   Dual<N> r(a - b.v);
@@ -103,15 +106,20 @@ template <int N>
 inline Dual<N> operator-(const Dual<N>& a) {
   return 0.0 - a;
 }
-template <int N> inline Dual<N> operator+(const Dual<N>& a) { return a; }
+template <int N>
+inline Dual<N> operator+(const Dual<N>& a) {
+  return a;
+}
 
 // Comparisons look at the value only (branches in model code follow the value, as usual in AD).
+// clang-format off
 template <int N> inline bool operator<(const Dual<N>& a, const Dual<N>& b) { return a.v < b.v; }
 template <int N> inline bool operator>(const Dual<N>& a, const Dual<N>& b) { return a.v > b.v; }
 template <int N> inline bool operator<=(const Dual<N>& a, const Dual<N>& b) { return a.v <= b.v; }
 template <int N> inline bool operator>=(const Dual<N>& a, const Dual<N>& b) { return a.v >= b.v; }
 template <int N> inline bool operator==(const Dual<N>& a, const Dual<N>& b) { return a.v == b.v; }
 template <int N> inline bool operator!=(const Dual<N>& a, const Dual<N>& b) { return a.v != b.v; }
+// clang-format on
 
 namespace detail {
 /// f(a) with f'(a) = slope: the chain rule for every direction.
@@ -134,14 +142,23 @@ inline void sincos(double a, double& s, double& c) {
   s = std::sin(a);
   c = std::cos(a);
 }
-template <int N> inline Dual<N> sin(const Dual<N>& a) { return detail::chain(a, std::sin(a.v), std::cos(a.v)); }
-template <int N> inline Dual<N> cos(const Dual<N>& a) { return detail::chain(a, std::cos(a.v), -std::sin(a.v)); }
+template <int N>
+inline Dual<N> sin(const Dual<N>& a) {
+  return detail::chain(a, std::sin(a.v), std::cos(a.v));
+}
+template <int N>
+inline Dual<N> cos(const Dual<N>& a) {
+  return detail::chain(a, std::cos(a.v), -std::sin(a.v));
+}
 template <int N>
 inline Dual<N> tan(const Dual<N>& a) {
   const double t = std::tan(a.v);
   return detail::chain(a, t, 1.0 + t * t);
 }
-template <int N> inline Dual<N> atan(const Dual<N>& a) { return detail::chain(a, std::atan(a.v), 1.0 / (1.0 + a.v * a.v)); }
+template <int N>
+inline Dual<N> atan(const Dual<N>& a) {
+  return detail::chain(a, std::atan(a.v), 1.0 / (1.0 + a.v * a.v));
+}
 template <int N>
 inline Dual<N> sqrt(const Dual<N>& a) {
   const double s = std::sqrt(a.v);
@@ -152,8 +169,14 @@ inline Dual<N> exp(const Dual<N>& a) {
   const double e = std::exp(a.v);
   return detail::chain(a, e, e);
 }
-template <int N> inline Dual<N> log(const Dual<N>& a) { return detail::chain(a, std::log(a.v), 1.0 / a.v); }
-template <int N> inline Dual<N> abs(const Dual<N>& a) { return a.v < 0 ? -a : a; }
+template <int N>
+inline Dual<N> log(const Dual<N>& a) {
+  return detail::chain(a, std::log(a.v), 1.0 / a.v);
+}
+template <int N>
+inline Dual<N> abs(const Dual<N>& a) {
+  return a.v < 0 ? -a : a;
+}
 template <int N>
 inline Dual<N> atan2(const Dual<N>& y, const Dual<N>& x) {
   const double q = 1.0 / (x.v * x.v + y.v * y.v);
@@ -161,7 +184,8 @@ inline Dual<N> atan2(const Dual<N>& y, const Dual<N>& x) {
   for (int k = 0; k < N; ++k) r.d[k] = (x.v * y.d[k] - y.v * x.d[k]) * q;
   return r;
 }
-template <int N> inline bool isfinite(const Dual<N>& a) {
+template <int N>
+inline bool isfinite(const Dual<N>& a) {
   bool ok = std::isfinite(a.v);
   for (int k = 0; k < N; ++k) ok = ok && std::isfinite(a.d[k]);
   return ok;
@@ -177,6 +201,14 @@ struct NumTraits<mcbf::Dual<N>> : NumTraits<double> {
   using NonInteger = mcbf::Dual<N>;
   using Nested = mcbf::Dual<N>;
   using Literal = mcbf::Dual<N>;
-  enum { IsComplex = 0, IsInteger = 0, IsSigned = 1, RequireInitialization = 1, ReadCost = N + 1, AddCost = N + 1, MulCost = 2 * N + 1 };
+  enum {
+    IsComplex = 0,
+    IsInteger = 0,
+    IsSigned = 1,
+    RequireInitialization = 1,
+    ReadCost = N + 1,
+    AddCost = N + 1,
+    MulCost = 2 * N + 1
+  };
 };
 }  // namespace Eigen

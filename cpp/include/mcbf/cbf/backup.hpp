@@ -20,8 +20,8 @@
 // forever; a moving obstacle that reaches a stopped vehicle strikes it (the judge counts that apart).
 //
 // The check ends once |v| <= stop_speed; what the backup still travels then (stop_travel(), of order
-// stop_speed · v_brake / a_max) is added to the final sample's margin. Fixed-size work, no allocation: at most horizon / substep RK4 steps,
-// each with points × obstacles distances (an obstacle is skipped while it cannot have come closer
+// stop_speed · v_brake / a_max) is added to the final sample's margin. Fixed-size work, no allocation: at most horizon
+// / substep RK4 steps, each with points × obstacles distances (an obstacle is skipped while it cannot have come closer
 // than its last distance).
 
 #include <Eigen/Core>
@@ -38,21 +38,21 @@ namespace mcbf {
 
 /// How the backup check runs (SafetyFilterConfig::backup, scenario [safety.backup]).
 struct BackupSettings {
-  bool enabled = false;   ///< off: the paper's filter (the HOCBF QP, its slack when infeasible)
-  double period = 0.2;    ///< [s] how long the filter's input is held: the filter's period
-  double substep = 0.01;  ///< [s] RK4 step of the check: the plant's sub-step makes it exact
-  double horizon = 20.0;  ///< [s] the longest manoeuvre checked; one not stopped by then is not verified
-  int bisections = 6;     ///< halvings of the blend toward the backup (resolution 2^-bisections)
+  bool enabled = false;      ///< off: the paper's filter (the HOCBF QP, its slack when infeasible)
+  double period = 0.2;       ///< [s] how long the filter's input is held: the filter's period
+  double substep = 0.01;     ///< [s] RK4 step of the check: the plant's sub-step makes it exact
+  double horizon = 20.0;     ///< [s] the longest manoeuvre checked; one not stopped by then is not verified
+  int bisections = 6;        ///< halvings of the blend toward the backup (resolution 2^-bisections)
   double stop_speed = 0.05;  ///< [m/s] the manoeuvre counts as stopped below this speed
 };
 
 /// What the check found first on the trajectory it rejected.
 enum class BackupViolation : int {
-  kNone = 0,     ///< the trajectory is verified
-  kObstacle,     ///< a covering point came within its clearance of an obstacle
-  kStateLimit,   ///< a limited state left its limit
-  kNotStopped,   ///< the manoeuvre had not stopped within the horizon
-  kNonFinite,    ///< the integration left the finite numbers
+  kNone = 0,    ///< the trajectory is verified
+  kObstacle,    ///< a covering point came within its clearance of an obstacle
+  kStateLimit,  ///< a limited state left its limit
+  kNotStopped,  ///< the manoeuvre had not stopped within the horizon
+  kNonFinite,   ///< the integration left the finite numbers
 };
 
 inline const char* to_string(BackupViolation v) {
@@ -86,13 +86,13 @@ inline const char* to_string(BackupManoeuvre m) {
 /// The verdict on one trajectory.
 struct BackupVerdict {
   BackupViolation violation = BackupViolation::kNone;
-  double time = 0.0;       ///< [s] of the violation (or of the stop when verified)
-  int point = -1;          ///< covering point (kObstacle) or state index (kStateLimit)
-  int obstacle = -1;       ///< caller's obstacle index (kObstacle)
+  double time = 0.0;  ///< [s] of the violation (or of the stop when verified)
+  int point = -1;     ///< covering point (kObstacle) or state index (kStateLimit)
+  int obstacle = -1;  ///< caller's obstacle index (kObstacle)
   /// Least obstacle margin met [m]: distance minus clearance, radius and the inter-sample allowance
   /// (infinity without obstacles); negative on a kObstacle violation.
   double min_margin = std::numeric_limits<double>::infinity();
-  int substeps = 0;        ///< RK4 steps taken (over every manoeuvre tried)
+  int substeps = 0;  ///< RK4 steps taken (over every manoeuvre tried)
   /// The manoeuvre that verified the trajectory (or the first one tried, when none did).
   BackupManoeuvre manoeuvre = BackupManoeuvre::kHoldSteering;
   bool safe() const { return violation == BackupViolation::kNone; }
@@ -119,7 +119,8 @@ typename Model::Input backup_input(const Model& model, const typename Model::Sta
                                    const typename Model::Input& u_last, BackupManoeuvre m, double period) {
   typename Model::Input u = fail_safe_input(model, &x, u_last);  // brakes; the steering held
   if constexpr (Model::kNu == 2)  // the SSTTR: the braking that stops within one period below a_max T
-    u[Model::kAccel] = -model.params().limits.a_max * std::clamp(x[Model::kV] / backup_brake_speed(model, period), -1.0, 1.0);
+    u[Model::kAccel] =
+        -model.params().limits.a_max * std::clamp(x[Model::kV] / backup_brake_speed(model, period), -1.0, 1.0);
   if (m == BackupManoeuvre::kHoldSteering) return u;
   const auto& l = model.params().limits;
   const double target = 0.0;
@@ -234,7 +235,8 @@ class BackupCheck {
       const bool held_steering = Model::holds_steering(held);
       const typename Model::Steering steering = held_steering ? model_.steering(xs, held) : typename Model::Steering{};
       for (int i = 0; i < per_period_; ++i) {
-        const State next = held_steering ? rk4_step_held_steering(model_, xs, held, h, steering) : rk4_step(model_, xs, held, h);
+        const State next =
+            held_steering ? rk4_step_held_steering(model_, xs, held, h, steering) : rk4_step(model_, xs, held, h);
         ++out.substeps;
         t += h;
         if (!next.allFinite()) {
@@ -254,7 +256,8 @@ class BackupCheck {
         // Stopped: at the first period's end with |v| <= stop_speed. Period ends only, so that the check
         // from the state one period later ends at the very same sample (the invariance argument).
         const bool stopped = i + 1 == per_period_ && std::abs(xs[Model::kV]) <= settings_.stop_speed;
-        if (!check_sample(xs, chord, now, t, h, step, stopped ? stop_travel(xs) : 0.0, travel, skip_until, out)) return out;
+        if (!check_sample(xs, chord, now, t, h, step, stopped ? stop_travel(xs) : 0.0, travel, skip_until, out))
+          return out;
         if (stopped && !tail_within_limits(xs, backup_input(model_, xs, held, m, settings_.period), out)) {
           out.time = t;
           return out;
@@ -334,8 +337,8 @@ class BackupCheck {
   /// Checks the sample at time t reached over a step of length h (the points moved by `chord` to `at`,
   /// none farther than `step`); `extra` is what the vehicle may still travel after it. False (and
   /// `out` filled) on a violation.
-  bool check_sample(const State& xs, const double* chord, const Point2<double>* at, double t, double h,
-                    double step, double extra, double travel, double* skip_until, BackupVerdict& out) const {
+  bool check_sample(const State& xs, const double* chord, const Point2<double>* at, double t, double h, double step,
+                    double extra, double travel, double* skip_until, BackupVerdict& out) const {
     for (int i = 0; i < num_limits_; ++i) {
       const LimitRef& l = limits_[i];
       if (!(std::abs(xs[l.index]) <= l.limit * (1.0 + 1e-12))) {

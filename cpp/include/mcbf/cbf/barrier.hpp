@@ -18,10 +18,10 @@
 #include <cstdint>
 #include <utility>
 
-#include "mcbf/model/body.hpp"
 #include "mcbf/ad/dual.hpp"
-#include "mcbf/model/obstacle.hpp"
 #include "mcbf/ad/taylor.hpp"
+#include "mcbf/model/body.hpp"
+#include "mcbf/model/obstacle.hpp"
 
 namespace mcbf {
 
@@ -31,8 +31,8 @@ struct FlowSeries {
   static constexpr int kNx = Model::kNx;
   static constexpr int kNu = Model::kNu;
   static constexpr int kOrder = R;
-  using Coefficient = Dual<kNu>;               ///< value + one derivative per input direction
-  using Series = Taylor<Coefficient, R>;       ///< a function of time
+  using Coefficient = Dual<kNu>;                ///< value + one derivative per input direction
+  using Series = Taylor<Coefficient, R>;        ///< a function of time
   using State = Eigen::Matrix<Series, kNx, 1>;  ///< x(t)
 };
 
@@ -165,10 +165,10 @@ int input_order(const Series& h, double tol = 1e-10) {
 /// The drift derivatives and input row of one barrier of relative degree r, from its series.
 template <int Nu, int R>
 struct BarrierDerivatives {
-  int degree = 0;                           ///< r
-  double h[R + 1] = {};                     ///< h^(j) with w = 0, j = 0..r (h^(r) = L_f^r h)
-  Eigen::Matrix<double, 1, Nu> lg_lf;       ///< L_g L_f^(r−1) h: ∂h^(r)/∂w
-  double leak = 0.0;                        ///< largest |∂h^(j)/∂w| for j < r (0 when r is right)
+  int degree = 0;                      ///< r
+  double h[R + 1] = {};                ///< h^(j) with w = 0, j = 0..r (h^(r) = L_f^r h)
+  Eigen::Matrix<double, 1, Nu> lg_lf;  ///< L_g L_f^(r−1) h: ∂h^(r)/∂w
+  double leak = 0.0;                   ///< largest |∂h^(j)/∂w| for j < r (0 when r is right)
 
   /// h^(r) for the input w: L_f^r h + L_g L_f^(r−1) h · w.
   double highest(const Eigen::Matrix<double, Nu, 1>& w) const { return h[degree] + lg_lf.dot(w); }

@@ -14,12 +14,12 @@
 #include <vector>
 
 #include "mcbf/cbf/backup.hpp"
-#include "mcbf/model/body.hpp"
 #include "mcbf/cbf/gains.hpp"
 #include "mcbf/cbf/uncertainty.hpp"
+#include "mcbf/model/body.hpp"
 #include "mcbf/model/msttr.hpp"
-#include "mcbf/qp/problem.hpp"
 #include "mcbf/model/ssttr.hpp"
+#include "mcbf/qp/problem.hpp"
 
 namespace mcbf {
 

@@ -14,20 +14,20 @@ namespace mcbf {
 /// Outcome of a filter step, ordered by severity: when several conditions hold the most severe is
 /// reported (the result's flags still record each of them).
 enum class SafetyStatus : int {
-  kOk = 0,        ///< the QP with every barrier row and the hard input bounds was solved: the
-                  ///< HOCBF conditions hold at this step.
-  kRelaxed,       ///< that QP was infeasible; the relaxed QP (one slack on the barrier rows, input
-                  ///< bounds still hard) was solved. The guarantee does NOT hold at this step.
-  kInvalidNominal,  ///< the nominal input was not finite: filtered with w_nom = 0 instead.
-  kInvalidObstacle,  ///< an obstacle was not finite or had radius <= 0: it was ignored, the others filtered.
-  kTooManyObstacles,  ///< more valid obstacles than the capacity: the filter acted on the `capacity`
-                      ///< obstacles with the least clearance and ignored the rest (counted).
+  kOk = 0,                  ///< the QP with every barrier row and the hard input bounds was solved: the
+                            ///< HOCBF conditions hold at this step.
+  kRelaxed,                 ///< that QP was infeasible; the relaxed QP (one slack on the barrier rows, input
+                            ///< bounds still hard) was solved. The guarantee does NOT hold at this step.
+  kInvalidNominal,          ///< the nominal input was not finite: filtered with w_nom = 0 instead.
+  kInvalidObstacle,         ///< an obstacle was not finite or had radius <= 0: it was ignored, the others filtered.
+  kTooManyObstacles,        ///< more valid obstacles than the capacity: the filter acted on the `capacity`
+                            ///< obstacles with the least clearance and ignored the rest (counted).
   kRelativeDegreeMismatch,  ///< an input appeared below a barrier's relative degree at this state: its
                             ///< row is not a valid HOCBF condition here (the row is still used).
-  kQpFailure,     ///< the solver failed (iteration limit, numerical): u_safe = nominal clipped to the
-                  ///< input bounds, NOT filtered.
-  kInvalidState,  ///< the state was not finite: nothing evaluated; u_safe = nominal clipped to the
-                  ///< bounds (zero if the nominal is not finite either), NOT filtered.
+  kQpFailure,               ///< the solver failed (iteration limit, numerical): u_safe = nominal clipped to the
+                            ///< input bounds, NOT filtered.
+  kInvalidState,            ///< the state was not finite: nothing evaluated; u_safe = nominal clipped to the
+                            ///< bounds (zero if the nominal is not finite either), NOT filtered.
   /// (With the backup check on.) The hard QP's answer was infeasible or failed the check: u_safe is the
   /// input nearest to the QP's (hard or relaxed) answer on the segment toward the backup manoeuvre whose
   /// trajectory the check verifies. The guarantee holds by the check, not by the HOCBF rows. Ranked
@@ -103,20 +103,20 @@ struct BarrierId {
 template <int Nu, int MaxDegree>
 struct BarrierDiagnostics {
   BarrierId id{};
-  int degree = 0;                ///< relative degree r
-  double h = 0.0;                ///< barrier value (< 0: already inside the safety distance)
+  int degree = 0;                          ///< relative degree r
+  double h = 0.0;                          ///< barrier value (< 0: already inside the safety distance)
   double derivatives[MaxDegree + 1] = {};  ///< h^(j), j = 0..r (h^(r) = L_f^r h); NaN above r
-  double m[MaxDegree + 1] = {};  ///< m^j, j = 0..r−1 (NaN if undefined); m[r] = margin at w_safe
+  double m[MaxDegree + 1] = {};            ///< m^j, j = 0..r−1 (NaN if undefined); m[r] = margin at w_safe
   Eigen::Matrix<double, 1, Nu> a = Eigen::Matrix<double, 1, Nu>::Zero();  ///< row: −L_g L_f^(r−1) h
-  double b = 0.0;                ///< L_f^r h + Σ_{j<r} c_j h^(j)
-  double margin = 0.0;           ///< b − a·w_safe (>= 0 when the row holds)
-  double multiplier = 0.0;       ///< QP multiplier of the row (>= 0), in the row's own units
-  double authority = 0.0;        ///< |L_g L_f^(r−1) h| (2-norm over the inputs)
-  bool active = false;           ///< the row is in the QP's active set
-  bool inside = false;           ///< h < 0
-  bool in_level_sets = false;    ///< m^j >= 0 for every j < r (Theorem 2's condition)
-  bool authority_lost = false;   ///< authority < config.authority_threshold
-  bool degree_ok = true;         ///< no input below order r at this state
+  double b = 0.0;                                                         ///< L_f^r h + Σ_{j<r} c_j h^(j)
+  double margin = 0.0;                                                    ///< b − a·w_safe (>= 0 when the row holds)
+  double multiplier = 0.0;      ///< QP multiplier of the row (>= 0), in the row's own units
+  double authority = 0.0;       ///< |L_g L_f^(r−1) h| (2-norm over the inputs)
+  bool active = false;          ///< the row is in the QP's active set
+  bool inside = false;          ///< h < 0
+  bool in_level_sets = false;   ///< m^j >= 0 for every j < r (Theorem 2's condition)
+  bool authority_lost = false;  ///< authority < config.authority_threshold
+  bool degree_ok = true;        ///< no input below order r at this state
 };
 
 /// Everything one filter step returns. MaxBarriers = capacity·points + state-limit barriers.
@@ -135,14 +135,14 @@ struct SafetyResult {
 
   // QP
   QpStatus qp_status = QpStatus::kInvalidInput;  ///< of the last QP solved (relaxed if it was run)
-  int qp_iterations = 0;    ///< summed over the hard and (when run) relaxed solves
-  int num_active_rows = 0;  ///< barrier rows in the active set
+  int qp_iterations = 0;                         ///< summed over the hard and (when run) relaxed solves
+  int num_active_rows = 0;                       ///< barrier rows in the active set
   /// Barrier rows left out of the QP because every input within the bounds satisfies them (exact).
   int num_rows_dropped = 0;
-  QpSide bound_side[Nu] = {};  ///< which input bounds are active at w_safe
-  bool relaxed = false;     ///< the relaxed QP was used (guarantee does not hold)
+  QpSide bound_side[Nu] = {};      ///< which input bounds are active at w_safe
+  bool relaxed = false;            ///< the relaxed QP was used (guarantee does not hold)
   bool obstacles_relaxed = false;  ///< ... and the obstacle rows too, not only the state limits
-  double slack = 0.0;       ///< the slack of the relaxed QP (normalised rows: a distance in w)
+  double slack = 0.0;              ///< the slack of the relaxed QP (normalised rows: a distance in w)
 
   // Flags over all barriers
   bool inside_safety_distance = false;  ///< some h < 0 (guarantee does not hold; the filter acts)
@@ -160,9 +160,9 @@ struct SafetyResult {
   /// λ of w = w_start + λ (w_qp − w_start) applied (1: the QP's answer); w_start is the answer's
   /// steering with the manoeuvre's braking when that is verified, else the manoeuvre's input.
   double backup_blend = 1.0;
-  int backup_checks = 0;      ///< trajectories checked at this step
+  int backup_checks = 0;            ///< trajectories checked at this step
   BackupVerdict backup_rejected{};  ///< why the QP's answer was rejected (violation kNone: it was not)
-  double backup_time = 0.0;   ///< [s] spent in the check, steady_clock
+  double backup_time = 0.0;         ///< [s] spent in the check, steady_clock
 
   double qp_time = 0.0;     ///< [s] spent in the QP solver(s), steady_clock
   double total_time = 0.0;  ///< [s] the whole step, steady_clock
@@ -173,7 +173,8 @@ struct SafetyResult {
   bool guarantee_holds() const {
     if (backup != BackupOutcome::kOff)
       return (status == SafetyStatus::kOk || status == SafetyStatus::kBackup) &&
-             (backup == BackupOutcome::kAnswer || backup == BackupOutcome::kBlend || backup == BackupOutcome::kManoeuvre);
+             (backup == BackupOutcome::kAnswer || backup == BackupOutcome::kBlend ||
+              backup == BackupOutcome::kManoeuvre);
     return status == SafetyStatus::kOk && gains_theorem_backed && in_level_sets && !inside_safety_distance;
   }
 };

@@ -35,15 +35,15 @@
 
 #include "mcbf/cbf/backup.hpp"
 #include "mcbf/cbf/barrier.hpp"
+#include "mcbf/cbf/config.hpp"
+#include "mcbf/cbf/gains.hpp"
+#include "mcbf/cbf/result.hpp"
 #include "mcbf/model/body.hpp"
 #include "mcbf/model/covering.hpp"
 #include "mcbf/model/msttr.hpp"
-#include "mcbf/model/ssttr.hpp"
-#include "mcbf/cbf/gains.hpp"
 #include "mcbf/model/obstacle.hpp"
+#include "mcbf/model/ssttr.hpp"
 #include "mcbf/qp/solver.hpp"
-#include "mcbf/cbf/config.hpp"
-#include "mcbf/cbf/result.hpp"
 
 namespace mcbf {
 
@@ -197,8 +197,8 @@ class SafetyFilter {
                                   ": expected a finite number >= 0");
     positive(key + ".degree_tolerance", config_.degree_tolerance);
     if (!config_.weights.empty() && config_.weights.size() != static_cast<std::size_t>(kNu))
-      throw std::invalid_argument(key + ".weights: " + std::to_string(config_.weights.size()) + " weights given, expected " +
-                                  std::to_string(kNu) + " (one per input)");
+      throw std::invalid_argument(key + ".weights: " + std::to_string(config_.weights.size()) +
+                                  " weights given, expected " + std::to_string(kNu) + " (one per input)");
     for (int i = 0; i < kNu; ++i) {
       weights_[i] = config_.weights.empty() ? 1.0 : config_.weights[i];
       positive(key + ".weights[" + std::to_string(i) + "]", weights_[i]);
@@ -206,11 +206,18 @@ class SafetyFilter {
     w_max_ = model_.affine_input_max();
     {
       const DeclaredUncertainty& u = config_.uncertainty;
-      const std::pair<const char*, double> values[] = {
-          {"l1_low", u.l1_low}, {"l1_high", u.l1_high}, {"l2_low", u.l2_low}, {"l2_high", u.l2_high},
-          {"position", u.position}, {"heading", u.heading}, {"articulation", u.articulation}, {"speed", u.speed},
-          {"obstacle_position", u.obstacle_position}, {"obstacle_radius", u.obstacle_radius}, {"delay", u.delay},
-          {"measurement_delay", u.measurement_delay}};
+      const std::pair<const char*, double> values[] = {{"l1_low", u.l1_low},
+                                                       {"l1_high", u.l1_high},
+                                                       {"l2_low", u.l2_low},
+                                                       {"l2_high", u.l2_high},
+                                                       {"position", u.position},
+                                                       {"heading", u.heading},
+                                                       {"articulation", u.articulation},
+                                                       {"speed", u.speed},
+                                                       {"obstacle_position", u.obstacle_position},
+                                                       {"obstacle_radius", u.obstacle_radius},
+                                                       {"delay", u.delay},
+                                                       {"measurement_delay", u.measurement_delay}};
       for (const auto& [name, v] : values)
         if (!(std::isfinite(v) && v >= 0))
           throw std::invalid_argument(key + ".uncertainty." + name + " = " + std::to_string(v) +
@@ -227,9 +234,11 @@ class SafetyFilter {
       const std::string k = key + ".points[" + std::to_string(p) + "]";
       if (s.body != Body::kTractor && s.body != Body::kTrailer)
         throw std::invalid_argument(k + ".body = " + std::to_string(static_cast<int>(s.body)) + ": unknown body");
-      if (!std::isfinite(s.offset)) throw std::invalid_argument(k + ".offset = " + std::to_string(s.offset) + ": expected a finite number");
+      if (!std::isfinite(s.offset))
+        throw std::invalid_argument(k + ".offset = " + std::to_string(s.offset) + ": expected a finite number");
       if (!(std::isfinite(s.clearance) && s.clearance >= 0))
-        throw std::invalid_argument(k + ".clearance = " + std::to_string(s.clearance) + ": expected a finite number >= 0");
+        throw std::invalid_argument(k + ".clearance = " + std::to_string(s.clearance) +
+                                    ": expected a finite number >= 0");
       if (!(std::isfinite(s.speed_weight) && s.speed_weight >= 0))
         throw std::invalid_argument(k + ".speed_weight = " + std::to_string(s.speed_weight) +
                                     ": expected a finite number >= 0");
@@ -261,9 +270,8 @@ class SafetyFilter {
       d.limit = std::isnan(s.limit) ? smax[s.index] : s.limit;
       positive(k + ".limit (" + Model::state_name(s.index) + ")", d.limit);
       const int index = s.index;
-      const int found = probe_degree([&](const typename Flow::State& xs, const Obstacle&) {
-        return state_limit_barrier(xs[index], 1.0, true);
-      });
+      const int found = probe_degree(
+          [&](const typename Flow::State& xs, const Obstacle&) { return state_limit_barrier(xs[index], 1.0, true); });
       d.chain = make_chain(k + " (" + Model::state_name(s.index) + "_max)", s.gains, s.declared_degree, found);
     }
 
@@ -374,10 +382,8 @@ class SafetyFilter {
           const double mid = 0.5 * (lo + hi);
           const Input w = from + mid * (w_answer - from);
           ++checks;
-          if (backup_.verify(x, model_.physical_input(w)).safe())
-            lo = mid;
-          else
-            hi = mid;
+          if (backup_.verify(x, model_.physical_input(w)).safe()) lo = mid;
+          else hi = mid;
         }
         out.w_safe = from + lo * (w_answer - from);
         out.backup_blend = lo;
@@ -404,7 +410,8 @@ class SafetyFilter {
   }
 
   Chain make_chain(const std::string& where, const Gains& gains, int declared, int found) {
-    if (found == 0) throw std::invalid_argument(where + ": the barrier depends on the input directly (relative degree 0)");
+    if (found == 0)
+      throw std::invalid_argument(where + ": the barrier depends on the input directly (relative degree 0)");
     if (found < 0)
       throw std::invalid_argument(where + ": no input appears in the first " + std::to_string(MaxDegree) +
                                   " derivatives (relative degree > " + std::to_string(MaxDegree) +
@@ -454,7 +461,8 @@ class SafetyFilter {
     } else {
       status = worst(status, SafetyStatus::kTooManyObstacles);
       Point2<double> pts[MaxPoints];
-      for (int p = 0; p < num_points_; ++p) pts[p] = model_.template body_point<double>(x, points_[p].body, points_[p].offset);
+      for (int p = 0; p < num_points_; ++p)
+        pts[p] = model_.template body_point<double>(x, points_[p].body, points_[p].offset);
       double key[MaxObstacles];
       for (int k = 0; k < n; ++k) {
         const Obstacle& o = obstacles[k];
@@ -656,7 +664,8 @@ class SafetyFilter {
   /// Output when nothing could be solved: the nominal clipped to the hard bounds. NOT filtered.
   void fallback(Result& out) const {
     for (int l = 0; l < kNu; ++l) out.w_safe[l] = std::clamp(out.w_nom[l], -w_max_[l], w_max_[l]);
-    for (int i = 0; i < out.num_barriers; ++i) out.barriers[i].margin = out.barriers[i].b - out.barriers[i].a.dot(out.w_safe);
+    for (int i = 0; i < out.num_barriers; ++i)
+      out.barriers[i].margin = out.barriers[i].b - out.barriers[i].a.dot(out.w_safe);
   }
 
   Model model_;
@@ -673,7 +682,7 @@ class SafetyFilter {
   bool backup_on_ = false;
   BackupCheck<Model, MaxPoints, MaxObstacles> backup_;
   Obstacle used_obstacles_[MaxObstacles];
-  double check_clearance_[MaxPoints * MaxObstacles] = {};    ///< this step's clearances, with the margins
+  double check_clearance_[MaxPoints * MaxObstacles] = {};  ///< this step's clearances, with the margins
   Input last_u_ = Input::Zero();
 
   int used_[MaxObstacles] = {};
@@ -690,13 +699,15 @@ class SafetyFilter {
 };
 
 template <class Model, int MaxObstacles, int MaxDegree, int MaxPoints>
-SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::SafetyFilter(const Model& model, const SafetyFilterConfig& config)
+SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::SafetyFilter(const Model& model,
+                                                                      const SafetyFilterConfig& config)
     : model_(model), config_(config), hard_(config.qp), relaxed_(config.qp) {
   configure();
 }
 
 template <class Model, int MaxObstacles, int MaxDegree, int MaxPoints>
-auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::evaluate(const State& x, ObstacleView obstacles, Result& out) -> SafetyStatus {
+auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::evaluate(const State& x, ObstacleView obstacles,
+                                                                       Result& out) -> SafetyStatus {
   out.status = SafetyStatus::kOk;
   reset_flags(out);
   if (!x.allFinite()) {
@@ -719,10 +730,9 @@ auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::evaluate(const Sta
       const int index = used_[k];
       const Obstacle& o = obstacles[index];
       // The clearance that covers the declared uncertainty (uncertainty.hpp); ρ itself when none.
-      const double clearance =
-          uncertain_ ? inflated_clearance(pd.clearance, pd.static_margin, u, delay_speed * pd.speed_factor,
-                                          std::hypot(o.vx, o.vy))
-                     : pd.clearance;
+      const double clearance = uncertain_ ? inflated_clearance(pd.clearance, pd.static_margin, u,
+                                                               delay_speed * pd.speed_factor, std::hypot(o.vx, o.vy))
+                                          : pd.clearance;
       check_clearance_[p * MaxObstacles + k] = clearance;
       Series hs = ps.obstacle_barrier(o, clearance);
       if (pd.speed_weight > 0.0) hs -= speed_terms[p];
@@ -759,8 +769,9 @@ auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::evaluate(const Sta
 }
 
 template <class Model, int MaxObstacles, int MaxDegree, int MaxPoints>
-auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::filter(const State& x, ObstacleView obstacles, const Input& u_nom, Result& out,
-                    const Input* u_last) -> SafetyStatus {
+auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::filter(const State& x, ObstacleView obstacles,
+                                                                     const Input& u_nom, Result& out,
+                                                                     const Input* u_last) -> SafetyStatus {
   const auto t0 = std::chrono::steady_clock::now();
   const Input w_nom_given = model_.affine_input(u_nom);
   const bool nominal_ok = w_nom_given.allFinite();

@@ -29,21 +29,20 @@ namespace mcbf {
 struct DeclaredUncertainty {
   double l1_low = 0.0, l1_high = 0.0;  ///< the true l1 lies in [low, high] [m]; both 0: the model's
   double l2_low = 0.0, l2_high = 0.0;  ///< the same for l2
-  double position = 0.0;       ///< |(x1, y1) estimate − truth|, Euclidean [m]
-  double heading = 0.0;        ///< |θ estimate − truth| [rad]
-  double articulation = 0.0;   ///< |ψ estimate − truth| [rad]
-  double speed = 0.0;          ///< |v estimate − truth| [m/s]
-  double obstacle_position = 0.0;  ///< |obstacle centre reported − true|, Euclidean [m]
-  double obstacle_radius = 0.0;    ///< |radius reported − true| [m]
-  double delay = 0.0;          ///< a command takes effect this long after it is issued [s]
-  double measurement_delay = 0.0;  ///< a measurement is this old when it arrives [s]
+  double position = 0.0;               ///< |(x1, y1) estimate − truth|, Euclidean [m]
+  double heading = 0.0;                ///< |θ estimate − truth| [rad]
+  double articulation = 0.0;           ///< |ψ estimate − truth| [rad]
+  double speed = 0.0;                  ///< |v estimate − truth| [m/s]
+  double obstacle_position = 0.0;      ///< |obstacle centre reported − true|, Euclidean [m]
+  double obstacle_radius = 0.0;        ///< |radius reported − true| [m]
+  double delay = 0.0;                  ///< a command takes effect this long after it is issued [s]
+  double measurement_delay = 0.0;      ///< a measurement is this old when it arrives [s]
 
   /// From the instant a measurement describes to the instant its command acts [s].
   double total_delay() const { return delay + measurement_delay; }
   bool any() const {
-    return l1_low > 0 || l1_high > 0 || l2_low > 0 || l2_high > 0 || position > 0 || heading > 0 ||
-           articulation > 0 || speed > 0 || obstacle_position > 0 || obstacle_radius > 0 || delay > 0 ||
-           measurement_delay > 0;
+    return l1_low > 0 || l1_high > 0 || l2_low > 0 || l2_high > 0 || position > 0 || heading > 0 || articulation > 0 ||
+           speed > 0 || obstacle_position > 0 || obstacle_radius > 0 || delay > 0 || measurement_delay > 0;
   }
 };
 

@@ -57,8 +57,7 @@ class BlockageMonitor {
       // update) is a creep (a vehicle held by the filter edging forward a few millimetres a step), not
       // progress: it stays stalled since before. The rate is the latest one, not the step's mean: a
       // vehicle that stood and now drives, or whose state jumped far along the path, is progressing.
-      const bool crept =
-          has_mark_ && (progress - last_s_) * spec_.blocked_after < spec_.min_progress * (t - last_t_);
+      const bool crept = has_mark_ && (progress - last_s_) * spec_.blocked_after < spec_.min_progress * (t - last_t_);
       if (!crept) stalled_since_ = t;
       mark_s_ = progress;
       mark_t_ = t;
@@ -105,7 +104,8 @@ class BlockageMonitor {
     // answer of the QP (whose rows may all be inactive) was not applied.
     int m = 0;
     if (r.backup_rejected.violation == BackupViolation::kObstacle && r.backup_blend < 1.0)
-      state_.blocking[m++] = BarrierId{BarrierKind::kObstacle, r.backup_rejected.point, r.backup_rejected.obstacle, true};
+      state_.blocking[m++] =
+          BarrierId{BarrierKind::kObstacle, r.backup_rejected.point, r.backup_rejected.obstacle, true};
     for (int k = 0; k < n && m < kMaxBlockingBarriers; ++k)
       if (!(m > 0 && r.barriers[order[k]].id == state_.blocking[0])) state_.blocking[m++] = r.barriers[order[k]].id;
     state_.num_blocking = m;

@@ -84,8 +84,8 @@ struct Command {
   ControllerStatus status = ControllerStatus::kInvalidState;
   MpcStatus mpc_status = MpcStatus::kOk;
   SafetyStatus filter_status = SafetyStatus::kOk;
-  bool mpc_ran = false;          ///< the MPC ran at this step (else its input was held)
-  bool filtered = false;         ///< the safety filter ran (scheme != none)
+  bool mpc_ran = false;   ///< the MPC ran at this step (else its input was held)
+  bool filtered = false;  ///< the safety filter ran (scheme != none)
   /// Blocked and held: the filter still changed the nominal input, so the command is the filter's
   /// answer to braking to a stop instead (no creeping on at what the barriers allow).
   bool held = false;
@@ -99,19 +99,19 @@ struct Command {
   int filter_iterations = 0;
   double mpc_time_us = 0.0;
   double filter_time_us = 0.0;
-  double step_time_us = 0.0;     ///< the whole step, steady clock
+  double step_time_us = 0.0;  ///< the whole step, steady clock
   /// Samples the detour planner's look-ahead examined in this step (integrated by its check of the
   /// path ahead and its candidates, or of the detour being driven re-checked against the obstacles):
   /// the step's one cost that grows with the distance looked ahead.
   int lookahead_samples = 0;
   // Progress along the path (whatever reference.mode; see the top of this file).
-  double reference_time = 0.0;   ///< τ the MPC's horizon started at when it last ran [s] (t in time mode)
-  double progress = 0.0;         ///< arc length of the vehicle's closest point on the path [m]
-  double path_distance = 0.0;    ///< from the tractor's reference point to the path [m]
-  bool finished = false;         ///< the tractor is within progress.finish_distance of the path's end
-  bool blocked = false;          ///< held back without progress (also the status, unless worse)
-  double stalled_for = 0.0;      ///< time since the progress last grew by progress.min_progress [s]
-  int num_blocking = 0;          ///< when blocked: the barriers holding the vehicle (active QP rows)
+  double reference_time = 0.0;  ///< τ the MPC's horizon started at when it last ran [s] (t in time mode)
+  double progress = 0.0;        ///< arc length of the vehicle's closest point on the path [m]
+  double path_distance = 0.0;   ///< from the tractor's reference point to the path [m]
+  bool finished = false;        ///< the tractor is within progress.finish_distance of the path's end
+  bool blocked = false;         ///< held back without progress (also the status, unless worse)
+  double stalled_for = 0.0;     ///< time since the progress last grew by progress.min_progress [s]
+  int num_blocking = 0;         ///< when blocked: the barriers holding the vehicle (active QP rows)
   BarrierId blocking[kMaxBlockingBarriers] = {};
   bool on_detour = false;        ///< the MPC tracks a detour around an obstructed stretch of the path
   double detour_offset = 0.0;    ///< its lateral offset [m] (positive: left of the path)

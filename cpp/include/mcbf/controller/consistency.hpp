@@ -86,15 +86,15 @@ class ConsistencyMonitor {
 
   bool exceeded() const { return exceeded_; }
   Inconsistency what() const { return what_; }
-  int index() const { return index_; }          ///< the state or obstacle index that exceeded first
-  double excess() const { return excess_; }     ///< by how much its residual passed its allowance
+  int index() const { return index_; }       ///< the state or obstacle index that exceeded first
+  double excess() const { return excess_; }  ///< by how much its residual passed its allowance
   double first_time() const { return first_t_; }
 
  private:
-  static constexpr double kMaxInterval = 1.0;   // longer gaps (a restart) are not predicted across
+  static constexpr double kMaxInterval = 1.0;    // longer gaps (a restart) are not predicted across
   static constexpr double kAbsTolerance = 1e-4;  // integration (RK4 in kStep steps against the plant) and rounding
   static constexpr double kRelTolerance = 1e-9;
-  static constexpr double kSlack = 1.25;         // the allowance is first order: room for the rest
+  static constexpr double kSlack = 1.25;  // the allowance is first order: room for the rest
 
   void compare(double t, double dt, const State& x, ObstacleView obstacles) {
     const Input& u = history_.latest();  // the last command: the one in force since the last measurement
@@ -122,15 +122,16 @@ class ConsistencyMonitor {
     // A delayed actuator applies, for up to the declared delay, a command issued up to that long before
     // the last one instead: the largest such change of input.
     const double delay = u_.total_delay();
-    const Input change = delay > 0.0 ? history_.largest_change_since(history_.latest_time() - delay - dt) : Input::Zero();
+    const Input change =
+        delay > 0.0 ? history_.largest_change_since(history_.latest_time() - delay - dt) : Input::Zero();
     const State from_input = std::min(delay, dt) * (b * change);
     // ... and the motion that produces, through the nonlinear flow: the prediction under the schedule
     // of exactly the declared delays (the measurements describe t − measurement_delay; a command acts
     // `delay` after its issue) against the one under the last command alone.
     State from_schedule = State::Zero();
     if (delay > 0.0) {
-      const State scheduled = history_.predict(model_, x_prev_, t_prev_ - u_.measurement_delay,
-                                               t - u_.measurement_delay, u_.delay);
+      const State scheduled =
+          history_.predict(model_, x_prev_, t_prev_ - u_.measurement_delay, t - u_.measurement_delay, u_.delay);
       if (scheduled.allFinite()) from_schedule = (scheduled - predicted).cwiseAbs();
     }
     // The wheelbase intervals: the largest change of the dynamics at either end of the interval.
@@ -178,7 +179,7 @@ class ConsistencyMonitor {
   State e_;
   DeclaredUncertainty u_;
   bool enabled_;
-  std::array<Model, 4> corners_;  // the model at the corners of the (l1, l2) intervals
+  std::array<Model, 4> corners_;      // the model at the corners of the (l1, l2) intervals
   bool wheelbases_declared_ = false;  // else the corners are the model: nothing to compare
   bool has_previous_ = false;
   double t_prev_ = 0.0;

@@ -62,12 +62,12 @@
 #include <string>
 #include <vector>
 
+#include "mcbf/cbf/fail_safe.hpp"
+#include "mcbf/cbf/safety_filter.hpp"
 #include "mcbf/controller/blockage.hpp"
 #include "mcbf/controller/command.hpp"
 #include "mcbf/controller/consistency.hpp"
 #include "mcbf/controller/lookahead.hpp"
-#include "mcbf/cbf/fail_safe.hpp"
-#include "mcbf/cbf/safety_filter.hpp"
 #include "mcbf/model/obstacle.hpp"
 #include "mcbf/scenario/config.hpp"
 #include "mcbf/scenario/scenario.hpp"
@@ -314,8 +314,8 @@ class Controller {
     command_.u_safe = fail_safe_input(model_, has_state_ ? &last_state_ : nullptr, u_last_);
     command_.u_nom = u_nom_;
     command_.setpoint_valid = has_state_ || !Model::kSetpointFromState;
-    command_.setpoint = command_.setpoint_valid ? Model::setpoint(last_state_, command_.u_safe, period_)
-                                                : Model::Input::Zero();
+    command_.setpoint =
+        command_.setpoint_valid ? Model::setpoint(last_state_, command_.u_safe, period_) : Model::Input::Zero();
     command_.period = period_;
     command_.status = why;
     command_.guarantee_holds = false;
@@ -349,13 +349,13 @@ class Controller {
   DeclaredUncertainty uncertainty_;
   ConsistencyMonitor<Model, MaxObstacles> monitor_;
   std::array<Obstacle, MaxObstacles> ahead_{};  // the obstacles when the command takes effect
-  bool deferred_ = true;      // detour.deferred
-  bool request_due_ = false;  // prepared at this step's MPC, published at its end
+  bool deferred_ = true;                        // detour.deferred
+  bool request_due_ = false;                    // prepared at this step's MPC, published at its end
   std::uint64_t request_seq_ = 0;
-  std::uint32_t epoch_ = 0;    // counts the times the step forgot its progress (see lookahead.hpp)
-  std::uint32_t adopted_ = 0;  // the generation of the last detour adopted
+  std::uint32_t epoch_ = 0;       // counts the times the step forgot its progress (see lookahead.hpp)
+  std::uint32_t adopted_ = 0;     // the generation of the last detour adopted
   std::uint64_t flags_from_ = 0;  // findings answering an earlier request leave the flags alone
-  double step_t_ = 0.0;  // the time of the step under way (the fail-safe's command is noted at it)
+  double step_t_ = 0.0;           // the time of the step under way (the fail-safe's command is noted at it)
   RolloutSamples<Model> detour_;
   TrackLocator<Model> detour_locator_{15.0, 5.0};
   typename Mpc::ReferenceStates detour_reference_states_ = Mpc::ReferenceStates::Zero();
@@ -402,8 +402,8 @@ Controller<Model, MaxObstacles, N>::Controller(const Scenario& scenario, SafetyS
                                 ": this controller is compiled for N = " + std::to_string(N));
   // The path's end: the reference's tractor point where it has covered the path's length.
   const auto& distance = reference_.grid_distance();
-  const std::size_t end = std::lower_bound(distance.begin(), distance.end(), reference_.path().length() - 1e-9) -
-                          distance.begin();
+  const std::size_t end =
+      std::lower_bound(distance.begin(), distance.end(), reference_.path().length() - 1e-9) - distance.begin();
   const State& x_end = reference_.grid_states()[std::min(end, distance.size() - 1)];
   end_x_ = x_end[Model::kX1];
   end_y_ = x_end[Model::kY1];
@@ -422,7 +422,8 @@ Controller<Model, MaxObstacles, N>::Controller(const Scenario& scenario, SafetyS
 }
 
 template <class Model, int MaxObstacles, int N>
-auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, ObstacleView reported) -> const Command<Model>& {
+auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, ObstacleView reported)
+    -> const Command<Model>& {
   const auto start = std::chrono::steady_clock::now();
   Command<Model>& c = command_;
   c.mpc_ran = false;
@@ -499,7 +500,8 @@ auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, O
     u_nom_ = r.u;
     has_nominal_ = true;
     next_mpc_t_ = (std::isfinite(next_mpc_t_) && t - next_mpc_t_ < ts_) ? next_mpc_t_ + ts_ : t + ts_;
-    if (r.status != MpcStatus::kOk && r.status != MpcStatus::kStateBoundsRelaxed) status = ControllerStatus::kMpcFallback;
+    if (r.status != MpcStatus::kOk && r.status != MpcStatus::kStateBoundsRelaxed)
+      status = ControllerStatus::kMpcFallback;
   }
   c.u_nom = u_nom_;
   c.reference_time = reference_time_;

@@ -25,7 +25,8 @@ class LatestSlot {
   T& writing() { return buffers_[write_]; }
   /// Publishes writing(): the reader's next take() gets it (or a later one).
   void publish() {
-    const std::uint8_t previous = middle_.exchange(static_cast<std::uint8_t>(write_ | kFresh), std::memory_order_acq_rel);
+    const std::uint8_t previous =
+        middle_.exchange(static_cast<std::uint8_t>(write_ | kFresh), std::memory_order_acq_rel);
     write_ = previous & kIndex;
   }
 

@@ -41,11 +41,11 @@ struct LookaheadRequest {
   PathLocation place{};
   std::array<Obstacle, MaxObstacles> obstacles{};  ///< the first MaxObstacles (more: the filter uses the nearest)
   int num_obstacles = 0;
-  bool blocked = false;          ///< the blockage monitor says blocked
-  std::uint32_t adopted = 0;     ///< the generation of the last detour the step adopted (0: none)
-  bool on_detour = false;        ///< ... and it still drives it
-  int detour_cell = 0;           ///< where on it (the sample the locator found)
-  double detour_elapsed = 0.0;   ///< seconds since it began [s]
+  bool blocked = false;         ///< the blockage monitor says blocked
+  std::uint32_t adopted = 0;    ///< the generation of the last detour the step adopted (0: none)
+  bool on_detour = false;       ///< ... and it still drives it
+  int detour_cell = 0;          ///< where on it (the sample the locator found)
+  double detour_elapsed = 0.0;  ///< seconds since it began [s]
 };
 
 /// The look-ahead's answer to one request.
@@ -143,7 +143,8 @@ class Lookahead {
     const ObstacleView obstacles{r.obstacles.data(), r.num_obstacles};
     const bool driving = drive_ != 0;  // adopted, or handed over and not yet adopted
     const double period = planner_.settings().check_period;
-    if (!searching_ && (r.t >= next_check_t_ - 1e-9 || (r.blocked && !driving && r.t >= last_check_t_ + 0.5 * period))) {
+    if (!searching_ &&
+        (r.t >= next_check_t_ - 1e-9 || (r.blocked && !driving && r.t >= last_check_t_ + 0.5 * period))) {
       last_check_t_ = r.t;
       next_check_t_ = r.t + period;
       // The detour being driven, re-checked against the obstacles as they are now: something moved

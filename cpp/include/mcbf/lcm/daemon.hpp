@@ -24,20 +24,20 @@
 // Without planner_thread (a lock-step plant: every run deterministic, the same as in-process), it
 // runs on the daemon's thread right after the command is published.
 
-#include <lcm/lcm-cpp.hpp>
 #include <pthread.h>
 #include <sched.h>
 #include <semaphore.h>
 #include <sys/resource.h>
 #include <sys/syscall.h>
 #include <unistd.h>
+#include <lcm/lcm-cpp.hpp>
 
 #include <array>
 #include <atomic>
 #include <cerrno>
 #include <cinttypes>
-#include <cstdarg>
 #include <cmath>
+#include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <functional>
@@ -46,9 +46,9 @@
 #include <thread>
 #include <vector>
 
-#include "mcbf/lcm/wire.hpp"
 #include "mcbf/controller.hpp"
 #include "mcbf/lcm/watchdog.hpp"
+#include "mcbf/lcm/wire.hpp"
 
 namespace mcbf {
 
@@ -62,11 +62,11 @@ struct DaemonOptions {
   double obstacle_timeout = 1.0;  ///< max age of the obstacles at a state's time [s]; 0 = never stale
   bool fixed_t0 = false;          ///< use t0_utime instead of the first state's utime
   int64_t t0_utime = 0;
-  bool quiet = false;             ///< no stderr lines (the tests)
-  double log_interval = 1.0;      ///< at most one stderr line per reason per interval [s]
+  bool quiet = false;         ///< no stderr lines (the tests)
+  double log_interval = 1.0;  ///< at most one stderr line per reason per interval [s]
   /// The look-ahead on a thread of its own (see the top of this file); else after each command.
   bool planner_thread = false;
-  int planner_cpu = -1;           ///< the planner thread's core; -1: any
+  int planner_cpu = -1;  ///< the planner thread's core; -1: any
 };
 
 /// Counters a test or the monitor can read.
@@ -103,7 +103,8 @@ class ControllerDaemon {
     if (!(options_.timeout > 0.0 && std::isfinite(options_.timeout)))
       throw std::invalid_argument("--timeout = " + std::to_string(options_.timeout) + ": expected a finite number > 0");
     if (!(options_.obstacle_timeout >= 0.0))
-      throw std::invalid_argument("--obstacle-timeout = " + std::to_string(options_.obstacle_timeout) + ": expected >= 0");
+      throw std::invalid_argument("--obstacle-timeout = " + std::to_string(options_.obstacle_timeout) +
+                                  ": expected >= 0");
     obstacles_.resize(kObstacleBuffer);
     advanced_.resize(kObstacleBuffer);
     buffer_.reserve(1 << 16);
@@ -187,8 +188,10 @@ class ControllerDaemon {
     }
     if (has_state_ && (seq < last_seq_ || utime < last_utime_)) {
       ++counters_.restarts;
-      log_line(kLogRestart, "state stream restarted (seq %" PRId64 " -> %" PRId64 ", utime %" PRId64 " -> %" PRId64
-               "): controller reset", last_seq_, seq, last_utime_, utime);
+      log_line(kLogRestart,
+               "state stream restarted (seq %" PRId64 " -> %" PRId64 ", utime %" PRId64 " -> %" PRId64
+               "): controller reset",
+               last_seq_, seq, last_utime_, utime);
       controller_.reset();
       if (!options_.fixed_t0) t0_ = utime;
     }
@@ -236,10 +239,8 @@ class ControllerDaemon {
     diag_msg_.obstacle_age_s = age;
     publish(c, true, seq, utime);
     // detour.deferred: the look-ahead, after the command is out.
-    if (planner_threaded())
-      sem_post(&wake_);  // lock-free; never blocks
-    else if (controller_.plan() > 0)
-      plans_.fetch_add(1, std::memory_order_relaxed);
+    if (planner_threaded()) sem_post(&wake_);  // lock-free; never blocks
+    else if (controller_.plan() > 0) plans_.fetch_add(1, std::memory_order_relaxed);
   }
 
   void start_planner() {
@@ -279,7 +280,8 @@ class ControllerDaemon {
     if (!lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), obstacles_msg_, &detail_))
       return reject(lcm_io::Rejection::kDecode, "obstacles");
     int n = 0;
-    const lcm_io::Rejection why = lcm_io::read_obstacles(obstacles_msg_, obstacles_.data(), kObstacleBuffer, n, &detail_);
+    const lcm_io::Rejection why =
+        lcm_io::read_obstacles(obstacles_msg_, obstacles_.data(), kObstacleBuffer, n, &detail_);
     if (why != lcm_io::Rejection::kNone) return reject(why, "obstacles");
     num_obstacles_ = n;
     obstacles_utime_ = obstacles_msg_.utime;
@@ -299,7 +301,8 @@ class ControllerDaemon {
   void publish(const Command<Model>& c, bool barriers, int64_t seq, int64_t state_utime) {
     const int64_t now = wall_utime_();
     lcm_io::write_command(c, now, seq, state_utime, command_msg_);
-    diag_writer_.write(c, controller_.filter(), controller_.filter_result(), barriers, now, seq, state_utime, diag_msg_);
+    diag_writer_.write(c, controller_.filter(), controller_.filter_result(), barriers, now, seq, state_utime,
+                       diag_msg_);
     if (!barriers && seq < 0) {
       diag_msg_.num_obstacles = 0;
       diag_msg_.obstacle_age_s = -1.0;

@@ -35,13 +35,13 @@ constexpr const char* kTrajectoryChannel = "MCBF_PLANT_TRAJECTORY";
 /// Why a message was refused (kNone: accepted).
 enum class Rejection : int {
   kNone = 0,
-  kDecode,       ///< not a message of the channel's type (bad fingerprint, truncated)
-  kModel,        ///< model field is not the model the receiver runs
-  kSize,         ///< nx / nu does not match the model, or an array length disagrees with its count
-  kNonFinite,    ///< a NaN or an infinity in a value
-  kRadius,       ///< an obstacle radius <= 0
-  kCount,        ///< count < 0, or more obstacles than the receiver's buffer holds
-  kTime,         ///< utime < 0
+  kDecode,     ///< not a message of the channel's type (bad fingerprint, truncated)
+  kModel,      ///< model field is not the model the receiver runs
+  kSize,       ///< nx / nu does not match the model, or an array length disagrees with its count
+  kNonFinite,  ///< a NaN or an infinity in a value
+  kRadius,     ///< an obstacle radius <= 0
+  kCount,      ///< count < 0, or more obstacles than the receiver's buffer holds
+  kTime,       ///< utime < 0
 };
 
 inline const char* to_string(Rejection r) {
@@ -89,8 +89,8 @@ class Cursor {
   /// Skips `bytes` bytes of field(s) `what` (false, and stays false, when fewer remain).
   bool skip(int64_t bytes, const char* what) {
     if (!ok_) return false;
-    if (bytes > left_) return fail("%s needs %lld bytes, %lld left", what, static_cast<long long>(bytes),
-                                   static_cast<long long>(left_));
+    if (bytes > left_)
+      return fail("%s needs %lld bytes, %lld left", what, static_cast<long long>(bytes), static_cast<long long>(left_));
     p_ += bytes;
     left_ -= bytes;
     return true;
@@ -113,8 +113,9 @@ class Cursor {
   bool array(int32_t n, int bytes, const char* what) {
     if (!ok_) return false;
     const int64_t need = static_cast<int64_t>(n) * bytes;
-    if (need > left_) return fail("%s (%d × %d bytes) needs %lld bytes, %lld left", what, n, bytes,
-                                  static_cast<long long>(need), static_cast<long long>(left_));
+    if (need > left_)
+      return fail("%s (%d × %d bytes) needs %lld bytes, %lld left", what, n, bytes, static_cast<long long>(need),
+                  static_cast<long long>(left_));
     return skip(need, what);
   }
   /// An n × m array of `bytes`-byte elements of field `what`, without overflowing the product.
@@ -190,7 +191,8 @@ class Cursor {
   static const char* decimal(unsigned __int128 v, char (&out)[48]) {
     char* p = out + sizeof out;
     *--p = 0;
-    do *--p = static_cast<char>('0' + static_cast<int>(v % 10)); while ((v /= 10) != 0);
+    do *--p = static_cast<char>('0' + static_cast<int>(v % 10));
+    while ((v /= 10) != 0);
     return p;
   }
   /// Records the first problem, with the byte it was found at (as lcm_log.py: "(byte 12 of 20)").
@@ -236,8 +238,8 @@ inline bool well_formed(Cursor& c, const obstacles_t*) {
 inline bool well_formed(Cursor& c, const command_t*) {
   int32_t nu = 0;
   return c.hash(command_t::getHash()) && c.skip(3 * 8, "utime, state_seq, state_utime") && c.count(nu, "nu") &&
-         c.array(nu, 3 * 8, "u_safe, u_nom, setpoint") &&
-         c.skip(1 + 8, "setpoint_valid, period_s") && c.skip(4, "status") && c.string("status_text") && c.done();
+         c.array(nu, 3 * 8, "u_safe, u_nom, setpoint") && c.skip(1 + 8, "setpoint_valid, period_s") &&
+         c.skip(4, "status") && c.string("status_text") && c.done();
 }
 
 inline bool well_formed(Cursor& c, const diagnostics_t*) {
@@ -326,12 +328,14 @@ Rejection read_state(const state_t& msg, typename Model::State& x, RejectionDeta
   RejectionDetail& d = detail ? *detail : scratch;
   if (msg.utime < 0) return d.set("utime = %" PRId64 ": expected >= 0", msg.utime), Rejection::kTime;
   if (msg.model != model_code<Model>())
-    return d.set("model = %d: expected %d (%s)", int{msg.model}, int{model_code<Model>()}, Model::kName), Rejection::kModel;
+    return d.set("model = %d: expected %d (%s)", int{msg.model}, int{model_code<Model>()}, Model::kName),
+           Rejection::kModel;
   if (msg.nx != Model::kNx || static_cast<int>(msg.x.size()) != Model::kNx)
     return d.set("nx = %d: expected %d (%s)", int{msg.nx}, Model::kNx, Model::kName), Rejection::kSize;
   for (int i = 0; i < Model::kNx; ++i)
     if (!std::isfinite(msg.x[i]))
-      return d.set("x[%d] (%s) = %g: expected a finite number", i, Model::state_name(i), msg.x[i]), Rejection::kNonFinite;
+      return d.set("x[%d] (%s) = %g: expected a finite number", i, Model::state_name(i), msg.x[i]),
+             Rejection::kNonFinite;
   for (int i = 0; i < Model::kNx; ++i) x[i] = msg.x[i];
   return Rejection::kNone;
 }
@@ -354,7 +358,8 @@ inline Rejection read_obstacles(const obstacles_t& msg, Obstacle* out, int capac
     const char* names[5] = {"x", "y", "radius", "vx", "vy"};
     for (int i = 0; i < 5; ++i)
       if (!std::isfinite(v[i]))
-        return d.set("%s[%d] = %g: expected a finite number", names[i], static_cast<int>(j), v[i]), Rejection::kNonFinite;
+        return d.set("%s[%d] = %g: expected a finite number", names[i], static_cast<int>(j), v[i]),
+               Rejection::kNonFinite;
     if (!(msg.radius[j] > 0.0))
       return d.set("radius[%d] = %g: expected > 0", static_cast<int>(j), msg.radius[j]), Rejection::kRadius;
   }

@@ -56,9 +56,12 @@ template <int Nx, int Nu>
 struct StateSpace {
   static constexpr int kNx = Nx;
   static constexpr int kNu = Nu;
-  template <class S> using StateT = Eigen::Matrix<S, Nx, 1>;
-  template <class S> using InputT = Eigen::Matrix<S, Nu, 1>;
-  template <class S> using InputMatrixT = Eigen::Matrix<S, Nx, Nu>;
+  template <class S>
+  using StateT = Eigen::Matrix<S, Nx, 1>;
+  template <class S>
+  using InputT = Eigen::Matrix<S, Nu, 1>;
+  template <class S>
+  using InputMatrixT = Eigen::Matrix<S, Nx, Nu>;
   using State = StateT<double>;
   using Input = InputT<double>;
   using StateMatrix = Eigen::Matrix<double, Nx, Nx>;

@@ -116,8 +116,10 @@ inline std::optional<UncoveredPoint> uncovered_point(const Footprint& f, const s
       std::snprintf(buf, sizeof buf, "%.3f", v);
       return std::string(buf);
     };
-    if (lo < -f.behind) return UncoveredPoint{-f.behind, w, "the rear-left corner (" + text(-f.behind) + ", " + text(w) + ")"};
-    if (hi >= f.ahead) return UncoveredPoint{f.ahead, w, "the front-left corner (" + text(f.ahead) + ", " + text(w) + ")"};
+    if (lo < -f.behind)
+      return UncoveredPoint{-f.behind, w, "the rear-left corner (" + text(-f.behind) + ", " + text(w) + ")"};
+    if (hi >= f.ahead)
+      return UncoveredPoint{f.ahead, w, "the front-left corner (" + text(f.ahead) + ", " + text(w) + ")"};
     const double x = 0.5 * (lo + hi);
     return UncoveredPoint{x, w, "its left and right edges " + text(x) + " m ahead of the reference point"};
   };

@@ -50,8 +50,8 @@ inline const char* to_string(LinearizeStatus s) {
 
 namespace detail {
 template <class Model>
-void linearize_into(const Model& model, const typename Model::State& x_r, const typename Model::Input& u_r,
-                    double ts, DiscreteLtv<Model>& out) {
+void linearize_into(const Model& model, const typename Model::State& x_r, const typename Model::Input& u_r, double ts,
+                    DiscreteLtv<Model>& out) {
   typename Model::StateMatrix dfdx;
   typename Model::InputMatrix dfdu;
   model.jacobians(x_r, u_r, dfdx, dfdu);

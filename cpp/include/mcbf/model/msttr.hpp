@@ -18,14 +18,14 @@ namespace mcbf {
 
 /// Magnitude limits of Table 1 (MSTTR column). All must be > 0.
 struct MsttrLimits {
-  double v_max = 20.0;         ///< m/s, |v|
-  double a_max = 1.0;          ///< m/s², |a|
-  double psi_max = 0.784;      ///< rad, |ψ| (articulation, against jackknifing)
-  double delta1_max = 0.784;   ///< rad, |δ1|
-  double delta2_max = 0.784;   ///< rad, |δ2|
-  double jerk_max = 2.5;       ///< m/s³, |J|
-  double omega1_max = 1.5;     ///< rad/s, |ω1|
-  double omega2_max = 0.5;     ///< rad/s, |ω2|
+  double v_max = 20.0;        ///< m/s, |v|
+  double a_max = 1.0;         ///< m/s², |a|
+  double psi_max = 0.784;     ///< rad, |ψ| (articulation, against jackknifing)
+  double delta1_max = 0.784;  ///< rad, |δ1|
+  double delta2_max = 0.784;  ///< rad, |δ2|
+  double jerk_max = 2.5;      ///< m/s³, |J|
+  double omega1_max = 1.5;    ///< rad/s, |ω1|
+  double omega2_max = 0.5;    ///< rad/s, |ω2|
 };
 
 /// Geometry and limits of an MSTTR. Defaults are the paper's.

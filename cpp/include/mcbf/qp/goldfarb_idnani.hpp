@@ -85,7 +85,8 @@ class QpSolver {
 
   /// Solves the problem, factorising problem.H. Allocation-free, bounded.
   QpStatus solve(const Problem& problem) {
-    if (problem.num_vars < 1 || problem.num_vars > MaxVars || !own_factorization_.compute(problem.H, problem.num_vars)) {
+    if (problem.num_vars < 1 || problem.num_vars > MaxVars ||
+        !own_factorization_.compute(problem.H, problem.num_vars)) {
       begin_failed_solve(problem);
       return status_ = QpStatus::kInvalidInput;
     }
@@ -277,8 +278,8 @@ class QpSolver {
       if (tail2 > 0.0) {
         const double d0 = d_[q_];
         const double norm = std::sqrt(d0 * d0 + tail2);
-        const double alpha = d0 >= 0.0 ? -norm : norm;  // reflect away from d0: no cancellation
-        const double v0 = d0 - alpha;                    // v = d2 − α e_0
+        const double alpha = d0 >= 0.0 ? -norm : norm;    // reflect away from d0: no cancellation
+        const double v0 = d0 - alpha;                     // v = d2 − α e_0
         const double tau = 1.0 / (norm * std::fabs(v0));  // 2 / vᵀv, vᵀv = 2·norm·|v0|
         // w = J2 v
         if (z != nullptr) {
@@ -572,10 +573,8 @@ class QpSolver {
       const double uk = k < meq_ ? u_[k] : std::fmax(u_[k], 0.0);
       // Hx + g = Σ u_k sign_k n_k, n_k = c_k·scale  ⇒  y = −sign·u·scale.
       const double y = -act_sign_[k] * uk * scale;
-      if (id < n_)
-        y_bounds_[id] = y;
-      else
-        y_rows_[id - n_] = y;
+      if (id < n_) y_bounds_[id] = y;
+      else y_rows_[id - n_] = y;
       side_[slot(id)] = k < meq_ ? QpSide::kEquality : (act_sign_[k] > 0 ? QpSide::kLower : QpSide::kUpper);
     }
   }

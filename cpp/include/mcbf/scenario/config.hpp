@@ -10,14 +10,14 @@
 #include <vector>
 
 #include "mcbf/cbf/barrier.hpp"
-#include "mcbf/cbf/gains.hpp"
-#include "mcbf/tracking/mpc.hpp"
-#include "mcbf/model/msttr.hpp"
-#include "mcbf/tracking/detour.hpp"
-#include "mcbf/tracking/reference.hpp"
 #include "mcbf/cbf/config.hpp"
-#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/cbf/gains.hpp"
+#include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"
+#include "mcbf/scenario/scenario.hpp"
+#include "mcbf/tracking/detour.hpp"
+#include "mcbf/tracking/mpc.hpp"
+#include "mcbf/tracking/reference.hpp"
 
 namespace mcbf {
 
@@ -34,7 +34,9 @@ struct ScenarioModel<Msttr> {
   static const BodyGains& gains(const Scenario& s) { return s.safety.msttr_gains; }
   static const MpcWeights& weights(const Scenario& s) { return s.mpc.msttr; }
   /// The states whose limits become barriers: every limited state of Table 1, |δ1|, |δ2|, |ψ|, |v|, |a|.
-  static std::vector<int> limited_states() { return {Msttr::kDelta1, Msttr::kDelta2, Msttr::kPsi, Msttr::kV, Msttr::kA}; }
+  static std::vector<int> limited_states() {
+    return {Msttr::kDelta1, Msttr::kDelta2, Msttr::kPsi, Msttr::kV, Msttr::kA};
+  }
 };
 
 template <>
@@ -215,9 +217,9 @@ std::vector<ClearancePoint> clearance_points(const SafetyFilterConfig& c, const 
     // The filter's inflated clearance at the reference speed; an obstacle's own speed is the
     // planner's business (it moves the obstacles along its rollouts).
     const double clearance =
-        u.any() ? inflated_clearance(p.clearance, static_point_margin(model.params().l2, p.body, p.offset, u), u,
-                                     delay_speed_bound(model, speed, u) * point_speed_factor(model, p.body, p.offset, u),
-                                     0.0)
+        u.any() ? inflated_clearance(
+                      p.clearance, static_point_margin(model.params().l2, p.body, p.offset, u), u,
+                      delay_speed_bound(model, speed, u) * point_speed_factor(model, p.body, p.offset, u), 0.0)
                 : p.clearance;
     // With the filter's speed term, which the planner applies at each sample's own speed.
     out.push_back({p.body, p.offset, clearance, p.speed_weight});

@@ -60,11 +60,11 @@ struct PathSegmentSpec {
 };
 
 struct ReferenceSpec {
-  std::array<double, 3> start{0.0, 0.0, 0.0};  ///< x [m], y [m], heading [rad]
-  double speed = 4.0;                         ///< cruise speed [m/s]
-  double initial_speed = 4.0;                 ///< speed at t = 0 [m/s]
-  double transition_length = 0.0;             ///< clothoid length [m]; 0 = the shortest the ω1 limit allows
-  bool stop_at_end = true;                    ///< brake to a stop at the end of the path
+  std::array<double, 3> start{0.0, 0.0, 0.0};     ///< x [m], y [m], heading [rad]
+  double speed = 4.0;                             ///< cruise speed [m/s]
+  double initial_speed = 4.0;                     ///< speed at t = 0 [m/s]
+  double transition_length = 0.0;                 ///< clothoid length [m]; 0 = the shortest the ω1 limit allows
+  bool stop_at_end = true;                        ///< brake to a stop at the end of the path
   ReferenceMode mode = ReferenceMode::kProgress;  ///< what the MPC's horizon is indexed by
   std::vector<PathSegmentSpec> segments;
 };
@@ -90,10 +90,10 @@ struct DetourSpec {
 
 /// How the controller judges its own progress along the path (the [progress] table).
 struct ProgressSpec {
-  double blocked_after = 3.0;    ///< [s] without progress while the filter holds the vehicle: blocked
-  double min_progress = 0.5;     ///< [m] along the path that counts as progress within blocked_after
-  double finish_distance = 2.0;  ///< [m] the tractor within this of the path's end: finished
-  double speed_margin = 0.02;    ///< the MPC keeps v within this fraction over the reference's speed
+  double blocked_after = 3.0;       ///< [s] without progress while the filter holds the vehicle: blocked
+  double min_progress = 0.5;        ///< [m] along the path that counts as progress within blocked_after
+  double finish_distance = 2.0;     ///< [m] the tractor within this of the path's end: finished
+  double speed_margin = 0.02;       ///< the MPC keeps v within this fraction over the reference's speed
   double max_path_distance = 20.0;  ///< [m] farther from the path: lost, brake to a stop, blocked
   double max_heading_error = 1.75;  ///< [rad] the tractor turned farther from the path's direction: the same
 };
@@ -101,11 +101,11 @@ struct ProgressSpec {
 /// The initial state relative to the reference's start: offsets to the left of the path and in heading,
 /// and optionally absolute values of individual states (by name) that override the rest.
 struct InitialSpec {
-  double lateral_offset = 0.0;  ///< [m], positive to the left of the start heading
-  double heading_offset = 0.0;  ///< [rad]
+  double lateral_offset = 0.0;       ///< [m], positive to the left of the start heading
+  double heading_offset = 0.0;       ///< [rad]
   double longitudinal_offset = 0.0;  ///< [m], along the start heading
-  std::optional<double> speed;  ///< [m/s]; default: the reference's initial speed
-  std::optional<double> psi;    ///< [rad]; default 0
+  std::optional<double> speed;       ///< [m/s]; default: the reference's initial speed
+  std::optional<double> psi;         ///< [rad]; default 0
 };
 
 /// MPC weights for one model (diagonals of Q, P, R).
@@ -115,7 +115,7 @@ struct MpcWeights {
 
 struct MpcSpec {
   int horizon = 5;
-  double ts = 0.2;  ///< sampling time [s]
+  double ts = 0.2;              ///< sampling time [s]
   int qp_max_iterations = 200;  ///< cap on the MPC QP's active-set steps per solve (bounds the step's work)
   MpcWeights msttr{{1, 1, 0.5, 0, 0.05, 0.1, 0, 0}, {1, 1, 0.5, 0, 0.05, 0.1, 0, 0}, {0.01, 0.05, 0.05}};
   MpcWeights ssttr{{1, 1, 0.5, 0.5, 0.5}, {1, 1, 0.5, 0.5, 0.5}, {0.01, 0.05}};
@@ -224,7 +224,8 @@ struct UncertaintySpec {
   double footprint = 0.0;
   bool monitor = true;  ///< check each measurement against the model's prediction within these bounds
   bool any() const {
-    return l1 || l2 || state.any() || obstacle_position > 0 || obstacle_radius > 0 || delay > 0 || measurement_delay > 0;
+    return l1 || l2 || state.any() || obstacle_position > 0 || obstacle_radius > 0 || delay > 0 ||
+           measurement_delay > 0;
   }
 };
 
@@ -258,7 +259,7 @@ struct SafetySpec {
   std::vector<double> ecbf_gains{1.0, 2.0};  ///< the paper's K'1, as polynomial coefficients [k0, k1]
   /// γ [s²] of h − γ v² on the points whose rows could steer but not brake (cbf/config.hpp).
   double speed_weight = 1.0;
-  bool state_limits = true;                  ///< barriers on |δ1|, |δ2|, |ψ|
+  bool state_limits = true;                         ///< barriers on |δ1|, |δ2|, |ψ|
   std::vector<double> state_limit_gains{2.0, 2.0};  ///< nested gains per level (as many as needed)
   double slack_weight = 1e6;
   int qp_max_iterations = 200;  ///< cap on the safety QP's active-set steps per solve (bounds the step's work)
@@ -276,20 +277,20 @@ struct SimulationSpec {
 /// The simulated vehicle where it differs from the controller's model ([plant]): the in-process
 /// simulator and mcbf-plant integrate and judge this vehicle; the controller keeps [vehicle].
 struct PlantSpec {
-  std::optional<double> l1, l2;                ///< [m]
-  std::optional<Footprint> tractor, trailer;   ///< the rectangles the judge measures clearance from
+  std::optional<double> l1, l2;               ///< [m]
+  std::optional<Footprint> tractor, trailer;  ///< the rectangles the judge measures clearance from
   bool any() const { return l1 || l2 || tractor || trailer; }
 };
 
 /// What the controller is given of the simulated world ([sensing]; sim/sensing.hpp). Noise is
 /// Gaussian, truncated at `clip` standard deviations, so a declared bound of clip·σ covers it.
 struct SensingSpec {
-  PerState state_noise;            ///< σ per state
+  PerState state_noise;                  ///< σ per state
   double obstacle_position_noise = 0.0;  ///< σ per axis [m]
   double obstacle_radius_noise = 0.0;    ///< σ [m]
-  double clip = 3.0;               ///< truncation of every noise [σ]
-  double delay = 0.0;              ///< age of each measurement when the controller gets it [s]
-  double drop_probability = 0.0;   ///< a control instant's measurement lost: the last command is held
+  double clip = 3.0;                     ///< truncation of every noise [σ]
+  double delay = 0.0;                    ///< age of each measurement when the controller gets it [s]
+  double drop_probability = 0.0;         ///< a control instant's measurement lost: the last command is held
   bool any() const {
     return state_noise.any() || obstacle_position_noise > 0 || obstacle_radius_noise > 0 || delay > 0 ||
            drop_probability > 0;

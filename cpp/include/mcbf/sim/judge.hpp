@@ -3,12 +3,12 @@
 // in-process simulator, or an LCM log of mcbf-plant or of a vehicle (judged through the bindings).
 // For each sample it records the reference's state, both bodies' poses and the reference's, the
 // vehicle's progress along the path and its distance from it (its own projection, independent of
-// the controller's), the exact rectangle-to-disc clearances, and the value of every barrier of the model's full multi-CBF
-// barrier set (every body point of the scenario and the state limits), whatever scheme ran: runs of
-// different schemes are judged by the same functions, and an ECBF run shows what happens to the
-// trailer barriers it does not enforce. The reference state a sample is compared with is the one the
-// scenario's reference.mode makes the MPC track: the reference at the vehicle's closest point on the
-// path (progress), or at the sample's time (time). Storage is sized once; record() does not allocate.
+// the controller's), the exact rectangle-to-disc clearances, and the value of every barrier of the model's full
+// multi-CBF barrier set (every body point of the scenario and the state limits), whatever scheme ran: runs of different
+// schemes are judged by the same functions, and an ECBF run shows what happens to the trailer barriers it does not
+// enforce. The reference state a sample is compared with is the one the scenario's reference.mode makes the MPC track:
+// the reference at the vehicle's closest point on the path (progress), or at the sample's time (time). Storage is sized
+// once; record() does not allocate.
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -33,23 +33,23 @@ struct JudgedTrajectory {
   std::string model;
   std::vector<std::string> state_names, input_names, barrier_names;
   int num_obstacles = 0;
-  Eigen::VectorXd t;                        ///< (K) [s]
-  RowMatrix x, x_ref;                       ///< (K, nx); x_ref: what the MPC tracks (see above)
-  Eigen::VectorXd path_progress;            ///< (K): arc length of the closest point on the path [m]
-  Eigen::VectorXd path_distance;            ///< (K): from the tractor point to the path [m]
-  double path_length = 0.0;                 ///< [m]
-  double path_end[2] = {0.0, 0.0};          ///< the path's end (tractor point) [m]
-  double reference_speed = 0.0;             ///< the reference's cruise speed [m/s]
-  double finish_distance = 0.0;             ///< the path's end is reached within this [m]
-  RowMatrix tractor_pose, trailer_pose;     ///< (K, 3): x, y, heading
+  Eigen::VectorXd t;                     ///< (K) [s]
+  RowMatrix x, x_ref;                    ///< (K, nx); x_ref: what the MPC tracks (see above)
+  Eigen::VectorXd path_progress;         ///< (K): arc length of the closest point on the path [m]
+  Eigen::VectorXd path_distance;         ///< (K): from the tractor point to the path [m]
+  double path_length = 0.0;              ///< [m]
+  double path_end[2] = {0.0, 0.0};       ///< the path's end (tractor point) [m]
+  double reference_speed = 0.0;          ///< the reference's cruise speed [m/s]
+  double finish_distance = 0.0;          ///< the path's end is reached within this [m]
+  RowMatrix tractor_pose, trailer_pose;  ///< (K, 3): x, y, heading
   RowMatrix ref_tractor_pose, ref_trailer_pose;
-  RowMatrix barrier;                        ///< (K, nb)
-  RowMatrix clearance;                      ///< (K, 2): min over obstacles, per body [m] (+inf: none)
-  RowMatrix clearance_per_obstacle;         ///< (K, 2·no): body-major
-  RowMatrix obstacles;                      ///< (K, 3·no): x, y, radius per obstacle
-  RowMatrix reference_path;                 ///< (P, 2): the reference tractor path, every 0.05 s
+  RowMatrix barrier;                 ///< (K, nb)
+  RowMatrix clearance;               ///< (K, 2): min over obstacles, per body [m] (+inf: none)
+  RowMatrix clearance_per_obstacle;  ///< (K, 2·no): body-major
+  RowMatrix obstacles;               ///< (K, 3·no): x, y, radius per obstacle
+  RowMatrix reference_path;          ///< (P, 2): the reference tractor path, every 0.05 s
   Eigen::VectorXd state_max, input_max;
-  std::vector<std::string> gain_warnings;   ///< gains outside Theorem 2 (from the filter)
+  std::vector<std::string> gain_warnings;       ///< gains outside Theorem 2 (from the filter)
   bool initial_inside_safety_distance = false;  ///< some barrier < 0 at the first sample: no guarantee
   bool initial_in_level_sets = true;            ///< Theorem 2's condition at the first sample
 };
@@ -103,7 +103,8 @@ class TrajectoryJudge {
     out.reference_speed = reference.config().speed;
     out.finish_distance = scenario.progress.finish_distance;
     const auto& distance = reference.grid_distance();
-    const std::size_t end = std::lower_bound(distance.begin(), distance.end(), out.path_length - 1e-9) - distance.begin();
+    const std::size_t end =
+        std::lower_bound(distance.begin(), distance.end(), out.path_length - 1e-9) - distance.begin();
     const State& x_end = reference.grid_states()[std::min(end, distance.size() - 1)];
     out.path_end[0] = x_end[Model::kX1];
     out.path_end[1] = x_end[Model::kY1];
@@ -153,14 +154,16 @@ class TrajectoryJudge {
       }
       o.clearance(k, b) = worst;
     }
-    for (int j = 0; j < no_; ++j) o.obstacles.row(k).segment<3>(3 * j) << obstacles[j].x, obstacles[j].y, obstacles[j].radius;
+    for (int j = 0; j < no_; ++j)
+      o.obstacles.row(k).segment<3>(3 * j) << obstacles[j].x, obstacles[j].y, obstacles[j].radius;
 
     filter_.evaluate(x, obstacles, judged_);
     if (k == 0) {
       // Sized at the first sample, before which the set's size is not known (heap use, once).
       o.barrier.resize(o.t.size(), judged_.num_barriers);
       o.barrier_names.clear();
-      for (int i = 0; i < judged_.num_barriers; ++i) o.barrier_names.push_back(filter_.barrier_name(judged_.barriers[i].id));
+      for (int i = 0; i < judged_.num_barriers; ++i)
+        o.barrier_names.push_back(filter_.barrier_name(judged_.barriers[i].id));
       o.initial_inside_safety_distance = judged_.inside_safety_distance;
       o.initial_in_level_sets = judged_.in_level_sets;
     }

@@ -36,9 +36,7 @@ class Sensing {
   bool exact() const { return !active_; }
 
   /// The true state at sample k (called at every sample, in order).
-  void record(int k, const State& x) {
-    history_[k % history_.size()] = x;
-  }
+  void record(int k, const State& x) { history_[k % history_.size()] = x; }
 
   /// The measurement at sample k, time t: false when it is dropped, or when there is none yet (the
   /// first `delay` of the run: a measurement that old would describe the time before the start).

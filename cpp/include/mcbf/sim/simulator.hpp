@@ -18,8 +18,8 @@
 
 #include "mcbf/controller.hpp"
 #include "mcbf/scenario/scenario.hpp"
-#include "mcbf/sim/judge.hpp"
 #include "mcbf/sim/actuation.hpp"
+#include "mcbf/sim/judge.hpp"
 #include "mcbf/sim/plant.hpp"
 #include "mcbf/sim/sensing.hpp"
 
@@ -29,18 +29,18 @@ namespace mcbf {
 /// and the controller's side (M control steps).
 struct SimulationLog : JudgedTrajectory {
   std::string scenario, scheme;
-  RowMatrix u_nom, u_safe;                  ///< (K, nu), held over each control period
-  Eigen::VectorXd control_t;                ///< (M)
-  Eigen::VectorXi status, mpc_status, filter_status;  ///< (M)
-  Eigen::VectorXi relaxed, guarantee;       ///< (M) 0/1
+  RowMatrix u_nom, u_safe;                                    ///< (K, nu), held over each control period
+  Eigen::VectorXd control_t;                                  ///< (M)
+  Eigen::VectorXi status, mpc_status, filter_status;          ///< (M)
+  Eigen::VectorXi relaxed, guarantee;                         ///< (M) 0/1
   Eigen::VectorXd step_time_us, filter_time_us, mpc_time_us;  ///< (M)
-  Eigen::MatrixXi qp_iterations;            ///< (M, 2): MPC, safety filter
+  Eigen::MatrixXi qp_iterations;                              ///< (M, 2): MPC, safety filter
   // The controller's own view of its progress (Command), per control step (M).
   Eigen::VectorXd reference_time, progress, stalled_for;
-  Eigen::VectorXi blocked, finished;        ///< (M) 0/1
-  Eigen::VectorXi on_detour, no_detour;     ///< (M) 0/1
-  Eigen::VectorXd detour_offset;            ///< (M) [m]
-  std::vector<std::string> blocking;        ///< (M): when blocked, the barriers holding it ("a, b")
+  Eigen::VectorXi blocked, finished;     ///< (M) 0/1
+  Eigen::VectorXi on_detour, no_detour;  ///< (M) 0/1
+  Eigen::VectorXd detour_offset;         ///< (M) [m]
+  std::vector<std::string> blocking;     ///< (M): when blocked, the barriers holding it ("a, b")
   /// (M, 2(N+1)): the MPC's plan being followed at each control step, its predicted tractor points
   /// x_0, y_0, ..., x_N, y_N [m] (NaN before the MPC first ran).
   RowMatrix predicted_xy;
@@ -49,11 +49,11 @@ struct SimulationLog : JudgedTrajectory {
   RowMatrix margins;
   std::vector<std::string> margin_names;
   // What the controller was given ([sensing]) beside the truth (x, obstacles), per control step (M).
-  RowMatrix measured_x;                     ///< (M, nx): the state it stepped on (the last one when dropped)
-  RowMatrix seen_obstacles;                 ///< (M, 3·no): x, y, radius as it was told
-  Eigen::VectorXi dropped;                  ///< (M) 0/1: the measurement was lost, the last command held
-  Eigen::VectorXi uncertainty_exceeded;     ///< (M) 0/1: Command::uncertainty_exceeded
-  Eigen::VectorXi covered;                  ///< (M) 0/1: Command::guarantee_covers_uncertainty
+  RowMatrix measured_x;                  ///< (M, nx): the state it stepped on (the last one when dropped)
+  RowMatrix seen_obstacles;              ///< (M, 3·no): x, y, radius as it was told
+  Eigen::VectorXi dropped;               ///< (M) 0/1: the measurement was lost, the last command held
+  Eigen::VectorXi uncertainty_exceeded;  ///< (M) 0/1: Command::uncertainty_exceeded
+  Eigen::VectorXi covered;               ///< (M) 0/1: Command::guarantee_covers_uncertainty
 };
 
 /// Simulates `scenario` with `Model` under `scheme`. Throws std::invalid_argument on a scenario that
@@ -76,9 +76,10 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
   log.u_nom.resize(K, Model::kNu);
   log.u_safe.resize(K, Model::kNu);
   log.control_t.resize(M);
-  for (Eigen::VectorXi* v : {&log.status, &log.mpc_status, &log.filter_status, &log.relaxed, &log.guarantee}) v->resize(M);
-  for (Eigen::VectorXd* v : {&log.step_time_us, &log.filter_time_us, &log.mpc_time_us, &log.reference_time,
-                             &log.progress, &log.stalled_for})
+  for (Eigen::VectorXi* v : {&log.status, &log.mpc_status, &log.filter_status, &log.relaxed, &log.guarantee})
+    v->resize(M);
+  for (Eigen::VectorXd* v :
+       {&log.step_time_us, &log.filter_time_us, &log.mpc_time_us, &log.reference_time, &log.progress, &log.stalled_for})
     v->resize(M);
   for (Eigen::VectorXi* v : {&log.blocked, &log.finished, &log.on_detour, &log.no_detour}) v->resize(M);
   log.detour_offset.resize(M);

@@ -152,45 +152,47 @@ class DetourPlanner {
       return c.first >= 0.0 && (c.static_depth >= settings_.trigger_depth || c.squeezed);
     };
     const double s_end = std::min(p.arc_length + settings_.lookahead, rollout_.path().length());
-    rollout_.run(x, u, LateralOffset{}, s_end, work_, [&](int k, double t, const State& xs) {
-      const double s = work_.path_s[k];
-      if (current.first >= 0.0 && s - current.last > kClusterGap) {
-        if (obstructs(current)) found = true;
-        if (!found) {  // a shallow stretch: the filter's job; the detour may approach its obstacles
-          passed_end_ = current.last;
-          for (size_t o = 0; o < stretch_.size(); ++o)
-            if (stretch_[o] != 0) shallow_[o] = 1;
-          current = Stretch{};
-          std::fill(stretch_.begin(), stretch_.end(), 0);
-        }
-      }
-      const Conflicts c = conflicts(xs, t, obstacles, s, found ? nullptr : stretch_.data());
-      if (!found) note_beside(s, t, obstacles);
-      if (found) {  // past the obstruction: where the next stretch begins, and its obstacles
-        if (c.deepest >= 0 && (!std::isfinite(next_first_) || s - next_last_ <= kClusterGap)) {
-          if (!std::isfinite(next_first_)) next_first_ = s;
-          next_last_ = s;
-          next_obstructs_ = next_obstructs_ || c.static_depth >= settings_.trigger_depth ||
-                            squeezed(c);
-        }
-        return true;
-      }
-      if (c.deepest >= 0) {
-        if (current.first < 0.0) {
-          current.first = s;
-          current.obstacle = c.deepest;
-        }
-        current.last = s;
-        current.static_depth = std::max(current.static_depth, c.static_depth);
-        if (c.depth > current.depth) {
-          current.depth = c.depth;
-          current.deepest_s = s;
-        }
-        // Both sides deeper together than the two margins: the safety distances themselves overlap.
-        current.squeezed = current.squeezed || squeezed(c);
-      }
-      return true;
-    }, &p);
+    rollout_.run(
+        x, u, LateralOffset{}, s_end, work_,
+        [&](int k, double t, const State& xs) {
+          const double s = work_.path_s[k];
+          if (current.first >= 0.0 && s - current.last > kClusterGap) {
+            if (obstructs(current)) found = true;
+            if (!found) {  // a shallow stretch: the filter's job; the detour may approach its obstacles
+              passed_end_ = current.last;
+              for (size_t o = 0; o < stretch_.size(); ++o)
+                if (stretch_[o] != 0) shallow_[o] = 1;
+              current = Stretch{};
+              std::fill(stretch_.begin(), stretch_.end(), 0);
+            }
+          }
+          const Conflicts c = conflicts(xs, t, obstacles, s, found ? nullptr : stretch_.data());
+          if (!found) note_beside(s, t, obstacles);
+          if (found) {  // past the obstruction: where the next stretch begins, and its obstacles
+            if (c.deepest >= 0 && (!std::isfinite(next_first_) || s - next_last_ <= kClusterGap)) {
+              if (!std::isfinite(next_first_)) next_first_ = s;
+              next_last_ = s;
+              next_obstructs_ = next_obstructs_ || c.static_depth >= settings_.trigger_depth || squeezed(c);
+            }
+            return true;
+          }
+          if (c.deepest >= 0) {
+            if (current.first < 0.0) {
+              current.first = s;
+              current.obstacle = c.deepest;
+            }
+            current.last = s;
+            current.static_depth = std::max(current.static_depth, c.static_depth);
+            if (c.depth > current.depth) {
+              current.depth = c.depth;
+              current.deepest_s = s;
+            }
+            // Both sides deeper together than the two margins: the safety distances themselves overlap.
+            current.squeezed = current.squeezed || squeezed(c);
+          }
+          return true;
+        },
+        &p);
     found = found || obstructs(current);
     first_ = found ? current.first : -1.0;
     last_ = found ? current.last : -1.0;
@@ -204,8 +206,9 @@ class DetourPlanner {
   }
 
   /// After check() said kSearching: tries at most `budget` more candidates from the vehicle as it is
-  /// now (state x, input u, place p) — smallest offset first (see order_candidates()). kDetour: found (detour()); kNoDetour: none passed; kSearching: candidates remain. `accept(x,
-  /// obstacles)` (the obstacles moved to the state's time) must hold on every state of a candidate.
+  /// now (state x, input u, place p) — smallest offset first (see order_candidates()). kDetour: found (detour());
+  /// kNoDetour: none passed; kSearching: candidates remain. `accept(x, obstacles)` (the obstacles moved to the state's
+  /// time) must hold on every state of a candidate.
   template <class Accept>
   DetourOutcome try_candidates(const State& x, const Input& u, const PathLocation& p, ObstacleView obstacles,
                                Accept&& accept, int budget) {
@@ -227,10 +230,13 @@ class DetourPlanner {
       end = std::min(end, rollout_.path().length());
       --budget;
       ++candidates_tried_;
-      const bool passed = rollout_.run(x, u, d, end, work_, [&](int /*k*/, double t, const State& xs) {
-        return !blocked(xs, t, obstacles) && std::abs(xs[Model::kPsi]) <= 0.98 * psi_max() &&
-               (!settings_.level_sets || accept(xs, moved(obstacles, t)));
-      }, &p);
+      const bool passed = rollout_.run(
+          x, u, d, end, work_,
+          [&](int /*k*/, double t, const State& xs) {
+            return !blocked(xs, t, obstacles) && std::abs(xs[Model::kPsi]) <= 0.98 * psi_max() &&
+                   (!settings_.level_sets || accept(xs, moved(obstacles, t)));
+          },
+          &p);
       if (!passed || work_.count < 2 || work_.path_s[work_.count - 1] < end - 1e-6) continue;
       std::swap(work_, best_);
       chosen_offset_ = d.offset;
@@ -284,11 +290,11 @@ class DetourPlanner {
   };
   /// A stretch of the path along which barrier points conflict with obstacles.
   struct Stretch {
-    double first = -1.0, last = -1.0;  ///< its extent along the path [m] (first < 0: none yet)
+    double first = -1.0, last = -1.0;     ///< its extent along the path [m] (first < 0: none yet)
     double depth = 0.0, deepest_s = 0.0;  ///< its deepest intrusion and where [m]
     double static_depth = 0.0;            ///< its deepest intrusion without the speed term [m]
-    int obstacle = -1;  ///< the deepest obstacle at its first sample
-    bool squeezed = false;  ///< obstacles on both sides left no gap between their safety distances
+    int obstacle = -1;                    ///< the deepest obstacle at its first sample
+    bool squeezed = false;                ///< obstacles on both sides left no gap between their safety distances
   };
 
   /// Where the path passes an obstacle closest: the path's point there and the obstacle's signed
@@ -375,7 +381,8 @@ class DetourPlanner {
   };
   Points points_of(const State& x) const {
     Points p;
-    for (int i = 0; i < num_points_; ++i) p.at[i] = model_.template body_point<double>(x, points_[i].body, points_[i].offset);
+    for (int i = 0; i < num_points_; ++i)
+      p.at[i] = model_.template body_point<double>(x, points_[i].body, points_[i].offset);
     return p;
   }
   /// How far barrier point i (at q, the vehicle at speed v) is inside its safety distance (plus the
@@ -444,7 +451,8 @@ class DetourPlanner {
       if (!ob.is_valid()) continue;
       double allowed = 0.0;  // the obstruction's own obstacles
       if (o >= static_cast<int>(stretch_.size()) || stretch_[o] == 0)
-        allowed = o < static_cast<int>(shallow_.size()) && shallow_[o] != 0 ? settings_.trigger_depth : settings_.margin;
+        allowed =
+            o < static_cast<int>(shallow_.size()) && shallow_[o] != 0 ? settings_.trigger_depth : settings_.margin;
       for (int i = 0; i < num_points_; ++i)
         if (intrusion(q.at[i], i, ob, t, x[Model::kV]) > allowed) return true;
     }
@@ -495,15 +503,15 @@ class DetourPlanner {
   double trailer_reach_ = 0.0;
   RolloutSamples<Model> work_, best_;
   std::vector<Obstacle> moved_;
-  std::vector<char> shallow_;  ///< an obstacle of a shallow conflict before the obstruction
-  std::vector<char> stretch_;  ///< the obstacles of the stretch being measured; after check(), the obstruction's
+  std::vector<char> shallow_;   ///< an obstacle of a shallow conflict before the obstruction
+  std::vector<char> stretch_;   ///< the obstacles of the stretch being measured; after check(), the obstruction's
   std::vector<Beside> beside_;  ///< where the path up to the obstruction passes each obstacle closest
   std::vector<std::pair<double, double>> intervals_;  ///< scratch of least_clearing_shift()
-  std::vector<double> candidates_;  ///< the signed offsets to try, in order
+  std::vector<double> candidates_;                    ///< the signed offsets to try, in order
   int num_candidates_ = 0;
   double largest_offset_ = 0.0;
   double first_ = -1.0, last_ = -1.0, depth_ = 0.0, deepest_s_ = 0.0;
-  double passed_end_ = -1.0;  ///< where the last shallow conflict before the obstruction ends [m]
+  double passed_end_ = -1.0;                   ///< where the last shallow conflict before the obstruction ends [m]
   double next_first_ = 0.0, next_last_ = 0.0;  ///< the next stretch of conflict after it [m]
   bool next_obstructs_ = false;                ///< ... and whether it obstructs the path too
   int first_obstacle_ = -1;

@@ -44,9 +44,9 @@
 
 #include "mcbf/model/linearize.hpp"
 #include "mcbf/model/msttr.hpp"
+#include "mcbf/model/ssttr.hpp"
 #include "mcbf/qp/solver.hpp"
 #include "mcbf/tracking/reference.hpp"
-#include "mcbf/model/ssttr.hpp"
 
 namespace mcbf {
 
@@ -98,11 +98,11 @@ template <class Model>
 struct LtvMpcSettings {
   using StateMatrix = Eigen::Matrix<double, Model::kNx, Model::kNx>;
   using InputWeight = Eigen::Matrix<double, Model::kNu, Model::kNu>;
-  double ts = 0.2;  ///< sampling time T_s [s]
+  double ts = 0.2;                                          ///< sampling time T_s [s]
   StateMatrix q = MpcModelTraits<Model>::q().asDiagonal();  ///< stage weight Q, symmetric PSD
   StateMatrix p = MpcModelTraits<Model>::q().asDiagonal();  ///< terminal weight P, symmetric PSD
   InputWeight r = MpcModelTraits<Model>::r().asDiagonal();  ///< input weight R, symmetric PD
-  bool state_bounds = true;  ///< |x_k,i| <= state_max for k = 1..N
+  bool state_bounds = true;                                 ///< |x_k,i| <= state_max for k = 1..N
   /// false (the paper): c_k = (F − ∂F/∂x x_r − ∂F/∂u u_r)·T_s, so the Euler step from x_r,k misses
   /// x_r,k+1 by e_k and the MPC "corrects" that phantom error: a steady offset of order a·T_s²/2
   /// when braking and v²κ·T_s²/2 in a turn. true: c_k = x_r,k+1 − A_k x_r,k − B_k u_r,k, which
@@ -451,7 +451,8 @@ LtvMpc<Model, N>::LtvMpc(const Model& model, const Settings& settings)
 }
 
 template <class Model, int N>
-auto LtvMpc<Model, N>::step(double t, const State& x, const Reference<Model>& reference, const Input* u_prev) -> const Result& {
+auto LtvMpc<Model, N>::step(double t, const State& x, const Reference<Model>& reference, const Input* u_prev)
+    -> const Result& {
   const auto start = std::chrono::steady_clock::now();
   if (!std::isfinite(t)) return finish_invalid(MpcStatus::kInvalidArgument, start);
   for (int k = 0; k <= N; ++k) {
@@ -466,7 +467,7 @@ auto LtvMpc<Model, N>::step(double t, const State& x, const Reference<Model>& re
 
 template <class Model, int N>
 auto LtvMpc<Model, N>::step(const State& x, const ReferenceStates& x_ref, const ReferenceInputs& u_ref,
-                   const Input* u_prev) -> const Result& {
+                            const Input* u_prev) -> const Result& {
   const auto start = std::chrono::steady_clock::now();
   xr_ = x_ref;
   ur_ = u_ref;

@@ -36,13 +36,13 @@ struct PathSegment {
 /// What limits the shape of the path: curvature (from the steering limit), the rate of change of
 /// curvature (from the steering-rate limit at the planned speed) and the articulation at steady state.
 struct PathLimits {
-  double l1 = 2.5;                ///< tractor wheelbase [m]
-  double l2 = 5.5;                ///< hitch to trailer axle [m]
-  double delta1_max = 0.784;      ///< |δ1| [rad]
-  double omega1_max = 1.5;        ///< |δ̇1| [rad/s]
-  double psi_max = 0.784;         ///< |ψ| [rad]
-  double speed = 4.0;             ///< the highest speed planned on the path [m/s]
-  double rate_fraction = 0.5;     ///< share of ω1max a transition may use (the rest is the tracker's)
+  double l1 = 2.5;             ///< tractor wheelbase [m]
+  double l2 = 5.5;             ///< hitch to trailer axle [m]
+  double delta1_max = 0.784;   ///< |δ1| [rad]
+  double omega1_max = 1.5;     ///< |δ̇1| [rad/s]
+  double psi_max = 0.784;      ///< |ψ| [rad]
+  double speed = 4.0;          ///< the highest speed planned on the path [m/s]
+  double rate_fraction = 0.5;  ///< share of ω1max a transition may use (the rest is the tracker's)
 };
 
 /// A validated line/arc/clothoid path. Immutable after construction; queries are allocation-free.

@@ -31,27 +31,27 @@
 #include "mcbf/model/body.hpp"
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/model/msttr.hpp"
+#include "mcbf/model/ssttr.hpp"
 #include "mcbf/tracking/path.hpp"
 #include "mcbf/tracking/speed_profile.hpp"
-#include "mcbf/model/ssttr.hpp"
 
 namespace mcbf {
 
 /// Everything that defines a reference. Maps one to one onto the scenario file's [reference] table
 /// (turn_deg → PathSegment::turn in radians); the rest are the planner's own settings.
 struct ReferenceConfig {
-  Pose2<double> start{};               ///< start pose of the tractor's reference point
-  std::vector<PathSegment> segments;   ///< at least one
-  double speed = 4.0;                  ///< cruise speed [m/s]
-  double initial_speed = 4.0;          ///< speed at t = 0 [m/s]
-  double transition_length = 0.0;      ///< clothoid length [m]; 0 = the shortest the ω1 limit allows
-  bool stop_at_end = true;             ///< brake to rest at the end of the path
-  double run_out_time = 20.0;          ///< without stop_at_end: cruise this long past the end [s]
-  double grid_step = 0.01;             ///< cell of the piecewise-constant reference input [s]
-  int substeps = 2;                    ///< RK4 steps per cell
-  double steering_rate_fraction = 0.5; ///< share of ω1max the path may use (the rest: the tracker's)
-  double accel_fraction = 0.5;         ///< share of a_max the speed profile may use
-  double jerk_fraction = 0.5;          ///< share of J_max the speed profile may use
+  Pose2<double> start{};                ///< start pose of the tractor's reference point
+  std::vector<PathSegment> segments;    ///< at least one
+  double speed = 4.0;                   ///< cruise speed [m/s]
+  double initial_speed = 4.0;           ///< speed at t = 0 [m/s]
+  double transition_length = 0.0;       ///< clothoid length [m]; 0 = the shortest the ω1 limit allows
+  bool stop_at_end = true;              ///< brake to rest at the end of the path
+  double run_out_time = 20.0;           ///< without stop_at_end: cruise this long past the end [s]
+  double grid_step = 0.01;              ///< cell of the piecewise-constant reference input [s]
+  int substeps = 2;                     ///< RK4 steps per cell
+  double steering_rate_fraction = 0.5;  ///< share of ω1max the path may use (the rest: the tracker's)
+  double accel_fraction = 0.5;          ///< share of a_max the speed profile may use
+  double jerk_fraction = 0.5;           ///< share of J_max the speed profile may use
 };
 
 namespace detail {
@@ -98,8 +98,8 @@ struct ReferenceModel<Ssttr> {
                                  double target_kappa, double target_heading, double ds, double /*dt*/,
                                  const Ssttr::Input& previous) {
     // Standing still the heading cannot change: keep the wheel where it was.
-    const double delta = ds > 1e-9 ? std::atan(m.params().l1 * (target_heading - x[Ssttr::kTheta]) / ds)
-                                   : previous[Ssttr::kDelta1];
+    const double delta =
+        ds > 1e-9 ? std::atan(m.params().l1 * (target_heading - x[Ssttr::kTheta]) / ds) : previous[Ssttr::kDelta1];
     (void)target_kappa;
     return Ssttr::Input(mean_accel, delta);
   }

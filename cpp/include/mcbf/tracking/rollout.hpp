@@ -72,14 +72,14 @@ class PathGeometry {
 
 /// The path-following law's settings.
 struct RolloutSettings {
-  double dt = 0.05;                ///< integration and sample step [s]
-  double lookahead_min = 4.0;      ///< pure-pursuit lookahead at standstill [m]
+  double dt = 0.05;                  ///< integration and sample step [s]
+  double lookahead_min = 4.0;        ///< pure-pursuit lookahead at standstill [m]
   double lookahead_per_speed = 0.8;  ///< [s]: the lookahead grows with speed
-  double lookahead_max = 10.0;     ///< [m]
-  double steering_fraction = 0.75;  ///< of δ1max the law may use (the filter's limit barrier acts near it)
-  double rate_fraction = 0.8;      ///< of ω1max (and ω2max) the law may use
-  double accel_fraction = 0.8;     ///< of a_max
-  double jerk_fraction = 0.8;      ///< of J_max (MSTTR)
+  double lookahead_max = 10.0;       ///< [m]
+  double steering_fraction = 0.75;   ///< of δ1max the law may use (the filter's limit barrier acts near it)
+  double rate_fraction = 0.8;        ///< of ω1max (and ω2max) the law may use
+  double accel_fraction = 0.8;       ///< of a_max
+  double jerk_fraction = 0.8;        ///< of J_max (MSTTR)
   double steer_time_constant = 0.2;  ///< δ1 approaches the pure-pursuit angle with this [s]
 };
 
@@ -92,11 +92,14 @@ struct RolloutLaw<Msttr> {
   static Msttr::Input input(const Msttr& m, const RolloutSettings& r, const Msttr::State& x, double delta_des,
                             double v_des, const Msttr::Input& /*previous*/) {
     const MsttrLimits& l = m.params().limits;
-    const double a_des = std::clamp(1.0 * (v_des - x[Msttr::kV]), -r.accel_fraction * l.a_max, r.accel_fraction * l.a_max);
-    const double jerk = std::clamp(2.0 * (a_des - x[Msttr::kA]), -r.jerk_fraction * l.jerk_max, r.jerk_fraction * l.jerk_max);
-    const double w1 = std::clamp((delta_des - x[Msttr::kDelta1]) / r.steer_time_constant, -r.rate_fraction * l.omega1_max,
-                                 r.rate_fraction * l.omega1_max);
-    const double w2 = std::clamp(-x[Msttr::kDelta2] / 0.5, -r.rate_fraction * l.omega2_max, r.rate_fraction * l.omega2_max);
+    const double a_des =
+        std::clamp(1.0 * (v_des - x[Msttr::kV]), -r.accel_fraction * l.a_max, r.accel_fraction * l.a_max);
+    const double jerk =
+        std::clamp(2.0 * (a_des - x[Msttr::kA]), -r.jerk_fraction * l.jerk_max, r.jerk_fraction * l.jerk_max);
+    const double w1 = std::clamp((delta_des - x[Msttr::kDelta1]) / r.steer_time_constant,
+                                 -r.rate_fraction * l.omega1_max, r.rate_fraction * l.omega1_max);
+    const double w2 =
+        std::clamp(-x[Msttr::kDelta2] / 0.5, -r.rate_fraction * l.omega2_max, r.rate_fraction * l.omega2_max);
     return Msttr::Input(jerk, w1, w2);
   }
   static double delta1(const Msttr::State& x, const Msttr::Input&) { return x[Msttr::kDelta1]; }
@@ -173,11 +176,14 @@ class Rollout {
     const double l1 = Law::l1(model_), dmax = r.steering_fraction * Law::delta1_max(model_);
     const auto& ref = path_.reference();
     for (int k = 0; k < out.capacity(); ++k) {
-      const double s = locator_.locate(x, ref.grid_states(), ref.grid_distance(),
-                                       static_cast<int>(ref.grid_states().size()), ref.grid_step()).arc_length;
+      const double s = locator_
+                           .locate(x, ref.grid_states(), ref.grid_distance(),
+                                   static_cast<int>(ref.grid_states().size()), ref.grid_step())
+                           .arc_length;
       // Pure pursuit of the shifted path.
       const double v = x[Model::kV];
-      const double look = std::clamp(r.lookahead_min + r.lookahead_per_speed * std::abs(v), r.lookahead_min, r.lookahead_max);
+      const double look =
+          std::clamp(r.lookahead_min + r.lookahead_per_speed * std::abs(v), r.lookahead_min, r.lookahead_max);
       double px, py, heading, speed;
       path_.at(s + look, px, py, heading, speed);
       const double d = offset.at(s + look);
