@@ -13,7 +13,6 @@ Prints median / p99 in µs and the largest difference of the first input between
 """
 
 import argparse
-import math
 import time
 
 import cvxpy as cp

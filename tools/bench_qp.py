@@ -99,7 +99,7 @@ def filter_instances(count, rng, rows=16):
     omega = rng.standard_normal((rows, 3)) * 0.05
     b = rng.uniform(0.05, 1.0, rows)
     u_nom = rng.standard_normal(3)
-    for k in range(count):
+    for _ in range(count):
         a = a + np.cross(omega, a)
         a /= np.linalg.norm(a, axis=1, keepdims=True)
         b = np.clip(b + 0.02 * rng.standard_normal(rows), 0.02, 1.0)

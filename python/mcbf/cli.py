@@ -29,10 +29,10 @@ class CliError(Exception):
 def _simulate_all(
     scenario_name: str, pairs, out: Path, animate: bool = True, quiet: bool = False, mcap: bool = False
 ) -> dict:
-    from mcbf.viz import animation, plots
     from mcbf import metrics, report
     from mcbf.progress import progress
     from mcbf.simulation import simulate
+    from mcbf.viz import animation, plots
 
     out.mkdir(parents=True, exist_ok=True)
     runs = []
@@ -100,8 +100,8 @@ def cmd_compare(args) -> int:
 
 def cmd_plot(args) -> int:
     from mcbf import metrics, report
-    from mcbf.viz import plots
     from mcbf.run import load_runs
+    from mcbf.viz import plots
 
     directory = Path(args.dir)
     try:

@@ -27,8 +27,9 @@ import json
 import math
 import time
 import warnings
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 __all__ = [
     "WALL_X",
@@ -345,7 +346,7 @@ def table(results: Sequence[Mapping[str, Any]]) -> str:
             f"{row['collisions']} | {row['silent_collision_steps']} ({row['silent_collision_runs']}) | "
             f"{_worst(w)} |"
         )
-    bad = sorted((r for r in results if r["collision"] or r.get("error")), key=lambda r: _lowest(r))
+    bad = sorted((r for r in results if r["collision"] or r.get("error")), key=_lowest)
     if bad:
         lines += ["", "runs with a collision or an error (lowest clearance first):", ""]
         for r in bad:
@@ -463,7 +464,7 @@ def parse_values(text: str, what: str) -> list[float]:
             lo, hi, step = (float(v) for v in text.split(":"))
             if not (step > 0 and hi >= lo):
                 raise ValueError
-            n = int(math.floor((hi - lo) / step + 1e-9)) + 1
+            n = math.floor((hi - lo) / step + 1e-9) + 1
             return [round(lo + i * step, 9) for i in range(n)]
         values = [float(v) for v in text.split(",") if v.strip()]
         if not values:

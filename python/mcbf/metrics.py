@@ -34,10 +34,7 @@ def tracking_window(run: Run) -> tuple[float, float]:
     near = np.zeros(len(run.t), dtype=bool)
     if run.clearance.size:
         near = np.any(run.clearance < NEAR_M, axis=1)
-    if near.any():
-        t0 = float(run.t[np.flatnonzero(near)[-1]]) + SETTLE_S
-    else:
-        t0 = t_end - OBSTACLE_FREE_WINDOW_S
+    t0 = float(run.t[np.flatnonzero(near)[-1]]) + SETTLE_S if near.any() else t_end - OBSTACLE_FREE_WINDOW_S
     t0 = min(max(t0, 0.0), t_end)
     return t0, t_end
 
@@ -231,7 +228,7 @@ def summarize(run: Run) -> dict:
         "input_bound_violations": bound_violations(run.u_safe, run.input_max),
         "state_bound_violations": bound_violations(run.x, run.state_max),
         "relaxed_steps": int(np.count_nonzero(run.relaxed)),
-        "control_steps": int(len(run.control_t)),
+        "control_steps": len(run.control_t),
         "step_time_us": percentiles(run.step_time_us),
         "progress": progress(run),
     }

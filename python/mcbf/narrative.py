@@ -111,7 +111,11 @@ def facts(run: Run) -> list[str]:
             enforced = kinds[n].body not in _unprotected(run)
             parts.append(
                 f"{n} (min {v:.3g} m² at t = {run.t[k]:.1f} s; "
-                f"{'enforced by the filter' if enforced else f'not enforced: the {run.scheme} scheme does not protect the {kinds[n].body}'})"
+                + (
+                    "enforced by the filter)"
+                    if enforced
+                    else f"not enforced: the {run.scheme} scheme does not protect the {kinds[n].body})"
+                )
             )
         out.append(
             "Obstacle barriers that went negative, i.e. a barrier point inside its safety circle: "

@@ -141,7 +141,7 @@ class Run:
         return npz
 
     @staticmethod
-    def load(npz_path: str | Path) -> "Run":
+    def load(npz_path: str | Path) -> Run:
         npz_path = Path(npz_path)
         header = json.loads(npz_path.with_suffix(".json").read_text())
         header["footprints"] = {k: tuple(v) for k, v in header["footprints"].items()}

@@ -17,11 +17,12 @@ from __future__ import annotations
 import copy
 import os
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 from mcbf import _core
-from mcbf._core import ScenarioError, Scenario
+from mcbf._core import Scenario, ScenarioError
 
 __all__ = [
     "Scenario",

@@ -25,7 +25,7 @@ NETNS_SETUP = "ip link set lo up && ip route add 239.0.0.0/8 dev lo"
 def _unshare_prefix() -> list[str]:
     for prefix in (["unshare", "-n"], ["unshare", "-rn"]):
         try:
-            r = subprocess.run(prefix + ["sh", "-c", NETNS_SETUP], capture_output=True, timeout=10)
+            r = subprocess.run([*prefix, "sh", "-c", NETNS_SETUP], capture_output=True, timeout=10)
         except (FileNotFoundError, subprocess.TimeoutExpired):
             continue
         if r.returncode == 0:
@@ -54,7 +54,7 @@ def run_in_netns(argv: list[str], timeout: float, multicast_route: bool = True, 
     env = {**os.environ, "LCM_DEFAULT_URL": URL, **kw.pop("env", {})}
     setup = NETNS_SETUP if multicast_route else "ip link set lo up"
     return subprocess.run(
-        prefix + ["sh", "-c", f"{setup} && exec {shlex.join(argv)}"],
+        [*prefix, "sh", "-c", f"{setup} && exec {shlex.join(argv)}"],
         env=env,
         capture_output=True,
         text=True,

@@ -95,7 +95,7 @@ def rk4_step(f, x, u, dt: float) -> np.ndarray:
 
 def rk4_hold(f, x, u, duration: float, h: float) -> np.ndarray:
     """RK4 steps of h (round(duration / h) of them) with u held: the plant over one control period."""
-    for _ in range(int(round(duration / h))):
+    for _ in range(round(duration / h)):
         x = rk4_step(f, x, u, h)
     return x
 
@@ -175,7 +175,7 @@ class Symbolic:
         return self.state[STATE_NAMES[self.name].index(state_name)]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def symbolic(name: str, l1: float | None = None, l2: float | None = None) -> Symbolic:
     """The model `name` ('msttr' or 'ssttr') in SymPy, with l1, l2 as symbols (None) or numbers."""
     x1, y1, v, a, th, psi, d1, d2 = sp.symbols("x1 y1 v a theta psi delta1 delta2", real=True)
@@ -208,14 +208,14 @@ def symbolic(name: str, l1: float | None = None, l2: float | None = None) -> Sym
     else:
         raise ValueError(f"model = {name!r}: expected 'msttr' or 'ssttr'")
     W = sp.Matrix(affine)
-    f = F_affine.subs({w: 0 for w in affine})
+    f = F_affine.subs(dict.fromkeys(affine, 0))
     G = F_affine.jacobian(W)
     assert sp.simplify(f + G * W - F_affine) == sp.zeros(len(state), 1), "not affine in the input"
     points = {"tractor": (x1, y1), "trailer": (x1 - l2_ * sp.cos(th - psi), y1 - l2_ * sp.sin(th - psi))}
     return Symbolic(name, state, inputs, affine, l1_, l2_, F, f, G, points)
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def lambdified(name: str) -> dict:
     """NumPy functions of the SymPy model with symbolic lengths, each called as fn(x, u_or_w, l1, l2):
     "F", "dFdx", "dFdu" (physical input u), "f", "G" (affine input w). They return what lambdify

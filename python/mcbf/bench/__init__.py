@@ -305,7 +305,8 @@ def solve_proxsuite(problems: list[dict]) -> dict:
     solved = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
     xs, rep, wall, retries = [], [], [], 0
     for k, (p, (C, lo, hi)) in enumerate(zip(problems, pads)):
-        Cf, l, u = np.vstack([np.eye(n), C]), np.concatenate([p["lb"], lo]), np.concatenate([p["ub"], hi])
+        Cf = np.vstack([np.eye(n), C])
+        l, u = np.concatenate([p["lb"], lo]), np.concatenate([p["ub"], hi])  # noqa: E741  proxsuite's: l <= C z <= u
         t0 = time.perf_counter()
         if k == 0:
             qp.init(p["H"], p["g"], None, None, Cf, l, u)
@@ -656,8 +657,8 @@ def markdown(r: dict) -> str:
     la = r["load_average"]
     L = [
         f"mcbf bench — {r['date']} — {r['machine']}",
-        f"load average {la['before'][0]:.2f} before, {la['after'][0]:.2f} after; timed process pinned to cpu {r['pinned_cpu']}"
-        + ("; --quick" if r["quick"] else ""),
+        f"load average {la['before'][0]:.2f} before, {la['after'][0]:.2f} after; timed process pinned to cpu "
+        f"{r['pinned_cpu']}" + ("; --quick" if r["quick"] else ""),
         "",
     ]
     L[1] += f"; {r.get('scheduling', 'SCHED_OTHER')}"
@@ -745,19 +746,22 @@ def markdown(r: dict) -> str:
             )
             label = name + (" (wall only)" if name != "mcbf" and e.get("reported") is None else "")
             L.append(
-                f"| {label} | {_f(e['p50'])} | {_f(e['p99'])} | {_f(e['max'])} | {_f(e['wall']['p50'])} | {ratio} | {agree} |"
+                f"| {label} | {_f(e['p50'])} | {_f(e['p99'])} | {_f(e['max'])} | {_f(e['wall']['p50'])} | {ratio} | "
+                f"{agree} |"
             )
         L.append("")
     c = r["cvxpy_step_ms"]
     if c:
         L += [
-            f"| CVXPY pipeline ({c['steps']} steps, {c['solver']}, ms/step) | p50 | p99 | max | mcbf full step is faster by | agreement MPC / safety |",
+            f"| CVXPY pipeline ({c['steps']} steps, {c['solver']}, ms/step) | p50 | p99 | max | mcbf full step is "
+            "faster by | agreement MPC / safety |",
             "|---|---|---|---|---|---|",
         ]
         for mode in ("dpp", "rebuilt"):
             e = c[mode]
             L.append(
-                f"| {'parametrised (DPP)' if mode == 'dpp' else 'rebuilt every step'} | {_f(e['p50'])} | {_f(e['p99'])} | "
+                f"| {'parametrised (DPP)' if mode == 'dpp' else 'rebuilt every step'} | {_f(e['p50'])} | "
+                f"{_f(e['p99'])} | "
                 f"{_f(e['max'])} | {r['ratios'][f'cvxpy_{mode}_over_full_step']:.0f}x | "
                 f"{e['agreement_mpc_max']:.1e} / {e['agreement_safety_max']:.1e} |"
             )

@@ -118,8 +118,10 @@ def markdown(r: dict) -> str:
         "|---|---|",
         f"| step time p50 / p99 / p99.9 / max (µs) | {_p(r['step_us'])} |",
         f"| same, steps <= 1 ms only ({r['step_us_below_1ms']['n']:,} steps) | {_p(r['step_us_below_1ms'])} |",
-        f"| steps > 1 ms / involuntary context switches | {r['steps_over_1ms']} / {r['involuntary_context_switches']} |",
-        f"| growth: slope of the {len(r['windows'])} window medians | {g['median_slope_ns_per_1e5_steps']:+.1f} ns per 10^5 steps "
+        f"| steps > 1 ms / involuntary context switches | "
+        f"{r['steps_over_1ms']} / {r['involuntary_context_switches']} |",
+        f"| growth: slope of the {len(r['windows'])} window medians | "
+        f"{g['median_slope_ns_per_1e5_steps']:+.1f} ns per 10^5 steps "
         f"(p99: {g['p99_slope_ns_per_1e5_steps']:+.1f}) |",
         f"| window medians: last / first, range (µs) | {g['last_over_first_median']:.3f}, "
         f"{g['window_median_min_us']:.2f} .. {g['window_median_max_us']:.2f} |",
@@ -131,21 +133,25 @@ def markdown(r: dict) -> str:
         "| statuses | " + ", ".join(f"{k} {sc.get(k, 0):,}" for k in STATUSES) + " |",
         f"| fail-safes by the final guard (the filter answered, the command was replaced) | "
         f"{r.get('fail_safes_by_final_guard', 'n/a')} |",
-        f"| injected | non-finite state {inj['bad_state_steps']:,}, NaN time {inj['bad_time_steps']:,}, invalid obstacle "
-        f"{inj['invalid_obstacle_steps']:,}, > 32 obstacles {inj['overflow_steps']:,} (up to {r['obstacles_handed']['max_valid']}), "
-        f"time jitter {inj['jittered_steps']:,}; random discs {inj['random_discs_spawned']:,} ({inj['moving_spawned']:,} moving) |",
+        f"| injected | non-finite state {inj['bad_state_steps']:,}, NaN time {inj['bad_time_steps']:,}, "
+        f"invalid obstacle {inj['invalid_obstacle_steps']:,}, "
+        f"> 32 obstacles {inj['overflow_steps']:,} (up to {r['obstacles_handed']['max_valid']}), "
+        f"time jitter {inj['jittered_steps']:,}; "
+        f"random discs {inj['random_discs_spawned']:,} ({inj['moving_spawned']:,} moving) |",
         f"| faults not flagged (state / obstacle / overflow), good state flagged | {chk['bad_state_not_flagged']} / "
         f"{chk['bad_obstacle_not_flagged']} / {chk['overflow_not_flagged']}, {chk['good_state_flagged_invalid']} |",
         f"| recovery: good step after invalid_state still invalid_state | {chk['recovery_failures']} of "
         f"{chk['recovery_steps_checked']:,} |",
         f"| episodes: completed / stalled / diverged / plant failure | {ep['completed']:,} / {ep['stalled']:,} / "
         f"{ep['diverged']:,} / {ep['plant_failures']:,} |",
-        f"| contacts (clearance < 0; scenario / random static / moving disc) | {con['steps']:,} steps in {con['episodes']:,} "
+        f"| contacts (clearance < 0; scenario / random static / moving disc) | "
+        f"{con['steps']:,} steps in {con['episodes']:,} "
         f"episodes ({con['with_scenario_disc']} / {con['with_static_random']} / {con['with_moving_random']}), "
         f"min {con['min_clearance_m']:.2f} m |",
         f"| resident memory (kB): end of window 1 → end of the last; whole run (peak) | "
         f"{r['rss_kb'].get('after_first_window', -1):,} → {r['rss_kb'].get('after_last_window', -1):,}; "
-        f"{r['rss_kb']['now_start']:,} → {r['rss_kb']['now_end']:,} ({r['rss_kb']['max_start']:,} → {r['rss_kb']['max_end']:,}) |",
+        f"{r['rss_kb']['now_start']:,} → {r['rss_kb']['now_end']:,} "
+        f"({r['rss_kb']['max_start']:,} → {r['rss_kb']['max_end']:,}) |",
         "",
         ("every invariant held" if r["ok"] else "INVARIANT BROKEN")
         + (f" (exception at step {r['exception_step']}: {r['exception']})" if r.get("exception") else ""),

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import Iterable, Sequence
 
 from mcbf import names
 from mcbf.campaign.execution import CampaignSpec, Results, execute, scenario_document

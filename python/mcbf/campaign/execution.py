@@ -17,13 +17,13 @@ import logging
 import math
 import os
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
-from mcbf import _core
-from mcbf import metrics
+from mcbf import _core, metrics
 from mcbf.campaign.sampling import Range, overrides_of
 
 __all__ = [
@@ -80,7 +80,8 @@ FIELDS = (
 #: final_lag_m: how far the tractor ends from the reference state it is compared with (mcbf.metrics).
 #: timed_out_moving, stranded: 0/1, the run's outcome (mcbf.metrics.OUTCOMES) was so; every run is exactly one of
 #: finished, ended_blocked, timed_out_moving and stranded.
-#: The progress fields are mcbf.metrics.progress's; ended_blocked: the controller said blocked (its flag) at the last control step.
+#: The progress fields are mcbf.metrics.progress's; ended_blocked: the controller said blocked (its flag) at the last
+#: control step.
 #: Numbers that depend on the machine, kept apart so that the results proper are reproducible.
 TIMING_FIELDS = ("simulation_s", "step_time_p99_us", "step_time_max_us")
 

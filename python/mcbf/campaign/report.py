@@ -9,8 +9,9 @@ an infinite clearance) are written as null, so the file is strict JSON.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -404,15 +405,19 @@ def table(doc: dict) -> str:
     """A Markdown table of a campaign document."""
     head = (
         "| scheme | runs | collision rate (runs; silent: runs colliding while the status said ok or blocked and the "
-        "world was within the declared uncertainty) | struck while stopped (runs) | uncertainty exceeded (runs) | relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
-        "min obstacle barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | state-bound violation runs |"
+        "world was within the declared uncertainty) | struck while stopped (runs) | uncertainty exceeded (runs) | "
+        "relaxed-step rate | min clearance p0 / p1 / p50 [m] | "
+        "min obstacle barrier p0 / p50 [m²] | tracking RMSE p50 (p95) tractor / trailer [m] | "
+        "state-bound violation runs |"
     )
     lines = [head, "|" + "---|" * 10]
     for label, s in doc["schemes"].items():
         mc, mb, tr = s["min_clearance_m"], s["min_barrier"], s["tracking_rmse_m"]
         lines.append(
-            f"| {label} | {s['runs']} | {_f(s['collision_rate'])} ({s['collisions']}; silent {s['silent_collision_runs']}) | "
-            f"{s.get('struck_while_stopped', 0)} | {s.get('uncertainty_exceeded_runs', 0)} | {_f(s['relaxed_rate'], '.4f')} | {_f(mc['p0'])} / {_f(mc['p1'])} / {_f(mc['p50'])} | "
+            f"| {label} | {s['runs']} | "
+            f"{_f(s['collision_rate'])} ({s['collisions']}; silent {s['silent_collision_runs']}) | "
+            f"{s.get('struck_while_stopped', 0)} | {s.get('uncertainty_exceeded_runs', 0)} | "
+            f"{_f(s['relaxed_rate'], '.4f')} | {_f(mc['p0'])} / {_f(mc['p1'])} / {_f(mc['p50'])} | "
             f"{_f(mb['p0'], '.2f')} / {_f(mb['p50'], '.2f')} | "
             f"{_f(tr['tractor']['p50'])} ({_f(tr['tractor']['p95'])}) / "
             f"{_f(tr['trailer']['p50'])} ({_f(tr['trailer']['p95'])}) | "
@@ -437,7 +442,8 @@ def table(doc: dict) -> str:
             )
         }
         lines.append(
-            f"| {label} | {_f(s['finished_rate'])} | {s['unfinished_blocked']} / {s['timed_out_moving']} / {s['stranded']} | "
+            f"| {label} | {_f(s['finished_rate'])} | "
+            f"{s['unfinished_blocked']} / {s['timed_out_moving']} / {s['stranded']} | "
             f"{_f(q['time_to_finish_s']['p50'], '.1f')} ({_f(q['time_to_finish_s']['max'], '.1f')}) | "
             f"{_f(q['time_blocked_s']['p95'], '.1f')} ({_f(q['time_blocked_s']['max'], '.1f')}) | "
             f"{_f(q['max_speed_over_reference']['p50'], '.2f')} ({_f(q['max_speed_over_reference']['max'], '.2f')}) | "

@@ -17,8 +17,9 @@ range reaching below zero, or an index past the last obstacle, is refused up fro
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 

@@ -84,7 +84,7 @@ class Bridge:
         self.judged: dict | None = None  # the last state's judgement (reference path, bounds, ...)
         self.last_status: str | None = None
         self.last_repeat = -math.inf
-        self.counts = {topic: 0 for topic in topics.SCHEMAS}
+        self.counts = dict.fromkeys(topics.SCHEMAS, 0)
         self.undecodable = 0
         self.subscriptions = [
             lc.subscribe(self.channels[role], self._handler(role))

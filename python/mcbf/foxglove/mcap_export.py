@@ -97,7 +97,7 @@ def write_mcap(run: Run, path: str | Path, scenario=None) -> dict[str, int]:
     path.parent.mkdir(parents=True, exist_ok=True)
     sc = scenario if scenario is not None else scenario_of(run)
     points = scene.barrier_points(sc, run.scheme)
-    counts = {topic: 0 for topic in topics.SCHEMAS}
+    counts = dict.fromkeys(topics.SCHEMAS, 0)
 
     context = foxglove.Context()
     writer = foxglove.open_mcap(str(path), allow_overwrite=True, context=context)

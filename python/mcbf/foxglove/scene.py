@@ -51,7 +51,7 @@ NEAR_M = 4.0
 
 def stamp(t: float) -> Timestamp:
     """A message timestamp from t [s]; Foxglove's are unsigned, so a t before 0 is 0."""
-    ns = max(0, int(round(t * 1e9)))
+    ns = max(0, round(t * 1e9))
     return Timestamp(sec=ns // 1_000_000_000, nsec=ns % 1_000_000_000)
 
 

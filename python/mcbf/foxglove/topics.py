@@ -155,7 +155,7 @@ def number(value) -> float | None:
 
 def log_time_ns(t: float) -> int:
     """A message's log time [ns] from a time in seconds."""
-    return int(round(t * 1e9))
+    return round(t * 1e9)
 
 
 def named(names, values) -> dict:

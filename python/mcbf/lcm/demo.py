@@ -124,7 +124,8 @@ def run_lockstep(
     )
     url_args = [f"--lcm-url={lcm_url}"] if lcm_url else []
     common = ["--scenario", str(scenario_path)] + (["--model", model] if model else [])
-    errs = {name: open(out / f"{name}.stderr", "w") for name in ("lcm-logger", "mcbf-controller", "mcbf-plant")}
+    names = ("lcm-logger", "mcbf-controller", "mcbf-plant")
+    errs = {name: open(out / f"{name}.stderr", "w") for name in names}  # noqa: SIM115  closed in the finally below
     started = time.perf_counter()
     procs = []
     try:

@@ -96,8 +96,10 @@ class Monitor:
     def render(self) -> str:
         s = self.snapshot()
         lines = [f"mcbf monitor  {time.strftime('%H:%M:%S')}  (rates over the last {self.window_s:.0f} s)"]
-        for ch in sorted(set(s["totals"]) | set(self.channels.values())):
-            lines.append(f"  {ch:<22} {s['rates_hz'].get(ch, 0.0):8.1f} Hz  {s['totals'].get(ch, 0):8d} total")
+        lines += [
+            f"  {ch:<22} {s['rates_hz'].get(ch, 0.0):8.1f} Hz  {s['totals'].get(ch, 0):8d} total"
+            for ch in sorted(set(s["totals"]) | set(self.channels.values()))
+        ]
         fmt = lambda v, f: "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, f)  # noqa: E731
         lines.append(f"  last status: {s['last_status'] or '-'} (state_seq {fmt(s['last_state_seq'], 'd')})")
         lines.append(f"  min barrier: {fmt(s['min_barrier'], '.4g')} {s['min_barrier_name']}")

@@ -18,15 +18,15 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.lines import Line2D  # noqa: E402
-from matplotlib.patches import Circle, Polygon  # noqa: E402
-from PIL import Image  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, Polygon
+from PIL import Image
 
-from mcbf.viz import covering, plots  # noqa: E402
-from mcbf.viz.plots import BODY_COLORS, OBSTACLE_COLOR, REFERENCE_COLOR, SAFETY_DISC_GID, rectangle  # noqa: E402
-from mcbf.run import BODIES, Run  # noqa: E402
+from mcbf.run import BODIES, Run
+from mcbf.viz import covering, plots
+from mcbf.viz.plots import BODY_COLORS, OBSTACLE_COLOR, REFERENCE_COLOR, SAFETY_DISC_GID, rectangle
 
 #: Width of the frames [px]; the height follows the figure's aspect (both even, as H.264 wants).
 WIDTH_PX = 960
@@ -37,7 +37,7 @@ _ASPECT = (0.6, 1.1)
 
 def _frames(run: Run, fps: int, speedup: float) -> list[int]:
     dt = float(run.t[1] - run.t[0]) if len(run.t) > 1 else 0.1
-    stride = max(1, int(round(speedup / fps / dt)))
+    stride = max(1, round(speedup / fps / dt))
     frames = list(range(0, len(run.t), stride))
     if frames[-1] != len(run.t) - 1:
         frames.append(len(run.t) - 1)
@@ -150,7 +150,7 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     handles.append(
         Polygon(np.zeros((4, 2)), fc="none", ec="red", lw=2.5, label="red edge: the body overlaps an obstacle")
     )
-    ax.legend(handles=handles + [Line2D([], [], color="0.3", lw=1.5, label="hitch")], loc="upper left", fontsize=8)
+    ax.legend(handles=[*handles, Line2D([], [], color="0.3", lw=1.5, label="hitch")], loc="upper left", fontsize=8)
     fig.tight_layout()
     fig.subplots_adjust(
         top=1.0 - 0.45 / fig.get_figheight()

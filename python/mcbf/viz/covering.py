@@ -75,7 +75,7 @@ def ecbf_axle_disc(scenario) -> BarrierPoint:
     covering's margin."""
     from mcbf import _core
 
-    body, offset, clearance, _ = _core.filter_points(scenario, _core.ModelKind.SSTTR, _core.SafetyScheme.ECBF)[0]
+    _body, offset, clearance, _ = _core.filter_points(scenario, _core.ModelKind.SSTTR, _core.SafetyScheme.ECBF)[0]
     return BarrierPoint("tractor", 0, float(offset), float(clearance), True)
 
 

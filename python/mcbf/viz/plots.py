@@ -7,12 +7,12 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.patches import Circle, Polygon  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.patches import Circle, Polygon
 
-from mcbf.run import BODIES, Run  # noqa: E402
-from mcbf.viz import covering, labels  # noqa: E402
+from mcbf.run import BODIES, Run
+from mcbf.viz import covering, labels
 
 REFERENCE_COLOR = "0.25"  # dark grey, as in the paper's figures
 BODY_COLORS = {"tractor": "tab:blue", "trailer": "tab:orange"}
@@ -415,7 +415,7 @@ def figure_footprint(run: Run, path: Path, every_s: float = 0.05, cell_m: float 
     area translucent in its colour so that where they overlap shows; obstacles as outlines above them,
     and in solid red wherever a swept area reaches into an obstacle."""
     dt = float(run.t[1] - run.t[0]) if len(run.t) > 1 else every_s
-    stride = max(1, int(round(every_s / dt)))
+    stride = max(1, round(every_s / dt))
     everything = [run.reference_path]
     for body in BODIES:
         p = _poses(run, body)[:, :2]

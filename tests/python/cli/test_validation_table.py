@@ -16,14 +16,12 @@ import contextlib
 import io
 import math
 import os
-import re
 import subprocess
-import sys
 import tempfile
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 import pytest

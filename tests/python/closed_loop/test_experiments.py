@@ -84,7 +84,7 @@ def test_turn90_msttr_multi_cbf_is_safe_and_tracks(turn90):
 
 
 def test_cluttered_msttr_multi_cbf_passes_all_eight_and_tracks(cluttered):
-    out, summary = cluttered
+    _out, summary = cluttered
     (run,) = summary["runs"]
     assert (run["model"], run["scheme"]) == ("msttr", "multi-cbf")
     assert not run["collided"]

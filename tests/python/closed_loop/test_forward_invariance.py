@@ -58,14 +58,14 @@ def campaign(name, period, seed, gains=None):
     X[:, iv] = SPEED
     X[:, theta] = heading
 
-    substeps = int(round(period / DT))
+    substeps = round(period / DT)
     relaxed_at = np.full(RUNS, np.inf)
     violated_at = np.full(RUNS, np.inf)
     h_min = barrier_values(name, X, obstacles, clearances)
     start_in_level_sets = np.zeros(RUNS, bool)
     statuses = {}
     U = np.zeros((RUNS, model.nu))
-    for step in range(int(round(DURATION / period))):
+    for step in range(round(DURATION / period)):
         t = step * period
         for i in range(RUNS):
             x = X[i]
@@ -103,7 +103,8 @@ def summary(name, period, r):
     return (
         f"{name} T={period}s: runs={RUNS} start in level sets={r['start_in_level_sets'].sum()} "
         f"relaxed runs={r['relaxed'].sum()} runs with h<0={r['violated'].sum()} (unexplained {r['unexplained'].sum()}) "
-        f"worst min h tractor={r['h_min'][:, 0].min():.3f} trailer={r['h_min'][:, 1].min():.3f} m^2 statuses={r['statuses']}"
+        f"worst min h tractor={r['h_min'][:, 0].min():.3f} trailer={r['h_min'][:, 1].min():.3f} m^2 "
+        f"statuses={r['statuses']}"
     )
 
 

@@ -100,7 +100,7 @@ def xy(v: dict) -> tuple[float, float]:
 
 def decode(types: dict, type_name: str, buf: bytes) -> dict:
     msg: dict = {}
-    for number, wire, value in _raw_fields(buf):
+    for number, _wire, value in _raw_fields(buf):
         if number not in types[type_name]:
             continue
         name, kind, sub, repeated = types[type_name][number]
@@ -297,7 +297,7 @@ def test_scene_decoded_with_the_file_s_own_schema_is_the_run_s_geometry(exported
 
 
 def test_events_say_that_the_run_finished(exported):
-    run, _, _, summary, messages = exported
+    _run, _, _, summary, messages = exported
     schema = next(s for s in summary.schemas.values() if s.name == "foxglove.Log")
     types = _descriptors(schema.data)
     texts = [decode(types, "foxglove.Log", m.data)["message"] for _, m in messages["/mcbf/events"]]
@@ -348,5 +348,6 @@ def test_the_shipped_layout_is_the_one_the_builder_writes():
 
     shipped = json.loads(resources.files("mcbf.foxglove").joinpath("layout.json").read_text())
     assert shipped == json.loads(layout.build("msttr").to_json()), (
-        "python/mcbf/foxglove/layout.json is out of date: python -m mcbf.foxglove.layout python/mcbf/foxglove/layout.json"
+        "python/mcbf/foxglove/layout.json is out of date: python -m mcbf.foxglove.layout "
+        "python/mcbf/foxglove/layout.json"
     )

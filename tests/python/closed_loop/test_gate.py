@@ -7,6 +7,7 @@ The whole sweep (gaps 2.2..8 m, three offsets, both models and coverings: 360 ru
 test; these runs go through the command itself, on two worker processes.
 """
 
+import itertools
 import json
 import math
 
@@ -43,7 +44,7 @@ def test_the_wall_is_closed_reaches_beyond_the_path_limit_and_has_one_gate_of_th
     ys = sorted(discs, key=lambda d: d["y"])
     # neighbours touch or overlap, except across the gate, whose free width is the gap
     openings = []
-    for a, b in zip(ys, ys[1:]):
+    for a, b in itertools.pairwise(ys):
         free = (b["y"] - b["radius"]) - (a["y"] + a["radius"])
         if free > 1e-9:
             openings.append((a, b, free))
@@ -61,7 +62,7 @@ def test_larger_discs_far_out_keep_the_wall_closed_with_fewer_obstacles():
     far = gate.wall_discs(2.2, 1.5, near=6.0, far_radius=2.5)
     assert len(far) < len(near)
     ys = sorted(far, key=lambda d: d["y"])
-    gaps = [(b["y"] - b["radius"]) - (a["y"] + a["radius"]) for a, b in zip(ys, ys[1:])]
+    gaps = [(b["y"] - b["radius"]) - (a["y"] + a["radius"]) for a, b in itertools.pairwise(ys)]
     assert sum(g > 1e-9 for g in gaps) == 1 and max(gaps) == pytest.approx(2.2)
     assert {d["radius"] for d in ys} == {1.0, 2.5}
 

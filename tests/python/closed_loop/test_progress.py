@@ -266,7 +266,7 @@ def test_the_look_ahead_runs_in_the_step_or_after_it_never_both(deferred):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", mcbf.SafetyWarning)
         run = mcbf.simulate("cluttered")
-    per = int(round((run.control_t[1] - run.control_t[0]) / (run.t[1] - run.t[0])))
+    per = round((run.control_t[1] - run.control_t[0]) / (run.t[1] - run.t[0]))
     states = run.x[::per][: len(run.control_t)]
     obstacles = run.obstacles[::per][: len(run.control_t)]
     c = mcbf.Controller(scenario.load("cluttered", {"detour.deferred": deferred}))

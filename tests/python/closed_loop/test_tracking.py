@@ -2,8 +2,8 @@
 
 Start 1 m to the left of the path with a 0.2 rad heading error; cruise 4 m/s; the plant is RK4 at a
 0.01 s sub-step with the MPC's input held over T_s = 0.2 s (oracle_model.py's equations in NumPy,
-independently of the C++ model and integrator). Must hold: tractor RMS position error over the last 10 s <= 0.05 m, and every
-input and every state within its bounds at every step and sub-step. Run with -s for the table.
+independently of the C++ model and integrator). Must hold: tractor RMS position error over the last 10 s <= 0.05 m,
+and every input and every state within its bounds at every step and sub-step. Run with -s for the table.
 """
 
 import math
@@ -32,7 +32,7 @@ def run(name, consistent=False, horizon=5):
     rate = model.params.limits.omega1_max * TS
     u_prev = None
     log = dict(t=[], err=[], state_ratio=0.0, input_ratio=0.0, rate_ratio=0.0, status={}, us=[])
-    for n in range(int(round(DURATION / TS))):
+    for n in range(round(DURATION / TS)):
         t = n * TS
         r = mpc.step(t, x, ref, u_prev)
         log["status"][r.status_name] = log["status"].get(r.status_name, 0) + 1
@@ -41,7 +41,7 @@ def run(name, consistent=False, horizon=5):
         if name == "ssttr" and u_prev is not None:
             log["rate_ratio"] = max(log["rate_ratio"], abs(r.u[1] - u_prev[1]) / rate)
         u_prev = r.u.copy()
-        for k in range(int(round(TS / H))):
+        for k in range(round(TS / H)):
             x = oracle_model.rk4_step(f, x, r.u, H)
             bounded = np.isfinite(xmax)
             log["state_ratio"] = max(log["state_ratio"], np.max(np.abs(x[bounded]) / xmax[bounded]))
@@ -93,7 +93,7 @@ def table():
 @pytest.mark.parametrize("case", CASES[:4])
 def test_tracking_converges_within_bounds(table, case):
     r = table[case]
-    assert r["status"] == {"ok": int(round(DURATION / TS))}
+    assert r["status"] == {"ok": round(DURATION / TS)}
     assert r["rms_last10"] <= 0.05
     assert r["state_ratio"] <= 1.0
     assert r["input_ratio"] <= 1.0 + 1e-9

@@ -16,9 +16,8 @@ pytest.importorskip("mcbf.lcmtypes")
 pytest.importorskip("websockets")
 pytest.importorskip("foxglove")
 
-from lcm_netns import run_controller_script, run_in_netns  # noqa: E402
-
-from mcbf import scenario as scenario_module  # noqa: E402
+from lcm_netns import run_controller_script, run_in_netns
+from mcbf import scenario as scenario_module
 
 pytestmark = pytest.mark.netns
 
@@ -131,7 +130,7 @@ def test_bridge_serves_the_export_s_topics_with_live_content(tmp_path):
     assert statuses[0]["status"] == "waiting"  # the watchdog, before the plant's first state
     answer = next(s for s in statuses if s["status"] != "waiting")
     assert answer["status"] == "ok" and answer["code"] == 0 and answer["t"] == 0.0 and answer["step_time_us"] > 0
-    events = [m for m in got["/mcbf/events"]]
+    events = list(got["/mcbf/events"])
     assert len(events) >= 2  # waiting, then ok
     inputs = got["/mcbf/inputs"][-1]["json"]
     assert set(inputs["safe"]) == {"jerk", "omega1", "omega2"}

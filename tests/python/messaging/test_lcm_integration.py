@@ -23,10 +23,10 @@ import pytest
 pytest.importorskip("lcm")
 pytest.importorskip("mcbf.lcmtypes")
 
-from lcm_netns import apps as _apps, run_controller_script, run_in_netns  # noqa: E402
-
-from mcbf import scenario as scenario_module  # noqa: E402
-from mcbf.lcm.demo import DEBIAN_LCM_LOGGER  # noqa: E402
+from lcm_netns import apps as _apps
+from lcm_netns import run_controller_script, run_in_netns
+from mcbf import scenario as scenario_module
+from mcbf.lcm.demo import DEBIAN_LCM_LOGGER
 
 pytestmark = pytest.mark.netns  # every test here makes a private network namespace (lcm_netns.py)
 

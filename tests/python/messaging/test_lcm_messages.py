@@ -115,9 +115,9 @@ def test_foreign_and_truncated_bytes_are_refused():
     m = state_t()
     m.utime, m.seq, m.model, m.nx, m.x = 1, 2, 1, 5, [0.0] * 5
     data = m.encode()
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="Decode error"):
         command_t.decode(data)  # another type's fingerprint
-    with pytest.raises(Exception):
+    with pytest.raises(Exception):  # noqa: B017, PT011  lcm's decoder lets struct.error out of a short buffer
         state_t.decode(data[:-3])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="Decode error"):
         state_t.decode(b"\x00" * 4)

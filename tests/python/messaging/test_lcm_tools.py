@@ -165,6 +165,7 @@ def test_the_controller_takes_a_shipped_scenario_name(tmp_path):
     import signal
     import subprocess
     import time
+
     from mcbf.lcm.demo import find_app
 
     try:

@@ -21,9 +21,8 @@ pytest.importorskip("mcbf.lcmtypes")
 
 if __name__ == "__main__":  # run as a script: conftest.py has not put tests/python on sys.path
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from lcm_netns import run_controller_script  # noqa: E402
-
-from mcbf import scenario as scenario_module  # noqa: E402
+from lcm_netns import run_controller_script
+from mcbf import scenario as scenario_module
 
 pytestmark = pytest.mark.netns  # every test here makes a private network namespace (lcm_netns.py)
 
@@ -79,7 +78,8 @@ proc = start_controller("--timeout", "5")
 
 def many(m):
     n = 300
-    m.count = n; m.x = [100.0 + i for i in range(n)]; m.y = [50.0] * n; m.radius = [1.0] * n; m.vx = [0.0] * n; m.vy = [0.0] * n
+    m.count = n; m.x = [100.0 + i for i in range(n)]; m.y = [50.0] * n
+    m.radius = [1.0] * n; m.vx = [0.0] * n; m.vy = [0.0] * n
 def hand_encoded(count):  # fingerprint, utime, count, and no arrays: what a fuzzer or a broken peer sends
     return obstacles_t._get_packed_fingerprint() + struct.pack(">qi", 0, count)
 

@@ -89,7 +89,7 @@ def simulate_backup(
     for k in range(round(duration / PERIOD)):
         if k > 0:
             u = backup_input(name, x, u, manoeuvre)
-        worst_input = min(worst_input, min(m - abs(ui) for m, ui in zip(INPUT_MAX[name], u)))
+        worst_input = min(worst_input, min(m - abs(ui) for m, ui in zip(INPUT_MAX[name], u)))  # noqa: PLW3301  so far, now
         for i in range(per):
             x = om.rk4_step(f, x, u, SUBSTEP)
             t = (k * per + i + 1) * SUBSTEP
@@ -139,7 +139,7 @@ def boundary_obstacle(flt, x, u, lateral, radius, velocity, manoeuvre=None) -> n
 @pytest.mark.parametrize("name", ["msttr", "ssttr"])
 @pytest.mark.parametrize("moving", [False, True])
 def test_backup_from_the_boundary_keeps_every_barrier(name, moving):
-    model, flt, config = filter_with_backup(name)
+    _model, flt, config = filter_with_backup(name)
     rng = np.random.default_rng(7 if moving else 3)
     checked = 0
     while checked < 8:
@@ -167,7 +167,7 @@ def test_backup_from_the_boundary_keeps_every_barrier(name, moving):
 def test_a_state_just_inside_the_boundary_is_refused_for_a_reason():
     """1 cm nearer than the boundary the check refuses, and the oracle sees why: the manoeuvre reaches
     within the clearance (at least within the check's own allowances of it)."""
-    model, flt, config = filter_with_backup("ssttr")
+    _model, flt, config = filter_with_backup("ssttr")
     x = np.array([0.0, 0.0, 4.0, 0.0, 0.0])
     u = np.array([-1.0, 0.0])
     obstacle = boundary_obstacle(flt, x, u, 0.0, 1.0, (0.0, 0.0), "hold_steering")

@@ -61,7 +61,7 @@ class SymModel:
                 hs.append(self.lie(hs[-1]))
                 return hs, r, row
             hs.append(self.lie(hs[-1]))
-        raise AssertionError("no input up to order %d" % max_order)
+        raise AssertionError(f"no input up to order {max_order}")
 
     def obstacle_h(self, body):
         px, py = self.points[body]
@@ -70,7 +70,7 @@ class SymModel:
         return (px - ox) ** 2 + (py - oy) ** 2 - (self.rho + self.orad) ** 2
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _row_functions(name, kind, which, gains):
     """Lambdified (a(x, o), b(x, o)) for one barrier kind; kind 'point' (which = body) or 'limit'."""
     sm = SymModel(name)
@@ -83,7 +83,7 @@ def _row_functions(name, kind, which, gains):
     c = _poly(gains)
     assert len(c) == r
     b = hs[r] + sum(cj * hj for cj, hj in zip(c, hs[:r]))
-    args = sm.x + [sm.ox, sm.oy, sm.orad, sm.ovx, sm.ovy, sm.rho, sm.t]
+    args = [*sm.x, sm.ox, sm.oy, sm.orad, sm.ovx, sm.ovy, sm.rho, sm.t]
     fa = [sp.lambdify(args, -e, "numpy") for e in lg]
     fb = sp.lambdify(args, b, "numpy")
     return r, fa, fb
@@ -96,7 +96,7 @@ def _eval(fn, X, O, rho):
 
 
 def _random_msttr(rng, n):
-    X = np.column_stack(
+    return np.column_stack(
         [
             rng.uniform(-30, 30, n),
             rng.uniform(-30, 30, n),
@@ -108,7 +108,6 @@ def _random_msttr(rng, n):
             rng.uniform(-0.75, 0.75, n),
         ]
     )
-    return X
 
 
 def _random_ssttr(rng, n):
@@ -203,7 +202,7 @@ def test_rows_match_sympy(name):
 def test_paper_degrees_and_rows_from_notes():
     """The hand-derived decoupling rows of docs/paper-notes.md, re-derived here symbolically (a second opinion)."""
     sm = SymModel("msttr")
-    x1, y1, v, a, th, psi, d1, d2 = sm.x
+    x1, y1, v, _a, th, psi, d1, d2 = sm.x
     _, r1, lg1 = sm.derivatives(sm.obstacle_h("tractor").subs({sm.ovx: 0, sm.ovy: 0}))
     _, r2, lg2 = sm.derivatives(sm.obstacle_h("trailer").subs({sm.ovx: 0, sm.ovy: 0}))
     assert (r1, r2) == (3, 2)

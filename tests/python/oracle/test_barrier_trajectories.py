@@ -17,7 +17,7 @@ import oracle_model
 HALF_WIDTH = 0.1  # [s]
 NODES = 41
 DEGREE = 14
-TIMES = [0.0] + list(HALF_WIDTH * np.cos(np.pi * (np.arange(NODES) + 0.5) / NODES))
+TIMES = [0.0, *(HALF_WIDTH * np.cos(np.pi * (np.arange(NODES) + 0.5) / NODES))]
 TOLERANCE = 1e-6  # relative, |measured - predicted| / (1 + |measured|)
 
 
@@ -107,4 +107,4 @@ def test_derivatives_match_trajectories(name):
                 worst = max(worst, err)
                 assert err < TOLERANCE, (name, i, body, j, predicted, measured[body][i, j])
     print(f"{name}: worst relative error {worst:.2e}")
-    assert 0 < worst
+    assert worst > 0

@@ -36,7 +36,7 @@ def any_model(model, request):
 
 def test_dynamics_and_jacobians_match_sympy(any_model, make_states, make_inputs):
     xs, us = make_states(any_model, N_STATES), make_inputs(any_model, N_STATES)
-    ours = [(any_model.dynamics(x, u),) + tuple(any_model.jacobians(x, u)) for x, u in zip(xs, us)]
+    ours = [(any_model.dynamics(x, u), *any_model.jacobians(x, u)) for x, u in zip(xs, us)]
     theirs = [tuple(evaluate(what, any_model, x, u) for what in ("F", "dFdx", "dFdu")) for x, u in zip(xs, us)]
     for k, what in enumerate(["F", "dF/dx", "dF/du"]):
         np.testing.assert_allclose(

@@ -45,8 +45,13 @@ def stacked_mpc(name, model, x0, xr, ur, ts, u_prev, consistent=False, state_bou
     N, nu = ur.shape
     nx = xr.shape[1]
     nz = N * nx + N * nu
-    xi = lambda k: slice((k - 1) * nx, k * nx)  # x_k, k = 1..N
-    ui = lambda k: slice(N * nx + k * nu, N * nx + (k + 1) * nu)  # u_k, k = 0..N-1
+
+    def xi(k):  # x_k, k = 1..N
+        return slice((k - 1) * nx, k * nx)
+
+    def ui(k):  # u_k, k = 0..N-1
+        return slice(N * nx + k * nu, N * nx + (k + 1) * nu)
+
     H = np.zeros((nz, nz))
     g = np.zeros(nz)
     for k in range(1, N + 1):
@@ -158,7 +163,7 @@ def test_condensed_equals_uncondensed(name, case):
     active_total = 0
     checked = 0
     relaxed = 0
-    for n, (t, x, u_prev, res, mpc, model, ref) in enumerate(closed_loop(name, 80, **case)):
+    for n, (t, x, u_prev, res, mpc, model, _ref) in enumerate(closed_loop(name, 80, **case)):
         if n % 4 and res.status == core.MpcStatus.OK:
             continue
         d = mpc.qp()
@@ -193,7 +198,7 @@ def test_condensed_equals_uncondensed(name, case):
 
 
 def test_predictions_and_reference_are_consistent():
-    for n, (t, x, u_prev, res, mpc, model, ref) in enumerate(closed_loop("msttr", 20)):
+    for t, x, _u_prev, res, mpc, _model, ref in closed_loop("msttr", 20):
         np.testing.assert_array_equal(res.states[0], x)
         # The reference the step used is the planner's, sampled at t + k ts.
         for k in range(mpc.horizon + 1):
@@ -222,7 +227,7 @@ def test_statuses_and_argument_errors():
     np.testing.assert_array_equal(r.u, first.inputs[1])
     with pytest.raises(ValueError, match="x: expected shape"):
         mpc.step(0.0, x[:3], ref)
-    with pytest.raises(ValueError, match="mpc.r"):
+    with pytest.raises(ValueError, match=r"mpc.r"):
         core.LtvMpc(model, r=[0.01, 0.0])
     with pytest.raises(ValueError, match="horizon = 7"):
         core.LtvMpc(model, horizon=7)

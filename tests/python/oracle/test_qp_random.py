@@ -199,7 +199,7 @@ def daqp_answer(p):
     bu = np.concatenate([p["ub"], p["u"]])
     bl = np.concatenate([p["lb"], p["l"]])
     sense = np.where(bu == bl, 5, 0).astype(np.int32)
-    x, f, flag, info = daqp.solve(p["H"], p["g"], C, bu, bl, sense, primal_tol=1e-12, iter_limit=2000)
+    x, f, flag, _info = daqp.solve(p["H"], p["g"], C, bu, bl, sense, primal_tol=1e-12, iter_limit=2000)
     return Answer("daqp", np.asarray(x), f, oracles.daqp_solved(flag), oracles.daqp_status(flag))
 
 
@@ -333,5 +333,5 @@ def test_random_infeasible_reported(maker):
         assert r.status == _core.QpStatus.INFEASIBLE, (maker.__name__, trial, r)
         assert r.status_name == "infeasible"
         assert r.iterations <= 200
-        with pytest.raises(ValueError):  # the reference agrees: no solution
+        with pytest.raises(ValueError, match="no solution"):  # the reference agrees
             quadprog_solve(p)

@@ -32,7 +32,7 @@ def integrate_cells(f, x0, inputs, dt):
     xs = [np.array(x0)]
     x = np.array(x0)
     for u in inputs:
-        sol = solve_ivp(lambda _t, y: f(y, u), (0.0, dt), x, method="DOP853", rtol=1e-13, atol=1e-13)
+        sol = solve_ivp(lambda _t, y, u=u: f(y, u), (0.0, dt), x, method="DOP853", rtol=1e-13, atol=1e-13)
         x = sol.y[:, -1]
         xs.append(x)
     return np.array(xs)
@@ -55,7 +55,9 @@ def test_sampling_between_grid_instants_is_exact_and_the_end_is_held(planned):
         x, u = ref.sample(t)
         np.testing.assert_array_equal(u, ref.grid_inputs[i])
         tau = t - i * ref.grid_step
-        sol = solve_ivp(lambda _t, y: f(y, u), (0.0, tau), ref.grid_states[i], method="DOP853", rtol=1e-13, atol=1e-13)
+        sol = solve_ivp(
+            lambda _t, y, u=u: f(y, u), (0.0, tau), ref.grid_states[i], method="DOP853", rtol=1e-13, atol=1e-13
+        )
         np.testing.assert_allclose(x, sol.y[:, -1], rtol=0, atol=1e-10)
     x_end, u_end = ref.sample(ref.duration + 10.0)
     np.testing.assert_array_equal(x_end, ref.grid_states[-1])

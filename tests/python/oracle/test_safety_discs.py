@@ -8,14 +8,14 @@ from __future__ import annotations
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
 
-from mcbf import _core  # noqa: E402
-from mcbf import scenario as scenario_module  # noqa: E402
-from mcbf.simulation import simulate  # noqa: E402
-from mcbf.viz import animation, plots  # noqa: E402
+from mcbf import _core
+from mcbf import scenario as scenario_module
+from mcbf.simulation import simulate
+from mcbf.viz import animation, plots
 
 BODY = {"tractor": _core.Body.TRACTOR, "trailer": _core.Body.TRAILER}
 

@@ -123,7 +123,7 @@ def test_solutions_equal_quadprog(name, weights):
     if weights:
         cfg.weights = weights
     filt = core.SafetyFilter(model, cfg)
-    W = np.asarray(weights if weights else np.ones(model.nu))
+    W = np.asarray(weights or np.ones(model.nu))
     w_max = model.affine_input_max()
     u_max = model.input_max()
     # A seed of the case alone (hash() of a str changes with every interpreter: PYTHONHASHSEED).

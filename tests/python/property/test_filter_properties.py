@@ -9,7 +9,8 @@ guarantee is not claimed there, but the answer must still be a defined, bounded 
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 import mcbf._core as core

@@ -272,7 +272,7 @@ def test_scenario_huge_period_ratio_is_refused_not_undefined():
         'name = "w"\n[reference]\nsegments = [{ line = 10 }]\n[mpc]\nts = 1e200\n'
         "[simulation]\nsubstep = 1e-100\nduration = 1e-99\n"
     )
-    with pytest.raises(ValueError, match="simulation.substep = 1e-100: expected a divisor of mpc.ts"):
+    with pytest.raises(ValueError, match=r"simulation.substep = 1e-100: expected a divisor of mpc.ts"):
         _core.parse_scenario(text, "fuzz.toml")
 
 

@@ -16,8 +16,8 @@ def calls(model):
     return {
         "drift": lambda x, u: model.drift(x),
         "input_matrix": lambda x, u: model.input_matrix(x),
-        "dynamics": lambda x, u: model.dynamics(x, u),
-        "jacobians": lambda x, u: model.jacobians(x, u),
+        "dynamics": lambda x, u: model.dynamics(x, u),  # noqa: PLW0108  every row takes (x, u)
+        "jacobians": lambda x, u: model.jacobians(x, u),  # noqa: PLW0108  every row takes (x, u)
         "affine_input": lambda x, u: model.affine_input(u),
         "physical_input": lambda x, u: model.physical_input(u),
         "pose": lambda x, u: model.pose(x, body),

@@ -17,11 +17,11 @@ def _plant_loop(sc, model, scheme, seconds):
     ctrl = Controller(sc, model, scheme)
     plant = _core.Msttr(sc.vehicle) if model == "msttr" else _core.Ssttr(sc.ssttr_params)
     dt = sc.simulation.substep
-    per = int(round(ctrl.period / dt))
+    per = round(ctrl.period / dt)
     x = run.x[0].copy()
     xs = [x.copy()]
     u = None
-    for k in range(int(round(seconds / dt))):
+    for k in range(round(seconds / dt)):
         t = round(k * dt * 1e6) / 1e6  # the simulator's clock: whole microseconds, as LCM's utime
         if k % per == 0:
             obstacles = [o.advanced(t) for o in sc.obstacles]

@@ -8,7 +8,6 @@ import math
 import numpy as np
 import pytest
 
-from mcbf import _core
 from mcbf import scenario as scenario_module
 from mcbf.viz import covering
 

@@ -9,15 +9,15 @@ from types import SimpleNamespace
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from matplotlib.colors import to_hex  # noqa: E402
-from PIL import Image  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from matplotlib.colors import to_hex
+from PIL import Image
 
-from mcbf.campaign.execution import FIELDS  # noqa: E402
-from mcbf.campaign.report import write_histograms  # noqa: E402
-from mcbf.viz import histograms  # noqa: E402
+from mcbf.campaign.execution import FIELDS
+from mcbf.campaign.report import write_histograms
+from mcbf.viz import histograms
 
 N = 20
 

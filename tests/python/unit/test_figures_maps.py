@@ -9,14 +9,14 @@ import itertools
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-import pytest  # noqa: E402
-from matplotlib.text import Text  # noqa: E402
-from PIL import Image  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+from matplotlib.text import Text
+from PIL import Image
 
-from mcbf.run import Run  # noqa: E402
-from mcbf.viz import labels, plots  # noqa: E402
+from mcbf.run import Run
+from mcbf.viz import labels, plots
 
 DT = 0.1
 STATES = ["x1", "y1", "v", "theta", "psi"]

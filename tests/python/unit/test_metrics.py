@@ -16,7 +16,7 @@ STATES = ["x1", "y1", "v", "theta", "psi"]
 
 
 def _k(t: float) -> int:
-    return int(round(t / DT))
+    return round(t / DT)
 
 
 def _run(speed: np.ndarray, contacts: list[tuple[float, float]], obstacle_speed: float = 1.0) -> Run:
@@ -71,7 +71,7 @@ def _run(speed: np.ndarray, contacts: list[tuple[float, float]], obstacle_speed:
 
 def _stops_at(t_stop: float) -> np.ndarray:
     """2 m/s, then at rest from t_stop on."""
-    return np.where(T < t_stop - 1e-9, 2.0, 0.0)
+    return np.where(T < t_stop - 1e-9, 2.0, 0.0)  # noqa: SIM300  T is the time grid, the variable here
 
 
 def test_a_contact_begun_while_moving_is_a_collision():

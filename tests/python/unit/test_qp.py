@@ -68,7 +68,7 @@ def test_multipliers_match_daqp_convention():
         r = _core.solve_qp(**p)
         assert r.status == _core.QpStatus.OPTIMAL
         n = len(p["g"])
-        x, f, flag, info = daqp.solve(
+        x, _f, flag, info = daqp.solve(
             p["H"],
             p["g"],
             p["C"],

@@ -684,7 +684,7 @@ def test_error_is_a_value_error_and_the_same_from_c_and_python(tmp_path):
     assert issubclass(mcbf.ScenarioError, ValueError)
     assert mcbf.ScenarioError is _core.ScenarioError is sc.ScenarioError
     path = write(tmp_path, BASE + REF + "[[obstacles]]\nx = 1\ny = 2\nradius = -1.0\n")
-    with pytest.raises(ValueError) as e:
+    with pytest.raises(ValueError) as e:  # noqa: PT011  a ValueError is the point; the message is asserted below
         _core.load_scenario(str(path))
     assert str(e.value) == error_of(path) == f"{path}: obstacles[0].radius = -1.0: expected a finite number > 0"
 
