@@ -12,6 +12,7 @@ import os
 import subprocess
 import sys
 import time
+from typing import Any
 
 import lcm
 
@@ -33,10 +34,10 @@ period = controller.period  # how often the vehicle sends its state [s]
 
 # The vehicle's side: one LCM, and a handler that keeps the commands by the state they answer.
 lc = lcm.LCM(url)
-answers = {}
+answers: dict[int, Any] = {}  # state_seq -> command_t
 
 
-def on_command(channel, data):
+def on_command(channel: str, data: bytes) -> None:
     command = command_t.decode(data)
     answers[command.state_seq] = command
 

@@ -13,6 +13,7 @@ import json
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 from mcbf import names
 
@@ -28,7 +29,7 @@ class CliError(Exception):
 
 def _simulate_all(
     scenario_name: str, pairs, out: Path, animate: bool = True, quiet: bool = False, mcap: bool = False
-) -> dict:
+) -> dict[str, Any]:
     from mcbf import metrics, report
     from mcbf.progress import progress
     from mcbf.simulation import simulate

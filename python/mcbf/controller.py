@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from mcbf import _core, names
 from mcbf import scenario as scenario_module
@@ -29,9 +30,13 @@ class Controller:
         self.scenario: _core.Scenario = sc
         self.model: str = model or scenario_module.model_name(sc)
         self.scheme: str = scheme or scenario_module.scheme_name(sc)
-        self._impl = _core.Controller(sc, names.model_kind(self.model), names.safety_scheme(self.scheme))
+        self._impl: _core.ControllerMsttr | _core.ControllerSsttr = _core.Controller(
+            sc, names.model_kind(self.model), names.safety_scheme(self.scheme)
+        )
 
-    def step(self, t: float, x, obstacles=None, strict: bool = True, plan: bool = True) -> dict[str, Any]:
+    def step(
+        self, t: float, x: ArrayLike, obstacles: Any = None, strict: bool = True, plan: bool = True
+    ) -> dict[str, Any]:
         """One control step at time t [s], state x, obstacles (a list of Obstacle, or an (n, 3) array of
         [x, y, radius] or (n, 5) of [x, y, radius, vx, vy]). Returns the command: u_safe (apply it),
         u_nom, status and status_name, the MPC's and the filter's statuses, iterations and times, and

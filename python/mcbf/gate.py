@@ -75,7 +75,7 @@ def wall_discs(
     reach: float = WALL_REACH,
     near: float | None = None,
     far_radius: float | None = None,
-) -> list[dict]:
+) -> list[dict[str, Any]]:
     """The wall's discs, {x, y, radius}: beside the gate (free width `gap` between the two discs' edges,
     its centre `offset` to the left of the path) touching discs of `radius` outwards until their edge is
     at least `reach` from the path. With `near` and `far_radius`: discs of `radius` only until their edge
@@ -106,7 +106,7 @@ def gate_document(
     covering: Any = "footprint",
     base: Mapping[str, Any] | None = None,
     **wall,
-) -> dict:
+) -> dict[str, Any]:
     """The scenario document (as the TOML would read) of one gate: `base` (a document, default none:
     every key the paper's) with the straight path, the start on it at 4 m/s, the wall of wall_discs(gap,
     offset, **wall), the model and the covering ("footprint", "paper", or a [safety.covering] table as a
@@ -168,7 +168,7 @@ def run_gate(
     covering: Any = "footprint",
     base: Mapping[str, Any] | None = None,
     **wall,
-) -> dict:
+) -> dict[str, Any]:
     """Simulates one gate (multi-CBF) and returns its facts, from mcbf.metrics.summarize:
       passed        finished the path, and both bodies' exact minimum clearance >= 0
       blocked       the controller's blocked flag at the last control step
@@ -241,7 +241,7 @@ def run_gate(
     return result
 
 
-def _run_one(task: tuple) -> dict:
+def _run_one(task: tuple[Any, ...]) -> dict[str, Any]:
     gap, offset, model, covering = task
     return run_gate(gap, offset, model, covering)
 
@@ -253,7 +253,7 @@ def sweep(
     coverings: Iterable[Any],
     workers: int = 2,
     show_progress: bool = False,
-) -> list[dict]:
+) -> list[dict[str, Any]]:
     """run_gate for every (model, covering, offset, gap), in that order, on `workers` processes (1: in
     this one). The results do not depend on the number of workers."""
     gaps, offsets, models, coverings = list(gaps), list(offsets), list(models), list(coverings)
@@ -262,7 +262,7 @@ def sweep(
         raise ValueError(f"workers = {workers}: expected at least 1")
     from mcbf.progress import progress
 
-    bar = dict(desc=f"gate sweep: {len(tasks)} runs", disable=not show_progress, total=len(tasks))
+    bar: dict[str, Any] = dict(desc=f"gate sweep: {len(tasks)} runs", disable=not show_progress, total=len(tasks))
     if workers == 1 or len(tasks) <= 1:
         return [_run_one(t) for t in progress(tasks, **bar)]
     import multiprocessing
@@ -272,14 +272,14 @@ def sweep(
         return list(progress(pool.imap(_run_one, tasks, chunksize=1), **bar))
 
 
-def narrowest_passed(results: Sequence[Mapping[str, Any]]) -> list[dict]:
+def narrowest_passed(results: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
     """Per (model, covering, offset), in the order first seen:
     narrowest_passed_m     the narrowest gap passed (None if none was)
     narrowest_passed_over_width   the same over the widest body's width (physical limit 1)
     passes_from_m          the narrowest gap from which every wider gap tried passed too
     collisions, silent_collision_steps (total), silent_collision_runs, blocked, stuck, errors
     worst                  the run with the lowest minimum clearance: gap and clearance"""
-    groups: dict[tuple, list] = {}
+    groups: dict[tuple[Any, ...], list[Any]] = {}
     for r in results:
         groups.setdefault((r["model"], r["covering"], r["offset"]), []).append(r)
     rows = []
@@ -376,7 +376,7 @@ def _worst(w: Mapping[str, Any] | None) -> str:
 
 #: Markers per outcome: passed green o, blocked without contact grey s, collision red x, a silent
 #: collision red X with a black edge; stuck (neither finished nor blocked) and errors apart.
-MARKERS = {
+MARKERS: dict[str, dict[str, Any]] = {
     "passed": dict(marker="o", color="tab:green", label="passed"),
     "blocked": dict(marker="s", color="0.55", label="blocked, no contact"),
     "stuck": dict(marker="D", facecolors="none", edgecolors="0.3", label="not finished, not blocked"),

@@ -9,6 +9,7 @@ controller is still seen.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 
@@ -74,7 +75,7 @@ def percentiles(samples: np.ndarray) -> dict[str, float]:
     }
 
 
-def progress(run: Run) -> dict:
+def progress(run: Run) -> dict[str, Any]:
     """Whether and how the vehicle got to the end of its path:
       finished               the tractor came within run.finish_distance of the path's end
       time_to_finish_s       when it first did (None if never)
@@ -144,7 +145,7 @@ def silent_collisions(run: Run, collided_mask: np.ndarray) -> np.ndarray:
     )
     if len(run.uncertainty_exceeded) == len(run.control_t):
         claiming &= ~np.asarray(run.uncertainty_exceeded, bool)[m]
-    return collided_mask & claiming
+    return np.asarray(collided_mask & claiming)
 
 
 #: A vehicle this slow (|v|, m/s) ...
@@ -190,7 +191,7 @@ def struck_while_stopped_mask(run: Run, contact: np.ndarray) -> np.ndarray:
     return struck
 
 
-def summarize(run: Run) -> dict:
+def summarize(run: Run) -> dict[str, Any]:
     """One entry of summary.json's "runs" list."""
     contact = np.any(run.clearance < 0.0, axis=1) if run.clearance.size else np.zeros(0, bool)
     struck = struck_while_stopped_mask(run, contact)
@@ -234,7 +235,7 @@ def summarize(run: Run) -> dict:
     }
 
 
-def summary(scenario: str, runs: list[Run]) -> dict:
+def summary(scenario: str, runs: list[Run]) -> dict[str, Any]:
     """The whole summary.json."""
     return {"scenario": scenario, "runs": [summarize(r) for r in runs]}
 
@@ -243,13 +244,13 @@ def _metres(value: float | None) -> str:
     return "– (no obstacles)" if value is None else f"{value:.3f}"
 
 
-def _finish(p: dict) -> str:
+def _finish(p: dict[str, Any]) -> str:
     if p["finished"]:
         return f"yes ({p['time_to_finish_s']:.1f} s)"
     return f"no ({p['final_status']})"
 
 
-def table(summary_doc: dict) -> str:
+def table(summary_doc: dict[str, Any]) -> str:
     """A Markdown table of a summary, for the terminal and report.md."""
     head = (
         "| run | collided | min clearance tractor / trailer [m] | min barrier | tracking RMSE tractor / "

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from mcbf import _core, metrics
 from mcbf import barriers as barrier_kinds
-from mcbf import metrics
 from mcbf.run import BODIES, Run
 
 #: A state limit barrier below this (in its unit) counts as the limit reached.
@@ -130,16 +130,16 @@ def facts(run: Run) -> list[str]:
     # State limits and input bounds reached.
     touched = []
     for n, v in sorted(lows.items(), key=lambda kv: kv[1]):
-        k = kinds[n]
-        if k.kind == "limit" and v < LIMIT_REACHED:
+        kind = kinds[n]
+        if kind.kind == "limit" and v < LIMIT_REACHED:
             j = run.barrier_names.index(n)
             at = int(np.nanargmin(run.barrier[:, j]))
             touched.append(
-                f"{k.state} {'above' if k.side == 'upper' else 'below'} its {k.side} limit"
+                f"{kind.state} {'above' if kind.side == 'upper' else 'below'} its {kind.side} limit"
                 if v < 0
-                else f"{k.state} at its {k.side} limit"
+                else f"{kind.state} at its {kind.side} limit"
             )
-            touched[-1] += f" (h = {v:.3g} {k.unit} at t = {run.t[at]:.1f} s)"
+            touched[-1] += f" (h = {v:.3g} {kind.unit} at t = {run.t[at]:.1f} s)"
     if touched:
         out.append("State limits reached: " + "; ".join(touched) + ".")
     else:
@@ -165,7 +165,7 @@ def facts(run: Run) -> list[str]:
             "the barrier conditions were softened and the guarantee (Theorem 2) did not hold."
         )
     elif run.scheme != "none":
-        enforced = (
+        protected = (
             "every barrier"
             if not _unprotected(run)
             else f"the barriers it enforces (the {run.scheme} scheme protects the "
@@ -174,7 +174,7 @@ def facts(run: Run) -> list[str]:
         start = (
             "the run started inside the safety distance, so the guarantee did not cover it from the start"
             if run.meta.get("initial_violations")
-            else f"with a safe start, the guarantee held throughout for {enforced}"
+            else f"with a safe start, the guarantee held throughout for {protected}"
         )
         out.append(f"No control step was relaxed: {start}.")
     changed = np.any(np.abs(run.u_safe - run.u_nom) > 1e-9, axis=1)
@@ -194,7 +194,7 @@ _KIND_TEXT = {
 }
 
 
-def covering_line(run: Run, scenario=None) -> str:
+def covering_line(run: Run, scenario: _core.Scenario | None = None) -> str:
     """One line on the run's covering: its kind, each body's discs and their ρ, which ones the scheme
     protects, and whether they cover each body's box (exactly: mcbf.viz.covering.uncovered_point, on
     the simulated boxes the clearances are measured from)."""

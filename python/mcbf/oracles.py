@@ -8,6 +8,11 @@ judge an oracle by its solution and use these only to say what the oracle claime
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import numpy as np
+
 #: DAQP exit flags that carry a solution (DAQP's constants.h): 1 optimal, 2 optimal with a soft
 #: constraint violated, 4 optimal but found at the noise floor (a row violated by more than
 #: primal_tol). 3 (feasible / no freedom left, hierarchical QPs) is no optimum; negative flags are
@@ -39,17 +44,17 @@ def daqp_status(flag: int) -> str:
     return DAQP_SOLVED.get(flag) or DAQP_FAILED.get(flag) or f"exit flag {flag}"
 
 
-def osqp_solved(status) -> bool:
+def osqp_solved(status: object) -> bool:
     return str(status).lower() in OSQP_SOLVED
 
 
-def proxsuite_solved(status) -> bool:
+def proxsuite_solved(status: object) -> bool:
     import proxsuite
 
-    return status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+    return bool(status == proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED)
 
 
-def quadprog_form(p: dict):
+def quadprog_form(p: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, int]:
     """A QP in mcbf's form (H, g, lb ≤ x ≤ ub, l ≤ C x ≤ u; ±inf for no bound) as quadprog.solve_qp's
     arguments (G, a, C, b, meq): min ½xᵀGx − aᵀx subject to Cᵀx ≥ b, the first meq rows equalities
     (a two-sided constraint with l = u, or a fixed variable, is one equality row)."""

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
 from typing import TypeVar
 
 T = TypeVar("T")
@@ -15,7 +15,7 @@ def progress(
     disable: bool = False,
     label: Callable[[T], str] | None = None,
     total: int | None = None,
-):
+) -> Iterator[T]:
     """Iterates `items` with a tqdm bar on stderr. `label(item)` shows which item is running."""
     try:
         from tqdm import tqdm

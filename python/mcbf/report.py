@@ -4,17 +4,19 @@ built as it is, the summary table and every figure of a run directory."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from mcbf import metrics, narrative
+from mcbf.run import Run
 
 
 def write_report(
     directory: Path,
-    summary_doc: dict,
+    summary_doc: dict[str, Any],
     figures: list[Path],
     animations: list[Path],
     notes: list[str] | None = None,
-    runs: list | None = None,
+    runs: list[Any] | None = None,
 ) -> Path:
     """`runs` (the Runs of summary_doc) give the narrative and the scenario's description."""
     directory = Path(directory)
@@ -58,7 +60,7 @@ def write_report(
     return path
 
 
-def empty_tracking_window(run_summary: dict) -> bool:
+def empty_tracking_window(run_summary: dict[str, Any]) -> bool:
     """Whether a run's tracking window is empty: it ended sooner than metrics.SETTLE_S after it was last
     near an obstacle (it did not finish, say), so there was no settled stretch to score."""
     t0, t1 = run_summary["tracking_rmse_m"]["window_s"]
@@ -69,7 +71,7 @@ def empty_tracking_window(run_summary: dict) -> bool:
 NO_TRACKING = "n/a (no settled stretch after the obstacles)"
 
 
-def summary_table(summary_doc: dict) -> str:
+def summary_table(summary_doc: dict[str, Any]) -> str:
     """metrics.table, with "n/a" in the tracking column of each run whose tracking window is empty
     instead of an error over [t_end, t_end]."""
     lines = metrics.table(summary_doc).splitlines()
@@ -83,7 +85,7 @@ def summary_table(summary_doc: dict) -> str:
     return "\n".join(lines)
 
 
-def _scenario_section(run) -> list[str]:
+def _scenario_section(run: Run) -> list[str]:
     """The scenario's description and the leading comment block of its file, when it can be read."""
     from mcbf import scenario as scenario_module
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass, field, fields
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -119,7 +120,7 @@ class Run:
     path_end: tuple[float, float] = (float("nan"), float("nan"))  # the path's end (tractor point) [m]
     reference_speed: float = float("nan")  # the reference's cruise speed [m/s]
     finish_distance: float = float("nan")  # the path's end is reached within this [m]
-    meta: dict = field(default_factory=dict)
+    meta: dict[str, Any] = field(default_factory=dict[str, Any])
 
     @property
     def label(self) -> str:
@@ -135,7 +136,7 @@ class Run:
         directory.mkdir(parents=True, exist_ok=True)
         arrays = {name: np.asarray(getattr(self, name)) for name in _ARRAYS}
         npz = directory / f"run_{self.slug}.npz"
-        np.savez_compressed(npz, **arrays)
+        np.savez_compressed(npz, **arrays)  # type: ignore[arg-type]  # numpy's stub reads **arrays as its allow_pickle: bool
         header = {f.name: getattr(self, f.name) for f in fields(self) if f.name not in _ARRAYS}
         (directory / f"run_{self.slug}.json").write_text(json.dumps(header, indent=1, default=_jsonable))
         return npz
@@ -159,7 +160,7 @@ def load_runs(directory: str | Path) -> list[Run]:
     return [Run.load(p) for p in paths]
 
 
-def _jsonable(value):
+def _jsonable(value: object) -> Any:
     if isinstance(value, np.generic):
         return value.item()
     if isinstance(value, np.ndarray):

@@ -53,14 +53,14 @@ def shipped() -> list[str]:
     return list(_core.shipped_scenarios([str(SCENARIO_DIR)]))
 
 
-def path_of(name_or_path: str | os.PathLike) -> Path:
+def path_of(name_or_path: str | os.PathLike[str]) -> Path:
     """The file of a shipped name or an existing path (mcbf::find_scenario, so that a name means the
     same file to `mcbf` as to the C++ apps). An unknown name raises ScenarioError listing the shipped
     ones; a path that does not exist is returned as is (reading it reports the problem)."""
     return Path(_core.find_scenario(os.fspath(name_or_path), [str(SCENARIO_DIR)]))
 
 
-def rationale(name_or_path: str | os.PathLike) -> str:
+def rationale(name_or_path: str | os.PathLike[str]) -> str:
     """The scenario file's own account of why it is built as it is: its leading block of comment
     lines, without the "# " (the empty string when the file does not start with one)."""
     lines = []
@@ -71,13 +71,14 @@ def rationale(name_or_path: str | os.PathLike) -> str:
     return "\n".join(lines).strip()
 
 
-def read_document(name_or_path: str | os.PathLike) -> dict:
+def read_document(name_or_path: str | os.PathLike[str]) -> dict[str, Any]:
     """The TOML document of a scenario as a dict (not validated: see load)."""
     path = path_of(name_or_path)
-    return _core.toml_loads(_read_text(path), str(path))
+    doc: dict[str, Any] = _core.toml_loads(_read_text(path), str(path))
+    return doc
 
 
-def load(name_or_path: str | os.PathLike, overrides: Mapping[str, Any] | None = None) -> Scenario:
+def load(name_or_path: str | os.PathLike[str], overrides: Mapping[str, Any] | None = None) -> Scenario:
     """Loads and validates a scenario: a shipped name ("turn90") or a path to a TOML file.
 
     overrides: dotted keys of the format with optional indices, e.g. {"safety.scheme": "ecbf",
@@ -105,7 +106,7 @@ def apply_overrides(
     overrides: Mapping[str, Any],
     source: str = "<overrides>",
     defaults: Mapping[str, Any] | None = None,
-) -> dict:
+) -> dict[str, Any]:
     """A copy of the document with the overrides applied (see load for the key syntax). `defaults`, the
     same scenario with every key written out (to_document), supplies an array that an indexed override
     reaches into but the document leaves at its default."""
@@ -125,9 +126,10 @@ def apply_overrides(
     return out
 
 
-def to_document(scenario: Scenario) -> dict:
+def to_document(scenario: Scenario) -> dict[str, Any]:
     """The scenario as a TOML document (dict) with every key written out."""
-    return _core.toml_loads(_core.scenario_to_toml(scenario), scenario.source)
+    doc: dict[str, Any] = _core.toml_loads(_core.scenario_to_toml(scenario), scenario.source)
+    return doc
 
 
 def to_toml(doc: Mapping[str, Any] | Scenario) -> str:
@@ -138,7 +140,7 @@ def to_toml(doc: Mapping[str, Any] | Scenario) -> str:
     return _core.toml_dumps(_plain(dict(doc), "", "<document>"))
 
 
-def dump_document(path: str | os.PathLike, doc: Mapping[str, Any] | Scenario) -> Path:
+def dump_document(path: str | os.PathLike[str], doc: Mapping[str, Any] | Scenario) -> Path:
     """Writes a document or a Scenario to a TOML file that load() reads back to the same scenario."""
     path = Path(path)
     path.write_text(to_toml(doc), encoding="utf-8")
@@ -182,7 +184,7 @@ def _plain(value: Any, key: str, source: str) -> Any:
     )
 
 
-def _set(node: Any, parts: list, value: Any, key: str, where: str, source: str, default: Any) -> None:
+def _set(node: Any, parts: list[Any], value: Any, key: str, where: str, source: str, default: Any) -> None:
     """Sets parts (a list of (name, indices)) below node; `where` is the path walked so far; `default`
     is the node at the same place in the fully written-out document, or None."""
     if isinstance(node, list):  # an array of tables crossed without an index: every element

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import warnings
+from typing import Any
 
 import numpy as np
 
@@ -16,7 +18,12 @@ class SafetyWarning(UserWarning):
     obstacle inside the safety distance, a state past its limit). The filter still acts."""
 
 
-def simulate(scenario, scheme: str | None = None, model: str | None = None, overrides: dict | None = None) -> Run:
+def simulate(
+    scenario: str | os.PathLike[str] | _core.Scenario,
+    scheme: str | None = None,
+    model: str | None = None,
+    overrides: dict[str, Any] | None = None,
+) -> Run:
     """Runs `scenario` (a shipped name, a path, or a loaded mcbf._core.Scenario) with the given scheme
     ("multi-cbf", "ecbf", "none") and model ("msttr", "ssttr"); the scenario's own when None."""
     sc = scenario if isinstance(scenario, _core.Scenario) else scenario_module.load(scenario, overrides)
@@ -37,7 +44,7 @@ def simulate(scenario, scheme: str | None = None, model: str | None = None, over
     return run
 
 
-def _margins_by_barrier(log: dict, m: int) -> np.ndarray:
+def _margins_by_barrier(log: dict[str, Any], m: int) -> np.ndarray:
     """The safety QP's row margins (M, nb) in the judge's barrier order (the filter names its rows;
     a barrier without a row, e.g. every one without a filter, is NaN)."""
     out = np.full((m, len(log["barrier_names"])), np.nan)
@@ -49,7 +56,7 @@ def _margins_by_barrier(log: dict, m: int) -> np.ndarray:
     return out
 
 
-def run_from_log(log: dict, sc) -> Run:
+def run_from_log(log: dict[str, Any], sc: _core.Scenario) -> Run:
     """A Run from the C++ simulator's log dict."""
     K = len(log["t"])
     no = int(log["num_obstacles"])
@@ -126,7 +133,7 @@ def run_from_log(log: dict, sc) -> Run:
         margins=_margins_by_barrier(log, np.asarray(log["control_t"]).size),
         blocking=list(log["blocking"]),
         path_length=float(log["path_length"]),
-        path_end=tuple(float(v) for v in log["path_end"]),
+        path_end=(float(log["path_end"][0]), float(log["path_end"][1])),
         reference_speed=float(log["reference_speed"]),
         finish_distance=float(log["finish_distance"]),
         meta=meta,

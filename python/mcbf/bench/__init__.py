@@ -41,6 +41,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -88,7 +89,7 @@ def pinned_cpu() -> int | None:
 
 def run_step_bench(
     exe: Path, steps: int, repeats: int, qp_instances: int, qp_passes: int, workdir: Path, rt_priority: int = 0
-) -> tuple[dict, dict]:
+) -> tuple[dict[str, Any], dict[str, Any]]:
     """Runs mcbf-bench-step pinned to one core (under SCHED_FIFO at `rt_priority` when > 0); returns (its
     summary JSON, the recorded QP instances)."""
     out, qps = workdir / "step.json", workdir / "qps.json"
@@ -122,7 +123,7 @@ def run_step_bench(
 # ---------------------------------------------------------------- statistics
 
 
-def pct(t) -> dict:
+def pct(t) -> dict[str, Any]:
     """p50 / p99 / p99.9 / max of a sample (µs or ms, whatever it is in)."""
     t = np.asarray(t, dtype=float)
     if t.size == 0:
@@ -136,7 +137,7 @@ def pct(t) -> dict:
     }
 
 
-def as_arrays(p: dict) -> dict:
+def as_arrays(p: dict[str, Any]) -> dict[str, Any]:
     """One instance as float arrays (C as (m, n) even when m = 0)."""
     n = len(p["g"])
     q = {k: np.asarray(p[k], dtype=float) for k in ("H", "g", "lb", "ub", "l", "u")}
@@ -154,7 +155,7 @@ def rel_diff(x, ref) -> float:
 # ---------------------------------------------------------------- the other solvers
 
 
-def _padded(problems: list[dict], big: float = 1e20):
+def _padded(problems: list[dict[str, Any]], big: float = 1e20):
     """Every instance with its rows padded to the largest count (zero rows, free), ±inf -> ±big:
     a persistent workspace needs one sparsity and one row count."""
     n = len(problems[0]["g"])
@@ -184,7 +185,7 @@ class _quiet_stdout:
         os.close(self.saved)
 
 
-def solve_daqp(problems: list[dict]) -> dict:
+def solve_daqp(problems: list[dict[str, Any]]) -> dict[str, Any]:
     import daqp
 
     xs, rep, solve, wall = [], [], [], []
@@ -207,7 +208,7 @@ def solve_daqp(problems: list[dict]) -> dict:
     }
 
 
-def solve_quadprog(problems: list[dict]) -> dict:
+def solve_quadprog(problems: list[dict[str, Any]]) -> dict[str, Any]:
     import quadprog
 
     xs, wall = [], []
@@ -223,7 +224,7 @@ def solve_quadprog(problems: list[dict]) -> dict:
     return {"x": xs, "reported_us": None, "wall_us": wall, "note": "reports no time; wall includes the Python call"}
 
 
-def solve_osqp(problems: list[dict]) -> dict:
+def solve_osqp(problems: list[dict[str, Any]]) -> dict[str, Any]:
     """One OSQP workspace for the whole sequence (warm-started), dense sparsity pattern, updated per instance."""
     import osqp
     import scipy.sparse as sp
@@ -257,7 +258,9 @@ def solve_osqp(problems: list[dict]) -> dict:
         solver.setup(
             P, p0["g"], A, np.concatenate([p0["lb"], lo0]), np.concatenate([p0["ub"], hi0]), polish=True, **opts
         )
-    xs, rep, wall = [], [], []
+    xs: list[np.ndarray | None] = []
+    rep: list[float] = []
+    wall: list[float] = []
     with _quiet_stdout():
         for p, (C, lo, hi) in zip(problems, pads):
             _osqp_one(solver, p, C, lo, hi, P_data, A_full, xs, rep, wall)
@@ -289,7 +292,7 @@ def _osqp_one(solver, p, C, lo, hi, P_data, A_full, xs, rep, wall):
         rep.append((r.info.solve_time + getattr(r.info, "update_time", 0.0)) * 1e6)
 
 
-def solve_proxsuite(problems: list[dict]) -> dict:
+def solve_proxsuite(problems: list[dict[str, Any]]) -> dict[str, Any]:
     """proxsuite's dense ProxQP, one persistent solver updated per instance, warm-started from the last result."""
     import proxsuite
 
@@ -339,7 +342,7 @@ def solve_proxsuite(problems: list[dict]) -> dict:
     }
 
 
-def mcbf_wall(problems: list[dict]) -> list[float]:
+def mcbf_wall(problems: list[dict[str, Any]]) -> list[float]:
     """mcbf's solver through the Python binding, timed like the others (Python wall time of the call)."""
     from mcbf import _core
 
@@ -356,12 +359,12 @@ SOLVERS = {"daqp": solve_daqp, "quadprog": solve_quadprog, "osqp": solve_osqp, "
 
 
 def compare_solvers(
-    problems: list[dict],
-    mcbf_us: dict | None = None,
+    problems: list[dict[str, Any]],
+    mcbf_us: dict[str, Any] | None = None,
     solvers=SOLVERS,
     with_mcbf_wall: bool = True,
     headline: str = "warm",
-) -> dict:
+) -> dict[str, Any]:
     """Every solver on the same instances: times (solver-reported and wall, µs) and agreement with
     mcbf's solution (x_mcbf of each instance). `mcbf_us`: mcbf's C++ timing from mcbf-bench-step;
     `headline`: the mode the controller uses ("warm": the MPC factorises its new H in every solve;
@@ -515,7 +518,7 @@ class CvxpyPipeline:
         return self.solve(mpc_p, "mpc"), self.solve(safety_p, "safety")
 
 
-def time_cvxpy(mpc: list[dict], safety: list[dict], steps: int) -> dict:
+def time_cvxpy(mpc: list[dict[str, Any]], safety: list[dict[str, Any]], steps: int) -> dict[str, Any]:
     """The paper's pipeline on the first `steps` steps that have both QPs, DPP and rebuilt (ms per step)."""
     by_step = {p["step"]: p for p in safety}
     pairs = [(p, by_step[p["step"]]) for p in mpc if p["step"] in by_step][: steps + 1]
@@ -581,7 +584,7 @@ def run_suite(
     log=sys.stderr,
     rt_priority: int | None = None,
     latency: bool = True,
-) -> dict:
+) -> dict[str, Any]:
     """Runs everything; returns the result dictionary (the JSON document)."""
     rt_priority = default_rt_priority() if rt_priority is None else rt_priority
     steps = steps or (10_000 if quick else 100_000)
@@ -652,7 +655,7 @@ def _f(v, digits=2):
     return "—" if v is None or (isinstance(v, float) and not np.isfinite(v)) else f"{v:.{digits}f}"
 
 
-def markdown(r: dict) -> str:
+def markdown(r: dict[str, Any]) -> str:
     """The one table of the suite (Markdown, readable as plain text)."""
     la = r["load_average"]
     L = [
@@ -805,7 +808,7 @@ def markdown(r: dict) -> str:
     return "\n".join(L) + "\n"
 
 
-def targets(r: dict) -> list[str]:
+def targets(r: dict[str, Any]) -> list[str]:
     """The performance targets (docs/benchmarks.md), met or missed by how much."""
     out = []
     fs = r["full_step_us"]

@@ -34,6 +34,7 @@ import shlex
 import subprocess
 import tempfile
 from pathlib import Path
+from typing import Any
 
 from mcbf.executables import find_packaged
 
@@ -52,7 +53,8 @@ class Load:
     """One busy process per core while the `with` block runs."""
 
     def __init__(self, cores: list[int]):
-        self.cores, self.procs = cores, []
+        self.cores = cores
+        self.procs: list[multiprocessing.process.BaseProcess] = []
 
     def __enter__(self):
         ctx = multiprocessing.get_context("fork")
@@ -112,7 +114,7 @@ def measure(
     warmup: int = 100,
     bin_dir: str | None = None,
     responder: str = "daemon",
-) -> dict:
+) -> dict[str, Any]:
     """One condition: the probe's JSON document (latency_us, daemon_step_us, lost, ...). `responder`:
     "daemon" (mcbf-controller, its look-ahead on the planner thread) or "echo" (mcbf-echo)."""
     if responder not in ("daemon", "echo"):
@@ -150,7 +152,7 @@ def measure(
     return doc
 
 
-def run(scenario: str = "cluttered", quick: bool = False, log=None, bin_dir: str | None = None) -> dict:
+def run(scenario: str = "cluttered", quick: bool = False, log=None, bin_dir: str | None = None) -> dict[str, Any]:
     """The four conditions; {"skipped": reason} where they cannot run. `lcm_latency_us` of `mcbf bench`
     is the options-on half: {quiet, loaded} -> {p50, p99, p999, max}."""
     why = unavailable()
@@ -159,7 +161,7 @@ def run(scenario: str = "cluttered", quick: bool = False, log=None, bin_dir: str
     # 5 ms apart: longer than the daemon's longest step and look-ahead (2.4 ms), so that each state
     # finds it idle, as at the control period (0.2 s) on a vehicle; deferred work must not be queued.
     samples = 1_000 if quick else 6_000
-    out = {
+    out: dict[str, Any] = {
         "scenario": scenario,
         "samples": samples,
         "interval_us": 5000,
@@ -192,7 +194,7 @@ HEADLINE = "rt"
 FLOOR = "echo_rt"
 
 
-def against_floor(result: dict) -> dict:
+def against_floor(result: dict[str, Any]) -> dict[str, Any]:
     """{quiet, loaded} -> the daemon's and the echo's p50 and p99.9, the daemon's own step p50 and
     p99.9, and the two bounds: p50 <= echo p50 + step p50 + 20 µs, p99.9 <= echo p99.9 + 2 step p99.9."""
     out = {}
@@ -216,7 +218,7 @@ def against_floor(result: dict) -> dict:
     return out
 
 
-def headline(result: dict) -> dict:
+def headline(result: dict[str, Any]) -> dict[str, Any]:
     """{quiet, loaded} -> {p50, p99, p999, max} of the HEADLINE condition."""
     if "conditions" not in result:
         return {}

@@ -26,6 +26,7 @@ import subprocess
 import sys
 import tempfile
 from pathlib import Path
+from typing import Any
 
 from mcbf import bench, names
 
@@ -59,7 +60,7 @@ def run_soak(
     extra: list[str] | None = None,
     trace: Path | None = None,
     pin: bool = True,
-) -> tuple[int, dict]:
+) -> tuple[int, dict[str, Any]]:
     """Runs the soak executable (pinned to one core unless pin=False); returns (exit status, its JSON)."""
     cpu = bench.pinned_cpu() if pin else None
     pre = (lambda: os.sched_setaffinity(0, {cpu})) if cpu is not None else None
@@ -99,11 +100,11 @@ def run_soak(
     return proc.returncode, r
 
 
-def _p(d: dict) -> str:
+def _p(d: dict[str, Any]) -> str:
     return f"{d['p50']:.2f} / {d['p99']:.2f} / {d['p999']:.2f} / {d['max']:.1f}"
 
 
-def markdown(r: dict) -> str:
+def markdown(r: dict[str, Any]) -> str:
     """The soak's figures as a Markdown table (what the soak section of docs/benchmarks.md shows)."""
     la, lb = r["load_average_before"], r["load_average_after"]
     g, inj, chk, ep, con = r["growth"], r["injected"], r["checks"], r["episodes"], r["contacts"]

@@ -17,10 +17,12 @@ its "timing" key) with any number of workers, locally or on a cluster.
 
 from __future__ import annotations
 
+import argparse
 import json
 import time
 from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 from mcbf import names
 from mcbf.campaign.execution import CampaignSpec, Results, execute, scenario_document
@@ -89,7 +91,7 @@ def prepare(
         ranges=tuple(ranges),
         seed=seed,
         pairs=tuple(pairs),
-    )  # type: ignore[arg-type]
+    )
 
 
 def run_campaign(
@@ -107,7 +109,7 @@ def run_campaign(
     worst: int = 5,
     histograms: bool = True,
     show_progress: bool = True,
-) -> dict:
+) -> dict[str, Any]:
     """Runs a campaign and returns its document; with `out`, writes the histograms, the `worst` lowest-
     clearance cases per scheme (out/worst/*.toml), every variation's numbers (out/variations.npz),
     campaign.md and the JSON (json_path, default out/campaign.json).
@@ -115,7 +117,7 @@ def run_campaign(
     spec = prepare(scenario, seed, schemes, vary, use_file_ranges)
     results: Results = execute(spec, n, workers=workers, cluster=cluster, batch=batch, show_progress=show_progress)
     started = time.perf_counter()
-    worst_cases: dict = {}
+    worst_cases: dict[str, Any] = {}
     figures: list[str] = []
     variations = None
     if out is not None:
@@ -140,7 +142,7 @@ def run_campaign(
 # ---- command line ----
 
 
-def cmd_campaign(args) -> int:
+def cmd_campaign(args: argparse.Namespace) -> int:
     from mcbf.cli import CliError
 
     out = Path(args.out or f"out/{Path(args.scenario).stem}_campaign")
@@ -204,7 +206,7 @@ def _seed(text: str) -> int:
     return v
 
 
-def register_cli(subparsers) -> None:
+def register_cli(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Adds `mcbf campaign` (called by mcbf.cli)."""
     p = subparsers.add_parser(
         "campaign",

@@ -94,8 +94,8 @@ class CampaignSpec:
 
     scenario: str
     source: str
-    document: dict
-    defaults: dict | None
+    document: dict[str, Any]
+    defaults: dict[str, Any] | None
     ranges: tuple[Range, ...]
     seed: int
     pairs: tuple[tuple[str, str], ...]
@@ -105,7 +105,7 @@ class CampaignSpec:
     def labels(self) -> list[str]:
         return [f"{m}/{s}" for m, s in self.pairs]
 
-    def variation_document(self, index: int) -> dict:
+    def variation_document(self, index: int) -> dict[str, Any]:
         """The exact document variation `index` runs (before the model and scheme are chosen)."""
         from mcbf import scenario as scenario_module
 
@@ -132,7 +132,7 @@ class Results:
     tasks: int
 
 
-def scenario_document(name_or_path: str) -> tuple[str, dict, dict | None]:
+def scenario_document(name_or_path: str) -> tuple[str, dict[str, Any], dict[str, Any] | None]:
     """(source, document, defaults) of a scenario for a CampaignSpec."""
     from mcbf import scenario as scenario_module
 
@@ -269,7 +269,7 @@ def execute(
     timing = {lb: np.full((n, len(TIMING_FIELDS)), np.nan) for lb in labels}
     errors: list[tuple[int, str | None, str]] = []
 
-    def collect(out: dict) -> None:
+    def collect(out: dict[str, Any]) -> None:
         s = out["start"]
         for lb in labels:
             k = len(out["values"][lb])
@@ -306,7 +306,7 @@ def _run_dask(
     cluster: str | None,
     batch: int | None,
     show_progress: bool,
-    collect: Callable[[dict], None],
+    collect: Callable[[dict[str, Any]], None],
 ):
     try:
         from dask.distributed import Client, LocalCluster, as_completed

@@ -9,7 +9,7 @@ an infinite clearance) are written as null, so the file is strict JSON.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -52,7 +52,7 @@ def _num(v: float) -> float | None:
     return v if math.isfinite(v) else None
 
 
-def _rate(count: float, total: float) -> float | None:
+def _rate(count: float | np.integer[Any], total: float) -> float | None:
     return float(count) / float(total) if total else None
 
 
@@ -121,7 +121,8 @@ def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
 #: takes (from their columns) and the column that ranks them, worst first (True: the highest first).
 #: Every kind that occurs gets its own worst cases, so that a rare stranded run is not hidden behind
 #: the closest passes.
-WORST_KINDS = (
+#: (kind, what it lists, which rows are of the kind, the field they are ranked by, worst = largest).
+WORST_KINDS: tuple[tuple[str, str, Callable[[dict[str, np.ndarray]], np.ndarray], str, bool], ...] = (
     ("collision", "collisions, deepest overlap first", lambda c: c["collided"] > 0, "min_clearance_m", False),
     (
         "silent_collision",
@@ -194,14 +195,16 @@ def _outcome(row: np.ndarray) -> str:
     return "timed_out_moving" if row[_C["timed_out_moving"]] == 1 else "stranded"
 
 
-def write_worst_cases(spec: CampaignSpec, results: Results, out: Path, k: int) -> dict[str, dict[str, list[dict]]]:
+def write_worst_cases(
+    spec: CampaignSpec, results: Results, out: Path, k: int
+) -> dict[str, dict[str, list[dict[str, Any]]]]:
     """For each pair and each of WORST_KINDS that occurs, its k worst variations: {label: {kind: entries}}.
     Each variation is one complete scenario file out/worst/*.toml, whatever the kinds it is worst in:
     the exact document the variation ran, with model and safety.scheme set to the pair's, so that
     `mcbf run FILE` (or mcbf.simulation.simulate(FILE)) reproduces the run bit for bit."""
     from mcbf import scenario as scenario_module
 
-    worst: dict[str, dict[str, list[dict]]] = {}
+    worst: dict[str, dict[str, list[dict[str, Any]]]] = {}
     directory = out / "worst"
     if k > 0:
         directory.mkdir(parents=True, exist_ok=True)
@@ -209,14 +212,14 @@ def write_worst_cases(spec: CampaignSpec, results: Results, out: Path, k: int) -
         values = results.values[label]
         ranks = {kind: worst_of_kind(values, kind, k) for kind, *_ in WORST_KINDS}
         ranks = {kind: idx for kind, idx in ranks.items() if idx}
-        entries: dict[int, dict] = {}
+        entries: dict[int, dict[str, Any]] = {}
         for index in sorted({i for idx in ranks.values() for i in idx}):
             row = values[index]
             name = f"{model}-{scheme}_variation{index}.toml"
             why = ", ".join(
                 f"{kind} {idx.index(index) + 1} of {len(idx)}" for kind, idx in ranks.items() if index in idx
             )
-            entry = {
+            entry: dict[str, Any] = {
                 "variation": index,
                 "file": f"worst/{name}",
                 "outcome": _outcome(row),
@@ -269,7 +272,7 @@ def write_variations(spec: CampaignSpec, results: Results, out: Path) -> str:
     for (model, scheme), label in zip(spec.pairs, spec.labels):
         arrays[f"values_{model}_{scheme}"] = results.values[label]
         arrays[f"timing_{model}_{scheme}"] = results.timing[label]
-    np.savez_compressed(out / "variations.npz", **arrays)
+    np.savez_compressed(out / "variations.npz", **arrays)  # type: ignore[arg-type]  # numpy's stub reads **arrays as its allow_pickle: bool
     return "variations.npz"
 
 
@@ -282,7 +285,7 @@ def write_histograms(spec: CampaignSpec, results: Results, out: Path) -> list[st
     n = len(next(iter(results.values.values()))) if results.values else 0
     figures = []
 
-    def one(name: str, field_of: dict[str, str], xlabel: str, title: str, **kw):
+    def one(name: str, field_of: dict[str, str], xlabel: str, title: str, **kw: Any) -> None:
         quantities = [
             histograms.Quantity(q, {lb: results.values[lb][:, _C[field]] for lb in spec.labels})
             for q, field in field_of.items()
@@ -362,7 +365,7 @@ def document(
     spec: CampaignSpec,
     results: Results,
     n: int,
-    worst: dict[str, dict[str, list[dict]]],
+    worst: dict[str, dict[str, list[dict[str, Any]]]],
     figures: Sequence[str],
     variations: str | None = None,
 ) -> dict[str, Any]:
@@ -392,7 +395,7 @@ def document(
     }
 
 
-def strip_timing(doc: dict) -> dict:
+def strip_timing(doc: dict[str, Any]) -> dict[str, Any]:
     """The document without its machine-dependent "timing" key."""
     return {k: v for k, v in doc.items() if k != "timing"}
 
@@ -401,7 +404,7 @@ def _f(v: float | None, fmt: str = ".3f") -> str:
     return "–" if v is None else format(v, fmt)
 
 
-def table(doc: dict) -> str:
+def table(doc: dict[str, Any]) -> str:
     """A Markdown table of a campaign document."""
     head = (
         "| scheme | runs | collision rate (runs; silent: runs colliding while the status said ok or blocked and the "
@@ -453,7 +456,7 @@ def table(doc: dict) -> str:
     return "\n".join(lines)
 
 
-def write_markdown(doc: dict, out: Path) -> Path:
+def write_markdown(doc: dict[str, Any], out: Path) -> Path:
     """out/campaign.md: the ranges, the table, the time it took, the figures and the worst cases."""
     t = doc["timing"]
     lines = [
@@ -497,7 +500,7 @@ def write_markdown(doc: dict, out: Path) -> Path:
     return path
 
 
-def _worst_line(w: dict) -> str:
+def _worst_line(w: dict[str, Any]) -> str:
     """A worst case in words: variation, how it ended, its minimum clearance and what else went wrong."""
     mc = "–" if w["min_clearance_m"] is None else f"{w['min_clearance_m']:.3f} m"
     facts = [f"variation {w['variation']}", (w.get("outcome") or "").replace("_", " "), f"min clearance {mc}"]

@@ -50,7 +50,7 @@ class Range:
     high: float
     origin: str = "--vary"
 
-    def as_dict(self) -> dict:
+    def as_dict(self) -> dict[str, Any]:
         return {"key": self.key, "low": self.low, "high": self.high, "from": self.origin}
 
 

@@ -20,6 +20,7 @@ import ipaddress
 import math
 import select
 import time
+from typing import Any
 
 import foxglove
 import numpy as np
@@ -81,7 +82,7 @@ class Bridge:
         self.obstacles = np.zeros((0, 5))  # x, y, radius, vx, vy
         self.obstacles_utime = 0
         self.t0_utime: int | None = None
-        self.judged: dict | None = None  # the last state's judgement (reference path, bounds, ...)
+        self.judged: dict[str, Any] | None = None  # the last state's judgement (reference path, bounds, ...)
         self.last_status: str | None = None
         self.last_repeat = -math.inf
         self.counts = dict.fromkeys(topics.SCHEMAS, 0)

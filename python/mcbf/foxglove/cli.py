@@ -9,6 +9,7 @@ mcbf foxglove [--lcm-url URL] [--scenario S] [--port P] [--duration S]
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 
 def _cli_error(msg: str):
@@ -43,7 +44,7 @@ def _runs_of(source: Path, scenario: str | None, run_slug: str | None):
     return runs
 
 
-def export_runs(runs, mcap: Path, scenario=None) -> list[tuple[Path, dict]]:
+def export_runs(runs, mcap: Path, scenario=None) -> list[tuple[Path, dict[str, Any]]]:
     """Each run to an MCAP file: `mcap` itself for one run, <stem>_<slug>.mcap beside it for several."""
     from mcbf import scenario as scenario_module
     from mcbf.foxglove.mcap_export import write_mcap

@@ -117,7 +117,7 @@ def write_mcap(run: Run, path: str | Path, scenario=None) -> dict[str, int]:
         last_obstacles = None
         # The sample of each control instant, where the safety QP's margins belong.
         margins = run.margins if run.margins.size else None
-        instant = {}
+        instant: dict[int, int] = {}  # sample -> control step
         if margins is not None:
             for m, k in enumerate(np.searchsorted(run.t, run.control_t - 1e-9)):
                 instant.setdefault(int(k), m)

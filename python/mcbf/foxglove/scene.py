@@ -10,6 +10,7 @@ the circle of radius ρ + r about the obstacle: that circle is the obstacle's sa
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from foxglove.messages import (
@@ -35,7 +36,9 @@ from foxglove.messages import (
 from mcbf.foxglove.topics import WORLD
 
 # The barrier points and where they are: shared with the figures, the animation and report.md.
-from mcbf.viz.covering import BarrierPoint, barrier_points, point_position  # noqa: F401 (re-exported)
+from mcbf.viz.covering import BarrierPoint as BarrierPoint
+from mcbf.viz.covering import barrier_points as barrier_points
+from mcbf.viz.covering import point_position
 
 #: The figures' colours (matplotlib's tab:blue, tab:orange, tab:red), as RGBA in [0, 1].
 BODY_RGB = {"tractor": (0.122, 0.467, 0.706), "trailer": (1.0, 0.498, 0.055)}
@@ -156,11 +159,11 @@ def obstacles_update(t: float, obstacles: np.ndarray, points: list[BarrierPoint]
 
 def vehicle_update(
     t: float,
-    poses: dict,
-    footprints: dict,
+    poses: dict[str, Any],
+    footprints: dict[str, Any],
     obstacles: np.ndarray,
     points: list[BarrierPoint],
-    colliding: dict | None = None,
+    colliding: dict[str, Any] | None = None,
 ) -> SceneUpdate:
     """Both bodies' boxes at their poses (red edge when `colliding[body]`), the hitch, and each barrier
     point; a point within NEAR_M of one of its safety circles gets a line to that circle and the
@@ -274,7 +277,7 @@ def plan_update(t: float, predicted_xy) -> SceneUpdate:
     )
 
 
-def transforms(t: float, poses: dict) -> FrameTransforms:
+def transforms(t: float, poses: dict[str, Any]) -> FrameTransforms:
     """world -> tractor and world -> trailer, so that a 3D panel can follow either body."""
     return FrameTransforms(
         transforms=[

@@ -22,6 +22,7 @@ null.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 from mcbf import barriers as barrier_kinds
 
@@ -158,11 +159,13 @@ def log_time_ns(t: float) -> int:
     return round(t * 1e9)
 
 
-def named(names, values) -> dict:
+def named(names, values) -> dict[str, Any]:
     return {n: number(v) for n, v in zip(names, values)}
 
 
-def state_message(t: float, state_names, x, x_ref=None, clearance=None, path_distance=None, path_progress=None) -> dict:
+def state_message(
+    t: float, state_names, x, x_ref=None, clearance=None, path_distance=None, path_progress=None
+) -> dict[str, Any]:
     msg = {"t": float(t), "x": named(state_names, x)}
     if x_ref is not None:
         msg["x_ref"] = named(state_names, x_ref)
@@ -175,10 +178,10 @@ def state_message(t: float, state_names, x, x_ref=None, clearance=None, path_dis
     return msg
 
 
-def barriers_message(t: float, names, h, margin=None) -> dict:
+def barriers_message(t: float, names, h, margin=None) -> dict[str, Any]:
     """mcbf.Barriers of one sample; `names` as the library writes them (see mcbf.barriers)."""
-    obstacle: dict[str, list] = {}
-    limit: dict[str, list] = {}
+    obstacle: dict[str, list[Any]] = {}
+    limit: dict[str, list[Any]] = {}
     lowest: dict[str, float] = {}
     closest, closest_h = "", math.inf
     for i, name in enumerate(names):
@@ -197,7 +200,7 @@ def barriers_message(t: float, names, h, margin=None) -> dict:
     return {"t": float(t), "obstacle": obstacle, "limit": limit, "min_obstacle": lowest, "closest": closest}
 
 
-def inputs_message(t: float, input_names, u_nom, u_safe, input_max=None) -> dict:
+def inputs_message(t: float, input_names, u_nom, u_safe, input_max=None) -> dict[str, Any]:
     msg = {"t": float(t), "nominal": named(input_names, u_nom), "safe": named(input_names, u_safe)}
     if input_max is not None:
         msg["upper"] = named(input_names, input_max)
@@ -221,7 +224,7 @@ def status_message(
     mpc_time_us=math.nan,
     mpc_iterations: int = 0,
     filter_iterations: int = 0,
-) -> dict:
+) -> dict[str, Any]:
     return {
         "t": float(t),
         "status": status,

@@ -30,7 +30,7 @@ APPS = ("mcbf-plant", "mcbf-controller")
 PACE_S = 0.005
 
 
-def find_app(name: str, bin_dir: str | os.PathLike | None = None) -> Path:
+def find_app(name: str, bin_dir: str | os.PathLike[str] | None = None) -> Path:
     """The path of mcbf-plant or mcbf-controller; FileNotFoundError saying where it looked.
 
     In order: `bin_dir`; $MCBF_BUILD_DIR/cpp/apps (a C++ build tree); the folder of this interpreter
@@ -86,7 +86,7 @@ class DemoResult:
     wall_s: float
 
 
-def _stop(proc: subprocess.Popen, sig: int, timeout: float = 5.0) -> int:
+def _stop(proc: subprocess.Popen[bytes], sig: int, timeout: float = 5.0) -> int:
     if proc.poll() is None:
         proc.send_signal(sig)
         try:
@@ -98,8 +98,8 @@ def _stop(proc: subprocess.Popen, sig: int, timeout: float = 5.0) -> int:
 
 
 def run_lockstep(
-    scenario_path: str | os.PathLike,
-    out: str | os.PathLike,
+    scenario_path: str | os.PathLike[str],
+    out: str | os.PathLike[str],
     lcm_url: str | None = None,
     model: str | None = None,
     scheme: str | None = None,

@@ -21,6 +21,7 @@ import struct
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -59,7 +60,7 @@ def lcmtypes():
 @dataclass
 class Event:
     timestamp: int  # receipt time at the logger [µs]
-    msg: object
+    msg: Any  # an lcm-gen message (mcbf.lcmtypes: untyped)
 
 
 @dataclass
@@ -130,10 +131,10 @@ def read_log(path: str | Path, channels: dict[str, str] | None = None) -> LcmLog
         raise FileNotFoundError(f"{path}: no such log file")
     channels = {**CHANNELS, **(channels or {})}
     types = lcmtypes()
-    role_of = {}
+    role_of: dict[str, list[str]] = {}
     for role, channel in channels.items():
         role_of.setdefault(channel, []).append(role)
-    events = {role: [] for role in channels}
+    events: dict[str, list[Event]] = {role: [] for role in channels}
     counts: dict[str, int] = {}
     bad: dict[str, int] = {}
     problems: dict[str, dict[str, int]] = {}
@@ -170,7 +171,7 @@ def _last_run(events: list[Event], key) -> tuple[list[Event], int]:
 def latencies_us(log: LcmLog) -> np.ndarray:
     """State published → command received, as the logger saw them: receipt time of each command minus
     that of the state it answers (first copy of each), [µs]."""
-    first_state = {}
+    first_state: dict[tuple[int, int], int] = {}
     for e in log.events["state"]:
         first_state.setdefault((e.msg.seq, e.msg.utime), e.timestamp)
     out, seen = [], set()
@@ -211,7 +212,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     first = [e.msg for e in plant if e.msg.first_index == 0 and e.msg.num_samples > 0]
     if first and first[0].sample_utime[0] < t0:
         t0 = first[0].sample_utime[0]
-    samples = {}  # sub-step index -> (utime, x)
+    samples: dict[int, tuple[int, list[float]]] = {}  # sub-step index -> (utime, x)
     for e in plant:
         m = e.msg
         for i in range(m.num_samples):
@@ -224,10 +225,10 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
             notes.append(f"{missing} sub-step samples are missing from {CHANNELS['trajectory']} (dropped messages)")
             warnings.warn(f"{log.path}: {missing} plant sub-step samples missing", RuntimeWarning, stacklevel=2)
         utime = np.array([samples[i][0] for i in index], dtype=np.int64)
-        x = np.array([samples[i][1] for i in index], dtype=float)
+        x = np.array([samples[i][1] for i in index], dtype=np.float64)
         grid_source = CHANNELS["trajectory"]
     else:
-        by_seq = {}
+        by_seq: dict[int, Any] = {}
         for e in states:
             by_seq.setdefault(e.msg.seq, e.msg)
         grid = [by_seq[s] for s in sorted(by_seq)]
@@ -239,7 +240,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     nx = x.shape[1]
 
     # Commands answering states, first copy of each (a resent state is answered again, identically).
-    answers = {}
+    answers: dict[tuple[int, int], Any] = {}
     for e in log.events["command"]:
         m = e.msg
         if m.state_seq >= 0 and m.state_utime >= t0:
@@ -288,8 +289,8 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     if sc.realistic and no == len(sc.obstacles):
         # A simulated world ([sensing]) told the controller noisy or late obstacles: the truth the
         # run is judged by is the scenario's, advanced at constant velocity (mcbf-plant's own).
-        for j, o in enumerate(sc.obstacles):
-            obstacles[:, j] = np.column_stack(
+        for i, o in enumerate(sc.obstacles):
+            obstacles[:, i] = np.column_stack(
                 [
                     o.x + o.vx * t,
                     o.y + o.vy * t,
@@ -301,7 +302,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     judged = _core.judge_trajectory(sc, names.model_kind(model), t, x, obstacles)
 
     # Control steps.
-    diags = {}
+    diags: dict[tuple[int, int], Any] = {}
     for e in log.events["diagnostics"]:
         m = e.msg
         if m.state_seq >= 0 and m.state_utime >= t0:
@@ -380,7 +381,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         uncertainty_exceeded=np.array([bool(getattr(m, "uncertainty_exceeded", 0)) for m in steps], dtype=bool),
         blocking=[", ".join(m.barrier_names[i] for i in m.blocking if 0 <= i < m.num_barriers) for m in steps],
         path_length=float(judged["path_length"]),
-        path_end=tuple(float(v) for v in judged["path_end"]),
+        path_end=(float(judged["path_end"][0]), float(judged["path_end"][1])),
         reference_speed=float(judged["reference_speed"]),
         finish_distance=float(judged["finish_distance"]),
         meta=meta,
@@ -401,7 +402,7 @@ def _scheme_name(sc) -> str:
     return scenario_module.scheme_name(sc)
 
 
-def _percentiles(samples: np.ndarray) -> dict:
+def _percentiles(samples: np.ndarray) -> dict[str, Any]:
     if samples.size == 0:
         return {"count": 0, "p50": None, "p99": None, "max": None}
     return {
@@ -412,7 +413,7 @@ def _percentiles(samples: np.ndarray) -> dict:
     }
 
 
-def write_log_report(run: Run, out: str | Path, animate: bool = False) -> dict:
+def write_log_report(run: Run, out: str | Path, animate: bool = False) -> dict[str, Any]:
     """summary.json, figures, (animation) and report.md of a Run rebuilt from a log, as `mcbf run` writes them."""
     import json
 

@@ -10,6 +10,7 @@ import select
 import sys
 import time
 from collections import defaultdict, deque
+from typing import Any
 
 from mcbf.lcm.log import CHANNELS, decode_message, lcmtypes
 
@@ -22,11 +23,11 @@ class Monitor:
         self.channels = {**CHANNELS, **(channels or {})}
         self.types = lcmtypes()
         self.window_s = window_s
-        self.arrivals: dict[str, deque] = defaultdict(deque)
+        self.arrivals: dict[str, deque[float]] = defaultdict(deque)
         self.totals: dict[str, int] = defaultdict(int)
         self.state_arrival: dict[tuple[int, int], float] = {}
-        self.latencies_us: deque = deque(maxlen=2000)
-        self.last_status = None
+        self.latencies_us: deque[float] = deque(maxlen=2000)
+        self.last_status: tuple[str, int] | None = None
         self.last_min_barrier = (math.nan, "")
         self.last_diag = None
         self.undecodable = 0
@@ -75,7 +76,7 @@ class Monitor:
             out[ch] = len(q) / min(self.window_s, max(now - self.started, 1e-3))
         return out
 
-    def snapshot(self) -> dict:
+    def snapshot(self) -> dict[str, Any]:
         lat = sorted(self.latencies_us)
         d = self.last_diag
         return {
@@ -114,7 +115,9 @@ class Monitor:
         return "\n".join(lines)
 
 
-def monitor(url: str | None = None, duration: float | None = None, interval: float = 1.0, out=sys.stdout) -> dict:
+def monitor(
+    url: str | None = None, duration: float | None = None, interval: float = 1.0, out=sys.stdout
+) -> dict[str, Any]:
     """Prints the view every `interval` seconds until `duration` (None: until Ctrl-C); returns the last
     snapshot."""
     import lcm

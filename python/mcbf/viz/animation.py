@@ -12,14 +12,16 @@ from __future__ import annotations
 import os
 import shutil
 import subprocess
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from pathlib import Path
+from typing import cast
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 from PIL import Image
@@ -152,13 +154,13 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     )
     ax.legend(handles=[*handles, Line2D([], [], color="0.3", lw=1.5, label="hitch")], loc="upper left", fontsize=8)
     fig.tight_layout()
-    fig.subplots_adjust(
-        top=1.0 - 0.45 / fig.get_figheight()
-    )  # room for the title, an animated artist that tight_layout leaves out
+    # room for the title, an animated artist that tight_layout leaves out
+    fig.subplots_adjust(top=1.0 - 0.45 / fig.get_figheight())
     if not moving_obstacles:  # labels where the discs stay; a moving disc's would be left behind
         plots.label_obstacles(ax, run, fontsize=8)
-    fig.canvas.draw()
-    background = fig.canvas.copy_from_bbox(fig.bbox)
+    canvas = cast(FigureCanvasAgg, fig.canvas)  # matplotlib.use("Agg") above
+    canvas.draw()
+    background = canvas.copy_from_bbox(fig.bbox)
     animated = [*trails.values(), *bodies.values(), *(ring for _, ring in rings), hitch, title] + (
         obstacle_discs if moving_obstacles else []
     )
@@ -167,7 +169,7 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     def render(k: int) -> np.ndarray:
         for b in BODIES:
             trails[b].set_data(poses[b][: k + 1, 0], poses[b][: k + 1, 1])
-            bodies[b].set_xy(rectangle(poses[b][k], run.footprints[b]))
+            bodies[b].set_xy(rectangle(poses[b][k], run.footprints[b]))  # type: ignore[attr-defined]  # a Polygon
             colliding = bool(run.clearance.size and run.clearance[k, BODIES.index(b)] < 0)
             bodies[b].set_edgecolor("red" if colliding else "k")
             bodies[b].set_linewidth(2.5 if colliding else 1.0)
@@ -175,17 +177,17 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
             [run.trailer_pose[k, 0], run.tractor_pose[k, 0]], [run.trailer_pose[k, 1], run.tractor_pose[k, 1]]
         )
         for j, disc in enumerate(obstacle_discs):
-            disc.center = tuple(run.obstacles[k, j, :2])
+            disc.center = tuple(run.obstacles[k, j, :2])  # type: ignore[attr-defined]  # a Circle (add_patch: Patch)
         for d, ring in rings:
-            ring.center = covering.point_position(poses[d.body][k], d.offset)
+            ring.center = covering.point_position(poses[d.body][k], d.offset)  # type: ignore[attr-defined]  # a Circle
         clear = run.clearance[k].min() if run.clearance.size else float("inf")
         title.set_text(f"{run.label}   t = {run.t[k]:5.1f} s   v = {run.x[k, 2]:4.1f} m/s   clearance = {clear:5.2f} m")
-        fig.canvas.restore_region(background)
+        canvas.restore_region(background)
         for artist in animated:
             ax.draw_artist(artist)
-        return np.asarray(fig.canvas.buffer_rgba())[:, :, :3].copy()
+        return np.asarray(canvas.buffer_rgba())[:, :, :3].copy()
 
-    width, height = fig.canvas.get_width_height()
+    width, height = canvas.get_width_height()
     width, height = width - width % 2, height - height % 2
     paths = []
     gif_frames = []
@@ -223,11 +225,13 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
         for k in frames:
             pixels = render(k)[:height, :width]
             if encoder is not None:
+                assert encoder.stdin is not None  # stdin=PIPE
                 encoder.stdin.write(pixels.tobytes())
             gif_frames.append(Image.fromarray(pixels).quantize(colors=64, method=Image.Quantize.FASTOCTREE))
     finally:
         plt.close(fig)
         if encoder is not None:
+            assert encoder.stdin is not None and encoder.stderr is not None  # both PIPE
             encoder.stdin.close()
             if encoder.wait() != 0:
                 raise RuntimeError(
@@ -251,7 +255,7 @@ class Animator:
     def __init__(self, directory: Path, jobs: int | None = None, **kwargs):
         self.directory, self.kwargs = Path(directory), kwargs
         self.pool = ProcessPoolExecutor(max_workers=max(1, jobs or os.cpu_count() or 1))
-        self.futures = []
+        self.futures: list[Future[list[Path]]] = []
 
     def submit(self, run: Run) -> None:
         self.futures.append(self.pool.submit(animate, run, self.directory, **self.kwargs))

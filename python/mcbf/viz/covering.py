@@ -20,8 +20,13 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from mcbf import _core
+    from mcbf.run import Run
 
 BODIES = ("tractor", "trailer")
 
@@ -54,7 +59,8 @@ def protects(scheme: str, body: str) -> bool:
 def barrier_points(scenario, scheme: str) -> list[BarrierPoint]:
     """The barrier points of a scenario (scenario.safety.points: the covering's, or [[safety.points]]):
     the judged multi-CBF set. "ecbf" protects the tractor's points only, "none" none."""
-    out, counts = [], {}
+    out: list[BarrierPoint] = []
+    counts: dict[str, int] = {}
     for p in scenario.safety.points:
         body = _body(p.body)
         i = counts.get(body, 0)
@@ -112,7 +118,7 @@ def uncovered_point(footprint, discs) -> tuple[float, float, str] | None:
     return _core.uncovered_point(box, [(float(c), float(r)) for c, r in discs])
 
 
-def scenario_of(run):
+def scenario_of(run: Run) -> _core.Scenario | None:
     """The scenario a Run was made from (its source file when that still exists, else its name), or
     None when it cannot be read or its barrier points are not the ones the run was judged with (a
     scenario file changed since, a run made with overrides): then nothing can say where its discs were."""

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -71,7 +72,7 @@ def draw(
     xlabel: str,
     scale: str = "linear",
     zero_line: bool = False,
-    colors: dict[str, str] | None = None,
+    colors: dict[str, Any] | None = None,  # scheme -> a matplotlib colour
 ):
     """The histograms of `quantities`: per quantity a block of panels, one per scheme, sharing their bins
     and count axis. scale: "linear", "log" or "symlog" (the x axis); zero_line: a dashed line at 0
@@ -82,7 +83,7 @@ def draw(
     fig, axes = plt.subplots(rows, cols, figsize=(cols * PANEL_IN[0], rows * PANEL_IN[1] + 0.5), squeeze=False)
     palette = plt.get_cmap("tab10")
     colors = colors or {lb: palette(i % 10) for i, lb in enumerate(schemes)}
-    used = set()
+    used: set[int] = set()  # id() of the axes drawn on
     for q_index, quantity in enumerate(quantities):
         row, block = divmod(q_index, per_row)
         panels = [axes[row][block * len(schemes) + i] for i in range(len(schemes))]

@@ -12,6 +12,7 @@ place() again after tight_layout (it removes the labels it placed before).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -81,12 +82,12 @@ def remove(ax) -> None:
         text.remove()
 
 
-def labels_on(ax) -> list:
+def labels_on(ax) -> list[Any]:
     """The labels place() put on `ax`."""
     return [t for t in ax.texts if t.get_gid() == LABEL_GID]
 
 
-def place(ax, labels: list[DiscLabel], avoid=(), keep_clear: np.ndarray | None = None, **text_kw) -> list:
+def place(ax, labels: list[DiscLabel], avoid=(), keep_clear: np.ndarray | None = None, **text_kw) -> list[Any]:
     """Places `labels` on `ax` (most important first) and returns the Annotations placed. `avoid`: more
     artists (besides the legend) that no label may cover; `keep_clear`: (n, 2) points in data
     coordinates (a path, say) that a label covers only when nothing else is free. text_kw go to every

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -82,7 +83,7 @@ def _blocking_obstacles(run: Run) -> list[int]:
     """The obstacles whose barriers held the vehicle back while the controller said blocked."""
     import re
 
-    found = set()
+    found: set[int] = set()
     for names, blocked in zip(run.blocking, run.blocked):
         if blocked and names:
             found.update(int(j) for j in re.findall(r"obstacle\[(\d+)\]", names))
@@ -116,7 +117,7 @@ def obstacle_labels(run: Run) -> list[labels.DiscLabel]:
     return out
 
 
-def label_obstacles(ax, run: Run, fontsize: float = 6.5) -> list:
+def label_obstacles(ax, run: Run, fontsize: float = 6.5) -> list[Any]:
     """Places the obstacle labels on `ax` where none overlaps another (mcbf.viz.labels), off the paths
     where there is room; again after every change of the layout. Moving obstacles are labelled where
     they start."""
@@ -171,7 +172,7 @@ def safety_disc_instants(run: Run) -> list[tuple[int, tuple[str, ...], bool]]:
     return ([(0, start, True)] if start else []) + [(k, (body,), False) for body, k in closest.items()]
 
 
-def _draw_safety_discs(ax, run: Run, discs: list) -> None:
+def _draw_safety_discs(ax, run: Run, discs: list[Any]) -> None:
     """Each safety disc (radius ρ about its barrier point) at safety_disc_instants: thin dashed
     outlines in the body's colour, very faint where the scheme does not protect it; one legend entry
     per body."""
@@ -206,7 +207,7 @@ def _draw_safety_discs(ax, run: Run, discs: list) -> None:
                     )
 
 
-def safety_disc_patches(ax) -> list:
+def safety_disc_patches(ax) -> list[Any]:
     """The safety disc patches of a map axes (by their gid)."""
     return [p for p in ax.patches if (p.get_gid() or "").startswith(SAFETY_DISC_GID + ":")]
 
@@ -437,7 +438,7 @@ def figure_footprint(run: Run, path: Path, every_s: float = 0.05, cell_m: float 
     masks = {body: swept_mask(run, body, xs, ys, stride) for body in ("trailer", "tractor")}
     overlaps = {body: masks[body] & inside_obstacle for body in masks}
 
-    def layers(a, legend: bool) -> list:
+    def layers(a, legend: bool) -> list[Any]:
         handles = []
         for body, mask in masks.items():  # the narrower tractor above the wide trailer
             a.imshow(
