@@ -158,4 +158,65 @@ TEST(Shape, ValidateNamesWhatIsWrong) {
   EXPECT_TRUE(Shape::segment(0, 0, 5, 0, 0.0).is_valid());  // a line of no thickness is a wall too
 }
 
+// The rectangle-to-shape distance against independent computations: apart, the least exact
+// point-to-shape distance over dense samples of the rectangle's boundary (and the least rectangle
+// distance over samples of the shape's); overlapping, the least separating translation over 20,000
+// directions, from the support functions (h_A(u) + h_B(-u)).
+TEST(Shape, RectangleDistanceAgainstSamplesAndSupportFunctions) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int apart = 0, overlapping = 0;
+  for (int trial = 0; trial < 1500; ++trial) {
+    Shape s;
+    switch (trial % 4) {
+      case 0: s = Shape::disc(-4 + 8 * u(rng), -4 + 8 * u(rng), 0.2 + 2 * u(rng)); break;
+      case 1:
+        s = Shape::segment(-6 + 12 * u(rng), -6 + 12 * u(rng), -6 + 12 * u(rng), -6 + 12 * u(rng), 0.4 * u(rng));
+        break;
+      case 2: s = Shape::box(-4 + 8 * u(rng), -4 + 8 * u(rng), 6 * u(rng), 0.5 + 8 * u(rng), 0.5 + 3 * u(rng)); break;
+      default: s = random_polygon(rng, 3 + trial % 6), s.x *= 0.4, s.y *= 0.4; break;
+    }
+    const mcbf::Pose2<double> pose{-4 + 8 * u(rng), -4 + 8 * u(rng), -M_PI + 2 * M_PI * u(rng)};
+    const mcbf::Footprint f{0.5 + 6 * u(rng), 0.5 + 2 * u(rng), 0.5 + 2.5 * u(rng)};
+    const double d = mcbf::signed_distance(pose, f, s);
+    const auto corners = mcbf::footprint_corners(pose, f);
+    if (d > 0.0) {
+      ++apart;
+      double sampled = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < 4; ++i) {
+        const auto& p = corners[i];
+        const auto& q = corners[(i + 1) % 4];
+        for (int j = 0; j <= 3000; ++j) {
+          const double t = j / 3000.0;
+          sampled = std::min(sampled, mcbf::signed_distance(s, {p.x + t * (q.x - p.x), p.y + t * (q.y - p.y)}));
+        }
+      }
+      // The rectangle's boundary sampled every < 3 mm: the sampled least is above the exact, by little.
+      EXPECT_LE(d, sampled + 1e-9) << "trial " << trial;
+      EXPECT_GE(d, sampled - 5e-3) << "trial " << trial;
+    } else {
+      ++overlapping;
+      // Penetration depth of the cores by support functions, plus the radius.
+      double depth = std::numeric_limits<double>::infinity();
+      for (int k = 0; k < 20000; ++k) {
+        const double th = 2 * M_PI * k / 20000, ux = std::cos(th), uy = std::sin(th);
+        double ha = -std::numeric_limits<double>::infinity(), hb = ha;
+        for (const auto& p : corners) ha = std::max(ha, ux * p.x + uy * p.y);
+        for (int i = 0; i < s.num_vertices; ++i) {
+          const auto v = s.vertex(i);
+          hb = std::max(hb, -(ux * v.x + uy * v.y));
+        }
+        depth = std::min(depth, ha + hb);
+      }
+      const double expected = -(depth + s.radius);
+      // The least over sampled directions is above the least over all (the exact depth) by at most
+      // the support functions' slope (< 15 m) × the sampling step (π/10000 rad): < 5 mm.
+      EXPECT_GE(d, expected - 1e-9) << "trial " << trial;
+      EXPECT_LE(d, expected + 5e-3) << "trial " << trial;
+    }
+  }
+  EXPECT_GT(apart, 300);
+  EXPECT_GT(overlapping, 300);
+}
+
 }  // namespace

@@ -182,4 +182,64 @@ inline double signed_distance(const Shape& shape, const Point2<double>& p, doubl
   return (inside ? -d : d) - shape.radius;
 }
 
+/// Signed distance between the footprint rectangle placed at `pose` and the shape `dt` seconds after
+/// it was observed: the gap when apart, minus the penetration depth (the shortest translation that
+/// separates them) when not, as signed_distance(pose, footprint, obstacle) for a disc. Exact: two
+/// convex polygons apart are nearest at a vertex of one and an edge of the other; overlapping, they
+/// are separated along the normal of one of their edges (the separating-axis theorem).
+inline double signed_distance(const Pose2<double>& pose, const Footprint& footprint, const Shape& shape,
+                              double dt = 0.0) {
+  const int n = shape.num_vertices;
+  if (n == 1) {  // a disc: the point's distance to the rectangle, less the radius
+    const Point2<double> centre = shape.vertex(0, dt);
+    const double c = std::cos(pose.heading), s = std::sin(pose.heading);
+    const double dx = centre.x - pose.x, dy = centre.y - pose.y;
+    const double lx = c * dx + s * dy - 0.5 * (footprint.ahead - footprint.behind), ly = -s * dx + c * dy;
+    const double qx = std::abs(lx) - 0.5 * (footprint.ahead + footprint.behind),
+                 qy = std::abs(ly) - 0.5 * footprint.width;
+    return std::hypot(std::max(qx, 0.0), std::max(qy, 0.0)) + std::min(std::max(qx, qy), 0.0) - shape.radius;
+  }
+  // Both cores in the world: the rectangle's corners counter-clockwise, the shape's vertices.
+  Point2<double> a[4];
+  {
+    const double c = std::cos(pose.heading), s = std::sin(pose.heading), hw = 0.5 * footprint.width;
+    const double along[4] = {footprint.ahead, -footprint.behind, -footprint.behind, footprint.ahead};
+    const double across[4] = {hw, hw, -hw, -hw};
+    for (int i = 0; i < 4; ++i) a[i] = {pose.x + c * along[i] - s * across[i], pose.y + s * along[i] + c * across[i]};
+  }
+  Point2<double> b[kMaxShapeVertices];
+  for (int i = 0; i < n; ++i) b[i] = shape.vertex(i, dt);
+  const int b_edges = n == 2 ? 1 : n;
+  // Separating axes: the normals of every edge of both; the least overlap along them is the
+  // penetration depth when every one overlaps.
+  double depth = std::numeric_limits<double>::infinity();
+  bool separated = false;
+  auto axis = [&](double ux, double uy) {
+    const double norm = std::hypot(ux, uy);
+    ux /= norm, uy /= norm;
+    double a_lo = std::numeric_limits<double>::infinity(), a_hi = -a_lo, b_lo = a_lo, b_hi = -a_lo;
+    for (const auto& p : a) a_lo = std::min(a_lo, ux * p.x + uy * p.y), a_hi = std::max(a_hi, ux * p.x + uy * p.y);
+    for (int i = 0; i < n; ++i)
+      b_lo = std::min(b_lo, ux * b[i].x + uy * b[i].y), b_hi = std::max(b_hi, ux * b[i].x + uy * b[i].y);
+    const double overlap = std::min(a_hi - b_lo, b_hi - a_lo);
+    if (overlap <= 0.0) separated = true;
+    depth = std::min(depth, overlap);
+  };
+  for (int i = 0; i < 4; ++i) axis(-(a[(i + 1) % 4].y - a[i].y), a[(i + 1) % 4].x - a[i].x);
+  for (int i = 0; i < b_edges; ++i) axis(-(b[(i + 1) % n].y - b[i].y), b[(i + 1) % n].x - b[i].x);
+  if (!separated) return -depth - shape.radius;
+  // Apart: the least vertex-to-edge distance, both ways.
+  auto point_segment = [](const Point2<double>& p, const Point2<double>& s0, const Point2<double>& s1) {
+    const double ex = s1.x - s0.x, ey = s1.y - s0.y, wx = p.x - s0.x, wy = p.y - s0.y;
+    const double t = std::clamp((wx * ex + wy * ey) / (ex * ex + ey * ey), 0.0, 1.0);
+    return std::hypot(wx - t * ex, wy - t * ey);
+  };
+  double gap = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < b_edges; ++j) gap = std::min(gap, point_segment(a[i], b[j], b[(j + 1) % n]));
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < 4; ++i) gap = std::min(gap, point_segment(b[j], a[i], a[(i + 1) % 4]));
+  return gap - shape.radius;
+}
+
 }  // namespace mcbf
