@@ -24,6 +24,24 @@ option(MCBF_BUILD_BENCHMARKS "Build mcbf-bench-step and mcbf-soak, the timed loo
 option(MCBF_BUILD_MICROBENCHMARKS "Build the Google Benchmark micro-benchmarks of tools/bench (libbenchmark-dev)" OFF)
 option(MCBF_BUILD_PYTHON "Build the pybind11 module mcbf._core" ${_mcbf_default_python})
 
+# Sanitizers for every target of this tree: tools/build's C++ test tree (build/cpp) is built with
+# address,undefined, tools/sanitize's build/tsan with thread. Empty: none (the package, a user's build).
+set(MCBF_SANITIZE "" CACHE STRING "Sanitizers for every target of this tree (-fsanitize=...), e.g. address,undefined")
+# -O1 -g1 whatever the build type: instrumented code at -O3 compiles several times slower and finds
+# nothing more; -g1 gives the reports their source lines. Of UndefinedBehaviorSanitizer's checks, those
+# AddressSanitizer makes already (null, object-size, pointer-overflow: what is dereferenced is checked
+# against its object; a misaligned Eigen access faults, which it reports) and vptr (nothing of the
+# library dispatches virtually) are left out: together they cost as much compile time as all the
+# others (signed overflow, shifts, bool and enum loads, float casts, bounds, return, unreachable...).
+if(MCBF_SANITIZE)
+  set(_mcbf_sanitize_options -fsanitize=${MCBF_SANITIZE} -fno-sanitize-recover=all -fno-omit-frame-pointer -O1 -g1)
+  if(MCBF_SANITIZE MATCHES "undefined" AND MCBF_SANITIZE MATCHES "address")
+    list(APPEND _mcbf_sanitize_options -fno-sanitize=vptr,alignment,null,object-size,pointer-overflow)
+  endif()
+  add_compile_options(${_mcbf_sanitize_options})
+  add_link_options(-fsanitize=${MCBF_SANITIZE})
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # Scenario files (TOML): Debian's libtomlplusplus-dev, private to cpp/src (no installed header needs it).
 find_package(tomlplusplus REQUIRED)
@@ -138,7 +156,7 @@ if(MCBF_BUILD_TESTS)
       -D MCBF_BUILD_DIR=${PROJECT_BINARY_DIR} -D EXAMPLES_DIR=${PROJECT_SOURCE_DIR}/examples
       -D WORK_DIR=${PROJECT_BINARY_DIR}/installed_examples -D GENERATOR=${CMAKE_GENERATOR}
       -D MAKE_PROGRAM=${CMAKE_MAKE_PROGRAM} -D CXX_COMPILER=${CMAKE_CXX_COMPILER} -D NM=${CMAKE_NM}
-      -D WITH_LCM=${_mcbf_with_lcm} -D JOBS=2 -P ${PROJECT_SOURCE_DIR}/tests/install/test_installed_examples.cmake)
+      -D WITH_LCM=${_mcbf_with_lcm} -D SANITIZE=${MCBF_SANITIZE} -D JOBS=2 -P ${PROJECT_SOURCE_DIR}/tests/install/test_installed_examples.cmake)
     # It compiles (two jobs): ctest -j counts it as two tests' worth of cores.
     set_tests_properties(installed_examples PROPERTIES PROCESSORS 2 TIMEOUT 1200 LABELS install)
   endif()

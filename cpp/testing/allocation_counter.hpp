@@ -10,8 +10,10 @@
 // It replaces the global operator new/delete (every form: array, nothrow, aligned). On glibc it
 // also interposes malloc, calloc, realloc and the aligned C allocators, which is what catches
 // Eigen's dynamic matrices (Eigen allocates with std::malloc, not operator new); operator new
-// then forwards to that malloc, so one `new` counts once. Define MCBF_ALLOCATION_COUNTER_NO_MALLOC
-// before including it to count operator new only (e.g. under a sanitizer that owns malloc).
+// then forwards to that malloc, so one `new` counts once. Under AddressSanitizer or ThreadSanitizer,
+// which own malloc, the sanitizer's allocation hook counts instead: every malloc and every `new`
+// (which forwards to malloc) once, as without them. Define MCBF_ALLOCATION_COUNTER_NO_MALLOC before
+// including it to count operator new only.
 //
 // The replacement functions are not inline (the standard forbids it), hence the one-TU rule;
 // each tests/cpp/test_*.cpp is its own executable, so including it in one test file is fine.
@@ -22,6 +24,23 @@
 #include <cstddef>
 #include <cstdlib>
 #include <new>
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define MCBF_ALLOCATION_COUNTER_SANITIZER_HOOK 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define MCBF_ALLOCATION_COUNTER_SANITIZER_HOOK 1
+#endif
+#endif
+#if defined(MCBF_ALLOCATION_COUNTER_SANITIZER_HOOK) && !defined(MCBF_ALLOCATION_COUNTER_NO_MALLOC)
+// The sanitizer runtimes' hook interface (declared here: GCC installs no header for it).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
+#define MCBF_ALLOCATION_COUNTER_COUNTS_MALLOC 1
+#elif defined(__GLIBC__) && !defined(MCBF_ALLOCATION_COUNTER_NO_MALLOC)
+#define MCBF_ALLOCATION_COUNTER_INTERPOSES_MALLOC 1
+#define MCBF_ALLOCATION_COUNTER_COUNTS_MALLOC 1
+#endif
 
 namespace mcbf::test {
 
@@ -52,7 +71,7 @@ class AllocationCounter {
 
 /// True when malloc itself is counted (so Eigen's dynamic allocations are caught too).
 constexpr bool counts_malloc() {
-#if defined(__GLIBC__) && !defined(MCBF_ALLOCATION_COUNTER_NO_MALLOC)
+#if defined(MCBF_ALLOCATION_COUNTER_COUNTS_MALLOC)
   return true;
 #else
   return false;
@@ -61,7 +80,17 @@ constexpr bool counts_malloc() {
 
 }  // namespace mcbf::test
 
-#if defined(__GLIBC__) && !defined(MCBF_ALLOCATION_COUNTER_NO_MALLOC)
+#if defined(MCBF_ALLOCATION_COUNTER_COUNTS_MALLOC) && !defined(MCBF_ALLOCATION_COUNTER_INTERPOSES_MALLOC)
+// The sanitizer calls this on every allocation it serves (malloc & co., and the malloc of operator
+// new below); it must not allocate, and does not.
+namespace mcbf::test::detail {
+inline void sanitizer_malloc_hook(const volatile void*, std::size_t) { note_allocation(); }
+inline void sanitizer_free_hook(const volatile void*) {}
+inline const int g_sanitizer_hooks =
+    __sanitizer_install_malloc_and_free_hooks(&sanitizer_malloc_hook, &sanitizer_free_hook);
+}  // namespace mcbf::test::detail
+#define MCBF_ALLOCATION_COUNTER_NOTE_NEW() ((void)0)
+#elif defined(MCBF_ALLOCATION_COUNTER_INTERPOSES_MALLOC)
 // glibc exports its allocator under these names, so the interposed C functions can forward.
 extern "C" {
 void* __libc_malloc(std::size_t);

@@ -7,7 +7,8 @@
 #   3. the examples that load "turn90" by name must have found it in the moved prefix's
 #      share/mcbf/scenarios (they print the file they loaded).
 # Run by ctest as: cmake -D MCBF_BUILD_DIR=... -D EXAMPLES_DIR=... -D WORK_DIR=... -D GENERATOR=...
-#   -D MAKE_PROGRAM=... -D CXX_COMPILER=... -D NM=... -D WITH_LCM=ON|OFF -D JOBS=2 -P test_installed_examples.cmake
+#   -D MAKE_PROGRAM=... -D CXX_COMPILER=... -D NM=... -D WITH_LCM=ON|OFF [-D SANITIZE=address,...] -D JOBS=2
+#   -P test_installed_examples.cmake
 cmake_minimum_required(VERSION 3.20)
 
 foreach(var MCBF_BUILD_DIR EXAMPLES_DIR WORK_DIR GENERATOR CXX_COMPILER WITH_LCM)
@@ -76,6 +77,15 @@ set(build "${WORK_DIR}/examples")
 set(configure_args -S "${EXAMPLES_DIR}" -B "${build}" -G "${GENERATOR}" "-DCMAKE_CXX_COMPILER=${CXX_COMPILER}"
     "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF -DCMAKE_BUILD_TYPE=Release
     "-DCMAKE_CXX_FLAGS_RELEASE=-O1")
+if(SANITIZE)  # an instrumented library links only into instrumented executables
+  list(APPEND configure_args "-DCMAKE_CXX_FLAGS=-fsanitize=${SANITIZE}" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=${SANITIZE}")
+  # 04_lcm_client against the instrumented library stops in lcm-cpp's dispatch of its member-function
+  # callback (UndefinedBehaviorSanitizer: "does not point to an object of type LCMMHUntypedSubscription",
+  # then a fault), whether the example itself is instrumented or not, and runs clean with the plain
+  # library under AddressSanitizer. Not resolved yet; the daemon it embeds runs under both sanitizers
+  # in tests/cpp/lcm (memq and UDP). Here it is left out; a plain tree (MCBF_SANITIZE=) runs it.
+  set(WITH_LCM OFF)
+endif()
 if(MAKE_PROGRAM)
   list(APPEND configure_args "-DCMAKE_MAKE_PROGRAM=${MAKE_PROGRAM}")
 endif()

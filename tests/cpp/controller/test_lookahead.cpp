@@ -128,13 +128,16 @@ TEST(DeferredLookahead, OnAThreadOfItsOwnRacingTheStepAllIsSafeAndNothingAllocat
   Controller<Msttr> c(r.scenario);
   std::vector<std::vector<Obstacle>> obstacles;
   for (int m = 0; m < r.steps(); ++m) obstacles.push_back(r.obstacles(m));
-  std::atomic<bool> done{false};
+  std::atomic<bool> done{false}, running{false};
   std::atomic<long> answers{0};
   std::thread planner([&] {
+    running.store(true, std::memory_order_release);
     while (!done.load(std::memory_order_acquire))
       if (c.plan() > 0) answers.fetch_add(1, std::memory_order_relaxed);
   });
-  test::AllocationCounter counter;  // from here: the thread itself is made
+  // Counting from when the thread runs: its start-up is the runtime's (a sanitizer's allocates there).
+  while (!running.load(std::memory_order_acquire)) std::this_thread::yield();
+  test::AllocationCounter counter;
   int detour_steps = 0, bad = 0;
   const Msttr::Input u_max = c.model().input_max();
   for (int m = 0; m < r.steps(); ++m) {
