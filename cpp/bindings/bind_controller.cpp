@@ -45,6 +45,7 @@ py::dict command_dict(const Controller<Model>& c, const Command<Model>& cmd) {
   d["blocked"] = cmd.blocked;
   d["stalled_for"] = cmd.stalled_for;
   std::vector<std::string> blocking;
+  blocking.reserve(cmd.num_blocking);
   for (int i = 0; i < cmd.num_blocking; ++i) blocking.push_back(c.filter().barrier_name(cmd.blocking[i]));
   d["blocking"] = blocking;
   d["on_detour"] = cmd.on_detour;
@@ -136,7 +137,8 @@ MCBF_BINDING(55, controller) {
       .value("BACKUP", ControllerStatus::kBackup);
   m.def("controller_status_names", [] {
     std::vector<std::string> names;
-    for (int i = 0; i < kNumControllerStatuses; ++i) names.push_back(to_string(static_cast<ControllerStatus>(i)));
+    names.reserve(kNumControllerStatuses);
+    for (int i = 0; i < kNumControllerStatuses; ++i) names.emplace_back(to_string(static_cast<ControllerStatus>(i)));
     return names;
   });
 

@@ -217,6 +217,7 @@ MCBF_BINDING(11, geometry) {
       [](const Footprint& footprint, const std::vector<std::pair<double, double>>& discs) -> py::object {
         footprint.validate("footprint");
         std::vector<mcbf::AxisDisc> d;
+        d.reserve(discs.size());
         for (const auto& [offset, radius] : discs) d.push_back({offset, radius});
         const auto gap = mcbf::uncovered_point(footprint, d);
         if (!gap) return py::none();

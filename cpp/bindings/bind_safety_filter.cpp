@@ -92,8 +92,10 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
       .def_property_readonly(
           "bound_sides",
           [](const Res& s) {
-            py::array_t<int> v(nu);
-            for (int l = 0; l < nu; ++l) v.mutable_at(l) = static_cast<int>(s.r.bound_side[l]);
+            // Model::kNu, not the local nu: the array's constructor takes it by reference (an odr-use,
+            // which a lambda without captures cannot make of a local).
+            py::array_t<int> v(Model::kNu);
+            for (int l = 0; l < Model::kNu; ++l) v.mutable_at(l) = static_cast<int>(s.r.bound_side[l]);
             return v;
           },
           "per input: -1 lower bound active, 1 upper, 0 inactive")

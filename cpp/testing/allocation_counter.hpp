@@ -91,6 +91,11 @@ inline const int g_sanitizer_hooks =
 }  // namespace mcbf::test::detail
 #define MCBF_ALLOCATION_COUNTER_NOTE_NEW() ((void)0)
 #elif defined(MCBF_ALLOCATION_COUNTER_INTERPOSES_MALLOC)
+// clang's <mm_malloc.h> (which Eigen includes) declares posix_memalign without glibc's noexcept; a
+// system header may, once it comes before the definition below, which then matches glibc's.
+#if defined(__clang__) && __has_include(<mm_malloc.h>)
+#include <mm_malloc.h>
+#endif
 // glibc exports its allocator under these names, so the interposed C functions can forward.
 extern "C" {
 void* __libc_malloc(std::size_t);

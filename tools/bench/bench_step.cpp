@@ -68,7 +68,7 @@ Recorded record(const mcbf::Scenario& s) {
   for (int m = 0; m < M; ++m) {
     const int k = std::min(m * per, K - 1);
     r.t.push_back(log.control_t[m]);
-    r.x.push_back(log.x.row(k).transpose());
+    r.x.emplace_back(log.x.row(k).transpose());
     std::vector<mcbf::Obstacle> obs(log.num_obstacles);
     for (int j = 0; j < log.num_obstacles; ++j) {
       obs[j] = s.obstacles[j];  // velocities kept: the controller sees what the simulator gave it
@@ -381,7 +381,7 @@ QpTiming time_qps(const std::vector<mcbf::QpProblem<NV, NR>>& qps, const mcbf::Q
       }
     }
     out.by_mode.push_back(percentiles(t));
-    out.modes.push_back(mode == 0 ? "cold" : mode == 1 ? "warm" : "warm_prefactorised");
+    out.modes.emplace_back(mode == 0 ? "cold" : mode == 1 ? "warm" : "warm_prefactorised");
   }
   return out;
 }

@@ -20,7 +20,9 @@ inline Percentiles percentiles(std::vector<double> v) {
   Percentiles p;
   if (v.empty()) return p;
   std::sort(v.begin(), v.end());
-  auto at = [&](double q) { return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))]; };
+  auto at = [&](double q) {
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(std::lround(q * (v.size() - 1))))];
+  };
   double sum = 0.0;
   for (double d : v) sum += d;
   p.p50 = at(0.5);

@@ -927,6 +927,7 @@ int report(const Options& opt, const Results& R, const std::vector<std::string>&
 template <class Model>
 int run(const Options& opt, const std::vector<mcbf::Scenario>& scenarios, const std::vector<std::string>& names) {
   std::vector<std::unique_ptr<Track<Model>>> tracks;
+  tracks.reserve(scenarios.size());
   for (const auto& s : scenarios) tracks.push_back(std::make_unique<Track<Model>>(s));
   std::vector<TraceRow> trace(opt.trace_out.empty() ? 0 : opt.steps);
   const std::string load_before = load_average();

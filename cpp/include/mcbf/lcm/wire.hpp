@@ -307,6 +307,10 @@ bool decode(const void* data, int size, Msg& msg, RejectionDetail* why = nullptr
     if (why != nullptr) why->set("%s: no bytes (size %d)", Msg::getTypeName(), size);
     return false;
   }
+  // No bytes at all: the walk below names the fingerprint it misses; it reads none of them, but never
+  // hand lcm-gen's decode a null pointer either.
+  static const uint8_t kNoBytes[1] = {0};
+  if (data == nullptr) data = kNoBytes;
   wire::Cursor cursor(data, size, Msg::getTypeName(), why);
   if (!wire::well_formed(cursor, &msg)) return false;
   wire::clear_arrays(msg);

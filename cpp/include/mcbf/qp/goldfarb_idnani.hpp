@@ -379,7 +379,7 @@ class QpSolver {
   void add_warm_start() {
     for (int k = 0; k < warm_count_ && q_ < n_; ++k) {
       const int id = warm_id_[k];
-      const int sign = warm_sign_[k];
+      const int sign = warm_sign_[k];  // NOLINT(bugprone-signed-char-misuse): a small int (+1 / -1), not a character
       if (id >= n_ + m_ || state_[id] != kFree) continue;
       const double b = sign > 0 ? lower_of(id) : -upper_of(id);
       if (!std::isfinite(b)) continue;
