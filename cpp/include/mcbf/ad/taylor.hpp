@@ -172,9 +172,10 @@ template <class T, int N>
 inline void sincos(const Taylor<T, N>& a, Taylor<T, N>& s, Taylor<T, N>& c) {
   using mcbf::sincos;
   sincos(a.c[0], s.c[0], c.c[0]);
+  constexpr int one = N >= 1 ? 1 : 0;  // a.c[1] whenever the loop runs (N = 0 has none to name)
   for (int k = 1; k <= N; ++k) {
-    T ss = a.c[1] * c.c[k - 1];
-    T cc = a.c[1] * s.c[k - 1];
+    T ss = a.c[one] * c.c[k - 1];
+    T cc = a.c[one] * s.c[k - 1];
     for (int i = 2; i <= k; ++i) {
       ss += (a.c[i] * c.c[k - i]) * double(i);
       cc += (a.c[i] * s.c[k - i]) * double(i);
@@ -203,8 +204,9 @@ inline Taylor<T, N> tan(const Taylor<T, N>& a) {
   Taylor<T, N> t, q;
   t.c[0] = tan(a.c[0]);
   q.c[0] = T(1.0) + t.c[0] * t.c[0];
+  constexpr int one = N >= 1 ? 1 : 0;  // a.c[1] whenever the loop runs (N = 0 has none to name)
   for (int k = 1; k <= N; ++k) {
-    T s = a.c[1] * q.c[k - 1];
+    T s = a.c[one] * q.c[k - 1];
     for (int i = 2; i <= k; ++i) s += (a.c[i] * q.c[k - i]) * double(i);
     t.c[k] = s * (1.0 / k);
     T qq = t.c[0] * t.c[k];
@@ -269,8 +271,9 @@ inline Taylor<T, N> exp(const Taylor<T, N>& a) {
   using std::exp;
   Taylor<T, N> r;
   r.c[0] = exp(a.c[0]);
+  constexpr int one = N >= 1 ? 1 : 0;  // a.c[1] whenever the loop runs (N = 0 has none to name)
   for (int k = 1; k <= N; ++k) {
-    T s = a.c[1] * r.c[k - 1];
+    T s = a.c[one] * r.c[k - 1];
     for (int i = 2; i <= k; ++i) s += (a.c[i] * r.c[k - i]) * double(i);
     r.c[k] = s * (1.0 / k);
   }
