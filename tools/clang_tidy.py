@@ -93,11 +93,14 @@ def preprocessed(entry: Entry) -> bytes:
 
 
 def cache_key(entry: Entry, version: str, config: str) -> str:
+    """The unit's result depends on these, and not on where the checkout is: the checkout's path is
+    taken out of the command and the text (a fresh clone of the same commit hits the cache)."""
+    here = str(ROOT).encode()
     digest = hashlib.sha256()
     for part in (version, config, " ".join(arguments(entry))):
-        digest.update(part.encode())
+        digest.update(part.encode().replace(here, b"<root>"))
         digest.update(b"\0")
-    digest.update(preprocessed(entry))
+    digest.update(preprocessed(entry).replace(here, b"<root>"))
     return digest.hexdigest()
 
 
