@@ -98,10 +98,7 @@ struct SupportPlanes {
 /// after it was observed. Subtract the shape's radius for the distance to the shape itself.
 inline double smooth_core_distance(const Shape& shape, const SupportPlanes& planes, const Point2<double>& p,
                                    double dt = 0.0) {
-  const double psi = shape.heading + shape.yaw_rate * dt;
-  const double c = std::cos(psi), s = std::sin(psi);
-  const double dx = p.x - (shape.x + shape.vx * dt), dy = p.y - (shape.y + shape.vy * dt);
-  const Point2<double> local{c * dx + s * dy, -s * dx + c * dy};
+  const Point2<double> local = shape.to_local(p, dt);
   double top = -std::numeric_limits<double>::infinity();
   for (int k = 0; k < planes.count; ++k) top = std::max(top, planes.value(k, local));
   double sum = 0.0;

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "mcbf/model/body.hpp"
+#include "mcbf/model/geometry.hpp"
 
 namespace mcbf {
 
@@ -85,6 +86,14 @@ struct Shape {
     const double c = std::cos(psi), s = std::sin(psi);
     const Point2<double>& v = vertices[i];
     return {x + vx * dt + c * v.x - s * v.y, y + vy * dt + s * v.x + c * v.y};
+  }
+
+  /// The world point p in the shape's own frame, `dt` seconds after it was observed.
+  Point2<double> to_local(const Point2<double>& p, double dt = 0.0) const {
+    const double psi = heading + yaw_rate * dt;
+    const double c = std::cos(psi), s = std::sin(psi);
+    const double dx = p.x - (x + vx * dt), dy = p.y - (y + vy * dt);
+    return {c * dx + s * dy, -s * dx + c * dy};
   }
 
   /// The shape `dt` seconds after it was observed (pose advanced, velocities kept).
@@ -156,11 +165,8 @@ struct Shape {
 /// a core of one or two vertices, and for a polygon's core whenever p is outside it; inside a
 /// polygon's core, minus the distance to its nearest edge, which is exact too).
 inline double signed_distance(const Shape& shape, const Point2<double>& p, double dt = 0.0) {
-  // p in the shape's frame at time dt.
-  const double psi = shape.heading + shape.yaw_rate * dt;
-  const double c = std::cos(psi), s = std::sin(psi);
-  const double dx = p.x - (shape.x + shape.vx * dt), dy = p.y - (shape.y + shape.vy * dt);
-  const double px = c * dx + s * dy, py = -s * dx + c * dy;
+  const Point2<double> local = shape.to_local(p, dt);
+  const double px = local.x, py = local.y;
   const int n = shape.num_vertices;
   const auto& v = shape.vertices;
   if (n == 1) return std::sqrt((px - v[0].x) * (px - v[0].x) + (py - v[0].y) * (py - v[0].y)) - shape.radius;
@@ -190,23 +196,10 @@ inline double signed_distance(const Shape& shape, const Point2<double>& p, doubl
 inline double signed_distance(const Pose2<double>& pose, const Footprint& footprint, const Shape& shape,
                               double dt = 0.0) {
   const int n = shape.num_vertices;
-  if (n == 1) {  // a disc: the point's distance to the rectangle, less the radius
-    const Point2<double> centre = shape.vertex(0, dt);
-    const double c = std::cos(pose.heading), s = std::sin(pose.heading);
-    const double dx = centre.x - pose.x, dy = centre.y - pose.y;
-    const double lx = c * dx + s * dy - 0.5 * (footprint.ahead - footprint.behind), ly = -s * dx + c * dy;
-    const double qx = std::abs(lx) - 0.5 * (footprint.ahead + footprint.behind),
-                 qy = std::abs(ly) - 0.5 * footprint.width;
-    return std::hypot(std::max(qx, 0.0), std::max(qy, 0.0)) + std::min(std::max(qx, qy), 0.0) - shape.radius;
-  }
+  // A disc: the point's distance to the rectangle, less the radius.
+  if (n == 1) return signed_distance(pose, footprint, shape.vertex(0, dt)) - shape.radius;
   // Both cores in the world: the rectangle's corners counter-clockwise, the shape's vertices.
-  Point2<double> a[4];
-  {
-    const double c = std::cos(pose.heading), s = std::sin(pose.heading), hw = 0.5 * footprint.width;
-    const double along[4] = {footprint.ahead, -footprint.behind, -footprint.behind, footprint.ahead};
-    const double across[4] = {hw, hw, -hw, -hw};
-    for (int i = 0; i < 4; ++i) a[i] = {pose.x + c * along[i] - s * across[i], pose.y + s * along[i] + c * across[i]};
-  }
+  const std::array<Point2<double>, 4> a = footprint_corners(pose, footprint);
   Point2<double> b[kMaxShapeVertices];
   for (int i = 0; i < n; ++i) b[i] = shape.vertex(i, dt);
   const int b_edges = n == 2 ? 1 : n;
