@@ -80,17 +80,14 @@ inline Eigen::MatrixXd matrix_arg(const py::handle& obj, const char* name, int r
 /// C++ object as a vehicle's perception would hand it over, to be judged there (statuses).
 inline std::vector<Obstacle> obstacles_arg(const py::handle& obj, int capacity, const char* owner,
                                            bool validate = true) {
-  auto num = [](double v) { return py::repr(py::float_(v)).cast<std::string>(); };
   std::vector<Obstacle> out;
   if (obj.is_none()) return out;
   auto check = [&](const Obstacle& o, std::size_t k) {
-    const std::string where = "obstacles[" + std::to_string(k) + "]";
-    const double v[5] = {o.x, o.y, o.radius, o.vx, o.vy};
-    const char* names[5] = {"x", "y", "radius", "vx", "vy"};
-    for (int i = 0; i < 5; ++i)
-      if (!std::isfinite(v[i]))
-        throw py::value_error(where + "." + names[i] + " = " + num(v[i]) + ": expected a finite number");
-    if (!(o.radius > 0)) throw py::value_error(where + ".radius = " + num(o.radius) + ": expected a number > 0");
+    try {
+      o.validate("obstacles[" + std::to_string(k) + "]");
+    } catch (const std::invalid_argument& e) {
+      throw py::value_error(e.what());
+    }
   };
   if (py::isinstance<py::array>(obj)) {
     auto a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(obj);

@@ -34,6 +34,7 @@ inline pybind11::dict judged_dict(const JudgedTrajectory& j) {
   d["clearance"] = j.clearance;
   d["clearance_per_obstacle"] = j.clearance_per_obstacle;
   d["obstacles"] = j.obstacles;
+  d["obstacle_heading"] = j.obstacle_heading;
   d["reference_path"] = j.reference_path;
   d["state_max"] = j.state_max;
   d["input_max"] = j.input_max;

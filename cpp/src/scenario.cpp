@@ -696,24 +696,91 @@ void read_actuation(const Reader& r, const toml::table& root, ActuationSpec& a) 
   r.number(*t, "actuation", "lag", a.lag, kNonNegative);
 }
 
+/// One [[obstacles]] entry: shape = "disc" (the default), "box", "segment" or "polygon".
+Obstacle read_obstacle(const Reader& r, const toml::table& t, const std::string& path) {
+  std::string shape = "disc";
+  r.string(t, path, "shape", shape);
+  Obstacle o;
+  if (shape == "disc") {
+    r.known_keys(t, path, {"shape", "x", "y", "radius", "vx", "vy"}, "[[obstacles]] of shape \"disc\"");
+    const std::string why = "a disc needs x, y and radius";
+    r.required_number(t, path, "x", o.x, kFinite, why);
+    r.required_number(t, path, "y", o.y, kFinite, why);
+    r.required_number(t, path, "radius", o.radius, kPositive, why);
+  } else if (shape == "box") {
+    r.known_keys(t, path, {"shape", "x", "y", "heading", "length", "width", "radius", "vx", "vy", "yaw_rate"},
+                 "[[obstacles]] of shape \"box\"");
+    const std::string why = "a box needs x, y, length and width (heading [rad], radius: a rounding, optional)";
+    double x = 0, y = 0, heading = 0, length = 0, width = 0, radius = 0, yaw_rate = 0;
+    r.required_number(t, path, "x", x, kFinite, why);
+    r.required_number(t, path, "y", y, kFinite, why);
+    r.number(t, path, "heading", heading, kFinite);
+    r.required_number(t, path, "length", length, kPositive, why);
+    r.required_number(t, path, "width", width, kPositive, why);
+    r.number(t, path, "radius", radius, kNonNegative);
+    r.number(t, path, "yaw_rate", yaw_rate, kFinite);
+    o = Obstacle::box(x, y, heading, length, width, 0.0, 0.0, yaw_rate);
+    o.radius = radius;
+  } else if (shape == "segment") {
+    r.known_keys(t, path, {"shape", "x0", "y0", "x1", "y1", "thickness", "vx", "vy"},
+                 "[[obstacles]] of shape \"segment\"");
+    const std::string why = "a segment (a wall) needs its ends x0, y0, x1, y1 (thickness optional, 0: a line)";
+    double x0 = 0, y0 = 0, x1 = 0, y1 = 0, thickness = 0;
+    r.required_number(t, path, "x0", x0, kFinite, why);
+    r.required_number(t, path, "y0", y0, kFinite, why);
+    r.required_number(t, path, "x1", x1, kFinite, why);
+    r.required_number(t, path, "y1", y1, kFinite, why);
+    r.number(t, path, "thickness", thickness, kNonNegative);
+    if (x0 == x1 && y0 == y1) r.fail(path, "the segment's ends (x0, y0) and (x1, y1) are the same point");
+    o = Obstacle::segment(x0, y0, x1, y1, thickness);
+  } else if (shape == "polygon") {
+    r.known_keys(t, path, {"shape", "vertices", "radius", "vx", "vy", "yaw_rate"},
+                 "[[obstacles]] of shape \"polygon\"");
+    const toml::node* n = t.get("vertices");
+    const std::string expected = "a list of 3 to " + std::to_string(kMaxShapeVertices) +
+                                 " points [x, y], counter-clockwise, of a convex polygon";
+    if (!n) r.fail(child(path, "vertices"), "missing; a polygon needs its vertices (" + expected + ")");
+    const toml::array* a = n->as_array();
+    if (!a || a->size() < 3 || a->size() > static_cast<size_t>(kMaxShapeVertices))
+      r.fail_value(child(path, "vertices"), *n, expected);
+    Point2<double> world[kMaxShapeVertices];
+    for (size_t i = 0; i < a->size(); ++i) {
+      const std::string k = item(child(path, "vertices"), i);
+      const toml::array* xy = (*a)[i].as_array();
+      if (!xy || xy->size() != 2) r.fail_value(k, (*a)[i], "a point [x, y]");
+      world[i] = {r.to_number((*xy)[0], k + "[0]", kFinite), r.to_number((*xy)[1], k + "[1]", kFinite)};
+    }
+    double radius = 0, yaw_rate = 0;
+    r.number(t, path, "radius", radius, kNonNegative);
+    r.number(t, path, "yaw_rate", yaw_rate, kFinite);
+    o = Obstacle::polygon(world, static_cast<int>(a->size()));
+    o.radius = radius;
+    o.yaw_rate = yaw_rate;
+  } else {
+    r.fail_value(child(path, "shape"), "\"" + shape + "\"", "one of \"disc\", \"box\", \"segment\", \"polygon\"");
+  }
+  r.number(t, path, "vx", o.vx, kFinite);
+  r.number(t, path, "vy", o.vy, kFinite);
+  try {
+    o.validate(path);
+  } catch (const std::invalid_argument& e) {
+    throw ScenarioError(r.source() + ": " + e.what());
+  }
+  return o;
+}
+
 void read_obstacles(const Reader& r, const toml::table& root, std::vector<Obstacle>& obstacles) {
   const toml::node* n = root.get("obstacles");
   if (!n) return;
   const toml::array* a = n->as_array();
-  if (!a) r.fail_value("obstacles", *n, "an array of tables [[obstacles]] with x, y, radius (and optional vx, vy)");
+  if (!a)
+    r.fail_value("obstacles", *n,
+                 "an array of tables [[obstacles]]: discs (x, y, radius), boxes, segments or polygons (shape = ...)");
   obstacles.assign(a->size(), Obstacle{});
   for (size_t i = 0; i < a->size(); ++i) {
     const std::string path = item("obstacles", i);
     if (!(*a)[i].is_table()) r.fail_value(path, (*a)[i], "a table { x = M, y = M, radius = M }");
-    const toml::table& t = *(*a)[i].as_table();
-    r.known_keys(t, path, {"x", "y", "radius", "vx", "vy"}, "[[obstacles]]");
-    const std::string why = "an obstacle needs x, y and radius";
-    Obstacle& o = obstacles[i];
-    r.required_number(t, path, "x", o.x, kFinite, why);
-    r.required_number(t, path, "y", o.y, kFinite, why);
-    r.required_number(t, path, "radius", o.radius, kPositive, why);
-    r.number(t, path, "vx", o.vx, kFinite);
-    r.number(t, path, "vy", o.vy, kFinite);
+    obstacles[i] = read_obstacle(r, *(*a)[i].as_table(), path);
   }
 }
 
@@ -839,7 +906,16 @@ const std::vector<std::string_view>& numeric_keys() {
                                                      "obstacles.y",
                                                      "obstacles.radius",
                                                      "obstacles.vx",
-                                                     "obstacles.vy"};
+                                                     "obstacles.vy",
+                                                     "obstacles.heading",
+                                                     "obstacles.length",
+                                                     "obstacles.width",
+                                                     "obstacles.yaw_rate",
+                                                     "obstacles.x0",
+                                                     "obstacles.y0",
+                                                     "obstacles.x1",
+                                                     "obstacles.y1",
+                                                     "obstacles.thickness"};
   return keys;
 }
 
@@ -887,6 +963,39 @@ void read_campaign_table(const Reader& r, const toml::table& t, const std::strin
     if (!(c.low <= c.high)) r.fail_value(where, v, "[low, high] with low <= high");
     out.push_back(c);
   }
+}
+
+/// An obstacle as its [[obstacles]] table (what read_obstacle reads back to the same obstacle).
+toml::table obstacle_table(const Obstacle& o) {
+  switch (o.kind) {
+    case ShapeKind::kBox:
+      return toml::table{{"shape", "box"},
+                         {"x", o.x},
+                         {"y", o.y},
+                         {"heading", o.heading},
+                         {"length", 2.0 * o.vertices[0].x},
+                         {"width", 2.0 * o.vertices[0].y},
+                         {"radius", o.radius},
+                         {"vx", o.vx},
+                         {"vy", o.vy},
+                         {"yaw_rate", o.yaw_rate}};
+    case ShapeKind::kSegment: {
+      const Point2<double> a = o.vertex(0), b = o.vertex(1);
+      return toml::table{{"shape", "segment"}, {"x0", a.x}, {"y0", a.y},         {"x1", b.x},
+                         {"y1", b.y},          {"thickness", 2.0 * o.radius}, {"vx", o.vx}, {"vy", o.vy}};
+    }
+    case ShapeKind::kPolygon: {
+      toml::array vertices;
+      for (int i = 0; i < o.num_vertices; ++i) {
+        const Point2<double> v = o.vertex(i);
+        vertices.push_back(toml::array{v.x, v.y});
+      }
+      return toml::table{{"shape", "polygon"}, {"vertices", std::move(vertices)}, {"radius", o.radius},
+                         {"vx", o.vx},         {"vy", o.vy},                    {"yaw_rate", o.yaw_rate}};
+    }
+    case ShapeKind::kDisc: break;
+  }
+  return toml::table{{"x", o.x}, {"y", o.y}, {"radius", o.radius}, {"vx", o.vx}, {"vy", o.vy}};
 }
 
 std::string box_text(const Footprint& f) {
@@ -1216,8 +1325,7 @@ std::string to_toml(const Scenario& s) {
   root.insert("actuation", toml::table{{"delay", s.actuation.delay}, {"lag", s.actuation.lag}});
 
   toml::array obstacles;
-  for (const Obstacle& o : s.obstacles)
-    obstacles.push_back(toml::table{{"x", o.x}, {"y", o.y}, {"radius", o.radius}, {"vx", o.vx}, {"vy", o.vy}});
+  for (const Obstacle& o : s.obstacles) obstacles.push_back(obstacle_table(o));
   root.insert("obstacles", std::move(obstacles));
 
   if (!s.campaign.empty()) {

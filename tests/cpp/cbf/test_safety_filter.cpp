@@ -10,6 +10,7 @@
 
 #include "allocation_counter.hpp"
 #include "mcbf/cbf/safety_filter.hpp"
+#include "mcbf/model/geometry.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"
 
@@ -231,4 +232,45 @@ TEST(SafetyFilter, FilterAllocatesNothing) {
   EXPECT_EQ(relaxed, SafetyStatus::kRelaxed);
 }
 
+// A box, a wall and a polygon: one barrier per point each, never above the exact distance (h / 2D + D
+// <= the distance to the core, D = ρ + r), and a disc given as a shape keeps the disc's own barrier.
+TEST(SafetyFilterShapes, OneConservativeBarrierPerPointAndShape) {
+  MsttrFilter f(Msttr{}, mcbf::default_config(Msttr{}));
+  MsttrFilter::Result r;
+  const mcbf::Point2<double> corners[4] = {{14, 2}, {12, 5}, {9, 4}, {10, 1.5}};
+  const Obstacle shapes[4] = {Obstacle::box(12.0, -3.0, 0.3, 6.0, 2.5), Obstacle::segment(5, 6, 25, 7, 0.2),
+                              Obstacle::polygon(corners, 4), Obstacle::disc(30, 0, 1.5)};
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Msttr model{};
+  int checked = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    Msttr::State x = cruising(2.0 + 2.0 * u(rng));
+    x[Msttr::kX1] = 12.0 + 8.0 * u(rng);
+    x[Msttr::kY1] = 2.0 * u(rng);
+    x[Msttr::kTheta] = 0.5 * u(rng);
+    x[Msttr::kPsi] = 0.3 * u(rng);
+    f.evaluate(x, ObstacleView{shapes, 4}, r);
+    ASSERT_EQ(r.num_barriers, 2 * 4 + 10);
+    for (int i = 0; i < r.num_barriers; ++i) {
+      const auto& b = r.barriers[i];
+      if (b.id.kind != mcbf::BarrierKind::kObstacle) continue;
+      const Obstacle& o = shapes[b.id.obstacle];
+      const auto& point = f.config().points[b.id.spec];
+      const mcbf::Point2<double> p = model.body_point<double>(x, point.body, point.offset);
+      const double d = point.clearance + o.radius;
+      const double exact = mcbf::signed_distance(o, p) + o.radius;  // to the core
+      if (o.is_disc()) {
+        EXPECT_NEAR(b.h, std::pow(exact, 2) - d * d, 1e-9 * (1 + std::abs(b.h)));
+      } else {
+        EXPECT_LE(b.h / (2 * d) + d, exact + 1e-12) << f.barrier_name(b.id);
+        EXPECT_GE(b.h / (2 * d) + d, exact - 0.2 - 0.25 * std::abs(exact)) << f.barrier_name(b.id);  // and tight
+      }
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 300 * 8);
+}
+
 }  // namespace
+

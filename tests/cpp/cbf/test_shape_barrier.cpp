@@ -11,24 +11,24 @@
 #include "mcbf/ad/dual.hpp"
 #include "mcbf/ad/taylor.hpp"
 #include "mcbf/cbf/shape_barrier.hpp"
-#include "mcbf/model/shape.hpp"
+#include "mcbf/model/geometry.hpp"
 
 namespace {
 
 using mcbf::Point2;
-using mcbf::Shape;
+using mcbf::Obstacle;
 
-Shape random_shape(std::mt19937& rng, int trial) {
+Obstacle random_shape(std::mt19937& rng, int trial) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   const double x = -5 + 10 * u(rng), y = -5 + 10 * u(rng);
   switch (trial % 3) {
-    case 0: return Shape::box(x, y, -M_PI + 2 * M_PI * u(rng), 0.3 + 12 * u(rng), 0.3 + 3 * u(rng));
+    case 0: return Obstacle::box(x, y, -M_PI + 2 * M_PI * u(rng), 0.3 + 12 * u(rng), 0.3 + 3 * u(rng));
     case 1: {
       const double a = 2 * M_PI * u(rng), l = 0.5 + 15 * u(rng);
-      return Shape::segment(x, y, x + l * std::cos(a), y + l * std::sin(a), 0.3 * u(rng));
+      return Obstacle::segment(x, y, x + l * std::cos(a), y + l * std::sin(a), 0.3 * u(rng));
     }
     default: {
-      Shape s;
+      Obstacle s;
       s.kind = mcbf::ShapeKind::kPolygon;
       s.x = x, s.y = y, s.radius = 0.0, s.heading = 2 * M_PI * u(rng);
       s.num_vertices = 3 + trial % 6;
@@ -54,7 +54,7 @@ TEST(ShapeBarrier, NeverAboveTheExactDistanceAndWithinItsBound) {
   const char* worst_kind = "";
   int outside = 0;
   for (int trial = 0; trial < 100000; ++trial) {
-    const Shape s = random_shape(rng, trial);
+    const Obstacle s = random_shape(rng, trial);
     const mcbf::SupportPlanes planes(s);
     ASSERT_LE(planes.count, mcbf::kMaxSupportPlanes);
     // Points around the shape, out to 4 m from its bounding disc (and inside it).
@@ -83,7 +83,7 @@ TEST(ShapeBarrier, NeverAboveTheExactDistanceAndWithinItsBound) {
 }
 
 TEST(ShapeBarrier, ExactOnAFaceUpToTheSmoothing) {
-  const Shape box = Shape::box(0, 0, 0, 10, 2);
+  const Obstacle box = Obstacle::box(0, 0, 0, 10, 2);
   const mcbf::SupportPlanes planes(box);
   EXPECT_EQ(planes.count, 4 + 4 * 3);  // four edges, each corner's right angle cut in four
   const double face = mcbf::smooth_core_distance(box, planes, {0.0, 2.5});
@@ -99,7 +99,7 @@ TEST(ShapeBarrier, SeriesMatchesFiniteDifferencesOfTheValue) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int compared = 0;
   for (int trial = 0; trial < 300; ++trial) {
-    Shape s = random_shape(rng, trial);
+    Obstacle s = random_shape(rng, trial);
     // Speeds of a yard (a few m/s): finite differences of the third derivative need the seams of
     // neighbouring planes (curvature up to β sin²(step/2)) crossed slowly enough to resolve.
     s.vx = -1 + 2 * u(rng), s.vy = -1 + 2 * u(rng), s.yaw_rate = trial % 2 ? -0.5 + u(rng) : 0.0;

@@ -11,18 +11,18 @@
 #include <string>
 
 #include "mcbf/model/geometry.hpp"
-#include "mcbf/model/shape.hpp"
+#include "mcbf/model/geometry.hpp"
 
 namespace {
 
 using mcbf::Point2;
-using mcbf::Shape;
+using mcbf::Obstacle;
 
 // A random convex polygon: n points on an ellipse at sorted random angles (strictly convex,
 // counter-clockwise), turned and placed at random.
-Shape random_polygon(std::mt19937& rng, int n) {
+Obstacle random_polygon(std::mt19937& rng, int n) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  Shape s;
+  Obstacle s;
   s.kind = mcbf::ShapeKind::kPolygon;
   s.x = -10 + 20 * u(rng), s.y = -10 + 20 * u(rng), s.heading = -M_PI + 2 * M_PI * u(rng), s.radius = 0.0;
   s.num_vertices = n;
@@ -41,7 +41,7 @@ Shape random_polygon(std::mt19937& rng, int n) {
 
 // The distance from p to the shape's boundary by dense samples of it (an independent, slow
 // computation): the core's edges sampled every few millimetres, minus the radius.
-double sampled_boundary_distance(const Shape& s, const Point2<double>& p) {
+double sampled_boundary_distance(const Obstacle& s, const Point2<double>& p) {
   const int n = s.num_vertices;
   double best = std::numeric_limits<double>::infinity();
   for (int i = 0; i < (n == 2 ? 1 : n); ++i) {
@@ -55,12 +55,12 @@ double sampled_boundary_distance(const Shape& s, const Point2<double>& p) {
   return best;
 }
 
-TEST(Shape, BoxDistanceEqualsTheFootprintDistance) {
+TEST(ObstacleShape, BoxDistanceEqualsTheFootprintDistance) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int trial = 0; trial < 20000; ++trial) {
     const double length = 0.2 + 12 * u(rng), width = 0.2 + 4 * u(rng), heading = -4 + 8 * u(rng);
-    const Shape box = Shape::box(-5 + 10 * u(rng), -5 + 10 * u(rng), heading, length, width);
+    const Obstacle box = Obstacle::box(-5 + 10 * u(rng), -5 + 10 * u(rng), heading, length, width);
     const Point2<double> p{-12 + 24 * u(rng), -12 + 24 * u(rng)};
     // geometry.hpp's rectangle: `ahead` and `behind` of the pose along its heading.
     const mcbf::Footprint f{0.5 * length, 0.5 * length, width};
@@ -69,15 +69,15 @@ TEST(Shape, BoxDistanceEqualsTheFootprintDistance) {
   }
 }
 
-TEST(Shape, DiscSegmentAndPolygonAgainstSamplesOfTheirBoundary) {
+TEST(ObstacleShape, DiscSegmentAndPolygonAgainstSamplesOfTheirBoundary) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int trial = 0; trial < 600; ++trial) {
-    Shape s;
+    Obstacle s;
     switch (trial % 3) {
-      case 0: s = Shape::disc(-5 + 10 * u(rng), -5 + 10 * u(rng), 0.1 + 3 * u(rng)); break;
+      case 0: s = Obstacle::disc(-5 + 10 * u(rng), -5 + 10 * u(rng), 0.1 + 3 * u(rng)); break;
       case 1:
-        s = Shape::segment(-8 + 16 * u(rng), -8 + 16 * u(rng), -8 + 16 * u(rng), -8 + 16 * u(rng), 0.6 * u(rng));
+        s = Obstacle::segment(-8 + 16 * u(rng), -8 + 16 * u(rng), -8 + 16 * u(rng), -8 + 16 * u(rng), 0.6 * u(rng));
         break;
       default: s = random_polygon(rng, 3 + trial % 6); break;
     }
@@ -95,23 +95,23 @@ TEST(Shape, DiscSegmentAndPolygonAgainstSamplesOfTheirBoundary) {
   }
 }
 
-TEST(Shape, InsideIsNegativeOutsideIsPositive) {
-  const Shape box = Shape::box(1.0, 2.0, 0.3, 4.0, 2.0);
+TEST(ObstacleShape, InsideIsNegativeOutsideIsPositive) {
+  const Obstacle box = Obstacle::box(1.0, 2.0, 0.3, 4.0, 2.0);
   EXPECT_NEAR(mcbf::signed_distance(box, {1.0, 2.0}), -1.0, 1e-12);  // the centre: 1 m from the long sides
-  const Shape wall = Shape::segment(0, 0, 10, 0, 0.4);
+  const Obstacle wall = Obstacle::segment(0, 0, 10, 0, 0.4);
   EXPECT_NEAR(mcbf::signed_distance(wall, {5.0, 0.1}), -0.1, 1e-12);
   EXPECT_NEAR(mcbf::signed_distance(wall, {5.0, 3.0}), 2.8, 1e-12);
   EXPECT_NEAR(mcbf::signed_distance(wall, {13.0, 4.0}), 5.0 - 0.2, 1e-12);  // beyond the end: to the end point
-  Shape rounded = box;
+  Obstacle rounded = box;
   rounded.radius = 0.5;
   EXPECT_NEAR(mcbf::signed_distance(rounded, {1.0, 2.0}), -1.5, 1e-12);
 }
 
-TEST(Shape, AMovingTurningShapeIsItsAdvancedCopy) {
+TEST(ObstacleShape, AMovingTurningShapeIsItsAdvancedCopy) {
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   for (int trial = 0; trial < 1000; ++trial) {
-    Shape s = random_polygon(rng, 3 + trial % 6);
+    Obstacle s = random_polygon(rng, 3 + trial % 6);
     s.vx = -2 + 4 * u(rng), s.vy = -2 + 4 * u(rng), s.yaw_rate = -1 + 2 * u(rng);
     const double dt = 3 * u(rng);
     const Point2<double> p{-14 + 28 * u(rng), -14 + 28 * u(rng)};
@@ -122,8 +122,8 @@ TEST(Shape, AMovingTurningShapeIsItsAdvancedCopy) {
   }
 }
 
-TEST(Shape, ValidateNamesWhatIsWrong) {
-  auto message = [](const Shape& s) {
+TEST(ObstacleShape, ValidateNamesWhatIsWrong) {
+  auto message = [](const Obstacle& s) {
     try {
       s.validate("obstacles[3]");
     } catch (const std::invalid_argument& e) {
@@ -131,49 +131,50 @@ TEST(Shape, ValidateNamesWhatIsWrong) {
     }
     return std::string("valid");
   };
-  Shape box = Shape::box(0, 0, 0, 4, 2);
+  Obstacle box = Obstacle::box(0, 0, 0, 4, 2);
   EXPECT_EQ(message(box), "valid");
-  Shape bad = box;
+  Obstacle bad = box;
   bad.heading = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(message(bad), "obstacles[3].heading = nan: expected a finite number");
   bad = box;
   std::swap(bad.vertices[1], bad.vertices[3]);  // clockwise
-  EXPECT_NE(message(bad).find("not convex and counter-clockwise"), std::string::npos) << message(bad);
-  bad = Shape::box(0, 0, 0, 4, 2);  // a dent in the top edge: counter-clockwise but not convex
+  EXPECT_NE(message(bad).find("not convex and counter-clockwise there"), std::string::npos) << message(bad);
+  bad = Obstacle::box(0, 0, 0, 4, 2);  // a dent in the top edge: counter-clockwise but not convex
   bad.num_vertices = 5;
   bad.vertices[0] = {2.0, 1.0};
   bad.vertices[1] = {0.0, 0.2};
   bad.vertices[2] = {-2.0, 1.0};
   bad.vertices[3] = {-2.0, -1.0};
   bad.vertices[4] = {2.0, -1.0};
-  EXPECT_EQ(message(bad), "obstacles[3]: the vertices are not convex and counter-clockwise (at vertex 1)");
+  EXPECT_EQ(message(bad), "obstacles[3].vertices[1]: the core is not convex and counter-clockwise there");
   bad = box;
   bad.num_vertices = 9;
-  EXPECT_EQ(message(bad), "obstacles[3]: 9 vertices: expected 1 to 8");
-  EXPECT_EQ(message(Shape::disc(0, 0, 0.0)), "obstacles[3].radius = 0: a disc needs a radius > 0");
-  EXPECT_EQ(message(Shape::segment(1, 1, 1, 1, 0.2)), "obstacles[3]: a segment's two ends are the same point");
+  EXPECT_EQ(message(bad), "obstacles[3].num_vertices = 9: expected 1 to 8");
+  EXPECT_FALSE(bad.is_valid());
+  EXPECT_EQ(message(Obstacle::disc(0, 0, 0.0)), "obstacles[3].radius = 0: a disc needs a radius > 0");
+  EXPECT_EQ(message(Obstacle::segment(1, 1, 1, 1, 0.2)), "obstacles[3]: a segment's two ends are the same point");
   bad = box;
   bad.radius = -0.1;
   EXPECT_EQ(message(bad), "obstacles[3].radius = -0.1: expected a number >= 0");
-  EXPECT_TRUE(Shape::segment(0, 0, 5, 0, 0.0).is_valid());  // a line of no thickness is a wall too
+  EXPECT_TRUE(Obstacle::segment(0, 0, 5, 0, 0.0).is_valid());  // a line of no thickness is a wall too
 }
 
 // The rectangle-to-shape distance against independent computations: apart, the least exact
 // point-to-shape distance over dense samples of the rectangle's boundary (and the least rectangle
 // distance over samples of the shape's); overlapping, the least separating translation over 20,000
 // directions, from the support functions (h_A(u) + h_B(-u)).
-TEST(Shape, RectangleDistanceAgainstSamplesAndSupportFunctions) {
+TEST(ObstacleShape, RectangleDistanceAgainstSamplesAndSupportFunctions) {
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   int apart = 0, overlapping = 0;
   for (int trial = 0; trial < 1500; ++trial) {
-    Shape s;
+    Obstacle s;
     switch (trial % 4) {
-      case 0: s = Shape::disc(-4 + 8 * u(rng), -4 + 8 * u(rng), 0.2 + 2 * u(rng)); break;
+      case 0: s = Obstacle::disc(-4 + 8 * u(rng), -4 + 8 * u(rng), 0.2 + 2 * u(rng)); break;
       case 1:
-        s = Shape::segment(-6 + 12 * u(rng), -6 + 12 * u(rng), -6 + 12 * u(rng), -6 + 12 * u(rng), 0.4 * u(rng));
+        s = Obstacle::segment(-6 + 12 * u(rng), -6 + 12 * u(rng), -6 + 12 * u(rng), -6 + 12 * u(rng), 0.4 * u(rng));
         break;
-      case 2: s = Shape::box(-4 + 8 * u(rng), -4 + 8 * u(rng), 6 * u(rng), 0.5 + 8 * u(rng), 0.5 + 3 * u(rng)); break;
+      case 2: s = Obstacle::box(-4 + 8 * u(rng), -4 + 8 * u(rng), 6 * u(rng), 0.5 + 8 * u(rng), 0.5 + 3 * u(rng)); break;
       default: s = random_polygon(rng, 3 + trial % 6), s.x *= 0.4, s.y *= 0.4; break;
     }
     const mcbf::Pose2<double> pose{-4 + 8 * u(rng), -4 + 8 * u(rng), -M_PI + 2 * M_PI * u(rng)};

@@ -165,6 +165,6 @@ def test_obstacle_fields_and_motion():
     assert (later.x, later.y, later.radius, later.vx, later.vy) == (1.5, 1.0, 0.5, 1.0, -2.0)
     ob.radius = 2.0
     assert ob.radius == 2.0
-    with pytest.raises(ValueError, match=r"obstacle\.radius = -1\.0"):
+    with pytest.raises(ValueError, match=r"obstacle\.radius = -1: expected a number >= 0"):
         ob.radius = -1.0
     assert repr(pickle.loads(pickle.dumps(ob))) == repr(ob)

@@ -31,6 +31,7 @@
 
 #include "mcbf/cbf/fail_safe.hpp"
 #include "mcbf/model/body.hpp"
+#include "mcbf/model/geometry.hpp"
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/model/obstacle.hpp"
 
@@ -173,14 +174,16 @@ class BackupCheck {
   }
 
   /// The obstacles of this step (`index[k]` names obstacle k to the caller) and the distance each point
-  /// keeps from each centre beyond its radius: clearance[p * MaxObstacles + k].
+  /// keeps from each obstacle: clearance[p * MaxObstacles + k].
   void prepare(const Obstacle* obstacles, const int* index, int count, const double* clearance) {
     num_obstacles_ = std::min(count, MaxObstacles);
     for (int k = 0; k < num_obstacles_; ++k) {
       obstacles_[k] = obstacles[k];
       index_[k] = index[k];
-      speed_[k] = std::hypot(obstacles[k].vx, obstacles[k].vy);
-      for (int p = 0; p < num_points_; ++p) keep_[p][k] = clearance[p * MaxObstacles + k] + obstacles[k].radius;
+      // A disc is measured from its centre, so its radius is kept too; any other shape exactly.
+      speed_[k] = obstacles[k].speed_bound();
+      const double radius = obstacles[k].is_disc() ? obstacles[k].radius : 0.0;
+      for (int p = 0; p < num_points_; ++p) keep_[p][k] = clearance[p * MaxObstacles + k] + radius;
     }
   }
 
@@ -361,7 +364,8 @@ class BackupCheck {
         // Between two samples the distance can dip below both ends by at most half of what the point
         // and the obstacle travel over the step (the point's chord stands for its arc at this step).
         const double allowance = 0.5 * (1.001 * chord[p] + speed_[k] * h) + extra;
-        const double beyond = distance(at[p].x - ox, at[p].y - oy) - keep_[p][k];
+        const double gap = o.is_disc() ? distance(at[p].x - ox, at[p].y - oy) : signed_distance(o, at[p], t);
+        const double beyond = gap - keep_[p][k];
         const double margin = beyond - allowance;
         if (margin < out.min_margin) out.min_margin = margin;
         if (margin < 0.0) {

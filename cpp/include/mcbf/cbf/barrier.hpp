@@ -20,6 +20,7 @@
 
 #include "mcbf/ad/dual.hpp"
 #include "mcbf/ad/taylor.hpp"
+#include "mcbf/cbf/shape_barrier.hpp"
 #include "mcbf/model/body.hpp"
 #include "mcbf/model/obstacle.hpp"
 
@@ -142,6 +143,20 @@ struct PointSeries {
     if (R >= 1) h.c[1] += 2.0 * (e0x * e1x + e0y * e1y);
     if (R >= 2) h.c[2] += e1x * e1x + e1y * e1y;
     return h;
+  }
+
+  /// h = 2D (S − D), D = clearance + radius, for an obstacle of any shape with its support planes
+  /// (shape_barrier.hpp): S is the smooth lower bound of the distance to its core, so h >= 0 keeps
+  /// the point at least D from the core, and h matches the disc barrier's |p − o|² − D² to first
+  /// order at its zero (the same gains read the same way).
+  Series shape_barrier(const Obstacle& o, const SupportPlanes& planes, double clearance) const {
+    Series px = qx, py = qy;
+    px.c[0] = Coefficient(x0);
+    py.c[0] = Coefficient(y0);
+    const double d = clearance + o.radius;
+    Series h = smooth_core_distance_series(o, planes, px, py);
+    h.c[0] -= d;
+    return h * (2.0 * d);
   }
 };
 

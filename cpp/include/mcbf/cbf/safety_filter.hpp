@@ -5,7 +5,9 @@
 // One step:
 //   1. the flow series of x(t) under ẋ = f(x) + G(x)·w is propagated once (barrier.hpp);
 //   2. each configured body point's series is formed once; each obstacle adds one barrier per
-//      point, h = |p − o|² − (ρ + r)², and each state limit two one-sided barriers;
+//      point, h = |p − o|² − (ρ + r)² for a disc and h = 2D (S − D), D = ρ + r, for a box, polygon
+//      or wall (S the smooth lower bound of the distance to its core, shape_barrier.hpp), and each
+//      state limit two one-sided barriers;
 //   3. each barrier of relative degree r gives the row  −L_g L_f^(r−1) h · w <= L_f^r h + Σ c_j h^(j)
 //      (c from its gains, nested by default);
 //   4. QP: min ½ (w − w_nom)ᵀ W (w − w_nom) s.t. the rows and |w| <= model.affine_input_max();
@@ -468,8 +470,11 @@ class SafetyFilter {
         const Obstacle& o = obstacles[k];
         if (!o.is_valid()) continue;
         double c = std::numeric_limits<double>::infinity();
-        for (int p = 0; p < num_points_; ++p)
-          c = std::fmin(c, std::hypot(pts[p].x - o.x, pts[p].y - o.y) - points_[p].clearance - o.radius);
+        for (int p = 0; p < num_points_; ++p) {
+          const double d = o.is_disc() ? std::hypot(pts[p].x - o.x, pts[p].y - o.y) - o.radius
+                                       : signed_distance(o, pts[p]);
+          c = std::fmin(c, d - points_[p].clearance);
+        }
         // Insertion into the sorted (by clearance) list of the best MaxObstacles so far.
         if (num_used_ == MaxObstacles && !(c < key[num_used_ - 1])) continue;
         int pos = num_used_ < MaxObstacles ? num_used_++ : MaxObstacles - 1;
@@ -485,6 +490,8 @@ class SafetyFilter {
       out.num_obstacles_ignored = num_valid - num_used_;
     }
     out.num_obstacles_used = num_used_;
+    for (int k = 0; k < num_used_; ++k)
+      if (!obstacles[used_[k]].is_disc()) planes_[k] = SupportPlanes(obstacles[used_[k]]);
     return status;
   }
 
@@ -682,6 +689,7 @@ class SafetyFilter {
   bool backup_on_ = false;
   BackupCheck<Model, MaxPoints, MaxObstacles> backup_;
   Obstacle used_obstacles_[MaxObstacles];
+  SupportPlanes planes_[MaxObstacles];  ///< of the used obstacles that are not discs, this step
   double check_clearance_[MaxPoints * MaxObstacles] = {};  ///< this step's clearances, with the margins
   Input last_u_ = Input::Zero();
 
@@ -731,10 +739,10 @@ auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::evaluate(const Sta
       const Obstacle& o = obstacles[index];
       // The clearance that covers the declared uncertainty (uncertainty.hpp); ρ itself when none.
       const double clearance = uncertain_ ? inflated_clearance(pd.clearance, pd.static_margin, u,
-                                                               delay_speed * pd.speed_factor, std::hypot(o.vx, o.vy))
+                                                               delay_speed * pd.speed_factor, o.speed_bound())
                                           : pd.clearance;
       check_clearance_[p * MaxObstacles + k] = clearance;
-      Series hs = ps.obstacle_barrier(o, clearance);
+      Series hs = o.is_disc() ? ps.obstacle_barrier(o, clearance) : ps.shape_barrier(o, planes_[k], clearance);
       if (pd.speed_weight > 0.0) hs -= speed_terms[p];
       Barrier& bd = out.barriers[nb++];
       bd.id = BarrierId{BarrierKind::kObstacle, p, index, true};

@@ -1,5 +1,5 @@
 #pragma once
-// A smooth distance to a shape (model/shape.hpp) that is never larger than the true one: what an
+// A smooth distance to a shape (model/obstacle.hpp) that is never larger than the true one: what an
 // obstacle barrier of any relative degree needs where the Euclidean distance to a polygon is only
 // C¹ (its second derivative jumps where the nearest point passes from an edge to a vertex).
 //
@@ -26,7 +26,7 @@
 #include <limits>
 
 #include "mcbf/ad/taylor.hpp"
-#include "mcbf/model/shape.hpp"
+#include "mcbf/model/geometry.hpp"
 
 namespace mcbf {
 
@@ -46,7 +46,8 @@ struct SupportPlanes {
   std::array<Point2<double>, kMaxSupportPlanes> normal{};
   std::array<double, kMaxSupportPlanes> offset{};
 
-  explicit SupportPlanes(const Shape& shape) {
+  SupportPlanes() = default;
+  explicit SupportPlanes(const Obstacle& shape) {
     const int n = shape.num_vertices;
     const auto& v = shape.vertices;
     // The cone at vertex i spans from angle `from` counter-clockwise by `span`; each cut direction
@@ -96,7 +97,7 @@ struct SupportPlanes {
 
 /// S(p): the smooth lower bound of the distance from p (world) to the shape's core, `dt` seconds
 /// after it was observed. Subtract the shape's radius for the distance to the shape itself.
-inline double smooth_core_distance(const Shape& shape, const SupportPlanes& planes, const Point2<double>& p,
+inline double smooth_core_distance(const Obstacle& shape, const SupportPlanes& planes, const Point2<double>& p,
                                    double dt = 0.0) {
   const Point2<double> local = shape.to_local(p, dt);
   double top = -std::numeric_limits<double>::infinity();
@@ -110,7 +111,7 @@ inline double smooth_core_distance(const Shape& shape, const SupportPlanes& plan
 /// member `.v`, e.g. Dual), against the shape moving and turning at its constant rates: the series
 /// of S(p(t), t). Only the planes within kSupportCutoff of the highest at t = 0 are expanded.
 template <class Series>
-Series smooth_core_distance_series(const Shape& shape, const SupportPlanes& planes, const Series& px,
+Series smooth_core_distance_series(const Obstacle& shape, const SupportPlanes& planes, const Series& px,
                                    const Series& py) {
   constexpr int R = Series::kOrder;
   // The shape's frame along t: its heading ψ0 + ω t (cos and sin as plain series) and its position.

@@ -13,7 +13,7 @@ enum class ControllerStatus : int {
   kOk = 0,            ///< MPC optimal, safety QP solved with every barrier row and the hard input bounds
   kMpcFallback,       ///< the MPC's QP failed: its fallback input was filtered
   kRelaxed,           ///< the safety QP needed its slack: the barrier guarantee does not hold now
-  kInvalidObstacle,   ///< an obstacle was not finite or had radius <= 0: ignored, the others filtered
+  kInvalidObstacle,   ///< an obstacle was not a valid shape (Obstacle::validate): ignored, the others filtered
   kTooManyObstacles,  ///< more obstacles than the capacity: filtered against the nearest ones
   kFilterFailure,     ///< the safety QP failed: fail-safe command
   kInvalidState,      ///< the state was not finite: fail-safe command

@@ -157,7 +157,15 @@ class ConsistencyMonitor {
     for (int j = 0; j < num_prev_; ++j) {
       const Obstacle& o = obstacles[j];
       const Obstacle expected = obstacles_prev_[j].advanced(dt);
-      const double dp = std::hypot(o.x - expected.x, o.y - expected.y);
+      if (o.kind != expected.kind || o.num_vertices != expected.num_vertices) continue;  // another shape now
+      // How far it moved from where it was expected: its centre, or for a shape the farthest vertex
+      // (a turn shows there).
+      double dp = std::hypot(o.x - expected.x, o.y - expected.y);
+      if (!o.is_disc())
+        for (int i = 0; i < o.num_vertices; ++i) {
+          const Point2<double> a = o.vertex(i), b = expected.vertex(i);
+          dp = std::max(dp, std::hypot(a.x - b.x, a.y - b.y));
+        }
       const double dr = std::abs(o.radius - expected.radius);
       const double scale = kRelTolerance * (std::abs(o.x) + std::abs(o.y));
       if (dp > allowed_position + scale) return latch(t, Inconsistency::kObstacle, j, dp - allowed_position);

@@ -46,7 +46,8 @@ struct JudgedTrajectory {
   RowMatrix barrier;                 ///< (K, nb)
   RowMatrix clearance;               ///< (K, 2): min over obstacles, per body [m] (+inf: none)
   RowMatrix clearance_per_obstacle;  ///< (K, 2·no): body-major
-  RowMatrix obstacles;               ///< (K, 3·no): x, y, radius per obstacle
+  RowMatrix obstacles;               ///< (K, 3·no): x, y, radius per obstacle (a shape's: its growth)
+  RowMatrix obstacle_heading;        ///< (K, no): each obstacle's heading [rad] (0 for a disc)
   RowMatrix reference_path;          ///< (P, 2): the reference tractor path, every 0.05 s
   Eigen::VectorXd state_max, input_max;
   std::vector<std::string> gain_warnings;       ///< gains outside Theorem 2 (from the filter)
@@ -113,6 +114,7 @@ class TrajectoryJudge {
     out.clearance.resize(K, 2);
     out.clearance_per_obstacle.resize(K, 2 * num_obstacles);
     out.obstacles.resize(K, 3 * num_obstacles);
+    out.obstacle_heading.resize(K, num_obstacles);
     out.state_max = model.state_max();
     out.input_max = model.input_max();
     out.gain_warnings = filter_.gain_warnings();
@@ -154,8 +156,10 @@ class TrajectoryJudge {
       }
       o.clearance(k, b) = worst;
     }
-    for (int j = 0; j < no_; ++j)
+    for (int j = 0; j < no_; ++j) {
       o.obstacles.row(k).segment<3>(3 * j) << obstacles[j].x, obstacles[j].y, obstacles[j].radius;
+      o.obstacle_heading(k, j) = obstacles[j].heading;
+    }
 
     filter_.evaluate(x, obstacles, judged_);
     if (k == 0) {

@@ -56,7 +56,7 @@ class Sensing {
         o.y += spec_.obstacle_position_noise * truncated_normal();
       }
       if (spec_.obstacle_radius_noise > 0.0)
-        o.radius = std::max(kMinRadius, o.radius + spec_.obstacle_radius_noise * truncated_normal());
+        o.radius = std::max(o.is_disc() ? kMinRadius : 0.0, o.radius + spec_.obstacle_radius_noise * truncated_normal());
       seen_[j] = o;
     }
     obstacles = ObstacleView{seen_.data(), static_cast<int>(seen_.size())};
@@ -64,7 +64,7 @@ class Sensing {
   }
 
  private:
-  static constexpr double kMinRadius = 0.01;  // a disc stays a disc
+  static constexpr double kMinRadius = 0.01;  // a disc stays a disc (another shape's growth stays >= 0)
   static constexpr int kMaxRedraws = 64;      // bounded work: past this, the draw is clipped
 
   /// N(0, 1) conditioned on |n| <= clip (redrawn; clipped after kMaxRedraws, probability < 1e-100).

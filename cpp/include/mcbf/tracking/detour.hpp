@@ -51,6 +51,7 @@
 
 #include "mcbf/model/body.hpp"
 #include "mcbf/model/covering.hpp"
+#include "mcbf/model/geometry.hpp"
 #include "mcbf/model/obstacle.hpp"
 #include "mcbf/tracking/rollout.hpp"
 
@@ -297,11 +298,12 @@ class DetourPlanner {
     bool squeezed = false;                ///< obstacles on both sides left no gap between their safety distances
   };
 
-  /// Where the path passes an obstacle closest: the path's point there and the obstacle's signed
-  /// lateral coordinate from it (left > 0), with the safety distance it asks at the path's speed.
+  /// Where the path passes an obstacle closest: the path's point there and the extent of the obstacle's
+  /// signed lateral coordinate from it (left > 0; one number for a disc, its centre's), with the safety
+  /// distance it asks at the path's speed.
   struct Beside {
     double distance = std::numeric_limits<double>::infinity();
-    double lateral = 0.0;
+    double lateral_lo = 0.0, lateral_hi = 0.0;
     double reach = 0.0;  ///< the largest safety distance of a barrier point, plus the margin [m]
   };
   /// Offsets seeded by geometry per side: the least clearing shift and these steps beyond it [m] (the
@@ -318,17 +320,21 @@ class DetourPlanner {
       const Obstacle& ob = obstacles[o];
       if (!ob.is_valid()) continue;
       const double ox = ob.x + ob.vx * t, oy = ob.y + ob.vy * t;
-      const double dist = std::hypot(ox - px, oy - py);
+      const double dist = ob.is_disc() ? std::hypot(ox - px, oy - py) : signed_distance(ob, {px, py}, t);
       Beside& b = beside_[o];
       if (dist >= b.distance) continue;
       b.distance = dist;
-      b.lateral = std::cos(h) * (oy - py) - std::sin(h) * (ox - px);
+      auto lateral = [&](double qx, double qy) { return std::cos(h) * (qy - py) - std::sin(h) * (qx - px); };
+      b.lateral_lo = b.lateral_hi = lateral(ox, oy);
+      if (!ob.is_disc())
+        for (int j = 0; j < ob.num_vertices; ++j) {
+          const Point2<double> w = ob.vertex(j, t);
+          b.lateral_lo = std::min(b.lateral_lo, lateral(w.x, w.y));
+          b.lateral_hi = std::max(b.lateral_hi, lateral(w.x, w.y));
+        }
+      if (!ob.is_disc()) b.lateral_lo -= ob.radius, b.lateral_hi += ob.radius;
       b.reach = 0.0;
-      for (int i = 0; i < num_points_; ++i) {
-        const double d = points_[i].clearance + ob.radius + settings_.margin;
-        const double gamma = points_[i].speed_weight;
-        b.reach = std::max(b.reach, gamma > 0.0 ? std::sqrt(d * d + gamma * v * v) : d);
-      }
+      for (int i = 0; i < num_points_; ++i) b.reach = std::max(b.reach, safety_distance(i, ob, v));
     }
   }
 
@@ -338,8 +344,8 @@ class DetourPlanner {
     int n = 0;
     for (std::size_t o = 0; o < stretch_.size() && o < beside_.size(); ++o) {
       if (stretch_[o] == 0 || !std::isfinite(beside_[o].distance)) continue;
-      const double e = sign * beside_[o].lateral;
-      intervals_[n++] = {e - beside_[o].reach, e + beside_[o].reach};
+      const double a = sign * beside_[o].lateral_lo, b = sign * beside_[o].lateral_hi;
+      intervals_[n++] = {std::min(a, b) - beside_[o].reach, std::max(a, b) + beside_[o].reach};
     }
     std::sort(intervals_.begin(), intervals_.begin() + n);
     double shift = 0.0;
@@ -389,11 +395,18 @@ class DetourPlanner {
   /// margin) of obstacle `ob` moved by t seconds [m]; <= 0: outside. The safety distance is the
   /// filter's at that speed, so a rollout that slows where the filter would slow is judged as it.
   double intrusion(const Point2<double>& q, int i, const Obstacle& ob, double t, double v) const {
+    if (!ob.is_disc()) return safety_distance(i, ob, v) - signed_distance(ob, q, t);
     const double dx = q.x - (ob.x + ob.vx * t), dy = q.y - (ob.y + ob.vy * t);
+    return safety_distance(i, ob, v) - std::sqrt(dx * dx + dy * dy);
+  }
+  /// Barrier point i's safety distance (plus the margin) from obstacle `ob` at speed v [m]: from a
+  /// disc's centre, sqrt(D² + γ v²) (|p − o|² − D² >= γ v²), D = ρ + r + margin; from any other
+  /// shape itself, D − r + γ v² / (2D) (2D (S − D) >= γ v², the shape barrier's, with S exact).
+  double safety_distance(int i, const Obstacle& ob, double v) const {
     const double d = points_[i].clearance + ob.radius + settings_.margin;
     const double gamma = points_[i].speed_weight;
-    const double safety = gamma > 0.0 ? std::sqrt(d * d + gamma * v * v) : d;
-    return safety - std::sqrt(dx * dx + dy * dy);
+    if (!ob.is_disc()) return d - ob.radius + (gamma > 0.0 ? gamma * v * v / (2.0 * d) : 0.0);
+    return gamma > 0.0 ? std::sqrt(d * d + gamma * v * v) : d;
   }
 
   /// Obstacles on both sides of the path whose safety distances at rest (plus the margins) overlap:
