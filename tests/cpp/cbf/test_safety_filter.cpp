@@ -232,8 +232,8 @@ TEST(SafetyFilter, FilterAllocatesNothing) {
   EXPECT_EQ(relaxed, SafetyStatus::kRelaxed);
 }
 
-// A box, a wall and a polygon: one barrier per point each, never above the exact distance (h / 2D + D
-// <= the distance to the core, D = ρ + r), and a disc given as a shape keeps the disc's own barrier.
+// A box, a wall and a polygon: one barrier per point each, never above the same barrier of the exact
+// distance to the core (h = φ(S), φ increasing), and a disc keeps the disc's own barrier.
 TEST(SafetyFilterShapes, OneConservativeBarrierPerPointAndShape) {
   MsttrFilter f(Msttr{}, mcbf::default_config(Msttr{}));
   MsttrFilter::Result r;
@@ -263,8 +263,9 @@ TEST(SafetyFilterShapes, OneConservativeBarrierPerPointAndShape) {
       if (o.is_disc()) {
         EXPECT_NEAR(b.h, std::pow(exact, 2) - d * d, 1e-9 * (1 + std::abs(b.h)));
       } else {
-        EXPECT_LE(b.h / (2 * d) + d, exact + 1e-12) << f.barrier_name(b.id);
-        EXPECT_GE(b.h / (2 * d) + d, exact - 0.2 - 0.25 * std::abs(exact)) << f.barrier_name(b.id);  // and tight
+        EXPECT_LE(b.h, mcbf::shape_barrier_of_distance(exact, d) + 1e-9) << f.barrier_name(b.id);
+        const double worse = exact - 0.1 - 0.03 * std::abs(exact);  // the bound's largest gap, and more
+        EXPECT_GE(b.h, mcbf::shape_barrier_of_distance(worse, d)) << f.barrier_name(b.id);  // and tight
       }
       ++checked;
     }

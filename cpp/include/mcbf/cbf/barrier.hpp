@@ -145,18 +145,14 @@ struct PointSeries {
     return h;
   }
 
-  /// h = 2D (S − D), D = clearance + radius, for an obstacle of any shape with its support planes
-  /// (shape_barrier.hpp): S is the smooth lower bound of the distance to its core, so h >= 0 keeps
-  /// the point at least D from the core, and h matches the disc barrier's |p − o|² − D² to first
-  /// order at its zero (the same gains read the same way).
+  /// h = φ(S) (shape_barrier.hpp), D = clearance + radius, for an obstacle of any shape with its
+  /// support planes: S is the smooth lower bound of the distance to its core, so h >= 0 keeps the point
+  /// at least D from the core, and h reads like the disc barrier |p − o|² − D² (the same gains).
   Series shape_barrier(const Obstacle& o, const SupportPlanes& planes, double clearance) const {
     Series px = qx, py = qy;
     px.c[0] = Coefficient(x0);
     py.c[0] = Coefficient(y0);
-    const double d = clearance + o.radius;
-    Series h = smooth_core_distance_series(o, planes, px, py);
-    h.c[0] -= d;
-    return h * (2.0 * d);
+    return shape_barrier_of_distance(smooth_core_distance_series(o, planes, px, py), clearance + o.radius);
   }
 };
 

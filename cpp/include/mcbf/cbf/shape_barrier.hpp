@@ -17,8 +17,14 @@
 // Its curvature across the seam of two neighbouring planes is at most β·sin²(kSupportStep/2): the
 // fine cut keeps it near that of the rounded distance itself.
 //
-// The barrier of a vehicle point with clearance ρ against a shape grown by r: h = 2D (S − D) with
-// D = ρ + r, which equals the disc barrier |p − o|² − D² to first order where either is 0.
+// The barrier of a vehicle point with clearance ρ against a shape grown by r, D = ρ + r:
+//     h = φ(S) = κ (S − D) (√(S² + ε²) + D),   ε = D / 2,   κ = 2 / (√(5/4) + 1),
+// the disc barrier's |p − o|² − D² = (d − D)(d + D) with its second factor made smooth and positive
+// where S <= 0 (inside the core, where d + D would turn the sign). So h has the sign of S − D
+// everywhere and grows with S (dφ/dS > 0); its slope at the boundary is 2D, the disc barrier's, and far
+// away it is κ S², as the disc's is d²: the same gains and the same speed term γ v² read the same way
+// (h >= γ v² keeps S >= √(D² + γ v² / κ) at most, as the disc's keeps d >= √(D² + γ v²)). φ(S) is
+// below φ(true distance) wherever S is below the distance, so the barrier inherits S's conservatism.
 
 #include <algorithm>
 #include <array>
@@ -151,6 +157,26 @@ Series smooth_core_distance_series(const Obstacle& shape, const SupportPlanes& p
   Series out = log(sum) * (1.0 / kSupportSharpness);
   out.c[0] += top - std::log(static_cast<double>(planes.count)) / kSupportSharpness;
   return out;
+}
+
+/// The softening of the barrier's second factor, ε / D.
+constexpr double kShapeBarrierSoftening = 0.5;
+
+/// φ(S) of the header: the shape barrier for a (smooth lower bound of the) distance S to the core and
+/// the distance D = ρ + r to keep; any scalar or series type with sqrt.
+template <class T>
+T shape_barrier_of_distance(const T& s, double d) {
+  using std::sqrt;
+  const double eps = kShapeBarrierSoftening * d;
+  const double kappa = 2.0 / (std::sqrt(1.0 + kShapeBarrierSoftening * kShapeBarrierSoftening) + 1.0);
+  return (s - d) * (sqrt(s * s + eps * eps) + d) * kappa;
+}
+
+/// The largest distance S at which φ(S) = γ v² can hold (the safety distance at speed v of a barrier
+/// h − γ v²): φ(S) >= κ (S² − D²) for S >= D, so √(D² + γ v² / κ) bounds it from above.
+inline double shape_safety_distance(double d, double gamma_v2) {
+  const double kappa = 2.0 / (std::sqrt(1.0 + kShapeBarrierSoftening * kShapeBarrierSoftening) + 1.0);
+  return std::sqrt(d * d + gamma_v2 / kappa);
 }
 
 }  // namespace mcbf

@@ -50,6 +50,7 @@
 #include <vector>
 
 #include "mcbf/model/body.hpp"
+#include "mcbf/cbf/shape_barrier.hpp"
 #include "mcbf/model/covering.hpp"
 #include "mcbf/model/geometry.hpp"
 #include "mcbf/model/obstacle.hpp"
@@ -400,12 +401,12 @@ class DetourPlanner {
     return safety_distance(i, ob, v) - std::sqrt(dx * dx + dy * dy);
   }
   /// Barrier point i's safety distance (plus the margin) from obstacle `ob` at speed v [m]: from a
-  /// disc's centre, sqrt(D² + γ v²) (|p − o|² − D² >= γ v²), D = ρ + r + margin; from any other
-  /// shape itself, D − r + γ v² / (2D) (2D (S − D) >= γ v², the shape barrier's, with S exact).
+  /// disc's centre, sqrt(D² + γ v²) (|p − o|² − D² >= γ v²), D = ρ + r + margin; from any other shape
+  /// itself, the shape barrier's bound less r (shape_barrier.hpp, with S exact).
   double safety_distance(int i, const Obstacle& ob, double v) const {
     const double d = points_[i].clearance + ob.radius + settings_.margin;
     const double gamma = points_[i].speed_weight;
-    if (!ob.is_disc()) return d - ob.radius + (gamma > 0.0 ? gamma * v * v / (2.0 * d) : 0.0);
+    if (!ob.is_disc()) return shape_safety_distance(d, gamma * v * v) - ob.radius;
     return gamma > 0.0 ? std::sqrt(d * d + gamma * v * v) : d;
   }
 
