@@ -137,8 +137,18 @@ def cmd_main(args) -> int:
         mcap=args.mcap,
     )
     print(metrics.table(clut))
+    print("\n== mcbf run yard (a logistics yard of boxes, walls and a pedestrian: obstacles of every shape)")
+    yard = _simulate_all(
+        "yard",
+        [("msttr", "multi-cbf")],
+        out / "yard",
+        animate=not args.no_animation,
+        quiet=args.quiet,
+        mcap=args.mcap,
+    )
+    print(metrics.table(yard))
     print(
-        f"\nwrote {out}/turn90 and {out}/cluttered (summary.json, figures, animations, report.md) "
+        f"\nwrote {out}/turn90, {out}/cluttered and {out}/yard (summary.json, figures, animations, report.md) "
         f"in {time.perf_counter() - started:.1f} s"
     )
     return 0

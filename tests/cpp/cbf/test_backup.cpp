@@ -11,6 +11,7 @@
 #include "allocation_counter.hpp"
 #include "mcbf/cbf/backup.hpp"
 #include "mcbf/cbf/safety_filter.hpp"
+#include "mcbf/model/geometry.hpp"
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"
@@ -125,19 +126,37 @@ TEST(BackupCheck, SettingsAreChecked) {
 }
 
 // The closed loop, nominal input full throttle straight ahead (and, for the MSTTR, steering hard toward
-// the obstacle) through a field of discs, plant = RK4 at the check's sub-step with the filter's answer
-// held for its period. Invariance: once one step is verified, every later step is (never unverified);
-// no covering point ever comes within its clearance; every state limit holds.
+// the obstacle) through a field of discs (or of boxes, walls and triangles), plant = RK4 at the check's sub-step with
+// the filter's answer held for its period. Invariance: once one step is verified, every later step is (never
+// unverified); no covering point ever comes within its clearance; every state limit holds.
 template <class Model, class Filter>
 void closed_loop_invariance(const Model& model, mcbf::SafetyFilterConfig config, const typename Model::Input& u_nom,
-                            unsigned seed) {
+                            unsigned seed, bool shapes = false) {
   config.backup = backup_on();
   Filter filter(model, config);
   typename Filter::Result r;
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> along(12.0, 60.0), side(-4.0, 4.0), radius(0.5, 1.5);
   Obstacle obstacles[6];
-  for (Obstacle& o : obstacles) o = Obstacle{along(rng), side(rng), radius(rng)};
+  std::uniform_real_distribution<double> turn(-M_PI, M_PI), size(1.0, 5.0);
+  for (int k = 0; k < 6; ++k) {
+    const double x0 = along(rng), y0 = side(rng);
+    if (!shapes) {
+      obstacles[k] = Obstacle{x0, y0, radius(rng)};
+    } else if (k % 3 == 0) {
+      obstacles[k] = Obstacle::box(x0, y0, turn(rng), size(rng), 0.5 * size(rng));
+    } else if (k % 3 == 1) {
+      const double a = turn(rng), half = size(rng);
+      obstacles[k] = Obstacle::segment(x0 - half * std::cos(a), y0 - half * std::sin(a), x0 + half * std::cos(a),
+                                       y0 + half * std::sin(a), 0.2);
+    } else {
+      const double a = turn(rng), r = 0.5 * size(rng);
+      const mcbf::Point2<double> corners[3] = {{x0 + r * std::cos(a), y0 + r * std::sin(a)},
+                                               {x0 + r * std::cos(a + 2.1), y0 + r * std::sin(a + 2.1)},
+                                               {x0 + r * std::cos(a + 4.2), y0 + r * std::sin(a + 4.2)}};
+      obstacles[k] = Obstacle::polygon(corners, 3);
+    }
+  }
   typename Model::State x = Model::State::Zero();
   x[Model::kV] = 3.0;
   typename Model::Input u_last = Model::Input::Zero();
@@ -161,7 +180,7 @@ void closed_loop_invariance(const Model& model, mcbf::SafetyFilterConfig config,
       for (int p = 0; p < static_cast<int>(config.points.size()); ++p) {
         const auto pt = model.template body_point<double>(x, config.points[p].body, config.points[p].offset);
         for (const Obstacle& o : obstacles)
-          least = std::min(least, std::hypot(pt.x - o.x, pt.y - o.y) - o.radius - config.points[p].clearance);
+          least = std::min(least, mcbf::signed_distance(o, pt) - config.points[p].clearance);
       }
     }
   }
@@ -180,6 +199,16 @@ TEST(BackupCheck, ClosedLoopInvarianceMsttr) {
 TEST(BackupCheck, ClosedLoopInvarianceSsttr) {
   for (unsigned seed = 1; seed <= 2; ++seed)
     closed_loop_invariance<Ssttr, SsttrFilter>(Ssttr{}, mcbf::default_config(Ssttr{}), Ssttr::Input(1.0, 0.1), seed);
+}
+
+// The same among boxes, walls and triangles: the check measures them exactly, and the loop stays off them.
+TEST(BackupCheck, ClosedLoopInvarianceAmongShapes) {
+  for (unsigned seed = 1; seed <= 3; ++seed) {
+    closed_loop_invariance<Msttr, MsttrFilter>(Msttr{}, mcbf::default_config(Msttr{}), Msttr::Input(2.5, 0.3, -0.2),
+                                               seed, true);
+    closed_loop_invariance<Ssttr, SsttrFilter>(Ssttr{}, mcbf::default_config(Ssttr{}), Ssttr::Input(1.0, 0.1), seed,
+                                               true);
+  }
 }
 
 TEST(BackupCheck, FilterWithTheCheckAllocatesNothing) {

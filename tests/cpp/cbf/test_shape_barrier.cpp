@@ -15,8 +15,8 @@
 
 namespace {
 
-using mcbf::Point2;
 using mcbf::Obstacle;
+using mcbf::Point2;
 
 Obstacle random_shape(std::mt19937& rng, int trial) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -85,10 +85,10 @@ TEST(ShapeBarrier, NeverAboveTheExactDistanceAndWithinItsBound) {
 TEST(ShapeBarrier, ExactOnAFaceUpToTheSmoothing) {
   const Obstacle box = Obstacle::box(0, 0, 0, 10, 2);
   const mcbf::SupportPlanes planes(box);
-  EXPECT_EQ(planes.count, 4 + 4 * 3);  // four edges, each corner's right angle cut in four
+  EXPECT_EQ(planes.count, 4 + 4 * 7);  // four edges, each corner's right angle cut in eight
   const double face = mcbf::smooth_core_distance(box, planes, {0.0, 2.5});
   EXPECT_LE(face, 1.5);
-  EXPECT_GE(face, 1.5 - std::log(16.0) / mcbf::kSupportSharpness - 1e-12);
+  EXPECT_GE(face, 1.5 - std::log(static_cast<double>(planes.count)) / mcbf::kSupportSharpness - 1e-12);
 }
 
 // Derivatives of S(p(t), t) for a point on a cubic path and a shape moving and turning.

@@ -37,6 +37,11 @@ def cluttered(tmp_path_factory):
     return _mcbf(tmp_path_factory, "run", "cluttered")
 
 
+@pytest.fixture(scope="module")
+def yard(tmp_path_factory):
+    return _mcbf(tmp_path_factory, "run", "yard")
+
+
 def test_summary_has_the_documented_keys(turn90):
     _, summary = turn90
     assert summary["scenario"] == "turn90"
@@ -166,3 +171,17 @@ def test_a_collision_no_status_reported_is_counted_as_silent(turn90):
     assert statuses <= {"ok", "blocked", "backup"}  # nothing in this run reports a weakened guarantee
     assert ecbf["silent_collision_steps"] == int(colliding.sum())
     assert runs[("msttr", "multi-cbf")]["silent_collision_steps"] == 0
+
+
+def test_yard_msttr_multi_cbf_finishes_among_shapes_without_contact(yard):
+    """The logistics yard: parked boxes, a fence with a gate, a dock wall and a pedestrian crossing. The
+    clearances are the judge's exact rectangle-to-box and rectangle-to-segment distances."""
+    _, summary = yard
+    r = _runs(summary)[("msttr", "multi-cbf")]
+    assert not r["collided"] and not r["struck_while_stopped"]
+    assert r["silent_collision_steps"] == 0
+    assert r["relaxed_steps"] == 0
+    assert r["progress"]["finished"], r["progress"]
+    assert min(r["min_clearance_m"].values()) > 0.05
+    # It passed the gate and stopped short of the dock wall: the path's end is within a few metres of it.
+    assert r["progress"]["max_speed_over_reference"] <= 1.05

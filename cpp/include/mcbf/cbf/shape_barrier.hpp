@@ -36,12 +36,12 @@
 
 namespace mcbf {
 
-/// The largest angle between neighbouring support planes [rad] (22.5°).
-constexpr double kSupportStep = M_PI / 8.0;
-/// The smoothing of the planes' max [1/m]: log(K)/β is at most 0.053 m for K = 24.
+/// The largest angle between neighbouring support planes [rad] (11.25°).
+constexpr double kSupportStep = M_PI / 16.0;
+/// The smoothing of the planes' max [1/m]: log(K)/β is at most 0.062 m for K = 42.
 constexpr double kSupportSharpness = 60.0;
 /// Planes of a shape: its edges' normals and the cuts of its vertices' cones (a full turn in all).
-constexpr int kMaxSupportPlanes = kMaxShapeVertices + 16 + 2;
+constexpr int kMaxSupportPlanes = kMaxShapeVertices + 32 + 2;
 /// Planes lower than the highest by more than this [m] are left out of a series: their share of the
 /// sum is below exp(−β × this) × K < 1e-9 m, and leaving terms out only lowers S (still conservative).
 constexpr double kSupportCutoff = 0.45;
