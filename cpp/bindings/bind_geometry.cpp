@@ -167,18 +167,24 @@ MCBF_BINDING(11, geometry) {
           py::arg("vertices"), py::arg("radius") = 0.0, py::arg("vx") = 0.0, py::arg("vy") = 0.0,
           py::arg("yaw_rate") = 0.0,
           "A convex polygon of its world vertices [[x, y], ...], counter-clockwise, posed at their mean.")
-      .def_property("x", [](const Obstacle& o) { return o.x; }, &set_checked<&Obstacle::x>)
-      .def_property("y", [](const Obstacle& o) { return o.y; }, &set_checked<&Obstacle::y>)
-      .def_property("radius", [](const Obstacle& o) { return o.radius; }, &set_checked<&Obstacle::radius>,
-                    "a disc's radius; the growth of any other shape's core (0: its polygon itself) [m]")
-      .def_property("vx", [](const Obstacle& o) { return o.vx; }, &set_checked<&Obstacle::vx>)
-      .def_property("vy", [](const Obstacle& o) { return o.vy; }, &set_checked<&Obstacle::vy>)
-      .def_property("heading", [](const Obstacle& o) { return o.heading; },
-                    &set_checked<&Obstacle::heading>, "[rad]")
-      .def_property("yaw_rate", [](const Obstacle& o) { return o.yaw_rate; },
-                    &set_checked<&Obstacle::yaw_rate>, "[rad/s]")
-      .def_property_readonly("kind", [](const Obstacle& o) { return std::string(mcbf::to_string(o.kind)); },
-                             "\"disc\", \"box\", \"segment\" or \"polygon\"")
+      .def_property(
+          "x", [](const Obstacle& o) { return o.x; }, &set_checked<&Obstacle::x>)
+      .def_property(
+          "y", [](const Obstacle& o) { return o.y; }, &set_checked<&Obstacle::y>)
+      .def_property(
+          "radius", [](const Obstacle& o) { return o.radius; }, &set_checked<&Obstacle::radius>,
+          "a disc's radius; the growth of any other shape's core (0: its polygon itself) [m]")
+      .def_property(
+          "vx", [](const Obstacle& o) { return o.vx; }, &set_checked<&Obstacle::vx>)
+      .def_property(
+          "vy", [](const Obstacle& o) { return o.vy; }, &set_checked<&Obstacle::vy>)
+      .def_property(
+          "heading", [](const Obstacle& o) { return o.heading; }, &set_checked<&Obstacle::heading>, "[rad]")
+      .def_property(
+          "yaw_rate", [](const Obstacle& o) { return o.yaw_rate; }, &set_checked<&Obstacle::yaw_rate>, "[rad/s]")
+      .def_property_readonly(
+          "kind", [](const Obstacle& o) { return std::string(mcbf::to_string(o.kind)); },
+          "\"disc\", \"box\", \"segment\" or \"polygon\"")
       .def_property_readonly(
           "vertices", [](const Obstacle& o) { return vertex_array(o, [&](int i) { return o.vertices[i]; }); },
           "the core's vertices in the obstacle's own frame, (n, 2)")

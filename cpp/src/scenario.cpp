@@ -981,8 +981,8 @@ toml::table obstacle_table(const Obstacle& o) {
                          {"yaw_rate", o.yaw_rate}};
     case ShapeKind::kSegment: {
       const Point2<double> a = o.vertex(0), b = o.vertex(1);
-      return toml::table{{"shape", "segment"}, {"x0", a.x}, {"y0", a.y},         {"x1", b.x},
-                         {"y1", b.y},          {"thickness", 2.0 * o.radius}, {"vx", o.vx}, {"vy", o.vy}};
+      return toml::table{{"shape", "segment"},          {"x0", a.x},  {"y0", a.y}, {"x1", b.x}, {"y1", b.y},
+                         {"thickness", 2.0 * o.radius}, {"vx", o.vx}, {"vy", o.vy}};
     }
     case ShapeKind::kPolygon: {
       toml::array vertices;
@@ -990,8 +990,8 @@ toml::table obstacle_table(const Obstacle& o) {
         const Point2<double> v = o.vertex(i);
         vertices.push_back(toml::array{v.x, v.y});
       }
-      return toml::table{{"shape", "polygon"}, {"vertices", std::move(vertices)}, {"radius", o.radius},
-                         {"vx", o.vx},         {"vy", o.vy},                    {"yaw_rate", o.yaw_rate}};
+      return toml::table{{"shape", "polygon"}, {"vertices", std::move(vertices)}, {"radius", o.radius}, {"vx", o.vx},
+                         {"vy", o.vy},         {"yaw_rate", o.yaw_rate}};
     }
     case ShapeKind::kDisc: break;
   }

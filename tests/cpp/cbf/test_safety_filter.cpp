@@ -274,4 +274,3 @@ TEST(SafetyFilterShapes, OneConservativeBarrierPerPointAndShape) {
 }
 
 }  // namespace
-

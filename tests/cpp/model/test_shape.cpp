@@ -11,12 +11,11 @@
 #include <string>
 
 #include "mcbf/model/geometry.hpp"
-#include "mcbf/model/geometry.hpp"
 
 namespace {
 
-using mcbf::Point2;
 using mcbf::Obstacle;
+using mcbf::Point2;
 
 // A random convex polygon: n points on an ellipse at sorted random angles (strictly convex,
 // counter-clockwise), turned and placed at random.
@@ -174,7 +173,9 @@ TEST(ObstacleShape, RectangleDistanceAgainstSamplesAndSupportFunctions) {
       case 1:
         s = Obstacle::segment(-6 + 12 * u(rng), -6 + 12 * u(rng), -6 + 12 * u(rng), -6 + 12 * u(rng), 0.4 * u(rng));
         break;
-      case 2: s = Obstacle::box(-4 + 8 * u(rng), -4 + 8 * u(rng), 6 * u(rng), 0.5 + 8 * u(rng), 0.5 + 3 * u(rng)); break;
+      case 2:
+        s = Obstacle::box(-4 + 8 * u(rng), -4 + 8 * u(rng), 6 * u(rng), 0.5 + 8 * u(rng), 0.5 + 3 * u(rng));
+        break;
       default: s = random_polygon(rng, 3 + trial % 6), s.x *= 0.4, s.y *= 0.4; break;
     }
     const mcbf::Pose2<double> pose{-4 + 8 * u(rng), -4 + 8 * u(rng), -M_PI + 2 * M_PI * u(rng)};

@@ -5,9 +5,9 @@
 // One step:
 //   1. the flow series of x(t) under ẋ = f(x) + G(x)·w is propagated once (barrier.hpp);
 //   2. each configured body point's series is formed once; each obstacle adds one barrier per
-//      point, h = |p − o|² − (ρ + r)² for a disc and h = 2D (S − D), D = ρ + r, for a box, polygon
-//      or wall (S the smooth lower bound of the distance to its core, shape_barrier.hpp), and each
-//      state limit two one-sided barriers;
+//      point, h = |p − o|² − (ρ + r)² for a disc and h = φ(S) for a box, polygon or wall (S the
+//      smooth lower bound of the distance to its core, φ its disc-like barrier: shape_barrier.hpp),
+//      and each state limit two one-sided barriers;
 //   3. each barrier of relative degree r gives the row  −L_g L_f^(r−1) h · w <= L_f^r h + Σ c_j h^(j)
 //      (c from its gains, nested by default);
 //   4. QP: min ½ (w − w_nom)ᵀ W (w − w_nom) s.t. the rows and |w| <= model.affine_input_max();
@@ -471,8 +471,8 @@ class SafetyFilter {
         if (!o.is_valid()) continue;
         double c = std::numeric_limits<double>::infinity();
         for (int p = 0; p < num_points_; ++p) {
-          const double d = o.is_disc() ? std::hypot(pts[p].x - o.x, pts[p].y - o.y) - o.radius
-                                       : signed_distance(o, pts[p]);
+          const double d =
+              o.is_disc() ? std::hypot(pts[p].x - o.x, pts[p].y - o.y) - o.radius : signed_distance(o, pts[p]);
           c = std::fmin(c, d - points_[p].clearance);
         }
         // Insertion into the sorted (by clearance) list of the best MaxObstacles so far.
@@ -689,7 +689,7 @@ class SafetyFilter {
   bool backup_on_ = false;
   BackupCheck<Model, MaxPoints, MaxObstacles> backup_;
   Obstacle used_obstacles_[MaxObstacles];
-  SupportPlanes planes_[MaxObstacles];  ///< of the used obstacles that are not discs, this step
+  SupportPlanes planes_[MaxObstacles];                     ///< of the used obstacles that are not discs, this step
   double check_clearance_[MaxPoints * MaxObstacles] = {};  ///< this step's clearances, with the margins
   Input last_u_ = Input::Zero();
 

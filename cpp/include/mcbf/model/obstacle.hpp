@@ -53,9 +53,9 @@ struct Obstacle {
   double vx = 0.0;
   double vy = 0.0;
   ShapeKind kind = ShapeKind::kDisc;
-  double heading = 0.0;   ///< [rad]
-  double yaw_rate = 0.0;  ///< [rad/s]
-  int num_vertices = 1;   ///< of the core
+  double heading = 0.0;                                      ///< [rad]
+  double yaw_rate = 0.0;                                     ///< [rad/s]
+  int num_vertices = 1;                                      ///< of the core
   std::array<Point2<double>, kMaxShapeVertices> vertices{};  ///< the core's, in the obstacle's frame
 
   /// A disc of `radius` about (x, y).
@@ -63,8 +63,8 @@ struct Obstacle {
     return Obstacle{x, y, radius, vx, vy};
   }
   /// A box of `length` × `width` centred on (x, y), its length along `heading`.
-  static Obstacle box(double x, double y, double heading, double length, double width, double vx = 0.0,
-                      double vy = 0.0, double yaw_rate = 0.0) {
+  static Obstacle box(double x, double y, double heading, double length, double width, double vx = 0.0, double vy = 0.0,
+                      double yaw_rate = 0.0) {
     Obstacle s{x, y, 0.0, vx, vy, ShapeKind::kBox, heading, yaw_rate, 4};
     const double a = 0.5 * length, b = 0.5 * width;
     s.vertices[0] = {a, b};
@@ -160,9 +160,9 @@ struct Obstacle {
   /// there was none.
   template <class Report>
   bool check(Report&& report) const {
-    const std::pair<const char*, double> fields[] = {{".x", x},   {".y", y},   {".heading", heading},
-                                                     {".radius", radius}, {".vx", vx}, {".vy", vy},
-                                                     {".yaw_rate", yaw_rate}};
+    const std::pair<const char*, double> fields[] = {
+        {".x", x},   {".y", y},   {".heading", heading},  {".radius", radius},
+        {".vx", vx}, {".vy", vy}, {".yaw_rate", yaw_rate}};
     for (const auto& [name, value] : fields)
       if (!std::isfinite(value)) return report(name, -1, &value, "expected a finite number"), false;
     if (kind != ShapeKind::kDisc && kind != ShapeKind::kBox && kind != ShapeKind::kPolygon &&

@@ -56,7 +56,8 @@ class Sensing {
         o.y += spec_.obstacle_position_noise * truncated_normal();
       }
       if (spec_.obstacle_radius_noise > 0.0)
-        o.radius = std::max(o.is_disc() ? kMinRadius : 0.0, o.radius + spec_.obstacle_radius_noise * truncated_normal());
+        o.radius =
+            std::max(o.is_disc() ? kMinRadius : 0.0, o.radius + spec_.obstacle_radius_noise * truncated_normal());
       seen_[j] = o;
     }
     obstacles = ObstacleView{seen_.data(), static_cast<int>(seen_.size())};

@@ -49,8 +49,8 @@
 #include <utility>
 #include <vector>
 
-#include "mcbf/model/body.hpp"
 #include "mcbf/cbf/shape_barrier.hpp"
+#include "mcbf/model/body.hpp"
 #include "mcbf/model/covering.hpp"
 #include "mcbf/model/geometry.hpp"
 #include "mcbf/model/obstacle.hpp"
