@@ -180,8 +180,12 @@ class BackupCheck {
     for (int k = 0; k < num_obstacles_; ++k) {
       obstacles_[k] = obstacles[k];
       index_[k] = index[k];
-      // A disc is measured from its centre, so its radius is kept too; any other shape exactly.
+      // A disc is measured from its centre, so its radius is kept too; any other shape exactly (its
+      // frame's rotation taken once when it does not turn: the check measures it thousands of times).
       speed_[k] = obstacles[k].speed_bound();
+      turning_[k] = obstacles[k].yaw_rate != 0.0;
+      cos_[k] = std::cos(obstacles[k].heading);
+      sin_[k] = std::sin(obstacles[k].heading);
       const double radius = obstacles[k].is_disc() ? obstacles[k].radius : 0.0;
       for (int p = 0; p < num_points_; ++p) keep_[p][k] = clearance[p * MaxObstacles + k] + radius;
     }
@@ -364,7 +368,15 @@ class BackupCheck {
         // Between two samples the distance can dip below both ends by at most half of what the point
         // and the obstacle travel over the step (the point's chord stands for its arc at this step).
         const double allowance = 0.5 * (1.001 * chord[p] + speed_[k] * h) + extra;
-        const double gap = o.is_disc() ? distance(at[p].x - ox, at[p].y - oy) : signed_distance(o, at[p], t);
+        double gap;
+        if (o.is_disc()) {
+          gap = distance(at[p].x - ox, at[p].y - oy);
+        } else if (turning_[k]) {
+          gap = signed_distance(o, at[p], t);
+        } else {
+          const double dx = at[p].x - ox, dy = at[p].y - oy;
+          gap = signed_distance_local(o, {cos_[k] * dx + sin_[k] * dy, -sin_[k] * dx + cos_[k] * dy});
+        }
         const double beyond = gap - keep_[p][k];
         const double margin = beyond - allowance;
         if (margin < out.min_margin) out.min_margin = margin;
@@ -394,6 +406,8 @@ class BackupCheck {
   Obstacle obstacles_[MaxObstacles];
   int index_[MaxObstacles] = {};
   double speed_[MaxObstacles] = {};
+  bool turning_[MaxObstacles] = {};
+  double cos_[MaxObstacles] = {}, sin_[MaxObstacles] = {};  ///< of each obstacle's heading, when it does not turn
   double keep_[MaxPoints][MaxObstacles] = {};
   int num_obstacles_ = 0;
 };

@@ -490,8 +490,20 @@ class SafetyFilter {
       out.num_obstacles_ignored = num_valid - num_used_;
     }
     out.num_obstacles_used = num_used_;
-    for (int k = 0; k < num_used_; ++k)
-      if (!obstacles[used_[k]].is_disc()) planes_[k] = SupportPlanes(obstacles[used_[k]]);
+    // The planes live in the obstacle's own frame: they change only with its core (rarely), not with
+    // its pose, so they are kept from the last step when the core is the same.
+    for (int k = 0; k < num_used_; ++k) {
+      const Obstacle& o = obstacles[used_[k]];
+      if (o.is_disc()) continue;
+      Obstacle& core = planes_core_[k];
+      bool same = core.num_vertices == o.num_vertices && planes_[k].count > 0;
+      for (int i = 0; same && i < o.num_vertices; ++i)
+        same = core.vertices[i].x == o.vertices[i].x && core.vertices[i].y == o.vertices[i].y;
+      if (same) continue;
+      planes_[k] = SupportPlanes(o);
+      core.num_vertices = o.num_vertices;
+      core.vertices = o.vertices;
+    }
     return status;
   }
 
@@ -690,6 +702,7 @@ class SafetyFilter {
   BackupCheck<Model, MaxPoints, MaxObstacles> backup_;
   Obstacle used_obstacles_[MaxObstacles];
   SupportPlanes planes_[MaxObstacles];                     ///< of the used obstacles that are not discs, this step
+  Obstacle planes_core_[MaxObstacles];                     ///< the core each planes_[k] was made for
   double check_clearance_[MaxPoints * MaxObstacles] = {};  ///< this step's clearances, with the margins
   Input last_u_ = Input::Zero();
 

@@ -49,12 +49,11 @@ inline std::array<Point2<double>, 4> footprint_corners(const Pose2<double>& pose
   return corners;
 }
 
-/// Signed distance from the point p to the obstacle `dt` seconds after it was observed: the Euclidean
-/// distance to the grown core when outside, minus the depth to its boundary when inside (exact for
-/// a core of one or two vertices, and for a polygon's core whenever p is outside it; inside a
-/// polygon's core, minus the distance to its nearest edge, which is exact too).
-inline double signed_distance(const Obstacle& o, const Point2<double>& p, double dt = 0.0) {
-  const Point2<double> local = o.to_local(p, dt);
+/// Signed distance from a point given in the obstacle's own frame (Obstacle::to_local) to the obstacle:
+/// the Euclidean distance to the grown core when outside, minus the depth to its boundary when inside
+/// (exact for a core of one or two vertices, and for a polygon's core whenever p is outside it; inside
+/// a polygon's core, minus the distance to its nearest edge, which is exact too).
+inline double signed_distance_local(const Obstacle& o, const Point2<double>& local) {
   const double px = local.x, py = local.y;
   const int n = o.num_vertices;
   const auto& v = o.vertices;
@@ -75,6 +74,11 @@ inline double signed_distance(const Obstacle& o, const Point2<double>& p, double
   if (std::isnan(px) || std::isnan(py)) return std::numeric_limits<double>::quiet_NaN();
   const double d = std::sqrt(best);
   return (inside ? -d : d) - o.radius;
+}
+
+/// Signed distance from the point p (world) to the obstacle `dt` seconds after it was observed.
+inline double signed_distance(const Obstacle& o, const Point2<double>& p, double dt = 0.0) {
+  return signed_distance_local(o, o.to_local(p, dt));
 }
 
 /// Signed distance between the footprint rectangle placed at `pose` and the obstacle `dt` seconds after
