@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from mcbf.viz.outline import DISC, Shape
+
 BODIES = ("tractor", "trailer")
 
 _ARRAYS = (
@@ -30,6 +32,7 @@ _ARRAYS = (
     "clearance",
     "clearance_per_obstacle",
     "obstacles",
+    "obstacle_heading",
     "control_t",
     "status",
     "relaxed",
@@ -81,7 +84,7 @@ class Run:
     barrier: np.ndarray  # (K, nb) barrier values h_i [m²] (or [rad] for state limits)
     clearance: np.ndarray  # (K, 2) exact rectangle-to-disc signed distance, min over obstacles [m]
     clearance_per_obstacle: np.ndarray  # (K, 2, no)
-    obstacles: np.ndarray  # (K, no, 3) x, y, radius over time
+    obstacles: np.ndarray  # (K, no, 3) x, y, radius over time (a shape's radius: the growth of its core)
     control_t: np.ndarray  # (M,) [s]
     status: np.ndarray  # (M,) int, index into status_names
     relaxed: np.ndarray  # (M,) bool: the safety QP needed its slack: no guarantee at that step
@@ -116,6 +119,10 @@ class Run:
     # (M,) the consistency monitor found the world beyond the declared uncertainty (latched): the
     # guarantee is not claimed for it
     uncertainty_exceeded: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
+    # What each obstacle is (a run saved before shapes has none: discs, heading 0).
+    obstacle_heading: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (K, no) [rad]
+    obstacle_kinds: list[str] = field(default_factory=list)  # (no,) "disc", "box", "segment", "polygon"
+    obstacle_cores: list[list[list[float]]] = field(default_factory=list)  # (no,) its core's (n, 2), own frame
     path_length: float = float("nan")  # [m]
     path_end: tuple[float, float] = (float("nan"), float("nan"))  # the path's end (tractor point) [m]
     reference_speed: float = float("nan")  # the reference's cruise speed [m/s]
@@ -129,6 +136,22 @@ class Run:
     @property
     def slug(self) -> str:
         return f"{self.model}_{self.scheme}".replace("-", "")
+
+    def obstacle_shapes(self) -> list[Shape]:
+        """Each obstacle's kind and core (discs when the run does not say)."""
+        count = self.obstacles.shape[1] if self.obstacles.ndim == 3 else 0
+        if len(self.obstacle_kinds) != count or len(self.obstacle_cores) != count:
+            return [DISC] * count
+        return [
+            Shape(kind, np.asarray(core, dtype=float).reshape(-1, 2))
+            for kind, core in zip(self.obstacle_kinds, self.obstacle_cores)
+        ]
+
+    def obstacle_headings(self) -> np.ndarray:
+        """(K, no) every obstacle's heading at every sample [rad] (0 when the run does not say)."""
+        if self.obstacle_heading.shape == self.obstacles.shape[:2]:
+            return self.obstacle_heading
+        return np.zeros(self.obstacles.shape[:2])
 
     def save(self, directory: str | Path) -> Path:
         """Writes run_<slug>.npz and run_<slug>.json into `directory`; returns the npz path."""

@@ -67,6 +67,8 @@ def run_from_log(log: dict[str, Any], sc: _core.Scenario) -> Run:
     }
     cpo = np.asarray(log["clearance_per_obstacle"]).reshape(K, 2, no) if no else np.zeros((K, 2, 0))
     obstacles = np.asarray(log["obstacles"]).reshape(K, no, 3) if no else np.zeros((K, 0, 3))
+    heading = np.asarray(log["obstacle_heading"]).reshape(K, no) if no else np.zeros((K, 0))
+    shapes = list(sc.obstacles) if len(sc.obstacles) == no else []  # what the log's columns are
     barrier = np.asarray(log["barrier"]).reshape(K, -1)
     names = list(log["barrier_names"])
     meta = {
@@ -106,6 +108,9 @@ def run_from_log(log: dict[str, Any], sc: _core.Scenario) -> Run:
         clearance=np.asarray(log["clearance"]),
         clearance_per_obstacle=cpo,
         obstacles=obstacles,
+        obstacle_heading=heading,
+        obstacle_kinds=[str(o.kind) for o in shapes],
+        obstacle_cores=[np.asarray(o.vertices, dtype=float).tolist() for o in shapes],
         control_t=np.asarray(log["control_t"]),
         status=np.asarray(log["status"]),
         relaxed=np.asarray(log["relaxed"]).astype(bool),
