@@ -1,9 +1,9 @@
 """The numbers a run is judged by: collisions, clearances, barrier minima, tracking, bounds, timing,
 and progress (did it get where it was going, at a sane speed, on a sane path, and say so when not).
 
-Clearance is the exact signed distance between each body's rectangle and each obstacle disc on the
-plant's sub-step grid (not only at control instants), so a collision between samples of the
-controller is still seen.
+Clearance is the exact signed distance between each body's rectangle and each obstacle (its true
+shape: a disc, box, wall or polygon) on the plant's sub-step grid (not only at control instants), so
+a collision between samples of the controller is still seen.
 """
 
 from __future__ import annotations
@@ -186,6 +186,11 @@ def struck_while_stopped_mask(run: Run, contact: np.ndarray) -> np.ndarray:
             continue
         touching = np.flatnonzero(np.any(run.clearance_per_obstacle[first] < 0.0, axis=0))
         moved = np.hypot(*(run.obstacles[first, touching, :2] - run.obstacles[window[0], touching, :2]).T)
+        # a turning shape's farthest point moves its turn times its reach beside that
+        turned = np.abs(run.obstacle_headings()[first, touching] - run.obstacle_headings()[window[0], touching])
+        shapes = run.obstacle_shapes()
+        reach = np.array([shapes[j].reach() + run.obstacles[first, j, 2] for j in touching])
+        moved = moved + turned * reach
         if np.any(moved > STOPPED_SPEED * STOPPED_BEFORE_S):
             struck[first : last + 1] = True
     return struck

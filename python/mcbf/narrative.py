@@ -12,6 +12,7 @@ import numpy as np
 from mcbf import _core, metrics
 from mcbf import barriers as barrier_kinds
 from mcbf.run import BODIES, Run
+from mcbf.viz import outline
 
 #: A state limit barrier below this (in its unit) counts as the limit reached.
 LIMIT_REACHED = 1e-3
@@ -66,19 +67,23 @@ def facts(run: Run) -> list[str]:
 
     # Closest approach, per body.
     if run.clearance.size and np.isfinite(run.clearance).any():
+        shapes = run.obstacle_shapes()
         for i, body in enumerate(BODIES):
             col = run.clearance[:, i]
             k = int(np.argmin(col))
             j = int(np.argmin(run.clearance_per_obstacle[k, i]))
+            what = f"obstacle[{j}]"
+            if not shapes[j].is_disc:  # what it is, when it is not the disc a reader would assume
+                what += f" ({outline.describe(shapes[j], float(run.obstacles[k, j, 2]))})"
             if col[k] < 0:
                 hit = col < 0
                 out.append(
-                    f"The {body} hit obstacle[{j}]: its box overlapped the disc by up to {-col[k]:.2f} m "
+                    f"The {body} hit {what}: its box overlapped it by up to {-col[k]:.2f} m "
                     f"(deepest at t = {run.t[k]:.1f} s), for {np.count_nonzero(hit) * _dt(run):.2f} s in all "
                     f"({_spans(run.t, hit)})."
                 )
             else:
-                out.append(f"The {body} came closest to obstacle[{j}]: {col[k]:.2f} m at t = {run.t[k]:.1f} s.")
+                out.append(f"The {body} came closest to {what}: {col[k]:.2f} m at t = {run.t[k]:.1f} s.")
         silent = metrics.silent_collisions(run, np.any(run.clearance < 0.0, axis=1))
         if silent.any():
             out.append(
@@ -118,7 +123,8 @@ def facts(run: Run) -> list[str]:
                 )
             )
         out.append(
-            "Obstacle barriers that went negative, i.e. a barrier point inside its safety circle: "
+            "Obstacle barriers that went negative, i.e. a barrier point closer to the obstacle than its "
+            "clearance (inside its safety circle or outline): "
             + "; ".join(parts)
             + (f"; and {len(negative) - 4} more" if len(negative) > 4 else "")
             + "."
@@ -244,3 +250,27 @@ def covering_line(run: Run, scenario: _core.Scenario | None = None) -> str:
 
 def _dt(run: Run) -> float:
     return float(run.t[1] - run.t[0]) if len(run.t) > 1 else 0.0
+
+
+#: How an obstacle kind is counted in words: (one, many).
+_KIND_WORDS = {
+    "disc": ("disc", "discs"),
+    "box": ("box", "boxes"),
+    "segment": ("wall", "walls"),
+    "polygon": ("polygon", "polygons"),
+}
+
+
+def obstacles_line(run: Run) -> str:
+    """The run's obstacles by kind, e.g. "9 obstacles: 5 boxes, 3 walls, 1 disc (2 of them moving)."."""
+    shapes = run.obstacle_shapes()
+    if not shapes:
+        return "No obstacles."
+    counts = {kind: sum(s.kind == kind for s in shapes) for kind in outline.KINDS}
+    parts = [f"{n} {_KIND_WORDS[kind][n != 1]}" for kind, n in sorted(counts.items(), key=lambda c: -c[1]) if n]
+    moving = sum(outline.moves(run, j) for j in range(len(shapes)))
+    return (
+        f"{len(shapes)} obstacle{'s' if len(shapes) != 1 else ''}: {', '.join(parts)}"
+        + (f" ({moving} of them moving)" if moving else "")
+        + "."
+    )

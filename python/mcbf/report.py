@@ -30,9 +30,10 @@ def write_report(
         lines += _scenario_section(runs[0])
     lines += ["## Summary", "", summary_table(summary_doc), ""]
     lines += [
-        "Clearance: exact signed distance between each body's rectangle and each obstacle disc on the "
-        "plant's sub-step grid (negative = overlap). Relaxed steps: the safety QP was infeasible with the "
-        "hard input bounds and used its slack; the barrier guarantee does not hold at those steps. "
+        "Clearance: exact signed distance between each body's rectangle and each obstacle (its true shape: "
+        "a disc, box, wall or polygon) on the plant's sub-step grid (negative = overlap). Relaxed steps: "
+        "the safety QP was infeasible with the hard input bounds and used its slack; the barrier "
+        "guarantee does not hold at those steps. "
         "Finished: the tractor came within the scenario's progress.finish_distance of the path's end; a "
         "run that did not finish names its last status (blocked: held back by the filter without "
         "progress). Blocked: control periods the controller reported blocked. Max speed over the "
@@ -98,6 +99,7 @@ def _scenario_section(run: Run) -> list[str]:
     lines = ["## The scenario", ""]
     if sc.description:
         lines += [f"{sc.name}: {sc.description}.", ""]
+    lines += [narrative.obstacles_line(run), ""]
     if why:
         lines += ["Why it is built as it is (the comments at the top of its file):", "", "```text", why, "```", ""]
     return lines

@@ -27,8 +27,8 @@ from matplotlib.patches import Circle, Polygon
 from PIL import Image
 
 from mcbf.run import BODIES, Run
-from mcbf.viz import covering, plots
-from mcbf.viz.plots import BODY_COLORS, OBSTACLE_COLOR, REFERENCE_COLOR, SAFETY_DISC_GID, rectangle
+from mcbf.viz import covering, outline, plots
+from mcbf.viz.plots import BODY_COLORS, REFERENCE_COLOR, SAFETY_DISC_GID, rectangle
 
 #: Width of the frames [px]; the height follows the figure's aspect (both even, as H.264 wants).
 WIDTH_PX = 960
@@ -53,17 +53,8 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     frames = _frames(run, fps, speedup)
-    everything = (
-        np.vstack(
-            [
-                run.reference_path,
-                run.tractor_pose[:, :2],
-                run.trailer_pose[:, :2],
-                run.obstacles[:, :, :2].reshape(-1, 2),
-            ]
-        )
-        if run.obstacles.size
-        else np.vstack([run.reference_path, run.tractor_pose[:, :2], run.trailer_pose[:, :2]])
+    everything = np.vstack(
+        [run.reference_path, run.tractor_pose[:, :2], run.trailer_pose[:, :2], *outline.extents(run)]
     )
     lo, hi = plots.fit_aspect(everything.min(axis=0) - 6.0, everything.max(axis=0) + 6.0, _ASPECT)
     width_in = WIDTH_PX / _DPI
@@ -84,24 +75,15 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
-    moving_obstacles = run.obstacles.shape[0] > 1 and bool(np.any(run.obstacles[-1, :, :2] != run.obstacles[0, :, :2]))
-    obstacle_discs = (
-        [
-            ax.add_patch(
-                Circle(
-                    tuple(run.obstacles[0, j, :2]),
-                    r,
-                    color=OBSTACLE_COLOR,
-                    alpha=0.6,
-                    label=plots.OBSTACLE_LEGEND if j == 0 else None,
-                    animated=moving_obstacles,
-                )
-            )
-            for j, r in enumerate(run.obstacles[0, :, 2])
-        ]
-        if run.obstacles.size
-        else []
-    )
+    count = run.obstacles.shape[1] if run.obstacles.size else 0
+    moving_obstacles = any(outline.moves(run, j) for j in range(count))
+    # every obstacle's outline (mcbf.viz.outline), moved and turned at each frame when any moves
+    obstacle_shapes = [
+        plots.obstacle_patch(run, j, 0, label=plots.OBSTACLE_LEGEND if j == 0 else None, animated=moving_obstacles)
+        for j in range(count)
+    ]
+    for patch in obstacle_shapes:
+        ax.add_patch(patch)
     trails = {
         b: ax.plot([], [], "-", color=BODY_COLORS[b], lw=1.2, label=f"{b} path", animated=True)[0] for b in BODIES
     }
@@ -156,13 +138,13 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
     fig.tight_layout()
     # room for the title, an animated artist that tight_layout leaves out
     fig.subplots_adjust(top=1.0 - 0.45 / fig.get_figheight())
-    if not moving_obstacles:  # labels where the discs stay; a moving disc's would be left behind
+    if not moving_obstacles:  # labels where the obstacles stay; a moving one's would be left behind
         plots.label_obstacles(ax, run, fontsize=8)
     canvas = cast(FigureCanvasAgg, fig.canvas)  # matplotlib.use("Agg") above
     canvas.draw()
     background = canvas.copy_from_bbox(fig.bbox)
     animated = [*trails.values(), *bodies.values(), *(ring for _, ring in rings), hitch, title] + (
-        obstacle_discs if moving_obstacles else []
+        obstacle_shapes if moving_obstacles else []
     )
     poses = {"tractor": run.tractor_pose, "trailer": run.trailer_pose}
 
@@ -176,8 +158,8 @@ def animate(run: Run, directory: Path, fps: int = 10, speedup: float = 2.0, mp4:
         hitch.set_data(
             [run.trailer_pose[k, 0], run.tractor_pose[k, 0]], [run.trailer_pose[k, 1], run.tractor_pose[k, 1]]
         )
-        for j, disc in enumerate(obstacle_discs):
-            disc.center = tuple(run.obstacles[k, j, :2])  # type: ignore[attr-defined]  # a Circle (add_patch: Patch)
+        for j, shape in enumerate(obstacle_shapes):
+            shape.set_xy(outline.of_run(run, j, k))
         for d, ring in rings:
             ring.center = covering.point_position(poses[d.body][k], d.offset)  # type: ignore[attr-defined]  # a Circle
         clear = run.clearance[k].min() if run.clearance.size else float("inf")

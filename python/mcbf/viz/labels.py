@@ -1,9 +1,9 @@
-"""Labels beside discs on a map that never overlap one another: each label is tried at spots around
-its disc (next to it, then, if it is important, farther out with a leader line) and kept at the first
-spot inside the axes where it overlaps no label placed before it, no leader line and not the legend,
-and where its own leader line crosses none of those; spots clear of the other discs are preferred. A
-label that fits nowhere is left out. Callers pass the labels in order of importance, so that what
-matters most gets the room.
+"""Labels beside discs (or the boxes about other shapes) on a map that never overlap one another: each
+label is tried at spots around its disc (next to it, then, if it is important, farther out with a
+leader line) and kept at the first spot inside the axes where it overlaps no label placed before it,
+no leader line and not the legend, and where its own leader line crosses none of those; spots clear
+of the other discs are preferred. A label that fits nowhere is left out. Callers pass the labels in
+order of importance, so that what matters most gets the room.
 
 Placement works in pixels, so it must run once the axes have their final size and limits: call
 place() again after tight_layout (it removes the labels it placed before).
@@ -39,6 +39,9 @@ class DiscLabel:
     text: str
     short: str | None = None
     important: bool = True
+    #: For a shape other than a disc: the half width and half height of its box about (x, y) [data
+    #: units], which the label keeps clear of instead of the disc's.
+    half_size: tuple[float, float] | None = None
 
 
 def _alignment(dx: int, dy: int) -> tuple[str, str]:
@@ -110,7 +113,8 @@ def place(ax, labels: list[DiscLabel], avoid=(), keep_clear: np.ndarray | None =
     discs = []
     for label in labels:
         centre = ax.transData.transform((label.x, label.y))
-        half = np.abs(ax.transData.transform((label.x + label.radius, label.y + label.radius)) - centre)
+        hx, hy = label.half_size if label.half_size is not None else (label.radius, label.radius)
+        half = np.abs(ax.transData.transform((label.x + hx, label.y + hy)) - centre)
         discs.append(Bbox([centre - half, centre + half]))
 
     def covers_points(box) -> bool:

@@ -13,7 +13,7 @@ import numpy as np
 from matplotlib.patches import Circle, Polygon
 
 from mcbf.run import BODIES, Run
-from mcbf.viz import covering, labels
+from mcbf.viz import covering, labels, outline
 
 REFERENCE_COLOR = "0.25"  # dark grey, as in the paper's figures
 BODY_COLORS = {"tractor": "tab:blue", "trailer": "tab:orange"}
@@ -42,32 +42,33 @@ def _poses(run: Run, body: str) -> np.ndarray:
     return run.tractor_pose if body == "tractor" else run.trailer_pose
 
 
+#: The gid of every obstacle patch of a map: "obstacle:<j>@<sample>".
+OBSTACLE_GID = "obstacle"
+
+
+def obstacle_patch(run: Run, j: int, k: int, fill: bool = True, **kw: Any) -> Polygon:
+    """Obstacle j at sample k as a patch of its outline (mcbf.viz.outline): filled, or an outline only;
+    a wall without thickness as a line."""
+    points = outline.of_run(run, j, k)
+    line = outline.is_line(points)
+    if fill:
+        style = dict(fc=OBSTACLE_COLOR, ec=OBSTACLE_COLOR, alpha=0.6, lw=2.0 if line else 0.0)
+    else:  # outline only, above what it would hide
+        style = dict(fill=False, ec=OBSTACLE_COLOR, lw=1.6, zorder=4)
+    return Polygon(points, closed=not line, gid=f"{OBSTACLE_GID}:{j}@{k}", **(style | kw))
+
+
+def obstacle_patches(ax) -> list[Any]:
+    """The obstacle patches of an axes (by their gid)."""
+    return [p for p in ax.patches if (p.get_gid() or "").startswith(OBSTACLE_GID + ":")]
+
+
 def _draw_obstacles(ax, run: Run, k: int = 0, label: bool = True, fill: bool = True) -> None:
-    """The obstacle discs at sample k (and the paths of those that move); label_obstacles names them."""
-    for j, (ox, oy, r) in enumerate(run.obstacles[k]):
-        if fill:
-            ax.add_patch(
-                Circle(
-                    (ox, oy),
-                    r,
-                    color=OBSTACLE_COLOR,
-                    alpha=0.6,
-                    lw=0,
-                    label=OBSTACLE_LEGEND if (label and j == 0) else None,
-                )
-            )
-        else:  # outline only, above what it would hide
-            ax.add_patch(
-                Circle(
-                    (ox, oy),
-                    r,
-                    fill=False,
-                    ec=OBSTACLE_COLOR,
-                    lw=1.6,
-                    zorder=4,
-                    label=f"{OBSTACLE_LEGEND}, outline" if (label and j == 0) else None,
-                )
-            )
+    """The obstacles at sample k as their true shapes (and the paths of those that move);
+    label_obstacles names them."""
+    legend = OBSTACLE_LEGEND if fill else f"{OBSTACLE_LEGEND}, outline"
+    for j in range(run.obstacles.shape[1] if run.obstacles.size else 0):
+        ax.add_patch(obstacle_patch(run, j, k, fill=fill, label=legend if (label and j == 0) else None))
         if run.obstacles.shape[0] > 1 and np.any(run.obstacles[-1, j, :2] != run.obstacles[0, j, :2]):
             ax.plot(run.obstacles[:, j, 0], run.obstacles[:, j, 1], ":", color=OBSTACLE_COLOR, lw=1)
 
@@ -107,13 +108,19 @@ def obstacle_labels(run: Run) -> list[labels.DiscLabel]:
         )
     )
     out = []
+    shapes = run.obstacle_shapes()
+    lo, hi = outline.extents(run, slice(0, 1))
     for j in named + [j for j in by_closeness if j not in named]:
         ox, oy, r = (float(v) for v in run.obstacles[0, j])
+        where: dict[str, Any] = {"x": ox, "y": oy, "radius": r}
+        if not shapes[j].is_disc:  # beside the box about its outline
+            (cx, cy), (hx, hy) = (lo[j] + hi[j]) / 2, (hi[j] - lo[j]) / 2
+            where = {"x": float(cx), "y": float(cy), "radius": float(max(hx, hy)), "half_size": (float(hx), float(hy))}
         if j not in named:
-            out.append(labels.DiscLabel(ox, oy, r, f"[{j}]", important=False))
+            out.append(labels.DiscLabel(**where, text=f"[{j}]", important=False))
             continue
         text = f"obstacle[{j}]" + (f": {lowest[j]:.2f} m" if np.isfinite(lowest[j]) else "")
-        out.append(labels.DiscLabel(ox, oy, r, text + (", held it back" if j in held else ""), short=f"[{j}]"))
+        out.append(labels.DiscLabel(**where, text=text + (", held it back" if j in held else ""), short=f"[{j}]"))
     return out
 
 
@@ -229,7 +236,7 @@ MAP_MARGIN_M = 2.0
 
 def map_limits(runs: list[Run]) -> tuple[np.ndarray, np.ndarray]:
     """(lo, hi): the (x, y) box of everything a map of `runs` draws (reference, both bodies' boxes and
-    safety discs, obstacles along their paths) plus MAP_MARGIN_M, its shorter side widened to MAP_ASPECT."""
+    safety discs, obstacles' outlines along their paths) plus MAP_MARGIN_M, its shorter side widened to MAP_ASPECT."""
     points = []
     for run in runs:
         points.append(run.reference_path)
@@ -239,9 +246,7 @@ def map_limits(runs: list[Run]) -> tuple[np.ndarray, np.ndarray]:
             reach = max(np.hypot(ahead, width / 2), np.hypot(behind, width / 2), discs)
             p = _poses(run, body)[:, :2]
             points += [p - reach, p + reach]
-        if run.obstacles.size:
-            o = run.obstacles.reshape(-1, 3)
-            points += [o[:, :2] - o[:, 2:3], o[:, :2] + o[:, 2:3]]
+        points += list(outline.extents(run))
     everything = np.vstack(points)
     lo, hi = everything.min(axis=0) - MAP_MARGIN_M, everything.max(axis=0) + MAP_MARGIN_M
     return fit_aspect(lo, hi)
@@ -343,7 +348,7 @@ def draw_map(ax, run: Run, legend: bool = True) -> None:
 
 
 def first_collision(run: Run) -> tuple[int, str, int] | None:
-    """(sample, body, obstacle) of the first overlap of a body's box with an obstacle disc, or None."""
+    """(sample, body, obstacle) of the first overlap of a body's box with an obstacle, or None."""
     if not run.clearance.size:
         return None
     hit = np.flatnonzero(np.any(run.clearance < 0, axis=1))
@@ -411,6 +416,13 @@ def swept_mask(run: Run, body: str, xs: np.ndarray, ys: np.ndarray, stride: int 
     return mask
 
 
+def obstacle_mask(run: Run, gx: np.ndarray, gy: np.ndarray, cell_m: float) -> np.ndarray:
+    """Which grid points (gx, gy) the footprint figure counts as inside an obstacle (as they are at the
+    start, where it draws them): inside its true shape, or within half a cell of a wall without
+    thickness, which covers no cell otherwise."""
+    return outline.inside(run, 0, gx, gy, min_half_width=cell_m / 2)
+
+
 def figure_footprint(run: Run, path: Path, every_s: float = 0.05, cell_m: float = 0.1) -> Path:
     """The area swept by each body (the union of its boxes, drawn every `every_s` seconds), each body's
     area translucent in its colour so that where they overlap shows; obstacles as outlines above them,
@@ -422,15 +434,11 @@ def figure_footprint(run: Run, path: Path, every_s: float = 0.05, cell_m: float 
         p = _poses(run, body)[:, :2]
         reach = max(run.footprints[body][0], run.footprints[body][1]) + run.footprints[body][2]
         everything += [p - reach, p + reach]
-    if run.obstacles.size:
-        o = run.obstacles[0]
-        everything += [o[:, :2] - o[:, 2:3], o[:, :2] + o[:, 2:3]]
+    everything += list(outline.extents(run, slice(0, 1)))
     lo, hi = fit_aspect(np.vstack(everything).min(axis=0) - 1.0, np.vstack(everything).max(axis=0) + 1.0)
     xs, ys = np.arange(lo[0], hi[0], cell_m), np.arange(lo[1], hi[1], cell_m)
     gx, gy = np.meshgrid(xs, ys)
-    inside_obstacle = np.zeros(gx.shape, dtype=bool)
-    for ox, oy, r in run.obstacles[0] if run.obstacles.size else []:
-        inside_obstacle |= np.hypot(gx - ox, gy - oy) <= r
+    inside_obstacle = obstacle_mask(run, gx, gy, cell_m)
     extent = (xs[0] - cell_m / 2, xs[-1] + cell_m / 2, ys[0] - cell_m / 2, ys[-1] + cell_m / 2)
     from matplotlib.colors import ListedColormap, to_rgba
     from matplotlib.patches import Patch
@@ -610,7 +618,7 @@ def figure_clearances(runs: list[Run], path: Path) -> Path:
             continue
         top = max(float(np.percentile(c, 60)) for c in finite)
         ax.set_ylim(bottom=min(-0.5, min(float(c.min()) for c in finite) - 0.2), top=max(top, 2.0))
-    axes[0].set_title("exact clearance between body rectangles and obstacle discs (< 0: collision)")
+    axes[0].set_title("exact clearance between body rectangles and obstacles (< 0: collision)")
     if axes[0].get_legend_handles_labels()[0]:
         axes[0].legend(loc="upper right", fontsize=7)
     axes[1].set_xlabel("t [s]")
