@@ -4,8 +4,9 @@ written with foxglove-sdk, for Foxglove or any MCAP reader.
 Log times are the Run's own times (t = 0 at the start; a Run from an LCM log counts from its first
 state). The fine-grid topics (vehicle, tf, state, barriers, inputs) have one message per plant sample,
 /mcbf/status and /mcbf/plan one per control step (the plan when the Run has it), /mcbf/reference
-one, /mcbf/obstacles one per change of the obstacles. The barriers' QP row margins, when the Run
-has them, are on the samples of the control instants (the filter evaluates its rows only there).
+one, /mcbf/obstacles one per change of the obstacles' poses (each drawn as its true shape). The
+barriers' QP row margins, when the Run has them, are on the samples of the control instants (the
+filter evaluates its rows only there).
 """
 
 from __future__ import annotations
@@ -121,18 +122,24 @@ def write_mcap(run: Run, path: str | Path, scenario=None) -> dict[str, int]:
         if margins is not None:
             for m, k in enumerate(np.searchsorted(run.t, run.control_t - 1e-9)):
                 instant.setdefault(int(k), m)
+        shapes, headings = run.obstacle_shapes(), run.obstacle_headings()
+        no = len(shapes)
         for k, t in enumerate(run.t):
             t = float(t)
-            if run.obstacles.size and (last_obstacles is None or not np.array_equal(run.obstacles[k], last_obstacles)):
-                last_obstacles = run.obstacles[k]
-                log(ch.obstacles, topics.OBSTACLES, scene.obstacles_update(t, last_obstacles, points), t)
+            pose_k = np.column_stack([run.obstacles[k], headings[k]]) if run.obstacles.size else None
+            if pose_k is not None and (last_obstacles is None or not np.array_equal(pose_k, last_obstacles)):
+                last_obstacles = pose_k
+                update = scene.obstacles_update(t, run.obstacles[k], points, shapes, headings[k])
+                log(ch.obstacles, topics.OBSTACLES, update, t)
             poses = {"tractor": run.tractor_pose[k], "trailer": run.trailer_pose[k]}
             colliding = {b: bool(run.clearance.size and run.clearance[k, i] < 0) for i, b in enumerate(BODIES)}
             obstacles_k = run.obstacles[k] if run.obstacles.size else np.zeros((0, 3))
             log(
                 ch.vehicle,
                 topics.VEHICLE,
-                scene.vehicle_update(t, poses, run.footprints, obstacles_k, points, colliding),
+                scene.vehicle_update(
+                    t, poses, run.footprints, obstacles_k, points, colliding, shapes, headings[k] if no else None
+                ),
                 t,
             )
             log(ch.transforms, topics.TRANSFORMS, scene.transforms(t, poses), t)

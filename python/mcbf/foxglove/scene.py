@@ -1,10 +1,12 @@
 """The 3D scene of a run as foxglove.SceneUpdate messages: the reference path, the obstacles with their
-safety circles, and the vehicle (each body's footprint, the hitch, the barrier points).
+safety outlines, and the vehicle (each body's footprint, the hitch, the barrier points).
 
-Geometry is the figures' (mcbf.viz.plots.rectangle): a body's pose (x, y, heading) is its axle point,
-its box reaches `ahead` in front of it and `behind` behind it. A barrier point sits `offset` ahead of
-its body's pose; its barrier h = |p − o|² − (ρ + r)² is non-negative exactly when the point is outside
-the circle of radius ρ + r about the obstacle: that circle is the obstacle's safety circle for the point.
+Geometry is the figures' (mcbf.viz.plots.rectangle, mcbf.viz.outline): a body's pose (x, y, heading)
+is its axle point, its box reaches `ahead` in front of it and `behind` behind it. A barrier point sits
+`offset` ahead of its body's pose; its barrier keeps the point at least its clearance ρ from the
+obstacle, i.e. outside the obstacle grown by ρ: that is the obstacle's safety outline for the point
+(for a disc of radius r the circle of radius ρ + r about it, whose barrier is >= 0 exactly outside
+it; another shape's barrier is on a smooth lower bound of the distance, so >= 0 only outside it).
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ from foxglove.messages import (
     Duration,
     FrameTransform,
     FrameTransforms,
+    KeyValuePair,
     LinePrimitive,
     LinePrimitiveLineType,
     Point3,
@@ -30,10 +33,12 @@ from foxglove.messages import (
     SpherePrimitive,
     TextPrimitive,
     Timestamp,
+    TriangleListPrimitive,
     Vector3,
 )
 
 from mcbf.foxglove.topics import WORLD
+from mcbf.viz import outline
 
 # The barrier points and where they are: shared with the figures, the animation and report.md.
 from mcbf.viz.covering import BarrierPoint as BarrierPoint
@@ -107,54 +112,122 @@ def reference_update(
     )
 
 
-def obstacles_update(t: float, obstacles: np.ndarray, points: list[BarrierPoint]) -> SceneUpdate:
-    """Every obstacle (x, y, radius) as a disc, with a safety circle (radius r + ρ) for each distinct
-    clearance ρ of the barrier points, in the colour of the point's body (faint when not protected)."""
+def obstacles_update(
+    t: float,
+    obstacles: np.ndarray,
+    points: list[BarrierPoint],
+    shapes: list[outline.Shape] | None = None,
+    headings: Any = None,
+) -> SceneUpdate:
+    """Every obstacle (x, y, radius; `shapes` say what each is, discs by default, posed at `headings`,
+    0 by default) as its true shape, with a safety outline (the obstacle grown by ρ) for each distinct
+    clearance ρ of the barrier points, in the colour of the point's body (faint when not protected). A
+    disc is a cylinder and its safety circles; any other shape a prism of its outline, the outline
+    itself first among its lines, then its safety outlines."""
     entities = []
     rings = sorted({(p.body, p.clearance, p.protected) for p in points}, key=lambda r: (r[0], r[1]))
-    for j, (ox, oy, r) in enumerate(np.asarray(obstacles, dtype=float).reshape(-1, 3)):
-        lines = [
-            LinePrimitive(
-                type=LinePrimitiveLineType.LineLoop,
-                thickness=0.06 if protected else 0.03,
-                color=_color(BODY_RGB[body], 0.9 if protected else 0.35),
-                points=_circle(ox, oy, r + rho),
+    poses = np.asarray(obstacles, dtype=float).reshape(-1, 3)
+    shapes = shapes if shapes is not None else [outline.DISC] * len(poses)
+    turned = np.zeros(len(poses)) if headings is None else np.asarray(headings, dtype=float).reshape(-1)
+    for j, (ox, oy, r) in enumerate(poses):
+        if shapes[j].is_disc:
+            entities.append(_disc_entity(t, j, ox, oy, r, rings))
+            continue
+        core = outline.world_core(shapes[j], ox, oy, float(turned[j]))
+        edge = outline.grown(core, r)
+        lines = [_outline_line(edge, 0.1, _color(OBSTACLE_RGB, 0.9))] + [
+            _outline_line(
+                outline.grown(core, r + rho),
+                0.06 if protected else 0.03,
+                _color(BODY_RGB[body], 0.9 if protected else 0.35),
             )
             for body, rho, protected in rings
         ]
+        cx, cy = core.mean(axis=0)
         entities.append(
             SceneEntity(
                 timestamp=stamp(t),
                 frame_id=WORLD,
                 id=f"obstacle[{j}]",
                 lifetime=Duration(sec=0, nsec=0),
-                cylinders=[
-                    CylinderPrimitive(
-                        pose=Pose(
-                            position=Vector3(x=float(ox), y=float(oy), z=OBSTACLE_HEIGHT / 2), orientation=_yaw(0.0)
-                        ),
-                        size=Vector3(x=2 * float(r), y=2 * float(r), z=OBSTACLE_HEIGHT),
-                        bottom_scale=1.0,
-                        top_scale=1.0,
-                        color=_color(OBSTACLE_RGB, 0.7),
-                    )
-                ],
+                metadata=[KeyValuePair(key="kind", value=shapes[j].kind)],
+                triangles=[_prism(edge, OBSTACLE_HEIGHT, _color(OBSTACLE_RGB, 0.7))],
                 lines=lines,
-                texts=[
-                    TextPrimitive(
-                        pose=Pose(
-                            position=Vector3(x=float(ox), y=float(oy), z=OBSTACLE_HEIGHT + 0.5), orientation=_yaw(0.0)
-                        ),
-                        billboard=True,
-                        font_size=14,
-                        scale_invariant=True,
-                        color=_color((0, 0, 0)),
-                        text=f"obstacle[{j}] r = {r:.2f} m",
-                    )
-                ],
+                texts=[_label(j, float(cx), float(cy), outline.describe(shapes[j], float(r)))],
             )
         )
     return SceneUpdate(entities=entities)
+
+
+def _outline_line(points: np.ndarray, thickness: float, color: Color, z: float = 0.02) -> LinePrimitive:
+    """An outline as a closed loop (a line without thickness as a strip)."""
+    return LinePrimitive(
+        type=LinePrimitiveLineType.LineStrip if outline.is_line(points) else LinePrimitiveLineType.LineLoop,
+        thickness=thickness,
+        color=color,
+        points=[Point3(x=float(x), y=float(y), z=z) for x, y in points],
+    )
+
+
+def _prism(points: np.ndarray, height: float, color: Color) -> TriangleListPrimitive:
+    """The convex outline raised to `height`: its walls, and its top (a fan; none for a line)."""
+    loop = len(points) if not outline.is_line(points) else 1
+    corners = []
+    for i in range(loop):
+        (ax, ay), (bx, by) = points[i], points[(i + 1) % len(points)]
+        a0, b0 = Point3(x=float(ax), y=float(ay), z=0.0), Point3(x=float(bx), y=float(by), z=0.0)
+        a1, b1 = Point3(x=float(ax), y=float(ay), z=height), Point3(x=float(bx), y=float(by), z=height)
+        corners += [a0, b0, b1, a0, b1, a1]
+    if loop > 1:
+        cx, cy = points.mean(axis=0)
+        centre = Point3(x=float(cx), y=float(cy), z=height)
+        for i in range(loop):
+            (ax, ay), (bx, by) = points[i], points[(i + 1) % loop]
+            corners += [centre, Point3(x=float(ax), y=float(ay), z=height), Point3(x=float(bx), y=float(by), z=height)]
+    return TriangleListPrimitive(
+        pose=Pose(position=Vector3(x=0.0, y=0.0, z=0.0), orientation=_yaw(0.0)), points=corners, color=color
+    )
+
+
+def _label(j: int, x: float, y: float, text: str) -> TextPrimitive:
+    return TextPrimitive(
+        pose=Pose(position=Vector3(x=x, y=y, z=OBSTACLE_HEIGHT + 0.5), orientation=_yaw(0.0)),
+        billboard=True,
+        font_size=14,
+        scale_invariant=True,
+        color=_color((0, 0, 0)),
+        text=f"obstacle[{j}] {text}",
+    )
+
+
+def _disc_entity(t: float, j: int, ox: float, oy: float, r: float, rings) -> SceneEntity:
+    """A disc obstacle as a cylinder, with its safety circles (radius r + ρ)."""
+    lines = [
+        LinePrimitive(
+            type=LinePrimitiveLineType.LineLoop,
+            thickness=0.06 if protected else 0.03,
+            color=_color(BODY_RGB[body], 0.9 if protected else 0.35),
+            points=_circle(ox, oy, r + rho),
+        )
+        for body, rho, protected in rings
+    ]
+    return SceneEntity(
+        timestamp=stamp(t),
+        frame_id=WORLD,
+        id=f"obstacle[{j}]",
+        lifetime=Duration(sec=0, nsec=0),
+        cylinders=[
+            CylinderPrimitive(
+                pose=Pose(position=Vector3(x=float(ox), y=float(oy), z=OBSTACLE_HEIGHT / 2), orientation=_yaw(0.0)),
+                size=Vector3(x=2 * float(r), y=2 * float(r), z=OBSTACLE_HEIGHT),
+                bottom_scale=1.0,
+                top_scale=1.0,
+                color=_color(OBSTACLE_RGB, 0.7),
+            )
+        ],
+        lines=lines,
+        texts=[_label(j, float(ox), float(oy), f"r = {r:.2f} m")],
+    )
 
 
 def vehicle_update(
@@ -164,10 +237,13 @@ def vehicle_update(
     obstacles: np.ndarray,
     points: list[BarrierPoint],
     colliding: dict[str, Any] | None = None,
+    shapes: list[outline.Shape] | None = None,
+    headings: Any = None,
 ) -> SceneUpdate:
     """Both bodies' boxes at their poses (red edge when `colliding[body]`), the hitch, and each barrier
-    point; a point within NEAR_M of one of its safety circles gets a line to that circle and the
-    distance it has left (negative: inside, its barrier is negative)."""
+    point; a point within NEAR_M of one of its safety outlines (obstacles_update's: `shapes` and
+    `headings` as there) gets a line to that outline and the distance it has left (negative: inside,
+    its barrier is negative)."""
     cubes, lines, spheres, texts = [], [], [], []
     for body, pose in poses.items():
         cx, cy = body_center(pose, footprints[body])
@@ -191,10 +267,23 @@ def vehicle_update(
             )
         )
     discs = np.asarray(obstacles, dtype=float).reshape(-1, 3)
-    for p in points:
-        if p.body not in poses:
-            continue
-        px, py = point_position(poses[p.body], p.offset)
+    shapes = shapes if shapes is not None else [outline.DISC] * len(discs)
+    turned = np.zeros(len(discs)) if headings is None else np.asarray(headings, dtype=float).reshape(-1)
+    shown = [p for p in points if p.body in poses]
+    where = np.array([point_position(poses[p.body], p.offset) for p in shown]).reshape(-1, 2)
+    # every point's distance to every obstacle's core, one obstacle at a time: (points, obstacles)
+    to_core = (
+        np.column_stack(
+            [
+                outline.core_distance(s, ox, oy, float(turned[j]), where[:, 0], where[:, 1])
+                for j, (s, (ox, oy, _)) in enumerate(zip(shapes, discs))
+            ]
+        )
+        if len(discs)
+        else np.zeros((len(shown), 0))
+    )
+    for n, p in enumerate(shown):
+        px, py = (float(v) for v in where[n])
         rgb = BODY_RGB[p.body] if p.protected else (0.5, 0.5, 0.5)
         spheres.append(
             SpherePrimitive(
@@ -205,12 +294,14 @@ def vehicle_update(
         )
         if not len(discs):
             continue
-        left = np.hypot(discs[:, 0] - px, discs[:, 1] - py) - (discs[:, 2] + p.clearance)
+        left = to_core[n] - (discs[:, 2] + p.clearance)
         j = int(np.argmin(left))
         if left[j] < NEAR_M:
             ox, oy, r = discs[j]
-            d = math.hypot(px - ox, py - oy) or 1.0
-            qx, qy = ox + (px - ox) * (r + p.clearance) / d, oy + (py - oy) * (r + p.clearance) / d
+            # the closest point of its safety outline: out from the core's closest point by r + ρ
+            c = outline.closest_core_point(shapes[j], ox, oy, turned[j], (px, py))
+            d = math.hypot(px - c[0], py - c[1]) or 1.0
+            qx, qy = c[0] + (px - c[0]) * (r + p.clearance) / d, c[1] + (py - c[1]) * (r + p.clearance) / d
             lines.append(
                 LinePrimitive(
                     type=LinePrimitiveLineType.LineStrip,
@@ -227,7 +318,7 @@ def vehicle_update(
                     scale_invariant=True,
                     color=_color((0, 0, 0)),
                     text=f"{p.name}{'' if p.protected else ' (unprotected)'}: {left[j]:+.2f} m "
-                    f"to obstacle[{j}]'s safety circle",
+                    f"to obstacle[{j}]'s safety {'circle' if shapes[j].is_disc else 'outline'}",
                 )
             )
     entity = SceneEntity(

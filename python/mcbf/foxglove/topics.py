@@ -4,7 +4,7 @@ An MCAP file of a Run (mcap_export) and the live bridge (bridge) publish the sam
 schemas, so one layout (layout.json) opens either:
 
   /mcbf/reference   foxglove.SceneUpdate      the reference path and the finish circle (once)
-  /mcbf/obstacles   foxglove.SceneUpdate      obstacle discs and their safety circles (when they change)
+  /mcbf/obstacles   foxglove.SceneUpdate      obstacles as their shapes, with safety outlines (when they change)
   /mcbf/vehicle     foxglove.SceneUpdate      both bodies' footprints, the hitch, the barrier points
   /mcbf/plan        foxglove.SceneUpdate      the MPC's predicted tractor path, per control step
   /mcbf/tf          foxglove.FrameTransforms  world -> tractor, world -> trailer (a 3D panel can follow)

@@ -19,7 +19,9 @@ pytest.importorskip("foxglove")
 
 from mcbf import scenario as scenario_module  # noqa: E402
 from mcbf.foxglove.mcap_export import write_mcap  # noqa: E402
+from mcbf.foxglove.scene import barrier_points  # noqa: E402
 from mcbf.simulation import simulate  # noqa: E402
+from mcbf.viz import outline  # noqa: E402
 
 #: What a Foxglove user finds in the file: topic -> (schema name, schema encoding, message encoding).
 EXPECTED_TOPICS = {
@@ -351,3 +353,103 @@ def test_the_shipped_layout_is_the_one_the_builder_writes():
         "python/mcbf/foxglove/layout.json is out of date: python -m mcbf.foxglove.layout "
         "python/mcbf/foxglove/layout.json"
     )
+
+
+# ---- obstacles of every shape ----
+
+SHAPES = """
+name = "shapes"
+model = "msttr"
+
+[reference]
+start = [0.0, 0.0, 0.0]
+speed = 3.0
+initial_speed = 3.0
+segments = [{ line = 25.0 }]
+
+[safety]
+covering = "footprint"
+
+[simulation]
+duration = 3.0
+
+[[obstacles]]
+shape = "box"
+x = 12.0
+y = 7.0
+heading = 0.3
+length = 6.0
+width = 2.5
+yaw_rate = 0.2
+
+[[obstacles]]
+shape = "segment"
+x0 = 4.0
+y0 = -6.0
+x1 = 24.0
+y1 = -8.5
+thickness = 0.4
+
+[[obstacles]]
+shape = "polygon"
+vertices = [[20.0, 5.0], [23.0, 5.5], [21.0, 8.0]]
+
+[[obstacles]]
+x = 6.0
+y = 6.0
+radius = 1.0
+"""
+
+
+@pytest.fixture(scope="module")
+def shapes_exported(tmp_path_factory):
+    directory = tmp_path_factory.mktemp("shapes")
+    (directory / "shapes.toml").write_text(SHAPES)
+    sc = scenario_module.load(directory / "shapes.toml")
+    run = simulate(sc)
+    path = directory / "shapes.mcap"
+    write_mcap(run, path, scenario=sc)
+    with open(path, "rb") as f:
+        reader = mcap_reader.make_reader(f)
+        summary = reader.get_summary()
+        schema = next(s for s in summary.schemas.values() if s.name == "foxglove.SceneUpdate")
+        types = _descriptors(schema.data)
+        updates = [
+            (message.log_time, decode(types, "foxglove.SceneUpdate", message.data))
+            for _, channel, message in reader.iter_messages()
+            if channel.topic == "/mcbf/obstacles"
+        ]
+    return sc, run, updates
+
+
+def test_each_shape_is_an_entity_with_its_outline_and_safety_outlines(shapes_exported):
+    sc, run, updates = shapes_exported
+    rhos = sorted({(p.body, p.clearance) for p in barrier_points(sc, run.scheme)}, key=lambda r: r[1])
+    assert len(updates) == len(run.t)  # the box turns: one update per sample
+    for k in (0, len(run.t) - 1):
+        log_time, update = updates[k]
+        assert log_time == round(run.t[k] * 1e9)
+        entities = update["entities"]
+        assert [e["id"] for e in entities] == [f"obstacle[{j}]" for j in range(4)]
+        for o, entity in zip(sc.obstacles, entities):
+            now = o.advanced(float(run.t[k]))
+            if o.kind == "disc":
+                assert "cylinders" in entity and "triangles" not in entity
+                continue
+            assert entity["metadata"] == [{"key": "kind", "value": o.kind}]
+            assert "cylinders" not in entity and len(entity["triangles"]) == 1
+            shape, *safety = entity["lines"]
+            got = np.array([xy(p) for p in shape["points"]])
+            np.testing.assert_allclose(got, outline.outline(outline.shape_of(o), now.x, now.y, now.heading, now.radius))
+            if o.kind in ("box", "polygon"):
+                np.testing.assert_allclose(got, now.world_vertices(), atol=1e-9)
+            # the safety outlines: every point ρ from the obstacle, one per clearance ρ
+            measured = []
+            for line in safety:
+                d = np.array([now.distance(xy(p)) for p in line["points"]])
+                np.testing.assert_allclose(d, d[0], atol=1e-9)
+                measured.append(d[0])
+            np.testing.assert_allclose(sorted(measured), [rho for _, rho in rhos], atol=1e-9)
+            assert o.kind in entity["texts"][0]["text"] or (
+                o.kind == "segment" and "wall" in entity["texts"][0]["text"]
+            )
