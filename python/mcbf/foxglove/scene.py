@@ -11,6 +11,7 @@ it; another shape's barrier is on a smooth lower bound of the distance, so >= 0 
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -133,17 +134,10 @@ def obstacles_update(
         if shapes[j].is_disc:
             entities.append(_disc_entity(t, j, ox, oy, r, rings))
             continue
-        core = outline.world_core(shapes[j], ox, oy, float(turned[j]))
-        edge = outline.grown(core, r)
-        lines = [_outline_line(edge, 0.1, _color(OBSTACLE_RGB, 0.9))] + [
-            _outline_line(
-                outline.grown(core, r + rho),
-                0.06 if protected else 0.03,
-                _color(BODY_RGB[body], 0.9 if protected else 0.35),
-            )
-            for body, rho, protected in rings
-        ]
-        cx, cy = core.mean(axis=0)
+        core = tuple(map(tuple, shapes[j].core.tolist()))
+        triangles, lines, texts = _shape_primitives(
+            j, shapes[j].kind, core, float(ox), float(oy), float(turned[j]), float(r), tuple(rings)
+        )
         entities.append(
             SceneEntity(
                 timestamp=stamp(t),
@@ -151,12 +145,41 @@ def obstacles_update(
                 id=f"obstacle[{j}]",
                 lifetime=Duration(sec=0, nsec=0),
                 metadata=[KeyValuePair(key="kind", value=shapes[j].kind)],
-                triangles=[_prism(edge, OBSTACLE_HEIGHT, _color(OBSTACLE_RGB, 0.7))],
+                triangles=triangles,
                 lines=lines,
-                texts=[_label(j, float(cx), float(cy), outline.describe(shapes[j], float(r)))],
+                texts=texts,
             )
         )
     return SceneUpdate(entities=entities)
+
+
+@functools.lru_cache(maxsize=4 * 32)
+def _shape_primitives(
+    j: int,
+    kind: str,
+    core: tuple[tuple[float, ...], ...],
+    x: float,
+    y: float,
+    heading: float,
+    r: float,
+    rings: tuple[tuple[str, float, bool], ...],
+) -> tuple[list[TriangleListPrimitive], list[LinePrimitive], list[TextPrimitive]]:
+    """A shape's prism, outline, safety outlines and label at one pose: remembered, so that the many
+    updates in which only another obstacle moved (an MCAP of a run with a moving one) reuse them."""
+    shape = outline.Shape(kind, np.array(core, dtype=float).reshape(-1, 2))
+    world = outline.world_core(shape, x, y, heading)
+    edge = outline.grown(world, r)
+    lines = [_outline_line(edge, 0.1, _color(OBSTACLE_RGB, 0.9))] + [
+        _outline_line(
+            outline.grown(world, r + rho),
+            0.06 if protected else 0.03,
+            _color(BODY_RGB[body], 0.9 if protected else 0.35),
+        )
+        for body, rho, protected in rings
+    ]
+    cx, cy = world.mean(axis=0)
+    label = _label(j, float(cx), float(cy), outline.describe(shape, r))
+    return [_prism(edge, OBSTACLE_HEIGHT, _color(OBSTACLE_RGB, 0.7))], lines, [label]
 
 
 def _outline_line(points: np.ndarray, thickness: float, color: Color, z: float = 0.02) -> LinePrimitive:

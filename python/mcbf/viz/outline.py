@@ -97,29 +97,38 @@ def core_distance(shape: Shape, x: float, y: float, heading: float, px: Any, py:
     px, py = np.asarray(px, dtype=float), np.asarray(py, dtype=float)
     if len(core) == 1:
         return np.asarray(np.hypot(px - core[0, 0], py - core[0, 1]))
-    best = np.full(np.broadcast(px, py).shape, np.inf)
-    inside = np.ones(best.shape, dtype=bool)
-    for a, b in zip(core, np.roll(core, -1, axis=0)):
-        d = b - a
-        s = np.clip(((px - a[0]) * d[0] + (py - a[1]) * d[1]) / float(d @ d), 0.0, 1.0)
-        best = np.minimum(best, np.hypot(px - a[0] - s * d[0], py - a[1] - s * d[1]))
-        inside &= d[0] * (py - a[1]) - d[1] * (px - a[0]) >= 0
-    return np.asarray(np.where(inside, 0.0, best) if len(core) >= 3 else best)
+    qx, qy = _closest_on_edges(core, px, py)
+    best = np.hypot(px[..., None] - qx, py[..., None] - qy).min(axis=-1)
+    return np.asarray(np.where(_inside_core(core, px, py), 0.0, best))
+
+
+def _closest_on_edges(core: np.ndarray, px: np.ndarray, py: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The closest point of each edge of the core to each point: two arrays of shape px.shape + (n,)."""
+    a, d = core, np.roll(core, -1, axis=0) - core
+    s = ((px[..., None] - a[:, 0]) * d[:, 0] + (py[..., None] - a[:, 1]) * d[:, 1]) / (d * d).sum(axis=1)
+    s = np.clip(s, 0.0, 1.0)
+    return a[:, 0] + s * d[:, 0], a[:, 1] + s * d[:, 1]
+
+
+def _inside_core(core: np.ndarray, px: np.ndarray, py: np.ndarray) -> np.ndarray:
+    """Whether each point is inside the core (never, for a segment's or a point's)."""
+    if len(core) < 3:
+        return np.zeros(np.broadcast(px, py).shape, dtype=bool)
+    a, d = core, np.roll(core, -1, axis=0) - core
+    return np.all(d[:, 0] * (py[..., None] - a[:, 1]) - d[:, 1] * (px[..., None] - a[:, 0]) >= 0, axis=-1)
 
 
 def closest_core_point(shape: Shape, x: float, y: float, heading: float, p: Any) -> np.ndarray:
     """The point of the posed core closest to the point p (p itself when it is inside)."""
     core = world_core(shape, x, y, heading)
-    p = np.asarray(p, dtype=float)
-    if len(core) >= 3 and core_distance(shape, x, y, heading, p[0], p[1]) == 0.0:
-        return p
-    best, best_d = core[0], math.inf
-    for a, b in zip(core, np.roll(core, -1, axis=0)):
-        d = b - a
-        q = a + np.clip(float((p - a) @ d) / float(d @ d), 0.0, 1.0) * d if d @ d > 0 else a
-        if math.dist(p, q) < best_d:
-            best, best_d = q, math.dist(p, q)
-    return np.asarray(best)
+    px, py = (np.asarray(float(v)) for v in p)
+    if len(core) == 1:
+        return np.asarray(core[0])
+    if _inside_core(core, px, py):
+        return np.array([float(px), float(py)])
+    qx, qy = _closest_on_edges(core, px, py)
+    i = int(np.argmin(np.hypot(px - qx, py - qy)))
+    return np.array([qx[i], qy[i]])
 
 
 def describe(shape: Shape, radius: float) -> str:
