@@ -39,6 +39,9 @@ def fields_differ(a, b, where="scenario", depth=0) -> list[str]:
     the fields that differ. Independent of the TOML writer under test."""
     if depth > 8:
         return []
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):  # an obstacle's vertices
+        same = np.shape(a) == np.shape(b) and np.array_equal(a, b)
+        return [] if same else [f"{where}: {a!r} != {b!r}"]
     if isinstance(a, (bool, int, float, str, type(None))) or isinstance(b, (bool, int, float, str, type(None))):
         same = a == b or (isinstance(a, float) and isinstance(b, float) and math.isnan(a) and math.isnan(b))
         return [] if same and type(a) is type(b) else [f"{where}: {a!r} != {b!r}"]
@@ -72,7 +75,8 @@ def test_shipped_scenarios_load(name):
     assert s.name == name
     assert s.description
     assert s.source.endswith(f"{name}.toml")
-    assert all(o.radius > 0 for o in s.obstacles)
+    assert all(o.is_valid() for o in s.obstacles)
+    assert all(o.radius > 0 for o in s.obstacles if o.kind == "disc")
 
 
 def path_points(s, step=0.25):
