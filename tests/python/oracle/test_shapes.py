@@ -22,7 +22,7 @@ def random_obstacle(rng):
         return _core.Obstacle.box(x, y, rng.uniform(-np.pi, np.pi), rng.uniform(0.5, 14), rng.uniform(0.3, 4))
     if kind == 1:
         while True:
-            pts = rng.uniform(-4, 4, (rng.integers(3, 9), 2)) + (x, y)
+            pts = rng.uniform(-4, 4, (rng.integers(3, 9), 2)) + np.array([x, y])
             hull = shapely.convex_hull(shapely.multipoints(pts))
             if isinstance(hull, shapely.Polygon) and hull.area > 0.5:
                 ring = np.asarray(shapely.geometry.polygon.orient(hull, 1.0).exterior.coords)[:-1]
