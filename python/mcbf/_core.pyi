@@ -457,13 +457,28 @@ class Ssttr:
         """
 class Obstacle:
     """
-    A disc obstacle: centre [m] when observed, radius [m] > 0, velocity [m/s].
+    An obstacle: a disc, box, segment (a wall) or convex polygon, i.e. a convex core of 1 to 8 vertices (counter-clockwise, in its own frame) grown by `radius`, posed at (x, y, heading) when observed and moving at (vx, vy) [m/s], turning at yaw_rate [rad/s]. Obstacle(x, y, radius, vx, vy) is a disc; Obstacle.box, .segment and .polygon make the others.
     """
-    def __getstate__(self) -> tuple[float, float, float, float, float]:
+    @staticmethod
+    def box(x: typing.SupportsFloat | typing.SupportsIndex, y: typing.SupportsFloat | typing.SupportsIndex, heading: typing.SupportsFloat | typing.SupportsIndex, length: typing.SupportsFloat | typing.SupportsIndex, width: typing.SupportsFloat | typing.SupportsIndex, vx: typing.SupportsFloat | typing.SupportsIndex = 0.0, vy: typing.SupportsFloat | typing.SupportsIndex = 0.0, yaw_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0, radius: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> Obstacle:
+        """
+        A box of length × width [m] centred on (x, y), its length along heading [rad]; radius rounds it.
+        """
+    @staticmethod
+    def polygon(vertices: typing.Any, radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, vx: typing.SupportsFloat | typing.SupportsIndex = 0.0, vy: typing.SupportsFloat | typing.SupportsIndex = 0.0, yaw_rate: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> Obstacle:
+        """
+        A convex polygon of its world vertices [[x, y], ...], counter-clockwise, posed at their mean.
+        """
+    @staticmethod
+    def segment(x0: typing.SupportsFloat | typing.SupportsIndex, y0: typing.SupportsFloat | typing.SupportsIndex, x1: typing.SupportsFloat | typing.SupportsIndex, y1: typing.SupportsFloat | typing.SupportsIndex, thickness: typing.SupportsFloat | typing.SupportsIndex = 0.0, vx: typing.SupportsFloat | typing.SupportsIndex = 0.0, vy: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> Obstacle:
+        """
+        A wall from (x0, y0) to (x1, y1), thickness [m] thick (0: a line).
+        """
+    def __getstate__(self) -> tuple[float, float, float, float, float, int, float, float, list]:
         ...
     def __init__(self, x: typing.SupportsFloat | typing.SupportsIndex = 0.0, y: typing.SupportsFloat | typing.SupportsIndex = 0.0, radius: typing.SupportsFloat | typing.SupportsIndex = 1.0, vx: typing.SupportsFloat | typing.SupportsIndex = 0.0, vy: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         """
-        Raises ValueError naming the field when one is not finite or radius <= 0.
+        A disc. Raises ValueError naming the field when one is not finite or radius <= 0.
         """
     def __repr__(self) -> str:
         ...
@@ -471,16 +486,52 @@ class Obstacle:
         ...
     def advanced(self, dt: typing.SupportsFloat | typing.SupportsIndex) -> Obstacle:
         """
-        The obstacle with its centre moved on by its velocity for dt seconds.
+        The obstacle moved on by its velocity (and turned by its yaw rate) for dt seconds.
+        """
+    def bounding_radius(self) -> float:
+        """
+        radius of the smallest disc about (x, y) holding it [m]
+        """
+    def distance(self, point: typing.Any, dt: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> float:
+        """
+        Signed distance [m] from the point [x, y] to the obstacle dt seconds after it was observed (< 0: inside).
         """
     def is_valid(self) -> bool:
         ...
+    def validate(self, where: str = 'obstacle') -> None:
+        """
+        Raises ValueError naming `where` and the field when it is not valid.
+        """
+    def world_vertices(self, dt: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        the core's vertices in the world dt seconds after it was observed, (n, 2)
+        """
+    @property
+    def heading(self) -> float:
+        """
+        [rad]
+        """
+    @heading.setter
+    def heading(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kind(self) -> str:
+        """
+        "disc", "box", "segment" or "polygon"
+        """
     @property
     def radius(self) -> float:
-        ...
+        """
+        a disc's radius; the growth of any other shape's core (0: its polygon itself) [m]
+        """
     @radius.setter
     def radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
+    @property
+    def vertices(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
+        """
+        the core's vertices in the obstacle's own frame, (n, 2)
+        """
     @property
     def vx(self) -> float:
         ...
@@ -504,6 +555,14 @@ class Obstacle:
         ...
     @y.setter
     def y(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def yaw_rate(self) -> float:
+        """
+        [rad/s]
+        """
+    @yaw_rate.setter
+    def yaw_rate(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class MinClearance:
     """
@@ -2919,12 +2978,12 @@ def body_corners(model: Ssttr, x: typing.Any, body: Body) -> typing.Annotated[nu
 @typing.overload
 def clearance(model: Msttr, x: typing.Any, body: Body, obstacle: Obstacle) -> float:
     """
-    Signed distance [m] between the body's footprint at state x and the obstacle disc (< 0: overlap).
+    Signed distance [m] between the body's footprint at state x and the obstacle (< 0: overlap).
     """
 @typing.overload
 def clearance(model: Ssttr, x: typing.Any, body: Body, obstacle: Obstacle) -> float:
     """
-    Signed distance [m] between the body's footprint at state x and the obstacle disc (< 0: overlap).
+    Signed distance [m] between the body's footprint at state x and the obstacle (< 0: overlap).
     """
 def controller_status_names() -> list[str]:
     ...
@@ -3057,7 +3116,7 @@ def shipped_scenarios(extra_dirs: collections.abc.Sequence[str] = []) -> list[st
 @typing.overload
 def signed_distance(pose: Pose2, footprint: Footprint, obstacle: Obstacle) -> float:
     """
-    Signed distance [m] between the footprint rectangle at pose and the disc: > 0 apart, < 0 overlap (centre inside: minus its distance to the boundary, minus the radius).
+    Signed distance [m] between the footprint rectangle at pose and the obstacle (as observed): > 0 apart, < 0 overlap (minus the penetration depth, the shortest translation that separates them).
     """
 @typing.overload
 def signed_distance(pose: Pose2, footprint: Footprint, point: typing.Any) -> float:
