@@ -1,13 +1,13 @@
 // libFuzzer harness of the LCM message decoding of the apps (cpp/include/mcbf/lcm/wire.hpp): the input is the
 // payload of one LCM message (fingerprint first), exactly as a subscriber receives it; it is decoded
-// as each of the five types (the fingerprint makes at most one of them accept it). The contract:
+// as each of the six types (the fingerprint makes at most one of them accept it). The contract:
 //  - lcm_io::decode never throws, never reads outside the buffer, and allocates no more than the
 //    message's size implies (counted here: at most 8 bytes per byte of message, plus a little);
 //  - decoding into a message that held a previous one gives the same result as into a fresh one
 //    (the daemons reuse their messages);
 //  - an accepted message re-encodes to exactly the input bytes;
-//  - read_state / read_obstacles / read_command either refuse it with a reason or return values that
-//    are finite (and radii > 0, counts within the capacity).
+//  - read_state / read_obstacles / read_obstacle_shapes / read_command either refuse it with a reason
+//    or return values that are finite (and radii > 0, counts within the capacity, every shape valid).
 
 #include <cmath>
 #include <cstdint>
@@ -51,6 +51,12 @@ obstacles_t previous_obstacles() {
   m.count = 3;
   m.x = m.y = m.vx = m.vy = {1.0, 2.0, 3.0};
   m.radius = {1.0, 1.0, 1.0};
+  return m;
+}
+obstacle_shapes_t previous_shapes() {
+  const Obstacle scene[2] = {Obstacle::box(1, 2, 0.3, 4, 2), Obstacle::segment(0, 0, 5, 0, 0.2)};
+  obstacle_shapes_t m;
+  io::write_obstacle_shapes(1, scene, 2, m);
   return m;
 }
 command_t previous_command() {
@@ -149,6 +155,18 @@ io::Rejection check_obstacles(const obstacles_t& m, int capacity) {
   return why;
 }
 
+io::Rejection check_shapes(const obstacle_shapes_t& m, int capacity) {
+  std::vector<Obstacle> out(static_cast<size_t>(capacity));
+  int count = -1;
+  const io::Rejection why = io::read_obstacle_shapes(m, out.data(), capacity, count);
+  if (why != io::Rejection::kNone) return why;
+  if (count < 0 || count > capacity)
+    bug("obstacle_shapes_t", "read_obstacle_shapes returned a count outside [0, capacity]");
+  for (int j = 0; j < count; ++j)
+    if (!out[j].is_valid()) bug("obstacle_shapes_t", "read_obstacle_shapes accepted an invalid shape");
+  return why;
+}
+
 }  // namespace
 
 // Counts what decode allocates: the sanitizer's malloc hook sees every allocation (new included).
@@ -166,6 +184,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (size > (1u << 24)) return 0;  // decode takes an int size
   static const state_t ps = previous_state();
   static const obstacles_t po = previous_obstacles();
+  static const obstacle_shapes_t pshapes = previous_shapes();
   static const command_t pc = previous_command();
   static const diagnostics_t pd = previous_diagnostics();
   static const trajectory_t pt = previous_trajectory();
@@ -184,6 +203,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       ++accepted;
       if (check_obstacles(a, 4) != check_obstacles(b, 4) || check_obstacles(a, 32) != check_obstacles(b, 32))
         bug("obstacles_t", "read_obstacles of a reused message differs from a fresh one");
+    }
+  }
+  {
+    obstacle_shapes_t a, b;
+    if (decode_both(data, size, pshapes, a, b)) {
+      ++accepted;
+      if (check_shapes(a, 4) != check_shapes(b, 4) || check_shapes(a, 32) != check_shapes(b, 32))
+        bug("obstacle_shapes_t", "read_obstacle_shapes of a reused message differs from a fresh one");
     }
   }
   {

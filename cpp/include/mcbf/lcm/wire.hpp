@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <exception>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "mcbf/controller.hpp"
 #include "mcbf/diagnostics_t.hpp"
 #include "mcbf/model/obstacle.hpp"
+#include "mcbf/obstacle_shapes_t.hpp"
 #include "mcbf/obstacles_t.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/state_t.hpp"
@@ -28,6 +30,7 @@ namespace mcbf::lcm_io {
 /// Default channel names (UPPER_SNAKE, as in Drake's lcmtypes).
 constexpr const char* kStateChannel = "MCBF_STATE";
 constexpr const char* kObstaclesChannel = "MCBF_OBSTACLES";
+constexpr const char* kObstacleShapesChannel = "MCBF_OBSTACLE_SHAPES";
 constexpr const char* kCommandChannel = "MCBF_COMMAND";
 constexpr const char* kDiagnosticsChannel = "MCBF_DIAGNOSTICS";
 constexpr const char* kTrajectoryChannel = "MCBF_PLANT_TRAJECTORY";
@@ -42,7 +45,13 @@ enum class Rejection : int {
   kRadius,     ///< an obstacle radius <= 0
   kCount,      ///< count < 0, or more obstacles than the receiver's buffer holds
   kTime,       ///< utime < 0
+  kKind,       ///< an obstacle kind that is not disc (0), box (1), polygon (2) or segment (3)
+  kVertices,   ///< a vertex count that does not fit the obstacle's kind
+  kShape,      ///< an obstacle that is not a valid shape (Obstacle::validate: not convex, ...)
 };
+
+/// How many Rejection values there are (kNone included): the size of a per-reason table.
+constexpr int kNumRejections = static_cast<int>(Rejection::kShape) + 1;
 
 inline const char* to_string(Rejection r) {
   switch (r) {
@@ -54,6 +63,9 @@ inline const char* to_string(Rejection r) {
     case Rejection::kRadius: return "radius_not_positive";
     case Rejection::kCount: return "count_out_of_range";
     case Rejection::kTime: return "negative_utime";
+    case Rejection::kKind: return "unknown_kind";
+    case Rejection::kVertices: return "vertex_count";
+    case Rejection::kShape: return "invalid_shape";
   }
   return "unknown";
 }
@@ -235,6 +247,13 @@ inline bool well_formed(Cursor& c, const obstacles_t*) {
          c.array(n, 5 * 8, "x, y, radius, vx, vy") && c.done();
 }
 
+inline bool well_formed(Cursor& c, const obstacle_shapes_t*) {
+  int32_t n = 0, nv = 0;
+  return c.hash(obstacle_shapes_t::getHash()) && c.skip(8, "utime") && c.count(n, "count") && c.array(n, 1, "kind") &&
+         c.array(n, 7 * 8, "x, y, heading, radius, vx, vy, yaw_rate") && c.array(n, 1, "num_vertices") &&
+         c.count(nv, "total_vertices") && c.array(nv, 2 * 8, "vertex_x, vertex_y") && c.done();
+}
+
 inline bool well_formed(Cursor& c, const command_t*) {
   int32_t nu = 0;
   return c.hash(command_t::getHash()) && c.skip(3 * 8, "utime, state_seq, state_utime") && c.count(nu, "nu") &&
@@ -277,6 +296,19 @@ inline void clear_arrays(obstacles_t& m) {
   m.radius.clear();
   m.vx.clear();
   m.vy.clear();
+}
+inline void clear_arrays(obstacle_shapes_t& m) {
+  m.kind.clear();
+  m.x.clear();
+  m.y.clear();
+  m.heading.clear();
+  m.radius.clear();
+  m.vx.clear();
+  m.vy.clear();
+  m.yaw_rate.clear();
+  m.num_vertices.clear();
+  m.vertex_x.clear();
+  m.vertex_y.clear();
 }
 inline void clear_arrays(command_t& m) {
   m.u_safe.clear();
@@ -344,6 +376,17 @@ Rejection read_state(const state_t& msg, typename Model::State& x, RejectionDeta
   return Rejection::kNone;
 }
 
+/// Obstacle j of a shapes message whose vertices start at vertex_x[first] (its counts checked).
+inline Obstacle shape_of(const obstacle_shapes_t& msg, std::size_t j, std::size_t first) {
+  Obstacle o{msg.x[j],       msg.y[j],        msg.radius[j],
+             msg.vx[j],      msg.vy[j],       static_cast<ShapeKind>(msg.kind[j]),
+             msg.heading[j], msg.yaw_rate[j], msg.num_vertices[j]};
+  for (int i = 0; i < o.num_vertices; ++i)
+    o.vertices[i] = {msg.vertex_x[first + static_cast<std::size_t>(i)],
+                     msg.vertex_y[first + static_cast<std::size_t>(i)]};
+  return o;
+}
+
 /// Reads obstacles into out[0, count); at most `capacity` of them. The whole message is refused
 /// when any disc is not finite or has radius <= 0: a perception message with a NaN is not trusted
 /// in part. out and count are written only when the message is accepted.
@@ -368,6 +411,94 @@ inline Rejection read_obstacles(const obstacles_t& msg, Obstacle* out, int capac
       return d.set("radius[%d] = %g: expected > 0", static_cast<int>(j), msg.radius[j]), Rejection::kRadius;
   }
   for (std::size_t j = 0; j < n; ++j) out[j] = Obstacle{msg.x[j], msg.y[j], msg.radius[j], msg.vx[j], msg.vy[j]};
+  count = msg.count;
+  return Rejection::kNone;
+}
+
+/// The number of core vertices an obstacle of `kind` has: [lo, hi] (disc 1, segment 2, box 4,
+/// polygon 3 to kMaxShapeVertices).
+constexpr void vertex_range(ShapeKind kind, int& lo, int& hi) {
+  switch (kind) {
+    case ShapeKind::kDisc: lo = hi = 1; return;
+    case ShapeKind::kSegment: lo = hi = 2; return;
+    case ShapeKind::kBox: lo = hi = 4; return;
+    case ShapeKind::kPolygon: lo = 3, hi = kMaxShapeVertices; return;
+  }
+  lo = 1, hi = 0;
+}
+
+/// Reads obstacles of every shape into out[0, count); at most `capacity` of them (obstacles, not
+/// vertices). The whole message is refused, naming the field and the obstacle, when the arrays
+/// disagree with the counts (total_vertices must be the sum of num_vertices), a kind is unknown or
+/// has a vertex count it cannot have, or any obstacle is not valid (Obstacle::validate's checks:
+/// finite, radius, convex and counter-clockwise). out and count are written only when the message is
+/// accepted. Allocates nothing, except for validate()'s words when a shape is refused.
+inline Rejection read_obstacle_shapes(const obstacle_shapes_t& msg, Obstacle* out, int capacity, int& count,
+                                      RejectionDetail* detail = nullptr) {
+  RejectionDetail scratch;
+  RejectionDetail& d = detail ? *detail : scratch;
+  if (msg.utime < 0) return d.set("utime = %" PRId64 ": expected >= 0", msg.utime), Rejection::kTime;
+  if (msg.count < 0 || msg.count > capacity)
+    return d.set("count = %d: expected 0 to %d", int{msg.count}, capacity), Rejection::kCount;
+  const std::size_t n = static_cast<std::size_t>(msg.count);
+  if (msg.kind.size() != n || msg.x.size() != n || msg.y.size() != n || msg.heading.size() != n ||
+      msg.radius.size() != n || msg.vx.size() != n || msg.vy.size() != n || msg.yaw_rate.size() != n ||
+      msg.num_vertices.size() != n)
+    return d.set("array lengths differ from count = %d", int{msg.count}), Rejection::kSize;
+  const std::size_t nv = msg.total_vertices < 0 ? 0 : static_cast<std::size_t>(msg.total_vertices);
+  if (msg.total_vertices < 0 || msg.vertex_x.size() != nv || msg.vertex_y.size() != nv)
+    return d.set("vertex_x, vertex_y lengths differ from total_vertices = %d", int{msg.total_vertices}),
+           Rejection::kSize;
+  int64_t sum = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const int k = msg.kind[j];
+    if (k < static_cast<int>(ShapeKind::kDisc) || k > static_cast<int>(ShapeKind::kSegment))
+      return d.set("kind[%d] = %d: expected 0 (disc), 1 (box), 2 (polygon) or 3 (segment)", static_cast<int>(j), k),
+             Rejection::kKind;
+    int lo = 0, hi = 0;
+    vertex_range(static_cast<ShapeKind>(k), lo, hi);
+    const int v = msg.num_vertices[j];
+    if (v < lo || v > hi) {
+      const char* kind = to_string(static_cast<ShapeKind>(k));
+      if (lo == hi)
+        return d.set("num_vertices[%d] = %d: a %s has %d", static_cast<int>(j), v, kind, lo), Rejection::kVertices;
+      return d.set("num_vertices[%d] = %d: a %s has %d to %d", static_cast<int>(j), v, kind, lo, hi),
+             Rejection::kVertices;
+    }
+    sum += v;
+  }
+  if (sum != msg.total_vertices)
+    return d.set("total_vertices = %d: expected the sum of num_vertices, %lld", int{msg.total_vertices},
+                 static_cast<long long>(sum)),
+           Rejection::kSize;
+  for (std::size_t j = 0, first = 0; j < n; first += static_cast<std::size_t>(msg.num_vertices[j]), ++j) {
+    const double v[7] = {msg.x[j], msg.y[j], msg.heading[j], msg.radius[j], msg.vx[j], msg.vy[j], msg.yaw_rate[j]};
+    const char* names[7] = {"x", "y", "heading", "radius", "vx", "vy", "yaw_rate"};
+    for (int i = 0; i < 7; ++i)
+      if (!std::isfinite(v[i]))
+        return d.set("%s[%d] = %g: expected a finite number", names[i], static_cast<int>(j), v[i]),
+               Rejection::kNonFinite;
+    for (std::size_t i = first; i < first + static_cast<std::size_t>(msg.num_vertices[j]); ++i)
+      if (!std::isfinite(msg.vertex_x[i]) || !std::isfinite(msg.vertex_y[i]))
+        return d.set("vertex_x[%d], vertex_y[%d] = %g, %g (obstacle %d): expected finite numbers", static_cast<int>(i),
+                     static_cast<int>(i), msg.vertex_x[i], msg.vertex_y[i], static_cast<int>(j)),
+               Rejection::kNonFinite;
+  }
+  // Checked on the stack, so that a refused message leaves out untouched; only a refusal asks
+  // validate() for its words (it allocates them).
+  for (std::size_t j = 0, first = 0; j < n; first += static_cast<std::size_t>(msg.num_vertices[j]), ++j) {
+    const Obstacle o = shape_of(msg, j, first);
+    if (o.is_valid()) continue;
+    try {
+      o.validate("obstacles[" + std::to_string(j) + "]");
+      d.set("obstacles[%d]: not a valid shape", static_cast<int>(j));
+    } catch (const std::exception& e) {
+      d.set("%s", e.what());
+    }
+    return Rejection::kShape;
+  }
+  for (std::size_t j = 0, first = 0; j < n; first += static_cast<std::size_t>(msg.num_vertices[j]), ++j)
+    out[j] = shape_of(msg, j, first);
   count = msg.count;
   return Rejection::kNone;
 }
@@ -412,6 +543,44 @@ inline void write_obstacles(int64_t utime, const Obstacle* obstacles, int count,
     msg.radius[j] = obstacles[j].radius;
     msg.vx[j] = obstacles[j].vx;
     msg.vy[j] = obstacles[j].vy;
+  }
+}
+
+/// Obstacles of any shape at time utime (poses as given: the caller advances them).
+inline void write_obstacle_shapes(int64_t utime, const Obstacle* obstacles, int count, obstacle_shapes_t& msg) {
+  msg.utime = utime;
+  msg.count = count;
+  const std::size_t n = static_cast<std::size_t>(count);
+  msg.kind.resize(n);
+  msg.x.resize(n);
+  msg.y.resize(n);
+  msg.heading.resize(n);
+  msg.radius.resize(n);
+  msg.vx.resize(n);
+  msg.vy.resize(n);
+  msg.yaw_rate.resize(n);
+  msg.num_vertices.resize(n);
+  int total = 0;
+  for (int j = 0; j < count; ++j) total += obstacles[j].num_vertices;
+  msg.total_vertices = total;
+  msg.vertex_x.resize(static_cast<std::size_t>(total));
+  msg.vertex_y.resize(static_cast<std::size_t>(total));
+  std::size_t v = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    const Obstacle& o = obstacles[j];
+    msg.kind[j] = static_cast<int8_t>(o.kind);
+    msg.x[j] = o.x;
+    msg.y[j] = o.y;
+    msg.heading[j] = o.heading;
+    msg.radius[j] = o.radius;
+    msg.vx[j] = o.vx;
+    msg.vy[j] = o.vy;
+    msg.yaw_rate[j] = o.yaw_rate;
+    msg.num_vertices[j] = static_cast<int8_t>(o.num_vertices);
+    for (int i = 0; i < o.num_vertices; ++i, ++v) {
+      msg.vertex_x[v] = o.vertices[i].x;
+      msg.vertex_y[v] = o.vertices[i].y;
+    }
   }
 }
 
