@@ -1,6 +1,7 @@
 // mcbf-controller: the safety layer as an LCM daemon. Subscribes to the vehicle's state and the
-// obstacles, answers each state with a command (MCBF_COMMAND) and a diagnostics message
-// (MCBF_DIAGNOSTICS); watchdog, validation and time base in mcbf/lcm/daemon.hpp; --cpu, --rt-priority,
+// obstacles (discs on MCBF_OBSTACLES, every shape on MCBF_OBSTACLE_SHAPES), answers each state with a command
+// (MCBF_COMMAND) and a diagnostics message (MCBF_DIAGNOSTICS); watchdog, validation and time base in
+// mcbf/lcm/daemon.hpp; --cpu, --rt-priority,
 // --lock-memory in mcbf/realtime.hpp. Exits 0 on SIGINT/SIGTERM, 2 on a bad command line or scenario,
 // 1 if LCM cannot be used, 3 if the real-time options cannot be applied (no privilege, no such core).
 
@@ -43,16 +44,17 @@ int run(lcm::LCM& lcm, const mcbf::Scenario& scenario, mcbf::SafetyScheme scheme
     return 3;
   }
   if (!options.quiet)
-    std::fprintf(stderr,
-                 "mcbf-controller: %s, %s %s, period %.3f s, watchdog %.3f s; %s -> %s, %s; obstacles on %s; %s; "
-                 "look-ahead %s\n",
-                 scenario.name.c_str(), Model::kName, mcbf::to_string(scheme), daemon.controller().period(),
-                 options.timeout, options.state_channel.c_str(), options.command_channel.c_str(),
-                 options.diagnostics_channel.c_str(), options.obstacles_channel.c_str(),
-                 mcbf::describe_realtime(realtime).c_str(),
-                 daemon.planner_threaded()                 ? "on its own thread"
-                 : daemon.controller().deferred_planning() ? "after each command"
-                                                           : "inside the step");
+    std::fprintf(
+        stderr,
+        "mcbf-controller: %s, %s %s, period %.3f s, watchdog %.3f s; %s -> %s, %s; obstacles on %s and %s; %s; "
+        "look-ahead %s\n",
+        scenario.name.c_str(), Model::kName, mcbf::to_string(scheme), daemon.controller().period(), options.timeout,
+        options.state_channel.c_str(), options.command_channel.c_str(), options.diagnostics_channel.c_str(),
+        options.obstacles_channel.c_str(), options.obstacle_shapes_channel.c_str(),
+        mcbf::describe_realtime(realtime).c_str(),
+        daemon.planner_threaded()                 ? "on its own thread"
+        : daemon.controller().deferred_planning() ? "after each command"
+                                                  : "inside the step");
   while (!g_stop) {
     if (!daemon.spin_once(0.1)) {
       std::fprintf(stderr, "mcbf-controller: LCM error while handling messages\n");
@@ -80,7 +82,9 @@ int main(int argc, char** argv) {
   mcbf::apps::declare_leading_options(args);
   args.option("scheme", "multi-cbf|ecbf|none", "safety scheme (default: the scenario's)");
   args.option("state-channel", "NAME", "state_t input", mcbf::lcm_io::kStateChannel);
-  args.option("obstacles-channel", "NAME", "obstacles_t input", mcbf::lcm_io::kObstaclesChannel);
+  args.option("obstacles-channel", "NAME", "obstacles_t input (discs)", mcbf::lcm_io::kObstaclesChannel);
+  args.option("obstacle-shapes-channel", "NAME", "obstacle_shapes_t input (every shape)",
+              mcbf::lcm_io::kObstacleShapesChannel);
   args.option("command-channel", "NAME", "command_t output", mcbf::lcm_io::kCommandChannel);
   args.option("diagnostics-channel", "NAME", "diagnostics_t output", mcbf::lcm_io::kDiagnosticsChannel);
   args.option("timeout", "S", "watchdog: no state for longer than this -> fail-safe command [s]", "0.5");
@@ -111,6 +115,7 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--scheme = '" + args.str("scheme") + "': expected multi-cbf, ecbf or none");
     options.state_channel = args.str("state-channel");
     options.obstacles_channel = args.str("obstacles-channel");
+    options.obstacle_shapes_channel = args.str("obstacle-shapes-channel");
     options.command_channel = args.str("command-channel");
     options.diagnostics_channel = args.str("diagnostics-channel");
     options.timeout = args.number("timeout");

@@ -2,7 +2,9 @@
 // directly with the same inputs; the watchdog's fail-safe commands start within the timeout and repeat
 // at the control period; malformed and NaN messages are rejected and counted while the daemon keeps
 // answering; a restarted state stream resets the controller (its answer equals a fresh controller's);
-// a resent state gets the same command without a second step; stale obstacles give the fail-safe.
+// a resent state gets the same command without a second step; stale obstacles give the fail-safe;
+// shapes on their own channel join the discs (each channel replacing its own list), are refused by
+// name when malformed, and go stale as the discs do.
 
 #include <gtest/gtest.h>
 #include <lcm/lcm-cpp.hpp>
@@ -10,6 +12,7 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mcbf/lcm/daemon.hpp"
@@ -66,6 +69,11 @@ class DaemonTest : public ::testing::Test {
     obstacles_t m;
     io::write_obstacles(utime, obs.data(), static_cast<int>(obs.size()), m);
     lcm_.publish(io::kObstaclesChannel, &m);
+  }
+  void send_shapes(int64_t utime, const std::vector<Obstacle>& obs) {
+    obstacle_shapes_t m;
+    io::write_obstacle_shapes(utime, obs.data(), static_cast<int>(obs.size()), m);
+    lcm_.publish(io::kObstacleShapesChannel, &m);
   }
   void send_state(int64_t utime, int64_t seq, const Msttr::State& x) {
     state_t m;
@@ -329,6 +337,126 @@ TEST_F(DaemonTest, MovingObstaclesAreAdvancedToTheStateTime) {
   const Command<Msttr>& want = direct.step(0.0, x0(), ObstacleView{at_state.data(), static_cast<int>(at_state.size())});
   for (int i = 0; i < Msttr::kNu; ++i) EXPECT_DOUBLE_EQ(rx_.commands[0].u_safe[i], want.u_safe[i]);
   EXPECT_NEAR(rx_.diagnostics[0].obstacle_age_s, 0.3, 1e-12);
+}
+
+namespace shapes {
+
+/// A box on the approach straight just ahead of the vehicle and a wall along its right.
+std::vector<Obstacle> box_and_wall() {
+  return {Obstacle::box(6.5, 1.2, 0.3, 2.0, 1.6), Obstacle::segment(0.0, -3.0, 25.0, -3.0, 0.2)};
+}
+
+std::vector<Obstacle> concat(std::vector<Obstacle> a, const std::vector<Obstacle>& b) {
+  a.insert(a.end(), b.begin(), b.end());
+  return a;
+}
+
+}  // namespace shapes
+
+TEST_F(DaemonTest, ShapesAreSteppedLikeTheControllerItselfAfterTheDiscs) {
+  make();
+  const std::vector<Obstacle> seen = shapes::box_and_wall();
+  send_obstacles(0, scenario_.obstacles);
+  send_shapes(0, seen);
+  send_state(0, 0, x0());
+  pump();
+  ASSERT_EQ(rx_.commands.size(), 1u);
+  const std::vector<Obstacle> all = shapes::concat(scenario_.obstacles, seen);
+  Controller<Msttr> direct(scenario_);
+  const Command<Msttr>& want = direct.step(0.0, x0(), ObstacleView{all.data(), static_cast<int>(all.size())});
+  for (int i = 0; i < Msttr::kNu; ++i) EXPECT_DOUBLE_EQ(rx_.commands[0].u_safe[i], want.u_safe[i]) << i;
+  EXPECT_EQ(rx_.diagnostics[0].num_obstacles, static_cast<int>(all.size()));
+  EXPECT_EQ(rx_.diagnostics[0].num_barriers, direct.filter_result().num_barriers);
+  // The shapes mattered: the discs alone give another command.
+  Controller<Msttr> discs_only(scenario_);
+  const Command<Msttr>& without = discs_only.step(
+      0.0, x0(), ObstacleView{scenario_.obstacles.data(), static_cast<int>(scenario_.obstacles.size())});
+  EXPECT_NE(rx_.commands[0].u_safe, std::vector<double>(without.u_safe.data(), without.u_safe.data() + Msttr::kNu));
+  EXPECT_GT(rx_.diagnostics[0].num_barriers, discs_only.filter_result().num_barriers);
+}
+
+TEST_F(DaemonTest, EachChannelReplacesOnlyItsOwnList) {
+  make();
+  const std::vector<Obstacle> seen = shapes::box_and_wall();
+  send_shapes(0, seen);  // shapes only: no discs message is needed
+  send_state(0, 0, x0());
+  pump();
+  ASSERT_EQ(rx_.commands.size(), 1u);
+  EXPECT_NE(rx_.commands[0].status, static_cast<int>(ControllerStatus::kStaleState));
+  EXPECT_EQ(rx_.diagnostics[0].num_obstacles, 2);
+  Controller<Msttr> direct(scenario_);
+  const Command<Msttr>& want0 = direct.step(0.0, x0(), ObstacleView{seen.data(), 2});
+  for (int i = 0; i < Msttr::kNu; ++i) EXPECT_DOUBLE_EQ(rx_.commands[0].u_safe[i], want0.u_safe[i]);
+
+  // Discs arrive; then a shapes message with the wall only replaces the box and the wall, not the discs.
+  send_obstacles(200'000, scenario_.obstacles);
+  send_shapes(200'000, {seen[1]});
+  send_state(200'000, 1, x0());
+  pump();
+  ASSERT_EQ(rx_.commands.size(), 2u);
+  const std::vector<Obstacle> all = shapes::concat(scenario_.obstacles, {seen[1]});
+  EXPECT_EQ(rx_.diagnostics[1].num_obstacles, static_cast<int>(all.size()));
+  const Command<Msttr>& want1 = direct.step(0.2, x0(), ObstacleView{all.data(), static_cast<int>(all.size())});
+  for (int i = 0; i < Msttr::kNu; ++i) EXPECT_DOUBLE_EQ(rx_.commands[1].u_safe[i], want1.u_safe[i]);
+}
+
+TEST_F(DaemonTest, MalformedShapesAreRefusedByNameAndThePreviousOnesKept) {
+  make();
+  const std::vector<Obstacle> seen = shapes::box_and_wall();
+  send_shapes(0, seen);
+  obstacle_shapes_t bad;
+  io::write_obstacle_shapes(0, seen.data(), 2, bad);
+  bad.vertex_x[0] = 0.0;
+  bad.vertex_y[0] = 0.0;  // the box's first corner at its centre: not convex there
+  lcm_.publish(io::kObstacleShapesChannel, &bad);
+  const uint8_t garbage[5] = {9, 9, 9, 9, 9};
+  lcm_.publish(io::kObstacleShapesChannel, garbage, sizeof garbage);
+  io::write_obstacle_shapes(0, seen.data(), 2, bad);
+  bad.kind[1] = static_cast<int8_t>(ShapeKind::kBox);  // a box of 2 vertices
+  lcm_.publish(io::kObstacleShapesChannel, &bad);
+  io::write_obstacle_shapes(0, seen.data(), 2, bad);
+  std::swap(bad.vertex_x[1], bad.vertex_x[3]);  // the box clockwise
+  std::swap(bad.vertex_y[1], bad.vertex_y[3]);
+  lcm_.publish(io::kObstacleShapesChannel, &bad);
+  send_state(0, 0, x0());
+  pump();
+  ASSERT_EQ(rx_.commands.size(), 1u);
+  const DaemonCounters& c = daemon_->counters();
+  EXPECT_EQ(c.rejected, 4);
+  EXPECT_EQ(c.rejected_by_reason[static_cast<int>(io::Rejection::kShape)], 2);
+  EXPECT_EQ(c.rejected_by_reason[static_cast<int>(io::Rejection::kVertices)], 1);
+  EXPECT_EQ(c.rejected_by_reason[static_cast<int>(io::Rejection::kDecode)], 1);
+  EXPECT_EQ(rx_.diagnostics[0].rejected_messages, 4);
+  EXPECT_EQ(rx_.diagnostics[0].last_rejection,
+            "obstacle_shapes: invalid_shape: obstacles[0].vertices[1]: the core is not convex and counter-clockwise "
+            "there");
+  EXPECT_EQ(rx_.diagnostics[0].num_obstacles, 2);  // the good message's
+  Controller<Msttr> direct(scenario_);
+  const Command<Msttr>& want = direct.step(0.0, x0(), ObstacleView{seen.data(), 2});
+  for (int i = 0; i < Msttr::kNu; ++i) EXPECT_DOUBLE_EQ(rx_.commands[0].u_safe[i], want.u_safe[i]);
+}
+
+TEST_F(DaemonTest, AStaleChannelGivesTheFailSafeWhateverTheOther) {
+  DaemonOptions o;
+  o.obstacle_timeout = 1.0;
+  make(o);
+  send_shapes(0, shapes::box_and_wall());
+  send_state(200'000, 0, x0());
+  pump();
+  ASSERT_EQ(rx_.commands.size(), 1u);
+  EXPECT_NE(rx_.commands[0].status, static_cast<int>(ControllerStatus::kStaleState));
+  send_obstacles(300'000, scenario_.obstacles);  // discs once, then only shapes
+  send_shapes(1'000'000, shapes::box_and_wall());
+  send_state(1'200'000, 1, x0());  // the shapes 0.2 s old, the discs 0.9 s
+  pump();
+  EXPECT_NE(rx_.commands.back().status, static_cast<int>(ControllerStatus::kStaleState));
+  EXPECT_NEAR(rx_.diagnostics.back().obstacle_age_s, 0.9, 1e-12);
+  send_shapes(1'400'000, shapes::box_and_wall());
+  send_state(1'500'000, 2, x0());  // the discs 1.2 s old
+  pump();
+  EXPECT_EQ(rx_.commands.back().state_seq, 2);
+  EXPECT_EQ(rx_.commands.back().status, static_cast<int>(ControllerStatus::kStaleState));
+  EXPECT_EQ(daemon_->counters().stale_obstacle_commands, 1);
 }
 
 }  // namespace

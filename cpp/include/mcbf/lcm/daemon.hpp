@@ -11,10 +11,13 @@
 // state_seq = −1; status waiting before the first state ever arrived) at every control period until
 // a state arrives; the controller is then reset (its
 // warm starts and held nominal input are stale) and answers that state normally.
-// Obstacles: the last accepted obstacles message, each disc moved at its constant velocity to the
-// state's time. With obstacle_timeout > 0, a state with no obstacles message, or one older than
-// obstacle_timeout (in message time), is answered with the fail-safe command (stale_state): the
-// controller does not drive on perception it no longer has.
+// Obstacles: discs on the obstacles channel (obstacles_t), shapes of every kind on the shapes
+// channel (obstacle_shapes_t); a sender may use either or both. Each accepted message replaces the
+// list of its own channel; a state is answered with the union (the discs, then the shapes), each
+// obstacle moved at its constant velocity and turn rate to the state's time. With
+// obstacle_timeout > 0, a state is answered with the fail-safe command (stale_state) when neither
+// channel has delivered a message, or when a channel that has is older than obstacle_timeout (in
+// message time): the controller does not drive on perception it no longer has.
 // A state repeated exactly (same seq and utime: a lock-step plant resending) gets the same
 // command again; the controller is not stepped twice.
 // The look-ahead (detour.deferred, the default): with planner_thread, on a thread of its own (nice
@@ -56,6 +59,7 @@ namespace mcbf {
 struct DaemonOptions {
   std::string state_channel = lcm_io::kStateChannel;
   std::string obstacles_channel = lcm_io::kObstaclesChannel;
+  std::string obstacle_shapes_channel = lcm_io::kObstacleShapesChannel;
   std::string command_channel = lcm_io::kCommandChannel;
   std::string diagnostics_channel = lcm_io::kDiagnosticsChannel;
   double timeout = 0.5;           ///< watchdog [s]
@@ -78,15 +82,15 @@ struct DaemonCounters {
   int fail_safe_commands = 0;  ///< watchdog commands (state_seq = −1)
   int stale_obstacle_commands = 0;
   int rejected = 0;
-  std::array<int, 8> rejected_by_reason{};
+  std::array<int, lcm_io::kNumRejections> rejected_by_reason{};
 };
 
 template <class Model, int Capacity = kObstacleCapacity, int N = 5>
 class ControllerDaemon {
  public:
   using Ctrl = Controller<Model, Capacity, N>;
-  /// Obstacles accepted per message; more than the filter's capacity are passed on, and the
-  /// controller filters against the nearest `Capacity` (status too_many_obstacles).
+  /// Obstacles (of any shape) accepted per message; more than the filter's capacity are passed on,
+  /// and the controller filters against the nearest `Capacity` (status too_many_obstacles).
   static constexpr int kObstacleBuffer = 8 * Capacity;
 
   /// Subscribes on `lcm`. `clock` returns monotonic seconds; `wall_utime` the wall clock in µs.
@@ -105,13 +109,15 @@ class ControllerDaemon {
     if (!(options_.obstacle_timeout >= 0.0))
       throw std::invalid_argument("--obstacle-timeout = " + std::to_string(options_.obstacle_timeout) +
                                   ": expected >= 0");
-    obstacles_.resize(kObstacleBuffer);
-    advanced_.resize(kObstacleBuffer);
+    discs_.list.resize(kObstacleBuffer);
+    shapes_.list.resize(kObstacleBuffer);
+    advanced_.resize(2 * kObstacleBuffer);
     buffer_.reserve(1 << 16);
     last_rejection_.reserve(256);
     last_log_.fill(-INFINITY);
     state_sub_ = lcm_.subscribe(options_.state_channel, &ControllerDaemon::on_state, this);
     obstacles_sub_ = lcm_.subscribe(options_.obstacles_channel, &ControllerDaemon::on_obstacles, this);
+    shapes_sub_ = lcm_.subscribe(options_.obstacle_shapes_channel, &ControllerDaemon::on_obstacle_shapes, this);
     // Warm the messages' buffers once (strings, vectors), so steady-state encoding reuses them.
     const Command<Model>& c = controller_.fail_safe_command(ControllerStatus::kStaleState);
     lcm_io::write_command(c, 0, -1, -1, command_msg_);
@@ -125,6 +131,7 @@ class ControllerDaemon {
     stop_planner();
     lcm_.unsubscribe(state_sub_);
     lcm_.unsubscribe(obstacles_sub_);
+    lcm_.unsubscribe(shapes_sub_);
   }
   ControllerDaemon(const ControllerDaemon&) = delete;
   ControllerDaemon& operator=(const ControllerDaemon&) = delete;
@@ -169,7 +176,22 @@ class ControllerDaemon {
   long plans() const { return plans_.load(std::memory_order_relaxed); }
 
  private:
-  enum LogKind { kLogReject = 0, kLogStale = 8, kLogRestart, kLogResume, kLogObstacles, kNumLogKinds };
+  enum LogKind {
+    kLogReject = 0,
+    kLogStale = lcm_io::kNumRejections,
+    kLogRestart,
+    kLogResume,
+    kLogObstacles,
+    kNumLogKinds
+  };
+
+  /// The latest accepted obstacles of one channel.
+  struct ObstacleStream {
+    std::vector<Obstacle> list;
+    int count = 0;
+    int64_t utime = 0;
+    bool heard = false;
+  };
 
   void on_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     if (!lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), state_msg_, &detail_))
@@ -208,22 +230,26 @@ class ControllerDaemon {
     last_seq_ = seq;
     last_utime_ = utime;
 
-    // Obstacles at the state's time.
+    // Obstacles at the state's time: the discs, then the shapes; the age reported is the older
+    // stream's (the one the staleness limit bites first).
     double age = -1.0;
+    bool heard = false;
     int n = 0;
-    if (has_obstacles_) {
-      age = static_cast<double>(utime - obstacles_utime_) / 1e6;
-      n = num_obstacles_;
-      for (int j = 0; j < n; ++j) advanced_[j] = obstacles_[j].advanced(age);
+    for (const ObstacleStream* stream : {&discs_, &shapes_}) {
+      if (!stream->heard) continue;
+      const double a = static_cast<double>(utime - stream->utime) / 1e6;
+      if (!heard || std::abs(a) > std::abs(age)) age = a;
+      heard = true;
+      for (int j = 0; j < stream->count; ++j) advanced_[n++] = stream->list[j].advanced(a);
     }
     const bool obstacles_stale =
-        options_.obstacle_timeout > 0.0 && (!has_obstacles_ || std::abs(age) > options_.obstacle_timeout);
+        options_.obstacle_timeout > 0.0 && (!heard || std::abs(age) > options_.obstacle_timeout);
     const double t = static_cast<double>(utime - t0_) / 1e6;  // as mcbf::simulate's clock
     if (obstacles_stale) {
       ++counters_.stale_obstacle_commands;
-      if (!has_obstacles_)
-        log_line(kLogObstacles, "no obstacles message on %s yet: answering with the fail-safe command",
-                 options_.obstacles_channel.c_str());
+      if (!heard)
+        log_line(kLogObstacles, "no obstacles message on %s or %s yet: answering with the fail-safe command",
+                 options_.obstacles_channel.c_str(), options_.obstacle_shapes_channel.c_str());
       else
         log_line(kLogObstacles, "obstacles are %.3f s old (limit %.3f s): answering with the fail-safe command", age,
                  options_.obstacle_timeout);
@@ -281,11 +307,23 @@ class ControllerDaemon {
       return reject(lcm_io::Rejection::kDecode, "obstacles");
     int n = 0;
     const lcm_io::Rejection why =
-        lcm_io::read_obstacles(obstacles_msg_, obstacles_.data(), kObstacleBuffer, n, &detail_);
+        lcm_io::read_obstacles(obstacles_msg_, discs_.list.data(), kObstacleBuffer, n, &detail_);
     if (why != lcm_io::Rejection::kNone) return reject(why, "obstacles");
-    num_obstacles_ = n;
-    obstacles_utime_ = obstacles_msg_.utime;
-    has_obstacles_ = true;
+    discs_.count = n;
+    discs_.utime = obstacles_msg_.utime;
+    discs_.heard = true;
+  }
+
+  void on_obstacle_shapes(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    if (!lcm_io::decode(rbuf->data, static_cast<int>(rbuf->data_size), shapes_msg_, &detail_))
+      return reject(lcm_io::Rejection::kDecode, "obstacle_shapes");
+    int n = 0;
+    const lcm_io::Rejection why =
+        lcm_io::read_obstacle_shapes(shapes_msg_, shapes_.list.data(), kObstacleBuffer, n, &detail_);
+    if (why != lcm_io::Rejection::kNone) return reject(why, "obstacle_shapes");
+    shapes_.count = n;
+    shapes_.utime = shapes_msg_.utime;
+    shapes_.heard = true;
   }
 
   /// Counts and logs a refused message; detail_ says which field, what value, what was expected.
@@ -348,16 +386,16 @@ class ControllerDaemon {
   lcm_io::DiagnosticsWriter diag_writer_;
   lcm::Subscription* state_sub_ = nullptr;
   lcm::Subscription* obstacles_sub_ = nullptr;
+  lcm::Subscription* shapes_sub_ = nullptr;
 
   state_t state_msg_{};
   obstacles_t obstacles_msg_{};
+  obstacle_shapes_t shapes_msg_{};
   command_t command_msg_{};
   diagnostics_t diag_msg_{};
   std::vector<uint8_t> buffer_;
-  std::vector<Obstacle> obstacles_, advanced_;
-  int num_obstacles_ = 0;
-  int64_t obstacles_utime_ = 0;
-  bool has_obstacles_ = false;
+  ObstacleStream discs_, shapes_;
+  std::vector<Obstacle> advanced_;  // the union at a state's time
   bool has_state_ = false;
   int64_t last_seq_ = 0, last_utime_ = 0, t0_ = 0;
   bool announced_stale_ = false;
