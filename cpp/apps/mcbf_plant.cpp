@@ -1,8 +1,11 @@
 // mcbf-plant: the vehicle of a scenario as an LCM process, doing exactly what the in-process
 // simulator (mcbf/sim/simulator.hpp, sharing its sim/plant.hpp) does to its plant:
 //   the scenario's initial state (mcbf::initial_state with the controller's reference), RK4 at
-//   simulation.substep with the command held, obstacle discs advanced at constant velocity;
-//   at every control period: obstacles on MCBF_OBSTACLES, then the state on MCBF_STATE;
+//   simulation.substep with the command held, obstacles advanced at constant velocity and turn rate;
+//   at every control period: the obstacles, then the state on MCBF_STATE. The obstacles go on
+//   MCBF_OBSTACLES (obstacles_t) when every one is a disc, else all of them in the scenario's order on
+//   MCBF_OBSTACLE_SHAPES (obstacle_shapes_t), so that the controller's obstacle indices are the
+//   scenario's (and a run equals the in-process simulation) either way;
 //   every sub-step's true state on MCBF_PLANT_TRAJECTORY (trajectory_t, one message per control
 //   period, sent before the next state), so a log is judged on the same fine grid as a simulation.
 //   The simulated world's realism is the simulator's too: the vehicle of [plant], the state and
@@ -25,6 +28,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -58,7 +62,7 @@ int64_t wall_utime() {
 }
 
 struct PlantOptions {
-  std::string state_channel, obstacles_channel, command_channel, trajectory_channel;
+  std::string state_channel, obstacles_channel, obstacle_shapes_channel, command_channel, trajectory_channel;
   bool lockstep = true;
   double speed = 1.0;                 ///< realtime: simulated seconds per wall second
   double resend = 0.2;                ///< lockstep: resend an unanswered state after this [s]
@@ -87,7 +91,9 @@ class LcmPlant {
         clock_(s, s.safety.period > 0.0 ? s.safety.period : s.mpc.ts),  // the controller's period()
         plant_(truth_, mcbf::initial_state(s, model_, reference_), s.simulation.substep),
         sensing_(s, static_cast<int>(s.obstacles.size()), s.simulation.substep),
-        actuation_(s.actuation, s.simulation.substep) {
+        actuation_(s.actuation, s.simulation.substep),
+        shapes_(std::any_of(s.obstacles.begin(), s.obstacles.end(),
+                            [](const mcbf::Obstacle& ob) { return !ob.is_disc(); })) {
     steps_ = clock_.num_samples();
     sub_ = lcm_.subscribe(o_.command_channel, &LcmPlant::on_command, this);
   }
@@ -136,8 +142,8 @@ class LcmPlant {
         mcbf::ObstacleView seen{now.data(), no};
         const bool measured = sensing_.exact() || sensing_.measure(k, t, seen_x, seen);
         if (measured) {
-          mcbf::lcm_io::write_obstacles(utime, seen.data, seen.count, obstacles_msg_);
-          lcm_.publish(o_.obstacles_channel, &obstacles_msg_);
+          write_obstacles(utime, seen);
+          publish_obstacles();
           mcbf::lcm_io::write_state<Model>(utime, seq, seen_x, state_msg_);
           lcm_.publish(o_.state_channel, &state_msg_);
           if (o_.lockstep) {
@@ -165,6 +171,15 @@ class LcmPlant {
   }
 
  private:
+  void write_obstacles(int64_t utime, mcbf::ObstacleView seen) {
+    if (shapes_) mcbf::lcm_io::write_obstacle_shapes(utime, seen.data, seen.count, shapes_msg_);
+    else mcbf::lcm_io::write_obstacles(utime, seen.data, seen.count, obstacles_msg_);
+  }
+  void publish_obstacles() {
+    if (shapes_) lcm_.publish(o_.obstacle_shapes_channel, &shapes_msg_);
+    else lcm_.publish(o_.obstacles_channel, &obstacles_msg_);
+  }
+
   void add_sample(int64_t utime, int k, const State& x) {
     if (trajectory_.num_samples == 0) {
       trajectory_.utime = utime;
@@ -217,7 +232,7 @@ class LcmPlant {
                        static_cast<long long>(seq), utime * 1e-6, o_.answer_timeout);
           return 3;
         }
-        lcm_.publish(o_.obstacles_channel, &obstacles_msg_);  // the same messages again
+        publish_obstacles();  // the same messages again
         lcm_.publish(o_.state_channel, &state_msg_);
         sent = Clock::now();
         continue;
@@ -270,7 +285,9 @@ class LcmPlant {
   mcbf::state_t state_msg_{};
   mcbf::trajectory_t trajectory_{};
   Clock::time_point last_period_{};
+  bool shapes_;  // a scenario with any obstacle that is not a disc: every obstacle on the shapes channel
   mcbf::obstacles_t obstacles_msg_{};
+  mcbf::obstacle_shapes_t shapes_msg_{};
   mcbf::command_t command_msg_{};
   int64_t awaited_ = -1;
   bool answered_ = false;
@@ -299,7 +316,11 @@ int main(int argc, char** argv) {
               "(exit 3 if none; 0 = do not wait)",
               "30");
   args.option("state-channel", "NAME", "state_t output (every control period)", io::kStateChannel);
-  args.option("obstacles-channel", "NAME", "obstacles_t output (every control period)", io::kObstaclesChannel);
+  args.option("obstacles-channel", "NAME", "obstacles_t output (every control period; when every obstacle is a disc)",
+              io::kObstaclesChannel);
+  args.option("obstacle-shapes-channel", "NAME",
+              "obstacle_shapes_t output (every control period; when any obstacle is not a disc)",
+              io::kObstacleShapesChannel);
   args.option("command-channel", "NAME", "command_t input", io::kCommandChannel);
   args.option("trajectory-channel", "NAME", "trajectory_t output: every sub-step's true state ('' = none)",
               io::kTrajectoryChannel);
@@ -322,6 +343,7 @@ int main(int argc, char** argv) {
     if (!(o.resend > 0)) throw std::invalid_argument("--resend: expected a number > 0");
     o.state_channel = args.str("state-channel");
     o.obstacles_channel = args.str("obstacles-channel");
+    o.obstacle_shapes_channel = args.str("obstacle-shapes-channel");
     o.command_channel = args.str("command-channel");
     o.trajectory_channel = args.str("trajectory-channel");
     o.pace = args.number("pace");
