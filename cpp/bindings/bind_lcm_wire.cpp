@@ -4,7 +4,11 @@
 
 #include <pybind11/pybind11.h>
 
+#include <pybind11/stl.h>
+
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "registry.hpp"
 
@@ -32,6 +36,7 @@ MCBF_BINDING(70, lcm_wire) {
         const std::string bytes = data;
         if (type_name == "state_t") return problem_of<mcbf::state_t>(bytes);
         if (type_name == "obstacles_t") return problem_of<mcbf::obstacles_t>(bytes);
+        if (type_name == "obstacle_shapes_t") return problem_of<mcbf::obstacle_shapes_t>(bytes);
         if (type_name == "command_t") return problem_of<mcbf::command_t>(bytes);
         if (type_name == "diagnostics_t") return problem_of<mcbf::diagnostics_t>(bytes);
         if (type_name == "trajectory_t") return problem_of<mcbf::trajectory_t>(bytes);
@@ -41,5 +46,26 @@ MCBF_BINDING(70, lcm_wire) {
       "None when `data` is exactly one well-formed message of the type (fingerprint, every count >= 0 and\n"
       "within the bytes, strings NUL-terminated UTF-8, nothing left over), else why not, naming the field\n"
       "and the byte: the check mcbf-controller and mcbf-plant make (mcbf::lcm_io::decode).");
+  m.def(
+      "lcm_obstacle_shapes",
+      [](py::bytes data) {
+        const std::string bytes = data;
+        mcbf::obstacle_shapes_t msg;
+        mcbf::lcm_io::RejectionDetail why;
+        if (!mcbf::lcm_io::decode(bytes.data(), static_cast<int>(bytes.size()), msg, &why))
+          throw py::value_error(std::string("decode_failure: ") + why.text);
+        std::vector<mcbf::Obstacle> out(static_cast<std::size_t>(std::max(msg.count, 0)));
+        int n = 0;
+        const mcbf::lcm_io::Rejection r =
+            mcbf::lcm_io::read_obstacle_shapes(msg, out.data(), static_cast<int>(out.size()), n, &why);
+        if (r != mcbf::lcm_io::Rejection::kNone)
+          throw py::value_error(std::string(mcbf::lcm_io::to_string(r)) + ": " + why.text);
+        out.resize(static_cast<std::size_t>(n));
+        return out;
+      },
+      py::arg("data"),
+      "The obstacles of an obstacle_shapes_t message (its bytes as LCM delivers them), checked as\n"
+      "mcbf-controller checks them (mcbf::lcm_io::read_obstacle_shapes); raises ValueError with the\n"
+      "daemon's reason and words (\"invalid_shape: obstacles[1].vertices[2]: ...\") when it would refuse them.");
 }
 #endif

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BackupSettings', 'BackupSpec', 'BackupVerdict', 'BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'CoveringKind', 'CoveringSpec', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'covering_disc_count', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'filter_points', 'find_scenario', 'footprint_corners', 'footprint_covering', 'integrate', 'judge_trajectory', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'substep_count', 'toml_dumps', 'toml_loads', 'uncovered_point']
+__all__: list[str] = ['BackupSettings', 'BackupSpec', 'BackupVerdict', 'BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'CoveringKind', 'CoveringSpec', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'covering_disc_count', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'filter_points', 'find_scenario', 'footprint_corners', 'footprint_covering', 'integrate', 'judge_trajectory', 'lcm_obstacle_shapes', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'substep_count', 'toml_dumps', 'toml_loads', 'uncovered_point']
 class Body:
     """
     A body of the tractor-trailer.
@@ -3040,8 +3040,14 @@ def integrate(model: Ssttr, x: typing.Any, u: typing.Any, duration: typing.Suppo
 def judge_trajectory(scenario: Scenario, model: ModelKind, t: typing.Any, x: typing.Any, obstacles: typing.Any) -> dict:
     """
     Judges a recorded trajectory as the simulator judges its own: t (K,) [s], x (K, nx), obstacles
-    (K, no, 5) [x, y, radius, vx, vy] at each t. Returns a dict with the Run's judged fields (x_ref,
+    (K, no, 5) [x, y, radius, vx, vy] at each t (discs), or K lists of no Obstacles (any shape). Returns a dict with the Run's judged fields (x_ref,
     poses, barrier, barrier_names, clearance, clearance_per_obstacle, obstacles, reference_path, ...).
+    """
+def lcm_obstacle_shapes(data: bytes) -> list[Obstacle]:
+    """
+    The obstacles of an obstacle_shapes_t message (its bytes as LCM delivers them), checked as
+    mcbf-controller checks them (mcbf::lcm_io::read_obstacle_shapes); raises ValueError with the
+    daemon's reason and words ("invalid_shape: obstacles[1].vertices[2]: ...") when it would refuse them.
     """
 def lcm_wire_problem(type_name: str, data: bytes) -> typing.Any:
     """

@@ -9,8 +9,10 @@ report.md are computed from a log exactly as from a simulation:
 - inputs: the command answering the latest state at or before each sample (by the state's utime), held;
 - control steps: one per answered state (diagnostics with state_seq >= 0; resent states counted once);
 - judged quantities (barriers of the full multi-CBF set, clearances, reference, poses): the simulator's
-  judge in C++ (mcbf._core.judge_trajectory) on the obstacles of the latest obstacles message, each disc
-  moved at its constant velocity to the sample's time.
+  judge in C++ (mcbf._core.judge_trajectory) on the obstacles the controller had at each sample, as the
+  daemon puts them together: the latest MCBF_OBSTACLES message's discs, then the latest
+  MCBF_OBSTACLE_SHAPES message's obstacles (any shape), each moved at its constant velocity (and turn
+  rate) to the sample's time.
 Time: t = (utime - utime of the first state) / 1e6, the controller daemon's own time base.
 When the state stream restarts within the log (seq going back), the last run is used and noted in meta.
 """
@@ -32,6 +34,7 @@ from mcbf.run import Run
 CHANNELS = {
     "state": "MCBF_STATE",
     "obstacles": "MCBF_OBSTACLES",
+    "obstacle_shapes": "MCBF_OBSTACLE_SHAPES",
     "command": "MCBF_COMMAND",
     "diagnostics": "MCBF_DIAGNOSTICS",
     "trajectory": "MCBF_PLANT_TRAJECTORY",
@@ -43,7 +46,14 @@ _MODEL_CODES = {0: "msttr", 1: "ssttr"}
 def lcmtypes():
     """The generated message classes (mcbf.lcmtypes), with a clear error when they were not built."""
     try:
-        from mcbf.lcmtypes import command_t, diagnostics_t, obstacles_t, state_t, trajectory_t
+        from mcbf.lcmtypes import (
+            command_t,
+            diagnostics_t,
+            obstacle_shapes_t,
+            obstacles_t,
+            state_t,
+            trajectory_t,
+        )
     except ImportError as e:  # pragma: no cover - a build without lcm-gen
         raise RuntimeError(
             "mcbf.lcmtypes is missing: the package was built without lcm-gen (install liblcm-bin)"
@@ -51,6 +61,7 @@ def lcmtypes():
     return {
         "state": state_t,
         "obstacles": obstacles_t,
+        "obstacle_shapes": obstacle_shapes_t,
         "command": command_t,
         "diagnostics": diagnostics_t,
         "trajectory": trajectory_t,
@@ -65,7 +76,8 @@ class Event:
 
 @dataclass
 class LcmLog:
-    """The decoded messages of a log, per role (state, obstacles, command, diagnostics, trajectory)."""
+    """The decoded messages of a log, per role (state, obstacles, obstacle_shapes, command, diagnostics,
+    trajectory)."""
 
     path: Path
     events: dict[str, list[Event]]
@@ -106,9 +118,16 @@ _NX = {0: 8, 1: 5}
 _NU = {0: 3, 1: 2}
 
 
+def shapes_of(msg) -> list[Any]:
+    """The obstacles (mcbf._core.Obstacle, any shape) of a decoded obstacle_shapes_t, checked as
+    mcbf-controller checks them. Raises ValueError with the daemon's reason and words."""
+    return list(_core.lcm_obstacle_shapes(msg.encode()))
+
+
 def message_problem(role: str, msg) -> str | None:
     """Why a decoded message cannot be used by the analysis (None if it can): a model code other than
-    0 (msttr) or 1 (ssttr), or a state or input size that does not match it."""
+    0 (msttr) or 1 (ssttr), a state or input size that does not match it, or obstacles of a shapes
+    message that mcbf-controller would refuse (a kind, a vertex count, a shape that is not convex...)."""
     if role in ("state", "trajectory"):
         model = int(msg.model)
         if model not in _NX:
@@ -117,6 +136,11 @@ def message_problem(role: str, msg) -> str | None:
             return f"nx = {msg.nx}: expected {_NX[model]} for model {model}"
     if role == "command" and msg.nu not in (2, 3):
         return f"nu = {msg.nu}: expected 3 (msttr) or 2 (ssttr)"
+    if role == "obstacle_shapes":
+        try:
+            shapes_of(msg)
+        except ValueError as e:
+            return str(e)
     return None
 
 
@@ -267,39 +291,48 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
 
     # Obstacles on the grid: the latest message at or before each sample, advanced at constant velocity.
     obs_events = sorted((e.msg for e in log.events["obstacles"]), key=lambda m: m.utime)
+    shape_events = sorted((e.msg for e in log.events.get("obstacle_shapes", [])), key=lambda m: m.utime)
     counts = {int(m.count) for m in obs_events}
-    if len(counts) > 1:
+    shape_counts = {int(m.count) for m in shape_events}
+    if len(counts) > 1 or len(shape_counts) > 1:
         raise ValueError(
-            f"{log.path}: the number of obstacles changes in the log ({sorted(counts)}): the Run "
-            "layout needs a fixed number"
+            f"{log.path}: the number of obstacles changes in the log "
+            f"({sorted(counts)} discs, {sorted(shape_counts)} shapes): the Run layout needs a fixed number"
         )
-    no = counts.pop() if counts else 0
-    obstacles = np.zeros((len(t), no, 5))
-    if no:
-        o_utime = np.array([m.utime for m in obs_events], dtype=np.int64)
-        table = np.array([[m.x, m.y, m.radius, m.vx, m.vy] for m in obs_events], dtype=float)  # (n, 5, no)
-        j = np.searchsorted(o_utime, utime, side="right") - 1
-        j = np.clip(j, 0, len(o_utime) - 1)
-        dt = (utime - o_utime[j]) * 1e-6
-        cur = table[j].transpose(0, 2, 1).copy()  # (K, no, 5)
-        cur[:, :, 0] += cur[:, :, 3] * dt[:, None]
-        cur[:, :, 1] += cur[:, :, 4] * dt[:, None]
-        obstacles = cur
+    no = (counts.pop() if counts else 0) + (shape_counts.pop() if shape_counts else 0)
+    judged_obstacles: Any
+    if shape_events:
+        judged_obstacles = _obstacles_on_grid(obs_events, shape_events, utime)
+    else:
+        judged_obstacles = np.zeros((len(t), no, 5))
+        if no:
+            o_utime = np.array([m.utime for m in obs_events], dtype=np.int64)
+            table = np.array([[m.x, m.y, m.radius, m.vx, m.vy] for m in obs_events], dtype=float)  # (n, 5, no)
+            j = np.searchsorted(o_utime, utime, side="right") - 1
+            j = np.clip(j, 0, len(o_utime) - 1)
+            dt = (utime - o_utime[j]) * 1e-6
+            cur = table[j].transpose(0, 2, 1).copy()  # (K, no, 5)
+            cur[:, :, 0] += cur[:, :, 3] * dt[:, None]
+            cur[:, :, 1] += cur[:, :, 4] * dt[:, None]
+            judged_obstacles = cur
 
     if sc.realistic and no == len(sc.obstacles):
         # A simulated world ([sensing]) told the controller noisy or late obstacles: the truth the
         # run is judged by is the scenario's, advanced at constant velocity (mcbf-plant's own).
-        for i, o in enumerate(sc.obstacles):
-            obstacles[:, i] = np.column_stack(
-                [
-                    o.x + o.vx * t,
-                    o.y + o.vy * t,
-                    np.full(len(t), o.radius),
-                    np.full(len(t), o.vx),
-                    np.full(len(t), o.vy),
-                ]
-            )
-    judged = _core.judge_trajectory(sc, names.model_kind(model), t, x, obstacles)
+        if shape_events:
+            judged_obstacles = [[o.advanced(float(tk)) for o in sc.obstacles] for tk in t]
+        else:
+            for i, o in enumerate(sc.obstacles):
+                judged_obstacles[:, i] = np.column_stack(
+                    [
+                        o.x + o.vx * t,
+                        o.y + o.vy * t,
+                        np.full(len(t), o.radius),
+                        np.full(len(t), o.vx),
+                        np.full(len(t), o.vy),
+                    ]
+                )
+    judged = _core.judge_trajectory(sc, names.model_kind(model), t, x, judged_obstacles)
 
     # Control steps.
     diags: dict[tuple[int, int], Any] = {}
@@ -386,6 +419,30 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         finish_distance=float(judged["finish_distance"]),
         meta=meta,
     )
+
+
+def _obstacles_on_grid(discs: list[Any], shapes: list[Any], utime: np.ndarray) -> list[list[Any]]:
+    """The daemon's union at each sample: the latest disc message's discs, then the latest shapes
+    message's obstacles, each moved on from its message's time (mcbf._core.Obstacle, any shape)."""
+    streams = [
+        (np.array([m.utime for m in discs], dtype=np.int64), [[_core.Obstacle(*o) for o in _discs(m)] for m in discs]),
+        (np.array([m.utime for m in shapes], dtype=np.int64), [shapes_of(m) for m in shapes]),
+    ]
+    out: list[list[Any]] = []
+    for u in utime:
+        now: list[Any] = []
+        for times, lists in streams:
+            if not len(times):
+                continue
+            j = int(np.clip(np.searchsorted(times, u, side="right") - 1, 0, len(times) - 1))
+            dt = float(int(u) - int(times[j])) * 1e-6
+            now += [o.advanced(dt) for o in lists[j]]
+        out.append(now)
+    return out
+
+
+def _discs(m) -> list[tuple[float, float, float, float, float]]:
+    return list(zip(m.x, m.y, m.radius, m.vx, m.vy, strict=True))
 
 
 def _status_names() -> list[str]:
