@@ -4,6 +4,7 @@ an MCAP export (mcbf.foxglove.topics), so the same layout shows a recording and 
   MCBF_STATE        -> /mcbf/vehicle, /mcbf/tf, /mcbf/state (poses, clearances and the reference state
                        judged as the simulator judges them: mcbf._core.judge_trajectory on that sample)
   MCBF_OBSTACLES    -> /mcbf/obstacles (with the safety circles of the scenario's barrier points)
+  MCBF_OBSTACLE_SHAPES -> /mcbf/obstacles (boxes, polygons and walls as outlines, after the discs)
   MCBF_COMMAND      -> /mcbf/inputs (nominal and safe input, the scenario's bounds)
   MCBF_DIAGNOSTICS  -> /mcbf/barriers (h and the QP row's margin of every barrier the controller has),
                        /mcbf/status, /mcbf/events (status changes)
@@ -30,7 +31,7 @@ from mcbf import _core, names
 from mcbf.foxglove import scene, topics
 from mcbf.foxglove.channels import open_channels
 from mcbf.foxglove.mcap_export import FAIL_SAFE
-from mcbf.lcm.log import CHANNELS, decode_message, lcmtypes, message_problem
+from mcbf.lcm.log import CHANNELS, decode_message, lcmtypes, message_problem, shapes_of
 
 #: The reference and the obstacles are sent again this often [s] (wall clock).
 REPEAT_S = 1.0
@@ -81,6 +82,8 @@ class Bridge:
         }
         self.obstacles = np.zeros((0, 5))  # x, y, radius, vx, vy
         self.obstacles_utime = 0
+        self.shapes: list[Any] = []  # mcbf._core.Obstacle, any shape (obstacle_shapes_t)
+        self.shapes_utime = 0
         self.t0_utime: int | None = None
         self.judged: dict[str, Any] | None = None  # the last state's judgement (reference path, bounds, ...)
         self.last_status: str | None = None
@@ -89,7 +92,7 @@ class Bridge:
         self.undecodable = 0
         self.subscriptions = [
             lc.subscribe(self.channels[role], self._handler(role))
-            for role in ("state", "obstacles", "command", "diagnostics")
+            for role in ("state", "obstacles", "obstacle_shapes", "command", "diagnostics")
         ]
 
     def _handler(self, role):
@@ -140,6 +143,13 @@ class Bridge:
                 scene.obstacles_update(t, self._obstacles_at(utime)[:, :3], self.points),
                 utime,
             )
+        if self.shapes:
+            self._log(
+                self.ch.obstacles,
+                topics.OBSTACLES,
+                scene.shapes_update(t, self._shapes_at(utime), len(self.obstacles)),
+                utime,
+            )
 
     def _obstacles_at(self, utime: int) -> np.ndarray:
         """The obstacles moved at their constant velocity to `utime`, as the controller does."""
@@ -148,6 +158,23 @@ class Bridge:
         cur[:, 0] += cur[:, 3] * dt
         cur[:, 1] += cur[:, 4] * dt
         return cur
+
+    def _shapes_at(self, utime: int) -> list[Any]:
+        """The shapes moved on (and turned) to `utime`, as the controller does."""
+        dt = (int(utime) - self.shapes_utime) * 1e-6
+        return [o.advanced(dt) for o in self.shapes]
+
+    def _on_obstacle_shapes(self, m) -> None:
+        fresh = shapes_of(m)
+        changed = [repr(o) for o in fresh] != [repr(o) for o in self.shapes]
+        self.shapes, self.shapes_utime = fresh, int(m.utime)
+        if changed and fresh:
+            self._log(
+                self.ch.obstacles,
+                topics.OBSTACLES,
+                scene.shapes_update(self._t(m.utime), fresh, len(self.obstacles)),
+                m.utime,
+            )
 
     def _on_obstacles(self, m) -> None:
         fresh = np.array([m.x, m.y, m.radius, m.vx, m.vy], dtype=float).T.reshape(-1, 5)
@@ -165,8 +192,12 @@ class Bridge:
         model = _MODEL_CODES[int(m.model)]
         t = self._t(m.utime, state=True)
         obstacles = self._obstacles_at(m.utime)
+        judged_obstacles: Any = obstacles.reshape(1, -1, 5)
+        if self.shapes:  # the controller's union: the discs, then the shapes
+            discs = [_core.Obstacle(*(float(v) for v in row)) for row in obstacles]
+            judged_obstacles = [discs + self._shapes_at(m.utime)]
         j = _core.judge_trajectory(
-            self.sc, names.model_kind(model), np.array([t]), np.array([list(m.x)]), obstacles.reshape(1, -1, 5)
+            self.sc, names.model_kind(model), np.array([t]), np.array([list(m.x)]), judged_obstacles
         )
         first = self.judged is None
         self.judged = j

@@ -243,3 +243,51 @@ def test_the_log_reader_checks_shapes_as_the_daemon(tmp_path):
     assert len(got.events["obstacle_shapes"]) == 1
     assert got.undecodable == {"MCBF_OBSTACLE_SHAPES": 1}
     assert got.problems == {"MCBF_OBSTACLE_SHAPES": {"vertex_count: num_vertices[3] = 1: a polygon has 3 to 8": 1}}
+
+
+def test_the_foxglove_bridge_draws_and_judges_shapes():
+    pytest.importorskip("foxglove")
+    import foxglove
+
+    from mcbf.foxglove import scene, topics
+    from mcbf.foxglove.bridge import Bridge
+    from mcbf.lcmtypes import state_t
+
+    class Subscriptions:  # the LCM instance's subscribe(), without a network
+        def __init__(self):
+            self.handlers = {}
+
+        def subscribe(self, channel, handler):
+            self.handlers[channel] = handler
+            return channel
+
+    lc = Subscriptions()
+    sc = scenario_module.load("turn90")
+    bridge = Bridge(lc, sc, foxglove.Context())
+    shapes = a_scene()
+    lc.handlers["MCBF_OBSTACLE_SHAPES"]("MCBF_OBSTACLE_SHAPES", shapes_message(shapes, utime=0).encode())
+    assert bridge.undecodable == 0 and [o.kind for o in bridge.shapes] == ["box", "segment", "polygon", "disc"]
+    assert bridge.counts[topics.OBSTACLES] == 1
+    st = state_t()
+    st.utime, st.seq, st.model = 1_000_000, 0, 0
+    st.x = list(_core.simulate(sc, _core.ModelKind.MSTTR, _core.SafetyScheme.MULTI_CBF)["x"][0])
+    st.nx = len(st.x)
+    lc.handlers["MCBF_STATE"]("MCBF_STATE", st.encode())
+    assert bridge.counts[topics.VEHICLE] == 1
+    # Judged on the four shapes (moved on by 1 s, as the controller has them).
+    per_obstacle = np.asarray(bridge.judged["clearance_per_obstacle"]).reshape(2, -1)
+    assert per_obstacle.shape == (2, 4)
+    assert float(np.min(per_obstacle)) == pytest.approx(float(np.asarray(bridge.judged["clearance"]).min()), abs=1e-12)
+    # A box is its outline, a wall a thick line, a rounded polygon its core and its grown outline.
+    box, wall, pentagon, _ = (scene.shape_lines(o) for o in shapes)
+    assert [(k, len(p)) for k, _, _, p in box] == [("loop", 4)]
+    np.testing.assert_array_equal(box[0][3], shapes[0].world_vertices())
+    assert [(k, t, len(p)) for k, t, _, p in wall] == [("strip", pytest.approx(0.2), 2)]
+    assert [(k, len(p)) for k, _, _, p in pentagon] == [("loop", 5), ("loop", 5)]
+    grown = np.linalg.norm(pentagon[1][3] - pentagon[0][3], axis=1)
+    np.testing.assert_allclose(grown, 0.1)
+    assert len(scene.shapes_update(0.0, shapes, 2).encode()) > 0
+    bad = shapes_message(shapes, utime=0)
+    bad.kind = [1, 3, 2, 7]
+    lc.handlers["MCBF_OBSTACLE_SHAPES"]("MCBF_OBSTACLE_SHAPES", bad.encode())
+    assert bridge.undecodable == 1 and len(bridge.shapes) == 4
