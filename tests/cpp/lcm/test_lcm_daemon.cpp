@@ -366,7 +366,11 @@ TEST_F(DaemonTest, ShapesAreSteppedLikeTheControllerItselfAfterTheDiscs) {
   const Command<Msttr>& want = direct.step(0.0, x0(), ObstacleView{all.data(), static_cast<int>(all.size())});
   for (int i = 0; i < Msttr::kNu; ++i) EXPECT_DOUBLE_EQ(rx_.commands[0].u_safe[i], want.u_safe[i]) << i;
   EXPECT_EQ(rx_.diagnostics[0].num_obstacles, static_cast<int>(all.size()));
-  EXPECT_EQ(rx_.diagnostics[0].num_barriers, direct.filter_result().num_barriers);
+  ASSERT_EQ(rx_.diagnostics[0].num_barriers, direct.filter_result().num_barriers);
+  for (int i = 0; i < rx_.diagnostics[0].num_barriers; ++i) {  // obstacle indices: the discs', then the shapes'
+    EXPECT_EQ(rx_.diagnostics[0].barrier_names[i], direct.filter().barrier_name(direct.filter_result().barriers[i].id));
+    EXPECT_DOUBLE_EQ(rx_.diagnostics[0].barrier_values[i], direct.filter_result().barriers[i].h) << i;
+  }
   // The shapes mattered: the discs alone give another command.
   Controller<Msttr> discs_only(scenario_);
   const Command<Msttr>& without = discs_only.step(
