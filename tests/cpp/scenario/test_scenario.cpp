@@ -139,7 +139,7 @@ TEST(Scenario, ShippedNamesAreFoundLikeFiles) {
   } catch (const ScenarioError& e) {
     EXPECT_NE(
         std::string(e.what()).find("turn91: no such scenario (did you mean 'turn90'?): not a file, and not a "
-                                   "shipped scenario (shipped: cluttered, crossing, mine, semi, semi_gate, turn90)"),
+                                   "shipped scenario (shipped: cluttered, crossing, mine, semi, semi_gate, turn90, yard)"),
         std::string::npos)
         << e.what();
   }

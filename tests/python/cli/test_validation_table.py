@@ -435,7 +435,7 @@ APP_CASES = [
         "mcbf-controller",
         "`--scenario turn91` (no such shipped name)",
         app("mcbf-controller", "--scenario", "turn91"),
-        ["turn91", "did you mean 'turn90'", "shipped: cluttered, crossing, semi, semi_gate, turn90"],
+        ["turn91", "did you mean 'turn90'", "shipped: cluttered, crossing, semi, semi_gate, turn90, yard"],
     ),
     Case(
         "mcbf-controller",
