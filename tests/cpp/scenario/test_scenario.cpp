@@ -137,10 +137,10 @@ TEST(Scenario, ShippedNamesAreFoundLikeFiles) {
     find_scenario("turn91");
     FAIL() << "no error";
   } catch (const ScenarioError& e) {
-    EXPECT_NE(
-        std::string(e.what()).find("turn91: no such scenario (did you mean 'turn90'?): not a file, and not a "
-                                   "shipped scenario (shipped: cluttered, crossing, mine, semi, semi_gate, turn90, yard)"),
-        std::string::npos)
+    EXPECT_NE(std::string(e.what()).find(
+                  "turn91: no such scenario (did you mean 'turn90'?): not a file, and not a "
+                  "shipped scenario (shipped: cluttered, crossing, mine, semi, semi_gate, turn90, yard)"),
+              std::string::npos)
         << e.what();
   }
   unsetenv("MCBF_SCENARIO_PATH");
