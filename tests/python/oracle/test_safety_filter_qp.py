@@ -167,7 +167,7 @@ def test_python_input_errors_are_clear():
     x[2] = 4
     with pytest.raises(ValueError, match=r"capacity is 32"):
         filt.filter(x, np.tile([50.0, 0.0, 1.0], (33, 1)), np.zeros(3))
-    with pytest.raises(ValueError, match=r"obstacles\[1\].radius = 0.0"):
+    with pytest.raises(ValueError, match=r"obstacles\[1\]\.radius = 0: a disc needs a radius > 0"):
         filt.filter(x, np.array([[10, 0, 1], [10, 0, 0]]), np.zeros(3))
     with pytest.raises(ValueError, match=r"obstacles\[0\].y = nan"):
         filt.filter(x, np.array([[10, np.nan, 1]]), np.zeros(3))

@@ -451,13 +451,14 @@ inline Rejection read_obstacle_shapes(const obstacle_shapes_t& msg, Obstacle* ou
            Rejection::kSize;
   int64_t sum = 0;
   for (std::size_t j = 0; j < n; ++j) {
-    const int k = msg.kind[j];
+    // int8_t in the message, signed on purpose: a negative kind or count is refused like any other.
+    const int k = msg.kind[j];  // NOLINT(bugprone-signed-char-misuse)
     if (k < static_cast<int>(ShapeKind::kDisc) || k > static_cast<int>(ShapeKind::kSegment))
       return d.set("kind[%d] = %d: expected 0 (disc), 1 (box), 2 (polygon) or 3 (segment)", static_cast<int>(j), k),
              Rejection::kKind;
     int lo = 0, hi = 0;
     vertex_range(static_cast<ShapeKind>(k), lo, hi);
-    const int v = msg.num_vertices[j];
+    const int v = msg.num_vertices[j];  // NOLINT(bugprone-signed-char-misuse)
     if (v < lo || v > hi) {
       const char* kind = to_string(static_cast<ShapeKind>(k));
       if (lo == hi)
