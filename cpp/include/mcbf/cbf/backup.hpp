@@ -30,6 +30,7 @@
 #include <limits>
 
 #include "mcbf/cbf/fail_safe.hpp"
+#include "mcbf/cbf/shape_barrier.hpp"
 #include "mcbf/model/body.hpp"
 #include "mcbf/model/geometry.hpp"
 #include "mcbf/model/integrate.hpp"
@@ -186,8 +187,16 @@ class BackupCheck {
       turning_[k] = obstacles[k].yaw_rate != 0.0;
       cos_[k] = std::cos(obstacles[k].heading);
       sin_[k] = std::sin(obstacles[k].heading);
-      const double radius = obstacles[k].is_disc() ? obstacles[k].radius : 0.0;
-      for (int p = 0; p < num_points_; ++p) keep_[p][k] = clearance[p * MaxObstacles + k] + radius;
+      const Obstacle& o = obstacles[k];
+      for (int p = 0; p < num_points_; ++p) {
+        const double c = clearance[p * MaxObstacles + k];
+        // A shape's barrier holds the point D = ρ + r from its core by the smooth bound S, which is below
+        // the exact distance d: the check keeps d far enough that S >= D follows (shape_barrier.hpp), so
+        // that a stop it verifies leaves the barrier's set as well as the shape. Kept by the exact d alone,
+        // the vehicle could stop where the barrier is already negative (at a gate too narrow to pass,
+        // every step after that was relaxed).
+        keep_[p][k] = o.is_disc() ? c + o.radius : distance_keeping_smooth_bound(c + o.radius) - o.radius;
+      }
     }
   }
 

@@ -179,4 +179,11 @@ inline double shape_safety_distance(double d, double gamma_v2) {
   return std::sqrt(d * d + gamma_v2 / kappa);
 }
 
+/// A distance d to the core beyond which S >= D holds at every point (S >= cos(kSupportStep/2) d
+/// − log(K)/β, K <= kMaxSupportPlanes): what the backup check keeps, so that it verifies the barrier's
+/// own set: 0.5 % + 6.3 cm above D. (The top plane is in every series, so a series keeps the bound.)
+inline double distance_keeping_smooth_bound(double d) {
+  return (d + std::log(static_cast<double>(kMaxSupportPlanes)) / kSupportSharpness) / std::cos(kSupportStep / 2);
+}
+
 }  // namespace mcbf
