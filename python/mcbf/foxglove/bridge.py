@@ -3,8 +3,9 @@ an MCAP export (mcbf.foxglove.topics), so the same layout shows a recording and 
 
   MCBF_STATE        -> /mcbf/vehicle, /mcbf/tf, /mcbf/state (poses, clearances and the reference state
                        judged as the simulator judges them: mcbf._core.judge_trajectory on that sample)
-  MCBF_OBSTACLES    -> /mcbf/obstacles (with the safety circles of the scenario's barrier points)
-  MCBF_OBSTACLE_SHAPES -> /mcbf/obstacles (boxes, polygons and walls as outlines, after the discs)
+  MCBF_OBSTACLES, MCBF_OBSTACLE_SHAPES -> /mcbf/obstacles: the controller's union (the discs, then the
+                       shapes), each as its true shape with the safety outlines of the scenario's
+                       barrier points, as an MCAP export draws them
   MCBF_COMMAND      -> /mcbf/inputs (nominal and safe input, the scenario's bounds)
   MCBF_DIAGNOSTICS  -> /mcbf/barriers (h and the QP row's margin of every barrier the controller has),
                        /mcbf/status, /mcbf/events (status changes)
@@ -32,6 +33,7 @@ from mcbf.foxglove import scene, topics
 from mcbf.foxglove.channels import open_channels
 from mcbf.foxglove.mcap_export import FAIL_SAFE
 from mcbf.lcm.log import CHANNELS, decode_message, lcmtypes, message_problem, shapes_of
+from mcbf.viz import outline
 
 #: The reference and the obstacles are sent again this often [s] (wall clock).
 REPEAT_S = 1.0
@@ -136,20 +138,8 @@ class Bridge:
                 ),
                 utime,
             )
-        if len(self.obstacles):
-            self._log(
-                self.ch.obstacles,
-                topics.OBSTACLES,
-                scene.obstacles_update(t, self._obstacles_at(utime)[:, :3], self.points),
-                utime,
-            )
-        if self.shapes:
-            self._log(
-                self.ch.obstacles,
-                topics.OBSTACLES,
-                scene.shapes_update(t, self._shapes_at(utime), len(self.obstacles)),
-                utime,
-            )
+        if len(self.obstacles) or self.shapes:
+            self._log(self.ch.obstacles, topics.OBSTACLES, self._obstacles_scene(t, utime), utime)
 
     def _obstacles_at(self, utime: int) -> np.ndarray:
         """The obstacles moved at their constant velocity to `utime`, as the controller does."""
@@ -158,6 +148,16 @@ class Bridge:
         cur[:, 0] += cur[:, 3] * dt
         cur[:, 1] += cur[:, 4] * dt
         return cur
+
+    def _obstacles_scene(self, t: float, utime: int):
+        """The controller's union (the discs, then the shapes) at `utime` as one scene: each obstacle as
+        its true shape with its safety outlines, as the MCAP export of a run draws it."""
+        discs = self._obstacles_at(utime)[:, :3]
+        shapes = self._shapes_at(utime)
+        poses = np.vstack([discs, np.array([[o.x, o.y, o.radius] for o in shapes]).reshape(-1, 3)])
+        kinds = [outline.DISC] * len(discs) + [outline.shape_of(o) for o in shapes]
+        headings = [0.0] * len(discs) + [o.heading for o in shapes]
+        return scene.obstacles_update(t, poses, self.points, shapes=kinds, headings=headings)
 
     def _shapes_at(self, utime: int) -> list[Any]:
         """The shapes moved on (and turned) to `utime`, as the controller does."""
@@ -169,24 +169,14 @@ class Bridge:
         changed = [repr(o) for o in fresh] != [repr(o) for o in self.shapes]
         self.shapes, self.shapes_utime = fresh, int(m.utime)
         if changed and fresh:
-            self._log(
-                self.ch.obstacles,
-                topics.OBSTACLES,
-                scene.shapes_update(self._t(m.utime), fresh, len(self.obstacles)),
-                m.utime,
-            )
+            self._log(self.ch.obstacles, topics.OBSTACLES, self._obstacles_scene(self._t(m.utime), m.utime), m.utime)
 
     def _on_obstacles(self, m) -> None:
         fresh = np.array([m.x, m.y, m.radius, m.vx, m.vy], dtype=float).T.reshape(-1, 5)
         changed = fresh.shape != self.obstacles.shape or not np.array_equal(fresh, self.obstacles)
         self.obstacles, self.obstacles_utime = fresh, int(m.utime)
         if changed and len(fresh):
-            self._log(
-                self.ch.obstacles,
-                topics.OBSTACLES,
-                scene.obstacles_update(self._t(m.utime), fresh[:, :3], self.points),
-                m.utime,
-            )
+            self._log(self.ch.obstacles, topics.OBSTACLES, self._obstacles_scene(self._t(m.utime), m.utime), m.utime)
 
     def _on_state(self, m) -> None:
         model = _MODEL_CODES[int(m.model)]

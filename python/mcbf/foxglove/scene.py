@@ -253,62 +253,6 @@ def _disc_entity(t: float, j: int, ox: float, oy: float, r: float, rings) -> Sce
     )
 
 
-def shape_lines(o) -> list[tuple[str, float, float, np.ndarray]]:
-    """How an obstacle of any shape (mcbf._core.Obstacle) is drawn on the ground: (line type "loop" or
-    "strip", thickness [m], opacity, world points (n, 2)) per line. A box or a polygon is its core's
-    outline (and, when rounded, the outline grown by its radius, approximately: each vertex pushed out
-    from the centre by the radius); a wall is its centre line, as thick as the wall."""
-    corners = np.asarray(o.world_vertices(), dtype=float).reshape(-1, 2)
-    if o.kind == "segment":
-        return [("strip", max(2 * float(o.radius), 0.05), 0.7, corners)]
-    lines = [("loop", 0.12, 0.9, corners)]
-    if o.radius > 0:
-        centre = corners.mean(axis=0)
-        away = corners - centre
-        norms = np.maximum(np.linalg.norm(away, axis=1), 1e-9)[:, None]
-        lines.append(("loop", 0.04, 0.5, corners + away / norms * float(o.radius)))
-    return lines
-
-
-def shapes_update(t: float, shapes: list[Any], first_index: int = 0) -> SceneUpdate:
-    """Obstacles of any shape as lines on the ground (shape_lines), with their names; the entities are
-    obstacle[first_index + j], after the discs."""
-    kinds = {"loop": LinePrimitiveLineType.LineLoop, "strip": LinePrimitiveLineType.LineStrip}
-    entities = []
-    for j, o in enumerate(shapes):
-        lines = [
-            LinePrimitive(
-                type=kinds[kind],
-                thickness=thickness,
-                color=_color(OBSTACLE_RGB, alpha),
-                points=[Point3(x=float(x), y=float(y), z=0.05) for x, y in points],
-            )
-            for kind, thickness, alpha, points in shape_lines(o)
-        ]
-        entities.append(
-            SceneEntity(
-                timestamp=stamp(t),
-                frame_id=WORLD,
-                id=f"obstacle[{first_index + j}]",
-                lifetime=Duration(sec=0, nsec=0),
-                lines=lines,
-                texts=[
-                    TextPrimitive(
-                        pose=Pose(
-                            position=Vector3(x=float(o.x), y=float(o.y), z=OBSTACLE_HEIGHT + 0.5), orientation=_yaw(0.0)
-                        ),
-                        billboard=True,
-                        font_size=14,
-                        scale_invariant=True,
-                        color=_color((0, 0, 0)),
-                        text=f"obstacle[{first_index + j}] {o.kind}",
-                    )
-                ],
-            )
-        )
-    return SceneUpdate(entities=entities)
-
-
 def vehicle_update(
     t: float,
     poses: dict[str, Any],

@@ -245,7 +245,7 @@ def test_the_log_reader_checks_shapes_as_the_daemon(tmp_path):
     assert got.problems == {"MCBF_OBSTACLE_SHAPES": {"vertex_count: num_vertices[3] = 1: a polygon has 3 to 8": 1}}
 
 
-def test_the_foxglove_bridge_draws_and_judges_shapes():
+def test_the_foxglove_bridge_draws_and_judges_shapes(monkeypatch):
     pytest.importorskip("foxglove")
     import foxglove
 
@@ -264,6 +264,14 @@ def test_the_foxglove_bridge_draws_and_judges_shapes():
     lc = Subscriptions()
     sc = scenario_module.load("turn90")
     bridge = Bridge(lc, sc, foxglove.Context())
+    drawn = []  # what the bridge hands the scene: the union, each obstacle with its shape and heading
+    draw = scene.obstacles_update
+
+    def spy(t, poses, points, shapes=None, headings=None):
+        drawn.append((np.asarray(poses), [s.kind for s in shapes], list(headings)))
+        return draw(t, poses, points, shapes=shapes, headings=headings)
+
+    monkeypatch.setattr(scene, "obstacles_update", spy)
     shapes = a_scene()
     lc.handlers["MCBF_OBSTACLE_SHAPES"]("MCBF_OBSTACLE_SHAPES", shapes_message(shapes, utime=0).encode())
     assert bridge.undecodable == 0 and [o.kind for o in bridge.shapes] == ["box", "segment", "polygon", "disc"]
@@ -278,15 +286,11 @@ def test_the_foxglove_bridge_draws_and_judges_shapes():
     per_obstacle = np.asarray(bridge.judged["clearance_per_obstacle"]).reshape(2, -1)
     assert per_obstacle.shape == (2, 4)
     assert float(np.min(per_obstacle)) == pytest.approx(float(np.asarray(bridge.judged["clearance"]).min()), abs=1e-12)
-    # A box is its outline, a wall a thick line, a rounded polygon its core and its grown outline.
-    box, wall, pentagon, _ = (scene.shape_lines(o) for o in shapes)
-    assert [(k, len(p)) for k, _, _, p in box] == [("loop", 4)]
-    np.testing.assert_array_equal(box[0][3], shapes[0].world_vertices())
-    assert [(k, t, len(p)) for k, t, _, p in wall] == [("strip", pytest.approx(0.2), 2)]
-    assert [(k, len(p)) for k, _, _, p in pentagon] == [("loop", 5), ("loop", 5)]
-    grown = np.linalg.norm(pentagon[1][3] - pentagon[0][3], axis=1)
-    np.testing.assert_allclose(grown, 0.1)
-    assert len(scene.shapes_update(0.0, shapes, 2).encode()) > 0
+    # Drawn as the MCAP export draws them (scene.obstacles_update with their shapes and headings).
+    poses, kinds, headings = drawn[0]  # on the message itself, at its utime
+    assert kinds == ["box", "segment", "polygon", "disc"]
+    np.testing.assert_allclose(poses, [[o.x, o.y, o.radius] for o in shapes])
+    assert headings == [o.heading for o in shapes]
     bad = shapes_message(shapes, utime=0)
     bad.kind = [1, 3, 2, 7]
     lc.handlers["MCBF_OBSTACLE_SHAPES"]("MCBF_OBSTACLE_SHAPES", bad.encode())
