@@ -117,6 +117,13 @@ def cmd_plot(args) -> int:
     return 0
 
 
+#: The main job's single runs after `compare turn90`: (scenario, what it shows), MSTTR multi-CBF each.
+MAIN_RUNS = (
+    ("cluttered", "Fig. 6-7: MSTTR multi-CBF among eight obstacles"),
+    ("yard", "a logistics yard of boxes, walls and a pedestrian: obstacles of every shape"),
+)
+
+
 def cmd_main(args) -> int:
     from mcbf import metrics
 
@@ -127,26 +134,17 @@ def cmd_main(args) -> int:
         "turn90", COMPARE_RUNS, out / "turn90", animate=not args.no_animation, quiet=args.quiet, mcap=args.mcap
     )
     print(metrics.table(turn))
-    print("\n== mcbf run cluttered (Fig. 6-7: MSTTR multi-CBF among eight obstacles)")
-    clut = _simulate_all(
-        "cluttered",
-        [("msttr", "multi-cbf")],
-        out / "cluttered",
-        animate=not args.no_animation,
-        quiet=args.quiet,
-        mcap=args.mcap,
-    )
-    print(metrics.table(clut))
-    print("\n== mcbf run yard (a logistics yard of boxes, walls and a pedestrian: obstacles of every shape)")
-    yard = _simulate_all(
-        "yard",
-        [("msttr", "multi-cbf")],
-        out / "yard",
-        animate=not args.no_animation,
-        quiet=args.quiet,
-        mcap=args.mcap,
-    )
-    print(metrics.table(yard))
+    for name, title in MAIN_RUNS:
+        print(f"\n== mcbf run {name} ({title})")
+        runs = _simulate_all(
+            name,
+            [("msttr", "multi-cbf")],
+            out / name,
+            animate=not args.no_animation,
+            quiet=args.quiet,
+            mcap=args.mcap,
+        )
+        print(metrics.table(runs))
     print(
         f"\nwrote {out}/turn90, {out}/cluttered and {out}/yard (summary.json, figures, animations, report.md) "
         f"in {time.perf_counter() - started:.1f} s"
