@@ -9,9 +9,11 @@
 #include <mcbf/mcbf.hpp>
 
 int main() {
-  // The paper's multi-steering tractor-trailer and its multi-CBF configuration: a barrier disc
-  // around the tractor's rear axle and one around the trailer's, with the paper's gains. (A scenario
-  // file gives its own: mcbf::filter_config(scenario, model, scheme).)
+  // The paper's multi-steering tractor-trailer and the default multi-CBF configuration: each body's
+  // box covered by discs on its axis (4 on the tractor, 5 on the trailer), each disc with the gains of
+  // its own relative degree. (A scenario file gives its own: mcbf::filter_config(scenario, model,
+  // scheme). mcbf::paper_config(model) is the paper's one disc per body; the filter refuses it for
+  // these boxes, which stick out of those discs.)
   const mcbf::Msttr model;
   // The capacity (8 obstacles) is a template argument: the filter's storage is fixed, so filter()
   // never allocates, and a control loop can call it at any rate.
@@ -23,7 +25,7 @@ int main() {
   mcbf::Msttr::State x;
   x << 0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 0.0, 0.0;
   // Discs {x, y, radius} in metres: one nearly straight ahead, two off to the sides.
-  const mcbf::Obstacle obstacles[] = {{14.0, 0.5, 1.0}, {10.0, 10.0, 1.0}, {25.0, -8.0, 1.5}};
+  const mcbf::Obstacle obstacles[] = {{15.0, 0.5, 1.0}, {10.0, 10.0, 1.0}, {25.0, -8.0, 1.5}};
   // The nominal input [J (jerk), ω1, ω2 (steering rates)]: speed up, straight on — into the first disc.
   mcbf::Msttr::Input u_nom;
   u_nom << 1.0, 0.0, 0.0;

@@ -9,8 +9,10 @@ import numpy as np
 
 from mcbf import _core
 
-# The paper's multi-steering tractor-trailer and its multi-CBF configuration: a barrier disc around
-# the tractor's rear axle and one around the trailer's, with the paper's gains.
+# The paper's multi-steering tractor-trailer and the default multi-CBF configuration: each body's box
+# covered by discs on its axis (4 on the tractor, 5 on the trailer), each disc with the gains of its own
+# relative degree. (_core.paper_safety_config(model) is the paper's one disc per body; the filter
+# refuses it for these boxes, which stick out of those discs.)
 model = _core.Msttr()
 safety_filter = _core.SafetyFilter(model, _core.default_safety_config(model))
 
@@ -18,7 +20,7 @@ safety_filter = _core.SafetyFilter(model, _core.default_safety_config(model))
 # trailer straight behind it, the wheels straight.
 x = np.array([0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 # Discs [x, y, radius] in metres: one nearly straight ahead, two off to the sides.
-obstacles = np.array([[14.0, 0.5, 1.0], [10.0, 10.0, 1.0], [25.0, -8.0, 1.5]])
+obstacles = np.array([[15.0, 0.5, 1.0], [10.0, 10.0, 1.0], [25.0, -8.0, 1.5]])
 # The nominal input [J (jerk), ω1, ω2 (steering rates)]: speed up, straight on — into the first disc.
 u_nom = np.array([1.0, 0.0, 0.0])
 

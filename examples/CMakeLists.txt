@@ -12,7 +12,7 @@ endif()
 # message types and liblcm, where mcbf was built with them.
 find_package(mcbf 0.1 REQUIRED OPTIONAL_COMPONENTS lcm)
 
-foreach(example 01_safety_filter 02_controller_loop 03_scenario_overrides)
+foreach(example 01_safety_filter 02_controller_loop 03_scenario_overrides 05_own_vehicle)
   add_executable(${example} ${example}.cpp)
   target_link_libraries(${example} PRIVATE mcbf::mcbf)
 endforeach()

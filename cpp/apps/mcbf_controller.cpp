@@ -17,6 +17,7 @@
 #include "app_args.hpp"
 #include "mcbf/lcm/daemon.hpp"
 #include "mcbf/realtime.hpp"
+#include "mcbf/scenario/covering.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/version.hpp"
 
@@ -55,6 +56,8 @@ int run(lcm::LCM& lcm, const mcbf::Scenario& scenario, mcbf::SafetyScheme scheme
         daemon.planner_threaded()                 ? "on its own thread"
         : daemon.controller().deferred_planning() ? "after each command"
                                                   : "inside the step");
+  // What keeps each body clear: a user must see it if the discs are not the ones they meant.
+  if (!options.quiet) std::fprintf(stderr, "mcbf-controller: %s\n", mcbf::covering_summary(scenario, scheme).c_str());
   while (!g_stop) {
     if (!daemon.spin_once(0.1)) {
       std::fprintf(stderr, "mcbf-controller: LCM error while handling messages\n");

@@ -41,6 +41,7 @@
 #include "app_args.hpp"
 #include "mcbf/lcm/wire.hpp"
 #include "mcbf/scenario/config.hpp"
+#include "mcbf/scenario/covering.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/sim/actuation.hpp"
 #include "mcbf/sim/plant.hpp"
@@ -356,6 +357,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mcbf-plant: %s\n", e.what());
     return 2;
   }
+  // The boxes it simulates and judges, and the covering a controller of this scenario keeps clear.
+  if (!o.quiet)
+    std::fprintf(stderr, "mcbf-plant: %s: %s\n", scenario.name.c_str(),
+                 mcbf::covering_summary(scenario, scenario.safety.scheme).c_str());
   lcm::LCM lcm(common.url);
   if (!lcm.good()) {
     std::fprintf(stderr, "mcbf-plant: cannot open LCM (%s)\n", common.url.empty() ? "default URL" : common.url.c_str());

@@ -294,8 +294,9 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
       },
       py::arg("model"), py::arg("config") = py::none(),
       "SafetyFilter(model, config=None): the multi-CBF safety filter for an Msttr or Ssttr (config None = the\n"
-      "default configuration of the model). Capacity: 32 obstacles. Warns (GainWarning) when a gain\n"
-      "polynomial has roots that are not real and negative. Raises ValueError naming a bad key.");
+      "default configuration of the model, its own boxes covered). Capacity: 32 obstacles. Warns (GainWarning)\n"
+      "when a gain polynomial has roots that are not real and negative. Raises ValueError naming a bad key, or\n"
+      "the body, box and corner that points leave outside their discs.");
 }
 
 }  // namespace
@@ -369,6 +370,19 @@ MCBF_BINDING(40, safety_filter) {
           "qp_warm_start", [](const SafetyFilterConfig& c) { return c.qp.warm_start; },
           [](SafetyFilterConfig& c, bool v) { c.qp.warm_start = v; })
       .def_readwrite("backup", &SafetyFilterConfig::backup, "the backup check's settings (BackupSettings)")
+      .def_property(
+          "protected_bodies",
+          [](const SafetyFilterConfig& c) {
+            return std::vector<bool>(c.protected_bodies.begin(), c.protected_bodies.end());
+          },
+          [](SafetyFilterConfig& c, const std::vector<bool>& v) {
+            if (v.size() != c.protected_bodies.size())
+              throw py::value_error("protected_bodies: expected 2 booleans [tractor, trailer], got " +
+                                    std::to_string(v.size()));
+            std::copy(v.begin(), v.end(), c.protected_bodies.begin());
+          },
+          "[tractor, trailer]: the bodies whose boxes the points must cover (the filter refuses points that leave\n"
+          "part of such a box outside every disc of its body); False: that body is kept clear of nothing")
       .def("__repr__", [](const SafetyFilterConfig& c) {
         return "SafetyFilterConfig(points=" + std::to_string(c.points.size()) +
                ", state_limits=" + std::to_string(c.state_limits.size()) + ", slack_penalty=" + num(c.slack_penalty) +
@@ -377,13 +391,25 @@ MCBF_BINDING(40, safety_filter) {
   (void)d;
   m.def(
       "default_safety_config", [](const mcbf::Msttr& md) { return mcbf::default_config(md); }, py::arg("model"),
-      "The paper's multi-CBF configuration for the MSTTR (tractor nested [1, 2, 2], trailer [4, 4], state limits).");
+      "The default multi-CBF configuration for the MSTTR: the model's own boxes covered by equal discs (the\n"
+      "footprint covering), gains per relative degree (tractor [1, 2] off its axle, trailer [4, 4]), the speed\n"
+      "term where a row cannot brake, the state limits.");
   m.def(
       "default_safety_config", [](const mcbf::Ssttr& md) { return mcbf::default_config(md); }, py::arg("model"),
-      "Multi-CBF configuration for the SSTTR (tractor nested [1, 2], trailer [4, 4], psi limit).");
+      "The default multi-CBF configuration for the SSTTR: the model's own boxes covered by equal discs, gains\n"
+      "per relative degree (tractor [1] off its axle, trailer [0.5, 0.5]), the speed term, the psi and v limits.");
+  m.def(
+      "paper_safety_config", [](const mcbf::Msttr& md) { return mcbf::paper_config(md); }, py::arg("model"),
+      "The paper's multi-CBF configuration for the MSTTR: the rear axles at rho 3.6 m (nested [1, 2, 2]) and\n"
+      "2.0 m (nested [4, 4]), the state limits. Its discs cover only small boxes: SafetyFilter refuses it for a\n"
+      "model whose boxes stick out of them.");
+  m.def(
+      "paper_safety_config", [](const mcbf::Ssttr& md) { return mcbf::paper_config(md); }, py::arg("model"),
+      "The paper's multi-CBF configuration for the SSTTR (tractor nested [1, 2], trailer [4, 4], psi and v limits).");
   m.def(
       "ecbf_config", [](const mcbf::Ssttr& md) { return mcbf::ecbf_config(md); }, py::arg("model"),
-      "The paper's ECBF baseline for the SSTTR: one tractor barrier, coefficients K'1 = [1, 2].");
+      "The paper's ECBF baseline for the SSTTR: one tractor barrier (rho 3.6 m), coefficients K'1 = [1, 2];\n"
+      "the trailer is not protected.");
 
   bind_filter<mcbf::SafetyFilter<mcbf::Msttr, kCapacity>>(m, "SafetyFilterMsttr", "SafetyResultMsttr");
   bind_filter<mcbf::SafetyFilter<mcbf::Ssttr, kCapacity>>(m, "SafetyFilterSsttr", "SafetyResultSsttr");

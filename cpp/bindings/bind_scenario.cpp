@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "mcbf/scenario/covering.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/scenario/search.hpp"
 #include "registry.hpp"
@@ -209,7 +210,9 @@ MCBF_BINDING(15, scenario) {
       .def_readonly("period", &SafetySpec::period, "[s]; 0 = the MPC's ts")
       .def_readonly("gain_form", &SafetySpec::gain_form)
       .def_readonly("covering", &SafetySpec::covering)
-      .def_readonly("points", &SafetySpec::points, "the barrier points: the covering's, or [[safety.points]]")
+      .def_readonly("points", &SafetySpec::points,
+                    "the [[safety.points]] given (covering kind points; empty otherwise). The points in use:\n"
+                    "Scenario.barrier_points")
       .def_readonly("msttr_gains", &SafetySpec::msttr_gains)
       .def_readonly("ssttr_gains", &SafetySpec::ssttr_gains)
       .def_readonly("ecbf_gains", &SafetySpec::ecbf_gains)
@@ -251,6 +254,21 @@ MCBF_BINDING(15, scenario) {
       .def_readonly("simulation", &Scenario::simulation)
       .def_readonly("obstacles", &Scenario::obstacles, "list of Obstacle")
       .def_readonly("campaign", &Scenario::campaign, "list of CampaignRange")
+      .def_property_readonly(
+          "barrier_points", [](const Scenario& s) { return resolve_covering(s); },
+          "list of BarrierPointSpec: the covering resolved against the vehicle's boxes (safety.covering, or the\n"
+          "[[safety.points]] given), each box ([vehicle] grown by safety.uncertainty.footprint, and [plant]'s)\n"
+          "proved inside its body's discs")
+      .def_property_readonly(
+          "ecbf_points", [](const Scenario& s) { return ecbf_covering(s); },
+          "list of BarrierPointSpec: the points of the paper's ECBF baseline (the tractor's only)")
+      .def(
+          "covering_summary",
+          [](const Scenario& s, py::object scheme) {
+            return covering_summary(s, scheme.is_none() ? s.safety.scheme : scheme.cast<SafetyScheme>());
+          },
+          py::arg("scheme") = py::none(),
+          "One line saying what keeps each body clear under the scheme (the scenario's own by default)")
       .def_property_readonly(
           "ssttr_params", [](const Scenario& s) { return ssttr_params(s.vehicle); },
           "SsttrParams: the matching subset of vehicle")

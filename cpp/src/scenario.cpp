@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "did_you_mean.hpp"
+#include "mcbf/scenario/covering.hpp"
 #include "mcbf/scenario/search.hpp"
 #include "scenario_check.hpp"
 #include "toml_text.hpp"
@@ -475,7 +476,7 @@ void read_gains(const Reader& r, const toml::table& gains, std::string_view mode
 }
 
 /// [safety] covering: "footprint" | "paper" | "points", or a table (the footprint covering with
-/// its settings). Resolved into s.points by resolve_points() once the vehicle is known.
+/// its settings). Resolved by resolve_covering() (scenario/covering.hpp) once the vehicle is known.
 void read_covering(const Reader& r, const toml::table& safety, CoveringSpec& c, bool& given) {
   const toml::node* n = safety.get("covering");
   given = n != nullptr;
@@ -998,54 +999,6 @@ toml::table obstacle_table(const Obstacle& o) {
   return toml::table{{"x", o.x}, {"y", o.y}, {"radius", o.radius}, {"vx", o.vx}, {"vy", o.vy}};
 }
 
-std::string box_text(const Footprint& f) {
-  return "(" + bound_text(f.ahead) + " m ahead, " + bound_text(f.behind) + " m behind, " + bound_text(f.width) +
-         " m wide)";
-}
-
-/// s.points from the covering; given points must cover each body's box, grown by the declared
-/// footprint uncertainty. Run once the vehicle and [safety] are read.
-void resolve_points(const Reader& r, Scenario& s) {
-  SafetySpec& sf = s.safety;
-  const double m = sf.uncertainty.footprint;
-  const Footprint boxes[kNumBodies] = {grown_footprint(s.vehicle.tractor, m), grown_footprint(s.vehicle.trailer, m)};
-  switch (sf.covering.kind) {
-    case CoveringKind::kPaper: sf.points = paper_points(); break;
-    case CoveringKind::kFootprint:
-      try {
-        sf.points = covering_points(boxes[0], boxes[1], sf.covering, "safety.covering");
-      } catch (const std::invalid_argument& e) {
-        throw ScenarioError(r.source() + ": " + e.what());
-      }
-      if (sf.points.size() > static_cast<size_t>(kMaxBarrierPoints))
-        r.fail("safety.covering",
-               "the covering has " + std::to_string(sf.points.size()) + " discs; the filter holds " +
-                   std::to_string(kMaxBarrierPoints) +
-                   " points for both bodies together (raise safety.covering.tolerance or give discs)");
-      break;
-    case CoveringKind::kPoints: {
-      if (sf.points.size() > static_cast<size_t>(kMaxBarrierPoints))
-        r.fail("safety.points", std::to_string(sf.points.size()) + " points given; the filter holds at most " +
-                                    std::to_string(kMaxBarrierPoints) + " (both bodies together)");
-      for (int b = 0; b < kNumBodies; ++b) {
-        const Body body = static_cast<Body>(b);
-        std::vector<AxisDisc> discs;
-        for (const BarrierPointSpec& p : sf.points)
-          if (p.body == body) discs.push_back({p.offset, p.clearance});
-        if (const auto gap = uncovered_point(boxes[b], discs))
-          r.fail("safety.points",
-                 std::string("the ") + body_name(body) + "'s box " + box_text(boxes[b]) +
-                     (m > 0 ? " grown by safety.uncertainty.footprint" : "") + " is not covered: " + gap->where +
-                     " lies outside every " + body_name(body) +
-                     " point's disc (radius = its clearance). Add a point, raise a clearance, or leave the points "
-                     "out for the footprint covering (or safety.covering = \"paper\": the paper's discs, which do "
-                     "not cover the boxes)");
-      }
-      break;
-    }
-  }
-}
-
 /// Checks that involve more than one key; run after every key is read.
 void cross_check(const Reader& r, const Scenario& s) {
   const MsttrLimits& l = s.vehicle.limits;
@@ -1134,7 +1087,8 @@ Scenario parse_table(const toml::table& root, const std::string& source) {
   read_actuation(r, root, s.actuation);
   read_obstacles(r, root, s.obstacles);
   if (const toml::table* c = r.table(root, "", "campaign")) read_campaign_table(r, *c, "", s.campaign);
-  resolve_points(r, s);
+  // The covering must hold every box of the vehicle before anything is built from it.
+  resolve_covering(s);
   cross_check(r, s);
   detail::check_buildable(s);
   return s;

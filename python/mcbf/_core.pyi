@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BackupSettings', 'BackupSpec', 'BackupVerdict', 'BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'CoveringKind', 'CoveringSpec', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'covering_disc_count', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'filter_points', 'find_scenario', 'footprint_corners', 'footprint_covering', 'integrate', 'judge_trajectory', 'lcm_obstacle_shapes', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'substep_count', 'toml_dumps', 'toml_loads', 'uncovered_point']
+__all__: list[str] = ['BackupSettings', 'BackupSpec', 'BackupVerdict', 'BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'CoveringKind', 'CoveringSpec', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'covering_disc_count', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'filter_points', 'find_scenario', 'footprint_corners', 'footprint_covering', 'integrate', 'judge_trajectory', 'lcm_obstacle_shapes', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'paper_safety_config', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'substep_count', 'toml_dumps', 'toml_loads', 'uncovered_point']
 class Body:
     """
     A body of the tractor-trailer.
@@ -1200,7 +1200,8 @@ class SafetySpec:
     @property
     def points(self) -> list[BarrierPointSpec]:
         """
-        the barrier points: the covering's, or [[safety.points]]
+        the [[safety.points]] given (covering kind points; empty otherwise). The points in use:
+        Scenario.barrier_points
         """
     @property
     def qp_max_iterations(self) -> int:
@@ -1269,9 +1270,20 @@ class Scenario:
         ...
     def __setstate__(self, arg0: tuple) -> None:
         ...
+    def covering_summary(self, scheme: typing.Any = None) -> str:
+        """
+        One line saying what keeps each body clear under the scheme (the scenario's own by default)
+        """
     def to_toml(self) -> str:
         """
         The scenario as TOML with every key written; parse_scenario(s.to_toml()) reproduces it exactly.
+        """
+    @property
+    def barrier_points(self) -> list[BarrierPointSpec]:
+        """
+        list of BarrierPointSpec: the covering resolved against the vehicle's boxes (safety.covering, or the
+        [[safety.points]] given), each box ([vehicle] grown by safety.uncertainty.footprint, and [plant]'s)
+        proved inside its body's discs
         """
     @property
     def campaign(self) -> list[CampaignRange]:
@@ -1286,6 +1298,11 @@ class Scenario:
     @property
     def description(self) -> str:
         ...
+    @property
+    def ecbf_points(self) -> list[BarrierPointSpec]:
+        """
+        list of BarrierPointSpec: the points of the paper's ECBF baseline (the tractor's only)
+        """
     @property
     def initial(self) -> InitialSpec:
         ...
@@ -1814,6 +1831,15 @@ class SafetyFilterConfig:
         """
     @points.setter
     def points(self, arg0: collections.abc.Sequence[PointBarrier]) -> None:
+        ...
+    @property
+    def protected_bodies(self) -> list[bool]:
+        """
+        [tractor, trailer]: the bodies whose boxes the points must cover (the filter refuses points that leave
+        part of such a box outside every disc of its body); False: that body is kept clear of nothing
+        """
+    @protected_bodies.setter
+    def protected_bodies(self, arg1: collections.abc.Sequence[bool]) -> None:
         ...
     @property
     def qp_max_iterations(self) -> int:
@@ -2951,15 +2977,17 @@ def Reference(model: Ssttr, start: typing.Any, segments: typing.Any, speed: typi
 def SafetyFilter(model: Msttr, config: typing.Any = None) -> SafetyFilterMsttr:
     """
     SafetyFilter(model, config=None): the multi-CBF safety filter for an Msttr or Ssttr (config None = the
-    default configuration of the model). Capacity: 32 obstacles. Warns (GainWarning) when a gain
-    polynomial has roots that are not real and negative. Raises ValueError naming a bad key.
+    default configuration of the model, its own boxes covered). Capacity: 32 obstacles. Warns (GainWarning)
+    when a gain polynomial has roots that are not real and negative. Raises ValueError naming a bad key, or
+    the body, box and corner that points leave outside their discs.
     """
 @typing.overload
 def SafetyFilter(model: Ssttr, config: typing.Any = None) -> SafetyFilterSsttr:
     """
     SafetyFilter(model, config=None): the multi-CBF safety filter for an Msttr or Ssttr (config None = the
-    default configuration of the model). Capacity: 32 obstacles. Warns (GainWarning) when a gain
-    polynomial has roots that are not real and negative. Raises ValueError naming a bad key.
+    default configuration of the model, its own boxes covered). Capacity: 32 obstacles. Warns (GainWarning)
+    when a gain polynomial has roots that are not real and negative. Raises ValueError naming a bad key, or
+    the body, box and corner that points leave outside their discs.
     """
 def benchmark_qp(problems: list, repeats: typing.SupportsInt | typing.SupportsIndex = 1, warm_start: bool = False, reuse_factorization: bool = False, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> dict:
     """
@@ -2994,12 +3022,15 @@ def covering_disc_count(footprint: Footprint, tolerance: typing.SupportsFloat | 
 @typing.overload
 def default_safety_config(model: Msttr) -> SafetyFilterConfig:
     """
-    The paper's multi-CBF configuration for the MSTTR (tractor nested [1, 2, 2], trailer [4, 4], state limits).
+    The default multi-CBF configuration for the MSTTR: the model's own boxes covered by equal discs (the
+    footprint covering), gains per relative degree (tractor [1, 2] off its axle, trailer [4, 4]), the speed
+    term where a row cannot brake, the state limits.
     """
 @typing.overload
 def default_safety_config(model: Ssttr) -> SafetyFilterConfig:
     """
-    Multi-CBF configuration for the SSTTR (tractor nested [1, 2], trailer [4, 4], psi limit).
+    The default multi-CBF configuration for the SSTTR: the model's own boxes covered by equal discs, gains
+    per relative degree (tractor [1] off its axle, trailer [0.5, 0.5]), the speed term, the psi and v limits.
     """
 def default_tractor_footprint() -> Footprint:
     ...
@@ -3007,7 +3038,8 @@ def default_trailer_footprint() -> Footprint:
     ...
 def ecbf_config(model: Ssttr) -> SafetyFilterConfig:
     """
-    The paper's ECBF baseline for the SSTTR: one tractor barrier, coefficients K'1 = [1, 2].
+    The paper's ECBF baseline for the SSTTR: one tractor barrier (rho 3.6 m), coefficients K'1 = [1, 2];
+    the trailer is not protected.
     """
 def filter_points(scenario: Scenario, model: typing.Any = None, scheme: typing.Any = None) -> list[tuple]:
     """
@@ -3078,6 +3110,18 @@ def min_clearance(model: Msttr, x: typing.Any, obstacles: collections.abc.Sequen
 def min_clearance(model: Ssttr, x: typing.Any, obstacles: collections.abc.Sequence[Obstacle]) -> MinClearance:
     """
     The closest (body, obstacle) pair at state x: MinClearance(distance, body, obstacle index).
+    """
+@typing.overload
+def paper_safety_config(model: Msttr) -> SafetyFilterConfig:
+    """
+    The paper's multi-CBF configuration for the MSTTR: the rear axles at rho 3.6 m (nested [1, 2, 2]) and
+    2.0 m (nested [4, 4]), the state limits. Its discs cover only small boxes: SafetyFilter refuses it for a
+    model whose boxes stick out of them.
+    """
+@typing.overload
+def paper_safety_config(model: Ssttr) -> SafetyFilterConfig:
+    """
+    The paper's multi-CBF configuration for the SSTTR (tractor nested [1, 2], trailer [4, 4], psi and v limits).
     """
 def parse_scenario(text: str, source: str = '<string>') -> Scenario:
     """

@@ -1,7 +1,7 @@
 """The gate in a wall: how conservative a covering of the vehicle's footprint is.
 
   mcbf gate-sweep --out DIR [--gaps 2.2:8.0:0.2] [--offsets 0,0.75,1.5] [--models msttr,ssttr]
-                  [--coverings paper,footprint] [--workers 2]
+                  [--coverings footprint,paper] [--workers 2]
 
 A straight path of 70 m runs through a wall across it at x = 35 m: touching discs of radius 1 m
 (centres 2 m apart along y) with one gate, `gap` metres wide between the edges of the two discs beside
@@ -11,12 +11,13 @@ Each run either passes (finishes the path without contact), is held back without
 or touches the wall (a collision, silent when the status claimed the guarantee meanwhile).
 
 The narrowest gap a vehicle passes, over the width of its widest body, measures the covering's
-conservatism: 1 is the physical limit (a gap as wide as the vehicle), the paper's one disc per body
-(tractor rho = 3.6 m) needs more than 7 m for a 2 m wide vehicle.
+conservatism: 1 is the physical limit (a gap as wide as the vehicle). The default covering is the
+footprint's; the paper's one disc per body (tractor rho = 3.6 m) does not cover the default vehicle's
+boxes, so a "paper" run is refused at load (outcome "error", the loader's message in "error").
 
     >>> from mcbf import gate
     >>> gate.run_gate(3.2, 0.0, "msttr", "footprint")["passed"]
-    >>> results = gate.sweep([2.2, 3.0, 4.0], [0.0], ["msttr"], ["paper", "footprint"])
+    >>> results = gate.sweep([2.2, 3.0, 4.0], [0.0], ["msttr"], ["footprint"])
     >>> gate.narrowest_passed(results)
 """
 
@@ -193,7 +194,7 @@ def run_gate(
         result["covering_kind"] = getattr(kind, "name", None) if kind is not None else None
         result["barrier_points"] = [
             {"body": getattr(p.body, "name", str(p.body)).lower(), "offset": p.offset, "clearance": p.clearance}
-            for p in sc.safety.points
+            for p in sc.barrier_points
         ]
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", SafetyWarning)
@@ -564,7 +565,12 @@ def register_cli(subparsers) -> None:
         "one first: --offsets=-1.5,0)",
     )
     p.add_argument("--models", default="msttr,ssttr", metavar="LIST", help="default msttr,ssttr")
-    p.add_argument("--coverings", default="paper,footprint", metavar="LIST", help="default paper,footprint")
+    p.add_argument(
+        "--coverings",
+        default="footprint",
+        metavar="LIST",
+        help="footprint (the default covering) and/or paper (refused where its discs leave a box out)",
+    )
     p.add_argument("--workers", type=int, default=2, metavar="W", help="worker processes (default 2; 1 = this one)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_gate_sweep)

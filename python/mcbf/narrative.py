@@ -194,7 +194,7 @@ def facts(run: Run) -> list[str]:
 
 
 _KIND_TEXT = {
-    "footprint": "footprint (equal discs on each body's axis, computed from its box)",
+    "footprint": "footprint, the default (equal discs on each body's axis, computed from its box)",
     "paper": "the paper's (one disc about each rear axle)",
     "points": "the scenario's [[safety.points]]",
 }

@@ -42,7 +42,7 @@ add_custom_command(OUTPUT ${_headers}
 add_custom_target(fuzz_lcm_generate DEPENDS ${_headers})
 
 add_library(mcbf_fuzz_lib STATIC ${MCBF_ROOT}/cpp/src/scenario.cpp ${MCBF_ROOT}/cpp/src/scenario_search.cpp
-  ${MCBF_ROOT}/cpp/src/toml_text.cpp)
+  ${MCBF_ROOT}/cpp/src/toml_text.cpp ${MCBF_ROOT}/cpp/src/covering.cpp)
 target_include_directories(mcbf_fuzz_lib PUBLIC ${MCBF_ROOT}/cpp/include ${MCBF_ROOT}/cpp/src)
 target_link_libraries(mcbf_fuzz_lib PUBLIC Eigen3::Eigen tomlplusplus::tomlplusplus)
 

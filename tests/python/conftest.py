@@ -2,7 +2,7 @@
 markers by its folder; and the summary of what the QP oracles did (oracle_judge.py).
 
 The tests live in folders by kind (tests/README.md); the helper modules they share (oracle_judge.py,
-oracle_model.py, lcm_netns.py) live here, beside this file, and are imported by their plain names from
+oracle_model.py, lcm_netns.py, paper_vehicle.py) live here, beside this file, and are imported by their plain names from
 every folder. This directory is put on sys.path below, so that works whatever pytest's import mode.
 
 Keep this small and generic; concept-specific helpers belong in the test file that needs them.

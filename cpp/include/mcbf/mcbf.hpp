@@ -28,6 +28,7 @@
 
 #include "mcbf/cbf/barrier.hpp"
 #include "mcbf/cbf/config.hpp"
+#include "mcbf/cbf/degree_gains.hpp"
 #include "mcbf/cbf/fail_safe.hpp"
 #include "mcbf/cbf/gains.hpp"
 #include "mcbf/cbf/result.hpp"
@@ -43,6 +44,7 @@
 #include "mcbf/tracking/speed_profile.hpp"
 
 #include "mcbf/scenario/config.hpp"
+#include "mcbf/scenario/covering.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/scenario/search.hpp"
 

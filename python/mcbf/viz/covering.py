@@ -57,11 +57,11 @@ def protects(scheme: str, body: str) -> bool:
 
 
 def barrier_points(scenario, scheme: str) -> list[BarrierPoint]:
-    """The barrier points of a scenario (scenario.safety.points: the covering's, or [[safety.points]]):
+    """The barrier points of a scenario (scenario.barrier_points: its covering, proved to hold every box):
     the judged multi-CBF set. "ecbf" protects the tractor's points only, "none" none."""
     out: list[BarrierPoint] = []
     counts: dict[str, int] = {}
-    for p in scenario.safety.points:
+    for p in scenario.barrier_points:
         body = _body(p.body)
         i = counts.get(body, 0)
         counts[body] = i + 1

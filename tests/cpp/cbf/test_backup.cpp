@@ -15,6 +15,7 @@
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"
+#include "paper_vehicle.hpp"
 
 namespace {
 
@@ -131,7 +132,7 @@ TEST(BackupCheck, SettingsAreChecked) {
 // unverified); no covering point ever comes within its clearance; every state limit holds.
 template <class Model, class Filter>
 void closed_loop_invariance(const Model& model, mcbf::SafetyFilterConfig config, const typename Model::Input& u_nom,
-                            unsigned seed, bool shapes = false) {
+                            unsigned seed, bool shapes = false, bool check_must_act = true) {
   config.backup = backup_on();
   Filter filter(model, config);
   typename Filter::Result r;
@@ -187,7 +188,9 @@ void closed_loop_invariance(const Model& model, mcbf::SafetyFilterConfig config,
   EXPECT_GT(verified, 0);
   EXPECT_EQ(unverified_after, 0);
   EXPECT_GE(least, -1e-9);
-  EXPECT_GT(backup_steps, 0);  // the nominal drives into the field: the check must have acted
+  // The nominal drives into the field: the check must have acted (where the barriers alone do not hold
+  // the vehicle back).
+  if (check_must_act) EXPECT_GT(backup_steps, 0);
 }
 
 TEST(BackupCheck, ClosedLoopInvarianceMsttr) {
@@ -196,9 +199,15 @@ TEST(BackupCheck, ClosedLoopInvarianceMsttr) {
                                                seed);
 }
 
+// The SSTTR's default discs: its barriers alone keep this field clear, and the check need not act; the
+// paper's larger discs (on boxes they cover) leave its rows infeasible, and the check must act.
 TEST(BackupCheck, ClosedLoopInvarianceSsttr) {
-  for (unsigned seed = 1; seed <= 2; ++seed)
-    closed_loop_invariance<Ssttr, SsttrFilter>(Ssttr{}, mcbf::default_config(Ssttr{}), Ssttr::Input(1.0, 0.1), seed);
+  for (unsigned seed = 1; seed <= 2; ++seed) {
+    closed_loop_invariance<Ssttr, SsttrFilter>(Ssttr{}, mcbf::default_config(Ssttr{}), Ssttr::Input(1.0, 0.1), seed,
+                                               false, false);
+    const Ssttr paper = mcbf::test::paper_ssttr();
+    closed_loop_invariance<Ssttr, SsttrFilter>(paper, mcbf::paper_config(paper), Ssttr::Input(1.0, 0.1), seed);
+  }
 }
 
 // The same among boxes, walls and triangles: the check measures them exactly, and the loop stays off them.
@@ -207,7 +216,9 @@ TEST(BackupCheck, ClosedLoopInvarianceAmongShapes) {
     closed_loop_invariance<Msttr, MsttrFilter>(Msttr{}, mcbf::default_config(Msttr{}), Msttr::Input(2.5, 0.3, -0.2),
                                                seed, true);
     closed_loop_invariance<Ssttr, SsttrFilter>(Ssttr{}, mcbf::default_config(Ssttr{}), Ssttr::Input(1.0, 0.1), seed,
-                                               true);
+                                               true, false);
+    const Ssttr paper = mcbf::test::paper_ssttr();
+    closed_loop_invariance<Ssttr, SsttrFilter>(paper, mcbf::paper_config(paper), Ssttr::Input(1.0, 0.1), seed, true);
   }
 }
 

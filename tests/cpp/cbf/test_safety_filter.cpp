@@ -1,5 +1,6 @@
-// The safety filter: configuration checks, statuses for every bad input, the rows it solves,
-// the relaxed path, capacity handling and zero heap allocations in filter().
+// The safety filter: configuration checks (the points must cover every protected body's box),
+// statuses for every bad input, the rows it solves, the relaxed path, capacity handling and zero heap
+// allocations in filter(). The paper's configurations on models its discs cover (paper_vehicle.hpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include "mcbf/model/geometry.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"
+#include "paper_vehicle.hpp"
 
 namespace {
 
@@ -23,6 +25,8 @@ using mcbf::Obstacle;
 using mcbf::ObstacleView;
 using mcbf::SafetyStatus;
 using mcbf::Ssttr;
+using mcbf::test::paper_msttr;
+using mcbf::test::paper_ssttr;
 using MsttrFilter = mcbf::SafetyFilter<Msttr, 8>;
 using SsttrFilter = mcbf::SafetyFilter<Ssttr, 8>;
 
@@ -33,18 +37,18 @@ Msttr::State cruising(double v = 4.0) {
 }
 
 TEST(SafetyFilter, DegreesOfTheDefaultConfigurations) {
-  const MsttrFilter f(Msttr{}, mcbf::default_config(Msttr{}));
+  const MsttrFilter f(paper_msttr(), mcbf::paper_config(paper_msttr()));
   EXPECT_EQ(f.point_degree(0), 3);        // tractor
   EXPECT_EQ(f.point_degree(1), 2);        // trailer
   EXPECT_EQ(f.state_limit_degree(0), 1);  // δ1
   EXPECT_EQ(f.state_limit_degree(1), 1);  // δ2
   EXPECT_EQ(f.state_limit_degree(2), 2);  // ψ
   EXPECT_TRUE(f.gains_theorem_backed());
-  const SsttrFilter s(Ssttr{}, mcbf::default_config(Ssttr{}));
+  const SsttrFilter s(paper_ssttr(), mcbf::paper_config(paper_ssttr()));
   EXPECT_EQ(s.point_degree(0), 2);
   EXPECT_EQ(s.point_degree(1), 2);
   EXPECT_EQ(s.state_limit_degree(0), 1);
-  const SsttrFilter e(Ssttr{}, mcbf::ecbf_config(Ssttr{}));
+  const SsttrFilter e(paper_ssttr(), mcbf::ecbf_config(paper_ssttr()));
   EXPECT_EQ(e.point_degree(0), 2);
   EXPECT_TRUE(e.gains_theorem_backed());  // [1, 2] as coefficients = (s + 1)²
 }
@@ -52,46 +56,119 @@ TEST(SafetyFilter, DegreesOfTheDefaultConfigurations) {
 TEST(SafetyFilter, ConfigurationErrorsNameTheKey) {
   auto message = [](const mcbf::SafetyFilterConfig& c) -> std::string {
     try {
-      MsttrFilter f(Msttr{}, c);
+      MsttrFilter f(paper_msttr(), c);
     } catch (const std::invalid_argument& e) {
       return e.what();
     }
     return "";
   };
-  mcbf::SafetyFilterConfig c = mcbf::default_config(Msttr{});
+  mcbf::SafetyFilterConfig c = mcbf::paper_config(paper_msttr());
   c.points[0].declared_degree = 2;
   EXPECT_NE(message(c).find("points[0] (tractor[0]).declared_degree = 2"), std::string::npos) << message(c);
-  c = mcbf::default_config(Msttr{});
+  c = mcbf::paper_config(paper_msttr());
   c.points[1].gains = Gains::nested({1, 2, 2});
   EXPECT_NE(message(c).find("points[1] (trailer[0]).gains"), std::string::npos) << message(c);
-  c = mcbf::default_config(Msttr{});
+  c = mcbf::paper_config(paper_msttr());
   c.points[0].clearance = -1;
   EXPECT_NE(message(c).find("points[0].clearance = -1"), std::string::npos) << message(c);
-  c = mcbf::default_config(Msttr{});
+  c = mcbf::paper_config(paper_msttr());
   c.weights = {1, 2};
   EXPECT_NE(message(c).find("weights"), std::string::npos);
-  c = mcbf::default_config(Msttr{});
+  c = mcbf::paper_config(paper_msttr());
   c.state_limits[0].index = 11;
   EXPECT_NE(message(c).find("state_limits[0].index = 11"), std::string::npos) << message(c);
-  c = mcbf::default_config(Msttr{});
+  c = mcbf::paper_config(paper_msttr());
   c.slack_penalty = 0;
   EXPECT_NE(message(c).find("slack_penalty"), std::string::npos);
-  c = mcbf::default_config(Msttr{});
+  c = mcbf::paper_config(paper_msttr());
   c.state_limits.push_back({Msttr::kX1, std::numeric_limits<double>::quiet_NaN(), Gains::nested({1.0}), 0});
   EXPECT_NE(message(c).find("state_limits[5].limit (x1)"), std::string::npos) << message(c);  // state_max = inf
   EXPECT_THROW(Gains::nested({1.0, -2.0}), std::invalid_argument);
   EXPECT_THROW(Gains::coefficients({}), std::invalid_argument);
 }
 
+// Points that leave part of a protected body's box outside their discs are refused, naming the body,
+// the box and the point no disc holds; the default configuration covers the model's own boxes.
+TEST(SafetyFilter, PointsMustCoverEveryProtectedBox) {
+  auto message = [](const Msttr& model, const mcbf::SafetyFilterConfig& c) -> std::string {
+    try {
+      MsttrFilter f(model, c);
+    } catch (const std::invalid_argument& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // The paper's discs on the default boxes: the tractor's front corners are 3.64 m from its axle.
+  const std::string paper = message(Msttr{}, mcbf::paper_config(Msttr{}));
+  EXPECT_NE(paper.find("safety_filter.points: the tractor's box (3.5 m ahead, 1 m behind, 2 m wide) is not covered: "
+                       "the front-left corner (3.500, 1.000) lies outside every tractor point's disc"),
+            std::string::npos)
+      << paper;
+  EXPECT_EQ(message(paper_msttr(), mcbf::paper_config(paper_msttr())), "");
+  // A body without a point, and a point that leaves the middle of the edges out.
+  mcbf::SafetyFilterConfig c = mcbf::paper_config(paper_msttr());
+  c.points.pop_back();
+  EXPECT_NE(message(paper_msttr(), c).find("the trailer has no barrier point"), std::string::npos);
+  c.protected_bodies[static_cast<int>(Body::kTrailer)] = false;  // said so: accepted
+  EXPECT_EQ(message(paper_msttr(), c), "");
+  c = mcbf::paper_config(paper_msttr());
+  c.points[0] = {Body::kTractor, -0.5, 1.6, Gains::nested({1.0, 2.0}), 0};
+  c.points.push_back({Body::kTractor, 3.0, 1.6, Gains::nested({1.0, 2.0}), 0});
+  EXPECT_NE(message(paper_msttr(), c).find("its left and right edges 1.250 m ahead of the reference point"),
+            std::string::npos)
+      << message(paper_msttr(), c);
+  // A declared footprint uncertainty grows the box the points must cover.
+  c = mcbf::paper_config(paper_msttr());
+  c.uncertainty.footprint = 0.1;
+  EXPECT_NE(message(paper_msttr(), c).find("(grown by uncertainty.footprint)"), std::string::npos);
+  // The default configuration: every body's box covered, for boxes of any size (the proof is exact).
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int trial = 0; trial < 40; ++trial) {
+    mcbf::MsttrParams p;
+    p.l1 = 2.4 + 1.8 * u(rng);
+    p.l2 = 4.0 + 5.0 * u(rng);
+    p.tractor = {p.l1 + 0.6 + 0.8 * u(rng), 0.6 + 0.8 * u(rng), 1.9 + 0.7 * u(rng)};
+    p.trailer = {p.l2 + 0.6 + 0.8 * u(rng), 0.6 + 0.8 * u(rng), 1.9 + 0.7 * u(rng)};
+    const Msttr model(p);
+    const mcbf::SafetyFilterConfig d = mcbf::default_config(model);
+    EXPECT_EQ(message(model, d), "") << "trial " << trial;
+    for (int b = 0; b < mcbf::kNumBodies; ++b) {
+      std::vector<mcbf::AxisDisc> discs;
+      for (const auto& point : d.points)
+        if (point.body == static_cast<Body>(b)) discs.push_back({point.offset, point.clearance});
+      EXPECT_FALSE(mcbf::uncovered_point(model.footprint(static_cast<Body>(b)), discs).has_value()) << trial;
+    }
+  }
+}
+
+TEST(SafetyFilter, DefaultConfigurationGainsFollowEachPointsDegree) {
+  // The footprint covering of the default boxes: 4 tractor discs, none at the rear axle, so each has
+  // degree 2 with the first two levels [1, 2] and the speed term; 5 trailer discs of degree 2, [4, 4].
+  const MsttrFilter f(Msttr{}, mcbf::default_config(Msttr{}));
+  const mcbf::SafetyFilterConfig& c = f.config();
+  ASSERT_EQ(c.points.size(), 9u);
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_EQ(f.point_degree(i), 2) << i;
+    const bool tractor = c.points[i].body == Body::kTractor;
+    EXPECT_EQ(c.points[i].gains.values(), tractor ? (std::vector<double>{1, 2}) : (std::vector<double>{4, 4})) << i;
+    EXPECT_EQ(c.points[i].speed_weight, 1.0) << i;  // the longitudinal input enters neither row
+  }
+  EXPECT_TRUE(f.gains_theorem_backed());
+  const SsttrFilter g(Ssttr{}, mcbf::default_config(Ssttr{}));
+  for (int i = 0; i < g.num_points(); ++i)
+    EXPECT_EQ(g.point_degree(i), g.config().points[i].body == Body::kTractor ? 1 : 2) << i;
+}
+
 TEST(SafetyFilter, PaperLiteralGainsAreFlagged) {
-  mcbf::SafetyFilterConfig c = mcbf::default_config(Msttr{});
+  mcbf::SafetyFilterConfig c = mcbf::paper_config(paper_msttr());
   c.points[0].gains = Gains::coefficients({1, 2, 2});
-  const MsttrFilter f(Msttr{}, c);
+  const MsttrFilter f(paper_msttr(), c);
   EXPECT_FALSE(f.gains_theorem_backed());
   ASSERT_EQ(f.gain_warnings().size(), 1u);
   EXPECT_NE(f.gain_warnings()[0].find("tractor[0]"), std::string::npos);
   MsttrFilter::Result r;
-  MsttrFilter g(Msttr{}, c);
+  MsttrFilter g(paper_msttr(), c);
   const Obstacle o{20, 0.5, 1};
   g.filter(cruising(), ObstacleView{&o, 1}, Msttr::Input::Zero(), r);
   EXPECT_FALSE(r.gains_theorem_backed);
@@ -103,7 +180,7 @@ TEST(SafetyFilter, PaperLiteralGainsAreFlagged) {
 }
 
 TEST(SafetyFilter, NominalPassesWhenSafeAndRowsHoldOtherwise) {
-  MsttrFilter f(Msttr{}, mcbf::default_config(Msttr{}));
+  MsttrFilter f(paper_msttr(), mcbf::paper_config(paper_msttr()));
   MsttrFilter::Result r;
   const Obstacle far{200, 50, 1};
   const Msttr::Input u_nom(0.5, 0.2, -0.1);
@@ -130,7 +207,7 @@ TEST(SafetyFilter, NominalPassesWhenSafeAndRowsHoldOtherwise) {
 }
 
 TEST(SafetyFilter, StatusesForBadInput) {
-  MsttrFilter f(Msttr{}, mcbf::default_config(Msttr{}));
+  MsttrFilter f(paper_msttr(), mcbf::paper_config(paper_msttr()));
   MsttrFilter::Result r;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const Obstacle ok{30, 0, 1};
@@ -171,7 +248,7 @@ TEST(SafetyFilter, StatusesForBadInput) {
 TEST(SafetyFilter, RelaxedWhenInfeasibleAndBoundsStayHard) {
   // 10 m/s straight at an obstacle 20 m ahead: moving straight, h = (D − vt)² − d², so the row is
   // 2D·J <= 10v² − 16Dv + 4(D² − d²) = −584 m²/s³: J <= −14.6 m/s³, beyond |J| <= 2.5.
-  MsttrFilter f(Msttr{}, mcbf::default_config(Msttr{}));
+  MsttrFilter f(paper_msttr(), mcbf::paper_config(paper_msttr()));
   MsttrFilter::Result r;
   const Obstacle wall[1] = {{20.0, 0, 1}};
   const SafetyStatus s = f.filter(cruising(10.0), ObstacleView{wall, 1}, Msttr::Input::Zero(), r);
@@ -199,7 +276,7 @@ TEST(SafetyFilter, RelaxedWhenInfeasibleAndBoundsStayHard) {
 }
 
 TEST(SafetyFilter, SsttrWorksInTheAffineInput) {
-  SsttrFilter f(Ssttr{}, mcbf::default_config(Ssttr{}));
+  SsttrFilter f(paper_ssttr(), mcbf::paper_config(paper_ssttr()));
   SsttrFilter::Result r;
   Ssttr::State x = Ssttr::State::Zero();
   x[Ssttr::kV] = 4.0;
@@ -210,8 +287,8 @@ TEST(SafetyFilter, SsttrWorksInTheAffineInput) {
 }
 
 TEST(SafetyFilter, FilterAllocatesNothing) {
-  MsttrFilter f(Msttr{}, mcbf::default_config(Msttr{}));
-  SsttrFilter g(Ssttr{}, mcbf::default_config(Ssttr{}));
+  MsttrFilter f(paper_msttr(), mcbf::paper_config(paper_msttr()));
+  SsttrFilter g(paper_ssttr(), mcbf::paper_config(paper_ssttr()));
   MsttrFilter::Result r;
   SsttrFilter::Result rs;
   std::vector<Obstacle> obstacles;
@@ -235,7 +312,7 @@ TEST(SafetyFilter, FilterAllocatesNothing) {
 // A box, a wall and a polygon: one barrier per point each, never above the same barrier of the exact
 // distance to the core (h = φ(S), φ increasing), and a disc keeps the disc's own barrier.
 TEST(SafetyFilterShapes, OneConservativeBarrierPerPointAndShape) {
-  MsttrFilter f(Msttr{}, mcbf::default_config(Msttr{}));
+  MsttrFilter f(paper_msttr(), mcbf::paper_config(paper_msttr()));
   MsttrFilter::Result r;
   const mcbf::Point2<double> corners[4] = {{14, 2}, {12, 5}, {9, 4}, {10, 1.5}};
   const Obstacle shapes[4] = {Obstacle::box(12.0, -3.0, 0.3, 6.0, 2.5), Obstacle::segment(5, 6, 25, 7, 0.2),

@@ -11,6 +11,7 @@
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"
+#include "paper_vehicle.hpp"
 
 namespace {
 
@@ -162,8 +163,9 @@ TEST(Uncertainty, DelayTravelBoundsSampledTrajectories) {
 // The filter's barrier with declared uncertainty is |p − o|² − (ρ + margins)², computed here
 // independently; with none declared it is the nominal barrier, bit for bit.
 TEST(Uncertainty, FilterClearancesCarryTheMargins) {
-  const Msttr model;
-  mcbf::SafetyFilterConfig nominal = mcbf::default_config(model);
+  // The paper's points (no speed term: the barrier is the plain distance) on boxes they cover.
+  const Msttr model = mcbf::test::paper_msttr();
+  mcbf::SafetyFilterConfig nominal = mcbf::paper_config(model);
   mcbf::SafetyFilterConfig robust = nominal;
   robust.uncertainty = example();
   robust.uncertainty.obstacle_position = 0.2;

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <string>
 
+#include "mcbf/scenario/covering.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/scenario/search.hpp"
 #include "toml_text.hpp"
@@ -57,14 +58,11 @@ TEST(Scenario, DefaultsAreThePapers) {
   ASSERT_TRUE(s.safety.msttr_gains.tractor.of(3));
   EXPECT_EQ(*s.safety.msttr_gains.tractor.of(3), (std::vector<double>{1, 2, 2}));  // K1 at the rear axle
   EXPECT_EQ(*s.safety.msttr_gains.trailer.of(2), (std::vector<double>{4, 4}));     // K2
-  // The paper's discs unless asked: d1 = 4.6 m and d2 = 3 m for an obstacle of radius 1 m; the
-  // footprint covering one key away (4 + 5 discs for the default boxes).
-  EXPECT_EQ(s.safety.covering.kind, CoveringKind::kPaper);
-  ASSERT_EQ(s.safety.points.size(), 2u);
-  EXPECT_DOUBLE_EQ(s.safety.points[0].clearance + 1.0, 4.6);
-  EXPECT_DOUBLE_EQ(s.safety.points[1].clearance + 1.0, 3.0);
-  const Scenario footprint = parse_scenario(kBase + "[safety]\ncovering = \"footprint\"\n" + kRef);
-  EXPECT_EQ(footprint.safety.points.size(), 9u);
+  // The vehicle's own boxes covered unless points are given: 4 + 5 discs for the default boxes (the
+  // paper's discs would leave the tractor's front corners and most of the trailer out).
+  EXPECT_EQ(s.safety.covering.kind, CoveringKind::kFootprint);
+  EXPECT_TRUE(s.safety.points.empty());
+  EXPECT_EQ(resolve_covering(s).size(), 9u);
   EXPECT_EQ(ssttr_params(s.vehicle).limits.delta1_max, 0.784);
 }
 

@@ -66,7 +66,8 @@ struct Planner {
   explicit Planner(const ReferenceConfig& path) : ref(model, path) {}
   Msttr model;
   Reference<Msttr> ref{model, turn90()};
-  std::vector<ClearancePoint> points = clearance_points(default_config(model), model, 4.0);
+  // The paper's two discs: the detours below are planned round them.
+  std::vector<ClearancePoint> points = clearance_points(paper_config(model), model, 4.0);
   DetourSettings settings{};
   DetourPlanner<Msttr> planner{model, ref, points, settings};
   Msttr::State x = ref.state(0.0);

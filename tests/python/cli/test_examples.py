@@ -23,6 +23,7 @@ IN_PROCESS = {
     "01_safety_filter": "status = ok, guarantee holds: yes",
     "02_controller_loop": "end: tractor at (38.0",
     "03_scenario_overrides": "refused: ",
+    "05_own_vehicle": "; blocked",
 }
 
 

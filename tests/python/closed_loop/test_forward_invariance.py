@@ -14,6 +14,7 @@ import pytest
 
 import mcbf._core as core
 import oracle_model
+from paper_vehicle import paper_sized
 
 DT = 0.01
 DURATION = 12.0
@@ -32,10 +33,11 @@ def barrier_values(name, X, obstacles, clearances):
 
 def campaign(name, period, seed, gains=None):
     rng = np.random.default_rng(seed)
-    model = core.Msttr() if name == "msttr" else core.Ssttr()
+    # The paper's points, one at each body's reference point (oracle_model.body_points).
+    model = paper_sized(core.Msttr if name == "msttr" else core.Ssttr)
     flow = oracle_model.flow(name)  # the physical input [a, delta1] for the SSTTR
     theta, iv = oracle_model.index(name, "theta"), oracle_model.index(name, "v")
-    cfg = core.default_safety_config(model)
+    cfg = core.paper_safety_config(model)
     if gains is not None:
         points = cfg.points
         points[0].gains = gains

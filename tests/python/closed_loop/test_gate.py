@@ -3,8 +3,9 @@ round, the gate exactly as wide as asked), and a few gates in closed loop: with 
 the MSTTR drives through a gate 3.2 m wide on its path, and stays blocked without contact before one
 1.8 m wide (narrower than the vehicle); no run collides silently.
 
-The whole sweep (gaps 2.2..8 m, three offsets, both models and coverings: 360 runs) is a command, not a
-test; these runs go through the command itself, on two worker processes.
+The whole sweep (gaps 2.2..8 m, three offsets, both models: 180 runs) is a command, not a test; these
+runs go through the command itself, on two worker processes. The paper's discs do not cover the default
+boxes: a run with them is refused at load.
 """
 
 import itertools
@@ -67,15 +68,23 @@ def test_larger_discs_far_out_keep_the_wall_closed_with_fewer_obstacles():
     assert {d["radius"] for d in ys} == {1.0, 2.5}
 
 
-@pytest.mark.parametrize("covering", ["footprint", "paper"])
-def test_the_document_parses_with_its_covering(covering):
-    doc = gate.gate_document(3.2, 0.75, "ssttr", covering)
+def test_the_document_parses_with_its_covering():
+    doc = gate.gate_document(3.2, 0.75, "ssttr", "footprint")
     sc = _core.parse_scenario(_core.toml_dumps(doc), "gate")
-    assert sc.safety.covering.kind.name == covering
+    assert sc.safety.covering.kind.name == "footprint"
     assert len(sc.obstacles) == len(gate.wall_discs(3.2, 0.75))
     assert sc.simulation.duration >= 60.0
     assert sc.initial.lateral_offset == 0.0 and sc.reference.speed == 4.0
     assert doc["description"]
+
+
+def test_the_paper_covering_is_refused_for_the_gate_vehicle_and_reported_as_an_error():
+    """The paper's discs leave the default boxes out: the run is refused at load, never simulated, and
+    its message says which corner."""
+    r = gate.run_gate(3.2, 0.0, "msttr", "paper")
+    assert r["outcome"] == "error" and not r["passed"] and not r["collision"]
+    assert 'safety.covering = "paper": the tractor\'s box' in r["error"], r["error"]
+    assert "the front-left corner (3.500, 1.000)" in r["error"], r["error"]
 
 
 @pytest.fixture(scope="module")
@@ -148,14 +157,15 @@ def test_gap_lists_and_ranges_parse_and_bad_ones_are_refused():
     assert math.isclose(gate.parse_values("2.2:2.6:0.2", "--gaps")[1], 2.4)
 
 
-def test_a_semi_trailer_passes_a_gate_twice_its_width_after_a_turn_and_the_papers_discs_do_not():
+def test_a_semi_trailer_passes_a_gate_twice_its_width_after_a_turn_and_the_papers_discs_are_refused():
     """scenarios/semi_gate.toml: a 6 m + 12 m semi-trailer, 2.5 m wide, through a 5 m gate 30 m after a
-    left turn: the default covering (5 + 9 discs) finishes without contact; the paper's discs stop it."""
+    left turn: the default covering (5 + 9 discs) finishes without contact; the paper's discs, which
+    leave most of its boxes out, are refused."""
     import mcbf
 
     footprint = mcbf.summarize(mcbf.simulate("semi_gate"))
     assert footprint["progress"]["finished"], footprint["progress"]
     assert not footprint["collided"] and footprint["silent_collision_steps"] == 0
     assert min(footprint["min_clearance_m"].values()) > 0.5  # (5 − 2.5) / 2 = 1.25 m each side at best
-    paper = mcbf.summarize(mcbf.simulate("semi_gate", overrides={"safety.covering": "paper"}))
-    assert not paper["progress"]["finished"] and paper["progress"]["final_status"] == "blocked"
+    with pytest.raises(mcbf.ScenarioError, match=r"the tractor's box \(4\.8 m ahead, 1\.2 m behind, 2\.5 m wide\)"):
+        mcbf.simulate("semi_gate", overrides={"safety.covering": "paper"})

@@ -331,7 +331,7 @@ def test_a_disc_beside_the_path_costs_about_the_swerve_the_filters_safety_distan
     (computed here from the scenario's points), then finishes."""
     disc = dict(x=25.0, y=3.0, radius=1.0)
     path = _scenario(tmp_path, "beside", [disc], shipped="semi")
-    points = scenario.load(path).safety.points
+    points = scenario.load(path).barrier_points
     gamma, v = scenario.load(path).safety.speed_weight, 4.0
     reach = max(np.hypot(p.clearance + disc["radius"], np.sqrt(gamma) * v) for p in points)
     assert max(p.clearance for p in points) + disc["radius"] < disc["y"]  # the covering alone clears it

@@ -1,7 +1,7 @@
 """report.md's line on each run's covering (mcbf.narrative.covering_line): kind, discs per body and
-their ρ, and whether they cover each body's box, checked here against the box and the discs directly
-(the corner farthest from the disc, sampled edges): the paper's two discs do not cover the default
-boxes, the footprint covering does."""
+their ρ, and that they cover each body's box, checked here against the box and the discs directly
+(sampled edges): the paper's two discs on boxes they cover, the footprint covering, the ECBF's own disc.
+(The paper's discs on the default boxes, which they leave out, are refused before a run exists.)"""
 
 from __future__ import annotations
 
@@ -26,11 +26,15 @@ def _covers(footprint, discs) -> bool:
     return bool(inside.all())
 
 
+#: Boxes the paper's discs cover: corners 3.54 m and 1.97 m from the axles (3.6 m and 2 m discs).
+PAPER_BOXES = {"tractor": (3.4, 1.0, 2.0), "trailer": (1.7, 1.0, 2.0)}
+
+
 @pytest.fixture(scope="module")
 def paper_run(tmp_path_factory):
-    """turn90 with the paper's covering on the default vehicle (its [vehicle] and [[safety.points]] left out)."""
+    """turn90 with the paper's covering (its [[safety.points]] left out) on boxes its discs cover."""
     doc = scenario_module.read_document("turn90")
-    del doc["vehicle"]
+    doc["vehicle"] = {body: dict(zip(("ahead", "behind", "width"), box)) for body, box in PAPER_BOXES.items()}
     del doc["safety"]["points"]
     doc["safety"]["covering"] = "paper"
     doc["simulation"]["duration"] = SHORT
@@ -39,21 +43,18 @@ def paper_run(tmp_path_factory):
     return simulate(str(path), scheme="multi-cbf", model="msttr")
 
 
-def test_the_paper_s_covering_is_said_not_to_cover_the_boxes(paper_run, tmp_path):
+def test_the_paper_s_covering_is_said_to_cover_boxes_it_fits(paper_run, tmp_path):
     run = paper_run
     tractor, trailer = run.footprints["tractor"], run.footprints["trailer"]
-    assert (tractor, trailer) == ((3.5, 1.0, 2.0), (4.5, 1.0, 2.0))
-    # here: the tractor's front corner is sqrt(3.5² + 1²) > 3.6 m from the axle; the trailer's 2 m disc
-    # meets its long edges only within sqrt(2² − 1²) = 1.73 m of the axle, short of the 4.5 m front
-    assert math.hypot(tractor[0], tractor[2] / 2) > 3.6 and not _covers(tractor, [(0.0, 3.6)])
-    assert math.sqrt(2.0**2 - (trailer[2] / 2) ** 2) < trailer[0] and not _covers(trailer, [(0.0, 2.0)])
+    assert (tractor, trailer) == (PAPER_BOXES["tractor"], PAPER_BOXES["trailer"])
+    # the tractor's front corner is sqrt(3.4² + 1²) < 3.6 m from the axle; the trailer's 2 m disc meets
+    # its long edges within sqrt(2² − 1²) = 1.73 m of the axle, beyond its 1.7 m front
+    assert math.hypot(tractor[0], tractor[2] / 2) < 3.6 and _covers(tractor, [(0.0, 3.6)])
+    assert math.sqrt(2.0**2 - (trailer[2] / 2) ** 2) > trailer[0] and _covers(trailer, [(0.0, 2.0)])
     line = narrative.covering_line(run)
     assert line.startswith("Covering: the paper's")
     assert "tractor 1 disc, ρ = 3.6 m" in line and "trailer 1 disc, ρ = 2 m" in line
-    assert line.endswith(
-        "; they do not cover the boxes: the tractor box's front-left corner (3.50, 1.00) and the "
-        "trailer box's front-left corner (4.50, 1.00) are outside every disc (body frame, m)."
-    )
+    assert line.endswith("; the discs cover both boxes.")
     path = report.write_report(tmp_path, metrics.summary(run.scenario, [run]), [], [], runs=[run])
     text = path.read_text()
     assert line in text
@@ -62,12 +63,12 @@ def test_the_paper_s_covering_is_said_not_to_cover_the_boxes(paper_run, tmp_path
 
 def test_the_footprint_covering_is_said_to_cover_the_boxes():
     run = simulate("semi_gate", scheme="multi-cbf", model="msttr", overrides={"simulation.duration": SHORT})
-    sc = scenario_module.load("semi_gate")  # safety.covering = "footprint"
+    sc = scenario_module.load("semi_gate")  # the default covering
     line = narrative.covering_line(run)
-    assert line.startswith("Covering: footprint")
+    assert line.startswith("Covering: footprint, the default")
     for body in ("tractor", "trailer"):
         discs = [
-            (p.offset, p.clearance) for p in sc.safety.points if ("tractor" if int(p.body) == 0 else "trailer") == body
+            (p.offset, p.clearance) for p in sc.barrier_points if ("tractor" if int(p.body) == 0 else "trailer") == body
         ]
         assert _covers(run.footprints[body], discs)
         rho = {round(r, 9) for _, r in discs}

@@ -66,6 +66,10 @@ def test_turn90_lockstep_over_udp_matches_the_in_process_run(tmp_path):
     stderr = {name: (out / f"{name}.stderr").read_text() for name in ("mcbf-controller", "mcbf-plant")}
     context = "\n".join(f"{name}: {text.strip()}" for name, text in stderr.items())
     assert " 0 stale-obstacle, 0 rejected, 0 restarts" in stderr["mcbf-controller"], context
+    # Both apps say at start-up what covers the vehicle: turn90's points (the paper's tractor disc).
+    covering = "covering points ([[safety.points]]): tractor 1 disc of rho 3.6 m over its box (3.4 m ahead"
+    assert f"mcbf-controller: {covering}" in stderr["mcbf-controller"], context
+    assert f"mcbf-plant: turn90: {covering}" in stderr["mcbf-plant"], context
     assert got["collided"] == want["collided"]
     assert got["control_steps"] == want["control_steps"]
     assert len(log_run.t) == len(want_run.t), "every sub-step sample must be in the log"

@@ -180,3 +180,30 @@ def test_the_controller_takes_a_shipped_scenario_name(tmp_path):
     _, err = proc.communicate(timeout=10)
     assert proc.returncode == 0, err
     assert "mcbf-controller: turn90, msttr multi-cbf" in err
+    assert "mcbf-controller: covering points ([[safety.points]]): tractor 1 disc of rho 3.6 m" in err
+
+
+@pytest.mark.parametrize("app", ["mcbf-controller", "mcbf-plant"])
+def test_the_apps_refuse_a_covering_that_leaves_a_box_out(tmp_path, app):
+    """A scenario whose covering (the paper's discs) leaves the default tractor's nose out: neither app
+    starts (exit 2), and each says which box, which corner, and what to do instead."""
+    import subprocess
+
+    from mcbf.lcm.demo import find_app
+
+    try:
+        exe = find_app(app)
+    except FileNotFoundError as e:
+        pytest.skip(str(e))
+    scenario = tmp_path / "paper.toml"
+    scenario.write_text('name = "paper"\n[reference]\nsegments = [{ line = 30.0 }]\n[safety]\ncovering = "paper"\n')
+    r = subprocess.run(
+        [str(exe), "--scenario", str(scenario), "--lcm-url", "memq://"],
+        capture_output=True,
+        text=True,
+        timeout=30,
+        cwd=tmp_path,
+    )
+    assert r.returncode == 2, (r.returncode, r.stderr)
+    assert f'{app}: {scenario}: safety.covering = "paper": the tractor\'s box (3.5 m ahead' in r.stderr, r.stderr
+    assert "the front-left corner (3.500, 1.000)" in r.stderr and "footprint covering" in r.stderr, r.stderr

@@ -17,6 +17,7 @@ import pytest
 
 import oracle_model as om
 from mcbf import _core
+from paper_vehicle import paper_sized
 
 PERIOD, SUBSTEP, STOP_SPEED = 0.2, 0.01, 0.05
 # The manoeuvres' braking law a* = -a_max clip(v / v_brake): v_brake = 1 m/s and a jerk loop of lag TAU
@@ -50,8 +51,10 @@ def backup_input(name: str, x: np.ndarray, u_last: np.ndarray, manoeuvre: str = 
 
 
 def filter_with_backup(name: str):
-    model = _core.Msttr() if name == "msttr" else _core.Ssttr()
-    config = _core.default_safety_config(model)
+    # The paper's points (the tractor's at its rear axle, rho 3.6 m: the closed forms below), on boxes
+    # they cover.
+    model = paper_sized(_core.Msttr if name == "msttr" else _core.Ssttr)
+    config = _core.paper_safety_config(model)
     b = _core.BackupSettings()
     b.enabled, b.period, b.substep = True, PERIOD, SUBSTEP
     config.backup = b

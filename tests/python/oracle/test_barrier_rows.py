@@ -17,6 +17,7 @@ import sympy as sp
 
 import mcbf._core as core
 import oracle_model
+from paper_vehicle import paper_sized
 
 L1, L2 = oracle_model.L1, oracle_model.L2
 N_STATES = 1000
@@ -138,13 +139,13 @@ def _random_obstacles(rng, X, n_obs):
 CASES = {
     # model: (constructor, random states, points [(body, rho, nested gains)], state limits [(index, nested gains)])
     "msttr": (
-        core.Msttr,
+        functools.partial(paper_sized, core.Msttr),
         _random_msttr,
         [("tractor", 3.6, (1.0, 2.0, 2.0)), ("trailer", 2.0, (4.0, 4.0))],
         [(6, (5.0,)), (7, (5.0,)), (5, (2.0, 5.0)), (2, (2.0, 5.0)), (3, (5.0,))],
     ),  # δ1, δ2, ψ, v, a
     "ssttr": (
-        core.Ssttr,
+        functools.partial(paper_sized, core.Ssttr),
         _random_ssttr,
         [("tractor", 3.6, (1.0, 2.0)), ("trailer", 2.0, (4.0, 4.0))],
         [(4, (5.0,)), (2, (5.0,))],
@@ -156,7 +157,7 @@ CASES = {
 def test_rows_match_sympy(name):
     make, random_states, points, limits = CASES[name]
     model = make()
-    filt = core.SafetyFilter(model)  # the default configuration, whose gains are listed in CASES
+    filt = core.SafetyFilter(model, core.paper_safety_config(model))  # the gains listed in CASES
     cfg = filt.config
     assert [(p.clearance, tuple(p.gains.values)) for p in cfg.points] == [(rho, g) for _, rho, g in points]
     assert [(s.index, tuple(s.gains.values)) for s in cfg.state_limits] == [(i, g) for i, g in limits]
@@ -218,9 +219,9 @@ def test_paper_degrees_and_rows_from_notes():
 
 
 def test_nested_and_coefficient_forms_give_the_same_rows():
-    model = core.Msttr()
-    nested = core.SafetyFilter(model)
-    cfg = core.default_safety_config(model)
+    model = paper_sized(core.Msttr)
+    nested = core.SafetyFilter(model, core.paper_safety_config(model))
+    cfg = core.paper_safety_config(model)
     points = cfg.points
     points[0].gains = core.Gains.coefficients(_poly([1, 2, 2]))  # [4, 8, 5], by SymPy
     points[1].gains = core.Gains.coefficients(_poly([4, 4]))  # [16, 8]
@@ -237,7 +238,7 @@ def test_nested_and_coefficient_forms_give_the_same_rows():
         np.testing.assert_allclose(A1, A2, rtol=0, atol=0)
         np.testing.assert_allclose(b1, b2, rtol=1e-14, atol=1e-12)
     # And the SSTTR's ECBF: K'1 = [1, 2] as coefficients is the nested chain [1, 1].
-    s = core.Ssttr()
+    s = paper_sized(core.Ssttr)
     ecbf = core.SafetyFilter(s, core.ecbf_config(s))
     cfg = core.ecbf_config(s)
     points = cfg.points
@@ -260,8 +261,8 @@ def test_paper_literal_gains_warn_and_are_flagged():
     assert core.Gains.coefficients([4, 8, 5]).theorem_backed
     assert core.Gains.coefficients([1, 2]).theorem_backed  # (s + 1)^2, a double root
     assert not core.Gains.coefficients([1, -2]).theorem_backed
-    model = core.Msttr()
-    cfg = core.default_safety_config(model)
+    model = paper_sized(core.Msttr)
+    cfg = core.paper_safety_config(model)
     points = cfg.points
     points[0].gains = g
     cfg.points = points
@@ -278,4 +279,5 @@ def test_paper_literal_gains_warn_and_are_flagged():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         core.SafetyFilter(model)
-        core.SafetyFilter(core.Ssttr(), core.ecbf_config(core.Ssttr()))
+        core.SafetyFilter(core.Msttr())
+        core.SafetyFilter(paper_sized(core.Ssttr), core.ecbf_config(core.Ssttr()))

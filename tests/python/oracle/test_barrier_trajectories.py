@@ -13,6 +13,7 @@ import pytest
 
 import mcbf._core as core
 import oracle_model
+from paper_vehicle import paper_sized
 
 HALF_WIDTH = 0.1  # [s]
 NODES = 41
@@ -45,7 +46,7 @@ def test_derivatives_match_trajectories(name):
     rng = np.random.default_rng(11 if name == "msttr" else 12)
     n = 150
     if name == "msttr":
-        model = core.Msttr()
+        model = paper_sized(core.Msttr)
         X = np.column_stack(
             [
                 rng.uniform(-20, 20, n),
@@ -60,7 +61,7 @@ def test_derivatives_match_trajectories(name):
         )
         W = np.column_stack([rng.uniform(-2.5, 2.5, n), rng.uniform(-1.5, 1.5, n), rng.uniform(-0.5, 0.5, n)])
     else:
-        model = core.Ssttr()
+        model = paper_sized(core.Ssttr)
         X = np.column_stack(
             [
                 rng.uniform(-20, 20, n),
@@ -72,7 +73,8 @@ def test_derivatives_match_trajectories(name):
         )
         W = np.column_stack([rng.uniform(-1, 1, n), rng.uniform(-1, 1, n)])
     flow = oracle_model.flow(name, affine=True)  # held affine inputs: [a, tan delta1] for the SSTTR
-    filt = core.SafetyFilter(model, core.default_safety_config(model))
+    # The paper's points, one at each body's reference point (oracle_model.body_points).
+    filt = core.SafetyFilter(model, core.paper_safety_config(model))
     clearances = [p.clearance for p in filt.config.points]
     O = np.column_stack(
         [

@@ -16,6 +16,7 @@ import quadprog
 from scipy.optimize import linprog
 
 import mcbf._core as core
+from paper_vehicle import paper_sized
 
 TOL = 1e-8
 
@@ -114,12 +115,20 @@ def _hard_is_infeasible(An, bn, w_max):
     return lp.status == 2
 
 
+@pytest.mark.parametrize("configuration", ["default", "paper"])
 @pytest.mark.parametrize(
     "name,weights", [("msttr", None), ("msttr", [1.0, 4.0, 9.0]), ("ssttr", None), ("ssttr", [2.0, 0.5])]
 )
-def test_solutions_equal_quadprog(name, weights):
-    model = core.Msttr() if name == "msttr" else core.Ssttr()
-    cfg = core.default_safety_config(model)
+def test_solutions_equal_quadprog(name, weights, configuration):
+    """The default configuration (each box covered by its discs, the speed term) on the default model,
+    and the paper's two discs on a model they cover."""
+    model_class = core.Msttr if name == "msttr" else core.Ssttr
+    if configuration == "default":
+        model = model_class()
+        cfg = core.default_safety_config(model)
+    else:
+        model = paper_sized(model_class)
+        cfg = core.paper_safety_config(model)
     if weights:
         cfg.weights = weights
     filt = core.SafetyFilter(model, cfg)
@@ -129,7 +138,8 @@ def test_solutions_equal_quadprog(name, weights):
     # A seed of the case alone (hash() of a str changes with every interpreter: PYTHONHASHSEED).
     rng = np.random.default_rng(zlib.crc32(f"{name} {bool(weights)}".encode()))
     counts = {"ok": 0, "active": 0, "relaxed": 0, "obstacles relaxed": 0}
-    for _ in range(600):
+    # The default's nine discs come closer to more obstacles: more scenes relaxed, so more scenes.
+    for _ in range(600 if configuration == "paper" else 900):
         x, obstacles = _scene(rng, name)
         u_nom = rng.uniform(-1.5, 1.5, model.nu) * u_max
         res = filt.filter(x, obstacles, u_nom)
@@ -161,8 +171,8 @@ def test_solutions_equal_quadprog(name, weights):
 
 
 def test_python_input_errors_are_clear():
-    model = core.Msttr()
-    filt = core.SafetyFilter(model)
+    model = paper_sized(core.Msttr)  # the paper's two points, so that the counts below are simple
+    filt = core.SafetyFilter(model, core.paper_safety_config(model))
     x = np.zeros(8)
     x[2] = 4
     with pytest.raises(ValueError, match=r"capacity is 32"):
@@ -177,7 +187,7 @@ def test_python_input_errors_are_clear():
         filt.filter(np.array([0, 0, np.nan, 0, 0, 0, 0, 0]), None, np.zeros(3))
     with pytest.raises(ValueError, match=r"u_nom: expected shape \(3,\)"):
         filt.filter(x, None, np.zeros(2))
-    cfg = core.default_safety_config(model)
+    cfg = core.paper_safety_config(model)
     points = cfg.points
     points[0].gains = core.Gains.nested([1.0, 2.0])
     cfg.points = points

@@ -14,6 +14,7 @@ from hypothesis import strategies as st
 from scipy.optimize import linprog
 
 import mcbf._core as core
+from paper_vehicle import paper_sized
 
 # Deterministic in CI (the same examples every run; a failure reproduces), broad enough to find
 # the corners: several hundred scenes per property.
@@ -22,8 +23,9 @@ PROPERTY_SETTINGS = settings(
 )
 
 MODELS = {"msttr": core.Msttr(), "ssttr": core.Ssttr()}
-FILTERS = {name: core.SafetyFilter(m) for name, m in MODELS.items()}
-ECBF = core.SafetyFilter(MODELS["ssttr"], core.ecbf_config(MODELS["ssttr"]))
+FILTERS = {name: core.SafetyFilter(m) for name, m in MODELS.items()}  # each box covered by its discs
+# The paper's ECBF keeps a 3.6 m disc about the tractor's axle: on a tractor box that disc covers.
+ECBF = core.SafetyFilter(paper_sized(core.Ssttr), core.ecbf_config(MODELS["ssttr"]))
 
 finite = st.floats(allow_nan=False, allow_infinity=False)
 

@@ -157,26 +157,23 @@ def test_defaults_are_the_papers():
     sf = s.safety
     assert sf.scheme == _core.SafetyScheme.MULTI_CBF and sf.gain_form == _core.GainForm.NESTED
     assert sf.period == 0.0  # = Ts, like the paper
-    # The paper's discs by default; d_i = rho_i + r for an obstacle of radius 1 m.
-    assert sf.covering.kind == _core.CoveringKind.paper
-    tractor, trailer = sf.points
-    assert (
-        tractor.body == _core.Body.TRACTOR and tractor.offset == 0.0 and tractor.clearance + 1.0 == pytest.approx(4.6)
-    )
-    assert (
-        trailer.body == _core.Body.TRAILER and trailer.offset == 0.0 and trailer.clearance + 1.0 == pytest.approx(3.0)
-    )
-    # The footprint covering, one key away: 4 discs on the 4.5 m x 2 m tractor, 5 on the 5.5 m x 2 m
-    # trailer, each (L/2n)² + 1² within (1.15 m)², the fewest that are; rho = radius + the 0.2 m margin.
-    sf = _core.parse_scenario(BASE + REF + '[safety]\ncovering = "footprint"\n', "footprint").safety
+    # The vehicle's own boxes covered by default (not the paper's discs, which leave them out): 4 discs
+    # on the 4.5 m x 2 m tractor, 5 on the 5.5 m x 2 m trailer, each (L/2n)² + 1² within (1.15 m)², the
+    # fewest that are; rho = radius + the 0.2 m margin.
     assert sf.covering.kind == _core.CoveringKind.footprint
     assert (sf.covering.tolerance, sf.covering.margin) == (0.15, 0.2)
-    tractor = [p for p in sf.points if p.body == _core.Body.TRACTOR]
-    trailer = [p for p in sf.points if p.body == _core.Body.TRAILER]
+    assert sf.points == []  # none given
+    tractor = [p for p in s.barrier_points if p.body == _core.Body.TRACTOR]
+    trailer = [p for p in s.barrier_points if p.body == _core.Body.TRAILER]
     assert [p.offset for p in tractor] == pytest.approx([-1 + (i + 0.5) * 4.5 / 4 for i in range(4)])
     assert [p.clearance for p in tractor] == pytest.approx([((4.5 / 8) ** 2 + 1) ** 0.5 + 0.2] * 4)
     assert [p.offset for p in trailer] == pytest.approx([-1 + (i + 0.5) * 5.5 / 5 for i in range(5)])
     assert [p.clearance for p in trailer] == pytest.approx([((5.5 / 10) ** 2 + 1) ** 0.5 + 0.2] * 5)
+    # The same as naming it.
+    named = _core.parse_scenario(BASE + REF + '[safety]\ncovering = "footprint"\n', "footprint")
+    assert [(p.body, p.offset, p.clearance) for p in named.barrier_points] == [
+        (p.body, p.offset, p.clearance) for p in s.barrier_points
+    ]
     assert sf.msttr_gains.tractor == {2: [1, 2], 3: [1, 2, 2]} and sf.msttr_gains.trailer == {2: [4, 4]}
     assert sf.gains(_core.ModelKind.MSTTR).tractor[3] == [1, 2, 2]
     assert sf.ssttr_gains.tractor == {1: [1], 2: [1, 2]} and sf.ssttr_gains.trailer == {2: [0.5, 0.5]}
@@ -329,32 +326,64 @@ def test_points_default_to_the_bodys_paper_clearance():
     assert [(p.body, p.clearance) for p in s.safety.points] == [(_core.Body.TRAILER, 2.0), (_core.Body.TRACTOR, 3.6)]
 
 
-def test_the_paper_covering_is_the_default_and_one_key_away():
-    assert _core.parse_scenario(BASE + REF).safety.covering.kind == _core.CoveringKind.paper
-    s = _core.parse_scenario(BASE + REF + '[safety]\ncovering = "paper"\n')
+def test_the_paper_covering_is_refused_where_its_discs_leave_a_box_out():
+    # The default boxes: the tractor's front corners are hypot(3.5, 1) = 3.64 m from its axle, outside
+    # the 3.6 m disc; the refusal names the body, the box and the corner.
+    with pytest.raises(mcbf.ScenarioError) as e:
+        _core.parse_scenario(BASE + REF + '[safety]\ncovering = "paper"\n', "paper")
+    message = str(e.value)
+    assert message.startswith(
+        'paper: safety.covering = "paper": the tractor\'s box (3.5 m ahead, 1 m behind, 2 m wide)'
+    )
+    assert "the front-left corner (3.500, 1.000) lies outside every tractor point's disc" in message
+    assert "the footprint covering of the vehicle's own boxes" in message  # what to do instead
+    # A tractor box the 3.6 m disc holds: now the trailer, 2.5 m of whose box lies beyond its 2 m disc.
+    fits = "[vehicle.tractor]\nahead = 3.4\n"
+    with pytest.raises(mcbf.ScenarioError, match=r"the trailer's box \(4\.5 m ahead, 1 m behind, 2 m wide\)"):
+        _core.parse_scenario(BASE + REF + fits + '[safety]\ncovering = "paper"\n')
+    # Boxes the paper's discs cover: its two points, exactly.
+    s = _core.parse_scenario(BASE + REF + SMALL_BOXES + '[safety]\ncovering = "paper"\n')
     assert s.safety.covering.kind == _core.CoveringKind.paper
-    assert [(p.body, p.offset, p.clearance) for p in s.safety.points] == [
+    assert [(p.body, p.offset, p.clearance) for p in s.barrier_points] == [
         (_core.Body.TRACTOR, 0.0, 3.6),
         (_core.Body.TRAILER, 0.0, 2.0),
     ]
 
 
+def test_a_plant_box_is_covered_too():
+    plant = "[plant.trailer]\nahead = 6.0\nbehind = 1.5\nwidth = 2.4\n"
+    s = _core.parse_scenario(BASE + REF + plant)
+    trailer = [(p.offset, p.clearance - 0.2) for p in s.barrier_points if p.body == _core.Body.TRAILER]
+    for ahead, behind, width in ((4.5, 1.0, 2.0), (6.0, 1.5, 2.4)):  # [vehicle]'s and [plant]'s
+        box = _core.Footprint()
+        box.ahead, box.behind, box.width = ahead, behind, width
+        assert _core.uncovered_point(box, trailer) is None
+    # Given points that hold the controller's box but not the simulated one are refused, naming it.
+    points = "".join(
+        f'[[safety.points]]\nbody = "{b}"\noffset = {o}\nclearance = {c}\n'
+        for b, o, c in (("tractor", 1.25, 2.5), ("trailer", 1.75, 3.0))
+    )
+    with pytest.raises(mcbf.ScenarioError, match=r"safety\.points: \[plant\]'s trailer box \(6 m ahead"):
+        _core.parse_scenario(BASE + REF + plant + points)
+    _core.parse_scenario(BASE + REF + points)  # without [plant] they cover
+
+
 def test_covering_table_gives_disc_counts_and_margin():
     s = _core.parse_scenario(BASE + REF + "[safety.covering]\ndiscs = { tractor = 2, trailer = 3 }\nmargin = 0.5\n")
-    pts = s.safety.points
+    pts = s.barrier_points
     assert [p.body for p in pts] == [_core.Body.TRACTOR] * 2 + [_core.Body.TRAILER] * 3
     assert pts[0].clearance == pytest.approx(((4.5 / 4) ** 2 + 1) ** 0.5 + 0.5)
     assert pts[2].clearance == pytest.approx(((5.5 / 6) ** 2 + 1) ** 0.5 + 0.5)
     # Written out and read back: the same points.
     again = _core.parse_scenario(_core.scenario_to_toml(s), "again")
-    assert [(p.body, p.offset, p.clearance) for p in again.safety.points] == [
+    assert [(p.body, p.offset, p.clearance) for p in again.barrier_points] == [
         (p.body, p.offset, p.clearance) for p in pts
     ]
 
 
 def test_a_footprint_uncertainty_grows_the_covered_box():
     s = _core.parse_scenario(BASE + REF + '[safety]\ncovering = "footprint"\n[safety.uncertainty]\nfootprint = 0.25\n')
-    tractor = [p for p in s.safety.points if p.body == _core.Body.TRACTOR]
+    tractor = [p for p in s.barrier_points if p.body == _core.Body.TRACTOR]
     box = _core.Footprint()
     box.ahead, box.behind, box.width = 3.75, 1.25, 2.5
     assert _core.uncovered_point(box, [(p.offset, p.clearance - 0.2) for p in tractor]) is None
@@ -567,7 +596,7 @@ ERRORS = [
         "covering-too-many",
         BASE + REF + "[safety.covering]\ndiscs = 9\n",
         "safety.covering",
-        "the filter holds 16 points for both bodies together",
+        "the filter holds at most 16 for both bodies together",
     ),
     (
         "q-length",

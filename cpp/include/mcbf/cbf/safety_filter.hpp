@@ -181,6 +181,30 @@ class SafetyFilter {
   }
 
   // ---------------------------------------------------------------- configuration
+  /// Refuses points that leave part of a protected body's box (grown by the declared footprint
+  /// uncertainty) outside every disc of that body's points: the barriers would hold while it touched.
+  void check_coverage(const std::string& key) const {
+    const double grow = config_.uncertainty.footprint;
+    if (!(std::isfinite(grow) && grow >= 0))
+      throw std::invalid_argument(key + ".uncertainty.footprint = " + std::to_string(grow) +
+                                  ": expected a finite number >= 0");
+    for (int b = 0; b < kNumBodies; ++b) {
+      if (!config_.protected_bodies[b]) continue;
+      const Body body = static_cast<Body>(b);
+      std::vector<AxisDisc> discs;
+      for (const PointBarrierSpec& p : config_.points)
+        if (p.body == body) discs.push_back({p.offset, p.clearance});
+      const std::string name =
+          std::string("the ") + body_name(body) + "'s box" + (grow > 0 ? " (grown by uncertainty.footprint)" : "");
+      if (const auto why = coverage_gap(name, grown_footprint(model_.footprint(body), grow), body, discs))
+        throw std::invalid_argument(key + ".points: " + *why +
+                                    ". Add points or raise their clearance (default_config(model) covers the "
+                                    "model's boxes), or set protected_bodies[" +
+                                    std::to_string(b) + "] = false if nothing is to keep the " + body_name(body) +
+                                    " clear");
+    }
+  }
+
   void configure() {
     const std::string key = "safety_filter";
     if (config_.points.size() > static_cast<std::size_t>(MaxPoints))
@@ -259,6 +283,8 @@ class SafetyFilter {
       });
       d.chain = make_chain(k + " (" + point_name(p) + ")", s.gains, s.declared_degree, found);
     }
+    check_coverage(key);
+
     num_limits_ = static_cast<int>(config_.state_limits.size());
     const State smax = model_.state_max();
     for (int i = 0; i < num_limits_; ++i) {

@@ -37,6 +37,9 @@ struct DeclaredUncertainty {
   double obstacle_radius = 0.0;        ///< |radius reported − true| [m]
   double delay = 0.0;                  ///< a command takes effect this long after it is issued [s]
   double measurement_delay = 0.0;      ///< a measurement is this old when it arrives [s]
+  /// Each body's box may reach this much farther on every side than the model's footprint [m]: the
+  /// barrier points must cover the grown box (it moves no point, so it adds no margin).
+  double footprint = 0.0;
 
   /// From the instant a measurement describes to the instant its command acts [s].
   double total_delay() const { return delay + measurement_delay; }

@@ -36,6 +36,11 @@ namespace mcbf {
 /// Added to every computed covering radius [m] so that rounding never opens a gap between discs.
 constexpr double kCoveringRoundUp = 1e-9;
 
+/// The footprint covering's defaults: the fewest equal discs whose radius is within 15 % of half the
+/// box's width, each barrier's clearance ρ = that radius + 0.2 m (room for the sampled-data step).
+constexpr double kDefaultCoveringTolerance = 0.15;
+constexpr double kDefaultCoveringMargin = 0.2;
+
 /// The safety filter's capacity of barrier points, both bodies together; one body's covering may use
 /// all of them.
 constexpr int kMaxBarrierPoints = 16;
@@ -44,6 +49,19 @@ constexpr int kMaxCoveringDiscs = kMaxBarrierPoints;
 /// The footprint grown by `margin` on every side.
 inline Footprint grown_footprint(const Footprint& f, double margin) {
   return Footprint{f.ahead + margin, f.behind + margin, f.width + 2.0 * margin};
+}
+
+/// The smallest box about the body's reference point that holds both (each reaches as far as the
+/// farther of the two, ahead, behind and across).
+inline Footprint enclosing_footprint(const Footprint& a, const Footprint& b) {
+  return Footprint{std::max(a.ahead, b.ahead), std::max(a.behind, b.behind), std::max(a.width, b.width)};
+}
+
+/// "(3.5 m ahead, 1 m behind, 2 m wide)": a box in a message.
+inline std::string footprint_text(const Footprint& f) {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "(%.6g m ahead, %.6g m behind, %.6g m wide)", f.ahead, f.behind, f.width);
+  return buf;
 }
 
 /// The radius of the smallest disc about the body's reference point that contains its box (the
@@ -132,6 +150,20 @@ inline std::optional<UncoveredPoint> uncovered_point(const Footprint& f, const s
     if (covered_to >= f.ahead) return std::nullopt;
   }
   return gap(covered_to, f.ahead);
+}
+
+/// Empty when `discs` cover `box`, else why not, for a message: "the tractor's box (3.5 m ahead, 1 m
+/// behind, 2 m wide) is not covered: the front-left corner (3.500, 1.000) lies outside every tractor
+/// point's disc (radius = its clearance)". `box_name` says whose box it is ("the tractor's box").
+inline std::optional<std::string> coverage_gap(const std::string& box_name, const Footprint& box, Body body,
+                                               const std::vector<AxisDisc>& discs) {
+  const std::optional<UncoveredPoint> gap = uncovered_point(box, discs);
+  if (!gap) return std::nullopt;
+  const std::string body_text = body_name(body);
+  if (discs.empty())
+    return box_name + " " + footprint_text(box) + " is not covered: the " + body_text + " has no barrier point";
+  return box_name + " " + footprint_text(box) + " is not covered: " + gap->where + " lies outside every " + body_text +
+         " point's disc (radius = its clearance)";
 }
 
 }  // namespace mcbf

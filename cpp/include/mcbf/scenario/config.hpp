@@ -14,6 +14,7 @@
 #include "mcbf/cbf/gains.hpp"
 #include "mcbf/model/msttr.hpp"
 #include "mcbf/model/ssttr.hpp"
+#include "mcbf/scenario/covering.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/tracking/detour.hpp"
 #include "mcbf/tracking/mpc.hpp"
@@ -33,10 +34,6 @@ struct ScenarioModel<Msttr> {
   static Msttr make_plant(const Scenario& s) { return Msttr(plant_params(s)); }
   static const BodyGains& gains(const Scenario& s) { return s.safety.msttr_gains; }
   static const MpcWeights& weights(const Scenario& s) { return s.mpc.msttr; }
-  /// The states whose limits become barriers: every limited state of Table 1, |δ1|, |δ2|, |ψ|, |v|, |a|.
-  static std::vector<int> limited_states() {
-    return {Msttr::kDelta1, Msttr::kDelta2, Msttr::kPsi, Msttr::kV, Msttr::kA};
-  }
 };
 
 template <>
@@ -46,8 +43,6 @@ struct ScenarioModel<Ssttr> {
   static Ssttr make_plant(const Scenario& s) { return Ssttr(ssttr_params(plant_params(s))); }
   static const BodyGains& gains(const Scenario& s) { return s.safety.ssttr_gains; }
   static const MpcWeights& weights(const Scenario& s) { return s.mpc.ssttr; }
-  /// δ1 and a are inputs of the SSTTR (hard bounds of the QP); |ψ| and |v| are state limits.
-  static std::vector<int> limited_states() { return {Ssttr::kPsi, Ssttr::kV}; }
 };
 
 inline ReferenceConfig reference_config(const Scenario& s) {
@@ -106,18 +101,25 @@ inline DeclaredUncertainty declared_uncertainty(const UncertaintySpec& s) {
   u.obstacle_radius = s.obstacle_radius;
   u.delay = s.delay;
   u.measurement_delay = s.measurement_delay;
+  u.footprint = s.footprint;
   return u;
 }
 
-/// The safety filter's configuration for `scheme` (kNone gives an empty configuration).
-///  multi-cbf: every [[safety.points]] entry with its body's gains in the scenario's gain form, and
-///            (state_limits = true) the state-limit barriers of the model;
-///  ecbf:      the paper's SSTTR baseline: the tractor points only, declared relative degree 2, the
-///            coefficients ecbf_gains (K'1), no trailer barrier and no state limits.
+/// The safety filter's configuration for `scheme` (kNone gives an empty configuration), its points
+/// resolve_covering(s)'s (scenario/covering.hpp: the covering proved to hold every box):
+///  multi-cbf: every point with its body's gains for its own relative degree in the scenario's gain
+///            form and the speed term where its row cannot brake (none with the paper's covering: the
+///            paper's barriers exactly), and (state_limits = true) the state-limit barriers of the model;
+///  ecbf:      the paper's SSTTR baseline: ecbf_covering(s)'s tractor points, declared relative degree
+///            2, the coefficients ecbf_gains (K'1), no trailer barrier (the trailer is not protected)
+///            and no state limits.
 template <class Model>
 SafetyFilterConfig filter_config(const Scenario& s, const Model& model, SafetyScheme scheme) {
   SafetyFilterConfig c;
-  if (scheme == SafetyScheme::kNone) return c;
+  if (scheme == SafetyScheme::kNone) {
+    c.protected_bodies.fill(false);
+    return c;
+  }
   c.slack_penalty = s.safety.slack_weight;
   c.qp.max_iterations = s.safety.qp_max_iterations;
   c.uncertainty = declared_uncertainty(s.safety.uncertainty);
@@ -132,53 +134,28 @@ SafetyFilterConfig filter_config(const Scenario& s, const Model& model, SafetySc
   const std::string where = s.source + ": safety";
   if (scheme == SafetyScheme::kEcbf) {
     const Gains k = Gains::coefficients(s.safety.ecbf_gains, where + ".ecbf_gains");
-    if (s.safety.covering.kind == CoveringKind::kFootprint) {
-      // The paper's ECBF is one barrier at the tractor's rear axle (relative degree 2): its disc is the
-      // smallest about the axle that contains the box.
-      const Footprint box = grown_footprint(s.vehicle.tractor, s.safety.uncertainty.footprint);
-      c.points.push_back({Body::kTractor, 0.0, reference_disc_radius(box) + s.safety.covering.margin, k, 2});
-      return c;
-    }
-    for (const BarrierPointSpec& p : s.safety.points)
-      if (p.body == Body::kTractor) c.points.push_back({p.body, p.offset, p.clearance, k, 2});
-    if (c.points.empty()) throw std::invalid_argument(where + ".points: the ecbf scheme needs a tractor point");
+    for (const BarrierPointSpec& p : ecbf_covering(s)) c.points.push_back({p.body, p.offset, p.clearance, k, 2});
+    c.protected_bodies[static_cast<int>(Body::kTrailer)] = false;
     return c;
   }
   const BodyGains& gains = ScenarioModel<Model>::gains(s);
   const std::string gains_key = where + ".gains." + Model::kName + ".";
-  for (const BarrierPointSpec& p : s.safety.points) {
-    // Each point with the gains of its own relative degree (found by the filter's AD, verified again
-    // when the filter is built).
-    const int r = point_relative_degree<3>(model, p.body, p.offset);
-    const std::string key = gains_key + body_name(p.body);
-    const std::vector<double>* g = gains.of(p.body).of(r);
-    if (!g)
-      throw std::invalid_argument(key + ": no gains for relative degree " + std::to_string(r) + ", which the " +
-                                  body_name(p.body) + " point " + std::to_string(p.offset) +
-                                  " m ahead of its reference point has; give " + key + " = { " + std::to_string(r) +
-                                  " = [" + std::to_string(r) + " gains] }");
-    // A point whose row could steer but not brake gets the speed term (cbf/config.hpp: h − γ v²); the
-    // paper's covering keeps the paper's barriers exactly.
-    const bool paper = s.safety.covering.kind == CoveringKind::kPaper;
-    const double gamma = paper || point_barrier_can_brake<3>(model, p.body, p.offset, r) ? 0.0 : s.safety.speed_weight;
-    c.points.push_back({p.body, p.offset, p.clearance,
-                        s.safety.gain_form == GainForm::kNested ? Gains::nested(*g, key) : Gains::coefficients(*g, key),
-                        r, gamma});
-  }
+  // The paper's covering keeps the paper's barriers exactly: no speed term.
+  const double speed_weight = s.safety.covering.kind == CoveringKind::kPaper ? 0.0 : s.safety.speed_weight;
+  const Gains::Form form = s.safety.gain_form == GainForm::kNested ? Gains::Form::kNested : Gains::Form::kCoefficients;
+  for (const BarrierPointSpec& p : resolve_covering(s))
+    c.points.push_back(
+        point_barrier(model, p.body, p.offset, p.clearance, gains, form, speed_weight, gains_key + body_name(p.body)));
   if (s.safety.state_limits) {
-    const SafetyFilterConfig defaults = default_config(model);
-    for (int index : ScenarioModel<Model>::limited_states()) {
-      StateLimitSpec spec;
-      spec.index = index;
-      for (const StateLimitSpec& d : defaults.state_limits)
-        if (d.index == index) spec = d;
+    for (const StateLimitSpec& d : default_state_limits(model)) {
+      StateLimitSpec spec = d;
       if (!s.safety.state_limit_gains.empty()) {
         // One nested gain per level, shared by every state limit: a limit of relative degree r
         // (that of the default configuration, verified again by the filter's AD) uses the first r.
         const int r = spec.gains.degree();
         const std::vector<double>& g = s.safety.state_limit_gains;
         if (static_cast<int>(g.size()) < r)
-          throw std::invalid_argument(where + ".state_limit_gains: " + std::string(Model::state_name(index)) +
+          throw std::invalid_argument(where + ".state_limit_gains: " + std::string(Model::state_name(d.index)) +
                                       " has relative degree " + std::to_string(r) + ", expected at least " +
                                       std::to_string(r) + " gains, got " + std::to_string(g.size()));
         spec.gains = Gains::nested(std::vector<double>(g.begin(), g.begin() + r), where + ".state_limit_gains");

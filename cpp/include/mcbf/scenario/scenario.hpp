@@ -7,7 +7,6 @@
 
 #include <array>
 #include <cstdint>
-#include <initializer_list>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -15,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "mcbf/cbf/degree_gains.hpp"
 #include "mcbf/model/body.hpp"
 #include "mcbf/model/covering.hpp"
 #include "mcbf/model/msttr.hpp"
@@ -129,26 +129,28 @@ struct BarrierPointSpec {
   double clearance = 3.6;  ///< ρ [m]
 };
 
-/// Where the barrier points come from ([safety] covering).
+/// Where the barrier points come from ([safety] covering). Whatever the kind, the points must cover
+/// every box of the vehicle (resolve_covering, scenario/covering.hpp, refuses them otherwise).
 enum class CoveringKind {
-  kFootprint,  ///< discs on each body's axis computed from its box
-  kPaper,      ///< the paper's two points (the default without [[safety.points]]): the rear axles,
-               ///< ρ1 = 3.6 m, ρ2 = 2.0 m (they do not cover the boxes)
-  kPoints,     ///< the [[safety.points]] as given; they must cover each body's box
+  kFootprint,  ///< the default: equal discs on each body's axis computed from its own box
+  kPaper,      ///< the paper's two points: the rear axles, ρ1 = 3.6 m, ρ2 = 2.0 m (they cover only
+               ///< small boxes: on a 2 m wide body, 3.46 m either side of the tractor's axle and
+               ///< 1.73 m of the trailer's)
+  kPoints,     ///< the [[safety.points]] as given (SafetySpec::points)
 };
 const char* to_string(CoveringKind);
 bool from_string(std::string_view name, CoveringKind& out);
 
 /// [safety] covering: how the vehicle's boxes are covered by discs.
 struct CoveringSpec {
-  /// The paper's discs unless asked: the footprint covering is not yet safe enough to be the default
-  /// (under declared sensing noise its barriers relax and collide where the paper's hold the vehicle
-  /// back; docs/covering.md).
-  CoveringKind kind = CoveringKind::kPaper;
+  /// The vehicle's own boxes, covered (docs/covering.md).
+  CoveringKind kind = CoveringKind::kFootprint;
   /// kFootprint: discs per body; 0 = the fewest whose radius is within `tolerance` of half the width.
   int tractor_discs = 0, trailer_discs = 0;
-  double tolerance = 0.15;  ///< the automatic count: radius <= (1 + tolerance) × half the box's width
-  double margin = 0.2;      ///< ρ = the covering radius + margin [m]: room for the sampled-data step
+  /// The automatic count: radius <= (1 + tolerance) × half the box's width.
+  double tolerance = kDefaultCoveringTolerance;
+  /// ρ = the covering radius + margin [m]: room for the sampled-data step.
+  double margin = kDefaultCoveringMargin;
 };
 
 /// The paper's barrier points: each body's rear axle, ρ1 = 3.6 m (tractor), ρ2 = 2.0 m (trailer).
@@ -170,30 +172,6 @@ inline std::vector<BarrierPointSpec> covering_points(const Footprint& tractor, c
   }
   return points;
 }
-
-/// Barrier gains of one body, one list per relative degree (index r − 1: r gains; empty: none given).
-/// A point's degree depends on where it sits (on the MSTTR the tractor's rear axle has degree 3, a
-/// point ahead of it 2), so each body has gains for every degree its points may have.
-struct DegreeGains {
-  std::array<std::vector<double>, 3> by_degree;
-  /// The gains for degree r, or nullptr when none are given.
-  const std::vector<double>* of(int r) const {
-    return r >= 1 && r <= static_cast<int>(by_degree.size()) && !by_degree[r - 1].empty() ? &by_degree[r - 1] : nullptr;
-  }
-  void set(const std::vector<double>& gains) { by_degree.at(gains.size() - 1) = gains; }
-  /// The lists given, each for the degree its length is.
-  static DegreeGains of_lists(std::initializer_list<std::vector<double>> lists) {
-    DegreeGains g;
-    for (const std::vector<double>& l : lists) g.set(l);
-    return g;
-  }
-};
-
-/// Barrier gains of one model, per body and relative degree.
-struct BodyGains {
-  DegreeGains tractor, trailer;
-  const DegreeGains& of(Body b) const { return b == Body::kTractor ? tractor : trailer; }
-};
 
 /// One number per state, by the model's state names ("x1", "theta", "psi", ...); absent = 0.
 struct PerState {
@@ -244,21 +222,15 @@ struct SafetySpec {
   double period = 0.0;  ///< period of the safety filter [s]; 0 = the MPC's ts
   GainForm gain_form = GainForm::kNested;
   CoveringSpec covering{};
-  /// The barrier points: the covering's (resolved when the scenario is read), or [[safety.points]].
-  std::vector<BarrierPointSpec> points = paper_points();
-  /// MSTTR: the paper's K1 = [1, 2, 2] at the tractor's rear axle (degree 3); its first two levels
-  /// [1, 2] for a tractor point ahead of or behind the axle (degree 2: δ1 enters the point's velocity);
-  /// the paper's K2 = [4, 4] for every trailer point (degree 2).
-  BodyGains msttr_gains{DegreeGains::of_lists({{1.0, 2.0}, {1.0, 2.0, 2.0}}), DegreeGains::of_lists({{4.0, 4.0}})};
-  /// SSTTR: the tractor's rear axle keeps the first two levels of the MSTTR's chain, [1, 2] (degree 2);
-  /// a tractor point off the axle has degree 1 (tan δ1 is an input and moves it at once): its first
-  /// level [1]. The trailer has no steering of its own, so its barrier acts only through the tractor's
-  /// |a| <= 1 m/s² and steering across the hitch: slow levels [0.5, 0.5] keep that QP feasible where
-  /// [1, 2] or [4, 4] leave it infeasible (relaxed) and collide in turn90 (measured in closed loop).
-  BodyGains ssttr_gains{DegreeGains::of_lists({{1.0}, {1.0, 2.0}}), DegreeGains::of_lists({{0.5, 0.5}})};
+  /// The [[safety.points]] given, used with covering.kind = kPoints (empty otherwise). The points in
+  /// use, whatever the kind: resolve_covering(scenario) (scenario/covering.hpp).
+  std::vector<BarrierPointSpec> points;
+  /// Gains per body and relative degree (cbf/degree_gains.hpp says the defaults and why).
+  BodyGains msttr_gains = msttr_default_gains();
+  BodyGains ssttr_gains = ssttr_default_gains();
   std::vector<double> ecbf_gains{1.0, 2.0};  ///< the paper's K'1, as polynomial coefficients [k0, k1]
   /// γ [s²] of h − γ v² on the points whose rows could steer but not brake (cbf/config.hpp).
-  double speed_weight = 1.0;
+  double speed_weight = kDefaultSpeedWeight;
   bool state_limits = true;                         ///< barriers on |δ1|, |δ2|, |ψ|
   std::vector<double> state_limit_gains{2.0, 2.0};  ///< nested gains per level (as many as needed)
   double slack_weight = 1e6;
