@@ -199,6 +199,21 @@ SCENARIO_CASES = [
     ),
     Case(
         "scenario file",
+        'the paper\'s discs on the default boxes, `safety.covering = "paper"`',
+        load_error(
+            "paper", 'name = "paper"\n[reference]\nsegments = [{ line = 30.0 }]\n[safety]\ncovering = "paper"\n'
+        ),
+        [
+            F,
+            "paper.toml",
+            'safety.covering = "paper"',
+            "tractor's box (3.5 m ahead, 1 m behind, 2 m wide)",
+            "front-left corner (3.500, 1.000)",
+            "footprint covering of the vehicle's own boxes",
+        ],
+    ),
+    Case(
+        "scenario file",
         "file that does not exist",
         lambda: error_of(lambda: scenario.load(_TMP / "missing.toml")),
         ["missing.toml"],
