@@ -214,7 +214,7 @@ def covering_line(run: Run, scenario: _core.Scenario | None = None) -> str:
         )
     kind = covering.covering_kind(sc)
     discs = covering.safety_discs(sc, run.scheme)
-    parts, gaps = [], []
+    parts, gaps, unprotected = [], [], []
     for body in BODIES:
         mine = [d for d in discs if d.body == body]
         if not mine:
@@ -227,6 +227,7 @@ def covering_line(run: Run, scenario: _core.Scenario | None = None) -> str:
             text += " (the ECBF's own, about the rear axle)"
         if not any(d.protected for d in mine):
             text += f" (not protected by the {run.scheme} scheme)"
+            unprotected.append(body)
         parts.append(text)
         gap = covering.uncovered_point(run.footprints[body], [(d.offset, d.clearance) for d in mine])
         if gap is not None:
@@ -244,6 +245,13 @@ def covering_line(run: Run, scenario: _core.Scenario | None = None) -> str:
             + "; they do not cover the boxes: "
             + " and ".join(g for g, _ in gaps)
             + f" {'are' if plural else 'is'} outside every disc (body frame, m)."
+        )
+    if unprotected:
+        kept = [b for b in BODIES if b not in unprotected]
+        return (
+            line
+            + (f"; the discs cover the {' and '.join(kept)} box" if kept else "")
+            + f"; nothing keeps the {' and '.join(unprotected)} clear."
         )
     return line + "; the discs cover both boxes."
 

@@ -82,7 +82,7 @@ def test_the_ecbf_s_line_names_its_own_tractor_disc_and_the_unprotected_trailer(
     line = narrative.covering_line(run)
     assert "tractor 1 disc" in line and "(the ECBF's own, about the rear axle)" in line
     assert "(not protected by the ecbf scheme)" in line
-    assert line.endswith("the discs cover both boxes.")
+    assert line.endswith("; the discs cover the tractor box; nothing keeps the trailer clear.")
 
 
 def test_a_run_whose_scenario_is_gone_says_so(paper_run):
