@@ -125,12 +125,14 @@ std::vector<BarrierPointSpec> resolve_covering(const Scenario& s) {
 }
 
 std::vector<BarrierPointSpec> ecbf_covering(const Scenario& s) {
+  // The covering as resolved, so that a contradiction (points beside another kind) is refused here too.
+  const std::vector<BarrierPointSpec> resolved = resolve_covering(s);
   std::vector<BarrierPointSpec> points;
   if (s.safety.covering.kind == CoveringKind::kFootprint) {
     points.push_back(
         {Body::kTractor, 0.0, reference_disc_radius(covering_box(s, Body::kTractor)) + s.safety.covering.margin});
   } else {
-    for (const BarrierPointSpec& p : resolve_covering(s))
+    for (const BarrierPointSpec& p : resolved)
       if (p.body == Body::kTractor) points.push_back(p);
   }
   const Body tractor = Body::kTractor;

@@ -81,6 +81,7 @@ TEST(Covering, KindSetInCodeTakesEffect) {
   s.safety.covering.kind = CoveringKind::kFootprint;
   EXPECT_NE(refusal(s).find("safety.points: 2 points given with safety.covering.kind = footprint"), std::string::npos)
       << refusal(s);
+  EXPECT_THROW(ecbf_covering(s), ScenarioError);  // the ECBF's own disc does not hide the contradiction
 }
 
 TEST(Covering, PlantAndDeclaredBoxesAreCoveredToo) {
