@@ -815,9 +815,11 @@ def targets(r: dict[str, Any]) -> list[str]:
 
     def check(name, value, limit, unit):
         ok = value <= limit
+        # By how much a missed target is over: as a ratio, or, for a target of 0 (a margin), in its unit.
+        over = f"{value / limit:.2f}x over" if limit > 0 else f"{value - limit:.2f} {unit} over"
         out.append(
             f"{'met   ' if ok else 'MISSED'} {name}: {value:.2f} {unit} (target <= {limit} {unit}"
-            + ("" if ok else f", {value / limit:.2f}x over")
+            + ("" if ok else f", {over}")
             + ")"
         )
 
@@ -864,12 +866,13 @@ def cmd_bench(args) -> int:
         print(f"mcbf bench: {e}", file=sys.stderr)
         return 2
     text = markdown(r)
-    print(text)
-    print("\n".join(targets(r)))
+    # The results first: nothing after the measurement may cost them.
     if args.json:
         Path(args.json).write_text(json.dumps(r, indent=1, default=float) + "\n")
     if args.md:
         Path(args.md).write_text(text)
+    print(text)
+    print("\n".join(targets(r)))
     return 0
 
 

@@ -74,6 +74,26 @@ def test_percentiles_and_rel_diff():
     assert bench.rel_diff([0.0], np.array([1e-3])) == pytest.approx(1e-3)  # absolute below 1
 
 
+def test_missed_targets_are_reported_not_raised():
+    """Every target missed, the LCM ones (margins with a limit of 0) too: each says MISSED and by how
+    much, in its own unit for a margin; nothing divides by the limit."""
+    daemon = {"latency_us": {"p50": 900.0, "p999": 9000.0}, "daemon_step_us": {"p50": 20.0, "p999": 300.0}}
+    echo = {"latency_us": {"p50": 100.0, "p999": 1000.0}}
+    result = {
+        "full_step_us": {"p50": 10.0, "p999": 100.0},
+        "ratios": {"cvxpy_dpp_over_full_step": 100.0},
+        "allocations_per_step": 3,
+        "mpc_qp_us": {"mcbf": {"p50": 8.0}, "daqp": {"p50": 4.0}},
+        "safety_qp_us": {"mcbf": {"p50": 2.0}, "daqp": {"p50": 1.0}},
+        "lcm_latency": {"conditions": {"quiet_rt": daemon, "quiet_echo_rt": echo}},
+    }
+    lines = bench.targets(result)
+    assert len(lines) == 7 and all(line.startswith("MISSED") for line in lines), lines
+    assert "10.00 x (target <= 3.0 x, 3.33x over)" in lines[0]
+    lcm = [line for line in lines if "LCM round trip p50" in line]
+    assert lcm and "(target <= 0.0 µs, 760.00 µs over)" in lcm[0], lcm  # 900 - (100 + 20 + 20)
+
+
 def test_reduced_bench_run_produces_the_json(tmp_path, bench_step_exe):
     exe = bench_step_exe  # installed with the package (conftest.py beside this file): missing is a failure
     from mcbf import cli
