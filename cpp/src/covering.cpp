@@ -2,6 +2,7 @@
 #include "mcbf/scenario/covering.hpp"
 
 #include <cstdio>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -24,20 +25,12 @@ std::string metres(double v) {
   return buf;
 }
 
-/// The discs of `body` among `points`, as (offset, radius = clearance).
-std::vector<AxisDisc> discs_of(const std::vector<BarrierPointSpec>& points, Body body) {
-  std::vector<AxisDisc> discs;
-  for (const BarrierPointSpec& p : points)
-    if (p.body == body) discs.push_back({p.offset, p.clearance});
-  return discs;
-}
-
-/// Refuses `points` unless they cover every box of `body` (each body when `body` is null).
+/// Refuses `points` unless they cover every box (of body `only`, when given).
 void prove(const Scenario& s, const std::vector<BarrierPointSpec>& points, const std::string& key,
-           const std::string& advice, const Body* only = nullptr) {
+           const std::string& advice, std::optional<Body> only = std::nullopt) {
   for (const CoveredBox& c : boxes_to_cover(s)) {
     if (only && c.body != *only) continue;
-    if (const auto why = coverage_gap(c.name, c.box, c.body, discs_of(points, c.body)))
+    if (const auto why = coverage_gap(c.name, c.box, c.body, body_discs(points, c.body)))
       fail(s, key, *why + ". " + advice);
   }
 }
@@ -135,8 +128,7 @@ std::vector<BarrierPointSpec> ecbf_covering(const Scenario& s) {
     for (const BarrierPointSpec& p : resolved)
       if (p.body == Body::kTractor) points.push_back(p);
   }
-  const Body tractor = Body::kTractor;
-  prove(s, points, "safety.covering", "The ECBF keeps its tractor points only", &tractor);
+  prove(s, points, "safety.covering", "The ECBF keeps its tractor points only", Body::kTractor);
   return points;
 }
 
@@ -152,7 +144,7 @@ std::string covering_summary(const Scenario& s, SafetyScheme scheme) {
   out += ":";
   for (int b = 0; b < kNumBodies; ++b) {
     const Body body = static_cast<Body>(b);
-    const std::vector<AxisDisc> discs = discs_of(points, body);
+    const std::vector<AxisDisc> discs = body_discs(points, body);
     out += std::string(b ? "; " : " ") + body_name(body);
     if (discs.empty()) {
       out += " unprotected (no barrier: the paper's ECBF baseline)";

@@ -27,13 +27,6 @@ Scenario semi() {
   return s;
 }
 
-std::vector<AxisDisc> discs(const std::vector<BarrierPointSpec>& points, Body body) {
-  std::vector<AxisDisc> out;
-  for (const BarrierPointSpec& p : points)
-    if (p.body == body) out.push_back({p.offset, p.clearance});
-  return out;
-}
-
 std::string refusal(const Scenario& s) {
   try {
     resolve_covering(s);
@@ -47,11 +40,11 @@ TEST(Covering, DefaultCoversTheVehiclesOwnBoxes) {
   const Scenario s = semi();
   EXPECT_EQ(s.safety.covering.kind, CoveringKind::kFootprint);
   const std::vector<BarrierPointSpec> points = resolve_covering(s);
-  EXPECT_FALSE(uncovered_point(s.vehicle.tractor, discs(points, Body::kTractor)));
-  EXPECT_FALSE(uncovered_point(s.vehicle.trailer, discs(points, Body::kTrailer)));
+  EXPECT_FALSE(uncovered_point(s.vehicle.tractor, body_discs(points, Body::kTractor)));
+  EXPECT_FALSE(uncovered_point(s.vehicle.trailer, body_discs(points, Body::kTrailer)));
   // 5 + 9 discs: 14 of the filter's 16 points.
-  EXPECT_EQ(discs(points, Body::kTractor).size(), 5u);
-  EXPECT_EQ(discs(points, Body::kTrailer).size(), 9u);
+  EXPECT_EQ(body_discs(points, Body::kTractor).size(), 5u);
+  EXPECT_EQ(body_discs(points, Body::kTrailer).size(), 9u);
 }
 
 TEST(Covering, KindSetInCodeTakesEffect) {
@@ -60,7 +53,7 @@ TEST(Covering, KindSetInCodeTakesEffect) {
   s.safety.covering.trailer_discs = 3;
   const std::vector<BarrierPointSpec> few = resolve_covering(s);
   EXPECT_EQ(few.size(), 5u);
-  EXPECT_FALSE(uncovered_point(s.vehicle.trailer, discs(few, Body::kTrailer)));
+  EXPECT_FALSE(uncovered_point(s.vehicle.trailer, body_discs(few, Body::kTrailer)));
   // The paper's discs: refused for this truck, naming the body, its box and the corner.
   s.safety.covering.kind = CoveringKind::kPaper;
   const std::string paper = refusal(s);
@@ -90,7 +83,7 @@ TEST(Covering, PlantAndDeclaredBoxesAreCoveredToo) {
   s.safety.uncertainty.footprint = 0.1;
   const std::vector<BarrierPointSpec> points = resolve_covering(s);
   for (const CoveredBox& box : boxes_to_cover(s))
-    EXPECT_FALSE(uncovered_point(box.box, discs(points, box.body))) << box.name;
+    EXPECT_FALSE(uncovered_point(box.box, body_discs(points, box.body))) << box.name;
   EXPECT_EQ(boxes_to_cover(s).size(), 3u);  // two grown boxes and the plant's trailer
   const Footprint trailer = covering_box(s, Body::kTrailer);
   EXPECT_EQ(trailer.ahead, 9.6);
@@ -110,10 +103,7 @@ TEST(Covering, ControllerBuiltInCodeUsesAndChecksTheCovering) {
   const Controller<Msttr> controller(s);
   const SafetyFilterConfig& c = controller.filter().config();
   ASSERT_EQ(c.points.size(), 14u);
-  std::vector<AxisDisc> tractor;
-  for (const PointBarrierSpec& p : c.points)
-    if (p.body == Body::kTractor) tractor.push_back({p.offset, p.clearance});
-  EXPECT_FALSE(uncovered_point(s.vehicle.tractor, tractor));
+  EXPECT_FALSE(uncovered_point(s.vehicle.tractor, body_discs(c.points, Body::kTractor)));
   s.safety.covering.kind = CoveringKind::kPaper;
   try {
     const Controller<Msttr> paper(s);

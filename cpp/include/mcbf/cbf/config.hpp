@@ -138,11 +138,10 @@ SafetyFilterConfig default_config(const Model& model) {
   for (int b = 0; b < kNumBodies; ++b) {
     const Body body = static_cast<Body>(b);
     const std::string key = std::string("safety_filter.default_config.") + body_name(body);
-    const Footprint& box = model.footprint(body);
-    const int n = covering_disc_count(box, kDefaultCoveringTolerance, kMaxCoveringDiscs, key);
-    for (const AxisDisc& d : footprint_covering(box, n))
-      c.points.push_back(point_barrier(model, body, d.offset, d.radius + kDefaultCoveringMargin, gains,
-                                       Gains::Form::kNested, kDefaultSpeedWeight, key));
+    for (const AxisDisc& d :
+         covering_discs(model.footprint(body), 0, kDefaultCoveringTolerance, kDefaultCoveringMargin, key))
+      c.points.push_back(
+          point_barrier(model, body, d.offset, d.radius, gains, Gains::Form::kNested, kDefaultSpeedWeight, key));
   }
   c.state_limits = default_state_limits(model);
   return c;

@@ -191,9 +191,7 @@ class SafetyFilter {
     for (int b = 0; b < kNumBodies; ++b) {
       if (!config_.protected_bodies[b]) continue;
       const Body body = static_cast<Body>(b);
-      std::vector<AxisDisc> discs;
-      for (const PointBarrierSpec& p : config_.points)
-        if (p.body == body) discs.push_back({p.offset, p.clearance});
+      const std::vector<AxisDisc> discs = body_discs(config_.points, body);
       const std::string name =
           std::string("the ") + body_name(body) + "'s box" + (grow > 0 ? " (grown by uncertainty.footprint)" : "");
       if (const auto why = coverage_gap(name, grown_footprint(model_.footprint(body), grow), body, discs))

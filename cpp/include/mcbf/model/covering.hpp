@@ -103,6 +103,27 @@ inline std::vector<AxisDisc> footprint_covering(const Footprint& f, int n) {
   return discs;
 }
 
+/// A body's barrier discs of the footprint covering: `discs` equal discs (0: the fewest within
+/// `tolerance`, covering_disc_count), each radius grown by `margin` (the barrier's clearance ρ).
+/// Throws std::invalid_argument naming `where` when the box needs more than kMaxCoveringDiscs.
+inline std::vector<AxisDisc> covering_discs(const Footprint& f, int discs, double tolerance, double margin,
+                                            const std::string& where) {
+  const int n = discs > 0 ? discs : covering_disc_count(f, tolerance, kMaxCoveringDiscs, where);
+  std::vector<AxisDisc> out = footprint_covering(f, n);
+  for (AxisDisc& d : out) d.radius += margin;
+  return out;
+}
+
+/// The discs of `body`'s points among `points` (anything with body, offset and clearance), as
+/// (offset, radius = clearance): what the proof below checks.
+template <class Points>
+std::vector<AxisDisc> body_discs(const Points& points, Body body) {
+  std::vector<AxisDisc> discs;
+  for (const auto& p : points)
+    if (p.body == body) discs.push_back({p.offset, p.clearance});
+  return discs;
+}
+
 /// A point of the footprint's boundary outside every disc (body frame: along the axis from the
 /// reference point, across to the left), and how to name it.
 struct UncoveredPoint {

@@ -165,10 +165,9 @@ inline std::vector<BarrierPointSpec> covering_points(const Footprint& tractor, c
   const int given[kNumBodies] = {c.tractor_discs, c.trailer_discs};
   for (int b = 0; b < kNumBodies; ++b) {
     const Body body = static_cast<Body>(b);
-    const int n = given[b] > 0 ? given[b]
-                               : covering_disc_count(*boxes[b], c.tolerance, kMaxCoveringDiscs,
-                                                     where + " (" + body_name(body) + ")");
-    for (const AxisDisc& d : footprint_covering(*boxes[b], n)) points.push_back({body, d.offset, d.radius + c.margin});
+    for (const AxisDisc& d :
+         covering_discs(*boxes[b], given[b], c.tolerance, c.margin, where + " (" + body_name(body) + ")"))
+      points.push_back({body, d.offset, d.radius});
   }
   return points;
 }
