@@ -335,11 +335,26 @@ MCBF_BINDING(40, safety_filter) {
         return std::string("BackupSettings(enabled=") + (b.enabled ? "True" : "False") + ", period=" + num(b.period) +
                ", substep=" + num(b.substep) + ", horizon=" + num(b.horizon) + ")";
       });
+  m.def(
+      "stop_jerk",
+      [](double v, double a, double period, double jerk_max, double accel_max) {
+        return mcbf::stop_jerk(v, a, mcbf::StopLimits{period, jerk_max, accel_max});
+      },
+      py::arg("v"), py::arg("a"), py::arg("period") = 0.2, py::arg("jerk_max") = 2.5, py::arg("accel_max") = 1.0,
+      "The jerk-limited stop's jerk for the period at (v, a): the fastest stop within |J| <= jerk_max,\n"
+      "|a| <= accel_max, jerk held per period, that never reverses and ends at v = a = 0 (cbf/stop_law.hpp).");
+  m.def(
+      "stop_distance",
+      [](double v, double a, double period, double jerk_max, double accel_max) {
+        return mcbf::stop_distance(v, a, mcbf::StopLimits{period, jerk_max, accel_max});
+      },
+      py::arg("v"), py::arg("a"), py::arg("period") = 0.2, py::arg("jerk_max") = 2.5, py::arg("accel_max") = 1.0,
+      "The distance [m] the jerk-limited stop still travels from (v, a), signed along v.");
   py::class_<mcbf::BackupVerdict>(m, "BackupVerdict", "The backup check's verdict on one trajectory.")
       .def_property_readonly("safe", &mcbf::BackupVerdict::safe)
       .def_property_readonly(
           "violation", [](const mcbf::BackupVerdict& v) { return std::string(mcbf::to_string(v.violation)); },
-          "none, obstacle, state_limit, not_stopped, non_finite")
+          "none, obstacle, state_limit, not_stopped, non_finite, reversal")
       .def_readonly("time", &mcbf::BackupVerdict::time, "[s] of the violation, or of the stop when safe")
       .def_readonly("point", &mcbf::BackupVerdict::point, "covering point (obstacle) or state index (state_limit)")
       .def_readonly("obstacle", &mcbf::BackupVerdict::obstacle, "the caller's obstacle index (obstacle)")

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BackupSettings', 'BackupSpec', 'BackupVerdict', 'BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'CoveringKind', 'CoveringSpec', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'covering_disc_count', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'filter_points', 'find_scenario', 'footprint_corners', 'footprint_covering', 'integrate', 'judge_trajectory', 'lcm_obstacle_shapes', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'paper_safety_config', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'substep_count', 'toml_dumps', 'toml_loads', 'uncovered_point']
+__all__: list[str] = ['BackupSettings', 'BackupSpec', 'BackupVerdict', 'BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'CoveringKind', 'CoveringSpec', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'covering_disc_count', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'filter_points', 'find_scenario', 'footprint_corners', 'footprint_covering', 'integrate', 'judge_trajectory', 'lcm_obstacle_shapes', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'paper_safety_config', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'stop_distance', 'stop_jerk', 'substep_count', 'toml_dumps', 'toml_loads', 'uncovered_point']
 class Body:
     """
     A body of the tractor-trailer.
@@ -1793,7 +1793,7 @@ class BackupVerdict:
     @property
     def violation(self) -> str:
         """
-        none, obstacle, state_limit, not_stopped, non_finite
+        none, obstacle, state_limit, not_stopped, non_finite, reversal
         """
 class SafetyFilterConfig:
     """
@@ -3192,6 +3192,15 @@ def state_limit_derivatives(model: Msttr, x: typing.Any, index: typing.SupportsI
 def state_limit_derivatives(model: Ssttr, x: typing.Any, index: typing.SupportsInt | typing.SupportsIndex, limit: typing.SupportsFloat | typing.SupportsIndex, upper: bool = True) -> dict:
     """
     h = limit - x[index] (upper) or x[index] + limit (lower), differentiated like point_barrier_derivatives.
+    """
+def stop_distance(v: typing.SupportsFloat | typing.SupportsIndex, a: typing.SupportsFloat | typing.SupportsIndex, period: typing.SupportsFloat | typing.SupportsIndex = 0.2, jerk_max: typing.SupportsFloat | typing.SupportsIndex = 2.5, accel_max: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> float:
+    """
+    The distance [m] the jerk-limited stop still travels from (v, a), signed along v.
+    """
+def stop_jerk(v: typing.SupportsFloat | typing.SupportsIndex, a: typing.SupportsFloat | typing.SupportsIndex, period: typing.SupportsFloat | typing.SupportsIndex = 0.2, jerk_max: typing.SupportsFloat | typing.SupportsIndex = 2.5, accel_max: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> float:
+    """
+    The jerk-limited stop's jerk for the period at (v, a): the fastest stop within |J| <= jerk_max,
+    |a| <= accel_max, jerk held per period, that never reverses and ends at v = a = 0 (cbf/stop_law.hpp).
     """
 def substep_count(duration: typing.SupportsFloat | typing.SupportsIndex, substep: typing.SupportsFloat | typing.SupportsIndex, max_substeps: typing.SupportsInt | typing.SupportsIndex = 100000) -> int:
     """

@@ -168,11 +168,19 @@ TEST(SafetyFilter, PaperLiteralGainsAreFlagged) {
   ASSERT_EQ(f.gain_warnings().size(), 1u);
   EXPECT_NE(f.gain_warnings()[0].find("tractor[0]"), std::string::npos);
   MsttrFilter::Result r;
-  MsttrFilter g(paper_msttr(), c);
   const Obstacle o{20, 0.5, 1};
+  // The paper's filter (no backup check): its guarantee is Theorem 2's, which needs the gains.
+  mcbf::SafetyFilterConfig paper = c;
+  paper.backup.enabled = false;
+  MsttrFilter g(paper_msttr(), paper);
   g.filter(cruising(), ObstacleView{&o, 1}, Msttr::Input::Zero(), r);
   EXPECT_FALSE(r.gains_theorem_backed);
   EXPECT_FALSE(r.guarantee_holds());
+  // With the backup check (the default) the guarantee is the verified trajectory's, whatever the gains.
+  MsttrFilter checked(paper_msttr(), c);
+  checked.filter(cruising(), ObstacleView{&o, 1}, Msttr::Input::Zero(), r);
+  EXPECT_FALSE(r.gains_theorem_backed);
+  EXPECT_TRUE(r.guarantee_holds());
   // Equivalent nested and coefficient gains give identical rows.
   EXPECT_EQ(Gains::nested({1, 2, 2}).coefficients(), (std::vector<double>{4, 8, 5}));
   EXPECT_TRUE(Gains::coefficients({4, 8, 5}).theorem_backed());

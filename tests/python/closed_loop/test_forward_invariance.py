@@ -38,6 +38,9 @@ def campaign(name, period, seed, gains=None):
     flow = oracle_model.flow(name)  # the physical input [a, delta1] for the SSTTR
     theta, iv = oracle_model.index(name, "theta"), oracle_model.index(name, "v")
     cfg = core.paper_safety_config(model)
+    backup = cfg.backup  # the paper's filter alone: Theorem 2's rows, no backup check
+    backup.enabled = False
+    cfg.backup = backup
     if gains is not None:
         points = cfg.points
         points[0].gains = gains

@@ -198,8 +198,23 @@ def test_a_detour_gets_past_what_the_filter_alone_stops_at(tmp_path, case, defer
     # (the speed term: about 4.8 m from a disc's centre at 4 m/s), so a disc on the path takes a large
     # offset, and the vehicle is back within 0.5 m of the path by its end.
     assert offset - 0.1 <= p["max_path_distance_m"] <= offset + 1.0
-    assert run.path_distance[-1] < 0.5
+    assert _lateral_at_the_end(run) < 0.5
     assert p["max_speed_over_reference"] <= 1.05 and p["driven_over_path_length"] <= 1.3
+
+
+def _lateral_at_the_end(run) -> float:
+    """The tractor's final distance from the path, across it: a vehicle that stops a little beyond the
+    path's end (it never rolls back onto it) is on the path's line, not off it; past the end by less than
+    the finish distance."""
+    end = np.asarray(run.reference_path[-1])
+    tangent = end - np.asarray(run.reference_path[-2])
+    tangent /= np.hypot(*tangent)
+    d = run.tractor_pose[-1, :2] - end
+    along = float(d @ tangent)
+    if along <= 0.0:
+        return float(run.path_distance[-1])
+    assert along < run.finish_distance
+    return abs(float(tangent[0] * d[1] - tangent[1] * d[0]))
 
 
 @pytest.mark.parametrize("deferred", [False, True], ids=["in_step", "deferred"])

@@ -20,10 +20,9 @@ from mcbf import _core
 from paper_vehicle import paper_sized
 
 PERIOD, SUBSTEP, STOP_SPEED = 0.2, 0.01, 0.05
-# The manoeuvres' braking law a* = -a_max clip(v / v_brake): v_brake = 1 m/s and a jerk loop of lag TAU
-# for the MSTTR; for the SSTTR (acceleration an input) v_brake = a_max PERIOD, which stops it in one period.
-V_BRAKE = {"msttr": 1.0, "ssttr": 1.0 * PERIOD}
-TAU = 0.3
+# The manoeuvres' braking: for the MSTTR the jerk-limited stop (its own oracle: test_stop_law.py, an LP);
+# for the SSTTR (acceleration an input) a = -a_max clip(v / (a_max PERIOD)), which stops it in one period.
+A_MAX = 1.0
 LIMITS = {
     "msttr": {"v": 20.0, "a": 1.0, "psi": 0.784, "delta1": 0.784, "delta2": 0.784},
     "ssttr": {"v": 20.0, "psi": 0.784},
@@ -33,12 +32,11 @@ INPUT_MAX = {"msttr": (2.5, 1.5, 0.5), "ssttr": (1.0, 0.784)}
 
 def backup_input(name: str, x: np.ndarray, u_last: np.ndarray, manoeuvre: str = "hold_steering") -> np.ndarray:
     """Brake to a stop, and hold the steering or straighten it (rate gain 2.5 /s, the trailer's steering
-    too): typed from the manoeuvres' definition, not from the C++."""
+    too): the steering typed from the manoeuvres' definition, not from the C++."""
     v = x[om.index(name, "v")]
-    target = -1.0 * np.clip(v / V_BRAKE[name], -1.0, 1.0)
     straighten = {"hold_steering": False, "straighten": True}[manoeuvre]
     if name == "msttr":
-        u = np.array([np.clip((target - x[om.index(name, "a")]) / TAU, -2.5, 2.5), 0.0, 0.0])
+        u = np.array([_core.stop_jerk(v, x[om.index(name, "a")], PERIOD, 2.5, A_MAX), 0.0, 0.0])
         if straighten:
             u[1] = np.clip(-2.5 * x[om.index(name, "delta1")], -1.5, 1.5)
             u[2] = np.clip(-2.5 * x[om.index(name, "delta2")], -0.5, 0.5)
@@ -47,7 +45,7 @@ def backup_input(name: str, x: np.ndarray, u_last: np.ndarray, manoeuvre: str = 
     if straighten:
         reach = min(1.5 * PERIOD, 2.5 * PERIOD * abs(delta))
         delta = float(delta + np.clip(-delta, -reach, reach))
-    return np.array([target, delta])
+    return np.array([-A_MAX * np.clip(v / (A_MAX * PERIOD), -1.0, 1.0), delta])
 
 
 def filter_with_backup(name: str):
@@ -89,6 +87,8 @@ def simulate_backup(
     worst_clearance, worst_limit, worst_input = math.inf, math.inf, math.inf
     moving = bool(np.any(obstacle[3:5] != 0.0))
     stopped = False
+    least_speed = math.inf  # v along its initial direction: below zero is a reversal
+    direction = 1.0 if x[om.index(name, "v")] >= 0 else -1.0
     for k in range(round(duration / PERIOD)):
         if k > 0:
             u = backup_input(name, x, u, manoeuvre)
@@ -100,6 +100,7 @@ def simulate_backup(
             for p, clearance in points_of(name, config, x):
                 if not (stopped and moving):
                     worst_clearance = min(worst_clearance, float(np.hypot(*(p - centre))) - clearance - obstacle[2])
+            least_speed = min(least_speed, direction * x[om.index(name, "v")])
             for state, limit in LIMITS[name].items():
                 worst_limit = min(worst_limit, limit - abs(x[om.index(name, state)]))
         stopped = stopped or abs(x[om.index(name, "v")]) <= STOP_SPEED
@@ -108,6 +109,7 @@ def simulate_backup(
         "limit": worst_limit,
         "input": worst_input,
         "final_speed": abs(x[om.index(name, "v")]),
+        "least_speed": least_speed,
     }
 
 
@@ -164,7 +166,8 @@ def test_backup_from_the_boundary_keeps_every_barrier(name, moving):
         # ... and holds every limit, every input bound, and stops.
         assert worst["limit"] >= -1e-9, (x, worst)
         assert worst["input"] >= -1e-12, (x, worst)
-        assert worst["final_speed"] < 1e-3
+        assert worst["final_speed"] < 1e-9
+        assert worst["least_speed"] >= -1e-9  # it never reverses
 
 
 def test_a_state_just_inside_the_boundary_is_refused_for_a_reason():

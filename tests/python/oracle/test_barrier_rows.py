@@ -18,6 +18,7 @@ import sympy as sp
 import mcbf._core as core
 import oracle_model
 from paper_vehicle import paper_sized
+from qp_layer import qp_only
 
 L1, L2 = oracle_model.L1, oracle_model.L2
 N_STATES = 1000
@@ -262,7 +263,7 @@ def test_paper_literal_gains_warn_and_are_flagged():
     assert core.Gains.coefficients([1, 2]).theorem_backed  # (s + 1)^2, a double root
     assert not core.Gains.coefficients([1, -2]).theorem_backed
     model = paper_sized(core.Msttr)
-    cfg = core.paper_safety_config(model)
+    cfg = qp_only(core.paper_safety_config(model))  # Theorem 2's guarantee: the paper's filter
     points = cfg.points
     points[0].gains = g
     cfg.points = points

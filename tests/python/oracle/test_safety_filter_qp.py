@@ -17,6 +17,7 @@ from scipy.optimize import linprog
 
 import mcbf._core as core
 from paper_vehicle import paper_sized
+from qp_layer import qp_only
 
 TOL = 1e-8
 
@@ -125,10 +126,10 @@ def test_solutions_equal_quadprog(name, weights, configuration):
     model_class = core.Msttr if name == "msttr" else core.Ssttr
     if configuration == "default":
         model = model_class()
-        cfg = core.default_safety_config(model)
+        cfg = qp_only(core.default_safety_config(model))
     else:
         model = paper_sized(model_class)
-        cfg = core.paper_safety_config(model)
+        cfg = qp_only(core.paper_safety_config(model))
     if weights:
         cfg.weights = weights
     filt = core.SafetyFilter(model, cfg)

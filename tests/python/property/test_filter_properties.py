@@ -15,6 +15,7 @@ from scipy.optimize import linprog
 
 import mcbf._core as core
 from paper_vehicle import paper_sized
+from qp_layer import qp_only
 
 # Deterministic in CI (the same examples every run; a failure reproduces), broad enough to find
 # the corners: several hundred scenes per property.
@@ -23,9 +24,10 @@ PROPERTY_SETTINGS = settings(
 )
 
 MODELS = {"msttr": core.Msttr(), "ssttr": core.Ssttr()}
-FILTERS = {name: core.SafetyFilter(m) for name, m in MODELS.items()}  # each box covered by its discs
+# The QP layer (qp_only: no backup check), each box covered by its discs.
+FILTERS = {name: core.SafetyFilter(m, qp_only(core.default_safety_config(m))) for name, m in MODELS.items()}
 # The paper's ECBF keeps a 3.6 m disc about the tractor's axle: on a tractor box that disc covers.
-ECBF = core.SafetyFilter(paper_sized(core.Ssttr), core.ecbf_config(MODELS["ssttr"]))
+ECBF = core.SafetyFilter(paper_sized(core.Ssttr), qp_only(core.ecbf_config(MODELS["ssttr"])))
 
 finite = st.floats(allow_nan=False, allow_infinity=False)
 
@@ -178,7 +180,7 @@ def test_an_iteration_cap_fails_to_a_defined_input(name, data):
     """A safety QP stopped by its iteration cap (1 step here) is a QP_FAILURE whose u_safe is the nominal
     clipped to the bounds — finite and bounded — never a half-finished iterate."""
     model = MODELS[name]
-    cfg = core.default_safety_config(model)
+    cfg = qp_only(core.default_safety_config(model))
     cfg.qp_max_iterations = 1
     filt = core.SafetyFilter(model, cfg)
     x, obs, u_nom = data.draw(scenes(name))

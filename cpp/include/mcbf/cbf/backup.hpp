@@ -19,34 +19,26 @@
 // and the filter never has to apply an unverified one. A stopped vehicle is safe from static obstacles
 // forever; a moving obstacle that reaches a stopped vehicle strikes it (the judge counts that apart).
 //
-// The check ends once |v| <= stop_speed; what the backup still travels then (stop_travel(), of order
-// stop_speed · v_brake / a_max) is added to the final sample's margin. Fixed-size work, no allocation: at most horizon
-// / substep RK4 steps, each with points × obstacles distances (an obstacle is skipped while it cannot have come closer
-// than its last distance).
+// The check ends once |v| <= stop_speed; what the backup's braking still travels then (stop_travel(),
+// exact: the braking is the fail-safe's stop, a fixed law of v and a) is added to the final sample's margin. Fixed-size
+// work, no allocation: at most horizon / substep RK4 steps, each with points × obstacles distances (an obstacle is
+// skipped while it cannot have come closer than its last distance).
 
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
+#include "mcbf/cbf/backup_settings.hpp"
 #include "mcbf/cbf/fail_safe.hpp"
 #include "mcbf/cbf/shape_barrier.hpp"
+#include "mcbf/cbf/uncertainty.hpp"
 #include "mcbf/model/body.hpp"
 #include "mcbf/model/geometry.hpp"
 #include "mcbf/model/integrate.hpp"
 #include "mcbf/model/obstacle.hpp"
 
 namespace mcbf {
-
-/// How the backup check runs (SafetyFilterConfig::backup, scenario [safety.backup]).
-struct BackupSettings {
-  bool enabled = false;      ///< off: the paper's filter (the HOCBF QP, its slack when infeasible)
-  double period = 0.2;       ///< [s] how long the filter's input is held: the filter's period
-  double substep = 0.01;     ///< [s] RK4 step of the check: the plant's sub-step makes it exact
-  double horizon = 20.0;     ///< [s] the longest manoeuvre checked; one not stopped by then is not verified
-  int bisections = 6;        ///< halvings of the blend toward the backup (resolution 2^-bisections)
-  double stop_speed = 0.05;  ///< [m/s] the manoeuvre counts as stopped below this speed
-};
 
 /// What the check found first on the trajectory it rejected.
 enum class BackupViolation : int {
@@ -55,6 +47,7 @@ enum class BackupViolation : int {
   kStateLimit,  ///< a limited state left its limit
   kNotStopped,  ///< the manoeuvre had not stopped within the horizon
   kNonFinite,   ///< the integration left the finite numbers
+  kReversal,    ///< v changed sign: the vehicle would roll back (or on) past rest
 };
 
 inline const char* to_string(BackupViolation v) {
@@ -64,6 +57,7 @@ inline const char* to_string(BackupViolation v) {
     case BackupViolation::kStateLimit: return "state_limit";
     case BackupViolation::kNotStopped: return "not_stopped";
     case BackupViolation::kNonFinite: return "non_finite";
+    case BackupViolation::kReversal: return "reversal";
   }
   return "unknown";
 }
@@ -100,29 +94,44 @@ struct BackupVerdict {
   bool safe() const { return violation == BackupViolation::kNone; }
 };
 
+/// How far v may cross zero in a verified trajectory [m/s]: rounding only (the braking lands exactly).
+constexpr double kReversalTolerance = 1e-6;
+
 /// Rate gain toward straight steering [1/s] (k T <= 1 at T = 0.2 s: no overshoot when held per period).
 constexpr double kBackupSteerGain = 2.5;
 
-/// Speed below which a manoeuvre brakes in proportion to v [m/s]. The MSTTR's is the fail-safe's (its
-/// jerk loop, τ = 0.3 s, stays well damped); the SSTTR, whose acceleration is an input, brakes
-/// deadbeat: a = −v / T held over one period T stops it exactly (v_brake = a_max T), where the
-/// fail-safe's 1 m/s would leave it creeping at centimetres per second for seconds, which a moving
-/// obstacle then reaches.
+/// The distance the backup's braking still travels from x (along v), for inputs held over `period`:
+/// the jerk-limited stop's for the MSTTR (stop_law.hpp, exact), v T / 2 per period's deadbeat end for the
+/// SSTTR (full braking above a_max T, then a = −v / T).
+/// With a declared speed error the MSTTR brakes by the proportional law (fail_safe.hpp): its lag
+/// τ ȧ + a = −k v integrates to D = (v + τ a) / k (dD/dt = −v exactly, so D never grows), doubled for
+/// the loop's small overshoot (its poles are complex).
 template <class Model>
-double backup_brake_speed(const Model& model, double period) {
-  if constexpr (Model::kNu == 2) return model.params().limits.a_max * period;
-  return kFailSafeBrakeSpeed;
+double stop_travel(const Model& model, const typename Model::State& x, double period, double speed_error = 0.0) {
+  const double v = x[Model::kV];
+  if constexpr (Model::kNu == 3) {
+    if (speed_error > 0.0) {
+      const double k = model.params().limits.a_max / kNoisyBrakeSpeed;
+      return (v >= 0.0 ? 1.0 : -1.0) * 2.0 *
+             std::max(0.0, (v >= 0.0 ? 1.0 : -1.0) * (v + kNoisyAccelTimeConstant * x[Model::kA])) / k;
+    }
+    return stop_distance(v, x[Model::kA], stop_limits(model, period));
+  }
+  const double a_max = model.params().limits.a_max, s = std::abs(v);
+  const double reach = a_max * period;  // the deadbeat period's speed
+  const double full = s > reach ? (s * s - reach * reach) / (2.0 * a_max) : 0.0;
+  return (v >= 0.0 ? 1.0 : -1.0) * (full + 0.5 * std::min(s, reach) * period);
 }
 
 /// The input of manoeuvre m at x, `u_last` being the input applied over the period before (the SSTTR
 /// steers from its last angle, within ω1_max · period), `period` the filter's.
 template <class Model>
 typename Model::Input backup_input(const Model& model, const typename Model::State& x,
-                                   const typename Model::Input& u_last, BackupManoeuvre m, double period) {
-  typename Model::Input u = fail_safe_input(model, &x, u_last);  // brakes; the steering held
-  if constexpr (Model::kNu == 2)  // the SSTTR: the braking that stops within one period below a_max T
-    u[Model::kAccel] =
-        -model.params().limits.a_max * std::clamp(x[Model::kV] / backup_brake_speed(model, period), -1.0, 1.0);
+                                   const typename Model::Input& u_last, BackupManoeuvre m, double period,
+                                   double speed_error = 0.0) {
+  typename Model::Input u = fail_safe_input(model, &x, u_last, period, speed_error);  // brakes; steering held
+  if constexpr (Model::kNu == 2)  // the SSTTR's manoeuvres brake deadbeat whatever the speed error
+    u[Model::kAccel] = ssttr_stop_accel(x[Model::kV], model.params().limits.a_max, period);
   if (m == BackupManoeuvre::kHoldSteering) return u;
   const auto& l = model.params().limits;
   const double target = 0.0;
@@ -156,13 +165,24 @@ class BackupCheck {
     max_periods_ = std::max(1, static_cast<int>(std::ceil(settings.horizon / settings.period - 1e-9)));
     num_points_ = 0;
     num_limits_ = 0;
+    max_travel_factor_ = 1.0;
   }
 
   const BackupSettings& settings() const { return settings_; }
 
+  /// The declared bound on the speed estimate's error [m/s]: v may cross zero by this much before the
+  /// trajectory counts as a reversal (an estimate cannot tell a reversal within its own error), a
+  /// vehicle counts as rolling back only beyond it, and the MSTTR brakes by the proportional law.
+  void set_speed_error(double bound) { speed_error_ = std::max(0.0, bound); }
+
   /// A covering point (index order = the filter's points).
   void add_point(Body body, double offset) {
-    if (num_points_ < MaxPoints) points_[num_points_++] = PointRef{body, offset};
+    if (num_points_ >= MaxPoints) return;
+    // What the point travels per metre of the tractor's travel, bounded over the steering limits: the
+    // stop's remaining distance is the tractor axle's, and a point off it swings farther in a turn.
+    const double factor = point_speed_factor(model_, body, offset, DeclaredUncertainty{});
+    points_[num_points_++] = PointRef{body, offset, factor};
+    max_travel_factor_ = std::max(max_travel_factor_, factor);
   }
   /// |x_index| <= limit along the trajectory.
   void add_limit(int index, double limit) {
@@ -234,6 +254,10 @@ class BackupCheck {
     State xs = x;
     Input held = u;
     double t = 0.0;
+    // The direction of travel: v may fall to zero, never past it. From rest, forward (no reference
+    // backs up); a vehicle already rolling back (|v| above the tolerance) may only stop.
+    const double reversal = kReversalTolerance + speed_error_;
+    const double direction = x[Model::kV] < -reversal ? -1.0 : 1.0;
     // Skipping: obstacle k cannot be within reach while the travel since its last distance was taken
     // is below that distance (the fastest point's path length plus the obstacle's own travel).
     double travel = 0.0;  // path length of the farthest-travelling point so far
@@ -246,7 +270,7 @@ class BackupCheck {
     if (!check_sample(xs, chord, prev, t, 0.0, 0.0, 0.0, travel, skip_until, out)) return out;
     const double h = settings_.period / per_period_;
     for (int period = 0; period < max_periods_; ++period) {
-      if (period > 0) held = backup_input(model_, xs, held, m, settings_.period);
+      if (period > 0) held = backup_input(model_, xs, held, m, settings_.period, speed_error_);
       // Steering held over the period (the backup's usual case): its factors once, not at every stage.
       const bool held_steering = Model::holds_steering(held);
       const typename Model::Steering steering = held_steering ? model_.steering(xs, held) : typename Model::Steering{};
@@ -257,6 +281,12 @@ class BackupCheck {
         t += h;
         if (!next.allFinite()) {
           out.violation = BackupViolation::kNonFinite;
+          out.time = t;
+          return out;
+        }
+        if (direction * next[Model::kV] < -reversal) {
+          out.violation = BackupViolation::kReversal;
+          out.point = Model::kV;
           out.time = t;
           return out;
         }
@@ -274,7 +304,14 @@ class BackupCheck {
         const bool stopped = i + 1 == per_period_ && std::abs(xs[Model::kV]) <= settings_.stop_speed;
         if (!check_sample(xs, chord, now, t, h, step, stopped ? stop_travel(xs) : 0.0, travel, skip_until, out))
           return out;
-        if (stopped && !tail_within_limits(xs, backup_input(model_, xs, held, m, settings_.period), out)) {
+        if (stopped &&
+            !tail_within_limits(xs, backup_input(model_, xs, held, m, settings_.period, speed_error_), out)) {
+          out.time = t;
+          return out;
+        }
+        if (stopped && speed_error_ == 0.0 && tail_reverses(xs)) {  // below stop_speed, past landing at rest
+          out.violation = BackupViolation::kReversal;
+          out.point = Model::kV;
           out.time = t;
           return out;
         }
@@ -295,26 +332,26 @@ class BackupCheck {
   struct PointRef {
     Body body = Body::kTractor;
     double offset = 0.0;
+    double travel_factor = 1.0;  ///< the point's travel per unit of the tractor axle's (at most)
   };
   struct LimitRef {
     int index = 0;
     double limit = 0.0;
   };
 
-  /// A bound on the distance the backup still travels from a state it counts as stopped. Below
-  /// v_brake its target deceleration is k v, k = a_max / v_brake. The SSTTR (a = −k v) travels at most
-  /// |v| / k (in continuous time; held per period, half of that).
-  /// The MSTTR's acceleration follows through a lag τ (τ ȧ + a = −k v): D = (v + τ a) / k is what it
-  /// still travels (dD/dt = −v exactly), so D never grows along the manoeuvre, which is what lets the
-  /// check from the next state end on the same verdict. Doubled for the small overshoot of the
-  /// MSTTR's loop (its poles are complex: v crosses zero by ~0.1 % of its value).
+  /// What the backup still travels from a state it counts as stopped (its braking is deterministic:
+  /// the check from the next state ends at the same sample with the same distance).
   double stop_travel(const State& xs) const {
-    const double k = model_.params().limits.a_max / backup_brake_speed(model_, settings_.period);
-    const double v = xs[Model::kV];
-    double d = std::abs(v);
-    if constexpr (Model::kNu == 3)  // the MSTTR
-      d = std::max(0.0, (v >= 0.0 ? 1.0 : -1.0) * (v + kFailSafeAccelTimeConstant * xs[Model::kA]));
-    return 2.0 * d / k;
+    return std::abs(mcbf::stop_travel(model_, xs, settings_.period, speed_error_));
+  }
+
+  /// Whether the braking from a state it counts as stopped still crosses v = 0: the MSTTR's when no stop
+  /// without reversing is left (its deceleration too large for what speed remains); the SSTTR's
+  /// deadbeat braking never does.
+  bool tail_reverses(const State& xs) const {
+    if constexpr (Model::kNu == 3)
+      return !stops_without_reversing(xs[Model::kV], xs[Model::kA], stop_limits(model_, settings_.period));
+    return false;
   }
 
   /// After the stop: a limited state that moves with the vehicle (ψ: its rate is proportional to v)
@@ -351,7 +388,8 @@ class BackupCheck {
   }
 
   /// Checks the sample at time t reached over a step of length h (the points moved by `chord` to `at`,
-  /// none farther than `step`); `extra` is what the vehicle may still travel after it. False (and
+  /// none farther than `step`); `extra` is what the tractor axle may still travel after it (each point
+  /// its travel factor times that). False (and
   /// `out` filled) on a violation.
   bool check_sample(const State& xs, const double* chord, const Point2<double>* at, double t, double h, double step,
                     double extra, double travel, double* skip_until, BackupVerdict& out) const {
@@ -369,14 +407,14 @@ class BackupCheck {
       // clearances: since then no distance has shrunk by more than the reach gained, so the sample
       // holds if that, plus the largest allowance this sample can need, is still short of it.
       const double reach = travel + speed_[k] * t;
-      if (reach + 0.5 * (1.001 * step + speed_[k] * h) + extra < skip_until[k]) continue;
+      if (reach + 0.5 * (1.001 * step + speed_[k] * h) + extra * max_travel_factor_ < skip_until[k]) continue;
       const Obstacle& o = obstacles_[k];
       const double ox = o.x + o.vx * t, oy = o.y + o.vy * t;
       double least = std::numeric_limits<double>::infinity();
       for (int p = 0; p < num_points_; ++p) {
         // Between two samples the distance can dip below both ends by at most half of what the point
         // and the obstacle travel over the step (the point's chord stands for its arc at this step).
-        const double allowance = 0.5 * (1.001 * chord[p] + speed_[k] * h) + extra;
+        const double allowance = 0.5 * (1.001 * chord[p] + speed_[k] * h) + extra * points_[p].travel_factor;
         double gap;
         if (o.is_disc()) {
           gap = distance(at[p].x - ox, at[p].y - oy);
@@ -405,11 +443,13 @@ class BackupCheck {
 
   Model model_{};
   BackupSettings settings_{};
+  double speed_error_ = 0.0;
   BackupManoeuvre preferred_ = BackupManoeuvre::kHoldSteering;
   int per_period_ = 1;
   int max_periods_ = 1;
   PointRef points_[MaxPoints];
   int num_points_ = 0;
+  double max_travel_factor_ = 1.0;
   LimitRef limits_[kMaxLimits];
   int num_limits_ = 0;
   Obstacle obstacles_[MaxObstacles];

@@ -346,6 +346,7 @@ class SafetyFilter {
     if (b.bisections < 0 || b.bisections > 30)
       throw std::invalid_argument(key + ".bisections = " + std::to_string(b.bisections) + ": expected 0 to 30");
     backup_.configure(model_, b);
+    backup_.set_speed_error(config_.uncertainty.speed);
     for (int p = 0; p < num_points_; ++p) backup_.add_point(points_[p].body, points_[p].offset);
     // Every limit the model has, and every limit the configuration adds, along the whole trajectory.
     const State smax = model_.state_max();
@@ -375,7 +376,8 @@ class SafetyFilter {
       BackupVerdict manoeuvre;
       for (int i = 0; i < kNumBackupManoeuvres; ++i) {
         const auto m = static_cast<BackupManoeuvre>((static_cast<int>(first) + i) % kNumBackupManoeuvres);
-        Input w = model_.affine_input(backup_input(model_, x, u_last, m, config_.backup.period));
+        Input w =
+            model_.affine_input(backup_input(model_, x, u_last, m, config_.backup.period, config_.uncertainty.speed));
         if (!project_into_bounds(w)) continue;
         const BackupVerdict v = backup_.verify(x, model_.physical_input(w), m);
         ++checks;

@@ -306,12 +306,15 @@ class Controller {
     return true;
   }
 
+  /// The declared bound on the speed estimate's error (the filter's uncertainty): it chooses the braking.
+  double speed_error() const { return filter_.config().uncertainty.speed; }
+
   static double elapsed_us(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   }
 
   void fail_safe(ControllerStatus why, std::chrono::steady_clock::time_point start) {
-    command_.u_safe = fail_safe_input(model_, has_state_ ? &last_state_ : nullptr, u_last_);
+    command_.u_safe = fail_safe_input(model_, has_state_ ? &last_state_ : nullptr, u_last_, period_, speed_error());
     command_.u_nom = u_nom_;
     command_.setpoint_valid = has_state_ || !Model::kSetpointFromState;
     command_.setpoint =
@@ -470,7 +473,7 @@ auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, O
   const bool lost = reference_mode_ == ReferenceMode::kProgress &&
                     (place.distance > max_path_distance_ || heading_error(x, place) > max_heading_error_);
   if (lost) {
-    u_nom_ = fail_safe_input(model_, &x, u_last_);
+    u_nom_ = fail_safe_input(model_, &x, u_last_, period_, speed_error());
     has_nominal_ = true;
     if (on_detour_ || path_obstructed_) {  // beyond any detour: forget it, and the search
       on_detour_ = path_obstructed_ = no_detour_ = false;
@@ -497,7 +500,8 @@ auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, O
     c.mpc_status = r.status;
     c.mpc_iterations = r.qp_iterations;
     c.mpc_time_us = r.duration_us;
-    u_nom_ = r.u;
+    u_nom_ =
+        without_reversal(model_, x, r.u, period_, speed_error());  // the MPC's model may back up; no reference does
     has_nominal_ = true;
     next_mpc_t_ = (std::isfinite(next_mpc_t_) && t - next_mpc_t_ < ts_) ? next_mpc_t_ + ts_ : t + ts_;
     if (r.status != MpcStatus::kOk && r.status != MpcStatus::kStateBoundsRelaxed)
@@ -528,7 +532,8 @@ auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, O
     // the vehicle again (the obstacle moving off, a detour found), when it goes on by itself.
     if (usable && !lost && blockage_.state().blocked && intervened(c) &&
         Model::setpoint(x, c.u_safe, period_)[0] < kHeldAcceleration) {
-      fs = filter_.filter(x, obstacles, fail_safe_input(model_, &x, u_last_), result_, &u_last_);
+      fs =
+          filter_.filter(x, obstacles, fail_safe_input(model_, &x, u_last_, period_, speed_error()), result_, &u_last_);
       c.filter_iterations += result_.qp_iterations;
       filter_time += result_.total_time;
       usable = fs != SafetyStatus::kQpFailure && fs != SafetyStatus::kInvalidState && result_.u_safe.allFinite();

@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "mcbf/cbf/backup_settings.hpp"
 #include "mcbf/cbf/degree_gains.hpp"
 #include "mcbf/model/body.hpp"
 #include "mcbf/model/covering.hpp"
@@ -209,11 +210,12 @@ struct UncertaintySpec {
 /// The backup check ([safety.backup]; cbf/backup.hpp): no input is applied unless holding it for the
 /// filter's period and braking to a stop after it are verified safe. `enabled = false`: the paper's filter.
 struct BackupSpec {
-  bool enabled = true;
-  double horizon = 20.0;     ///< [s] the longest manoeuvre checked
-  int bisections = 6;        ///< halvings of the blend toward the backup manoeuvre
-  double stop_speed = 0.05;  ///< [m/s] the manoeuvre counts as stopped below this
-  double substep = 0.0;      ///< [s] RK4 step of the check; 0: simulation.substep (exact for the plant)
+  bool enabled = BackupSettings{}.enabled;
+  double horizon = BackupSettings{}.horizon;        ///< [s] the longest manoeuvre checked
+  int bisections = BackupSettings{}.bisections;     ///< halvings of the blend toward the backup manoeuvre
+  double stop_speed = BackupSettings{}.stop_speed;  ///< [m/s] the manoeuvre counts as stopped below this
+  /// [s] RK4 step of the check; 0: simulation.substep (exact for the plant). The period is the filter's.
+  double substep = 0.0;
 };
 
 struct SafetySpec {
