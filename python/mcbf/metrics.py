@@ -196,6 +196,24 @@ def struck_while_stopped_mask(run: Run, contact: np.ndarray) -> np.ndarray:
     return struck
 
 
+def moving_contacts(run: Run, contact: np.ndarray) -> int:
+    """The contact episodes that began with the vehicle moving (|v| > STOPPED_SPEED at their first
+    sub-step): the contacts the vehicle could still have avoided by stopping. A safety layer's aim
+    is none, against moving obstacles too; the rest are a moving obstacle striking a vehicle at rest."""
+    if not contact.any() or "v" not in run.state_names:
+        return len(contact_episodes(contact))
+    speed = np.abs(run.x[:, run.state_names.index("v")])
+    return sum(1 for first, _ in contact_episodes(contact) if speed[first] > STOPPED_SPEED)
+
+
+def least_speed(run: Run) -> float | None:
+    """The least v over the run [m/s] (None without a speed state): below zero the vehicle rolled
+    backwards, which a forward reference never asks for."""
+    if "v" not in run.state_names or not len(run.x):
+        return None
+    return float(np.min(run.x[:, run.state_names.index("v")]))
+
+
 def summarize(run: Run) -> dict[str, Any]:
     """One entry of summary.json's "runs" list."""
     contact = np.any(run.clearance < 0.0, axis=1) if run.clearance.size else np.zeros(0, bool)
@@ -228,6 +246,9 @@ def summarize(run: Run) -> dict[str, Any]:
         # a contact begun with the vehicle at rest, made by a moving obstacle: apart from "collided"
         "struck_while_stopped": struck_t is not None,
         "struck_while_stopped_t": struck_t,
+        # contact episodes begun with the vehicle moving (|v| > STOPPED_SPEED), and the least v
+        "moving_contacts": moving_contacts(run, contact),
+        "least_speed_m_s": least_speed(run),
         "min_clearance_m": min_clearance,
         "min_barrier": min_barrier,
         "tracking_rmse_m": {**rmse, "window_s": [window[0], window[1]]},

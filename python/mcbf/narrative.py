@@ -37,6 +37,28 @@ def _unprotected(run: Run) -> set[str]:
     return {"ecbf": {"trailer"}, "none": {"tractor", "trailer"}}.get(run.scheme, set())
 
 
+#: Below zero by less than this is rounding (a state held at its limit, h of order 1 within 1e-15 of 0).
+ROUNDING = 1e-9
+
+
+def _broken_barrier(run: Run) -> tuple[str, float, float] | None:
+    """The enforced barrier that went lowest below zero on the judged grid (name, least h, its time),
+    or None: the body points of the protected bodies and the state limits (the ECBF keeps none)."""
+    unprotected = _unprotected(run)
+    worst = None
+    for j, name in enumerate(run.barrier_names):
+        body = name.split("[")[0].split(":")[0]
+        if body in unprotected or (run.scheme == "ecbf" and body not in BODIES):
+            continue
+        column = np.asarray(run.barrier[:, j], dtype=float)
+        if not np.isfinite(column).any():
+            continue
+        k = int(np.nanargmin(column))
+        if column[k] < -ROUNDING and (worst is None or column[k] < worst[1]):
+            worst = (name, float(column[k]), float(run.t[k]))
+    return worst
+
+
 def facts(run: Run) -> list[str]:
     """The narrative of one run, one sentence (or two) per fact."""
     out = []
@@ -177,11 +199,17 @@ def facts(run: Run) -> list[str]:
             else f"the barriers it enforces (the {run.scheme} scheme protects the "
             f"{' and '.join(b for b in BODIES if b not in _unprotected(run))} only)"
         )
-        start = (
-            "the run started inside the safety distance, so the guarantee did not cover it from the start"
-            if run.meta.get("initial_violations")
-            else f"with a safe start, the guarantee held throughout for {protected}"
-        )
+        broken = _broken_barrier(run)
+        if run.meta.get("initial_violations"):
+            start = "the run started inside the safety distance, so the guarantee did not cover it from the start"
+        elif broken:
+            name, h, t = broken
+            start = (
+                f"yet {name} went below zero (least {h:.3g} at t = {t:.2f} s on the plant's sub-steps), "
+                "so the guarantee did not hold there"
+            )
+        else:
+            start = f"with a safe start, the guarantee held throughout for {protected}"
         out.append(f"No control step was relaxed: {start}.")
     changed = np.any(np.abs(run.u_safe - run.u_nom) > 1e-9, axis=1)
     if changed.any():

@@ -47,6 +47,8 @@ FIELDS = (
     "silent_collision_steps",
     "struck_while_stopped",
     "struck_while_stopped_t",
+    "moving_contacts",
+    "least_speed_m_s",
     "min_clearance_m",
     "min_clearance_tractor_m",
     "min_clearance_trailer_m",
@@ -76,7 +78,8 @@ FIELDS = (
     "stranded",
 )
 #: struck_while_stopped(_t): a contact a moving obstacle began against the vehicle at rest (mcbf.metrics),
-#: not counted in collided.
+#: not counted in collided. moving_contacts: contact episodes begun with the vehicle moving (|v| > 0.05 m/s);
+#: least_speed_m_s: the least v of the run (below zero: it rolled backwards).
 #: final_lag_m: how far the tractor ends from the reference state it is compared with (mcbf.metrics).
 #: timed_out_moving, stranded: 0/1, the run's outcome (mcbf.metrics.OUTCOMES) was so; every run is exactly one of
 #: finished, ended_blocked, timed_out_moving and stranded.
@@ -169,6 +172,8 @@ def measure(run) -> tuple[list[float], list[float]]:
         "silent_collision_steps": float(s["silent_collision_steps"]),
         "struck_while_stopped": float(s["struck_while_stopped"]),
         "struck_while_stopped_t": math.nan if s["struck_while_stopped_t"] is None else s["struck_while_stopped_t"],
+        "moving_contacts": float(s["moving_contacts"]),
+        "least_speed_m_s": math.nan if s["least_speed_m_s"] is None else s["least_speed_m_s"],
         "min_clearance_m": lowest(clearance.values()),
         "min_clearance_tractor_m": clearance["tractor"],
         "min_clearance_trailer_m": clearance["trailer"],

@@ -71,6 +71,10 @@ def scheme_statistics(values: np.ndarray) -> dict[str, Any]:
         # runs in which a moving obstacle began a contact with the vehicle at rest (not collisions:
         # mcbf.metrics.struck_while_stopped_mask)
         "struck_while_stopped": int(np.count_nonzero(col["struck_while_stopped"] > 0)),
+        # contact episodes begun with the vehicle moving (|v| > 0.05 m/s), over every run; the least v
+        # of any run (below zero: rolled backwards)
+        "moving_contacts": int(col["moving_contacts"].sum()),
+        "least_speed_m_s": _quantiles(col["least_speed_m_s"], ("p0", "p50")),
         # runs with a collision while the status claimed the guarantee (mcbf.metrics.silent_collisions)
         "silent_collision_runs": int(np.count_nonzero(col["silent_collision_steps"] > 0)),
         # runs whose controller found the world beyond its declared uncertainty (it said so: not silent)

@@ -82,3 +82,19 @@ def test_report_md_carries_the_narrative_and_the_scenario_s_own_account(runs, tm
         assert line in text
     description = next(line for line in source if line.startswith("description = "))
     assert description.split("=", 1)[1].strip().strip('"') in text
+
+
+def test_a_barrier_below_zero_between_relaxed_free_steps_is_not_called_held(runs):
+    """No relaxed step is not enough: a barrier of an enforced body below zero on the judged sub-steps
+    is named with its least value and time, and the guarantee is not said to have held."""
+    import dataclasses
+
+    run = runs["msttr"]
+    j = next(i for i, name in enumerate(run.barrier_names) if name.startswith("trailer[") and ":obstacle[" in name)
+    barrier = np.array(run.barrier, dtype=float, copy=True)
+    k = len(run.t) // 2
+    barrier[k, j] = -0.25
+    text = " ".join(narrative.facts(dataclasses.replace(run, barrier=barrier)))
+    assert not np.any(run.relaxed)
+    assert "held throughout" not in text
+    assert f"yet {run.barrier_names[j]} went below zero (least -0.25 at t = {run.t[k]:.2f} s" in text

@@ -56,11 +56,14 @@ struct JudgedTrajectory {
 };
 
 /// The full multi-CBF barrier set of the scenario at its nominal clearances: the judge measures the
-/// truth, not the margins a controller adds for its declared uncertainty.
+/// truth, not the margins a controller adds for its declared uncertainty. Each point's barrier is the
+/// geometric one, h = |p − o|² − (ρ + r)², the set the guarantee keeps: the speed term γ v² some rows
+/// add is the filter's way of braking early (an inner set), not part of what is safe.
 template <class Model>
 SafetyFilterConfig nominal_barriers(const Scenario& scenario, const Model& model) {
   SafetyFilterConfig c = filter_config(scenario, model, SafetyScheme::kMultiCbf);
   c.uncertainty = DeclaredUncertainty{};
+  for (PointBarrierSpec& p : c.points) p.speed_weight = 0.0;
   return c;
 }
 
