@@ -71,7 +71,7 @@ def states(count: int, seed: int) -> list[tuple[float, float]]:
     return out
 
 
-@pytest.mark.parametrize(("v", "a"), states(40, seed=1))
+@pytest.mark.parametrize("v, a", states(40, seed=1))
 def test_the_law_stops_exactly_never_reverses_and_is_time_optimal(v, a):
     run = run_law(v, a)
     assert run["least_speed"] >= -1e-12
@@ -82,7 +82,7 @@ def test_the_law_stops_exactly_never_reverses_and_is_time_optimal(v, a):
     assert _core.stop_distance(v, a, T, J_MAX, A_MAX) == pytest.approx(run["travel"], abs=1e-9)
 
 
-@pytest.mark.parametrize(("v", "a"), [(-3.0, 0.5), (-0.04, 0.0), (-1.0, -1.0)])
+@pytest.mark.parametrize("v, a", [(-3.0, 0.5), (-0.04, 0.0), (-1.0, -1.0)])
 def test_reversing_stops_the_same_way_mirrored(v, a):
     assert _core.stop_jerk(v, a) == pytest.approx(-_core.stop_jerk(-v, -a), abs=0.0)
     assert _core.stop_distance(v, a) == pytest.approx(-_core.stop_distance(-v, -a), rel=1e-15)

@@ -28,8 +28,8 @@ namespace mcbf {
 
 /// The bounds a stop keeps and the period its jerk is held.
 struct StopLimits {
-  double period = 0.2;    ///< [s] the jerk is held for one period
-  double jerk_max = 2.5;  ///< [m/s³] |J|
+  double period = 0.2;     ///< [s] the jerk is held for one period
+  double jerk_max = 2.5;   ///< [m/s³] |J|
   double accel_max = 1.0;  ///< [m/s²] |a|
 };
 
@@ -134,7 +134,8 @@ inline double stop_distance(double v, double a, const StopLimits& l, int max_per
     d += v * t + 0.5 * a * t * t + j * t * t * t / 6.0;
     const double v_next = v + a * t + 0.5 * j * t * t, a_next = a + j * t;
     // The landing ends at rest up to rounding: snap it there, so that the loop ends.
-    const bool landed = std::abs(v_next) <= 1e-12 * (1.0 + std::abs(v)) && std::abs(a_next) <= 1e-12 * (1.0 + std::abs(a));
+    const bool landed =
+        std::abs(v_next) <= 1e-12 * (1.0 + std::abs(v)) && std::abs(a_next) <= 1e-12 * (1.0 + std::abs(a));
     v = landed ? 0.0 : v_next;
     a = landed ? 0.0 : a_next;
   }
