@@ -142,6 +142,14 @@ MCBF_BINDING(55, controller) {
     return names;
   });
 
+  m.def(
+      "backup_outcome_names",
+      [] {
+        std::vector<std::string> names;
+        for (int i = 0; i < kNumBackupOutcomes; ++i) names.emplace_back(to_string(static_cast<BackupOutcome>(i)));
+        return names;
+      },
+      "What the backup check did at a step, by its index in a log's `backup` column.");
   bind_controller<Msttr>(m, "ControllerMsttr");
   bind_controller<Ssttr>(m, "ControllerSsttr");
   m.def(

@@ -108,12 +108,16 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
       .def_property_readonly("num_obstacles_used", [](const Res& s) { return s.r.num_obstacles_used; })
       .def_property_readonly(
           "backup", [](const Res& s) { return std::string(mcbf::to_string(s.r.backup)); },
-          "what the backup check did: off, answer, blend, manoeuvre, unverified, not_run")
+          "what the backup check did: off, answer, blend, manoeuvre, committed, unverified, not_run")
       .def_property_readonly(
           "backup_blend", [](const Res& s) { return s.r.backup_blend; },
-          "lambda of u = u_backup + lambda (u_qp - u_backup) applied (1: the QP's answer)")
+          "lambda of w = w_next + lambda (w_qp - w_next) applied (1: the QP's answer, 0: the plan's next input)")
       .def_property_readonly(
-          "backup_checks", [](const Res& s) { return s.r.backup_checks; }, "trajectories checked")
+          "backup_checks", [](const Res& s) { return s.r.backup_checks; },
+          "trajectories integrated at this step (at most two)")
+      .def_property_readonly(
+          "backup_plan_age", [](const Res& s) { return s.r.backup_plan_age; },
+          "periods since the applied plan was verified (0: at this step)")
       .def_property_readonly(
           "backup_rejected", [](const Res& s) { return s.r.backup_rejected; },
           "the check's verdict on the QP's answer when it was not applied as is")
@@ -244,7 +248,8 @@ void bind_filter(py::module_& m, const char* filter_name, const char* result_nam
           py::arg("x"), py::arg("obstacles"),
           "(A, b) of the barrier rows A w <= b in the affine input w (raw, not normalised): for each point,\n"
           "each obstacle; then each state limit (upper, lower).")
-      .def("reset", &Filter::reset, "Forget the QP warm start.")
+      .def("reset", &Filter::reset, "Forget the QP warm start and the committed plan.")
+      .def("forget_plan", &Filter::forget_plan, "Forget the committed plan: the next step verifies from scratch.")
       .def_property_readonly("model", &Filter::model)
       .def_property_readonly("config", &Filter::config)
       .def_property_readonly("capacity", [](const Filter&) { return Filter::kMaxObstacles; })
@@ -328,7 +333,6 @@ MCBF_BINDING(40, safety_filter) {
       .def_readwrite("period", &mcbf::BackupSettings::period, "[s] the input is held this long (the filter's period)")
       .def_readwrite("substep", &mcbf::BackupSettings::substep, "[s] RK4 step of the check (the plant's)")
       .def_readwrite("horizon", &mcbf::BackupSettings::horizon, "[s] the longest manoeuvre checked")
-      .def_readwrite("bisections", &mcbf::BackupSettings::bisections, "halvings of the blend toward the backup")
       .def_readwrite("stop_speed", &mcbf::BackupSettings::stop_speed,
                      "[m/s] the manoeuvre counts as stopped below this")
       .def("__repr__", [](const mcbf::BackupSettings& b) {

@@ -201,7 +201,6 @@ MCBF_BINDING(15, scenario) {
   py::class_<mcbf::BackupSpec>(m, "BackupSpec", "The backup check's settings ([safety.backup]).")
       .def_readonly("enabled", &mcbf::BackupSpec::enabled, "off: the paper's filter")
       .def_readonly("horizon", &mcbf::BackupSpec::horizon, "[s] the longest manoeuvre checked")
-      .def_readonly("bisections", &mcbf::BackupSpec::bisections)
       .def_readonly("stop_speed", &mcbf::BackupSpec::stop_speed, "[m/s]")
       .def_readonly("substep", &mcbf::BackupSpec::substep, "[s]; 0 = simulation.substep");
 

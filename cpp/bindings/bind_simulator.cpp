@@ -52,6 +52,8 @@ MCBF_BINDING(60, simulator) {
         d["dropped"] = log.dropped;
         d["uncertainty_exceeded"] = log.uncertainty_exceeded;
         d["covered"] = log.covered;
+        d["backup"] = log.backup;
+        d["backup_checks"] = log.backup_checks;
         return d;
       },
       py::arg("scenario"), py::arg("model"), py::arg("scheme"),

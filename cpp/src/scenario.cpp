@@ -579,7 +579,7 @@ void read_uncertainty(const Reader& r, const toml::table& safety, UncertaintySpe
   r.boolean(*t, p, "monitor", u.monitor);
 }
 
-/// safety.backup = true | false, or [safety.backup] { enabled, horizon, bisections, stop_speed, substep }.
+/// safety.backup = true | false, or [safety.backup] { enabled, horizon, stop_speed, substep }.
 void read_backup(const Reader& r, const toml::table& safety, BackupSpec& b) {
   const toml::node* n = safety.get("backup");
   if (!n) return;
@@ -588,13 +588,11 @@ void read_backup(const Reader& r, const toml::table& safety, BackupSpec& b) {
     return;
   }
   const toml::table* t = n->as_table();
-  if (!t)
-    r.fail_value("safety.backup", *n, "true, false or a table { enabled, horizon, bisections, stop_speed, substep }");
+  if (!t) r.fail_value("safety.backup", *n, "true, false or a table { enabled, horizon, stop_speed, substep }");
   const std::string path = "safety.backup";
-  r.known_keys(*t, path, {"enabled", "horizon", "bisections", "stop_speed", "substep"}, "[safety.backup]");
+  r.known_keys(*t, path, {"enabled", "horizon", "stop_speed", "substep"}, "[safety.backup]");
   r.boolean(*t, path, "enabled", b.enabled);
   r.number(*t, path, "horizon", b.horizon, kPositive);
-  r.integer(*t, path, "bisections", b.bisections, 0, 30);
   r.number(*t, path, "stop_speed", b.stop_speed, kPositive);
   r.number(*t, path, "substep", b.substep, kNonNegative);
 }
@@ -1242,7 +1240,6 @@ std::string to_toml(const Scenario& s) {
       {"uncertainty", uncertainty_table(sf.uncertainty)},
       {"backup", toml::table{{"enabled", sf.backup.enabled},
                              {"horizon", sf.backup.horizon},
-                             {"bisections", static_cast<int64_t>(sf.backup.bisections)},
                              {"stop_speed", sf.backup.stop_speed},
                              {"substep", sf.backup.substep}}}};
   // The covering as written, so that reading the text back resolves the same points.

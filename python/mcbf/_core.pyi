@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['BackupSettings', 'BackupSpec', 'BackupVerdict', 'BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'CoveringKind', 'CoveringSpec', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'covering_disc_count', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'filter_points', 'find_scenario', 'footprint_corners', 'footprint_covering', 'integrate', 'judge_trajectory', 'lcm_obstacle_shapes', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'paper_safety_config', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'stop_distance', 'stop_jerk', 'substep_count', 'toml_dumps', 'toml_loads', 'uncovered_point']
+__all__: list[str] = ['BackupSettings', 'BackupSpec', 'BackupVerdict', 'BarrierPointSpec', 'Body', 'BodyGains', 'CampaignRange', 'Controller', 'ControllerMsttr', 'ControllerSsttr', 'ControllerStatus', 'CoveringKind', 'CoveringSpec', 'Footprint', 'GainForm', 'GainWarning', 'Gains', 'InitialSpec', 'IntegrateStatus', 'LinearizeStatus', 'LtvMpc', 'LtvMpcMsttr20', 'LtvMpcMsttr5', 'LtvMpcSsttr20', 'LtvMpcSsttr5', 'MinClearance', 'ModelKind', 'MpcResult', 'MpcSpec', 'MpcStatus', 'MpcWeights', 'Msttr', 'MsttrDiscreteLtv', 'MsttrLimits', 'MsttrParams', 'Obstacle', 'PathSegment', 'PathSegmentSpec', 'PointBarrier', 'Pose2', 'QpResult', 'QpSolver', 'QpStatus', 'Reference', 'ReferenceMsttr', 'ReferenceSpec', 'ReferenceSsttr', 'SafetyFilter', 'SafetyFilterConfig', 'SafetyFilterMsttr', 'SafetyFilterSsttr', 'SafetyResultMsttr', 'SafetyResultSsttr', 'SafetyScheme', 'SafetySpec', 'SafetyStatus', 'Scenario', 'ScenarioError', 'SimulationSpec', 'Ssttr', 'SsttrDiscreteLtv', 'SsttrLimits', 'SsttrParams', 'StateLimit', 'backup_outcome_names', 'benchmark_qp', 'body_corners', 'clearance', 'controller_status_names', 'covering_disc_count', 'default_safety_config', 'default_tractor_footprint', 'default_trailer_footprint', 'ecbf_config', 'filter_points', 'find_scenario', 'footprint_corners', 'footprint_covering', 'integrate', 'judge_trajectory', 'lcm_obstacle_shapes', 'lcm_wire_problem', 'linearize', 'load_scenario', 'min_clearance', 'paper_safety_config', 'parse_scenario', 'point_barrier_derivatives', 'rk4_step', 'scenario_dirs', 'scenario_to_toml', 'shipped_scenarios', 'signed_distance', 'simulate', 'solve_qp', 'state_limit_derivatives', 'stop_distance', 'stop_jerk', 'substep_count', 'toml_dumps', 'toml_loads', 'uncovered_point']
 class Body:
     """
     A body of the tractor-trailer.
@@ -1149,9 +1149,6 @@ class BackupSpec:
     The backup check's settings ([safety.backup]).
     """
     @property
-    def bisections(self) -> int:
-        ...
-    @property
     def enabled(self) -> bool:
         """
         off: the paper's filter
@@ -1704,14 +1701,6 @@ class BackupSettings:
     def __repr__(self) -> str:
         ...
     @property
-    def bisections(self) -> int:
-        """
-        halvings of the blend toward the backup
-        """
-    @bisections.setter
-    def bisections(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
     def enabled(self) -> bool:
         """
         off: the paper's filter
@@ -1901,17 +1890,22 @@ class SafetyResultMsttr:
     @property
     def backup(self) -> str:
         """
-        what the backup check did: off, answer, blend, manoeuvre, unverified, not_run
+        what the backup check did: off, answer, blend, manoeuvre, committed, unverified, not_run
         """
     @property
     def backup_blend(self) -> float:
         """
-        lambda of u = u_backup + lambda (u_qp - u_backup) applied (1: the QP's answer)
+        lambda of w = w_next + lambda (w_qp - w_next) applied (1: the QP's answer, 0: the plan's next input)
         """
     @property
     def backup_checks(self) -> int:
         """
-        trajectories checked
+        trajectories integrated at this step (at most two)
+        """
+    @property
+    def backup_plan_age(self) -> int:
+        """
+        periods since the applied plan was verified (0: at this step)
         """
     @property
     def backup_rejected(self) -> BackupVerdict:
@@ -2081,9 +2075,13 @@ class SafetyFilterMsttr:
         or array (n, 3)/(n, 5) [x, y, radius(, vx, vy)], positions now. u_last: the input applied over the
         period before (the backup manoeuvre holds the SSTTR's steering from it); None: the filter's last answer.
         """
+    def forget_plan(self) -> None:
+        """
+        Forget the committed plan: the next step verifies from scratch.
+        """
     def reset(self) -> None:
         """
-        Forget the QP warm start.
+        Forget the QP warm start and the committed plan.
         """
     def rows(self, x: typing.Any, obstacles: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
         """
@@ -2152,17 +2150,22 @@ class SafetyResultSsttr:
     @property
     def backup(self) -> str:
         """
-        what the backup check did: off, answer, blend, manoeuvre, unverified, not_run
+        what the backup check did: off, answer, blend, manoeuvre, committed, unverified, not_run
         """
     @property
     def backup_blend(self) -> float:
         """
-        lambda of u = u_backup + lambda (u_qp - u_backup) applied (1: the QP's answer)
+        lambda of w = w_next + lambda (w_qp - w_next) applied (1: the QP's answer, 0: the plan's next input)
         """
     @property
     def backup_checks(self) -> int:
         """
-        trajectories checked
+        trajectories integrated at this step (at most two)
+        """
+    @property
+    def backup_plan_age(self) -> int:
+        """
+        periods since the applied plan was verified (0: at this step)
         """
     @property
     def backup_rejected(self) -> BackupVerdict:
@@ -2332,9 +2335,13 @@ class SafetyFilterSsttr:
         or array (n, 3)/(n, 5) [x, y, radius(, vx, vy)], positions now. u_last: the input applied over the
         period before (the backup manoeuvre holds the SSTTR's steering from it); None: the filter's last answer.
         """
+    def forget_plan(self) -> None:
+        """
+        Forget the committed plan: the next step verifies from scratch.
+        """
     def reset(self) -> None:
         """
-        Forget the QP warm start.
+        Forget the QP warm start and the committed plan.
         """
     def rows(self, x: typing.Any, obstacles: typing.Any) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
         """
@@ -2988,6 +2995,10 @@ def SafetyFilter(model: Ssttr, config: typing.Any = None) -> SafetyFilterSsttr:
     default configuration of the model, its own boxes covered). Capacity: 32 obstacles. Warns (GainWarning)
     when a gain polynomial has roots that are not real and negative. Raises ValueError naming a bad key, or
     the body, box and corner that points leave outside their discs.
+    """
+def backup_outcome_names() -> list[str]:
+    """
+    What the backup check did at a step, by its index in a log's `backup` column.
     """
 def benchmark_qp(problems: list, repeats: typing.SupportsInt | typing.SupportsIndex = 1, warm_start: bool = False, reuse_factorization: bool = False, max_iterations: typing.SupportsInt | typing.SupportsIndex = 200, tolerance: typing.SupportsFloat | typing.SupportsIndex = 1e-09) -> dict:
     """

@@ -44,6 +44,13 @@ def simulate(
     return run
 
 
+def _backup_outcomes(outcomes: np.ndarray) -> dict[str, int]:
+    """Steps per backup-check outcome (off, answer, blend, manoeuvre, committed, unverified, ...)."""
+    names = _core.backup_outcome_names()
+    counts = np.bincount(outcomes.astype(int), minlength=len(names)) if outcomes.size else np.zeros(len(names), int)
+    return {names[i]: int(counts[i]) for i in range(len(names)) if counts[i]}
+
+
 def _margins_by_barrier(log: dict[str, Any], m: int) -> np.ndarray:
     """The safety QP's row margins (M, nb) in the judge's barrier order (the filter names its rows;
     a barrier without a row, e.g. every one without a filter, is NaN)."""
@@ -82,6 +89,9 @@ def run_from_log(log: dict[str, Any], sc: _core.Scenario) -> Run:
         "guarantee_steps": int(np.sum(log["guarantee"])),
         "covered_steps": int(np.sum(log["covered"])),
         "dropped_measurements": int(np.sum(log["dropped"])),
+        # What the backup check did: steps per outcome, and the most trajectories one step integrated.
+        "backup_outcomes": _backup_outcomes(np.asarray(log["backup"])),
+        "backup_checks_max": int(np.max(log["backup_checks"], initial=0)),
         "realistic": bool(sc.realistic),
         "declares_uncertainty": bool(sc.declares_uncertainty),
         "source": sc.source,

@@ -121,9 +121,6 @@ TEST(BackupCheck, SettingsAreChecked) {
   b = backup_on();
   b.horizon = -1;
   EXPECT_NE(message(b).find("safety_filter.backup.horizon"), std::string::npos);
-  b = backup_on();
-  b.bisections = 99;
-  EXPECT_NE(message(b).find("safety_filter.backup.bisections = 99"), std::string::npos);
 }
 
 // The closed loop, nominal input full throttle straight ahead (and, for the MSTTR, steering hard toward
@@ -167,6 +164,7 @@ void closed_loop_invariance(const Model& model, mcbf::SafetyFilterConfig config,
   for (int step = 0; step < 120; ++step) {
     filter.filter(x, ObstacleView{obstacles, 6}, u_nom, r, &u_last);
     ASSERT_NE(r.status, SafetyStatus::kQpFailure);
+    ASSERT_LE(r.backup_checks, 2) << "at step " << step;  // the committed plan bounds the work
     if (r.backup == BackupOutcome::kUnverified && verified > 0) ++unverified_after;
     if (r.backup != BackupOutcome::kUnverified) ++verified;
     if (r.status == SafetyStatus::kBackup) ++backup_steps;

@@ -24,7 +24,6 @@ TEST(BackupDefaults, CodeAndFileConfigureTheSameCheck) {
   const BackupSettings file = filter_config(s, Msttr{}, SafetyScheme::kMultiCbf).backup;
   EXPECT_EQ(file.enabled, code.enabled);
   EXPECT_EQ(file.horizon, code.horizon);
-  EXPECT_EQ(file.bisections, code.bisections);
   EXPECT_EQ(file.stop_speed, code.stop_speed);
   EXPECT_EQ(file.period, code.period);
   EXPECT_EQ(s.mpc.ts, code.period);

@@ -71,6 +71,10 @@ inline const char* to_string(BackupViolation v) {
 enum class BackupManoeuvre : int { kHoldSteering = 0, kStraighten };
 constexpr int kNumBackupManoeuvres = 2;
 
+inline BackupManoeuvre other_manoeuvre(BackupManoeuvre m) {
+  return m == BackupManoeuvre::kHoldSteering ? BackupManoeuvre::kStraighten : BackupManoeuvre::kHoldSteering;
+}
+
 inline const char* to_string(BackupManoeuvre m) {
   switch (m) {
     case BackupManoeuvre::kHoldSteering: return "hold_steering";
@@ -89,6 +93,7 @@ struct BackupVerdict {
   /// (infinity without obstacles); negative on a kObstacle violation.
   double min_margin = std::numeric_limits<double>::infinity();
   int substeps = 0;  ///< RK4 steps taken (over every manoeuvre tried)
+  int periods = 0;   ///< filter periods integrated (of the last manoeuvre tried)
   /// The manoeuvre that verified the trajectory (or the first one tried, when none did).
   BackupManoeuvre manoeuvre = BackupManoeuvre::kHoldSteering;
   bool safe() const { return violation == BackupViolation::kNone; }
@@ -242,9 +247,13 @@ class BackupCheck {
 
   /// The manoeuvre tried first by verify(x, u): the last that verified a trajectory.
   BackupManoeuvre preferred() const { return preferred_; }
+  /// Makes m the one tried first.
+  void prefer(BackupManoeuvre m) { preferred_ = m; }
 
-  /// Verdict on applying u (physical) at x for one period, then manoeuvre m.
-  BackupVerdict verify(const State& x, const Input& u, BackupManoeuvre m) {
+  /// Verdict on applying u (physical) at x for one period, then manoeuvre m. With `record`, the state at
+  /// every period end is written there (record[0] = x, record[j] after j periods; `capacity` + 1 of them
+  /// at most): the trajectory a committed plan follows (committed_plan.hpp).
+  BackupVerdict verify(const State& x, const Input& u, BackupManoeuvre m, State* record = nullptr, int capacity = 0) {
     BackupVerdict out;
     out.manoeuvre = m;
     if (!x.allFinite() || !u.allFinite()) {
@@ -269,7 +278,9 @@ class BackupCheck {
     for (int k = 0; k < num_obstacles_; ++k) skip_until[k] = -1.0;
     if (!check_sample(xs, chord, prev, t, 0.0, 0.0, 0.0, travel, skip_until, out)) return out;
     const double h = settings_.period / per_period_;
+    if (record != nullptr) record[0] = x;
     for (int period = 0; period < max_periods_; ++period) {
+      out.periods = period + 1;
       if (period > 0) held = backup_input(model_, xs, held, m, settings_.period, speed_error_);
       // Steering held over the period (the backup's usual case): its factors once, not at every stage.
       const bool held_steering = Model::holds_steering(held);
@@ -299,6 +310,7 @@ class BackupCheck {
         }
         travel += step;
         xs = next;
+        if (record != nullptr && i + 1 == per_period_ && period < capacity) record[period + 1] = xs;
         // Stopped: at the first period's end with |v| <= stop_speed. Period ends only, so that the check
         // from the state one period later ends at the very same sample (the invariance argument).
         const bool stopped = i + 1 == per_period_ && std::abs(xs[Model::kV]) <= settings_.stop_speed;

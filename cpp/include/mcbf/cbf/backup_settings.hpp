@@ -11,7 +11,6 @@ struct BackupSettings {
   double period = 0.2;       ///< [s] how long the filter's input is held: the filter's period
   double substep = 0.01;     ///< [s] RK4 step of the check: the plant's sub-step makes it exact
   double horizon = 20.0;     ///< [s] the longest manoeuvre checked; one not stopped by then is not verified
-  int bisections = 6;        ///< halvings of the blend toward the backup (resolution 2^-bisections)
   double stop_speed = 0.05;  ///< [m/s] the manoeuvre counts as stopped below this speed
 };
 

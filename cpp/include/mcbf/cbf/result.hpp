@@ -50,7 +50,11 @@ enum class BackupOutcome : int {
   kUnverified,  ///< not even the backup manoeuvre is verified from this state: its input is applied,
                 ///< the guarantee does not hold (status kRelaxed)
   kNotRun,      ///< the step failed before the check (invalid state, QP failure)
+  kCommitted,   ///< no candidate verified: the committed plan's next input is applied (verified when
+                ///< the plan was, and the world is still the plan's)
 };
+
+constexpr int kNumBackupOutcomes = static_cast<int>(BackupOutcome::kCommitted) + 1;
 
 inline const char* to_string(BackupOutcome o) {
   switch (o) {
@@ -60,6 +64,7 @@ inline const char* to_string(BackupOutcome o) {
     case BackupOutcome::kManoeuvre: return "manoeuvre";
     case BackupOutcome::kUnverified: return "unverified";
     case BackupOutcome::kNotRun: return "not_run";
+    case BackupOutcome::kCommitted: return "committed";
   }
   return "unknown";
 }
@@ -157,10 +162,11 @@ struct SafetyResult {
 
   // Backup check (backup.hpp)
   BackupOutcome backup = BackupOutcome::kOff;
-  /// λ of w = w_start + λ (w_qp − w_start) applied (1: the QP's answer); w_start is the answer's
-  /// steering with the manoeuvre's braking when that is verified, else the manoeuvre's input.
+  /// λ of w = w_next + λ (w_qp − w_next) applied (1: the QP's answer, 0: the plan's or the manoeuvre's
+  /// next input w_next).
   double backup_blend = 1.0;
-  int backup_checks = 0;            ///< trajectories checked at this step
+  int backup_checks = 0;            ///< trajectories integrated at this step (at most two)
+  int backup_plan_age = 0;          ///< periods since the applied plan was verified (0: at this step)
   BackupVerdict backup_rejected{};  ///< why the QP's answer was rejected (violation kNone: it was not)
   double backup_time = 0.0;         ///< [s] spent in the check, steady_clock
 
@@ -174,7 +180,7 @@ struct SafetyResult {
     if (backup != BackupOutcome::kOff)
       return (status == SafetyStatus::kOk || status == SafetyStatus::kBackup) &&
              (backup == BackupOutcome::kAnswer || backup == BackupOutcome::kBlend ||
-              backup == BackupOutcome::kManoeuvre);
+              backup == BackupOutcome::kManoeuvre || backup == BackupOutcome::kCommitted);
     return status == SafetyStatus::kOk && gains_theorem_backed && in_level_sets && !inside_safety_distance;
   }
 };

@@ -14,9 +14,9 @@
 //      if infeasible, the same with one slack s >= 0 on every (unit-normalised) barrier row and
 //      cost + ½ penalty·s², the input bounds staying hard;
 //   5. with the backup check on (backup.hpp): the answer is applied only if the period it is held and
-//      a brake-to-stop manoeuvre after it are verified safe; otherwise the verified input nearest to it
-//      (bisection) on the segment from its own steering with the manoeuvre's braking, or from the
-//      manoeuvre's input (kBackup), so no slack is ever applied unverified;
+//      a brake-to-stop manoeuvre after it are verified safe; otherwise one blend of it with the committed
+//      plan's next input, or that input itself (committed_plan.hpp: verified by induction), so no slack
+//      is ever applied unverified and at most two trajectories are integrated per step;
 //   6. u_safe = model.physical_input(w_safe), plus diagnostics.
 // Work in the affine input w = model.affine_input(u) is exact for both models (identity for the
 // MSTTR, [a, tanδ1] for the SSTTR). filter() allocates nothing, its work is bounded by the
@@ -37,6 +37,7 @@
 
 #include "mcbf/cbf/backup.hpp"
 #include "mcbf/cbf/barrier.hpp"
+#include "mcbf/cbf/committed_plan.hpp"
 #include "mcbf/cbf/config.hpp"
 #include "mcbf/cbf/gains.hpp"
 #include "mcbf/cbf/result.hpp"
@@ -93,6 +94,14 @@ class SafetyFilter {
     hard_.reset_warm_start();
     relaxed_.reset_warm_start();
     last_u_.setZero();
+    forget_plan();
+  }
+  /// Forgets the committed plan: the next step verifies from scratch.
+  void forget_plan() {
+    plans_[0].clear();
+    plans_[1].clear();
+    committed_ = applied_ = -1;
+    blend_ = kStartBlend;
   }
 
   /// Stable name of a barrier: "tractor[0]:obstacle[3]" (the first point on the tractor against
@@ -115,7 +124,15 @@ class SafetyFilter {
   /// `u_last` is the input applied over the period before (the backup manoeuvre holds the SSTTR's
   /// steering angle from it); nullptr: this filter's own last answer.
   SafetyStatus filter(const State& x, ObstacleView obstacles, const Input& u_nom, Result& out,
-                      const Input* u_last = nullptr);
+                      const Input* u_last = nullptr) {
+    return step(x, obstacles, u_nom, out, u_last, true);
+  }
+  /// The same control step as the last filter() call again, with another nominal input (its answer
+  /// replaces that call's: the committed plan is the one from before it).
+  SafetyStatus refilter(const State& x, ObstacleView obstacles, const Input& u_nom, Result& out,
+                        const Input* u_last = nullptr) {
+    return step(x, obstacles, u_nom, out, u_last, false);
+  }
 
   /// The backup check's verdict on applying u (physical) at x against the obstacles of the last
   /// evaluate() or filter() call, with the clearances of that step (diagnostics and tests; the
@@ -128,6 +145,12 @@ class SafetyFilter {
 
  private:
   using Barrier = typename Result::Barrier;
+  using Plan = CommittedPlan<Model, MaxObstacles>;
+  /// The blend's λ toward the answer: where it starts, and the range it is learnt in.
+  static constexpr double kStartBlend = 0.5, kMinBlend = 1.0 / 64.0, kMaxBlend = 0.875;
+
+  SafetyStatus step(const State& x, ObstacleView obstacles, const Input& u_nom, Result& out, const Input* u_last,
+                    bool new_step);
 
   /// Gains in fixed storage: row coefficients c_0..c_(r−1) and the level-set expansions.
   struct Chain {
@@ -165,6 +188,7 @@ class SafetyFilter {
     out.backup = BackupOutcome::kOff;
     out.backup_blend = 1.0;
     out.backup_checks = 0;
+    out.backup_plan_age = 0;
     out.backup_rejected = BackupVerdict{};
     out.backup_time = 0.0;
     out.qp_status = QpStatus::kInvalidInput;
@@ -343,8 +367,6 @@ class SafetyFilter {
     if (b.horizon / b.substep > 1e6)
       throw std::invalid_argument(key + ".horizon = " + std::to_string(b.horizon) + ": more than 10^6 sub-steps of " +
                                   std::to_string(b.substep) + " s");
-    if (b.bisections < 0 || b.bisections > 30)
-      throw std::invalid_argument(key + ".bisections = " + std::to_string(b.bisections) + ": expected 0 to 30");
     backup_.configure(model_, b);
     backup_.set_speed_error(config_.uncertainty.speed);
     for (int p = 0; p < num_points_; ++p) backup_.add_point(points_[p].body, points_[p].offset);
@@ -355,72 +377,95 @@ class SafetyFilter {
     for (int i = 0; i < num_limits_; ++i) backup_.add_limit(limits_[i].index, limits_[i].limit);
   }
 
-  /// The backup check on the QP's answer in out.w_safe (status `qp`: kOk or kRelaxed); replaces it by
-  /// a verified input when it is not verified itself. Returns the step's status from the check.
-  SafetyStatus shield(const State& x, const Input& u_last, SafetyStatus qp, Result& out) {
+  /// The backup check on the QP's answer in out.w_safe (status `qp`: kOk or kRelaxed), with the committed
+  /// plan (committed_plan.hpp): at most two trajectories are integrated.
+  ///   - The answer, with the plan's manoeuvre. Verified: applied, and it is the plan from now on.
+  ///   - Otherwise, while the plan still describes the world: one candidate more, a blend of the answer
+  ///     with the plan's next input (its λ learnt over the steps: doubled after a verified blend, halved
+  ///     after a rejected one), or, every other time, the answer with the other manoeuvre. Verified: it is
+  ///     the plan; not: the plan's next input is applied (kCommitted), verified by induction.
+  ///   - When no plan describes the world (none yet, the estimate or the obstacles off it): the
+  ///     manoeuvre's input from here. Not verified: the step is kRelaxed, and the other manoeuvre is tried
+  ///     first at the next.
+  /// `new_step`: a control period has passed since the last call (false when the same step is filtered
+  /// again with another nominal: the plan of the call before is not the one applied).
+  SafetyStatus shield(const State& x, const Input& u_last, SafetyStatus qp, Result& out, bool new_step) {
     const auto t0 = std::chrono::steady_clock::now();
+    if (new_step) {
+      committed_ = applied_;
+      if (committed_ >= 0) plans_[committed_].advance();
+    }
+    applied_ = -1;
+    const double period = config_.backup.period, speed_error = config_.uncertainty.speed;
+    Plan* plan = committed_ >= 0 ? &plans_[committed_] : nullptr;
+    const bool trusted =
+        plan != nullptr && plan->holds(model_, x, used_obstacles_, used_, num_used_, config_.uncertainty, period);
+    const BackupManoeuvre m = trusted ? plan->manoeuvre() : backup_.preferred();
+    const int fresh = committed_ == 0 ? 1 : 0;  // the slot the plan verified at this step goes to
+    const auto verify = [&](const Input& w, BackupManoeuvre mm) {
+      ++out.backup_checks;
+      return backup_.verify(x, model_.physical_input(w), mm, plans_[fresh].record(), Plan::kCapacity);
+    };
+    const auto commit = [&](const BackupVerdict& v) {
+      plans_[fresh].commit(v.periods + 1, v.safe(), v.manoeuvre, used_obstacles_, used_, num_used_);
+      applied_ = fresh;
+      backup_.prefer(v.manoeuvre);
+    };
     const Input w_answer = out.w_safe;
-    const BackupVerdict answer = backup_.verify(x, model_.physical_input(w_answer));
-    int checks = 1;
+    out.backup_checks = 0;
+    out.backup_plan_age = 0;
     SafetyStatus status = qp;
-    if (answer.safe() && qp == SafetyStatus::kOk) {
+    const BackupVerdict answer = verify(w_answer, m);
+    if (answer.safe()) {
+      commit(answer);
       out.backup = BackupOutcome::kAnswer;
+      if (qp != SafetyStatus::kOk) status = SafetyStatus::kBackup;  // the relaxed QP's answer, verified
     } else {
       out.backup_rejected = answer;
-      // The manoeuvres' own inputs, the last one verified first (its trajectory from here is the tail of
-      // the one verified a period ago). Checked with the same clearances as the answer, margins for
-      // declared uncertainty included: the true state may be anywhere the declaration allows, so a
-      // manoeuvre verified without them promises nothing.
-      const BackupManoeuvre first = backup_.preferred();
-      Input w_backup = Input::Zero();
-      BackupVerdict manoeuvre;
-      for (int i = 0; i < kNumBackupManoeuvres; ++i) {
-        const auto m = static_cast<BackupManoeuvre>((static_cast<int>(first) + i) % kNumBackupManoeuvres);
-        Input w =
-            model_.affine_input(backup_input(model_, x, u_last, m, config_.backup.period, config_.uncertainty.speed));
-        if (!project_into_bounds(w)) continue;
-        const BackupVerdict v = backup_.verify(x, model_.physical_input(w), m);
-        ++checks;
-        if (i == 0 || v.safe()) {
-          w_backup = w;
-          manoeuvre = v;
-        }
-        if (v.safe()) break;
-      }
-      if (answer.safe()) {  // the relaxed QP's answer, verified
-        out.backup = BackupOutcome::kAnswer;
+      Input w_next = model_.affine_input(backup_input(model_, x, u_last, m, period, speed_error));
+      const bool next_ok = project_into_bounds(w_next);
+      if (!next_ok) w_next = Input::Zero();
+      out.w_safe = w_next;
+      out.backup_blend = 0.0;
+      if (trusted && next_ok) {
         status = SafetyStatus::kBackup;
-      } else if (!manoeuvre.safe()) {
-        out.w_safe = w_backup;
-        out.backup_blend = 0.0;
-        out.backup = BackupOutcome::kUnverified;
-        status = SafetyStatus::kRelaxed;
+        // The second candidate, in turn: the blend; the answer with the other manoeuvre; the answer's
+        // steering with the plan's braking (brake, and steer as the QP asked).
+        const int kind = second_candidate_;
+        second_candidate_ = (second_candidate_ + 1) % 3;
+        Input w = w_next + blend_ * (w_answer - w_next);
+        if (kind == 1) w = w_answer;
+        if (kind == 2) {
+          w = w_answer;
+          w[Model::kLongitudinalInput] = w_next[Model::kLongitudinalInput];
+        }
+        const BackupVerdict v = verify(w, kind == 1 ? other_manoeuvre(m) : m);
+        if (v.safe()) {
+          commit(v);
+          out.w_safe = w;
+          out.backup_blend = kind == 0 ? blend_ : 1.0;
+          out.backup = kind == 1 ? BackupOutcome::kAnswer : BackupOutcome::kBlend;
+          if (kind == 0) blend_ = std::min(kMaxBlend, 2.0 * blend_);
+        } else {
+          applied_ = committed_;
+          out.backup = BackupOutcome::kCommitted;
+          out.backup_plan_age = plan->age();
+          if (kind == 0) blend_ = std::max(kMinBlend, 0.5 * blend_);
+        }
       } else {
-        // The nearest verified input to the answer, on one of two segments. First the answer's steering
-        // with the manoeuvre's braking (w_brake): the least change, braking harder and steering as the
-        // QP asked. Only when that is not verified, toward the manoeuvre's input itself (verified).
-        Input w_brake = w_answer;
-        w_brake[Model::kLongitudinalInput] = w_backup[Model::kLongitudinalInput];
-        ++checks;
-        const bool brake_ok = backup_.verify(x, model_.physical_input(w_brake)).safe();
-        const Input& from = brake_ok ? w_brake : w_backup;
-        // Bisection for the largest verified λ of from + λ (w_answer − from): λ = 0 is verified.
-        double lo = 0.0, hi = 1.0;
-        for (int i = 0; i < config_.backup.bisections; ++i) {
-          const double mid = 0.5 * (lo + hi);
-          const Input w = from + mid * (w_answer - from);
-          ++checks;
-          if (backup_.verify(x, model_.physical_input(w)).safe()) lo = mid;
-          else hi = mid;
+        const BackupVerdict v = next_ok ? verify(w_next, m) : BackupVerdict{BackupViolation::kNonFinite};
+        if (v.safe()) {
+          commit(v);
+          out.backup = BackupOutcome::kManoeuvre;
+          status = SafetyStatus::kBackup;
+        } else {
+          out.backup = BackupOutcome::kUnverified;
+          status = SafetyStatus::kRelaxed;
+          backup_.prefer(other_manoeuvre(m));
         }
-        out.w_safe = from + lo * (w_answer - from);
-        out.backup_blend = lo;
-        out.backup = lo > 0.0 || brake_ok ? BackupOutcome::kBlend : BackupOutcome::kManoeuvre;
-        status = SafetyStatus::kBackup;
       }
       out.relaxed = status == SafetyStatus::kRelaxed;
     }
-    out.backup_checks = checks;
     if (status != qp) {  // the applied input changed: margins and activity at it
       for (int i = 0; i < out.num_barriers; ++i) {
         Barrier& bd = out.barriers[i];
@@ -731,6 +776,11 @@ class SafetyFilter {
   Obstacle planes_core_[MaxObstacles];                     ///< the core each planes_[k] was made for
   double check_clearance_[MaxPoints * MaxObstacles] = {};  ///< this step's clearances, with the margins
   Input last_u_ = Input::Zero();
+  Plan plans_[2];       ///< the committed plan and the one verified at this step
+  int committed_ = -1;  ///< plans_ index of the plan committed before this step (-1: none)
+  int applied_ = -1;    ///< ... of the plan the last call applied (-1: none verified)
+  double blend_ = kStartBlend;
+  int second_candidate_ = 0;  ///< which second candidate the next trusted step tries (shield())
 
   int used_[MaxObstacles] = {};
   int num_used_ = 0;
@@ -816,9 +866,9 @@ auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::evaluate(const Sta
 }
 
 template <class Model, int MaxObstacles, int MaxDegree, int MaxPoints>
-auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::filter(const State& x, ObstacleView obstacles,
-                                                                     const Input& u_nom, Result& out,
-                                                                     const Input* u_last) -> SafetyStatus {
+auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::step(const State& x, ObstacleView obstacles,
+                                                                   const Input& u_nom, Result& out, const Input* u_last,
+                                                                   bool new_step) -> SafetyStatus {
   const auto t0 = std::chrono::steady_clock::now();
   const Input w_nom_given = model_.affine_input(u_nom);
   const bool nominal_ok = w_nom_given.allFinite();
@@ -835,7 +885,7 @@ auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::filter(const State
       fallback(out);
       status = worst(status, qp);
     } else {
-      status = worst(status, backup_on_ ? shield(x, u_last ? *u_last : last_u_, qp, out) : qp);
+      status = worst(status, backup_on_ ? shield(x, u_last ? *u_last : last_u_, qp, out, new_step) : qp);
     }
   }
   out.u_safe = model_.physical_input(out.w_safe);

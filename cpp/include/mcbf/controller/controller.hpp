@@ -315,6 +315,7 @@ class Controller {
 
   void fail_safe(ControllerStatus why, std::chrono::steady_clock::time_point start) {
     command_.u_safe = fail_safe_input(model_, has_state_ ? &last_state_ : nullptr, u_last_, period_, speed_error());
+    filter_.forget_plan();  // what is applied is not the plan's
     command_.u_nom = u_nom_;
     command_.setpoint_valid = has_state_ || !Model::kSetpointFromState;
     command_.setpoint =
@@ -532,8 +533,8 @@ auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, O
     // the vehicle again (the obstacle moving off, a detour found), when it goes on by itself.
     if (usable && !lost && blockage_.state().blocked && intervened(c) &&
         Model::setpoint(x, c.u_safe, period_)[0] < kHeldAcceleration) {
-      fs =
-          filter_.filter(x, obstacles, fail_safe_input(model_, &x, u_last_, period_, speed_error()), result_, &u_last_);
+      fs = filter_.refilter(x, obstacles, fail_safe_input(model_, &x, u_last_, period_, speed_error()), result_,
+                            &u_last_);
       c.filter_iterations += result_.qp_iterations;
       filter_time += result_.total_time;
       usable = fs != SafetyStatus::kQpFailure && fs != SafetyStatus::kInvalidState && result_.u_safe.allFinite();

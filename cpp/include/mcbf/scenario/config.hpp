@@ -129,7 +129,6 @@ SafetyFilterConfig filter_config(const Scenario& s, const Model& model, SafetySc
   c.backup.period = s.safety.period > 0.0 ? s.safety.period : s.mpc.ts;
   c.backup.substep = s.safety.backup.substep > 0.0 ? s.safety.backup.substep : s.simulation.substep;
   c.backup.horizon = s.safety.backup.horizon;
-  c.backup.bisections = s.safety.backup.bisections;
   c.backup.stop_speed = s.safety.backup.stop_speed;
   const std::string where = s.source + ": safety";
   if (scheme == SafetyScheme::kEcbf) {

@@ -212,7 +212,6 @@ struct UncertaintySpec {
 struct BackupSpec {
   bool enabled = BackupSettings{}.enabled;
   double horizon = BackupSettings{}.horizon;        ///< [s] the longest manoeuvre checked
-  int bisections = BackupSettings{}.bisections;     ///< halvings of the blend toward the backup manoeuvre
   double stop_speed = BackupSettings{}.stop_speed;  ///< [m/s] the manoeuvre counts as stopped below this
   /// [s] RK4 step of the check; 0: simulation.substep (exact for the plant). The period is the filter's.
   double substep = 0.0;

@@ -54,6 +54,9 @@ struct SimulationLog : JudgedTrajectory {
   Eigen::VectorXi dropped;               ///< (M) 0/1: the measurement was lost, the last command held
   Eigen::VectorXi uncertainty_exceeded;  ///< (M) 0/1: Command::uncertainty_exceeded
   Eigen::VectorXi covered;               ///< (M) 0/1: Command::guarantee_covers_uncertainty
+  // What the backup check did, per control step (M): its BackupOutcome (kOff without a filter) and the
+  // trajectories it integrated.
+  Eigen::VectorXi backup, backup_checks;
 };
 
 /// Simulates `scenario` with `Model` under `scheme`. Throws std::invalid_argument on a scenario that
@@ -99,6 +102,8 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
   log.measured_x.resize(M, Model::kNx);
   log.seen_obstacles.resize(M, 3 * no);
   for (Eigen::VectorXi* v : {&log.dropped, &log.uncertainty_exceeded, &log.covered}) v->resize(M);
+  log.backup = Eigen::VectorXi::Constant(M, static_cast<int>(BackupOutcome::kOff));
+  log.backup_checks = Eigen::VectorXi::Zero(M);
 
   Plant<Model> plant(truth, controller.initial_state(), clock.substep());
   Sensing<Model> sensing(scenario, no, clock.substep());
@@ -161,6 +166,8 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
       }
       if (c.filtered) {
         const auto& r = controller.filter_result();
+        log.backup[m] = static_cast<int>(r.backup);
+        log.backup_checks[m] = r.backup_checks;
         if (num_rows < 0) {
           num_rows = r.num_barriers;
           for (int i = 0; i < num_rows; ++i) row_ids[i] = r.barriers[i].id;
