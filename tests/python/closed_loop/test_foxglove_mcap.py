@@ -214,7 +214,7 @@ def test_time_series_equal_the_run(exported):
         assert b["closest"] == run.barrier_names[closest]
 
     # the safety QP's margins on the samples of the control instants, equal to the Run's; every row
-    # holds (>= 0) at a step whose QP used no slack, as the filter's guarantee says
+    # holds (>= 0) at a step whose QP's answer was applied, as the filter's guarantee says
     instants = np.searchsorted(run.t, run.control_t - 1e-9)
     assert run.margins.shape == (len(run.control_t), len(run.barrier_names))
     for m in (0, len(instants) // 2, len(instants) - 1):
@@ -227,8 +227,10 @@ def test_time_series_equal_the_run(exported):
         for j, name in enumerate(run.barrier_names):
             assert entries[name] == run.margins[m, j], name
     assert "margin" not in barriers[instants[0] + 1]["obstacle"]["tractor"][0]  # between instants: none
-    held = ~run.relaxed
-    assert np.nanmin(run.margins[held]) >= -1e-9
+    # where the QP's own answer was applied (status ok: neither a slack nor the backup check's input)
+    answered = np.asarray(run.status) == run.status_names.index("ok")
+    assert answered.sum() > 0.5 * len(run.status)
+    assert np.nanmin(run.margins[answered]) >= -1e-9
 
     status = [json.loads(m.data) for _, m in messages["/mcbf/status"]]
     assert [s["code"] for s in status] == [int(c) for c in run.status]
