@@ -182,6 +182,13 @@ MCBF_BINDING(11, geometry) {
           "heading", [](const Obstacle& o) { return o.heading; }, &set_checked<&Obstacle::heading>, "[rad]")
       .def_property(
           "yaw_rate", [](const Obstacle& o) { return o.yaw_rate; }, &set_checked<&Obstacle::yaw_rate>, "[rad/s]")
+      .def_property(
+          "position_error", [](const Obstacle& o) { return o.position_error; }, &set_checked<&Obstacle::position_error>,
+          "its own declared bound on |centre reported - true| [m]; negative: the controller's default "
+          "([safety.uncertainty] obstacle_position)")
+      .def_property(
+          "radius_error", [](const Obstacle& o) { return o.radius_error; }, &set_checked<&Obstacle::radius_error>,
+          "its own declared bound on |radius reported - true| [m]; negative: the controller's default")
       .def_property_readonly(
           "kind", [](const Obstacle& o) { return std::string(mcbf::to_string(o.kind)); },
           "\"disc\", \"box\", \"segment\" or \"polygon\"")

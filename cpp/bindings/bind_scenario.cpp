@@ -4,10 +4,12 @@
 
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <functional>
 #include <map>
 #include <sstream>
 
+#include "mcbf/cbf/uncertainty.hpp"
 #include "mcbf/scenario/covering.hpp"
 #include "mcbf/scenario/scenario.hpp"
 #include "mcbf/scenario/search.hpp"
@@ -278,8 +280,14 @@ MCBF_BINDING(15, scenario) {
           "realistic", [](const Scenario& s) { return s.plant.any() || s.sensing.any() || s.actuation.any(); },
           "the simulated world differs from the controller's model ([plant], [sensing], [actuation])")
       .def_property_readonly(
-          "declares_uncertainty", [](const Scenario& s) { return s.safety.uncertainty.any(); },
-          "[safety.uncertainty] declares some uncertainty: the filter's clearances carry margins")
+          "declares_uncertainty",
+          [](const Scenario& s) {
+            return s.safety.uncertainty.any() ||
+                   std::any_of(s.obstacles.begin(), s.obstacles.end(),
+                               [](const mcbf::Obstacle& o) { return mcbf::declares_error(o); });
+          },
+          "[safety.uncertainty] or an obstacle's own error declares some uncertainty: the filter's clearances "
+          "carry margins")
       .def(
           "to_toml", [](const Scenario& s) { return to_toml(s); },
           "The scenario as TOML with every key written; parse_scenario(s.to_toml()) reproduces it exactly.")

@@ -701,13 +701,16 @@ Obstacle read_obstacle(const Reader& r, const toml::table& t, const std::string&
   r.string(t, path, "shape", shape);
   Obstacle o;
   if (shape == "disc") {
-    r.known_keys(t, path, {"shape", "x", "y", "radius", "vx", "vy"}, "[[obstacles]] of shape \"disc\"");
+    r.known_keys(t, path, {"shape", "x", "y", "radius", "vx", "vy", "position_error", "radius_error"},
+                 "[[obstacles]] of shape \"disc\"");
     const std::string why = "a disc needs x, y and radius";
     r.required_number(t, path, "x", o.x, kFinite, why);
     r.required_number(t, path, "y", o.y, kFinite, why);
     r.required_number(t, path, "radius", o.radius, kPositive, why);
   } else if (shape == "box") {
-    r.known_keys(t, path, {"shape", "x", "y", "heading", "length", "width", "radius", "vx", "vy", "yaw_rate"},
+    r.known_keys(t, path,
+                 {"shape", "x", "y", "heading", "length", "width", "radius", "vx", "vy", "yaw_rate", "position_error",
+                  "radius_error"},
                  "[[obstacles]] of shape \"box\"");
     const std::string why = "a box needs x, y, length and width (heading [rad], radius: a rounding, optional)";
     double x = 0, y = 0, heading = 0, length = 0, width = 0, radius = 0, yaw_rate = 0;
@@ -721,7 +724,7 @@ Obstacle read_obstacle(const Reader& r, const toml::table& t, const std::string&
     o = Obstacle::box(x, y, heading, length, width, 0.0, 0.0, yaw_rate);
     o.radius = radius;
   } else if (shape == "segment") {
-    r.known_keys(t, path, {"shape", "x0", "y0", "x1", "y1", "thickness", "vx", "vy"},
+    r.known_keys(t, path, {"shape", "x0", "y0", "x1", "y1", "thickness", "vx", "vy", "position_error", "radius_error"},
                  "[[obstacles]] of shape \"segment\"");
     const std::string why = "a segment (a wall) needs its ends x0, y0, x1, y1 (thickness optional, 0: a line)";
     double x0 = 0, y0 = 0, x1 = 0, y1 = 0, thickness = 0;
@@ -733,7 +736,7 @@ Obstacle read_obstacle(const Reader& r, const toml::table& t, const std::string&
     if (x0 == x1 && y0 == y1) r.fail(path, "the segment's ends (x0, y0) and (x1, y1) are the same point");
     o = Obstacle::segment(x0, y0, x1, y1, thickness);
   } else if (shape == "polygon") {
-    r.known_keys(t, path, {"shape", "vertices", "radius", "vx", "vy", "yaw_rate"},
+    r.known_keys(t, path, {"shape", "vertices", "radius", "vx", "vy", "yaw_rate", "position_error", "radius_error"},
                  "[[obstacles]] of shape \"polygon\"");
     const toml::node* n = t.get("vertices");
     const std::string expected = "a list of 3 to " + std::to_string(kMaxShapeVertices) +
@@ -760,6 +763,9 @@ Obstacle read_obstacle(const Reader& r, const toml::table& t, const std::string&
   }
   r.number(t, path, "vx", o.vx, kFinite);
   r.number(t, path, "vy", o.vy, kFinite);
+  // Its own declared error bounds (absent: [safety.uncertainty] obstacle_position, obstacle_radius).
+  r.number(t, path, "position_error", o.position_error, kNonNegative);
+  r.number(t, path, "radius_error", o.radius_error, kNonNegative);
   try {
     o.validate(path);
   } catch (const std::invalid_argument& e) {
@@ -914,7 +920,9 @@ const std::vector<std::string_view>& numeric_keys() {
                                                      "obstacles.y0",
                                                      "obstacles.x1",
                                                      "obstacles.y1",
-                                                     "obstacles.thickness"};
+                                                     "obstacles.thickness",
+                                                     "obstacles.position_error",
+                                                     "obstacles.radius_error"};
   return keys;
 }
 
@@ -964,8 +972,8 @@ void read_campaign_table(const Reader& r, const toml::table& t, const std::strin
   }
 }
 
-/// An obstacle as its [[obstacles]] table (what read_obstacle reads back to the same obstacle).
-toml::table obstacle_table(const Obstacle& o) {
+/// An obstacle's shape as the keys of its [[obstacles]] table.
+toml::table obstacle_shape_table(const Obstacle& o) {
   switch (o.kind) {
     case ShapeKind::kBox:
       return toml::table{{"shape", "box"},
@@ -995,6 +1003,14 @@ toml::table obstacle_table(const Obstacle& o) {
     case ShapeKind::kDisc: break;
   }
   return toml::table{{"x", o.x}, {"y", o.y}, {"radius", o.radius}, {"vx", o.vx}, {"vy", o.vy}};
+}
+
+/// An obstacle as its [[obstacles]] table (what read_obstacle reads back to the same obstacle).
+toml::table obstacle_table(const Obstacle& o) {
+  toml::table t = obstacle_shape_table(o);
+  if (o.position_error >= 0.0) t.insert("position_error", o.position_error);
+  if (o.radius_error >= 0.0) t.insert("radius_error", o.radius_error);
+  return t;
 }
 
 /// Checks that involve more than one key; run after every key is read.

@@ -45,7 +45,7 @@ constexpr std::string_view kKeyOrder[] = {
     // state names in per-state tables
     "x1", "y1", "v", "a", "theta", "delta1", "delta2",
     // [[obstacles]]
-    "x", "y", "radius", "vx", "vy"};
+    "x", "y", "radius", "vx", "vy", "position_error", "radius_error"};
 
 int rank(std::string_view key) {
   const auto* it = std::find(std::begin(kKeyOrder), std::end(kKeyOrder), key);

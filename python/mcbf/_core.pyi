@@ -520,12 +520,28 @@ class Obstacle:
         "disc", "box", "segment" or "polygon"
         """
     @property
+    def position_error(self) -> float:
+        """
+        its own declared bound on |centre reported - true| [m]; negative: the controller's default ([safety.uncertainty] obstacle_position)
+        """
+    @position_error.setter
+    def position_error(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def radius(self) -> float:
         """
         a disc's radius; the growth of any other shape's core (0: its polygon itself) [m]
         """
     @radius.setter
     def radius(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def radius_error(self) -> float:
+        """
+        its own declared bound on |radius reported - true| [m]; negative: the controller's default
+        """
+    @radius_error.setter
+    def radius_error(self, arg1: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def vertices(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 2]"]:
@@ -1290,7 +1306,7 @@ class Scenario:
     @property
     def declares_uncertainty(self) -> bool:
         """
-        [safety.uncertainty] declares some uncertainty: the filter's clearances carry margins
+        [safety.uncertainty] or an obstacle's own error declares some uncertainty: the filter's clearances carry margins
         """
     @property
     def description(self) -> str:

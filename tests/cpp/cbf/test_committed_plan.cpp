@@ -103,6 +103,9 @@ TEST(CommittedPlan, EndsWhenAnObstacleMovesAppearsOrChangesVelocity) {
   moved[1].vx = 0.5;
   EXPECT_FALSE(f.plan.holds(f.model, x1, moved, f.index, 2, exact, 0.2));
   EXPECT_FALSE(f.plan.holds(f.model, x1, f.obstacles, f.index, 1, exact, 0.2));  // one fewer
+  moved[1] = f.obstacles[1];
+  moved[1].position_error = 0.2;  // declared anew: not the plan's obstacle any more
+  EXPECT_FALSE(f.plan.holds(f.model, x1, moved, f.index, 2, exact, 0.2));
   mcbf::DeclaredUncertainty noisy{};
   noisy.obstacle_position = 0.1;
   moved[1] = f.obstacles[1];

@@ -143,11 +143,12 @@ class CommittedPlan {
                       double elapsed) const {
     if (n != num_obstacles_) return false;
     constexpr double kRounding = 1e-6;
-    const double position = 2.0 * u.obstacle_position + kRounding;
-    const double radius = 2.0 * u.obstacle_radius + kRounding;
     for (int k = 0; k < n; ++k) {
       const Obstacle& was = obstacles_[k];
       const Obstacle& now = obstacles[k];
+      const double position = 2.0 * obstacle_position_error(was, u) + kRounding;
+      const double radius = 2.0 * obstacle_radius_error(was, u) + kRounding;
+      if (!(now.position_error == was.position_error && now.radius_error == was.radius_error)) return false;
       if (index[k] != index_[k] || now.kind != was.kind || now.num_vertices != was.num_vertices) return false;
       if (!(std::hypot(now.x - (was.x + was.vx * elapsed), now.y - (was.y + was.vy * elapsed)) <= position))
         return false;

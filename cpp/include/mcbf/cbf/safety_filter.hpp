@@ -826,10 +826,13 @@ auto SafetyFilter<Model, MaxObstacles, MaxDegree, MaxPoints>::evaluate(const Sta
     for (int k = 0; k < num_used_; ++k) {
       const int index = used_[k];
       const Obstacle& o = obstacles[index];
-      // The clearance that covers the declared uncertainty (uncertainty.hpp); ρ itself when none.
-      const double clearance = uncertain_ ? inflated_clearance(pd.clearance, pd.static_margin, u,
-                                                               delay_speed * pd.speed_factor, o.speed_bound())
-                                          : pd.clearance;
+      // The clearance that covers the declared uncertainty (uncertainty.hpp), this obstacle's own errors
+      // where it declares them; ρ itself when nothing is declared.
+      const double clearance =
+          uncertain_ || declares_error(o)
+              ? inflated_clearance(pd.clearance, pd.static_margin, u, delay_speed * pd.speed_factor, o.speed_bound(),
+                                   obstacle_position_error(o, u) + obstacle_radius_error(o, u))
+              : pd.clearance;
       check_clearance_[p * MaxObstacles + k] = clearance;
       Series hs = o.is_disc() ? ps.obstacle_barrier(o, clearance) : ps.shape_barrier(o, planes_[k], clearance);
       if (pd.speed_weight > 0.0) hs -= speed_terms[p];

@@ -21,6 +21,7 @@
 
 #include "mcbf/model/body.hpp"
 #include "mcbf/model/msttr.hpp"
+#include "mcbf/model/obstacle.hpp"
 #include "mcbf/model/ssttr.hpp"
 
 namespace mcbf {
@@ -109,14 +110,26 @@ double delay_speed_bound(const Model& model, double measured_speed, const Declar
   return std::min(l.v_max, std::abs(measured_speed) + u.speed + l.a_max * u.total_delay());
 }
 
+/// The declared bounds on obstacle o's reported position and radius errors [m]: its own where it
+/// declares them (Obstacle::position_error, radius_error >= 0), else the controller's default.
+inline double obstacle_position_error(const Obstacle& o, const DeclaredUncertainty& u) {
+  return o.position_error >= 0.0 ? o.position_error : u.obstacle_position;
+}
+inline double obstacle_radius_error(const Obstacle& o, const DeclaredUncertainty& u) {
+  return o.radius_error >= 0.0 ? o.radius_error : u.obstacle_radius;
+}
+/// Whether o declares an error of its own above zero (its clearances then carry a margin, whatever
+/// else is declared).
+inline bool declares_error(const Obstacle& o) { return o.position_error > 0.0 || o.radius_error > 0.0; }
+
 /// The clearance that covers the declared uncertainty at one barrier point: its ρ raised by the
-/// point's static margin (static_point_margin), the obstacle's position and radius errors, and what
-/// the point (at most `point_speed`) and the obstacle (`obstacle_speed`) travel over the declared
-/// delays. The safety filter's barriers and the detour planner's checks both use it.
+/// point's static margin (static_point_margin), the obstacle's position and radius errors
+/// (`obstacle_error`, their sum), and what the point (at most `point_speed`) and the obstacle
+/// (`obstacle_speed`) travel over the declared delays. The safety filter's barriers and the detour
+/// planner's checks both use it.
 inline double inflated_clearance(double clearance, double static_margin, const DeclaredUncertainty& u,
-                                 double point_speed, double obstacle_speed) {
-  return clearance + static_margin + u.obstacle_position + u.obstacle_radius +
-         u.total_delay() * (point_speed + obstacle_speed);
+                                 double point_speed, double obstacle_speed, double obstacle_error) {
+  return clearance + static_margin + obstacle_error + u.total_delay() * (point_speed + obstacle_speed);
 }
 
 }  // namespace mcbf

@@ -152,11 +152,14 @@ class ConsistencyMonitor {
       if (r > allowed[i]) return latch(t, Inconsistency::kState, i, r - allowed[i]);
     }
     if (obstacles.size() != num_prev_) return;  // a changed list: nothing to match
-    const double allowed_position = kSlack * 2.0 * u_.obstacle_position + kAbsTolerance;
-    const double allowed_radius = kSlack * 2.0 * u_.obstacle_radius + kAbsTolerance;
     for (int j = 0; j < num_prev_; ++j) {
       const Obstacle& o = obstacles[j];
       const Obstacle expected = obstacles_prev_[j].advanced(dt);
+      // Each report within its own declared error of the truth (the obstacle's, else the default).
+      const double allowed_position =
+          kSlack * (obstacle_position_error(o, u_) + obstacle_position_error(expected, u_)) + kAbsTolerance;
+      const double allowed_radius =
+          kSlack * (obstacle_radius_error(o, u_) + obstacle_radius_error(expected, u_)) + kAbsTolerance;
       if (o.kind != expected.kind || o.num_vertices != expected.num_vertices) continue;  // another shape now
       // How far it moved from where it was expected: its centre, or for a shape the farthest vertex
       // (a turn shows there).

@@ -57,6 +57,11 @@ struct Obstacle {
   double yaw_rate = 0.0;                                     ///< [rad/s]
   int num_vertices = 1;                                      ///< of the core
   std::array<Point2<double>, kMaxShapeVertices> vertices{};  ///< the core's, in the obstacle's frame
+  /// This obstacle's own declared bounds on its reported error (a surveyed post against a tracked
+  /// animal) [m]: |centre reported − true| and |radius reported − true|. Negative: the declared
+  /// default of the controller ([safety.uncertainty] obstacle_position, obstacle_radius).
+  double position_error = -1.0;
+  double radius_error = -1.0;
 
   /// A disc of `radius` about (x, y).
   static Obstacle disc(double x, double y, double radius, double vx = 0.0, double vy = 0.0) {
@@ -129,7 +134,8 @@ struct Obstacle {
 
   bool is_finite() const {
     bool finite = std::isfinite(x) && std::isfinite(y) && std::isfinite(radius) && std::isfinite(vx) &&
-                  std::isfinite(vy) && std::isfinite(heading) && std::isfinite(yaw_rate);
+                  std::isfinite(vy) && std::isfinite(heading) && std::isfinite(yaw_rate) &&
+                  std::isfinite(position_error) && std::isfinite(radius_error);
     for (int i = 0; i < num_vertices && i < kMaxShapeVertices; ++i)
       finite = finite && std::isfinite(vertices[i].x) && std::isfinite(vertices[i].y);
     return finite;
@@ -160,9 +166,15 @@ struct Obstacle {
   /// there was none.
   template <class Report>
   bool check(Report&& report) const {
-    const std::pair<const char*, double> fields[] = {
-        {".x", x},   {".y", y},   {".heading", heading},  {".radius", radius},
-        {".vx", vx}, {".vy", vy}, {".yaw_rate", yaw_rate}};
+    const std::pair<const char*, double> fields[] = {{".x", x},
+                                                     {".y", y},
+                                                     {".heading", heading},
+                                                     {".radius", radius},
+                                                     {".vx", vx},
+                                                     {".vy", vy},
+                                                     {".yaw_rate", yaw_rate},
+                                                     {".position_error", position_error},
+                                                     {".radius_error", radius_error}};
     for (const auto& [name, value] : fields)
       if (!std::isfinite(value)) return report(name, -1, &value, "expected a finite number"), false;
     if (kind != ShapeKind::kDisc && kind != ShapeKind::kBox && kind != ShapeKind::kPolygon &&

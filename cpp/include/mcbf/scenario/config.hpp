@@ -193,10 +193,11 @@ std::vector<ClearancePoint> clearance_points(const SafetyFilterConfig& c, const 
     // The filter's inflated clearance at the reference speed; an obstacle's own speed is the
     // planner's business (it moves the obstacles along its rollouts).
     const double clearance =
-        u.any() ? inflated_clearance(
-                      p.clearance, static_point_margin(model.params().l2, p.body, p.offset, u), u,
-                      delay_speed_bound(model, speed, u) * point_speed_factor(model, p.body, p.offset, u), 0.0)
-                : p.clearance;
+        u.any()
+            ? inflated_clearance(p.clearance, static_point_margin(model.params().l2, p.body, p.offset, u), u,
+                                 delay_speed_bound(model, speed, u) * point_speed_factor(model, p.body, p.offset, u),
+                                 0.0, u.obstacle_position + u.obstacle_radius)
+            : p.clearance;
     // With the filter's speed term, which the planner applies at each sample's own speed.
     out.push_back({p.body, p.offset, clearance, p.speed_weight});
   }
