@@ -380,10 +380,11 @@ class SafetyFilter {
   /// The backup check on the QP's answer in out.w_safe (status `qp`: kOk or kRelaxed), with the committed
   /// plan (committed_plan.hpp): at most two trajectories are integrated.
   ///   - The answer, with the plan's manoeuvre. Verified: applied, and it is the plan from now on.
-  ///   - Otherwise, while the plan still describes the world: one candidate more, a blend of the answer
-  ///     with the plan's next input (its λ learnt over the steps: doubled after a verified blend, halved
-  ///     after a rejected one), or, every other time, the answer with the other manoeuvre. Verified: it is
-  ///     the plan; not: the plan's next input is applied (kCommitted), verified by induction.
+  ///   - Otherwise, while the plan still describes the world: one candidate more, in turn a blend of the
+  ///     answer with the plan's next input (its λ learnt over the steps: doubled after a verified blend,
+  ///     halved after a rejected one), the answer with the other manoeuvre, and the answer's steering
+  ///     with the plan's braking. Verified: it is the plan; not: the plan's next input is applied
+  ///     (kCommitted), verified by induction.
   ///   - When no plan describes the world (none yet, the estimate or the obstacles off it): the
   ///     manoeuvre's input from here. Not verified: the step is kRelaxed, and the other manoeuvre is tried
   ///     first at the next.
@@ -445,6 +446,7 @@ class SafetyFilter {
           out.w_safe = w;
           out.backup_blend = kind == 0 ? blend_ : 1.0;
           out.backup = kind == 1 ? BackupOutcome::kAnswer : BackupOutcome::kBlend;
+          if (kind == 1 && qp == SafetyStatus::kOk) status = SafetyStatus::kOk;  // the hard QP's own answer
           if (kind == 0) blend_ = std::min(kMaxBlend, 2.0 * blend_);
         } else {
           applied_ = committed_;
