@@ -54,6 +54,7 @@ MCBF_BINDING(60, simulator) {
         d["covered"] = log.covered;
         d["backup"] = log.backup;
         d["backup_checks"] = log.backup_checks;
+        d["backup_violation"] = log.backup_violation;
         return d;
       },
       py::arg("scenario"), py::arg("model"), py::arg("scheme"),

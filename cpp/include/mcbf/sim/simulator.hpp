@@ -57,6 +57,9 @@ struct SimulationLog : JudgedTrajectory {
   // What the backup check did, per control step (M): its BackupOutcome (kOff without a filter) and the
   // trajectories it integrated.
   Eigen::VectorXi backup, backup_checks;
+  // What the check found first on the QP's answer when it rejected it (a BackupViolation; kNone when
+  // it was verified with the plan's manoeuvre, or not checked).
+  Eigen::VectorXi backup_violation;
 };
 
 /// Simulates `scenario` with `Model` under `scheme`. Throws std::invalid_argument on a scenario that
@@ -104,6 +107,7 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
   for (Eigen::VectorXi* v : {&log.dropped, &log.uncertainty_exceeded, &log.covered}) v->resize(M);
   log.backup = Eigen::VectorXi::Constant(M, static_cast<int>(BackupOutcome::kOff));
   log.backup_checks = Eigen::VectorXi::Zero(M);
+  log.backup_violation = Eigen::VectorXi::Zero(M);
 
   Plant<Model> plant(truth, controller.initial_state(), clock.substep());
   Sensing<Model> sensing(scenario, no, clock.substep());
@@ -168,6 +172,7 @@ SimulationLog simulate(const Scenario& scenario, SafetyScheme scheme) {
         const auto& r = controller.filter_result();
         log.backup[m] = static_cast<int>(r.backup);
         log.backup_checks[m] = r.backup_checks;
+        log.backup_violation[m] = static_cast<int>(r.backup_rejected.violation);
         if (num_rows < 0) {
           num_rows = r.num_barriers;
           for (int i = 0; i < num_rows; ++i) row_ids[i] = r.barriers[i].id;
