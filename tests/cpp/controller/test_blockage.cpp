@@ -2,9 +2,12 @@
 // min_progress while the filter intervenes; a vehicle edging forward slower than min_progress per
 // blocked_after stays blocked (a creep is not progress), while a jump far along the path is
 // progress; one released by the filter is unblocked within the step that is real progress; at the path's end, off it,
-// blocked without the filter.
+// blocked without the filter; under a declared position error, noisy readings are neither progress nor
+// a stall.
 
 #include <gtest/gtest.h>
+
+#include <random>
 
 #include "mcbf/controller/blockage.hpp"
 
@@ -70,6 +73,64 @@ TEST(Blockage, AtThePathsEndButOffItIsBlockedWithoutTheFilter) {
   m.drive(s, 4.0, 5.0, false);
   EXPECT_FALSE(m.drive(s, 0.0, 4.0, false, false).blocked);  // at rest, nothing holds it: not blocked
   EXPECT_TRUE(m.drive(s, 0.0, 0.1, false, true).blocked);    // but its progress is at the end
+}
+
+// Progress read from an estimate whose position error is within ±e (uniform noise on the arc length):
+// steps of 0.1 s for `seconds` at `speed`; true when blocked at any update.
+bool noisy_drive(BlockageMonitor& monitor, double& t, double& s, double speed, double seconds, double e,
+                 std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  NoFilter none;
+  bool blocked = false;
+  for (int k = 0; k < static_cast<int>(seconds / 0.1 + 0.5); ++k) {
+    t += 0.1;
+    s += speed * 0.1;
+    blocked |= monitor.update(t, s + e * unit(rng), false, false, true, &none).blocked;
+  }
+  return blocked;
+}
+
+TEST(Blockage, UnderADeclaredPositionErrorNoiseIsNeitherProgressNorAStall) {
+  const double e = 0.85;      // the Euclidean bound of 0.6 m per axis
+  const double creep = 0.02;  // a vehicle rocking about rest drifts a few cm/s: a creep, not progress
+  int fooled = 0;
+  for (unsigned seed = 1; seed <= 10; ++seed) {
+    // Read through the noise, the exact rule takes a reading that the noise carried a metre on, after
+    // a step that looks fast, for progress: the stall clock restarts again and again.
+    {
+      BlockageMonitor monitor{ProgressSpec{}};
+      std::mt19937_64 rng(seed);
+      double t = 0.0, s = 10.0;
+      std::uniform_real_distribution<double> unit(-1.0, 1.0);
+      NoFilter none;
+      for (int k = 0; k < 600; ++k) {
+        t += 0.1;
+        s += creep * 0.1;
+        if (k >= 300 && !monitor.update(t, s + e * unit(rng), false, false, true, &none).blocked) ++fooled;
+        if (k < 300) monitor.update(t, s + e * unit(rng), false, false, true, &none);
+      }
+    }
+    // The rule that knows the bound says blocked within its grown window and stays so.
+    BlockageMonitor monitor{ProgressSpec{}};
+    monitor.set_position_error(e);
+    std::mt19937_64 rng(seed);
+    double t = 0.0, s = 10.0;
+    noisy_drive(monitor, t, s, creep, 14.0, e, rng);  // the window: 3 s × (0.5 + 1.7) / 0.5 = 13.2 s
+    EXPECT_TRUE(monitor.state().blocked) << "seed " << seed;
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    NoFilter none;
+    for (int k = 0; k < 600; ++k) {
+      t += 0.1;
+      s += creep * 0.1;
+      EXPECT_TRUE(monitor.update(t, s + e * unit(rng), false, false, true, &none).blocked) << "seed " << seed;
+    }
+    // A vehicle driving at 1 m/s through the same noise is never blocked.
+    BlockageMonitor moving{ProgressSpec{}};
+    moving.set_position_error(e);
+    double t2 = 0.0, s2 = 0.0;
+    EXPECT_FALSE(noisy_drive(moving, t2, s2, 1.0, 60.0, e, rng)) << "seed " << seed;
+  }
+  EXPECT_GT(fooled, 100);  // of 3,000 updates: what the grown rule is for
 }
 
 }  // namespace

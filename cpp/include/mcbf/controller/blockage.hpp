@@ -37,7 +37,20 @@ class BlockageMonitor {
   /// How long after the filter last changed the input it still counts as holding the vehicle [s].
   static constexpr double kInterventionMemory = 1.0;
 
-  explicit BlockageMonitor(const ProgressSpec& spec) : spec_(spec) {}
+  explicit BlockageMonitor(const ProgressSpec& spec)
+      : spec_(spec), min_progress_(spec.min_progress), blocked_after_(spec.blocked_after) {}
+
+  /// The declared bound on the estimate's position error [m]. The progress is measured from the
+  /// estimate, so two readings of a vehicle at rest may differ by twice it: only a step of
+  /// min_progress + 2 e is certain to be progress, and the rate asked of a vehicle stays the same
+  /// (min_progress per blocked_after), so the window grows in proportion. Noise then neither fakes
+  /// progress (a vehicle rocking at rest reads as steps of a metre) nor hides it. 0: the exact rule.
+  void set_position_error(double e) {
+    error_ = std::isfinite(e) ? std::max(0.0, e) : 0.0;
+    min_progress_ = spec_.min_progress + 2.0 * error_;
+    blocked_after_ =
+        spec_.min_progress > 0.0 ? spec_.blocked_after * min_progress_ / spec_.min_progress : spec_.blocked_after;
+  }
 
   void reset() {
     has_mark_ = false;
@@ -52,12 +65,16 @@ class BlockageMonitor {
   const BlockageState& update(double t, double progress, bool finished, bool at_end, bool intervened,
                               const FilterResult* filter) {
     if (has_mark_ && t < mark_t_) has_mark_ = false;  // a clock that went back: start over
-    if (!has_mark_ || progress > mark_s_ + spec_.min_progress) {
+    if (!has_mark_ || progress > mark_s_ + min_progress_) {
       // A step completed while moving slower than min_progress per blocked_after (since the last
       // update) is a creep (a vehicle held by the filter edging forward a few millimetres a step), not
       // progress: it stays stalled since before. The rate is the latest one, not the step's mean: a
       // vehicle that stood and now drives, or whose state jumped far along the path, is progressing.
-      const bool crept = has_mark_ && (progress - last_s_) * spec_.blocked_after < spec_.min_progress * (t - last_t_);
+      // Under a declared position error one update's step is mostly noise: the rate is the least the
+      // progress since the last mark can be (the readings' 2e taken off), over the time since it.
+      const double step = error_ > 0.0 ? progress - mark_s_ - 2.0 * error_ : progress - last_s_;
+      const double over = error_ > 0.0 ? t - mark_t_ : t - last_t_;
+      const bool crept = has_mark_ && step * blocked_after_ < min_progress_ * over;
       if (!crept) stalled_since_ = t;
       mark_s_ = progress;
       mark_t_ = t;
@@ -67,7 +84,7 @@ class BlockageMonitor {
     last_t_ = t;
     if (intervened) last_intervention_t_ = t;
     state_.stalled_for = t - stalled_since_;
-    state_.blocked = !finished && state_.stalled_for >= spec_.blocked_after &&
+    state_.blocked = !finished && state_.stalled_for >= blocked_after_ &&
                      (at_end || t - last_intervention_t_ <= kInterventionMemory);
     state_.num_blocking = 0;
     if (state_.blocked && filter != nullptr) name_blocking(*filter);
@@ -112,6 +129,8 @@ class BlockageMonitor {
   }
 
   ProgressSpec spec_;
+  double min_progress_, blocked_after_;  ///< the spec's, grown by the declared position error
+  double error_ = 0.0;                   ///< the declared position error [m]
   bool has_mark_ = false;
   double mark_s_ = 0.0, mark_t_ = 0.0;  ///< the last step of min_progress: where and when
   double stalled_since_ = 0.0;          ///< the end of the last step that was progress, not a creep

@@ -414,6 +414,7 @@ Controller<Model, MaxObstacles, N>::Controller(const Scenario& scenario, SafetyS
   detours_ = reference_mode_ == ReferenceMode::kProgress && lookahead_.enabled();
   deferred_ = scenario.detour.deferred;
   detour_.resize(lookahead_.capacity());
+  blockage_.set_position_error(uncertainty_.position);
   reset();
 } catch (const std::invalid_argument& e) {
   // A ScenarioError in the file's words: the components name their own settings
