@@ -70,6 +70,8 @@ int main() try {
     seen.radius.push_back(o.radius);
     seen.vx.push_back(o.vx);
     seen.vy.push_back(o.vy);
+    seen.position_error.push_back(o.position_error);  // how well it is known [m]; negative: the default
+    seen.radius_error.push_back(o.radius_error);
   }
 
   const double period = daemon.controller().period();  // how often the vehicle sends its state [s]

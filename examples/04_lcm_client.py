@@ -51,6 +51,9 @@ try:
     seen.x, seen.y = [o.x for o in scenario.obstacles], [o.y for o in scenario.obstacles]
     seen.radius = [o.radius for o in scenario.obstacles]
     seen.vx, seen.vy = [o.vx for o in scenario.obstacles], [o.vy for o in scenario.obstacles]
+    # How well perception knows each one [m]; negative: the controller's default ([safety.uncertainty]).
+    seen.position_error = [o.position_error for o in scenario.obstacles]
+    seen.radius_error = [o.radius_error for o in scenario.obstacles]
 
     plant = _core.Msttr(scenario.vehicle)  # the vehicle itself: the model integrated with RK4
     steps = round(scenario.simulation.duration / period)

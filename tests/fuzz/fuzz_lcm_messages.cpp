@@ -51,6 +51,7 @@ obstacles_t previous_obstacles() {
   m.count = 3;
   m.x = m.y = m.vx = m.vy = {1.0, 2.0, 3.0};
   m.radius = {1.0, 1.0, 1.0};
+  m.position_error = m.radius_error = {0.5, -1.0, 0.25};
   return m;
 }
 obstacle_shapes_t previous_shapes() {
@@ -149,7 +150,8 @@ io::Rejection check_obstacles(const obstacles_t& m, int capacity) {
   for (int j = 0; j < count; ++j) {
     const Obstacle& o = out[j];
     if (!(std::isfinite(o.x) && std::isfinite(o.y) && std::isfinite(o.vx) && std::isfinite(o.vy) &&
-          std::isfinite(o.radius) && o.radius > 0.0))
+          std::isfinite(o.radius) && o.radius > 0.0 && std::isfinite(o.position_error) &&
+          std::isfinite(o.radius_error)))
       bug("obstacles_t", "read_obstacles accepted a non-finite disc or a radius <= 0");
   }
   return why;

@@ -69,7 +69,7 @@ def scenario_seeds() -> dict[str, str]:
 
 
 def lcm_seeds() -> dict[str, bytes]:
-    from mcbf.lcmtypes import command_t, diagnostics_t, obstacles_t, state_t, trajectory_t
+    from mcbf.lcmtypes import command_t, diagnostics_t, obstacle_shapes_t, obstacles_t, state_t, trajectory_t
 
     seeds = {}
     for model, nx in ((0, 8), (1, 5)):
@@ -88,7 +88,16 @@ def lcm_seeds() -> dict[str, bytes]:
         m.radius = [1.0 + 0.5 * j for j in range(n)]
         m.vx = [0.0] * n
         m.vy = [0.25] * n
+        m.position_error = [0.05 * j - 0.05 for j in range(n)]  # the first the default (negative), then declared
+        m.radius_error = [-1.0] + [0.02] * (n - 1) if n else []
         seeds[f"obstacles-{n}.bin"] = m.encode()
+    m = obstacle_shapes_t()  # a box declaring its errors and a wall declaring none
+    m.utime, m.count, m.kind = 2_000_000, 2, [1, 3]
+    m.x, m.y, m.heading, m.radius = [8.0, 20.0], [1.5, -3.0], [0.3, 0.0], [0.0, 0.15]
+    m.vx, m.vy, m.yaw_rate, m.num_vertices, m.total_vertices = [0.5, 0.0], [0.0, 0.0], [0.1, 0.0], [4, 2], 6
+    m.vertex_x, m.vertex_y = [1.0, -1.0, -1.0, 1.0, -12.0, 12.0], [0.8, 0.8, -0.8, -0.8, 0.0, 0.0]
+    m.position_error, m.radius_error = [0.1, -1.0], [0.05, -1.0]
+    seeds["obstacle-shapes-2.bin"] = m.encode()
     for nu in (3, 2):
         m = command_t()
         m.utime, m.state_seq, m.state_utime, m.nu = 3, 7, 1_000_000, nu

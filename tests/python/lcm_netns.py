@@ -105,6 +105,7 @@ def obstacles_bytes(utime, edit=None):  # the scenario's discs, edited by edit(m
     m = obstacles_t(); m.utime = utime; m.count = len(sc.obstacles)
     m.x = [o.x for o in sc.obstacles]; m.y = [o.y for o in sc.obstacles]; m.radius = [o.radius for o in sc.obstacles]
     m.vx = [o.vx for o in sc.obstacles]; m.vy = [o.vy for o in sc.obstacles]
+    m.position_error = [o.position_error for o in sc.obstacles]; m.radius_error = [o.radius_error for o in sc.obstacles]
     if edit: edit(m)
     return m.encode()
 

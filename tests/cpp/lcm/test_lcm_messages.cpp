@@ -71,6 +71,8 @@ TEST(LcmMessages, ObstaclesRoundTrip) {
     m.radius.push_back(std::abs(rnd()) + 0.1);
     m.vx.push_back(rnd());
     m.vy.push_back(rnd());
+    m.position_error.push_back(rnd());  // either sign: negative is the controller's default
+    m.radius_error.push_back(rnd());
   }
   const obstacles_t r = round_trip(m);
   EXPECT_EQ(r.utime, 99);
@@ -81,6 +83,8 @@ TEST(LcmMessages, ObstaclesRoundTrip) {
     EXPECT_EQ(r.radius[j], m.radius[j]);
     EXPECT_EQ(r.vx[j], m.vx[j]);
     EXPECT_EQ(r.vy[j], m.vy[j]);
+    EXPECT_EQ(r.position_error[j], m.position_error[j]);
+    EXPECT_EQ(r.radius_error[j], m.radius_error[j]);
   }
   obstacles_t empty;
   empty.utime = 5;
@@ -217,6 +221,8 @@ TEST(LcmIo, ObstaclesRejections) {
   ASSERT_EQ(n, 2);
   EXPECT_EQ(out[1].radius, 1.5);
   EXPECT_EQ(out[0].vy, -0.2);
+  EXPECT_EQ(out[0].position_error, -1.0);  // none declared: the default travels as it is
+  EXPECT_EQ(out[0].radius_error, -1.0);
 
   EXPECT_EQ(io::read_obstacles(m, out, 1, n), io::Rejection::kCount);  // more than the buffer
   obstacles_t bad = m;
@@ -239,6 +245,43 @@ TEST(LcmIo, ObstaclesRejections) {
   bad = m;
   bad.x.pop_back();  // an array shorter than its count (hand-built message)
   EXPECT_EQ(io::read_obstacles(bad, out, 4, n), io::Rejection::kSize);
+  bad = m;
+  bad.radius_error.pop_back();
+  EXPECT_EQ(io::read_obstacles(bad, out, 4, n), io::Rejection::kSize);
+}
+
+TEST(LcmIo, ObstaclesCarryTheirDeclaredErrors) {
+  // A surveyed post (2 cm, 0), one undeclared (-1: the default) and one declared by a sender that
+  // writes any negative number for "the default" (-0.5, -3).
+  Obstacle in[3] = {{1, 2, 0.5, 0.1, -0.2}, {-3, 4, 1.5, 0, 0}, {6, 7, 1, 0, 0}};
+  in[0].position_error = 0.02, in[0].radius_error = 0.0;
+  in[2].position_error = -0.5, in[2].radius_error = -3.0;
+  obstacles_t m;
+  io::write_obstacles(10, in, 3, m);
+  const std::vector<double> position = {0.02, -1.0, -0.5}, radius = {0.0, -1.0, -3.0};
+  EXPECT_EQ(m.position_error, position);
+  EXPECT_EQ(m.radius_error, radius);
+  const obstacles_t r = round_trip(m);
+  Obstacle out[4];
+  int n = -1;
+  ASSERT_EQ(io::read_obstacles(r, out, 4, n), io::Rejection::kNone);
+  ASSERT_EQ(n, 3);
+  for (int j = 0; j < 3; ++j) {
+    EXPECT_EQ(out[j].position_error, position[j]) << j;
+    EXPECT_EQ(out[j].radius_error, radius[j]) << j;
+  }
+
+  io::RejectionDetail why;
+  obstacles_t bad = m;
+  bad.position_error[1] = std::numeric_limits<double>::quiet_NaN();
+  n = 77;
+  EXPECT_EQ(io::read_obstacles(bad, out, 4, n, &why), io::Rejection::kNonFinite);
+  EXPECT_STREQ(why.text, "position_error[1] = nan: expected a finite number (negative: the default)");
+  EXPECT_EQ(n, 77);
+  bad = m;
+  bad.radius_error[2] = -std::numeric_limits<double>::infinity();
+  EXPECT_EQ(io::read_obstacles(bad, out, 4, n, &why), io::Rejection::kNonFinite);
+  EXPECT_STREQ(why.text, "radius_error[2] = -inf: expected a finite number (negative: the default)");
 }
 
 TEST(LcmIo, CommandWriteRead) {
@@ -304,7 +347,7 @@ TEST(LcmMessages, DecodeRefusesLyingCounts) {
   const Obstacle in[1] = {{1, 2, 0.5, 0.1, -0.2}};
   obstacles_t o;
   io::write_obstacles(10, in, 1, o);
-  const std::vector<uint8_t> good = bytes_of(o);  // hash 8, utime 8, count 4 at byte 16, 5 doubles
+  const std::vector<uint8_t> good = bytes_of(o);  // hash 8, utime 8, count 4 at byte 16, 7 doubles
   for (const int32_t count : {-1, std::numeric_limits<int32_t>::min(), std::numeric_limits<int32_t>::max(),
                               0x20000001 /* 8 * count wraps to 8 */, 2 /* one more than there is */}) {
     std::vector<uint8_t> b = good;
@@ -367,18 +410,24 @@ TEST(LcmMessages, DecodeNamesTheFieldThatBrokeTheMessage) {
   const Obstacle in[1] = {{1, 2, 0.5, 0.1, -0.2}};
   obstacles_t o;
   io::write_obstacles(10, in, 1, o);
-  const std::vector<uint8_t> good = bytes_of(o);  // hash 8, utime 8, count 4 at byte 16, 5 doubles: 60
-  ASSERT_EQ(good.size(), 60u);
+  const std::vector<uint8_t> good = bytes_of(o);  // hash 8, utime 8, count 4 at byte 16, 7 doubles: 76
+  ASSERT_EQ(good.size(), 76u);
   std::vector<uint8_t> b = good;
   put_i32(b, 16, -1);
-  EXPECT_EQ(refusal<obstacles_t>(b), "obstacles_t: count = -1 < 0 (byte 20 of 60)");
+  EXPECT_EQ(refusal<obstacles_t>(b), "obstacles_t: count = -1 < 0 (byte 20 of 76)");
   put_i32(b, 16, std::numeric_limits<int32_t>::max());  // 40 bytes per disc: 85899345880 bytes
   EXPECT_EQ(
       refusal<obstacles_t>(b),
-      "obstacles_t: x, y, radius, vx, vy (2147483647 × 40 bytes) needs 85899345880 bytes, 40 left (byte 20 of 60)");
+      "obstacles_t: x, y, radius, vx, vy (2147483647 × 40 bytes) needs 85899345880 bytes, 56 left (byte 20 of 76)");
+  put_i32(b, 16, 2);  // the first five arrays of 2 discs take 80 bytes; 56 are there
+  EXPECT_EQ(refusal<obstacles_t>(b),
+            "obstacles_t: x, y, radius, vx, vy (2 × 40 bytes) needs 80 bytes, 56 left (byte 20 of 76)");
+  b.assign(good.begin(), good.end() - 8);  // the last disc's radius_error cut off
+  EXPECT_EQ(refusal<obstacles_t>(b),
+            "obstacles_t: position_error, radius_error (1 × 16 bytes) needs 16 bytes, 8 left (byte 60 of 68)");
   b = good;
   b.push_back(7);
-  EXPECT_EQ(refusal<obstacles_t>(b), "obstacles_t: 1 bytes after the end of the message (byte 60 of 61)");
+  EXPECT_EQ(refusal<obstacles_t>(b), "obstacles_t: 1 bytes after the end of the message (byte 76 of 77)");
   b.assign(good.begin(), good.begin() + 18);  // cut inside the count
   EXPECT_EQ(refusal<obstacles_t>(b), "obstacles_t: count needs 4 bytes, 2 left (byte 16 of 18)");
   b.assign(good.begin(), good.begin() + 3);

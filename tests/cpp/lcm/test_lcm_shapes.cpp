@@ -30,7 +30,9 @@ std::vector<Obstacle> scene() {
   s.push_back(Obstacle::polygon(pentagon, 5));
   s.push_back(Obstacle::segment(-5.0, 8.0, 25.0, 8.0, 0.3));
   s.push_back(Obstacle{-3.0, 4.0, 1.25, 0.0, 0.0});
-  s[2].radius = 0.2;  // a rounded polygon
+  s[2].radius = 0.2;                                    // a rounded polygon
+  s[1].position_error = 0.1, s[1].radius_error = 0.05;  // declared errors: a tracked box,
+  s[3].position_error = 0.02;                           // a surveyed wall (its radius error the default)
   for (const Obstacle& o : s) o.validate("scene");
   return s;
 }
@@ -50,6 +52,8 @@ void expect_same(const Obstacle& a, const Obstacle& b, int j) {
   EXPECT_EQ(a.vx, b.vx) << j;
   EXPECT_EQ(a.vy, b.vy) << j;
   EXPECT_EQ(a.yaw_rate, b.yaw_rate) << j;
+  EXPECT_EQ(a.position_error, b.position_error) << j;
+  EXPECT_EQ(a.radius_error, b.radius_error) << j;
   ASSERT_EQ(a.num_vertices, b.num_vertices) << j;
   for (int i = 0; i < a.num_vertices; ++i) {
     EXPECT_EQ(a.vertices[i].x, b.vertices[i].x) << j << " vertex " << i;
@@ -62,6 +66,9 @@ TEST(LcmShapes, EveryKindRoundTripsOverMemq) {
   obstacle_shapes_t m;
   io::write_obstacle_shapes(123456, in.data(), static_cast<int>(in.size()), m);
   EXPECT_EQ(m.total_vertices, 1 + 4 + 5 + 2 + 1);
+  const std::vector<double> position = {-1.0, 0.1, -1.0, 0.02, -1.0}, radius = {-1.0, 0.05, -1.0, -1.0, -1.0};
+  EXPECT_EQ(m.position_error, position);  // scene()'s, by hand
+  EXPECT_EQ(m.radius_error, radius);
 
   lcm::LCM lcm("memq://");
   ASSERT_TRUE(lcm.good());
@@ -121,24 +128,30 @@ TEST(LcmShapes, DecodeNamesALyingCount) {
   obstacle_shapes_t m;
   io::write_obstacle_shapes(7, in.data(), 2, m);  // a disc and a box: 5 vertices
   const std::vector<uint8_t> good = bytes_of(m);
-  // hash 8, utime 8, count at 16, kind 2 × 1, 7 × 2 doubles, num_vertices 2 × 1: total_vertices at 136.
-  ASSERT_EQ(good.size(), 140u + 5 * 16);
+  // hash 8, utime 8, count at 16, kind 2 × 1, 7 × 2 doubles, num_vertices 2 × 1: total_vertices at 136;
+  // 5 × 2 vertex doubles, then 2 × 2 declared errors.
+  ASSERT_EQ(good.size(), 140u + 5 * 16 + 2 * 16);
   obstacle_shapes_t back;
   io::RejectionDetail why;
   std::vector<uint8_t> b = good;
   put_i32(b, 16, -1);
   EXPECT_FALSE(io::decode(b.data(), static_cast<int>(b.size()), back, &why));
-  EXPECT_STREQ(why.text, "obstacle_shapes_t: count = -1 < 0 (byte 20 of 220)");
+  EXPECT_STREQ(why.text, "obstacle_shapes_t: count = -1 < 0 (byte 20 of 252)");
   b = good;
   put_i32(b, 136, std::numeric_limits<int32_t>::max());
   EXPECT_FALSE(io::decode(b.data(), static_cast<int>(b.size()), back, &why));
   EXPECT_STREQ(why.text,
-               "obstacle_shapes_t: vertex_x, vertex_y (2147483647 × 16 bytes) needs 34359738352 bytes, 80 left "
-               "(byte 140 of 220)");
+               "obstacle_shapes_t: vertex_x, vertex_y (2147483647 × 16 bytes) needs 34359738352 bytes, 112 left "
+               "(byte 140 of 252)");
   b = good;
   put_i32(b, 136, 4);  // one vertex fewer than there are: 16 bytes left over
   EXPECT_FALSE(io::decode(b.data(), static_cast<int>(b.size()), back, &why));
-  EXPECT_STREQ(why.text, "obstacle_shapes_t: 16 bytes after the end of the message (byte 204 of 220)");
+  EXPECT_STREQ(why.text, "obstacle_shapes_t: 16 bytes after the end of the message (byte 236 of 252)");
+  b.assign(good.begin(), good.end() - 1);  // the last declared error cut short
+  EXPECT_FALSE(io::decode(b.data(), static_cast<int>(b.size()), back, &why));
+  EXPECT_STREQ(why.text,
+               "obstacle_shapes_t: position_error, radius_error (2 × 16 bytes) needs 32 bytes, 31 left "
+               "(byte 220 of 251)");
 }
 
 /// A good message of scene(), broken by `edit`, is refused for `reason` with exactly `text`, and the
@@ -192,6 +205,12 @@ TEST(LcmShapes, MalformedMessagesAreRefusedByFieldAndIndex) {
         for (int i = 0; i < 4; ++i) m.vertex_x.push_back(0.0), m.vertex_y.push_back(0.0);
       },
       R::kVertices, "num_vertices[2] = 9: a polygon has 3 to 8");
+  expect_refused([](obstacle_shapes_t& m) { m.radius_error.pop_back(); }, R::kSize,
+                 "array lengths differ from count = 5");
+  expect_refused([](obstacle_shapes_t& m) { m.position_error[3] = std::nan(""); }, R::kNonFinite,
+                 "position_error[3] = nan: expected a finite number (negative: the default)");
+  expect_refused([](obstacle_shapes_t& m) { m.radius_error[1] = INFINITY; }, R::kNonFinite,
+                 "radius_error[1] = inf: expected a finite number (negative: the default)");
   expect_refused([](obstacle_shapes_t& m) { m.heading[2] = std::nan(""); }, R::kNonFinite,
                  "heading[2] = nan: expected a finite number");
   expect_refused([](obstacle_shapes_t& m) { m.yaw_rate[4] = INFINITY; }, R::kNonFinite,
@@ -249,14 +268,16 @@ TEST(LcmShapes, ReadingAllocatesNothing) {
   EXPECT_EQ(counter.count(), 0u);
 }
 
-TEST(LcmShapes, TheDiscMessageIsUnchanged) {
-  // The fingerprint lcm-gen derives from obstacles_t's fields: a log recorded before shapes existed
-  // still decodes, and a sender built then still talks to the daemon.
-  EXPECT_EQ(static_cast<uint64_t>(obstacles_t::getHash()), 0x0d59ed9f5b7ec6e9ull);
+TEST(LcmShapes, TheDiscMessagesFingerprintIsPinned) {
+  // The fingerprint lcm-gen derives from obstacles_t's fields. Every field added changes it, and a
+  // sender built or a log recorded before is then refused (decode_failure: fingerprint): a change
+  // here is a deliberate break of the wire, said in docs/lcm.md. The declared errors were the last
+  // (0x0d59ed9f5b7ec6e9 before them).
+  EXPECT_EQ(static_cast<uint64_t>(obstacles_t::getHash()), 0x172920e8ffad892dull);
   const Obstacle in[2] = {Obstacle::disc(1, 2, 0.5, 0.1, -0.2), Obstacle::disc(-3, 4, 2, 0, 0)};
   obstacles_t m;
   io::write_obstacles(10, in, 2, m);
-  EXPECT_EQ(m.getEncodedSize(), 8 + 8 + 4 + 2 * 5 * 8);
+  EXPECT_EQ(m.getEncodedSize(), 8 + 8 + 4 + 2 * 7 * 8);
   Obstacle out[2];
   int n = 0;
   ASSERT_EQ(io::read_obstacles(m, out, 2, n), io::Rejection::kNone);

@@ -42,9 +42,10 @@ def test_obstacles_round_trip_including_empty():
     m.x, m.y = list(rng.normal(size=4)), list(rng.normal(size=4))
     m.radius = list(rng.uniform(0.1, 3, size=4))
     m.vx, m.vy = list(rng.normal(size=4)), list(rng.normal(size=4))
+    m.position_error, m.radius_error = list(rng.normal(size=4)), list(rng.normal(size=4))
     r = round_trip(m)
     assert r.count == 4
-    for f in ("x", "y", "radius", "vx", "vy"):
+    for f in ("x", "y", "radius", "vx", "vy", "position_error", "radius_error"):
         assert list(getattr(r, f)) == getattr(m, f)
     e = obstacles_t()
     e.utime, e.count = 1, 0

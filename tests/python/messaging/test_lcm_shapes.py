@@ -122,6 +122,7 @@ def shapes_message(utime, edit=None):  # a box (vertices 0-3) and a wall (4-5), 
     m = obstacle_shapes_t(); m.utime = utime; m.count = 2
     m.kind = [1, 3]; m.x = [8.0, 20.0]; m.y = [1.5, -3.0]; m.heading = [0.3, 0.0]; m.radius = [0.0, 0.15]
     m.vx = [0.0, 0.0]; m.vy = [0.0, 0.0]; m.yaw_rate = [0.0, 0.0]; m.num_vertices = [4, 2]; m.total_vertices = 6
+    m.position_error = [-1.0, -1.0]; m.radius_error = [-1.0, -1.0]
     m.vertex_x = [1.0, -1.0, -1.0, 1.0, -12.0, 12.0]; m.vertex_y = [0.8, 0.8, -0.8, -0.8, 0.0, 0.0]
     if edit: edit(m)
     return m
@@ -200,7 +201,7 @@ def shapes_message(scene: list, utime: int = 10):
     m = obstacle_shapes_t()
     m.utime, m.count = 10, len(scene)
     m.kind = [{"disc": 0, "box": 1, "polygon": 2, "segment": 3}[o.kind] for o in scene]
-    for field in ("x", "y", "heading", "radius", "vx", "vy", "yaw_rate"):
+    for field in ("x", "y", "heading", "radius", "vx", "vy", "yaw_rate", "position_error", "radius_error"):
         setattr(m, field, [getattr(o, field) for o in scene])
     m.num_vertices = [len(o.vertices) for o in scene]
     m.total_vertices = sum(m.num_vertices)

@@ -85,6 +85,7 @@ def test_log_reader_holds_commands_and_counts_steps(tmp_path):
         o.radius = [ob.radius for ob in sc.obstacles]
         o.vx = [0.0] * o.count
         o.vy = [0.0] * o.count
+        o.position_error = o.radius_error = [-1.0] * o.count
         write("MCBF_OBSTACLES", o)
         xs = x.copy()
         xs[0] = k

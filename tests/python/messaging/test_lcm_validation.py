@@ -53,6 +53,18 @@ CASES = [
     ("utime = -1", "state", "utime", ["negative_utime", "utime = -1", ">= 0"]),
     ("an obstacle with radius 0", "obstacles", "radius", ["obstacles", "radius_not_positive", "radius[0] = 0", "> 0"]),
     ("an obstacle with vx = nan", "obstacles", "nan", ["obstacles", "non_finite", "vx[1] = nan"]),
+    (
+        "an obstacle declaring position_error = nan",
+        "obstacles",
+        "position_error",
+        ["obstacles: non_finite: position_error[1] = nan: expected a finite number (negative: the default)"],
+    ),
+    (
+        "an obstacle declaring radius_error = inf",
+        "obstacles",
+        "radius_error",
+        ["obstacles: non_finite: radius_error[0] = inf: expected a finite number (negative: the default)"],
+    ),
     ("count = 300 (the daemon holds 256)", "obstacles", "count", ["count_out_of_range", "count = 300", "0 to 256"]),
     (
         "count = -1 (hand-encoded)",
@@ -69,6 +81,7 @@ CASES = [
 ]
 
 SCRIPT = r"""
+import math
 from mcbf.lcm.log import decode_message
 
 cases = json.loads(sys.argv[3])
@@ -80,6 +93,7 @@ def many(m):
     n = 300
     m.count = n; m.x = [100.0 + i for i in range(n)]; m.y = [50.0] * n
     m.radius = [1.0] * n; m.vx = [0.0] * n; m.vy = [0.0] * n
+    m.position_error = [-1.0] * n; m.radius_error = [-1.0] * n
 def hand_encoded(count):  # fingerprint, utime, count, and no arrays: what a fuzzer or a broken peer sends
     return obstacles_t._get_packed_fingerprint() + struct.pack(">qi", 0, count)
 
@@ -95,6 +109,8 @@ def bad_message(kind, seq):
         "utime": ("MCBF_STATE", state_bytes(seq, -1)),
         "radius": ("MCBF_OBSTACLES", obstacles_bytes(u, lambda m: m.radius.__setitem__(0, 0.0))),
         "nan": ("MCBF_OBSTACLES", obstacles_bytes(u, lambda m: m.vx.__setitem__(1, float("nan")))),
+        "position_error": ("MCBF_OBSTACLES", obstacles_bytes(u, lambda m: m.position_error.__setitem__(1, math.nan))),
+        "radius_error": ("MCBF_OBSTACLES", obstacles_bytes(u, lambda m: m.radius_error.__setitem__(0, math.inf))),
         "count": ("MCBF_OBSTACLES", obstacles_bytes(u, many)),
         "negative_count": ("MCBF_OBSTACLES", hand_encoded(-1)),
         "huge_count": ("MCBF_OBSTACLES", hand_encoded(2**31 - 1)),

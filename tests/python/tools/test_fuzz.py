@@ -82,6 +82,7 @@ def _random_messages(rng: random.Random):
     o = obstacles_t()
     o.utime, o.count = 3, n
     o.x, o.y, o.radius, o.vx, o.vy = ([rng.uniform(0, 9) for _ in range(n)] for _ in range(5))
+    o.position_error, o.radius_error = ([rng.uniform(-1, 1) for _ in range(n)] for _ in range(2))
     c = command_t()
     c.utime = c.state_seq = c.state_utime = 4
     c.nu, c.u_safe, c.u_nom, c.setpoint = n, [0.5] * n, [0.25] * n, [0.125] * n
@@ -135,8 +136,9 @@ def test_decode_message_refuses_lying_counts_and_bad_strings():
 
     o = obstacles_t()
     o.utime, o.count, o.x, o.y, o.radius, o.vx, o.vy = 1, 1, [1.0], [2.0], [0.5], [0.0], [0.0]
-    good = o.encode()  # fingerprint 8, utime 8, count at byte 16
-    for count, problem in ((-1, "count = -1 < 0"), (2, "needs 80 bytes, 40 left"), (0x7FFFFFFF, "needs")):
+    o.position_error, o.radius_error = [0.1], [-1.0]
+    good = o.encode()  # fingerprint 8, utime 8, count at byte 16, 7 doubles
+    for count, problem in ((-1, "count = -1 < 0"), (2, "needs 80 bytes, 56 left"), (0x7FFFFFFF, "needs")):
         with pytest.raises(ValueError, match=problem):
             lcm_log.decode_message(obstacles_t, good[:16] + struct.pack(">i", count) + good[20:])
     c = command_t()
@@ -193,6 +195,7 @@ def test_read_log_counts_malformed_events_and_the_analysis_runs(tmp_path):
         o.utime, o.count = utime, len(sc.obstacles)
         o.x, o.y = [ob.x for ob in sc.obstacles], [ob.y for ob in sc.obstacles]
         o.radius, o.vx, o.vy = [ob.radius for ob in sc.obstacles], [0.0] * o.count, [0.0] * o.count
+        o.position_error = o.radius_error = [-1.0] * o.count
         write("MCBF_OBSTACLES", o.encode())
         xs = x.copy()
         xs[0] = k
@@ -231,6 +234,7 @@ def test_read_log_counts_malformed_events_and_the_analysis_runs(tmp_path):
     write("MCBF_COMMAND", command(1, 200000) + b"\0\0")  # trailing bytes
     o = obstacles_t()
     o.utime, o.count, o.x, o.y, o.radius, o.vx, o.vy = 0, 0, [], [], [], [], []
+    o.position_error, o.radius_error = [], []
     data = o.encode()
     write("MCBF_OBSTACLES", data[:16] + struct.pack(">i", -1))  # negative count
     log.close()

@@ -244,14 +244,15 @@ inline bool well_formed(Cursor& c, const state_t*) {
 inline bool well_formed(Cursor& c, const obstacles_t*) {
   int32_t n = 0;
   return c.hash(obstacles_t::getHash()) && c.skip(8, "utime") && c.count(n, "count") &&
-         c.array(n, 5 * 8, "x, y, radius, vx, vy") && c.done();
+         c.array(n, 5 * 8, "x, y, radius, vx, vy") && c.array(n, 2 * 8, "position_error, radius_error") && c.done();
 }
 
 inline bool well_formed(Cursor& c, const obstacle_shapes_t*) {
   int32_t n = 0, nv = 0;
   return c.hash(obstacle_shapes_t::getHash()) && c.skip(8, "utime") && c.count(n, "count") && c.array(n, 1, "kind") &&
          c.array(n, 7 * 8, "x, y, heading, radius, vx, vy, yaw_rate") && c.array(n, 1, "num_vertices") &&
-         c.count(nv, "total_vertices") && c.array(nv, 2 * 8, "vertex_x, vertex_y") && c.done();
+         c.count(nv, "total_vertices") && c.array(nv, 2 * 8, "vertex_x, vertex_y") &&
+         c.array(n, 2 * 8, "position_error, radius_error") && c.done();
 }
 
 inline bool well_formed(Cursor& c, const command_t*) {
@@ -296,6 +297,8 @@ inline void clear_arrays(obstacles_t& m) {
   m.radius.clear();
   m.vx.clear();
   m.vy.clear();
+  m.position_error.clear();
+  m.radius_error.clear();
 }
 inline void clear_arrays(obstacle_shapes_t& m) {
   m.kind.clear();
@@ -309,6 +312,8 @@ inline void clear_arrays(obstacle_shapes_t& m) {
   m.num_vertices.clear();
   m.vertex_x.clear();
   m.vertex_y.clear();
+  m.position_error.clear();
+  m.radius_error.clear();
 }
 inline void clear_arrays(command_t& m) {
   m.u_safe.clear();
@@ -384,11 +389,28 @@ inline Obstacle shape_of(const obstacle_shapes_t& msg, std::size_t j, std::size_
   for (int i = 0; i < o.num_vertices; ++i)
     o.vertices[i] = {msg.vertex_x[first + static_cast<std::size_t>(i)],
                      msg.vertex_y[first + static_cast<std::size_t>(i)]};
+  o.position_error = msg.position_error[j];
+  o.radius_error = msg.radius_error[j];
   return o;
 }
 
-/// Reads obstacles into out[0, count); at most `capacity` of them. The whole message is refused
-/// when any disc is not finite or has radius <= 0: a perception message with a NaN is not trusted
+/// Obstacle j's declared errors: any number is one (a negative one means the controller's default),
+/// but not a NaN or an infinity. False, with the field and the index in `d`, on the first that is not.
+template <class Msg>
+bool declared_errors_finite(const Msg& msg, std::size_t j, RejectionDetail& d) {
+  const double v[2] = {msg.position_error[j], msg.radius_error[j]};
+  const char* names[2] = {"position_error", "radius_error"};
+  for (int i = 0; i < 2; ++i)
+    if (!std::isfinite(v[i]))
+      return d.set("%s[%d] = %g: expected a finite number (negative: the default)", names[i], static_cast<int>(j),
+                   v[i]),
+             false;
+  return true;
+}
+
+/// Reads obstacles into out[0, count); at most `capacity` of them, each with its declared errors
+/// (negative: the controller's default). The whole message is refused when any disc is not finite
+/// (its declared errors included) or has radius <= 0: a perception message with a NaN is not trusted
 /// in part. out and count are written only when the message is accepted.
 inline Rejection read_obstacles(const obstacles_t& msg, Obstacle* out, int capacity, int& count,
                                 RejectionDetail* detail = nullptr) {
@@ -398,7 +420,8 @@ inline Rejection read_obstacles(const obstacles_t& msg, Obstacle* out, int capac
   if (msg.count < 0 || msg.count > capacity)
     return d.set("count = %d: expected 0 to %d", int{msg.count}, capacity), Rejection::kCount;
   const std::size_t n = static_cast<std::size_t>(msg.count);
-  if (msg.x.size() != n || msg.y.size() != n || msg.radius.size() != n || msg.vx.size() != n || msg.vy.size() != n)
+  if (msg.x.size() != n || msg.y.size() != n || msg.radius.size() != n || msg.vx.size() != n || msg.vy.size() != n ||
+      msg.position_error.size() != n || msg.radius_error.size() != n)
     return d.set("array lengths differ from count = %d", int{msg.count}), Rejection::kSize;
   for (std::size_t j = 0; j < n; ++j) {
     const double v[5] = {msg.x[j], msg.y[j], msg.radius[j], msg.vx[j], msg.vy[j]};
@@ -407,10 +430,15 @@ inline Rejection read_obstacles(const obstacles_t& msg, Obstacle* out, int capac
       if (!std::isfinite(v[i]))
         return d.set("%s[%d] = %g: expected a finite number", names[i], static_cast<int>(j), v[i]),
                Rejection::kNonFinite;
+    if (!declared_errors_finite(msg, j, d)) return Rejection::kNonFinite;
     if (!(msg.radius[j] > 0.0))
       return d.set("radius[%d] = %g: expected > 0", static_cast<int>(j), msg.radius[j]), Rejection::kRadius;
   }
-  for (std::size_t j = 0; j < n; ++j) out[j] = Obstacle{msg.x[j], msg.y[j], msg.radius[j], msg.vx[j], msg.vy[j]};
+  for (std::size_t j = 0; j < n; ++j) {
+    out[j] = Obstacle{msg.x[j], msg.y[j], msg.radius[j], msg.vx[j], msg.vy[j]};
+    out[j].position_error = msg.position_error[j];
+    out[j].radius_error = msg.radius_error[j];
+  }
   count = msg.count;
   return Rejection::kNone;
 }
@@ -431,8 +459,9 @@ constexpr void vertex_range(ShapeKind kind, int& lo, int& hi) {
 /// vertices). The whole message is refused, naming the field and the obstacle, when the arrays
 /// disagree with the counts (total_vertices must be the sum of num_vertices), a kind is unknown or
 /// has a vertex count it cannot have, or any obstacle is not valid (Obstacle::validate's checks:
-/// finite, radius, convex and counter-clockwise). out and count are written only when the message is
-/// accepted. Allocates nothing, except for validate()'s words when a shape is refused.
+/// finite, declared errors included, radius, convex and counter-clockwise). out and count are
+/// written only when the message is accepted. Allocates nothing, except for validate()'s words when
+/// a shape is refused.
 inline Rejection read_obstacle_shapes(const obstacle_shapes_t& msg, Obstacle* out, int capacity, int& count,
                                       RejectionDetail* detail = nullptr) {
   RejectionDetail scratch;
@@ -443,7 +472,7 @@ inline Rejection read_obstacle_shapes(const obstacle_shapes_t& msg, Obstacle* ou
   const std::size_t n = static_cast<std::size_t>(msg.count);
   if (msg.kind.size() != n || msg.x.size() != n || msg.y.size() != n || msg.heading.size() != n ||
       msg.radius.size() != n || msg.vx.size() != n || msg.vy.size() != n || msg.yaw_rate.size() != n ||
-      msg.num_vertices.size() != n)
+      msg.num_vertices.size() != n || msg.position_error.size() != n || msg.radius_error.size() != n)
     return d.set("array lengths differ from count = %d", int{msg.count}), Rejection::kSize;
   const std::size_t nv = msg.total_vertices < 0 ? 0 : static_cast<std::size_t>(msg.total_vertices);
   if (msg.total_vertices < 0 || msg.vertex_x.size() != nv || msg.vertex_y.size() != nv)
@@ -479,6 +508,7 @@ inline Rejection read_obstacle_shapes(const obstacle_shapes_t& msg, Obstacle* ou
       if (!std::isfinite(v[i]))
         return d.set("%s[%d] = %g: expected a finite number", names[i], static_cast<int>(j), v[i]),
                Rejection::kNonFinite;
+    if (!declared_errors_finite(msg, j, d)) return Rejection::kNonFinite;
     for (std::size_t i = first; i < first + static_cast<std::size_t>(msg.num_vertices[j]); ++i)
       if (!std::isfinite(msg.vertex_x[i]) || !std::isfinite(msg.vertex_y[i]))
         return d.set("vertex_x[%d], vertex_y[%d] = %g, %g (obstacle %d): expected finite numbers", static_cast<int>(i),
@@ -538,12 +568,16 @@ inline void write_obstacles(int64_t utime, const Obstacle* obstacles, int count,
   msg.radius.resize(count);
   msg.vx.resize(count);
   msg.vy.resize(count);
+  msg.position_error.resize(count);
+  msg.radius_error.resize(count);
   for (int j = 0; j < count; ++j) {
     msg.x[j] = obstacles[j].x;
     msg.y[j] = obstacles[j].y;
     msg.radius[j] = obstacles[j].radius;
     msg.vx[j] = obstacles[j].vx;
     msg.vy[j] = obstacles[j].vy;
+    msg.position_error[j] = obstacles[j].position_error;
+    msg.radius_error[j] = obstacles[j].radius_error;
   }
 }
 
@@ -561,6 +595,8 @@ inline void write_obstacle_shapes(int64_t utime, const Obstacle* obstacles, int 
   msg.vy.resize(n);
   msg.yaw_rate.resize(n);
   msg.num_vertices.resize(n);
+  msg.position_error.resize(n);
+  msg.radius_error.resize(n);
   int total = 0;
   for (int j = 0; j < count; ++j) total += obstacles[j].num_vertices;
   msg.total_vertices = total;
@@ -578,6 +614,8 @@ inline void write_obstacle_shapes(int64_t utime, const Obstacle* obstacles, int 
     msg.vy[j] = o.vy;
     msg.yaw_rate[j] = o.yaw_rate;
     msg.num_vertices[j] = static_cast<int8_t>(o.num_vertices);
+    msg.position_error[j] = o.position_error;
+    msg.radius_error[j] = o.radius_error;
     for (int i = 0; i < o.num_vertices; ++i, ++v) {
       msg.vertex_x[v] = o.vertices[i].x;
       msg.vertex_y[v] = o.vertices[i].y;
