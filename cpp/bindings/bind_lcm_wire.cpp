@@ -47,6 +47,27 @@ MCBF_BINDING(70, lcm_wire) {
       "within the bytes, strings NUL-terminated UTF-8, nothing left over), else why not, naming the field\n"
       "and the byte: the check mcbf-controller and mcbf-plant make (mcbf::lcm_io::decode).");
   m.def(
+      "lcm_obstacles",
+      [](py::bytes data) {
+        const std::string bytes = data;
+        mcbf::obstacles_t msg;
+        mcbf::lcm_io::RejectionDetail why;
+        if (!mcbf::lcm_io::decode(bytes.data(), static_cast<int>(bytes.size()), msg, &why))
+          throw py::value_error(std::string("decode_failure: ") + why.text);
+        std::vector<mcbf::Obstacle> out(static_cast<std::size_t>(std::max(msg.count, 0)));
+        int n = 0;
+        const mcbf::lcm_io::Rejection r =
+            mcbf::lcm_io::read_obstacles(msg, out.data(), static_cast<int>(out.size()), n, &why);
+        if (r != mcbf::lcm_io::Rejection::kNone)
+          throw py::value_error(std::string(mcbf::lcm_io::to_string(r)) + ": " + why.text);
+        out.resize(static_cast<std::size_t>(n));
+        return out;
+      },
+      py::arg("data"),
+      "The discs of an obstacles_t message (its bytes as LCM delivers them), with their declared errors,\n"
+      "checked as mcbf-controller checks them (mcbf::lcm_io::read_obstacles); raises ValueError with the\n"
+      "daemon's reason and words (\"non_finite: x[2] = nan: expected a finite number\") when it would refuse them.");
+  m.def(
       "lcm_obstacle_shapes",
       [](py::bytes data) {
         const std::string bytes = data;

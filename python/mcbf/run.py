@@ -33,6 +33,7 @@ _ARRAYS = (
     "clearance_per_obstacle",
     "obstacles",
     "obstacle_heading",
+    "obstacle_errors",
     "control_t",
     "status",
     "relaxed",
@@ -123,6 +124,9 @@ class Run:
     obstacle_heading: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # (K, no) [rad]
     obstacle_kinds: list[str] = field(default_factory=list)  # (no,) "disc", "box", "segment", "polygon"
     obstacle_cores: list[list[list[float]]] = field(default_factory=list)  # (no,) its core's (n, 2), own frame
+    # (no, 2) each obstacle's own declared [position_error, radius_error] [m]; negative: the
+    # controller's default ([safety.uncertainty]). From a log: as its last obstacle messages said.
+    obstacle_errors: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
     path_length: float = float("nan")  # [m]
     path_end: tuple[float, float] = (float("nan"), float("nan"))  # the path's end (tractor point) [m]
     reference_speed: float = float("nan")  # the reference's cruise speed [m/s]

@@ -121,6 +121,7 @@ def run_from_log(log: dict[str, Any], sc: _core.Scenario) -> Run:
         obstacle_heading=heading,
         obstacle_kinds=[str(o.kind) for o in shapes],
         obstacle_cores=[np.asarray(o.vertices, dtype=float).tolist() for o in shapes],
+        obstacle_errors=np.array([[o.position_error, o.radius_error] for o in shapes], dtype=float).reshape(-1, 2),
         control_t=np.asarray(log["control_t"]),
         status=np.asarray(log["status"]),
         relaxed=np.asarray(log["relaxed"]).astype(bool),

@@ -119,9 +119,24 @@ _NU = {0: 3, 1: 2}
 
 
 def shapes_of(msg) -> list[Any]:
-    """The obstacles (mcbf._core.Obstacle, any shape) of a decoded obstacle_shapes_t, checked as
-    mcbf-controller checks them. Raises ValueError with the daemon's reason and words."""
+    """The obstacles (mcbf._core.Obstacle, any shape, with their declared errors) of a decoded
+    obstacle_shapes_t, checked as mcbf-controller checks them. Raises ValueError with the daemon's
+    reason and words."""
     return list(_core.lcm_obstacle_shapes(msg.encode()))
+
+
+def discs_of(msg) -> list[Any]:
+    """The discs (mcbf._core.Obstacle, with their declared errors) of a decoded obstacles_t, checked as
+    mcbf-controller checks them. Raises ValueError with the daemon's reason and words."""
+    return list(_core.lcm_obstacles(msg.encode()))
+
+
+def declared_errors(discs: list[Any], shapes: list[Any]) -> np.ndarray:
+    """(no, 2) each obstacle's declared [position_error, radius_error] [m] (negative: the controller's
+    default) as the last disc and shapes messages gave them, in the daemon's order (the discs, then the
+    shapes)."""
+    last = (discs_of(discs[-1]) if discs else []) + (shapes_of(shapes[-1]) if shapes else [])
+    return np.array([[o.position_error, o.radius_error] for o in last], dtype=float).reshape(-1, 2)
 
 
 def message_problem(role: str, msg) -> str | None:
@@ -333,6 +348,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
                     ]
                 )
     judged = _core.judge_trajectory(sc, names.model_kind(model), t, x, judged_obstacles)
+    errors = declared_errors(obs_events, shape_events)
 
     # Control steps.
     diags: dict[tuple[int, int], Any] = {}
@@ -393,6 +409,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         clearance=np.asarray(judged["clearance"]),
         clearance_per_obstacle=np.asarray(judged["clearance_per_obstacle"]).reshape(K, 2, no),
         obstacles=np.asarray(judged["obstacles"]).reshape(K, no, 3),
+        obstacle_errors=errors,
         control_t=control_t,
         status=status,
         relaxed=status == relaxed_code,
@@ -425,7 +442,7 @@ def _obstacles_on_grid(discs: list[Any], shapes: list[Any], utime: np.ndarray) -
     """The daemon's union at each sample: the latest disc message's discs, then the latest shapes
     message's obstacles, each moved on from its message's time (mcbf._core.Obstacle, any shape)."""
     streams = [
-        (np.array([m.utime for m in discs], dtype=np.int64), [[_core.Obstacle(*o) for o in _discs(m)] for m in discs]),
+        (np.array([m.utime for m in discs], dtype=np.int64), [discs_of(m) for m in discs]),
         (np.array([m.utime for m in shapes], dtype=np.int64), [shapes_of(m) for m in shapes]),
     ]
     out: list[list[Any]] = []
@@ -439,10 +456,6 @@ def _obstacles_on_grid(discs: list[Any], shapes: list[Any], utime: np.ndarray) -
             now += [o.advanced(dt) for o in lists[j]]
         out.append(now)
     return out
-
-
-def _discs(m) -> list[tuple[float, float, float, float, float]]:
-    return list(zip(m.x, m.y, m.radius, m.vx, m.vy, strict=True))
 
 
 def _status_names() -> list[str]:

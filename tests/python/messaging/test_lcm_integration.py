@@ -8,6 +8,8 @@ reason, where unshare is not permitted or the apps are not built.
 - faults against the real mcbf-controller binary, with a Python stand-in for the plant: the state stream
   stops → fail-safe commands within the timeout, repeated at the period; a malformed message → counted,
   the controller still answers; obstacles with NaN → rejected; the plant restarts → control resumes.
+- a realistic world ([plant], [sensing], [actuation]) and obstacles declaring their own errors: the
+  lock-step run over UDP is the in-process one.
 """
 
 from __future__ import annotations
@@ -266,3 +268,45 @@ def test_a_realistic_world_over_udp_is_the_in_process_one(tmp_path):
     np.testing.assert_allclose(got.x, want.x, atol=1e-6)
     np.testing.assert_allclose(got.clearance, want.clearance, atol=1e-6)
     np.testing.assert_array_equal(got.uncertainty_exceeded, want.uncertainty_exceeded[~want.dropped])
+
+
+def test_each_obstacles_declared_error_reaches_the_controller_over_udp(tmp_path):
+    """turn90 with one obstacle declaring its position error and the other its radius error: mcbf-plant
+    sends them with each obstacle, mcbf-controller filters with them, and the log is read back with them.
+    Lock-step, the run is the in-process one with the errors, which is not the one without (so a run
+    that lost them on the wire would fail here)."""
+    _apps()
+    from mcbf import metrics
+    from mcbf.run import load_runs
+    from mcbf.simulation import simulate
+
+    declared = {"obstacles[0].position_error": 0.5, "obstacles[1].radius_error": 0.3, "simulation.duration": 12.0}
+    path = tmp_path / "declared.toml"
+    path.write_text(scenario_module.to_toml(scenario_module.load("turn90", declared)))
+    out = tmp_path / "demo"
+    r = run_in_netns(
+        [
+            sys.executable,
+            "-c",
+            "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
+            "lcm-demo",
+            str(path),
+            "--out",
+            str(out),
+        ],
+        timeout=300,
+    )
+    assert r.returncode == 0, f"lcm-demo failed:\n{r.stdout}\n{r.stderr}"
+    want = simulate(str(path))
+    undeclared = simulate("turn90", overrides={"simulation.duration": 12.0})
+    got = load_runs(out)[0]
+    np.testing.assert_array_equal(got.obstacle_errors, [[0.5, -1.0], [-1.0, 0.3]])
+    np.testing.assert_array_equal(want.obstacle_errors, [[0.5, -1.0], [-1.0, 0.3]])
+    np.testing.assert_allclose(got.t, want.t, atol=1e-9)
+    np.testing.assert_allclose(got.x, want.x, atol=1e-6)
+    closest = {
+        name: metrics.summarize(run)["min_clearance_m"]["tractor"]
+        for name, run in (("lcm", got), ("declared", want), ("undeclared", undeclared))
+    }
+    assert closest["lcm"] == pytest.approx(closest["declared"], abs=1e-6), closest
+    assert abs(closest["declared"] - closest["undeclared"]) > 0.1, closest

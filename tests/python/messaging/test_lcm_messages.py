@@ -52,6 +52,60 @@ def test_obstacles_round_trip_including_empty():
     assert round_trip(e).count == 0
 
 
+def _discs_with_errors():
+    """Three discs: a surveyed post (2 cm, 0), one undeclared (-1: the default) and one whose sender
+    writes another negative number for the default."""
+    m = obstacles_t()
+    m.utime, m.count = 7, 3
+    m.x, m.y, m.radius = [10.0, 20.0, 30.0], [1.0, -1.0, 0.0], [0.5, 1.0, 1.5]
+    m.vx, m.vy = [0.0, 0.5, 0.0], [0.0, 0.0, -0.25]
+    m.position_error, m.radius_error = [0.02, -1.0, -0.5], [0.0, -1.0, -3.0]
+    return m
+
+
+def _shapes_with_errors():
+    """A box declaring 0.1 m and 0.05 m, and a wall declaring none."""
+    from mcbf.lcmtypes import obstacle_shapes_t
+
+    m = obstacle_shapes_t()
+    m.utime, m.count, m.kind = 7, 2, [1, 3]
+    m.x, m.y, m.heading, m.radius = [8.0, 20.0], [1.5, -3.0], [0.3, 0.0], [0.0, 0.15]
+    m.vx, m.vy, m.yaw_rate, m.num_vertices, m.total_vertices = [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [4, 2], 6
+    m.vertex_x, m.vertex_y = [1.0, -1.0, -1.0, 1.0, -12.0, 12.0], [0.8, 0.8, -0.8, -0.8, 0.0, 0.0]
+    m.position_error, m.radius_error = [0.1, -1.0], [0.05, -1.0]
+    return m
+
+
+def test_each_obstacles_declared_error_travels_with_it():
+    """Over memq:// and through the daemon's own reading (mcbf::lcm_io::read_obstacles and
+    read_obstacle_shapes, as mcbf log uses them), each obstacle keeps its own declared errors; a negative
+    one, the default, arrives as it was sent."""
+    from mcbf.lcm.log import discs_of, shapes_of
+
+    discs = discs_of(round_trip(_discs_with_errors()))
+    assert [o.position_error for o in discs] == [0.02, -1.0, -0.5]
+    assert [o.radius_error for o in discs] == [0.0, -1.0, -3.0]
+    assert [(o.x, o.radius) for o in discs] == [(10.0, 0.5), (20.0, 1.0), (30.0, 1.5)]
+    shapes = shapes_of(round_trip(_shapes_with_errors()))
+    assert [o.kind for o in shapes] == ["box", "segment"]
+    assert [(o.position_error, o.radius_error) for o in shapes] == [(0.1, 0.05), (-1.0, -1.0)]
+
+
+@pytest.mark.parametrize("field", ["position_error", "radius_error"])
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf])
+def test_a_non_finite_declared_error_is_refused_by_field_and_index(field, value):
+    from mcbf.lcm.log import discs_of, shapes_of
+
+    for make, read in ((_discs_with_errors, discs_of), (_shapes_with_errors, shapes_of)):
+        m = make()
+        getattr(m, field)[1] = value
+        with pytest.raises(  # "%g" of C: nan, inf, -inf, as Python writes them
+            ValueError,
+            match=rf"^non_finite: {field}\[1\] = {value}: expected a finite number \(negative: the default\)$",
+        ):
+            read(round_trip(m))
+
+
 def test_command_round_trip():
     m = command_t()
     m.utime, m.state_seq, m.state_utime, m.nu = 9, -1, -1, 2

@@ -56,15 +56,24 @@ def test_monitor_over_memq():
     assert "MCBF_STATE" in mon.render()
 
 
-def test_log_reader_holds_commands_and_counts_steps(tmp_path):
-    """A hand-made log of 3 control steps (period 0.2 s, sub-step 0.1 s) of turn90: the Run holds each
-    command from its state's time, has one control step per answered state (a resent state once), and the
-    sub-step grid from the trajectory channel."""
-    from mcbf import scenario as S
-    from mcbf.lcm.log import read_log, run_from_lcm_log
+def _discs(sc, utime, position_error=None, radius_error=None):
+    """turn90's discs at rest at `utime`, declaring `position_error`, `radius_error` (default: none)."""
+    o = obstacles_t()
+    o.utime, o.count = utime, len(sc.obstacles)
+    o.x = [ob.x for ob in sc.obstacles]
+    o.y = [ob.y for ob in sc.obstacles]
+    o.radius = [ob.radius for ob in sc.obstacles]
+    o.vx = [0.0] * o.count
+    o.vy = [0.0] * o.count
+    o.position_error = list(position_error) if position_error is not None else [-1.0] * o.count
+    o.radius_error = list(radius_error) if radius_error is not None else [-1.0] * o.count
+    return o
 
-    sc = S.load("turn90", {"simulation.substep": 0.1})
-    path = tmp_path / "hand.lcm"
+
+def _hand_log(path, sc, obstacles=None, before=()):
+    """A hand-made log of 3 control steps (period 0.2 s, sub-step 0.1 s) of turn90 (a resent state at
+    the second), with obstacles(k, utime) -> (channel, message) before each state (default: its discs),
+    and the (channel, bytes) events `before` first."""
     log = lcm.EventLog(str(path), "w", overwrite=True)
     x = np.zeros(8)
     x[2] = 4.0
@@ -72,21 +81,15 @@ def test_log_reader_holds_commands_and_counts_steps(tmp_path):
 
     def write(channel, msg):
         nonlocal ts
-        log.write_event(ts, channel, msg.encode())
+        log.write_event(ts, channel, msg if isinstance(msg, bytes) else msg.encode())
         ts += 10
 
+    for channel, data in before:
+        write(channel, data)
     names = ["n"]
     for k in range(3):
         utime = k * 200000
-        o = obstacles_t()
-        o.utime, o.count = utime, len(sc.obstacles)
-        o.x = [ob.x for ob in sc.obstacles]
-        o.y = [ob.y for ob in sc.obstacles]
-        o.radius = [ob.radius for ob in sc.obstacles]
-        o.vx = [0.0] * o.count
-        o.vy = [0.0] * o.count
-        o.position_error = o.radius_error = [-1.0] * o.count
-        write("MCBF_OBSTACLES", o)
+        write(*(obstacles(k, utime) if obstacles else ("MCBF_OBSTACLES", _discs(sc, utime))))
         xs = x.copy()
         xs[0] = k
         write("MCBF_STATE", _state(k, utime, xs))
@@ -103,8 +106,18 @@ def test_log_reader_holds_commands_and_counts_steps(tmp_path):
         tr.x = [list(a), list(b)]
         write("MCBF_PLANT_TRAJECTORY", tr)
     log.close()
+    return path
 
-    run = run_from_lcm_log(read_log(path), sc)
+
+def test_log_reader_holds_commands_and_counts_steps(tmp_path):
+    """A hand-made log of 3 control steps (period 0.2 s, sub-step 0.1 s) of turn90: the Run holds each
+    command from its state's time, has one control step per answered state (a resent state once), and the
+    sub-step grid from the trajectory channel."""
+    from mcbf import scenario as S
+    from mcbf.lcm.log import read_log, run_from_lcm_log
+
+    sc = S.load("turn90", {"simulation.substep": 0.1})
+    run = run_from_lcm_log(read_log(_hand_log(tmp_path / "hand.lcm", sc)), sc)
     np.testing.assert_allclose(run.t, [0.0, 0.1, 0.2, 0.3, 0.4, 0.5])
     np.testing.assert_allclose(run.x[:, 0], [0, 0.5, 1, 1.5, 2, 2.5])
     np.testing.assert_allclose(run.u_safe[:, 0], [0, 0, 1, 1, 2, 2])  # held from each state's time
@@ -114,6 +127,43 @@ def test_log_reader_holds_commands_and_counts_steps(tmp_path):
     assert run.meta["grid_channel"] == "MCBF_PLANT_TRAJECTORY"
     assert run.meta["latency_us"]["count"] == 3
     assert run.scheme == "multi-cbf"
+    np.testing.assert_array_equal(run.obstacle_errors, np.full((len(sc.obstacles), 2), -1.0))  # none declared
+
+
+def test_log_reader_reads_each_obstacles_declared_error(tmp_path):
+    """Obstacles that declare their own errors (turn90's discs, then a box on the shapes channel): the
+    Run carries each one's [position_error, radius_error] as the last messages declared them, in the
+    daemon's order (the discs, then the shapes); a negative one (the default) as it was sent."""
+    from mcbf import scenario as S
+    from mcbf.lcm.log import read_log, run_from_lcm_log
+    from mcbf.lcmtypes import obstacle_shapes_t
+
+    sc = S.load("turn90", {"simulation.substep": 0.1})
+    n = len(sc.obstacles)
+    assert n >= 2
+    box = obstacle_shapes_t()
+    box.utime, box.count, box.kind = 0, 1, [1]
+    box.x, box.y, box.heading, box.radius = [60.0], [60.0], [0.0], [0.0]
+    box.vx, box.vy, box.yaw_rate = [0.0], [0.0], [0.0]
+    box.num_vertices, box.total_vertices = [4], 4
+    box.vertex_x, box.vertex_y = [1.0, -1.0, -1.0, 1.0], [0.5, 0.5, -0.5, -0.5]
+    box.position_error, box.radius_error = [0.125], [0.0]
+
+    def obstacles(k, utime):  # the declared errors change at the last message: the Run has those
+        first = [0.5] * n if k < 2 else [0.02] + [-1.0] * (n - 2) + [0.25]
+        return "MCBF_OBSTACLES", _discs(sc, utime, first, [0.0] + [-3.0] * (n - 1))
+
+    path = _hand_log(tmp_path / "errors.lcm", sc, obstacles, before=[("MCBF_OBSTACLE_SHAPES", box.encode())])
+    lg = read_log(path)
+    assert lg.undecodable == {}
+    run = run_from_lcm_log(lg, sc)
+    want = [[0.02, 0.0]] + [[-1.0, -3.0]] * (n - 2) + [[0.25, -3.0], [0.125, 0.0]]
+    np.testing.assert_array_equal(run.obstacle_errors, want)
+    assert run.obstacles.shape[1] == n + 1
+    # Saved and loaded with the run.
+    from mcbf.run import Run
+
+    np.testing.assert_array_equal(Run.load(run.save(tmp_path / "out")).obstacle_errors, want)
 
 
 def test_monitor_counts_malformed_messages_and_keeps_running():
