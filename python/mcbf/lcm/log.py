@@ -12,13 +12,18 @@ report.md are computed from a log exactly as from a simulation:
   judge in C++ (mcbf._core.judge_trajectory) on the obstacles the controller had at each sample, as the
   daemon puts them together: the latest MCBF_OBSTACLES message's discs, then the latest
   MCBF_OBSTACLE_SHAPES message's obstacles (any shape), each moved at its constant velocity (and turn
-  rate) to the sample's time.
+  rate) to the sample's time. A message the controller would refuse (a disc with a NaN, a shape that is
+  not convex...) is skipped as it skipped it, and counted with its reason (meta "problems", a note). When
+  the number of obstacles changes, the Run has the most the controller had at once: obstacle j is the
+  j-th of the union at each sample, judged only while there is one (clearance inf, barrier NaN otherwise);
+- declared errors (Run.obstacle_errors): each obstacle's, as the last message that had it declared it.
 Time: t = (utime - utime of the first state) / 1e6, the controller daemon's own time base.
 When the state stream restarts within the log (seq going back), the last run is used and noted in meta.
 """
 
 from __future__ import annotations
 
+import re
 import struct
 import warnings
 from dataclasses import dataclass, field
@@ -141,8 +146,9 @@ def declared_errors(discs: list[Any], shapes: list[Any]) -> np.ndarray:
 
 def message_problem(role: str, msg) -> str | None:
     """Why a decoded message cannot be used by the analysis (None if it can): a model code other than
-    0 (msttr) or 1 (ssttr), a state or input size that does not match it, or obstacles of a shapes
-    message that mcbf-controller would refuse (a kind, a vertex count, a shape that is not convex...)."""
+    0 (msttr) or 1 (ssttr), a state or input size that does not match it, or obstacles that
+    mcbf-controller would refuse (a disc with a NaN or a radius <= 0; a kind, a vertex count, a shape
+    that is not convex...): the controller kept its previous obstacles then, and so does the analysis."""
     if role in ("state", "trajectory"):
         model = int(msg.model)
         if model not in _NX:
@@ -151,9 +157,9 @@ def message_problem(role: str, msg) -> str | None:
             return f"nx = {msg.nx}: expected {_NX[model]} for model {model}"
     if role == "command" and msg.nu not in (2, 3):
         return f"nu = {msg.nu}: expected 3 (msttr) or 2 (ssttr)"
-    if role == "obstacle_shapes":
+    if role in ("obstacles", "obstacle_shapes"):
         try:
-            shapes_of(msg)
+            (discs_of if role == "obstacles" else shapes_of)(msg)
         except ValueError as e:
             return str(e)
     return None
@@ -300,6 +306,9 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     before_first = int(np.count_nonzero(idx < 0))
     if before_first:
         notes.append(f"{before_first} samples precede the first command (zero input shown)")
+    for channel, why in log.problems.items():  # skipped, never fatal: said here with the reasons
+        reasons = "; ".join(f"{text} ({n}×)" for text, n in why.items())
+        notes.append(f"{sum(why.values())} malformed message(s) on {channel} skipped: {reasons}")
     watchdog = sum(1 for e in log.events["command"] if e.msg.state_seq < 0)
     if watchdog:
         notes.append(f"{watchdog} watchdog fail-safe commands (state_seq = -1) in the log")
@@ -309,14 +318,26 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     shape_events = sorted((e.msg for e in log.events.get("obstacle_shapes", [])), key=lambda m: m.utime)
     counts = {int(m.count) for m in obs_events}
     shape_counts = {int(m.count) for m in shape_events}
-    if len(counts) > 1 or len(shape_counts) > 1:
-        raise ValueError(
-            f"{log.path}: the number of obstacles changes in the log "
-            f"({sorted(counts)} discs, {sorted(shape_counts)} shapes): the Run layout needs a fixed number"
-        )
-    no = (counts.pop() if counts else 0) + (shape_counts.pop() if shape_counts else 0)
+    varying = len(counts) > 1 or len(shape_counts) > 1
+    no = (max(counts, default=0)) + (max(shape_counts, default=0))
     judged_obstacles: Any
-    if shape_events:
+    present = np.ones((len(t), no), dtype=bool)  # (K, no): whether the controller had obstacle j
+    if varying:
+        # The Run's layout has a fixed number of obstacles: the most the controller had at once.
+        # Obstacle j is the j-th of its union at each sample; where it had fewer, j is judged against
+        # a disc far from the run and masked below (_absent).
+        unions = _obstacles_on_grid(obs_events, shape_events, utime)
+        no = max((len(u) for u in unions), default=0)
+        present = np.array([[j < len(u) for j in range(no)] for u in unions], dtype=bool).reshape(len(t), no)
+        far = _core.Obstacle(1e6 + float(np.abs(x[:, :2]).max(initial=0.0)), 0.0, 1.0)
+        judged_obstacles = [u + [far] * (no - len(u)) for u in unions]
+        notes.append(
+            f"the number of obstacles changes in the log (discs {sorted(counts)}, shapes {sorted(shape_counts)}): "
+            f"obstacle[j] is the j-th the controller had at each sample (the discs, then the shapes), judged "
+            f"only while it had one (clearance inf, barrier NaN otherwise; drawn then where it was at the nearest "
+            f"sample that had it)"
+        )
+    elif shape_events:
         judged_obstacles = _obstacles_on_grid(obs_events, shape_events, utime)
     else:
         judged_obstacles = np.zeros((len(t), no, 5))
@@ -331,7 +352,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
             cur[:, :, 1] += cur[:, :, 4] * dt[:, None]
             judged_obstacles = cur
 
-    if sc.realistic and no == len(sc.obstacles):
+    if sc.realistic and no == len(sc.obstacles) and not varying:
         # A simulated world ([sensing]) told the controller noisy or late obstacles: the truth the
         # run is judged by is the scenario's, advanced at constant velocity (mcbf-plant's own).
         if shape_events:
@@ -349,6 +370,11 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
                 )
     judged = _core.judge_trajectory(sc, names.model_kind(model), t, x, judged_obstacles)
     errors = declared_errors(obs_events, shape_events)
+    if varying:
+        judged = _absent(judged, present)
+        errors = np.array(
+            [[o.position_error, o.radius_error] for o in _last_of_each(judged_obstacles, present)], dtype=float
+        ).reshape(-1, 2)
 
     # Control steps.
     diags: dict[tuple[int, int], Any] = {}
@@ -382,6 +408,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         "grid_channel": grid_source,
         "channel_counts": dict(log.channel_counts),
         "undecodable": dict(log.undecodable),
+        "problems": {channel: dict(why) for channel, why in log.problems.items()},
         "rejected_messages": int(max((m.rejected_messages for m in steps), default=0)),
         "watchdog_commands": watchdog,
         "latency_us": _percentiles(lat),
@@ -458,6 +485,38 @@ def _obstacles_on_grid(discs: list[Any], shapes: list[Any], utime: np.ndarray) -
     return out
 
 
+def _absent(judged: dict[str, Any], present: np.ndarray) -> dict[str, Any]:
+    """The judged fields with obstacle j masked where the controller had none (present[k, j] false):
+    its clearances inf, its barriers NaN, the clearance the least over the obstacles it had; its
+    position that of its nearest sample in time where it had one (so that figures draw it there)."""
+    K, no = present.shape
+    out = dict(judged)
+    cpo = np.asarray(judged["clearance_per_obstacle"], dtype=float).reshape(K, 2, no).copy()
+    cpo[np.broadcast_to(~present[:, None, :], cpo.shape)] = np.inf
+    out["clearance_per_obstacle"] = cpo
+    out["clearance"] = cpo.min(axis=2) if no else np.full((K, 2), np.inf)
+    barrier = np.asarray(judged["barrier"], dtype=float).reshape(K, -1).copy()
+    for i, name in enumerate(judged["barrier_names"]):
+        m = re.search(r"obstacle\[(\d+)\]", name)
+        if m and int(m.group(1)) < no:
+            barrier[~present[:, int(m.group(1))], i] = np.nan
+    out["barrier"] = barrier
+    xyr = np.asarray(judged["obstacles"], dtype=float).reshape(K, no, 3).copy()
+    ks = np.arange(K)
+    for j in range(no):
+        seen = np.flatnonzero(present[:, j])  # never empty: no is the most the controller had at once
+        at = np.searchsorted(seen, ks)
+        after, before = seen[np.minimum(at, seen.size - 1)], seen[np.maximum(at - 1, 0)]
+        xyr[:, j] = xyr[np.where(ks - before <= after - ks, before, after), j]
+    out["obstacles"] = xyr
+    return out
+
+
+def _last_of_each(obstacles: list[list[Any]], present: np.ndarray) -> list[Any]:
+    """Obstacle j as it was at the last sample where the controller had one."""
+    return [obstacles[int(np.flatnonzero(present[:, j])[-1])][j] for j in range(present.shape[1])]
+
+
 def _status_names() -> list[str]:
     """ControllerStatus names by value ("ok", "mpc_fallback", ..., "stale_state")."""
     if hasattr(_core, "controller_status_names"):
@@ -502,6 +561,7 @@ def write_log_report(run: Run, out: str | Path, animate: bool = False) -> dict[s
             "grid_channel",
             "channel_counts",
             "undecodable",
+            "problems",
             "rejected_messages",
             "watchdog_commands",
             "latency_us",
@@ -526,6 +586,7 @@ def write_log_report(run: Run, out: str | Path, animate: bool = False) -> dict[s
         f"Messages rejected by the controller: {run.meta['rejected_messages']}; watchdog fail-safe "
         f"commands: {run.meta['watchdog_commands']}."
     )
+
     notes += run.meta["notes"]
     report.write_report(out, doc, figures, animations, notes=notes, runs=[run])
     return doc

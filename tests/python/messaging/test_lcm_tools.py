@@ -72,8 +72,8 @@ def _discs(sc, utime, position_error=None, radius_error=None):
 
 def _hand_log(path, sc, obstacles=None, before=()):
     """A hand-made log of 3 control steps (period 0.2 s, sub-step 0.1 s) of turn90 (a resent state at
-    the second), with obstacles(k, utime) -> (channel, message) before each state (default: its discs),
-    and the (channel, bytes) events `before` first."""
+    the second), with the events obstacles(k, utime) -> [(channel, message or bytes)] before each state
+    (default: its discs), and the (channel, bytes) events `before` first."""
     log = lcm.EventLog(str(path), "w", overwrite=True)
     x = np.zeros(8)
     x[2] = 4.0
@@ -89,7 +89,8 @@ def _hand_log(path, sc, obstacles=None, before=()):
     names = ["n"]
     for k in range(3):
         utime = k * 200000
-        write(*(obstacles(k, utime) if obstacles else ("MCBF_OBSTACLES", _discs(sc, utime))))
+        for event in obstacles(k, utime) if obstacles else [("MCBF_OBSTACLES", _discs(sc, utime))]:
+            write(*event)
         xs = x.copy()
         xs[0] = k
         write("MCBF_STATE", _state(k, utime, xs))
@@ -151,7 +152,7 @@ def test_log_reader_reads_each_obstacles_declared_error(tmp_path):
 
     def obstacles(k, utime):  # the declared errors change at the last message: the Run has those
         first = [0.5] * n if k < 2 else [0.02] + [-1.0] * (n - 2) + [0.25]
-        return "MCBF_OBSTACLES", _discs(sc, utime, first, [0.0] + [-3.0] * (n - 1))
+        return [("MCBF_OBSTACLES", _discs(sc, utime, first, [0.0] + [-3.0] * (n - 1)))]
 
     path = _hand_log(tmp_path / "errors.lcm", sc, obstacles, before=[("MCBF_OBSTACLE_SHAPES", box.encode())])
     lg = read_log(path)
@@ -258,3 +259,69 @@ def test_the_apps_refuse_a_covering_that_leaves_a_box_out(tmp_path, app):
     assert r.returncode == 2, (r.returncode, r.stderr)
     assert f'{app}: {scenario}: safety.covering = "paper": the tractor\'s box (3.5 m ahead' in r.stderr, r.stderr
     assert "the front-left corner (3.500, 1.000)" in r.stderr and "footprint covering" in r.stderr, r.stderr
+
+
+def test_log_reader_skips_malformed_disc_messages_and_follows_a_changing_count(tmp_path):
+    """Garbage bytes and a disc message with a NaN among good ones on MCBF_OBSTACLES, and the controller
+    seeing only turn90's first obstacle for one control step: the log reads (mcbf log and mcbf export
+    too), the bad messages are skipped and counted with their reasons (summary.json, report.md), and
+    obstacle 1 is judged only where the controller had it: there its clearances are those of the log
+    without the gap, elsewhere inf, and its barriers NaN."""
+    import json
+    import math
+
+    from mcbf import scenario as S
+    from mcbf.cli import main
+    from mcbf.lcm.log import read_log, run_from_lcm_log
+
+    sc = S.load("turn90", {"simulation.substep": 0.1})
+    assert len(sc.obstacles) == 2
+
+    def obstacles(k, utime):
+        nan = _discs(sc, utime)
+        nan.x[0] = math.nan
+        good = _discs(sc, utime)
+        if k == 1:  # the second obstacle unseen for this control step
+            good.count, good.x, good.y, good.radius = 1, good.x[:1], good.y[:1], good.radius[:1]
+            good.vx, good.vy, good.position_error, good.radius_error = [0.0], [0.0], [-1.0], [-1.0]
+        return [("MCBF_OBSTACLES", b"\x01\x02\x03 not an lcm message"), ("MCBF_OBSTACLES", good)] + (
+            [("MCBF_OBSTACLES", nan)] if k == 2 else []
+        )
+
+    path = _hand_log(tmp_path / "bad.lcm", sc, obstacles)
+    lg = read_log(path)
+    assert lg.undecodable == {"MCBF_OBSTACLES": 4}
+    assert lg.problems == {
+        "MCBF_OBSTACLES": {
+            "obstacles_t: fingerprint 010203206e6f7420 is not that of obstacles_t (byte 0 of 22)": 3,
+            "non_finite: x[0] = nan: expected a finite number": 1,
+        }
+    }
+    run = run_from_lcm_log(lg, sc)
+    whole = run_from_lcm_log(read_log(_hand_log(tmp_path / "good.lcm", sc)), sc)
+    gap = np.zeros(len(run.t), dtype=bool)
+    gap[2:4] = True  # t = 0.2, 0.3: after the message of the second control step, before the third's
+    assert run.clearance_per_obstacle.shape == (6, 2, 2)
+    np.testing.assert_array_equal(run.clearance_per_obstacle[:, :, 0], whole.clearance_per_obstacle[:, :, 0])
+    np.testing.assert_array_equal(run.clearance_per_obstacle[~gap, :, 1], whole.clearance_per_obstacle[~gap, :, 1])
+    assert np.isinf(run.clearance_per_obstacle[gap, :, 1]).all()
+    np.testing.assert_array_equal(run.clearance[gap], whole.clearance_per_obstacle[gap, :, 0])
+    of_1 = [i for i, name in enumerate(run.barrier_names) if name.endswith("obstacle[1]")]
+    assert of_1 and np.isnan(run.barrier[gap][:, of_1]).all()
+    np.testing.assert_array_equal(run.barrier[~gap][:, of_1], whole.barrier[~gap][:, of_1])
+    np.testing.assert_array_equal(run.obstacles[gap, 1], whole.obstacles[gap, 1])  # drawn where it was
+    notes = " | ".join(run.meta["notes"])
+    assert "4 malformed message(s) on MCBF_OBSTACLES skipped: " in notes
+    assert "non_finite: x[0] = nan: expected a finite number (1×)" in notes
+    assert "the number of obstacles changes in the log (discs [1, 2], shapes [])" in notes
+
+    scenario = tmp_path / "turn90.toml"
+    scenario.write_text(S.to_toml(sc))
+    assert main(["log", str(path), "--scenario", str(scenario), "--out", str(tmp_path / "report")]) == 0
+    summary = json.loads((tmp_path / "report" / "summary.json").read_text())
+    assert summary["lcm"]["undecodable"] == {"MCBF_OBSTACLES": 4}
+    assert summary["lcm"]["problems"] == lg.problems
+    assert "non_finite: x[0] = nan: expected a finite number (1×)" in (tmp_path / "report" / "report.md").read_text()
+    mcap = tmp_path / "bad.mcap"
+    assert main(["export", str(path), "--scenario", str(scenario), "--mcap", str(mcap)]) == 0
+    assert mcap.stat().st_size > 0
