@@ -325,3 +325,21 @@ def test_log_reader_skips_malformed_disc_messages_and_follows_a_changing_count(t
     mcap = tmp_path / "bad.mcap"
     assert main(["export", str(path), "--scenario", str(scenario), "--mcap", str(mcap)]) == 0
     assert mcap.stat().st_size > 0
+
+
+def test_log_reader_refuses_a_log_whose_obstacles_it_cannot_read(tmp_path):
+    """Every message on MCBF_OBSTACLES unreadable (here: the bytes of another layout): judged without its
+    obstacles the run would look safe. The reader refuses it, naming the channel and the reason, and
+    `mcbf log` answers with that line."""
+    from mcbf import scenario as S
+    from mcbf.cli import main
+    from mcbf.lcm.log import read_log, run_from_lcm_log
+
+    sc = S.load("turn90", {"simulation.substep": 0.1})
+    other = b"\x0d\x59\xed\x9f\x5b\x7e\xc6\xe9" + bytes(40)  # a fingerprint that is not obstacles_t's
+    path = _hand_log(tmp_path / "old.lcm", sc, lambda k, utime: [("MCBF_OBSTACLES", other)])
+    with pytest.raises(ValueError, match=r"none of the 3 message\(s\) on MCBF_OBSTACLES can be read \(obstacles_t: "):
+        run_from_lcm_log(read_log(path), sc)
+    scenario = tmp_path / "turn90.toml"
+    scenario.write_text(S.to_toml(sc))
+    assert main(["log", str(path), "--scenario", str(scenario), "--out", str(tmp_path / "report")]) != 0
