@@ -246,16 +246,15 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     model = _MODEL_CODES.get(int(states[0].msg.model))
     if model is None:
         raise ValueError(f"{log.path}: state model code {states[0].msg.model}: expected 0 (msttr) or 1 (ssttr)")
-    for role in ("obstacles", "obstacle_shapes"):
+    for obstacle_role in ("obstacles", "obstacle_shapes"):
         # Messages on an obstacle channel and not one of them readable (another message layout: an older
         # sender's or logger's): judged without its obstacles the run would look safe, whatever it hit.
-        channel = CHANNELS[role]
-        sent = log.channel_counts.get(channel, 0)
-        if sent and not log.events[role]:
-            reasons = log.problems.get(channel, {})
-            first = next(iter(reasons), "no reason recorded")
+        obstacle_channel = CHANNELS[obstacle_role]
+        sent = log.channel_counts.get(obstacle_channel, 0)
+        if sent and not log.events[obstacle_role]:
+            first_reason = next(iter(log.problems.get(obstacle_channel, {})), "no reason recorded")
             raise ValueError(
-                f"{log.path}: none of the {sent} message(s) on {channel} can be read ({first}): "
+                f"{log.path}: none of the {sent} message(s) on {obstacle_channel} can be read ({first_reason}): "
                 "the run cannot be judged without its obstacles (recorded with another message layout?)"
             )
     t0 = states[0].msg.utime
