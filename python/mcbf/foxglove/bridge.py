@@ -301,10 +301,10 @@ def serve(
 ) -> dict[str, int]:
     """Runs the bridge until `duration` seconds passed (None: until Ctrl-C); returns the messages
     logged per topic. `announce` gets the line with the server's address once it listens."""
-    import lcm
+    from mcbf.lcm.connect import open_lcm
 
     host = check_loopback(host)
-    lc = lcm.LCM(url) if url else lcm.LCM()
+    lc = open_lcm(url)
     context = foxglove.Context()
     bridge = Bridge(lc, scenario, context, scheme=scheme)
     server = foxglove.start_server(name="mcbf", host=host, port=port, context=context)

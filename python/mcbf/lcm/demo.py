@@ -11,15 +11,14 @@ ignores SIGINT when backgrounded.
 from __future__ import annotations
 
 import os
-import re
 import signal
-import socket
 import subprocess
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from mcbf.executables import find_packaged
+from mcbf.lcm.connect import multicast_problem
 
 DEBIAN_LCM_LOGGER = "/usr/bin/lcm-logger"
 APPS = ("mcbf-plant", "mcbf-controller")
@@ -49,32 +48,6 @@ def find_logger() -> Path:
     if not p.is_file():
         raise FileNotFoundError(f"{p} not found: install Debian's liblcm-bin (tools/install-deps)")
     return p
-
-
-#: LCM's own default when neither --lcm-url nor $LCM_DEFAULT_URL is given.
-LCM_DEFAULT = "udpm://239.255.76.67:7667?ttl=0"
-
-
-def multicast_problem(lcm_url: str | None) -> str | None:
-    """Why LCM cannot use this URL's multicast group here, or None. A UDP connect() sends nothing; it
-    only asks the kernel for a route, which is what LCM's udpm provider needs (without one lcm-logger
-    only says "Couldn't initialize LCM!")."""
-    url = lcm_url or os.environ.get("LCM_DEFAULT_URL") or LCM_DEFAULT
-    m = re.match(r"^udpm://([0-9.]+)(?::(\d+))?", url)
-    if not m:
-        return None  # memq://, file://, a provider we do not know: LCM reports its own errors
-    group, port = m[1], int(m[2] or 7667)
-    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
-        try:
-            sock.connect((group, port))
-        except OSError as e:
-            return (
-                f"the LCM URL {url} needs a route for its multicast group {group}, and this machine has none "
-                f"({e.strerror}). Add one on loopback, so that the traffic stays on this host (as root): "
-                f"`ip link set lo multicast on && ip route add 239.0.0.0/8 dev lo`; or give --lcm-url / "
-                f"$LCM_DEFAULT_URL a group on an interface that has a multicast route"
-            )
-    return None
 
 
 @dataclass

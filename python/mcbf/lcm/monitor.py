@@ -1,6 +1,12 @@
 """`mcbf monitor`: a live text view of the mcbf LCM channels — message rate per channel, the last command's
-status, the minimum barrier value and which barrier it is, rejected messages, watchdog commands, and the
-latency from a state's arrival to the arrival of the command answering it (both seen by this process).
+status, the minimum barrier value and which barrier it is, rejected messages (and why the last one was),
+watchdog commands, the declared-uncertainty flags, and the latency from a state's arrival to the arrival
+of the command answering it (both seen by this process).
+
+It raises alarms of its own, from what it sees rather than what the controller says: states arriving
+and no command answering them (a controller that died or hangs: its last status is no longer news),
+a controller that restarted (its counters went back), a measurement the declared uncertainty cannot
+explain, and a status in which the guarantee is weakened.
 """
 
 from __future__ import annotations
@@ -32,6 +38,11 @@ class Monitor:
         self.last_diag = None
         self.undecodable = 0
         self.started = time.monotonic()
+        self.last_state_t: float | None = None  # monotonic arrival of the last state
+        self.last_command_t: float | None = None  # ... of the last command answering a state
+        self.period_s = 0.2  # the controller's, from its commands
+        self.restarts = 0
+        self._counters: tuple[int, int] | None = None  # (rejected, fail-safe) of the last diagnostics
         self.sub = lc.subscribe(".*", self._on_message)
 
     def _on_message(self, channel: str, data: bytes) -> None:
@@ -41,17 +52,26 @@ class Monitor:
         try:
             if channel == self.channels["state"]:
                 m = decode_message(self.types["state"], data)
+                self.last_state_t = now
                 self.state_arrival.setdefault((m.seq, m.utime), now)
                 if len(self.state_arrival) > 1000:
                     self.state_arrival.pop(next(iter(self.state_arrival)))
             elif channel == self.channels["command"]:
                 m = decode_message(self.types["command"], data)
                 self.last_status = (m.status_text, m.state_seq)
+                if m.state_seq >= 0:
+                    self.last_command_t = now
+                if math.isfinite(m.period_s) and m.period_s > 0:
+                    self.period_s = m.period_s
                 sent = self.state_arrival.pop((m.state_seq, m.state_utime), None)
                 if sent is not None:
                     self.latencies_us.append((now - sent) * 1e6)
             elif channel == self.channels["diagnostics"]:
                 m = decode_message(self.types["diagnostics"], data)
+                counters = (m.rejected_messages, m.fail_safe_commands)
+                if self._counters is not None and (counters[0] < self._counters[0] or counters[1] < self._counters[1]):
+                    self.restarts += 1  # a daemon's counters only grow: a new one answers now
+                self._counters = counters
                 self.last_diag = m
                 if m.num_barriers:
                     i = min(range(m.num_barriers), key=lambda k: m.barrier_values[k])
@@ -76,6 +96,35 @@ class Monitor:
             out[ch] = len(q) / min(self.window_s, max(now - self.started, 1e-3))
         return out
 
+    #: A command is overdue this many control periods after the last state it should answer (at least
+    #: STALE_MIN_S): a controller that answers within its period never comes near it.
+    STALE_PERIODS = 3
+    STALE_MIN_S = 0.5
+    #: Statuses that raise no alarm: the guarantee holds (ok, backup), or the vehicle is held and says so
+    #: (blocked), or nothing has started (waiting).
+    QUIET_STATUSES = ("ok", "backup", "blocked", "waiting")
+
+    def alarms(self) -> list[str]:
+        """What is wrong, as this process sees it (empty: nothing)."""
+        now = time.monotonic()
+        out = []
+        overdue = max(self.STALE_PERIODS * self.period_s, self.STALE_MIN_S)
+        if self.last_state_t is not None and now - self.last_state_t <= overdue:
+            since = now - (self.last_command_t if self.last_command_t is not None else self.started)
+            if since > overdue:
+                out.append(
+                    f"no command answers the states for {since:.1f} s (the controller is down or hangs; "
+                    f"the last status is {since:.1f} s old)"
+                )
+        if self.restarts:
+            out.append(f"the controller restarted {self.restarts} time(s) (its counters went back)")
+        d = self.last_diag
+        if d is not None and d.uncertainty_exceeded:
+            out.append("uncertainty exceeded: a measurement the declared uncertainty cannot explain")
+        if self.last_status and self.last_status[0] not in self.QUIET_STATUSES:
+            out.append(f"status {self.last_status[0]}: the guarantee is weakened")
+        return out
+
     def snapshot(self) -> dict[str, Any]:
         lat = sorted(self.latencies_us)
         d = self.last_diag
@@ -92,6 +141,12 @@ class Monitor:
             "fail_safe_commands": d.fail_safe_commands if d else None,
             "step_time_us": d.step_time_us if d else None,
             "undecodable": self.undecodable,
+            "last_rejection": d.last_rejection if d else None,
+            "guarantee_holds": bool(d.guarantee_holds) if d else None,
+            "uncertainty_exceeded": bool(d.uncertainty_exceeded) if d else None,
+            "guarantee_covers_uncertainty": bool(d.guarantee_covers_uncertainty) if d else None,
+            "restarts": self.restarts,
+            "alarms": self.alarms(),
         }
 
     def render(self) -> str:
@@ -112,6 +167,14 @@ class Monitor:
             f"  rejected messages: {fmt(s['rejected_messages'], 'd')}; watchdog fail-safe commands: "
             f"{fmt(s['fail_safe_commands'], 'd')}; undecodable here: {s['undecodable']}"
         )
+        if s["last_rejection"]:
+            lines.append(f"  last rejection: {s['last_rejection']}")
+        flag = lambda v: "-" if v is None else ("yes" if v else "no")  # noqa: E731
+        lines.append(
+            f"  guarantee holds: {flag(s['guarantee_holds'])}; covers the declared uncertainty: "
+            f"{flag(s['guarantee_covers_uncertainty'])}; uncertainty exceeded: {flag(s['uncertainty_exceeded'])}"
+        )
+        lines += [f"  ALARM: {a}" for a in s["alarms"]]
         return "\n".join(lines)
 
 
@@ -120,9 +183,9 @@ def monitor(
 ) -> dict[str, Any]:
     """Prints the view every `interval` seconds until `duration` (None: until Ctrl-C); returns the last
     snapshot."""
-    import lcm
+    from mcbf.lcm.connect import open_lcm
 
-    lc = lcm.LCM(url) if url else lcm.LCM()
+    lc = open_lcm(url)
     mon = Monitor(lc)
     tty = hasattr(out, "isatty") and out.isatty()
     end = None if duration is None else time.monotonic() + duration

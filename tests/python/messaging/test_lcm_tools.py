@@ -187,6 +187,75 @@ def test_monitor_counts_malformed_messages_and_keeps_running():
     assert s["last_status"] == "ok" and s["last_state_seq"] == 0
 
 
+def test_monitor_raises_its_own_alarms():
+    """The monitor says what it sees: states with no command answering them (a controller that died),
+    a controller whose counters went back (restarted), a measurement the declared uncertainty cannot
+    explain, a weakened status. A healthy stream raises none."""
+    import time
+
+    from mcbf.lcm.monitor import Monitor
+
+    lc = lcm.LCM("memq://")
+    mon = Monitor(lc)
+
+    def step(k, answer=True, rejected=0, fail_safe=0, exceeded=0, status="ok"):
+        lc.publish("MCBF_STATE", _state(k, k * 200000, np.zeros(8)).encode())
+        if answer:
+            c = _command(k, k * 200000, [0.0, 0.0, 0.0], status)
+            c.period_s = 0.1
+            lc.publish("MCBF_COMMAND", c.encode())
+            d = _diag(k, k * 200000, [1.0], ["a"])
+            d.rejected_messages, d.fail_safe_commands, d.uncertainty_exceeded = rejected, fail_safe, exceeded
+            d.guarantee_holds = d.guarantee_covers_uncertainty = 1 - exceeded
+            lc.publish("MCBF_DIAGNOSTICS", d.encode())
+        mon.spin(0.1)
+
+    for k in range(5):
+        step(k, rejected=3, fail_safe=1)
+    assert mon.alarms() == []
+    assert "ALARM" not in mon.render()
+    start = time.monotonic()
+    k = 5
+    while time.monotonic() - start < 0.8:  # the controller stops answering; states go on
+        step(k, answer=False)
+        k += 1
+    alarms = mon.alarms()
+    assert len(alarms) == 1 and alarms[0].startswith("no command answers the states for "), alarms
+    step(k, rejected=0, fail_safe=0)  # a new controller answers: its counters start from 0
+    assert mon.snapshot()["restarts"] == 1
+    assert mon.alarms() == ["the controller restarted 1 time(s) (its counters went back)"]
+    step(k + 1, exceeded=1, status="relaxed")
+    alarms = mon.alarms()
+    assert "uncertainty exceeded: a measurement the declared uncertainty cannot explain" in alarms
+    assert "status relaxed: the guarantee is weakened" in alarms
+    text = mon.render()
+    assert "ALARM: status relaxed" in text and "uncertainty exceeded: yes" in text
+
+
+def test_the_lcm_tools_answer_a_missing_route_with_a_line(monkeypatch, capsys):
+    """Without a multicast route (a fresh container) `mcbf monitor` says what to do, in one line, and
+    exits 2: no traceback."""
+    from mcbf.cli import main
+    from mcbf.lcm import connect
+
+    monkeypatch.setattr(connect, "multicast_problem", lambda url: "no route for 239.255.76.67 (test)")
+    assert main(["monitor", "--duration", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert err.strip() == "mcbf monitor: no route for 239.255.76.67 (test)"
+
+
+def test_open_lcm_turns_a_failure_to_open_into_a_value_error(monkeypatch):
+    from mcbf.lcm import connect
+
+    def refuse(*args):
+        raise RuntimeError("Couldn't create LCM")
+
+    monkeypatch.setattr(connect, "multicast_problem", lambda url: None)
+    monkeypatch.setattr(lcm, "LCM", refuse)
+    with pytest.raises(ValueError, match=r"cannot open LCM \(udpm://10.0.0.1:1\): Couldn't create LCM"):
+        connect.open_lcm("udpm://10.0.0.1:1")
+
+
 def test_apps_are_found_beside_the_interpreter_without_path():
     """`.venv/bin/mcbf lcm-demo` run by its path, with neither the venv on PATH nor a build tree set:
     the apps that `pip install .` put beside the interpreter are found there."""
