@@ -23,6 +23,11 @@
 //   realtime  utime = wall clock at the start + simulated time [µs] (the wall clock at --speed 1);
 //             sub-steps paced by the wall clock (× --speed); the latest
 //             valid command is applied whatever it answers (watchdog fail-safe commands included).
+//             The vehicle keeps its own watchdog, as a drive-by-wire unit does: once a command has been
+//             heard, a gap of --command-timeout simulated seconds (default: one control period and two
+//             sub-steps) without a valid one brakes it to a stop by the fail-safe (the backup check's
+//             manoeuvre: the jerk-limited stop, steering held), from its own state, until commands come
+//             again. A controller that dies no longer leaves the last command applied.
 // Ends at simulation.duration and exits 0; 2 on a bad command line or scenario, 3 when a lock-step
 // answer never came, 1 on an LCM error or a signal before the end.
 
@@ -39,6 +44,7 @@
 #include <vector>
 
 #include "app_args.hpp"
+#include "mcbf/cbf/fail_safe.hpp"
 #include "mcbf/lcm/wire.hpp"
 #include "mcbf/scenario/config.hpp"
 #include "mcbf/scenario/covering.hpp"
@@ -71,6 +77,7 @@ struct PlantOptions {
   double start_delay = 0.0;           ///< wait before the first message [s]
   double pace = 0.0;                  ///< lockstep: minimum wall time per control period [s]
   double wait_for_controller = 30.0;  ///< lockstep: wait this long for a first command; 0 = don't [s]
+  double command_timeout = -1.0;      ///< realtime: brake after this without a command [s]; 0 = off, < 0 = default
   bool quiet = false;
 };
 
@@ -96,6 +103,9 @@ class LcmPlant {
         shapes_(std::any_of(s.obstacles.begin(), s.obstacles.end(),
                             [](const mcbf::Obstacle& ob) { return !ob.is_disc(); })) {
     steps_ = clock_.num_samples();
+    period_ = s.safety.period > 0.0 ? s.safety.period : s.mpc.ts;
+    timeout_ = o_.command_timeout < 0.0 ? period_ + 2.0 * s.simulation.substep : o_.command_timeout;
+    if (o_.lockstep) timeout_ = 0.0;  // lock-step waits for every answer: no gap to bridge
     sub_ = lcm_.subscribe(o_.command_channel, &LcmPlant::on_command, this);
   }
   ~LcmPlant() { lcm_.unsubscribe(sub_); }
@@ -115,6 +125,7 @@ class LcmPlant {
     for (int k = 0; k < steps_ && !g_stop; ++k) {
       const int64_t sim_utime = clock_.utime(k);
       const double t = clock_.time(k);  // mcbf::simulate's clock, bit for bit
+      now_t_ = t;
       if (!o_.lockstep) {
         const Clock::time_point due =
             start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t / o_.speed));
@@ -154,7 +165,7 @@ class LcmPlant {
           ++seq;
         }
       }
-      plant_.apply(actuation_.step(k, command_));
+      plant_.apply(actuation_.step(k, watched(t, clock_.is_control_instant(k))));
       add_sample(utime, k, plant_.state());
       if (k + 1 < steps_) plant_.advance();
     }
@@ -165,8 +176,9 @@ class LcmPlant {
     }
     if (!o_.quiet)
       std::fprintf(stderr,
-                   "mcbf-plant: %s done: %d sub-steps, %lld states, %d commands applied, %d rejected, %.2f s wall\n",
-                   s_.name.c_str(), steps_, static_cast<long long>(seq), applied_, rejected_,
+                   "mcbf-plant: %s done: %d sub-steps, %lld states, %d commands applied, %d rejected, "
+                   "%d fail-safe periods, %.2f s wall\n",
+                   s_.name.c_str(), steps_, static_cast<long long>(seq), applied_, rejected_, fail_safe_periods_,
                    std::chrono::duration<double>(Clock::now() - start).count());
     return 0;
   }
@@ -261,7 +273,31 @@ class LcmPlant {
     }
     command_ = u;  // carried out from the next sub-step on, as [actuation] says
     ++applied_;
+    if (braking_ && !o_.quiet)
+      std::fprintf(stderr, "mcbf-plant: commands again at t = %.2f s: the fail-safe ends\n", now_t_);
+    braking_ = false;
+    heard_command_ = true;
+    last_command_t_ = now_t_;
     answered_ = true;
+  }
+
+  /// The input to carry out at sub-step time t: the last command, or, once commands stopped for
+  /// timeout_, the fail-safe stop from the vehicle's own state (recomputed each control period).
+  const Input& watched(double t, bool control_instant) {
+    if (timeout_ <= 0.0 || !heard_command_ || t - last_command_t_ <= timeout_) return command_;
+    if (!braking_) {
+      if (!o_.quiet)
+        std::fprintf(stderr, "mcbf-plant: no command for %.2f s at t = %.2f s: braking to a stop (the fail-safe)\n",
+                     t - last_command_t_, t);
+      braking_ = true;
+      control_instant = true;
+      fail_safe_last_ = command_;
+    }
+    if (control_instant) {
+      fail_safe_last_ = mcbf::fail_safe_input(truth_, &plant_.state(), fail_safe_last_, period_, 0.0);
+      ++fail_safe_periods_;
+    }
+    return fail_safe_last_;
   }
 
   void reject(const char* why, const char* detail) {
@@ -294,6 +330,12 @@ class LcmPlant {
   bool answered_ = false;
   bool heard_controller_ = false;
   int applied_ = 0, rejected_ = 0;
+  // The vehicle's own watchdog (realtime).
+  double period_ = 0.2, timeout_ = 0.0;
+  double now_t_ = 0.0, last_command_t_ = 0.0;  ///< simulated time now, and when the last command came
+  bool heard_command_ = false, braking_ = false;
+  Input fail_safe_last_ = Input::Zero();
+  int fail_safe_periods_ = 0;
 };
 
 }  // namespace
@@ -316,6 +358,10 @@ int main(int argc, char** argv) {
               "lockstep: before the first state, wait up to S s for a command from mcbf-controller "
               "(exit 3 if none; 0 = do not wait)",
               "30");
+  args.option("command-timeout", "S",
+              "realtime: once a command was heard, brake to a stop (the fail-safe) after S simulated seconds "
+              "without one (default -1: one control period and two sub-steps; 0 = keep the last command)",
+              "-1");
   args.option("state-channel", "NAME", "state_t output (every control period)", io::kStateChannel);
   args.option("obstacles-channel", "NAME", "obstacles_t output (every control period; when every obstacle is a disc)",
               io::kObstaclesChannel);
@@ -352,6 +398,9 @@ int main(int argc, char** argv) {
     if (!(o.wait_for_controller >= 0 && std::isfinite(o.wait_for_controller)))
       throw std::invalid_argument("--wait-for-controller = " + args.str("wait-for-controller") +
                                   ": expected a finite number >= 0");
+    o.command_timeout = args.number("command-timeout");
+    if (!std::isfinite(o.command_timeout))
+      throw std::invalid_argument("--command-timeout = " + args.str("command-timeout") + ": expected a finite number");
     o.quiet = common.quiet;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "mcbf-plant: %s\n", e.what());
