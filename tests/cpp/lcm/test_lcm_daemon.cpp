@@ -196,7 +196,8 @@ TEST_F(DaemonTest, WaitingBeforeTheFirstStateThenStaleOnceAStreamStops) {
   EXPECT_EQ(rx_.commands[0].status, static_cast<int>(ControllerStatus::kWaiting));
   EXPECT_EQ(rx_.commands[0].status_text, "waiting");
   EXPECT_EQ(rx_.commands[0].setpoint_valid, 0);
-  EXPECT_EQ(rx_.diagnostics[0].fail_safe_commands, 1);
+  EXPECT_EQ(rx_.diagnostics[0].fail_safe_commands, 0);  // waiting is no alarm: not counted as one
+  EXPECT_EQ(daemon_->counters().waiting_commands, 1);
   // The first state is answered normally (not counted as a resumed stream) ...
   send_obstacles(600'000, scenario_.obstacles);
   send_state(600'000, 0, x0());
@@ -211,6 +212,8 @@ TEST_F(DaemonTest, WaitingBeforeTheFirstStateThenStaleOnceAStreamStops) {
   pump();
   EXPECT_EQ(rx_.commands.back().state_seq, -1);
   EXPECT_EQ(rx_.commands.back().status, static_cast<int>(ControllerStatus::kStaleState));
+  EXPECT_EQ(daemon_->counters().fail_safe_commands, 1);
+  EXPECT_EQ(rx_.diagnostics.back().fail_safe_commands, 1);
 }
 
 TEST_F(DaemonTest, MalformedMessagesAreCountedAndTheDaemonKeepsAnswering) {

@@ -79,7 +79,8 @@ struct DaemonCounters {
   int duplicates = 0;          ///< repeated states answered with the cached command
   int restarts = 0;            ///< state stream restarts detected
   int resumes = 0;             ///< stale episodes ended by a state
-  int fail_safe_commands = 0;  ///< watchdog commands (state_seq = −1)
+  int fail_safe_commands = 0;  ///< watchdog commands for a stream that stopped (state_seq = −1, stale_state)
+  int waiting_commands = 0;    ///< watchdog commands before the first state (status waiting: no alarm)
   int stale_obstacle_commands = 0;
   int rejected = 0;
   std::array<int, lcm_io::kNumRejections> rejected_by_reason{};
@@ -159,7 +160,8 @@ class ControllerDaemon {
                  options_.state_channel.c_str(), controller_.period());
       announced_stale_ = true;
     }
-    ++counters_.fail_safe_commands;
+    // Waiting for a vehicle not yet started is no alarm: only a stream that stopped counts.
+    ++(has_state_ ? counters_.fail_safe_commands : counters_.waiting_commands);
     const Command<Model>& c =
         controller_.fail_safe_command(has_state_ ? ControllerStatus::kStaleState : ControllerStatus::kWaiting);
     publish(c, false, -1, -1);
