@@ -9,6 +9,7 @@ mcbf lcm-demo SCENARIO --out DIR             mcbf-plant + mcbf-controller + lcm-
 from __future__ import annotations
 
 import shutil
+import sys
 from pathlib import Path
 
 from mcbf import names
@@ -61,7 +62,13 @@ def cmd_log(args) -> int:
 def cmd_monitor(args) -> int:
     from mcbf.lcm.monitor import monitor
 
-    monitor(args.lcm_url, args.duration, args.interval)
+    snapshot = monitor(args.lcm_url, args.duration, args.interval)
+    if args.fail_on_alarm and snapshot["fired"]:
+        print(
+            "mcbf monitor: alarms fired: " + "; ".join(f"{k} ({n}×)" for k, n in snapshot["fired"].items()),
+            file=sys.stderr,
+        )
+        return 1
     return 0
 
 
@@ -130,6 +137,9 @@ def register_cli(sub) -> None:
     p.add_argument("--lcm-url", metavar="URL", help="LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)")
     p.add_argument("--duration", metavar="S", type=float, help="stop after S seconds (default: until Ctrl-C)")
     p.add_argument("--interval", metavar="S", type=float, default=1.0, help="refresh period (default: 1 s)")
+    p.add_argument(
+        "--fail-on-alarm", action="store_true", help="exit 1 if any alarm fired while it ran (for scripts and CI)"
+    )
     p.set_defaults(func=cmd_monitor)
 
     p = sub.add_parser(

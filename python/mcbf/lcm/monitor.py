@@ -5,8 +5,10 @@ of the command answering it (both seen by this process).
 
 It raises alarms of its own, from what it sees rather than what the controller says: states arriving
 and no command answering them (a controller that died or hangs: its last status is no longer news),
-a controller that restarted (its counters went back), a measurement the declared uncertainty cannot
-explain, and a status in which the guarantee is weakened.
+a state stream that stopped, a controller that restarted (its counters went back), a measurement the
+declared uncertainty cannot explain, and a status in which the guarantee is weakened. Every alarm
+that fired is remembered (`fired`), so that a scripted run (`mcbf monitor --duration S
+--fail-on-alarm`) can say by its exit status whether any did.
 """
 
 from __future__ import annotations
@@ -42,6 +44,8 @@ class Monitor:
         self.last_command_t: float | None = None  # ... of the last command answering a state
         self.period_s = 0.2  # the controller's, from its commands
         self.restarts = 0
+        self.statuses: dict[str, int] = defaultdict(int)  # commands answering states, per status
+        self.fired: dict[str, int] = {}  # each kind of alarm seen, and at how many renders
         self._counters: tuple[int, int] | None = None  # (rejected, fail-safe) of the last diagnostics
         self.sub = lc.subscribe(".*", self._on_message)
 
@@ -61,6 +65,7 @@ class Monitor:
                 self.last_status = (m.status_text, m.state_seq)
                 if m.state_seq >= 0:
                     self.last_command_t = now
+                    self.statuses[m.status_text] += 1
                 if math.isfinite(m.period_s) and m.period_s > 0:
                     self.period_s = m.period_s
                 sent = self.state_arrival.pop((m.state_seq, m.state_utime), None)
@@ -116,6 +121,8 @@ class Monitor:
                     f"no command answers the states for {since:.1f} s (the controller is down or hangs; "
                     f"the last status is {since:.1f} s old)"
                 )
+        if self.last_state_t is not None and now - self.last_state_t > overdue:
+            out.append(f"no state for {now - self.last_state_t:.1f} s (the vehicle or its sensing stopped sending)")
         if self.restarts:
             out.append(f"the controller restarted {self.restarts} time(s) (its counters went back)")
         d = self.last_diag
@@ -123,6 +130,9 @@ class Monitor:
             out.append("uncertainty exceeded: a measurement the declared uncertainty cannot explain")
         if self.last_status and self.last_status[0] not in self.QUIET_STATUSES:
             out.append(f"status {self.last_status[0]}: the guarantee is weakened")
+        for a in out:  # remembered by kind: the text before its first number
+            kind = a.split(" for ")[0] if " for " in a else a
+            self.fired[kind] = self.fired.get(kind, 0) + 1
         return out
 
     def snapshot(self) -> dict[str, Any]:
@@ -146,6 +156,7 @@ class Monitor:
             "uncertainty_exceeded": bool(d.uncertainty_exceeded) if d else None,
             "guarantee_covers_uncertainty": bool(d.guarantee_covers_uncertainty) if d else None,
             "restarts": self.restarts,
+            "statuses": dict(self.statuses),
             "alarms": self.alarms(),
         }
 
@@ -174,6 +185,8 @@ class Monitor:
             f"  guarantee holds: {flag(s['guarantee_holds'])}; covers the declared uncertainty: "
             f"{flag(s['guarantee_covers_uncertainty'])}; uncertainty exceeded: {flag(s['uncertainty_exceeded'])}"
         )
+        if s["statuses"]:
+            lines.append("  answers per status: " + ", ".join(f"{k} {n}" for k, n in sorted(s["statuses"].items())))
         lines += [f"  ALARM: {a}" for a in s["alarms"]]
         return "\n".join(lines)
 
@@ -182,7 +195,7 @@ def monitor(
     url: str | None = None, duration: float | None = None, interval: float = 1.0, out=sys.stdout
 ) -> dict[str, Any]:
     """Prints the view every `interval` seconds until `duration` (None: until Ctrl-C); returns the last
-    snapshot."""
+    snapshot, with `fired`: every kind of alarm seen while it ran (empty: none)."""
     from mcbf.lcm.connect import open_lcm
 
     lc = open_lcm(url)
@@ -197,4 +210,6 @@ def monitor(
             out.flush()
     except KeyboardInterrupt:
         pass
-    return mon.snapshot()
+    snapshot = mon.snapshot()
+    snapshot["fired"] = dict(mon.fired)
+    return snapshot

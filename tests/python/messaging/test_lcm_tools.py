@@ -230,6 +230,28 @@ def test_monitor_raises_its_own_alarms():
     assert "status relaxed: the guarantee is weakened" in alarms
     text = mon.render()
     assert "ALARM: status relaxed" in text and "uncertainty exceeded: yes" in text
+    assert "answers per status: ok 6, relaxed 1" in text
+    mon.spin(0.7)  # nothing at all: the state stream stopped too
+    assert any(a.startswith("no state for ") for a in mon.alarms())
+    assert set(mon.fired) >= {
+        "no command answers the states",
+        "no state",
+        "uncertainty exceeded: a measurement the declared uncertainty cannot explain",
+        "status relaxed: the guarantee is weakened",
+    }
+
+
+def test_the_monitor_says_by_its_exit_status_whether_an_alarm_fired(monkeypatch, capsys):
+    from mcbf.cli import main
+    from mcbf.lcm import monitor as monitor_module
+
+    fired = {"no state": 3}
+    monkeypatch.setattr(monitor_module, "monitor", lambda *a, **k: {"fired": fired})
+    assert main(["monitor", "--duration", "1", "--fail-on-alarm"]) == 1
+    assert "mcbf monitor: alarms fired: no state (3×)" in capsys.readouterr().err
+    assert main(["monitor", "--duration", "1"]) == 0  # without the flag, a view only
+    fired.clear()
+    assert main(["monitor", "--duration", "1", "--fail-on-alarm"]) == 0
 
 
 def test_the_lcm_tools_answer_a_missing_route_with_a_line(monkeypatch, capsys):
