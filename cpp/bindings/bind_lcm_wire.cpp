@@ -27,6 +27,24 @@ py::object problem_of(const std::string& bytes) {
   return py::str(why.text);
 }
 
+/// The obstacles of one message of type Msg, decoded and read as the daemon does (`read`: its
+/// lcm_io reader); ValueError with the daemon's reason when it would refuse them.
+template <class Msg, class Reader>
+std::vector<mcbf::Obstacle> checked_obstacles(const py::bytes& data, Reader read) {
+  const std::string bytes = data;
+  Msg msg;
+  mcbf::lcm_io::RejectionDetail why;
+  if (!mcbf::lcm_io::decode(bytes.data(), static_cast<int>(bytes.size()), msg, &why))
+    throw py::value_error(std::string("decode_failure: ") + why.text);
+  std::vector<mcbf::Obstacle> out(static_cast<std::size_t>(std::max(msg.count, 0)));
+  int n = 0;
+  const mcbf::lcm_io::Rejection r = read(msg, out.data(), static_cast<int>(out.size()), n, &why);
+  if (r != mcbf::lcm_io::Rejection::kNone)
+    throw py::value_error(std::string(mcbf::lcm_io::to_string(r)) + ": " + why.text);
+  out.resize(static_cast<std::size_t>(n));
+  return out;
+}
+
 }  // namespace
 
 MCBF_BINDING(70, lcm_wire) {
@@ -48,21 +66,7 @@ MCBF_BINDING(70, lcm_wire) {
       "and the byte: the check mcbf-controller and mcbf-plant make (mcbf::lcm_io::decode).");
   m.def(
       "lcm_obstacles",
-      [](py::bytes data) {
-        const std::string bytes = data;
-        mcbf::obstacles_t msg;
-        mcbf::lcm_io::RejectionDetail why;
-        if (!mcbf::lcm_io::decode(bytes.data(), static_cast<int>(bytes.size()), msg, &why))
-          throw py::value_error(std::string("decode_failure: ") + why.text);
-        std::vector<mcbf::Obstacle> out(static_cast<std::size_t>(std::max(msg.count, 0)));
-        int n = 0;
-        const mcbf::lcm_io::Rejection r =
-            mcbf::lcm_io::read_obstacles(msg, out.data(), static_cast<int>(out.size()), n, &why);
-        if (r != mcbf::lcm_io::Rejection::kNone)
-          throw py::value_error(std::string(mcbf::lcm_io::to_string(r)) + ": " + why.text);
-        out.resize(static_cast<std::size_t>(n));
-        return out;
-      },
+      [](py::bytes data) { return checked_obstacles<mcbf::obstacles_t>(data, mcbf::lcm_io::read_obstacles); },
       py::arg("data"),
       "The discs of an obstacles_t message (its bytes as LCM delivers them), with their declared errors,\n"
       "checked as mcbf-controller checks them (mcbf::lcm_io::read_obstacles); raises ValueError with the\n"
@@ -70,19 +74,7 @@ MCBF_BINDING(70, lcm_wire) {
   m.def(
       "lcm_obstacle_shapes",
       [](py::bytes data) {
-        const std::string bytes = data;
-        mcbf::obstacle_shapes_t msg;
-        mcbf::lcm_io::RejectionDetail why;
-        if (!mcbf::lcm_io::decode(bytes.data(), static_cast<int>(bytes.size()), msg, &why))
-          throw py::value_error(std::string("decode_failure: ") + why.text);
-        std::vector<mcbf::Obstacle> out(static_cast<std::size_t>(std::max(msg.count, 0)));
-        int n = 0;
-        const mcbf::lcm_io::Rejection r =
-            mcbf::lcm_io::read_obstacle_shapes(msg, out.data(), static_cast<int>(out.size()), n, &why);
-        if (r != mcbf::lcm_io::Rejection::kNone)
-          throw py::value_error(std::string(mcbf::lcm_io::to_string(r)) + ": " + why.text);
-        out.resize(static_cast<std::size_t>(n));
-        return out;
+        return checked_obstacles<mcbf::obstacle_shapes_t>(data, mcbf::lcm_io::read_obstacle_shapes);
       },
       py::arg("data"),
       "The obstacles of an obstacle_shapes_t message (its bytes as LCM delivers them), checked as\n"
