@@ -63,6 +63,24 @@ def run_in_netns(argv: list[str], timeout: float, multicast_route: bool = True, 
     )
 
 
+def run_lcm_demo(scenario, out: Path, timeout: float = 300) -> None:
+    """`mcbf lcm-demo SCENARIO --out OUT` (a shipped name or a path) in a private netns; fails the test
+    with its output when it fails."""
+    r = run_in_netns(
+        [
+            sys.executable,
+            "-c",
+            "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
+            "lcm-demo",
+            str(scenario),
+            "--out",
+            str(out),
+        ],
+        timeout=timeout,
+    )
+    assert r.returncode == 0, f"lcm-demo failed:\n{r.stdout}\n{r.stderr}"
+
+
 def run_controller_script(body: str, tmp_path: Path, scenario_path, *args: str, timeout: float = 120) -> dict:
     """Runs SCRIPT_PRELUDE + body in a private netns against the real mcbf-controller; returns the JSON
     object the script printed last (see finish())."""

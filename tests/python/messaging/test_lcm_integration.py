@@ -26,7 +26,7 @@ pytest.importorskip("lcm")
 pytest.importorskip("mcbf.lcmtypes")
 
 from lcm_netns import apps as _apps
-from lcm_netns import run_controller_script, run_in_netns
+from lcm_netns import run_controller_script, run_in_netns, run_lcm_demo
 from mcbf import scenario as scenario_module
 from mcbf.lcm.demo import DEBIAN_LCM_LOGGER
 
@@ -36,19 +36,7 @@ pytestmark = pytest.mark.netns  # every test here makes a private network namesp
 def test_turn90_lockstep_over_udp_matches_the_in_process_run(tmp_path):
     _apps()
     out = tmp_path / "demo"
-    r = run_in_netns(
-        [
-            sys.executable,
-            "-c",
-            "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
-            "lcm-demo",
-            "turn90",
-            "--out",
-            str(out),
-        ],
-        timeout=300,
-    )
-    assert r.returncode == 0, f"lcm-demo failed:\n{r.stdout}\n{r.stderr}"
+    run_lcm_demo("turn90", out)
     assert (out / "lcm.log").stat().st_size > 0
     assert (out / "report.md").is_file()
     doc = json.loads((out / "summary.json").read_text())
@@ -248,19 +236,7 @@ def test_a_realistic_world_over_udp_is_the_in_process_one(tmp_path):
     path = tmp_path / "realistic.toml"
     path.write_text(scenario_module.to_toml(scenario_module.load("turn90", overrides)))
     out = tmp_path / "demo"
-    r = run_in_netns(
-        [
-            sys.executable,
-            "-c",
-            "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
-            "lcm-demo",
-            str(path),
-            "--out",
-            str(out),
-        ],
-        timeout=300,
-    )
-    assert r.returncode == 0, f"lcm-demo failed:\n{r.stdout}\n{r.stderr}"
+    run_lcm_demo(str(path), out)
     want = simulate(str(path))
     got = load_runs(out)[0]
     assert want.uncertainty_exceeded.any()  # undeclared: the controller said so, over LCM too
@@ -284,19 +260,7 @@ def test_each_obstacles_declared_error_reaches_the_controller_over_udp(tmp_path)
     path = tmp_path / "declared.toml"
     path.write_text(scenario_module.to_toml(scenario_module.load("turn90", declared)))
     out = tmp_path / "demo"
-    r = run_in_netns(
-        [
-            sys.executable,
-            "-c",
-            "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
-            "lcm-demo",
-            str(path),
-            "--out",
-            str(out),
-        ],
-        timeout=300,
-    )
-    assert r.returncode == 0, f"lcm-demo failed:\n{r.stdout}\n{r.stderr}"
+    run_lcm_demo(str(path), out)
     want = simulate(str(path))
     undeclared = simulate("turn90", overrides={"simulation.duration": 12.0})
     got = load_runs(out)[0]

@@ -12,7 +12,6 @@ namespace made by each test (lcm_netns.py): no packet can leave this machine.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -22,7 +21,7 @@ pytest.importorskip("lcm")
 pytest.importorskip("mcbf.lcmtypes")
 
 from lcm_netns import apps as _apps
-from lcm_netns import run_controller_script, run_in_netns
+from lcm_netns import run_controller_script, run_lcm_demo
 from mcbf import _core
 from mcbf import scenario as scenario_module
 
@@ -65,19 +64,7 @@ def test_shapes_lockstep_over_udp_match_the_in_process_run(tmp_path):
 
     path = shapes_scenario(tmp_path)
     out = tmp_path / "demo"
-    r = run_in_netns(
-        [
-            sys.executable,
-            "-c",
-            "import sys; from mcbf.cli import main; sys.exit(main(sys.argv[1:]))",
-            "lcm-demo",
-            str(path),
-            "--out",
-            str(out),
-        ],
-        timeout=300,
-    )
-    assert r.returncode == 0, f"lcm-demo failed:\n{r.stdout}\n{r.stderr}"
+    run_lcm_demo(str(path), out)
     stderr = {name: (out / f"{name}.stderr").read_text() for name in ("mcbf-controller", "mcbf-plant")}
     context = "\n".join(f"{name}: {text.strip()}" for name, text in stderr.items())
     assert " 0 stale-obstacle, 0 rejected, 0 restarts" in stderr["mcbf-controller"], context
