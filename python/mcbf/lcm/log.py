@@ -330,7 +330,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     counts = {int(m.count) for m in obs_events}
     shape_counts = {int(m.count) for m in shape_events}
     varying = len(counts) > 1 or len(shape_counts) > 1
-    no = (max(counts, default=0)) + (max(shape_counts, default=0))
+    no = max(counts, default=0) + max(shape_counts, default=0)
     judged_obstacles: Any
     present = np.ones((len(t), no), dtype=bool)  # (K, no): whether the controller had obstacle j
     if varying:
@@ -597,7 +597,6 @@ def write_log_report(run: Run, out: str | Path, animate: bool = False) -> dict[s
         f"Messages rejected by the controller: {run.meta['rejected_messages']}; watchdog fail-safe "
         f"commands: {run.meta['watchdog_commands']}."
     )
-
     notes += run.meta["notes"]
     report.write_report(out, doc, figures, animations, notes=notes, runs=[run])
     return doc

@@ -45,7 +45,7 @@ class Monitor:
         self.period_s = 0.2  # the controller's, from its commands
         self.restarts = 0
         self.statuses: dict[str, int] = defaultdict(int)  # commands answering states, per status
-        self.fired: dict[str, int] = {}  # each kind of alarm seen, and at how many renders
+        self.fired: dict[str, int] = {}  # each kind of alarm seen at the end of a spin, and at how many
         self._counters: tuple[int, int] | None = None  # (rejected, fail-safe) of the last diagnostics
         self.sub = lc.subscribe(".*", self._on_message)
 
@@ -91,6 +91,9 @@ class Monitor:
             ready, _, _ = select.select([fd], [], [], min(left, 0.05))
             if ready:
                 self.lc.handle()
+        for a in self.alarms():  # remembered by kind (the text before its duration), once per spin
+            kind = a.split(" for ")[0] if " for " in a else a
+            self.fired[kind] = self.fired.get(kind, 0) + 1
 
     def rates(self) -> dict[str, float]:
         now = time.monotonic()
@@ -130,9 +133,6 @@ class Monitor:
             out.append("uncertainty exceeded: a measurement the declared uncertainty cannot explain")
         if self.last_status and self.last_status[0] not in self.QUIET_STATUSES:
             out.append(f"status {self.last_status[0]}: the guarantee is weakened")
-        for a in out:  # remembered by kind: the text before its first number
-            kind = a.split(" for ")[0] if " for " in a else a
-            self.fired[kind] = self.fired.get(kind, 0) + 1
         return out
 
     def snapshot(self) -> dict[str, Any]:
