@@ -9,19 +9,28 @@ an MCAP export (mcbf.foxglove.topics), so the same layout shows a recording and 
   MCBF_COMMAND      -> /mcbf/inputs (nominal and safe input, the scenario's bounds)
   MCBF_DIAGNOSTICS  -> /mcbf/barriers (h and the QP row's margin of every barrier the controller has),
                        /mcbf/status, /mcbf/events (status changes)
-The reference path (/mcbf/reference) and the obstacles are sent again every REPEAT_S, so that a viewer
-connecting later sees them. Log times are the messages' utime (µs -> ns); the "t" fields count seconds
-from the first state seen.
+The scene (/mcbf/reference, /mcbf/obstacles) is sent again every REPEAT_S of the wall clock, whatever
+the state stream does (a plant stopped, or not started), so that a viewer connecting at any time sees it:
+the reference is the scenario's from the start (judged at its initial state, then at the states' model),
+the obstacles the controller's latest. Log times are the messages' utime (µs -> ns), a repeated scene's
+that of the last state (else of the obstacles, else 0); the "t" fields count seconds from the first
+state seen.
 
-The server binds to a loopback address only: nothing here is reachable from another machine.
+Clients connect to mcbf.foxglove.server's port, which offers both names of Foxglove's WebSocket protocol
+(foxglove.sdk.v1, relayed to the SDK's server behind it; foxglove.websocket.v1, served from the
+specification). Both listen on loopback addresses only: nothing here is reachable from another machine.
 """
 
 from __future__ import annotations
 
+import contextlib
 import ipaddress
+import json
 import math
+import os
 import select
 import time
+from collections.abc import Iterator
 from typing import Any
 
 import foxglove
@@ -32,10 +41,11 @@ from mcbf import _core, names
 from mcbf.foxglove import scene, topics
 from mcbf.foxglove.channels import open_channels
 from mcbf.foxglove.mcap_export import FAIL_SAFE
+from mcbf.foxglove.server import FoxgloveServer
 from mcbf.lcm.log import CHANNELS, decode_message, lcmtypes, message_problem, shapes_of
 from mcbf.viz import outline
 
-#: The reference and the obstacles are sent again this often [s] (wall clock).
+#: The reference and the obstacles are sent again this often [s] (wall clock), with or without states.
 REPEAT_S = 1.0
 _MODEL_CODES = {0: "msttr", 1: "ssttr"}
 
@@ -64,6 +74,7 @@ class Bridge:
         from mcbf import scenario as scenario_module
 
         self.sc = scenario
+        self.context = context
         self.scheme = scheme or scenario_module.scheme_name(scenario)
         self.points = scene.barrier_points(scenario, self.scheme)
         self.channels = {**CHANNELS, **(channels or {})}
@@ -88,8 +99,15 @@ class Bridge:
         self.shapes_utime = 0
         self.t0_utime: int | None = None
         self.judged: dict[str, Any] | None = None  # the last state's judgement (reference path, bounds, ...)
+        self.last_state_utime: int | None = None
+        # the reference path, its end and finish distance, and the model they are of: the scenario's until a
+        # state says which model the plant runs
+        self.reference_model = scenario_module.model_name(scenario)
+        self.reference = self._initial_reference(self.reference_model)
         self.last_status: str | None = None
         self.last_repeat = -math.inf
+        #: the server of the foxglove.websocket.v1 clients (open_servers sets it), fed beside the SDK's channels
+        self.front: FoxgloveServer | None = None
         self.counts = dict.fromkeys(topics.SCHEMAS, 0)
         self.undecodable = 0
         self.subscriptions = [
@@ -110,8 +128,29 @@ class Bridge:
 
         return on_message
 
+    def _initial_reference(self, model: str) -> tuple[np.ndarray, tuple[float, float], float]:
+        """The reference path of the scenario for `model`, judged at the scenario's initial state: known
+        before any state arrives (a plant not started yet)."""
+        x0 = np.asarray(
+            _core.Controller(self.sc, names.model_kind(model), names.safety_scheme(self.scheme)).initial_state()
+        ).reshape(-1)
+        j = _core.judge_trajectory(
+            self.sc, names.model_kind(model), np.array([0.0]), np.array([x0]), np.zeros((1, 0, 5))
+        )
+        return self._reference_of(j)
+
+    @staticmethod
+    def _reference_of(j: dict[str, Any]) -> tuple[np.ndarray, tuple[float, float], float]:
+        end = tuple(float(v) for v in j["path_end"])
+        return np.asarray(j["reference_path"]), (end[0], end[1]), float(j["finish_distance"])
+
     def _log(self, channel, topic: str, msg, utime: int) -> None:
-        channel.log(msg, log_time=int(utime) * 1000)
+        log_time = max(0, int(utime)) * 1000  # a foxglove log time is unsigned
+        channel.log(msg, log_time=log_time)
+        front = self.front
+        if front is not None and front.wants(channel.id()):
+            payload = json.dumps(msg).encode() if isinstance(msg, dict) else msg.encode()  # as the SDK encodes it
+            front.publish(channel.id(), log_time, payload)
         self.counts[topic] += 1
 
     def _t(self, utime: int, state: bool = False) -> float:
@@ -122,22 +161,23 @@ class Bridge:
             self.t0_utime = int(utime)
         return (int(utime) - self.t0_utime) / 1e6
 
-    def _repeat(self, utime: int, force: bool = False) -> None:
+    def _scene_utime(self) -> int:
+        """The log time of a repeated scene: the last state's, else the obstacles' latest, else 0."""
+        if self.last_state_utime is not None:
+            return self.last_state_utime
+        return max(self.obstacles_utime, self.shapes_utime)
+
+    def _repeat(self, force: bool = False) -> None:
+        """The scene again (the reference; the obstacles, once known) when REPEAT_S has passed since the last
+        time, or now with `force`."""
         now = time.monotonic()
         if not force and now - self.last_repeat < REPEAT_S:
             return
         self.last_repeat = now
+        utime = self._scene_utime()
         t = self._t(utime)
-        if self.judged is not None:
-            j = self.judged
-            self._log(
-                self.ch.reference,
-                topics.REFERENCE,
-                scene.reference_update(
-                    t, np.asarray(j["reference_path"]), tuple(j["path_end"]), float(j["finish_distance"])
-                ),
-                utime,
-            )
+        path, end, finish = self.reference
+        self._log(self.ch.reference, topics.REFERENCE, scene.reference_update(t, path, end, finish), utime)
         if len(self.obstacles) or self.shapes:
             self._log(self.ch.obstacles, topics.OBSTACLES, self._obstacles_scene(t, utime), utime)
 
@@ -189,9 +229,14 @@ class Bridge:
         j = _core.judge_trajectory(
             self.sc, names.model_kind(model), np.array([t]), np.array([list(m.x)]), judged_obstacles
         )
-        first = self.judged is None
+        resend = self.judged is None  # the scene at the first state's time (t = 0)
         self.judged = j
-        self._repeat(m.utime, force=first)
+        self.last_state_utime = int(m.utime)
+        if model != self.reference_model:  # the plant runs the other model: its reference path, at once
+            self.reference_model, self.reference = model, self._reference_of(j)
+            resend = True
+        if resend:
+            self._repeat(force=True)
         poses = {"tractor": np.asarray(j["tractor_pose"])[0], "trailer": np.asarray(j["trailer_pose"])[0]}
         clearance = np.asarray(j["clearance"])[0]
         colliding = {"tractor": bool(clearance[0] < 0), "trailer": bool(clearance[1] < 0)}
@@ -282,12 +327,44 @@ class Bridge:
             self.last_status = status
 
     def spin(self, lc, seconds: float) -> None:
+        """Handles `lc`'s messages for `seconds`, and repeats the scene every REPEAT_S meanwhile."""
         end = time.monotonic() + seconds
         fd = lc.fileno()
         while (left := end - time.monotonic()) > 0:
             ready, _, _ = select.select([fd], [], [], min(left, 0.05))
             if ready:
                 lc.handle()
+            self._repeat()
+
+
+@contextlib.contextmanager
+def open_servers(bridge: Bridge, host: str = "127.0.0.1", port: int = 8765) -> Iterator[FoxgloveServer]:
+    """The bridge's servers, listening until the block ends: the SDK's on an ephemeral port of 127.0.0.1 (its
+    clients come through the front), and the front (mcbf.foxglove.server) on HOST:PORT, which offers both
+    subprotocols. ValueError, naming the port, when HOST:PORT cannot be listened on."""
+    host = check_loopback(host)
+    try:
+        sdk = foxglove.start_server(name="mcbf", host="127.0.0.1", port=0, context=bridge.context)
+    except RuntimeError as e:  # the SDK's own error (FoxgloveError: ...)
+        raise ValueError(f"cannot start the foxglove SDK's server on 127.0.0.1: {e}") from None
+    front = FoxgloveServer(bridge.ch.all(), sdk.port, name="mcbf")
+    try:
+        try:
+            front.start(host, port)
+        except OSError as e:
+            why = os.strerror(e.errno) if e.errno else str(e)
+            raise ValueError(f"--port {port}: cannot listen on {host}:{port}: {why}") from None
+        bridge.front = front
+        yield front
+    finally:
+        bridge.front = None
+        front.stop()
+        sdk.stop()
+
+
+def url_of(host: str, port: int) -> str:
+    """ws://HOST:PORT, an IPv6 address in brackets."""
+    return f"ws://[{host}]:{port}" if ":" in host else f"ws://{host}:{port}"
 
 
 def serve(
@@ -305,19 +382,16 @@ def serve(
 
     host = check_loopback(host)
     lc = open_lcm(url)
-    context = foxglove.Context()
-    bridge = Bridge(lc, scenario, context, scheme=scheme)
-    server = foxglove.start_server(name="mcbf", host=host, port=port, context=context)
-    try:
+    bridge = Bridge(lc, scenario, foxglove.Context(), scheme=scheme)
+    with open_servers(bridge, host, port) as front:
         announce(
-            f"mcbf foxglove: ws://{host}:{server.port} (open it in Foxglove: Open connection -> Foxglove "
-            f"WebSocket), LCM {url or 'default URL'}"
+            f"mcbf foxglove: {url_of(host, front.port)} (open it in Foxglove: Open connection -> Foxglove "
+            f"WebSocket; subprotocols foxglove.sdk.v1 and foxglove.websocket.v1), LCM {url or 'default URL'}"
         )
-        end = None if duration is None else time.monotonic() + duration
-        while end is None or time.monotonic() < end:
-            bridge.spin(lc, 0.5 if end is None else max(0.0, min(0.5, end - time.monotonic())))
-    except KeyboardInterrupt:
-        pass
-    finally:
-        server.stop()
+        try:
+            end = None if duration is None else time.monotonic() + duration
+            while end is None or time.monotonic() < end:
+                bridge.spin(lc, 0.5 if end is None else max(0.0, min(0.5, end - time.monotonic())))
+        except KeyboardInterrupt:
+            pass
     return bridge.counts

@@ -3,7 +3,8 @@ MCAP writer and the live WebSocket server both log to."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Any
 
 import foxglove
 from foxglove.channels import FrameTransformsChannel, LogChannel, SceneUpdateChannel
@@ -23,6 +24,10 @@ class Channels:
     inputs: foxglove.Channel
     status: foxglove.Channel
     events: LogChannel
+
+    def all(self) -> list[Any]:
+        """Every channel opened, in the order of the fields (/mcbf/plan left out where it is None)."""
+        return [c for c in (getattr(self, f.name) for f in fields(self)) if c is not None]
 
 
 def open_channels(context: foxglove.Context, plan: bool = True) -> Channels:

@@ -3,7 +3,8 @@
 mcbf export SOURCE --mcap FILE [--scenario S] [--run SLUG] [--layout FILE]
       a run directory, a run_*.npz or an LCM log -> an MCAP file of its topics (docs/foxglove.md)
 mcbf foxglove [--lcm-url URL] [--scenario S] [--port P] [--duration S]
-      the live LCM -> Foxglove WebSocket bridge, on this machine only
+      the live LCM -> Foxglove WebSocket bridge, on this machine only (subprotocols foxglove.sdk.v1 and
+      foxglove.websocket.v1)
 """
 
 from __future__ import annotations
@@ -125,7 +126,8 @@ def register_cli(sub) -> None:
         help="live bridge: the mcbf LCM channels to a local Foxglove WebSocket server",
         description="Serve the mcbf LCM channels (state, obstacles, command, diagnostics) to Foxglove on "
         "ws://HOST:PORT, on the topics of an MCAP export, so that the layout of `mcbf export` shows the "
-        "live vehicle. Loopback addresses only.",
+        "live vehicle. Both names of Foxglove's WebSocket protocol are offered (foxglove.sdk.v1, "
+        "foxglove.websocket.v1), so older viewers connect too. Loopback addresses only.",
     )
     p.add_argument(
         "--scenario",
