@@ -78,6 +78,10 @@ def cmd_export(args) -> int:
 
 
 def cmd_foxglove(args) -> int:
+    import importlib.util
+
+    if importlib.util.find_spec("websockets") is None:  # the bridge's port is a websockets server
+        raise _cli_error("the live bridge needs the websockets package (pip install websockets)")
     from mcbf import scenario as scenario_module
     from mcbf.foxglove.bridge import check_loopback, serve
 

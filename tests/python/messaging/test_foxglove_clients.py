@@ -466,3 +466,20 @@ def test_a_port_in_use_is_one_line(capsys):
     assert err.strip() == f"mcbf foxglove: --port {port}: cannot listen on 127.0.0.1:{port}: Address already in use", (
         err
     )
+
+
+def test_without_websockets_the_bridge_says_so_in_one_line(monkeypatch, capsys):
+    import importlib.util
+
+    from mcbf.cli import main
+
+    find_spec = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "websockets" else find_spec(name, *a)
+    )
+    code = main(["foxglove", "--scenario", "turn90", "--lcm-url", "memq://", "--duration", "1"])
+    assert code == 2
+    assert (
+        capsys.readouterr().err
+        == "mcbf foxglove: the live bridge needs the websockets package (pip install websockets)\n"
+    )
