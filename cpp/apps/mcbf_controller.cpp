@@ -95,6 +95,10 @@ int main(int argc, char** argv) {
               "answer with the fail-safe command when the obstacles are older than this at the state's time, or "
               "none were received; 0 = never [s]",
               "1.0");
+  args.option("command-grace", "S",
+              "a command answering a state at t may be applied until t + period + S (command_t.valid_until_utime; "
+              "then the vehicle brakes by its stop): S bridges the next command's latency [s]",
+              "0.02");
   args.option("t0-utime", "US", "time base: t = (utime - US) / 1e6 (default: the first state's utime)");
   args.option("cpu", "N", "pin the daemon to core N");
   args.option("rt-priority", "P", "run under SCHED_FIFO at priority P (1..99; root or CAP_SYS_NICE)");
@@ -123,6 +127,9 @@ int main(int argc, char** argv) {
     options.diagnostics_channel = args.str("diagnostics-channel");
     options.timeout = args.number("timeout");
     options.obstacle_timeout = args.number("obstacle-timeout");
+    options.command_grace = args.number("command-grace");
+    if (!(options.command_grace >= 0.0 && options.command_grace < 10.0))
+      throw std::invalid_argument("--command-grace = " + args.str("command-grace") + ": expected 0 <= S < 10 seconds");
     if (args.has("t0-utime")) {
       options.fixed_t0 = true;
       options.t0_utime = args.integer("t0-utime");

@@ -23,11 +23,12 @@
 //   realtime  utime = wall clock at the start + simulated time [µs] (the wall clock at --speed 1);
 //             sub-steps paced by the wall clock (× --speed); the latest
 //             valid command is applied whatever it answers (watchdog fail-safe commands included).
-//             The vehicle keeps its own watchdog, as a drive-by-wire unit does: once a command has been
-//             heard, a gap of --command-timeout simulated seconds (default: one control period and two
-//             sub-steps) without a valid one brakes it to a stop by the fail-safe (the backup check's
-//             manoeuvre: the jerk-limited stop, steering held), from its own state, until commands come
-//             again. A controller that dies no longer leaves the last command applied.
+//             The vehicle guards its commands as a drive-by-wire unit should (controller/command_guard.hpp):
+//             each command is applied until its valid_until_utime, and when no newer one has come by
+//             then the vehicle brakes by the command's stop (the backup manoeuvre its filter verified)
+//             from its own state, until commands come again. A controller that dies leaves the vehicle
+//             braking along that stop, not driving on at the last command. --command-timeout S caps
+//             each command's validity at S simulated seconds after its arrival; 0 turns the guard off.
 // Ends at simulation.duration and exits 0; 2 on a bad command line or scenario, 3 when a lock-step
 // answer never came, 1 on an LCM error or a signal before the end.
 
@@ -44,7 +45,7 @@
 #include <vector>
 
 #include "app_args.hpp"
-#include "mcbf/cbf/fail_safe.hpp"
+#include "mcbf/controller/command_guard.hpp"
 #include "mcbf/lcm/wire.hpp"
 #include "mcbf/scenario/config.hpp"
 #include "mcbf/scenario/covering.hpp"
@@ -77,7 +78,7 @@ struct PlantOptions {
   double start_delay = 0.0;           ///< wait before the first message [s]
   double pace = 0.0;                  ///< lockstep: minimum wall time per control period [s]
   double wait_for_controller = 30.0;  ///< lockstep: wait this long for a first command; 0 = don't [s]
-  double command_timeout = -1.0;      ///< realtime: brake after this without a command [s]; 0 = off, < 0 = default
+  double command_timeout = -1.0;  ///< realtime: cap a command's validity at this after its arrival [s]; 0 = no guard
   bool quiet = false;
 };
 
@@ -101,11 +102,11 @@ class LcmPlant {
         sensing_(s, static_cast<int>(s.obstacles.size()), s.simulation.substep),
         actuation_(s.actuation, s.simulation.substep),
         shapes_(std::any_of(s.obstacles.begin(), s.obstacles.end(),
-                            [](const mcbf::Obstacle& ob) { return !ob.is_disc(); })) {
+                            [](const mcbf::Obstacle& ob) { return !ob.is_disc(); })),
+        guard_(model_, mcbf::declared_uncertainty(s.safety.uncertainty).speed) {
     steps_ = clock_.num_samples();
     period_ = s.safety.period > 0.0 ? s.safety.period : s.mpc.ts;
-    timeout_ = o_.command_timeout < 0.0 ? period_ + 2.0 * s.simulation.substep : o_.command_timeout;
-    if (o_.lockstep) timeout_ = 0.0;  // lock-step waits for every answer: no gap to bridge
+    guarded_ = !o_.lockstep && o_.command_timeout != 0.0;  // lock-step waits for every answer: no gap
     sub_ = lcm_.subscribe(o_.command_channel, &LcmPlant::on_command, this);
   }
   ~LcmPlant() { lcm_.unsubscribe(sub_); }
@@ -165,7 +166,8 @@ class LcmPlant {
           ++seq;
         }
       }
-      plant_.apply(actuation_.step(k, watched(t, clock_.is_control_instant(k))));
+      now_utime_ = utime;
+      plant_.apply(actuation_.step(k, guarded(utime)));
       add_sample(utime, k, plant_.state());
       if (k + 1 < steps_) plant_.advance();
     }
@@ -177,8 +179,8 @@ class LcmPlant {
     if (!o_.quiet)
       std::fprintf(stderr,
                    "mcbf-plant: %s done: %d sub-steps, %lld states, %d commands applied, %d rejected, "
-                   "%d fail-safe periods, %.2f s wall\n",
-                   s_.name.c_str(), steps_, static_cast<long long>(seq), applied_, rejected_, fail_safe_periods_,
+                   "%d stops of a lapsed command, %.2f s wall\n",
+                   s_.name.c_str(), steps_, static_cast<long long>(seq), applied_, rejected_, stops_,
                    std::chrono::duration<double>(Clock::now() - start).count());
     return 0;
   }
@@ -264,40 +266,37 @@ class LcmPlant {
     heard_controller_ = true;
     if (o_.lockstep && (awaited_ < 0 || answered_ || command_msg_.state_seq != awaited_))
       return;  // not the answer we wait for
-    Input u;
-    const mcbf::lcm_io::Rejection why = mcbf::lcm_io::read_command<Model>(command_msg_, u, &detail);
+    mcbf::GuardedCommand<Model> c;
+    const mcbf::lcm_io::Rejection why = mcbf::lcm_io::read_guarded_command<Model>(command_msg_, now_utime_, c, &detail);
     if (why != mcbf::lcm_io::Rejection::kNone) {
       reject(mcbf::lcm_io::to_string(why), detail.text);
       if (o_.lockstep) answered_ = true;  // answered, but unusable: the previous input stays applied
       return;
     }
-    command_ = u;  // carried out from the next sub-step on, as [actuation] says
+    if (o_.command_timeout > 0.0)
+      c.valid_until = std::min<int64_t>(c.valid_until, now_utime_ + std::llround(o_.command_timeout * 1e6));
+    const bool was_stopping = guard_.stopping();
+    if (!guard_.receive(c)) return;  // overtaken by a newer command on the way
+    command_ = c.u;                  // carried out from the next sub-step on, as [actuation] says
     ++applied_;
-    if (braking_ && !o_.quiet)
-      std::fprintf(stderr, "mcbf-plant: commands again at t = %.2f s: the fail-safe ends\n", now_t_);
-    braking_ = false;
-    heard_command_ = true;
-    last_command_t_ = now_t_;
+    if (was_stopping && guarded_ && !o_.quiet)
+      std::fprintf(stderr, "mcbf-plant: commands again at t = %.2f s: the stop ends\n", now_t_);
     answered_ = true;
   }
 
-  /// The input to carry out at sub-step time t: the last command, or, once commands stopped for
-  /// timeout_, the fail-safe stop from the vehicle's own state (recomputed each control period).
-  const Input& watched(double t, bool control_instant) {
-    if (timeout_ <= 0.0 || !heard_command_ || t - last_command_t_ <= timeout_) return command_;
-    if (!braking_) {
+  /// The input to carry out at `utime`: the last command (lock-step, or the guard off), else what the
+  /// guard says: the command until it lapses, then its stop from the vehicle's own state.
+  const Input& guarded(int64_t utime) {
+    if (!guarded_) return command_;
+    const bool was_stopping = guard_.stopping();
+    const Input& u = guard_.input(utime, plant_.state());
+    if (guard_.stopping() && !was_stopping) {
+      ++stops_;
       if (!o_.quiet)
-        std::fprintf(stderr, "mcbf-plant: no command for %.2f s at t = %.2f s: braking to a stop (the fail-safe)\n",
-                     t - last_command_t_, t);
-      braking_ = true;
-      control_instant = true;
-      fail_safe_last_ = command_;
+        std::fprintf(stderr, "mcbf-plant: no newer command at t = %.2f s: braking by its stop (%s)\n", now_t_,
+                     mcbf::to_string(guard_.command().stop));
     }
-    if (control_instant) {
-      fail_safe_last_ = mcbf::fail_safe_input(truth_, &plant_.state(), fail_safe_last_, period_, 0.0);
-      ++fail_safe_periods_;
-    }
-    return fail_safe_last_;
+    return u;
   }
 
   void reject(const char* why, const char* detail) {
@@ -330,12 +329,13 @@ class LcmPlant {
   bool answered_ = false;
   bool heard_controller_ = false;
   int applied_ = 0, rejected_ = 0;
-  // The vehicle's own watchdog (realtime).
-  double period_ = 0.2, timeout_ = 0.0;
-  double now_t_ = 0.0, last_command_t_ = 0.0;  ///< simulated time now, and when the last command came
-  bool heard_command_ = false, braking_ = false;
-  Input fail_safe_last_ = Input::Zero();
-  int fail_safe_periods_ = 0;
+  // The vehicle's guard of its commands (realtime).
+  double period_ = 0.2;
+  double now_t_ = 0.0;     ///< simulated time now [s]
+  int64_t now_utime_ = 0;  ///< the same on the state stream's clock [µs]
+  bool guarded_ = false;
+  mcbf::CommandGuard<Model> guard_;
+  int stops_ = 0;  ///< commands that lapsed with no newer one: the vehicle braked by their stop
 };
 
 }  // namespace
@@ -359,8 +359,9 @@ int main(int argc, char** argv) {
               "(exit 3 if none; 0 = do not wait)",
               "30");
   args.option("command-timeout", "S",
-              "realtime: once a command was heard, brake to a stop (the fail-safe) after S simulated seconds "
-              "without one (default -1: one control period and two sub-steps; 0 = keep the last command)",
+              "realtime: apply each command until its own valid_until_utime and at most S simulated seconds "
+              "after its arrival, then brake by its stop (default -1: the command's validity alone; 0 = no "
+              "guard: keep the last command)",
               "-1");
   args.option("state-channel", "NAME", "state_t output (every control period)", io::kStateChannel);
   args.option("obstacles-channel", "NAME", "obstacles_t output (every control period; when every obstacle is a disc)",

@@ -67,6 +67,10 @@ command_t previous_command() {
   m.u_safe = m.u_nom = m.setpoint = {0.1, 0.2, 0.3};
   m.status = 0;
   m.status_text = "ok";
+  m.period_s = 0.2;
+  m.valid_until_utime = 200001;
+  m.stop_manoeuvre = 1;
+  m.stop_verified = 1;
   return m;
 }
 diagnostics_t previous_diagnostics() {
@@ -138,6 +142,14 @@ io::Rejection check_command(const command_t& m) {
   typename Model::Input u = Model::Input::Constant(NAN);
   const io::Rejection why = io::read_command<Model>(m, u);
   if (why == io::Rejection::kNone && !u.allFinite()) bug("command_t", "read_command accepted a non-finite input");
+  GuardedCommand<Model> c;
+  c.u = Model::Input::Constant(NAN);
+  const io::Rejection guarded = io::read_guarded_command<Model>(m, 1000, c);
+  if (guarded == io::Rejection::kNone && (!c.u.allFinite() || !(c.period > 0.0) || static_cast<int>(c.stop) < 0 ||
+                                          static_cast<int>(c.stop) >= kNumBackupManoeuvres || c.valid_until < 0))
+    bug("command_t", "read_guarded_command accepted a command the guard cannot apply");
+  if (why != io::Rejection::kNone && guarded == io::Rejection::kNone)
+    bug("command_t", "read_guarded_command accepted what read_command refused");
   return why;
 }
 

@@ -105,6 +105,7 @@ def lcm_seeds() -> dict[str, bytes]:
         m.u_nom = [0.2] * nu
         m.setpoint, m.setpoint_valid, m.period_s = [0.3] * nu, 1, 0.05
         m.status, m.status_text = 2, "relaxed"
+        m.valid_until_utime, m.stop_manoeuvre, m.stop_verified = 1_070_000, nu - 2, 1
         seeds[f"command-nu{nu}.bin"] = m.encode()
     m = diagnostics_t()
     m.utime, m.state_seq, m.state_utime = 4, 7, 1_000_000
@@ -137,7 +138,9 @@ def lcm_seeds() -> dict[str, bytes]:
     seeds["obstacles-count-wraps.bin"] = good[:16] + struct.pack(">i", 0x20000001) + good[20:]
     seeds["state-truncated.bin"] = seeds["state-msttr.bin"][:-3]
     c = seeds["command-nu2.bin"]
-    seeds["command-string-len-zero.bin"] = c[: len(c) - 12] + struct.pack(">i", 0) + c[len(c) - 8:]
+    # status_text ("relaxed": length 4, 7 bytes, NUL), then valid_until_utime, stop_manoeuvre, stop_verified.
+    at = len(c) - 10 - 8 - 4
+    seeds["command-string-len-zero.bin"] = c[:at] + struct.pack(">i", 0) + c[at + 4 :]
     t = seeds["trajectory-1x5.bin"]
     seeds["trajectory-nx0-huge.bin"] = t[:17] + struct.pack(">ii", 0, 0x7FFFFFFF) + t[25:33]
     return seeds

@@ -56,7 +56,7 @@ class Echo {
     const mcbf::Command<Model>& c =
         controller.step(0.0, controller.initial_state(),
                         mcbf::ObstacleView{scenario.obstacles.data(), static_cast<int>(scenario.obstacles.size())});
-    mcbf::lcm_io::write_command(c, 0, 0, 0, command_);
+    mcbf::lcm_io::write_command(c, 0, 0, 0, 0, command_);
     mcbf::lcm_io::DiagnosticsWriter writer(decltype(controller)::Filter::kMaxBarriers);
     writer.write(c, controller.filter(), controller.filter_result(), true, 0, 0, 0, diagnostics_);
     diagnostics_.scenario = scenario.name;

@@ -50,6 +50,7 @@
 
 #include "mcbf/controller.hpp"
 #include "mcbf/controller/blockage.hpp"
+#include "mcbf/controller/command_guard.hpp"
 #include "mcbf/controller/command_history.hpp"
 #include "mcbf/controller/consistency.hpp"
 #include "mcbf/realtime.hpp"

@@ -290,7 +290,7 @@ TEST(LcmIo, CommandWriteRead) {
   c.u_nom << 1.0, 0.2;
   c.status = ControllerStatus::kRelaxed;
   command_t m;
-  io::write_command(c, 5, 3, 600000, m);
+  io::write_command(c, 5, 3, 600000, 820000, m);
   EXPECT_EQ(m.status_text, "relaxed");
   Ssttr::Input u;
   ASSERT_EQ(io::read_command<Ssttr>(m, u), io::Rejection::kNone);
@@ -299,6 +299,43 @@ TEST(LcmIo, CommandWriteRead) {
   EXPECT_EQ(io::read_command<Msttr>(m, v), io::Rejection::kSize);
   m.u_safe[1] = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(io::read_command<Ssttr>(m, u), io::Rejection::kNonFinite);
+}
+
+// What the vehicle's guard reads: the input, until when, and the stop that follows it.
+TEST(LcmIo, GuardedCommandCarriesItsValidityAndStop) {
+  Command<Msttr> c;
+  c.u_safe << 0.5, -0.1, 0.02;
+  c.period = 0.2;
+  c.stop = BackupManoeuvre::kStraighten;
+  c.guarantee_holds = true;
+  command_t m;
+  io::write_command(c, 5, 3, 600000, 820000, m);
+  EXPECT_EQ(m.valid_until_utime, 820000);
+  EXPECT_EQ(m.stop_verified, 1);
+  GuardedCommand<Msttr> g;
+  io::RejectionDetail why;
+  ASSERT_EQ(io::read_guarded_command<Msttr>(m, 700000, g, &why), io::Rejection::kNone) << why.text;
+  EXPECT_EQ(g.u, c.u_safe);
+  EXPECT_EQ(g.valid_until, 820000);
+  EXPECT_EQ(g.stop, BackupManoeuvre::kStraighten);
+  EXPECT_EQ(g.period, 0.2);
+  // A watchdog command (no state to count from): one period from its arrival.
+  io::write_command(c, 5, -1, -1, -1, m);
+  ASSERT_EQ(io::read_guarded_command<Msttr>(m, 700000, g), io::Rejection::kNone);
+  EXPECT_EQ(g.valid_until, 900000);
+  command_t bad = m;
+  bad.stop_manoeuvre = 2;
+  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, 0, g, &why), io::Rejection::kKind);
+  EXPECT_STREQ(why.text, "stop_manoeuvre = 2: expected 0 (hold steering) or 1 (straighten)");
+  bad = m;
+  bad.period_s = 0.0;
+  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, 0, g, &why), io::Rejection::kNonFinite);
+  bad = m;
+  bad.valid_until_utime = -5;
+  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, 0, g, &why), io::Rejection::kTime);
+  bad = m;
+  bad.u_safe[0] = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, 0, g, &why), io::Rejection::kNonFinite);
 }
 
 // ---- malformed payloads (found by tests/fuzz/fuzz_lcm_messages.cpp) ----
@@ -377,16 +414,18 @@ TEST(LcmMessages, DecodeRefusesLyingCounts) {
 
 TEST(LcmMessages, DecodeRefusesBadStrings) {
   command_t c;
-  io::write_command(Command<Ssttr>{}, 1, 2, 3, c);
+  io::write_command(Command<Ssttr>{}, 1, 2, 3, 4, c);
   const std::vector<uint8_t> good = bytes_of(c);
-  const size_t len_at = good.size() - 4 - (c.status_text.size() + 1);  // the string is last
+  // The string, then valid_until_utime (8), stop_manoeuvre and stop_verified (1 each).
+  const size_t after = 8 + 1 + 1, nul_at = good.size() - after - 1;
+  const size_t len_at = nul_at - c.status_text.size() - 4;
   for (const int32_t len : {0, -1, std::numeric_limits<int32_t>::min()}) {
     std::vector<uint8_t> b = good;
     put_i32(b, len_at, len);
     expect_refused<command_t>(b, ("command_t status_text length " + std::to_string(len)).c_str());
   }
   std::vector<uint8_t> b = good;
-  b.back() = 'x';  // no terminating NUL
+  b[nul_at] = 'x';  // no terminating NUL
   expect_refused<command_t>(b, "command_t status_text without its NUL");
   b = good;
   b[len_at + 4] = 0;  // a NUL inside the text
@@ -446,9 +485,10 @@ TEST(LcmMessages, DecodeNamesTheFieldThatBrokeTheMessage) {
             std::string("obstacles_t: fingerprint ") + hash + " is not that of obstacles_t (byte 0 of 93)");
 
   command_t c;
-  io::write_command(Command<Ssttr>{}, 1, 2, 3, c);
-  const std::vector<uint8_t> cb = bytes_of(c);  // hash 8, 3 int64, nu 4, 3 × nu doubles, 1 + 8, status 4, string
-  const size_t len_at = cb.size() - 4 - (c.status_text.size() + 1);
+  io::write_command(Command<Ssttr>{}, 1, 2, 3, 4, c);
+  // hash 8, 3 int64, nu 4, 3 × nu doubles, 1 + 8, status 4, string, then 8 + 1 + 1
+  const std::vector<uint8_t> cb = bytes_of(c);
+  const size_t nul_at = cb.size() - 10 - 1, len_at = nul_at - c.status_text.size() - 4;
   b = cb;
   put_i32(b, len_at, 0);
   EXPECT_EQ(refusal<command_t>(b),
@@ -456,9 +496,9 @@ TEST(LcmMessages, DecodeNamesTheFieldThatBrokeTheMessage) {
             "(byte " +
                 std::to_string(len_at + 4) + " of " + std::to_string(cb.size()) + ")");
   b = cb;
-  b.back() = 'x';
+  b[nul_at] = 'x';
   EXPECT_EQ(refusal<command_t>(b), "command_t: status_text: a string must end with its NUL and hold no other (byte " +
-                                       std::to_string(cb.size()) + " of " + std::to_string(cb.size()) + ")");
+                                       std::to_string(nul_at + 1) + " of " + std::to_string(cb.size()) + ")");
 
   b = bytes_of(one_sample_trajectory());
   put_i32(b, 25, 0x40000000);  // nx * 8 * num_samples overflows 32 bits (and 64 with a big count)

@@ -1,11 +1,12 @@
 """A controller that dies leaves the vehicle braking to a stop, not carrying out its last command.
 
 In a private network namespace: `mcbf-plant --mode realtime` (turn90, at twice the wall clock) and a
-real `mcbf-controller`; the controller is killed (SIGKILL) 2 s into the run. The plant's own watchdog
-must then brake the vehicle by the fail-safe stop (the backup check's jerk-limited stop, steering
-held) within a control period and two sub-steps, and hold it at rest: its true speed, read from its
-trajectory channel, falls without reversing to 0 and stays there. With the watchdog off
-(--command-timeout 0) the same kill leaves the vehicle driving on: the test can tell the two apart.
+real `mcbf-controller`; the controller is killed (SIGKILL) 2 s into the run. The plant's command guard
+must then brake the vehicle by the last command's stop (the backup manoeuvre the filter verified: the
+jerk-limited stop) once that command lapses, a control period and two sub-steps after the state it
+answered, and hold it at rest: its true speed, read from its trajectory channel, falls without
+reversing to 0 and stays there. With the guard off (--command-timeout 0) the same kill leaves the
+vehicle driving on: the test can tell the two apart.
 """
 
 from __future__ import annotations
@@ -55,7 +56,7 @@ def run(tmp_path, timeout: str) -> dict:
 def test_a_dead_controller_leaves_the_vehicle_braking_to_a_stop(tmp_path):
     res = run(tmp_path, "-1")
     t, v, killed = res["t"], res["v"], res["killed_at"]
-    assert "braking to a stop (the fail-safe)" in res["plant_stderr"], res["plant_stderr"]
+    assert "braking by its stop" in res["plant_stderr"], res["plant_stderr"]
     before = [s for s, u in zip(v, t) if u <= killed]
     assert before and before[-1] > 1.0, "the vehicle was not driving when the controller died"
     after = [s for s, u in zip(v, t) if u > killed]
@@ -70,8 +71,8 @@ def test_a_dead_controller_leaves_the_vehicle_braking_to_a_stop(tmp_path):
     assert stopped and stopped[0] - killed <= 0.22 + 5.0
 
 
-def test_without_the_watchdog_the_last_command_stays_applied(tmp_path):
+def test_without_the_guard_the_last_command_stays_applied(tmp_path):
     res = run(tmp_path, "0")
     after = [s for s, u in zip(res["v"], res["t"]) if u > res["killed_at"]]
-    assert "braking to a stop" not in res["plant_stderr"]
+    assert "braking by its stop" not in res["plant_stderr"]
     assert after and after[-1] > 0.5, json.dumps(after[-5:])

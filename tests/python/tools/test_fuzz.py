@@ -144,13 +144,14 @@ def test_decode_message_refuses_lying_counts_and_bad_strings():
     c = command_t()
     c.utime = c.state_seq = c.state_utime = 1
     c.nu, c.u_safe, c.u_nom, c.setpoint, c.status, c.status_text = 0, [], [], [], 0, "ok"
-    data = c.encode()  # ... status 4, length 4, "ok\0"
+    data = c.encode()  # ... status 4, length 4, "ok\0", then valid_until_utime 8, two int8
+    text, tail = data[:-10], data[-10:]
     with pytest.raises(ValueError, match="string length 0"):
-        lcm_log.decode_message(command_t, data[:-7] + struct.pack(">i", 0) + data[-3:])
+        lcm_log.decode_message(command_t, text[:-7] + struct.pack(">i", 0) + text[-3:] + tail)
     with pytest.raises(ValueError, match="NUL"):
-        lcm_log.decode_message(command_t, data[:-1] + b"x")
+        lcm_log.decode_message(command_t, text[:-1] + b"x" + tail)
     with pytest.raises(ValueError, match="not UTF-8"):  # lcm-gen would decode it to "\ufffdk"
-        lcm_log.decode_message(command_t, data[:-3] + b"\xe5k\0")
+        lcm_log.decode_message(command_t, text[:-3] + b"\xe5k\0" + tail)
 
 
 def test_read_log_counts_malformed_events_and_the_analysis_runs(tmp_path):

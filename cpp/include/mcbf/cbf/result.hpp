@@ -165,8 +165,11 @@ struct SafetyResult {
   /// λ of w = w_next + λ (w_qp − w_next) applied (1: the QP's answer, 0: the plan's or the manoeuvre's
   /// next input w_next).
   double backup_blend = 1.0;
-  int backup_checks = 0;            ///< trajectories integrated at this step (at most two)
-  int backup_plan_age = 0;          ///< periods since the applied plan was verified (0: at this step)
+  int backup_checks = 0;    ///< trajectories integrated at this step (at most two)
+  int backup_plan_age = 0;  ///< periods since the applied plan was verified (0: at this step)
+  /// The manoeuvre that follows the applied input in its plan: the stop a vehicle should brake by when
+  /// no newer command comes (verified when guarantee_holds()).
+  BackupManoeuvre backup_manoeuvre = BackupManoeuvre::kHoldSteering;
   BackupVerdict backup_rejected{};  ///< why the QP's answer was rejected (violation kNone: it was not)
   double backup_time = 0.0;         ///< [s] spent in the check, steady_clock
 

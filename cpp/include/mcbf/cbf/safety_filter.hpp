@@ -468,6 +468,7 @@ class SafetyFilter {
       }
       out.relaxed = status == SafetyStatus::kRelaxed;
     }
+    out.backup_manoeuvre = applied_ >= 0 ? plans_[applied_].manoeuvre() : m;
     if (status != qp) {  // the applied input changed: margins and activity at it
       for (int i = 0; i < out.num_barriers; ++i) {
         Barrier& bd = out.barriers[i];

@@ -90,6 +90,10 @@ struct Command {
   /// answer to braking to a stop instead (no creeping on at what the barriers allow).
   bool held = false;
   bool guarantee_holds = false;  ///< Theorem 2 covers this step (see SafetyResult::guarantee_holds)
+  /// What the vehicle brakes by when no newer command comes in time (command_guard.hpp): the backup
+  /// manoeuvre of the plan u_safe belongs to, verified with it when guarantee_holds (a fail-safe
+  /// command: hold the steering).
+  BackupManoeuvre stop = BackupManoeuvre::kHoldSteering;
   /// The consistency monitor (consistency.hpp) has seen a measurement the declared uncertainty
   /// ([safety.uncertainty]; none declared: an exact world) cannot explain; latched until reset().
   bool uncertainty_exceeded = false;

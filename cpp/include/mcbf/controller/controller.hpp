@@ -323,6 +323,7 @@ class Controller {
     command_.period = period_;
     command_.status = why;
     command_.guarantee_holds = false;
+    command_.stop = BackupManoeuvre::kHoldSteering;
     command_.guarantee_covers_uncertainty = false;
     command_.uncertainty_exceeded = monitor_.exceeded();
     u_last_ = command_.u_safe;
@@ -519,6 +520,7 @@ auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, O
   if (scheme_ == SafetyScheme::kNone) {
     c.u_safe = u_nom_;
     c.guarantee_holds = false;
+    c.stop = BackupManoeuvre::kHoldSteering;
   } else {
     const ControllerStatus before_filter = status;
     SafetyStatus fs = filter_.filter(x, obstacles, u_nom_, result_, &u_last_);
@@ -545,6 +547,7 @@ auto Controller<Model, MaxObstacles, N>::step(double t, const State& measured, O
     c.filter_status = fs;
     c.filter_time_us = filter_time * 1e6;
     c.guarantee_holds = result_.guarantee_holds();
+    c.stop = result_.backup != BackupOutcome::kOff ? result_.backup_manoeuvre : BackupManoeuvre::kHoldSteering;
     if (!usable) {
       fail_safe(ControllerStatus::kFilterFailure, start);
       return c;

@@ -68,6 +68,9 @@ struct DaemonOptions {
   int64_t t0_utime = 0;
   bool quiet = false;         ///< no stderr lines (the tests)
   double log_interval = 1.0;  ///< at most one stderr line per reason per interval [s]
+  /// A command answering a state at t may be applied until t + period + command_grace on the state's
+  /// clock (command_t.valid_until_utime): the grace bridges the next command's latency [s].
+  double command_grace = 0.02;
   /// The look-ahead on a thread of its own (see the top of this file); else after each command.
   bool planner_thread = false;
   int planner_cpu = -1;  ///< the planner thread's core; -1: any
@@ -121,7 +124,7 @@ class ControllerDaemon {
     shapes_sub_ = lcm_.subscribe(options_.obstacle_shapes_channel, &ControllerDaemon::on_obstacle_shapes, this);
     // Warm the messages' buffers once (strings, vectors), so steady-state encoding reuses them.
     const Command<Model>& c = controller_.fail_safe_command(ControllerStatus::kStaleState);
-    lcm_io::write_command(c, 0, -1, -1, command_msg_);
+    lcm_io::write_command(c, 0, -1, -1, -1, command_msg_);
     controller_.reset();
     diag_msg_.scenario = scenario.name;
     diag_msg_.model = Model::kName;
@@ -340,7 +343,11 @@ class ControllerDaemon {
 
   void publish(const Command<Model>& c, bool barriers, int64_t seq, int64_t state_utime) {
     const int64_t now = wall_utime_();
-    lcm_io::write_command(c, now, seq, state_utime, command_msg_);
+    // An answer is valid one period and the grace from the state it answers; a watchdog command (no
+    // state) one period from its arrival.
+    const int64_t valid_until =
+        state_utime >= 0 ? state_utime + std::llround((controller_.period() + options_.command_grace) * 1e6) : -1;
+    lcm_io::write_command(c, now, seq, state_utime, valid_until, command_msg_);
     diag_writer_.write(c, controller_.filter(), controller_.filter_result(), barriers, now, seq, state_utime,
                        diag_msg_);
     if (!barriers && seq < 0) {

@@ -17,6 +17,7 @@
 
 #include "mcbf/command_t.hpp"
 #include "mcbf/controller.hpp"
+#include "mcbf/controller/command_guard.hpp"
 #include "mcbf/diagnostics_t.hpp"
 #include "mcbf/model/obstacle.hpp"
 #include "mcbf/obstacle_shapes_t.hpp"
@@ -45,7 +46,7 @@ enum class Rejection : int {
   kRadius,     ///< an obstacle radius <= 0
   kCount,      ///< count < 0, or more obstacles than the receiver's buffer holds
   kTime,       ///< utime < 0
-  kKind,       ///< an obstacle kind that is not disc (0), box (1), polygon (2) or segment (3)
+  kKind,       ///< an obstacle kind not disc (0), box (1), polygon (2) or segment (3); a stop manoeuvre not 0 or 1
   kVertices,   ///< a vertex count that does not fit the obstacle's kind
   kShape,      ///< an obstacle that is not a valid shape (Obstacle::validate: not convex, ...)
 };
@@ -259,7 +260,8 @@ inline bool well_formed(Cursor& c, const command_t*) {
   int32_t nu = 0;
   return c.hash(command_t::getHash()) && c.skip(3 * 8, "utime, state_seq, state_utime") && c.count(nu, "nu") &&
          c.array(nu, 3 * 8, "u_safe, u_nom, setpoint") && c.skip(1 + 8, "setpoint_valid, period_s") &&
-         c.skip(4, "status") && c.string("status_text") && c.done();
+         c.skip(4, "status") && c.string("status_text") &&
+         c.skip(8 + 1 + 1, "valid_until_utime, stop_manoeuvre, stop_verified") && c.done();
 }
 
 inline bool well_formed(Cursor& c, const diagnostics_t*) {
@@ -549,6 +551,30 @@ Rejection read_command(const command_t& msg, typename Model::Input& u, Rejection
   return Rejection::kNone;
 }
 
+/// The command as the vehicle's guard takes it (command_guard.hpp): read_command's checks, then the
+/// stop: a manoeuvre the receiver knows, and a validity the sender's clock could mean. A validity of
+/// -1 (a watchdog command) counts one period from `now_utime`, the receiver's time of arrival.
+template <class Model>
+Rejection read_guarded_command(const command_t& msg, int64_t now_utime, GuardedCommand<Model>& c,
+                               RejectionDetail* detail = nullptr) {
+  RejectionDetail scratch;
+  RejectionDetail& d = detail ? *detail : scratch;
+  const Rejection why = read_command<Model>(msg, c.u, &d);
+  if (why != Rejection::kNone) return why;
+  if (msg.stop_manoeuvre < 0 || msg.stop_manoeuvre >= kNumBackupManoeuvres)
+    return d.set("stop_manoeuvre = %d: expected 0 (hold steering) or 1 (straighten)", int{msg.stop_manoeuvre}),
+           Rejection::kKind;
+  if (!(msg.period_s > 0.0 && msg.period_s < 1e3))
+    return d.set("period_s = %g: expected a period in (0, 1000) s", msg.period_s), Rejection::kNonFinite;
+  if (msg.valid_until_utime < -1)
+    return d.set("valid_until_utime = %" PRId64 ": expected -1 or a time", msg.valid_until_utime), Rejection::kTime;
+  c.stop = static_cast<BackupManoeuvre>(msg.stop_manoeuvre);
+  c.period = msg.period_s;
+  c.valid_until = msg.valid_until_utime >= 0 ? msg.valid_until_utime
+                                             : now_utime + static_cast<int64_t>(std::llround(msg.period_s * 1e6));
+  return Rejection::kNone;
+}
+
 template <class Model>
 void write_state(int64_t utime, int64_t seq, const typename Model::State& x, state_t& msg) {
   msg.utime = utime;
@@ -623,8 +649,10 @@ inline void write_obstacle_shapes(int64_t utime, const Obstacle* obstacles, int 
   }
 }
 
+/// `valid_until_utime`: until when the vehicle may apply u_safe (-1: one period from its arrival).
 template <class Model>
-void write_command(const Command<Model>& c, int64_t utime, int64_t state_seq, int64_t state_utime, command_t& msg) {
+void write_command(const Command<Model>& c, int64_t utime, int64_t state_seq, int64_t state_utime,
+                   int64_t valid_until_utime, command_t& msg) {
   msg.utime = utime;
   msg.state_seq = state_seq;
   msg.state_utime = state_utime;
@@ -641,6 +669,9 @@ void write_command(const Command<Model>& c, int64_t utime, int64_t state_seq, in
   msg.period_s = c.period;
   msg.status = static_cast<int32_t>(c.status);
   msg.status_text = to_string(c.status);
+  msg.valid_until_utime = valid_until_utime;
+  msg.stop_manoeuvre = static_cast<int8_t>(c.stop);
+  msg.stop_verified = c.guarantee_holds ? 1 : 0;
 }
 
 /// Fills diagnostics messages. Barrier names come from the filter as strings; they are rebuilt only
