@@ -1,14 +1,15 @@
 """Safety campaigns: thousands of randomised variations of a scenario, run locally or on a Dask cluster.
 
   mcbf campaign SCENARIO --n N [--seed S] [--scheme ...] [--vary KEY=LOW:HIGH ...] [--workers W]
-                [--cluster ADDRESS] [--json FILE] [--out DIR]
+                [--cluster ADDRESS [--wait SECONDS]] [--json FILE] [--out DIR]
 
 Each variation draws every varied key (the scenario's [campaign] table, with --vary ranges added or
 replacing the file's) from its own random stream, seeded by (seed, index); every scheme runs on the
 same variations. The result is a JSON document (per scheme: collision rate, relaxed-step rate, the
 distributions of minimum clearance, minimum barrier and tracking error), histograms, and the worst
 cases as scenario files that reproduce them exactly. The same seed gives the same document (apart from
-its "timing" key) with any number of workers, locally or on a cluster.
+its "timing" key) with any number of workers, locally or on a cluster (docs/campaigns.md: a dask
+scheduler and workers on 127.0.0.1, what a lost worker does, the errors).
 
     >>> from mcbf import campaign
     >>> doc = campaign.run_campaign("turn90", n=1000, seed=1, out="out/turn90_campaign")
@@ -25,7 +26,7 @@ from pathlib import Path
 from typing import Any
 
 from mcbf import names
-from mcbf.campaign.execution import CampaignSpec, Results, execute, scenario_document
+from mcbf.campaign.execution import DEFAULT_WAIT_S, CampaignSpec, Results, execute, scenario_document
 from mcbf.campaign.report import (
     document,
     strip_timing,
@@ -109,13 +110,19 @@ def run_campaign(
     worst: int = 5,
     histograms: bool = True,
     show_progress: bool = True,
+    wait: float = DEFAULT_WAIT_S,
 ) -> dict[str, Any]:
     """Runs a campaign and returns its document; with `out`, writes the histograms, the `worst` lowest-
     clearance cases per scheme (out/worst/*.toml), every variation's numbers (out/variations.npz),
     campaign.md and the JSON (json_path, default out/campaign.json).
-    workers: local processes (default every core; 1 = this process); cluster: a dask scheduler's address."""
+    workers: local processes (default every core; 1 = this process), or with `cluster` (a dask
+    scheduler's address, docs/campaigns.md) the workers to wait for, `wait` seconds at most, as for the
+    scheduler to answer (RuntimeError past it).
+    show_progress: a bar on a terminal, a line per 5 % on a stderr that is not one."""
     spec = prepare(scenario, seed, schemes, vary, use_file_ranges)
-    results: Results = execute(spec, n, workers=workers, cluster=cluster, batch=batch, show_progress=show_progress)
+    results: Results = execute(
+        spec, n, workers=workers, cluster=cluster, batch=batch, show_progress=show_progress, wait=wait
+    )
     started = time.perf_counter()
     worst_cases: dict[str, Any] = {}
     figures: list[str] = []
@@ -161,6 +168,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
             json_path=args.json,
             worst=args.worst,
             show_progress=not args.quiet,
+            wait=args.wait,
         )
     except FileNotFoundError as e:
         raise CliError(str(e)) from None
@@ -206,6 +214,19 @@ def _seed(text: str) -> int:
     return v
 
 
+def _seconds(text: str) -> float:
+    import argparse
+    import math
+
+    try:
+        v = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not (math.isfinite(v) and v > 0):
+        raise argparse.ArgumentTypeError(f"expected a number of seconds > 0, got {text}")
+    return v
+
+
 def register_cli(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Adds `mcbf campaign` (called by mcbf.cli)."""
     p = subparsers.add_parser(
@@ -240,13 +261,23 @@ def register_cli(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]
         "--workers",
         type=_positive,
         metavar="W",
-        help="local worker processes (default: every core; 1 = run in this process)",
+        help="local worker processes (default: every core; 1 = run in this process); with --cluster, the "
+        "workers to wait for before starting (default 1)",
     )
     p.add_argument(
         "--cluster",
         metavar="ADDRESS",
-        help="address of a running dask.distributed scheduler (e.g. tcp://10.0.0.5:8786); its "
-        "workers need the same mcbf installed",
+        help="address of a running dask.distributed scheduler (e.g. tcp://127.0.0.1:8786, started with "
+        "`dask scheduler --host 127.0.0.1 --port 8786 --no-dashboard`); its workers need the same mcbf "
+        "installed (docs/campaigns.md)",
+    )
+    p.add_argument(
+        "--wait",
+        type=_seconds,
+        default=DEFAULT_WAIT_S,
+        metavar="SECONDS",
+        help=f"with --cluster: how long to wait for the scheduler to answer and for its workers to join, "
+        f"at the start and should every worker leave mid-run (default {DEFAULT_WAIT_S:g})",
     )
     p.add_argument(
         "--batch",
@@ -257,5 +288,9 @@ def register_cli(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]
     p.add_argument("--worst", type=int, default=5, metavar="K", help="worst cases written per scheme (default 5)")
     p.add_argument("--json", metavar="FILE", help="the JSON document (default: DIR/campaign.json)")
     p.add_argument("--out", metavar="DIR", help="output directory (default: out/<scenario>_campaign)")
-    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument(
+        "--quiet",
+        action="store_true",
+        help="no progress (a bar on a terminal; otherwise a line on stderr per 5 %% of the variations)",
+    )
     p.set_defaults(func=cmd_campaign)

@@ -8,16 +8,21 @@ returns one row of numbers per variation and pair. Rows are put back by index, s
 same whatever the number of workers, the batch size and the order in which tasks finish.
 
 Workers of a remote cluster need the same mcbf (and its _core) importable: install the package on
-them (the campaign checks the version).
+them (the campaign checks the version). Each task carries the spec (a few kB), so that any worker,
+one that joined late included, can run it again when the worker that had it is lost. A cluster that
+cannot be used (no scheduler answering, no worker joining within `wait` s, the scheduler lost) is a
+RuntimeError of one line naming the address and the fix. docs/campaigns.md has the commands.
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import os
+import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -251,6 +256,16 @@ def default_batch(n: int, slots: int) -> int:
     return max(1, min(20, math.ceil(n / (4 * max(1, slots)))))
 
 
+#: Seconds a campaign on a running cluster (--cluster) waits for its scheduler to answer, for a first
+#: worker to join, and, should every worker leave mid-run, for one to join again (--wait).
+DEFAULT_WAIT_S = 20.0
+#: Without a terminal on stderr, a progress line each time the variations done pass another multiple
+#: of this many percent (and one when all are done).
+PROGRESS_STEP_PERCENT = 5
+#: How often the cluster loop looks at the scheduler's workers when no task finished [s].
+_POLL_S = 1.0
+
+
 def execute(
     spec: CampaignSpec,
     n: int,
@@ -258,38 +273,51 @@ def execute(
     cluster: str | None = None,
     batch: int | None = None,
     show_progress: bool = True,
+    wait: float = DEFAULT_WAIT_S,
 ) -> Results:
     """Runs variations 0..n-1 of spec. cluster: the address of a running dask.distributed scheduler
-    ("tcp://host:8786"); otherwise `workers` processes on this machine (default: every core) through a
-    dask LocalCluster, or this process alone when workers == 1."""
+    ("tcp://host:8786"), which starts once `workers` of its workers (default 1) have joined; otherwise
+    `workers` processes on this machine (default: every core) through a dask LocalCluster, or this
+    process alone when workers == 1. wait: seconds to wait for the cluster's scheduler to answer and
+    for its workers to join (RuntimeError naming the address past it).
+    show_progress: a bar on a terminal; otherwise a line on stderr per PROGRESS_STEP_PERCENT."""
     if n < 1:
         raise ValueError(f"--n {n}: expected at least 1 variation")
     if workers is not None and workers < 1:
         raise ValueError(f"--workers {workers}: expected at least 1")
     if batch is not None and batch < 1:
         raise ValueError(f"--batch {batch}: expected at least 1")
+    if not (isinstance(wait, int | float) and math.isfinite(wait) and wait > 0):
+        raise ValueError(f"--wait {wait!r}: expected a number of seconds > 0")
     started = time.perf_counter()
     labels = spec.labels
     values = {lb: np.full((n, len(FIELDS)), np.nan) for lb in labels}
     timing = {lb: np.full((n, len(TIMING_FIELDS)), np.nan) for lb in labels}
     errors: list[tuple[int, str | None, str]] = []
 
-    def collect(out: dict[str, Any]) -> None:
+    def collect(out: dict[str, Any]) -> int:
         s = out["start"]
+        k = 0
         for lb in labels:
             k = len(out["values"][lb])
             values[lb][s : s + k] = out["values"][lb]
             timing[lb][s : s + k] = out["timing"][lb]
         errors.extend(out["errors"])
+        return k
 
     if cluster is None and (workers or os.cpu_count() or 1) == 1:
         size = batch or default_batch(n, 1)
         bounds = _bounds(n, size)
-        for lo, hi in _progress(bounds, show_progress, n, len(bounds)):
-            collect(run_batch(spec, lo, hi))
         executor, used = "in-process", 1
+        progress = _Progress(show_progress, spec, n, len(bounds))
+        progress.begin(executor)
+        try:
+            for lo, hi in bounds:
+                progress.advance(collect(run_batch(spec, lo, hi)))
+        finally:
+            progress.close()
     else:
-        executor, used, size, bounds = _run_dask(spec, n, workers, cluster, batch, show_progress, collect)
+        executor, used, size, bounds = _run_dask(spec, n, workers, cluster, batch, show_progress, wait, collect)
     errors.sort(key=lambda e: (e[0], e[1] or ""))
     return Results(values, timing, errors, time.perf_counter() - started, executor, used, size, len(bounds))
 
@@ -298,10 +326,63 @@ def _bounds(n: int, size: int) -> list[tuple[int, int]]:
     return [(lo, min(n, lo + size)) for lo in range(0, n, size)]
 
 
-def _progress(items, show: bool, n: int, tasks: int):
-    from mcbf.progress import progress
+class _Progress:
+    """On a terminal, a tqdm bar of the tasks; otherwise (a log file, a pipe, a batch job) a line on
+    stderr each time the variations done pass another PROGRESS_STEP_PERCENT, so that a campaign on a
+    cluster says how far it is wherever its stderr goes. Nothing at all when not shown."""
 
-    return progress(items, desc=f"campaign: {n} variations in {tasks} tasks", disable=not show, total=tasks)
+    def __init__(self, show: bool, spec: CampaignSpec, n: int, tasks: int) -> None:
+        self.stream = sys.stderr
+        self.name, self.schemes, self.n, self.tasks = spec.scenario, len(spec.pairs), n, tasks
+        self.done = 0
+        self.step = 0
+        self.started = time.perf_counter()
+        isatty = getattr(self.stream, "isatty", None)
+        terminal = bool(isatty()) if callable(isatty) else False
+        self.lines = show and not terminal
+        self.bar: Any = None
+        if show and terminal:
+            try:
+                from tqdm import tqdm
+            except ImportError:  # tqdm is a dependency; stay usable without it
+                pass
+            else:
+                desc = f"campaign: {n} variations in {tasks} tasks"
+                self.bar = tqdm(total=tasks, desc=desc, leave=False, file=self.stream)
+
+    def _line(self, text: str) -> None:
+        if self.bar is not None:
+            self.bar.write(f"campaign {self.name}: {text}", file=self.stream)
+        elif self.lines:
+            print(f"campaign {self.name}: {text}", file=self.stream, flush=True)
+
+    def begin(self, where: str) -> None:
+        if self.lines:
+            self._line(f"{self.n} variations x {self.schemes} schemes in {self.tasks} tasks on {where}")
+
+    def note(self, text: str) -> None:
+        """An event worth a line in a log (a worker left or joined), on a terminal too."""
+        self._line(text)
+
+    def advance(self, variations: int) -> None:
+        self.done += variations
+        if self.bar is not None:
+            self.bar.update(1)
+        if not self.lines:
+            return
+        step = self.done * 100 // (PROGRESS_STEP_PERCENT * self.n)
+        if step <= self.step and self.done < self.n:
+            return
+        self.step = step
+        elapsed = time.perf_counter() - self.started
+        text = f"{self.done}/{self.n} variations ({100 * self.done // self.n} %) in {elapsed:.1f} s"
+        if self.done < self.n:
+            text += f", about {elapsed * (self.n - self.done) / self.done:.0f} s left"
+        self._line(text)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def _run_dask(
@@ -311,10 +392,11 @@ def _run_dask(
     cluster: str | None,
     batch: int | None,
     show_progress: bool,
-    collect: Callable[[dict[str, Any]], None],
-):
+    wait: float,
+    collect: Callable[[dict[str, Any]], int],
+) -> tuple[str, int, int, list[tuple[int, int]]]:
     try:
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import Client, LocalCluster
     except ImportError as e:  # a dependency (tools/requirements.lock), but say what is missing
         raise RuntimeError(
             f"mcbf campaign needs dask.distributed for parallel runs ({e}); "
@@ -323,33 +405,250 @@ def _run_dask(
     local = None
     if cluster is None:
         count = workers or os.cpu_count() or 1
-        # Processes, one thread each: a simulation holds the GIL between its C++ calls.
+        # Processes, one thread each: a simulation holds the GIL between its C++ calls. The cluster
+        # listens on 127.0.0.1 only (LocalCluster's default host), with no dashboard.
         local = LocalCluster(
             n_workers=count, threads_per_worker=1, processes=True, dashboard_address=None, silence_logs=logging.ERROR
         )
         client = Client(local)
         executor = f"dask LocalCluster ({count} processes)"
     else:
-        try:
-            client = Client(cluster, timeout="20s")
-        except OSError as e:
-            raise RuntimeError(
-                f"--cluster {cluster}: cannot reach a dask scheduler there ({e}); start one with "
-                "`dask scheduler` and workers with `dask worker ADDRESS` (each with mcbf "
-                "installed)"
-            ) from None
+        client = _connect(cluster, wait, workers or 1)
         executor = f"dask cluster {cluster}"
     try:
-        slots = sum(client.nthreads().values()) or 1
+        threads = client.nthreads()
+        slots = sum(threads.values()) or 1
         size = batch or default_batch(n, slots)
         bounds = _bounds(n, size)
-        shared = client.scatter(spec, broadcast=True)  # once per worker, not once per task
-        futures = [client.submit(run_batch, shared, lo, hi, pure=False) for lo, hi in bounds]
-        for future in _progress(as_completed(futures), show_progress, n, len(futures)):
-            collect(future.result())
-            future.release()
+        progress = _Progress(show_progress, spec, n, len(bounds))
+        progress.begin(f"{executor}: {_count(len(threads), 'worker')}, {_count(slots, 'thread')}")
+        try:
+            # The spec travels in every task (a few kB), not scattered once: a scattered copy lives only
+            # on the workers that hold it, and would be lost with them; a task is recomputed anywhere.
+            futures = {client.submit(run_batch, spec, lo, hi, pure=False): (lo, hi) for lo, hi in bounds}
+            with _client_log_muted(cluster is not None):
+                _gather(client, cluster, futures, wait, progress, collect)
+        finally:
+            progress.close()
         return executor, slots, size, bounds
     finally:
-        client.close()
+        with _client_log_muted(cluster is not None):
+            client.close()
         if local is not None:
             local.close()
+
+
+@contextlib.contextmanager
+def _client_log_muted(mute: bool) -> Iterator[None]:
+    """Dask's client logs its own tracebacks when it loses the scheduler; _gather says the same in one
+    line (a RuntimeError), so on a running cluster they are held back meanwhile."""
+    log = logging.getLogger("distributed.client")
+    level = log.level
+    if mute:
+        log.setLevel(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        log.setLevel(level)
+
+
+def _gather(
+    client: Any,
+    cluster: str | None,
+    futures: dict[Any, tuple[int, int]],
+    wait: float,
+    progress: _Progress,
+    collect: Callable[[dict[str, Any]], int],
+) -> None:
+    """Collects the tasks as they finish, and says (progress.note) when workers leave or join. The
+    scheduler runs again elsewhere the tasks of a worker that left; on a running cluster, when every
+    worker has left and none joins within `wait` s, this stops with a RuntimeError instead of waiting
+    for ever."""
+    from concurrent.futures import CancelledError
+
+    import dask
+    from dask.distributed import wait as wait_any
+    from distributed.scheduler import KilledWorker
+
+    pending = set(futures)
+    where = f"--cluster {cluster}" if cluster is not None else "the local cluster"
+    known = len(client.nthreads())
+    alone_since: float | None = None
+    checked = time.monotonic()
+
+    def lost() -> str:
+        return (
+            f"{where}: lost the scheduler mid-run, {progress.done} of {progress.n} variations done (the "
+            "connection closed: it stopped, or the network went); start it again and rerun the campaign"
+        )
+
+    while pending:
+        try:
+            done, pending = wait_any(pending, timeout=_POLL_S, return_when="FIRST_COMPLETED")
+        except TimeoutError:
+            done = set()
+        except (OSError, CancelledError):  # the client gave the scheduler up and cancelled every task
+            raise RuntimeError(lost()) from None
+        for future in done:
+            lo, hi = futures[future]
+            try:
+                out = future.result()
+            except RuntimeError:  # run_batch's own message (a worker with another mcbf)
+                raise
+            except KilledWorker:
+                tries = 1 + int(dask.config.get("distributed.scheduler.allowed-failures"))
+                raise RuntimeError(
+                    f"{where}: variations {lo}..{hi - 1} were running on a worker that died, {tries} times over, "
+                    "and the scheduler gave them up; see the workers' logs (memory? a crash?)"
+                ) from None
+            except CancelledError:
+                raise RuntimeError(lost()) from None
+            except Exception as e:  # noqa: BLE001  a worker's failure, said in one line with what to check
+                raise RuntimeError(
+                    f"{where}: a worker failed variations {lo}..{hi - 1} ({type(e).__name__}: {e}); "
+                    f"is mcbf {_core.__version__} installed on every worker?"
+                ) from None
+            progress.advance(collect(out))
+            future.release()
+        now = time.monotonic()
+        if not pending or now - checked < _POLL_S:
+            continue
+        checked = now
+        try:
+            count = len(client.nthreads())
+        except (OSError, CancelledError):
+            raise RuntimeError(lost()) from None
+        if count < known and count == 0:
+            progress.note(f"every worker left; waiting {wait:g} s for one to join")
+        elif count < known:
+            progress.note(f"{_count(known - count, 'worker')} left, {count} remain; their tasks run again elsewhere")
+        elif count > known:
+            progress.note(f"{_count(count - known, 'worker')} joined, {count} now")
+        known = count
+        if count > 0 or cluster is None:
+            alone_since = None
+        elif alone_since is None:
+            alone_since = now
+        elif now - alone_since > wait:
+            raise RuntimeError(
+                f"{where}: every worker left and none joined within {wait:g} s ({progress.done} of "
+                f"{progress.n} variations done); start workers with {_worker_command(cluster)}"
+            )
+
+
+def _count(k: int, what: str) -> str:
+    return f"{k} {what}" if k == 1 else f"{k} {what}s"
+
+
+def _full_address(address: str) -> str:
+    return address if "://" in address else f"tcp://{address}"
+
+
+def _worker_command(address: str) -> str:
+    from distributed.comm.addressing import get_address_host
+
+    full = _full_address(address)
+    host = get_address_host(full)
+    here = " --host 127.0.0.1 --no-dashboard --dashboard-address 127.0.0.1:0" if _loopback(host) else ""
+    return f"`dask worker {full} --nthreads 1{here}`"
+
+
+def _loopback(host: str) -> bool:
+    return host in ("localhost", "::1") or host.startswith("127.")
+
+
+def _connect(address: str, wait: float, workers: int) -> Any:
+    """A Client of the scheduler at `address`, with at least `workers` workers; a RuntimeError of one
+    line, naming the address and the fix, when the address is malformed, nothing answers there within
+    `wait` s, what answers is not a scheduler, or fewer workers join within `wait` s."""
+    from dask.distributed import Client
+    from distributed.comm.addressing import get_address_host_port
+
+    full = _full_address(address)
+    try:
+        host, port = get_address_host_port(full)
+    except ValueError as e:
+        raise RuntimeError(
+            f"--cluster {address}: not a scheduler address ({e}); expected tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786"
+        ) from None
+    bracketed = f"[{host}]" if ":" in host else host  # an IPv6 host
+    fix = (
+        f"start one with `dask scheduler --host {host} --port {port} --no-dashboard --dashboard-address "
+        f'{bracketed}:0`, or pass the address a running scheduler logs ("Scheduler at: ...")'
+    )
+    kind = _identity(full, wait, fix, address, host, port)
+    if kind != "Scheduler":
+        raise RuntimeError(
+            f"--cluster {address}: that is a dask {kind}, not a scheduler; pass the scheduler's address "
+            '(its log says "Scheduler at: ...")'
+        )
+    try:
+        client = Client(full, timeout=f"{wait}s")
+    except (OSError, TimeoutError) as e:
+        raise RuntimeError(f"--cluster {address}: cannot connect ({e}); {fix}") from None
+    try:
+        client.wait_for_workers(workers, timeout=wait)
+    except TimeoutError:
+        joined = len(client.nthreads())
+        client.close()
+        which = "no worker" if joined == 0 else f"only {joined} of the {workers} workers asked for (--workers)"
+        raise RuntimeError(
+            f"--cluster {address}: {which} joined the scheduler within {wait:g} s; start workers with "
+            f"{_worker_command(address)} (each with mcbf {_core.__version__}), or wait longer with --wait SECONDS"
+        ) from None
+    return client
+
+
+def _identity(full: str, wait: float, fix: str, address: str, host: str, port: int) -> str:
+    """The type of the dask server at `full` ("Scheduler", "Worker", ...), asked within `wait` s (dask's
+    own connect retries a refused connection until its timeout, but waits for ever for the answer of
+    a server that accepts and says nothing). Runs in a thread of its own: safe under a running loop."""
+    import asyncio
+    from concurrent.futures import ThreadPoolExecutor
+
+    from distributed.core import rpc
+
+    async def ask() -> dict[str, Any]:
+        server = rpc(full, timeout=wait)
+        try:
+            answer: dict[str, Any] = await server.identity()
+            return answer
+        finally:
+            await server.close_rpc()
+
+    async def bounded() -> dict[str, Any]:
+        return await asyncio.wait_for(ask(), wait + 1.0)
+
+    try:
+        with ThreadPoolExecutor(1, thread_name_prefix="mcbf-campaign-connect") as pool:
+            answer = pool.submit(asyncio.run, bounded()).result()
+    except TimeoutError:
+        raise RuntimeError(
+            f"--cluster {address}: something accepts connections there but no dask scheduler answered "
+            f"within {wait:g} s; {fix}"
+        ) from None
+    except OSError:  # dask's connect, after retrying for `wait` s
+        reason = _reason(host, port, wait)
+        raise RuntimeError(
+            f"--cluster {address}: no dask scheduler answered within {wait:g} s ({reason}); {fix}"
+        ) from None
+    return str(answer.get("type", "server of unknown type"))
+
+
+def _reason(host: str, port: int, wait: float) -> str:
+    """Why dask could not talk to host:port, from a plain TCP connection of this machine's own (dask's
+    error, after its retries, may name only the last attempt's timeout)."""
+    import socket
+
+    try:
+        with socket.create_connection((host, port), timeout=min(wait, 5.0)):
+            pass
+    except ConnectionRefusedError:
+        return "connection refused: nothing listens on that port"
+    except socket.gaierror as e:
+        return f"host {host} not found: {e.strerror}"
+    except TimeoutError:
+        return "no answer: a host that is down, or a firewall"
+    except OSError as e:
+        return e.strerror or str(e)
+    return "it accepts connections but drops dask's: not a dask scheduler?"
