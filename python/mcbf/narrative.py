@@ -310,3 +310,79 @@ def obstacles_line(run: Run) -> str:
         + (f" ({moving} of them moving)" if moving else "")
         + "."
     )
+
+
+#: At most this many gaps are tabled in report.md (summary.json has every one).
+GAP_ROWS = 20
+
+
+def _num(v: float | None, f: str = ".2f") -> str:
+    return "-" if v is None else format(v, f)
+
+
+def gap_section(run: Run) -> list[str]:
+    """The Markdown section of a run rebuilt from an LCM log on its command gaps and controller
+    restarts (run.meta["command_gaps"], ["controller_restarts"], ["segments"]); empty for a run with no
+    such record (a simulation)."""
+    if "command_gaps" not in run.meta:
+        return []
+    gaps = run.meta["command_gaps"]
+    restarts = run.meta.get("controller_restarts", [])
+    segments = run.meta.get("segments", [])
+    lines = ["## Command gaps and controller restarts", ""]
+    if not gaps and not restarts:
+        return [
+            *lines,
+            "Every state was answered within 1.5 control periods of the one before, by one controller: no "
+            "command gap, no restart.",
+            "",
+        ]
+    lines += [
+        f"{len(gaps)} command gap(s): stretches where a command was due (one control period after the last "
+        "answered state) and none came until the state that ends it was answered; meanwhile the vehicle "
+        "ran on its last command or its own watchdog. What it did, on the plant's grid: the distance its "
+        "reference point (x1, y1) travelled, its speed at the start and the end, and the least clearance "
+        "of either body.",
+        "",
+    ]
+    if gaps:
+        lines += [
+            "| # | from [s] | to [s] | length [s] | unanswered states | distance [m] | speed start → end [m/s] "
+            "| least clearance [m] | controller restarted |",
+            "|---|---|---|---|---|---|---|---|---|",
+        ]
+        for i, g in enumerate(gaps[:GAP_ROWS], start=1):
+            least = (
+                "-"
+                if g["min_clearance_m"] is None
+                else f"{g['min_clearance_m']:.2f} ({g['min_clearance_body']}, t = {g['min_clearance_t_s']:.2f} s)"
+            )
+            lines.append(
+                f"| {i} | {g['start_s']:.2f} | {g['end_s']:.2f}{' (end of log)' if g['until_end'] else ''} "
+                f"| {g['length_s']:.2f} | {g['unanswered_states']} | {_num(g['distance_m'])} "
+                f"| {_num(g['speed_start_mps'])} → {_num(g['speed_end_mps'])} | {least} "
+                f"| {'yes' if g['controller_restarted'] else 'no'} |"
+            )
+        if len(gaps) > GAP_ROWS:
+            lines.append(f"| … | {len(gaps) - GAP_ROWS} more in summary.json | | | | | | | |")
+        lines.append("")
+    if restarts:
+        lines.append(f"{len(restarts)} controller restart(s) (a new daemon answered):")
+        lines.append("")
+        for r in restarts:
+            when = f"t = {r['t_s']:.2f} s" if r["t_s"] is not None else "at the end of the log (no state answered)"
+            after = f", after a gap of {r['after_gap_s']:.2f} s" if r.get("after_gap_s") is not None else ""
+            lines.append(f"- {when}{after}: {r['why']}")
+        lines.append("")
+    if len(segments) > 1:
+        lines.append("Segments of answered states between them:")
+        lines.append("")
+        lines += ["| from [s] | to [s] | answered states | controller | distance [m] | least clearance [m] |"]
+        lines += ["|---|---|---|---|---|---|"]
+        lines += [
+            f"| {s['start_s']:.2f} | {s['end_s']:.2f} | {s['answered_states']} | {s['controller']} "
+            f"| {_num(s['distance_m'])} | {_num(s['min_clearance_m'])} |"
+            for s in segments
+        ]
+        lines.append("")
+    return lines

@@ -47,6 +47,8 @@ def write_report(
         lines += [f"- {note}"]
     if notes:
         lines.append("")
+    for run in runs or []:  # a run rebuilt from an LCM log: its command gaps and controller restarts
+        lines += narrative.gap_section(run)
     lines += ["## Figures", ""]
     for fig in figures:
         lines += [f"### {fig.stem.replace('_', ' ')}", "", f"![{fig.stem}]({fig.name})", ""]

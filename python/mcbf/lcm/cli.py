@@ -1,7 +1,8 @@
 """LCM commands of the `mcbf` CLI (registered by mcbf.cli through register_cli):
 
 mcbf log FILE [--scenario S] [--out DIR]      a log of lcm-logger -> summary.json, figures, report.md
-mcbf monitor [--lcm-url URL] [--duration S]  live rates, last status, minimum barrier, latency
+mcbf monitor [--lcm-url URL] [--duration S]  live rates, last status, minimum barrier, latency, alarms
+mcbf monitor --replay LOG                    the same, over a recorded log on its own clock
 mcbf lcm-demo SCENARIO --out DIR             mcbf-plant + mcbf-controller + lcm-logger in lock-step,
                                              then the log's report
 """
@@ -35,14 +36,14 @@ def _scenario_for_log(log: Path, given: str | None) -> str:
 
 def cmd_log(args) -> int:
     from mcbf import metrics
-    from mcbf.lcm.log import read_log, run_from_lcm_log, write_log_report
+    from mcbf.lcm.log import gap_line, read_log, restart_line, run_from_lcm_log, write_log_report
 
     path = Path(args.file)
     if not path.is_file():
         raise _cli_error(f"{path}: no such log file")
     scenario = _scenario_for_log(path, args.scenario)
     out = Path(args.out or path.parent / f"{path.stem}_report")
-    run = run_from_lcm_log(read_log(path), scenario, scheme=args.scheme)
+    run = run_from_lcm_log(read_log(path, say_skipped=False), scenario, scheme=args.scheme)
     doc = write_log_report(run, out, animate=args.animation)
     if args.mcap:
         from mcbf import scenario as scenario_module
@@ -55,14 +56,30 @@ def cmd_log(args) -> int:
         print(f"\nlatency state -> command (at the logger): p50 {lat['p50']:.0f} µs, p99 {lat['p99']:.0f} µs")
     for note in run.meta["notes"]:
         print(f"note: {note}")
+    for i, gap in enumerate(run.meta["command_gaps"], start=1):
+        print(f"command gap {i}: {gap_line(gap)}")
+    for restart in run.meta["controller_restarts"]:
+        print(f"the controller restarted at {restart_line(restart)}")
     print(f"\nwrote {out}/summary.json, figures and report.md")
     return 0
 
 
 def cmd_monitor(args) -> int:
-    from mcbf.lcm.monitor import monitor
+    from mcbf.lcm.monitor import monitor, replay
 
-    snapshot = monitor(args.lcm_url, args.duration, args.interval)
+    if args.obstacle_timeout < 0:
+        raise _cli_error(f"--obstacle-timeout {args.obstacle_timeout:g}: expected >= 0 s (0: not judged)")
+    if args.replay is not None:
+        given = [flag for flag, value in (("--lcm-url", args.lcm_url), ("--duration", args.duration)) if value]
+        if given:
+            verb = "does" if len(given) == 1 else "do"
+            raise _cli_error(f"--replay reads a log: {' and '.join(given)} {verb} not apply to it")
+        try:
+            snapshot = replay(args.replay, obstacle_timeout_s=args.obstacle_timeout)
+        except FileNotFoundError as e:
+            raise _cli_error(str(e)) from None
+    else:
+        snapshot = monitor(args.lcm_url, args.duration, args.interval, obstacle_timeout_s=args.obstacle_timeout)
     if args.fail_on_alarm and snapshot["fired"]:
         print(
             "mcbf monitor: alarms fired: " + "; ".join(f"{k} ({n}×)" for k, n in snapshot["fired"].items()),
@@ -101,7 +118,7 @@ def cmd_lcm_demo(args) -> int:
         raise _cli_error(str(e)) from None
     if args.model:
         sc = scenario.load(str(scenario_copy), {"model": args.model})
-    run = run_from_lcm_log(read_log(result.log), sc, scheme=args.scheme)
+    run = run_from_lcm_log(read_log(result.log, say_skipped=False), sc, scheme=args.scheme)
     doc = write_log_report(run, out, animate=args.animation)
     doc["lcm_demo_wall_s"] = result.wall_s
     print(metrics.table(doc))
@@ -131,12 +148,27 @@ def register_cli(sub) -> None:
 
     p = sub.add_parser(
         "monitor",
-        help="live view of the mcbf LCM channels",
-        description="Rates per channel, last status, minimum barrier, latency state -> command.",
+        help="live view of the mcbf LCM channels (or of a recorded log: --replay)",
+        description="Rates per channel, last status, minimum barrier, latency state -> command, and the "
+        "monitor's own alarms. --replay LOG feeds a log of lcm-logger through the same logic on the log's "
+        "own clock and prints when each alarm began and ended.",
+    )
+    p.add_argument(
+        "--replay",
+        metavar="LOG",
+        help="read a log of lcm-logger instead of listening: each event at its time in the log, without waiting",
     )
     p.add_argument("--lcm-url", metavar="URL", help="LCM URL (default: $LCM_DEFAULT_URL, else LCM's default)")
     p.add_argument("--duration", metavar="S", type=float, help="stop after S seconds (default: until Ctrl-C)")
     p.add_argument("--interval", metavar="S", type=float, default=1.0, help="refresh period (default: 1 s)")
+    p.add_argument(
+        "--obstacle-timeout",
+        metavar="S",
+        type=float,
+        default=1.0,
+        help="alarm when a state comes with obstacles older than S seconds (the controller's --obstacle-timeout; "
+        "default 1 s, 0: never)",
+    )
     p.add_argument(
         "--fail-on-alarm", action="store_true", help="exit 1 if any alarm fired while it ran (for scripts and CI)"
     )

@@ -19,10 +19,16 @@ report.md are computed from a log exactly as from a simulation:
 - declared errors (Run.obstacle_errors): each obstacle's, as the last message that had it declared it.
 Time: t = (utime - utime of the first state) / 1e6, the controller daemon's own time base.
 When the state stream restarts within the log (seq going back), the last run is used and noted in meta.
+That run is read in segments (meta "command_gaps", "controller_restarts", "segments"): a command gap is
+where answers stop for more than GAP_PERIODS control periods, with what the plant did meanwhile on the
+grid; a controller restart is where a new daemon answers (its counters went back, or it said waiting).
 """
 
 from __future__ import annotations
 
+import itertools
+import logging
+import math
 import re
 import struct
 import warnings
@@ -33,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from mcbf import _core, names
-from mcbf.run import Run
+from mcbf.run import BODIES, Run
 
 #: Default channel names (the apps' defaults).
 CHANNELS = {
@@ -46,6 +52,7 @@ CHANNELS = {
 }
 
 _MODEL_CODES = {0: "msttr", 1: "ssttr"}
+_logger = logging.getLogger(__name__)
 
 
 def lcmtypes():
@@ -144,19 +151,50 @@ def declared_errors(discs: list[Any], shapes: list[Any]) -> np.ndarray:
     return np.array([[o.position_error, o.radius_error] for o in last], dtype=float).reshape(-1, 2)
 
 
+#: The numbers of a diagnostics message the analysis takes (the Run's step times, progress, detour).
+_DIAGNOSTICS_NUMBERS = ("step_time_us", "filter_time_us", "mpc_time_us", "progress_m", "detour_offset_m")
+
+
+def _not_finite(values) -> int | None:
+    """The index of the first value that is a NaN or an infinity, or None."""
+    return next((i for i, v in enumerate(values) if not math.isfinite(v)), None)
+
+
 def message_problem(role: str, msg) -> str | None:
-    """Why a decoded message cannot be used by the analysis (None if it can): a model code other than
-    0 (msttr) or 1 (ssttr), a state or input size that does not match it, or obstacles that
+    """Why a decoded message cannot be used by the analysis (None if it can), in the words of the app
+    that would refuse it: a model code other than 0 (msttr) or 1 (ssttr), a state or input size that
+    does not match it, a state with a negative utime, a NaN or an infinity in a state, a sub-step, an
+    applied input (u_safe) or the numbers the analysis takes from diagnostics, or obstacles that
     mcbf-controller would refuse (a disc with a NaN or a radius <= 0; a kind, a vertex count, a shape
     that is not convex...): the controller kept its previous obstacles then, and so does the analysis."""
     if role in ("state", "trajectory"):
         model = int(msg.model)
         if model not in _NX:
-            return f"model = {model}: expected 0 (msttr) or 1 (ssttr)"
+            return f"model_mismatch: model = {model}: expected 0 (msttr) or 1 (ssttr)"
         if msg.nx != _NX[model]:
-            return f"nx = {msg.nx}: expected {_NX[model]} for model {model}"
-    if role == "command" and msg.nu not in (2, 3):
-        return f"nu = {msg.nu}: expected 3 (msttr) or 2 (ssttr)"
+            return f"size_mismatch: nx = {msg.nx}: expected {_NX[model]} for model {model}"
+        state_names = (_core.Msttr if model == 0 else _core.Ssttr).state_names
+        if role == "state":
+            if msg.utime < 0:
+                return f"negative_utime: utime = {msg.utime}: expected >= 0"
+            i = _not_finite(msg.x)
+            if i is not None:
+                return f"non_finite: x[{i}] ({state_names[i]}) = {msg.x[i]:g}: expected a finite number"
+        else:
+            for k in range(msg.num_samples):
+                i = _not_finite(msg.x[k])
+                if i is not None:
+                    return f"non_finite: x[{k}][{i}] ({state_names[i]}) = {msg.x[k][i]:g}: expected a finite number"
+    if role == "command":
+        if msg.nu not in (2, 3):
+            return f"size_mismatch: nu = {msg.nu}: expected 3 (msttr) or 2 (ssttr)"
+        i = _not_finite(msg.u_safe)
+        if i is not None:
+            return f"non_finite: u_safe[{i}] = {msg.u_safe[i]:g}: expected a finite number"
+    if role == "diagnostics":
+        for name in _DIAGNOSTICS_NUMBERS:
+            if not math.isfinite(getattr(msg, name)):
+                return f"non_finite: {name} = {getattr(msg, name):g}: expected a finite number"
     if role in ("obstacles", "obstacle_shapes"):
         try:
             (discs_of if role == "obstacles" else shapes_of)(msg)
@@ -165,10 +203,32 @@ def message_problem(role: str, msg) -> str | None:
     return None
 
 
-def read_log(path: str | Path, channels: dict[str, str] | None = None) -> LcmLog:
+#: A note names at most this many reasons per channel, the most frequent first (summary.json has all).
+SKIPPED_REASONS = 6
+
+
+def skipped_lines(problems: dict[str, dict[str, int]]) -> list[str]:
+    """One line per channel: how many malformed messages were skipped there, and why (each reason once,
+    the most frequent first; past SKIPPED_REASONS, how many more)."""
+    lines = []
+    for channel, why in problems.items():
+        reasons = sorted(why.items(), key=lambda r: -r[1])
+        line = f"{sum(why.values())} malformed message(s) on {channel} skipped: " + "; ".join(
+            f"{text} ({n}×)" for text, n in reasons[:SKIPPED_REASONS]
+        )
+        if len(reasons) > SKIPPED_REASONS:
+            rest = reasons[SKIPPED_REASONS:]
+            line += f"; {len(rest)} other reason(s) ({sum(n for _, n in rest)}×; summary.json of mcbf log has each)"
+        lines.append(line)
+    return lines
+
+
+def read_log(path: str | Path, channels: dict[str, str] | None = None, say_skipped: bool = True) -> LcmLog:
     """Reads and decodes every mcbf message of an lcm-logger file. A malformed event (see
     decode_message and message_problem) is skipped and counted per channel in `undecodable`, with its
-    reason in `problems`; it never stops the reading."""
+    reason in `problems`; it never stops the reading. With `say_skipped`, a warning (logging, one line
+    per channel: on stderr when nothing else is configured) says what was skipped, for the tools that
+    print nothing else about it."""
     import lcm
 
     path = Path(path)
@@ -201,6 +261,9 @@ def read_log(path: str | Path, channels: dict[str, str] | None = None) -> LcmLog
                 events[role].append(Event(ev.timestamp, msg))
     finally:
         log.close()
+    if say_skipped:
+        for line in skipped_lines(problems):
+            _logger.warning("%s: %s", path, line)
     return LcmLog(path=path, events=events, channel_counts=counts, undecodable=bad, problems=problems)
 
 
@@ -317,9 +380,7 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     before_first = int(np.count_nonzero(idx < 0))
     if before_first:
         notes.append(f"{before_first} samples precede the first command (zero input shown)")
-    for channel, why in log.problems.items():  # skipped, never fatal: said here with the reasons
-        reasons = "; ".join(f"{text} ({n}×)" for text, n in why.items())
-        notes.append(f"{sum(why.values())} malformed message(s) on {channel} skipped: {reasons}")
+    notes += skipped_lines(log.problems)  # skipped, never fatal: said here with the reasons
     watchdog = sum(1 for e in log.events["command"] if e.msg.state_seq < 0)
     if watchdog:
         notes.append(f"{watchdog} watchdog fail-safe commands (state_seq = -1) in the log")
@@ -400,6 +461,9 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
     status = np.array([m.controller_status for m in steps], dtype=int)
     scheme = scheme or (steps[0].scheme if steps and steps[0].scheme else None) or _scheme_name(sc)
 
+    clearance = np.asarray(judged["clearance"], dtype=float).reshape(len(t), 2)
+    gaps, restarts, segments = _gaps_and_restarts(log, states, answers, t0, t, x, clearance)
+
     K = len(t)
     vehicle = sc.plant_vehicle  # the simulated vehicle's rectangles (its [plant] table), as judged
     footprints = {
@@ -423,6 +487,9 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         "rejected_messages": int(max((m.rejected_messages for m in steps), default=0)),
         "watchdog_commands": watchdog,
         "latency_us": _percentiles(lat),
+        "command_gaps": gaps,
+        "controller_restarts": restarts,
+        "segments": segments,
         "notes": notes,
     }
     return Run(
@@ -474,6 +541,200 @@ def run_from_lcm_log(log: LcmLog | str | Path, scenario, scheme: str | None = No
         finish_distance=float(judged["finish_distance"]),
         meta=meta,
     )
+
+
+#: Answers further apart than this many control periods (by the times of the states they answer)
+#: leave a command gap: a state went unanswered, or none came.
+GAP_PERIODS = 1.5
+
+
+def _period_s(answers: dict[tuple[int, int], Any], states: list[Event]) -> float:
+    """The control period [s]: the commands' own (period_s), else the states' median spacing."""
+    periods = [float(m.period_s) for m in answers.values() if math.isfinite(m.period_s) and m.period_s > 0]
+    if periods:
+        return float(np.median(periods))
+    utimes = np.unique([e.msg.utime for e in states])
+    return float(np.median(np.diff(utimes))) / 1e6 if len(utimes) > 1 else 0.2
+
+
+def _stretch(t: np.ndarray, x: np.ndarray, clearance: np.ndarray, start: float, end: float) -> dict[str, Any]:
+    """What the plant did over [start, end] [s] on the grid: the distance its reference point (x1, y1)
+    travelled, its speed at the first and last sample, and the least clearance of either body."""
+    inside = np.flatnonzero((t >= start - 1e-9) & (t <= end + 1e-9))
+    out: dict[str, Any] = dict.fromkeys(
+        ("distance_m", "speed_start_mps", "speed_end_mps", "min_clearance_m", "min_clearance_body", "min_clearance_t_s")
+    )
+    out["samples"] = int(inside.size)
+    if not inside.size:
+        return out
+    xy = x[inside, :2]
+    out["distance_m"] = float(np.hypot(*np.diff(xy, axis=0).T).sum())
+    out["speed_start_mps"] = float(x[inside[0], 2])
+    out["speed_end_mps"] = float(x[inside[-1], 2])
+    c = clearance[inside]
+    if np.isfinite(c).any():
+        k, body = np.unravel_index(int(np.nanargmin(np.where(np.isfinite(c), c, np.inf))), c.shape)
+        out["min_clearance_m"] = float(c[k, body])
+        out["min_clearance_body"] = BODIES[int(body)]
+        out["min_clearance_t_s"] = float(t[inside[k]])
+    return out
+
+
+def _controller_restarts(log: LcmLog, since_timestamp: int) -> list[tuple[int, str, int | None]]:
+    """(receipt time, why, the utime of the state it answers or None) of each sign that a new
+    controller daemon answers, from `since_timestamp` on: its counters (rejected messages, fail-safe
+    commands) went back, or it said `waiting` (a daemon says so only before its first state) after
+    answering states."""
+    seen: list[tuple[int, int, str, Any]] = [(e.timestamp, 0, "diagnostics", e.msg) for e in log.events["diagnostics"]]
+    seen += [(e.timestamp, 1, "command", e.msg) for e in log.events["command"]]
+    seen.sort(key=lambda s: (s[0], s[1]))
+    out: list[tuple[int, str, int | None]] = []
+    counters: tuple[int, int] | None = None
+    answered = False
+    for timestamp, _, kind, m in seen:
+        why = None
+        if kind == "diagnostics":
+            now = (int(m.rejected_messages), int(m.fail_safe_commands))
+            if counters is not None and (now[0] < counters[0] or now[1] < counters[1]):
+                why = (
+                    f"its counters went back: rejected messages {counters[0]} -> {now[0]}, fail-safe commands "
+                    f"{counters[1]} -> {now[1]}"
+                )
+            counters = now
+        elif m.state_seq >= 0:
+            answered = True
+        elif m.status_text == "waiting" and answered:
+            why, answered = "it said waiting (for a first state) after answering states", False
+        if why is not None and timestamp >= since_timestamp:
+            out.append((timestamp, why, int(m.state_utime) if m.state_seq >= 0 else None))
+    return out
+
+
+def _gaps_and_restarts(
+    log: LcmLog,
+    states: list[Event],
+    answers: dict[tuple[int, int], Any],
+    t0: int,
+    t: np.ndarray,
+    x: np.ndarray,
+    clearance: np.ndarray,
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[dict[str, Any]]]:
+    """The command gaps, the controller restarts and the segments between them, in the Run's time.
+
+    A gap: the states answered at times a and then b (no answer in between) are more than GAP_PERIODS
+    control periods T apart. It lasts from a + T, when the next command was due, to b, when one came;
+    the plant's stretch over it is judged on the grid (until the end of the log when no answer came
+    again). A restart is dated by the first state the new daemon answered. The segments are the
+    stretches of answers between gaps and restarts, each with the controller that answered them
+    (0 the first, +1 at each restart)."""
+    T = _period_s(answers, states)
+    answered = np.array(sorted({k[1] for k in answers}), dtype=np.int64)  # state utimes answered, in order
+    state_utimes = np.array(sorted({e.msg.utime for e in states}), dtype=np.int64)
+    to_s = lambda u: (int(u) - t0) / 1e6  # noqa: E731
+
+    restarts: list[dict[str, Any]] = []
+    first_receipt: dict[int, int] = {}  # state utime -> receipt of its first answer
+    for e in log.events["command"]:
+        if e.msg.state_seq >= 0:
+            first_receipt.setdefault(int(e.msg.state_utime), e.timestamp)
+    by_receipt = sorted((ts, u) for u, ts in first_receipt.items() if u >= t0)
+    receipts = np.array([ts for ts, _ in by_receipt], dtype=np.int64)
+    for timestamp, why, answering in _controller_restarts(log, states[0].timestamp if states else 0):
+        at = answering  # the new daemon's diagnostics of an answer; else its next answer
+        if at is None or at < t0:
+            j = int(np.searchsorted(receipts, timestamp, side="left"))
+            at = by_receipt[j][1] if j < len(by_receipt) else None
+        if restarts and restarts[-1]["state_utime"] == at:
+            continue  # two signs of one restart
+        restarts.append(
+            {"t_s": None if at is None else to_s(at), "state_utime": at, "log_time_us": int(timestamp), "why": why}
+        )
+
+    bounds = list(itertools.pairwise(answered))
+    open_end = len(answered) > 0 and len(state_utimes) > 0 and (state_utimes[-1] - answered[-1]) / 1e6 > GAP_PERIODS * T
+    if open_end:
+        bounds.append((answered[-1], state_utimes[-1]))
+    gaps: list[dict[str, Any]] = []
+    resumed: list[int] = []  # the state utime answered at the end of each gap that ended
+    for n, (a, b) in enumerate(bounds):
+        until_end = open_end and n == len(bounds) - 1
+        if not until_end and (b - a) / 1e6 <= GAP_PERIODS * T:
+            continue
+        start, end = to_s(a) + T, to_s(b)
+        later = state_utimes[state_utimes > a]
+        unanswered = int(later.size if until_end else np.count_nonzero(later < b))
+        restarted = [r for r in restarts if r["state_utime"] == (None if until_end else int(b))]
+        for r in restarted:
+            r["after_gap_s"] = end - start
+        if not until_end:
+            resumed.append(int(b))
+        gaps.append(
+            {
+                "start_s": start,
+                "end_s": end,
+                "length_s": end - start,
+                "last_answer_s": to_s(a),
+                "unanswered_states": unanswered,
+                "until_end": bool(until_end),
+                "controller_restarted": bool(restarted),
+                **_stretch(t, x, clearance, start, end),
+            }
+        )
+    segments: list[dict[str, Any]] = []
+    if len(answered):
+        cuts = sorted(
+            {int(np.searchsorted(answered, b)) for b in resumed}
+            | {int(np.searchsorted(answered, r["state_utime"])) for r in restarts if r["state_utime"] is not None}
+        )  # indices of answers that start a segment
+        starts = [0, *(c for c in cuts if 0 < c < len(answered))]
+        controller = 0
+        restart_at = {r["state_utime"] for r in restarts}
+        for i, first in enumerate(starts):
+            last = (starts[i + 1] if i + 1 < len(starts) else len(answered)) - 1
+            if i and int(answered[first]) in restart_at:
+                controller += 1
+            segments.append(
+                {
+                    "start_s": to_s(answered[first]),
+                    "end_s": to_s(answered[last]),
+                    "answered_states": int(last - first + 1),
+                    "controller": controller,
+                    **_stretch(t, x, clearance, to_s(answered[first]), to_s(answered[last])),
+                }
+            )
+    return gaps, restarts, segments
+
+
+def _m(v: float | None, f: str = ".2f") -> str:
+    return "-" if v is None else format(v, f)
+
+
+def gap_line(g: dict[str, Any]) -> str:
+    """A command gap in words (for the terminal and the notes)."""
+    what = (
+        f"{g['unanswered_states']} state(s) unanswered"
+        if g["unanswered_states"]
+        else "no state either (the state stream paused)"
+    )
+    line = (
+        f"{g['start_s']:.2f}–{g['end_s']:.2f} s ({g['length_s']:.2f} s, {what}"
+        + (", until the end of the log" if g["until_end"] else "")
+        + (", the controller restarted" if g["controller_restarted"] else "")
+        + f"): the vehicle travelled {_m(g['distance_m'])} m, {_m(g['speed_start_mps'])} -> "
+        f"{_m(g['speed_end_mps'])} m/s"
+    )
+    if g["min_clearance_m"] is not None:
+        line += (
+            f", least clearance {g['min_clearance_m']:.2f} m ({g['min_clearance_body']}, "
+            f"t = {g['min_clearance_t_s']:.2f} s)"
+        )
+    return line
+
+
+def restart_line(r: dict[str, Any]) -> str:
+    """A controller restart in words: when the new daemon first answered, and how it showed."""
+    when = f"t = {r['t_s']:.2f} s" if r["t_s"] is not None else "the end of the log (it answered no state)"
+    return f"{when}: {r['why']}"
 
 
 def _obstacles_on_grid(discs: list[Any], shapes: list[Any], utime: np.ndarray) -> list[list[Any]]:
@@ -576,6 +837,9 @@ def write_log_report(run: Run, out: str | Path, animate: bool = False) -> dict[s
             "rejected_messages",
             "watchdog_commands",
             "latency_us",
+            "command_gaps",
+            "controller_restarts",
+            "segments",
             "notes",
         )
     }
