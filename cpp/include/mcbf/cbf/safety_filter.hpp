@@ -413,6 +413,7 @@ class SafetyFilter {
       backup_.prefer(v.manoeuvre);
     };
     const Input w_answer = out.w_safe;
+    BackupManoeuvre unverified_stop = m;  // the manoeuvre whose input is applied when nothing verifies
     out.backup_checks = 0;
     out.backup_plan_age = 0;
     SafetyStatus status = qp;
@@ -455,7 +456,19 @@ class SafetyFilter {
           if (kind == 0) blend_ = std::max(kMinBlend, 0.5 * blend_);
         }
       } else {
-        const BackupVerdict v = next_ok ? verify(w_next, m) : BackupVerdict{BackupViolation::kNonFinite};
+        // No plan to fall back on. An answer that broke a state limit was most likely folded by the
+        // manoeuvre's steering (a held turn past ψ_max), not by its own input: the other manoeuvre's
+        // input is then the one checked, within the same two trajectories.
+        const BackupManoeuvre mm = answer.violation == BackupViolation::kStateLimit ? other_manoeuvre(m) : m;
+        bool mm_ok = next_ok;
+        if (mm != m) {
+          w_next = model_.affine_input(backup_input(model_, x, u_last, mm, period, speed_error));
+          mm_ok = project_into_bounds(w_next);
+          if (!mm_ok) w_next = Input::Zero();
+          out.w_safe = w_next;
+        }
+        unverified_stop = mm;
+        const BackupVerdict v = mm_ok ? verify(w_next, mm) : BackupVerdict{BackupViolation::kNonFinite};
         if (v.safe()) {
           commit(v);
           out.backup = BackupOutcome::kManoeuvre;
@@ -463,12 +476,12 @@ class SafetyFilter {
         } else {
           out.backup = BackupOutcome::kUnverified;
           status = SafetyStatus::kRelaxed;
-          backup_.prefer(other_manoeuvre(m));
+          backup_.prefer(other_manoeuvre(mm));
         }
       }
       out.relaxed = status == SafetyStatus::kRelaxed;
     }
-    out.backup_manoeuvre = applied_ >= 0 ? plans_[applied_].manoeuvre() : m;
+    out.backup_manoeuvre = applied_ >= 0 ? plans_[applied_].manoeuvre() : unverified_stop;
     if (status != qp) {  // the applied input changed: margins and activity at it
       for (int i = 0; i < out.num_barriers; ++i) {
         Barrier& bd = out.barriers[i];
