@@ -73,6 +73,40 @@ TEST(CommittedPlan, HoldsExactlyWhereTheVerifiedTrajectoryGoes) {
   EXPECT_FALSE(f.plan.holds(f.model, off, f.obstacles, f.index, 2, exact, 0.2));
 }
 
+// A declared command delay d: the truth takes up each input anywhere within d of when the plan takes
+// it up (at the delay's end). A truth that switched from the input before to the plan's input d early,
+// turning and speeding up (the worst kind of switch: every input across its range), is still in the
+// plan's tube; in an exact world it is not, and twice the drift is not either.
+TEST(CommittedPlan, TheTubeCoversAnInputSwitchWithinTheDeclaredDelay) {
+  const Msttr model{};
+  mcbf::BackupCheck<Msttr, 2, 4> check{model, settings()};
+  check.add_point(Body::kTractor, 0.0);
+  check.prepare(nullptr, nullptr, 0, nullptr);
+  Msttr::State x0 = Msttr::State::Zero();
+  x0[Msttr::kV] = 3.0;
+  x0[Msttr::kDelta1] = 0.2;
+  const Msttr::Input before{-2.5, -1.5, -0.5}, w{2.5, 1.5, 0.5};
+  const double d = 0.04;
+  Plan plan;
+  const mcbf::BackupVerdict v = check.verify(x0, w, BackupManoeuvre::kHoldSteering, plan.record(), Plan::kCapacity);
+  ASSERT_TRUE(v.safe());
+  plan.commit(v.periods + 1, v.safe(), v.manoeuvre, nullptr, nullptr, 0);
+  plan.advance();
+  // The plan's x0 is the state at the delay's end with `before` held until then; the truth went over
+  // to w d earlier: from the state d before, w for d + one period (the plan: before for d, then w).
+  Msttr::State back = x0;
+  for (int i = 0; i < 4; ++i) back = mcbf::rk4_step(model, back, before, -0.01);
+  Msttr::State truth = back;
+  for (int i = 0; i < 24; ++i) truth = mcbf::rk4_step(model, truth, w, 0.01);
+  mcbf::DeclaredUncertainty delayed{};
+  delayed.delay = d;
+  EXPECT_TRUE(plan.holds(model, truth, nullptr, nullptr, 0, delayed, 0.2));
+  EXPECT_FALSE(plan.holds(model, truth, nullptr, nullptr, 0, mcbf::DeclaredUncertainty{}, 0.2));
+  Msttr::State farther = truth;
+  farther[Msttr::kDelta1] += 2.0 * (truth[Msttr::kDelta1] - plan.record()[1][Msttr::kDelta1]);
+  EXPECT_FALSE(plan.holds(model, farther, nullptr, nullptr, 0, delayed, 0.2)) << "the tube is not unbounded";
+}
+
 TEST(CommittedPlan, TheTubeIsTwiceTheDeclaredBounds) {
   Fixture f;
   f.plan.advance();
@@ -177,6 +211,46 @@ TEST(CommittedPlan, TheFilterFallsBackOnThePlanWithBoundedWork) {
   EXPECT_LE(max_checks, 2);
   EXPECT_LT(x[Msttr::kX1], 25.0 - 1.0);  // held short of the wall
   EXPECT_LT(std::abs(x[Msttr::kV]), 0.05);
+}
+
+// With no plan to fall back on (a fresh filter), an answer the held turn folds past ψ_max must fall
+// back on straightening where that verifies, not relax: over a grid of turns at 4 m/s, every state
+// whose answer was rejected for a state limit and whose straightening verifies (checked here with a
+// check of the test's own) is answered by straightening, at most two trajectories integrated.
+TEST(CommittedPlan, WithNoPlanAFoldedAnswerFallsBackOnTheOtherManoeuvre) {
+  const Msttr model{};
+  const auto& l = model.params().limits;
+  mcbf::SafetyFilterConfig config = mcbf::default_config(model);
+  config.backup = settings();
+  mcbf::BackupCheck<Msttr, 2, 4> own{model, settings()};
+  own.add_limit(Msttr::kV, l.v_max);
+  own.add_limit(Msttr::kA, l.a_max);
+  own.add_limit(Msttr::kPsi, l.psi_max);
+  own.add_limit(Msttr::kDelta1, l.delta1_max);
+  own.add_limit(Msttr::kDelta2, l.delta2_max);
+  own.prepare(nullptr, nullptr, 0, nullptr);
+  int folded = 0;
+  for (double psi = 0.30; psi < 0.76; psi += 0.05)
+    for (double d1 = 0.3; d1 < 0.75; d1 += 0.1) {
+      mcbf::SafetyFilter<Msttr, 8> filter(model, config);
+      mcbf::SafetyFilter<Msttr, 8>::Result r;
+      Msttr::State x = Msttr::State::Zero();
+      x[Msttr::kV] = 4.0;
+      x[Msttr::kDelta1] = d1;
+      x[Msttr::kPsi] = psi;
+      const Msttr::Input u_last = Msttr::Input::Zero();
+      filter.filter(x, mcbf::ObstacleView{nullptr, 0}, Msttr::Input(0.0, 1.5, 0.0), r, &u_last);
+      EXPECT_LE(r.backup_checks, 2);
+      if (r.backup == BackupOutcome::kAnswer || r.backup_rejected.violation != mcbf::BackupViolation::kStateLimit)
+        continue;
+      const Msttr::Input straighten = mcbf::backup_input(model, x, u_last, BackupManoeuvre::kStraighten, 0.2);
+      if (!own.verify(x, straighten, BackupManoeuvre::kStraighten).safe()) continue;
+      ++folded;
+      EXPECT_NE(r.status, mcbf::SafetyStatus::kRelaxed) << "psi " << psi << ", delta1 " << d1;
+      EXPECT_EQ(r.backup, BackupOutcome::kManoeuvre) << "psi " << psi << ", delta1 " << d1;
+      EXPECT_EQ(r.backup_manoeuvre, BackupManoeuvre::kStraighten) << "psi " << psi << ", delta1 " << d1;
+    }
+  EXPECT_GT(folded, 0) << "no state of the grid folds the answer with straightening verified";
 }
 
 }  // namespace

@@ -33,19 +33,3 @@ def test_the_log_names_what_the_check_found_on_every_rejected_answer():
     assert np.all(violation[first_answer] == 0)
     assert np.all(violation[rejected] != 0)
 
-
-def test_with_no_plan_to_fall_back_on_the_other_manoeuvre_is_tried_when_the_answer_folds():
-    """turn90 with a declared command delay the plant does not have: the estimate is then off every
-    committed plan's tube, so each rejected answer falls back on the manoeuvre from the estimate. At
-    4.8-5.6 s the answer (and the held steering after it) folds the articulation past its limit while
-    straightening still verifies: the step must apply that, not relax (before: one relaxed step at 5.6 s)."""
-    s = load("turn90", {"safety.uncertainty.delay": 0.02})
-    log = _core.simulate(s, names.model_kind("msttr"), names.safety_scheme("multi-cbf"))
-    outcome_names = _core.backup_outcome_names()
-    outcome = [outcome_names[i] for i in np.asarray(log["backup"])]
-    violation = np.asarray(log["backup_violation"])
-    folded = [k for k, o in enumerate(outcome) if o == "manoeuvre" and VIOLATIONS[violation[k]] == "state_limit"]
-    assert folded, "the course no longer has a step where the answer folds with no plan to fall back on"
-    assert "unverified" not in outcome
-    assert int(np.sum(np.asarray(log["relaxed"]))) == 0
-    assert np.asarray(log["finished"])[-1]

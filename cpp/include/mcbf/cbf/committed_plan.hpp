@@ -87,8 +87,16 @@ class CommittedPlan {
     // a relative ε turns them by ε more or less of what the plan has turned.
     const auto& p = model.params();
     const double e1 = relative_error(p.l1, u.l1_low, u.l1_high), e2 = relative_error(p.l2, u.l2_low, u.l2_high);
-    const double heading = 2.0 * u.heading + kSlack * e1 * turn_[j];
-    const double articulation = 2.0 * u.articulation + kSlack * (e1 + e2) * (turn_[j] + fold_[j]);
+    // Each input switch since the plan was verified may have acted up to the declared delay early.
+    DelayDrift drift;
+    if (u.total_delay() > 0.0) {
+      drift = delay_drift(model, u.total_delay(), period, std::abs(e[Model::kV]) + 2.0 * u.speed);
+      const double n = kSlack * std::max(age_, 1);
+      drift.speed *= n, drift.accel *= n, drift.steer1 *= n, drift.steer2 *= n;
+      drift.heading *= n, drift.articulation *= n, drift.position *= n;
+    }
+    const double heading = 2.0 * u.heading + kSlack * e1 * turn_[j] + drift.heading;
+    const double articulation = 2.0 * u.articulation + kSlack * (e1 + e2) * (turn_[j] + fold_[j]) + drift.articulation;
     // After its last state the stop still travels what the check added to that sample's margin, and
     // turns by what the steering allows over that (the body's turn factor per unit length).
     const double rest_travel = at_rest ? std::abs(stop_travel(model, e, period, u.speed)) : 0.0;
@@ -96,14 +104,19 @@ class CommittedPlan {
         rest_travel * kSlack *
         (std::tan(p.limits.delta1_max) / p.l1 * (1.0 + e1) + trailer_turn_factor(model) / p.l2 * (1.0 + e2));
     const double swing = std::min(heading, M_PI) * travel_[j];
-    const double position = 2.0 * u.position + swing + rest_travel + kRounding;
+    const double position = 2.0 * u.position + swing + rest_travel + drift.position + kRounding;
     if (!(std::hypot(x[Model::kX1] - e[Model::kX1], x[Model::kY1] - e[Model::kY1]) <= position)) return false;
     for (int i = 0; i < Model::kNx; ++i) {
       if (i == Model::kX1 || i == Model::kY1) continue;
       double bound = kRounding * (1.0 + std::abs(e[i]));
       if (i == Model::kTheta) bound += heading + rest_turn;
       if (i == Model::kPsi) bound += articulation + 2.0 * rest_turn;
-      if (i == Model::kV) bound += 2.0 * u.speed;
+      if (i == Model::kV) bound += 2.0 * u.speed + drift.speed;
+      if constexpr (Model::kNu == 3) {
+        if (i == Model::kA) bound += drift.accel;
+        if (i == Model::kDelta1) bound += drift.steer1;
+        if (i == Model::kDelta2) bound += drift.steer2;
+      }
       double d = x[i] - e[i];
       // At rest the manoeuvre still lands its braking and steering: v, a and the steering angles settle
       // toward zero from the plan's last state (their values are then bounded by it, not equal to it).

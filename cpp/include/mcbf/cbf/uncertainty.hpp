@@ -110,6 +110,47 @@ double delay_speed_bound(const Model& model, double measured_speed, const Declar
   return std::min(l.v_max, std::abs(measured_speed) + u.speed + l.a_max * u.total_delay());
 }
 
+/// How far the truth can drift from a committed plan's state per input switch that took effect up to
+/// `delay` earlier than the plan assumed. A command acts anywhere within the declared delay of its
+/// issue; the step predicts and verifies as if at its end, so the truth may switch to each new input
+/// up to `delay` early, and every state's rate differs over that while. First order over the `period`
+/// after the switch, at speeds up to `speed`, the worst switch within the input bounds:
+///   MSTTR (J, ω1, ω2 integrate into a, δ1, δ2): Δa = 2 J_max d, Δδ_i = 2 ω_i,max d; then, over
+///     h = T + d, Δv = Δa h, Δθ = (v Δδ1 / (l1 cos²δ1max) + Δv tanδ1max / l1) h, the trailer's heading
+///     (v Δδ2 / (l2 cos²δ2max) + Δv (turn factor) / l2) h more for ψ, the position (Δv + v Δθ) h;
+///   SSTTR (a, δ1 act at once): Δv = 2 a_max d, Δθ = (v ω1max T / (l1 cos²δ1max)) d + Δv tanδ1max / l1 h,
+///     ψ as θ plus Δv / l2 h, the position as above.
+struct DelayDrift {
+  double speed = 0.0, accel = 0.0, steer1 = 0.0, steer2 = 0.0, heading = 0.0, articulation = 0.0, position = 0.0;
+};
+
+inline DelayDrift delay_drift(const Msttr& m, double delay, double period, double speed) {
+  const auto& p = m.params();
+  const auto& l = p.limits;
+  const double h = period + delay, c1 = std::cos(l.delta1_max), c2 = std::cos(l.delta2_max);
+  DelayDrift d;
+  d.accel = 2.0 * l.jerk_max * delay;
+  d.steer1 = 2.0 * l.omega1_max * delay;
+  d.steer2 = 2.0 * l.omega2_max * delay;
+  d.speed = d.accel * h;
+  d.heading = (speed * d.steer1 / (p.l1 * c1 * c1) + d.speed * std::tan(l.delta1_max) / p.l1) * h;
+  d.articulation = d.heading + (speed * d.steer2 / (p.l2 * c2 * c2) + d.speed * trailer_turn_factor(m) / p.l2) * h;
+  d.position = (d.speed + speed * d.heading) * h;
+  return d;
+}
+
+inline DelayDrift delay_drift(const Ssttr& m, double delay, double period, double speed) {
+  const auto& p = m.params();
+  const auto& l = p.limits;
+  const double h = period + delay, c1 = std::cos(l.delta1_max);
+  DelayDrift d;
+  d.speed = 2.0 * l.a_max * delay;
+  d.heading = speed * l.omega1_max * period / (p.l1 * c1 * c1) * delay + d.speed * std::tan(l.delta1_max) / p.l1 * h;
+  d.articulation = d.heading + d.speed / p.l2 * h;
+  d.position = (d.speed + speed * d.heading) * h;
+  return d;
+}
+
 /// The declared bounds on obstacle o's reported position and radius errors [m]: its own where it
 /// declares them (Obstacle::position_error, radius_error >= 0), else the controller's default.
 inline double obstacle_position_error(const Obstacle& o, const DeclaredUncertainty& u) {
