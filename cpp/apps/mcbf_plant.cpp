@@ -267,7 +267,7 @@ class LcmPlant {
     if (o_.lockstep && (awaited_ < 0 || answered_ || command_msg_.state_seq != awaited_))
       return;  // not the answer we wait for
     mcbf::GuardedCommand<Model> c;
-    const mcbf::lcm_io::Rejection why = mcbf::lcm_io::read_guarded_command<Model>(command_msg_, now_utime_, c, &detail);
+    const mcbf::lcm_io::Rejection why = mcbf::lcm_io::read_guarded_command<Model>(command_msg_, c, &detail);
     if (why != mcbf::lcm_io::Rejection::kNone) {
       reject(mcbf::lcm_io::to_string(why), detail.text);
       if (o_.lockstep) answered_ = true;  // answered, but unusable: the previous input stays applied

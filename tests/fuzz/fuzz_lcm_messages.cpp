@@ -144,7 +144,7 @@ io::Rejection check_command(const command_t& m) {
   if (why == io::Rejection::kNone && !u.allFinite()) bug("command_t", "read_command accepted a non-finite input");
   GuardedCommand<Model> c;
   c.u = Model::Input::Constant(NAN);
-  const io::Rejection guarded = io::read_guarded_command<Model>(m, 1000, c);
+  const io::Rejection guarded = io::read_guarded_command<Model>(m, c);
   if (guarded == io::Rejection::kNone && (!c.u.allFinite() || !(c.period > 0.0) || static_cast<int>(c.stop) < 0 ||
                                           static_cast<int>(c.stop) >= kNumBackupManoeuvres || c.valid_until < 0))
     bug("command_t", "read_guarded_command accepted a command the guard cannot apply");

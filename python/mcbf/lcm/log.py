@@ -582,29 +582,34 @@ def _stretch(t: np.ndarray, x: np.ndarray, clearance: np.ndarray, start: float, 
 
 def _controller_restarts(log: LcmLog, since_timestamp: int) -> list[tuple[int, str, int | None]]:
     """(receipt time, why, the utime of the state it answers or None) of each sign that a new
-    controller daemon answers, from `since_timestamp` on: its counters (rejected messages, fail-safe
-    commands) went back, or it said `waiting` (a daemon says so only before its first state) after
-    answering states."""
+    controller daemon answers, from `since_timestamp` on: its diagnostics carry another start time, its
+    counters (rejected messages, fail-safe commands) went back, or it said `waiting` (a daemon says so
+    only before its first state) after answering states. One restart is counted once."""
     seen: list[tuple[int, int, str, Any]] = [(e.timestamp, 0, "diagnostics", e.msg) for e in log.events["diagnostics"]]
     seen += [(e.timestamp, 1, "command", e.msg) for e in log.events["command"]]
     seen.sort(key=lambda s: (s[0], s[1]))
     out: list[tuple[int, str, int | None]] = []
     counters: tuple[int, int] | None = None
-    answered = False
+    daemon: int | None = None  # daemon_start_utime of the last diagnostics
+    answered = seen_by_command = False
     for timestamp, _, kind, m in seen:
         why = None
         if kind == "diagnostics":
             now = (int(m.rejected_messages), int(m.fail_safe_commands))
-            if counters is not None and (now[0] < counters[0] or now[1] < counters[1]):
+            if daemon is not None and int(m.daemon_start_utime) != daemon:
+                if not seen_by_command:
+                    why = f"another daemon answers: it started at utime {int(m.daemon_start_utime)}, the last at {daemon}"
+                answered = False  # its first waiting, if any, is the same restart
+            elif counters is not None and (now[0] < counters[0] or now[1] < counters[1]):
                 why = (
                     f"its counters went back: rejected messages {counters[0]} -> {now[0]}, fail-safe commands "
                     f"{counters[1]} -> {now[1]}"
                 )
-            counters = now
+            counters, daemon, seen_by_command = now, int(m.daemon_start_utime), False
         elif m.state_seq >= 0:
             answered = True
         elif m.status_text == "waiting" and answered:
-            why, answered = "it said waiting (for a first state) after answering states", False
+            why, answered, seen_by_command = "it said waiting (for a first state) after answering states", False, True
         if why is not None and timestamp >= since_timestamp:
             out.append((timestamp, why, int(m.state_utime) if m.state_seq >= 0 else None))
     return out

@@ -81,6 +81,8 @@ class Monitor:
         self.transitions: list[tuple[float, str, str | None]] = []  # (time, kind, text; None: it ended)
         self._active: dict[str, str] = {}  # the alarms of the last check, by kind
         self._counters: tuple[int, int] | None = None  # (rejected, fail-safe) of the last diagnostics
+        self._daemon: int | None = None  # daemon_start_utime of the last diagnostics
+        self._restart_seen = False  # a restart counted from a command, whose daemon has not spoken yet
         self._last_state: tuple[int, int] | None = None  # (seq, utime) of the last state
         self._answered = False  # the controller answered a state since it last said waiting
         self._obstacles_utime: dict[str, int] = {}  # per obstacle channel: utime of its last good message
@@ -148,6 +150,7 @@ class Monitor:
             self.restarts += 1
             self.restart_reason = "it waits for a first state again"
             self._answered = False
+            self._restart_seen = True
         if m.state_seq >= 0:
             self._answered = True
             self.last_command_t = now
@@ -171,7 +174,15 @@ class Monitor:
     def _on_diagnostics(self, now: float, m) -> None:
         counters = (m.rejected_messages, m.fail_safe_commands)
         grew = 0
-        if self._counters is not None and (counters[0] < self._counters[0] or counters[1] < self._counters[1]):
+        another = self._daemon is not None and m.daemon_start_utime != self._daemon
+        self._daemon = m.daemon_start_utime
+        if another:
+            if not self._restart_seen:  # each daemon says when it started: another one answers now
+                self.restarts += 1
+                self.restart_reason = "another daemon answers (its start time differs)"
+            self._answered = False  # its first waiting, if any, is the same restart
+            grew = counters[0]  # the new daemon's rejections, all since it started
+        elif self._counters is not None and (counters[0] < self._counters[0] or counters[1] < self._counters[1]):
             self.restarts += 1  # a daemon's counters only grow: a new one answers now
             self.restart_reason = "its counters went back"
             grew = counters[0]  # the new daemon's rejections, all since it started
@@ -181,6 +192,7 @@ class Monitor:
             self.rejected_seen += grew
             self.last_rejected = (now, m.last_rejection)
         self._counters = counters
+        self._restart_seen = False
         self.last_diag = m
         if m.num_barriers:
             i = min(range(m.num_barriers), key=lambda k: m.barrier_values[k])

@@ -314,28 +314,28 @@ TEST(LcmIo, GuardedCommandCarriesItsValidityAndStop) {
   EXPECT_EQ(m.stop_verified, 1);
   GuardedCommand<Msttr> g;
   io::RejectionDetail why;
-  ASSERT_EQ(io::read_guarded_command<Msttr>(m, 700000, g, &why), io::Rejection::kNone) << why.text;
+  ASSERT_EQ(io::read_guarded_command<Msttr>(m, g, &why), io::Rejection::kNone) << why.text;
   EXPECT_EQ(g.u, c.u_safe);
   EXPECT_EQ(g.valid_until, 820000);
   EXPECT_EQ(g.stop, BackupManoeuvre::kStraighten);
   EXPECT_EQ(g.period, 0.2);
-  // A watchdog command (no state to count from): one period from its arrival.
-  io::write_command(c, 5, -1, -1, -1, m);
-  ASSERT_EQ(io::read_guarded_command<Msttr>(m, 700000, g), io::Rejection::kNone);
-  EXPECT_EQ(g.valid_until, 900000);
+  // A watchdog command (no state it could vouch for): lapsed on arrival.
+  io::write_command(c, 5, -1, -1, 0, m);
+  ASSERT_EQ(io::read_guarded_command<Msttr>(m, g), io::Rejection::kNone);
+  EXPECT_EQ(g.valid_until, 0);
   command_t bad = m;
   bad.stop_manoeuvre = 2;
-  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, 0, g, &why), io::Rejection::kKind);
+  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, g, &why), io::Rejection::kKind);
   EXPECT_STREQ(why.text, "stop_manoeuvre = 2: expected 0 (hold steering) or 1 (straighten)");
   bad = m;
   bad.period_s = 0.0;
-  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, 0, g, &why), io::Rejection::kNonFinite);
+  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, g, &why), io::Rejection::kNonFinite);
   bad = m;
   bad.valid_until_utime = -5;
-  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, 0, g, &why), io::Rejection::kTime);
+  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, g, &why), io::Rejection::kTime);
   bad = m;
   bad.u_safe[0] = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, 0, g, &why), io::Rejection::kNonFinite);
+  EXPECT_EQ(io::read_guarded_command<Msttr>(bad, g, &why), io::Rejection::kNonFinite);
 }
 
 // ---- malformed payloads (found by tests/fuzz/fuzz_lcm_messages.cpp) ----

@@ -7,8 +7,8 @@ clock (the wall clock, as lcm-logger stamps each event):
 
 - clean: nothing;
 - plant_killed: the plant SIGKILLed (the state stream stops);
-- controller_restarted: one garbage message on MCBF_OBSTACLES (something for the daemon to count), then
-  the controller SIGKILLed, then a new one started;
+- controller_restarted: the controller SIGKILLed, then a new one started (it finds states flowing and
+  has nothing to count: only its start time in the diagnostics tells it from the first);
 - garbage: bytes that are no message on MCBF_OBSTACLES;
 - nan_disc: a disc message with x[0] = NaN;
 - stale: the obstacles come from the script (the plant's go to a channel nobody reads) and stop.
@@ -135,7 +135,6 @@ s.at(1.2, "kill", lambda: s.plant.send_signal(signal.SIGKILL))
 res["plant_killed"] = s.finish(1.4)
 
 s = Session("controller_restarted")
-s.at(0.6, "garbage", lambda: lc.publish("MCBF_OBSTACLES", GARBAGE))
 s.at(1.6, "kill", lambda: s.controller.send_signal(signal.SIGKILL))
 s.controller.wait(5)
 def relaunch():
@@ -206,8 +205,6 @@ def _moments(name, rec):
     if name == "controller_restarted":
         first_answer = min(ts for ts, ch, _ in events if ch == "MCBF_COMMAND" and ts >= m["relaunch"])
         return {
-            "malformed messages": m["garbage"],
-            "the controller rejected messages": m["garbage"],
             "no command answers the states": m["kill"],
             "the controller restarted": first_answer,
         }
@@ -277,7 +274,7 @@ def test_mcbf_log_reports_the_restart_and_the_gap_before_it(recorded, tmp_path, 
     assert gap["speed_start_mps"] == pytest.approx(inside[0].x[2], abs=1e-9)
     assert gap["speed_end_mps"] == pytest.approx(inside[-1].x[2], abs=1e-9)
     assert [r["t_s"] for r in doc["controller_restarts"]] == [gap["end_s"]]
-    assert "rejected messages 1 -> 0" in doc["controller_restarts"][0]["why"]
+    assert "another daemon answers" in doc["controller_restarts"][0]["why"]  # nothing counted: its start time
     assert [s["controller"] for s in doc["segments"]] == [0, 1]
     assert "the controller restarted at t = " in capsys.readouterr().out
     assert "| yes |" in (tmp_path / "report.md").read_text()

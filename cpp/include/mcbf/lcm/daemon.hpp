@@ -124,9 +124,10 @@ class ControllerDaemon {
     shapes_sub_ = lcm_.subscribe(options_.obstacle_shapes_channel, &ControllerDaemon::on_obstacle_shapes, this);
     // Warm the messages' buffers once (strings, vectors), so steady-state encoding reuses them.
     const Command<Model>& c = controller_.fail_safe_command(ControllerStatus::kStaleState);
-    lcm_io::write_command(c, 0, -1, -1, -1, command_msg_);
+    lcm_io::write_command(c, 0, -1, -1, 0, command_msg_);
     controller_.reset();
     diag_msg_.scenario = scenario.name;
+    diag_msg_.daemon_start_utime = wall_utime_();
     diag_msg_.model = Model::kName;
     diag_msg_.scheme = to_string(scheme);
     if (options_.planner_thread && controller_.deferred_planning()) start_planner();
@@ -343,10 +344,11 @@ class ControllerDaemon {
 
   void publish(const Command<Model>& c, bool barriers, int64_t seq, int64_t state_utime) {
     const int64_t now = wall_utime_();
-    // An answer is valid one period and the grace from the state it answers; a watchdog command (no
-    // state) one period from its arrival.
+    // An answer is valid one period and the grace from the state it answers. A watchdog command answers
+    // no state: lapsed on arrival (0), so that a vehicle braking by its last command's stop goes on
+    // with it rather than with an input computed from a state it no longer is in, or from none.
     const int64_t valid_until =
-        state_utime >= 0 ? state_utime + std::llround((controller_.period() + options_.command_grace) * 1e6) : -1;
+        state_utime >= 0 ? state_utime + std::llround((controller_.period() + options_.command_grace) * 1e6) : 0;
     lcm_io::write_command(c, now, seq, state_utime, valid_until, command_msg_);
     diag_writer_.write(c, controller_.filter(), controller_.filter_result(), barriers, now, seq, state_utime,
                        diag_msg_);

@@ -280,7 +280,8 @@ inline bool well_formed(Cursor& c, const diagnostics_t*) {
          c.string("last_rejection") && c.skip(4, "fail_safe_commands") &&
          c.skip(3 * 8 + 1 + 1 + 8, "reference_time_s ... stalled_for_s") && c.count(nblk, "num_blocking") &&
          c.array(nblk, 4, "blocking") && c.skip(1 + 8 + 1 + 1, "on_detour ... no_detour") &&
-         c.skip(1 + 1, "uncertainty_exceeded, guarantee_covers_uncertainty") && c.done();
+         c.skip(1 + 1, "uncertainty_exceeded, guarantee_covers_uncertainty") && c.skip(8, "daemon_start_utime") &&
+         c.done();
 }
 
 inline bool well_formed(Cursor& c, const trajectory_t*) {
@@ -552,11 +553,9 @@ Rejection read_command(const command_t& msg, typename Model::Input& u, Rejection
 }
 
 /// The command as the vehicle's guard takes it (command_guard.hpp): read_command's checks, then the
-/// stop: a manoeuvre the receiver knows, and a validity the sender's clock could mean. A validity of
-/// -1 (a watchdog command) counts one period from `now_utime`, the receiver's time of arrival.
+/// stop: a manoeuvre the receiver knows, a period, and a validity >= 0 (0: lapsed on arrival).
 template <class Model>
-Rejection read_guarded_command(const command_t& msg, int64_t now_utime, GuardedCommand<Model>& c,
-                               RejectionDetail* detail = nullptr) {
+Rejection read_guarded_command(const command_t& msg, GuardedCommand<Model>& c, RejectionDetail* detail = nullptr) {
   RejectionDetail scratch;
   RejectionDetail& d = detail ? *detail : scratch;
   const Rejection why = read_command<Model>(msg, c.u, &d);
@@ -566,12 +565,11 @@ Rejection read_guarded_command(const command_t& msg, int64_t now_utime, GuardedC
            Rejection::kKind;
   if (!(msg.period_s > 0.0 && msg.period_s < 1e3))
     return d.set("period_s = %g: expected a period in (0, 1000) s", msg.period_s), Rejection::kNonFinite;
-  if (msg.valid_until_utime < -1)
-    return d.set("valid_until_utime = %" PRId64 ": expected -1 or a time", msg.valid_until_utime), Rejection::kTime;
+  if (msg.valid_until_utime < 0)
+    return d.set("valid_until_utime = %" PRId64 ": expected a time >= 0", msg.valid_until_utime), Rejection::kTime;
   c.stop = static_cast<BackupManoeuvre>(msg.stop_manoeuvre);
   c.period = msg.period_s;
-  c.valid_until = msg.valid_until_utime >= 0 ? msg.valid_until_utime
-                                             : now_utime + static_cast<int64_t>(std::llround(msg.period_s * 1e6));
+  c.valid_until = msg.valid_until_utime;
   return Rejection::kNone;
 }
 
@@ -649,7 +647,7 @@ inline void write_obstacle_shapes(int64_t utime, const Obstacle* obstacles, int 
   }
 }
 
-/// `valid_until_utime`: until when the vehicle may apply u_safe (-1: one period from its arrival).
+/// `valid_until_utime`: until when the vehicle may apply u_safe (0: lapsed on arrival).
 template <class Model>
 void write_command(const Command<Model>& c, int64_t utime, int64_t state_seq, int64_t state_utime,
                    int64_t valid_until_utime, command_t& msg) {
