@@ -598,7 +598,9 @@ def _controller_restarts(log: LcmLog, since_timestamp: int) -> list[tuple[int, s
             now = (int(m.rejected_messages), int(m.fail_safe_commands))
             if daemon is not None and int(m.daemon_start_utime) != daemon:
                 if not seen_by_command:
-                    why = f"another daemon answers: it started at utime {int(m.daemon_start_utime)}, the last at {daemon}"
+                    why = (
+                        f"another daemon answers: it started at utime {int(m.daemon_start_utime)}, the last at {daemon}"
+                    )
                 answered = False  # its first waiting, if any, is the same restart
             elif counters is not None and (now[0] < counters[0] or now[1] < counters[1]):
                 why = (

@@ -32,4 +32,3 @@ def test_the_log_names_what_the_check_found_on_every_rejected_answer():
     assert first_answer and rejected, "turn90 no longer exercises both sides of the check"
     assert np.all(violation[first_answer] == 0)
     assert np.all(violation[rejected] != 0)
-
