@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import math
-import struct
 
 import numpy as np
 import pytest
@@ -22,6 +21,7 @@ from mcbf.foxglove.mcap_export import write_mcap  # noqa: E402
 from mcbf.foxglove.scene import barrier_points  # noqa: E402
 from mcbf.simulation import simulate  # noqa: E402
 from mcbf.viz import outline  # noqa: E402
+from protobuf_schema import decode_protobuf, message_types  # noqa: E402
 
 #: What a Foxglove user finds in the file: topic -> (schema name, schema encoding, message encoding).
 EXPECTED_TOPICS = {
@@ -38,91 +38,9 @@ EXPECTED_TOPICS = {
 }
 
 
-# ---- a protobuf decoder driven by the FileDescriptorSet in the file ----
-
-
-def _varint(buf: bytes, i: int) -> tuple[int, int]:
-    value = shift = 0
-    while True:
-        b = buf[i]
-        i += 1
-        value |= (b & 0x7F) << shift
-        shift += 7
-        if not b & 0x80:
-            return value, i
-
-
-def _raw_fields(buf: bytes):
-    i = 0
-    while i < len(buf):
-        key, i = _varint(buf, i)
-        number, wire = key >> 3, key & 7
-        if wire == 0:
-            value, i = _varint(buf, i)
-        elif wire == 1:
-            value, i = buf[i : i + 8], i + 8
-        elif wire == 2:
-            n, i = _varint(buf, i)
-            value, i = buf[i : i + n], i + n
-        elif wire == 5:
-            value, i = buf[i : i + 4], i + 4
-        else:
-            raise ValueError(f"wire type {wire}")
-        yield number, wire, value
-
-
-def _descriptors(file_descriptor_set: bytes) -> dict:
-    """message full name -> {field number: (name, type, type name, repeated)} from a FileDescriptorSet."""
-    out = {}
-    for number, _, file_bytes in _raw_fields(file_descriptor_set):
-        assert number == 1
-        package = ""
-        messages = []
-        for n, _, v in _raw_fields(file_bytes):
-            if n == 2:
-                package = v.decode()
-            elif n == 4:
-                messages.append(v)
-        for message in messages:
-            name, fields = "", {}
-            for n, _, v in _raw_fields(message):
-                if n == 1:
-                    name = v.decode()
-                elif n == 2:
-                    f = {k: val for k, _, val in _raw_fields(v)}
-                    fields[f[3]] = (f[1].decode(), f.get(5), f.get(6, b"").decode().lstrip("."), f.get(4) == 3)
-            out[f"{package}.{name}" if package else name] = fields
-    return out
-
-
 def xy(v: dict) -> tuple[float, float]:
     """A Vector3's or Point3's x, y (proto3 leaves out fields that are 0)."""
     return v.get("x", 0.0), v.get("y", 0.0)
-
-
-def decode(types: dict, type_name: str, buf: bytes) -> dict:
-    msg: dict = {}
-    for number, _wire, value in _raw_fields(buf):
-        if number not in types[type_name]:
-            continue
-        name, kind, sub, repeated = types[type_name][number]
-        if kind == 11:  # message
-            v = decode(types, sub, value)
-        elif kind == 1:  # double
-            v = struct.unpack("<d", value)[0]
-        elif kind == 2:  # float
-            v = struct.unpack("<f", value)[0]
-        elif kind == 9:  # string
-            v = value.decode()
-        elif kind == 8:  # bool
-            v = bool(value)
-        else:  # varint kinds (enums, integers); packed repeated integers come as bytes
-            v = value
-        if repeated:
-            msg.setdefault(name, []).append(v)
-        else:
-            msg[name] = v
-    return msg
 
 
 # ---- the file ----
@@ -243,7 +161,7 @@ def test_time_series_equal_the_run(exported):
 def test_scene_decoded_with_the_file_s_own_schema_is_the_run_s_geometry(exported):
     run, _, _, summary, messages = exported
     schema = next(s for s in summary.schemas.values() if s.name == "foxglove.SceneUpdate")
-    types = _descriptors(schema.data)
+    types = message_types(schema.data)
     sc = scenario_module.load("turn90")
 
     # the MPC's plan: its first point is the tractor point of the state the step answered, the rest
@@ -251,7 +169,7 @@ def test_scene_decoded_with_the_file_s_own_schema_is_the_run_s_geometry(exported
     plans = messages["/mcbf/plan"]
     instants = np.searchsorted(run.t, run.control_t - 1e-9)
     for m in (0, len(plans) // 2, len(plans) - 1):
-        (entity,) = decode(types, "foxglove.SceneUpdate", plans[m][1].data)["entities"]
+        (entity,) = decode_protobuf(types, "foxglove.SceneUpdate", plans[m][1].data)["entities"]
         assert entity["id"] == "plan"
         (line,) = entity["lines"]
         got = np.array([xy(p) for p in line["points"]])
@@ -260,7 +178,7 @@ def test_scene_decoded_with_the_file_s_own_schema_is_the_run_s_geometry(exported
 
     vehicle = messages["/mcbf/vehicle"]
     for k in (0, 1234, len(vehicle) - 1):
-        update = decode(types, "foxglove.SceneUpdate", vehicle[k][1].data)
+        update = decode_protobuf(types, "foxglove.SceneUpdate", vehicle[k][1].data)
         (entity,) = update["entities"]
         assert entity["frame_id"] == "world" and entity["id"] == "vehicle"
         cubes = entity["cubes"]
@@ -280,7 +198,7 @@ def test_scene_decoded_with_the_file_s_own_schema_is_the_run_s_geometry(exported
             want.append((pose[0] + point.offset * math.cos(pose[2]), pose[1] + point.offset * math.sin(pose[2])))
         np.testing.assert_allclose(spheres, want, rtol=0, atol=1e-12)
 
-    (obstacles,) = [decode(types, "foxglove.SceneUpdate", m.data) for _, m in messages["/mcbf/obstacles"]]
+    (obstacles,) = [decode_protobuf(types, "foxglove.SceneUpdate", m.data) for _, m in messages["/mcbf/obstacles"]]
     assert len(obstacles["entities"]) == run.obstacles.shape[1]
     for j, entity in enumerate(obstacles["entities"]):
         ox, oy, r = run.obstacles[0, j]
@@ -294,7 +212,7 @@ def test_scene_decoded_with_the_file_s_own_schema_is_the_run_s_geometry(exported
         )
         assert radii == sorted({round(r + p.clearance, 9) for p in sc.safety.points})
 
-    (reference,) = [decode(types, "foxglove.SceneUpdate", m.data) for _, m in messages["/mcbf/reference"]]
+    (reference,) = [decode_protobuf(types, "foxglove.SceneUpdate", m.data) for _, m in messages["/mcbf/reference"]]
     path = reference["entities"][0]["lines"][0]["points"]
     got = np.array([xy(p) for p in path])
     np.testing.assert_array_equal(got, run.reference_path)
@@ -303,8 +221,8 @@ def test_scene_decoded_with_the_file_s_own_schema_is_the_run_s_geometry(exported
 def test_events_say_that_the_run_finished(exported):
     _run, _, _, summary, messages = exported
     schema = next(s for s in summary.schemas.values() if s.name == "foxglove.Log")
-    types = _descriptors(schema.data)
-    texts = [decode(types, "foxglove.Log", m.data)["message"] for _, m in messages["/mcbf/events"]]
+    types = message_types(schema.data)
+    texts = [decode_protobuf(types, "foxglove.Log", m.data)["message"] for _, m in messages["/mcbf/events"]]
     assert texts[0] == "status ok"
     assert any(t.startswith("finished") for t in texts), texts
     assert not any(t.startswith("collision") for t in texts), texts  # the MSTTR with multiple CBFs clears both
@@ -415,9 +333,9 @@ def shapes_exported(tmp_path_factory):
         reader = mcap_reader.make_reader(f)
         summary = reader.get_summary()
         schema = next(s for s in summary.schemas.values() if s.name == "foxglove.SceneUpdate")
-        types = _descriptors(schema.data)
+        types = message_types(schema.data)
         updates = [
-            (message.log_time, decode(types, "foxglove.SceneUpdate", message.data))
+            (message.log_time, decode_protobuf(types, "foxglove.SceneUpdate", message.data))
             for _, channel, message in reader.iter_messages()
             if channel.topic == "/mcbf/obstacles"
         ]

@@ -12,7 +12,10 @@ takes over from where the vehicle stands: no relaxed step, the run finishes, no 
 
 from __future__ import annotations
 
+import argparse
+import importlib.util
 import json
+from pathlib import Path
 
 import pytest
 
@@ -79,76 +82,31 @@ def test_without_the_guard_the_last_command_stays_applied(tmp_path):
     assert after and after[-1] > 0.5, json.dumps(after[-5:])
 
 
-RESTART = r"""
-import signal
-from mcbf.lcmtypes import trajectory_t
-plant_bin = sys.argv[3]
-samples, answers, finished = [], [], []  # (utime, x) of the truth; (state utime, status); finished flags
-def on_trajectory(channel, data):
-    m = trajectory_t.decode(data)
-    for i in range(m.num_samples):
-        samples.append((m.sample_utime[i], list(m.x[i])))
-def on_command(channel, data):
-    m = command_t.decode(data)
-    answers.append((m.state_utime, m.status_text))
-def on_diagnostics(channel, data):
-    finished.append(diagnostics_t.decode(data).finished)
-lc.subscribe("MCBF_PLANT_TRAJECTORY", on_trajectory)
-lc.subscribe("MCBF_COMMAND", on_command)
-lc.subscribe("MCBF_DIAGNOSTICS", on_diagnostics)
-plant = subprocess.Popen([plant_bin, "--scenario", scenario_path, "--mode", "realtime", "--speed", "2"],
-                         stderr=subprocess.PIPE, text=True)
-ctl = start_controller()
-while not samples:
-    spin(0.05)
-t0 = samples[0][0]
-def run_until(s):
-    while plant.poll() is None and (samples[-1][0] - t0) / 1e6 < s:
-        spin(0.01)
-run_until(3.0)
-ctl.send_signal(signal.SIGKILL)
-ctl.wait(5)
-killed = (samples[-1][0] - t0) / 1e6
-run_until(5.0)
-restarted = (samples[-1][0] - t0) / 1e6
-ctl = start_controller()
-while plant.poll() is None:
-    spin(0.1)
-spin(0.3)
-plant_err = plant.communicate(timeout=10)[1]
-res = {"killed": killed, "restarted": restarted, "t": [(u - t0) / 1e6 for u, _ in samples],
-       "x": [x for _, x in samples], "answers": [((u - t0) / 1e6, s) for u, s in answers if u >= 0],
-       "finished": finished[-1] if finished else 0, "plant_stderr": plant_err[-3000:]}
-finish(ctl, res)
-"""
+def _controller_kills():
+    """tools/controller_kills.py as a module: the session the test runs is the tool's."""
+    path = Path(__file__).resolve().parents[3] / "tools" / "controller_kills.py"
+    spec = importlib.util.spec_from_file_location("mcbf_tools_controller_kills", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
 
 
 def test_a_controller_restarted_after_a_kill_takes_over_and_the_run_finishes(tmp_path):
     """turn90 in real time at twice the wall clock, with the command delay a real-time deployment
     declares (docs/lcm.md): the controller SIGKILLed at 3 s (driving at 4 m/s toward the turn) and a new
-    one started at 5 s. The vehicle brakes by the lapsed command's stop meanwhile, v never below zero;
-    the new controller takes over from where it stands without a relaxed step and the run finishes,
-    no body's box ever touching an obstacle."""
-    from mcbf import _core
-
-    s = scenario_module.load("turn90", {"simulation.duration": 32.0, "safety.uncertainty.delay": 0.03})
-    path = tmp_path / "turn90_realtime.toml"
-    path.write_text(s.to_toml())
-    res = run_controller_script(RESTART, tmp_path, path, str(apps()["mcbf-plant"]), timeout=120)
-    assert "braking by its stop" in res["plant_stderr"], res["plant_stderr"]
-    t, x = res["t"], res["x"]
-    gap = [xi[2] for ti, xi in zip(t, x) if res["killed"] < ti <= res["restarted"]]
-    assert gap and min(gap) >= -0.01 and gap[-1] < gap[0] - 1.0, "the vehicle did not brake in the gap"
-    after = [status for ts, status in res["answers"] if ts > res["restarted"]]
-    assert len(after) > 50, "the new controller did not take over"
-    assert after.count("relaxed") == 0, after
-    assert res["finished"] == 1
-    vehicle = s.plant_vehicle
-    model = _core.Msttr(_core.MsttrParams(tractor=vehicle.tractor, trailer=vehicle.trailer))
-    least = min(
-        _core.clearance(model, xi, b, o.advanced(ti))
-        for ti, xi in zip(t[::5], x[::5])
-        for o in s.obstacles
-        for b in (_core.Body.TRACTOR, _core.Body.TRAILER)
-    )
-    assert least > 0.0, least
+    one started 2 s later, as tools/controller_kills.py runs and judges it. The vehicle brakes by the
+    lapsed command's stop meanwhile, v never below zero; the new controller takes over from where it
+    stands without a relaxed step and the run finishes, no body's box ever touching an obstacle."""
+    apps()  # skips without the apps or lcm-logger
+    kills = _controller_kills()
+    path = kills.prepared_scenario("turn90", 0.03, 32.0, tmp_path)
+    row = kills.one_run(argparse.Namespace(speed=2.0), "turn90", path, 3.0, 2.0)
+    assert "error" not in row, row
+    assert row["braked_by_its_stop"], row
+    assert row["least_speed_in_gap"] >= -0.01, row
+    assert row["speed_at_restart"] < 3.0, row  # it braked in the gap (from 4 m/s)
+    assert sum(row["statuses_after_restart"].values()) > 50, row  # the new controller took over
+    assert row["relaxed_after_restart"] == 0, row
+    assert row["end"] == "finished", row
+    assert not row["contact"] and row["least_clearance_m"] > 0.0, row
