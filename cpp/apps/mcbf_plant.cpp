@@ -21,14 +21,14 @@
 //             comes): a controller still starting could otherwise join the multicast group between
 //             the first obstacles and the first state, and answer that state with the fail-safe.
 //   realtime  utime = wall clock at the start + simulated time [µs] (the wall clock at --speed 1);
-//             sub-steps paced by the wall clock (× --speed); the latest
-//             valid command is applied whatever it answers (watchdog fail-safe commands included).
-//             The vehicle guards its commands as a drive-by-wire unit should (controller/command_guard.hpp):
-//             each command is applied until its valid_until_utime, and when no newer one has come by
-//             then the vehicle brakes by the command's stop (the backup manoeuvre its filter verified)
-//             from its own state, until commands come again. A controller that dies leaves the vehicle
-//             braking along that stop, not driving on at the last command. --command-timeout S caps
-//             each command's validity at S simulated seconds after its arrival; 0 turns the guard off.
+//             sub-steps paced by the wall clock (× --speed). The vehicle guards its commands as a
+//             drive-by-wire unit should (controller/command_guard.hpp): each command is applied until
+//             its valid_until_utime, and when no newer one has come by then the vehicle brakes by the
+//             command's stop (the backup manoeuvre its filter verified) from its own state, until
+//             commands come again. A controller that dies leaves the vehicle braking along that stop,
+//             not driving on at the last command. --command-timeout S caps each command's validity at
+//             S simulated seconds after its arrival; 0 turns the guard off (the latest valid command
+//             is then applied whatever it answers).
 // Ends at simulation.duration and exits 0; 2 on a bad command line or scenario, 3 when a lock-step
 // answer never came, 1 on an LCM error or a signal before the end.
 
@@ -273,14 +273,16 @@ class LcmPlant {
       if (o_.lockstep) answered_ = true;  // answered, but unusable: the previous input stays applied
       return;
     }
-    if (o_.command_timeout > 0.0)
-      c.valid_until = std::min<int64_t>(c.valid_until, now_utime_ + std::llround(o_.command_timeout * 1e6));
-    const bool was_stopping = guard_.stopping();
-    if (!guard_.receive(c)) return;  // overtaken by a newer command on the way
-    command_ = c.u;                  // carried out from the next sub-step on, as [actuation] says
+    if (guarded_) {
+      if (o_.command_timeout > 0.0)
+        c.valid_until = std::min<int64_t>(c.valid_until, now_utime_ + std::llround(o_.command_timeout * 1e6));
+      const bool was_stopping = guard_.stopping();
+      if (!guard_.receive(c)) return;  // overtaken on the way, or a watchdog command: the stop held goes on
+      if (was_stopping && !o_.quiet)
+        std::fprintf(stderr, "mcbf-plant: commands again at t = %.2f s: the stop ends\n", now_t_);
+    }
+    command_ = c.u;  // carried out from the next sub-step on, as [actuation] says
     ++applied_;
-    if (was_stopping && guarded_ && !o_.quiet)
-      std::fprintf(stderr, "mcbf-plant: commands again at t = %.2f s: the stop ends\n", now_t_);
     answered_ = true;
   }
 
