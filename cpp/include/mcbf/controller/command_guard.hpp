@@ -13,6 +13,7 @@
 // Time is the vehicle's clock in whole microseconds, as LCM's utime carries it. No allocation, no
 // exception: the embedder calls input() at its actuation rate.
 
+#include <cmath>
 #include <cstdint>
 
 #include "mcbf/cbf/backup.hpp"
@@ -78,7 +79,7 @@ class CommandGuard {
  private:
   static int64_t period_us_of(double period) {
     const double us = period * 1e6;
-    return us >= 1.0 && us < 1e12 ? static_cast<int64_t>(us + 0.5) : 200000;  // a bad period: 0.2 s
+    return us >= 1.0 && us < 1e12 ? static_cast<int64_t>(std::llround(us)) : 200000;  // a bad period: 0.2 s
   }
 
   Model model_;
